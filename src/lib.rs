@@ -1,0 +1,15 @@
+//! Platoon Lab: the car-following models of Tian, Jiang, Jia, Gao & Ma, "Empirical analysis and
+//! simulation of the concave growth pattern of traffic oscillations", run on a platoon, with the
+//! paper's analysis (std-of-speed curves, exponential fit, concavity, RMSE/RMSPE, linear
+//! stability) and NGSIM import.
+//!
+//! The core (`models`, `sim`, `analysis`, `ngsim`, `plot`) has no web dependency; `web` is the
+//! thin wasm-bindgen layer, compiled only for wasm32.
+
+pub mod analysis;
+pub mod models;
+pub mod ngsim;
+pub mod plot;
+pub mod sim;
+#[cfg(target_arch = "wasm32")]
+pub mod web;

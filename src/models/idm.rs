@@ -1,0 +1,113 @@
+//! Intelligent driver model (Treiber, Hennecke & Helbing 2000), written as the paper's eq. (11)
+//! with a constant desired time gap T:
+//! a = a_max·(1 − (v/v_max)⁴ − ((d0 + v·T − v·Δv/(2√(a_max·b))) / d)²), d the bumper gap.
+//! As in eq. (11), the desired gap is not clipped at d0 when the car ahead is faster.
+
+use super::params::model_params;
+use super::{
+    step_acceleration_model, AccelerationModel, CarFollowing, EngineRng, LeaderCommand, Platoon,
+};
+
+/// Smallest gap the IDM formula is evaluated at, so that an overlap (a reported collision)
+/// gives a large finite braking instead of a division by zero.
+pub const MIN_GAP: f64 = 1e-6;
+
+model_params! {
+    /// IDM parameters: the paper's 2D-IDM values with a constant T = 1.5 s (SPEC.md).
+    pub struct IdmParams {
+        /// v_max, desired (maximum) speed: 120 km/h
+        v_max: "m/s" = 120.0 / 3.6, [0.5, 100.0];
+        /// a_max, maximum acceleration
+        a_max: "m/s²" = 0.6, [0.01, 10.0];
+        /// b, comfortable deceleration
+        b: "m/s²" = 2.0, [0.01, 20.0];
+        /// d0, jam gap
+        d0: "m" = 1.5, [0.0, 20.0];
+        /// T, desired time gap
+        t: "s" = 1.5, [0.0, 10.0];
+        /// L_veh, vehicle length
+        l_veh: "m" = 5.0, [0.5, 30.0];
+        /// Δt, time step
+        dt: "s" = 0.1, [0.001, 1.0];
+    }
+}
+
+/// Eq. (11) for one car: `gap` bumper to bumper, `dv` = v_ahead − v, `t` the time gap.
+#[inline(always)]
+pub fn idm_acceleration(
+    v_max: f64,
+    a_max: f64,
+    b: f64,
+    d0: f64,
+    t: f64,
+    gap: f64,
+    v: f64,
+    dv: f64,
+) -> f64 {
+    let r = v / v_max;
+    let r2 = r * r;
+    let s_star = d0 + v * t - v * dv / (2.0 * (a_max * b).sqrt());
+    let q = s_star / gap.max(MIN_GAP);
+    a_max * (1.0 - r2 * r2 - q * q)
+}
+
+/// IDM with its parameters.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Idm {
+    pub params: IdmParams,
+}
+
+impl Idm {
+    pub fn new(params: IdmParams) -> Self {
+        Idm { params }
+    }
+
+    /// Closed-form equilibrium gap: s_e(v) = (d0 + v·T) / √(1 − (v/v_max)⁴).
+    pub fn equilibrium_gap(&self, v: f64) -> f64 {
+        let p = &self.params;
+        (p.d0 + v * p.t) / (1.0 - (v / p.v_max).powi(4)).sqrt()
+    }
+}
+
+impl AccelerationModel for Idm {
+    #[inline(always)]
+    fn acceleration(&self, spacing: f64, v: f64, v_ahead: f64) -> f64 {
+        let p = &self.params;
+        idm_acceleration(
+            p.v_max,
+            p.a_max,
+            p.b,
+            p.d0,
+            p.t,
+            spacing - p.l_veh,
+            v,
+            v_ahead - v,
+        )
+    }
+    #[inline(always)]
+    fn free_acceleration(&self, v: f64) -> f64 {
+        let r = v / self.params.v_max;
+        self.params.a_max * (1.0 - r * r * r * r)
+    }
+    fn length(&self) -> f64 {
+        self.params.l_veh
+    }
+}
+
+impl CarFollowing for Idm {
+    fn dt(&self) -> f64 {
+        self.params.dt
+    }
+    fn standing_spacing(&self) -> f64 {
+        self.params.l_veh + self.params.d0
+    }
+    fn vehicle_length(&self) -> f64 {
+        self.params.l_veh
+    }
+    fn max_speed(&self) -> f64 {
+        self.params.v_max
+    }
+    fn step(&self, p: &mut Platoon, leader: LeaderCommand, _rng: &mut EngineRng) {
+        step_acceleration_model(self, self.params.dt, p, leader);
+    }
+}

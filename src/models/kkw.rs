@@ -1,0 +1,123 @@
+//! Kerner–Klenov–Wolf cellular automaton (Kerner, Klenov & Wolf 2002), paper Section 5.3,
+//! eq. (17)–(20), with a parallel update in steps of 1 s. Positions and speeds are whole numbers
+//! of cells (stored as exact integers in `f64`); [`CarFollowing::length_unit`] is L_cell.
+//! d is the gap in cells, D = L_veh + v·h, so "d > D − L_veh" reads "d > v·h"; the safe speed is
+//! v_s = d (SPEC.md).
+
+use super::params::model_params;
+use super::{CarFollowing, EngineRng, LeaderCommand, Platoon};
+use rand::RngExt;
+
+model_params! {
+    /// KKW parameters in cells and seconds; defaults from the paper's Section 5.3.
+    pub struct KkwParams {
+        /// L_cell, length of one cell
+        l_cell: "m" = 0.5, [0.01, 10.0];
+        /// L_veh, vehicle length
+        l_veh: "cells" = 15.0, [1.0, 1000.0], integer;
+        /// h, synchronized time gap (D = L_veh + v·h)
+        h: "s" = 2.55, [0.0, 20.0];
+        /// a, acceleration (and deceleration) step
+        a: "cells/s²" = 5.0, [1.0, 100.0], integer;
+        /// v_p, speed above which p_c replaces p_a (eq. 19)
+        v_p: "cells/s" = 28.0, [0.0, 1000.0], integer;
+        /// p0, slow-to-start probability at v = 0 (eq. 18)
+        p0: "1" = 0.425, [0.0, 1.0];
+        /// pa, acceleration probability below v_p (eq. 19)
+        pa: "1" = 0.2, [0.0, 1.0];
+        /// pc, acceleration probability at or above v_p (eq. 19)
+        pc: "1" = 0.052, [0.0, 1.0];
+        /// pd, deceleration probability at v > 0 (eq. 18)
+        pd: "1" = 0.08, [0.0, 1.0];
+        /// v_max, maximum speed
+        v_max: "cells/s" = 60.0, [1.0, 1000.0], integer;
+    }
+}
+
+/// KKW with its parameters.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Kkw {
+    pub params: KkwParams,
+}
+
+impl Kkw {
+    pub fn new(params: KkwParams) -> Self {
+        Kkw { params }
+    }
+
+    /// The speed of one follower after Steps 1–2, from its speed `v`, its gap `d` (cells) and
+    /// the speed of the car ahead, with the uniform number `r` of eq. (17).
+    #[inline(always)]
+    pub fn follower_speed(&self, v: f64, d: f64, v_ahead: f64, r: f64) -> f64 {
+        let p = &self.params;
+        let v_s = d;
+        // Step 1: speed adaptation inside the synchronized gap (sgn of eq. 20).
+        let v_c = if d > v * p.h {
+            v + p.a
+        } else {
+            let dv = v_ahead - v;
+            v + p.a
+                * (if dv > 0.0 {
+                    1.0
+                } else if dv < 0.0 {
+                    -1.0
+                } else {
+                    0.0
+                })
+        };
+        let v_tilde = v_c.min(v_s).min(p.v_max).max(0.0);
+        // Step 2: eq. (17)-(19).
+        let p1 = if v == 0.0 { p.p0 } else { p.pd };
+        let p2 = if v < p.v_p { p.pa } else { p.pc };
+        let eta = if r < p1 {
+            -1.0
+        } else if r < p1 + p2 {
+            1.0
+        } else {
+            0.0
+        };
+        let v_hat = (v + p.a).min(p.v_max).min(v_s);
+        (v_tilde + p.a * eta).min(v_hat).max(0.0)
+    }
+}
+
+impl CarFollowing for Kkw {
+    fn dt(&self) -> f64 {
+        1.0
+    }
+    fn length_unit(&self) -> f64 {
+        self.params.l_cell
+    }
+    fn standing_spacing(&self) -> f64 {
+        self.params.l_veh
+    }
+    fn vehicle_length(&self) -> f64 {
+        self.params.l_veh
+    }
+    fn max_speed(&self) -> f64 {
+        self.params.v_max * self.params.l_cell
+    }
+    /// One second: followers from the back (one uniform each), then Step 3 x ← x + v. The leader
+    /// accelerates by a per step up to ⌊target⌋ cells/s (38 km/h → 21 cells/s), or drives at
+    /// the nearest whole speed to an exact (replayed) target.
+    fn step(&self, pl: &mut Platoon, leader: LeaderCommand, rng: &mut EngineRng) {
+        let p = &self.params;
+        let n = pl.x.len();
+        let (x, v) = (&mut pl.x[..n], &mut pl.v[..n]);
+        for k in (1..n).rev() {
+            let d = x[k - 1] - x[k] - p.l_veh;
+            let r = rng.random::<f64>();
+            v[k] = self.follower_speed(v[k], d, v[k - 1], r);
+            x[k] += v[k];
+        }
+        if n > 0 {
+            let v1 = if leader.exact {
+                leader.target.round()
+            } else {
+                (v[0] + p.a).min(p.v_max).min(leader.target.floor())
+            };
+            v[0] = v1.clamp(0.0, p.v_max);
+            x[0] += v[0];
+        }
+    }
+}

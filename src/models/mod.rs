@@ -1,0 +1,453 @@
+//! The paper's eight car-following models, one file each, behind one trait.
+//!
+//! Conventions (SPEC.md): car 1 is the platoon leader and car k+1 follows car k, so index 0 of
+//! every array is the leader. Δv = speed of the car ahead − own speed. *Spacing* is front-to-front
+//! distance (x_ahead − x); *gap* is bumper-to-bumper (spacing − vehicle length); *headway* is the
+//! OVM's name for spacing. Models work in their own length unit (metres, or cells for KKW) and
+//! in seconds; [`CarFollowing::length_unit`] converts to metres.
+//!
+//! Every step is a *parallel* update: each car reacts to the state of the car ahead at the start
+//! of the step. The loops run from the back of the platoon to the front, so the car ahead is
+//! still unchanged when a car is updated and no second buffer is needed.
+
+pub mod fvdm;
+pub mod idm;
+pub mod insensitive;
+pub mod kkw;
+pub mod ovm;
+pub mod params;
+pub mod sdam;
+pub mod two_d_idm;
+
+pub use fvdm::{Fvdm, FvdmParams};
+pub use idm::{Idm, IdmParams};
+pub use insensitive::{Insensitive, InsensitiveParams};
+pub use kkw::{Kkw, KkwParams};
+pub use ovm::{OptimalVelocity, Ovm, OvmParams};
+pub use params::{ParamError, ParamInfo, Params};
+pub use sdam::{Sdam, SdamParams};
+pub use two_d_idm::{TwoDIdm, TwoDIdmParams};
+
+use serde::{Deserialize, Serialize};
+
+/// The random generator of the engine: portable and seeded (`seed_from_u64`).
+pub type EngineRng = rand::rngs::Xoshiro256PlusPlus;
+
+/// State of a platoon in the model's own units. Index 0 is the leader (car 1).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Platoon {
+    /// Front-bumper positions.
+    pub x: Vec<f64>,
+    /// Speeds.
+    pub v: Vec<f64>,
+    /// One model-specific number per driver: 2D-IDM's desired time gap T, the Insensitive
+    /// model's last applied acceleration; unused (zero) for the other models.
+    pub aux: Vec<f64>,
+}
+
+impl Platoon {
+    /// `n` cars at rest, `spacing` apart (front to front), the leader at position 0.
+    pub fn at_rest(n: usize, spacing: f64) -> Self {
+        Platoon {
+            x: (0..n).map(|k| -(k as f64) * spacing).collect(),
+            v: vec![0.0; n],
+            aux: vec![0.0; n],
+        }
+    }
+
+    pub fn len(&self) -> usize {
+        self.x.len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.x.is_empty()
+    }
+}
+
+/// What the leader is told to do in one step (the scenario computes it).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LeaderCommand {
+    /// Target speed in the model's units.
+    pub target: f64,
+    /// `true`: drive exactly at `target` (replay of a measured leader). `false`: accelerate by
+    /// the model's free-road rule but never above `target`, and drop to `target` at once when
+    /// above it (start-up, noise, pulses).
+    pub exact: bool,
+}
+
+/// A car-following model as the engine runs it.
+pub trait CarFollowing: Clone {
+    /// Time step in seconds (0.1 s for the continuous models, τ for SDAM/Newell, 1 s for KKW).
+    fn dt(&self) -> f64;
+    /// Metres per model length unit (1 for SI models, L_cell for KKW).
+    fn length_unit(&self) -> f64 {
+        1.0
+    }
+    /// Front-to-front spacing of cars standing in a jam, in model units.
+    fn standing_spacing(&self) -> f64;
+    /// Spacing below which two cars overlap (a collision), in model units.
+    fn vehicle_length(&self) -> f64;
+    /// Largest speed the model allows, in m/s.
+    fn max_speed(&self) -> f64;
+    /// Sets per-driver state (`aux`) at the start of a run.
+    fn init(&self, _platoon: &mut Platoon, _rng: &mut EngineRng) {}
+    /// Advances the whole platoon by one time step.
+    fn step(&self, platoon: &mut Platoon, leader: LeaderCommand, rng: &mut EngineRng);
+}
+
+/// Deterministic models written as dv/dt = f(spacing, v, v_ahead) (eq. 1), which is what the
+/// linear stability analysis of Section 3 needs.
+pub trait AccelerationModel {
+    /// f(s, v, v_ahead) in m/s², `spacing` front to front in metres.
+    fn acceleration(&self, spacing: f64, v: f64, v_ahead: f64) -> f64;
+    /// Acceleration on an empty road.
+    fn free_acceleration(&self, v: f64) -> f64;
+    /// Vehicle length in metres (spacing − length = gap).
+    fn length(&self) -> f64;
+}
+
+/// Ballistic update over one step with constant acceleration `a`, stopping inside the step
+/// instead of reversing: v ← max(v + a·dt, 0), x ← x + v·dt + ½a·dt² (SPEC.md).
+#[inline(always)]
+pub fn ballistic(x: &mut f64, v: &mut f64, a: f64, dt: f64) {
+    let v_new = *v + a * dt;
+    if v_new >= 0.0 {
+        *x += 0.5 * (*v + v_new) * dt;
+        *v = v_new;
+    } else {
+        // a < 0 here: the car stops after v/|a| seconds, having covered v²/(2|a|).
+        *x += *v * *v / (-2.0 * a);
+        *v = 0.0;
+    }
+}
+
+/// The leader's new speed under `cmd` when its free-road rule would give `v_free`.
+#[inline(always)]
+pub fn leader_speed(v_free: f64, cmd: LeaderCommand) -> f64 {
+    if cmd.exact {
+        cmd.target.max(0.0)
+    } else {
+        v_free.min(cmd.target).max(0.0)
+    }
+}
+
+/// One step of any [`AccelerationModel`]: leader by [`leader_speed`], followers by f, with
+/// [`ballistic`] integration.
+#[inline(always)]
+pub fn step_acceleration_model<M: AccelerationModel>(
+    model: &M,
+    dt: f64,
+    p: &mut Platoon,
+    leader: LeaderCommand,
+) {
+    let n = p.x.len();
+    let (x, v) = (&mut p.x[..n], &mut p.v[..n]);
+    for k in (1..n).rev() {
+        let a = model.acceleration(x[k - 1] - x[k], v[k], v[k - 1]);
+        ballistic(&mut x[k], &mut v[k], a, dt);
+    }
+    if n > 0 {
+        let v0 = v[0];
+        let v1 = leader_speed(v0 + model.free_acceleration(v0) * dt, leader);
+        x[0] += 0.5 * (v0 + v1) * dt;
+        v[0] = v1;
+    }
+}
+
+/// A model and its parameters: what a panel, a CLI call or a saved lab state names.
+/// Serialized as `{"model": "2d-idm", "params": {...}}`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "model", content = "params")]
+pub enum ModelSpec {
+    #[serde(rename = "ovm")]
+    Ovm(OvmParams),
+    #[serde(rename = "fvdm")]
+    Fvdm(FvdmParams),
+    #[serde(rename = "idm")]
+    Idm(IdmParams),
+    /// Newell (2002): SDAM with σ = 0.
+    #[serde(rename = "newell")]
+    Newell(SdamParams),
+    #[serde(rename = "2d-idm")]
+    TwoDIdm(TwoDIdmParams),
+    #[serde(rename = "sdam")]
+    Sdam(SdamParams),
+    #[serde(rename = "kkw")]
+    Kkw(KkwParams),
+    #[serde(rename = "insensitive")]
+    Insensitive(InsensitiveParams),
+}
+
+/// Static facts about a model id.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct ModelInfo {
+    pub id: &'static str,
+    pub name: &'static str,
+    pub source: &'static str,
+    pub stochastic: bool,
+}
+
+/// Every model, in the paper's order: the deterministic ones of Section 3, then Section 5's.
+pub const MODELS: &[ModelInfo] = &[
+    ModelInfo {
+        id: "ovm",
+        name: "Optimal velocity model",
+        source: "Bando et al. 1995; OV function of Helbing & Tilch 1998",
+        stochastic: false,
+    },
+    ModelInfo {
+        id: "fvdm",
+        name: "Full velocity difference model",
+        source: "Jiang, Wu & Zhu 2001",
+        stochastic: false,
+    },
+    ModelInfo {
+        id: "idm",
+        name: "Intelligent driver model",
+        source: "Treiber, Hennecke & Helbing 2000",
+        stochastic: false,
+    },
+    ModelInfo {
+        id: "newell",
+        name: "Newell model",
+        source: "Newell 2002 (SDAM with σ = 0)",
+        stochastic: false,
+    },
+    ModelInfo {
+        id: "2d-idm",
+        name: "2D intelligent driver model",
+        source: "Jiang et al. 2014; paper eq. (11)-(12)",
+        stochastic: true,
+    },
+    ModelInfo {
+        id: "sdam",
+        name: "Stochastic desired acceleration model",
+        source: "Laval, Toth & Zhou 2014; paper eq. (13)-(16)",
+        stochastic: true,
+    },
+    ModelInfo {
+        id: "kkw",
+        name: "Kerner-Klenov-Wolf cellular automaton",
+        source: "Kerner, Klenov & Wolf 2002; paper eq. (17)-(20)",
+        stochastic: true,
+    },
+    ModelInfo {
+        id: "insensitive",
+        name: "Insensitive model",
+        source: "Jiang et al. 2015; paper eq. (21)-(22)",
+        stochastic: true,
+    },
+];
+
+/// Applies `$body` to the typed model inside a [`ModelSpec`], binding it to `$m`.
+#[macro_export]
+macro_rules! with_model {
+    ($spec:expr, $m:ident => $body:expr) => {
+        match $spec {
+            $crate::models::ModelSpec::Ovm(p) => {
+                let $m = $crate::models::Ovm::new(*p);
+                $body
+            }
+            $crate::models::ModelSpec::Fvdm(p) => {
+                let $m = $crate::models::Fvdm::new(*p);
+                $body
+            }
+            $crate::models::ModelSpec::Idm(p) => {
+                let $m = $crate::models::Idm::new(*p);
+                $body
+            }
+            $crate::models::ModelSpec::Newell(p) | $crate::models::ModelSpec::Sdam(p) => {
+                let $m = $crate::models::Sdam::new(*p);
+                $body
+            }
+            $crate::models::ModelSpec::TwoDIdm(p) => {
+                let $m = $crate::models::TwoDIdm::new(*p);
+                $body
+            }
+            $crate::models::ModelSpec::Kkw(p) => {
+                let $m = $crate::models::Kkw::new(*p);
+                $body
+            }
+            $crate::models::ModelSpec::Insensitive(p) => {
+                let $m = $crate::models::Insensitive::new(*p);
+                $body
+            }
+        }
+    };
+}
+
+/// Applies `$body` to the parameter struct inside a [`ModelSpec`] (`&` or `&mut`).
+macro_rules! with_params {
+    ($spec:expr, $p:ident => $body:expr) => {
+        match $spec {
+            ModelSpec::Ovm($p) => $body,
+            ModelSpec::Fvdm($p) => $body,
+            ModelSpec::Idm($p) => $body,
+            ModelSpec::Newell($p) | ModelSpec::Sdam($p) => $body,
+            ModelSpec::TwoDIdm($p) => $body,
+            ModelSpec::Kkw($p) => $body,
+            ModelSpec::Insensitive($p) => $body,
+        }
+    };
+}
+
+fn info_of<P: Params>(_: &P) -> &'static [ParamInfo] {
+    P::INFO
+}
+
+impl ModelSpec {
+    /// The paper's parameters for a model id (`ovm`, `fvdm`, `idm`, `newell`, `2d-idm`, `sdam`,
+    /// `kkw`, `insensitive`).
+    pub fn preset(id: &str) -> Result<ModelSpec, ParamError> {
+        Ok(match id {
+            "ovm" => ModelSpec::Ovm(OvmParams::default()),
+            "fvdm" => ModelSpec::Fvdm(FvdmParams::default()),
+            "idm" => ModelSpec::Idm(IdmParams::default()),
+            "newell" => ModelSpec::Newell(SdamParams::newell()),
+            "2d-idm" => ModelSpec::TwoDIdm(TwoDIdmParams::default()),
+            "sdam" => ModelSpec::Sdam(SdamParams::default()),
+            "kkw" => ModelSpec::Kkw(KkwParams::default()),
+            "insensitive" => ModelSpec::Insensitive(InsensitiveParams::default()),
+            other => {
+                let ids: Vec<&str> = MODELS.iter().map(|m| m.id).collect();
+                return Err(ParamError::new(
+                    "model",
+                    format!("unknown model `{other}`; choose one of {}", ids.join(", ")),
+                ));
+            }
+        })
+    }
+
+    /// The model's command-line id.
+    pub fn id(&self) -> &'static str {
+        match self {
+            ModelSpec::Ovm(_) => "ovm",
+            ModelSpec::Fvdm(_) => "fvdm",
+            ModelSpec::Idm(_) => "idm",
+            ModelSpec::Newell(_) => "newell",
+            ModelSpec::TwoDIdm(_) => "2d-idm",
+            ModelSpec::Sdam(_) => "sdam",
+            ModelSpec::Kkw(_) => "kkw",
+            ModelSpec::Insensitive(_) => "insensitive",
+        }
+    }
+
+    pub fn info(&self) -> &'static ModelInfo {
+        let id = self.id();
+        MODELS
+            .iter()
+            .find(|m| m.id == id)
+            .expect("every id is listed")
+    }
+
+    /// Descriptions of this model's parameters.
+    pub fn param_info(&self) -> &'static [ParamInfo] {
+        with_params!(self, p => info_of(p))
+    }
+
+    /// `(name, value)` for every parameter.
+    pub fn values(&self) -> Vec<(&'static str, f64)> {
+        with_params!(self, p => p.values())
+    }
+
+    pub fn get(&self, name: &str) -> Option<f64> {
+        with_params!(self, p => p.get(name))
+    }
+
+    /// Sets one parameter, refusing unknown names and out-of-range values.
+    pub fn set(&mut self, name: &str, value: f64) -> Result<(), ParamError> {
+        with_params!(self, p => p.set(name, value))
+    }
+
+    /// Checks every parameter (use after deserializing).
+    pub fn validate(&self) -> Result<(), ParamError> {
+        with_params!(self, p => p.validate())?;
+        if let ModelSpec::Insensitive(p) = self {
+            p.check_region()?;
+        }
+        Ok(())
+    }
+
+    /// Time step in seconds.
+    pub fn dt(&self) -> f64 {
+        with_model!(self, m => m.dt())
+    }
+
+    /// Largest speed the model allows, m/s.
+    pub fn max_speed(&self) -> f64 {
+        with_model!(self, m => m.max_speed())
+    }
+
+    /// Whether the model draws random numbers with its current parameters.
+    pub fn is_stochastic(&self) -> bool {
+        match self {
+            ModelSpec::Sdam(p) | ModelSpec::Newell(p) => p.sigma > 0.0,
+            ModelSpec::TwoDIdm(p) => p.p > 0.0,
+            _ => self.info().stochastic,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn every_listed_model_has_a_preset_that_validates() {
+        for m in MODELS {
+            let spec = ModelSpec::preset(m.id).unwrap();
+            assert_eq!(spec.id(), m.id);
+            spec.validate().unwrap();
+            assert!(!spec.param_info().is_empty());
+        }
+    }
+
+    #[test]
+    fn unknown_model_and_parameter_are_named() {
+        let e = ModelSpec::preset("gipps").unwrap_err();
+        assert_eq!(e.parameter, "model");
+        assert!(e.message.contains("gipps") && e.message.contains("2d-idm"));
+        let mut s = ModelSpec::preset("idm").unwrap();
+        let e = s.set("t2", 1.0).unwrap_err();
+        assert_eq!(e.parameter, "t2");
+        assert!(e.message.contains("unknown parameter"), "{e}");
+        let e = s.set("b", -1.0).unwrap_err();
+        assert_eq!(e.parameter, "b");
+        assert!(e.message.contains("outside the allowed range"), "{e}");
+        let e = s.set("b", f64::NAN).unwrap_err();
+        assert!(e.message.contains("not a finite number"), "{e}");
+    }
+
+    #[test]
+    fn spec_round_trips_through_json() {
+        let mut s = ModelSpec::preset("kkw").unwrap();
+        s.set("h", 2.0).unwrap();
+        let j = serde_json::to_string(&s).unwrap();
+        assert!(j.starts_with(r#"{"model":"kkw","params":{"#), "{j}");
+        let back: ModelSpec = serde_json::from_str(&j).unwrap();
+        assert_eq!(back, s);
+        // Missing fields take the paper's values.
+        let partial: ModelSpec =
+            serde_json::from_str(r#"{"model":"2d-idm","params":{"p":0.02}}"#).unwrap();
+        assert_eq!(partial.get("p"), Some(0.02));
+        assert_eq!(partial.get("t1"), Some(0.5));
+    }
+
+    #[test]
+    fn kkw_integer_parameters_refuse_fractions() {
+        let mut s = ModelSpec::preset("kkw").unwrap();
+        let e = s.set("a", 2.5).unwrap_err();
+        assert!(e.message.contains("whole number"), "{e}");
+    }
+
+    #[test]
+    fn ballistic_stops_inside_the_step() {
+        let (mut x, mut v) = (0.0, 1.0);
+        ballistic(&mut x, &mut v, -5.0, 1.0);
+        assert_eq!(v, 0.0);
+        assert!((x - 0.1).abs() < 1e-15);
+        let (mut x, mut v) = (0.0, 1.0);
+        ballistic(&mut x, &mut v, 1.0, 0.5);
+        assert!((v - 1.5).abs() < 1e-15 && (x - 0.625).abs() < 1e-15);
+    }
+}

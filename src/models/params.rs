@@ -1,0 +1,188 @@
+//! Parameter structs with literature defaults, declared once with their units and allowed ranges
+//! so that the CLI (`--set NAME=VALUE`), the page's forms and validation share one description.
+
+use serde::{Deserialize, Serialize};
+use std::fmt;
+
+/// Description of one model parameter: what the forms show and what validation enforces.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct ParamInfo {
+    /// Name as typed in `--set NAME=VALUE` and shown in the page.
+    pub name: &'static str,
+    /// Unit of the stored value (SI unless the model works in cells).
+    pub unit: &'static str,
+    /// Smallest allowed value (inclusive).
+    pub min: f64,
+    /// Largest allowed value (inclusive).
+    pub max: f64,
+    /// The value must be a whole number (KKW's cell quantities).
+    pub integer: bool,
+    /// One line saying what it is, in the paper's words.
+    pub doc: &'static str,
+}
+
+/// A parameter value that was refused, with the reason and the allowed range.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ParamError {
+    /// The parameter's name (or `model`, `scenario.*` for non-model settings).
+    pub parameter: String,
+    /// A sentence saying what is wrong and what is allowed.
+    pub message: String,
+}
+
+impl ParamError {
+    pub fn new(parameter: impl Into<String>, message: impl Into<String>) -> Self {
+        ParamError {
+            parameter: parameter.into(),
+            message: message.into(),
+        }
+    }
+}
+
+impl fmt::Display for ParamError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "parameter `{}`: {}", self.parameter, self.message)
+    }
+}
+
+impl std::error::Error for ParamError {}
+
+impl ParamInfo {
+    /// Checks one value against this description.
+    pub fn check(&self, value: f64) -> Result<(), ParamError> {
+        if !value.is_finite() {
+            return Err(ParamError::new(
+                self.name,
+                format!(
+                    "{value} is not a finite number; allowed range is {} to {} {}",
+                    self.min, self.max, self.unit
+                ),
+            ));
+        }
+        if value < self.min || value > self.max {
+            return Err(ParamError::new(
+                self.name,
+                format!(
+                    "{value} {} is outside the allowed range {} to {} {}",
+                    self.unit, self.min, self.max, self.unit
+                ),
+            ));
+        }
+        if self.integer && value.fract() != 0.0 {
+            return Err(ParamError::new(
+                self.name,
+                format!("{value} must be a whole number of {}", self.unit),
+            ));
+        }
+        Ok(())
+    }
+}
+
+/// Name-based access shared by every parameter struct.
+pub trait Params: Clone + Default + fmt::Debug {
+    /// Every parameter, in display order.
+    const INFO: &'static [ParamInfo];
+    /// The current value of a parameter by name.
+    fn get(&self, name: &str) -> Option<f64>;
+    /// Stores a value without checking it (use [`Params::set`]).
+    fn set_unchecked(&mut self, name: &str, value: f64) -> bool;
+
+    /// Sets a parameter by name, refusing unknown names and values outside the range.
+    fn set(&mut self, name: &str, value: f64) -> Result<(), ParamError> {
+        let info = Self::INFO.iter().find(|p| p.name == name).ok_or_else(|| {
+            let names: Vec<&str> = Self::INFO.iter().map(|p| p.name).collect();
+            ParamError::new(
+                name,
+                format!("unknown parameter; this model has {}", names.join(", ")),
+            )
+        })?;
+        info.check(value)?;
+        self.set_unchecked(name, value);
+        Ok(())
+    }
+
+    /// Checks every value against its range (structs may also arrive through serde).
+    fn validate(&self) -> Result<(), ParamError> {
+        for info in Self::INFO {
+            let value = self.get(info.name).expect("INFO lists only real fields");
+            info.check(value)?;
+        }
+        Ok(())
+    }
+
+    /// `(name, value)` pairs in display order.
+    fn values(&self) -> Vec<(&'static str, f64)> {
+        Self::INFO
+            .iter()
+            .map(|p| {
+                (
+                    p.name,
+                    self.get(p.name).expect("INFO lists only real fields"),
+                )
+            })
+            .collect()
+    }
+}
+
+/// Declares a parameter struct: fields (all `f64`), defaults, units, ranges and docs in one place.
+macro_rules! model_params {
+    (
+        $(#[$meta:meta])*
+        pub struct $name:ident {
+            $(
+                #[doc = $doc:literal]
+                $field:ident : $unit:literal = $default:expr, [$min:expr, $max:expr] $(, $int:ident)?;
+            )*
+        }
+    ) => {
+        $(#[$meta])*
+        #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+        #[serde(default, deny_unknown_fields)]
+        pub struct $name {
+            $(
+                #[doc = $doc]
+                #[doc = concat!("Unit: ", $unit, ".")]
+                pub $field: f64,
+            )*
+        }
+
+        impl Default for $name {
+            fn default() -> Self {
+                $name { $($field: $default,)* }
+            }
+        }
+
+        impl $crate::models::params::Params for $name {
+            const INFO: &'static [$crate::models::params::ParamInfo] = &[
+                $(
+                    $crate::models::params::ParamInfo {
+                        name: stringify!($field),
+                        unit: $unit,
+                        min: $min,
+                        max: $max,
+                        integer: model_params!(@int $($int)?),
+                        doc: $doc.trim_ascii(),
+                    },
+                )*
+            ];
+
+            fn get(&self, name: &str) -> Option<f64> {
+                match name {
+                    $(stringify!($field) => Some(self.$field),)*
+                    _ => None,
+                }
+            }
+
+            fn set_unchecked(&mut self, name: &str, value: f64) -> bool {
+                match name {
+                    $(stringify!($field) => { self.$field = value; true })*
+                    _ => false,
+                }
+            }
+        }
+    };
+    (@int integer) => { true };
+    (@int) => { false };
+}
+
+pub(crate) use model_params;

@@ -1,0 +1,102 @@
+//! 2D intelligent driver model (Jiang et al. 2014), paper eq. (11)–(12): the IDM with a desired
+//! time gap T that every driver redraws as T1 + r·T2 (r uniform in [0, 1)) with probability p in
+//! each step. Each driver starts with its own draw. `Platoon::aux` holds each driver's T.
+
+use super::idm::idm_acceleration;
+use super::params::model_params;
+use super::{ballistic, leader_speed, CarFollowing, EngineRng, LeaderCommand, Platoon};
+use rand::RngExt;
+
+model_params! {
+    /// 2D-IDM parameters; defaults from the paper's Section 5.1.
+    pub struct TwoDIdmParams {
+        /// v_max, desired (maximum) speed: 120 km/h
+        v_max: "m/s" = 120.0 / 3.6, [0.5, 100.0];
+        /// a_max, maximum acceleration
+        a_max: "m/s²" = 0.6, [0.01, 10.0];
+        /// b, comfortable deceleration
+        b: "m/s²" = 2.0, [0.01, 20.0];
+        /// d0, jam gap
+        d0: "m" = 1.5, [0.0, 20.0];
+        /// T1, smallest desired time gap
+        t1: "s" = 0.5, [0.0, 10.0];
+        /// T2, range of the desired time gap (T = T1 + r·T2)
+        t2: "s" = 1.9, [0.0, 10.0];
+        /// p, probability per step of redrawing T (eq. 12)
+        p: "1" = 0.015, [0.0, 1.0];
+        /// L_veh, vehicle length
+        l_veh: "m" = 5.0, [0.5, 30.0];
+        /// Δt, time step
+        dt: "s" = 0.1, [0.001, 1.0];
+    }
+}
+
+/// 2D-IDM with its parameters.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TwoDIdm {
+    pub params: TwoDIdmParams,
+}
+
+impl TwoDIdm {
+    pub fn new(params: TwoDIdmParams) -> Self {
+        TwoDIdm { params }
+    }
+
+    #[inline(always)]
+    fn draw_t(&self, rng: &mut EngineRng) -> f64 {
+        self.params.t1 + rng.random::<f64>() * self.params.t2
+    }
+}
+
+impl CarFollowing for TwoDIdm {
+    fn dt(&self) -> f64 {
+        self.params.dt
+    }
+    fn standing_spacing(&self) -> f64 {
+        self.params.l_veh + self.params.d0
+    }
+    fn vehicle_length(&self) -> f64 {
+        self.params.l_veh
+    }
+    fn max_speed(&self) -> f64 {
+        self.params.v_max
+    }
+    /// Draws every driver's initial T, leader first.
+    fn init(&self, p: &mut Platoon, rng: &mut EngineRng) {
+        for t in p.aux.iter_mut() {
+            *t = self.draw_t(rng);
+        }
+    }
+    /// One step: accelerations from T(t), then T(t+Δt) by eq. (12). Random numbers are drawn
+    /// per follower from the back of the platoon to the front: one uniform for the redraw test,
+    /// and one more for r when it fires.
+    fn step(&self, pl: &mut Platoon, leader: LeaderCommand, rng: &mut EngineRng) {
+        let p = &self.params;
+        let n = pl.x.len();
+        let (x, v, tgap) = (&mut pl.x[..n], &mut pl.v[..n], &mut pl.aux[..n]);
+        for k in (1..n).rev() {
+            let gap = x[k - 1] - x[k] - p.l_veh;
+            let a = idm_acceleration(
+                p.v_max,
+                p.a_max,
+                p.b,
+                p.d0,
+                tgap[k],
+                gap,
+                v[k],
+                v[k - 1] - v[k],
+            );
+            ballistic(&mut x[k], &mut v[k], a, p.dt);
+            if rng.random::<f64>() < p.p {
+                tgap[k] = self.draw_t(rng);
+            }
+        }
+        if n > 0 {
+            let v0 = v[0];
+            let r = v0 / p.v_max;
+            let v1 = leader_speed(v0 + p.a_max * (1.0 - r * r * r * r) * p.dt, leader);
+            x[0] += 0.5 * (v0 + v1) * p.dt;
+            v[0] = v1;
+        }
+    }
+}
