@@ -1,1 +1,67 @@
-//! (being written)
+//! The paper's analysis as pure functions over slices (no dependency on `sim`):
+//!
+//! - [`fit`]: the exponential fit y = a·exp(−x/x0) + y0 of Figure 4(b), and the paper's merged
+//!   fit [`PAPER_FIT`] (a = −10.4, x0 = 94.29, y0 = 10.56, in m/s);
+//! - [`errors`]: RMSE (eq. 23) and RMSPE (eq. 24) of a simulated std curve against field data,
+//!   per seed and for the seed-mean curve (Table 1);
+//!
+//! Curves are indexed by car: element 0 is car 1, the platoon leader (SPEC.md). Standard
+//! deviations of speed are in m/s. Every function checks its input and returns an
+//! [`AnalysisError`] that says what is wrong and where, instead of panicking.
+
+pub mod errors;
+pub mod fit;
+
+pub use errors::{
+    errors, paper_reference, rmse, rmspe, score_seeds, CurveErrors, MeanSd, SeedScore,
+};
+pub use fit::{fit_exponential, ExpCurve, ExpFit, FitError, PAPER_FIT};
+
+use std::fmt;
+
+/// Why an analysis could not be done. The message names the argument, car or point at fault.
+#[derive(Debug, Clone, PartialEq)]
+pub enum AnalysisError {
+    /// The input data are unusable as given (too short, mismatched, not finite, constant, ...).
+    Input(String),
+    /// The exponential fit found no curvature: the best x0 runs off to the scan bound.
+    NoCurvature(String),
+    /// The problem has no solution for these data or parameters (no equilibrium, ...).
+    NoSolution(String),
+}
+
+impl AnalysisError {
+    /// The human-readable message.
+    pub fn message(&self) -> &str {
+        match self {
+            AnalysisError::Input(m)
+            | AnalysisError::NoCurvature(m)
+            | AnalysisError::NoSolution(m) => m,
+        }
+    }
+}
+
+impl fmt::Display for AnalysisError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.message())
+    }
+}
+
+impl std::error::Error for AnalysisError {}
+
+/// Checks that every value of `values` is finite; `what` names the series in the message and
+/// `label` turns an index into a position (e.g. "car 3", "point 7").
+pub(crate) fn check_finite(
+    values: &[f64],
+    what: &str,
+    label: impl Fn(usize) -> String,
+) -> Result<(), AnalysisError> {
+    match values.iter().position(|v| !v.is_finite()) {
+        Some(i) => Err(AnalysisError::Input(format!(
+            "{what} at {} is {}, not a finite number",
+            label(i),
+            values[i]
+        ))),
+        None => Ok(()),
+    }
+}
