@@ -4,6 +4,8 @@
 //!   fit [`PAPER_FIT`] (a = −10.4, x0 = 94.29, y0 = 10.56, in m/s);
 //! - [`errors`]: RMSE (eq. 23) and RMSPE (eq. 24) of a simulated std curve against field data,
 //!   per seed and for the seed-mean curve (Table 1);
+//! - [`stability`]: the linear string stability of Section 3 for any deterministic model:
+//!   equilibrium spacing, partial derivatives, |H(jω)| of eq. (10) and ‖H‖∞;
 //!
 //! Curves are indexed by car: element 0 is car 1, the platoon leader (SPEC.md). Standard
 //! deviations of speed are in m/s. Every function checks its input and returns an
@@ -11,11 +13,16 @@
 
 pub mod errors;
 pub mod fit;
+pub mod stability;
 
 pub use errors::{
     errors, paper_reference, rmse, rmspe, score_seeds, CurveErrors, MeanSd, SeedScore,
 };
 pub use fit::{fit_exponential, ExpCurve, ExpFit, FitError, PAPER_FIT};
+pub use stability::{
+    equilibrium_spacing, partial_derivatives, stability, stability_on, transfer_magnitude,
+    FrequencyGrid, Stability,
+};
 
 use std::fmt;
 
