@@ -34,6 +34,7 @@ model_params! {
 
 /// Eq. (11) for one car: `gap` bumper to bumper, `dv` = v_ahead − v, `t` the time gap.
 #[inline(always)]
+#[allow(clippy::too_many_arguments)] // eq. (11)'s symbols, in the paper's order
 pub fn idm_acceleration(
     v_max: f64,
     a_max: f64,

@@ -14,6 +14,7 @@ pub mod fvdm;
 pub mod idm;
 pub mod insensitive;
 pub mod kkw;
+pub mod math;
 pub mod ovm;
 pub mod params;
 pub mod sdam;
@@ -41,8 +42,10 @@ pub struct Platoon {
     /// Speeds.
     pub v: Vec<f64>,
     /// One model-specific number per driver: 2D-IDM's desired time gap T, the Insensitive
-    /// model's last applied acceleration; unused (zero) for the other models.
+    /// model's last applied acceleration, the OVM/FVDM/IDM's acceleration in the current step.
     pub aux: Vec<f64>,
+    /// A second per-driver number: 2D-IDM's steps left until the driver next redraws T.
+    pub aux2: Vec<f64>,
 }
 
 impl Platoon {
@@ -52,6 +55,7 @@ impl Platoon {
             x: (0..n).map(|k| -(k as f64) * spacing).collect(),
             v: vec![0.0; n],
             aux: vec![0.0; n],
+            aux2: vec![0.0; n],
         }
     }
 
@@ -111,14 +115,13 @@ pub trait AccelerationModel {
 #[inline(always)]
 pub fn ballistic(x: &mut f64, v: &mut f64, a: f64, dt: f64) {
     let v_new = *v + a * dt;
-    if v_new >= 0.0 {
-        *x += 0.5 * (*v + v_new) * dt;
-        *v = v_new;
-    } else {
-        // a < 0 here: the car stops after v/|a| seconds, having covered v²/(2|a|).
-        *x += *v * *v / (-2.0 * a);
-        *v = 0.0;
-    }
+    // When v_new < 0, a < 0: the car stops after v/|a| seconds, having covered v²/(2|a|).
+    // Both distances are computed and one selected (branch-free, so loops vectorize).
+    let moving = 0.5 * (*v + v_new) * dt;
+    let stopping = *v * *v / (-2.0 * a);
+    let go = v_new >= 0.0;
+    *x += if go { moving } else { stopping };
+    *v = if go { v_new } else { 0.0 };
 }
 
 /// The leader's new speed under `cmd` when its free-road rule would give `v_free`.
@@ -132,7 +135,8 @@ pub fn leader_speed(v_free: f64, cmd: LeaderCommand) -> f64 {
 }
 
 /// One step of any [`AccelerationModel`]: leader by [`leader_speed`], followers by f, with
-/// [`ballistic`] integration.
+/// [`ballistic`] integration. Two passes over the followers — all accelerations from the state
+/// at the start of the step (stored in `aux`), then the moves — so both loops vectorize.
 #[inline(always)]
 pub fn step_acceleration_model<M: AccelerationModel>(
     model: &M,
@@ -141,17 +145,20 @@ pub fn step_acceleration_model<M: AccelerationModel>(
     leader: LeaderCommand,
 ) {
     let n = p.x.len();
-    let (x, v) = (&mut p.x[..n], &mut p.v[..n]);
-    for k in (1..n).rev() {
-        let a = model.acceleration(x[k - 1] - x[k], v[k], v[k - 1]);
-        ballistic(&mut x[k], &mut v[k], a, dt);
+    if n == 0 {
+        return;
     }
-    if n > 0 {
-        let v0 = v[0];
-        let v1 = leader_speed(v0 + model.free_acceleration(v0) * dt, leader);
-        x[0] += 0.5 * (v0 + v1) * dt;
-        v[0] = v1;
+    let (x, v, acc) = (&mut p.x[..n], &mut p.v[..n], &mut p.aux[..n]);
+    for k in 1..n {
+        acc[k] = model.acceleration(x[k - 1] - x[k], v[k], v[k - 1]);
     }
+    for k in 1..n {
+        ballistic(&mut x[k], &mut v[k], acc[k], dt);
+    }
+    let v0 = v[0];
+    let v1 = leader_speed(v0 + model.free_acceleration(v0) * dt, leader);
+    x[0] += 0.5 * (v0 + v1) * dt;
+    v[0] = v1;
 }
 
 /// A model and its parameters: what a panel, a CLI call or a saved lab state names.

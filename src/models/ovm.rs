@@ -2,6 +2,7 @@
 //! function of Helbing & Tilch (1998) on the headway Δx (front-to-front spacing):
 //! V(Δx) = V1 + V2·tanh(C1·(Δx − l_c) − C2). Parameters as in Jiang et al. (2014) (SPEC.md).
 
+use super::math::tanh;
 use super::params::model_params;
 use super::{
     step_acceleration_model, AccelerationModel, CarFollowing, EngineRng, LeaderCommand, Platoon,
@@ -54,17 +55,6 @@ impl OptimalVelocity {
     pub fn max_speed(&self) -> f64 {
         self.v1 + self.v2
     }
-}
-
-/// tanh(x) = e/(e + 2) with e = expm1(2x): one `libm::expm1`, portable (bit-identical on
-/// wasm32) and accurate to a few ulp for every x; |x| > 20 saturates to ±1 as tanh does in f64.
-#[inline(always)]
-pub fn tanh(x: f64) -> f64 {
-    if x.abs() > 20.0 {
-        return x.signum();
-    }
-    let e = libm::expm1(2.0 * x);
-    e / (e + 2.0)
 }
 
 /// OVM with its parameters.
@@ -122,18 +112,6 @@ impl CarFollowing for Ovm {
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn fast_tanh_matches_libm() {
-        let mut worst: f64 = 0.0;
-        let mut x = -25.0;
-        while x < 25.0 {
-            let (a, b) = (tanh(x), libm::tanh(x));
-            worst = worst.max((a - b).abs() / b.abs().max(1e-300));
-            x += 0.000731;
-        }
-        assert!(worst < 1e-14, "worst relative error {worst}");
-    }
 
     #[test]
     fn standing_headway_is_where_v_vanishes() {

@@ -1,6 +1,10 @@
 //! 2D intelligent driver model (Jiang et al. 2014), paper eq. (11)–(12): the IDM with a desired
 //! time gap T that every driver redraws as T1 + r·T2 (r uniform in [0, 1)) with probability p in
 //! each step. Each driver starts with its own draw. `Platoon::aux` holds each driver's T.
+//!
+//! Instead of a uniform number per driver per step for the redraw test, each driver draws the
+//! number of steps until its next redraw from the geometric distribution with parameter p
+//! (`Platoon::aux2` counts it down): the same Bernoulli process, with ~1/p fewer draws.
 
 use super::idm::idm_acceleration;
 use super::params::model_params;
@@ -46,6 +50,21 @@ impl TwoDIdm {
     fn draw_t(&self, rng: &mut EngineRng) -> f64 {
         self.params.t1 + rng.random::<f64>() * self.params.t2
     }
+
+    /// Steps until the next redraw, G ~ Geometric(p) on {1, 2, ...}: G = ⌊ln U / ln(1 − p)⌋ + 1
+    /// with U uniform in (0, 1]; infinite when p = 0.
+    #[inline]
+    fn draw_wait(&self, rng: &mut EngineRng) -> f64 {
+        let p = self.params.p;
+        if p <= 0.0 {
+            return f64::INFINITY;
+        }
+        if p >= 1.0 {
+            return 1.0;
+        }
+        let u = 1.0 - rng.random::<f64>();
+        (libm::log(u) / libm::log1p(-p)).floor() + 1.0
+    }
 }
 
 impl CarFollowing for TwoDIdm {
@@ -61,19 +80,20 @@ impl CarFollowing for TwoDIdm {
     fn max_speed(&self) -> f64 {
         self.params.v_max
     }
-    /// Draws every driver's initial T, leader first.
+    /// Draws every driver's initial T and wait until the first redraw, leader first.
     fn init(&self, p: &mut Platoon, rng: &mut EngineRng) {
-        for t in p.aux.iter_mut() {
+        for (t, wait) in p.aux.iter_mut().zip(p.aux2.iter_mut()) {
             *t = self.draw_t(rng);
+            *wait = self.draw_wait(rng);
         }
     }
-    /// One step: accelerations from T(t), then T(t+Δt) by eq. (12). Random numbers are drawn
-    /// per follower from the back of the platoon to the front: one uniform for the redraw test,
-    /// and one more for r when it fires.
+    /// One step: accelerations from T(t), then T(t+Δt) by eq. (12). Followers are updated from
+    /// the back of the platoon to the front; a driver whose wait runs out draws r and a new wait.
     fn step(&self, pl: &mut Platoon, leader: LeaderCommand, rng: &mut EngineRng) {
         let p = &self.params;
         let n = pl.x.len();
-        let (x, v, tgap) = (&mut pl.x[..n], &mut pl.v[..n], &mut pl.aux[..n]);
+        let (x, v) = (&mut pl.x[..n], &mut pl.v[..n]);
+        let (tgap, wait) = (&mut pl.aux[..n], &mut pl.aux2[..n]);
         for k in (1..n).rev() {
             let gap = x[k - 1] - x[k] - p.l_veh;
             let a = idm_acceleration(
@@ -87,8 +107,10 @@ impl CarFollowing for TwoDIdm {
                 v[k - 1] - v[k],
             );
             ballistic(&mut x[k], &mut v[k], a, p.dt);
-            if rng.random::<f64>() < p.p {
+            wait[k] -= 1.0;
+            if wait[k] <= 0.0 {
                 tgap[k] = self.draw_t(rng);
+                wait[k] = self.draw_wait(rng);
             }
         }
         if n > 0 {

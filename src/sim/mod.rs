@@ -1,1 +1,19 @@
+//! Platoon runs: the paper's scenario (Section 5), leader perturbations, the integrator loop,
+//! the recorder (online std over the window, decimated trajectories, collisions) and ensembles.
+
+pub mod ensemble;
+pub mod run;
 pub mod scenario;
+
+pub use ensemble::{mean_and_sd, run_ensemble, seeds, Ensemble};
+pub use run::{run, Collision, NonFinite, RunResult, Simulation, Trace, Trajectories};
+pub use scenario::{Perturbation, Scenario};
+
+/// The benchmark workload: the paper's 95-car, 1500 s scenario with the std recorder on and no
+/// trajectories. The CLI's `bench` and the page's benchmark time runs of it.
+pub fn bench_scenario() -> Scenario {
+    Scenario {
+        trajectory_interval: 0.0,
+        ..Scenario::default()
+    }
+}

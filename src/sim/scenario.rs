@@ -1,1 +1,342 @@
+//! The paper's platoon set-up (Section 5) and the leader perturbations SPEC.md adds for Figure 7.
 
+use crate::models::EngineRng;
+use crate::models::{LeaderCommand, ModelSpec, ParamError};
+use rand::SeedableRng;
+use rand_distr::{Distribution, StandardNormal};
+use serde::{Deserialize, Serialize};
+
+/// Largest platoon a scenario accepts.
+pub const MAX_VEHICLES: usize = 100_000;
+/// Largest run length in seconds (about 11.6 days of traffic).
+pub const MAX_DURATION: f64 = 1.0e6;
+/// Largest number of vehicle-updates one run may ask for (≈ 100 s of native compute).
+pub const MAX_VEHICLE_UPDATES: f64 = 1.0e10;
+/// Largest number of recorded (sample, car) cells in trajectories plus traces.
+pub const MAX_RECORDED_CELLS: f64 = 2.0e7;
+
+/// What disturbs the leader once it has started (off by default; SPEC.md "Figure 7").
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
+#[serde(tag = "kind", rename_all = "kebab-case")]
+pub enum Perturbation {
+    /// The leader holds v_l exactly.
+    #[default]
+    None,
+    /// Ornstein–Uhlenbeck noise u(t) on the leader's target speed v_l + u, with stationary s.d.
+    /// `sd` (m/s) and correlation time `correlation_time` (s), started at u(0) = 0 and advanced
+    /// with the exact discretisation u ← u·e^{−Δt/θ} + sd·√(1 − e^{−2Δt/θ})·N(0, 1).
+    OrnsteinUhlenbeck { sd: f64, correlation_time: f64 },
+    /// One triangular dip of the target speed: from `start` (s) over `duration` (s), down by
+    /// `depth` (m/s) at the middle and back.
+    Pulse {
+        start: f64,
+        depth: f64,
+        duration: f64,
+    },
+    /// Replay of a measured leader speed series (m/s, one value every `dt` s) from time
+    /// `start` (s): before it the leader accelerates freely towards `speeds[0]`; from it the
+    /// leader drives exactly at the linearly interpolated series, and holds the last value.
+    Replay {
+        dt: f64,
+        speeds: Vec<f64>,
+        start: f64,
+    },
+}
+
+/// A platoon run's set-up. `Default` is the paper's Section 5 scenario.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct Scenario {
+    /// N, cars in the platoon including the leader (car 1).
+    pub n_vehicles: usize,
+    /// v_l, the leader's cruise speed in m/s (38 km/h in the paper).
+    pub leader_speed: f64,
+    /// Run length in s.
+    pub duration: f64,
+    /// Std window [start, end] in s: speeds at step times inside it are sampled.
+    pub window: (f64, f64),
+    /// Leader perturbation.
+    pub perturbation: Perturbation,
+    /// Interval of the decimated trajectories in s (0 = keep none). Rounded to whole steps.
+    pub trajectory_interval: f64,
+    /// Cars (1-based) whose speed and spacing are recorded at every step (Figure 8).
+    pub trace_cars: Vec<usize>,
+}
+
+impl Default for Scenario {
+    fn default() -> Self {
+        Scenario {
+            n_vehicles: 95,
+            leader_speed: 38.0 / 3.6,
+            duration: 1500.0,
+            window: (300.0, 1500.0),
+            perturbation: Perturbation::None,
+            trajectory_interval: 1.0,
+            trace_cars: Vec::new(),
+        }
+    }
+}
+
+fn bad(parameter: &str, message: String) -> ParamError {
+    ParamError::new(format!("scenario.{parameter}"), message)
+}
+
+fn finite_in(
+    parameter: &str,
+    value: f64,
+    min: f64,
+    max: f64,
+    unit: &str,
+) -> Result<(), ParamError> {
+    if !value.is_finite() || value < min || value > max {
+        return Err(bad(
+            parameter,
+            format!("{value} {unit} is outside the allowed range {min} to {max} {unit}"),
+        ));
+    }
+    Ok(())
+}
+
+impl Scenario {
+    /// Number of model steps the run takes with time step `dt`.
+    pub fn steps(&self, dt: f64) -> usize {
+        (self.duration / dt + 1e-9).floor() as usize
+    }
+
+    /// Checks the scenario against the model that will run it; the error names the setting
+    /// (`scenario.n_vehicles`, `scenario.window`, ...) and the allowed range.
+    pub fn validate(&self, spec: &ModelSpec) -> Result<(), ParamError> {
+        let dt = spec.dt();
+        let n = self.n_vehicles;
+        if n == 0 || n > MAX_VEHICLES {
+            return Err(bad(
+                "n_vehicles",
+                format!("{n} cars is outside the allowed range 1 to {MAX_VEHICLES}"),
+            ));
+        }
+        let v_max = spec.max_speed();
+        if !self.leader_speed.is_finite() || self.leader_speed <= 0.0 || self.leader_speed > v_max {
+            return Err(bad(
+                "leader_speed",
+                format!(
+                    "{} m/s ({:.1} km/h) is outside the allowed range: above 0 and at most the {} model's v_max {:.3} m/s ({:.1} km/h)",
+                    self.leader_speed,
+                    self.leader_speed * 3.6,
+                    spec.id(),
+                    v_max,
+                    v_max * 3.6
+                ),
+            ));
+        }
+        finite_in("duration", self.duration, dt, MAX_DURATION, "s").map_err(|e| {
+            bad(
+                "duration",
+                format!("{} (the model's time step is {dt} s)", e.message),
+            )
+        })?;
+        let (a, b) = self.window;
+        if !(a.is_finite() && b.is_finite() && a >= 0.0 && b <= self.duration && b - a >= dt) {
+            return Err(bad(
+                "window",
+                format!(
+                    "{a}:{b} s must lie inside the run 0:{} s, start before end, and span at least one time step ({dt} s)",
+                    self.duration
+                ),
+            ));
+        }
+        let steps = self.steps(dt) as f64;
+        let updates = steps * n as f64;
+        if updates > MAX_VEHICLE_UPDATES {
+            return Err(bad(
+                "duration",
+                format!(
+                    "{n} cars for {} s is {updates:.3e} vehicle-updates; at most {MAX_VEHICLE_UPDATES:.0e} per run",
+                    self.duration
+                ),
+            ));
+        }
+        if !(self.trajectory_interval == 0.0
+            || (self.trajectory_interval.is_finite() && self.trajectory_interval > 0.0))
+        {
+            return Err(bad(
+                "trajectory_interval",
+                format!(
+                    "{} s must be 0 (no trajectories) or a positive number of seconds",
+                    self.trajectory_interval
+                ),
+            ));
+        }
+        for &car in &self.trace_cars {
+            if car == 0 || car > n {
+                return Err(bad(
+                    "trace_cars",
+                    format!("car {car} is not in the platoon (cars are numbered 1 to {n})"),
+                ));
+            }
+        }
+        let cells = self.trajectory_samples(dt) as f64 * n as f64
+            + (steps + 1.0) * self.trace_cars.len() as f64;
+        if cells > MAX_RECORDED_CELLS {
+            return Err(bad(
+                "trajectory_interval",
+                format!(
+                    "recording {cells:.3e} samples is more than the {MAX_RECORDED_CELLS:.0e} allowed; use a longer interval or fewer traced cars"
+                ),
+            ));
+        }
+        self.perturbation.validate()
+    }
+
+    /// Steps between two trajectory samples (0 = none).
+    pub fn trajectory_stride(&self, dt: f64) -> usize {
+        if self.trajectory_interval <= 0.0 {
+            0
+        } else {
+            ((self.trajectory_interval / dt).round() as usize).max(1)
+        }
+    }
+
+    /// Number of trajectory samples, the initial state included.
+    pub fn trajectory_samples(&self, dt: f64) -> usize {
+        match self.trajectory_stride(dt) {
+            0 => 0,
+            s => self.steps(dt) / s + 1,
+        }
+    }
+}
+
+impl Perturbation {
+    fn validate(&self) -> Result<(), ParamError> {
+        match self {
+            Perturbation::None => Ok(()),
+            Perturbation::OrnsteinUhlenbeck {
+                sd,
+                correlation_time,
+            } => {
+                finite_in("perturbation.sd", *sd, 0.0, 20.0, "m/s")?;
+                finite_in(
+                    "perturbation.correlation_time",
+                    *correlation_time,
+                    0.01,
+                    1.0e5,
+                    "s",
+                )
+            }
+            Perturbation::Pulse {
+                start,
+                depth,
+                duration,
+            } => {
+                finite_in("perturbation.start", *start, 0.0, MAX_DURATION, "s")?;
+                finite_in("perturbation.depth", *depth, 0.0, 100.0, "m/s")?;
+                finite_in("perturbation.duration", *duration, 0.01, MAX_DURATION, "s")
+            }
+            Perturbation::Replay { dt, speeds, start } => {
+                finite_in("perturbation.dt", *dt, 0.001, 100.0, "s")?;
+                finite_in("perturbation.start", *start, 0.0, MAX_DURATION, "s")?;
+                if speeds.is_empty() {
+                    return Err(bad(
+                        "perturbation.speeds",
+                        "the replayed speed series is empty".into(),
+                    ));
+                }
+                if let Some((i, v)) = speeds
+                    .iter()
+                    .enumerate()
+                    .find(|(_, v)| !(v.is_finite() && **v >= 0.0 && **v <= 100.0))
+                {
+                    return Err(bad(
+                        "perturbation.speeds",
+                        format!("sample {i} is {v} m/s; speeds must be finite, 0 to 100 m/s"),
+                    ));
+                }
+                Ok(())
+            }
+        }
+    }
+}
+
+/// Turns the scenario's leader into a [`LeaderCommand`] per step, in model units.
+/// The OU noise has its own random stream, seeded from the run seed, so that switching the
+/// noise on does not change the drivers' random numbers.
+#[derive(Debug, Clone)]
+pub(crate) struct LeaderDriver {
+    v_l: f64,
+    perturbation: Perturbation,
+    unit: f64,
+    ou: f64,
+    ou_decay: f64,
+    ou_kick: f64,
+    rng: EngineRng,
+}
+
+/// Offset mixed into the run seed for the leader's noise stream.
+const LEADER_STREAM: u64 = 0x6C65_6164_6572_5F31; // "leader_1"
+
+impl LeaderDriver {
+    pub(crate) fn new(scenario: &Scenario, dt: f64, unit: f64, seed: u64) -> Self {
+        let (ou_decay, ou_kick) = match scenario.perturbation {
+            Perturbation::OrnsteinUhlenbeck {
+                sd,
+                correlation_time,
+            } => {
+                let decay = libm::exp(-dt / correlation_time);
+                (decay, sd * (1.0 - decay * decay).max(0.0).sqrt())
+            }
+            _ => (0.0, 0.0),
+        };
+        LeaderDriver {
+            v_l: scenario.leader_speed,
+            perturbation: scenario.perturbation.clone(),
+            unit,
+            ou: 0.0,
+            ou_decay,
+            ou_kick,
+            rng: EngineRng::seed_from_u64(seed ^ LEADER_STREAM),
+        }
+    }
+
+    /// The command for the step that ends at time `t` (s).
+    pub(crate) fn command(&mut self, t: f64) -> LeaderCommand {
+        let (target, exact) = match &self.perturbation {
+            Perturbation::None => (self.v_l, false),
+            Perturbation::OrnsteinUhlenbeck { .. } => {
+                let z: f64 = StandardNormal.sample(&mut self.rng);
+                self.ou = self.ou * self.ou_decay + self.ou_kick * z;
+                ((self.v_l + self.ou).max(0.0), false)
+            }
+            Perturbation::Pulse {
+                start,
+                depth,
+                duration,
+            } => {
+                let u = (t - start) / duration;
+                let dip = if (0.0..=1.0).contains(&u) {
+                    depth * (1.0 - (2.0 * u - 1.0).abs())
+                } else {
+                    0.0
+                };
+                ((self.v_l - dip).max(0.0), false)
+            }
+            Perturbation::Replay { dt, speeds, start } => {
+                if t < *start {
+                    (speeds[0], false)
+                } else {
+                    let s = (t - start) / dt;
+                    let i = s.floor() as usize;
+                    let v = if i + 1 >= speeds.len() {
+                        speeds[speeds.len() - 1]
+                    } else {
+                        let f = s - i as f64;
+                        speeds[i] * (1.0 - f) + speeds[i + 1] * f
+                    };
+                    (v, true)
+                }
+            }
+        };
+        LeaderCommand {
+            target: target / self.unit,
+            exact,
+        }
+    }
+}

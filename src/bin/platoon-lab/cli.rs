@@ -1,0 +1,402 @@
+//! Argument parsing (clap) and the commands. Each command returns a JSON value (printed with
+//! `--json`) and a human-readable text.
+
+use clap::{Args, Parser, Subcommand};
+use platoon_lab::models::{ModelSpec, MODELS};
+use platoon_lab::sim::{self, Perturbation, Scenario};
+use serde_json::{json, Value};
+use std::io::Write;
+use std::process::ExitCode;
+use std::time::Instant;
+
+#[derive(Parser)]
+#[command(
+    name = "platoon-lab",
+    version,
+    about = "Car-following platoons and the concave growth of traffic oscillations (Tian et al.)"
+)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Run one platoon and write its decimated trajectories (t, car, x, v, spacing) as CSV.
+    Simulate {
+        #[command(flatten)]
+        run: RunArgs,
+        /// Seed of the run.
+        #[arg(long, default_value_t = 1)]
+        seed: u64,
+        /// Trajectory sampling interval, s.
+        #[arg(long, default_value_t = 1.0)]
+        interval: f64,
+        /// CSV file to write.
+        #[arg(long)]
+        out: Option<String>,
+        #[arg(long)]
+        json: bool,
+    },
+    /// The per-car std-of-speed curve over K seeds (mean and s.d. over seeds).
+    Std {
+        #[command(flatten)]
+        run: RunArgs,
+        /// Number of seeds.
+        #[arg(long, default_value_t = 20)]
+        seeds: usize,
+        /// First seed (the seeds are BASE, BASE+1, ...).
+        #[arg(long = "seed", default_value_t = 1)]
+        base_seed: u64,
+        #[arg(long)]
+        json: bool,
+    },
+    /// Vehicle-updates per second of every model on one core (the paper's 95-car scenario).
+    Bench {
+        /// Seconds of measurement per model.
+        #[arg(long, default_value_t = 1.0)]
+        seconds: f64,
+        #[arg(long)]
+        json: bool,
+    },
+    /// List the models and their parameters (with units and allowed ranges).
+    Models {
+        #[arg(long)]
+        json: bool,
+    },
+}
+
+/// The model and scenario options shared by the run commands.
+#[derive(Args, Clone)]
+struct RunArgs {
+    /// Model id: ovm, fvdm, idm, newell, 2d-idm, sdam, kkw, insensitive.
+    #[arg(long)]
+    model: String,
+    /// Number of cars, leader included.
+    #[arg(long, default_value_t = 95)]
+    n: usize,
+    /// Leader cruise speed v_l, km/h.
+    #[arg(long = "vl-kmh", default_value_t = 38.0)]
+    vl_kmh: f64,
+    /// Run length, s.
+    #[arg(long, default_value_t = 1500.0)]
+    duration: f64,
+    /// Std window START:END, s.
+    #[arg(long, default_value = "300:1500")]
+    window: String,
+    /// Set a model parameter, NAME=VALUE (repeatable; see `platoon-lab models`).
+    #[arg(long = "set")]
+    set: Vec<String>,
+    /// Ornstein-Uhlenbeck noise on the leader's target speed: SD (m/s),CORRELATION_TIME (s).
+    #[arg(long = "leader-noise")]
+    leader_noise: Option<String>,
+    /// One deceleration pulse of the leader: START (s),DEPTH (m/s),DURATION (s).
+    #[arg(long)]
+    pulse: Option<String>,
+}
+
+/// A failed command: the message for stderr.
+struct CliError(String);
+
+impl<E: std::fmt::Display> From<E> for CliError {
+    fn from(e: E) -> Self {
+        CliError(e.to_string())
+    }
+}
+
+fn numbers(option: &str, text: &str, sep: char, count: usize) -> Result<Vec<f64>, CliError> {
+    let parts: Vec<&str> = text.split(sep).collect();
+    if parts.len() != count {
+        return Err(CliError(format!(
+            "--{option} {text}: expected {count} numbers separated by '{sep}'"
+        )));
+    }
+    parts
+        .iter()
+        .enumerate()
+        .map(|(i, p)| {
+            p.trim().parse::<f64>().map_err(|_| {
+                CliError(format!(
+                    "--{option} {text}: value {} (`{p}`) is not a number",
+                    i + 1
+                ))
+            })
+        })
+        .collect()
+}
+
+impl RunArgs {
+    fn spec(&self) -> Result<ModelSpec, CliError> {
+        let mut spec = ModelSpec::preset(&self.model)?;
+        for s in &self.set {
+            let (name, value) = s
+                .split_once('=')
+                .ok_or_else(|| CliError(format!("--set {s}: expected NAME=VALUE")))?;
+            let v: f64 = value
+                .trim()
+                .parse()
+                .map_err(|_| CliError(format!("--set {s}: `{value}` is not a number")))?;
+            spec.set(name.trim(), v)?;
+        }
+        Ok(spec)
+    }
+
+    fn scenario(&self) -> Result<Scenario, CliError> {
+        let w = numbers("window", &self.window, ':', 2)?;
+        let perturbation = match (&self.leader_noise, &self.pulse) {
+            (Some(_), Some(_)) => {
+                return Err(CliError(
+                    "--leader-noise and --pulse cannot be combined".into(),
+                ))
+            }
+            (Some(s), None) => {
+                let v = numbers("leader-noise", s, ',', 2)?;
+                Perturbation::OrnsteinUhlenbeck {
+                    sd: v[0],
+                    correlation_time: v[1],
+                }
+            }
+            (None, Some(s)) => {
+                let v = numbers("pulse", s, ',', 3)?;
+                Perturbation::Pulse {
+                    start: v[0],
+                    depth: v[1],
+                    duration: v[2],
+                }
+            }
+            (None, None) => Perturbation::None,
+        };
+        Ok(Scenario {
+            n_vehicles: self.n,
+            leader_speed: self.vl_kmh / 3.6,
+            duration: self.duration,
+            window: (w[0], w[1]),
+            perturbation,
+            trajectory_interval: 0.0,
+            trace_cars: Vec::new(),
+        })
+    }
+}
+
+pub fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let (json_out, result) = match cli.command {
+        Command::Simulate {
+            run,
+            seed,
+            interval,
+            out,
+            json,
+        } => (json, simulate(&run, seed, interval, out.as_deref())),
+        Command::Std {
+            run,
+            seeds,
+            base_seed,
+            json,
+        } => (json, std_curve(&run, seeds, base_seed)),
+        Command::Bench { seconds, json } => (json, bench(seconds)),
+        Command::Models { json } => (json, models()),
+    };
+    match result {
+        Ok((value, text)) => {
+            let mut stdout = std::io::stdout().lock();
+            let written = if json_out {
+                writeln!(
+                    stdout,
+                    "{}",
+                    serde_json::to_string(&value).unwrap_or_default()
+                )
+            } else {
+                writeln!(stdout, "{text}")
+            };
+            if written.is_err() {
+                return ExitCode::from(1);
+            }
+            ExitCode::SUCCESS
+        }
+        Err(CliError(msg)) => {
+            eprintln!("platoon-lab: error: {msg}");
+            ExitCode::from(2)
+        }
+    }
+}
+
+type Outcome = Result<(Value, String), CliError>;
+
+fn fmt_opt_f64(v: f64) -> Value {
+    if v.is_finite() {
+        json!(v)
+    } else {
+        Value::Null
+    }
+}
+
+fn simulate(args: &RunArgs, seed: u64, interval: f64, out: Option<&str>) -> Outcome {
+    let spec = args.spec()?;
+    let scenario = Scenario {
+        trajectory_interval: if out.is_some() { interval } else { 0.0 },
+        ..args.scenario()?
+    };
+    let t0 = Instant::now();
+    let r = sim::run(&spec, &scenario, seed)?;
+    let elapsed = t0.elapsed().as_secs_f64();
+    if let Some(path) = out {
+        write_trajectories_csv(path, &r.trajectories)?;
+    }
+    let value = json!({
+        "model": r.model,
+        "seed": r.seed,
+        "cars": r.cars,
+        "dt": r.dt,
+        "steps": r.steps,
+        "vehicle_updates": r.vehicle_updates(),
+        "elapsed_s": elapsed,
+        "window": [r.window.0, r.window.1],
+        "window_samples": r.window_samples,
+        "min_spacing": fmt_opt_f64(r.min_spacing),
+        "min_gap": fmt_opt_f64(r.min_gap),
+        "collisions": r.collisions,
+        "first_collision": r.first_collision,
+        "non_finite": r.non_finite,
+        "std_speed": r.std_speed,
+        "out": out,
+    });
+    let mut text = format!(
+        "{} seed {}: {} cars, {} steps of {} s in {:.3} s\nmin spacing {:.3} m, min gap {:.3} m, collisions {}\n",
+        r.model, r.seed, r.cars, r.steps, r.dt, elapsed, r.min_spacing, r.min_gap, r.collisions
+    );
+    if let Some(c) = r.first_collision {
+        text += &format!(
+            "first collision: car {} behind car {} at t = {:.1} s, gap {:.3} m\n",
+            c.car,
+            c.car - 1,
+            c.time,
+            c.gap
+        );
+    }
+    if let Some(nf) = r.non_finite {
+        text += &format!(
+            "run stopped: non-finite state of car {} at t = {:.1} s\n",
+            nf.car, nf.time
+        );
+    }
+    text += &format!(
+        "std of speed (m/s), car 1..{}: {}",
+        r.cars,
+        short_curve(&r.std_speed)
+    );
+    if let Some(p) = out {
+        text += &format!("\ntrajectories written to {p}");
+    }
+    Ok((value, text))
+}
+
+fn write_trajectories_csv(path: &str, tr: &sim::Trajectories) -> Result<(), CliError> {
+    let file = std::fs::File::create(path).map_err(|e| CliError(format!("{path}: {e}")))?;
+    let mut w = std::io::BufWriter::new(file);
+    let io = |e: std::io::Error| CliError(format!("{path}: {e}"));
+    writeln!(w, "t,car,x,v,spacing").map_err(io)?;
+    for (s, t) in tr.t.iter().enumerate() {
+        for car in 0..tr.cars {
+            let i = s * tr.cars + car;
+            let sp = tr.spacing[i];
+            if sp.is_finite() {
+                writeln!(w, "{t},{},{},{},{sp}", car + 1, tr.x[i], tr.v[i]).map_err(io)?;
+            } else {
+                writeln!(w, "{t},{},{},{},", car + 1, tr.x[i], tr.v[i]).map_err(io)?;
+            }
+        }
+    }
+    w.flush().map_err(io)
+}
+
+fn short_curve(c: &[f64]) -> String {
+    let pick: Vec<String> = c
+        .iter()
+        .enumerate()
+        .filter(|(i, _)| *i == 0 || (i + 1) % 10 == 0 || *i + 1 == c.len())
+        .map(|(i, v)| format!("{}:{:.3}", i + 1, v))
+        .collect();
+    pick.join(" ")
+}
+
+fn std_curve(args: &RunArgs, k: usize, base: u64) -> Outcome {
+    let spec = args.spec()?;
+    let scenario = args.scenario()?;
+    if k == 0 {
+        return Err(CliError("--seeds must be at least 1".into()));
+    }
+    let e = sim::run_ensemble(&spec, &scenario, &sim::seeds(base, k))?;
+    let cars: Vec<usize> = (1..=e.mean.len()).collect();
+    let value = json!({
+        "model": e.model,
+        "seeds": e.seeds,
+        "window": [scenario.window.0, scenario.window.1],
+        "cars": cars,
+        "mean": e.mean,
+        "sd": e.sd,
+        "collisions": e.collisions,
+        "min_spacing": fmt_opt_f64(e.min_spacing),
+    });
+    let mut text = format!(
+        "{} over {} seeds; car, mean std (m/s), sd over seeds\n",
+        e.model, k
+    );
+    for (i, (m, s)) in e.mean.iter().zip(&e.sd).enumerate() {
+        text += &format!("{:>4} {:.4} {:.4}\n", i + 1, m, s);
+    }
+    Ok((value, text.trim_end().to_string()))
+}
+
+/// Vehicle-updates per second of one model on the paper's scenario (no trajectories).
+fn bench(seconds: f64) -> Outcome {
+    let mut results = Vec::new();
+    let mut text =
+        String::from("model        vehicle-updates/s (95 cars, 1500 s, std recorder on)\n");
+    for m in MODELS {
+        let spec = ModelSpec::preset(m.id)?;
+        let scenario = sim::bench_scenario();
+        let mut updates = 0u64;
+        let mut seed = 1;
+        let t0 = Instant::now();
+        // At least two runs, then until the time budget is used.
+        while seed <= 2 || t0.elapsed().as_secs_f64() < seconds {
+            let r = sim::run(&spec, &scenario, seed)?;
+            updates += r.vehicle_updates();
+            seed += 1;
+        }
+        let rate = updates as f64 / t0.elapsed().as_secs_f64();
+        text += &format!("{:<12} {:>8.1} M\n", m.id, rate / 1e6);
+        results.push(json!({"model": m.id, "vehicle_updates_per_s": rate}));
+    }
+    Ok((json!({ "results": results }), text.trim_end().to_string()))
+}
+
+fn models() -> Outcome {
+    let mut list = Vec::new();
+    let mut text = String::new();
+    for m in MODELS {
+        let spec = ModelSpec::preset(m.id)?;
+        let params: Vec<Value> = spec
+            .param_info()
+            .iter()
+            .map(|p| {
+                json!({"name": p.name, "value": spec.get(p.name), "unit": p.unit, "min": p.min, "max": p.max, "integer": p.integer, "doc": p.doc})
+            })
+            .collect();
+        text += &format!("{} — {} ({})\n", m.id, m.name, m.source);
+        for p in spec.param_info() {
+            text += &format!(
+                "    {:<12} {:>10.4} {:<9} [{}, {}]  {}\n",
+                p.name,
+                spec.get(p.name).unwrap_or(f64::NAN),
+                p.unit,
+                p.min,
+                p.max,
+                p.doc
+            );
+        }
+        list.push(json!({"id": m.id, "name": m.name, "source": m.source, "stochastic": m.stochastic, "dt": spec.dt(), "params": params}));
+    }
+    Ok((json!({ "models": list }), text.trim_end().to_string()))
+}

@@ -1,0 +1,14 @@
+//! The native command line: batch runs, the paper's reproduction, stability, benchmarks and
+//! NGSIM import over the same core as the web page. Every command takes `--json` and then prints
+//! one JSON document on stdout; errors go to stderr with a non-zero exit status.
+
+#[cfg(not(target_arch = "wasm32"))]
+mod cli;
+
+#[cfg(not(target_arch = "wasm32"))]
+fn main() -> std::process::ExitCode {
+    cli::main()
+}
+
+#[cfg(target_arch = "wasm32")]
+fn main() {}

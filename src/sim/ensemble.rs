@@ -1,0 +1,96 @@
+//! Runs over several seeds: per-car mean and s.d. of the std-of-speed curve.
+
+use super::run::{run, RunResult};
+use super::scenario::Scenario;
+use crate::models::{ModelSpec, ParamError};
+use serde::Serialize;
+
+/// The seeds of a K-seed ensemble starting at `base`: base, base+1, ..., base+K−1.
+pub fn seeds(base: u64, k: usize) -> Vec<u64> {
+    (0..k as u64).map(|i| base.wrapping_add(i)).collect()
+}
+
+/// Std curves of one model over several seeds.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Ensemble {
+    pub model: &'static str,
+    pub seeds: Vec<u64>,
+    /// One std-of-speed curve per seed (m/s, car 1 first).
+    pub curves: Vec<Vec<f64>>,
+    /// Per-car mean over seeds.
+    pub mean: Vec<f64>,
+    /// Per-car sample s.d. over seeds (divides by K − 1; 0 for a single seed).
+    pub sd: Vec<f64>,
+    /// Collisions per seed.
+    pub collisions: Vec<usize>,
+    /// Smallest spacing over all seeds, m.
+    pub min_spacing: f64,
+    /// The full result of the first seed (trajectories, traces); the other seeds keep only
+    /// their curves.
+    pub first: RunResult,
+}
+
+/// Runs `spec` on `scenario` for every seed. Trajectories and traces are recorded for the first
+/// seed only.
+pub fn run_ensemble(
+    spec: &ModelSpec,
+    scenario: &Scenario,
+    seeds: &[u64],
+) -> Result<Ensemble, ParamError> {
+    let Some((&first_seed, rest)) = seeds.split_first() else {
+        return Err(ParamError::new("seeds", "at least one seed is needed"));
+    };
+    let first = run(spec, scenario, first_seed)?;
+    let lean = Scenario {
+        trajectory_interval: 0.0,
+        trace_cars: Vec::new(),
+        ..scenario.clone()
+    };
+    let mut curves = vec![first.std_speed.clone()];
+    let mut collisions = vec![first.collisions];
+    let mut min_spacing = first.min_spacing;
+    for &seed in rest {
+        let r = run(spec, &lean, seed)?;
+        collisions.push(r.collisions);
+        min_spacing = min_spacing.min(r.min_spacing);
+        curves.push(r.std_speed);
+    }
+    let (mean, sd) = mean_and_sd(&curves);
+    Ok(Ensemble {
+        model: spec.id(),
+        seeds: seeds.to_vec(),
+        curves,
+        mean,
+        sd,
+        collisions,
+        min_spacing,
+        first,
+    })
+}
+
+/// Per-index mean and sample s.d. (K − 1) of equally long curves.
+pub fn mean_and_sd(curves: &[Vec<f64>]) -> (Vec<f64>, Vec<f64>) {
+    let k = curves.len();
+    let n = curves.first().map_or(0, |c| c.len());
+    let mut mean = vec![0.0; n];
+    let mut sd = vec![0.0; n];
+    if k == 0 {
+        return (mean, sd);
+    }
+    for c in curves {
+        for (m, v) in mean.iter_mut().zip(c) {
+            *m += v / k as f64;
+        }
+    }
+    if k > 1 {
+        for c in curves {
+            for ((s, v), m) in sd.iter_mut().zip(c).zip(&mean) {
+                *s += (v - m) * (v - m);
+            }
+        }
+        for s in &mut sd {
+            *s = (*s / (k - 1) as f64).sqrt();
+        }
+    }
+    (mean, sd)
+}

@@ -1,0 +1,425 @@
+//! One platoon run: the integrator loop and the recorder.
+//!
+//! A run is a pure function of (model spec, scenario, seed). The drivers' random numbers come
+//! from one `Xoshiro256PlusPlus` stream per run, `seed_from_u64(seed)`, consumed car by car from
+//! the back of the platoon to the front in every step (see each model's `step`); the leader's
+//! noise has a second stream (see `LeaderDriver`).
+
+use super::scenario::{LeaderDriver, Scenario};
+use crate::models::{CarFollowing, EngineRng, ModelSpec, ParamError, Platoon};
+use crate::with_model;
+use rand::SeedableRng;
+use serde::Serialize;
+
+/// A collision: a follower's spacing fell below the vehicle length (negative gap).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Collision {
+    /// Time of the step after which the overlap was seen, s.
+    pub time: f64,
+    /// The follower (1-based car number; its leader is `car − 1`).
+    pub car: usize,
+    /// Gap at that moment, m (negative).
+    pub gap: f64,
+}
+
+/// A non-finite position or speed: reported, and the run stopped there.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct NonFinite {
+    pub time: f64,
+    pub car: usize,
+}
+
+/// Decimated trajectories in SI units. `x`, `v`, `spacing` are row-major:
+/// index `[sample * cars + car]`, car 0 being the leader (car 1), whose spacing is NaN (none).
+#[derive(Debug, Clone, PartialEq, Serialize, Default)]
+pub struct Trajectories {
+    /// Sampling interval, s.
+    pub interval: f64,
+    pub cars: usize,
+    /// Sample times, s.
+    pub t: Vec<f64>,
+    /// Front-bumper positions, m.
+    pub x: Vec<f64>,
+    /// Speeds, m/s.
+    pub v: Vec<f64>,
+    /// Front-to-front spacing to the car ahead, m.
+    pub spacing: Vec<f64>,
+}
+
+impl Trajectories {
+    pub fn samples(&self) -> usize {
+        self.t.len()
+    }
+}
+
+/// Every-step record of one car (Figure 8: speed–spacing plane and speed series).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Trace {
+    /// 1-based car number.
+    pub car: usize,
+    pub t: Vec<f64>,
+    /// Speed of this car, m/s.
+    pub v: Vec<f64>,
+    /// Speed of the car ahead, m/s (NaN for the leader).
+    pub v_ahead: Vec<f64>,
+    /// Spacing to the car ahead, m (NaN for the leader).
+    pub spacing: Vec<f64>,
+}
+
+/// What a run reports.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct RunResult {
+    pub model: &'static str,
+    pub seed: u64,
+    /// Model time step, s.
+    pub dt: f64,
+    pub steps: usize,
+    pub cars: usize,
+    pub window: (f64, f64),
+    /// Speed samples per car inside the window.
+    pub window_samples: usize,
+    /// Population s.d. of each car's speed over the window, m/s (car 1 first).
+    pub std_speed: Vec<f64>,
+    /// Mean speed of each car over the window, m/s.
+    pub mean_speed: Vec<f64>,
+    /// Smallest front-to-front spacing of any follower during the run, m.
+    pub min_spacing: f64,
+    /// Smallest gap (spacing − vehicle length) of any follower during the run, m.
+    pub min_gap: f64,
+    /// Number of times a follower went from a non-negative to a negative gap.
+    pub collisions: usize,
+    pub first_collision: Option<Collision>,
+    pub non_finite: Option<NonFinite>,
+    pub trajectories: Trajectories,
+    pub traces: Vec<Trace>,
+}
+
+impl RunResult {
+    /// Vehicle-updates the run performed.
+    pub fn vehicle_updates(&self) -> u64 {
+        self.steps as u64 * self.cars as u64
+    }
+}
+
+/// Online per-car speed statistics over the window, shifted by each car's first sample so that
+/// the sums stay accurate even when the s.d. is 1e-11 of the mean.
+struct WindowStats {
+    shift: Vec<f64>,
+    s1: Vec<f64>,
+    s2: Vec<f64>,
+    count: usize,
+}
+
+struct Recorder {
+    unit: f64,
+    length: f64,
+    window: (f64, f64),
+    stats: WindowStats,
+    min_spacing: f64,
+    overlapping: Vec<bool>,
+    collisions: usize,
+    first_collision: Option<Collision>,
+    non_finite: Option<NonFinite>,
+    stride: usize,
+    traj: Trajectories,
+    traces: Vec<Trace>,
+}
+
+impl Recorder {
+    fn new(scenario: &Scenario, dt: f64, unit: f64, length: f64) -> Self {
+        let n = scenario.n_vehicles;
+        let stride = scenario.trajectory_stride(dt);
+        let samples = scenario.trajectory_samples(dt);
+        let steps = scenario.steps(dt);
+        Recorder {
+            unit,
+            length,
+            window: scenario.window,
+            stats: WindowStats {
+                shift: vec![0.0; n],
+                s1: vec![0.0; n],
+                s2: vec![0.0; n],
+                count: 0,
+            },
+            min_spacing: f64::INFINITY,
+            overlapping: vec![false; n],
+            collisions: 0,
+            first_collision: None,
+            non_finite: None,
+            stride,
+            traj: Trajectories {
+                interval: stride as f64 * dt,
+                cars: n,
+                t: Vec::with_capacity(samples),
+                x: Vec::with_capacity(samples * n),
+                v: Vec::with_capacity(samples * n),
+                spacing: Vec::with_capacity(samples * n),
+            },
+            traces: scenario
+                .trace_cars
+                .iter()
+                .map(|&car| Trace {
+                    car,
+                    t: Vec::with_capacity(steps + 1),
+                    v: Vec::with_capacity(steps + 1),
+                    v_ahead: Vec::with_capacity(steps + 1),
+                    spacing: Vec::with_capacity(steps + 1),
+                })
+                .collect(),
+        }
+    }
+
+    /// Observes the state after step `step` (time `t`). Returns `false` when the state is not
+    /// finite and the run must stop.
+    #[inline]
+    fn observe(&mut self, step: usize, t: f64, p: &Platoon) -> bool {
+        let n = p.x.len();
+        let (x, v) = (&p.x[..n], &p.v[..n]);
+        let u = self.unit;
+        // Spacing, collisions and a finiteness check in one pass.
+        let mut finite_sum = v[0] + x[0];
+        let mut min_spacing = self.min_spacing;
+        for k in 1..n {
+            let s = (x[k - 1] - x[k]) * u;
+            finite_sum += v[k] + x[k];
+            min_spacing = min_spacing.min(s);
+            // A nanometre of slack: a car stopped exactly at the jam spacing is no collision.
+            let overlap = s < self.length - 1e-9;
+            if overlap != self.overlapping[k] {
+                self.overlapping[k] = overlap;
+                if overlap {
+                    self.collisions += 1;
+                    if self.first_collision.is_none() {
+                        self.first_collision = Some(Collision {
+                            time: t,
+                            car: k + 1,
+                            gap: s - self.length,
+                        });
+                    }
+                }
+            }
+        }
+        self.min_spacing = min_spacing;
+        if !finite_sum.is_finite() {
+            let car = (0..n)
+                .find(|&k| !(x[k].is_finite() && v[k].is_finite()))
+                .unwrap_or(0);
+            self.non_finite = Some(NonFinite {
+                time: t,
+                car: car + 1,
+            });
+            return false;
+        }
+        // Window statistics at full resolution.
+        let eps = 1e-9;
+        if t >= self.window.0 - eps && t <= self.window.1 + eps {
+            let st = &mut self.stats;
+            if st.count == 0 {
+                for (s, vk) in st.shift.iter_mut().zip(v) {
+                    *s = vk * u;
+                }
+            }
+            let (shift, s1, s2) = (&st.shift[..n], &mut st.s1[..n], &mut st.s2[..n]);
+            for k in 0..n {
+                let d = v[k] * u - shift[k];
+                s1[k] += d;
+                s2[k] += d * d;
+            }
+            st.count += 1;
+        }
+        if self.stride > 0 && step % self.stride == 0 {
+            let tr = &mut self.traj;
+            tr.t.push(t);
+            tr.x.extend(x.iter().map(|xi| xi * u));
+            tr.v.extend(v.iter().map(|vi| vi * u));
+            tr.spacing.push(f64::NAN);
+            tr.spacing.extend((1..n).map(|k| (x[k - 1] - x[k]) * u));
+        }
+        for tr in &mut self.traces {
+            let k = tr.car - 1;
+            tr.t.push(t);
+            tr.v.push(v[k] * u);
+            if k == 0 {
+                tr.v_ahead.push(f64::NAN);
+                tr.spacing.push(f64::NAN);
+            } else {
+                tr.v_ahead.push(v[k - 1] * u);
+                tr.spacing.push((x[k - 1] - x[k]) * u);
+            }
+        }
+        true
+    }
+}
+
+/// A run in progress, advanced in slices so that a caller (the page's worker) can report
+/// progress between them.
+pub struct Simulation {
+    inner: Box<dyn Stepper>,
+}
+
+trait Stepper {
+    fn advance(&mut self, max_steps: usize) -> usize;
+    fn step_index(&self) -> usize;
+    fn total_steps(&self) -> usize;
+    fn finished(&self) -> bool;
+    fn finish(self: Box<Self>) -> RunResult;
+}
+
+struct Runner<M: CarFollowing> {
+    model: M,
+    model_id: &'static str,
+    seed: u64,
+    scenario_window: (f64, f64),
+    platoon: Platoon,
+    rng: EngineRng,
+    leader: LeaderDriver,
+    recorder: Recorder,
+    step: usize,
+    steps: usize,
+    stopped: bool,
+}
+
+impl<M: CarFollowing + 'static> Runner<M> {
+    fn new(model: M, model_id: &'static str, scenario: &Scenario, seed: u64) -> Self {
+        let dt = model.dt();
+        let unit = model.length_unit();
+        let mut platoon = Platoon::at_rest(scenario.n_vehicles, model.standing_spacing());
+        let mut rng = EngineRng::seed_from_u64(seed);
+        model.init(&mut platoon, &mut rng);
+        let mut recorder = Recorder::new(scenario, dt, unit, model.vehicle_length() * unit);
+        let stopped = !recorder.observe(0, 0.0, &platoon);
+        Runner {
+            leader: LeaderDriver::new(scenario, dt, unit, seed),
+            model,
+            model_id,
+            seed,
+            scenario_window: scenario.window,
+            platoon,
+            rng,
+            recorder,
+            step: 0,
+            steps: scenario.steps(dt),
+            stopped,
+        }
+    }
+}
+
+impl<M: CarFollowing> Stepper for Runner<M> {
+    fn advance(&mut self, max_steps: usize) -> usize {
+        let dt = self.model.dt();
+        let end = self.steps.min(self.step.saturating_add(max_steps));
+        let start = self.step;
+        while self.step < end && !self.stopped {
+            let step = self.step + 1;
+            let t = step as f64 * dt;
+            let cmd = self.leader.command(t);
+            self.model.step(&mut self.platoon, cmd, &mut self.rng);
+            self.stopped = !self.recorder.observe(step, t, &self.platoon);
+            self.step = step;
+        }
+        self.step - start
+    }
+    fn step_index(&self) -> usize {
+        self.step
+    }
+    fn total_steps(&self) -> usize {
+        self.steps
+    }
+    fn finished(&self) -> bool {
+        self.stopped || self.step >= self.steps
+    }
+    fn finish(self: Box<Self>) -> RunResult {
+        let r = self.recorder;
+        let st = &r.stats;
+        let n = st.shift.len();
+        let c = st.count.max(1) as f64;
+        let (mut std_speed, mut mean_speed) = (Vec::with_capacity(n), Vec::with_capacity(n));
+        for k in 0..n {
+            let m = st.s1[k] / c;
+            std_speed.push(if st.count == 0 {
+                f64::NAN
+            } else {
+                (st.s2[k] / c - m * m).max(0.0).sqrt()
+            });
+            mean_speed.push(if st.count == 0 {
+                f64::NAN
+            } else {
+                st.shift[k] + m
+            });
+        }
+        let min_spacing = if n > 1 { r.min_spacing } else { f64::NAN };
+        RunResult {
+            model: self.model_id,
+            seed: self.seed,
+            dt: self.model.dt(),
+            steps: self.step,
+            cars: n,
+            window: self.scenario_window,
+            window_samples: st.count,
+            std_speed,
+            mean_speed,
+            min_spacing,
+            min_gap: min_spacing - r.length,
+            collisions: r.collisions,
+            first_collision: r.first_collision,
+            non_finite: r.non_finite,
+            trajectories: r.traj,
+            traces: r.traces,
+        }
+    }
+}
+
+impl Simulation {
+    /// Validates the model and scenario and sets the platoon at rest at the model's standing
+    /// spacing (the leader at x = 0). Errors name the parameter and its allowed range.
+    pub fn new(spec: &ModelSpec, scenario: &Scenario, seed: u64) -> Result<Self, ParamError> {
+        spec.validate()?;
+        scenario.validate(spec)?;
+        let id = spec.id();
+        let inner: Box<dyn Stepper> =
+            with_model!(spec, m => Box::new(Runner::new(m, id, scenario, seed)));
+        Ok(Simulation { inner })
+    }
+
+    /// Runs up to `max_steps` more steps; returns how many were run.
+    pub fn advance(&mut self, max_steps: usize) -> usize {
+        self.inner.advance(max_steps)
+    }
+
+    /// Fraction of the run done, 0 to 1.
+    pub fn progress(&self) -> f64 {
+        let total = self.inner.total_steps().max(1);
+        if self.inner.finished() {
+            1.0
+        } else {
+            self.inner.step_index() as f64 / total as f64
+        }
+    }
+
+    pub fn is_finished(&self) -> bool {
+        self.inner.finished()
+    }
+
+    /// Runs what is left and returns the result.
+    pub fn finish(mut self) -> RunResult {
+        while !self.inner.finished() {
+            self.inner.advance(usize::MAX);
+        }
+        self.inner.finish()
+    }
+}
+
+/// Runs one platoon to the end: a pure function of (model spec, scenario, seed).
+///
+/// ```
+/// use platoon_lab::models::ModelSpec;
+/// use platoon_lab::sim::{run, Scenario};
+/// let spec = ModelSpec::preset("2d-idm").unwrap();
+/// let scenario = Scenario { n_vehicles: 10, duration: 200.0, window: (100.0, 200.0), ..Scenario::default() };
+/// let r = run(&spec, &scenario, 7).unwrap();
+/// assert_eq!(r.std_speed.len(), 10);
+/// assert_eq!(r.collisions, 0);
+/// ```
+pub fn run(spec: &ModelSpec, scenario: &Scenario, seed: u64) -> Result<RunResult, ParamError> {
+    Ok(Simulation::new(spec, scenario, seed)?.finish())
+}
