@@ -385,6 +385,17 @@ impl ModelSpec {
         with_model!(self, m => m.max_speed())
     }
 
+    /// The model as dv/dt = f(spacing, v, v_ahead) for the linear stability analysis: the OVM,
+    /// FVDM and IDM; `None` for the others (delay, cellular or stochastic models).
+    pub fn acceleration_model(&self) -> Option<Box<dyn AccelerationModel>> {
+        match self {
+            ModelSpec::Ovm(p) => Some(Box::new(Ovm::new(*p))),
+            ModelSpec::Fvdm(p) => Some(Box::new(Fvdm::new(*p))),
+            ModelSpec::Idm(p) => Some(Box::new(Idm::new(*p))),
+            _ => None,
+        }
+    }
+
     /// Whether the model draws random numbers with its current parameters.
     pub fn is_stochastic(&self) -> bool {
         match self {

@@ -7,7 +7,7 @@ pub mod scenario;
 
 pub use ensemble::{mean_and_sd, run_ensemble, seeds, Ensemble};
 pub use run::{run, Collision, NonFinite, RunResult, Simulation, Trace, Trajectories};
-pub use scenario::{Perturbation, Scenario};
+pub use scenario::{Perturbation, Scenario, Start};
 
 /// The benchmark workload: the paper's 95-car, 1500 s scenario with the std recorder on and no
 /// trajectories. The CLI's `bench` and the page's benchmark time runs of it.

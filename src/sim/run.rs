@@ -5,7 +5,7 @@
 //! the back of the platoon to the front in every step (see each model's `step`); the leader's
 //! noise has a second stream (see `LeaderDriver`).
 
-use super::scenario::{LeaderDriver, Scenario};
+use super::scenario::{LeaderDriver, Scenario, Start};
 use crate::models::{CarFollowing, EngineRng, ModelSpec, ParamError, Platoon};
 use crate::with_model;
 use rand::SeedableRng;
@@ -283,7 +283,14 @@ impl<M: CarFollowing + 'static> Runner<M> {
     fn new(model: M, model_id: &'static str, scenario: &Scenario, seed: u64) -> Self {
         let dt = model.dt();
         let unit = model.length_unit();
-        let mut platoon = Platoon::at_rest(scenario.n_vehicles, model.standing_spacing());
+        let mut platoon = match scenario.start {
+            Start::Standstill => Platoon::at_rest(scenario.n_vehicles, model.standing_spacing()),
+            Start::Moving { speed, spacing } => {
+                let mut p = Platoon::at_rest(scenario.n_vehicles, spacing / unit);
+                p.v.fill(speed / unit);
+                p
+            }
+        };
         let mut rng = EngineRng::seed_from_u64(seed);
         model.init(&mut platoon, &mut rng);
         let mut recorder = Recorder::new(scenario, dt, unit, model.vehicle_length() * unit);
@@ -370,8 +377,8 @@ impl<M: CarFollowing> Stepper for Runner<M> {
 }
 
 impl Simulation {
-    /// Validates the model and scenario and sets the platoon at rest at the model's standing
-    /// spacing (the leader at x = 0). Errors name the parameter and its allowed range.
+    /// Validates the model and scenario and sets the platoon up as `scenario.start` says (the
+    /// leader at x = 0). Errors name the parameter and its allowed range.
     pub fn new(spec: &ModelSpec, scenario: &Scenario, seed: u64) -> Result<Self, ParamError> {
         spec.validate()?;
         scenario.validate(spec)?;

@@ -43,6 +43,18 @@ pub enum Perturbation {
     },
 }
 
+/// How the platoon starts.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, Default)]
+#[serde(tag = "kind", rename_all = "kebab-case")]
+pub enum Start {
+    /// All cars at rest at the model's standing spacing (the paper's Section 5).
+    #[default]
+    Standstill,
+    /// All cars moving at `speed` (m/s), `spacing` (m, front to front) apart: a steady platoon
+    /// when `spacing` is the model's equilibrium spacing for `speed`.
+    Moving { speed: f64, spacing: f64 },
+}
+
 /// A platoon run's set-up. `Default` is the paper's Section 5 scenario.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
@@ -55,6 +67,8 @@ pub struct Scenario {
     pub duration: f64,
     /// Std window [start, end] in s: speeds at step times inside it are sampled.
     pub window: (f64, f64),
+    /// How the platoon starts.
+    pub start: Start,
     /// Leader perturbation.
     pub perturbation: Perturbation,
     /// Interval of the decimated trajectories in s (0 = keep none). Rounded to whole steps.
@@ -70,6 +84,7 @@ impl Default for Scenario {
             leader_speed: 38.0 / 3.6,
             duration: 1500.0,
             window: (300.0, 1500.0),
+            start: Start::Standstill,
             perturbation: Perturbation::None,
             trajectory_interval: 1.0,
             trace_cars: Vec::new(),
@@ -183,6 +198,10 @@ impl Scenario {
                     "recording {cells:.3e} samples is more than the {MAX_RECORDED_CELLS:.0e} allowed; use a longer interval or fewer traced cars"
                 ),
             ));
+        }
+        if let Start::Moving { speed, spacing } = self.start {
+            finite_in("start.speed", speed, 0.0, v_max, "m/s")?;
+            finite_in("start.spacing", spacing, 0.0, 1.0e4, "m")?;
         }
         self.perturbation.validate()
     }

@@ -2,6 +2,7 @@
 //! `--json`) and a human-readable text.
 
 use clap::{Args, Parser, Subcommand};
+use platoon_lab::analysis;
 use platoon_lab::models::{ModelSpec, MODELS};
 use platoon_lab::sim::{self, Perturbation, Scenario};
 use serde_json::{json, Value};
@@ -56,6 +57,19 @@ enum Command {
         /// Seconds of measurement per model.
         #[arg(long, default_value_t = 1.0)]
         seconds: f64,
+        #[arg(long)]
+        json: bool,
+    },
+    /// Section 3 linear stability of a deterministic model (ovm, fvdm, idm) at speed v0.
+    Stability {
+        #[arg(long)]
+        model: String,
+        /// Equilibrium speed v0, km/h.
+        #[arg(long = "v0-kmh", default_value_t = 38.0)]
+        v0_kmh: f64,
+        /// Set a model parameter, NAME=VALUE (repeatable).
+        #[arg(long = "set")]
+        set: Vec<String>,
         #[arg(long)]
         json: bool,
     },
@@ -125,20 +139,25 @@ fn numbers(option: &str, text: &str, sep: char, count: usize) -> Result<Vec<f64>
         .collect()
 }
 
+/// The preset of `model` with the `--set NAME=VALUE` changes applied.
+fn model_spec(model: &str, set: &[String]) -> Result<ModelSpec, CliError> {
+    let mut spec = ModelSpec::preset(model)?;
+    for s in set {
+        let (name, value) = s
+            .split_once('=')
+            .ok_or_else(|| CliError(format!("--set {s}: expected NAME=VALUE")))?;
+        let v: f64 = value
+            .trim()
+            .parse()
+            .map_err(|_| CliError(format!("--set {s}: `{value}` is not a number")))?;
+        spec.set(name.trim(), v)?;
+    }
+    Ok(spec)
+}
+
 impl RunArgs {
     fn spec(&self) -> Result<ModelSpec, CliError> {
-        let mut spec = ModelSpec::preset(&self.model)?;
-        for s in &self.set {
-            let (name, value) = s
-                .split_once('=')
-                .ok_or_else(|| CliError(format!("--set {s}: expected NAME=VALUE")))?;
-            let v: f64 = value
-                .trim()
-                .parse()
-                .map_err(|_| CliError(format!("--set {s}: `{value}` is not a number")))?;
-            spec.set(name.trim(), v)?;
-        }
-        Ok(spec)
+        model_spec(&self.model, &self.set)
     }
 
     fn scenario(&self) -> Result<Scenario, CliError> {
@@ -173,7 +192,7 @@ impl RunArgs {
             window: (w[0], w[1]),
             perturbation,
             trajectory_interval: 0.0,
-            trace_cars: Vec::new(),
+            ..Scenario::default()
         })
     }
 }
@@ -195,6 +214,12 @@ pub fn main() -> ExitCode {
             json,
         } => (json, std_curve(&run, seeds, base_seed)),
         Command::Bench { seconds, json } => (json, bench(seconds)),
+        Command::Stability {
+            model,
+            v0_kmh,
+            set,
+            json,
+        } => (json, stability(&model, v0_kmh, &set)),
         Command::Models { json } => (json, models()),
     };
     match result {
@@ -399,4 +424,45 @@ fn models() -> Outcome {
         list.push(json!({"id": m.id, "name": m.name, "source": m.source, "stochastic": m.stochastic, "dt": spec.dt(), "params": params}));
     }
     Ok((json!({ "models": list }), text.trim_end().to_string()))
+}
+
+fn stability(model: &str, v0_kmh: f64, set: &[String]) -> Outcome {
+    let spec = model_spec(model, set)?;
+    let m = spec.acceleration_model().ok_or_else(|| {
+        CliError(format!(
+            "stability needs a model written as dv/dt = f(spacing, v, v_ahead): ovm, fvdm or idm, not {}",
+            spec.id()
+        ))
+    })?;
+    let v0 = v0_kmh / 3.6;
+    let s = analysis::stability(m.as_ref(), v0)?;
+    let value = json!({
+        "model": spec.id(),
+        "v0": v0,
+        "equilibrium_spacing": s.equilibrium_spacing,
+        "equilibrium_gap": s.equilibrium_gap,
+        "fd": s.fd,
+        "fv": s.fv,
+        "fl": s.fl,
+        "hinf": s.hinf,
+        "omega": s.omega,
+        "string_stable": s.string_stable,
+        "amplitude_ratio_94_cars": s.amplitude_ratio(94.0),
+    });
+    let text = format!(
+        "{} at v0 = {:.2} km/h ({:.4} m/s)\nequilibrium spacing {:.4} m, gap {:.4} m\nf^d = {:.6} 1/s², f^v = {:.6} 1/s, f^v+1 = {:.6} 1/s\n‖H‖∞ = {:.6} at ω = {:.5} rad/s: {}; predicted amplitude ratio over 94 followers {:.4e}",
+        spec.id(),
+        v0_kmh,
+        v0,
+        s.equilibrium_spacing,
+        s.equilibrium_gap,
+        s.fd,
+        s.fv,
+        s.fl,
+        s.hinf,
+        s.omega,
+        if s.string_stable { "string stable" } else { "string unstable: small disturbances grow convexly at first (Section 3)" },
+        s.amplitude_ratio(94.0)
+    );
+    Ok((value, text))
 }
