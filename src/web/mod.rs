@@ -1,1 +1,83 @@
-//! wasm-bindgen exports (being written)
+//! The wasm-bindgen skin over the pure core: conversions only, no model logic.
+//!
+//! Configurations come in as plain JS objects through `serde_wasm_bindgen::from_value`, checked
+//! by the core's own validation; errors go out as JS `Error`s whose `parameter` property names
+//! the refused setting (so the page can show the message next to the right input).
+
+use crate::models::{ModelSpec, ParamError, MODELS};
+use serde::Serialize;
+use wasm_bindgen::prelude::*;
+
+/// Installs the panic hook: a Rust panic is printed to the console with its message (the page
+/// also catches the resulting `RuntimeError` and reports it). Idempotent; called by every entry
+/// point that can run engine code.
+#[wasm_bindgen]
+pub fn init() {
+    console_error_panic_hook::set_once();
+}
+
+/// A JS `Error` carrying the parameter the core refused.
+pub(crate) fn param_error(e: &ParamError) -> JsValue {
+    let err = js_sys::Error::new(&e.message);
+    // Reflect::set on a fresh Error object cannot fail.
+    let _ = js_sys::Reflect::set(&err, &"parameter".into(), &e.parameter.as_str().into());
+    err.into()
+}
+
+/// A JS `Error` for input that could not even be read (wrong shape, wrong type).
+pub(crate) fn input_error(what: &str, e: impl std::fmt::Display) -> JsValue {
+    param_error(&ParamError::new(what, format!("cannot read {what}: {e}")))
+}
+
+/// Serializes plain data as plain JS objects and arrays (never `Map`s).
+pub(crate) fn to_js<T: Serialize + ?Sized>(value: &T) -> Result<JsValue, JsValue> {
+    value
+        .serialize(&serde_wasm_bindgen::Serializer::json_compatible())
+        .map_err(|e| JsValue::from(js_sys::Error::new(&e.to_string())))
+}
+
+/// Reads and validates a model spec `{model: "2d-idm", params: {...}}` (missing parameters
+/// take the paper's values).
+pub(crate) fn spec_from_js(spec: JsValue) -> Result<ModelSpec, JsValue> {
+    let spec: ModelSpec =
+        serde_wasm_bindgen::from_value(spec).map_err(|e| input_error("model", e))?;
+    spec.validate().map_err(|e| param_error(&e))?;
+    Ok(spec)
+}
+
+/// Every model: `[{id, name, source, stochastic}]`, in the paper's order.
+#[wasm_bindgen]
+pub fn models() -> Result<JsValue, JsValue> {
+    to_js(MODELS)
+}
+
+/// The paper's parameters for a model id: `{model, params}`.
+#[wasm_bindgen]
+pub fn preset(id: &str) -> Result<JsValue, JsValue> {
+    to_js(&ModelSpec::preset(id).map_err(|e| param_error(&e))?)
+}
+
+/// Descriptions of a model's parameters: `[{name, unit, min, max, integer, doc}]`.
+#[wasm_bindgen(js_name = paramInfo)]
+pub fn param_info(id: &str) -> Result<JsValue, JsValue> {
+    to_js(
+        ModelSpec::preset(id)
+            .map_err(|e| param_error(&e))?
+            .param_info(),
+    )
+}
+
+/// Returns `spec` with one parameter changed, or an `Error` naming the parameter and its
+/// allowed range.
+#[wasm_bindgen(js_name = setParam)]
+pub fn set_param(spec: JsValue, name: &str, value: f64) -> Result<JsValue, JsValue> {
+    let mut spec = spec_from_js(spec)?;
+    spec.set(name, value).map_err(|e| param_error(&e))?;
+    to_js(&spec)
+}
+
+/// Reads and validates a spec, returning it complete (every parameter present).
+#[wasm_bindgen(js_name = checkSpec)]
+pub fn check_spec(spec: JsValue) -> Result<JsValue, JsValue> {
+    to_js(&spec_from_js(spec)?)
+}
