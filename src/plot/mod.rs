@@ -1,1 +1,61 @@
-//! (being written)
+//! Charts of the lab, drawn with plotters and generic over its `DrawingBackend`: the page hands
+//! the functions a plotters-canvas `CanvasBackend`, native tests and the command line a
+//! `BitMapBackend` or `SVGBackend`.
+//!
+//! | function | paper | what it shows |
+//! |---|---|---|
+//! | [`draw_trajectories`] | Figures 9a–12a, A1 | time–space diagram coloured by speed |
+//! | [`draw_std_curves`] | Figures 4b, 7, 9b–12b | std of speed vs car number, seed band, field reference, fit |
+//! | [`draw_speed_spacing`] | Figure 8 c/d | speed–spacing plane of chosen followers |
+//! | [`draw_speed_time`] | Figure 8 a/b | speed vs time of a follower and its leader |
+//! | [`draw_gain`] | Section 3 | \|H(jω)\| on a log ω axis with ‖H‖∞ |
+//!
+//! Every function validates its whole input before it touches the drawing area, so bad input
+//! (empty, mismatched lengths, NaN, a window with no data) gives a [`PlotError`] and a blank-free
+//! area is never left half drawn. Each returns a [`ChartMapping`] between pixels and data values,
+//! for hover read-outs.
+//!
+//! Text: in the browser the canvas draws text with its own fonts. Natively, plotters rasterises
+//! text with `ab_glyph` from a font registered at run time: call [`register_bundled_font`] once
+//! before drawing into a `BitMapBackend` or `SVGBackend` (it registers DejaVu Sans, shipped in
+//! `assets/fonts/`), otherwise drawing fails with a font error.
+
+mod common;
+mod gain;
+mod std_curve;
+mod trajectories;
+mod xy;
+
+pub use common::{
+    nice_range, speed_colour, union_ranges, AxisMap, ChartMapping, LegendCorner, PlotError,
+    PlotStyle, Ranges, PALETTE,
+};
+pub use gain::{draw_gain, GainPlot, GainSeries};
+pub use std_curve::{draw_std_curves, ExpCurve, StdPlot, StdReference, StdSeries};
+pub use trajectories::{draw_trajectories, PositionUnit, Track, Trajectories, TrajectoryPlot};
+pub use xy::{draw_speed_spacing, draw_speed_time, SpeedUnit, XyPlot, XySeries};
+
+/// DejaVu Sans (Bitstream Vera licence, see `assets/fonts/LICENSE-DejaVu.txt`).
+#[cfg(not(target_arch = "wasm32"))]
+static BUNDLED_FONT: &[u8] = include_bytes!("../../assets/fonts/DejaVuSans.ttf");
+
+/// Registers the bundled DejaVu Sans as plotters' `sans-serif` font for native drawing (PNG via
+/// `BitMapBackend`, or SVG). Safe to call more than once. Not needed (and not available) on wasm32.
+#[cfg(not(target_arch = "wasm32"))]
+pub fn register_bundled_font() -> Result<(), PlotError> {
+    use plotters::style::{register_font, FontStyle};
+    use std::sync::OnceLock;
+    static DONE: OnceLock<bool> = OnceLock::new();
+    let ok = *DONE.get_or_init(|| {
+        [FontStyle::Normal, FontStyle::Bold]
+            .into_iter()
+            .all(|s| register_font("sans-serif", s, BUNDLED_FONT).is_ok())
+    });
+    if ok {
+        Ok(())
+    } else {
+        Err(PlotError::Drawing(
+            "the bundled font assets/fonts/DejaVuSans.ttf could not be parsed".into(),
+        ))
+    }
+}

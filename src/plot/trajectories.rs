@@ -1,0 +1,412 @@
+//! Time–space diagram of a platoon coloured by speed (Figures 9a–12a; NGSIM as in Figure A1),
+//! with a colour bar in km/h and optional flagged trajectories drawn in blue.
+
+use plotters::coord::Shift;
+use plotters::prelude::*;
+use serde::Serialize;
+
+use super::common::{
+    builder, check_area, check_finite, check_len, check_range, clip_polyline, draw_legend,
+    draw_mesh, extent, frame, input_err, legend_line, linear_chart, merge, nice_range,
+    speed_colour, tick_format, ChartMapping, LegendCorner, PlotError, PlotStyle, Ranges,
+};
+
+const PLOT: &str = "trajectory plot";
+/// Number of colour steps along the speed scale.
+const BINS: usize = 48;
+const FLAG_BLUE: RGBColor = RGBColor(0, 70, 255);
+
+/// One vehicle with its own sample times (NGSIM vehicles enter and leave at different times).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Track<'a> {
+    /// Sample times, s.
+    pub t: &'a [f64],
+    /// Positions, m.
+    pub x: &'a [f64],
+    /// Speeds, m/s.
+    pub v: &'a [f64],
+}
+
+/// Trajectories to draw.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Trajectories<'a> {
+    /// The simulation's layout: shared sample times `t` (s) and row-major `x` (m), `v` (m/s) of
+    /// length `t.len() * cars`, index `[sample * cars + car]`, car 0 = platoon leader.
+    Platoon {
+        t: &'a [f64],
+        x: &'a [f64],
+        v: &'a [f64],
+        cars: usize,
+    },
+    /// One track per vehicle.
+    Tracks(&'a [Track<'a>]),
+}
+
+impl Trajectories<'_> {
+    fn vehicles(&self) -> usize {
+        match self {
+            Trajectories::Platoon { cars, .. } => *cars,
+            Trajectories::Tracks(tr) => tr.len(),
+        }
+    }
+
+    fn samples(&self, car: usize) -> usize {
+        match self {
+            Trajectories::Platoon { t, .. } => t.len(),
+            Trajectories::Tracks(tr) => tr[car].t.len(),
+        }
+    }
+
+    /// (t s, x m, v m/s) of sample `i` of vehicle `car`.
+    fn at(&self, car: usize, i: usize) -> (f64, f64, f64) {
+        match self {
+            Trajectories::Platoon { t, x, v, cars } => (t[i], x[i * cars + car], v[i * cars + car]),
+            Trajectories::Tracks(tr) => (tr[car].t[i], tr[car].x[i], tr[car].v[i]),
+        }
+    }
+
+    fn validate(&self) -> Result<(), PlotError> {
+        match *self {
+            Trajectories::Platoon { t, x, v, cars } => {
+                if cars == 0 {
+                    return Err(input_err(PLOT, "cars is 0"));
+                }
+                check_finite(PLOT, "t", t)?;
+                check_increasing("t", t)?;
+                let n = t
+                    .len()
+                    .checked_mul(cars)
+                    .ok_or_else(|| input_err(PLOT, "t.len() × cars overflows"))?;
+                let of = format!("t.len() × cars = {} × {cars}", t.len());
+                check_len(PLOT, "x", x.len(), &of, n)?;
+                check_len(PLOT, "v", v.len(), &of, n)?;
+                for (name, a) in [("x", x), ("v", v)] {
+                    if let Some(k) = a.iter().position(|q| !q.is_finite()) {
+                        return Err(input_err(
+                            PLOT,
+                            format!(
+                                "{name}[{k}] (sample {}, car {}) is {} (not finite)",
+                                k / cars,
+                                k % cars,
+                                a[k]
+                            ),
+                        ));
+                    }
+                }
+            }
+            Trajectories::Tracks(tracks) => {
+                if tracks.is_empty() {
+                    return Err(input_err(PLOT, "no tracks"));
+                }
+                for (k, tr) in tracks.iter().enumerate() {
+                    check_finite(PLOT, &format!("track {k} t"), tr.t)?;
+                    check_increasing(&format!("track {k} t"), tr.t)?;
+                    check_len(PLOT, &format!("track {k} x"), tr.x.len(), "t", tr.t.len())?;
+                    check_len(PLOT, &format!("track {k} v"), tr.v.len(), "t", tr.t.len())?;
+                    check_finite(PLOT, &format!("track {k} x"), tr.x)?;
+                    check_finite(PLOT, &format!("track {k} v"), tr.v)?;
+                }
+            }
+        }
+        Ok(())
+    }
+}
+
+fn check_increasing(what: &str, t: &[f64]) -> Result<(), PlotError> {
+    match t.windows(2).position(|w| w[1] < w[0]) {
+        Some(i) => Err(input_err(
+            PLOT,
+            format!(
+                "{what}[{}] = {} is before {what}[{i}] = {}",
+                i + 1,
+                t[i + 1],
+                t[i]
+            ),
+        )),
+        None => Ok(()),
+    }
+}
+
+/// Unit of the position axis.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+pub enum PositionUnit {
+    Metre,
+    Kilometre,
+}
+
+impl PositionUnit {
+    fn per_metre(self) -> f64 {
+        match self {
+            PositionUnit::Metre => 1.0,
+            PositionUnit::Kilometre => 1e-3,
+        }
+    }
+    fn name(self) -> &'static str {
+        match self {
+            PositionUnit::Metre => "m",
+            PositionUnit::Kilometre => "km",
+        }
+    }
+}
+
+/// Input of [`draw_trajectories`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TrajectoryPlot<'a> {
+    pub title: Option<&'a str>,
+    pub data: Trajectories<'a>,
+    /// Draw every k-th vehicle (0, k, 2k, …; flagged ones always); 1 draws all.
+    pub car_stride: usize,
+    /// Vehicle indices drawn in blue on top (e.g. NGSIM lane changers).
+    pub flagged: &'a [usize],
+    /// Legend text for the flagged vehicles.
+    pub flagged_label: &'a str,
+    /// Fixed time window, s; `None`: the data's.
+    pub time_range: Option<(f64, f64)>,
+    /// Fixed position window in `position_unit` (like every fixed range, in the axis' units);
+    /// `None`: the data's.
+    pub position_range: Option<(f64, f64)>,
+    /// Colour scale, km/h; `None`: 0 to the top speed rounded up.
+    pub speed_range_kmh: Option<(f64, f64)>,
+    pub position_unit: PositionUnit,
+}
+
+impl<'a> TrajectoryPlot<'a> {
+    /// All vehicles, nothing flagged, windows and colour scale from the data, positions in m.
+    pub fn new(data: Trajectories<'a>) -> Self {
+        TrajectoryPlot {
+            title: None,
+            data,
+            car_stride: 1,
+            flagged: &[],
+            flagged_label: "flagged",
+            time_range: None,
+            position_range: None,
+            speed_range_kmh: None,
+            position_unit: PositionUnit::Metre,
+        }
+    }
+
+    fn validate(&self) -> Result<(), PlotError> {
+        self.data.validate()?;
+        if self.car_stride == 0 {
+            return Err(input_err(PLOT, "car_stride must be at least 1"));
+        }
+        let n = self.data.vehicles();
+        if let Some(&f) = self.flagged.iter().find(|&&f| f >= n) {
+            return Err(input_err(
+                PLOT,
+                format!("flagged vehicle {f} does not exist (there are {n})"),
+            ));
+        }
+        check_range(PLOT, "time_range", self.time_range, false)?;
+        check_range(PLOT, "position_range", self.position_range, false)?;
+        check_range(PLOT, "speed_range_kmh", self.speed_range_kmh, false)
+    }
+
+    /// Axis ranges (time s, position in `position_unit`) used when none are fixed; feed several
+    /// to [`super::union_ranges`] to share scales between panels.
+    pub fn auto_ranges(&self) -> Result<Ranges, PlotError> {
+        self.validate()?;
+        let (tr, xr, _) = self.extents();
+        let k = self.position_unit.per_metre();
+        Ok(Ranges {
+            x: widen(self.time_range.unwrap_or(tr)),
+            y: widen(self.position_range.unwrap_or((xr.0 * k, xr.1 * k))),
+        })
+    }
+
+    /// Extents of t (s), x (m), v (km/h) over all vehicles.
+    fn extents(&self) -> ((f64, f64), (f64, f64), (f64, f64)) {
+        let (mut t, mut x, mut v) = (None, None, None);
+        match self.data {
+            Trajectories::Platoon {
+                t: ts,
+                x: xs,
+                v: vs,
+                ..
+            } => {
+                t = extent(ts);
+                x = extent(xs);
+                v = extent(vs);
+            }
+            Trajectories::Tracks(tracks) => {
+                for tr in tracks {
+                    t = merge(t, extent(tr.t));
+                    x = merge(x, extent(tr.x));
+                    v = merge(v, extent(tr.v));
+                }
+            }
+        }
+        let v = v.unwrap_or((0.0, 1.0));
+        (
+            t.unwrap_or((0.0, 1.0)),
+            x.unwrap_or((0.0, 1.0)),
+            (v.0 * 3.6, v.1 * 3.6),
+        )
+    }
+
+    /// Colour scale actually used, km/h.
+    pub fn speed_scale_kmh(&self) -> Result<(f64, f64), PlotError> {
+        self.validate()?;
+        let (_, _, v) = self.extents();
+        Ok(self
+            .speed_range_kmh
+            .unwrap_or_else(|| nice_range((v.0.min(0.0), v.1.max(1.0)))))
+    }
+}
+
+fn widen((a, b): (f64, f64)) -> (f64, f64) {
+    if b > a {
+        (a, b)
+    } else {
+        let pad = if a == 0.0 { 1.0 } else { 0.05 * a.abs() };
+        (a - pad, b + pad)
+    }
+}
+
+/// Draws the time–space diagram: x = time (s), y = position (m or km), one line per vehicle with
+/// each piece coloured by its speed on a red (slow) → green (fast) scale, shown as a colour bar in
+/// km/h at the right; flagged vehicles in blue on top. Lines are clipped to the windows and
+/// thinned to the pixel grid, so a long run costs a few points per pixel column per vehicle.
+pub fn draw_trajectories<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    plot: &TrajectoryPlot<'_>,
+    style: &PlotStyle,
+) -> Result<ChartMapping, PlotError> {
+    let dim = check_area(PLOT, area)?;
+    let r = plot.auto_ranges()?;
+    let (s0, s1) = plot.speed_scale_kmh()?;
+    let (inner, m) = frame(area, plot.title, style, dim)?;
+    let bar_w = (m.font * 5.6) as u32;
+    let (w_inner, _) = inner.dim_in_pixel();
+    let (main, bar) = inner.split_horizontally(w_inner.saturating_sub(bar_w));
+
+    let unit = plot.position_unit;
+    let mut chart = linear_chart(&main, &m, r.x, r.y)?;
+    let x_fmt = tick_format(r.x.1 - r.x.0);
+    let y_fmt = tick_format(r.y.1 - r.y.0);
+    draw_mesh(
+        &mut chart,
+        &m,
+        style,
+        "Time (s)",
+        &format!("Position ({})", unit.name()),
+        &x_fmt,
+        &y_fmt,
+    )?;
+    let map = ChartMapping::of(
+        &chart,
+        (r.x.0, r.x.1, false),
+        (r.y.0, r.y.1, false),
+        ("s", unit.name()),
+    );
+
+    let k = unit.per_metre();
+    let bin_of = |v_ms: f64| -> usize {
+        let f = (v_ms * 3.6 - s0) / (s1 - s0);
+        ((f * BINS as f64).floor().max(0.0) as usize).min(BINS - 1)
+    };
+    let bin_colour = |b: usize| speed_colour((b as f64 + 0.5) / BINS as f64);
+    let lw = m.line;
+    let area = chart.plotting_area();
+    let n = plot.data.vehicles();
+    let mut is_flagged = vec![false; n];
+    for &f in plot.flagged {
+        is_flagged[f] = true;
+    }
+    for car in (0..n).step_by(plot.car_stride) {
+        if is_flagged[car] {
+            continue;
+        }
+        // runs of one colour bin, each drawn as one path
+        let mut run: Vec<(f64, f64)> = Vec::new();
+        let mut run_bin = usize::MAX;
+        let flush = |run: &mut Vec<(f64, f64)>, bin: usize| -> Result<(), PlotError> {
+            if run.len() > 1 {
+                let st = ShapeStyle::from(&bin_colour(bin)).stroke_width(lw);
+                area.draw(&PathElement::new(std::mem::take(run), st))?;
+            }
+            run.clear();
+            Ok(())
+        };
+        let mut prev = plot.data.at(car, 0);
+        for i in 1..plot.data.samples(car) {
+            let cur = plot.data.at(car, i);
+            let seg = clip_polyline([(prev.0, prev.1 * k), (cur.0, cur.1 * k)], r.x, r.y);
+            let bin = bin_of(0.5 * (prev.2 + cur.2));
+            prev = cur;
+            let Some(seg) = seg.into_iter().next().filter(|s| s.len() == 2) else {
+                flush(&mut run, run_bin)?;
+                continue;
+            };
+            let (a, b) = (seg[0], seg[1]);
+            let joined = bin == run_bin && run.last() == Some(&a);
+            if !joined {
+                flush(&mut run, run_bin)?;
+                run.push(a);
+                run_bin = bin;
+            }
+            // stay on the pixel grid: a point in the same pixel as the last one replaces it
+            if run.len() >= 2 && map.to_pixel(b) == map.to_pixel(run[run.len() - 1]) {
+                if let Some(last) = run.last_mut() {
+                    *last = b;
+                }
+            } else {
+                run.push(b);
+            }
+        }
+        flush(&mut run, run_bin)?;
+    }
+    // flagged vehicles, blue, on top
+    let flag_style = ShapeStyle::from(&FLAG_BLUE).stroke_width(lw + 1);
+    for &car in plot.flagged {
+        let pts = (0..plot.data.samples(car)).map(|i| {
+            let (t, x, _) = plot.data.at(car, i);
+            (t, x * k)
+        });
+        for piece in clip_polyline(pts, r.x, r.y) {
+            area.draw(&PathElement::new(
+                super::common::thin_to_pixels(piece, &map),
+                flag_style,
+            ))?;
+        }
+    }
+    if !plot.flagged.is_empty() {
+        let len = (m.font * 1.6) as i32;
+        chart
+            .draw_series(std::iter::empty::<PathElement<(f64, f64)>>())?
+            .label(plot.flagged_label)
+            .legend(move |c| legend_line(c, len, flag_style));
+        draw_legend(&mut chart, &m, style, LegendCorner::UpperLeft)?;
+    }
+
+    // colour bar, aligned with the plotting area
+    let mut bb = builder(&bar, &m);
+    bb.margin_left((m.font * 0.6) as u32)
+        .margin_right((m.font * 0.2) as u32)
+        .y_label_area_size(0)
+        .right_y_label_area_size((m.font * 3.6) as u32);
+    let mut bc = bb.build_cartesian_2d(0.0..1.0, s0..s1)?;
+    let s_fmt = tick_format(s1 - s0);
+    bc.configure_mesh()
+        .disable_x_mesh()
+        .disable_y_mesh()
+        .disable_x_axis()
+        .y_labels(((m.h as f64 / (m.font * 3.0)) as usize).clamp(3, 10))
+        .y_label_formatter(&s_fmt)
+        .label_style(style.text(m.font * 0.9))
+        .axis_desc_style(style.text(m.font))
+        .y_desc("Speed (km/h)")
+        .axis_style(RGBColor(60, 60, 60))
+        .draw()?;
+    bc.draw_series((0..BINS).map(|b| {
+        let lo = s0 + (s1 - s0) * b as f64 / BINS as f64;
+        let hi = s0 + (s1 - s0) * (b + 1) as f64 / BINS as f64;
+        Rectangle::new([(0.0, lo), (1.0, hi)], bin_colour(b).filled())
+    }))?;
+    bc.draw_series(std::iter::once(Rectangle::new(
+        [(0.0, s0), (1.0, s1)],
+        RGBColor(60, 60, 60).stroke_width(1),
+    )))?;
+    Ok(map)
+}

@@ -1,0 +1,244 @@
+//! Figure 8: the speed–spacing plane of chosen followers (c/d) and speed versus time of a
+//! follower and its leader (a/b).
+
+use plotters::coord::Shift;
+use plotters::prelude::*;
+use serde::Serialize;
+
+use super::common::{
+    check_area, check_finite, check_len, check_range, clip_polyline, draw_legend, draw_mesh,
+    extent, frame, input_err, legend_line, linear_chart, merge, nice_range, thin_to_pixels,
+    tick_format, visible_points, ChartMapping, LegendCorner, PlotError, PlotStyle, Ranges,
+};
+
+/// Unit of the speed axis.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+pub enum SpeedUnit {
+    MetrePerSecond,
+    KilometrePerHour,
+}
+
+impl SpeedUnit {
+    fn per_ms(self) -> f64 {
+        match self {
+            SpeedUnit::MetrePerSecond => 1.0,
+            SpeedUnit::KilometrePerHour => 3.6,
+        }
+    }
+    fn name(self) -> &'static str {
+        match self {
+            SpeedUnit::MetrePerSecond => "m/s",
+            SpeedUnit::KilometrePerHour => "km/h",
+        }
+    }
+}
+
+/// One line: `x` (spacing m, or time s) against `y` (speed m/s).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct XySeries<'a> {
+    /// Legend text, e.g. "car 10" or "car 9 (leader)".
+    pub label: &'a str,
+    pub x: &'a [f64],
+    /// Speed, m/s (drawn in the plot's `speed_unit`).
+    pub y: &'a [f64],
+    /// `None`: the style's palette colour for the series' index.
+    pub colour: Option<RGBColor>,
+}
+
+/// Input of [`draw_speed_spacing`] and [`draw_speed_time`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct XyPlot<'a> {
+    pub title: Option<&'a str>,
+    pub series: &'a [XySeries<'a>],
+    pub speed_unit: SpeedUnit,
+    /// Fixed x axis (spacing m, or time s); `None`: from the data.
+    pub x_range: Option<(f64, f64)>,
+    /// Fixed speed axis in `speed_unit`; `None`: from the data.
+    pub y_range: Option<(f64, f64)>,
+    /// Draw a dot at every sample (at most one per pixel) as well as the line.
+    pub markers: bool,
+}
+
+impl<'a> XyPlot<'a> {
+    /// Lines only, speeds in km/h, axes from the data.
+    pub fn new(series: &'a [XySeries<'a>]) -> Self {
+        XyPlot {
+            title: None,
+            series,
+            speed_unit: SpeedUnit::KilometrePerHour,
+            x_range: None,
+            y_range: None,
+            markers: false,
+        }
+    }
+
+    fn validate(&self, plot: &'static str, x_name: &str) -> Result<(), PlotError> {
+        if self.series.is_empty() {
+            return Err(input_err(plot, "no series to draw"));
+        }
+        for (i, s) in self.series.iter().enumerate() {
+            let name = format!("series {i} ('{}')", s.label);
+            check_finite(plot, &format!("{name} {x_name}"), s.x)?;
+            check_len(plot, &format!("{name} speed"), s.y.len(), x_name, s.x.len())?;
+            check_finite(plot, &format!("{name} speed"), s.y)?;
+        }
+        check_range(plot, "x_range", self.x_range, false)?;
+        check_range(plot, "y_range", self.y_range, false)
+    }
+
+    fn ranges(
+        &self,
+        plot: &'static str,
+        x_name: &str,
+        x_from_zero: bool,
+    ) -> Result<Ranges, PlotError> {
+        self.validate(plot, x_name)?;
+        let k = self.speed_unit.per_ms();
+        let (mut xs, mut ys) = (None, None);
+        for s in self.series {
+            xs = merge(xs, extent(s.x));
+            ys = merge(ys, extent(s.y));
+        }
+        let from_zero = |(a, b): (f64, f64)| {
+            if a >= 0.0 && a < 0.3 * b {
+                (0.0, b)
+            } else {
+                (a, b)
+            }
+        };
+        let (x0, x1) = xs.unwrap_or((0.0, 1.0));
+        let x = self.x_range.unwrap_or_else(|| {
+            if x_from_zero {
+                nice_range(from_zero((x0, x1)))
+            } else if x1 > x0 {
+                (x0, x1)
+            } else {
+                nice_range((x0, x1))
+            }
+        });
+        let (y0, y1) = ys.unwrap_or((0.0, 1.0));
+        let y = self
+            .y_range
+            .unwrap_or_else(|| nice_range(from_zero((y0 * k, y1 * k))));
+        Ok(Ranges { x, y })
+    }
+
+    /// Axis ranges of the speed–spacing plot (spacing m, speed in `speed_unit`) when none are
+    /// fixed.
+    pub fn auto_ranges_speed_spacing(&self) -> Result<Ranges, PlotError> {
+        self.ranges(SPACING_PLOT, "spacing", true)
+    }
+
+    /// Axis ranges of the speed–time plot (time s, speed in `speed_unit`) when none are fixed.
+    pub fn auto_ranges_speed_time(&self) -> Result<Ranges, PlotError> {
+        self.ranges(TIME_PLOT, "t", false)
+    }
+}
+
+const SPACING_PLOT: &str = "speed-spacing plot";
+const TIME_PLOT: &str = "speed-time plot";
+
+/// Speed (y, km/h or m/s) against spacing (x, front to front, m) of each series: the state of a
+/// follower moves along the line (Figure 8 c/d). A series whose states all fall within a few
+/// pixels (deterministic Newell: one point) is marked with a dot so it stays visible.
+pub fn draw_speed_spacing<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    plot: &XyPlot<'_>,
+    style: &PlotStyle,
+) -> Result<ChartMapping, PlotError> {
+    let dim = check_area(SPACING_PLOT, area)?;
+    let r = plot.auto_ranges_speed_spacing()?;
+    draw_xy(
+        area,
+        plot,
+        style,
+        dim,
+        r,
+        ("Spacing (m)", "m"),
+        LegendCorner::LowerRight,
+    )
+}
+
+/// Speed (y, km/h or m/s) against time (x, s) of each series, e.g. a follower and its leader
+/// (Figure 8 a/b).
+pub fn draw_speed_time<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    plot: &XyPlot<'_>,
+    style: &PlotStyle,
+) -> Result<ChartMapping, PlotError> {
+    let dim = check_area(TIME_PLOT, area)?;
+    let r = plot.auto_ranges_speed_time()?;
+    draw_xy(
+        area,
+        plot,
+        style,
+        dim,
+        r,
+        ("Time (s)", "s"),
+        LegendCorner::LowerRight,
+    )
+}
+
+fn draw_xy<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    plot: &XyPlot<'_>,
+    style: &PlotStyle,
+    dim: (u32, u32),
+    r: Ranges,
+    (x_desc, x_unit): (&str, &'static str),
+    corner: LegendCorner,
+) -> Result<ChartMapping, PlotError> {
+    let (inner, m) = frame(area, plot.title, style, dim)?;
+    let mut chart = linear_chart(&inner, &m, r.x, r.y)?;
+    let x_fmt = tick_format(r.x.1 - r.x.0);
+    let y_fmt = tick_format(r.y.1 - r.y.0);
+    let unit = plot.speed_unit;
+    draw_mesh(
+        &mut chart,
+        &m,
+        style,
+        x_desc,
+        &format!("Speed ({})", unit.name()),
+        &x_fmt,
+        &y_fmt,
+    )?;
+    let map = ChartMapping::of(
+        &chart,
+        (r.x.0, r.x.1, false),
+        (r.y.0, r.y.1, false),
+        (x_unit, unit.name()),
+    );
+    let k = unit.per_ms();
+    let len = (m.font * 1.6) as i32;
+    for (i, s) in plot.series.iter().enumerate() {
+        let c = s.colour.unwrap_or_else(|| style.series_colour(i));
+        let st = ShapeStyle::from(&c).stroke_width(m.line + 1);
+        let pts: Vec<(f64, f64)> = s.x.iter().zip(s.y).map(|(&x, &y)| (x, y * k)).collect();
+        let pieces = clip_polyline(pts.iter().copied(), r.x, r.y);
+        chart
+            .draw_series(
+                pieces
+                    .into_iter()
+                    .map(|p| PathElement::new(thin_to_pixels(p, &map), st)),
+            )?
+            .label(s.label)
+            .legend(move |c| legend_line(c, len, st));
+        let dots = visible_points(pts.iter().copied(), &map);
+        if plot.markers {
+            chart.draw_series(dots.iter().map(|&p| Circle::new(p, m.marker, c.filled())))?;
+        }
+        let px: Vec<(i32, i32)> = dots.iter().map(|&p| map.to_pixel(p)).collect();
+        let spread = |f: fn(&(i32, i32)) -> i32| {
+            px.iter().map(f).max().unwrap_or(0) - px.iter().map(f).min().unwrap_or(0)
+        };
+        if !px.is_empty() && spread(|p| p.0) <= 3 && spread(|p| p.1) <= 3 {
+            chart.draw_series(std::iter::once(Circle::new(
+                dots[0],
+                m.marker + 2,
+                c.filled(),
+            )))?;
+        }
+    }
+    draw_legend(&mut chart, &m, style, corner)?;
+    Ok(map)
+}

@@ -1,0 +1,554 @@
+//! The charts drawn into in-memory RGB bitmaps, checked pixel by pixel against where the data
+//! must land. Each chart is also written as a PNG under `$CARGO_TARGET_TMPDIR/plot-artifacts/`
+//! for a look by eye.
+
+use std::path::PathBuf;
+
+use platoon_lab::plot::*;
+use plotters::prelude::*;
+
+type Rgb = (u8, u8, u8);
+
+struct Image {
+    w: u32,
+    h: u32,
+    buf: Vec<u8>,
+}
+
+impl Image {
+    fn px(&self, x: i32, y: i32) -> Rgb {
+        assert!(
+            x >= 0 && y >= 0 && (x as u32) < self.w && (y as u32) < self.h,
+            "({x},{y}) off image"
+        );
+        let i = (y as usize * self.w as usize + x as usize) * 3;
+        (self.buf[i], self.buf[i + 1], self.buf[i + 2])
+    }
+
+    /// Pixels in the rectangle [x0, x1] × [y0, y1] (clamped to the image) that satisfy `f`.
+    fn count(&self, (x0, y0): (i32, i32), (x1, y1): (i32, i32), f: impl Fn(Rgb) -> bool) -> usize {
+        let mut n = 0;
+        for y in y0.max(0)..=y1.min(self.h as i32 - 1) {
+            for x in x0.max(0)..=x1.min(self.w as i32 - 1) {
+                if f(self.px(x, y)) {
+                    n += 1;
+                }
+            }
+        }
+        n
+    }
+}
+
+fn artifact(name: &str) -> PathBuf {
+    let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("plot-artifacts");
+    std::fs::create_dir_all(&dir).expect("create artefact dir");
+    dir.join(name)
+}
+
+/// Draws with `f` into an RGB buffer (pre-filled with grey 77 so untouched pixels show), and the
+/// same chart into `name` as a PNG.
+fn render<T>(
+    name: &str,
+    (w, h): (u32, u32),
+    f: impl Fn(&DrawingArea<BitMapBackend<'_>, plotters::coord::Shift>) -> Result<T, PlotError>,
+) -> (Image, Result<T, PlotError>) {
+    register_bundled_font().expect("bundled font");
+    let mut buf = vec![77u8; (w * h * 3) as usize];
+    let res = {
+        let root = BitMapBackend::with_buffer(&mut buf, (w, h)).into_drawing_area();
+        let r = f(&root);
+        root.present().expect("present");
+        r
+    };
+    if res.is_ok() {
+        let path = artifact(name);
+        let root = BitMapBackend::new(&path, (w, h)).into_drawing_area();
+        f(&root).expect("second render");
+        root.present().expect("write png");
+    }
+    (Image { w, h, buf }, res)
+}
+
+fn is_red(c: Rgb) -> bool {
+    c.0 > 140 && c.1 < 110 && c.2 < 60
+}
+fn is_green(c: Rgb) -> bool {
+    c.1 > 90 && c.1 as i32 > c.0 as i32 + 30 && c.1 as i32 > c.2 as i32 + 20
+}
+fn is_blue(c: Rgb) -> bool {
+    c.2 > 180 && c.0 < 60 && c.1 < 120
+}
+fn is_dark(c: Rgb) -> bool {
+    c.0 < 90 && c.1 < 90 && c.2 < 90
+}
+fn near(c: Rgb, d: Rgb, tol: i32) -> bool {
+    (c.0 as i32 - d.0 as i32).abs() <= tol
+        && (c.1 as i32 - d.1 as i32).abs() <= tol
+        && (c.2 as i32 - d.2 as i32).abs() <= tol
+}
+
+/// Synthetic platoon: 20 cars, 1 s samples over 0–600 s, 3 m/s before 300 s and 15 m/s after,
+/// standing 20 m apart. Returns (t, x, v) in the simulation's row-major layout.
+fn slow_then_fast(cars: usize) -> (Vec<f64>, Vec<f64>, Vec<f64>) {
+    let t: Vec<f64> = (0..=600).map(|i| i as f64).collect();
+    let speed = |t: f64| if t < 300.0 { 3.0 } else { 15.0 };
+    let pos = |t: f64| {
+        if t < 300.0 {
+            3.0 * t
+        } else {
+            900.0 + 15.0 * (t - 300.0)
+        }
+    };
+    let mut x = Vec::new();
+    let mut v = Vec::new();
+    for &ti in &t {
+        for car in 0..cars {
+            x.push(pos(ti) - 20.0 * car as f64);
+            v.push(speed(ti));
+        }
+    }
+    (t, x, v)
+}
+
+fn car_pos(t: f64, car: usize) -> f64 {
+    (if t < 300.0 {
+        3.0 * t
+    } else {
+        900.0 + 15.0 * (t - 300.0)
+    }) - 20.0 * car as f64
+}
+
+#[test]
+fn trajectories_are_red_where_slow_green_where_fast_and_flagged_blue() {
+    let cars = 20;
+    let (t, x, v) = slow_then_fast(cars);
+    let mut plot = TrajectoryPlot::new(Trajectories::Platoon {
+        t: &t,
+        x: &x,
+        v: &v,
+        cars,
+    });
+    plot.title = Some("Synthetic platoon: slow, then fast");
+    plot.speed_range_kmh = Some((0.0, 60.0)); // 10.8 km/h → red, 54 km/h → green
+    plot.flagged = &[7];
+    plot.flagged_label = "lane changer";
+    let (img, res) = render("trajectories_500x350.png", (500, 350), |a| {
+        draw_trajectories(a, &plot, &PlotStyle::default())
+    });
+    let map = res.expect("drawn");
+    let (l, top, r, b) = map.plot_rect();
+    assert!(
+        l > 30 && r < 500 - 50 && top > 20 && b < 350 - 20,
+        "{:?}",
+        map.plot_rect()
+    );
+
+    // Early (t < 280 s) only slow colours, late (t > 320 s) only fast ones.
+    let c280 = map.x.to_pixel(280.0);
+    let c320 = map.x.to_pixel(320.0);
+    let early_red = img.count((l + 1, top), (c280, b - 1), is_red);
+    let early_green = img.count((l + 1, top), (c280, b - 1), is_green);
+    let late_red = img.count((c320, top), (r, b - 1), is_red);
+    let late_green = img.count((c320, top), (r, b - 1), is_green);
+    assert!(early_red > 500, "early red {early_red}");
+    assert!(late_green > 500, "late green {late_green}");
+    assert_eq!(early_green, 0);
+    assert_eq!(late_red, 0);
+
+    // The drawn line lies where the mapping says: car 0 at 500 s is green within a pixel,
+    // car 0 at 100 s red.
+    let hit = |tt: f64, car: usize, f: fn(Rgb) -> bool| {
+        let (px, py) = map.to_pixel((tt, car_pos(tt, car)));
+        img.count((px - 1, py - 1), (px + 1, py + 1), f) > 0
+    };
+    assert!(hit(500.0, 0, is_green));
+    assert!(hit(100.0, 0, is_red));
+    // flagged car 7 is blue along its path, car 6 is not
+    assert!(hit(150.0, 7, is_blue) && hit(450.0, 7, is_blue));
+    assert!(!hit(450.0, 15, is_blue)); // 8 cars × 20 m ≈ 7 px away
+
+    // The colour bar at the right runs from red (bottom) to green (top).
+    let bar_red = img.count((r + 5, top), (499, b), is_red);
+    let bar_green = img.count((r + 5, top), (499, b), is_green);
+    assert!(bar_red > 50 && bar_green > 50, "bar {bar_red} {bar_green}");
+
+    // Text was rendered natively: dark pixels under the x axis (tick labels, "Time (s)").
+    assert!(img.count((l, b + 3), (r, 349), is_dark) > 100);
+
+    // Hover: the pixel of a data point maps back to it within one pixel's resolution.
+    let per_px_t = (map.x.max - map.x.min) / (r - l) as f64;
+    let per_px_x = (map.y.max - map.y.min) / (b - top) as f64;
+    for &(tt, xx) in &[(123.4, 500.0), (0.0, -380.0), (599.0, 5385.0)] {
+        let back = map.to_data(map.to_pixel((tt, xx))).expect("inside");
+        assert!((back.0 - tt).abs() <= per_px_t, "{tt} -> {}", back.0);
+        assert!((back.1 - xx).abs() <= per_px_x, "{xx} -> {}", back.1);
+    }
+    assert_eq!(map.to_data((l - 1, top)), None);
+    assert_eq!((map.x_unit, map.y_unit), ("s", "m"));
+}
+
+#[test]
+fn trajectory_windows_clip_instead_of_smearing_along_the_frame() {
+    let cars = 20;
+    let (t, x, v) = slow_then_fast(cars);
+    let mut plot = TrajectoryPlot::new(Trajectories::Platoon {
+        t: &t,
+        x: &x,
+        v: &v,
+        cars,
+    });
+    plot.position_range = Some((1.0, 2.5)); // km: cuts through every trajectory
+    plot.position_unit = PositionUnit::Kilometre;
+    plot.time_range = Some((250.0, 450.0));
+    plot.car_stride = 2;
+    plot.speed_range_kmh = Some((0.0, 60.0));
+    let (img, res) = render("trajectories_window_km.png", (500, 350), |a| {
+        draw_trajectories(a, &plot, &PlotStyle::default())
+    });
+    let map = res.expect("drawn");
+    assert_eq!((map.y.min, map.y.max, map.y_unit), (1.0, 2.5, "km"));
+    let (l, top, r, b) = map.plot_rect();
+    // Every drawn car crosses the top edge once: a few pixels each on the top row, not a line.
+    let coloured = |c: Rgb| is_green(c) || is_red(c);
+    let top_row = img.count((l, top), (r, top), coloured);
+    assert!(top_row < 10 * 4, "top row has {top_row} coloured pixels");
+    // Inside, the fast part is drawn: car 0 at 400 s is at 2.4 km.
+    let (px, py) = map.to_pixel((400.0, car_pos(400.0, 0) / 1000.0));
+    assert!(img.count((px - 1, py - 1), (px + 1, py + 1), is_green) > 0);
+    // Odd cars are skipped with stride 2: car 1 at 400 s (2.38 km) has no line of its own
+    // (car 0 and 2 are 20 m = ~4.7 px away).
+    let (px1, py1) = map.to_pixel((400.0, car_pos(400.0, 1) / 1000.0));
+    assert_eq!(img.count((px1, py1), (px1, py1), coloured), 0);
+    assert!(img.count((l, b + 2), (r, 349), is_dark) > 50);
+}
+
+#[test]
+fn ngsim_style_tracks_with_their_own_times() {
+    let t1: Vec<f64> = (0..200).map(|i| i as f64 * 0.5).collect();
+    let x1: Vec<f64> = t1.iter().map(|t| 10.0 * t).collect();
+    let v1 = vec![10.0; t1.len()];
+    let t2: Vec<f64> = (50..300).map(|i| i as f64 * 0.5).collect();
+    let x2: Vec<f64> = t2.iter().map(|t| 2.0 * t).collect();
+    let v2 = vec![2.0; t2.len()];
+    let tracks = [
+        Track {
+            t: &t1,
+            x: &x1,
+            v: &v1,
+        },
+        Track {
+            t: &t2,
+            x: &x2,
+            v: &v2,
+        },
+    ];
+    let mut plot = TrajectoryPlot::new(Trajectories::Tracks(&tracks));
+    plot.speed_range_kmh = Some((0.0, 40.0));
+    let (img, res) = render("tracks.png", (500, 350), |a| {
+        draw_trajectories(a, &plot, &PlotStyle::default())
+    });
+    let map = res.expect("drawn");
+    assert_eq!((map.x.min, map.x.max), (0.0, 149.5));
+    let (px, py) = map.to_pixel((120.0, 240.0));
+    assert!(img.count((px - 1, py - 1), (px + 1, py + 1), is_red) > 0);
+}
+
+#[test]
+fn trajectory_bad_input_is_an_error_and_leaves_the_area_untouched() {
+    let cars = 3;
+    let (t, x, mut v) = slow_then_fast(cars);
+    let untouched = |img: &Image| img.buf.iter().all(|&b| b == 77);
+    let short = &x[..x.len() - 1];
+    let cases: Vec<(TrajectoryPlot, &str)> = vec![
+        (
+            TrajectoryPlot::new(Trajectories::Platoon {
+                t: &t,
+                x: short,
+                v: &v,
+                cars,
+            }),
+            "x has",
+        ),
+        (
+            TrajectoryPlot::new(Trajectories::Platoon {
+                t: &[],
+                x: &[],
+                v: &[],
+                cars,
+            }),
+            "t is empty",
+        ),
+        (
+            TrajectoryPlot::new(Trajectories::Platoon {
+                t: &t,
+                x: &x,
+                v: &v,
+                cars: 0,
+            }),
+            "cars is 0",
+        ),
+        (TrajectoryPlot::new(Trajectories::Tracks(&[])), "no tracks"),
+    ];
+    for (plot, msg) in &cases {
+        let (img, res) = render("unused.png", (300, 200), |a| {
+            draw_trajectories(a, plot, &PlotStyle::default())
+        });
+        let e = res.expect_err("bad input").to_string();
+        assert!(e.contains(msg), "{e}");
+        assert!(untouched(&img), "{e}: area was drawn on");
+    }
+    v[5 * cars + 2] = f64::NAN;
+    let plot = TrajectoryPlot::new(Trajectories::Platoon {
+        t: &t,
+        x: &x,
+        v: &v,
+        cars,
+    });
+    let (img, res) = render("unused.png", (300, 200), |a| {
+        draw_trajectories(a, &plot, &PlotStyle::default())
+    });
+    let e = res.expect_err("NaN").to_string();
+    assert!(e.contains("sample 5, car 2") && e.contains("NaN"), "{e}");
+    assert!(untouched(&img));
+    v[5 * cars + 2] = 1.0;
+    let mut plot = TrajectoryPlot::new(Trajectories::Platoon {
+        t: &t,
+        x: &x,
+        v: &v,
+        cars,
+    });
+    plot.flagged = &[3];
+    let (_, res) = render("unused.png", (300, 200), |a| {
+        draw_trajectories(a, &plot, &PlotStyle::default())
+    });
+    assert!(res
+        .expect_err("flag")
+        .to_string()
+        .contains("flagged vehicle 3"));
+    plot.flagged = &[];
+    plot.position_range = Some((5.0, 5.0));
+    let (_, res) = render("unused.png", (300, 200), |a| {
+        draw_trajectories(a, &plot, &PlotStyle::default())
+    });
+    assert!(res
+        .expect_err("range")
+        .to_string()
+        .contains("position_range"));
+    plot.position_range = None;
+    let (_, res) = render("unused.png", (100, 60), |a| {
+        draw_trajectories(a, &plot, &PlotStyle::default())
+    });
+    assert!(res.expect_err("tiny").to_string().contains("100×60"));
+}
+
+/// The paper's merged fit, computed here independently of the library.
+fn paper_fit(k: f64) -> f64 {
+    -10.4 * (-k / 94.29f64).exp() + 10.56
+}
+
+#[test]
+fn std_plot_band_lies_between_its_edges_and_the_reference_follows_the_paper_fit() {
+    let n = 95;
+    let mean: Vec<f64> = (1..=n).map(|k| 0.6 * paper_fit(k as f64)).collect();
+    let sd: Vec<f64> = vec![0.6; n];
+    let mut s = StdSeries::new("model A (20 seeds)", &mean);
+    s.sd = Some(&sd);
+    s.fit = Some(ExpCurve {
+        a: -6.24,
+        x0: 94.29,
+        y0: 6.336,
+    });
+    let series = [s];
+    let mut plot = StdPlot::new(&series);
+    plot.title = Some("Std of speed, synthetic");
+    let (img, res) = render("std_500x350.png", (500, 350), |a| {
+        draw_std_curves(a, &plot, &PlotStyle::default())
+    });
+    let map = res.expect("drawn");
+    assert_eq!(map.x.min, 0.0);
+    assert_eq!(map.x.max, 100.0);
+    assert!(
+        map.y.max >= paper_fit(100.0) && map.y.max <= 12.0,
+        "{:?}",
+        map.y
+    );
+    let blue = PALETTE[0];
+    let band = |c: Rgb| c.2 as i32 - c.0 as i32 > 15 && c.0 > 150; // pale tint of the blue
+    for k in [40.0, 60.0, 80.0] {
+        let col = map.x.to_pixel(k);
+        // reference: black pixels within 2 px of the paper fit's row
+        let row = map.y.to_pixel(paper_fit(k));
+        assert!(
+            img.count((col, row - 2), (col, row + 2), |c| c.0 < 40
+                && c.1 < 40
+                && c.2 < 40)
+                > 0,
+            "reference not at car {k}"
+        );
+        // mean line in the series colour
+        let mrow = map.y.to_pixel(0.6 * paper_fit(k));
+        assert!(
+            img.count((col, mrow - 1), (col, mrow + 1), |c| near(
+                c,
+                (blue.0, blue.1, blue.2),
+                40
+            )) > 0
+        );
+        // band between mean+sd and mean-sd, away from the mean line and the dashed fit
+        let up = map.y.to_pixel(0.6 * paper_fit(k) + 0.6);
+        let lo = map.y.to_pixel(0.6 * paper_fit(k) - 0.6);
+        let inside = [up + 2, mrow - 5, mrow + 5, lo - 2];
+        for y in inside {
+            assert!(
+                band(img.px(col + 1, y)),
+                "car {k} row {y}: {:?} not band",
+                img.px(col + 1, y)
+            );
+        }
+        for y in [up - 3, lo + 3] {
+            assert!(!band(img.px(col + 1, y)), "car {k} row {y}: band leaks");
+        }
+    }
+    // legend text in the upper left, inside the plot
+    let (l, top, r, b) = map.plot_rect();
+    assert!(img.count((l + 2, top + 2), ((l + r) / 2, (top + b) / 2), is_dark) > 100);
+    // hover
+    let back = map.to_data(map.to_pixel((47.0, 3.3))).unwrap();
+    assert!((back.0 - 47.0).abs() <= 100.0 / (r - l) as f64);
+    assert!((back.1 - 3.3).abs() <= (map.y.max - map.y.min) / (b - top) as f64);
+}
+
+#[test]
+fn std_overlay_with_shared_fixed_ranges() {
+    let n = 95;
+    let curves: Vec<Vec<f64>> = (0..4)
+        .map(|j| {
+            (1..=n)
+                .map(|k| (0.4 + 0.2 * j as f64) * paper_fit(k as f64))
+                .collect()
+        })
+        .collect();
+    let labels = ["2D-IDM", "SDAM", "KKW", "Insensitive"];
+    let series: Vec<StdSeries> = curves
+        .iter()
+        .zip(labels)
+        .map(|(c, l)| StdSeries::new(l, c))
+        .collect();
+    // shared ranges from two separate panels
+    let a = StdPlot::new(&series[..1]).auto_ranges().unwrap();
+    let b = StdPlot::new(&series[3..]).auto_ranges().unwrap();
+    let shared = union_ranges([a, b]).unwrap();
+    assert!(shared.y.1 >= b.y.1 && shared.y.1 >= 1.0 * paper_fit(95.0));
+    let mut plot = StdPlot::new(&series);
+    plot.markers = false;
+    plot.x_range = Some(shared.x);
+    plot.y_range = Some((0.0, 14.0));
+    plot.title = Some("All panels");
+    let (img, res) = render("std_overlay_1000x700.png", (1000, 700), |a| {
+        draw_std_curves(a, &plot, &PlotStyle::default())
+    });
+    let map = res.expect("drawn");
+    assert_eq!((map.y.min, map.y.max), (0.0, 14.0));
+    for (j, c) in curves.iter().enumerate() {
+        let col = map.x.to_pixel(70.0);
+        let row = map.y.to_pixel(c[69]);
+        let p = PALETTE[j];
+        assert!(
+            img.count((col, row - 2), (col, row + 2), |q| near(
+                q,
+                (p.0, p.1, p.2),
+                40
+            )) > 0,
+            "series {j}"
+        );
+    }
+    // four distinct colours in the legend
+    let (l, top, r, b) = map.plot_rect();
+    for p in &PALETTE[..4] {
+        assert!(
+            img.count((l, top), ((l + r) / 2, (top + b) / 2), |q| near(
+                q,
+                (p.0, p.1, p.2),
+                20
+            )) > 20
+        );
+    }
+}
+
+#[test]
+fn std_reference_points_and_bad_input() {
+    let field: Vec<f64> = (1..=40).map(|k| paper_fit(k as f64 * 2.0)).collect();
+    let cars: Vec<f64> = (1..=40).map(|k| k as f64 * 2.0).collect();
+    let mean: Vec<f64> = (1..=95).map(|k| paper_fit(k as f64) * 1.1).collect();
+    let series = [StdSeries::new("model", &mean)];
+    let mut plot = StdPlot::new(&series);
+    plot.reference = StdReference::Points {
+        label: "NGSIM US-101",
+        cars: Some(&cars),
+        std: &field,
+    };
+    let (img, res) = render("std_field_points.png", (500, 350), |a| {
+        draw_std_curves(a, &plot, &PlotStyle::default())
+    });
+    let map = res.expect("drawn");
+    let (px, py) = map.to_pixel((60.0, paper_fit(60.0)));
+    assert!(img.count((px - 4, py - 4), (px + 4, py + 4), is_dark) > 3);
+
+    let untouched = |img: &Image| img.buf.iter().all(|&b| b == 77);
+    let mut nan = mean.clone();
+    nan[10] = f64::NAN;
+    let short_sd = vec![0.1; 94];
+    let neg_sd = vec![-0.1; 95];
+    let bad: Vec<(Vec<StdSeries>, &str)> = vec![
+        (vec![], "series is empty"),
+        (vec![StdSeries::new("e", &[])], "mean is empty"),
+        (vec![StdSeries::new("n", &nan)], "mean[10] is NaN"),
+        (
+            vec![StdSeries {
+                sd: Some(&short_sd),
+                ..StdSeries::new("s", &mean)
+            }],
+            "sd has 94 values but mean has 95",
+        ),
+        (
+            vec![StdSeries {
+                sd: Some(&neg_sd),
+                ..StdSeries::new("s", &mean)
+            }],
+            "negative",
+        ),
+        (
+            vec![StdSeries {
+                cars: Some(&cars),
+                ..StdSeries::new("c", &mean)
+            }],
+            "cars has 40 values",
+        ),
+        (
+            vec![StdSeries {
+                fit: Some(ExpCurve {
+                    a: 1.0,
+                    x0: 0.0,
+                    y0: 1.0,
+                }),
+                ..StdSeries::new("f", &mean)
+            }],
+            "x0 ≠ 0",
+        ),
+    ];
+    for (s, msg) in &bad {
+        let plot = StdPlot::new(s);
+        let (img, res) = render("unused.png", (300, 200), |a| {
+            draw_std_curves(a, &plot, &PlotStyle::default())
+        });
+        let e = res.expect_err(msg).to_string();
+        assert!(e.starts_with("std plot: ") && e.contains(msg), "{e}");
+        assert!(untouched(&img));
+    }
+    let mut plot = StdPlot::new(&series);
+    plot.y_range = Some((f64::NAN, 1.0));
+    let (_, res) = render("unused.png", (300, 200), |a| {
+        draw_std_curves(a, &plot, &PlotStyle::default())
+    });
+    assert!(res.expect_err("nan range").to_string().contains("y_range"));
+}
