@@ -773,7 +773,7 @@ mod tests {
     fn nice_ranges_are_tick_aligned() {
         assert_eq!(nice_range((0.0, 10.3)), (0.0, 12.0));
         assert_eq!(nice_range((1.0, 95.0)), (0.0, 100.0));
-        assert_eq!(nice_range((0.0, 1500.0)), (0.0, 1500.0));
+        assert_eq!(nice_range((0.0, 1500.0)), (0.0, 1600.0)); // step 200
         let (a, b) = nice_range((5.0, 5.0));
         assert!(a < 5.0 && b > 5.0);
         assert_eq!(decade_range((0.013, 4.0)), (0.01, 10.0));
