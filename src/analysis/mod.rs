@@ -1,23 +1,27 @@
 //! The paper's analysis as pure functions over slices (no dependency on `sim`):
 //!
-//! - [`fit`]: the exponential fit y = a·exp(−x/x0) + y0 of Figure 4(b), and the paper's merged
+//! - [`fit`](mod@fit): the exponential fit y = a·exp(−x/x0) + y0 of Figure 4(b), and the paper's merged
 //!   fit [`PAPER_FIT`] (a = −10.4, x0 = 94.29, y0 = 10.56, in m/s);
-//! - [`concavity`]: the concave/convex/linear/flat verdict on the front of a std curve, the
+//! - [`concavity`](mod@concavity): the concave/convex/linear/flat verdict on the front of a std curve, the
 //!   paper's central question, with the curvature statistic it rests on;
-//! - [`errors`]: RMSE (eq. 23) and RMSPE (eq. 24) of a simulated std curve against field data,
+//! - [`errors`](mod@errors): RMSE (eq. 23) and RMSPE (eq. 24) of a simulated std curve against field data,
 //!   per seed and for the seed-mean curve (Table 1);
-//! - [`stability`]: the linear string stability of Section 3 for any deterministic model:
-//!   equilibrium spacing, partial derivatives, |H(jω)| of eq. (10) and ‖H‖∞;
+//! - [`collapse`](mod@collapse): the horizontal shifts of Figure 4 / Appendix B that put several datasets
+//!   on one curve;
+//! - [`stability`](mod@stability): the linear string stability of Section 3 for any deterministic model:
+//!   equilibrium spacing, partial derivatives, |H(jω)| of eq. (10) and ‖H‖∞.
 //!
 //! Curves are indexed by car: element 0 is car 1, the platoon leader (SPEC.md). Standard
 //! deviations of speed are in m/s. Every function checks its input and returns an
 //! [`AnalysisError`] that says what is wrong and where, instead of panicking.
 
+pub mod collapse;
 pub mod concavity;
 pub mod errors;
 pub mod fit;
 pub mod stability;
 
+pub use collapse::{collapse, collapse_with_shifts, Collapse};
 pub use concavity::{concavity, ConcavityReport, Verdict, DEFAULT_FRONT};
 pub use errors::{
     errors, paper_reference, rmse, rmspe, score_seeds, CurveErrors, MeanSd, SeedScore,
