@@ -1,7 +1,9 @@
 //! Platoon runs: the paper's scenario (Section 5), leader perturbations, the integrator loop,
-//! the recorder (online std over the window, decimated trajectories, collisions) and ensembles.
+//! the recorder (online std over the window, decimated trajectories, collisions), ensembles,
+//! and the paper's experiments (`paper`).
 
 pub mod ensemble;
+pub mod paper;
 pub mod run;
 pub mod scenario;
 

@@ -4,7 +4,7 @@
 use clap::{Args, Parser, Subcommand};
 use platoon_lab::analysis;
 use platoon_lab::models::{ModelSpec, MODELS};
-use platoon_lab::sim::{self, Perturbation, Scenario};
+use platoon_lab::sim::{self, paper, Perturbation, Scenario};
 use serde_json::{json, Value};
 use std::io::Write;
 use std::process::ExitCode;
@@ -49,6 +49,20 @@ enum Command {
         /// First seed (the seeds are BASE, BASE+1, ...).
         #[arg(long = "seed", default_value_t = 1)]
         base_seed: u64,
+        #[arg(long)]
+        json: bool,
+    },
+    /// The paper's Section 5 and Figure 7 experiments over K seeds, scored as Table 1.
+    Reproduce {
+        /// Seeds per model.
+        #[arg(long, default_value_t = 20)]
+        seeds: usize,
+        /// First seed.
+        #[arg(long = "seed", default_value_t = 1)]
+        base_seed: u64,
+        /// Directory for the per-car curves (std_curves.csv) and table1.csv.
+        #[arg(long)]
+        out: Option<String>,
         #[arg(long)]
         json: bool,
     },
@@ -213,6 +227,12 @@ pub fn main() -> ExitCode {
             base_seed,
             json,
         } => (json, std_curve(&run, seeds, base_seed)),
+        Command::Reproduce {
+            seeds,
+            base_seed,
+            out,
+            json,
+        } => (json, reproduce(seeds, base_seed, out.as_deref())),
         Command::Bench { seconds, json } => (json, bench(seconds)),
         Command::Stability {
             model,
@@ -465,4 +485,119 @@ fn stability(model: &str, v0_kmh: f64, set: &[String]) -> Outcome {
         s.amplitude_ratio(94.0)
     );
     Ok((value, text))
+}
+
+fn reproduce(k: usize, base: u64, out: Option<&str>) -> Outcome {
+    if k == 0 {
+        return Err(CliError("--seeds must be at least 1".into()));
+    }
+    let seeds = sim::seeds(base, k);
+    let experiments = paper::experiments();
+    let t0 = Instant::now();
+    // One thread per experiment; each run is single-threaded and deterministic.
+    let rows: Vec<Result<paper::Table1Row, CliError>> = std::thread::scope(|scope| {
+        let handles: Vec<_> = experiments
+            .iter()
+            .map(|(model, scenario)| {
+                let seeds = &seeds;
+                scope.spawn(move || {
+                    paper::table1_row(model, scenario, seeds).map_err(CliError::from)
+                })
+            })
+            .collect();
+        handles
+            .into_iter()
+            .map(|h| {
+                h.join()
+                    .unwrap_or_else(|_| Err(CliError("a worker thread panicked".into())))
+            })
+            .collect()
+    });
+    let rows = rows.into_iter().collect::<Result<Vec<_>, _>>()?;
+    let elapsed = t0.elapsed().as_secs_f64();
+    let window = Scenario::default().window;
+    if let Some(dir) = out {
+        write_reproduction(dir, &rows)?;
+    }
+    let value = json!({
+        "seeds": k,
+        "window": [window.0, window.1],
+        "reference": "paper fit y = -10.4 exp(-x/94.29) + 10.56 (m/s) at cars 1..N",
+        "elapsed_s": elapsed,
+        "models": rows,
+    });
+    let mut text = format!(
+        "Table 1 over {k} seeds (window {}-{} s; reference: the paper's fit at cars 1..95); {elapsed:.2} s\n",
+        window.0, window.1
+    );
+    text += "model        RMSE   RMSPE  RMSPE(2..N)  per-seed RMSE     verdict (q ± se)     paper RMSE/RMSPE  collisions\n";
+    for r in &rows {
+        let paper = match (r.paper_rmse, r.paper_rmspe) {
+            (Some(a), Some(b)) => format!("{a:.2}/{b:.2}"),
+            _ => "-".into(),
+        };
+        text += &format!(
+            "{:<12} {:>5.2}  {:>5.2}  {:>10.2}   {:.2} ± {:.2}    {:<8} ({:+.2} ± {:.2})  {:>12}  {:>5}\n",
+            r.model,
+            r.rmse,
+            r.rmspe,
+            r.rmspe_cars_2_n,
+            r.rmse_per_seed_mean,
+            r.rmse_per_seed_sd,
+            format!("{:?}", r.verdict).to_lowercase(),
+            r.curvature,
+            r.curvature_se,
+            paper,
+            r.collisions
+        );
+    }
+    text += "(OVM, FVDM and IDM run with leader OU noise s.d. 0.1 m/s, 10 s, as Figure 7 needs.)";
+    if let Some(dir) = out {
+        text += &format!("\ncurves written to {dir}/std_curves.csv and {dir}/table1.csv");
+    }
+    Ok((value, text))
+}
+
+fn write_reproduction(dir: &str, rows: &[paper::Table1Row]) -> Result<(), CliError> {
+    std::fs::create_dir_all(dir).map_err(|e| CliError(format!("{dir}: {e}")))?;
+    let n = rows.first().map_or(0, |r| r.mean.len());
+    let reference = analysis::paper_reference(n);
+    let mut csv = String::from("car,paper_fit");
+    for r in rows {
+        csv += &format!(",{0}_mean,{0}_sd", r.model);
+    }
+    csv.push('\n');
+    for k in 0..n {
+        csv += &format!("{},{}", k + 1, reference[k]);
+        for r in rows {
+            csv += &format!(",{},{}", r.mean[k], r.sd[k]);
+        }
+        csv.push('\n');
+    }
+    let path = format!("{dir}/std_curves.csv");
+    std::fs::write(&path, csv).map_err(|e| CliError(format!("{path}: {e}")))?;
+    let mut t = String::from("model,seeds,rmse,rmspe,rmspe_cars_2_n,rmse_per_seed_mean,rmse_per_seed_sd,rmspe_per_seed_mean,rmspe_per_seed_sd,verdict,curvature,curvature_se,paper_rmse,paper_rmspe,collisions\n");
+    for r in rows {
+        let opt = |v: Option<f64>| v.map_or(String::new(), |v| v.to_string());
+        t += &format!(
+            "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n",
+            r.model,
+            r.seeds,
+            r.rmse,
+            r.rmspe,
+            r.rmspe_cars_2_n,
+            r.rmse_per_seed_mean,
+            r.rmse_per_seed_sd,
+            r.rmspe_per_seed_mean,
+            r.rmspe_per_seed_sd,
+            format!("{:?}", r.verdict).to_lowercase(),
+            r.curvature,
+            r.curvature_se,
+            opt(r.paper_rmse),
+            opt(r.paper_rmspe),
+            r.collisions
+        );
+    }
+    let path = format!("{dir}/table1.csv");
+    std::fs::write(&path, t).map_err(|e| CliError(format!("{path}: {e}")))
 }

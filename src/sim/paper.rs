@@ -1,0 +1,114 @@
+//! The paper's experiments as data: Section 5's four stochastic models on the default scenario,
+//! Figure 7's three deterministic models with the leader noise SPEC.md adds, and the scoring of
+//! Table 1 (RMSE, RMSPE against the field reference, concavity verdict). The CLI's `reproduce`
+//! and the page's comparison buttons both run these.
+
+use super::ensemble::{run_ensemble, Ensemble};
+use super::scenario::{Perturbation, Scenario};
+use crate::analysis::{self, Verdict};
+use crate::models::{ModelSpec, ParamError};
+use serde::Serialize;
+
+/// Section 5: the models whose state spans a 2D region, on the default scenario.
+pub const SECTION5_MODELS: [&str; 4] = ["2d-idm", "sdam", "kkw", "insensitive"];
+/// Figure 7: the classical models, with the leader noise of [`figure7_scenario`].
+pub const FIGURE7_MODELS: [&str; 3] = ["ovm", "fvdm", "idm"];
+
+/// Table 1 of the paper: (model, RMSE, RMSPE).
+pub const PAPER_TABLE1: [(&str, f64, f64); 4] = [
+    ("2d-idm", 0.35, 0.21),
+    ("sdam", 0.47, 0.39),
+    ("kkw", 1.26, 0.51),
+    ("insensitive", 0.67, 0.26),
+];
+
+/// The Figure 7 set-up: the default scenario with Ornstein–Uhlenbeck noise of s.d. 0.1 m/s
+/// and correlation time 10 s on the leader (SPEC.md "Figure 7 needs a disturbance").
+pub fn figure7_scenario() -> Scenario {
+    Scenario {
+        perturbation: Perturbation::OrnsteinUhlenbeck {
+            sd: 0.1,
+            correlation_time: 10.0,
+        },
+        ..Scenario::default()
+    }
+}
+
+/// Every experiment of the reproduction: (model id, scenario).
+pub fn experiments() -> Vec<(&'static str, Scenario)> {
+    SECTION5_MODELS
+        .iter()
+        .map(|m| (*m, Scenario::default()))
+        .chain(FIGURE7_MODELS.iter().map(|m| (*m, figure7_scenario())))
+        .collect()
+}
+
+/// One row of Table 1: a model's seed ensemble scored against the field reference.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Table1Row {
+    pub model: &'static str,
+    pub seeds: usize,
+    /// RMSE (eq. 23) of the seed-mean curve over cars 1..N.
+    pub rmse: f64,
+    /// RMSPE (eq. 24) of the seed-mean curve over cars 1..N.
+    pub rmspe: f64,
+    /// RMSPE of the seed-mean curve over cars 2..N (the leader's std is 0 in a simulation).
+    pub rmspe_cars_2_n: f64,
+    /// Mean and s.d. over seeds of the per-seed RMSE.
+    pub rmse_per_seed_mean: f64,
+    pub rmse_per_seed_sd: f64,
+    /// Mean and s.d. over seeds of the per-seed RMSPE over cars 1..N.
+    pub rmspe_per_seed_mean: f64,
+    pub rmspe_per_seed_sd: f64,
+    /// Concavity of the front of the seed-mean curve (cars 1..40).
+    pub verdict: Verdict,
+    /// The curvature statistic q the verdict rests on, with its standard error.
+    pub curvature: f64,
+    pub curvature_se: f64,
+    /// The paper's Table 1 values, where the paper reports the model.
+    pub paper_rmse: Option<f64>,
+    pub paper_rmspe: Option<f64>,
+    /// Collisions summed over seeds.
+    pub collisions: usize,
+    /// Seed-mean std curve and its s.d. over seeds (m/s, car 1 first).
+    pub mean: Vec<f64>,
+    pub sd: Vec<f64>,
+}
+
+/// Scores an ensemble against `reference` (m/s per car; see [`analysis::paper_reference`]).
+pub fn score(ensemble: &Ensemble, reference: &[f64]) -> Result<Table1Row, analysis::AnalysisError> {
+    let s = analysis::score_seeds(&ensemble.curves, reference)?;
+    let c = analysis::concavity(&ensemble.mean, analysis::concavity::DEFAULT_FRONT)?;
+    let paper = PAPER_TABLE1.iter().find(|(m, _, _)| *m == ensemble.model);
+    Ok(Table1Row {
+        model: ensemble.model,
+        seeds: ensemble.seeds.len(),
+        rmse: s.mean_curve_errors.rmse,
+        rmspe: s.mean_curve_errors.rmspe,
+        rmspe_cars_2_n: s.mean_curve_errors.rmspe_from_car_2,
+        rmse_per_seed_mean: s.rmse.mean,
+        rmse_per_seed_sd: s.rmse.sd,
+        rmspe_per_seed_mean: s.rmspe.mean,
+        rmspe_per_seed_sd: s.rmspe.sd,
+        verdict: c.verdict,
+        curvature: c.curvature,
+        curvature_se: c.curvature_se,
+        paper_rmse: paper.map(|p| p.1),
+        paper_rmspe: paper.map(|p| p.2),
+        collisions: ensemble.collisions.iter().sum(),
+        mean: ensemble.mean.clone(),
+        sd: ensemble.sd.clone(),
+    })
+}
+
+/// Runs one experiment over `seeds` and scores it against the paper's fit at cars 1..N.
+pub fn table1_row(
+    model: &str,
+    scenario: &Scenario,
+    seeds: &[u64],
+) -> Result<Table1Row, ParamError> {
+    let spec = ModelSpec::preset(model)?;
+    let ensemble = run_ensemble(&spec, scenario, seeds)?;
+    let reference = analysis::paper_reference(scenario.n_vehicles);
+    score(&ensemble, &reference).map_err(|e| ParamError::new("analysis", e.to_string()))
+}

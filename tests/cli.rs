@@ -1,0 +1,186 @@
+//! The command line as a user calls it: JSON documents on stdout, errors on stderr with a
+//! non-zero exit status.
+
+use serde_json::Value;
+use std::process::Command;
+
+fn cli(args: &[&str]) -> (i32, String, String) {
+    let out = Command::new(env!("CARGO_BIN_EXE_platoon-lab"))
+        .args(args)
+        .output()
+        .expect("the binary runs");
+    (
+        out.status.code().unwrap_or(-1),
+        String::from_utf8_lossy(&out.stdout).into_owned(),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+    )
+}
+
+fn json(args: &[&str]) -> Value {
+    let (code, stdout, stderr) = cli(args);
+    assert_eq!(code, 0, "{args:?}: {stderr}");
+    serde_json::from_str(&stdout)
+        .unwrap_or_else(|e| panic!("{args:?}: not one JSON document ({e}): {stdout}"))
+}
+
+#[test]
+fn std_prints_the_per_car_curve() {
+    let v = json(&[
+        "std", "--model", "kkw", "--seeds", "3", "--n", "30", "--json",
+    ]);
+    assert_eq!(v["model"], "kkw");
+    assert_eq!(v["seeds"].as_array().unwrap().len(), 3);
+    assert_eq!(v["window"], serde_json::json!([300.0, 1500.0]));
+    let cars = v["cars"].as_array().unwrap();
+    assert_eq!(cars.len(), 30);
+    assert_eq!(cars[0], 1);
+    let mean = v["mean"].as_array().unwrap();
+    assert_eq!(mean[0].as_f64().unwrap(), 0.0, "the leader holds its speed");
+    assert!(mean[29].as_f64().unwrap() > 1.0);
+    assert_eq!(v["sd"].as_array().unwrap().len(), 30);
+}
+
+#[test]
+fn simulate_writes_trajectories_and_a_summary() {
+    let dir = std::env::temp_dir().join(format!("platoon-lab-cli-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let csv = dir.join("run.csv");
+    let v = json(&[
+        "simulate",
+        "--model",
+        "2d-idm",
+        "--seed",
+        "3",
+        "--n",
+        "12",
+        "--duration",
+        "400",
+        "--window",
+        "100:400",
+        "--set",
+        "p=0.02",
+        "--leader-noise",
+        "0.1,10",
+        "--interval",
+        "2",
+        "--out",
+        csv.to_str().unwrap(),
+        "--json",
+    ]);
+    assert_eq!(v["model"], "2d-idm");
+    assert_eq!(v["steps"], 4000);
+    assert_eq!(v["collisions"], 0);
+    assert_eq!(v["std_speed"].as_array().unwrap().len(), 12);
+    let text = std::fs::read_to_string(&csv).unwrap();
+    let mut lines = text.lines();
+    assert_eq!(lines.next(), Some("t,car,x,v,spacing"));
+    let rows: Vec<Vec<&str>> = lines.map(|l| l.split(',').collect()).collect();
+    assert_eq!(
+        rows.len(),
+        201 * 12,
+        "samples every 2 s from 0 to 400 s, 12 cars"
+    );
+    assert!(rows.iter().all(|r| r.len() == 5));
+    assert_eq!(rows[0][4], "", "the leader has no spacing");
+    assert!(rows[1][4].parse::<f64>().unwrap() > 6.0);
+    assert_eq!(rows.last().unwrap()[0], "400");
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn reproduce_prints_table1_for_every_model() {
+    let dir = std::env::temp_dir().join(format!("platoon-lab-repro-{}", std::process::id()));
+    let v = json(&[
+        "reproduce",
+        "--seeds",
+        "2",
+        "--out",
+        dir.to_str().unwrap(),
+        "--json",
+    ]);
+    assert_eq!(v["seeds"], 2);
+    let models: Vec<&str> = v["models"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|m| m["model"].as_str().unwrap())
+        .collect();
+    assert_eq!(
+        models,
+        ["2d-idm", "sdam", "kkw", "insensitive", "ovm", "fvdm", "idm"]
+    );
+    for m in v["models"].as_array().unwrap() {
+        for key in [
+            "rmse",
+            "rmspe",
+            "rmspe_cars_2_n",
+            "rmse_per_seed_mean",
+            "rmse_per_seed_sd",
+        ] {
+            assert!(m[key].as_f64().unwrap().is_finite(), "{key}: {m}");
+        }
+        assert!(["concave", "convex", "linear", "flat"].contains(&m["verdict"].as_str().unwrap()));
+        assert_eq!(m["mean"].as_array().unwrap().len(), 95);
+    }
+    let curves = std::fs::read_to_string(dir.join("std_curves.csv")).unwrap();
+    assert!(curves.starts_with("car,paper_fit,2d-idm_mean,2d-idm_sd,sdam_mean"));
+    assert_eq!(curves.lines().count(), 96);
+    assert!(
+        std::fs::read_to_string(dir.join("table1.csv"))
+            .unwrap()
+            .lines()
+            .count()
+            == 8
+    );
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn stability_reports_hinf() {
+    let v = json(&["stability", "--model", "idm", "--v0-kmh", "38", "--json"]);
+    for key in ["v0", "equilibrium_gap", "fd", "fv", "fl", "hinf", "omega"] {
+        assert!(v[key].as_f64().is_some(), "{key} missing: {v}");
+    }
+    assert!(v["hinf"].as_f64().unwrap() > 1.0);
+    // Closed-form IDM gap at 38 km/h: (1.5 + 1.5·v)/√(1 − (v/33.33)⁴).
+    let v0: f64 = 38.0 / 3.6;
+    let gap = (1.5 + 1.5 * v0) / (1.0 - (v0 / (120.0 / 3.6)).powi(4)).sqrt();
+    assert!((v["equilibrium_gap"].as_f64().unwrap() - gap).abs() < 1e-6);
+}
+
+#[test]
+fn bench_reports_every_model() {
+    let v = json(&["bench", "--seconds", "0.01", "--json"]);
+    let r = v["results"].as_array().unwrap();
+    assert_eq!(r.len(), 8);
+    assert!(r
+        .iter()
+        .all(|m| m["vehicle_updates_per_s"].as_f64().unwrap() > 0.0));
+}
+
+#[test]
+fn errors_go_to_stderr_with_a_nonzero_status() {
+    let cases: [(&[&str], &str); 6] = [
+        (&["std", "--model", "gipps"], "unknown model `gipps`"),
+        (&["std", "--model", "idm", "--set", "b=-1"], "parameter `b`"),
+        (
+            &["std", "--model", "idm", "--set", "bee"],
+            "expected NAME=VALUE",
+        ),
+        (
+            &["std", "--model", "idm", "--vl-kmh", "500"],
+            "scenario.leader_speed",
+        ),
+        (
+            &["std", "--model", "idm", "--window", "300:9000"],
+            "scenario.window",
+        ),
+        (&["stability", "--model", "kkw"], "ovm, fvdm or idm"),
+    ];
+    for (args, words) in cases {
+        let (code, stdout, stderr) = cli(args);
+        assert_ne!(code, 0, "{args:?}");
+        assert!(stdout.is_empty(), "{args:?}: {stdout}");
+        assert!(stderr.contains(words), "{args:?}: {stderr}");
+    }
+}

@@ -1,0 +1,98 @@
+//! The paper's qualitative claims, checked on simulations over several seeds (Sections 3 and 5),
+//! and Table 1's error ranges. Run with `cargo test --release`.
+
+use platoon_lab::analysis::{self, concavity, Verdict};
+use platoon_lab::models::ModelSpec;
+use platoon_lab::sim::{self, paper, run, Scenario};
+
+const SEEDS: std::ops::RangeInclusive<u64> = 1..=8;
+
+/// The verdict of each seed's own std curve over cars 1..40.
+fn verdicts(model: &str, scenario: &Scenario) -> Vec<Verdict> {
+    let spec = ModelSpec::preset(model).unwrap();
+    SEEDS
+        .map(|seed| {
+            let r = run(&spec, scenario, seed).unwrap();
+            concavity(&r.std_speed, 40).unwrap().verdict
+        })
+        .collect()
+}
+
+#[test]
+fn the_2d_models_grow_concavely_seed_by_seed() {
+    // Section 5: every model whose state spans a 2D region reproduces the concave curve.
+    // Per-seed curvature q is 2.3 to 15 standard errors below 0 over these seeds (the
+    // Insensitive model is the closest to the 2·se "linear" band), so one or two seeds may be
+    // called linear when the code changes; none may be convex, and the seed mean must be concave.
+    for m in paper::SECTION5_MODELS {
+        let v = verdicts(m, &Scenario::default());
+        let concave = v.iter().filter(|v| **v == Verdict::Concave).count();
+        assert!(concave >= 6, "{m}: {v:?}");
+        assert!(!v.contains(&Verdict::Convex), "{m}: {v:?}");
+        let e = sim::run_ensemble(
+            &ModelSpec::preset(m).unwrap(),
+            &Scenario::default(),
+            &sim::seeds(1, 8),
+        )
+        .unwrap();
+        assert_eq!(
+            concavity(&e.mean, 40).unwrap().verdict,
+            Verdict::Concave,
+            "{m} seed mean"
+        );
+    }
+}
+
+#[test]
+fn ovm_and_idm_with_leader_noise_grow_convexly_at_the_front() {
+    // Section 3 / Figure 7: q is 25 to 55 standard errors above 0 for every seed here.
+    for m in ["ovm", "idm"] {
+        let v = verdicts(m, &paper::figure7_scenario());
+        assert!(v.iter().all(|v| *v == Verdict::Convex), "{m}: {v:?}");
+    }
+}
+
+#[test]
+fn classical_models_are_string_unstable_at_38_kmh() {
+    // Section 3: ‖H‖∞ > 1, so small disturbances grow as ‖H‖∞ⁿ, convex in n.
+    let v0 = 38.0 / 3.6;
+    for m in ["ovm", "idm"] {
+        let spec = ModelSpec::preset(m).unwrap();
+        let s = analysis::stability(spec.acceleration_model().unwrap().as_ref(), v0).unwrap();
+        assert!(s.hinf > 1.0 && !s.string_stable, "{m}: ‖H‖∞ = {}", s.hinf);
+        assert!(s.omega > 0.0);
+    }
+    // FVDM with SPEC.md's parameters is only marginally unstable (‖H‖∞ ≈ 1.005).
+    let spec = ModelSpec::preset("fvdm").unwrap();
+    let s = analysis::stability(spec.acceleration_model().unwrap().as_ref(), v0).unwrap();
+    assert!((s.hinf - 1.005).abs() < 0.002, "fvdm ‖H‖∞ = {}", s.hinf);
+}
+
+#[test]
+fn table1_errors_fall_in_their_ranges() {
+    // Over 10 seeds the seed-mean curve's RMSE moves by about (per-seed s.d. 0.08–0.27)/√10
+    // ≈ 0.03–0.09 m/s between seed sets; each band is at least ±3 such s.d. around what this
+    // engine gives (0.48, 0.71, 1.13, 0.27 with 20 seeds) and contains the paper's Table 1 value.
+    let bands = [
+        ("2d-idm", 0.25, 0.75),
+        ("sdam", 0.40, 1.00),
+        ("kkw", 0.80, 1.60),
+        ("insensitive", 0.15, 0.70),
+    ];
+    for (m, lo, hi) in bands {
+        let row = paper::table1_row(m, &Scenario::default(), &sim::seeds(101, 10)).unwrap();
+        assert!((lo..=hi).contains(&row.rmse), "{m}: RMSE {}", row.rmse);
+        let paper_rmse = row.paper_rmse.unwrap();
+        assert!((lo..=hi).contains(&paper_rmse));
+        // The leader's simulated std is 0: its term alone adds about 1/√95 ≈ 0.10 to RMSPE.
+        assert!(
+            row.rmspe > row.rmspe_cars_2_n,
+            "{m}: {} vs {}",
+            row.rmspe,
+            row.rmspe_cars_2_n
+        );
+        assert!(row.rmspe >= (1.0f64 / 95.0).sqrt() - 1e-12);
+        assert!(row.rmspe < 1.0 && row.collisions == 0, "{m}: {row:?}");
+        assert_eq!(row.seeds, 10);
+    }
+}
