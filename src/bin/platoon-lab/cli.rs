@@ -567,8 +567,8 @@ fn write_reproduction(dir: &str, rows: &[paper::Table1Row]) -> Result<(), CliErr
         csv += &format!(",{0}_mean,{0}_sd", r.model);
     }
     csv.push('\n');
-    for k in 0..n {
-        csv += &format!("{},{}", k + 1, reference[k]);
+    for (k, reference) in reference.iter().enumerate() {
+        csv += &format!("{},{reference}", k + 1);
         for r in rows {
             csv += &format!(",{},{}", r.mean[k], r.sd[k]);
         }
