@@ -1,1 +1,52 @@
-//! (being written)
+//! NGSIM trajectory import: a streaming parser for the original 18-column text files and the
+//! data-portal CSV, the per-lane time–space view, the paper's oscillation platoons (Section 2.1),
+//! generic experiment platoon CSVs, and an exporter back to the text format.
+//!
+//! # Loading
+//! ```
+//! use platoon_lab::ngsim::{parse_bytes, ParseOptions};
+//! let text = b"2 13 437 1118846980200 16.467 35.381 6451137.641 1873344.962 14.5 4.9 2 40.00 0.00 2 0 0 0.00 0.00\n";
+//! let ds = parse_bytes(text, ParseOptions::default()).unwrap();
+//! assert_eq!(ds.summary.rows, 1);
+//! assert!((ds.rows.y[0] - 35.381 * 0.3048).abs() < 1e-4); // metres inside
+//! ```
+//! Stream a big file with [`Parser::feed`] and [`Parser::finish`]; the result does not depend
+//! on the chunk sizes. The [`Filter`] decides what is stored; everything is validated and
+//! counted in the [`Summary`].
+//!
+//! # Formats (detected from the first non-blank line)
+//! - A first field starting with a letter: a header line (the portal CSV). Names are matched
+//!   ignoring case, in any order; the delimiter is `,`, else tab, else `;`, else whitespace.
+//!   Required: Vehicle_ID, Frame_ID, Local_Y, v_Vel, Lane_ID.
+//! - Otherwise 18 whitespace-separated numbers: the original text format.
+//!
+//! # Keys, time and periods
+//! A vehicle is (location, period, Vehicle_ID, part). Within a location, rows of one Vehicle_ID
+//! with different Total_Frames are different vehicles (the portal reuses ids), and so are rows
+//! more than [`ParseOptions::split_gap_s`] apart; both splits are reported. A row's clock is
+//! Global_Time when the location's first row has epoch milliseconds there, else 100 ms·Frame_ID
+//! (Peachtree in the portal, whose Global_Time is 1163030300 + 100·Frame_ID). A location's
+//! recorded time is split into periods at gaps longer than [`ParseOptions::period_gap_s`]
+//! (the portal's I-80 merges three). Times in the [`Rows`] are seconds since the period start.
+//!
+//! # Problems
+//! Every problem has a kind with a fixed action ([`ProblemKind::action`]): refuse the load, skip
+//! the line, drop the row, split the vehicle, sort, ignore a column, or note. Messages read
+//! `file:line:column: text`, the column being the 1-based field number.
+
+pub mod bench;
+mod columns;
+mod dataset;
+pub mod export;
+mod number;
+mod parser;
+mod problem;
+
+pub use columns::Format;
+pub use dataset::{Dataset, LaneSet, LocationSummary, Period, Rows, Summary, Vehicle};
+pub use export::{
+    export_ngsim_text, write_ngsim_text, ExportError, ExportInput, ExportOptions, ExportStats,
+    LaneChange, Noise,
+};
+pub use parser::{parse_bytes, ClockMode, Filter, ParseOptions, Parser, FT, MAX_LINE};
+pub use problem::{Action, LoadError, Problem, ProblemCount, ProblemKind, FIRST_LINES_KEPT};

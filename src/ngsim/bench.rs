@@ -1,0 +1,1 @@
+//! Parser throughput benchmark (rerun it; figures come from here, not from timed tests).

@@ -1,0 +1,632 @@
+//! What a load produces: vehicles keyed by (location, period, Vehicle_ID, part), periods split
+//! by time gaps, the kept rows sorted by vehicle and time, and the summary.
+
+use super::columns::Format;
+use super::parser::{ClockMode, Filter, Parser};
+use super::problem::{ProblemCount, ProblemKind};
+use serde::Serialize;
+use std::ops::Range;
+
+/// A set of Lane_IDs 0..=255.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct LaneSet([u64; 4]);
+
+impl LaneSet {
+    pub fn insert(&mut self, lane: u8) {
+        self.0[usize::from(lane >> 6)] |= 1u64 << (lane & 63);
+    }
+    pub fn contains(&self, lane: u8) -> bool {
+        self.0[usize::from(lane >> 6)] & (1u64 << (lane & 63)) != 0
+    }
+    pub fn union(&mut self, other: &LaneSet) {
+        for i in 0..4 {
+            self.0[i] |= other.0[i];
+        }
+    }
+    pub fn len(&self) -> usize {
+        self.0.iter().map(|w| w.count_ones() as usize).sum()
+    }
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+    /// The lanes in increasing order.
+    pub fn to_vec(&self) -> Vec<u8> {
+        (0..=255u8).filter(|&l| self.contains(l)).collect()
+    }
+}
+
+/// A contiguous recording interval of one location.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Period {
+    /// Index into [`Dataset::locations`].
+    pub location: usize,
+    pub location_name: String,
+    /// 0-based index among the periods of its location, in time order.
+    pub index_in_location: usize,
+    /// Clock of the first and last row (epoch ms, or 100 ms·Frame_ID; see `clock`).
+    pub start_ms: i64,
+    pub end_ms: i64,
+    pub duration_s: f64,
+    pub clock: ClockMode,
+    /// The start as UTC date-time when the clock is epoch ms.
+    pub start_utc: Option<String>,
+    /// Rows and vehicles of the whole file in this period.
+    pub rows: u64,
+    pub vehicles: u64,
+}
+
+/// One vehicle: a (location, period, Vehicle_ID) with reused ids split into parts.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Vehicle {
+    pub location: usize,
+    /// Index into [`Dataset::periods`].
+    pub period: usize,
+    pub vehicle_id: u32,
+    /// 0 for the first vehicle with this id in the period, 1, 2, … for reuses (by start time).
+    pub part: u32,
+    pub total_frames: u32,
+    /// Lanes of all its rows in the file (also rows the filter did not keep).
+    pub lanes: Vec<u8>,
+    /// First and last time in the file, s since the period start.
+    pub t_start: f64,
+    pub t_end: f64,
+    /// Smallest and largest Local_Y in the file, m.
+    pub y_min: f32,
+    pub y_max: f32,
+    /// Length, width (m) and class of its first row (1 motorcycle, 2 auto, 3 truck).
+    pub length: f32,
+    pub width: f32,
+    pub class: u8,
+    pub first_line: u64,
+    /// Rows in the file (before duplicates were dropped).
+    pub rows_in_file: u32,
+    /// Its kept rows in [`Dataset::rows`].
+    pub rows: Range<usize>,
+}
+
+impl Vehicle {
+    /// True when its rows in the file are on more than one lane.
+    pub fn changes_lane(&self) -> bool {
+        self.lanes.len() > 1
+    }
+}
+
+/// The kept rows, struct of arrays, sorted by vehicle then time. SI units: m, s, m/s, m/s².
+/// Precision: see the parser's store; `t` is f32 seconds since the period start (step ≤ 0.25 ms
+/// below 1 h, well under the 0.1 s frame).
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Rows {
+    /// Index into [`Dataset::vehicles`].
+    pub vehicle: Vec<u32>,
+    /// Line in the file.
+    pub line: Vec<u32>,
+    pub t: Vec<f32>,
+    /// Local_X, lateral position of the front centre, m.
+    pub x: Vec<f32>,
+    /// Local_Y, longitudinal position of the front, m.
+    pub y: Vec<f32>,
+    pub v: Vec<f32>,
+    pub a: Vec<f32>,
+    pub lane: Vec<u8>,
+    /// Vehicle_ID of the vehicle ahead / behind (0: none), raw as in the file; resolve with
+    /// [`Dataset::find_vehicle`].
+    pub preceding: Vec<u32>,
+    pub following: Vec<u32>,
+    /// Front-to-front spacing to the preceding vehicle, m (0 when none).
+    pub space_headway: Vec<f32>,
+    /// Time headway, s; infinite where the file has 9999.99 (stopped).
+    pub time_headway: Vec<f32>,
+}
+
+impl Rows {
+    pub fn len(&self) -> usize {
+        self.t.len()
+    }
+    pub fn is_empty(&self) -> bool {
+        self.t.is_empty()
+    }
+}
+
+/// One location of the file.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct LocationSummary {
+    pub name: String,
+    pub rows: u64,
+    pub vehicles: u64,
+    pub lanes: Vec<u8>,
+    pub periods: usize,
+    pub clock: Option<ClockMode>,
+    /// Recorded time: the sum of its periods' durations, s.
+    pub time_span_s: f64,
+    /// Whether the filter kept this location.
+    pub kept: bool,
+}
+
+/// The summary of a load (the CLI prints it as JSON).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Summary {
+    pub file: String,
+    pub format: Format,
+    pub bytes: u64,
+    pub lines: u64,
+    /// Valid data rows in the whole file (every location; duplicates included).
+    pub rows: u64,
+    /// Rows kept by the filter, after duplicates were dropped.
+    pub rows_kept: u64,
+    /// Vehicles in the whole file: (location, period, Vehicle_ID) keys, reused ids split.
+    pub vehicles: u64,
+    /// Vehicles with at least one kept row.
+    pub vehicles_kept: u64,
+    pub locations: Vec<LocationSummary>,
+    pub periods: Vec<Period>,
+    /// Every Lane_ID in the file.
+    pub lanes: Vec<u8>,
+    /// Recorded time over all periods (sum of their durations), s.
+    pub time_span_s: f64,
+    pub filter: Filter,
+    /// One entry per kind, refusals first and notes last.
+    pub problems: Vec<ProblemCount>,
+}
+
+impl Summary {
+    /// The count of one problem kind (0 when absent).
+    pub fn problem_count(&self, kind: ProblemKind) -> u64 {
+        self.problems
+            .iter()
+            .find(|p| p.kind == kind)
+            .map_or(0, |p| p.count)
+    }
+    /// The entry of one problem kind.
+    pub fn problem(&self, kind: ProblemKind) -> Option<&ProblemCount> {
+        self.problems.iter().find(|p| p.kind == kind)
+    }
+}
+
+/// A loaded file.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Dataset {
+    pub summary: Summary,
+    /// Location names, lower case; index = `Vehicle::location`.
+    pub locations: Vec<String>,
+    pub periods: Vec<Period>,
+    /// Every vehicle of the file, sorted by (location, period, Vehicle_ID, part); those outside
+    /// the filter have an empty `rows` range.
+    pub vehicles: Vec<Vehicle>,
+    pub rows: Rows,
+}
+
+impl Dataset {
+    /// The index of a location by name (ignoring case).
+    pub fn location_index(&self, name: &str) -> Option<usize> {
+        self.locations
+            .iter()
+            .position(|l| l.eq_ignore_ascii_case(name.trim()))
+    }
+
+    /// The vehicle with this raw Vehicle_ID in (location, period) present at time `t` (s since
+    /// the period start); among reused ids, the part whose time span is nearest to `t`.
+    pub fn find_vehicle(
+        &self,
+        location: usize,
+        period: usize,
+        vehicle_id: u32,
+        t: f64,
+    ) -> Option<usize> {
+        let key = |v: &Vehicle| (v.location, v.period, v.vehicle_id);
+        let want = (location, period, vehicle_id);
+        let lo = self.vehicles.partition_point(|v| key(v) < want);
+        let hi = self.vehicles.partition_point(|v| key(v) <= want);
+        (lo..hi).min_by(|&a, &b| {
+            let d = |i: usize| {
+                let v = &self.vehicles[i];
+                if t < v.t_start {
+                    v.t_start - t
+                } else if t > v.t_end {
+                    t - v.t_end
+                } else {
+                    0.0
+                }
+            };
+            d(a).total_cmp(&d(b))
+        })
+    }
+}
+
+/// Merged run of rows (after joining spans that touch).
+struct Merged {
+    key: u64,
+    sig: u32,
+    min: i64,
+    max: i64,
+    rows: u32,
+    first_line: u64,
+    lanes: LaneSet,
+    y_min: f32,
+    y_max: f32,
+    length: f32,
+    width: f32,
+    class: u8,
+    period: usize,
+}
+
+/// Group, split, sort and summarise (the second half of [`Parser::finish`]).
+pub(crate) fn build(p: Parser) -> Dataset {
+    let opts = p.opts().clone();
+    let split_gap = (opts.split_gap_s.max(0.0) * 1000.0).round() as i64;
+    let period_gap = (opts.period_gap_s.max(0.0) * 1000.0).round() as i64;
+    let vid_col = p.vehicle_id_column();
+    let frame_col = p.frame_column();
+    let mut log = p.log;
+    let spans = p.spans;
+    let store = p.store;
+    let locs = p.locations;
+
+    // 1. Join spans of the same (location, id, Total_Frames) that overlap or nearly touch.
+    let mut order: Vec<u32> = (0..spans.len() as u32).collect();
+    order.sort_unstable_by_key(|&i| {
+        let s = &spans[i as usize];
+        (s.key, s.sig, s.min, s.first_line)
+    });
+    let mut merged: Vec<Merged> = Vec::new();
+    let mut span_to_merged = vec![0u32; spans.len()];
+    for &i in &order {
+        let s = &spans[i as usize];
+        if let Some(m) = merged.last_mut() {
+            if m.key == s.key && m.sig == s.sig && s.min <= m.max + split_gap {
+                m.max = m.max.max(s.max);
+                m.rows += s.rows;
+                m.lanes.union(&s.lanes);
+                m.y_min = m.y_min.min(s.y_min);
+                m.y_max = m.y_max.max(s.y_max);
+                if s.first_line < m.first_line {
+                    m.first_line = s.first_line;
+                    m.length = s.length;
+                    m.width = s.width;
+                    m.class = s.class;
+                }
+                span_to_merged[i as usize] = (merged.len() - 1) as u32;
+                continue;
+            }
+        }
+        span_to_merged[i as usize] = merged.len() as u32;
+        merged.push(Merged {
+            key: s.key,
+            sig: s.sig,
+            min: s.min,
+            max: s.max,
+            rows: s.rows,
+            first_line: s.first_line,
+            lanes: s.lanes,
+            y_min: s.y_min,
+            y_max: s.y_max,
+            length: s.length,
+            width: s.width,
+            class: s.class,
+            period: 0,
+        });
+    }
+
+    // 2. Periods: per location, the union of vehicle time spans, split at gaps > period_gap.
+    let mut periods: Vec<Period> = Vec::new();
+    let mut loc_periods: Vec<Range<usize>> = Vec::new();
+    for (li, ls) in locs.iter().enumerate() {
+        let mut iv: Vec<(i64, i64)> = merged
+            .iter()
+            .filter(|m| (m.key >> 32) as usize == li)
+            .map(|m| (m.min, m.max))
+            .collect();
+        iv.sort_unstable();
+        let first = periods.len();
+        let clock = ls.clock.unwrap_or(ClockMode::Frame);
+        for (a, b) in iv {
+            let in_loc = periods.len() > first;
+            if let Some(last) = periods.last_mut() {
+                if in_loc && a <= last.end_ms + period_gap {
+                    last.end_ms = last.end_ms.max(b);
+                    continue;
+                }
+            }
+            periods.push(Period {
+                location: li,
+                location_name: ls.name.clone(),
+                index_in_location: periods.len() - first,
+                start_ms: a,
+                end_ms: b,
+                duration_s: 0.0,
+                clock,
+                start_utc: None,
+                rows: 0,
+                vehicles: 0,
+            });
+        }
+        loc_periods.push(first..periods.len());
+    }
+    for p in &mut periods {
+        p.duration_s = (p.end_ms - p.start_ms) as f64 / 1000.0;
+        if p.clock == ClockMode::EpochMs {
+            p.start_utc = Some(iso_utc(p.start_ms));
+        }
+    }
+    for m in &mut merged {
+        let r = loc_periods[(m.key >> 32) as usize].clone();
+        let k = periods[r.clone()].partition_point(|p| p.start_ms <= m.min);
+        m.period = r.start + k.saturating_sub(1);
+        let p = &mut periods[m.period];
+        p.rows += u64::from(m.rows);
+        p.vehicles += 1;
+    }
+
+    // 3. Vehicles, sorted by (location, period, id, start); reused ids become parts.
+    let mut morder: Vec<u32> = (0..merged.len() as u32).collect();
+    morder.sort_unstable_by_key(|&i| {
+        let m = &merged[i as usize];
+        (
+            (m.key >> 32),
+            m.period,
+            m.key & 0xffff_ffff,
+            m.min,
+            m.first_line,
+        )
+    });
+    let mut merged_to_vehicle = vec![0u32; merged.len()];
+    let mut vehicles: Vec<Vehicle> = Vec::with_capacity(merged.len());
+    let mut splits: Vec<(u64, ProblemKind, String)> = Vec::new();
+    let mut g = 0;
+    while g < morder.len() {
+        let m0 = &merged[morder[g] as usize];
+        let mut h = g + 1;
+        while h < morder.len() {
+            let m = &merged[morder[h] as usize];
+            if m.key != m0.key || m.period != m0.period {
+                break;
+            }
+            h += 1;
+        }
+        let group = &morder[g..h];
+        let sigs_differ = group.iter().any(|&i| merged[i as usize].sig != m0.sig);
+        for (part, &i) in group.iter().enumerate() {
+            let m = &merged[i as usize];
+            let p = &periods[m.period];
+            merged_to_vehicle[i as usize] = vehicles.len() as u32;
+            let vid = (m.key & 0xffff_ffff) as u32;
+            if part > 0 {
+                let (kind, text) = if sigs_differ {
+                    (
+                        ProblemKind::ReusedVehicleId,
+                        format!(
+                            "Vehicle_ID {vid} is used by {} vehicles in {} period {} (Total_Frames differ); split into parts",
+                            group.len(),
+                            p.location_name,
+                            p.index_in_location
+                        ),
+                    )
+                } else {
+                    (
+                        ProblemKind::VehicleTimeGap,
+                        format!(
+                            "Vehicle_ID {vid} has rows more than {} s apart in {} period {}; split into {} vehicles",
+                            opts.split_gap_s,
+                            p.location_name,
+                            p.index_in_location,
+                            group.len()
+                        ),
+                    )
+                };
+                splits.push((m.first_line, kind, text));
+            }
+            vehicles.push(Vehicle {
+                location: (m.key >> 32) as usize,
+                period: m.period,
+                vehicle_id: vid,
+                part: part as u32,
+                total_frames: m.sig,
+                lanes: m.lanes.to_vec(),
+                t_start: (m.min - p.start_ms) as f64 / 1000.0,
+                t_end: (m.max - p.start_ms) as f64 / 1000.0,
+                y_min: m.y_min,
+                y_max: m.y_max,
+                length: m.length,
+                width: m.width,
+                class: m.class,
+                first_line: m.first_line,
+                rows_in_file: m.rows,
+                rows: 0..0,
+            });
+        }
+        g = h;
+    }
+    splits.sort_by_key(|s| s.0);
+    for (line, kind, text) in splits {
+        log.add(kind, line, vid_col, || text);
+    }
+
+    // 4. Kept rows: sort by (vehicle, clock, line), drop duplicates, convert the clock.
+    let n = store.y.len();
+    let veh_of = |r: usize| merged_to_vehicle[span_to_merged[store.span[r] as usize] as usize];
+    let mut perm: Vec<u32> = (0..n as u32).collect();
+    perm.sort_unstable_by_key(|&r| {
+        let r = r as usize;
+        (veh_of(r), store.clock[r], store.line[r])
+    });
+    let same_values = |a: usize, b: usize| {
+        store.x[a].to_bits() == store.x[b].to_bits()
+            && store.y[a].to_bits() == store.y[b].to_bits()
+            && store.v[a].to_bits() == store.v[b].to_bits()
+            && store.a[a].to_bits() == store.a[b].to_bits()
+            && store.lane[a] == store.lane[b]
+            && store.preceding[a] == store.preceding[b]
+            && store.following[a] == store.following[b]
+            && store.space_headway[a].to_bits() == store.space_headway[b].to_bits()
+            && store.time_headway[a].to_bits() == store.time_headway[b].to_bits()
+    };
+    let mut keep: Vec<u32> = Vec::with_capacity(n);
+    let mut dropped: Vec<(u64, ProblemKind, String)> = Vec::new();
+    for (k, &r) in perm.iter().enumerate() {
+        let r = r as usize;
+        if k > 0 {
+            if let Some(&prev) = keep.last() {
+                let prev = prev as usize;
+                if veh_of(prev) == veh_of(r) && store.clock[prev] == store.clock[r] {
+                    let v = &vehicles[veh_of(r) as usize];
+                    let (kind, what) = if same_values(prev, r) {
+                        (ProblemKind::DuplicateRow, "an exact duplicate of")
+                    } else {
+                        (
+                            ProblemKind::ConflictingRow,
+                            "the same vehicle and frame as, with other values than,",
+                        )
+                    };
+                    if dropped.len() < 100_000 || kind == ProblemKind::ConflictingRow {
+                        dropped.push((
+                            u64::from(store.line[r]),
+                            kind,
+                            format!(
+                                "row of vehicle {} is {what} line {}; dropped",
+                                v.vehicle_id, store.line[prev]
+                            ),
+                        ));
+                    } else {
+                        dropped.push((u64::from(store.line[r]), kind, String::new()));
+                    }
+                    continue;
+                }
+            }
+        }
+        keep.push(r as u32);
+    }
+    drop(perm);
+    dropped.sort_by_key(|d| d.0);
+    for (line, kind, text) in dropped {
+        log.add(kind, line, frame_col, || text);
+    }
+    let take_f32 = |col: &Vec<f32>| keep.iter().map(|&r| col[r as usize]).collect::<Vec<f32>>();
+    let t: Vec<f32> = keep
+        .iter()
+        .map(|&r| {
+            let v = &vehicles[veh_of(r as usize) as usize];
+            ((store.clock[r as usize] - periods[v.period].start_ms) as f64 / 1000.0) as f32
+        })
+        .collect();
+    let vehicle: Vec<u32> = keep.iter().map(|&r| veh_of(r as usize)).collect();
+    let rows = Rows {
+        line: keep.iter().map(|&r| store.line[r as usize]).collect(),
+        t,
+        x: take_f32(&store.x),
+        y: take_f32(&store.y),
+        v: take_f32(&store.v),
+        a: take_f32(&store.a),
+        lane: keep.iter().map(|&r| store.lane[r as usize]).collect(),
+        preceding: keep.iter().map(|&r| store.preceding[r as usize]).collect(),
+        following: keep.iter().map(|&r| store.following[r as usize]).collect(),
+        space_headway: take_f32(&store.space_headway),
+        time_headway: take_f32(&store.time_headway),
+        vehicle,
+    };
+    drop(store);
+    let mut i = 0;
+    while i < rows.vehicle.len() {
+        let v = rows.vehicle[i];
+        let mut j = i + 1;
+        while j < rows.vehicle.len() && rows.vehicle[j] == v {
+            j += 1;
+        }
+        vehicles[v as usize].rows = i..j;
+        i = j;
+    }
+
+    // 5. Summary.
+    let mut lanes = LaneSet::default();
+    let locations: Vec<LocationSummary> = locs
+        .iter()
+        .enumerate()
+        .map(|(li, ls)| {
+            lanes.union(&ls.lanes);
+            let r = loc_periods[li].clone();
+            LocationSummary {
+                name: ls.name.clone(),
+                rows: ls.rows,
+                vehicles: vehicles.iter().filter(|v| v.location == li).count() as u64,
+                lanes: ls.lanes.to_vec(),
+                periods: r.len(),
+                clock: ls.clock,
+                time_span_s: periods[r].iter().map(|p| p.duration_s).sum(),
+                kept: ls.keep && !opts.filter.summary_only,
+            }
+        })
+        .collect();
+    let summary = Summary {
+        file: opts.file_name.clone(),
+        format: p.format.unwrap_or(Format::NgsimText),
+        bytes: p.bytes,
+        lines: p.line_no,
+        rows: p.good_rows,
+        rows_kept: rows.len() as u64,
+        vehicles: vehicles.len() as u64,
+        vehicles_kept: vehicles.iter().filter(|v| !v.rows.is_empty()).count() as u64,
+        locations,
+        periods: periods.clone(),
+        lanes: lanes.to_vec(),
+        time_span_s: periods.iter().map(|p| p.duration_s).sum(),
+        filter: opts.filter.clone(),
+        problems: log.into_sorted(),
+    };
+    Dataset {
+        summary,
+        locations: locs.into_iter().map(|l| l.name).collect(),
+        periods,
+        vehicles,
+        rows,
+    }
+}
+
+/// (year, month, day) of the UTC date of `ms` epoch milliseconds (Hinnant's civil_from_days).
+pub(crate) fn civil_date(ms: i64) -> (i64, u32, u32) {
+    let days = ms.div_euclid(86_400_000);
+    let z = days + 719_468;
+    let era = z.div_euclid(146_097);
+    let doe = z - era * 146_097;
+    let yoe = (doe - doe / 1460 + doe / 36_524 - doe / 146_096) / 365;
+    let doy = doe - (365 * yoe + yoe / 4 - yoe / 100);
+    let mp = (5 * doy + 2) / 153;
+    let d = (doy - (153 * mp + 2) / 5 + 1) as u32;
+    let m = if mp < 10 { mp + 3 } else { mp - 9 } as u32;
+    let y = yoe + era * 400 + i64::from(m <= 2);
+    (y, m, d)
+}
+
+/// `YYYY-MM-DDThh:mm:ss.sZ` for epoch milliseconds.
+pub(crate) fn iso_utc(ms: i64) -> String {
+    let (y, m, d) = civil_date(ms);
+    let in_day = ms.rem_euclid(86_400_000);
+    let (h, mi, s, tenth) = (
+        in_day / 3_600_000,
+        in_day / 60_000 % 60,
+        in_day / 1000 % 60,
+        in_day % 1000 / 100,
+    );
+    format!("{y:04}-{m:02}-{d:02}T{h:02}:{mi:02}:{s:02}.{tenth}Z")
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn us101_start_is_14_49_39_7_utc() {
+        // SPEC: US-101 starts at 1118846979700 = 07:49:39.7 PDT, 15 June 2005.
+        assert_eq!(iso_utc(1_118_846_979_700), "2005-06-15T14:49:39.7Z");
+        assert_eq!(civil_date(0), (1970, 1, 1));
+        assert_eq!(civil_date(951_782_400_000), (2000, 2, 29));
+    }
+
+    #[test]
+    fn lane_set() {
+        let mut s = LaneSet::default();
+        for l in [1, 7, 64, 255, 1] {
+            s.insert(l);
+        }
+        assert_eq!(s.to_vec(), vec![1, 7, 64, 255]);
+        assert_eq!(s.len(), 4);
+        assert!(!s.contains(2));
+    }
+}
