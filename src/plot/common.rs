@@ -706,6 +706,73 @@ where
     Ok(())
 }
 
+/// The legend corner: the style's if set, else of the four corners (tried in `order`) the one
+/// whose estimated legend box covers the least of the drawn `lines` (polylines walked in 3 px
+/// steps, each pixel counted `weight` times). `entries` legend rows, `longest` the longest
+/// label in characters.
+pub(crate) fn pick_corner(
+    style: &PlotStyle,
+    m: &Metrics,
+    map: &ChartMapping,
+    entries: usize,
+    longest: usize,
+    lines: &[(Vec<(f64, f64)>, usize)],
+    order: [LegendCorner; 4],
+) -> LegendCorner {
+    if let Some(c) = style.legend {
+        return c;
+    }
+    let (l, t, r, b) = map.plot_rect();
+    let margin = (m.font * 0.5) as i32;
+    let w = (m.font * (1.8 + 0.85 * 0.62 * longest as f64) + 2.0 * margin as f64) as i32;
+    let h = (m.font * (1.35 * entries as f64 + 0.8)) as i32;
+    let boxes = order.map(|c| {
+        let (x0, y0) = match c {
+            LegendCorner::UpperLeft => (l + margin, t + margin),
+            LegendCorner::UpperRight => (r - margin - w, t + margin),
+            LegendCorner::LowerLeft => (l + margin, b - margin - h),
+            LegendCorner::LowerRight => (r - margin - w, b - margin - h),
+        };
+        (x0, y0, x0 + w, y0 + h)
+    });
+    let mut hits = [0usize; 4];
+    let mut hit = |(px, py): (f64, f64), weight: usize| {
+        for (k, bx) in boxes.iter().enumerate() {
+            if px >= bx.0 as f64 && px <= bx.2 as f64 && py >= bx.1 as f64 && py <= bx.3 as f64 {
+                hits[k] += weight;
+            }
+        }
+    };
+    let px = |p: (f64, f64)| {
+        let q = map.to_pixel(p);
+        (q.0 as f64, q.1 as f64)
+    };
+    for (line, weight) in lines {
+        let mut prev: Option<(f64, f64)> = None;
+        for &p in line {
+            if !map.contains(p) {
+                prev = None;
+                continue;
+            }
+            let b = px(p);
+            match prev {
+                Some(a) => {
+                    let steps = ((b.0 - a.0).abs().max((b.1 - a.1).abs()) / 3.0).ceil();
+                    let steps = steps.clamp(1.0, 200.0) as usize;
+                    for i in 1..=steps {
+                        let f = i as f64 / steps as f64;
+                        hit((a.0 + f * (b.0 - a.0), a.1 + f * (b.1 - a.1)), *weight);
+                    }
+                }
+                None => hit(b, *weight),
+            }
+            prev = Some(b);
+        }
+    }
+    let best = (0..4).min_by_key(|&k| (hits[k], k)).unwrap_or(0);
+    order[best]
+}
+
 /// Legend glyph: a short line in `style`.
 pub(crate) fn legend_line(
     (x, y): (i32, i32),

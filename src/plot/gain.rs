@@ -8,10 +8,9 @@ use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
 
 use super::common::{
-    builder, check_area, check_finite, check_len, check_range, clip_polyline, decade_range,
-    draw_legend, draw_mesh, extent, frame, input_err, legend_line, log_tick_format, merge,
-    nice_range, thin_to_pixels, tick_format, ChartMapping, LegendCorner, PlotError, PlotStyle,
-    Ranges,
+    builder, check_area, check_range, clip_polyline, decade_range, draw_legend, draw_mesh, extent,
+    frame, input_err, legend_line, log_tick_format, merge, nice_range, pick_corner, thin_to_pixels,
+    tick_format, ChartMapping, LegendCorner, PlotError, PlotStyle, Ranges,
 };
 
 const PLOT: &str = "gain plot";
@@ -21,22 +20,21 @@ const PLOT: &str = "gain plot";
 pub struct GainSeries<'a> {
     /// Legend text, e.g. "OVM at 38 km/h".
     pub label: &'a str,
-    /// Angular frequencies, rad/s, all > 0.
-    pub omega: &'a [f64],
-    /// |H(jω)| at each ω (≥ 0).
-    pub gain: &'a [f64],
-    /// (ω, ‖H‖∞) to mark; `None`: the largest gain on the grid.
+    /// (ω rad/s, |H(jω)|) pairs, ω > 0, |H| ≥ 0 — `analysis::Stability::grid`.
+    pub points: &'a [(f64, f64)],
+    /// (ω, ‖H‖∞) to mark, e.g. `(stability.omega, stability.hinf)`; ω = 0 means the supremum
+    /// is H(0) = 1 (string stable) and is marked at the axis' left end. `None`: the grid's
+    /// largest gain.
     pub peak: Option<(f64, f64)>,
     /// `None`: the style's palette colour for the series' index.
     pub colour: Option<RGBColor>,
 }
 
 impl<'a> GainSeries<'a> {
-    pub fn new(label: &'a str, omega: &'a [f64], gain: &'a [f64]) -> Self {
+    pub fn new(label: &'a str, points: &'a [(f64, f64)]) -> Self {
         GainSeries {
             label,
-            omega,
-            gain,
+            points,
             peak: None,
             colour: None,
         }
@@ -45,13 +43,13 @@ impl<'a> GainSeries<'a> {
     /// The marked peak: the given one, or the grid's largest gain.
     pub fn peak(&self) -> (f64, f64) {
         self.peak.unwrap_or_else(|| {
-            let mut best = (self.omega[0], self.gain[0]);
-            for (&w, &g) in self.omega.iter().zip(self.gain) {
-                if g > best.1 {
-                    best = (w, g);
-                }
-            }
-            best
+            self.points
+                .iter()
+                .copied()
+                .fold(
+                    (f64::NAN, f64::NEG_INFINITY),
+                    |b, p| if p.1 > b.1 { p } else { b },
+                )
         })
     }
 }
@@ -83,35 +81,25 @@ impl<'a> GainPlot<'a> {
         }
         for (i, s) in self.series.iter().enumerate() {
             let name = format!("series {i} ('{}')", s.label);
-            check_finite(PLOT, &format!("{name} omega"), s.omega)?;
-            check_len(
-                PLOT,
-                &format!("{name} gain"),
-                s.gain.len(),
-                "omega",
-                s.omega.len(),
-            )?;
-            check_finite(PLOT, &format!("{name} gain"), s.gain)?;
-            if let Some(j) = s.omega.iter().position(|&w| w <= 0.0) {
-                return Err(input_err(
-                    PLOT,
-                    format!(
-                        "{name} omega[{j}] is {} (a log axis needs ω > 0)",
-                        s.omega[j]
-                    ),
-                ));
+            if s.points.is_empty() {
+                return Err(input_err(PLOT, format!("{name} has no points")));
             }
-            if let Some(j) = s.gain.iter().position(|&g| g < 0.0) {
-                return Err(input_err(
-                    PLOT,
-                    format!("{name} gain[{j}] is {} (|H| is never negative)", s.gain[j]),
-                ));
-            }
-            if let Some((w, g)) = s.peak {
+            for (j, &(w, g)) in s.points.iter().enumerate() {
                 if !(w.is_finite() && w > 0.0 && g.is_finite() && g >= 0.0) {
                     return Err(input_err(
                         PLOT,
-                        format!("{name} peak (ω {w}, |H| {g}) needs ω > 0 and |H| ≥ 0"),
+                        format!(
+                            "{name} point {j} (ω {w}, |H| {g}) needs a finite ω > 0 (log axis) \
+                             and a finite |H| ≥ 0"
+                        ),
+                    ));
+                }
+            }
+            if let Some((w, g)) = s.peak {
+                if !(w.is_finite() && w >= 0.0 && g.is_finite() && g >= 0.0) {
+                    return Err(input_err(
+                        PLOT,
+                        format!("{name} peak (ω {w}, |H| {g}) needs finite ω ≥ 0 and |H| ≥ 0"),
                     ));
                 }
             }
@@ -125,8 +113,10 @@ impl<'a> GainPlot<'a> {
         self.validate()?;
         let (mut ws, mut gs) = (None, Some((0.0, 1.0)));
         for s in self.series {
-            ws = merge(ws, extent(s.omega));
-            gs = merge(gs, extent(s.gain));
+            let w: Vec<f64> = s.points.iter().map(|p| p.0).collect();
+            let g: Vec<f64> = s.points.iter().map(|p| p.1).collect();
+            ws = merge(ws, extent(w.iter()));
+            gs = merge(gs, extent(g.iter()));
             let p = s.peak();
             gs = merge(gs, Some((p.1, p.1)));
         }
@@ -134,15 +124,16 @@ impl<'a> GainPlot<'a> {
             .omega_range
             .unwrap_or_else(|| decade_range(ws.unwrap_or((0.01, 10.0))));
         let y = self.gain_range.unwrap_or_else(|| {
+            // headroom above the peaks for the legend
             let top = gs.map_or(1.0, |g| g.1);
-            nice_range((0.0, top * 1.12))
+            nice_range((0.0, top * 1.3))
         });
         Ok(Ranges { x, y })
     }
 }
 
 /// Draws |H(jω)| (y) against ω (x, rad/s, log scale), the line |H| = 1 (dashed), and for each
-/// series a marker and label at ‖H‖∞ with the ω where it peaks.
+/// series a marker with its value at ‖H‖∞; the legend gives ‖H‖∞ and the ω where it peaks.
 pub fn draw_gain<DB: DrawingBackend>(
     area: &DrawingArea<DB, Shift>,
     plot: &GainPlot<'_>,
@@ -189,33 +180,35 @@ pub fn draw_gain<DB: DrawingBackend>(
     for (i, s) in plot.series.iter().enumerate() {
         let c = s.colour.unwrap_or_else(|| style.series_colour(i));
         let st = ShapeStyle::from(&c).stroke_width(m.line + 1);
-        let pts = s.omega.iter().copied().zip(s.gain.iter().copied());
+        let pts = s.points.iter().copied();
         chart
             .draw_series(
                 clip_polyline(pts, r.x, r.y)
                     .into_iter()
                     .map(|p| PathElement::new(thin_to_pixels(p, &map), st)),
             )?
-            .label(s.label)
+            .label(legend_text(s))
             .legend(move |c| legend_line(c, len, st));
     }
 
-    // peaks on top, labels kept inside the frame and stacked when there are several
+    // peaks on top with their value (the legend says where); labels kept inside the frame
     let (left, top, right, _) = map.plot_rect();
     let line_h = (m.font * 1.25) as i32;
     for (i, s) in plot.series.iter().enumerate() {
         let c = s.colour.unwrap_or_else(|| style.series_colour(i));
         let (w, g) = s.peak();
-        if !(w >= r.x.0 && w <= r.x.1 && g >= r.y.0 && g <= r.y.1) {
+        // ω = 0: the supremum is H(0), marked at the left end of the axis
+        let at = if w == 0.0 { r.x.0 } else { w };
+        if !(at >= r.x.0 && at <= r.x.1 && g >= r.y.0 && g <= r.y.1) {
             continue;
         }
         chart.draw_series(std::iter::once(Circle::new(
-            (w, g),
+            (at, g),
             m.marker + 2,
             c.filled(),
         )))?;
-        let text = format!("‖H‖∞ = {g:.4} at ω = {}", fmt_sig(w));
-        let (px, py) = map.to_pixel((w, g));
+        let text = format!("{g:.3}");
+        let (px, py) = map.to_pixel((at, g));
         let font = style.text(m.font * 0.85).color(&c);
         let (tw, _) = inner.estimate_text_size(&text, &font)?;
         let gap = m.marker as i32 + 5;
@@ -232,8 +225,47 @@ pub fn draw_gain<DB: DrawingBackend>(
             font.pos(Pos::new(h, VPos::Bottom)),
         ))?;
     }
-    draw_legend(&mut chart, &m, style, LegendCorner::UpperRight)?;
+    let mut longest = plot
+        .series
+        .iter()
+        .map(|s| legend_text(s).chars().count())
+        .max()
+        .unwrap_or(0);
+    longest = longest.max(7);
+    // the curves, and the peak markers as heavy obstacles
+    let mut lines: Vec<(Vec<(f64, f64)>, usize)> =
+        plot.series.iter().map(|s| (s.points.to_vec(), 1)).collect();
+    lines.extend(plot.series.iter().map(|s| {
+        let (w, g) = s.peak();
+        (vec![(if w == 0.0 { r.x.0 } else { w }, g)], 100)
+    }));
+    let entries = plot.series.len() + usize::from(r.y.0 <= 1.0 && r.y.1 >= 1.0);
+    let corner = pick_corner(
+        style,
+        &m,
+        &map,
+        entries,
+        longest,
+        &lines,
+        [
+            LegendCorner::UpperRight,
+            LegendCorner::LowerRight,
+            LegendCorner::UpperLeft,
+            LegendCorner::LowerLeft,
+        ],
+    );
+    draw_legend(&mut chart, &m, style, corner)?;
     Ok(map)
+}
+
+/// "label (‖H‖∞ 1.058 at 0.149 rad/s)"; "(‖H‖∞ 1 at ω → 0)" for a string-stable model.
+fn legend_text(s: &GainSeries<'_>) -> String {
+    let (w, g) = s.peak();
+    if w == 0.0 {
+        format!("{} (‖H‖∞ {g:.3} at ω → 0)", s.label)
+    } else {
+        format!("{} (‖H‖∞ {g:.3} at {})", s.label, fmt_sig(w))
+    }
 }
 
 /// ω with 3 significant digits and its unit.

@@ -31,7 +31,7 @@ pub use common::{
     PlotStyle, Ranges, PALETTE,
 };
 pub use gain::{draw_gain, GainPlot, GainSeries};
-pub use std_curve::{draw_std_curves, ExpCurve, StdPlot, StdReference, StdSeries};
+pub use std_curve::{draw_std_curves, StdPlot, StdReference, StdSeries};
 pub use trajectories::{draw_trajectories, PositionUnit, Track, Trajectories, TrajectoryPlot};
 pub use xy::{draw_speed_spacing, draw_speed_time, SpeedUnit, XyPlot, XySeries};
 

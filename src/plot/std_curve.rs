@@ -2,55 +2,32 @@
 //! curve with its mean ± s.d. band over seeds and optional exponential fit, over the field
 //! reference (the paper's merged fit by default).
 
+use crate::analysis::{ExpCurve, PAPER_FIT};
 use plotters::coord::Shift;
 use plotters::element::DashedPathElement;
 use plotters::prelude::*;
-use serde::Serialize;
 
 use super::common::clip_polyline;
 use super::common::{
     check_area, check_finite, check_len, check_range, draw_legend, draw_mesh, extent, frame,
-    input_err, legend_line, linear_chart, merge, nice_range, thin_to_pixels, tick_format,
-    visible_points, ChartMapping, LegendCorner, PlotError, PlotStyle, Ranges,
+    input_err, legend_line, linear_chart, merge, nice_range, pick_corner, thin_to_pixels,
+    tick_format, visible_points, ChartMapping, LegendCorner, PlotError, PlotStyle, Ranges,
 };
 
 const PLOT: &str = "std plot";
 
-/// The exponential form of the std curve, y = a·exp(−x/x0) + y0 (Section 2.2, Figure 4b), with
-/// x the car number and y in m/s.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
-pub struct ExpCurve {
-    pub a: f64,
-    pub x0: f64,
-    pub y0: f64,
-}
-
-impl ExpCurve {
-    /// The paper's fit of the merged NGSIM and experiment data: a = −10.4, x0 = 94.29,
-    /// y0 = 10.56 m/s (SPEC: the fit is in m/s).
-    pub const PAPER_FIT: ExpCurve = ExpCurve {
-        a: -10.4,
-        x0: 94.29,
-        y0: 10.56,
-    };
-
-    /// y(car) = a·exp(−car/x0) + y0.
-    pub fn eval(&self, car: f64) -> f64 {
-        self.a * libm::exp(-car / self.x0) + self.y0
+/// Fails unless the curve y = a·exp(−x/x0) + y0 has finite parameters and x0 ≠ 0.
+fn check_curve(c: &ExpCurve, what: &str) -> Result<(), PlotError> {
+    if !(c.a.is_finite() && c.x0.is_finite() && c.y0.is_finite()) || c.x0 == 0.0 {
+        return Err(input_err(
+            PLOT,
+            format!(
+                "{what} (a {}, x0 {}, y0 {}) needs finite parameters and x0 ≠ 0",
+                c.a, c.x0, c.y0
+            ),
+        ));
     }
-
-    fn check(&self, what: &str) -> Result<(), PlotError> {
-        if !(self.a.is_finite() && self.x0.is_finite() && self.y0.is_finite()) || self.x0 == 0.0 {
-            return Err(input_err(
-                PLOT,
-                format!(
-                    "{what} (a {}, x0 {}, y0 {}) needs finite parameters and x0 ≠ 0",
-                    self.a, self.x0, self.y0
-                ),
-            ));
-        }
-        Ok(())
-    }
+    Ok(())
 }
 
 /// One std curve: per-car mean over seeds (m/s), its s.d. over seeds, an optional fit.
@@ -64,7 +41,7 @@ pub struct StdSeries<'a> {
     pub mean: &'a [f64],
     /// Standard deviation of that std over seeds, m/s: the band mean ± sd.
     pub sd: Option<&'a [f64]>,
-    /// Exponential fit of this curve, drawn dashed.
+    /// Exponential fit of this curve (`analysis::fit_exponential(..).curve()`), drawn dashed.
     pub fit: Option<ExpCurve>,
     /// `None`: the style's palette colour for the series' index.
     pub colour: Option<RGBColor>,
@@ -95,7 +72,7 @@ impl<'a> StdSeries<'a> {
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum StdReference<'a> {
     None,
-    /// A fitted curve, e.g. [`ExpCurve::PAPER_FIT`].
+    /// A fitted curve, e.g. [`PAPER_FIT`] (`analysis::fit`).
     Curve {
         label: &'a str,
         curve: ExpCurve,
@@ -112,7 +89,7 @@ impl Default for StdReference<'_> {
     fn default() -> Self {
         StdReference::Curve {
             label: "field (paper fit)",
-            curve: ExpCurve::PAPER_FIT,
+            curve: PAPER_FIT,
         }
     }
 }
@@ -167,12 +144,12 @@ impl<'a> StdPlot<'a> {
                 }
             }
             if let Some(f) = s.fit {
-                f.check(&format!("{name} fit"))?;
+                check_curve(&f, &format!("{name} fit"))?;
             }
         }
         match self.reference {
             StdReference::None => {}
-            StdReference::Curve { curve, .. } => curve.check("reference curve")?,
+            StdReference::Curve { curve, .. } => check_curve(&curve, "reference curve")?,
             StdReference::Points { cars, std, .. } => {
                 check_finite(PLOT, "reference std", std)?;
                 if let Some(c) = cars {
@@ -402,6 +379,58 @@ pub fn draw_std_curves<DB: DrawingBackend>(
         }
     }
 
-    draw_legend(&mut chart, &m, style, LegendCorner::UpperLeft)?;
+    let mut labels: Vec<&str> = plot.series.iter().map(|s| s.label).collect();
+    match plot.reference {
+        StdReference::Curve { label, .. } | StdReference::Points { label, .. } => {
+            labels.push(label)
+        }
+        StdReference::None => {}
+    }
+    if any_band {
+        labels.push("mean ± s.d. over seeds");
+    }
+    if any_fit {
+        labels.push("exponential fit");
+    }
+    let mut lines: Vec<(Vec<(f64, f64)>, usize)> = plot
+        .series
+        .iter()
+        .map(|s| {
+            (
+                (0..s.mean.len()).map(|j| (s.car(j), s.mean[j])).collect(),
+                1,
+            )
+        })
+        .collect();
+    match plot.reference {
+        StdReference::Curve { curve, .. } => lines.push((
+            (0..=200)
+                .map(|i| {
+                    let x = r.x.0 + (r.x.1 - r.x.0) * i as f64 / 200.0;
+                    (x, curve.eval(x))
+                })
+                .collect(),
+            1,
+        )),
+        StdReference::Points { cars, std, .. } => lines.extend(
+            (0..std.len()).map(|i| (vec![(cars.map_or((i + 1) as f64, |c| c[i]), std[i])], 3)),
+        ),
+        StdReference::None => {}
+    }
+    let corner = pick_corner(
+        style,
+        &m,
+        &map,
+        labels.len(),
+        labels.iter().map(|l| l.chars().count()).max().unwrap_or(0),
+        &lines,
+        [
+            LegendCorner::UpperLeft,
+            LegendCorner::LowerRight,
+            LegendCorner::UpperRight,
+            LegendCorner::LowerLeft,
+        ],
+    );
+    draw_legend(&mut chart, &m, style, corner)?;
     Ok(map)
 }

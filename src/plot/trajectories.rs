@@ -7,7 +7,7 @@ use serde::Serialize;
 
 use super::common::{
     builder, check_area, check_finite, check_len, check_range, clip_polyline, draw_legend,
-    draw_mesh, extent, frame, input_err, legend_line, linear_chart, merge, nice_range,
+    draw_mesh, extent, frame, input_err, legend_line, linear_chart, merge, nice_range, pick_corner,
     speed_colour, tick_format, ChartMapping, LegendCorner, PlotError, PlotStyle, Ranges,
 };
 
@@ -377,7 +377,33 @@ pub fn draw_trajectories<DB: DrawingBackend>(
             .draw_series(std::iter::empty::<PathElement<(f64, f64)>>())?
             .label(plot.flagged_label)
             .legend(move |c| legend_line(c, len, flag_style));
-        draw_legend(&mut chart, &m, style, LegendCorner::UpperLeft)?;
+        let lines: Vec<(Vec<(f64, f64)>, usize)> = (0..n)
+            .step_by(plot.car_stride)
+            .map(|car| {
+                let len = plot.data.samples(car);
+                let line = (0..len).step_by((len / 200).max(1)).map(|i| {
+                    let (t, x, _) = plot.data.at(car, i);
+                    (t, x * k)
+                });
+                (line.collect(), 1)
+            })
+            .collect();
+        let longest = plot.flagged_label.chars().count();
+        let corner = pick_corner(
+            style,
+            &m,
+            &map,
+            1,
+            longest,
+            &lines,
+            [
+                LegendCorner::UpperLeft,
+                LegendCorner::LowerRight,
+                LegendCorner::UpperRight,
+                LegendCorner::LowerLeft,
+            ],
+        );
+        draw_legend(&mut chart, &m, style, corner)?;
     }
 
     // colour bar, aligned with the plotting area

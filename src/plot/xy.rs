@@ -7,8 +7,9 @@ use serde::Serialize;
 
 use super::common::{
     check_area, check_finite, check_len, check_range, clip_polyline, draw_legend, draw_mesh,
-    extent, frame, input_err, legend_line, linear_chart, merge, nice_range, thin_to_pixels,
-    tick_format, visible_points, ChartMapping, LegendCorner, PlotError, PlotStyle, Ranges,
+    extent, frame, input_err, legend_line, linear_chart, merge, nice_range, pick_corner,
+    thin_to_pixels, tick_format, visible_points, ChartMapping, LegendCorner, PlotError, PlotStyle,
+    Ranges,
 };
 
 /// Unit of the speed axis.
@@ -109,7 +110,8 @@ impl<'a> XyPlot<'a> {
         let (x0, x1) = xs.unwrap_or((0.0, 1.0));
         let x = self.x_range.unwrap_or_else(|| {
             if x_from_zero {
-                nice_range(from_zero((x0, x1)))
+                let pad = 0.04 * (x1 - x0);
+                nice_range(from_zero((x0 - pad, x1 + pad)))
             } else if x1 > x0 {
                 (x0, x1)
             } else {
@@ -117,9 +119,10 @@ impl<'a> XyPlot<'a> {
             }
         });
         let (y0, y1) = ys.unwrap_or((0.0, 1.0));
+        let pad = 0.04 * (y1 - y0) * k;
         let y = self
             .y_range
-            .unwrap_or_else(|| nice_range(from_zero((y0 * k, y1 * k))));
+            .unwrap_or_else(|| nice_range(from_zero((y0 * k - pad, y1 * k + pad))));
         Ok(Ranges { x, y })
     }
 
@@ -148,15 +151,7 @@ pub fn draw_speed_spacing<DB: DrawingBackend>(
 ) -> Result<ChartMapping, PlotError> {
     let dim = check_area(SPACING_PLOT, area)?;
     let r = plot.auto_ranges_speed_spacing()?;
-    draw_xy(
-        area,
-        plot,
-        style,
-        dim,
-        r,
-        ("Spacing (m)", "m"),
-        LegendCorner::LowerRight,
-    )
+    draw_xy(area, plot, style, dim, r, &SPACING_AXIS)
 }
 
 /// Speed (y, km/h or m/s) against time (x, s) of each series, e.g. a follower and its leader
@@ -168,16 +163,42 @@ pub fn draw_speed_time<DB: DrawingBackend>(
 ) -> Result<ChartMapping, PlotError> {
     let dim = check_area(TIME_PLOT, area)?;
     let r = plot.auto_ranges_speed_time()?;
-    draw_xy(
-        area,
-        plot,
-        style,
-        dim,
-        r,
-        ("Time (s)", "s"),
-        LegendCorner::LowerRight,
-    )
+    draw_xy(area, plot, style, dim, r, &TIME_AXIS)
 }
+
+/// What differs between the two charts.
+struct XAxis {
+    desc: &'static str,
+    unit: &'static str,
+    /// Legend corners to try, best first.
+    order: [LegendCorner; 4],
+    /// Thin lines (the plane, where a noisy state scribbles over itself).
+    thin: bool,
+}
+
+const SPACING_AXIS: XAxis = XAxis {
+    desc: "Spacing (m)",
+    unit: "m",
+    order: [
+        LegendCorner::LowerRight,
+        LegendCorner::UpperLeft,
+        LegendCorner::UpperRight,
+        LegendCorner::LowerLeft,
+    ],
+    thin: true,
+};
+
+const TIME_AXIS: XAxis = XAxis {
+    desc: "Time (s)",
+    unit: "s",
+    order: [
+        LegendCorner::UpperRight,
+        LegendCorner::LowerRight,
+        LegendCorner::UpperLeft,
+        LegendCorner::LowerLeft,
+    ],
+    thin: false,
+};
 
 fn draw_xy<DB: DrawingBackend>(
     area: &DrawingArea<DB, Shift>,
@@ -185,9 +206,9 @@ fn draw_xy<DB: DrawingBackend>(
     style: &PlotStyle,
     dim: (u32, u32),
     r: Ranges,
-    (x_desc, x_unit): (&str, &'static str),
-    corner: LegendCorner,
+    axis: &XAxis,
 ) -> Result<ChartMapping, PlotError> {
+    let (x_desc, x_unit, order, thin) = (axis.desc, axis.unit, axis.order, axis.thin);
     let (inner, m) = frame(area, plot.title, style, dim)?;
     let mut chart = linear_chart(&inner, &m, r.x, r.y)?;
     let x_fmt = tick_format(r.x.1 - r.x.0);
@@ -212,7 +233,7 @@ fn draw_xy<DB: DrawingBackend>(
     let len = (m.font * 1.6) as i32;
     for (i, s) in plot.series.iter().enumerate() {
         let c = s.colour.unwrap_or_else(|| style.series_colour(i));
-        let st = ShapeStyle::from(&c).stroke_width(m.line + 1);
+        let st = ShapeStyle::from(&c).stroke_width(m.line + u32::from(!thin));
         let pts: Vec<(f64, f64)> = s.x.iter().zip(s.y).map(|(&x, &y)| (x, y * k)).collect();
         let pieces = clip_polyline(pts.iter().copied(), r.x, r.y);
         chart
@@ -239,6 +260,22 @@ fn draw_xy<DB: DrawingBackend>(
             )))?;
         }
     }
+    let longest = plot
+        .series
+        .iter()
+        .map(|s| s.label.chars().count())
+        .max()
+        .unwrap_or(0);
+    let lines: Vec<(Vec<(f64, f64)>, usize)> = plot
+        .series
+        .iter()
+        .map(|s| {
+            let step = (s.x.len() / 4000).max(1);
+            let line = s.x.iter().zip(s.y).step_by(step);
+            (line.map(|(&x, &y)| (x, y * k)).collect(), 1)
+        })
+        .collect();
+    let corner = pick_corner(style, &m, &map, plot.series.len(), longest, &lines, order);
     draw_legend(&mut chart, &m, style, corner)?;
     Ok(map)
 }
