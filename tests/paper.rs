@@ -96,3 +96,53 @@ fn table1_errors_fall_in_their_ranges() {
         assert_eq!(row.seeds, 10);
     }
 }
+
+#[test]
+fn figure8_newell_is_a_point_and_sdam_spans_a_2d_region() {
+    let v_l = 38.0 / 3.6;
+    let range = |x: &[f64]| {
+        x.iter().cloned().fold(f64::MIN, f64::max) - x.iter().cloned().fold(f64::MAX, f64::min)
+    };
+    let newell =
+        paper::follower_phase(&ModelSpec::preset("newell").unwrap(), v_l, 1500.0, 1).unwrap();
+    assert!(newell.t.len() > 900);
+    assert!(range(&newell.v) < 1e-9 && range(&newell.spacing) < 1e-9);
+    // Newell's steady state: speed v_l, spacing δ + v_l·τ.
+    assert!((newell.v[0] - v_l).abs() < 1e-9);
+    assert!((newell.spacing[0] - (1.5 + v_l * 1.2)).abs() < 1e-9);
+    for seed in [1, 2, 3] {
+        let sdam =
+            paper::follower_phase(&ModelSpec::preset("sdam").unwrap(), v_l, 1500.0, seed).unwrap();
+        // Speeds wander by 3-6 m/s and spacings by 6-21 m over these seeds...
+        assert!(
+            range(&sdam.v) > 2.0,
+            "seed {seed}: speed range {}",
+            range(&sdam.v)
+        );
+        assert!(
+            range(&sdam.spacing) > 3.0,
+            "seed {seed}: spacing range {}",
+            range(&sdam.spacing)
+        );
+        // ...and not along one speed-spacing curve: at a given spacing, speeds still differ.
+        let n = sdam.v.len() as f64;
+        let (mv, ms) = (
+            sdam.v.iter().sum::<f64>() / n,
+            sdam.spacing.iter().sum::<f64>() / n,
+        );
+        let cov = sdam
+            .v
+            .iter()
+            .zip(&sdam.spacing)
+            .map(|(v, s)| (v - mv) * (s - ms))
+            .sum::<f64>()
+            / n;
+        let sd = |x: &[f64], m: f64| (x.iter().map(|a| (a - m).powi(2)).sum::<f64>() / n).sqrt();
+        let corr = cov / (sd(&sdam.v, mv) * sd(&sdam.spacing, ms));
+        assert!(
+            corr.abs() < 0.9,
+            "seed {seed}: speed and spacing correlate at {corr}"
+        );
+        assert!(sdam.spacing.iter().all(|s| *s >= 1.5 - 1e-9));
+    }
+}

@@ -112,3 +112,32 @@ pub fn table1_row(
     let reference = analysis::paper_reference(scenario.n_vehicles);
     score(&ensemble, &reference).map_err(|e| ParamError::new("analysis", e.to_string()))
 }
+
+/// Figure 8: the speed–spacing states of one follower behind a leader at constant speed
+/// `leader_speed` (m/s), from a standstill start, every step from `duration`/5 to `duration`
+/// (the start-up transient left out). Newell gives a single point, SDAM a 2D region.
+pub fn follower_phase(
+    spec: &ModelSpec,
+    leader_speed: f64,
+    duration: f64,
+    seed: u64,
+) -> Result<super::run::Trace, ParamError> {
+    let from = duration / 5.0;
+    let scenario = Scenario {
+        n_vehicles: 2,
+        leader_speed,
+        duration,
+        window: (from, duration),
+        trajectory_interval: 0.0,
+        trace_cars: vec![2],
+        ..Scenario::default()
+    };
+    let mut r = super::run::run(spec, &scenario, seed)?;
+    let mut trace = r.traces.remove(0);
+    let skip = trace.t.iter().position(|t| *t >= from - 1e-9).unwrap_or(0);
+    trace.t.drain(..skip);
+    trace.v.drain(..skip);
+    trace.v_ahead.drain(..skip);
+    trace.spacing.drain(..skip);
+    Ok(trace)
+}
