@@ -81,3 +81,6 @@ pub fn set_param(spec: JsValue, name: &str, value: f64) -> Result<JsValue, JsVal
 pub fn check_spec(spec: JsValue) -> Result<JsValue, JsValue> {
     to_js(&spec_from_js(spec)?)
 }
+
+pub mod run;
+pub use run::{bench_run, check_panel, PanelConfig, PanelRun};

@@ -1,0 +1,408 @@
+//! The page worker's job: one panel's runs over its seeds, advanced in slices so the worker can
+//! report progress, then analysed (fit, Table 1 errors, stability) and handed to JS as one
+//! object whose bulk data are `Float64Array`s (transferable to the main thread).
+//!
+//! The seeds are run exactly as [`crate::sim::run_ensemble`] runs them: the first seed with
+//! the scenario's trajectories and traces, the others with neither, so a panel's curves are
+//! bit-identical to the native ensemble of the same (spec, scenario, seeds).
+
+use super::{input_error, param_error, to_js};
+use crate::analysis::{self, SeedScore};
+use crate::models::{ModelSpec, ParamError};
+use crate::sim::{self, RunResult, Scenario, Simulation};
+use js_sys::{Array, Float64Array, Object, Reflect};
+use serde::{Deserialize, Serialize};
+use wasm_bindgen::prelude::*;
+
+/// Most seeds one panel may ask for.
+pub const MAX_SEEDS: usize = 1000;
+/// Largest seed that survives the trip through a JS number exactly (2^53 − 1).
+pub const MAX_SEED: f64 = 9_007_199_254_740_991.0;
+
+/// What a panel asks the worker to run. Seeds are `seed, seed+1, ..., seed+seeds−1`
+/// ([`crate::sim::seeds`]); `reference` is the field std curve (m/s, car 1 first) the Table 1
+/// errors are computed against, the paper's fit at cars 1..N when absent.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PanelConfig {
+    pub spec: ModelSpec,
+    #[serde(default)]
+    pub scenario: Scenario,
+    #[serde(default = "default_seed")]
+    pub seed: f64,
+    #[serde(default = "default_seeds")]
+    pub seeds: f64,
+    #[serde(default)]
+    pub reference: Option<Vec<f64>>,
+}
+
+fn default_seed() -> f64 {
+    1.0
+}
+fn default_seeds() -> f64 {
+    1.0
+}
+
+impl PanelConfig {
+    /// Checks everything a run needs; the error names the setting.
+    pub fn validate(&self) -> Result<Vec<u64>, ParamError> {
+        self.spec.validate()?;
+        self.scenario.validate(&self.spec)?;
+        let whole = |v: f64| v.is_finite() && v.fract() == 0.0;
+        if !(whole(self.seed) && (0.0..=MAX_SEED).contains(&self.seed)) {
+            return Err(ParamError::new(
+                "seed",
+                format!(
+                    "{} is not allowed: a seed is a whole number from 0 to {MAX_SEED}",
+                    self.seed
+                ),
+            ));
+        }
+        if !(whole(self.seeds) && self.seeds >= 1.0 && self.seeds <= MAX_SEEDS as f64) {
+            return Err(ParamError::new(
+                "seeds",
+                format!(
+                    "{} is not allowed: the number of seeds is a whole number from 1 to {MAX_SEEDS}",
+                    self.seeds
+                ),
+            ));
+        }
+        if let Some(r) = &self.reference {
+            if let Some((i, v)) = r
+                .iter()
+                .enumerate()
+                .find(|(_, v)| !(v.is_finite() && **v >= 0.0))
+            {
+                return Err(ParamError::new(
+                    "reference",
+                    format!(
+                        "car {}: {v} m/s is not a valid std of speed (finite, ≥ 0)",
+                        i + 1
+                    ),
+                ));
+            }
+        }
+        Ok(sim::seeds(self.seed as u64, self.seeds as usize))
+    }
+}
+
+/// Reads and validates a [`PanelConfig`] from JS.
+fn config_from_js(config: JsValue) -> Result<(PanelConfig, Vec<u64>), JsValue> {
+    let config: PanelConfig =
+        serde_wasm_bindgen::from_value(config).map_err(|e| input_error("panel", e))?;
+    let seeds = config.validate().map_err(|e| param_error(&e))?;
+    Ok((config, seeds))
+}
+
+/// Checks a panel configuration without running it: `undefined`, or throws an `Error` whose
+/// `parameter` names the refused setting.
+#[wasm_bindgen(js_name = checkPanel)]
+pub fn check_panel(config: JsValue) -> Result<(), JsValue> {
+    config_from_js(config).map(|_| ())
+}
+
+/// One panel's runs in progress: `new PanelRun(config)`, `advance(updates)` until it returns
+/// 1, then `finish()`.
+#[wasm_bindgen]
+pub struct PanelRun {
+    config: PanelConfig,
+    lean: Scenario,
+    seeds: Vec<u64>,
+    current: Option<Simulation>,
+    next: usize,
+    first: Option<RunResult>,
+    curves: Vec<Vec<f64>>,
+    collisions: Vec<usize>,
+    min_spacing: f64,
+    updates: f64,
+}
+
+#[wasm_bindgen]
+impl PanelRun {
+    #[wasm_bindgen(constructor)]
+    pub fn new(config: JsValue) -> Result<PanelRun, JsValue> {
+        super::init();
+        let (config, seeds) = config_from_js(config)?;
+        let lean = Scenario {
+            trajectory_interval: 0.0,
+            trace_cars: Vec::new(),
+            ..config.scenario.clone()
+        };
+        Ok(PanelRun {
+            config,
+            lean,
+            current: None,
+            next: 0,
+            first: None,
+            curves: Vec::with_capacity(seeds.len()),
+            collisions: Vec::with_capacity(seeds.len()),
+            min_spacing: f64::INFINITY,
+            updates: 0.0,
+            seeds,
+        })
+    }
+
+    /// Runs about `vehicle_updates` more vehicle-updates (at least one step); returns the
+    /// fraction done, 0 to 1 (1: call `finish`).
+    pub fn advance(&mut self, vehicle_updates: f64) -> Result<f64, JsValue> {
+        let cars = self.config.scenario.n_vehicles.max(1) as f64;
+        let mut budget = (vehicle_updates / cars).max(1.0).min(usize::MAX as f64) as usize;
+        while budget > 0 && self.next < self.seeds.len() {
+            if self.current.is_none() {
+                let scenario = if self.next == 0 {
+                    &self.config.scenario
+                } else {
+                    &self.lean
+                };
+                let sim = Simulation::new(&self.config.spec, scenario, self.seeds[self.next])
+                    .map_err(|e| param_error(&e))?;
+                self.current = Some(sim);
+            }
+            let Some(sim) = self.current.as_mut() else {
+                break;
+            };
+            let done = sim.advance(budget);
+            budget = budget.saturating_sub(done.max(1));
+            if sim.is_finished() {
+                if let Some(sim) = self.current.take() {
+                    self.store(sim.finish());
+                }
+            }
+        }
+        Ok(self.progress())
+    }
+
+    /// Fraction of the panel's work done, 0 to 1.
+    pub fn progress(&self) -> f64 {
+        let k = self.seeds.len() as f64;
+        let partial = self.current.as_ref().map_or(0.0, |s| s.progress());
+        ((self.curves.len() as f64 + partial) / k).min(1.0)
+    }
+
+    /// Runs whatever is left, analyses the curves and returns the panel's result object
+    /// (see `www/worker.js` for its shape).
+    pub fn finish(mut self) -> Result<JsValue, JsValue> {
+        while self.next < self.seeds.len() {
+            self.advance(f64::MAX)?;
+        }
+        let first = self
+            .first
+            .take()
+            .ok_or_else(|| input_error("seeds", "no seed was run"))?;
+        let (mean, sd) = sim::mean_and_sd(&self.curves);
+        let analysed = analyse(&self.config, &first, &self.curves, &mean);
+        let out = Object::new();
+        set(&out, "summary", to_js(&summary(&self, &first, analysed))?)?;
+        set(&out, "spec", to_js(&self.config.spec)?)?;
+        set(&out, "scenario", to_js(&self.config.scenario)?)?;
+        let std = Object::new();
+        set(&std, "mean", f64s(&mean))?;
+        set(&std, "sd", f64s(&sd))?;
+        let flat: Vec<f64> = self.curves.iter().flatten().copied().collect();
+        set(&std, "curves", f64s(&flat))?;
+        set(&std, "reference", f64s(&reference(&self.config)))?;
+        set(&std, "meanSpeed", f64s(&first.mean_speed))?;
+        set(&out, "std", std.into())?;
+        let tr = &first.trajectories;
+        let traj = Object::new();
+        set(&traj, "interval", tr.interval.into())?;
+        set(&traj, "cars", (tr.cars as f64).into())?;
+        set(&traj, "t", f64s(&tr.t))?;
+        set(&traj, "x", f64s(&tr.x))?;
+        set(&traj, "v", f64s(&tr.v))?;
+        set(&traj, "spacing", f64s(&tr.spacing))?;
+        set(&out, "trajectories", traj.into())?;
+        let traces = Array::new();
+        for t in &first.traces {
+            let o = Object::new();
+            set(&o, "car", (t.car as f64).into())?;
+            set(&o, "t", f64s(&t.t))?;
+            set(&o, "v", f64s(&t.v))?;
+            set(&o, "vAhead", f64s(&t.v_ahead))?;
+            set(&o, "spacing", f64s(&t.spacing))?;
+            traces.push(&o);
+        }
+        set(&out, "traces", traces.into())?;
+        if let Some(Ok(s)) = stability(&self.config) {
+            let (omega, gain): (Vec<f64>, Vec<f64>) = s.grid.iter().copied().unzip();
+            let o = Object::new();
+            set(&o, "omega", f64s(&omega))?;
+            set(&o, "gain", f64s(&gain))?;
+            set(&out, "gain", o.into())?;
+        }
+        Ok(out.into())
+    }
+}
+
+impl PanelRun {
+    fn store(&mut self, r: RunResult) {
+        self.updates += r.vehicle_updates() as f64;
+        self.collisions.push(r.collisions);
+        self.min_spacing = self.min_spacing.min(r.min_spacing);
+        self.curves.push(r.std_speed.clone());
+        if self.next == 0 {
+            self.first = Some(r);
+        }
+        self.next += 1;
+    }
+}
+
+fn set(obj: &Object, key: &str, value: JsValue) -> Result<(), JsValue> {
+    Reflect::set(obj, &key.into(), &value).map(|_| ())
+}
+
+fn f64s(values: &[f64]) -> JsValue {
+    Float64Array::from(values).into()
+}
+
+/// The field reference the errors are computed against.
+fn reference(config: &PanelConfig) -> Vec<f64> {
+    match &config.reference {
+        Some(r) => r.clone(),
+        None => analysis::paper_reference(config.scenario.n_vehicles),
+    }
+}
+
+/// An analysis outcome or the sentence saying why it could not be done.
+#[derive(Serialize)]
+#[serde(untagged)]
+enum Outcome<T> {
+    Ok(T),
+    Failed { error: String },
+}
+
+impl<T, E: std::fmt::Display> From<Result<T, E>> for Outcome<T> {
+    fn from(r: Result<T, E>) -> Self {
+        match r {
+            Ok(v) => Outcome::Ok(v),
+            Err(e) => Outcome::Failed {
+                error: e.to_string(),
+            },
+        }
+    }
+}
+
+#[derive(Serialize)]
+struct StabilitySummary {
+    v0: f64,
+    equilibrium_spacing: f64,
+    equilibrium_gap: f64,
+    fd: f64,
+    fv: f64,
+    fl: f64,
+    hinf: f64,
+    omega: f64,
+    string_stable: bool,
+}
+
+struct Analysed {
+    fit: Outcome<analysis::ExpFit>,
+    score: Outcome<SeedScoreSummary>,
+    stability: Option<Outcome<StabilitySummary>>,
+}
+
+/// Table 1's numbers for one panel (the per-seed list and mean curve stay out: the page has
+/// the curves already).
+#[derive(Serialize)]
+struct SeedScoreSummary {
+    cars: usize,
+    rmse: analysis::MeanSd,
+    rmspe: analysis::MeanSd,
+    rmspe_from_car_2: analysis::MeanSd,
+    mean_curve: analysis::CurveErrors,
+}
+
+impl From<SeedScore> for SeedScoreSummary {
+    fn from(s: SeedScore) -> Self {
+        SeedScoreSummary {
+            cars: s.cars,
+            rmse: s.rmse,
+            rmspe: s.rmspe,
+            rmspe_from_car_2: s.rmspe_from_car_2,
+            mean_curve: s.mean_curve_errors,
+        }
+    }
+}
+
+fn stability(config: &PanelConfig) -> Option<Result<analysis::Stability, analysis::AnalysisError>> {
+    let model = config.spec.acceleration_model()?;
+    Some(analysis::stability(
+        model.as_ref(),
+        config.scenario.leader_speed,
+    ))
+}
+
+fn analyse(config: &PanelConfig, first: &RunResult, curves: &[Vec<f64>], mean: &[f64]) -> Analysed {
+    let cars: Vec<f64> = (1..=first.cars).map(|k| k as f64).collect();
+    Analysed {
+        fit: analysis::fit_exponential(&cars, mean).into(),
+        score: analysis::score_seeds(curves, &reference(config))
+            .map(SeedScoreSummary::from)
+            .into(),
+        stability: stability(config).map(|r| {
+            r.map(|s| StabilitySummary {
+                v0: s.v0,
+                equilibrium_spacing: s.equilibrium_spacing,
+                equilibrium_gap: s.equilibrium_gap,
+                fd: s.fd,
+                fv: s.fv,
+                fl: s.fl,
+                hinf: s.hinf,
+                omega: s.omega,
+                string_stable: s.string_stable,
+            })
+            .into()
+        }),
+    }
+}
+
+#[derive(Serialize)]
+struct Summary<'a> {
+    model: &'a str,
+    seeds: Vec<f64>,
+    dt: f64,
+    steps: usize,
+    cars: usize,
+    window: (f64, f64),
+    window_samples: usize,
+    vehicle_updates: f64,
+    collisions: &'a [usize],
+    min_spacing: f64,
+    min_gap: f64,
+    first_collision: Option<sim::Collision>,
+    non_finite: Option<sim::NonFinite>,
+    fit: Outcome<analysis::ExpFit>,
+    score: Outcome<SeedScoreSummary>,
+    stability: Option<Outcome<StabilitySummary>>,
+}
+
+fn summary<'a>(run: &'a PanelRun, first: &'a RunResult, a: Analysed) -> Summary<'a> {
+    Summary {
+        model: first.model,
+        seeds: run.seeds.iter().map(|&s| s as f64).collect(),
+        dt: first.dt,
+        steps: first.steps,
+        cars: first.cars,
+        window: first.window,
+        window_samples: first.window_samples,
+        vehicle_updates: run.updates,
+        collisions: &run.collisions,
+        min_spacing: run.min_spacing,
+        min_gap: run.min_spacing - (first.min_spacing - first.min_gap),
+        first_collision: first.first_collision,
+        non_finite: first.non_finite,
+        fit: a.fit,
+        score: a.score,
+        stability: a.stability,
+    }
+}
+
+/// The benchmark workload of `platoon-lab bench` (paper scenario, 95 cars, 1500 s, std
+/// recorder on, no trajectories) for one model and seed; returns the vehicle-updates done.
+/// The page's benchmark times calls of it, as the native command times `sim::run`.
+#[wasm_bindgen(js_name = benchRun)]
+pub fn bench_run(model: &str, seed: u32) -> Result<f64, JsValue> {
+    let spec = ModelSpec::preset(model).map_err(|e| param_error(&e))?;
+    let r = sim::run(&spec, &sim::bench_scenario(), seed as u64).map_err(|e| param_error(&e))?;
+    Ok(r.vehicle_updates() as f64)
+}
