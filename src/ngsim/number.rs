@@ -33,28 +33,67 @@ fn is_space(b: u8) -> bool {
     b == b' ' || b == b'\t' || b == b'\r'
 }
 
-/// Split on runs of spaces and tabs (the NGSIM text format). `n` counts all fields, also those
-/// past [`MAX_FIELDS`].
+const ONES: u64 = 0x0101_0101_0101_0101;
+const LO7: u64 = 0x7f7f_7f7f_7f7f_7f7f;
+
+/// One bit per byte of `w` (bit k = byte k, little-endian) that is a space, tab or CR.
+/// Exact SWAR zero-byte test: `!(((v & 0x7f..) + 0x7f..) | v | 0x7f..)` has 0x80 exactly in
+/// the zero bytes of `v` (no carry crosses a byte).
+#[inline(always)]
+fn space_bits(w: u64) -> u32 {
+    let zero = |v: u64| !(((v & LO7).wrapping_add(LO7)) | v | LO7);
+    let m = zero(w ^ (ONES * 0x20)) | zero(w ^ (ONES * 0x09)) | zero(w ^ (ONES * 0x0d));
+    // Gather the eight 0x80 bits into the low byte.
+    (((m >> 7).wrapping_mul(0x0102_0408_1020_4080)) >> 56) as u32
+}
+
+/// Split on runs of spaces, tabs and CRs (the NGSIM text format), eight bytes at a time: only
+/// the bytes where a field starts or ends are visited. `n` counts all fields, also those past
+/// [`MAX_FIELDS`].
 #[inline]
 pub(crate) fn split_whitespace(line: &[u8], out: &mut Fields) {
     let mut n = 0usize;
-    let mut i = 0usize;
-    let len = line.len();
-    while i < len {
-        while i < len && is_space(line[i]) {
-            i += 1;
+    let mut start = 0usize;
+    let mut in_field = false;
+    let mut record = |s: usize, e: usize, n: &mut usize| {
+        if *n < MAX_FIELDS {
+            out.span[*n] = (s as u32, e as u32);
         }
-        if i == len {
-            break;
+        *n += 1;
+    };
+    let mut chunks = line.chunks_exact(8);
+    let mut base = 0usize;
+    for c in &mut chunks {
+        let mut w = [0u8; 8];
+        w.copy_from_slice(c);
+        let sep = space_bits(u64::from_le_bytes(w));
+        // Bit k set where byte k differs in kind from the byte before it.
+        let prev = if in_field { 0 } else { 1 };
+        let mut changes = (sep ^ ((sep << 1) | prev)) & 0xff;
+        while changes != 0 {
+            let k = changes.trailing_zeros() as usize;
+            changes &= changes - 1;
+            if in_field {
+                record(start, base + k, &mut n);
+            } else {
+                start = base + k;
+            }
+            in_field = !in_field;
         }
-        let s = i;
-        while i < len && !is_space(line[i]) {
-            i += 1;
+        base += 8;
+    }
+    for (k, &b) in chunks.remainder().iter().enumerate() {
+        let is_sep = b == b' ' || b == b'\t' || b == b'\r';
+        if in_field && is_sep {
+            record(start, base + k, &mut n);
+            in_field = false;
+        } else if !in_field && !is_sep {
+            start = base + k;
+            in_field = true;
         }
-        if n < MAX_FIELDS {
-            out.span[n] = (s as u32, i as u32);
-        }
-        n += 1;
+    }
+    if in_field {
+        record(start, line.len(), &mut n);
     }
     out.n = n;
 }
@@ -171,6 +210,53 @@ mod tests {
         assert_eq!(parse_f64(b"inf"), None);
         assert_eq!(parse_f64(b"1.5x"), None);
         assert_eq!(parse_f64(b""), None);
+    }
+
+    /// The byte-by-byte definition the SWAR splitter must match.
+    fn naive(line: &[u8]) -> Vec<&[u8]> {
+        line.split(|&b| b == b' ' || b == b'\t' || b == b'\r')
+            .filter(|f| !f.is_empty())
+            .collect()
+    }
+
+    #[test]
+    fn space_bits_is_exact() {
+        for pattern in 0u32..256 {
+            let mut w = [b'7'; 8];
+            for (k, b) in w.iter_mut().enumerate() {
+                if pattern >> k & 1 == 1 {
+                    *b = [b' ', b'\t', b'\r'][k % 3];
+                }
+            }
+            assert_eq!(space_bits(u64::from_le_bytes(w)), pattern);
+        }
+        // Bytes next to separators in value (0x1f, 0x21, 0x08, 0x0a, 0x0c, 0x0e, 0xa0) are not.
+        let w = [0x1f, 0x21, 0x08, 0x0a, 0x0c, 0x0e, 0xa0, 0x00];
+        assert_eq!(space_bits(u64::from_le_bytes(w)), 0);
+    }
+
+    #[test]
+    fn swar_split_matches_the_definition() {
+        let mut f = Fields::new();
+        let mut seed = 12345u64;
+        for len in 0..200 {
+            for _ in 0..20 {
+                let line: Vec<u8> = (0..len)
+                    .map(|_| {
+                        seed = seed
+                            .wrapping_mul(6364136223846793005)
+                            .wrapping_add(1442695040888963407);
+                        [b'1', b'.', b' ', b'\t', b'\r', b'a', 0u8, b' '][(seed >> 61) as usize]
+                    })
+                    .collect();
+                split_whitespace(&line, &mut f);
+                let want = naive(&line);
+                assert_eq!(f.n, want.len());
+                for (i, w) in want.iter().enumerate().take(MAX_FIELDS) {
+                    assert_eq!(f.get(&line, i), *w);
+                }
+            }
+        }
     }
 
     #[test]

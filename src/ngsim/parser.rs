@@ -196,11 +196,37 @@ struct Row {
     time_headway: f32,
 }
 
-/// Why a row was rejected: the kind, the column, and a short text.
-struct Reject {
+/// Why a row was rejected: the kind and the column (the message is written later).
+#[derive(Debug, Clone, Copy)]
+struct Bad {
     kind: ProblemKind,
     col: Col,
-    text: String,
+}
+
+/// Numeric columns the store does not keep: only checked to look numeric.
+const UNUSED: [Col; 8] = [
+    Col::GlobalX,
+    Col::GlobalY,
+    Col::OZone,
+    Col::DZone,
+    Col::IntId,
+    Col::SectionId,
+    Col::Direction,
+    Col::Movement,
+];
+
+fn is_integer(c: Col) -> bool {
+    matches!(
+        c,
+        Col::VehicleId
+            | Col::FrameId
+            | Col::TotalFrames
+            | Col::GlobalTime
+            | Col::VClass
+            | Col::LaneId
+            | Col::Preceding
+            | Col::Following
+    )
 }
 
 /// The streaming NGSIM parser. See the module documentation of [`crate::ngsim`].
@@ -230,6 +256,7 @@ pub struct Parser {
     pub(crate) store: RowStore,
     lane_filter: LaneSet,
     split_gap_ms: i64,
+    has_unused: bool,
 }
 
 impl Parser {
@@ -266,6 +293,7 @@ impl Parser {
             store: RowStore::default(),
             lane_filter,
             split_gap_ms,
+            has_unused: false,
         }
     }
 
@@ -455,6 +483,7 @@ impl Parser {
         for (i, c) in TEXT_LAYOUT.iter().enumerate() {
             self.colmap[*c as usize] = i as u8;
         }
+        self.has_unused = UNUSED.iter().any(|c| self.colmap[*c as usize] != NONE);
         self.state = State::Data;
         self.data_line(l)
     }
@@ -563,6 +592,7 @@ impl Parser {
         self.delim = delim;
         self.format = Some(Format::PortalCsv);
         self.header_lower = l.to_ascii_lowercase();
+        self.has_unused = UNUSED.iter().any(|c| self.colmap[*c as usize] != NONE);
         self.state = State::Data;
         Ok(())
     }
@@ -662,7 +692,7 @@ impl Parser {
                         format!("binary bytes in {}", columns::name(rej.col)),
                     )
                 } else {
-                    (rej.kind, rej.text)
+                    (rej.kind, self.describe(l, rej))
                 };
                 let col = self.column_of(rej.col);
                 return self.skip(kind, col, text);
@@ -757,7 +787,7 @@ impl Parser {
             None => b"",
         };
         if let Some((name, idx)) = &self.last_loc {
-            if name.as_slice() == raw {
+            if name.len() == raw.len() && name.iter().zip(raw).all(|(a, b)| a == b) {
                 return Ok(Some(*idx));
             }
         }
@@ -911,151 +941,94 @@ impl Parser {
         idx
     }
 
-    fn parse_row(&self, l: &[u8]) -> Result<Row, Reject> {
-        let uint = |c: Col, max: u64, default: Option<u64>| -> Result<u64, Reject> {
-            match self.field(l, c) {
-                None => default.ok_or(Reject {
-                    kind: ProblemKind::BadNumber,
-                    col: c,
-                    text: format!("{} is missing", columns::name(c)),
-                }),
-                Some(f) => match number::parse_uint(f) {
-                    Some(v) if v <= max => Ok(v),
-                    Some(v) => Err(Reject {
-                        kind: ProblemKind::ImplausibleValue,
-                        col: c,
-                        text: format!(
-                            "{} {} is out of range (at most {})",
-                            columns::name(c),
-                            v,
-                            max
-                        ),
-                    }),
-                    None if f.is_empty()
-                        && default.is_some()
-                        && c != Col::VehicleId
-                        && c != Col::FrameId
-                        && c != Col::LaneId =>
-                    {
-                        Ok(default.unwrap_or(0))
-                    }
-                    None => Err(Reject {
-                        kind: ProblemKind::BadNumber,
-                        col: c,
-                        text: format!(
-                            "{} {} is not a non-negative integer",
-                            columns::name(c),
-                            if f.is_empty() {
-                                "(empty)".to_string()
-                            } else {
-                                number::show(f)
-                            }
-                        ),
-                    }),
-                },
-            }
-        };
-        let float = |c: Col, default: Option<f64>| -> Result<f64, Reject> {
-            match self.field(l, c) {
-                None => default.ok_or(Reject {
-                    kind: ProblemKind::BadNumber,
-                    col: c,
-                    text: format!("{} is missing", columns::name(c)),
-                }),
-                Some(f) => match number::parse_f64(f) {
-                    Some(v) => Ok(v),
-                    None if f.is_empty()
-                        && default.is_some()
-                        && c != Col::LocalY
-                        && c != Col::VVel =>
-                    {
-                        Ok(default.unwrap_or(0.0))
-                    }
-                    None => Err(Reject {
-                        kind: ProblemKind::BadNumber,
-                        col: c,
-                        text: format!(
-                            "{} {} is not a number",
-                            columns::name(c),
-                            if f.is_empty() {
-                                "(empty)".to_string()
-                            } else {
-                                number::show(f)
-                            }
-                        ),
-                    }),
-                },
-            }
-        };
-        let implausible = |c: Col, text: String| Reject {
-            kind: ProblemKind::ImplausibleValue,
+    /// An integer field; absent (`None` column) or empty optional fields give `default`.
+    #[inline(always)]
+    fn get_uint(&self, l: &[u8], c: Col, max: u64, default: Option<u64>) -> Result<u64, Bad> {
+        let bad = |kind| Bad { kind, col: c };
+        match self.field(l, c) {
+            None => default.ok_or(bad(ProblemKind::BadNumber)),
+            Some(f) => match number::parse_uint(f) {
+                Some(v) if v <= max => Ok(v),
+                Some(_) => Err(bad(ProblemKind::ImplausibleValue)),
+                None if f.is_empty() => default.ok_or(bad(ProblemKind::BadNumber)),
+                None => Err(bad(ProblemKind::BadNumber)),
+            },
+        }
+    }
+
+    /// A float field; absent or empty optional fields give `default`.
+    #[inline(always)]
+    fn get_f64(&self, l: &[u8], c: Col, default: Option<f64>) -> Result<f64, Bad> {
+        let bad = Bad {
+            kind: ProblemKind::BadNumber,
             col: c,
-            text,
         };
+        match self.field(l, c) {
+            None => default.ok_or(bad),
+            Some(f) => match number::parse_f64(f) {
+                Some(v) => Ok(v),
+                None if f.is_empty() => default.ok_or(bad),
+                None => Err(bad),
+            },
+        }
+    }
+
+    /// The hot path: every kept column parsed, no allocation. Errors carry only (kind,
+    /// column); [`Parser::describe`] writes the message when a problem is recorded.
+    #[inline(always)]
+    fn parse_row(&self, l: &[u8]) -> Result<Row, Bad> {
         let u32max = u64::from(u32::MAX);
-        let vid = uint(Col::VehicleId, u32max, None)? as u32;
-        let frame = uint(Col::FrameId, u32max, None)? as u32;
-        let total_frames = uint(Col::TotalFrames, u32max, Some(0))? as u32;
+        let vid = self.get_uint(l, Col::VehicleId, u32max, None)? as u32;
+        let frame = self.get_uint(l, Col::FrameId, u32max, None)? as u32;
+        let total_frames = self.get_uint(l, Col::TotalFrames, u32max, Some(0))? as u32;
         let global_time = match self.field(l, Col::GlobalTime) {
             None => None,
-            Some(_) => Some(uint(Col::GlobalTime, u64::MAX / 4, Some(0))?),
+            Some(_) => Some(self.get_uint(l, Col::GlobalTime, u64::MAX / 4, Some(0))?),
         };
-        let x = float(Col::LocalX, Some(0.0))?;
-        let y = float(Col::LocalY, None)?;
-        let length = float(Col::VLength, Some(0.0))?;
-        let width = float(Col::VWidth, Some(0.0))?;
-        let class = uint(Col::VClass, 255, Some(0))? as u8;
-        let v = float(Col::VVel, None)?;
-        let a = float(Col::VAcc, Some(0.0))?;
-        let lane = uint(Col::LaneId, 255, None)? as u8;
-        let preceding = uint(Col::Preceding, u32max, Some(0))? as u32;
-        let following = uint(Col::Following, u32max, Some(0))? as u32;
-        let space_headway = float(Col::SpaceHeadway, Some(0.0))?;
-        let time_headway = float(Col::TimeHeadway, Some(0.0))?;
-        for c in [
-            Col::GlobalX,
-            Col::GlobalY,
-            Col::OZone,
-            Col::DZone,
-            Col::IntId,
-            Col::SectionId,
-            Col::Direction,
-            Col::Movement,
-        ] {
-            if let Some(f) = self.field(l, c) {
-                if !number::looks_numeric(f) {
-                    return Err(Reject {
-                        kind: ProblemKind::BadNumber,
-                        col: c,
-                        text: format!("{} {} is not a number", columns::name(c), number::show(f)),
-                    });
+        let x = self.get_f64(l, Col::LocalX, Some(0.0))?;
+        let y = self.get_f64(l, Col::LocalY, None)?;
+        let length = self.get_f64(l, Col::VLength, Some(0.0))?;
+        let width = self.get_f64(l, Col::VWidth, Some(0.0))?;
+        let class = self.get_uint(l, Col::VClass, 255, Some(0))? as u8;
+        let v = self.get_f64(l, Col::VVel, None)?;
+        let a = self.get_f64(l, Col::VAcc, Some(0.0))?;
+        let lane = self.get_uint(l, Col::LaneId, 255, None)? as u8;
+        let preceding = self.get_uint(l, Col::Preceding, u32max, Some(0))? as u32;
+        let following = self.get_uint(l, Col::Following, u32max, Some(0))? as u32;
+        let space_headway = self.get_f64(l, Col::SpaceHeadway, Some(0.0))?;
+        let time_headway = self.get_f64(l, Col::TimeHeadway, Some(0.0))?;
+        if self.has_unused {
+            for c in UNUSED {
+                if let Some(f) = self.field(l, c) {
+                    if !number::looks_numeric(f) {
+                        return Err(Bad {
+                            kind: ProblemKind::BadNumber,
+                            col: c,
+                        });
+                    }
                 }
             }
         }
+        let implausible = |col| {
+            Err(Bad {
+                kind: ProblemKind::ImplausibleValue,
+                col,
+            })
+        };
         if vid == 0 {
-            return Err(implausible(
-                Col::VehicleId,
-                "Vehicle_ID 0 (0 means 'no vehicle' in NGSIM)".into(),
-            ));
+            return implausible(Col::VehicleId);
         }
         if v < 0.0 {
-            return Err(Reject {
+            return Err(Bad {
                 kind: ProblemKind::NegativeSpeed,
                 col: Col::VVel,
-                text: format!("negative speed v_Vel {v} ft/s"),
             });
         }
         if v * FT > 100.0 {
-            return Err(implausible(
-                Col::VVel,
-                format!("v_Vel {v} ft/s is above 100 m/s"),
-            ));
+            return implausible(Col::VVel);
         }
         if (y * FT).abs() > 100_000.0 {
-            return Err(implausible(
-                Col::LocalY,
-                format!("Local_Y {y} ft is beyond 100 km"),
-            ));
+            return implausible(Col::LocalY);
         }
         Ok(Row {
             vid,
@@ -1079,6 +1052,38 @@ impl Parser {
                 time_headway as f32
             },
         })
+    }
+
+    /// The message for a rejected field (only built when a problem is recorded).
+    fn describe(&self, l: &[u8], bad: Bad) -> String {
+        let name = columns::name(bad.col);
+        let f = match self.field(l, bad.col) {
+            None => return format!("{name} is missing"),
+            Some(f) => f,
+        };
+        let shown = if f.is_empty() {
+            "(empty)".to_string()
+        } else {
+            number::show(f)
+        };
+        match (bad.kind, bad.col) {
+            (ProblemKind::NegativeSpeed, _) => format!("negative speed v_Vel {shown} ft/s"),
+            (ProblemKind::ImplausibleValue, Col::VehicleId) => {
+                "Vehicle_ID 0 (0 means 'no vehicle' in NGSIM)".to_string()
+            }
+            (ProblemKind::ImplausibleValue, Col::VVel) => {
+                format!("v_Vel {shown} ft/s is above 100 m/s")
+            }
+            (ProblemKind::ImplausibleValue, Col::LocalY) => {
+                format!("Local_Y {shown} ft is beyond 100 km")
+            }
+            (ProblemKind::ImplausibleValue, Col::LaneId | Col::VClass) => {
+                format!("{name} {shown} is out of range (at most 255)")
+            }
+            (ProblemKind::ImplausibleValue, _) => format!("{name} {shown} is out of range"),
+            _ if is_integer(bad.col) => format!("{name} {shown} is not a non-negative integer"),
+            _ => format!("{name} {shown} is not a number"),
+        }
     }
 
     /// End of the file: read the last line (if it had no line end), then group rows into
