@@ -186,6 +186,17 @@ fn trajectories_are_red_where_slow_green_where_fast_and_flagged_blue() {
     }
     assert_eq!(map.to_data((l - 1, top)), None);
     assert_eq!((map.x_unit, map.y_unit), ("s", "m"));
+
+    // Hover read-out: near car 12's line at 450 s (cars are 20 m apart) finds car 12, its
+    // nearest sample and speed.
+    let hit = plot
+        .nearest_vehicle(450.3, car_pos(450.0, 12) + 6.0)
+        .expect("a vehicle");
+    assert_eq!((hit.vehicle, hit.t, hit.v), (12, 450.0, 15.0));
+    let hit = plot
+        .nearest_vehicle(100.2, car_pos(100.0, 3) + 2.0)
+        .unwrap();
+    assert_eq!((hit.vehicle, hit.t, hit.v), (3, 100.0, 3.0));
 }
 
 #[test]

@@ -505,7 +505,8 @@ pub(crate) fn clip_polyline(
     out
 }
 
-fn clip_segment(
+/// The part of segment p–q inside the window, if any (Liang–Barsky).
+pub(crate) fn clip_segment(
     p: (f64, f64),
     q: (f64, f64),
     (x0, x1): (f64, f64),

@@ -6,9 +6,10 @@ use plotters::prelude::*;
 use serde::Serialize;
 
 use super::common::{
-    builder, check_area, check_finite, check_len, check_range, clip_polyline, draw_legend,
-    draw_mesh, extent, frame, input_err, legend_line, linear_chart, merge, nice_range, pick_corner,
-    speed_colour, tick_format, ChartMapping, LegendCorner, PlotError, PlotStyle, Ranges,
+    builder, check_area, check_finite, check_len, check_range, clip_polyline, clip_segment,
+    draw_legend, draw_mesh, extent, frame, input_err, legend_line, linear_chart, merge, nice_range,
+    pick_corner, speed_colour, tick_format, ChartMapping, LegendCorner, PlotError, PlotStyle,
+    Ranges,
 };
 
 const PLOT: &str = "trajectory plot";
@@ -127,6 +128,19 @@ fn check_increasing(what: &str, t: &[f64]) -> Result<(), PlotError> {
     }
 }
 
+/// A vehicle's sample found by [`TrajectoryPlot::nearest_vehicle`].
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct TrajectoryHit {
+    /// Vehicle index (0 = platoon leader for the simulation's layout).
+    pub vehicle: usize,
+    /// Sample time, s.
+    pub t: f64,
+    /// Position, m.
+    pub x: f64,
+    /// Speed, m/s.
+    pub v: f64,
+}
+
 /// Unit of the position axis.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
 pub enum PositionUnit {
@@ -206,13 +220,22 @@ impl<'a> TrajectoryPlot<'a> {
     /// Axis ranges (time s, position in `position_unit`) used when none are fixed; feed several
     /// to [`super::union_ranges`] to share scales between panels.
     pub fn auto_ranges(&self) -> Result<Ranges, PlotError> {
+        Ok(self.scales()?.0)
+    }
+
+    /// Validates once and returns the axis ranges and the colour scale (km/h).
+    fn scales(&self) -> Result<(Ranges, (f64, f64)), PlotError> {
         self.validate()?;
-        let (tr, xr, _) = self.extents();
+        let (tr, xr, v) = self.extents();
         let k = self.position_unit.per_metre();
-        Ok(Ranges {
+        let ranges = Ranges {
             x: widen(self.time_range.unwrap_or(tr)),
             y: widen(self.position_range.unwrap_or((xr.0 * k, xr.1 * k))),
-        })
+        };
+        let speeds = self
+            .speed_range_kmh
+            .unwrap_or_else(|| nice_range((v.0.min(0.0), v.1.max(1.0))));
+        Ok((ranges, speeds))
     }
 
     /// Extents of t (s), x (m), v (km/h) over all vehicles.
@@ -247,11 +270,54 @@ impl<'a> TrajectoryPlot<'a> {
 
     /// Colour scale actually used, km/h.
     pub fn speed_scale_kmh(&self) -> Result<(f64, f64), PlotError> {
-        self.validate()?;
-        let (_, _, v) = self.extents();
-        Ok(self
-            .speed_range_kmh
-            .unwrap_or_else(|| nice_range((v.0.min(0.0), v.1.max(1.0)))))
+        Ok(self.scales()?.1)
+    }
+
+    /// For a hover read-out: the drawn vehicle whose position at time `t` (s) is nearest to
+    /// `position` (in `position_unit`, as [`ChartMapping::to_data`] gives it), with its sample
+    /// nearest in time. `None` if no drawn vehicle has samples. Assumes validated data.
+    pub fn nearest_vehicle(&self, t: f64, position: f64) -> Option<TrajectoryHit> {
+        let k = self.position_unit.per_metre();
+        let n = self.data.vehicles();
+        let flagged = self.flagged.iter().copied();
+        let cars = (0..n).step_by(self.car_stride.max(1)).chain(flagged);
+        let mut best: Option<(f64, TrajectoryHit)> = None;
+        for car in cars {
+            let len = self.data.samples(car);
+            if len == 0 {
+                continue;
+            }
+            let times = |i: usize| self.data.at(car, i).0;
+            // first sample at or after t, then the nearer of it and the one before
+            let (mut lo, mut hi) = (0, len);
+            while lo < hi {
+                let mid = (lo + hi) / 2;
+                if times(mid) < t {
+                    lo = mid + 1;
+                } else {
+                    hi = mid;
+                }
+            }
+            let i = if lo == len || (lo > 0 && t - times(lo - 1) < times(lo) - t) {
+                lo.saturating_sub(1).min(len - 1)
+            } else {
+                lo
+            };
+            let (ts, x, v) = self.data.at(car, i);
+            let d = (x * k - position).abs();
+            if best.as_ref().is_none_or(|b| d < b.0) {
+                best = Some((
+                    d,
+                    TrajectoryHit {
+                        vehicle: car,
+                        t: ts,
+                        x,
+                        v,
+                    },
+                ));
+            }
+        }
+        best.map(|b| b.1)
     }
 }
 
@@ -274,8 +340,7 @@ pub fn draw_trajectories<DB: DrawingBackend>(
     style: &PlotStyle,
 ) -> Result<ChartMapping, PlotError> {
     let dim = check_area(PLOT, area)?;
-    let r = plot.auto_ranges()?;
-    let (s0, s1) = plot.speed_scale_kmh()?;
+    let (r, (s0, s1)) = plot.scales()?;
     let (inner, m) = frame(area, plot.title, style, dim)?;
     let bar_w = (m.font * 5.6) as u32;
     let (w_inner, _) = inner.dim_in_pixel();
@@ -330,30 +395,35 @@ pub fn draw_trajectories<DB: DrawingBackend>(
             Ok(())
         };
         let mut prev = plot.data.at(car, 0);
+        let mut last_px = (i32::MIN, i32::MIN);
         for i in 1..plot.data.samples(car) {
             let cur = plot.data.at(car, i);
-            let seg = clip_polyline([(prev.0, prev.1 * k), (cur.0, cur.1 * k)], r.x, r.y);
+            let seg = clip_segment((prev.0, prev.1 * k), (cur.0, cur.1 * k), r.x, r.y);
             let bin = bin_of(0.5 * (prev.2 + cur.2));
             prev = cur;
-            let Some(seg) = seg.into_iter().next().filter(|s| s.len() == 2) else {
+            let Some((a, b)) = seg else {
                 flush(&mut run, run_bin)?;
                 continue;
             };
-            let (a, b) = (seg[0], seg[1]);
-            let joined = bin == run_bin && run.last() == Some(&a);
-            if !joined {
+            // a segment inside one pixel keeps the run's colour: at fine sampling a speed
+            // hovering at a bin edge would otherwise cut the line into one-pixel paths
+            let continues = run.last() == Some(&a);
+            let pa = if continues { last_px } else { map.to_pixel(a) };
+            let pb = map.to_pixel(b);
+            if !(continues && (bin == run_bin || pa == pb)) {
                 flush(&mut run, run_bin)?;
                 run.push(a);
                 run_bin = bin;
             }
             // stay on the pixel grid: a point in the same pixel as the last one replaces it
-            if run.len() >= 2 && map.to_pixel(b) == map.to_pixel(run[run.len() - 1]) {
+            if run.len() >= 2 && pb == pa {
                 if let Some(last) = run.last_mut() {
                     *last = b;
                 }
             } else {
                 run.push(b);
             }
+            last_px = pb;
         }
         flush(&mut run, run_bin)?;
     }
