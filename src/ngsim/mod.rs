@@ -40,6 +40,7 @@ mod dataset;
 pub mod export;
 mod number;
 mod parser;
+pub mod platoon;
 mod problem;
 
 pub use columns::Format;
@@ -49,4 +50,8 @@ pub use export::{
     LaneChange, Noise,
 };
 pub use parser::{parse_bytes, ClockMode, Filter, ParseOptions, Parser, FT, MAX_LINE};
+pub use platoon::{
+    leftmost_lane, mean_std, platoon_from, propose_platoons, Exclusion, LaneDiagram, LaneVehicle,
+    Platoon, PlatoonCar, PlatoonError, PlatoonOptions, Trajectory,
+};
 pub use problem::{Action, LoadError, Problem, ProblemCount, ProblemKind, FIRST_LINES_KEPT};
