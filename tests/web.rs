@@ -60,7 +60,7 @@ const GOLDEN: [(&str, u64); 8] = [
     ("2d-idm", 0xeb09da46efe89a33),
     ("sdam", 0x99c37e08b543f3ba),
     ("kkw", 0x3676ebb94375e1b0),
-    ("insensitive", 0x3a2a3420c551cbeb),
+    ("insensitive", 0x3613c3bef378dc28),
 ];
 
 fn golden_mismatches() -> Vec<String> {

@@ -3,6 +3,7 @@
 //! a = a_max·(1 − (v/v_max)⁴ − ((d0 + v·T − v·Δv/(2√(a_max·b))) / d)²), d the bumper gap.
 //! As in eq. (11), the desired gap is not clipped at d0 when the car ahead is faster.
 
+use super::math::max_to;
 use super::params::model_params;
 use super::{
     step_acceleration_model, AccelerationModel, CarFollowing, EngineRng, LeaderCommand, Platoon,
@@ -48,7 +49,7 @@ pub fn idm_acceleration(
     let r = v / v_max;
     let r2 = r * r;
     let s_star = d0 + v * t - v * dv / (2.0 * (a_max * b).sqrt());
-    let q = s_star / gap.max(MIN_GAP);
+    let q = s_star / max_to(gap, MIN_GAP);
     a_max * (1.0 - r2 * r2 - q * q)
 }
 

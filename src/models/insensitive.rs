@@ -6,6 +6,7 @@
 //! 0.7(d − 6)), 0). A car with d ≤ 6 m is held (v = 0). `Platoon::aux` holds a(t).
 //! R: v ≤ 1.2(d − 6), v ≥ min(max(0.3(d − 6.8), 0.57(d − 9)), 0.35d + 3.3), 0 ≤ v ≤ v_max.
 
+use super::math::{max_to, min_to};
 use super::params::{model_params, ParamError};
 use super::{ballistic, leader_speed, CarFollowing, EngineRng, LeaderCommand, Platoon};
 use rand::RngExt;
@@ -87,7 +88,7 @@ impl Insensitive {
     #[inline(always)]
     pub fn optimal_velocity(&self, d: f64) -> f64 {
         let p = &self.params;
-        (p.ov_slope * (d - p.d_hold)).min(p.v_max).max(0.0)
+        max_to(min_to(p.ov_slope * (d - p.d_hold), p.v_max), 0.0)
     }
 
     /// Whether (d, v) lies in the region R.
@@ -95,9 +96,13 @@ impl Insensitive {
     pub fn in_region(&self, d: f64, v: f64) -> bool {
         let p = &self.params;
         let upper = p.r_up_slope * (d - p.d_hold);
-        let lower = (p.r_lo1_slope * (d - p.r_lo1_d))
-            .max(p.r_lo2_slope * (d - p.r_lo2_d))
-            .min(p.r_cap_slope * d + p.r_cap_v);
+        let lower = min_to(
+            max_to(
+                p.r_lo1_slope * (d - p.r_lo1_d),
+                p.r_lo2_slope * (d - p.r_lo2_d),
+            ),
+            p.r_cap_slope * d + p.r_cap_v,
+        );
         v >= 0.0 && v <= p.v_max && v <= upper && v >= lower
     }
 
@@ -105,9 +110,7 @@ impl Insensitive {
     #[inline(always)]
     pub fn dv_threshold(&self, v: f64) -> f64 {
         let p = &self.params;
-        (p.dvc_slope * v + p.dvc_offset)
-            .max(p.dvc_min)
-            .min(p.dvc_max)
+        min_to(max_to(p.dvc_slope * v + p.dvc_offset, p.dvc_min), p.dvc_max)
     }
 }
 
@@ -125,43 +128,47 @@ impl CarFollowing for Insensitive {
     fn max_speed(&self) -> f64 {
         self.params.v_max
     }
-    /// One step, followers from the back; a uniform ξ is drawn only for cars in R with
-    /// |Δv| < Δv_c. The leader uses the FVDM on an empty road, κ(v_max − v).
+    /// One step, followers from the back. Every follower draws one uniform per step (used only
+    /// when eq. 21 applies), and all three rules are evaluated and one selected: the choice
+    /// between them is data-dependent and would otherwise cost mispredicted branches. The
+    /// leader uses the FVDM on an empty road, κ(v_max − v).
     fn step(&self, pl: &mut Platoon, leader: LeaderCommand, rng: &mut EngineRng) {
         let p = &self.params;
         let n = pl.x.len();
         let (x, v, acc) = (&mut pl.x[..n], &mut pl.v[..n], &mut pl.aux[..n]);
+        let inv_dt = 1.0 / p.dt;
         for k in (1..n).rev() {
             let d = x[k - 1] - x[k];
             let v_old = v[k];
-            if d <= p.d_hold {
-                v[k] = 0.0;
-                acc[k] = -v_old / p.dt;
-                continue;
-            }
             let dv = v[k - 1] - v_old;
-            let a = if self.in_region(d, v_old) {
-                if dv.abs() < self.dv_threshold(v_old) {
-                    let xi = (2.0 * rng.random::<f64>() - 1.0) * p.xi;
-                    (acc[k] + xi).clamp(-p.a_bound, p.a_bound)
-                } else {
-                    p.lambda * dv
-                }
+            let xi = (2.0 * rng.random::<f64>() - 1.0) * p.xi;
+            let drift = min_to(max_to(acc[k] + xi, -p.a_bound), p.a_bound); // eq. (21)
+            let sensitive = p.lambda * dv; // eq. (22)
+            let fvdm = p.kappa * (self.optimal_velocity(d) - v_old) + p.lambda * dv;
+            let inside = if dv.abs() < self.dv_threshold(v_old) {
+                drift
             } else {
-                p.kappa * (self.optimal_velocity(d) - v_old) + p.lambda * dv
+                sensitive
             };
-            ballistic(&mut x[k], &mut v[k], a, p.dt);
-            if v[k] > p.v_max {
-                v[k] = p.v_max;
-            }
-            acc[k] = (v[k] - v_old) / p.dt;
+            let a = if self.in_region(d, v_old) {
+                inside
+            } else {
+                fvdm
+            };
+            let (mut x_new, mut v_new) = (x[k], v_old);
+            ballistic(&mut x_new, &mut v_new, a, p.dt);
+            // d ≤ d_hold: the car is held at v = 0.
+            let held = d <= p.d_hold;
+            x[k] = if held { x[k] } else { x_new };
+            v[k] = if held { 0.0 } else { min_to(v_new, p.v_max) };
+            acc[k] = (v[k] - v_old) * inv_dt;
         }
         if n > 0 {
             let v0 = v[0];
             let v1 = leader_speed(v0 + p.kappa * (p.v_max - v0) * p.dt, leader);
             x[0] += 0.5 * (v0 + v1) * p.dt;
             v[0] = v1;
-            acc[0] = (v1 - v0) / p.dt;
+            acc[0] = (v1 - v0) * inv_dt;
         }
     }
 }

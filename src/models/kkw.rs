@@ -4,6 +4,7 @@
 //! d is the gap in cells, D = L_veh + v·h, so "d > D − L_veh" reads "d > v·h"; the safe speed is
 //! v_s = d (SPEC.md).
 
+use super::math::{max_to, min_to};
 use super::params::model_params;
 use super::{CarFollowing, EngineRng, LeaderCommand, Platoon};
 use rand::RngExt;
@@ -49,35 +50,20 @@ impl Kkw {
     /// the speed of the car ahead, with the uniform number `r` of eq. (17).
     #[inline(always)]
     pub fn follower_speed(&self, v: f64, d: f64, v_ahead: f64, r: f64) -> f64 {
+        // Written with selects rather than branches: the random η makes branches unpredictable.
         let p = &self.params;
         let v_s = d;
-        // Step 1: speed adaptation inside the synchronized gap (sgn of eq. 20).
-        let v_c = if d > v * p.h {
-            v + p.a
-        } else {
-            let dv = v_ahead - v;
-            v + p.a
-                * (if dv > 0.0 {
-                    1.0
-                } else if dv < 0.0 {
-                    -1.0
-                } else {
-                    0.0
-                })
-        };
-        let v_tilde = v_c.min(v_s).min(p.v_max).max(0.0);
+        // Step 1: speed adaptation inside the synchronized gap, sgn(Δv) of eq. (20).
+        let dv = v_ahead - v;
+        let sgn = f64::from(u8::from(dv > 0.0)) - f64::from(u8::from(dv < 0.0));
+        let adapt = if d > v * p.h { 1.0 } else { sgn };
+        let v_tilde = max_to(min_to(min_to(v + p.a * adapt, v_s), p.v_max), 0.0);
         // Step 2: eq. (17)-(19).
         let p1 = if v == 0.0 { p.p0 } else { p.pd };
         let p2 = if v < p.v_p { p.pa } else { p.pc };
-        let eta = if r < p1 {
-            -1.0
-        } else if r < p1 + p2 {
-            1.0
-        } else {
-            0.0
-        };
-        let v_hat = (v + p.a).min(p.v_max).min(v_s);
-        (v_tilde + p.a * eta).min(v_hat).max(0.0)
+        let eta = f64::from(u8::from(r >= p1 && r < p1 + p2)) - f64::from(u8::from(r < p1));
+        let v_hat = min_to(min_to(v + p.a, p.v_max), v_s);
+        max_to(min_to(v_tilde + p.a * eta, v_hat), 0.0)
     }
 }
 

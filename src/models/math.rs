@@ -10,6 +10,27 @@ const LN2_HI: f64 = f64::from_bits(0x3FE6_2E42_FEE0_0000);
 const LN2_LO: f64 = f64::from_bits(0x3DEA_39EF_3579_3C76);
 const LOG2_E: f64 = std::f64::consts::LOG2_E;
 
+/// min(x, limit) for the hot loops: one `minsd`, where `f64::min` spends four instructions on
+/// NaN rules. A NaN `x` is kept (so the recorder still reports it).
+#[inline(always)]
+pub fn min_to(x: f64, limit: f64) -> f64 {
+    if x > limit {
+        limit
+    } else {
+        x
+    }
+}
+
+/// max(x, floor) for the hot loops; a NaN `x` is kept.
+#[inline(always)]
+pub fn max_to(x: f64, floor: f64) -> f64 {
+    if x < floor {
+        floor
+    } else {
+        x
+    }
+}
+
 /// 1.5·2⁵²: adding it to a float of magnitude < 2⁵¹ rounds it to an integer.
 const ROUNDER: f64 = 6_755_399_441_055_744.0;
 /// Taylor coefficients of tanh(x)/x − 1 over x² (x¹³ down to x³): 21844/6081075, ..., −1/3.
@@ -27,8 +48,7 @@ const TANH_SERIES: [f64; 6] = [
 /// consecutive cars' calls overlap in the CPU), 2^k by the exponent bits.
 #[inline(always)]
 pub fn exp(x: f64) -> f64 {
-    #[allow(clippy::manual_clamp)] // max/min, not clamp: no panic path, vectorizes
-    let x = x.max(-700.0).min(700.0);
+    let x = min_to(max_to(x, -700.0), 700.0);
     // Adding 1.5·2⁵² rounds x·log2(e) to the nearest integer k and leaves k in the low bits,
     // so no float→int conversion is needed (keeps the function branch-free and vectorizable).
     let kk = x * LOG2_E + ROUNDER;
@@ -58,7 +78,7 @@ pub fn exp(x: f64) -> f64 {
 /// 1 − e would cancel. Both are computed and one selected, so loops over cars vectorize.
 #[inline(always)]
 pub fn tanh(x: f64) -> f64 {
-    let a = x.abs().min(20.0);
+    let a = min_to(x.abs(), 20.0);
     let z = a * a;
     let p = TANH_SERIES[0];
     let p = p * z + TANH_SERIES[1];

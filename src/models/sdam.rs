@@ -7,6 +7,7 @@
 //! δ is the position difference at jam (SPEC.md), so cars stand δ apart and the collision
 //! spacing is δ. With σ = 0 this is the deterministic Newell model. One ξ per vehicle per τ.
 
+use super::math::{max_to, min_to};
 use super::params::model_params;
 use super::{leader_speed, CarFollowing, EngineRng, LeaderCommand, Platoon};
 use rand_distr::{Distribution, StandardNormal};
@@ -105,9 +106,12 @@ impl CarFollowing for Sdam {
                 let z: f64 = StandardNormal.sample(rng);
                 xi += self.sd * z;
             }
-            let x_new = (x[k] + xi.min(max_advance).max(0.0)).min(x[k - 1] - delta);
+            let x_new = min_to(
+                x[k] + max_to(min_to(xi, max_advance), 0.0),
+                x[k - 1] - delta,
+            );
             // A car already closer than δ (only possible if a user starts it so) stays put.
-            let x_new = x_new.max(x[k]);
+            let x_new = max_to(x_new, x[k]);
             v[k] = (x_new - x[k]) / tau;
             x[k] = x_new;
         }

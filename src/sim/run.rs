@@ -6,6 +6,7 @@
 //! noise has a second stream (see `LeaderDriver`).
 
 use super::scenario::{LeaderDriver, Scenario, Start};
+use crate::models::math::min_to;
 use crate::models::{CarFollowing, EngineRng, ModelSpec, ParamError, Platoon};
 use crate::with_model;
 use rand::SeedableRng;
@@ -115,7 +116,9 @@ struct Recorder {
     length: f64,
     window: (f64, f64),
     stats: WindowStats,
-    min_spacing: f64,
+    /// Smallest spacing seen so far, per car (reduced at the end: a running scalar minimum
+    /// would chain every car's comparison to the previous one's).
+    min_spacing: Vec<f64>,
     overlapping: Vec<bool>,
     collisions: usize,
     first_collision: Option<Collision>,
@@ -141,7 +144,7 @@ impl Recorder {
                 s2: vec![0.0; n],
                 count: 0,
             },
-            min_spacing: f64::INFINITY,
+            min_spacing: vec![f64::INFINITY; n],
             overlapping: vec![false; n],
             collisions: 0,
             first_collision: None,
@@ -176,13 +179,26 @@ impl Recorder {
         let n = p.x.len();
         let (x, v) = (&p.x[..n], &p.v[..n]);
         let u = self.unit;
-        // Spacing, collisions and a finiteness check in one pass.
-        let mut finite_sum = v[0] + x[0];
-        let mut min_spacing = self.min_spacing;
+        // Finiteness first (an AND over cars, no chained floating-point operation).
+        let finite = x
+            .iter()
+            .zip(v)
+            .fold(true, |ok, (xi, vi)| ok & xi.is_finite() & vi.is_finite());
+        if !finite {
+            let car = (0..n)
+                .find(|&k| !(x[k].is_finite() && v[k].is_finite()))
+                .unwrap_or(0);
+            self.non_finite = Some(NonFinite {
+                time: t,
+                car: car + 1,
+            });
+            return false;
+        }
+        // Spacing and collisions.
+        let min_spacing = &mut self.min_spacing[..n];
         for k in 1..n {
             let s = (x[k - 1] - x[k]) * u;
-            finite_sum += v[k] + x[k];
-            min_spacing = min_spacing.min(s);
+            min_spacing[k] = min_to(min_spacing[k], s);
             // A nanometre of slack: a car stopped exactly at the jam spacing is no collision.
             let overlap = s < self.length - 1e-9;
             if overlap != self.overlapping[k] {
@@ -198,17 +214,6 @@ impl Recorder {
                     }
                 }
             }
-        }
-        self.min_spacing = min_spacing;
-        if !finite_sum.is_finite() {
-            let car = (0..n)
-                .find(|&k| !(x[k].is_finite() && v[k].is_finite()))
-                .unwrap_or(0);
-            self.non_finite = Some(NonFinite {
-                time: t,
-                car: car + 1,
-            });
-            return false;
         }
         // Window statistics at full resolution.
         let eps = 1e-9;
@@ -354,7 +359,14 @@ impl<M: CarFollowing> Stepper for Runner<M> {
                 st.shift[k] + m
             });
         }
-        let min_spacing = if n > 1 { r.min_spacing } else { f64::NAN };
+        let min_spacing = if n > 1 {
+            r.min_spacing[1..]
+                .iter()
+                .cloned()
+                .fold(f64::INFINITY, f64::min)
+        } else {
+            f64::NAN
+        };
         RunResult {
             model: self.model_id,
             seed: self.seed,

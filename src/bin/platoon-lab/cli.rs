@@ -393,26 +393,37 @@ fn std_curve(args: &RunArgs, k: usize, base: u64) -> Outcome {
     Ok((value, text.trim_end().to_string()))
 }
 
-/// Vehicle-updates per second of one model on the paper's scenario (no trajectories).
+/// Vehicle-updates per second of each model on the paper's scenario (no trajectories): the
+/// fastest of repeated single runs within the time budget, so that other processes sharing
+/// the core do not count against the engine (the median is reported too).
 fn bench(seconds: f64) -> Outcome {
     let mut results = Vec::new();
-    let mut text =
-        String::from("model        vehicle-updates/s (95 cars, 1500 s, std recorder on)\n");
+    let mut text = String::from(
+        "model        vehicle-updates/s, best (median) of repeated runs: 95 cars, 1500 s, std recorder on\n",
+    );
     for m in MODELS {
         let spec = ModelSpec::preset(m.id)?;
         let scenario = sim::bench_scenario();
-        let mut updates = 0u64;
-        let mut seed = 1;
+        let mut rates = Vec::new();
         let t0 = Instant::now();
-        // At least two runs, then until the time budget is used.
-        while seed <= 2 || t0.elapsed().as_secs_f64() < seconds {
+        let mut seed = 1;
+        while rates.len() < 3 || t0.elapsed().as_secs_f64() < seconds {
+            let t = Instant::now();
             let r = sim::run(&spec, &scenario, seed)?;
-            updates += r.vehicle_updates();
+            rates.push(r.vehicle_updates() as f64 / t.elapsed().as_secs_f64());
             seed += 1;
         }
-        let rate = updates as f64 / t0.elapsed().as_secs_f64();
-        text += &format!("{:<12} {:>8.1} M\n", m.id, rate / 1e6);
-        results.push(json!({"model": m.id, "vehicle_updates_per_s": rate}));
+        rates.sort_by(f64::total_cmp);
+        let best = rates[rates.len() - 1];
+        let median = rates[rates.len() / 2];
+        text += &format!(
+            "{:<12} {:>8.1} M ({:.1} M, {} runs)\n",
+            m.id,
+            best / 1e6,
+            median / 1e6,
+            rates.len()
+        );
+        results.push(json!({"model": m.id, "vehicle_updates_per_s": best, "median_vehicle_updates_per_s": median, "runs": rates.len()}));
     }
     Ok((json!({ "results": results }), text.trim_end().to_string()))
 }
