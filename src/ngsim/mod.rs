@@ -37,6 +37,7 @@
 pub mod bench;
 mod columns;
 mod dataset;
+pub mod experiment;
 pub mod export;
 mod number;
 mod parser;
@@ -45,6 +46,9 @@ mod problem;
 
 pub use columns::Format;
 pub use dataset::{Dataset, LaneSet, LocationSummary, Period, Rows, Summary, Vehicle};
+pub use experiment::{
+    glob_match, parse_platoon_csv, PlatoonCsv, PlatoonCsvOptions, SpeedColumns, SpeedUnit, StdCurve,
+};
 pub use export::{
     export_ngsim_text, write_ngsim_text, ExportError, ExportInput, ExportOptions, ExportStats,
     LaneChange, Noise,

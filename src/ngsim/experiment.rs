@@ -1,0 +1,361 @@
+//! Generic experiment platoon CSV (Section 2.2): a time column and one speed column per car, in
+//! platoon order (car 1 = leader first). The caller names the time column, picks the speed
+//! columns by a list of names or a glob pattern, and gives the unit; the result is each car's
+//! population s.d. of speed in m/s (the same measure as [`super::platoon`]).
+//!
+//! The delimiter is read from the first line (`,`, else `;`, else tab, else whitespace). A first
+//! line whose fields are all numbers is data, and the columns are then named `1`, `2`, …
+//! Empty cells and `NaN`/`NA` are missing values (skipped); any other text in a selected column
+//! refuses the file with its line and column. Experiment files are small, so the whole file is
+//! read at once and the first problem refuses it.
+
+use super::number::{self, Fields};
+use super::platoon::mean_std;
+use super::problem::{Problem, ProblemKind, ProblemLog};
+use serde::{Deserialize, Serialize};
+
+/// Unit of the speed columns.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub enum SpeedUnit {
+    #[serde(rename = "m/s")]
+    MetresPerSecond,
+    #[serde(rename = "km/h")]
+    KilometresPerHour,
+    #[serde(rename = "mph")]
+    MilesPerHour,
+    #[serde(rename = "ft/s")]
+    FeetPerSecond,
+}
+
+impl SpeedUnit {
+    /// `m/s`, `mps`; `km/h`, `kmh`, `kph`; `mph`, `mi/h`; `ft/s`, `fps` (ignoring case).
+    pub fn parse(s: &str) -> Option<Self> {
+        match s.trim().to_ascii_lowercase().as_str() {
+            "m/s" | "mps" | "ms" => Some(Self::MetresPerSecond),
+            "km/h" | "kmh" | "kph" | "kmph" => Some(Self::KilometresPerHour),
+            "mph" | "mi/h" => Some(Self::MilesPerHour),
+            "ft/s" | "fps" | "ftps" => Some(Self::FeetPerSecond),
+            _ => None,
+        }
+    }
+
+    /// Metres per second in one unit (exact definitions: 1 mi = 1609.344 m, 1 ft = 0.3048 m).
+    pub fn to_mps(self) -> f64 {
+        match self {
+            Self::MetresPerSecond => 1.0,
+            Self::KilometresPerHour => 1.0 / 3.6,
+            Self::MilesPerHour => 1609.344 / 3600.0,
+            Self::FeetPerSecond => 0.3048,
+        }
+    }
+}
+
+/// Which columns hold the cars' speeds, in platoon order.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum SpeedColumns {
+    /// These names, in this order (matched ignoring case and surrounding spaces).
+    Names(Vec<String>),
+    /// Every column whose name matches this glob (`*` any run, `?` one character; ignoring
+    /// case), in file order, except the time column.
+    Pattern(String),
+}
+
+/// How to read the file.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct PlatoonCsvOptions {
+    pub file_name: String,
+    pub time_column: String,
+    pub speed_columns: SpeedColumns,
+    pub unit: SpeedUnit,
+    /// Only samples with time in `[start, end]` (in the file's time unit) count.
+    pub window: Option<(f64, f64)>,
+}
+
+/// The std curve of an experiment platoon (the CLI prints it: `{"cars","std":[..],...}`).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct StdCurve {
+    pub cars: usize,
+    /// Population s.d. of speed per car, car 1 (leader) first, m/s.
+    pub std: Vec<f64>,
+    /// Samples used per car.
+    pub samples: Vec<usize>,
+    pub columns: Vec<String>,
+    pub unit: SpeedUnit,
+}
+
+/// The parsed platoon: the time column, speeds in m/s (NaN where missing) and the curve.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PlatoonCsv {
+    pub time_column: String,
+    pub time: Vec<f64>,
+    /// `speeds[car][sample]`, m/s.
+    pub speeds: Vec<Vec<f64>>,
+    pub curve: StdCurve,
+}
+
+/// Case-insensitive glob match with `*` and `?`.
+pub fn glob_match(pattern: &str, name: &str) -> bool {
+    let p: Vec<char> = pattern.to_lowercase().chars().collect();
+    let s: Vec<char> = name.to_lowercase().chars().collect();
+    // Iterative matcher with one backtrack point for the last `*`.
+    let (mut i, mut j, mut star, mut mark) = (0usize, 0usize, None::<usize>, 0usize);
+    while j < s.len() {
+        if i < p.len() && (p[i] == '?' || p[i] == s[j]) {
+            i += 1;
+            j += 1;
+        } else if i < p.len() && p[i] == '*' {
+            star = Some(i);
+            mark = j;
+            i += 1;
+        } else if let Some(st) = star {
+            i = st + 1;
+            mark += 1;
+            j = mark;
+        } else {
+            return false;
+        }
+    }
+    while i < p.len() && p[i] == '*' {
+        i += 1;
+    }
+    i == p.len()
+}
+
+fn split(line: &[u8], delim: Option<u8>, f: &mut Fields) {
+    match delim {
+        Some(d) => number::split_delimited(line, d, f),
+        None => number::split_whitespace(line, f),
+    }
+}
+
+/// Read an experiment platoon CSV and compute its std curve.
+pub fn parse_platoon_csv(bytes: &[u8], opts: &PlatoonCsvOptions) -> Result<PlatoonCsv, Problem> {
+    let log = ProblemLog::new(&opts.file_name);
+    let bytes = bytes.strip_prefix(b"\xEF\xBB\xBF").unwrap_or(bytes);
+    let text = std::str::from_utf8(bytes).map_err(|e| {
+        let line = bytes[..e.valid_up_to()]
+            .iter()
+            .filter(|&&b| b == b'\n')
+            .count() as u64
+            + 1;
+        log.make(ProblemKind::NotText, line, 0, "not UTF-8 text")
+    })?;
+    if let Some(pos) = text.bytes().position(|b| b == 0) {
+        let line = text.as_bytes()[..pos]
+            .iter()
+            .filter(|&&b| b == b'\n')
+            .count() as u64
+            + 1;
+        return Err(log.make(ProblemKind::NotText, line, 0, "binary data (a NUL byte)"));
+    }
+    let mut lines = text
+        .split('\n')
+        .enumerate()
+        .map(|(i, l)| (i as u64 + 1, l.strip_suffix('\r').unwrap_or(l)))
+        .filter(|(_, l)| !l.trim().is_empty());
+    let Some((first_no, first)) = lines.next() else {
+        return Err(log.make(ProblemKind::EmptyFile, 0, 0, "the file is empty"));
+    };
+    let delim = [b',', b';', b'\t']
+        .into_iter()
+        .find(|d| first.as_bytes().contains(d));
+    let mut f = Fields::new();
+    split(first.as_bytes(), delim, &mut f);
+    let ncols = f.n;
+    if ncols > number::MAX_FIELDS {
+        return Err(log.make(
+            ProblemKind::WrongColumnCount,
+            first_no,
+            0,
+            &format!("{ncols} columns; at most {} are read", number::MAX_FIELDS),
+        ));
+    }
+    let cells: Vec<&str> = (0..ncols)
+        .map(|i| std::str::from_utf8(f.get(first.as_bytes(), i)).unwrap_or(""))
+        .collect();
+    let headerless = cells
+        .iter()
+        .all(|c| number::parse_f64(c.as_bytes()).is_some());
+    let names: Vec<String> = if headerless {
+        (1..=ncols).map(|i| i.to_string()).collect()
+    } else {
+        cells.iter().map(|c| c.trim().to_string()).collect()
+    };
+    let find = |want: &str| {
+        names
+            .iter()
+            .position(|n| n.eq_ignore_ascii_case(want.trim()))
+    };
+    let available = || names.join(", ");
+    let time_idx = find(&opts.time_column).ok_or_else(|| {
+        log.make(
+            ProblemKind::MissingColumn,
+            first_no,
+            0,
+            &format!(
+                "no time column '{}'; the columns are: {}",
+                opts.time_column,
+                available()
+            ),
+        )
+    })?;
+    let speed_idx: Vec<usize> = match &opts.speed_columns {
+        SpeedColumns::Names(list) => list
+            .iter()
+            .map(|n| {
+                find(n).ok_or_else(|| {
+                    log.make(
+                        ProblemKind::MissingColumn,
+                        first_no,
+                        0,
+                        &format!("no speed column '{n}'; the columns are: {}", available()),
+                    )
+                })
+            })
+            .collect::<Result<_, _>>()?,
+        SpeedColumns::Pattern(p) => (0..ncols)
+            .filter(|&i| i != time_idx && glob_match(p, &names[i]))
+            .collect(),
+    };
+    if speed_idx.is_empty() {
+        return Err(log.make(
+            ProblemKind::MissingColumn,
+            first_no,
+            0,
+            &format!("no speed column selected; the columns are: {}", available()),
+        ));
+    }
+    let k = opts.unit.to_mps();
+    let mut time = Vec::new();
+    let mut speeds: Vec<Vec<f64>> = vec![Vec::new(); speed_idx.len()];
+    let mut data: Vec<(u64, &str)> = Vec::new();
+    if headerless {
+        data.push((first_no, first));
+    }
+    data.extend(lines);
+    for (no, line) in data {
+        split(line.as_bytes(), delim, &mut f);
+        if f.n != ncols {
+            return Err(log.make(
+                ProblemKind::WrongColumnCount,
+                no,
+                0,
+                &format!("{} fields, the header has {ncols}", f.n),
+            ));
+        }
+        let cell = |i: usize| f.get(line.as_bytes(), i);
+        let t = number::parse_f64(cell(time_idx)).ok_or_else(|| {
+            log.make(
+                ProblemKind::BadNumber,
+                no,
+                time_idx as u32 + 1,
+                &format!("time {} is not a number", number::show(cell(time_idx))),
+            )
+        })?;
+        if let Some(&prev) = time.last() {
+            if t < prev {
+                return Err(log.make(
+                    ProblemKind::FramesOutOfOrder,
+                    no,
+                    time_idx as u32 + 1,
+                    &format!("time {t} is earlier than {prev} on the line before"),
+                ));
+            }
+        }
+        time.push(t);
+        for (car, &i) in speed_idx.iter().enumerate() {
+            let c = cell(i);
+            let v = if c.is_empty()
+                || c.eq_ignore_ascii_case(b"nan")
+                || c.eq_ignore_ascii_case(b"na")
+            {
+                f64::NAN
+            } else {
+                let v = number::parse_f64(c).ok_or_else(|| {
+                    log.make(
+                        ProblemKind::BadNumber,
+                        no,
+                        i as u32 + 1,
+                        &format!(
+                            "speed {} of column '{}' is not a number",
+                            number::show(c),
+                            names[i]
+                        ),
+                    )
+                })?;
+                if v < 0.0 {
+                    return Err(log.make(
+                        ProblemKind::NegativeSpeed,
+                        no,
+                        i as u32 + 1,
+                        &format!("negative speed {v} in column '{}'", names[i]),
+                    ));
+                }
+                v * k
+            };
+            speeds[car].push(v);
+        }
+    }
+    if time.is_empty() {
+        return Err(log.make(ProblemKind::HeaderOnly, first_no, 0, "a header but no data"));
+    }
+    let in_window = |t: f64| opts.window.is_none_or(|(a, b)| t >= a && t <= b);
+    let mut std = Vec::with_capacity(speeds.len());
+    let mut samples = Vec::with_capacity(speeds.len());
+    for (car, s) in speeds.iter().enumerate() {
+        let vals: Vec<f64> = s
+            .iter()
+            .zip(&time)
+            .filter(|(v, &t)| !v.is_nan() && in_window(t))
+            .map(|(v, _)| *v)
+            .collect();
+        let Some((_, sd)) = mean_std(vals.iter().copied()) else {
+            return Err(log.make(
+                ProblemKind::MissingColumn,
+                0,
+                speed_idx[car] as u32 + 1,
+                &format!(
+                    "column '{}' has no speed in the time window",
+                    names[speed_idx[car]]
+                ),
+            ));
+        };
+        std.push(sd);
+        samples.push(vals.len());
+    }
+    Ok(PlatoonCsv {
+        time_column: names[time_idx].clone(),
+        time,
+        speeds,
+        curve: StdCurve {
+            cars: std.len(),
+            std,
+            samples,
+            columns: speed_idx.iter().map(|&i| names[i].clone()).collect(),
+            unit: opts.unit,
+        },
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn globs() {
+        assert!(glob_match("v*", "V12"));
+        assert!(glob_match("car_?_speed", "car_3_speed"));
+        assert!(!glob_match("car_?_speed", "car_13_speed"));
+        assert!(glob_match("*speed*", "the speed of car"));
+        assert!(!glob_match("v*", "time"));
+        assert!(glob_match("*", ""));
+    }
+
+    #[test]
+    fn units() {
+        assert_eq!(SpeedUnit::parse("KM/H"), Some(SpeedUnit::KilometresPerHour));
+        assert!((SpeedUnit::MilesPerHour.to_mps() - 0.44704).abs() < 1e-12);
+        assert_eq!(SpeedUnit::parse("knots"), None);
+    }
+}
