@@ -2,11 +2,75 @@
 //! With a number (default 200), generates a text-format file of that many MB, writes it to
 //! /tmp/ngsim-bench.txt (for comparisons with other readers) and parses it three times;
 //! with a file name, parses that file.
+//!
+//! `ngsim_bench --portal MB [LOCATION]` streams a generated portal CSV of MB megabytes (four
+//! locations; never held in memory whole) through the parser keeping one location (default
+//! i-80), and prints the throughput and the peak resident memory.
 
-use platoon_lab::ngsim::bench::{generate_text, parse_throughput};
+use platoon_lab::ngsim::bench::{generate_text, parse_throughput, peak_rss_bytes, PortalStream};
+use platoon_lab::ngsim::{Filter, ParseOptions, Parser};
+
+fn portal(mb: u64, location: String) {
+    let mut p = Parser::new(ParseOptions {
+        file_name: "generated-portal.csv".into(),
+        filter: Filter {
+            location: Some(location.clone()),
+            ..Default::default()
+        },
+        ..Default::default()
+    });
+    let mut parse_s = 0.0;
+    let mut bytes = 0u64;
+    for chunk in PortalStream::new(mb * 1_000_000) {
+        let t = std::time::Instant::now();
+        // Feed in 1 MiB pieces, as the page's worker does.
+        for piece in chunk.chunks(1 << 20) {
+            if let Err(e) = p.feed(piece) {
+                eprintln!("{e}");
+                std::process::exit(1);
+            }
+        }
+        parse_s += t.elapsed().as_secs_f64();
+        bytes += chunk.len() as u64;
+    }
+    let t = std::time::Instant::now();
+    let ds = match p.finish() {
+        Ok(d) => d,
+        Err(e) => {
+            eprintln!("{e}");
+            std::process::exit(1);
+        }
+    };
+    parse_s += t.elapsed().as_secs_f64();
+    let s = &ds.summary;
+    println!(
+        "portal CSV {:.0} MB, {} rows in {} locations, kept {location}: {} rows, {} vehicles, {} periods",
+        bytes as f64 / 1e6,
+        s.rows,
+        s.locations.len(),
+        s.rows_kept,
+        s.vehicles_kept,
+        s.locations.iter().find(|l| l.name == location).map_or(0, |l| l.periods)
+    );
+    println!(
+        "parse {:.1} s = {:.0} MB/s (generation not counted)",
+        parse_s,
+        bytes as f64 / 1e6 / parse_s
+    );
+    match peak_rss_bytes() {
+        Some(b) => println!("peak resident memory {:.0} MB", b as f64 / 1e6),
+        None => println!("peak resident memory unknown (no /proc)"),
+    }
+}
 
 fn main() {
-    let arg = std::env::args().nth(1).unwrap_or_else(|| "200".to_string());
+    let mut args = std::env::args().skip(1);
+    let arg = args.next().unwrap_or_else(|| "200".to_string());
+    if arg == "--portal" {
+        let mb = args.next().and_then(|a| a.parse().ok()).unwrap_or(1500);
+        portal(mb, args.next().unwrap_or_else(|| "i-80".to_string()));
+        return;
+    }
     let bytes = match arg.parse::<usize>() {
         Ok(mb) => {
             let b = generate_text(mb * 1_000_000);

@@ -224,6 +224,19 @@ fn proposals_rank_the_steady_leader_first() {
         }
     }
     assert!(cands.windows(2).all(|w| w[0].score >= w[1].score));
+    // The CLI's per-period view: the leftmost lane by default, the same first candidate.
+    let ds = parse_bytes(&bytes, ParseOptions::default()).unwrap();
+    let per = platoon_lab::ngsim::candidates_by_period(&ds, None, &PlatoonOptions::default());
+    assert_eq!(per.len(), 1);
+    assert_eq!((per[0].period, per[0].lane), (0, 1));
+    assert_eq!(per[0].candidates[0].chain[0].vehicle_id, 1);
+    // The leader's measured speed trace, for driving a simulation.
+    let (t, v) = d.speed_trace(per[0].candidates[0].chain[0].lane_vehicle);
+    assert_eq!(
+        t.len(),
+        d.vehicles[per[0].candidates[0].chain[0].lane_vehicle].samples
+    );
+    assert!(t.windows(2).all(|w| w[1] > w[0]) && v.iter().all(|&x| x > 9.0 && x < 10.01));
 }
 
 #[test]

@@ -101,9 +101,79 @@ pub fn generate_text(target_bytes: usize) -> Vec<u8> {
     out
 }
 
+/// The portal header (25 columns, the portal's own spelling).
+pub const PORTAL_HEADER: &str = "Vehicle_ID,Frame_ID,Total_Frames,Global_Time,Local_X,Local_Y,Global_X,Global_Y,v_length,v_Width,v_Class,v_Vel,v_Acc,Lane_ID,O_Zone,D_Zone,Int_ID,Section_ID,Direction,Movement,Preceding,Following,Space_Headway,Time_Headway,Location";
+
+/// A synthetic portal CSV of about `total_bytes`, produced block by block (so a 1.5 GB file
+/// never sits in memory): the header, then blocks of [`generate_text`] rows rewritten as portal
+/// rows for us-101, i-80, lankershim and peachtree in turn, each block 20 min later than the
+/// one before (a new period), so no row repeats.
+pub struct PortalStream {
+    base: Vec<u8>,
+    block: u64,
+    produced: u64,
+    total: u64,
+}
+
+impl PortalStream {
+    pub fn new(total_bytes: u64) -> Self {
+        Self {
+            base: generate_text(4_000_000),
+            block: 0,
+            produced: 0,
+            total: total_bytes,
+        }
+    }
+}
+
+impl Iterator for PortalStream {
+    type Item = Vec<u8>;
+    fn next(&mut self) -> Option<Vec<u8>> {
+        if self.produced >= self.total {
+            return None;
+        }
+        const LOCATIONS: [&str; 4] = ["us-101", "i-80", "lankershim", "peachtree"];
+        let mut out = String::with_capacity(self.base.len() * 3 / 2);
+        if self.block == 0 {
+            out.push_str(PORTAL_HEADER);
+            out.push('\n');
+        }
+        let loc = LOCATIONS[(self.block % 4) as usize];
+        let shift = (self.block / 4) * 20 * 60_000;
+        let text = std::str::from_utf8(&self.base).unwrap_or("");
+        for line in text.lines() {
+            let f: Vec<&str> = line.split_ascii_whitespace().collect();
+            if f.len() != 18 {
+                continue;
+            }
+            let gt = f[3].parse::<u64>().unwrap_or(0) + shift;
+            let _ = std::fmt::Write::write_fmt(
+                &mut out,
+                format_args!(
+                    "{},{},{},{gt},{},{},{},{},{},{},{},{},{},{},101.0,201.0,0.0,1.0,2.0,1.0,{},{},{},{},{loc}\n",
+                    f[0], f[1], f[2], f[4], f[5], f[6], f[7], f[8], f[9], f[10], f[11], f[12], f[13], f[14],
+                    f[15], f[16], f[17]
+                ),
+            );
+        }
+        self.block += 1;
+        self.produced += out.len() as u64;
+        Some(out.into_bytes())
+    }
+}
+
+/// Peak resident memory of this process (VmHWM), bytes; `None` where /proc is absent.
+pub fn peak_rss_bytes() -> Option<u64> {
+    let s = std::fs::read_to_string("/proc/self/status").ok()?;
+    let line = s.lines().find(|l| l.starts_with("VmHWM:"))?;
+    let kb: u64 = line.split_whitespace().nth(1)?.parse().ok()?;
+    Some(kb * 1024)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::ngsim::ProblemKind;
 
     #[test]
     fn generated_file_parses_cleanly() {
@@ -118,5 +188,45 @@ mod tests {
         assert_eq!(r.seconds, 1.0);
         assert_eq!(r.bytes, bytes.len() as u64);
         assert_eq!(r.rows, bytes.iter().filter(|&&b| b == b'\n').count() as u64);
+    }
+
+    #[test]
+    fn portal_stream_is_distinct_rows_in_four_locations() {
+        let mut p = Parser::new(ParseOptions {
+            filter: super::super::Filter {
+                location: Some("i-80".into()),
+                ..Default::default()
+            },
+            ..Default::default()
+        });
+        let mut bytes = 0;
+        let mut i80_blocks = 0;
+        for (b, chunk) in PortalStream::new(30_000_000).enumerate() {
+            bytes += chunk.len();
+            i80_blocks += usize::from(b % 4 == 1);
+            p.feed(&chunk).unwrap();
+        }
+        let ds = p.finish().unwrap();
+        assert!(bytes >= 30_000_000);
+        assert_eq!(ds.locations.len(), 4);
+        // Only the note about the portal's lower-case v_length.
+        assert!(
+            ds.summary
+                .problems
+                .iter()
+                .all(|p| p.kind == ProblemKind::ColumnNameCase),
+            "{:?}",
+            ds.summary.problems
+        );
+        let i80 = ds
+            .summary
+            .locations
+            .iter()
+            .find(|l| l.name == "i-80")
+            .unwrap();
+        assert_eq!(ds.summary.rows_kept, i80.rows);
+        // Each i-80 block is its own period (20 min after the previous one).
+        assert!(i80_blocks >= 1);
+        assert_eq!(i80.periods, i80_blocks);
     }
 }

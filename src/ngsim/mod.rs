@@ -55,7 +55,8 @@ pub use export::{
 };
 pub use parser::{parse_bytes, ClockMode, Filter, ParseOptions, Parser, FT, MAX_LINE};
 pub use platoon::{
-    leftmost_lane, mean_std, platoon_from, propose_platoons, Exclusion, LaneDiagram, LaneVehicle,
-    Platoon, PlatoonCar, PlatoonError, PlatoonOptions, Trajectory,
+    candidates_by_period, leftmost_lane, mean_std, platoon_from, propose_platoons, Exclusion,
+    LaneDiagram, LaneVehicle, PeriodPlatoons, Platoon, PlatoonCar, PlatoonError, PlatoonOptions,
+    Trajectory,
 };
 pub use problem::{Action, LoadError, Problem, ProblemCount, ProblemKind, FIRST_LINES_KEPT};

@@ -380,6 +380,22 @@ impl LaneDiagram {
         best.map(|(_, i)| i)
     }
 
+    /// A lane vehicle's (time s, speed m/s) samples on this lane, e.g. a measured leader speed
+    /// to drive a simulation.
+    pub fn speed_trace(&self, lane_vehicle: usize) -> (Vec<f32>, Vec<f32>) {
+        let mut t = Vec::new();
+        let mut v = Vec::new();
+        for tr in self
+            .trajectories
+            .iter()
+            .filter(|tr| tr.lane_vehicle == lane_vehicle)
+        {
+            t.extend_from_slice(&self.t[tr.start..tr.end]);
+            v.extend_from_slice(&self.v[tr.start..tr.end]);
+        }
+        (t, v)
+    }
+
     /// The lane vehicle of a dataset vehicle index.
     pub fn lane_vehicle_of(&self, vehicle: usize) -> Option<usize> {
         self.index.get(&vehicle).copied()
@@ -550,4 +566,35 @@ pub fn leftmost_lane(ds: &Dataset, period: usize) -> Option<u8> {
         .flat_map(|v| v.rows.clone())
         .map(|r| ds.rows.lane[r])
         .min()
+}
+
+/// The candidates of one period and lane.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct PeriodPlatoons {
+    /// Index into [`Dataset::periods`].
+    pub period: usize,
+    pub location_name: String,
+    pub lane: u8,
+    pub candidates: Vec<Platoon>,
+}
+
+/// Candidates for every period with kept rows, on `lane` or else the period's leftmost lane
+/// (what the CLI's `ngsim FILE --platoons` prints).
+pub fn candidates_by_period(
+    ds: &Dataset,
+    lane: Option<u8>,
+    opts: &PlatoonOptions,
+) -> Vec<PeriodPlatoons> {
+    (0..ds.periods.len())
+        .filter_map(|p| {
+            let lane = lane.or_else(|| leftmost_lane(ds, p))?;
+            let d = LaneDiagram::new(ds, p, lane, opts).ok()?;
+            Some(PeriodPlatoons {
+                period: p,
+                location_name: ds.periods[p].location_name.clone(),
+                lane,
+                candidates: propose_platoons(&d, opts),
+            })
+        })
+        .collect()
 }
