@@ -361,3 +361,25 @@ fn streaming_keeps_memory_to_the_filter() {
     let ds = p.finish().unwrap();
     assert_eq!(ds.rows.len(), 1200);
 }
+
+#[test]
+fn a_file_repeated_twice_drops_every_second_copy() {
+    let once = text_fixture(3, 500, &[], &ExportOptions::default());
+    let mut twice = once.clone();
+    twice.extend_from_slice(&once);
+    let ds = parse_bytes(&twice, opts("twice.txt")).unwrap();
+    assert_eq!(
+        (ds.summary.rows, ds.summary.rows_kept, ds.summary.vehicles),
+        (3000, 1500, 3)
+    );
+    let d = ds.summary.problem(ProblemKind::DuplicateRow).unwrap();
+    assert_eq!(d.count, 1500);
+    // The earliest duplicates in file order: the first lines of the second copy.
+    assert_eq!(d.first_lines, vec![1501, 1502, 1503, 1504, 1505]);
+    assert_eq!(
+        d.first.message,
+        "twice.txt:1501:2: row of vehicle 1 is an exact duplicate of line 1; dropped"
+    );
+    // Each vehicle jumps back in time once, at the start of the second copy.
+    assert_eq!(ds.summary.problem_count(ProblemKind::FramesOutOfOrder), 3);
+}

@@ -3,7 +3,7 @@
 
 use super::columns::Format;
 use super::parser::{ClockMode, Filter, Parser};
-use super::problem::{ProblemCount, ProblemKind};
+use super::problem::{ProblemCount, ProblemKind, FIRST_LINES_KEPT};
 use serde::Serialize;
 use std::ops::Range;
 
@@ -460,33 +460,22 @@ pub(crate) fn build(p: Parser) -> Dataset {
             && store.time_headway[a].to_bits() == store.time_headway[b].to_bits()
     };
     let mut keep: Vec<u32> = Vec::with_capacity(n);
-    let mut dropped: Vec<(u64, ProblemKind, String)> = Vec::new();
+    // Per kind: the count, and the earliest few (line, earlier line, Vehicle_ID) — bounded
+    // memory even when a whole file is repeated.
+    let mut dropped: [(u64, Vec<(u32, u32, u32)>); 2] = [(0, Vec::new()), (0, Vec::new())];
     for (k, &r) in perm.iter().enumerate() {
         let r = r as usize;
         if k > 0 {
             if let Some(&prev) = keep.last() {
                 let prev = prev as usize;
                 if veh_of(prev) == veh_of(r) && store.clock[prev] == store.clock[r] {
-                    let v = &vehicles[veh_of(r) as usize];
-                    let (kind, what) = if same_values(prev, r) {
-                        (ProblemKind::DuplicateRow, "an exact duplicate of")
-                    } else {
-                        (
-                            ProblemKind::ConflictingRow,
-                            "the same vehicle and frame as, with other values than,",
-                        )
-                    };
-                    if dropped.len() < 100_000 || kind == ProblemKind::ConflictingRow {
-                        dropped.push((
-                            u64::from(store.line[r]),
-                            kind,
-                            format!(
-                                "row of vehicle {} is {what} line {}; dropped",
-                                v.vehicle_id, store.line[prev]
-                            ),
-                        ));
-                    } else {
-                        dropped.push((u64::from(store.line[r]), kind, String::new()));
+                    let d = &mut dropped[usize::from(!same_values(prev, r))];
+                    d.0 += 1;
+                    let vid = vehicles[veh_of(r) as usize].vehicle_id;
+                    d.1.push((store.line[r], store.line[prev], vid));
+                    if d.1.len() > 4 * FIRST_LINES_KEPT {
+                        d.1.sort_unstable();
+                        d.1.truncate(FIRST_LINES_KEPT);
                     }
                     continue;
                 }
@@ -495,9 +484,23 @@ pub(crate) fn build(p: Parser) -> Dataset {
         keep.push(r as u32);
     }
     drop(perm);
-    dropped.sort_by_key(|d| d.0);
-    for (line, kind, text) in dropped {
-        log.add(kind, line, frame_col, || text);
+    for (i, (count, mut first)) in dropped.into_iter().enumerate() {
+        let (kind, what) = if i == 0 {
+            (ProblemKind::DuplicateRow, "an exact duplicate of")
+        } else {
+            (
+                ProblemKind::ConflictingRow,
+                "the same vehicle and frame as, with other values than,",
+            )
+        };
+        first.sort_unstable();
+        first.truncate(FIRST_LINES_KEPT);
+        for &(line, prev, vid) in &first {
+            log.add(kind, u64::from(line), frame_col, || {
+                format!("row of vehicle {vid} is {what} line {prev}; dropped")
+            });
+        }
+        log.add_more(kind, count - first.len() as u64);
     }
     let take_f32 = |col: &Vec<f32>| keep.iter().map(|&r| col[r as usize]).collect::<Vec<f32>>();
     let t: Vec<f32> = keep

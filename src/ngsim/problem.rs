@@ -230,6 +230,13 @@ impl ProblemLog {
         });
     }
 
+    /// Count `n` more occurrences of a kind already recorded (their lines are not kept).
+    pub fn add_more(&mut self, kind: ProblemKind, n: u64) {
+        if let Some(k) = self.kinds.iter_mut().find(|k| k.kind == kind) {
+            k.count += n;
+        }
+    }
+
     /// The message of the earliest skipped line, if any.
     pub fn first_of_skips(&self) -> Option<String> {
         self.kinds
