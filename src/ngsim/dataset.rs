@@ -232,6 +232,9 @@ impl Dataset {
     }
 }
 
+/// A dropped row: (its line, the line of the row kept instead, Vehicle_ID).
+type DroppedRow = (u32, u32, u32);
+
 /// Merged run of rows (after joining spans that touch).
 struct Merged {
     key: u64,
@@ -462,7 +465,7 @@ pub(crate) fn build(p: Parser) -> Dataset {
     let mut keep: Vec<u32> = Vec::with_capacity(n);
     // Per kind: the count, and the earliest few (line, earlier line, Vehicle_ID) — bounded
     // memory even when a whole file is repeated.
-    let mut dropped: [(u64, Vec<(u32, u32, u32)>); 2] = [(0, Vec::new()), (0, Vec::new())];
+    let mut dropped: [(u64, Vec<DroppedRow>); 2] = [(0, Vec::new()), (0, Vec::new())];
     for (k, &r) in perm.iter().enumerate() {
         let r = r as usize;
         if k > 0 {
