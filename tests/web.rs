@@ -295,4 +295,126 @@ mod browser {
         let err = web::check_panel(cfg).unwrap_err();
         assert_eq!(get(&err, "parameter").as_string().as_deref(), Some("seed"));
     }
+
+    fn canvas(w: u32, h: u32) -> web_sys::HtmlCanvasElement {
+        let doc = web_sys::window().unwrap().document().unwrap();
+        let c: web_sys::HtmlCanvasElement =
+            doc.create_element("canvas").unwrap().dyn_into().unwrap();
+        c.set_width(w);
+        c.set_height(h);
+        doc.body().unwrap().append_child(&c).unwrap();
+        c
+    }
+
+    /// RGBA pixels of the whole canvas.
+    fn pixels(c: &web_sys::HtmlCanvasElement) -> Vec<u8> {
+        let ctx: web_sys::CanvasRenderingContext2d =
+            c.get_context("2d").unwrap().unwrap().dyn_into().unwrap();
+        ctx.get_image_data(0.0, 0.0, c.width() as f64, c.height() as f64)
+            .unwrap()
+            .data()
+            .0
+    }
+
+    /// Smallest colour distance to `rgb` within `r` pixels of (x, y).
+    fn nearest(px: &[u8], w: u32, (x, y): (f64, f64), r: i32, rgb: (u8, u8, u8)) -> f64 {
+        let mut best = f64::INFINITY;
+        for dy in -r..=r {
+            for dx in -r..=r {
+                let (xx, yy) = (x as i32 + dx, y as i32 + dy);
+                if xx < 0 || yy < 0 || xx >= w as i32 {
+                    continue;
+                }
+                let i = 4 * (yy as usize * w as usize + xx as usize);
+                if i + 2 >= px.len() {
+                    continue;
+                }
+                let d = |a: u8, b: u8| (a as f64 - b as f64).powi(2);
+                best =
+                    best.min((d(px[i], rgb.0) + d(px[i + 1], rgb.1) + d(px[i + 2], rgb.2)).sqrt());
+            }
+        }
+        best
+    }
+
+    fn xy(v: Vec<f64>) -> (f64, f64) {
+        (v[0], v[1])
+    }
+
+    #[wasm_bindgen_test]
+    fn std_chart_draws_the_series_and_the_paper_fit_where_the_mapping_says() {
+        let c = canvas(500, 350);
+        let mean = js_sys::Float64Array::from(&[2.0; 30][..]);
+        let s = js_sys::Object::new();
+        js_sys::Reflect::set(&s, &"label".into(), &"flat".into()).unwrap();
+        js_sys::Reflect::set(&s, &"mean".into(), &mean).unwrap();
+        js_sys::Reflect::set(&s, &"colour".into(), &3.into()).unwrap();
+        let series = js_sys::Array::of1(&s);
+        let opts =
+            js_sys::JSON::parse(r#"{"yRange":[0,12],"xRange":[0,30],"markers":false}"#).unwrap();
+        let chart = web::draw_std(c.clone(), series.into(), opts).unwrap();
+        let px = pixels(&c);
+        // Palette colour 3 is (214, 39, 40); the field reference is black.
+        let on_series = xy(chart.to_pixel(15.0, 2.0));
+        assert!(nearest(&px, 500, on_series, 2, (214, 39, 40)) < 60.0);
+        let fit = platoon_lab::analysis::PAPER_FIT;
+        let on_fit = xy(chart.to_pixel(20.0, fit.eval(20.0)));
+        assert!(nearest(&px, 500, on_fit, 2, (0, 0, 0)) < 90.0);
+        // Empty plot area stays white, and no red where there is no series.
+        let empty = xy(chart.to_pixel(25.0, 10.5));
+        assert!(nearest(&px, 500, empty, 3, (255, 255, 255)) < 1.0);
+        assert!(nearest(&px, 500, empty, 3, (214, 39, 40)) > 150.0);
+        // The hover mapping inverts the drawing mapping to within a pixel.
+        let (x, y) = xy(chart.at(on_series.0, on_series.1).unwrap());
+        assert!((x - 15.0).abs() < 0.1 && (y - 2.0).abs() < 0.05, "{x} {y}");
+        assert!(chart.at(1.0, 1.0).is_none());
+        assert_eq!(chart.y_unit(), "m/s");
+    }
+
+    #[wasm_bindgen_test]
+    fn trajectory_chart_colours_each_car_by_its_speed() {
+        let c = canvas(600, 400);
+        let (cars, samples) = (3usize, 101usize);
+        let t: Vec<f64> = (0..samples).map(|i| i as f64).collect();
+        // Car k drives at 5·(k+1) m/s: 18, 36 and 54 km/h on a 0–72 km/h colour scale.
+        let mut x = Vec::new();
+        let mut v = Vec::new();
+        for &ti in &t {
+            for k in 0..cars {
+                let speed = 5.0 * (k + 1) as f64;
+                x.push(speed * ti - 100.0 * k as f64);
+                v.push(speed);
+            }
+        }
+        let data = js_sys::Object::new();
+        js_sys::Reflect::set(&data, &"t".into(), &js_sys::Float64Array::from(&t[..])).unwrap();
+        js_sys::Reflect::set(&data, &"x".into(), &js_sys::Float64Array::from(&x[..])).unwrap();
+        js_sys::Reflect::set(&data, &"v".into(), &js_sys::Float64Array::from(&v[..])).unwrap();
+        js_sys::Reflect::set(&data, &"cars".into(), &(cars as f64).into()).unwrap();
+        let opts = js_sys::JSON::parse(r#"{"speedRangeKmh":[0,72],"carStride":1}"#).unwrap();
+        let chart = web::draw_trajectories(c.clone(), data.into(), opts).unwrap();
+        assert_eq!(chart.y_unit(), "km");
+        let px = pixels(&c);
+        for k in 0..cars {
+            let speed = 5.0 * (k + 1) as f64;
+            let at = xy(chart.to_pixel(60.0, (speed * 60.0 - 100.0 * k as f64) / 1000.0));
+            // The colour of the speed's bin on the 48-step scale.
+            let bin = ((speed * 3.6 / 72.0) * 48.0).floor();
+            let want = platoon_lab::plot::speed_colour((bin + 0.5) / 48.0);
+            let d = nearest(&px, 600, at, 2, (want.0, want.1, want.2));
+            assert!(d < 60.0, "car {k}: colour distance {d}");
+        }
+    }
+
+    #[wasm_bindgen_test]
+    fn bad_chart_input_is_an_error_not_a_panic() {
+        let c = canvas(300, 200);
+        let s = js_sys::JSON::parse(r#"[{"label":"x","mean":[1,2,null]}]"#).unwrap();
+        let err = web::draw_std(c.clone(), s, JsValue::UNDEFINED)
+            .err()
+            .expect("error");
+        assert!(err.is_instance_of::<js_sys::Error>());
+        let s = js_sys::JSON::parse(r#"[{"label":"x","omega":[1,2],"gain":[1]}]"#).unwrap();
+        assert!(web::draw_gain(c, s, JsValue::UNDEFINED).is_err());
+    }
 }

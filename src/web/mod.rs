@@ -82,5 +82,17 @@ pub fn check_spec(spec: JsValue) -> Result<JsValue, JsValue> {
     to_js(&spec_from_js(spec)?)
 }
 
+pub mod draw;
 pub mod run;
+pub use draw::{
+    draw_gain, draw_speed_spacing, draw_speed_time, draw_std, draw_trajectories, nice_range, Chart,
+};
 pub use run::{bench_run, check_panel, PanelConfig, PanelRun};
+
+/// Panics on purpose, with `message`: the page's self-test that a Rust panic inside the engine
+/// is reported (panic hook + the worker's catch) and the engine restarted, never a dead page.
+#[wasm_bindgen(js_name = crashTest)]
+pub fn crash_test(message: &str) {
+    init();
+    panic!("crash test: {message}");
+}

@@ -297,6 +297,7 @@ struct StabilitySummary {
 
 struct Analysed {
     fit: Outcome<analysis::ExpFit>,
+    concavity: Outcome<analysis::ConcavityReport>,
     score: Outcome<SeedScoreSummary>,
     stability: Option<Outcome<StabilitySummary>>,
 }
@@ -336,6 +337,7 @@ fn analyse(config: &PanelConfig, first: &RunResult, curves: &[Vec<f64>], mean: &
     let cars: Vec<f64> = (1..=first.cars).map(|k| k as f64).collect();
     Analysed {
         fit: analysis::fit_exponential(&cars, mean).into(),
+        concavity: analysis::concavity(mean, analysis::DEFAULT_FRONT).into(),
         score: analysis::score_seeds(curves, &reference(config))
             .map(SeedScoreSummary::from)
             .into(),
@@ -372,6 +374,7 @@ struct Summary<'a> {
     first_collision: Option<sim::Collision>,
     non_finite: Option<sim::NonFinite>,
     fit: Outcome<analysis::ExpFit>,
+    concavity: Outcome<analysis::ConcavityReport>,
     score: Outcome<SeedScoreSummary>,
     stability: Option<Outcome<StabilitySummary>>,
 }
@@ -392,6 +395,7 @@ fn summary<'a>(run: &'a PanelRun, first: &'a RunResult, a: Analysed) -> Summary<
         first_collision: first.first_collision,
         non_finite: first.non_finite,
         fit: a.fit,
+        concavity: a.concavity,
         score: a.score,
         stability: a.stability,
     }

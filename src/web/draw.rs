@@ -1,0 +1,409 @@
+//! Drawing on the page's canvases with the core's charts (`crate::plot`) through
+//! plotters-canvas.
+//!
+//! Where drawing happens: a canvas can only be drawn from the thread that owns it, and
+//! plotters-canvas takes an `HtmlCanvasElement` (no `OffscreenCanvas`), so the page's main
+//! thread loads its own instance of this module and draws there from the data the worker sent
+//! back; the worker only simulates. Drawing a panel is a few milliseconds of work next to the
+//! runs, so the page stays responsive.
+//!
+//! Every function takes the canvas, the data (typed arrays, or plain arrays from a saved state)
+//! and an options object, draws the whole chart and returns a [`Chart`] that maps a pixel under
+//! the mouse to data values (the hover read-out). Canvas pixels are backend pixels: the page
+//! sizes the canvas by `devicePixelRatio` and passes `scale` so text and lines keep their size.
+
+use super::input_error;
+use crate::analysis::{ExpCurve, PAPER_FIT};
+use crate::plot::{
+    self, ChartMapping, GainPlot, GainSeries, PlotError, PlotStyle, PositionUnit, StdPlot,
+    StdReference, StdSeries, TrajectoryPlot, XyPlot, XySeries,
+};
+use js_sys::{Array, Float64Array, Reflect};
+use plotters::prelude::*;
+use plotters_canvas::CanvasBackend;
+use serde::Deserialize;
+use wasm_bindgen::prelude::*;
+use web_sys::HtmlCanvasElement;
+
+/// A drawn chart: maps canvas pixels to data values for hover read-outs.
+#[wasm_bindgen]
+pub struct Chart {
+    mapping: ChartMapping,
+}
+
+#[wasm_bindgen]
+impl Chart {
+    /// `[x, y]` in data units under canvas pixel (px, py), or `undefined` outside the
+    /// plotting area.
+    pub fn at(&self, px: f64, py: f64) -> Option<Vec<f64>> {
+        let (x, y) = self
+            .mapping
+            .to_data((px.round() as i32, py.round() as i32))?;
+        Some(vec![x, y])
+    }
+
+    /// Canvas pixel `[px, py]` of data point (x, y).
+    #[wasm_bindgen(js_name = toPixel)]
+    pub fn to_pixel(&self, x: f64, y: f64) -> Vec<f64> {
+        let (px, py) = self.mapping.to_pixel((x, y));
+        vec![px as f64, py as f64]
+    }
+
+    /// Unit of the x axis ("s", "m", "rad/s", "car").
+    #[wasm_bindgen(getter, js_name = xUnit)]
+    pub fn x_unit(&self) -> String {
+        self.mapping.x_unit.to_string()
+    }
+
+    #[wasm_bindgen(getter, js_name = yUnit)]
+    pub fn y_unit(&self) -> String {
+        self.mapping.y_unit.to_string()
+    }
+
+    /// The plotting rectangle `[left, top, right, bottom]` in canvas pixels.
+    #[wasm_bindgen(getter, js_name = plotRect)]
+    pub fn plot_rect(&self) -> Vec<f64> {
+        let (l, t, r, b) = self.mapping.plot_rect();
+        vec![l as f64, t as f64, r as f64, b as f64]
+    }
+}
+
+/// Options every chart takes. Ranges are `[min, max]` in the axis' units; absent means "from
+/// the data".
+#[derive(Debug, Default, Deserialize)]
+#[serde(default, rename_all = "camelCase")]
+struct Opts {
+    title: Option<String>,
+    /// Device pixels per CSS pixel (text and line sizes follow it).
+    scale: Option<f64>,
+    x_range: Option<(f64, f64)>,
+    y_range: Option<(f64, f64)>,
+    /// Trajectories: colour scale in km/h.
+    speed_range_kmh: Option<(f64, f64)>,
+    /// Trajectories: draw every k-th car.
+    car_stride: Option<usize>,
+    /// Std plot: markers at each car.
+    markers: Option<bool>,
+    /// Std plot: the field reference (`"paper"`, default; `"none"`).
+    reference: Option<String>,
+    reference_label: Option<String>,
+}
+
+fn opts(v: JsValue) -> Result<Opts, JsValue> {
+    if v.is_undefined() || v.is_null() {
+        return Ok(Opts::default());
+    }
+    serde_wasm_bindgen::from_value(v).map_err(|e| input_error("plot options", e))
+}
+
+fn style(o: &Opts) -> PlotStyle {
+    let s = o.scale.filter(|s| s.is_finite() && *s > 0.0).unwrap_or(1.0);
+    PlotStyle {
+        font_px: Some(12.5 * s),
+        line_px: Some((s.round() as u32).max(1)),
+        ..PlotStyle::default()
+    }
+}
+
+/// A `Float64Array` or an array of numbers under `key` (`None` when absent or null).
+fn floats(obj: &JsValue, key: &str) -> Result<Option<Vec<f64>>, JsValue> {
+    let v = Reflect::get(obj, &key.into())?;
+    if v.is_undefined() || v.is_null() {
+        return Ok(None);
+    }
+    if let Some(a) = v.dyn_ref::<Float64Array>() {
+        return Ok(Some(a.to_vec()));
+    }
+    if Array::is_array(&v) {
+        return Array::from(&v)
+            .iter()
+            .enumerate()
+            .map(|(i, x)| {
+                x.as_f64()
+                    .ok_or_else(|| input_error(key, format!("element {i} is not a number")))
+            })
+            .collect::<Result<Vec<_>, _>>()
+            .map(Some);
+    }
+    Err(input_error(
+        key,
+        "expected a Float64Array or an array of numbers",
+    ))
+}
+
+fn need(obj: &JsValue, key: &str) -> Result<Vec<f64>, JsValue> {
+    floats(obj, key)?.ok_or_else(|| input_error(key, "missing"))
+}
+
+fn string(obj: &JsValue, key: &str) -> Option<String> {
+    Reflect::get(obj, &key.into()).ok()?.as_string()
+}
+
+fn number(obj: &JsValue, key: &str) -> Option<f64> {
+    Reflect::get(obj, &key.into()).ok()?.as_f64()
+}
+
+fn list(v: &JsValue, what: &str) -> Result<Vec<JsValue>, JsValue> {
+    if !Array::is_array(v) {
+        return Err(input_error(what, "expected an array"));
+    }
+    Ok(Array::from(v).iter().collect())
+}
+
+/// The colour of series `i` of the palette (the page gives each panel one).
+fn colour(obj: &JsValue, style: &PlotStyle) -> Option<RGBColor> {
+    number(obj, "colour").map(|i| style.series_colour(i.max(0.0) as usize))
+}
+
+fn plot_error(e: PlotError) -> JsValue {
+    let err = js_sys::Error::new(&e.to_string());
+    let _ = Reflect::set(&err, &"parameter".into(), &"plot".into());
+    err.into()
+}
+
+/// Runs a chart function on the canvas and wraps its mapping.
+fn on_canvas(
+    canvas: HtmlCanvasElement,
+    draw: impl FnOnce(&Area) -> Result<ChartMapping, PlotError>,
+) -> Result<Chart, JsValue> {
+    super::init();
+    let backend = CanvasBackend::with_canvas_object(canvas)
+        .ok_or_else(|| input_error("canvas", "no 2D context"))?;
+    let area = backend.into_drawing_area();
+    let mapping = draw(&area).map_err(plot_error)?;
+    area.present().map_err(|e| plot_error(e.into()))?;
+    Ok(Chart { mapping })
+}
+
+/// Time–space diagram coloured by speed (Figures 9a–12a). `data`: `{t, x, v, cars}` as the
+/// worker's `trajectories` (row-major `[sample * cars + car]`, metres, m/s). Options: `xRange`
+/// (s), `yRange` (km), `speedRangeKmh`, `carStride`.
+#[wasm_bindgen(js_name = drawTrajectories)]
+pub fn draw_trajectories(
+    canvas: HtmlCanvasElement,
+    data: JsValue,
+    options: JsValue,
+) -> Result<Chart, JsValue> {
+    let o = opts(options)?;
+    let (t, x, v) = (need(&data, "t")?, need(&data, "x")?, need(&data, "v")?);
+    let cars = number(&data, "cars").unwrap_or(0.0) as usize;
+    let st = style(&o);
+    on_canvas(canvas, |area| {
+        let mut p = TrajectoryPlot::new(plot::Trajectories::Platoon {
+            t: &t,
+            x: &x,
+            v: &v,
+            cars,
+        });
+        p.title = o.title.as_deref();
+        p.car_stride = o.car_stride.unwrap_or(1).max(1);
+        p.time_range = o.x_range;
+        p.position_range = o.y_range;
+        p.speed_range_kmh = o.speed_range_kmh;
+        p.position_unit = PositionUnit::Kilometre;
+        plot::draw_trajectories(area, &p, &st)
+    })
+}
+
+/// Std of speed versus car number (Figures 7, 9b–12b). `series`: `[{label, mean, sd?, fit?:
+/// {a, x0, y0}, colour?}]` (m/s, car 1 first). Options: `xRange` (car), `yRange` (m/s),
+/// `markers`, `reference` (`"paper"` or `"none"`), `referenceLabel`.
+#[wasm_bindgen(js_name = drawStd)]
+pub fn draw_std(
+    canvas: HtmlCanvasElement,
+    series: JsValue,
+    options: JsValue,
+) -> Result<Chart, JsValue> {
+    let o = opts(options)?;
+    let st = style(&o);
+    struct Owned {
+        label: String,
+        mean: Vec<f64>,
+        sd: Option<Vec<f64>>,
+        fit: Option<ExpCurve>,
+        colour: Option<RGBColor>,
+    }
+    let mut owned = Vec::new();
+    for s in list(&series, "series")? {
+        let fit = Reflect::get(&s, &"fit".into())?;
+        let fit = match (number(&fit, "a"), number(&fit, "x0"), number(&fit, "y0")) {
+            (Some(a), Some(x0), Some(y0)) if !fit.is_undefined() => Some(ExpCurve { a, x0, y0 }),
+            _ => None,
+        };
+        owned.push(Owned {
+            label: string(&s, "label").unwrap_or_default(),
+            mean: need(&s, "mean")?,
+            sd: floats(&s, "sd")?,
+            fit,
+            colour: colour(&s, &st),
+        });
+    }
+    let label = o
+        .reference_label
+        .clone()
+        .unwrap_or_else(|| "field (paper fit)".into());
+    on_canvas(canvas, |area| {
+        let series: Vec<StdSeries> = owned
+            .iter()
+            .map(|s| StdSeries {
+                label: &s.label,
+                cars: None,
+                mean: &s.mean,
+                sd: s.sd.as_deref(),
+                fit: s.fit,
+                colour: s.colour,
+            })
+            .collect();
+        let mut p = StdPlot::new(&series);
+        p.title = o.title.as_deref();
+        p.x_range = o.x_range;
+        p.y_range = o.y_range;
+        p.markers = o.markers.unwrap_or(true);
+        p.reference = match o.reference.as_deref() {
+            Some("none") => StdReference::None,
+            _ => StdReference::Curve {
+                label: &label,
+                curve: PAPER_FIT,
+            },
+        };
+        plot::draw_std_curves(area, &p, &st)
+    })
+}
+
+struct OwnedXy {
+    label: String,
+    x: Vec<f64>,
+    y: Vec<f64>,
+    colour: Option<RGBColor>,
+}
+
+fn xy_series(series: &JsValue, x_key: &str, st: &PlotStyle) -> Result<Vec<OwnedXy>, JsValue> {
+    list(series, "series")?
+        .iter()
+        .map(|s| {
+            Ok(OwnedXy {
+                label: string(s, "label").unwrap_or_default(),
+                x: need(s, x_key)?,
+                y: need(s, "v")?,
+                colour: colour(s, st),
+            })
+        })
+        .collect()
+}
+
+/// The canvas area every chart draws on.
+type Area = DrawingArea<CanvasBackend, plotters::coord::Shift>;
+/// `plot::draw_speed_spacing` or `plot::draw_speed_time`.
+type XyDraw = fn(&Area, &XyPlot<'_>, &PlotStyle) -> Result<ChartMapping, PlotError>;
+
+fn draw_xy(
+    canvas: HtmlCanvasElement,
+    series: JsValue,
+    options: JsValue,
+    x_key: &str,
+    draw: XyDraw,
+) -> Result<Chart, JsValue> {
+    let o = opts(options)?;
+    let st = style(&o);
+    let owned = xy_series(&series, x_key, &st)?;
+    on_canvas(canvas, |area| {
+        let series: Vec<XySeries> = owned
+            .iter()
+            .map(|s| XySeries {
+                label: &s.label,
+                x: &s.x,
+                y: &s.y,
+                colour: s.colour,
+            })
+            .collect();
+        let mut p = XyPlot::new(&series);
+        p.title = o.title.as_deref();
+        p.x_range = o.x_range;
+        p.y_range = o.y_range;
+        draw(area, &p, &st)
+    })
+}
+
+/// Speed–spacing plane of followers (Figure 8 c/d). `series`: `[{label, spacing, v, colour?}]`
+/// (m, m/s). Options: `xRange` (m), `yRange` (km/h).
+#[wasm_bindgen(js_name = drawSpeedSpacing)]
+pub fn draw_speed_spacing(
+    canvas: HtmlCanvasElement,
+    series: JsValue,
+    options: JsValue,
+) -> Result<Chart, JsValue> {
+    draw_xy(canvas, series, options, "spacing", plot::draw_speed_spacing)
+}
+
+/// Speed against time (Figure 8 a/b). `series`: `[{label, t, v, colour?}]` (s, m/s).
+/// Options: `xRange` (s), `yRange` (km/h).
+#[wasm_bindgen(js_name = drawSpeedTime)]
+pub fn draw_speed_time(
+    canvas: HtmlCanvasElement,
+    series: JsValue,
+    options: JsValue,
+) -> Result<Chart, JsValue> {
+    draw_xy(canvas, series, options, "t", plot::draw_speed_time)
+}
+
+/// |H(jω)| with ‖H‖∞ (Section 3). `series`: `[{label, omega, gain, hinf?, peakOmega?,
+/// colour?}]`. Options: `xRange` (rad/s), `yRange`.
+#[wasm_bindgen(js_name = drawGain)]
+pub fn draw_gain(
+    canvas: HtmlCanvasElement,
+    series: JsValue,
+    options: JsValue,
+) -> Result<Chart, JsValue> {
+    let o = opts(options)?;
+    let st = style(&o);
+    struct Owned {
+        label: String,
+        points: Vec<(f64, f64)>,
+        peak: Option<(f64, f64)>,
+        colour: Option<RGBColor>,
+    }
+    let mut owned = Vec::new();
+    for s in list(&series, "series")? {
+        let omega = need(&s, "omega")?;
+        let gain = need(&s, "gain")?;
+        if omega.len() != gain.len() {
+            return Err(input_error(
+                "gain",
+                format!("{} ω values but {} gains", omega.len(), gain.len()),
+            ));
+        }
+        let peak = match (number(&s, "peakOmega"), number(&s, "hinf")) {
+            (Some(w), Some(h)) => Some((w, h)),
+            _ => None,
+        };
+        owned.push(Owned {
+            label: string(&s, "label").unwrap_or_default(),
+            points: omega.into_iter().zip(gain).collect(),
+            peak,
+            colour: colour(&s, &st),
+        });
+    }
+    on_canvas(canvas, |area| {
+        let series: Vec<GainSeries> = owned
+            .iter()
+            .map(|s| GainSeries {
+                label: &s.label,
+                points: &s.points,
+                peak: s.peak,
+                colour: s.colour,
+            })
+            .collect();
+        let mut p = GainPlot::new(&series);
+        p.title = o.title.as_deref();
+        p.omega_range = o.x_range;
+        p.gain_range = o.y_range;
+        plot::draw_gain(area, &p, &st)
+    })
+}
+
+/// (min, max) widened to whole 1-2-5 tick steps: the page's shared axis ranges.
+#[wasm_bindgen(js_name = niceRange)]
+pub fn nice_range(min: f64, max: f64) -> Vec<f64> {
+    let (a, b) = plot::nice_range((min, max));
+    vec![a, b]
+}
