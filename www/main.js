@@ -1,18 +1,948 @@
-import init, * as wasm from './pkg/platoon_lab.js';
+// Platoon Lab's page. The main thread owns the DOM and the canvases: it compiles the wasm
+// module once, keeps one instance for validation and drawing (src/web/draw.rs draws the core's
+// charts with plotters-canvas, and a canvas can only be drawn where it lives), and hands the
+// compiled module to a pool of module workers (www/engine.js, www/worker.js) that run the
+// simulations. Nothing is fetched from another origin; the lab's state lives in the URL hash.
+import * as glue from './pkg/platoon_lab.js';
+import { CancelledError, Engine } from './engine.js';
 
-const status = document.getElementById('status');
-try {
-  await init();
-  wasm.init();
-  const list = document.createElement('ul');
-  for (const m of wasm.models()) {
-    const li = document.createElement('li');
-    li.textContent = `${m.name} (${m.id}) — ${m.source}`;
-    list.append(li);
+const KMH = 3.6;
+const LABEL = {
+  ovm: 'OVM',
+  fvdm: 'FVDM',
+  idm: 'IDM',
+  newell: 'Newell',
+  '2d-idm': '2D-IDM',
+  sdam: 'SDAM',
+  kkw: 'KKW',
+  insensitive: 'Insensitive',
+};
+const PAPER_SET = ['2d-idm', 'sdam', 'kkw', 'insensitive'];
+const FIGURE7_SET = ['ovm', 'fvdm', 'idm'];
+const FIGURE7_NOISE = { kind: 'ornstein-uhlenbeck', sd: 0.1, correlation_time: 10 };
+const COMPARISON_SEEDS = 20;
+const PALETTE_SIZE = 10;
+const PLOTS = [
+  { key: 'traj', name: 'trajectories', caption: 'Time–space trajectories, coloured by speed' },
+  { key: 'std', name: 'std', caption: 'Std of speed vs car number' },
+  { key: 'ss', name: 'speed-spacing', caption: 'Speed–spacing plane of the traced cars' },
+  { key: 'st', name: 'speed-time', caption: 'Speed vs time of the first traced car and its leader' },
+  { key: 'gain', name: 'gain', caption: '|H(jω)| of the linearised model (Section 3)' },
+];
+
+const $ = (sel, root = document) => root.querySelector(sel);
+const statusEl = $('#status');
+const messagesEl = $('#messages');
+const panelsEl = $('#panels');
+
+/** document.createElement with attributes, properties (`on*` handlers) and children. */
+function h(tag, attrs = {}, ...children) {
+  const el = document.createElement(tag);
+  for (const [k, v] of Object.entries(attrs)) {
+    if (v === undefined || v === null || v === false) continue;
+    if (k.startsWith('on')) el.addEventListener(k.slice(2), v);
+    else if (k === 'class') el.className = v;
+    else if (k === 'dataset') Object.assign(el.dataset, v);
+    else if (k in el && typeof v !== 'string') el[k] = v;
+    else el.setAttribute(k, v === true ? '' : v);
   }
-  document.getElementById('app').append(list);
-  status.textContent = 'ready';
-} catch (e) {
-  status.textContent = `failed to start: ${e.message ?? e}`;
-  throw e;
+  for (const c of children.flat()) if (c !== null && c !== undefined) el.append(c);
+  return el;
 }
+
+function fmt(v, digits = 3) {
+  if (v === null || v === undefined || Number.isNaN(v)) return '–';
+  if (!Number.isFinite(v)) return v > 0 ? '∞' : '−∞';
+  const a = Math.abs(v);
+  if (a !== 0 && (a < 1e-3 || a >= 1e6)) return v.toExponential(2);
+  return Number(v.toPrecision(digits)).toString();
+}
+
+function message(text, kind = 'error') {
+  const item = h('div', { class: `message ${kind}`, role: kind === 'error' ? 'alert' : 'status' }, text,
+    h('button', { class: 'close', title: 'dismiss', onclick: () => item.remove() }, '×'));
+  messagesEl.append(item);
+  return item;
+}
+
+// plotters measures text (axis labels, legends) by appending a <span> whose size and font are
+// set with setAttribute('style', …). The page's Content-Security-Policy forbids style
+// attributes, but not the CSS object model, so that one call is routed through `style.cssText`
+// (same effect, allowed by CSP) instead of being blocked and mis-measured.
+{
+  const setAttribute = Element.prototype.setAttribute;
+  Element.prototype.setAttribute = function setAttributeCspSafe(name, value) {
+    if (name === 'style' && this instanceof HTMLSpanElement && !this.isConnected) {
+      this.style.cssText = value;
+      return undefined;
+    }
+    return setAttribute.call(this, name, value);
+  };
+}
+
+// ------------------------------------------------------------------------------------------
+// The wasm module: compiled once; the main thread's instance draws and validates. A panic in
+// it (which would poison the instance) is reported and a fresh instance is loaded.
+
+let wasmModule;
+let wasm = glue;
+let instances = 1;
+
+async function compile() {
+  const url = new URL('./pkg/platoon_lab_bg.wasm', import.meta.url);
+  try {
+    return await WebAssembly.compileStreaming(fetch(url));
+  } catch {
+    // A static host that does not send application/wasm: compile from the bytes.
+    const resp = await fetch(url);
+    if (!resp.ok) throw new Error(`could not load ${url.pathname}: HTTP ${resp.status}`);
+    return WebAssembly.compile(await resp.arrayBuffer());
+  }
+}
+
+async function freshInstance() {
+  instances += 1;
+  const mod = await import(`./pkg/platoon_lab.js?instance=${instances}`);
+  await mod.default({ module_or_path: wasmModule });
+  mod.init();
+  wasm = mod;
+}
+
+/** Calls the main instance; a wasm panic is reported, the instance replaced, and the error
+ *  rethrown as an ordinary one. */
+function safe(f) {
+  try {
+    return f(wasm);
+  } catch (e) {
+    if (e instanceof WebAssembly.RuntimeError) {
+      message(`The drawing module crashed (${e.message}); it has been restarted.`);
+      freshInstance().then(redrawAll, (err) => message(`Could not restart the drawing module: ${err.message}`));
+      const err = new Error(`internal error: ${e.message}`);
+      err.panic = true;
+      throw err;
+    }
+    throw e;
+  }
+}
+
+// ------------------------------------------------------------------------------------------
+// Lab state: panels, each {spec, scenario, seed, seeds}; serialised to the URL hash and JSON.
+
+const lab = { panels: [], sharedAxes: true, nextNumber: 1 };
+const timings = { firstPlots: null };
+let engine;
+
+function defaultScenario() {
+  return {
+    n_vehicles: 95,
+    leader_speed: 38 / KMH,
+    duration: 1500,
+    window: [300, 1500],
+    start: { kind: 'standstill' },
+    perturbation: { kind: 'none' },
+    trajectory_interval: 1,
+    trace_cars: [10, 50, 95],
+  };
+}
+
+function panelConfig(p) {
+  return { spec: p.spec, scenario: p.scenario, seed: p.seed, seeds: p.seeds };
+}
+
+function labState() {
+  return {
+    version: 1,
+    sharedAxes: lab.sharedAxes,
+    panels: lab.panels.map(panelConfig),
+  };
+}
+
+function saveState() {
+  const hash = `#lab=${encodeURIComponent(JSON.stringify(labState()))}`;
+  if (location.hash !== hash) history.replaceState(null, '', hash);
+}
+
+/** Reads a saved state (from the hash or a JSON file); throws with a sentence on bad input. */
+function parseState(text) {
+  let state;
+  try {
+    state = JSON.parse(text);
+  } catch (e) {
+    throw new Error(`not JSON (${e.message})`);
+  }
+  if (!state || !Array.isArray(state.panels)) throw new Error('no "panels" list');
+  if (state.panels.length > 12) throw new Error(`${state.panels.length} panels; at most 12`);
+  return state;
+}
+
+// ------------------------------------------------------------------------------------------
+// Panels
+
+function nextColour() {
+  const used = new Set(lab.panels.map((p) => p.colour));
+  for (let i = 0; i < PALETTE_SIZE; i += 1) if (!used.has(i)) return i;
+  return lab.panels.length % PALETTE_SIZE;
+}
+
+function panelName(p) {
+  return `#${p.number} ${LABEL[p.spec.model] ?? p.spec.model}`;
+}
+
+/** Adds a panel from a saved config (validated field by field; a bad one shows its message). */
+function addPanel(config = {}, { run = true } = {}) {
+  const p = {
+    number: lab.nextNumber++,
+    colour: nextColour(),
+    spec: null,
+    scenario: { ...defaultScenario(), ...(config.scenario ?? {}) },
+    seed: config.seed ?? 1,
+    seeds: config.seeds ?? 5,
+    result: null,
+    charts: {},
+    runToken: 0,
+    timer: null,
+  };
+  let specError = null;
+  try {
+    p.spec = safe((w) => w.checkSpec(config.spec ?? w.preset('2d-idm')));
+  } catch (e) {
+    specError = e;
+    const id = config.spec?.model;
+    p.spec = safe((w) => w.preset(LABEL[id] ? id : '2d-idm'));
+  }
+  lab.panels.push(p);
+  buildPanel(p);
+  if (specError) panelMessage(p, `The saved model could not be used (${specError.message}); showing the preset.`);
+  saveState();
+  if (run) runPanel(p);
+  return p;
+}
+
+function removePanel(p) {
+  engine.cancel(p);
+  for (const c of Object.values(p.charts)) c?.free?.();
+  p.el.remove();
+  lab.panels = lab.panels.filter((q) => q !== p);
+  saveState();
+  redrawAll();
+}
+
+function replacePanels(configs) {
+  for (const p of [...lab.panels]) {
+    engine.cancel(p);
+    p.el.remove();
+  }
+  lab.panels = [];
+  lab.nextNumber = 1;
+  for (const c of configs) addPanel(c);
+  redrawAll();
+}
+
+function panelMessage(p, text) {
+  const el = $('.panel-msg', p.el);
+  el.textContent = text ?? '';
+  el.hidden = !text;
+}
+
+/** A labelled number input whose refusals are shown in place. `param` names what the core
+ *  calls it (a model parameter, `scenario.window`, `seeds`), so errors find their input. */
+function numberField({ label, unit, value, param, min, max, step = 'any', title, onchange }) {
+  const input = h('input', {
+    type: 'number',
+    value: String(value),
+    step: String(step),
+    min: min !== undefined ? String(min) : undefined,
+    max: max !== undefined ? String(max) : undefined,
+    title,
+    dataset: { param },
+    'aria-label': label,
+  });
+  const err = h('small', { class: 'field-error', role: 'alert', hidden: true });
+  const row = h('label', { class: 'field', dataset: { param } },
+    h('span', { class: 'name', title }, label), input,
+    h('span', { class: 'unit' }, unit ?? ''), err);
+  input.addEventListener('change', () => {
+    const v = input.value.trim() === '' ? NaN : Number(input.value);
+    onchange(v, input);
+  });
+  return row;
+}
+
+function fieldError(p, param, text) {
+  const rows = p.el.querySelectorAll(`.field[data-param="${CSS.escape(param)}"]`);
+  for (const row of rows) {
+    const err = $('.field-error', row);
+    err.textContent = text ?? '';
+    err.hidden = !text;
+    $('input', row)?.setAttribute('aria-invalid', text ? 'true' : 'false');
+    row.classList.toggle('invalid', !!text);
+  }
+  return rows.length > 0;
+}
+
+function clearFieldErrors(p) {
+  for (const row of p.el.querySelectorAll('.field.invalid')) {
+    row.classList.remove('invalid');
+    $('.field-error', row).hidden = true;
+    $('input', row)?.setAttribute('aria-invalid', 'false');
+  }
+}
+
+/** Shows a refusal from the core next to its input (or at the top of the panel). */
+function showRefusal(p, e) {
+  const param = e.parameter ?? '';
+  if (!(param && fieldError(p, param, e.message))) panelMessage(p, e.message);
+}
+
+function buildParamForm(p) {
+  const form = $('.params', p.el);
+  form.replaceChildren();
+  const info = safe((w) => w.paramInfo(p.spec.model));
+  for (const pi of info) {
+    form.append(numberField({
+      label: pi.name,
+      unit: pi.unit,
+      value: p.spec.params[pi.name],
+      param: pi.name,
+      min: pi.min,
+      max: pi.max,
+      step: pi.integer ? 1 : 'any',
+      title: `${pi.doc} (${pi.min} to ${pi.max} ${pi.unit}${pi.integer ? ', whole number' : ''})`,
+      onchange: (v) => {
+        if (Number.isNaN(v)) return fieldError(p, pi.name, `${pi.name}: enter a number (${pi.min} to ${pi.max} ${pi.unit})`);
+        try {
+          p.spec = safe((w) => w.setParam(p.spec, pi.name, v));
+          fieldError(p, pi.name, null);
+          changed(p);
+        } catch (e) {
+          fieldError(p, pi.name, e.message);
+        }
+      },
+    }));
+  }
+  const m = MODELS.find((x) => x.id === p.spec.model);
+  $('.model-source', p.el).textContent = m ? `${m.name} — ${m.source}` : '';
+}
+
+/** Sets one scenario value (through `update`), checking the whole panel with the core. */
+function scenarioChange(p, param, update) {
+  const next = structuredClone(panelConfig(p));
+  update(next);
+  try {
+    safe((w) => w.checkPanel(next));
+  } catch (e) {
+    showRefusal(p, e);
+    return;
+  }
+  clearFieldErrors(p);
+  panelMessage(p, null);
+  p.scenario = next.scenario;
+  p.seed = next.seed;
+  p.seeds = next.seeds;
+  changed(p);
+}
+
+function buildScenarioForm(p) {
+  const box = $('.scenario', p.el);
+  box.replaceChildren();
+  const s = p.scenario;
+  const num = (label, unit, value, param, set, extra = {}) =>
+    numberField({ label, unit, value, param, ...extra, onchange: (v) => scenarioChange(p, param, (c) => set(c, v)) });
+  box.append(
+    num('seed', '', p.seed, 'seed', (c, v) => { c.seed = v; }, { step: 1, min: 0, title: 'First seed; the seeds are seed, seed+1, …' }),
+    num('seeds', '', p.seeds, 'seeds', (c, v) => { c.seeds = v; }, { step: 1, min: 1, max: 1000, title: 'Number of seeds (runs) averaged' }),
+    num('cars N', '', s.n_vehicles, 'scenario.n_vehicles', (c, v) => {
+      c.scenario.n_vehicles = v;
+      // Keep the traced cars inside the platoon.
+      const kept = c.scenario.trace_cars.filter((k) => k <= v);
+      c.scenario.trace_cars = kept.length ? kept : [Math.max(1, v)];
+    }, { step: 1, min: 1, title: 'Cars in the platoon, leader included (car 1)' }),
+    num('leader v_l', 'km/h', fmt(s.leader_speed * KMH, 6), 'scenario.leader_speed', (c, v) => { c.scenario.leader_speed = v / KMH; }, { title: 'Cruise speed of the leader' }),
+    num('duration', 's', s.duration, 'scenario.duration', (c, v) => { c.scenario.duration = v; }, { title: 'Run length' }),
+    num('window from', 's', s.window[0], 'scenario.window', (c, v) => { c.scenario.window = [v, c.scenario.window[1]]; }, { title: 'Start of the std window' }),
+    num('window to', 's', s.window[1], 'scenario.window', (c, v) => { c.scenario.window = [c.scenario.window[0], v]; }, { title: 'End of the std window' }),
+    num('trajectory every', 's', s.trajectory_interval, 'scenario.trajectory_interval', (c, v) => { c.scenario.trajectory_interval = v; }, { min: 0, title: 'Sampling interval of the stored trajectories (0 = none)' }),
+  );
+  const traced = h('input', { type: 'text', value: s.trace_cars.join(', '), dataset: { param: 'scenario.trace_cars' }, 'aria-label': 'traced cars' });
+  traced.addEventListener('change', () => {
+    const cars = traced.value.split(/[\s,;]+/).filter(Boolean).map(Number);
+    if (cars.some((k) => !Number.isInteger(k))) {
+      fieldError(p, 'scenario.trace_cars', 'traced cars: whole car numbers separated by commas');
+      return;
+    }
+    scenarioChange(p, 'scenario.trace_cars', (c) => { c.scenario.trace_cars = cars; });
+  });
+  box.append(h('label', { class: 'field', dataset: { param: 'scenario.trace_cars' } },
+    h('span', { class: 'name', title: 'Cars (1-based) recorded at every step for the speed–spacing and speed–time plots' }, 'traced cars'),
+    traced, h('span', { class: 'unit' }, ''), h('small', { class: 'field-error', role: 'alert', hidden: true })));
+
+  const kinds = { none: 'none', 'ornstein-uhlenbeck': 'OU noise', pulse: 'pulse' };
+  const pert = s.perturbation ?? { kind: 'none' };
+  const select = h('select', { 'aria-label': 'leader perturbation' },
+    Object.entries(kinds).map(([k, label]) => h('option', { value: k, selected: pert.kind === k }, label)));
+  select.addEventListener('change', () => {
+    const kind = select.value;
+    const fresh = kind === 'ornstein-uhlenbeck' ? { ...FIGURE7_NOISE }
+      : kind === 'pulse' ? { kind, start: 400, depth: 3, duration: 10 } : { kind: 'none' };
+    scenarioChange(p, 'scenario.perturbation', (c) => { c.scenario.perturbation = fresh; });
+    buildScenarioForm(p);
+  });
+  box.append(h('label', { class: 'field' }, h('span', { class: 'name', title: 'What disturbs the leader after start-up (SPEC: Figure 7 needs a disturbance)' }, 'leader'), select, h('span'), h('small')));
+  const pf = (label, unit, key, title) => num(label, unit, pert[key], `scenario.perturbation.${key}`, (c, v) => { c.scenario.perturbation = { ...c.scenario.perturbation, [key]: v }; }, { title });
+  if (pert.kind === 'ornstein-uhlenbeck') {
+    box.append(pf('noise s.d.', 'm/s', 'sd', 'Stationary s.d. of the OU noise on the target speed'),
+      pf('correlation', 's', 'correlation_time', 'Correlation time of the OU noise'));
+  } else if (pert.kind === 'pulse') {
+    box.append(pf('pulse at', 's', 'start', 'Start of the deceleration pulse'),
+      pf('depth', 'm/s', 'depth', 'Speed drop at the middle of the pulse'),
+      pf('pulse length', 's', 'duration', 'Duration of the pulse'));
+  } else if (pert.kind === 'replay') {
+    box.append(h('p', { class: 'note' }, `replaying a measured leader (${pert.speeds?.length ?? 0} samples every ${pert.dt} s)`));
+  }
+}
+
+function buildPanel(p) {
+  const select = h('select', { class: 'model', 'aria-label': 'model' },
+    MODELS.map((m) => h('option', { value: m.id, selected: m.id === p.spec.model }, `${LABEL[m.id]} — ${m.name}`)));
+  select.addEventListener('change', () => {
+    p.spec = safe((w) => w.preset(select.value));
+    buildParamForm(p);
+    $('.panel-title', p.el).textContent = panelName(p);
+    changed(p);
+  });
+  const plots = PLOTS.map(({ key, caption }) => {
+    const canvas = h('canvas', { dataset: { plot: key }, 'aria-label': caption });
+    const readout = h('span', { class: 'readout' }, '');
+    const fig = h('figure', { class: `plot plot-${key}`, dataset: { plot: key } }, canvas,
+      h('figcaption', {}, h('span', { class: 'caption' }, caption), readout,
+        h('button', { class: 'png', title: 'Save this plot as PNG', onclick: () => exportPng(p, key) }, 'PNG')));
+    canvas.addEventListener('mousemove', (e) => hover(p, key, canvas, readout, e));
+    canvas.addEventListener('mouseleave', () => { readout.textContent = ''; });
+    return fig;
+  });
+  p.el = h('section', { class: 'panel', dataset: { panel: String(p.number), draws: '0', runs: '0' } },
+    h('header', {},
+      h('span', { class: 'swatch', dataset: { colour: String(p.colour) } }),
+      h('span', { class: 'panel-title' }, panelName(p)),
+      select,
+      h('button', { class: 'run', title: 'Run this panel again', onclick: () => runPanel(p) }, 'Run'),
+      h('button', { class: 'remove', title: 'Remove this panel', onclick: () => removePanel(p) }, '×')),
+    h('div', { class: 'progress', hidden: true },
+      h('progress', { max: 1, value: 0 }), h('span', { class: 'progress-text' }, ''),
+      h('button', { class: 'cancel', onclick: () => cancelPanel(p) }, 'Cancel')),
+    h('div', { class: 'panel-msg', role: 'alert', hidden: true }),
+    h('details', { class: 'settings' }, h('summary', {}, 'Parameters'),
+      h('p', { class: 'model-source' }), h('div', { class: 'params' })),
+    h('details', { class: 'settings' }, h('summary', {}, 'Scenario, seeds'), h('div', { class: 'scenario' })),
+    h('div', { class: 'facts' }),
+    h('div', { class: 'plots' }, plots),
+    h('footer', {},
+      h('button', { class: 'csv-curves', onclick: () => exportCurves(p) }, 'CSV: std curves'),
+      h('button', { class: 'csv-traj', onclick: () => exportTrajectories(p) }, 'CSV: trajectories')));
+  buildParamForm(p);
+  buildScenarioForm(p);
+  panelsEl.append(p.el);
+}
+
+// ------------------------------------------------------------------------------------------
+// Running
+
+function changed(p) {
+  saveState();
+  clearTimeout(p.timer);
+  p.pending = true;
+  p.timer = setTimeout(() => runPanel(p), 120);
+}
+
+function setProgress(p, fraction) {
+  const box = $('.progress', p.el);
+  if (fraction === null) {
+    box.hidden = true;
+    return;
+  }
+  box.hidden = false;
+  $('progress', box).value = fraction;
+  $('.progress-text', box).textContent = `${Math.round(fraction * 100)} %`;
+}
+
+function cancelPanel(p) {
+  p.runToken += 1;
+  engine.cancel(p);
+  setProgress(p, null);
+  panelMessage(p, 'Run cancelled; the previous results are kept.');
+  updateStatus();
+}
+
+async function runPanel(p) {
+  clearTimeout(p.timer);
+  p.pending = false;
+  const token = ++p.runToken;
+  engine.cancel(p); // whatever this panel was running is obsolete
+  const config = panelConfig(p);
+  try {
+    safe((w) => w.checkPanel(config));
+  } catch (e) {
+    showRefusal(p, e);
+    updateStatus();
+    return;
+  }
+  panelMessage(p, null);
+  setProgress(p, 0);
+  p.el.classList.add('running');
+  updateStatus();
+  try {
+    const result = await engine.run(p, structuredClone(config), (f) => {
+      if (token === p.runToken) setProgress(p, f);
+    });
+    if (token !== p.runToken) return;
+    p.result = result;
+    p.el.dataset.runs = String(Number(p.el.dataset.runs) + 1);
+    redrawAll(p);
+  } catch (e) {
+    if (token !== p.runToken || e instanceof CancelledError) return;
+    const reason = e.panic ? e.message : `Run failed: ${e.message}`;
+    panelMessage(p, p.result ? `${reason} (the previous results are kept)` : reason);
+    if (e.parameter) fieldError(p, e.parameter, e.message);
+  } finally {
+    if (token === p.runToken) {
+      setProgress(p, null);
+      p.el.classList.remove('running');
+    }
+    updateStatus();
+  }
+}
+
+function updateStatus() {
+  const running = lab.panels.filter((p) => engine?.isRunning(p)).length;
+  statusEl.textContent = running ? `running ${running} panel${running > 1 ? 's' : ''}…` : 'ready';
+  statusEl.dataset.state = running ? 'running' : 'ready';
+}
+
+// ------------------------------------------------------------------------------------------
+// Drawing
+
+function extent(values, init = [Infinity, -Infinity]) {
+  let [lo, hi] = init;
+  for (const v of values) {
+    if (Number.isFinite(v)) {
+      if (v < lo) lo = v;
+      if (v > hi) hi = v;
+    }
+  }
+  return [lo, hi];
+}
+
+function nice(lo, hi) {
+  if (!(Number.isFinite(lo) && Number.isFinite(hi))) return undefined;
+  return Array.from(safe((w) => w.niceRange(lo, hi)));
+}
+
+/** Axis ranges shared by every panel with results, so the panels compare by eye. */
+function sharedRanges() {
+  const done = lab.panels.filter((p) => p.result);
+  if (!lab.sharedAxes || done.length === 0) return {};
+  let t = [0, -Infinity];
+  let x = [Infinity, -Infinity];
+  let v = [0, -Infinity];
+  let cars = 1;
+  let std = [0, -Infinity];
+  let spacing = [0, -Infinity];
+  let vTrace = [0, -Infinity];
+  let gain = [0, 1];
+  for (const p of done) {
+    const r = p.result;
+    t = extent([0, r.scenario.duration], t);
+    x = extent(r.trajectories.x, x);
+    v = extent(r.trajectories.v, v);
+    cars = Math.max(cars, r.std.mean.length);
+    const up = r.std.mean.map((m, i) => m + r.std.sd[i]);
+    std = extent(up, std);
+    std = extent(r.std.reference, std);
+    for (const tr of r.traces) {
+      spacing = extent(tr.spacing, spacing);
+      vTrace = extent(tr.v, vTrace);
+      vTrace = extent(tr.vAhead, vTrace);
+    }
+    if (r.gain) gain = extent(r.gain.gain, gain);
+  }
+  return {
+    traj: {
+      xRange: nice(t[0], t[1]) && [t[0], t[1]],
+      yRange: nice(x[0] / 1000, x[1] / 1000),
+      speedRangeKmh: nice(0, Math.max(1, v[1] * KMH)),
+    },
+    std: { xRange: nice(0, cars), yRange: nice(0, std[1] * 1.04) },
+    ss: { xRange: nice(0, spacing[1] * 1.04), yRange: nice(0, vTrace[1] * KMH * 1.04) },
+    st: { xRange: [t[0], t[1]], yRange: nice(0, vTrace[1] * KMH * 1.04) },
+    gain: { yRange: nice(0, gain[1] * 1.3) },
+  };
+}
+
+function sizeCanvas(canvas) {
+  const dpr = window.devicePixelRatio || 1;
+  const w = Math.max(200, Math.round(canvas.clientWidth * dpr));
+  const hgt = Math.max(140, Math.round(canvas.clientHeight * dpr));
+  if (canvas.width !== w) canvas.width = w;
+  if (canvas.height !== hgt) canvas.height = hgt;
+  return dpr;
+}
+
+function stdSeries(p) {
+  const r = p.result;
+  const fit = r.summary.fit && 'a' in r.summary.fit ? r.summary.fit : undefined;
+  return {
+    label: `${LABEL[r.spec.model]} (${r.summary.seeds.length} seed${r.summary.seeds.length > 1 ? 's' : ''})`,
+    mean: r.std.mean,
+    sd: r.summary.seeds.length > 1 ? r.std.sd : undefined,
+    fit,
+    colour: p.colour,
+  };
+}
+
+function drawPlot(p, key, ranges) {
+  const fig = $(`figure[data-plot="${key}"]`, p.el);
+  const canvas = $('canvas', fig);
+  const r = p.result;
+  const name = LABEL[r.spec.model];
+  fig.hidden = key === 'gain' && !r.gain;
+  if (fig.hidden || (key === 'traj' && r.trajectories.t.length < 2) || ((key === 'ss' || key === 'st') && r.traces.length === 0)) {
+    p.charts[key]?.free();
+    p.charts[key] = null;
+    if (!fig.hidden) {
+      const ctx = canvas.getContext('2d');
+      ctx.clearRect(0, 0, canvas.width, canvas.height);
+    }
+    return;
+  }
+  const scale = sizeCanvas(canvas);
+  const opts = { scale, ...(ranges[key] ?? {}) };
+  let chart;
+  if (key === 'traj') {
+    const n = r.trajectories.cars;
+    chart = safe((w) => w.drawTrajectories(canvas, r.trajectories, {
+      ...opts, title: `${name}: trajectories (seed ${r.summary.seeds[0]})`, carStride: Math.max(1, Math.ceil(n / 100)),
+    }));
+  } else if (key === 'std') {
+    chart = safe((w) => w.drawStd(canvas, [stdSeries(p)], { ...opts, title: `${name}: std of speed` }));
+  } else if (key === 'ss') {
+    const series = r.traces.map((tr, i) => ({ label: `car ${tr.car}`, spacing: tr.spacing, v: tr.v, colour: i }));
+    const usable = series.filter((s) => s.spacing.every(Number.isFinite));
+    if (usable.length === 0) return;
+    chart = safe((w) => w.drawSpeedSpacing(canvas, usable, { ...opts, title: `${name}: speed–spacing` }));
+  } else if (key === 'st') {
+    const tr = r.traces[0];
+    const series = [{ label: `car ${tr.car}`, t: tr.t, v: tr.v, colour: 0 }];
+    if (tr.car > 1) series.push({ label: `car ${tr.car - 1} (ahead)`, t: tr.t, v: tr.vAhead, colour: 1 });
+    chart = safe((w) => w.drawSpeedTime(canvas, series, { ...opts, title: `${name}: speed of car ${tr.car}` }));
+  } else if (key === 'gain') {
+    const st = r.summary.stability;
+    chart = safe((w) => w.drawGain(canvas, [{
+      label: `${name} at ${fmt(r.scenario.leader_speed * KMH)} km/h`, omega: r.gain.omega, gain: r.gain.gain,
+      hinf: st?.hinf, peakOmega: st?.omega, colour: p.colour,
+    }], { ...opts, title: `${name}: |H(jω)|` }));
+  }
+  p.charts[key]?.free();
+  p.charts[key] = chart;
+}
+
+function drawPanel(p, ranges) {
+  if (!p.result) return;
+  for (const { key } of PLOTS) {
+    try {
+      drawPlot(p, key, ranges);
+    } catch (e) {
+      panelMessage(p, `Could not draw the ${key} plot: ${e.message}`);
+    }
+  }
+  showFacts(p);
+  p.el.dataset.draws = String(Number(p.el.dataset.draws) + 1);
+}
+
+let lastRangesKey = '';
+/** Redraws `changedPanel`, and every other panel when the shared ranges moved. */
+function redrawAll(changedPanel) {
+  const ranges = sharedRanges();
+  const key = JSON.stringify(ranges);
+  const all = key !== lastRangesKey || !changedPanel;
+  lastRangesKey = key;
+  for (const p of lab.panels) if (all || p === changedPanel) drawPanel(p, ranges);
+  drawOverlay(ranges);
+  updateTable();
+  if (timings.firstPlots === null && lab.panels.some((p) => p.result)) {
+    timings.firstPlots = performance.now();
+    performance.mark('first-plots');
+  }
+}
+
+function showFacts(p) {
+  const s = p.result.summary;
+  const facts = [];
+  const collisions = s.collisions.reduce((a, b) => a + b, 0);
+  facts.push(h('span', { class: collisions ? 'bad' : '' },
+    collisions ? `${collisions} collision${collisions > 1 ? 's' : ''} (first: car ${s.first_collision?.car} at ${fmt(s.first_collision?.time)} s)` : 'no collision'));
+  facts.push(h('span', {}, `min gap ${fmt(s.min_gap)} m`));
+  if (s.non_finite) facts.push(h('span', { class: 'bad' }, `stopped: non-finite state of car ${s.non_finite.car} at ${fmt(s.non_finite.time)} s`));
+  if (s.concavity?.verdict) facts.push(h('span', { class: 'verdict' }, `front (cars 1–${s.concavity.cars}): ${s.concavity.verdict}, q = ${fmt(s.concavity.curvature, 2)} ± ${fmt(s.concavity.curvature_se, 2)}`));
+  if (s.fit?.a !== undefined) facts.push(h('span', {}, `fit: ${fmt(s.fit.a)}·exp(−x/${fmt(s.fit.x0)}) + ${fmt(s.fit.y0)}, R² ${fmt(s.fit.r_squared)}`));
+  else if (s.fit?.error) facts.push(h('span', { class: 'muted', title: s.fit.error }, 'no exponential fit'));
+  if (s.stability?.hinf !== undefined) facts.push(h('span', {}, `‖H‖∞ = ${fmt(s.stability.hinf, 5)} at ω ${fmt(s.stability.omega)} rad/s (${s.stability.string_stable ? 'string-stable' : 'string-unstable'})`));
+  const secs = (p.result.timing?.runMs ?? 0) / 1000;
+  facts.push(h('span', { class: 'muted' }, `${fmt(s.vehicle_updates / 1e6)} M vehicle-updates in ${fmt(secs, 2)} s`));
+  $('.facts', p.el).replaceChildren(...facts);
+}
+
+function hover(p, key, canvas, readout, e) {
+  const chart = key === 'overlay' ? overlayChart : p?.charts[key];
+  if (!chart) return;
+  const dpr = canvas.width / canvas.clientWidth;
+  const at = chart.at(e.offsetX * dpr, e.offsetY * dpr);
+  if (!at) {
+    readout.textContent = '';
+    return;
+  }
+  const [x, y] = at;
+  let text = `${fmt(x, 4)} ${chart.xUnit}, ${fmt(y, 4)} ${chart.yUnit}`;
+  if (key === 'std' || key === 'overlay') {
+    const car = Math.round(x);
+    const parts = [];
+    for (const q of key === 'overlay' ? lab.panels.filter((r) => r.result) : [p]) {
+      const m = q.result.std.mean[car - 1];
+      if (m === undefined) continue;
+      const sd = q.result.std.sd[car - 1];
+      parts.push(`${key === 'overlay' ? `${panelName(q)} ` : ''}${fmt(m)}${q.result.summary.seeds.length > 1 ? ` ± ${fmt(sd, 2)}` : ''}`);
+    }
+    const ref = (key === 'overlay' ? lab.panels.find((q) => q.result) : p)?.result.std.reference[car - 1];
+    text = `car ${car}: ${parts.join(', ')} m/s${ref !== undefined ? ` (field ${fmt(ref)})` : ''}`;
+  } else if (key === 'gain') {
+    const { omega, gain } = p.result.gain;
+    let best = 0;
+    for (let i = 1; i < omega.length; i += 1) if (Math.abs(Math.log(omega[i] / x)) < Math.abs(Math.log(omega[best] / x))) best = i;
+    text = `ω ${fmt(omega[best], 4)} rad/s: |H| = ${fmt(gain[best], 6)}`;
+  }
+  readout.textContent = text;
+}
+
+// ------------------------------------------------------------------------------------------
+// Overlay and Table 1
+
+let overlayChart = null;
+
+function drawOverlay(ranges) {
+  const canvas = $('#overlay');
+  const done = lab.panels.filter((p) => p.result);
+  $('#overlay-box').hidden = done.length === 0;
+  if (done.length === 0) return;
+  const scale = sizeCanvas(canvas);
+  const series = done.map((p) => ({ ...stdSeries(p), label: panelName(p), sd: undefined, fit: undefined }));
+  try {
+    const chart = safe((w) => w.drawStd(canvas, series, {
+      scale, markers: false, ...(ranges.std ?? {}), title: 'Std of speed: every panel',
+    }));
+    overlayChart?.free();
+    overlayChart = chart;
+  } catch (e) {
+    message(`Could not draw the overlay: ${e.message}`);
+  }
+}
+
+function updateTable() {
+  const body = $('#table1 tbody');
+  const rows = lab.panels.filter((p) => p.result).map((p) => {
+    const s = p.result.summary;
+    const sc = s.score;
+    const ms = (m) => (m ? `${fmt(m.mean)} ± ${fmt(m.sd, 2)}` : '–');
+    const cells = sc?.rmse
+      ? [ms(sc.rmse), ms(sc.rmspe), ms(sc.rmspe_from_car_2),
+        `${fmt(sc.mean_curve.rmse)} / ${fmt(sc.mean_curve.rmspe)} / ${fmt(sc.mean_curve.rmspe_from_car_2)}`]
+      : [h('span', { title: sc?.error ?? '' }, 'n/a'), '–', '–', '–'];
+    const verdict = s.concavity?.verdict
+      ? `${s.concavity.verdict} (q ${fmt(s.concavity.curvature, 2)})`
+      : h('span', { title: s.concavity?.error ?? '' }, 'n/a');
+    return h('tr', { dataset: { panel: String(p.number) } },
+      h('td', {}, h('span', { class: 'swatch', dataset: { colour: String(p.colour) } }), panelName(p)),
+      h('td', {}, String(s.seeds.length)),
+      ...cells.map((c) => h('td', {}, c)),
+      h('td', {}, verdict),
+      h('td', {}, String(s.collisions.reduce((a, b) => a + b, 0))));
+  });
+  body.replaceChildren(...rows);
+}
+
+// ------------------------------------------------------------------------------------------
+// Export
+
+function download(blob, name) {
+  const url = URL.createObjectURL(blob);
+  const a = h('a', { href: url, download: name });
+  document.body.append(a);
+  a.click();
+  a.remove();
+  setTimeout(() => URL.revokeObjectURL(url), 1000);
+}
+
+function fileStem(p) {
+  return `platoon-lab-${p.number}-${p.spec.model}`;
+}
+
+function exportPng(p, key) {
+  const canvas = key === 'overlay' ? $('#overlay') : $(`canvas[data-plot="${key}"]`, p.el);
+  const name = key === 'overlay' ? 'platoon-lab-overlay.png' : `${fileStem(p)}-${PLOTS.find((x) => x.key === key).name}.png`;
+  canvas.toBlob((blob) => blob && download(blob, name), 'image/png');
+}
+
+/** Per-car curves: car, mean and s.d. over seeds, the field reference, each seed's curve. */
+function curvesCsv(p) {
+  const r = p.result;
+  const seeds = r.summary.seeds;
+  const n = r.std.mean.length;
+  const lines = [['car', 'std_mean_m_s', 'std_sd_m_s', 'reference_m_s', 'mean_speed_m_s', ...seeds.map((s) => `std_seed_${s}_m_s`)].join(',')];
+  for (let i = 0; i < n; i += 1) {
+    const row = [i + 1, r.std.mean[i], r.std.sd[i], r.std.reference[i] ?? '', r.std.meanSpeed[i]];
+    for (let k = 0; k < seeds.length; k += 1) row.push(r.std.curves[k * n + i]);
+    lines.push(row.join(','));
+  }
+  return `${lines.join('\n')}\n`;
+}
+
+/** Decimated trajectories of the first seed, as the CLI's `simulate --out` writes them. */
+function trajectoriesCsv(p) {
+  const { t, x, v, spacing, cars } = p.result.trajectories;
+  const out = ['t,car,x,v,spacing'];
+  for (let i = 0; i < t.length; i += 1) {
+    for (let k = 0; k < cars; k += 1) {
+      const j = i * cars + k;
+      out.push(`${t[i]},${k + 1},${x[j]},${v[j]},${Number.isFinite(spacing[j]) ? spacing[j] : ''}`);
+    }
+  }
+  return `${out.join('\n')}\n`;
+}
+
+function exportCurves(p) {
+  if (!p.result) return panelMessage(p, 'Nothing to export yet: the panel has not run.');
+  download(new Blob([curvesCsv(p)], { type: 'text/csv' }), `${fileStem(p)}-std.csv`);
+}
+
+function exportTrajectories(p) {
+  if (!p.result) return panelMessage(p, 'Nothing to export yet: the panel has not run.');
+  download(new Blob([trajectoriesCsv(p)], { type: 'text/csv' }), `${fileStem(p)}-trajectories.csv`);
+}
+
+function exportState() {
+  download(new Blob([`${JSON.stringify(labState(), null, 2)}\n`], { type: 'application/json' }), 'platoon-lab-state.json');
+}
+
+async function importState(file) {
+  try {
+    const state = parseState(await file.text());
+    applyState(state);
+  } catch (e) {
+    message(`${file.name}: ${e.message}`);
+  }
+}
+
+function applyState(state) {
+  lab.sharedAxes = state.sharedAxes !== false;
+  $('#shared-axes').checked = lab.sharedAxes;
+  replacePanels(state.panels);
+}
+
+// ------------------------------------------------------------------------------------------
+// Start
+
+let MODELS = [];
+
+function paperComparison() {
+  replacePanels(PAPER_SET.map((id) => ({ spec: safe((w) => w.preset(id)), seeds: COMPARISON_SEEDS })));
+}
+
+function figure7() {
+  replacePanels(FIGURE7_SET.map((id) => ({
+    spec: safe((w) => w.preset(id)),
+    seeds: COMPARISON_SEEDS,
+    scenario: { ...defaultScenario(), perturbation: { ...FIGURE7_NOISE } },
+  })));
+}
+
+/** Resolves once no run is queued, running or about to start (a debounced edit). */
+function whenIdle() {
+  return new Promise((resolve) => {
+    const check = () => (engine.busy === 0 && !lab.panels.some((p) => p.pending) ? resolve() : setTimeout(check, 20));
+    setTimeout(check, 0);
+  });
+}
+
+function wireControls() {
+  $('#add-panel').addEventListener('click', () => addPanel({ spec: safe((w) => w.preset(lab.panels.at(-1)?.spec.model ?? '2d-idm')) }));
+  $('#paper').addEventListener('click', paperComparison);
+  $('#figure7').addEventListener('click', figure7);
+  $('#export-state').addEventListener('click', exportState);
+  $('#import-state').addEventListener('change', (e) => {
+    const f = e.target.files?.[0];
+    if (f) importState(f);
+    e.target.value = '';
+  });
+  $('#shared-axes').addEventListener('change', (e) => {
+    lab.sharedAxes = e.target.checked;
+    saveState();
+    redrawAll();
+  });
+  $('#overlay-png').addEventListener('click', () => exportPng(null, 'overlay'));
+  const oc = $('#overlay');
+  const ro = $('#overlay-readout');
+  oc.addEventListener('mousemove', (e) => hover(null, 'overlay', oc, ro, e));
+  oc.addEventListener('mouseleave', () => { ro.textContent = ''; });
+  let resizeTimer;
+  new ResizeObserver(() => {
+    clearTimeout(resizeTimer);
+    resizeTimer = setTimeout(() => redrawAll(), 150);
+  }).observe(panelsEl);
+  window.addEventListener('hashchange', () => {
+    if (location.hash === `#lab=${encodeURIComponent(JSON.stringify(labState()))}`) return;
+    restoreFromHash();
+  });
+}
+
+function restoreFromHash() {
+  const m = location.hash.match(/^#lab=(.*)$/s);
+  if (!m) return false;
+  try {
+    applyState(parseState(decodeURIComponent(m[1])));
+    return true;
+  } catch (e) {
+    message(`The link's lab state could not be read (${e.message}); showing the default scenario.`);
+    return false;
+  }
+}
+
+async function start() {
+  wasmModule = await compile();
+  await glue.default({ module_or_path: wasmModule });
+  glue.init();
+  MODELS = glue.models();
+  const size = Math.max(1, Math.min(4, navigator.hardwareConcurrency || 2));
+  engine = new Engine(wasmModule, size, { onCrash: (text) => message(`${text}; the engine was restarted.`) });
+  wireControls();
+  if (!restoreFromHash()) addPanel({ spec: glue.preset('2d-idm') });
+  updateStatus();
+}
+
+window.addEventListener('error', (e) => message(`Unexpected error: ${e.message}`));
+window.addEventListener('unhandledrejection', (e) => message(`Unexpected error: ${e.reason?.message ?? e.reason}`));
+
+// For the page tests and the benchmark (tests/page/): read-only views and a few actions.
+window.platoonLab = {
+  state: labState,
+  timings,
+  idle: whenIdle,
+  panels: () => lab.panels.map((p) => ({ number: p.number, model: p.spec.model, summary: p.result?.summary ?? null })),
+  curvesCsv: (i) => curvesCsv(lab.panels[i]),
+  trajectoriesCsv: (i) => trajectoriesCsv(lab.panels[i]),
+  bench: (models, seconds) => engine.bench(models, seconds),
+  crashTest: (text) => engine.crashTest(text).catch((e) => e.message),
+};
+
+start().catch((e) => {
+  statusEl.textContent = `failed to start: ${e.message}`;
+  statusEl.dataset.state = 'failed';
+  message(`Platoon Lab could not start: ${e.message}`);
+});
