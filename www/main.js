@@ -141,8 +141,15 @@ function defaultScenario() {
     start: { kind: 'standstill' },
     perturbation: { kind: 'none' },
     trajectory_interval: 1,
-    trace_cars: [10, 50, 95],
+    trace_cars: defaultTraceCars(95),
   };
+}
+
+/** Cars 10, 50 and 95 where the platoon has them, and its last car. */
+function defaultTraceCars(n) {
+  const cars = [10, 50, 95].filter((k) => k <= n);
+  if (!cars.includes(n) && n < 95) cars.push(n);
+  return cars;
 }
 
 function panelConfig(p) {
@@ -202,6 +209,9 @@ function addPanel(config = {}, { run = true } = {}) {
     runToken: 0,
     timer: null,
   };
+  if (!config.scenario?.trace_cars && Number.isInteger(p.scenario.n_vehicles)) {
+    p.scenario.trace_cars = defaultTraceCars(p.scenario.n_vehicles);
+  }
   let specError = null;
   try {
     p.spec = safe((w) => w.checkSpec(config.spec ?? w.preset('2d-idm')));
@@ -355,7 +365,7 @@ function buildScenarioForm(p) {
       c.scenario.n_vehicles = v;
       // Keep the traced cars inside the platoon.
       const kept = c.scenario.trace_cars.filter((k) => k <= v);
-      c.scenario.trace_cars = kept.length ? kept : [Math.max(1, v)];
+      c.scenario.trace_cars = kept.length ? kept : defaultTraceCars(Math.max(1, Math.floor(v) || 1));
     }, { step: 1, min: 1, title: 'Cars in the platoon, leader included (car 1)' }),
     num('leader v_l', 'km/h', fmt(s.leader_speed * KMH, 6), 'scenario.leader_speed', (c, v) => { c.scenario.leader_speed = v / KMH; }, { title: 'Cruise speed of the leader' }),
     num('duration', 's', s.duration, 'scenario.duration', (c, v) => { c.scenario.duration = v; }, { title: 'Run length' }),

@@ -26,7 +26,8 @@ function describe(e) {
   const panic = e instanceof WebAssembly.RuntimeError;
   let message = e?.message ?? String(e);
   if (panic && lastConsoleError) {
-    message = lastConsoleError.split('\n')[0].replace(/^panicked at [^:]+:\d+:\d+:\s*/, '');
+    // "panicked at src/…rs:L:C:\n<message>\n\nStack: …"
+    message = lastConsoleError.replace(/^panicked at [^\n]*:\d+:\d+:\s*/, '').split('\n')[0] || message;
   }
   return { message, parameter: e?.parameter ?? null, panic };
 }

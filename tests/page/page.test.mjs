@@ -1,6 +1,8 @@
-// Page tests: the static page served locally, driven in headless Chromium.
+// Page tests: the static page served locally (server.mjs), driven in Debian's headless Chromium
+// by playwright-core. Screenshots go to artifacts/ (look at them).
 import { test, before, after } from 'node:test';
 import assert from 'node:assert/strict';
+import { readFileSync } from 'node:fs';
 import { startLab, screenshotPath } from './harness.mjs';
 
 let lab;
@@ -11,15 +13,307 @@ after(async () => {
   await lab?.close();
 });
 
-test('the page starts the wasm module with no console error and no foreign request', async () => {
-  const { page, context, errors, foreign } = await lab.open();
-  await page.waitForFunction(() => document.getElementById('status')?.textContent === 'ready', null, {
-    timeout: 10000,
+const panel = (n) => `.panel[data-panel="${n}"]`;
+
+async function ready(page) {
+  await page.waitForFunction(() => window.platoonLab && document.getElementById('status')?.dataset.state !== 'loading',
+    null, { timeout: 15000 });
+  await page.evaluate(() => window.platoonLab.idle());
+}
+
+/** Fraction of a canvas' pixels that are not (near) white, and a hash of its pixels. */
+async function ink(page, selector) {
+  return page.$eval(selector, (c) => {
+    const d = c.getContext('2d').getImageData(0, 0, c.width, c.height).data;
+    let n = 0;
+    let h = 2166136261;
+    for (let i = 0; i < d.length; i += 4) {
+      if (d[i] < 235 || d[i + 1] < 235 || d[i + 2] < 235) n += 1;
+      h = Math.imul(h ^ d[i] ^ (d[i + 1] << 8) ^ (d[i + 2] << 16), 16777619);
+    }
+    return { fraction: n / (c.width * c.height), hash: h >>> 0, width: c.width };
   });
-  const items = await page.locator('#app li').allTextContents();
-  assert.equal(items.length, 8);
-  assert.match(items[4], /2d-idm/);
-  await page.screenshot({ path: screenshotPath('start') });
+}
+
+/** Opens a panel's parameter or scenario section. */
+async function openSettings(page, n, which) {
+  const details = page.locator(`${panel(n)} details.settings`).nth(which === 'scenario' ? 1 : 0);
+  if (!(await details.evaluate((d) => d.open))) await details.locator('summary').click();
+}
+
+async function setField(page, n, param, value) {
+  const input = page.locator(`${panel(n)} .field[data-param="${param}"] input`).first();
+  await input.fill(String(value));
+  await input.dispatchEvent('change');
+}
+
+test('on load the default scenario runs and its plots appear, with no console error and no foreign request', async () => {
+  const { page, context, errors, foreign } = await lab.open();
+  await ready(page);
+  const panels = await page.evaluate(() => window.platoonLab.panels());
+  assert.equal(panels.length, 1);
+  assert.equal(panels[0].model, '2d-idm');
+  const s = panels[0].summary;
+  assert.equal(s.cars, 95);
+  assert.equal(s.seeds.length, 5);
+  assert.equal(s.collisions.reduce((a, b) => a + b, 0), 0);
+  assert.equal(s.concavity.verdict, 'concave');
+  for (const plot of ['traj', 'std', 'ss', 'st']) {
+    const { fraction } = await ink(page, `${panel(1)} canvas[data-plot="${plot}"]`);
+    assert.ok(fraction > 0.03 && fraction < 0.9, `${plot} plot ink ${fraction}`);
+  }
+  // 2D-IDM is not a dv/dt = f(s, v, v_ahead) model: no |H(jω)| plot.
+  assert.equal(await page.locator(`${panel(1)} figure[data-plot="gain"]`).isHidden(), true);
+  assert.ok((await ink(page, '#overlay')).fraction > 0.02);
+  assert.equal(await page.locator('#table1 tbody tr').count(), 1);
+  assert.match(await page.locator('#table1 tbody tr').first().innerText(), /concave/);
+  await page.screenshot({ path: screenshotPath('default'), fullPage: true });
+  assert.deepEqual(errors, []);
+  assert.deepEqual(foreign, []);
+  await context.close();
+});
+
+test('adding panels and changing a model re-draws only that panel, on shared axes', async () => {
+  const { page, context, errors } = await lab.open('', { viewport: { width: 1440, height: 900 } });
+  await ready(page);
+  await page.click('#add-panel');
+  await page.click('#add-panel');
+  await page.click('#add-panel');
+  await ready(page);
+  assert.equal(await page.locator('.panel').count(), 4);
+  // Four panels side by side on a laptop screen.
+  const tops = await page.locator('.panel').evaluateAll((els) => els.map((e) => e.getBoundingClientRect().top));
+  assert.ok(tops.every((t) => Math.abs(t - tops[0]) < 2), `panels in one row: ${tops}`);
+
+  const before2 = await ink(page, `${panel(2)} canvas[data-plot="std"]`);
+  const runs1 = await page.getAttribute(panel(1), 'data-runs');
+  await page.selectOption(`${panel(2)} select.model`, 'idm');
+  await ready(page);
+  const after2 = await ink(page, `${panel(2)} canvas[data-plot="std"]`);
+  assert.notEqual(after2.hash, before2.hash, 'panel 2 re-drawn');
+  assert.match(await page.locator(`${panel(2)} .panel-title`).innerText(), /IDM/);
+  assert.equal(await page.getAttribute(panel(1), 'data-runs'), runs1, 'panel 1 not re-run');
+  // IDM is deterministic: its |H(jω)| plot is shown with ‖H‖∞ > 1 (string-unstable).
+  assert.equal(await page.locator(`${panel(2)} figure[data-plot="gain"]`).isVisible(), true);
+  assert.ok((await ink(page, `${panel(2)} canvas[data-plot="gain"]`)).fraction > 0.02);
+  assert.match(await page.locator(`${panel(2)} .facts`).innerText(), /string-unstable/);
+  await page.selectOption(`${panel(3)} select.model`, 'kkw');
+  await ready(page);
+  assert.match(await page.locator('#table1 tbody').innerText(), /KKW/);
+  assert.equal(await page.locator('#table1 tbody tr').count(), 4);
+  const models = (await page.evaluate(() => window.platoonLab.panels())).map((p) => p.model);
+  assert.deepEqual(models, ['2d-idm', 'idm', 'kkw', '2d-idm']);
+  await page.screenshot({ path: screenshotPath('four-panels'), fullPage: true });
+
+  await page.click(`${panel(4)} button.remove`);
+  assert.equal(await page.locator('.panel').count(), 3);
+  assert.equal(await page.locator('#table1 tbody tr').count(), 3);
+  assert.deepEqual(errors, []);
+  await context.close();
+});
+
+test('the paper comparison and Figure 7 buttons set up their panels', async () => {
+  const { page, context, errors } = await lab.open('', { viewport: { width: 1440, height: 900 } });
+  await ready(page);
+  await page.click('#paper');
+  await ready(page);
+  let panels = await page.evaluate(() => window.platoonLab.panels());
+  assert.deepEqual(panels.map((p) => p.model), ['2d-idm', 'sdam', 'kkw', 'insensitive']);
+  for (const p of panels) {
+    assert.equal(p.summary.seeds.length, 20);
+    assert.equal(p.summary.concavity.verdict, 'concave', p.model);
+  }
+  await page.screenshot({ path: screenshotPath('paper-comparison'), fullPage: true });
+  await page.click('#figure7');
+  await ready(page);
+  panels = await page.evaluate(() => window.platoonLab.panels());
+  assert.deepEqual(panels.map((p) => p.model), ['ovm', 'fvdm', 'idm']);
+  const state = await page.evaluate(() => window.platoonLab.state());
+  for (const p of state.panels) {
+    assert.deepEqual(p.scenario.perturbation, { kind: 'ornstein-uhlenbeck', sd: 0.1, correlation_time: 10 });
+  }
+  // OVM and IDM grow convexly at the front under leader noise (Figure 7).
+  assert.equal(panels[0].summary.concavity.verdict, 'convex');
+  assert.equal(panels[2].summary.concavity.verdict, 'convex');
+  await page.screenshot({ path: screenshotPath('figure7'), fullPage: true });
+  assert.deepEqual(errors, []);
+  await context.close();
+});
+
+test('exports: CSV of curves and trajectories with the right columns, PNG, JSON state', async () => {
+  const { page, context, errors } = await lab.open();
+  await ready(page);
+  const [curves] = await Promise.all([page.waitForEvent('download'), page.click(`${panel(1)} button.csv-curves`)]);
+  assert.match(curves.suggestedFilename(), /^platoon-lab-1-2d-idm-std\.csv$/);
+  const rows = readFileSync(await curves.path(), 'utf8').trim().split('\n').map((l) => l.split(','));
+  assert.deepEqual(rows[0], ['car', 'std_mean_m_s', 'std_sd_m_s', 'reference_m_s', 'mean_speed_m_s',
+    'std_seed_1_m_s', 'std_seed_2_m_s', 'std_seed_3_m_s', 'std_seed_4_m_s', 'std_seed_5_m_s']);
+  assert.equal(rows.length, 1 + 95);
+  assert.equal(rows[1][0], '1');
+  assert.equal(Number(rows[1][1]), 0, 'the leader holds v_l: std 0');
+  const car50 = rows[50].map(Number);
+  const seedMean = car50.slice(5).reduce((a, b) => a + b, 0) / 5;
+  assert.ok(Math.abs(seedMean - car50[1]) < 1e-12, 'mean column is the mean of the seed columns');
+  // The reference is the paper's fit −10.4·exp(−x/94.29) + 10.56 (m/s).
+  assert.ok(Math.abs(car50[3] - (-10.4 * Math.exp(-50 / 94.29) + 10.56)) < 1e-12);
+
+  const [traj] = await Promise.all([page.waitForEvent('download'), page.click(`${panel(1)} button.csv-traj`)]);
+  const lines = readFileSync(await traj.path(), 'utf8').trim().split('\n');
+  assert.equal(lines[0], 't,car,x,v,spacing');
+  assert.equal(lines.length, 1 + 1501 * 95);
+  const [t, car, x, v, spacing] = lines[2].split(',');
+  assert.deepEqual([t, car, x, v], ['0', '2', String(Number(x)), '0']);
+  assert.ok(Number(spacing) > 5, 'cars start at rest, a standing spacing apart');
+  assert.equal(lines[1].split(',')[4], '', 'the leader has no spacing');
+
+  const [png] = await Promise.all([page.waitForEvent('download'), page.click(`${panel(1)} figure[data-plot="std"] button.png`)]);
+  const bytes = readFileSync(await png.path());
+  assert.deepEqual([...bytes.subarray(1, 4)].map((b) => String.fromCharCode(b)).join(''), 'PNG');
+  assert.ok(bytes.length > 5000);
+
+  const [json] = await Promise.all([page.waitForEvent('download'), page.click('#export-state')]);
+  const state = JSON.parse(readFileSync(await json.path(), 'utf8'));
+  assert.equal(state.panels.length, 1);
+  assert.equal(state.panels[0].spec.model, '2d-idm');
+  assert.equal(state.panels[0].scenario.n_vehicles, 95);
+  assert.deepEqual(errors, []);
+  await context.close();
+});
+
+test('a URL with lab state restores its panels and parameters; a saved JSON file does too', async () => {
+  const state = {
+    version: 1,
+    sharedAxes: true,
+    panels: [
+      { spec: { model: 'sdam', params: { sigma: 0.5 } }, scenario: { n_vehicles: 40, duration: 600, window: [200, 600], trace_cars: [2, 40] }, seed: 7, seeds: 3 },
+      { spec: { model: 'idm', params: { t: 1.2 } }, scenario: { n_vehicles: 30 }, seed: 1, seeds: 1 },
+    ],
+  };
+  const { page, context, errors } = await lab.open(`#lab=${encodeURIComponent(JSON.stringify(state))}`);
+  await ready(page);
+  const panels = await page.evaluate(() => window.platoonLab.panels());
+  assert.deepEqual(panels.map((p) => p.model), ['sdam', 'idm']);
+  assert.deepEqual(panels[0].summary.seeds, [7, 8, 9]);
+  assert.equal(panels[0].summary.cars, 40);
+  assert.equal(panels[1].summary.cars, 30);
+  await openSettings(page, 1, 'params');
+  assert.equal(await page.inputValue(`${panel(1)} .field[data-param="sigma"] input`), '0.5');
+  await openSettings(page, 2, 'scenario');
+  assert.equal(await page.inputValue(`${panel(2)} .field[data-param="scenario.n_vehicles"] input`), '30');
+  const restored = await page.evaluate(() => window.platoonLab.state());
+  assert.equal(restored.panels[1].spec.params.t, 1.2);
+  assert.deepEqual(restored.panels[0].scenario.window, [200, 600]);
+  // The hash now holds the complete state; reopening it gives the same panels.
+  const url = page.url();
+  assert.ok(decodeURIComponent(new URL(url).hash).includes('"sigma":0.5'));
+  await page.screenshot({ path: screenshotPath('restored'), fullPage: true });
+
+  const { page: fresh, context: c2 } = await lab.open();
+  await ready(fresh);
+  await fresh.setInputFiles('#import-state', {
+    name: 'saved.json', mimeType: 'application/json', buffer: Buffer.from(JSON.stringify(restored)),
+  });
+  await fresh.waitForFunction(() => window.platoonLab.panels().length === 2);
+  await ready(fresh);
+  assert.deepEqual((await fresh.evaluate(() => window.platoonLab.panels())).map((p) => p.model), ['sdam', 'idm']);
+  await fresh.setInputFiles('#import-state', { name: 'broken.json', mimeType: 'application/json', buffer: Buffer.from('{"panels": 3') });
+  assert.match(await fresh.locator('#messages').innerText(), /broken\.json: not JSON/);
+  assert.deepEqual(errors, []);
+  await context.close();
+  await c2.close();
+});
+
+test('invalid parameters are refused in place with the reason, and the previous results stay', async () => {
+  const { page, context, errors } = await lab.open();
+  await ready(page);
+  const runs = await page.getAttribute(panel(1), 'data-runs');
+  const plot = await ink(page, `${panel(1)} canvas[data-plot="std"]`);
+  await openSettings(page, 1, 'params');
+  await setField(page, 1, 'b', -1);
+  const err = page.locator(`${panel(1)} .field[data-param="b"] .field-error`);
+  await err.waitFor({ state: 'visible' });
+  assert.match(await err.innerText(), /-1 m\/s² is outside the allowed range 0\.01 to 20 m\/s²/);
+  await openSettings(page, 1, 'scenario');
+  await setField(page, 1, 'scenario.window', 9999);
+  const werr = page.locator(`${panel(1)} .field[data-param="scenario.window"] .field-error`).first();
+  await werr.waitFor({ state: 'visible' });
+  assert.match(await werr.innerText(), /must lie inside the run/);
+  await setField(page, 1, 'seeds', 0);
+  assert.match(await page.locator(`${panel(1)} .field[data-param="seeds"] .field-error`).innerText(), /number of seeds/);
+  await page.screenshot({ path: screenshotPath('invalid-parameter'), fullPage: true });
+  await ready(page);
+  assert.equal(await page.getAttribute(panel(1), 'data-runs'), runs, 'nothing re-ran');
+  assert.equal((await ink(page, `${panel(1)} canvas[data-plot="std"]`)).hash, plot.hash, 'previous plot kept');
+  // A valid value clears the message and re-runs this panel.
+  await setField(page, 1, 'b', 3);
+  await ready(page);
+  assert.equal(await page.locator(`${panel(1)} .field[data-param="b"] .field-error`).isHidden(), true);
+  assert.equal(await page.getAttribute(panel(1), 'data-runs'), String(Number(runs) + 1));
+  assert.equal((await page.evaluate(() => window.platoonLab.state())).panels[0].spec.params.b, 3);
+  assert.deepEqual(errors, []);
+  await context.close();
+});
+
+test('long runs show progress and can be cancelled, keeping the previous results', async () => {
+  const { page, context, errors } = await lab.open();
+  await ready(page);
+  const plot = await ink(page, `${panel(1)} canvas[data-plot="std"]`);
+  await openSettings(page, 1, 'scenario');
+  await setField(page, 1, 'seeds', 400);
+  await page.locator(`${panel(1)} .progress`).waitFor({ state: 'visible' });
+  await page.waitForFunction((sel) => Number(document.querySelector(`${sel} progress`).value) > 0, panel(1));
+  await page.click(`${panel(1)} button.cancel`);
+  assert.equal(await page.locator(`${panel(1)} .progress`).isHidden(), true);
+  assert.match(await page.locator(`${panel(1)} .panel-msg`).innerText(), /cancelled; the previous results are kept/);
+  assert.equal((await ink(page, `${panel(1)} canvas[data-plot="std"]`)).hash, plot.hash);
+  // The engine works after the cancel (its worker was replaced).
+  await setField(page, 1, 'seeds', 2);
+  await ready(page);
+  assert.equal((await page.evaluate(() => window.platoonLab.panels()))[0].summary.seeds.length, 2);
+  assert.deepEqual(errors, []);
+  await context.close();
+});
+
+test('a wasm panic in the engine is reported and the engine restarted, not a dead page', async () => {
+  const { page, context } = await lab.open();
+  await ready(page);
+  const reply = await page.evaluate(() => window.platoonLab.crashTest('on purpose'));
+  assert.match(reply, /crashed: crash test: on purpose/);
+  assert.match(await page.locator('#messages').innerText(), /crash test: on purpose.*restarted/s);
+  await openSettings(page, 1, 'scenario');
+  await setField(page, 1, 'seed', 11);
+  await ready(page);
+  assert.deepEqual((await page.evaluate(() => window.platoonLab.panels()))[0].summary.seeds, [11, 12, 13, 14, 15]);
+  await context.close();
+});
+
+test('hovering a plot reads out the value under the cursor', async () => {
+  const { page, context, errors } = await lab.open();
+  await ready(page);
+  const canvas = page.locator(`${panel(1)} canvas[data-plot="std"]`);
+  const box = await canvas.boundingBox();
+  await page.mouse.move(box.x + box.width * 0.55, box.y + box.height * 0.5);
+  assert.match(await page.locator(`${panel(1)} figure[data-plot="std"] .readout`).innerText(), /^car \d+: [\d.]+ ± [\d.]+ m\/s \(field [\d.]+\)$/);
+  const traj = page.locator(`${panel(1)} canvas[data-plot="traj"]`);
+  const tb = await traj.boundingBox();
+  await page.mouse.move(tb.x + tb.width * 0.4, tb.y + tb.height * 0.5);
+  assert.match(await page.locator(`${panel(1)} figure[data-plot="traj"] .readout`).innerText(), /s, [-\d.]+ km$/);
+  assert.deepEqual(errors, []);
+  await context.close();
+});
+
+test('once loaded the page works offline', async () => {
+  const { page, context, errors, foreign } = await lab.open();
+  await ready(page);
+  const runs = Number(await page.getAttribute(panel(1), 'data-runs'));
+  const plot = await ink(page, `${panel(1)} canvas[data-plot="std"]`);
+  await context.setOffline(true);
+  await openSettings(page, 1, 'params');
+  await setField(page, 1, 'p', 0.03);
+  await ready(page);
+  assert.equal(Number(await page.getAttribute(panel(1), 'data-runs')), runs + 1);
+  assert.notEqual((await ink(page, `${panel(1)} canvas[data-plot="std"]`)).hash, plot.hash);
+  assert.equal((await page.evaluate(() => window.platoonLab.state())).panels[0].spec.params.p, 0.03);
   assert.deepEqual(errors, []);
   assert.deepEqual(foreign, []);
   await context.close();
