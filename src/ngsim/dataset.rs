@@ -446,11 +446,13 @@ pub(crate) fn build(p: Parser) -> Dataset {
     // 4. Kept rows: sort by (vehicle, clock, line), drop duplicates, convert the clock.
     let n = store.y.len();
     let veh_of = |r: usize| merged_to_vehicle[span_to_merged[store.span[r] as usize] as usize];
+    let key = |r: usize| (veh_of(r), store.clock[r], store.line[r]);
     let mut perm: Vec<u32> = (0..n as u32).collect();
-    perm.sort_unstable_by_key(|&r| {
-        let r = r as usize;
-        (veh_of(r), store.clock[r], store.line[r])
-    });
+    // Files sorted by vehicle and frame (the original text files) need no sort and no copy.
+    let sorted = (1..n).all(|r| key(r - 1) <= key(r));
+    if !sorted {
+        perm.sort_unstable_by_key(|&r| key(r as usize));
+    }
     let same_values = |a: usize, b: usize| {
         store.x[a].to_bits() == store.x[b].to_bits()
             && store.y[a].to_bits() == store.y[b].to_bits()
@@ -505,7 +507,6 @@ pub(crate) fn build(p: Parser) -> Dataset {
         }
         log.add_more(kind, count - first.len() as u64);
     }
-    let take_f32 = |col: &Vec<f32>| keep.iter().map(|&r| col[r as usize]).collect::<Vec<f32>>();
     let t: Vec<f32> = keep
         .iter()
         .map(|&r| {
@@ -514,21 +515,39 @@ pub(crate) fn build(p: Parser) -> Dataset {
         })
         .collect();
     let vehicle: Vec<u32> = keep.iter().map(|&r| veh_of(r as usize)).collect();
-    let rows = Rows {
-        line: keep.iter().map(|&r| store.line[r as usize]).collect(),
-        t,
-        x: take_f32(&store.x),
-        y: take_f32(&store.y),
-        v: take_f32(&store.v),
-        a: take_f32(&store.a),
-        lane: keep.iter().map(|&r| store.lane[r as usize]).collect(),
-        preceding: keep.iter().map(|&r| store.preceding[r as usize]).collect(),
-        following: keep.iter().map(|&r| store.following[r as usize]).collect(),
-        space_headway: take_f32(&store.space_headway),
-        time_headway: take_f32(&store.time_headway),
-        vehicle,
+    let rows = if sorted && keep.len() == n {
+        // Identity permutation: move the columns.
+        Rows {
+            vehicle,
+            line: store.line,
+            t,
+            x: store.x,
+            y: store.y,
+            v: store.v,
+            a: store.a,
+            lane: store.lane,
+            preceding: store.preceding,
+            following: store.following,
+            space_headway: store.space_headway,
+            time_headway: store.time_headway,
+        }
+    } else {
+        let take_f32 = |col: &Vec<f32>| keep.iter().map(|&r| col[r as usize]).collect::<Vec<f32>>();
+        Rows {
+            line: keep.iter().map(|&r| store.line[r as usize]).collect(),
+            t,
+            x: take_f32(&store.x),
+            y: take_f32(&store.y),
+            v: take_f32(&store.v),
+            a: take_f32(&store.a),
+            lane: keep.iter().map(|&r| store.lane[r as usize]).collect(),
+            preceding: keep.iter().map(|&r| store.preceding[r as usize]).collect(),
+            following: keep.iter().map(|&r| store.following[r as usize]).collect(),
+            space_headway: take_f32(&store.space_headway),
+            time_headway: take_f32(&store.time_headway),
+            vehicle,
+        }
     };
-    drop(store);
     let mut i = 0;
     while i < rows.vehicle.len() {
         let v = rows.vehicle[i];
