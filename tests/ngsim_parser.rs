@@ -383,3 +383,29 @@ fn a_file_repeated_twice_drops_every_second_copy() {
     // Each vehicle jumps back in time once, at the start of the second copy.
     assert_eq!(ds.summary.problem_count(ProblemKind::FramesOutOfOrder), 3);
 }
+
+#[test]
+fn arterial_text_files_with_24_columns_load() {
+    // The portal's column order without Location, whitespace-separated, no header.
+    let text = text_fixture(2, 50, &[], &ExportOptions::default());
+    let mut csv = String::new();
+    to_portal_rows(&text, &PORTAL_ORDER[..], "x", 0, &mut csv);
+    let arterial: String = csv
+        .lines()
+        .map(|l| {
+            let f: Vec<&str> = l.split(',').collect();
+            // PORTAL_ORDER is the text order + the 7 portal-only columns; rebuild the portal
+            // order: 14 text columns, the six zone columns, then Preceding..Time_Headway.
+            let mut out: Vec<&str> = f[..14].to_vec();
+            out.extend_from_slice(&f[18..24]);
+            out.extend_from_slice(&f[14..18]);
+            out.join("  ")
+        })
+        .collect::<Vec<_>>()
+        .join("\n");
+    let a = parse_bytes(arterial.as_bytes(), opts("arterial.txt")).unwrap();
+    let t = parse_bytes(&text, opts("t.txt")).unwrap();
+    assert_eq!(a.summary.format, Format::NgsimText);
+    assert_eq!(a.rows, t.rows);
+    assert_eq!(a.summary.rows, 100);
+}

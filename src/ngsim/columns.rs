@@ -146,7 +146,9 @@ pub(crate) fn name(c: Col) -> &'static str {
 /// The detected file format.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 pub enum Format {
-    /// The original per-period text files: 18 whitespace-separated columns, no header.
+    /// The original per-period text files: 18 whitespace-separated columns, no header (24 for
+    /// the arterial files, which add O_Zone, D_Zone, Int_ID, Section_ID, Direction and Movement
+    /// after Lane_ID).
     #[serde(rename = "ngsim-text")]
     NgsimText,
     /// The data-portal CSV: a header line naming the columns (any order, any case).

@@ -18,7 +18,8 @@
 //! - A first field starting with a letter: a header line (the portal CSV). Names are matched
 //!   ignoring case, in any order; the delimiter is `,`, else tab, else `;`, else whitespace.
 //!   Required: Vehicle_ID, Frame_ID, Local_Y, v_Vel, Lane_ID.
-//! - Otherwise 18 whitespace-separated numbers: the original text format.
+//! - Otherwise 18 whitespace-separated numbers: the original text format (or 24: the arterial
+//!   Lankershim/Peachtree files, which carry O_Zone..Movement after Lane_ID, as in the portal).
 //!
 //! # Keys, time and periods
 //! A vehicle is (location, period, Vehicle_ID, part). Within a location, rows of one Vehicle_ID

@@ -463,7 +463,14 @@ impl Parser {
             return self.header(l);
         }
         number::split_whitespace(l, &mut self.fields);
-        if self.fields.n != TEXT_LAYOUT.len() {
+        // 18 fields: the freeway text files; 24: the arterial ones (Lankershim, Peachtree), with
+        // O_Zone..Movement between Lane_ID and Preceding, i.e. the portal order without Location.
+        let layout: &[Col] = match self.fields.n {
+            18 => &TEXT_LAYOUT,
+            24 => &columns::ALL[..24],
+            _ => &[],
+        };
+        if layout.is_empty() {
             let text = if l.contains(&b',') {
                 "comma-separated data without a header line; the portal CSV starts with a header \
                  (Vehicle_ID,Frame_ID,...,Location)"
@@ -471,7 +478,8 @@ impl Parser {
             } else {
                 format!(
                     "the first line has {} whitespace-separated fields; the NGSIM text format has 18 \
-                     (Vehicle_ID Frame_ID ... Time_Headway) and the portal CSV a header line",
+                     (Vehicle_ID Frame_ID ... Time_Headway), or 24 for the arterial files, and the \
+                     portal CSV a header line",
                     self.fields.n
                 )
             };
@@ -479,8 +487,8 @@ impl Parser {
         }
         self.format = Some(Format::NgsimText);
         self.delim = None;
-        self.ncols = TEXT_LAYOUT.len();
-        for (i, c) in TEXT_LAYOUT.iter().enumerate() {
+        self.ncols = layout.len();
+        for (i, c) in layout.iter().enumerate() {
             self.colmap[*c as usize] = i as u8;
         }
         self.has_unused = UNUSED.iter().any(|c| self.colmap[*c as usize] != NONE);
