@@ -147,6 +147,14 @@ fn peachtree_sample_loads_with_its_quirks_reported() {
         assert!(json.get(k).is_some(), "{k}");
     }
     assert_eq!(json["format"], "portal-csv");
+    // The terminal form names the file, the location and each problem kind.
+    let text = s.to_string();
+    assert!(text.starts_with("peachtree.csv: portal CSV"), "{text}");
+    assert!(
+        text.contains("location peachtree: 5000 rows") && text.contains("lanes 1-2, 11"),
+        "{text}"
+    );
+    assert!(text.contains("ReusedVehicleId (VehicleSplit)"), "{text}");
 }
 
 #[test]

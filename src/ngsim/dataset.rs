@@ -655,3 +655,93 @@ mod tests {
         assert!(!s.contains(2));
     }
 }
+
+/// Lanes as compact ranges: `1-5, 7, 11`.
+fn lane_ranges(lanes: &[u8]) -> String {
+    let mut out: Vec<String> = Vec::new();
+    let mut i = 0;
+    while i < lanes.len() {
+        let mut j = i;
+        while j + 1 < lanes.len() && lanes[j + 1] == lanes[j] + 1 {
+            j += 1;
+        }
+        out.push(if j > i {
+            format!("{}-{}", lanes[i], lanes[j])
+        } else {
+            lanes[i].to_string()
+        });
+        i = j + 1;
+    }
+    out.join(", ")
+}
+
+/// The summary as text for a terminal (the JSON form is `serde_json::to_string(&summary)`).
+impl std::fmt::Display for Summary {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let format = match self.format {
+            Format::NgsimText => "NGSIM text",
+            Format::PortalCsv => "portal CSV",
+        };
+        writeln!(
+            f,
+            "{}: {format}, {:.1} MB, {} lines",
+            self.file,
+            self.bytes as f64 / 1e6,
+            self.lines
+        )?;
+        writeln!(
+            f,
+            "rows {} (kept {}), vehicles {} (kept {}), lanes {}, recorded {:.1} s",
+            self.rows,
+            self.rows_kept,
+            self.vehicles,
+            self.vehicles_kept,
+            lane_ranges(&self.lanes),
+            self.time_span_s
+        )?;
+        for l in &self.locations {
+            writeln!(
+                f,
+                "location {}{}: {} rows, {} vehicles, lanes {}, {} period(s)",
+                l.name,
+                if l.kept { "" } else { " (not kept)" },
+                l.rows,
+                l.vehicles,
+                lane_ranges(&l.lanes),
+                l.periods
+            )?;
+            for p in self.periods.iter().filter(|p| p.location_name == l.name) {
+                let start = p
+                    .start_utc
+                    .clone()
+                    .unwrap_or_else(|| format!("frame clock {:.1} s", p.start_ms as f64 / 1000.0));
+                writeln!(
+                    f,
+                    "  period {}: from {start}, {:.1} s, {} rows, {} vehicles",
+                    p.index_in_location, p.duration_s, p.rows, p.vehicles
+                )?;
+            }
+        }
+        if self.problems.is_empty() {
+            writeln!(f, "no problems")?;
+        }
+        for p in &self.problems {
+            let lines: Vec<String> = p.first_lines.iter().map(u64::to_string).collect();
+            writeln!(
+                f,
+                "{:?} ({:?}): {} (lines {}{}) e.g. {}",
+                p.kind,
+                p.action,
+                p.count,
+                lines.join(", "),
+                if p.count > p.first_lines.len() as u64 {
+                    ", …"
+                } else {
+                    ""
+                },
+                p.first.message
+            )?;
+        }
+        Ok(())
+    }
+}
