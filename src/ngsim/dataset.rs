@@ -632,30 +632,6 @@ pub(crate) fn iso_utc(ms: i64) -> String {
     format!("{y:04}-{m:02}-{d:02}T{h:02}:{mi:02}:{s:02}.{tenth}Z")
 }
 
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn us101_start_is_14_49_39_7_utc() {
-        // SPEC: US-101 starts at 1118846979700 = 07:49:39.7 PDT, 15 June 2005.
-        assert_eq!(iso_utc(1_118_846_979_700), "2005-06-15T14:49:39.7Z");
-        assert_eq!(civil_date(0), (1970, 1, 1));
-        assert_eq!(civil_date(951_782_400_000), (2000, 2, 29));
-    }
-
-    #[test]
-    fn lane_set() {
-        let mut s = LaneSet::default();
-        for l in [1, 7, 64, 255, 1] {
-            s.insert(l);
-        }
-        assert_eq!(s.to_vec(), vec![1, 7, 64, 255]);
-        assert_eq!(s.len(), 4);
-        assert!(!s.contains(2));
-    }
-}
-
 /// Lanes as compact ranges: `1-5, 7, 11`.
 fn lane_ranges(lanes: &[u8]) -> String {
     let mut out: Vec<String> = Vec::new();
@@ -743,5 +719,29 @@ impl std::fmt::Display for Summary {
             )?;
         }
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn us101_start_is_14_49_39_7_utc() {
+        // SPEC: US-101 starts at 1118846979700 = 07:49:39.7 PDT, 15 June 2005.
+        assert_eq!(iso_utc(1_118_846_979_700), "2005-06-15T14:49:39.7Z");
+        assert_eq!(civil_date(0), (1970, 1, 1));
+        assert_eq!(civil_date(951_782_400_000), (2000, 2, 29));
+    }
+
+    #[test]
+    fn lane_set() {
+        let mut s = LaneSet::default();
+        for l in [1, 7, 64, 255, 1] {
+            s.insert(l);
+        }
+        assert_eq!(s.to_vec(), vec![1, 7, 64, 255]);
+        assert_eq!(s.len(), 4);
+        assert!(!s.contains(2));
     }
 }
