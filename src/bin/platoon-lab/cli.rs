@@ -87,6 +87,23 @@ enum Command {
         #[arg(long)]
         json: bool,
     },
+    /// Write a simulated platoon as an NGSIM text file (the page's sample): the paper's
+    /// scenario seen on a 640 m section, with lane changers and measurement noise.
+    ExportNgsim {
+        /// Model id.
+        #[arg(long, default_value = "2d-idm")]
+        model: String,
+        #[arg(long, default_value_t = 1)]
+        seed: u64,
+        /// Set a model parameter, NAME=VALUE (repeatable).
+        #[arg(long = "set")]
+        set: Vec<String>,
+        /// The file to write.
+        #[arg(long)]
+        out: String,
+        #[arg(long)]
+        json: bool,
+    },
     /// List the models and their parameters (with units and allowed ranges).
     Models {
         #[arg(long)]
@@ -240,6 +257,13 @@ pub fn main() -> ExitCode {
             set,
             json,
         } => (json, stability(&model, v0_kmh, &set)),
+        Command::ExportNgsim {
+            model,
+            seed,
+            set,
+            out,
+            json,
+        } => (json, export_ngsim(&model, seed, &set, &out)),
         Command::Models { json } => (json, models()),
     };
     match result {
@@ -611,4 +635,24 @@ fn write_reproduction(dir: &str, rows: &[paper::Table1Row]) -> Result<(), CliErr
     }
     let path = format!("{dir}/table1.csv");
     std::fs::write(&path, t).map_err(|e| CliError(format!("{path}: {e}")))
+}
+
+fn export_ngsim(model: &str, seed: u64, set: &[String], out: &str) -> Outcome {
+    let spec = model_spec(model, set)?;
+    let sample = sim::ngsim_sample(&spec, seed)?;
+    std::fs::write(out, &sample.text).map_err(|e| CliError(format!("{out}: {e}")))?;
+    let text = format!(
+        "{} seed {}: {} rows, {} vehicles, {} bytes written to {out}\nsection {:.1}-{:.1} m; lane changers (cars): {:?}",
+        sample.model,
+        seed,
+        sample.stats.rows,
+        sample.stats.vehicles,
+        sample.stats.bytes,
+        sample.section.0,
+        sample.section.1,
+        sample.lane_changers
+    );
+    let mut value = serde_json::to_value(&sample)?;
+    value["out"] = json!(out);
+    Ok((value, text))
 }
