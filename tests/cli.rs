@@ -184,3 +184,99 @@ fn errors_go_to_stderr_with_a_nonzero_status() {
         assert!(stderr.contains(words), "{args:?}: {stderr}");
     }
 }
+
+#[test]
+fn export_ngsim_then_ngsim_finds_the_platoon() {
+    let dir = std::env::temp_dir().join(format!("platoon-lab-ngsim-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let file = dir.join("sample.txt");
+    let f = file.to_str().unwrap();
+    let e = json(&[
+        "export-ngsim",
+        "--model",
+        "2d-idm",
+        "--seed",
+        "1",
+        "--out",
+        f,
+        "--json",
+    ]);
+    assert_eq!(e["lane_changers"], serde_json::json!([25, 40, 60]));
+    let v = json(&["ngsim", f, "--platoons", "--json"]);
+    assert_eq!(v["format"], "ngsim-text");
+    assert_eq!(v["rows"], e["stats"]["rows"]);
+    assert_eq!(v["vehicles"], 95);
+    assert_eq!(v["lanes"], serde_json::json!([1, 2]));
+    // At most notes (a stopped car's Time_Headway 9999.99), nothing skipped or refused.
+    for p in v["problems"].as_array().unwrap() {
+        assert_eq!(p["action"], "note", "{p}");
+    }
+    for key in ["locations", "periods"] {
+        assert!(v[key].is_array(), "{key}");
+    }
+    let best = &v["platoons"][0]["candidates"][0];
+    assert_eq!(best["std"].as_array().unwrap().len(), 92);
+    // A damaged copy: a text field in a number column is named by file, line and column.
+    let text = std::fs::read_to_string(&file).unwrap();
+    let mut lines: Vec<String> = text.lines().map(String::from).collect();
+    let mut fields: Vec<String> = lines[6].split(' ').map(String::from).collect();
+    fields[11] = "fast".into();
+    lines[6] = fields.join(" ");
+    let bad = dir.join("bad.txt");
+    std::fs::write(&bad, lines.join("\n") + "\n").unwrap();
+    let v = json(&["ngsim", bad.to_str().unwrap(), "--json"]);
+    let problem = &v["problems"][0];
+    assert!(
+        problem["first"]["message"]
+            .as_str()
+            .unwrap()
+            .starts_with("bad.txt:7:12:"),
+        "{problem}"
+    );
+    // Not an NGSIM file at all: refused, exit status 2.
+    let junk = dir.join("junk.bin");
+    std::fs::write(&junk, [0u8, 159, 146, 150, 0, 1, 2, 3]).unwrap();
+    let (code, _, stderr) = cli(&["ngsim", junk.to_str().unwrap()]);
+    assert_eq!(code, 2);
+    assert!(stderr.contains("junk.bin:1"), "{stderr}");
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn platoon_prints_an_experiment_std_curve() {
+    let dir = std::env::temp_dir().join(format!("platoon-lab-exp-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let file = dir.join("run.csv");
+    // Car 1 steady at 36 km/h, car 2 alternating 36/43.2 km/h (s.d. 1 m/s).
+    let mut csv = String::from("time,car1,car2\n");
+    for i in 0..100 {
+        csv += &format!("{i},36,{}\n", if i % 2 == 0 { 36.0 } else { 43.2 });
+    }
+    std::fs::write(&file, csv).unwrap();
+    let v = json(&[
+        "platoon",
+        file.to_str().unwrap(),
+        "--time-col",
+        "time",
+        "--speed-cols",
+        "car*",
+        "--unit",
+        "km/h",
+        "--json",
+    ]);
+    assert_eq!(v["cars"], 2);
+    let std = v["std"].as_array().unwrap();
+    assert!(std[0].as_f64().unwrap().abs() < 1e-12);
+    assert!((std[1].as_f64().unwrap() - 1.0).abs() < 1e-9, "{v}");
+    let (code, _, stderr) = cli(&[
+        "platoon",
+        file.to_str().unwrap(),
+        "--time-col",
+        "t",
+        "--speed-cols",
+        "car*",
+    ]);
+    assert_eq!(code, 2);
+    assert!(stderr.contains("run.csv"), "{stderr}");
+    std::fs::remove_dir_all(&dir).ok();
+}

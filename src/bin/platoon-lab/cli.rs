@@ -4,6 +4,7 @@
 use clap::{Args, Parser, Subcommand};
 use platoon_lab::analysis;
 use platoon_lab::models::{ModelSpec, MODELS};
+use platoon_lab::ngsim;
 use platoon_lab::sim::{self, paper, Perturbation, Scenario};
 use serde_json::{json, Value};
 use std::io::Write;
@@ -101,6 +102,39 @@ enum Command {
         /// The file to write.
         #[arg(long)]
         out: String,
+        #[arg(long)]
+        json: bool,
+    },
+    /// Load an NGSIM file (original text or data-portal CSV, streamed) and print its summary;
+    /// with --platoons, the ranked oscillation platoons of each period with their std curves.
+    Ngsim {
+        /// The NGSIM file.
+        file: String,
+        /// Keep only this location (us-101, i-80, lankershim, peachtree).
+        #[arg(long)]
+        location: Option<String>,
+        /// Keep only this lane (platoons: default the leftmost lane).
+        #[arg(long)]
+        lane: Option<u8>,
+        /// Propose oscillation platoons (Section 2.1) with their per-vehicle std curves.
+        #[arg(long)]
+        platoons: bool,
+        #[arg(long)]
+        json: bool,
+    },
+    /// The std curve of an experiment platoon CSV: a time column and one speed column per car.
+    Platoon {
+        /// The CSV file.
+        file: String,
+        /// Name of the time column.
+        #[arg(long = "time-col")]
+        time_col: String,
+        /// Speed columns: a glob (`v*`) or a comma-separated list of names, in platoon order.
+        #[arg(long = "speed-cols")]
+        speed_cols: String,
+        /// Unit of the speeds: m/s, km/h, mph or ft/s.
+        #[arg(long, default_value = "m/s")]
+        unit: String,
         #[arg(long)]
         json: bool,
     },
@@ -264,6 +298,23 @@ pub fn main() -> ExitCode {
             out,
             json,
         } => (json, export_ngsim(&model, seed, &set, &out)),
+        Command::Ngsim {
+            file,
+            location,
+            lane,
+            platoons,
+            json,
+        } => (json, ngsim(&file, location, lane, platoons)),
+        Command::Platoon {
+            file,
+            time_col,
+            speed_cols,
+            unit,
+            json,
+        } => (
+            json,
+            experiment_platoon(&file, &time_col, &speed_cols, &unit),
+        ),
         Command::Models { json } => (json, models()),
     };
     match result {
@@ -655,4 +706,98 @@ fn export_ngsim(model: &str, seed: u64, set: &[String], out: &str) -> Outcome {
     let mut value = serde_json::to_value(&sample)?;
     value["out"] = json!(out);
     Ok((value, text))
+}
+
+fn ngsim(path: &str, location: Option<String>, lane: Option<u8>, platoons: bool) -> Outcome {
+    use std::io::Read;
+    let name = std::path::Path::new(path)
+        .file_name()
+        .map_or(path.to_string(), |n| n.to_string_lossy().into_owned());
+    let mut parser = ngsim::Parser::new(ngsim::ParseOptions {
+        file_name: name,
+        filter: ngsim::Filter {
+            location: location.clone(),
+            lanes: lane.into_iter().collect(),
+            summary_only: !platoons,
+            ..ngsim::Filter::default()
+        },
+        ..ngsim::ParseOptions::default()
+    });
+    let mut file = std::fs::File::open(path).map_err(|e| CliError(format!("{path}: {e}")))?;
+    let mut chunk = vec![0u8; 8 << 20];
+    loop {
+        let k = file
+            .read(&mut chunk)
+            .map_err(|e| CliError(format!("{path}: {e}")))?;
+        if k == 0 {
+            break;
+        }
+        parser.feed(&chunk[..k])?;
+    }
+    let ds = parser.finish()?;
+    let mut value = serde_json::to_value(&ds.summary)?;
+    let mut text = ds.summary.to_string();
+    if platoons {
+        let found =
+            ngsim::platoon::candidates_by_period(&ds, lane, &ngsim::PlatoonOptions::default());
+        for p in &found {
+            text += &format!(
+                "\n{} period {} lane {}: {} candidate platoon(s)",
+                p.location_name,
+                p.period,
+                p.lane,
+                p.candidates.len()
+            );
+            for (i, c) in p.candidates.iter().enumerate() {
+                let leader = c.chain.first().map_or(0, |l| l.vehicle_id);
+                text += &format!(
+                    "\n  #{} leader {} ({} cars): leader std {:.2} m/s, growth {:.2} m/s, std: {}",
+                    i + 1,
+                    leader,
+                    c.std.len(),
+                    c.leader_std,
+                    c.growth,
+                    short_curve(&c.std)
+                );
+            }
+        }
+        value["platoons"] = serde_json::to_value(&found)?;
+    }
+    Ok((value, text))
+}
+
+fn experiment_platoon(path: &str, time_col: &str, speed_cols: &str, unit: &str) -> Outcome {
+    let bytes = std::fs::read(path).map_err(|e| CliError(format!("{path}: {e}")))?;
+    let unit = ngsim::SpeedUnit::parse(unit)
+        .ok_or_else(|| CliError(format!("--unit {unit}: use m/s, km/h, mph or ft/s")))?;
+    let speed_columns = if speed_cols.contains(',') {
+        ngsim::SpeedColumns::Names(
+            speed_cols
+                .split(',')
+                .map(|s| s.trim().to_string())
+                .collect(),
+        )
+    } else {
+        ngsim::SpeedColumns::Pattern(speed_cols.to_string())
+    };
+    let name = std::path::Path::new(path)
+        .file_name()
+        .map_or(path.to_string(), |n| n.to_string_lossy().into_owned());
+    let p = ngsim::parse_platoon_csv(
+        &bytes,
+        &ngsim::PlatoonCsvOptions {
+            file_name: name,
+            time_column: time_col.to_string(),
+            speed_columns,
+            unit,
+            window: None,
+        },
+    )?;
+    let text = format!(
+        "{} cars ({}), std of speed (m/s): {}",
+        p.curve.cars,
+        p.curve.columns.join(", "),
+        short_curve(&p.curve.std)
+    );
+    Ok((serde_json::to_value(&p.curve)?, text))
 }
