@@ -129,7 +129,7 @@ function safe(f) {
 // Lab state: panels, each {spec, scenario, seed, seeds}; serialised to the URL hash and JSON.
 
 const lab = { panels: [], sharedAxes: true, nextNumber: 1 };
-const timings = { firstPlots: null };
+const timings = { firstPlots: null, lastRunMs: null, lastDrawMs: null };
 let engine;
 
 function defaultScenario() {
@@ -457,11 +457,13 @@ function buildPanel(p) {
 // ------------------------------------------------------------------------------------------
 // Running
 
+/** Re-runs a changed panel: at once when it is idle; after a short pause when it is already
+ *  running, so that a burst of edits (spinner clicks) restarts the engine once, not per click. */
 function changed(p) {
   saveState();
   clearTimeout(p.timer);
   p.pending = true;
-  p.timer = setTimeout(() => runPanel(p), 120);
+  p.timer = setTimeout(() => runPanel(p), engine.isRunning(p) ? 150 : 0);
 }
 
 function setProgress(p, fraction) {
@@ -507,7 +509,10 @@ async function runPanel(p) {
     if (token !== p.runToken) return;
     p.result = result;
     p.el.dataset.runs = String(Number(p.el.dataset.runs) + 1);
+    const d0 = performance.now();
     redrawAll(p);
+    timings.lastRunMs = result.timing?.runMs ?? null;
+    timings.lastDrawMs = performance.now() - d0;
   } catch (e) {
     if (token !== p.runToken || e instanceof CancelledError) return;
     const reason = e.panic ? e.message : `Run failed: ${e.message}`;
@@ -657,9 +662,12 @@ function drawPlot(p, key, ranges) {
 
 function drawPanel(p, ranges) {
   if (!p.result) return;
+  timings.plotMs = {};
   for (const { key } of PLOTS) {
     try {
+      const t0 = performance.now();
       drawPlot(p, key, ranges);
+      timings.plotMs[key] = performance.now() - t0;
     } catch (e) {
       panelMessage(p, `Could not draw the ${key} plot: ${e.message}`);
     }
@@ -925,7 +933,9 @@ function restoreFromHash() {
 }
 
 async function start() {
+  timings.moduleStart = performance.now();
   wasmModule = await compile();
+  timings.compiled = performance.now();
   await glue.default({ module_or_path: wasmModule });
   glue.init();
   MODELS = glue.models();

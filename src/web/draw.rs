@@ -20,6 +20,9 @@ use crate::plot::{
 };
 use js_sys::{Array, Float64Array, Reflect};
 use plotters::prelude::*;
+use plotters_backend::{
+    BackendColor, BackendCoord, BackendStyle, BackendTextStyle, DrawingErrorKind,
+};
 use plotters_canvas::CanvasBackend;
 use serde::Deserialize;
 use wasm_bindgen::prelude::*;
@@ -175,6 +178,157 @@ fn on_canvas(
     Ok(Chart { mapping })
 }
 
+/// The trajectory chart's backend: a [`CanvasBackend`] that collects stroked paths per
+/// (colour, width) and strokes each collection as one canvas path, when anything else is drawn
+/// and at the end. A 95-car run is some 10⁴ short pieces of one speed colour; stroked one by one
+/// (a colour string parsed and a path rasterised each) they took ~130 ms on a 680-px canvas,
+/// batched a few ms. Only the z-order between crossing lines of different colours changes, which
+/// the time–space diagram does not show; everything else keeps its order.
+struct BatchedCanvas {
+    inner: CanvasBackend,
+    ctx: web_sys::CanvasRenderingContext2d,
+    batches: Vec<Batch>,
+}
+
+struct Batch {
+    colour: BackendColor,
+    width: u32,
+    /// Subpaths, each a list of backend points.
+    paths: Vec<Vec<BackendCoord>>,
+}
+
+type CanvasResult = Result<(), DrawingErrorKind<<CanvasBackend as DrawingBackend>::ErrorType>>;
+
+impl BatchedCanvas {
+    fn new(canvas: HtmlCanvasElement) -> Option<Self> {
+        let ctx = canvas.get_context("2d").ok()??.dyn_into().ok()?;
+        Some(BatchedCanvas {
+            inner: CanvasBackend::with_canvas_object(canvas)?,
+            ctx,
+            batches: Vec::new(),
+        })
+    }
+
+    fn flush(&mut self) {
+        for b in self.batches.drain(..) {
+            let (r, g, bl) = b.colour.rgb;
+            self.ctx
+                .set_stroke_style_str(&format!("rgba({r},{g},{bl},{})", b.colour.alpha));
+            self.ctx.set_line_width(b.width as f64);
+            self.ctx.begin_path();
+            for path in &b.paths {
+                let mut pts = path.iter();
+                if let Some(&(x, y)) = pts.next() {
+                    self.ctx.move_to(x as f64, y as f64);
+                    for &(x, y) in pts {
+                        self.ctx.line_to(x as f64, y as f64);
+                    }
+                }
+            }
+            self.ctx.stroke();
+        }
+    }
+}
+
+impl DrawingBackend for BatchedCanvas {
+    type ErrorType = <CanvasBackend as DrawingBackend>::ErrorType;
+
+    fn get_size(&self) -> (u32, u32) {
+        self.inner.get_size()
+    }
+    fn ensure_prepared(&mut self) -> CanvasResult {
+        self.inner.ensure_prepared()
+    }
+    fn present(&mut self) -> CanvasResult {
+        self.flush();
+        self.inner.present()
+    }
+    fn draw_pixel(&mut self, point: BackendCoord, color: BackendColor) -> CanvasResult {
+        self.flush();
+        self.inner.draw_pixel(point, color)
+    }
+    fn draw_line<S: BackendStyle>(
+        &mut self,
+        from: BackendCoord,
+        to: BackendCoord,
+        style: &S,
+    ) -> CanvasResult {
+        self.flush();
+        self.inner.draw_line(from, to, style)
+    }
+    fn draw_rect<S: BackendStyle>(
+        &mut self,
+        upper_left: BackendCoord,
+        bottom_right: BackendCoord,
+        style: &S,
+        fill: bool,
+    ) -> CanvasResult {
+        self.flush();
+        self.inner.draw_rect(upper_left, bottom_right, style, fill)
+    }
+    fn draw_path<S: BackendStyle, I: IntoIterator<Item = BackendCoord>>(
+        &mut self,
+        path: I,
+        style: &S,
+    ) -> CanvasResult {
+        let colour = style.color();
+        if colour.alpha == 0.0 {
+            return Ok(());
+        }
+        let width = style.stroke_width();
+        let path: Vec<BackendCoord> = path.into_iter().collect();
+        match self.batches.iter_mut().find(|b| {
+            b.width == width && b.colour.rgb == colour.rgb && b.colour.alpha == colour.alpha
+        }) {
+            Some(b) => b.paths.push(path),
+            None => self.batches.push(Batch {
+                colour,
+                width,
+                paths: vec![path],
+            }),
+        }
+        Ok(())
+    }
+    fn draw_circle<S: BackendStyle>(
+        &mut self,
+        center: BackendCoord,
+        radius: u32,
+        style: &S,
+        fill: bool,
+    ) -> CanvasResult {
+        self.flush();
+        self.inner.draw_circle(center, radius, style, fill)
+    }
+    fn fill_polygon<S: BackendStyle, I: IntoIterator<Item = BackendCoord>>(
+        &mut self,
+        vert: I,
+        style: &S,
+    ) -> CanvasResult {
+        self.flush();
+        self.inner.fill_polygon(vert, style)
+    }
+    fn draw_text<S: BackendTextStyle>(
+        &mut self,
+        text: &str,
+        style: &S,
+        pos: BackendCoord,
+    ) -> CanvasResult {
+        self.flush();
+        self.inner.draw_text(text, style, pos)
+    }
+    fn estimate_text_size<S: BackendTextStyle>(
+        &self,
+        text: &str,
+        style: &S,
+    ) -> Result<(u32, u32), DrawingErrorKind<Self::ErrorType>> {
+        self.inner.estimate_text_size(text, style)
+    }
+    fn blit_bitmap(&mut self, pos: BackendCoord, size: (u32, u32), src: &[u8]) -> CanvasResult {
+        self.flush();
+        self.inner.blit_bitmap(pos, size, src)
+    }
+}
+
 /// Time–space diagram coloured by speed (Figures 9a–12a). `data`: `{t, x, v, cars}` as the
 /// worker's `trajectories` (row-major `[sample * cars + car]`, metres, m/s). Options: `xRange`
 /// (s), `yRange` (km), `speedRangeKmh`, `carStride`.
@@ -188,7 +342,11 @@ pub fn draw_trajectories(
     let (t, x, v) = (need(&data, "t")?, need(&data, "x")?, need(&data, "v")?);
     let cars = number(&data, "cars").unwrap_or(0.0) as usize;
     let st = style(&o);
-    on_canvas(canvas, |area| {
+    super::init();
+    let backend =
+        BatchedCanvas::new(canvas).ok_or_else(|| input_error("canvas", "no 2D context"))?;
+    let area = backend.into_drawing_area();
+    let mapping = {
         let mut p = TrajectoryPlot::new(plot::Trajectories::Platoon {
             t: &t,
             x: &x,
@@ -201,8 +359,10 @@ pub fn draw_trajectories(
         p.position_range = o.y_range;
         p.speed_range_kmh = o.speed_range_kmh;
         p.position_unit = PositionUnit::Kilometre;
-        plot::draw_trajectories(area, &p, &st)
-    })
+        plot::draw_trajectories(&area, &p, &st).map_err(plot_error)?
+    };
+    area.present().map_err(|e| plot_error(e.into()))?;
+    Ok(Chart { mapping })
 }
 
 /// Std of speed versus car number (Figures 7, 9b–12b). `series`: `[{label, mean, sd?, fit?:

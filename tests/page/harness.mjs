@@ -22,12 +22,12 @@ export const CHROMIUM_ARGS = [
 ];
 
 /** Starts the server and a browser. `lab.open(hash)` gives a fresh page with its records. */
-export async function startLab() {
+export async function startLab({ extraArgs = [] } = {}) {
   const server = await startServer(ROOT, 0);
   const browser = await chromium.launch({
     executablePath: process.env.CHROMIUM || '/usr/bin/chromium',
     headless: true,
-    args: CHROMIUM_ARGS,
+    args: [...CHROMIUM_ARGS, ...extraArgs],
   });
   mkdirSync(ARTIFACTS, { recursive: true });
   const origin = new URL(server.url).origin;

@@ -1,0 +1,102 @@
+// `./lab bench`: the engine benchmark in headless Chromium (same workload and loop as the
+// native `platoon-lab bench`, run in the page's worker), side by side with the native numbers,
+// then page timings and the size of the optimised .wasm.
+//
+//   node bench.mjs NATIVE_BENCH.json [SECONDS_PER_MODEL]
+import { readFileSync, statSync, writeFileSync } from 'node:fs';
+import { gzipSync } from 'node:zlib';
+import { join } from 'node:path';
+import { ARTIFACTS, ROOT, startLab } from './harness.mjs';
+
+const nativeFile = process.argv[2];
+const seconds = Number(process.argv[3] ?? 1);
+const native = nativeFile ? JSON.parse(readFileSync(nativeFile, 'utf8')).results : [];
+const median = (xs) => [...xs].sort((a, b) => a - b)[Math.floor(xs.length / 2)];
+
+const lab = await startLab();
+const report = { engine: [], page: {}, wasm: {} };
+try {
+  // Engine: one worker, the page otherwise idle.
+  {
+    const { page, context } = await lab.open();
+    await page.waitForFunction(() => document.getElementById('status')?.dataset.state === 'ready');
+    await page.evaluate(() => window.platoonLab.idle());
+    const models = native.length ? native.map((r) => r.model) : ['ovm', 'fvdm', 'idm', 'newell', '2d-idm', 'sdam', 'kkw', 'insensitive'];
+    const wasm = await page.evaluate(([m, s]) => window.platoonLab.bench(m, s), [models, seconds]);
+    for (const w of wasm) {
+      const n = native.find((r) => r.model === w.model);
+      report.engine.push({
+        model: w.model,
+        native_per_s: n?.vehicle_updates_per_s ?? null,
+        wasm_per_s: w.vehicle_updates_per_s,
+        wasm_median_per_s: w.median_vehicle_updates_per_s,
+        ratio: n ? w.vehicle_updates_per_s / n.vehicle_updates_per_s : null,
+      });
+    }
+    await context.close();
+  }
+
+  // Page: default plots visible after navigation (5 fresh loads, median).
+  const first = [];
+  for (let i = 0; i < 5; i += 1) {
+    const { page, context } = await lab.open();
+    await page.waitForFunction(() => window.platoonLab?.timings.firstPlots !== null, null, { timeout: 20000 });
+    first.push(await page.evaluate(() => window.platoonLab.timings.firstPlots));
+    await context.close();
+  }
+  report.page.default_plots_ms = { median: median(first), all: first };
+
+  // One panel re-run and redraw after a parameter change; then the paper comparison.
+  {
+    const { page, context } = await lab.open('', { viewport: { width: 1440, height: 900 } });
+    await page.waitForFunction(() => document.getElementById('status')?.dataset.state === 'ready');
+    await page.evaluate(() => window.platoonLab.idle());
+    await page.click('.panel details.settings summary');
+    const rerun = [];
+    for (const p of [0.02, 0.025, 0.015, 0.03, 0.012]) {
+      rerun.push(await page.evaluate((value) => new Promise((resolve) => {
+        const panel = document.querySelector('.panel');
+        const input = panel.querySelector('.field[data-param="p"] input');
+        const draws = panel.dataset.draws;
+        const t0 = performance.now();
+        new MutationObserver((_, obs) => {
+          if (panel.dataset.draws !== draws) {
+            obs.disconnect();
+            resolve(performance.now() - t0);
+          }
+        }).observe(panel, { attributes: true, attributeFilter: ['data-draws'] });
+        input.value = String(value);
+        input.dispatchEvent(new Event('change'));
+      }), p));
+    }
+    report.page.rerun_one_panel_ms = { median: median(rerun), all: rerun, what: '2D-IDM, 95 cars, 1500 s, 5 seeds' };
+    const comparison = [];
+    for (let i = 0; i < 3; i += 1) {
+      const t0 = Date.now();
+      await page.click(i % 2 ? '#figure7' : '#paper');
+      await page.evaluate(() => window.platoonLab.idle());
+      if (i % 2 === 0) comparison.push(Date.now() - t0);
+    }
+    report.page.paper_comparison_20_seeds_ms = { median: median(comparison), all: comparison, what: '2D-IDM, SDAM, KKW, Insensitive: 20 seeds each, run and drawn' };
+    await context.close();
+  }
+
+  const wasmFile = join(ROOT, 'www/pkg/platoon_lab_bg.wasm');
+  const bytes = readFileSync(wasmFile);
+  report.wasm = { bytes: statSync(wasmFile).size, gzip_bytes: gzipSync(bytes, { level: 9 }).length };
+} finally {
+  await lab.close();
+}
+
+const m = (v) => (v === null ? '   –   ' : `${(v / 1e6).toFixed(1).padStart(7)}`);
+console.log('model        native M/s   wasm M/s   wasm/native');
+for (const r of report.engine) {
+  console.log(`${r.model.padEnd(12)} ${m(r.native_per_s)}    ${m(r.wasm_per_s)}    ${r.ratio === null ? '–' : r.ratio.toFixed(2)}`);
+}
+console.log();
+console.log(`default plots visible after navigation: ${report.page.default_plots_ms.median.toFixed(0)} ms (median of 5)`);
+console.log(`one panel re-run + redraw after a parameter change: ${report.page.rerun_one_panel_ms.median.toFixed(0)} ms (median of 5)`);
+console.log(`paper comparison, 4 models x 20 seeds, run + drawn: ${report.page.paper_comparison_20_seeds_ms.median.toFixed(0)} ms`);
+console.log(`optimised .wasm: ${report.wasm.bytes} bytes, ${report.wasm.gzip_bytes} bytes gzipped`);
+writeFileSync(join(ARTIFACTS, 'bench.json'), `${JSON.stringify(report, null, 2)}\n`);
+console.log(`(written to artifacts/bench.json)`);
