@@ -217,7 +217,10 @@ test('a URL with lab state restores its panels and parameters; a saved JSON file
   await ready(fresh);
   assert.deepEqual((await fresh.evaluate(() => window.platoonLab.panels())).map((p) => p.model), ['sdam', 'idm']);
   await fresh.setInputFiles('#import-state', { name: 'broken.json', mimeType: 'application/json', buffer: Buffer.from('{"panels": 3') });
-  assert.match(await fresh.locator('#messages').innerText(), /broken\.json: not JSON/);
+  const broken = fresh.locator('#messages .message', { hasText: 'broken.json' });
+  await broken.waitFor();
+  assert.match(await broken.innerText(), /broken\.json: not JSON/);
+  assert.equal((await fresh.evaluate(() => window.platoonLab.panels())).length, 2, 'a bad file changes nothing');
   assert.deepEqual(errors, []);
   await context.close();
   await c2.close();
