@@ -5,6 +5,7 @@
 // simulations. Nothing is fetched from another origin; the lab's state lives in the URL hash.
 import * as glue from './pkg/platoon_lab.js';
 import { CancelledError, Engine } from './engine.js';
+import { initNgsim } from './ngsim.js';
 
 const KMH = 3.6;
 const LABEL = {
@@ -386,8 +387,8 @@ function buildScenarioForm(p) {
     h('span', { class: 'name', title: 'Cars (1-based) recorded at every step for the speed–spacing and speed–time plots' }, 'traced cars'),
     traced, h('span', { class: 'unit' }, ''), h('small', { class: 'field-error', role: 'alert', hidden: true })));
 
-  const kinds = { none: 'none', 'ornstein-uhlenbeck': 'OU noise', pulse: 'pulse' };
   const pert = s.perturbation ?? { kind: 'none' };
+  const kinds = { none: 'none', 'ornstein-uhlenbeck': 'OU noise', pulse: 'pulse', ...(pert.kind === 'replay' ? { replay: 'measured leader' } : {}) };
   const select = h('select', { 'aria-label': 'leader perturbation' },
     Object.entries(kinds).map(([k, label]) => h('option', { value: k, selected: pert.kind === k }, label)));
   select.addEventListener('change', () => {
@@ -490,7 +491,7 @@ async function runPanel(p) {
   p.pending = false;
   const token = ++p.runToken;
   engine.cancel(p); // whatever this panel was running is obsolete
-  const config = panelConfig(p);
+  const config = { ...panelConfig(p), ...(fieldReference ? { reference: fieldReference.std } : {}) };
   try {
     safe((w) => w.checkPanel(config));
   } catch (e) {
@@ -638,7 +639,7 @@ function drawPlot(p, key, ranges) {
       ...opts, title: `${name}: trajectories (seed ${r.summary.seeds[0]})`, carStride: Math.max(1, Math.ceil(n / 100)),
     }));
   } else if (key === 'std') {
-    chart = safe((w) => w.drawStd(canvas, [stdSeries(p)], { ...opts, title: `${name}: std of speed` }));
+    chart = safe((w) => w.drawStd(canvas, [stdSeries(p)], { ...opts, ...referenceOpts(), title: `${name}: std of speed` }));
   } else if (key === 'ss') {
     const series = r.traces.map((tr, i) => ({ label: `car ${tr.car}`, spacing: tr.spacing, v: tr.v, colour: i }));
     const usable = series.filter((s) => s.spacing.every(Number.isFinite));
@@ -754,7 +755,7 @@ function drawOverlay(ranges) {
   const series = done.map((p) => ({ ...stdSeries(p), label: panelName(p), sd: undefined, fit: undefined }));
   try {
     const chart = safe((w) => w.drawStd(canvas, series, {
-      scale, markers: false, ...(ranges.std ?? {}), title: 'Std of speed: every panel',
+      scale, markers: false, ...(ranges.std ?? {}), ...referenceOpts(), title: 'Std of speed: every panel',
     }));
     overlayChart?.free();
     overlayChart = chart;
@@ -784,6 +785,48 @@ function updateTable() {
       h('td', {}, String(s.collisions.reduce((a, b) => a + b, 0))));
   });
   body.replaceChildren(...rows);
+}
+
+// ------------------------------------------------------------------------------------------
+// The field reference (the paper's fit unless www/ngsim.js sets the user's merged data) and the
+// measured-leader replay: the NGSIM section's hooks into the panels.
+
+let fieldReference = null;
+
+/** Makes `ref` ({std: m/s per car, car 1 first; curve: {a, x0, y0}; label}) the field
+ *  reference of Table 1 and the std plots, or the paper's fit again with `null`; re-runs the
+ *  panels. */
+function setFieldReference(ref) {
+  fieldReference = ref ? { std: Array.from(ref.std), curve: ref.curve, label: ref.label } : null;
+  $('#table1').closest('.table-box').querySelector('h3').textContent =
+    `Table 1: error tests against the field reference (${fieldReference ? fieldReference.label : 'paper fit'})`;
+  for (const p of lab.panels) runPanel(p);
+}
+
+function referenceOpts() {
+  if (!fieldReference) return {};
+  const { a, x0, y0 } = fieldReference.curve;
+  return { referenceCurve: [a, x0, y0], referenceLabel: fieldReference.label };
+}
+
+/** Drives panel `number`'s leader with a measured speed series (m/s every `dt` s) from the
+ *  start of its std window; the window is stretched to cover the series plus 1.5 s per car for
+ *  the disturbance to reach the last car. Returns the panel; throws when the core refuses. */
+function replayLeader(number, { dt, speeds }) {
+  const p = lab.panels.find((q) => q.number === number);
+  if (!p) throw new Error(`there is no panel #${number}`);
+  const next = structuredClone(panelConfig(p));
+  const sc = next.scenario;
+  const start = sc.window[0];
+  const end = start + speeds.length * dt + 1.5 * sc.n_vehicles;
+  sc.perturbation = { kind: 'replay', dt, speeds: Array.from(speeds), start };
+  sc.window = [start, end];
+  sc.duration = Math.max(sc.duration, end);
+  safe((w) => w.checkPanel(next));
+  p.scenario = sc;
+  buildScenarioForm(p);
+  changed(p);
+  return p;
 }
 
 // ------------------------------------------------------------------------------------------
@@ -942,6 +985,13 @@ async function start() {
   const size = Math.max(1, Math.min(4, navigator.hardwareConcurrency || 2));
   engine = new Engine(wasmModule, size, { onCrash: (text) => message(`${text}; the engine was restarted.`) });
   wireControls();
+  initNgsim({
+    module: wasmModule,
+    draw: safe,
+    panels: () => lab.panels.map((p) => ({ number: p.number, name: panelName(p) })),
+    setFieldReference,
+    replayLeader,
+  });
   if (!restoreFromHash()) addPanel({ spec: glue.preset('2d-idm') });
   updateStatus();
 }

@@ -9,6 +9,7 @@
 // Messages out: {type: 'ready'} | {type: 'progress', id, fraction} | {type: 'result', id, result}
 //               | {type: 'bench', id, results} | {type: 'error', id, error: {message, parameter, panic}}
 import init, { PanelRun, benchRun, crashTest, init as installPanicHook } from './pkg/platoon_lab.js';
+import { ngsimMessage } from './ngsim-worker.js'; // every ngsim-* message (www/ngsim.js)
 
 const SLICE_MS = 40;
 let ready = null;
@@ -113,6 +114,7 @@ self.onmessage = async (event) => {
     if (msg.type === 'run') run(msg);
     else if (msg.type === 'bench') bench(msg);
     else if (msg.type === 'crash-test') crashTest(msg.message ?? 'requested');
+    else if (msg.type.startsWith('ngsim-')) await ngsimMessage(msg);
     else throw new Error(`unknown message type ${msg.type}`);
   } catch (e) {
     self.postMessage({ type: 'error', id: msg.id, error: describe(e) });

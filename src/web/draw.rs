@@ -90,6 +90,8 @@ struct Opts {
     /// Std plot: the field reference (`"paper"`, default; `"none"`).
     reference: Option<String>,
     reference_label: Option<String>,
+    /// Std plot: the user's field reference curve `[a, x0, y0]` instead of the paper's fit.
+    reference_curve: Option<(f64, f64, f64)>,
 }
 
 fn opts(v: JsValue) -> Result<Opts, JsValue> {
@@ -164,8 +166,8 @@ fn plot_error(e: PlotError) -> JsValue {
     err.into()
 }
 
-/// Runs a chart function on the canvas and wraps its mapping.
-fn on_canvas(
+/// Runs a chart function on the canvas and wraps its mapping (also used by `web::ngsim`).
+pub(crate) fn on_canvas(
     canvas: HtmlCanvasElement,
     draw: impl FnOnce(&Area) -> Result<ChartMapping, PlotError>,
 ) -> Result<Chart, JsValue> {
@@ -367,7 +369,8 @@ pub fn draw_trajectories(
 
 /// Std of speed versus car number (Figures 7, 9b–12b). `series`: `[{label, mean, sd?, fit?:
 /// {a, x0, y0}, colour?}]` (m/s, car 1 first). Options: `xRange` (car), `yRange` (m/s),
-/// `markers`, `reference` (`"paper"` or `"none"`), `referenceLabel`.
+/// `markers`, `reference` (`"paper"` or `"none"`), `referenceLabel`, `referenceCurve`
+/// (`[a, x0, y0]`: the user's field reference instead of the paper's fit).
 #[wasm_bindgen(js_name = drawStd)]
 pub fn draw_std(
     canvas: HtmlCanvasElement,
@@ -423,7 +426,9 @@ pub fn draw_std(
             Some("none") => StdReference::None,
             _ => StdReference::Curve {
                 label: &label,
-                curve: PAPER_FIT,
+                curve: o
+                    .reference_curve
+                    .map_or(PAPER_FIT, |(a, x0, y0)| ExpCurve { a, x0, y0 }),
             },
         };
         plot::draw_std_curves(area, &p, &st)
