@@ -142,6 +142,11 @@ fn stability_reports_hinf() {
         assert!(v[key].as_f64().is_some(), "{key} missing: {v}");
     }
     assert!(v["hinf"].as_f64().unwrap() > 1.0);
+    // |H(jω)| on the grid: [ω, |H|] pairs, none above ‖H‖∞.
+    let grid = v["grid"].as_array().unwrap();
+    assert!(grid.len() >= 100);
+    let hinf = v["hinf"].as_f64().unwrap();
+    assert!(grid.iter().all(|p| p[1].as_f64().unwrap() <= hinf + 1e-12));
     // Closed-form IDM gap at 38 km/h: (1.5 + 1.5·v)/√(1 − (v/33.33)⁴).
     let v0: f64 = 38.0 / 3.6;
     let gap = (1.5 + 1.5 * v0) / (1.0 - (v0 / (120.0 / 3.6)).powi(4)).sqrt();

@@ -554,6 +554,7 @@ fn stability(model: &str, v0_kmh: f64, set: &[String]) -> Outcome {
         "omega": s.omega,
         "string_stable": s.string_stable,
         "amplitude_ratio_94_cars": s.amplitude_ratio(94.0),
+        "grid": s.grid,
     });
     let text = format!(
         "{} at v0 = {:.2} km/h ({:.4} m/s)\nequilibrium spacing {:.4} m, gap {:.4} m\nf^d = {:.6} 1/s², f^v = {:.6} 1/s, f^v+1 = {:.6} 1/s\n‖H‖∞ = {:.6} at ω = {:.5} rad/s: {}; predicted amplitude ratio over 94 followers {:.4e}",
