@@ -69,8 +69,8 @@ async function load({ id, file, fileId, options }) {
     // Let a cancel sent during the last chunk arrive before the (long) finish.
     await new Promise((resolve) => { setTimeout(resolve, 0); });
     if (cancelled.has(id)) throw new Cancelled();
+    finished = true; // finish() takes the loader, whether it succeeds or throws
     const dataset = loader.finish();
-    finished = true;
     const summary = dataset.summary();
     const keptLanes = {};
     summary.periods.forEach((_, p) => {

@@ -43,7 +43,11 @@ function fmt(v, digits = 3) {
 }
 
 const int = (n) => Number(n).toLocaleString('en-US');
-const mb = (bytes) => `${fmt(bytes / MB, bytes >= 100 * MB ? 4 : 3)} MB`;
+function mb(bytes) {
+  if (bytes < 1e3) return `${bytes} bytes`;
+  if (bytes < MB) return `${fmt(bytes / 1e3, 3)} kB`;
+  return `${fmt(bytes / MB, bytes >= 100 * MB ? 4 : 3)} MB`;
+}
 function duration(s) {
   if (s < 120) return `${fmt(s, 3)} s`;
   if (s < 7200) return `${fmt(s / 60, 3)} min`;
@@ -201,6 +205,7 @@ const st = {
   sample: null, // {file, url, info}
   experiment: null, // {file, columns}
   busy: 0,
+  timings: {},
 };
 
 const activeFile = () => st.files.find((f) => f.id === st.active) ?? null;
@@ -425,7 +430,7 @@ function renderSummary() {
     ['rows', int(s.rows)], ['vehicles', int(s.vehicles)], ['locations', String(s.locations.length)],
     ['periods', String(s.periods.length)], ['lanes', s.lanes.join(', ')], ['time span', duration(s.time_span_s)],
   ];
-  const dl = h('dl', { class: 'facts-list' }, facts.map(([k, v]) => [h('dt', {}, k), h('dd', { dataset: { key: k } }, v)]));
+  const dl = h('dl', { class: 'facts-list' }, facts.map(([k, v]) => h('div', {}, h('dt', {}, k), h('dd', { dataset: { key: k } }, v))));
   const locs = table(['location', 'rows', 'vehicles', 'lanes', 'periods', ['recorded', 'sum of the periods\' durations'], ['clock', 'epoch ms from Global_Time, or 100 ms · Frame_ID']],
     s.locations.map((l) => [l.name, int(l.rows), int(l.vehicles), l.lanes.join(', '), String(l.periods), duration(l.time_span_s), l.clock === 'frame' ? 'Frame_ID' : 'Global_Time']), 'ngsim-locations');
   const periods = table(['period', 'start', 'duration', 'rows', 'vehicles'],
@@ -539,11 +544,13 @@ function drawLane() {
   const canvas = $('.lane-canvas', st.el);
   const scale = sizeCanvas(canvas);
   try {
+    const t0 = performance.now();
     const chart = draw((w) => w.drawLaneDiagram(canvas, v.data, {
       scale,
       title: `${f.name}: ${periodLabel(f.kept.summary, v.period)}, lane ${v.lane}`,
       flaggedLabel: 'lane changers, short stays',
     }));
+    st.timings.laneDrawMs = performance.now() - t0;
     st.charts.lane?.free();
     st.charts.lane = chart;
     canvas.dataset.draws = String(Number(canvas.dataset.draws ?? 0) + 1);
@@ -608,7 +615,7 @@ async function addPlatoon(f, how) {
     platoon: { leader: p.chain[0].vehicle_id, excluded, growth: p.growth, leaderStd: p.leader_std, jam: p.downstream_jam_at },
     leaderTrace: p.leaderTrace,
   });
-  showNote(`Added the platoon led by vehicle ${p.chain[0].vehicle_id}: ${p.std.length} cars${excluded ? `, ${excluded} lane changers or short stays left out` : ''}${p.downstream_jam_at !== null ? `; cut at chain position ${p.downstream_jam_at} (a jam from downstream)` : ''}.`);
+  showNote(`Added the platoon led by vehicle ${p.chain[0].vehicle_id}: ${p.std.length} cars${excluded ? `, ${excluded} ${excluded > 1 ? 'lane changers or short stays' : 'lane changer or short stay'} left out` : ''}${p.downstream_jam_at !== null ? `; cut at chain position ${p.downstream_jam_at} (a jam from downstream)` : ''}.`);
 }
 
 // ------------------------------------------------------------------------------------------
@@ -1005,6 +1012,8 @@ const testApi = {
   files: () => st.files.map((f) => ({ id: f.id, name: f.name, summary: f.summary, kept: f.kept?.summary ?? null, view: f.view ? { period: f.view.period, lane: f.view.lane, vehicles: f.view.vehicles.length, samples: f.view.data.t.length, candidates: f.view.candidates.length } : null })),
   curves: () => st.curves.map((c) => ({ label: c.label, kind: c.kind, std: Array.from(c.std), shift: c.shift, fixed: c.fixed, include: c.include })),
   collapse: () => st.collapse,
+  sampleFile: () => st.sample?.file ?? null,
+  timings: () => ({ ...st.timings }),
   addCandidate: (i) => {
     const f = activeFile();
     return busy(() => addPlatoon(f, { leader: f.view.candidates[i].chain[0].lane_vehicle }));
