@@ -129,7 +129,8 @@ function safe(f) {
 // ------------------------------------------------------------------------------------------
 // Lab state: panels, each {spec, scenario, seed, seeds}; serialised to the URL hash and JSON.
 
-const lab = { panels: [], sharedAxes: true, nextNumber: 1 };
+// `reference`: null for the paper's fit, or {label, std: [m/s of car 1, 2, …]} loaded by the user.
+const lab = { panels: [], sharedAxes: true, nextNumber: 1, reference: null };
 const timings = { firstPlots: null, lastRunMs: null, lastDrawMs: null };
 let engine;
 
@@ -154,6 +155,13 @@ function defaultTraceCars(n) {
 }
 
 function panelConfig(p) {
+  const config = { spec: p.spec, scenario: p.scenario, seed: p.seed, seeds: p.seeds };
+  if (lab.reference) config.reference = lab.reference.std;
+  return config;
+}
+
+/** The panel's own settings, as saved (the reference belongs to the lab). */
+function panelState(p) {
   return { spec: p.spec, scenario: p.scenario, seed: p.seed, seeds: p.seeds };
 }
 
@@ -161,7 +169,8 @@ function labState() {
   return {
     version: 1,
     sharedAxes: lab.sharedAxes,
-    panels: lab.panels.map(panelConfig),
+    reference: lab.reference,
+    panels: lab.panels.map(panelState),
   };
 }
 
@@ -257,7 +266,8 @@ function panelMessage(p, text) {
 
 /** A labelled number input whose refusals are shown in place. `param` names what the core
  *  calls it (a model parameter, `scenario.window`, `seeds`), so errors find their input. */
-function numberField({ label, unit, value, param, min, max, step = 'any', title, onchange }) {
+function numberField({ label, unit, value, param, min, max, step = 'any', title, onchange, showRange = false }) {
+  const range = showRange && min !== undefined && max !== undefined ? `${fmt(min, 4)} – ${fmt(max, 4)}` : null;
   const input = h('input', {
     type: 'number',
     value: String(value),
@@ -271,7 +281,7 @@ function numberField({ label, unit, value, param, min, max, step = 'any', title,
   const err = h('small', { class: 'field-error', role: 'alert', hidden: true });
   const row = h('label', { class: 'field', dataset: { param } },
     h('span', { class: 'name', title }, label), input,
-    h('span', { class: 'unit' }, unit ?? ''), err);
+    h('span', { class: 'unit', title: range ?? '' }, unit ?? '', range ? h('small', { class: 'range' }, range) : null), err);
   input.addEventListener('change', () => {
     const v = input.value.trim() === '' ? NaN : Number(input.value);
     onchange(v, input);
@@ -318,6 +328,7 @@ function buildParamForm(p) {
       min: pi.min,
       max: pi.max,
       step: pi.integer ? 1 : 'any',
+      showRange: true,
       title: `${pi.doc} (${pi.min} to ${pi.max} ${pi.unit}${pi.integer ? ', whole number' : ''})`,
       onchange: (v) => {
         if (Number.isNaN(v)) return fieldError(p, pi.name, `${pi.name}: enter a number (${pi.min} to ${pi.max} ${pi.unit})`);
@@ -491,7 +502,7 @@ async function runPanel(p) {
   p.pending = false;
   const token = ++p.runToken;
   engine.cancel(p); // whatever this panel was running is obsolete
-  const config = { ...panelConfig(p), ...(fieldReference ? { reference: fieldReference.std } : {}) };
+  const config = panelConfig(p);
   try {
     safe((w) => w.checkPanel(config));
   } catch (e) {
@@ -601,6 +612,16 @@ function sizeCanvas(canvas) {
   if (canvas.width !== w) canvas.width = w;
   if (canvas.height !== hgt) canvas.height = hgt;
   return dpr;
+}
+
+/** drawStd options for the field reference: its fitted curve when it has one, else its
+ *  points; nothing for the paper's fit (the default). */
+function referenceOpts() {
+  const ref = lab.reference;
+  if (!ref) return {};
+  const label = `field: ${ref.label}`;
+  if (ref.curve) return { referenceCurve: [ref.curve.a, ref.curve.x0, ref.curve.y0], referenceLabel: label };
+  return { referenceStd: ref.std, referenceLabel: label };
 }
 
 function stdSeries(p) {
@@ -791,22 +812,19 @@ function updateTable() {
 // The field reference (the paper's fit unless www/ngsim.js sets the user's merged data) and the
 // measured-leader replay: the NGSIM section's hooks into the panels.
 
-let fieldReference = null;
-
-/** Makes `ref` ({std: m/s per car, car 1 first; curve: {a, x0, y0}; label}) the field
+/** Makes `ref` ({std: m/s per car, car 1 first; curve?: {a, x0, y0}; label}) the field
  *  reference of Table 1 and the std plots, or the paper's fit again with `null`; re-runs the
- *  panels. */
+ *  panels. The NGSIM section's merged data come in here, a loaded CSV through loadReference. */
 function setFieldReference(ref) {
-  fieldReference = ref ? { std: Array.from(ref.std), curve: ref.curve, label: ref.label } : null;
-  $('#table1').closest('.table-box').querySelector('h3').textContent =
-    `Table 1: error tests against the field reference (${fieldReference ? fieldReference.label : 'paper fit'})`;
+  try {
+    lab.reference = ref ? checkReference(ref.label, Array.from(ref.std), ref.curve) : null;
+  } catch (e) {
+    message(`The field reference was not used: ${e.message}`);
+    return;
+  }
+  showReference();
+  saveState();
   for (const p of lab.panels) runPanel(p);
-}
-
-function referenceOpts() {
-  if (!fieldReference) return {};
-  const { a, x0, y0 } = fieldReference.curve;
-  return { referenceCurve: [a, x0, y0], referenceLabel: fieldReference.label };
 }
 
 /** Drives panel `number`'s leader with a measured speed series (m/s every `dt` s) from the
@@ -904,7 +922,74 @@ async function importState(file) {
 function applyState(state) {
   lab.sharedAxes = state.sharedAxes !== false;
   $('#shared-axes').checked = lab.sharedAxes;
+  lab.reference = null;
+  if (state.reference) {
+    try {
+      lab.reference = checkReference(state.reference.label, state.reference.std, state.reference.curve);
+    } catch (e) {
+      message(`The saved field reference was not used: ${e.message}`);
+    }
+  }
+  showReference();
   replacePanels(state.panels);
+}
+
+/** {label, std, curve?} if `std` is a usable field curve (≥ 2 cars, finite, ≥ 0 m/s) and
+ *  `curve` (optional) a finite fit {a, x0, y0}, else throws. */
+function checkReference(label, std, curve) {
+  if (!Array.isArray(std) || std.length < 2) throw new Error('a field std curve needs at least 2 cars');
+  std.forEach((v, i) => {
+    if (!(typeof v === 'number' && Number.isFinite(v) && v >= 0)) throw new Error(`car ${i + 1}: ${v} is not a std of speed in m/s (finite, ≥ 0)`);
+  });
+  const ref = { label: String(label || 'field data').slice(0, 60), std };
+  if (curve) {
+    const { a, x0, y0 } = curve;
+    if (![a, x0, y0].every(Number.isFinite) || x0 === 0) throw new Error('the field curve needs finite a, x0 ≠ 0, y0');
+    ref.curve = { a, x0, y0 };
+  }
+  return ref;
+}
+
+/** Reads a field std curve from CSV text: `car,std` rows (cars 1, 2, 3, … in order; a header
+ *  and extra columns are allowed, e.g. this page's own std export), or one std per line. */
+function parseReferenceCsv(text) {
+  const std = [];
+  const lines = text.split(/\r?\n/);
+  lines.forEach((line, i) => {
+    const cells = line.split(/[,;\t ]+/).filter(Boolean);
+    if (cells.length === 0) return;
+    const nums = cells.map(Number);
+    if (nums.some((v) => Number.isNaN(v))) {
+      if (std.length === 0) return; // a header
+      throw new Error(`line ${i + 1}: "${line.slice(0, 40)}" is not numbers`);
+    }
+    if (nums.length >= 2) {
+      if (nums[0] !== std.length + 1) throw new Error(`line ${i + 1}: car ${nums[0]}, expected car ${std.length + 1} (cars must run 1, 2, 3, … in order)`);
+      std.push(nums[1]);
+    } else {
+      std.push(nums[0]);
+    }
+  });
+  return std;
+}
+
+async function loadReference(file) {
+  try {
+    const std = parseReferenceCsv(await file.text());
+    lab.reference = checkReference(file.name.replace(/\.[^.]*$/, ''), std);
+  } catch (e) {
+    message(`${file.name}: ${e.message}`);
+    return;
+  }
+  showReference();
+  saveState();
+  for (const p of lab.panels) runPanel(p);
+}
+
+function showReference() {
+  $('#reference-name').textContent = lab.reference ? `${lab.reference.label} (${lab.reference.std.length} cars)` : 'paper fit';
+  $('#reference-reset').hidden = !lab.reference;
+  $('#table1-reference').textContent = lab.reference ? `field data "${lab.reference.label}"` : 'the paper fit';
 }
 
 // ------------------------------------------------------------------------------------------
@@ -941,6 +1026,17 @@ function wireControls() {
     const f = e.target.files?.[0];
     if (f) importState(f);
     e.target.value = '';
+  });
+  $('#reference-file').addEventListener('change', (e) => {
+    const f = e.target.files?.[0];
+    if (f) loadReference(f);
+    e.target.value = '';
+  });
+  $('#reference-reset').addEventListener('click', () => {
+    lab.reference = null;
+    showReference();
+    saveState();
+    for (const p of lab.panels) runPanel(p);
   });
   $('#shared-axes').addEventListener('change', (e) => {
     lab.sharedAxes = e.target.checked;

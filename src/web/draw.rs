@@ -369,14 +369,16 @@ pub fn draw_trajectories(
 
 /// Std of speed versus car number (Figures 7, 9b–12b). `series`: `[{label, mean, sd?, fit?:
 /// {a, x0, y0}, colour?}]` (m/s, car 1 first). Options: `xRange` (car), `yRange` (m/s),
-/// `markers`, `reference` (`"paper"` or `"none"`), `referenceLabel`, `referenceCurve`
-/// (`[a, x0, y0]`: the user's field reference instead of the paper's fit).
+/// `markers`, `reference` (`"paper"` or `"none"`), `referenceLabel`, and the user's field
+/// reference instead of the paper's fit: `referenceCurve` (`[a, x0, y0]`, drawn as a curve) or
+/// else `referenceStd` (measured std per car from car 1, m/s, drawn as points).
 #[wasm_bindgen(js_name = drawStd)]
 pub fn draw_std(
     canvas: HtmlCanvasElement,
     series: JsValue,
     options: JsValue,
 ) -> Result<Chart, JsValue> {
+    let reference_std = floats(&options, "referenceStd")?;
     let o = opts(options)?;
     let st = style(&o);
     struct Owned {
@@ -401,10 +403,14 @@ pub fn draw_std(
             colour: colour(&s, &st),
         });
     }
-    let label = o
-        .reference_label
-        .clone()
-        .unwrap_or_else(|| "field (paper fit)".into());
+    let label = o.reference_label.clone().unwrap_or_else(|| {
+        if reference_std.is_some() {
+            "field data"
+        } else {
+            "field (paper fit)"
+        }
+        .into()
+    });
     on_canvas(canvas, |area| {
         let series: Vec<StdSeries> = owned
             .iter()
@@ -422,8 +428,13 @@ pub fn draw_std(
         p.x_range = o.x_range;
         p.y_range = o.y_range;
         p.markers = o.markers.unwrap_or(true);
-        p.reference = match o.reference.as_deref() {
-            Some("none") => StdReference::None,
+        p.reference = match (o.reference.as_deref(), reference_std.as_deref()) {
+            (Some("none"), _) => StdReference::None,
+            (_, Some(std)) if o.reference_curve.is_none() => StdReference::Points {
+                label: &label,
+                cars: None,
+                std,
+            },
             _ => StdReference::Curve {
                 label: &label,
                 curve: o

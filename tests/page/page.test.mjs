@@ -321,3 +321,37 @@ test('once loaded the page works offline', async () => {
   assert.deepEqual(foreign, []);
   await context.close();
 });
+
+test('a loaded field reference replaces the paper fit in the plots and in Table 1', async () => {
+  const { page, context, errors } = await lab.open();
+  await ready(page);
+  const before = (await page.evaluate(() => window.platoonLab.panels()))[0].summary.score.rmse.mean;
+  const plot = await ink(page, `${panel(1)} canvas[data-plot="std"]`);
+  // A field curve of 95 cars: half the paper's fit.
+  const rows = ['car,std_m_s'];
+  for (let k = 1; k <= 95; k += 1) rows.push(`${k},${0.5 * (-10.4 * Math.exp(-k / 94.29) + 10.56)}`);
+  await page.setInputFiles('#reference-file', { name: 'half-fit.csv', mimeType: 'text/csv', buffer: Buffer.from(rows.join('\n')) });
+  await page.waitForFunction(() => document.getElementById('reference-name').textContent.includes('half-fit'));
+  await ready(page);
+  const s = (await page.evaluate(() => window.platoonLab.panels()))[0].summary;
+  assert.notEqual(s.score.rmse.mean, before);
+  assert.match(await page.locator('#table1-reference').innerText(), /half-fit/);
+  assert.notEqual((await ink(page, `${panel(1)} canvas[data-plot="std"]`)).hash, plot.hash);
+  const csv = await page.evaluate(() => window.platoonLab.curvesCsv(0));
+  const car50 = csv.split('\n')[50].split(',').map(Number);
+  assert.ok(Math.abs(car50[3] - 0.5 * (-10.4 * Math.exp(-50 / 94.29) + 10.56)) < 1e-12);
+  // It is part of the saved state.
+  assert.equal((await page.evaluate(() => window.platoonLab.state())).reference.std.length, 95);
+  // A bad file is refused with the line, and changes nothing.
+  await page.setInputFiles('#reference-file', { name: 'bad.csv', mimeType: 'text/csv', buffer: Buffer.from('car,std\n1,0\n3,1.2\n') });
+  const msg = page.locator('#messages .message', { hasText: 'bad.csv' });
+  await msg.waitFor();
+  assert.match(await msg.innerText(), /line 3: car 3, expected car 2/);
+  assert.match(await page.locator('#reference-name').innerText(), /half-fit/);
+  await page.screenshot({ path: screenshotPath('field-reference'), fullPage: true });
+  await page.click('#reference-reset');
+  await ready(page);
+  assert.equal((await page.evaluate(() => window.platoonLab.panels()))[0].summary.score.rmse.mean, before);
+  assert.deepEqual(errors, []);
+  await context.close();
+});
