@@ -403,6 +403,13 @@ mod browser {
             let want = platoon_lab::plot::speed_colour((bin + 0.5) / 48.0);
             let d = nearest(&px, 600, at, 2, (want.0, want.1, want.2));
             assert!(d < 60.0, "car {k}: colour distance {d}");
+            // The hover read-out finds this car, its sample at t = 60 s and its speed.
+            let hit = chart
+                .nearest_vehicle(60.2, (speed * 60.0 - 100.0 * k as f64) / 1000.0 + 0.001)
+                .unwrap();
+            assert_eq!(get(&hit, "vehicle").as_f64(), Some(k as f64));
+            assert_eq!(get(&hit, "t").as_f64(), Some(60.0));
+            assert_eq!(get(&hit, "v").as_f64(), Some(speed));
         }
     }
 

@@ -370,8 +370,20 @@ function buildScenarioForm(p) {
   const s = p.scenario;
   const num = (label, unit, value, param, set, extra = {}) =>
     numberField({ label, unit, value, param, ...extra, onchange: (v) => scenarioChange(p, param, (c) => set(c, v)) });
+  const seedRow = num('seed', '', p.seed, 'seed', (c, v) => { c.seed = v; }, { step: 1, min: 0, title: 'First seed; the seeds are seed, seed+1, …' });
+  $('.unit', seedRow).append(h('button', {
+    class: 'random-seed',
+    type: 'button',
+    title: 'A random seed (from crypto.getRandomValues)',
+    onclick: (e) => {
+      e.preventDefault();
+      const seed = crypto.getRandomValues(new Uint32Array(1))[0];
+      scenarioChange(p, 'seed', (c) => { c.seed = seed; });
+      $('input', seedRow).value = String(p.seed);
+    },
+  }, 'random'));
   box.append(
-    num('seed', '', p.seed, 'seed', (c, v) => { c.seed = v; }, { step: 1, min: 0, title: 'First seed; the seeds are seed, seed+1, …' }),
+    seedRow,
     num('seeds', '', p.seeds, 'seeds', (c, v) => { c.seeds = v; }, { step: 1, min: 1, max: 1000, title: 'Number of seeds (runs) averaged' }),
     num('cars N', '', s.n_vehicles, 'scenario.n_vehicles', (c, v) => {
       c.scenario.n_vehicles = v;
@@ -753,6 +765,9 @@ function hover(p, key, canvas, readout, e) {
     }
     const ref = (key === 'overlay' ? lab.panels.find((q) => q.result) : p)?.result.std.reference[car - 1];
     text = `car ${car}: ${parts.join(', ')} m/s${ref !== undefined ? ` (field ${fmt(ref)})` : ''}`;
+  } else if (key === 'traj') {
+    const hit = chart.nearestVehicle(x, y);
+    if (hit) text = `car ${hit.vehicle + 1} at ${fmt(hit.t, 4)} s: x ${fmt(hit.x / 1000, 4)} km, ${fmt(hit.v * KMH, 3)} km/h`;
   } else if (key === 'gain') {
     const { omega, gain } = p.result.gain;
     let best = 0;

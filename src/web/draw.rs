@@ -32,6 +32,16 @@ use web_sys::HtmlCanvasElement;
 #[wasm_bindgen]
 pub struct Chart {
     mapping: ChartMapping,
+    /// The trajectory chart keeps its data for [`Chart::nearest_vehicle`].
+    traj: Option<OwnedTrajectories>,
+}
+
+struct OwnedTrajectories {
+    t: Vec<f64>,
+    x: Vec<f64>,
+    v: Vec<f64>,
+    cars: usize,
+    car_stride: usize,
 }
 
 #[wasm_bindgen]
@@ -43,6 +53,28 @@ impl Chart {
             .mapping
             .to_data((px.round() as i32, py.round() as i32))?;
         Some(vec![x, y])
+    }
+
+    /// Trajectory chart: the drawn car nearest to position `position` (km) at time `t` (s),
+    /// `{vehicle, t, x, v}` (vehicle 0 = car 1, the leader; x in m, v in m/s) with its sample
+    /// nearest in time; `undefined` for other charts.
+    #[wasm_bindgen(js_name = nearestVehicle)]
+    pub fn nearest_vehicle(&self, t: f64, position: f64) -> Result<JsValue, JsValue> {
+        let Some(d) = &self.traj else {
+            return Ok(JsValue::UNDEFINED);
+        };
+        let mut p = TrajectoryPlot::new(plot::Trajectories::Platoon {
+            t: &d.t,
+            x: &d.x,
+            v: &d.v,
+            cars: d.cars,
+        });
+        p.car_stride = d.car_stride;
+        p.position_unit = PositionUnit::Kilometre;
+        match p.nearest_vehicle(t, position) {
+            Some(hit) => super::to_js(&hit),
+            None => Ok(JsValue::UNDEFINED),
+        }
     }
 
     /// Canvas pixel `[px, py]` of data point (x, y).
@@ -177,7 +209,10 @@ pub(crate) fn on_canvas(
     let area = backend.into_drawing_area();
     let mapping = draw(&area).map_err(plot_error)?;
     area.present().map_err(|e| plot_error(e.into()))?;
-    Ok(Chart { mapping })
+    Ok(Chart {
+        mapping,
+        traj: None,
+    })
 }
 
 /// The trajectory chart's backend: a [`CanvasBackend`] that collects stroked paths per
@@ -343,6 +378,7 @@ pub fn draw_trajectories(
     let o = opts(options)?;
     let (t, x, v) = (need(&data, "t")?, need(&data, "x")?, need(&data, "v")?);
     let cars = number(&data, "cars").unwrap_or(0.0) as usize;
+    let car_stride = o.car_stride.unwrap_or(1).max(1);
     let st = style(&o);
     super::init();
     let backend =
@@ -356,7 +392,7 @@ pub fn draw_trajectories(
             cars,
         });
         p.title = o.title.as_deref();
-        p.car_stride = o.car_stride.unwrap_or(1).max(1);
+        p.car_stride = car_stride;
         p.time_range = o.x_range;
         p.position_range = o.y_range;
         p.speed_range_kmh = o.speed_range_kmh;
@@ -364,7 +400,16 @@ pub fn draw_trajectories(
         plot::draw_trajectories(&area, &p, &st).map_err(plot_error)?
     };
     area.present().map_err(|e| plot_error(e.into()))?;
-    Ok(Chart { mapping })
+    Ok(Chart {
+        mapping,
+        traj: Some(OwnedTrajectories {
+            t,
+            x,
+            v,
+            cars,
+            car_stride,
+        }),
+    })
 }
 
 /// Std of speed versus car number (Figures 7, 9b–12b). `series`: `[{label, mean, sd?, fit?:

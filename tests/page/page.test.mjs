@@ -300,7 +300,7 @@ test('hovering a plot reads out the value under the cursor', async () => {
   const traj = page.locator(`${panel(1)} canvas[data-plot="traj"]`);
   const tb = await traj.boundingBox();
   await page.mouse.move(tb.x + tb.width * 0.4, tb.y + tb.height * 0.5);
-  assert.match(await page.locator(`${panel(1)} figure[data-plot="traj"] .readout`).innerText(), /s, [-\d.]+ km$/);
+  assert.match(await page.locator(`${panel(1)} figure[data-plot="traj"] .readout`).innerText(), /^car \d+ at [\d.]+ s: x [-\d.]+ km, [\d.]+ km\/h$/);
   assert.deepEqual(errors, []);
   await context.close();
 });
@@ -352,6 +352,20 @@ test('a loaded field reference replaces the paper fit in the plots and in Table 
   await page.click('#reference-reset');
   await ready(page);
   assert.equal((await page.evaluate(() => window.platoonLab.panels()))[0].summary.score.rmse.mean, before);
+  assert.deepEqual(errors, []);
+  await context.close();
+});
+
+test('the random seed button draws a new seed and re-runs', async () => {
+  const { page, context, errors } = await lab.open();
+  await ready(page);
+  await openSettings(page, 1, 'scenario');
+  await page.click(`${panel(1)} button.random-seed`);
+  await ready(page);
+  const seeds = (await page.evaluate(() => window.platoonLab.panels()))[0].summary.seeds;
+  const seed = Number(await page.inputValue(`${panel(1)} .field[data-param="seed"] input`));
+  assert.equal(seeds[0], seed);
+  assert.ok(Number.isInteger(seed) && seed >= 0 && seed < 2 ** 32);
   assert.deepEqual(errors, []);
   await context.close();
 });
