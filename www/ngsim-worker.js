@@ -8,8 +8,9 @@
 // before stays.
 //
 // Messages in (each with `id`; the reply has the same id):
-//   ngsim-load {file, fileId, options}        -> ngsim-progress {bytes, total, rowsKept}...,
-//                                                ngsim-loaded {summary, keptLanes: {period: [lanes]}}
+//   ngsim-load {file, fileId, options}        -> ngsim-progress {bytes, total, rowsKept, ms}...,
+//                                                ngsim-loaded {summary, keptLanes: {period: [lanes]},
+//                                                timing: {totalMs, feedMs, finishMs}}
 //   ngsim-cancel {target}                     (the id of the load to stop; no reply)
 //   ngsim-forget {fileId}                     -> ngsim-done
 //   ngsim-lane {fileId, period, lane, options} -> ngsim-lane {data (typed arrays, transferred),
@@ -17,7 +18,8 @@
 //   ngsim-platoon {fileId, leader | at: [t, y]} -> ngsim-platoon {platoon}
 //   ngsim-collapse {curves, fixed?, shifts?}  -> ngsim-collapse {collapse}
 //   ngsim-experiment {file, options}          -> ngsim-experiment {result}
-//   ngsim-sample {seed}                       -> ngsim-sample {file: File, info}
+//   ngsim-sample {model, seed}                -> ngsim-sample {file: File, info}
+//   ngsim-near {fileId, at: [t, y]}           -> ngsim-near {vehicle: LaneVehicle | null}
 //   ngsim-bench {megabytes, chunk}            -> ngsim-bench {result}
 // Errors: {type: 'error', id, error: {message, problem?, cancelled?}}; a wasm panic is rethrown
 // to worker.js, which reports it (the page then starts a fresh worker).
@@ -26,6 +28,8 @@ import {
 } from './pkg/platoon_lab.js';
 
 const CHUNK = 4 << 20;
+/** Reads in flight while a chunk is parsed. */
+const READ_AHEAD = 2;
 const PROGRESS_MS = 100;
 const MAX_EXPERIMENT_BYTES = 64 << 20;
 
@@ -45,22 +49,33 @@ function reply(id, type, body, transfer = []) {
   self.postMessage({ type, id, ...body }, transfer);
 }
 
-async function load({ id, file, fileId, options }) {
+async function load({ id, file, fileId, options, chunk = CHUNK, depth = READ_AHEAD }) {
   const total = file.size;
   const loader = new NgsimLoad(options);
   let finished = false;
   try {
     let offset = 0;
-    let next = total > 0 ? file.slice(0, Math.min(CHUNK, total)).arrayBuffer() : null;
+    let asked = 0;
+    const reads = [];
+    const ask = () => {
+      while (reads.length < depth && asked < total) {
+        reads.push(file.slice(asked, Math.min(asked + chunk, total)).arrayBuffer());
+        asked = Math.min(asked + chunk, total);
+      }
+    };
+    ask();
     let lastPost = 0;
+    let feedMs = 0;
     const t0 = performance.now();
-    while (next) {
-      const buf = await next;
+    while (reads.length) {
+      const buf = await reads.shift();
       if (cancelled.has(id)) throw new Cancelled();
       offset += buf.byteLength;
-      next = offset < total ? file.slice(offset, Math.min(offset + CHUNK, total)).arrayBuffer() : null;
+      ask();
+      const f0 = performance.now();
       loader.feed(new Uint8Array(buf));
       const now = performance.now();
+      feedMs += now - f0;
       if (now - lastPost > PROGRESS_MS) {
         reply(id, 'ngsim-progress', { bytes: offset, total, rowsKept: loader.rowsKept, ms: now - t0 });
         lastPost = now;
@@ -70,7 +85,9 @@ async function load({ id, file, fileId, options }) {
     await new Promise((resolve) => { setTimeout(resolve, 0); });
     if (cancelled.has(id)) throw new Cancelled();
     finished = true; // finish() takes the loader, whether it succeeds or throws
+    const f0 = performance.now();
     const dataset = loader.finish();
+    const finishMs = performance.now() - f0;
     const summary = dataset.summary();
     const keptLanes = {};
     summary.periods.forEach((_, p) => {
@@ -84,7 +101,7 @@ async function load({ id, file, fileId, options }) {
       forget(fileId);
       files.set(fileId, { dataset, lane: null });
     }
-    reply(id, 'ngsim-loaded', { summary, keptLanes, parseMs });
+    reply(id, 'ngsim-loaded', { summary, keptLanes, timing: { totalMs: parseMs, feedMs, finishMs } });
   } finally {
     cancelled.delete(id);
     if (!finished) loader.free();
@@ -112,6 +129,7 @@ function lane({ id, fileId, period, lane: laneId, options }) {
   f.lane = next;
   const data = next.data();
   const vehicles = next.vehicles();
+  f.laneVehicles = vehicles;
   const candidates = next.candidates();
   reply(id, 'ngsim-lane', { data, vehicles, candidates },
     [data.t, data.y, data.v, data.start, data.end, data.flags, data.vehicleId, data.laneVehicle].map((a) => a.buffer));
@@ -129,6 +147,12 @@ function platoon({ id, fileId, leader, at }) {
   reply(id, 'ngsim-platoon', { platoon: p }, [p.leaderTrace.t.buffer, p.leaderTrace.v.buffer]);
 }
 
+function near({ id, fileId, at }) {
+  const f = files.get(fileId);
+  const i = f?.lane?.vehicleNear(at[0], at[1]);
+  reply(id, 'ngsim-near', { vehicle: i === undefined ? null : f.laneVehicles[i] });
+}
+
 async function experiment({ id, file, options }) {
   if (file.size > MAX_EXPERIMENT_BYTES) {
     throw new Error(`${file.name}: ${(file.size / 1e6).toFixed(0)} MB; an experiment CSV is read whole, at most ${MAX_EXPERIMENT_BYTES >> 20} MB`);
@@ -137,10 +161,10 @@ async function experiment({ id, file, options }) {
   reply(id, 'ngsim-experiment', { result: experimentCurve(bytes, options) });
 }
 
-function sample({ id, seed }) {
-  const s = ngsimSample(seed);
+function sample({ id, model = '2d-idm', seed }) {
+  const s = ngsimSample(model, seed);
   const { text, ...info } = s;
-  const file = new File([text], `ngsim-sample-2d-idm-seed-${seed}.txt`, { type: 'text/plain' });
+  const file = new File([text], `ngsim-sample-${model}-seed-${seed}.txt`, { type: 'text/plain' });
   reply(id, 'ngsim-sample', { file, info });
 }
 
@@ -177,6 +201,7 @@ export async function ngsimMessage(msg) {
       case 'ngsim-forget': forget(msg.fileId); reply(msg.id, 'ngsim-done', {}); break;
       case 'ngsim-lane': lane(msg); break;
       case 'ngsim-platoon': platoon(msg); break;
+      case 'ngsim-near': near(msg); break;
       case 'ngsim-collapse':
         reply(msg.id, 'ngsim-collapse', { collapse: collapseCurves(msg.curves, msg.fixed, msg.shifts) });
         break;

@@ -206,6 +206,9 @@ const st = {
   experiment: null, // {file, columns}
   busy: 0,
   timings: {},
+  tuning: {}, // {chunk, depth} of the worker's reads (the benchmark tries others)
+  platoonOptions: null, // the selection thresholds (PlatoonOptions), from the core's defaults
+  nearPending: false,
 };
 
 const activeFile = () => st.files.find((f) => f.id === st.active) ?? null;
@@ -266,7 +269,7 @@ async function stream(file, fileId, filter, pass) {
     await st.loading.promise.catch(() => {});
   }
   const label = pass === 'summary' ? `Reading ${file.name} (summary pass)` : `Reading ${file.name} (keeping the selection)`;
-  const promise = st.worker.request('ngsim-load', { file, fileId, options: { file_name: file.name, filter } }, {
+  const promise = st.worker.request('ngsim-load', { file, fileId, options: { file_name: file.name, filter }, ...st.tuning }, {
     onProgress: (p) => setProgress({ ...p, label, pass }),
   });
   st.loading = { promise, name: file.name };
@@ -305,7 +308,7 @@ async function loadFile(file) {
       else showError(loadMessage(e, file.name));
       return;
     }
-    const entry = { id, name: file.name, size: file.size, file, summary: reply.summary, kept: null, view: null, parseMs: reply.parseMs };
+    const entry = { id, name: file.name, size: file.size, file, summary: reply.summary, kept: null, view: null, timing: { summary: reply.timing } };
     st.files.push(entry);
     st.active = id;
     showNote(null);
@@ -340,6 +343,7 @@ async function keepSelection(entry, sel) {
     return;
   }
   entry.kept = { summary: reply.summary, keptLanes: reply.keptLanes, selection: sel };
+  entry.timing.keep = reply.timing;
   entry.view = null;
   renderSummary();
   const periods = Object.keys(reply.keptLanes).map(Number);
@@ -369,6 +373,7 @@ async function trySample() {
   clearError();
   const seedInput = $('.sample-seed', st.el);
   const seed = Number(seedInput.value);
+  const model = $('.sample-model', st.el).value;
   if (!Number.isInteger(seed) || seed < 0) {
     showError(`sample seed: ${seedInput.value} is not a whole number ≥ 0`);
     return;
@@ -376,7 +381,7 @@ async function trySample() {
   await busy(async () => {
     let reply;
     try {
-      reply = await st.worker.request('ngsim-sample', { seed });
+      reply = await st.worker.request('ngsim-sample', { model, seed });
     } catch (e) {
       showError(`Could not make the sample: ${e.message}`);
       return;
@@ -388,7 +393,8 @@ async function trySample() {
     link.download = reply.file.name;
     link.textContent = `Download the sample (${mb(reply.file.size)})`;
     link.hidden = false;
-    $('.sample-info', st.el).textContent = `Sample: 2D-IDM platoon of 95 cars (seed ${reply.info.seed}) seen on a ${fmt(reply.info.section[1] - reply.info.section[0])} m section, written in NGSIM text format with measurement noise; cars ${reply.info.lane_changers.join(', ')} change lanes.`;
+    const name = $('.sample-model', st.el).selectedOptions[0]?.textContent ?? model;
+    $('.sample-info', st.el).textContent = `Sample: ${name} platoon of 95 cars (the paper's scenario, seed ${reply.info.seed}) seen on a ${fmt(reply.info.section[1] - reply.info.section[0])} m section, written in NGSIM text format with measurement noise; cars ${reply.info.lane_changers.join(', ')} change lanes.`;
     await loadFile(reply.file);
   });
 }
@@ -499,7 +505,7 @@ async function openLane(entry, period, lane) {
   if (lane === undefined || lane === null) return;
   let reply;
   try {
-    reply = await st.worker.request('ngsim-lane', { fileId: entry.id, period, lane });
+    reply = await st.worker.request('ngsim-lane', { fileId: entry.id, period, lane, options: st.platoonOptions });
   } catch (e) {
     showError(`${entry.name}: ${e.message}`);
     return;
@@ -531,10 +537,42 @@ function renderLane() {
   laneSel.addEventListener('change', () => busy(() => openLane(f, v.period, Number(laneSel.value))));
   const changers = v.vehicles.filter((x) => x.changes_lane).length;
   const short = v.vehicles.filter((x) => x.short && !x.changes_lane).length;
-  $('.lane-controls', box).replaceChildren(h('label', {}, 'period ', periodSel), h('label', {}, 'lane ', laneSel),
+  $('.lane-controls', box).replaceChildren(h('label', {}, 'period ', periodSel), h('label', {}, 'lane ', laneSel), thresholdsForm(f),
     h('span', { class: 'lane-facts' }, `${int(v.vehicles.length)} vehicles on the lane, ${changers} change lanes, ${short} stay only shortly; section ${fmt(v.data.section[0], 4)}–${fmt(v.data.section[1], 4)} m. Click a trajectory to take that vehicle as a platoon leader.`));
   drawLane();
   renderCandidates(f);
+}
+
+const THRESHOLDS = [
+  ['min_time_on_lane_s', 'short stay: under', 's on the lane', 'A vehicle on the lane for less time is left out of platoons (drawn blue)'],
+  ['min_section_fraction', 'or covering under', '× the section', 'A vehicle covering less of the section length is left out'],
+  ['min_cars', 'candidates: at least', 'cars', 'Fewest cars of a proposed platoon'],
+  ['oscillation_std_mps', 'formed at std above the leader\'s by', 'm/s', 'The oscillation has formed at the first car whose std exceeds the leader\'s by this'],
+  ['jam_speed_ratio', 'jam from downstream: exit speed under', '× the leader\'s', 'A car leaving the section slower than this fraction of the leader\'s mean speed met a jam from downstream; the platoon is cut before it'],
+  ['max_cars', 'longest chain', 'cars', 'Most vehicles followed along the Preceding chain'],
+];
+
+/** The selection thresholds (the paper's criteria as numbers); a change rebuilds the lane. */
+function thresholdsForm(f) {
+  const o = st.platoonOptions;
+  const fields = THRESHOLDS.map(([key, label, unit, title]) => {
+    const input = h('input', { type: 'number', step: 'any', min: '0', value: String(o[key]), class: `th-${key}`, title, 'aria-label': key });
+    input.addEventListener('change', () => {
+      const v = Number(input.value);
+      const whole = key === 'min_cars' || key === 'max_cars';
+      if (input.value.trim() === '' || !Number.isFinite(v) || v < 0 || (whole && !Number.isInteger(v))) {
+        showError(`${label} ${unit}: ${input.value} is not ${whole ? 'a whole number' : 'a number'} ≥ 0`);
+        input.value = String(st.platoonOptions[key]);
+        return;
+      }
+      st.platoonOptions = { ...st.platoonOptions, [key]: v };
+      busy(() => openLane(f, f.view.period, f.view.lane));
+    });
+    return h('label', { title }, `${label} `, input, ` ${unit}`);
+  });
+  const d = h('details', { class: 'thresholds', open: !!st.thresholdsOpen }, h('summary', {}, 'selection thresholds'), h('div', { class: 'th-grid' }, fields));
+  d.addEventListener('toggle', () => { st.thresholdsOpen = d.open; });
+  return d;
 }
 
 function drawLane() {
@@ -567,7 +605,21 @@ function canvasPoint(chart, canvas, e) {
 function laneHover(e) {
   const canvas = e.currentTarget;
   const at = canvasPoint(st.charts.lane, canvas, e);
-  $('.lane-readout', st.el).textContent = at ? `t ${fmt(at[0], 4)} s, Local_Y ${fmt(at[1], 4)} m` : '';
+  const readout = $('.lane-readout', st.el);
+  if (!at) {
+    readout.textContent = '';
+    return;
+  }
+  const where = `t ${fmt(at[0], 4)} s, Local_Y ${fmt(at[1], 4)} m`;
+  readout.textContent = where;
+  const f = activeFile();
+  if (!f?.view || st.nearPending) return;
+  st.nearPending = true;
+  st.worker.request('ngsim-near', { fileId: f.id, at }).then(({ vehicle: v }) => {
+    if (!v || !readout.textContent.startsWith(where)) return;
+    const flag = v.changes_lane ? ', changes lanes' : v.short ? ', short stay' : '';
+    readout.textContent = `${where}: vehicle ${v.vehicle_id}${v.part ? ` (part ${v.part + 1})` : ''}, mean ${fmt(v.mean_speed * KMH)} km/h, s.d. ${fmt(v.std_speed)} m/s${flag}`;
+  }, () => {}).finally(() => { st.nearPending = false; });
 }
 
 async function laneClick(e) {
@@ -895,6 +947,9 @@ function build(root) {
     h('label', { class: 'file' }, 'choose a file…', fileInput),
     h('span', { class: 'sample' }, ' or ',
       h('button', { class: 'try-sample', onclick: trySample }, 'Try the sample file'),
+      h('label', { title: 'Model of the simulated sample (the paper\'s parameters)' }, ' of ',
+        h('select', { class: 'sample-model', 'aria-label': 'sample model' },
+          draw((w) => w.models()).map((m) => option(m.id, m.name, m.id === '2d-idm')))),
       h('label', { title: 'Seed of the simulated sample' }, ' seed ', h('input', { type: 'number', class: 'sample-seed', value: '1', min: '0', step: '1' })),
       ' ', h('a', { class: 'sample-download', hidden: true }, '')));
   for (const type of ['dragenter', 'dragover']) {
@@ -1009,11 +1064,12 @@ const testApi = {
     const check = () => (st.busy === 0 && st.worker.busy === 0 ? resolve() : setTimeout(check, 20));
     setTimeout(check, 0);
   }),
-  files: () => st.files.map((f) => ({ id: f.id, name: f.name, summary: f.summary, kept: f.kept?.summary ?? null, view: f.view ? { period: f.view.period, lane: f.view.lane, vehicles: f.view.vehicles.length, samples: f.view.data.t.length, candidates: f.view.candidates.length } : null })),
+  files: () => st.files.map((f) => ({ id: f.id, name: f.name, summary: f.summary, timing: f.timing, kept: f.kept?.summary ?? null, view: f.view ? { period: f.view.period, lane: f.view.lane, vehicles: f.view.vehicles.length, samples: f.view.data.t.length, candidates: f.view.candidates.length } : null })),
   curves: () => st.curves.map((c) => ({ label: c.label, kind: c.kind, std: Array.from(c.std), shift: c.shift, fixed: c.fixed, include: c.include })),
   collapse: () => st.collapse,
   sampleFile: () => st.sample?.file ?? null,
   timings: () => ({ ...st.timings }),
+  tune: (t) => { st.tuning = Object.fromEntries(Object.entries(t).filter(([, v]) => v !== undefined)); },
   addCandidate: (i) => {
     const f = activeFile();
     return busy(() => addPlatoon(f, { leader: f.view.candidates[i].chain[0].lane_vehicle }));
@@ -1036,6 +1092,7 @@ export function initNgsim(api) {
   if (!root) return;
   st.api = api;
   st.el = root;
+  st.platoonOptions = api.draw((w) => w.platoonDefaults());
   root.dataset.busy = '0';
   st.worker = new NgsimWorker(api.module, (message) => {
     // The worker's memory is gone: every file must be loaded again.

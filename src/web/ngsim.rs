@@ -56,6 +56,14 @@ fn platoon_options(v: JsValue) -> Result<PlatoonOptions, JsValue> {
     serde_wasm_bindgen::from_value(v).map_err(|e| input_error("platoon options", e))
 }
 
+/// The default selection thresholds ([`PlatoonOptions`]: `{min_time_on_lane_s,
+/// min_section_fraction, max_cars, min_cars, oscillation_std_mps, jam_speed_ratio,
+/// max_candidates}`), for the page's form.
+#[wasm_bindgen(js_name = platoonDefaults)]
+pub fn platoon_defaults() -> Result<JsValue, JsValue> {
+    to_js(&PlatoonOptions::default())
+}
+
 /// A streaming load: `new NgsimLoad(options)`, `feed(chunk)` for every chunk in file order,
 /// then `finish()`. `options` is a [`ParseOptions`] (`{file_name, location, filter: {location,
 /// lanes, time_ms, summary_only}, split_gap_s, period_gap_s}`, every field optional).
@@ -335,11 +343,11 @@ pub fn experiment_curve(bytes: &[u8], options: JsValue) -> Result<JsValue, JsVal
     })
 }
 
-/// The sample file that ships with the page ([`crate::sim::ngsim_sample`]): 2D-IDM with the
-/// paper's parameters and `seed`, written as NGSIM text. Returns `{text: Uint8Array, model,
-/// seed, section, lane_changers, stats}`.
+/// The sample file that ships with the page ([`crate::sim::ngsim_sample`]): model `model`
+/// (an id, e.g. `"2d-idm"`) with the paper's parameters and `seed`, written as NGSIM text.
+/// Returns `{text: Uint8Array, model, seed, section, lane_changers, stats}`.
 #[wasm_bindgen(js_name = ngsimSample)]
-pub fn ngsim_sample(seed: f64) -> Result<JsValue, JsValue> {
+pub fn ngsim_sample(model: &str, seed: f64) -> Result<JsValue, JsValue> {
     init();
     if !(seed.is_finite() && seed >= 0.0 && seed.fract() == 0.0 && seed <= super::run::MAX_SEED) {
         return Err(input_error(
@@ -347,7 +355,7 @@ pub fn ngsim_sample(seed: f64) -> Result<JsValue, JsValue> {
             format!("{seed} is not a whole number from 0 to 2^53 − 1"),
         ));
     }
-    let spec = ModelSpec::preset("2d-idm").map_err(|e| super::param_error(&e))?;
+    let spec = ModelSpec::preset(model).map_err(|e| super::param_error(&e))?;
     let s = crate::sim::ngsim_sample(&spec, seed as u64).map_err(|e| super::param_error(&e))?;
     let out = to_js(&s)?;
     Reflect::set(&out, &"text".into(), &Uint8Array::from(&s.text[..]))?;

@@ -153,7 +153,7 @@ test('the sample file: summary from its content, lane diagram with the lane chan
   await context.close();
 });
 
-test('clicking a trajectory on the diagram takes that vehicle as leader', async () => {
+test('hovering the diagram names the vehicle; clicking takes it as leader; the thresholds rebuild the lane', async () => {
   const { page, context, errors } = await lab.open('', VIEW);
   await ready(page);
   await loadSample(page);
@@ -168,6 +168,9 @@ test('clicking a trajectory on the diagram takes that vehicle as leader', async 
   const canvas = page.locator('#ngsim .lane-canvas');
   const box = await canvas.boundingBox();
   const dpr = await page.evaluate(() => window.devicePixelRatio);
+  await canvas.hover({ position: { x: px / dpr, y: py / dpr } });
+  await page.waitForFunction(() => /vehicle \d+/.test(document.querySelector('#ngsim .lane-readout').textContent));
+  assert.match(await page.textContent('#ngsim .lane-readout'), /^t 2\d(\.\d+)? s, Local_Y \d+(\.\d+)? m: vehicle \d+, mean \d+(\.\d+)? km\/h/);
   await canvas.click({ position: { x: px / dpr, y: py / dpr } });
   await idle(page);
   const curves = await page.evaluate(() => window.platoonLab.ngsim.curves());
@@ -175,6 +178,21 @@ test('clicking a trajectory on the diagram takes that vehicle as leader', async 
   assert.match(curves[0].label, /leader \d+$/);
   assert.ok(curves[0].std.length >= 2);
   assert.ok(box.width > 300);
+  // A short stay is under 30 s on the lane by default; at 1000 s every vehicle is one, so no
+  // platoon can be proposed; back at 30 s the candidate returns.
+  await page.click('#ngsim details.thresholds summary');
+  await page.fill('#ngsim .th-min_time_on_lane_s', '1000');
+  await page.dispatchEvent('#ngsim .th-min_time_on_lane_s', 'change');
+  await idle(page);
+  assert.match(await page.textContent('#ngsim .lane-facts'), /3 change lanes, 92 stay only shortly/);
+  assert.equal((await files(page))[0].view.candidates, 0);
+  await page.fill('#ngsim .th-min_time_on_lane_s', '30');
+  await page.dispatchEvent('#ngsim .th-min_time_on_lane_s', 'change');
+  await idle(page);
+  assert.equal((await files(page))[0].view.candidates, 1);
+  await page.fill('#ngsim .th-min_cars', '2.5');
+  await page.dispatchEvent('#ngsim .th-min_cars', 'change');
+  assert.match(await page.textContent('#ngsim .ngsim-error .text'), /at least cars: 2\.5 is not a whole number/);
   assert.deepEqual(errors, []);
   await context.close();
 });
@@ -308,9 +326,10 @@ test('a long load shows progress and can be cancelled; what was loaded stays', a
   await context.close();
 });
 
-test('two platoons collapse onto one curve with the shift shown and editable; field reference and leader replay', async () => {
-  const { page, context, errors } = await lab.open('', VIEW);
+test('two platoons collapse onto one curve with the shift shown and editable; field reference and leader replay (offline)', async () => {
+  const { page, context, errors, foreign } = await lab.open('', VIEW);
   await ready(page);
+  await context.setOffline(true);
   await loadSample(page);
   await page.evaluate(() => window.platoonLab.ngsim.addLeader(1));
   await page.evaluate(() => window.platoonLab.ngsim.addLeader(30));
@@ -358,6 +377,7 @@ test('two platoons collapse onto one curve with the shift shown and editable; fi
   assert.match(await page.textContent('#ngsim .ngsim-note'), /Panel #1's leader now replays/);
   await page.screenshot({ path: screenshotPath('ngsim-reference'), fullPage: true });
   assert.deepEqual(errors, []);
+  assert.deepEqual(foreign, []);
   await context.close();
 });
 
