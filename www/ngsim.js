@@ -663,6 +663,7 @@ async function addPlatoon(f, how) {
   await addCurve({
     kind: 'platoon',
     label: `${f.name} · ${periodLabel(f.kept.summary, p.period)} · lane ${p.lane} · leader ${p.chain[0].vehicle_id}`,
+    short: `${shorten(f.name, 28)} · lane ${p.lane} · leader ${p.chain[0].vehicle_id}`,
     std: p.std,
     platoon: { leader: p.chain[0].vehicle_id, excluded, growth: p.growth, leaderStd: p.leader_std, jam: p.downstream_jam_at },
     leaderTrace: p.leaderTrace,
@@ -672,6 +673,10 @@ async function addPlatoon(f, how) {
 
 // ------------------------------------------------------------------------------------------
 // Curves: platoons and experiment CSVs, the collapse, the field reference
+
+function shorten(text, n) {
+  return text.length > n ? `${text.slice(0, n - 1)}…` : text;
+}
 
 function nextColour() {
   const used = new Set(st.curves.map((c) => c.colour));
@@ -765,7 +770,7 @@ function drawCurves() {
   if (box.hidden) return;
   const cv3 = $('.fig3', box);
   const cv4 = $('.fig4', box);
-  const all = st.curves.map((c) => ({ label: c.label, std: Array.from(c.std), colour: c.colour }));
+  const all = st.curves.map((c) => ({ label: c.short ?? c.label, std: Array.from(c.std), colour: c.colour }));
   try {
     const chart = draw((w) => w.drawCurves(cv3, all, { scale: sizeCanvas(cv3), title: 'Std of speed per platoon (Figure 3)', reference: 'none' }));
     st.charts.fig3?.free();
@@ -773,7 +778,7 @@ function drawCurves() {
     const inc = included();
     const fit = st.collapse?.fit;
     const shifted = inc.map((c) => ({
-      label: `${c.label} (Δ ${fmt(c.shift, 3)})`,
+      label: `${c.short ?? c.label} (Δ ${fmt(c.shift, 3)})`,
       std: Array.from(c.std),
       cars: Array.from(c.std, (_, k) => k + 1 + c.shift),
       colour: c.colour,
@@ -921,7 +926,7 @@ async function addExperiment(x, timeIndex, names, unit) {
     return;
   }
   const r = reply.result;
-  await addCurve({ kind: 'experiment', label: `${x.file.name} (${r.curve.cars} cars, ${unit})`, std: r.curve.std });
+  await addCurve({ kind: 'experiment', label: `${x.file.name} (${r.curve.cars} cars, ${unit})`, short: `${shorten(x.file.name, 28)} (experiment)`, std: r.curve.std });
   showNote(`Added the experiment platoon ${x.file.name}: ${r.curve.cars} cars, ${int(r.samples)} samples over ${fmt(r.duration)} (time column '${r.time_column}').`);
 }
 
@@ -1082,6 +1087,8 @@ const testApi = {
   laneChartPixel: (t, y) => Array.from(st.charts.lane.toPixel(t, y)),
   bench: (megabytes, chunk) => st.worker.request('ngsim-bench', { megabytes, chunk }).then((r) => r.result),
   memory: () => st.worker.request('ngsim-memory').then((r) => r.bytes),
+  /** Makes the NGSIM worker panic on purpose (worker.js's crash self-test). */
+  crashTest: (text) => st.worker.request('crash-test', { message: text }).catch((e) => e.message),
 };
 
 /** Builds the NGSIM section in `#ngsim`. `api`: {module (the compiled WebAssembly.Module),

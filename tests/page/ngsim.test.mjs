@@ -381,6 +381,26 @@ test('two platoons collapse onto one curve with the shift shown and editable; fi
   await context.close();
 });
 
+test('a panic in the NGSIM worker is reported, the worker restarted, and the file can be kept again', async () => {
+  const { page, context } = await lab.open('', VIEW);
+  await ready(page);
+  await loadSample(page);
+  const reply = await page.evaluate(() => window.platoonLab.ngsim.crashTest('on purpose'));
+  assert.match(reply, /NGSIM worker crashed: crash test: on purpose/);
+  assert.match(await page.textContent('#ngsim .ngsim-error .text'), /crashed: crash test: on purpose; it was restarted — load the files again/);
+  let [f] = await files(page);
+  assert.equal(f.kept, null);
+  assert.equal(await page.locator('#ngsim .ngsim-lane').isHidden(), true);
+  // The summary stays; keeping the selection reads the file again in the fresh worker.
+  await page.click('#ngsim button.keep');
+  await page.waitForFunction(() => window.platoonLab.ngsim.files()[0].view);
+  await idle(page);
+  [f] = await files(page);
+  assert.equal(f.kept.rows_kept, f.summary.rows);
+  assert.ok(await ink(page, '#ngsim .lane-canvas') > 0.05);
+  await context.close();
+});
+
 test('an experiment CSV gives its std curve (unit and columns picked by the user) and merges', async () => {
   const { page, context, errors } = await lab.open('', VIEW);
   await ready(page);
