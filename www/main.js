@@ -374,10 +374,10 @@ function buildScenarioForm(p) {
   $('.unit', seedRow).append(h('button', {
     class: 'random-seed',
     type: 'button',
-    title: 'A random seed (from crypto.getRandomValues)',
+    title: 'A random seed (from the browser\'s cryptographic generator)',
     onclick: (e) => {
       e.preventDefault();
-      const seed = crypto.getRandomValues(new Uint32Array(1))[0];
+      const seed = glue.randomSeed();
       scenarioChange(p, 'seed', (c) => { c.seed = seed; });
       $('input', seedRow).value = String(p.seed);
     },

@@ -97,3 +97,11 @@ pub fn crash_test(message: &str) {
     init();
     panic!("crash test: {message}");
 }
+
+/// A random seed from the browser's cryptographic generator (through `getrandom`), for the
+/// panels' "random" button. Runs themselves never draw from it: they are seeded.
+#[wasm_bindgen(js_name = randomSeed)]
+pub fn random_seed() -> Result<u32, JsValue> {
+    getrandom::u32()
+        .map_err(|e| JsValue::from(js_sys::Error::new(&format!("no random source: {e}"))))
+}
