@@ -732,7 +732,8 @@ function showFacts(p) {
   const collisions = s.collisions.reduce((a, b) => a + b, 0);
   facts.push(h('span', { class: collisions ? 'bad' : '' },
     collisions ? `${collisions} collision${collisions > 1 ? 's' : ''} (first: car ${s.first_collision?.car} at ${fmt(s.first_collision?.time)} s)` : 'no collision'));
-  facts.push(h('span', {}, `min gap ${fmt(s.min_gap)} m`));
+  // Below a micrometre the gap is float rounding of a car stopped exactly at its jam spacing.
+  facts.push(h('span', {}, `min gap ${fmt(Math.abs(s.min_gap) < 1e-6 ? 0 : s.min_gap)} m`));
   if (s.non_finite) facts.push(h('span', { class: 'bad' }, `stopped: non-finite state of car ${s.non_finite.car} at ${fmt(s.non_finite.time)} s`));
   if (s.concavity?.verdict) facts.push(h('span', { class: 'verdict' }, `front (cars 1–${s.concavity.cars}): ${s.concavity.verdict}, q = ${fmt(s.concavity.curvature, 2)} ± ${fmt(s.concavity.curvature_se, 2)}`));
   if (s.fit?.a !== undefined) facts.push(h('span', {}, `fit: ${fmt(s.fit.a)}·exp(−x/${fmt(s.fit.x0)}) + ${fmt(s.fit.y0)}, R² ${fmt(s.fit.r_squared)}`));
