@@ -4,6 +4,7 @@
 //! d is the gap in cells, D = L_veh + v·h, so "d > D − L_veh" reads "d > v·h"; the safe speed is
 //! v_s = d (SPEC.md).
 
+#[cfg(not(target_arch = "wasm32"))]
 use super::math::{max_to, min_to};
 use super::params::model_params;
 use super::{CarFollowing, EngineRng, LeaderCommand, Platoon};
@@ -48,9 +49,12 @@ impl Kkw {
 
     /// The speed of one follower after Steps 1–2, from its speed `v`, its gap `d` (cells) and
     /// the speed of the car ahead, with the uniform number `r` of eq. (17).
+    /// Native form: floats with single-instruction min/max.
+    #[cfg(not(target_arch = "wasm32"))]
     #[inline(always)]
     pub fn follower_speed(&self, v: f64, d: f64, v_ahead: f64, r: f64) -> f64 {
-        // Written with selects rather than branches: the random η makes branches unpredictable.
+        // Written with selects and 0/1 factors rather than branches: the random η would make
+        // branches unpredictable (no `&&` on r either: that short-circuits into a branch).
         let p = &self.params;
         let v_s = d;
         // Step 1: speed adaptation inside the synchronized gap, sgn(Δv) of eq. (20).
@@ -61,9 +65,31 @@ impl Kkw {
         // Step 2: eq. (17)-(19).
         let p1 = if v == 0.0 { p.p0 } else { p.pd };
         let p2 = if v < p.v_p { p.pa } else { p.pc };
-        let eta = f64::from(u8::from(r >= p1 && r < p1 + p2)) - f64::from(u8::from(r < p1));
+        // −1 if r < p1, +1 if p1 ≤ r < p1 + p2, else 0 (eq. 17).
+        let eta = f64::from(u8::from(r < p1 + p2)) - 2.0 * f64::from(u8::from(r < p1));
         let v_hat = min_to(min_to(v + p.a, p.v_max), v_s);
         max_to(min_to(v_tilde + p.a * eta, v_hat), 0.0)
+    }
+
+    /// WebAssembly form: the same rules on whole cells in integer arithmetic. Browsers' wasm
+    /// compilers turn float selects into branches, which the random η makes unpredictable
+    /// (2.4× slower); integer selects stay branch-free. Both forms give the same bits (the
+    /// golden test in tests/web.rs runs both).
+    #[cfg(target_arch = "wasm32")]
+    #[inline(always)]
+    pub fn follower_speed(&self, v: f64, d: f64, v_ahead: f64, r: f64) -> f64 {
+        let p = &self.params;
+        let (vi, v_s) = (v as i64, d as i64);
+        let (a, v_max, v_p) = (p.a as i64, p.v_max as i64, p.v_p as i64);
+        let dv = v_ahead as i64 - vi;
+        let sgn = i64::from(dv > 0) - i64::from(dv < 0);
+        let adapt = if d > v * p.h { 1 } else { sgn };
+        let v_tilde = (vi + a * adapt).min(v_s).min(v_max).max(0);
+        let p1 = if vi == 0 { p.p0 } else { p.pd };
+        let p2 = if vi < v_p { p.pa } else { p.pc };
+        let eta = i64::from(r < p1 + p2) - 2 * i64::from(r < p1);
+        let v_hat = (vi + a).min(v_max).min(v_s);
+        (v_tilde + a * eta).min(v_hat).max(0) as f64
     }
 }
 
