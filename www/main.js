@@ -6,6 +6,7 @@
 import * as glue from './pkg/platoon_lab.js';
 import { CancelledError, Engine } from './engine.js';
 import { initNgsim } from './ngsim.js';
+import { $, fmt, h, sizeCanvas } from './dom.js';
 
 const KMH = 3.6;
 const LABEL = {
@@ -31,33 +32,9 @@ const PLOTS = [
   { key: 'gain', name: 'gain', caption: '|H(jω)| of the linearised model (Section 3)' },
 ];
 
-const $ = (sel, root = document) => root.querySelector(sel);
 const statusEl = $('#status');
 const messagesEl = $('#messages');
 const panelsEl = $('#panels');
-
-/** document.createElement with attributes, properties (`on*` handlers) and children. */
-function h(tag, attrs = {}, ...children) {
-  const el = document.createElement(tag);
-  for (const [k, v] of Object.entries(attrs)) {
-    if (v === undefined || v === null || v === false) continue;
-    if (k.startsWith('on')) el.addEventListener(k.slice(2), v);
-    else if (k === 'class') el.className = v;
-    else if (k === 'dataset') Object.assign(el.dataset, v);
-    else if (k in el && typeof v !== 'string') el[k] = v;
-    else el.setAttribute(k, v === true ? '' : v);
-  }
-  for (const c of children.flat()) if (c !== null && c !== undefined) el.append(c);
-  return el;
-}
-
-function fmt(v, digits = 3) {
-  if (v === null || v === undefined || Number.isNaN(v)) return '–';
-  if (!Number.isFinite(v)) return v > 0 ? '∞' : '−∞';
-  const a = Math.abs(v);
-  if (a !== 0 && (a < 1e-3 || a >= 1e6)) return v.toExponential(2);
-  return Number(v.toPrecision(digits)).toString();
-}
 
 function message(text, kind = 'error') {
   const item = h('div', { class: `message ${kind}`, role: kind === 'error' ? 'alert' : 'status' }, text,
@@ -615,15 +592,6 @@ function sharedRanges() {
     st: { xRange: [t[0], t[1]], yRange: nice(0, vTrace[1] * KMH * 1.04) },
     gain: { yRange: nice(0, gain[1] * 1.3) },
   };
-}
-
-function sizeCanvas(canvas) {
-  const dpr = window.devicePixelRatio || 1;
-  const w = Math.max(200, Math.round(canvas.clientWidth * dpr));
-  const hgt = Math.max(140, Math.round(canvas.clientHeight * dpr));
-  if (canvas.width !== w) canvas.width = w;
-  if (canvas.height !== hgt) canvas.height = hgt;
-  return dpr;
 }
 
 /** drawStd options for the field reference: its fitted curve when it has one, else its

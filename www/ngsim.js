@@ -12,35 +12,11 @@
 // platoon's measured leader speed can drive a panel's leader.
 //
 // Everything read from a file (names, messages) is put on the page as text, never as HTML.
+import { $, fmt, h, sizeCanvas } from './dom.js';
 
 const KMH = 3.6;
 const FRAME_S = 0.1;
 const MB = 1e6;
-
-const $ = (sel, root = document) => root.querySelector(sel);
-
-/** document.createElement with attributes, `on*` handlers and children (text is text). */
-function h(tag, attrs = {}, ...children) {
-  const el = document.createElement(tag);
-  for (const [k, v] of Object.entries(attrs)) {
-    if (v === undefined || v === null || v === false) continue;
-    if (k.startsWith('on')) el.addEventListener(k.slice(2), v);
-    else if (k === 'class') el.className = v;
-    else if (k === 'dataset') Object.assign(el.dataset, v);
-    else if (k in el && typeof v !== 'string') el[k] = v;
-    else el.setAttribute(k, v === true ? '' : v);
-  }
-  for (const c of children.flat(Infinity)) if (c !== null && c !== undefined && c !== false) el.append(c);
-  return el;
-}
-
-function fmt(v, digits = 3) {
-  if (v === null || v === undefined || Number.isNaN(v)) return '–';
-  if (!Number.isFinite(v)) return v > 0 ? '∞' : '−∞';
-  const a = Math.abs(v);
-  if (a !== 0 && (a < 1e-3 || a >= 1e6)) return v.toExponential(2);
-  return Number(v.toPrecision(digits)).toString();
-}
 
 const int = (n) => Number(n).toLocaleString('en-US');
 function mb(bytes) {
@@ -492,15 +468,6 @@ function selectionForm(f) {
 // ------------------------------------------------------------------------------------------
 // The lane's time–space diagram and its platoons
 
-function sizeCanvas(canvas) {
-  const dpr = window.devicePixelRatio || 1;
-  const w = Math.max(200, Math.round(canvas.clientWidth * dpr));
-  const hgt = Math.max(140, Math.round(canvas.clientHeight * dpr));
-  if (canvas.width !== w) canvas.width = w;
-  if (canvas.height !== hgt) canvas.height = hgt;
-  return dpr;
-}
-
 async function openLane(entry, period, lane) {
   if (lane === undefined || lane === null) return;
   let reply;
@@ -763,7 +730,6 @@ function renderCurves() {
   $('.use-reference', box).textContent = st.reference ? 'Paper fit as field reference' : 'Use as field reference';
   drawCurves();
 }
-
 
 function drawCurves() {
   const box = $('.ngsim-curves', st.el);
