@@ -3,7 +3,7 @@
 
 use platoon_lab::analysis;
 use platoon_lab::models::{Idm, IdmParams, ModelSpec, MODELS};
-use platoon_lab::sim::{self, run, run_ensemble, Perturbation, Scenario, Start};
+use platoon_lab::sim::{self, paper, run, run_ensemble, Perturbation, Scenario, Start};
 
 /// Bit-for-bit equality of two results (NaN marks "no car ahead", so `==` cannot be used).
 fn same(a: &sim::RunResult, b: &sim::RunResult) -> bool {
@@ -12,17 +12,6 @@ fn same(a: &sim::RunResult, b: &sim::RunResult) -> bool {
 
 fn spec(id: &str) -> ModelSpec {
     ModelSpec::preset(id).unwrap()
-}
-
-/// The Figure 7 disturbance of SPEC.md: OU noise on the leader, s.d. 0.1 m/s, 10 s.
-fn figure7() -> Scenario {
-    Scenario {
-        perturbation: Perturbation::OrnsteinUhlenbeck {
-            sd: 0.1,
-            correlation_time: 10.0,
-        },
-        ..Scenario::default()
-    }
 }
 
 #[test]
@@ -71,7 +60,7 @@ fn no_collision_and_speeds_within_limits_with_the_paper_parameters() {
 #[test]
 fn ovm_with_leader_noise_reports_its_collisions() {
     // SPEC.md: OVM with leader noise brings headways below a car length; the run must say so.
-    let r = run(&spec("ovm"), &figure7(), 1).unwrap();
+    let r = run(&spec("ovm"), &paper::figure7_scenario(), 1).unwrap();
     assert!(r.min_gap < 0.0, "min gap {}", r.min_gap);
     assert!(r.collisions > 0);
     let c = r.first_collision.expect("a first collision is reported");
@@ -225,7 +214,7 @@ fn runs_are_pure_functions_of_spec_scenario_and_seed() {
             n_vehicles: 30,
             duration: 400.0,
             window: (100.0, 400.0),
-            ..figure7()
+            ..paper::figure7_scenario()
         };
         let a = run(&s, &scenario, 11).unwrap();
         let b = run(&s, &scenario, 11).unwrap();
@@ -310,7 +299,7 @@ fn leader_perturbations_move_the_leader_as_specified() {
         n_vehicles: 1,
         duration: 20_000.0,
         window: (100.0, 20_000.0),
-        ..figure7()
+        ..paper::figure7_scenario()
     };
     let r = run(&s, &scenario, 2).unwrap();
     assert!(

@@ -2,6 +2,7 @@
 
 use super::run::{run, RunResult};
 use super::scenario::Scenario;
+use crate::analysis;
 use crate::models::{ModelSpec, ParamError};
 use serde::Serialize;
 
@@ -68,29 +69,17 @@ pub fn run_ensemble(
     })
 }
 
-/// Per-index mean and sample s.d. (K − 1) of equally long curves.
+/// Per-index mean and sample s.d. (K − 1) of equally long curves, by
+/// [`analysis::MeanSd::of`] per car (so the mean is the seed-mean curve that Table 1 scores).
 pub fn mean_and_sd(curves: &[Vec<f64>]) -> (Vec<f64>, Vec<f64>) {
-    let k = curves.len();
     let n = curves.first().map_or(0, |c| c.len());
-    let mut mean = vec![0.0; n];
-    let mut sd = vec![0.0; n];
-    if k == 0 {
-        return (mean, sd);
+    if curves.is_empty() {
+        return (vec![0.0; n], vec![0.0; n]);
     }
-    for c in curves {
-        for (m, v) in mean.iter_mut().zip(c) {
-            *m += v / k as f64;
-        }
-    }
-    if k > 1 {
-        for c in curves {
-            for ((s, v), m) in sd.iter_mut().zip(c).zip(&mean) {
-                *s += (v - m) * (v - m);
-            }
-        }
-        for s in &mut sd {
-            *s = (*s / (k - 1) as f64).sqrt();
-        }
-    }
-    (mean, sd)
+    (0..n)
+        .map(|k| {
+            let m = analysis::MeanSd::of(&curves.iter().map(|c| c[k]).collect::<Vec<_>>());
+            (m.mean, m.sd)
+        })
+        .unzip()
 }
