@@ -711,9 +711,7 @@ fn export_ngsim(model: &str, seed: u64, set: &[String], out: &str) -> Outcome {
 
 fn ngsim(path: &str, location: Option<String>, lane: Option<u8>, platoons: bool) -> Outcome {
     use std::io::Read;
-    let name = std::path::Path::new(path)
-        .file_name()
-        .map_or(path.to_string(), |n| n.to_string_lossy().into_owned());
+    let name = file_name(path);
     let mut parser = ngsim::Parser::new(ngsim::ParseOptions {
         file_name: name,
         filter: ngsim::Filter {
@@ -781,9 +779,7 @@ fn experiment_platoon(path: &str, time_col: &str, speed_cols: &str, unit: &str) 
     } else {
         ngsim::SpeedColumns::Pattern(speed_cols.to_string())
     };
-    let name = std::path::Path::new(path)
-        .file_name()
-        .map_or(path.to_string(), |n| n.to_string_lossy().into_owned());
+    let name = file_name(path);
     let p = ngsim::parse_platoon_csv(
         &bytes,
         &ngsim::PlatoonCsvOptions {
@@ -801,4 +797,11 @@ fn experiment_platoon(path: &str, time_col: &str, speed_cols: &str, unit: &str) 
         short_curve(&p.curve.std)
     );
     Ok((serde_json::to_value(&p.curve)?, text))
+}
+
+/// The last component of `path`, the name problems are reported under.
+fn file_name(path: &str) -> String {
+    std::path::Path::new(path)
+        .file_name()
+        .map_or(path.to_string(), |n| n.to_string_lossy().into_owned())
 }
