@@ -3,7 +3,7 @@
 //! and the golden test that a seeded run gives bit-identical numbers natively (plain `cargo
 //! test`) and in the browser: both compute the same hashes and compare them to one literal.
 
-use platoon_lab::models::ModelSpec;
+use platoon_lab::models::{math, ModelSpec};
 use platoon_lab::sim::{self, Perturbation, RunResult, Scenario};
 
 /// FNV-1a over the bit patterns of every number a run reports that the page shows.
@@ -75,6 +75,43 @@ fn golden_mismatches() -> Vec<String> {
         .collect()
 }
 
+/// Pairs where `math::min_to_branchless` (in wasm `f64x2.pmin`) does not choose, bit for bit,
+/// what the hot loops' rule `if x > limit { limit } else { x }` chooses (NaN x kept, signed
+/// zeros kept).
+fn branchless_min_mismatches() -> Vec<String> {
+    let values = [
+        f64::NEG_INFINITY,
+        -1.5,
+        -0.0,
+        0.0,
+        1e-300,
+        1.5,
+        2.0,
+        f64::INFINITY,
+        f64::NAN,
+    ];
+    let mut bad = Vec::new();
+    for &x in &values {
+        for &limit in &values {
+            let want = if x > limit { limit } else { x };
+            let got = math::min_to_branchless(x, limit);
+            if got.to_bits() != want.to_bits() {
+                bad.push(format!(
+                    "min_to_branchless({x:?}, {limit:?}) = {got:?}, want {want:?}"
+                ));
+            }
+        }
+    }
+    bad
+}
+
+#[cfg(not(target_arch = "wasm32"))]
+#[test]
+fn branchless_min_chooses_as_the_scalar_rule_natively() {
+    let bad = branchless_min_mismatches();
+    assert!(bad.is_empty(), "{}", bad.join("\n"));
+}
+
 #[cfg(not(target_arch = "wasm32"))]
 #[test]
 fn golden_runs_match_the_literal_natively() {
@@ -90,6 +127,12 @@ mod browser {
     use wasm_bindgen_test::*;
 
     wasm_bindgen_test_configure!(run_in_browser);
+
+    #[wasm_bindgen_test]
+    fn branchless_min_chooses_as_the_scalar_rule_in_the_browser() {
+        let bad = branchless_min_mismatches();
+        assert!(bad.is_empty(), "{}", bad.join("\n"));
+    }
 
     #[wasm_bindgen_test]
     fn golden_runs_match_the_literal_in_the_browser() {

@@ -31,6 +31,21 @@ pub fn max_to(x: f64, floor: f64) -> f64 {
     }
 }
 
+/// [`min_to`] for a choice the data decide (noise): the same value, and in wasm without a
+/// branch. V8 compiles a scalar float `select` into a branch, which mispredicts about every
+/// other time when noise decides; `f64x2.pmin` (`limit < x ? limit : x`, the same choice) is
+/// one `minpd`. Natively `min_to` is already one `minsd`.
+#[inline(always)]
+pub fn min_to_branchless(x: f64, limit: f64) -> f64 {
+    #[cfg(all(target_arch = "wasm32", target_feature = "simd128"))]
+    {
+        use core::arch::wasm32::{f64x2_extract_lane, f64x2_pmin, f64x2_splat};
+        f64x2_extract_lane::<0>(f64x2_pmin(f64x2_splat(x), f64x2_splat(limit)))
+    }
+    #[cfg(not(all(target_arch = "wasm32", target_feature = "simd128")))]
+    min_to(x, limit)
+}
+
 /// 1.5·2⁵²: adding it to a float of magnitude < 2⁵¹ rounds it to an integer.
 const ROUNDER: f64 = 6_755_399_441_055_744.0;
 /// Taylor coefficients of tanh(x)/x − 1 over x² (x¹³ down to x³): 21844/6081075, ..., −1/3.

@@ -7,7 +7,7 @@
 //! δ is the position difference at jam (SPEC.md), so cars stand δ apart and the collision
 //! spacing is δ. With σ = 0 this is the deterministic Newell model. One ξ per vehicle per τ.
 
-use super::math::{max_to, min_to};
+use super::math::{max_to, min_to, min_to_branchless};
 use super::params::model_params;
 use super::{leader_speed, CarFollowing, EngineRng, LeaderCommand, Platoon};
 use rand_distr::{Distribution, StandardNormal};
@@ -106,7 +106,8 @@ impl CarFollowing for Sdam {
                 let z: f64 = StandardNormal.sample(rng);
                 xi += self.sd * z;
             }
-            let x_new = min_to(
+            // Whether the free advance or the car ahead limits is decided by the noise.
+            let x_new = min_to_branchless(
                 x[k] + max_to(min_to(xi, max_advance), 0.0),
                 x[k - 1] - delta,
             );

@@ -72,6 +72,9 @@ enum Command {
         /// Seconds of measurement per model.
         #[arg(long, default_value_t = 1.0)]
         seconds: f64,
+        /// Only these models (comma-separated ids); all by default.
+        #[arg(long, value_delimiter = ',')]
+        models: Vec<String>,
         #[arg(long)]
         json: bool,
     },
@@ -284,7 +287,11 @@ pub fn main() -> ExitCode {
             out,
             json,
         } => (json, reproduce(seeds, base_seed, out.as_deref())),
-        Command::Bench { seconds, json } => (json, bench(seconds)),
+        Command::Bench {
+            seconds,
+            models,
+            json,
+        } => (json, bench(seconds, &models)),
         Command::Stability {
             model,
             v0_kmh,
@@ -471,12 +478,18 @@ fn std_curve(args: &RunArgs, k: usize, base: u64) -> Outcome {
 /// Vehicle-updates per second of each model on the paper's scenario (no trajectories): the
 /// fastest of repeated single runs within the time budget, so that other processes sharing
 /// the core do not count against the engine (the median is reported too).
-fn bench(seconds: f64) -> Outcome {
+fn bench(seconds: f64, only: &[String]) -> Outcome {
     let mut results = Vec::new();
     let mut text = String::from(
         "model        vehicle-updates/s, best (median) of repeated runs: 95 cars, 1500 s, std recorder on\n",
     );
-    for m in MODELS {
+    for id in only {
+        ModelSpec::preset(id)?;
+    }
+    for m in MODELS
+        .iter()
+        .filter(|m| only.is_empty() || only.iter().any(|id| id == m.id))
+    {
         let spec = ModelSpec::preset(m.id)?;
         let scenario = sim::bench_scenario();
         let mut rates = Vec::new();
