@@ -75,10 +75,10 @@ fn golden_mismatches() -> Vec<String> {
         .collect()
 }
 
-/// Pairs where `math::min_to_branchless` (in wasm `f64x2.pmin`) does not choose, bit for bit,
-/// what the hot loops' rule `if x > limit { limit } else { x }` chooses (NaN x kept, signed
-/// zeros kept).
-fn branchless_min_mismatches() -> Vec<String> {
+/// Pairs where `math::min_to_branchless` (in wasm `f64x2.pmin`) or `math::pick_branchless`
+/// (`v128.bitselect`) does not choose, bit for bit, what the scalar rules choose
+/// (`if x > limit { limit } else { x }`: NaN x kept, signed zeros kept).
+fn branchless_mismatches() -> Vec<String> {
     let values = [
         f64::NEG_INFINITY,
         -1.5,
@@ -107,8 +107,8 @@ fn branchless_min_mismatches() -> Vec<String> {
 
 #[cfg(not(target_arch = "wasm32"))]
 #[test]
-fn branchless_min_chooses_as_the_scalar_rule_natively() {
-    let bad = branchless_min_mismatches();
+fn branchless_choices_equal_the_scalar_rules_natively() {
+    let bad = branchless_mismatches();
     assert!(bad.is_empty(), "{}", bad.join("\n"));
 }
 
@@ -129,8 +129,8 @@ mod browser {
     wasm_bindgen_test_configure!(run_in_browser);
 
     #[wasm_bindgen_test]
-    fn branchless_min_chooses_as_the_scalar_rule_in_the_browser() {
-        let bad = branchless_min_mismatches();
+    fn branchless_choices_equal_the_scalar_rules_in_the_browser() {
+        let bad = branchless_mismatches();
         assert!(bad.is_empty(), "{}", bad.join("\n"));
     }
 

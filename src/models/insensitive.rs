@@ -6,7 +6,7 @@
 //! 0.7(d − 6)), 0). A car with d ≤ 6 m is held (v = 0). `Platoon::aux` holds a(t).
 //! R: v ≤ 1.2(d − 6), v ≥ min(max(0.3(d − 6.8), 0.57(d − 9)), 0.35d + 3.3), 0 ≤ v ≤ v_max.
 
-use super::math::{max_to, min_to};
+use super::math::{max_to, min_to, pick_branchless};
 use super::params::{model_params, ParamError};
 use super::{ballistic, leader_speed, CarFollowing, EngineRng, LeaderCommand, Platoon};
 use rand::RngExt;
@@ -145,11 +145,8 @@ impl CarFollowing for Insensitive {
             let drift = min_to(max_to(acc[k] + xi, -p.a_bound), p.a_bound); // eq. (21)
             let sensitive = p.lambda * dv; // eq. (22)
             let fvdm = p.kappa * (self.optimal_velocity(d) - v_old) + p.lambda * dv;
-            let inside = if dv.abs() < self.dv_threshold(v_old) {
-                drift
-            } else {
-                sensitive
-            };
+            // Inside R the speed difference, which the noise moves across Δv_c, decides.
+            let inside = pick_branchless(dv.abs() < self.dv_threshold(v_old), drift, sensitive);
             let a = if self.in_region(d, v_old) {
                 inside
             } else {

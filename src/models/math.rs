@@ -46,6 +46,24 @@ pub fn min_to_branchless(x: f64, limit: f64) -> f64 {
     min_to(x, limit)
 }
 
+/// `if cond { a } else { b }` for a choice the data decide, without a branch in wasm either
+/// (`v128.bitselect`; see [`min_to_branchless`]).
+#[inline(always)]
+pub fn pick_branchless(cond: bool, a: f64, b: f64) -> f64 {
+    #[cfg(all(target_arch = "wasm32", target_feature = "simd128"))]
+    {
+        use core::arch::wasm32::{f64x2_extract_lane, f64x2_splat, i64x2_splat, v128_bitselect};
+        let mask = i64x2_splat(i64::from(cond).wrapping_neg());
+        f64x2_extract_lane::<0>(v128_bitselect(f64x2_splat(a), f64x2_splat(b), mask))
+    }
+    #[cfg(not(all(target_arch = "wasm32", target_feature = "simd128")))]
+    if cond {
+        a
+    } else {
+        b
+    }
+}
+
 /// 1.5·2⁵²: adding it to a float of magnitude < 2⁵¹ rounds it to an integer.
 const ROUNDER: f64 = 6_755_399_441_055_744.0;
 /// Taylor coefficients of tanh(x)/x − 1 over x² (x¹³ down to x³): 21844/6081075, ..., −1/3.
