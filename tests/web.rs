@@ -75,9 +75,9 @@ fn golden_mismatches() -> Vec<String> {
         .collect()
 }
 
-/// Pairs where `math::min_to_branchless` (in wasm `f64x2.pmin`) or `math::pick_branchless`
-/// (`v128.bitselect`) does not choose, bit for bit, what the scalar rules choose
-/// (`if x > limit { limit } else { x }`: NaN x kept, signed zeros kept).
+/// Pairs where `math::min_to_branchless`, `max_to_branchless` (in wasm `f64x2.pmin`, `pmax`) or
+/// `pick_branchless` (`v128.bitselect`) does not choose, bit for bit, what the scalar rules
+/// choose (`if x > limit { limit } else { x }`: NaN x kept, signed zeros kept).
 fn branchless_mismatches() -> Vec<String> {
     let values = [
         f64::NEG_INFINITY,

@@ -6,7 +6,7 @@
 //! 0.7(d − 6)), 0). A car with d ≤ 6 m is held (v = 0). `Platoon::aux` holds a(t).
 //! R: v ≤ 1.2(d − 6), v ≥ min(max(0.3(d − 6.8), 0.57(d − 9)), 0.35d + 3.3), 0 ≤ v ≤ v_max.
 
-use super::math::{max_to, min_to, pick_branchless};
+use super::math::{max_to_branchless, min_to_branchless, pick_branchless};
 use super::params::{model_params, ParamError};
 use super::{ballistic, leader_speed, CarFollowing, EngineRng, LeaderCommand, Platoon};
 use rand::RngExt;
@@ -88,7 +88,7 @@ impl Insensitive {
     #[inline(always)]
     pub fn optimal_velocity(&self, d: f64) -> f64 {
         let p = &self.params;
-        max_to(min_to(p.ov_slope * (d - p.d_hold), p.v_max), 0.0)
+        max_to_branchless(min_to_branchless(p.ov_slope * (d - p.d_hold), p.v_max), 0.0)
     }
 
     /// Whether (d, v) lies in the region R.
@@ -96,8 +96,8 @@ impl Insensitive {
     pub fn in_region(&self, d: f64, v: f64) -> bool {
         let p = &self.params;
         let upper = p.r_up_slope * (d - p.d_hold);
-        let lower = min_to(
-            max_to(
+        let lower = min_to_branchless(
+            max_to_branchless(
                 p.r_lo1_slope * (d - p.r_lo1_d),
                 p.r_lo2_slope * (d - p.r_lo2_d),
             ),
@@ -110,7 +110,10 @@ impl Insensitive {
     #[inline(always)]
     pub fn dv_threshold(&self, v: f64) -> f64 {
         let p = &self.params;
-        min_to(max_to(p.dvc_slope * v + p.dvc_offset, p.dvc_min), p.dvc_max)
+        min_to_branchless(
+            max_to_branchless(p.dvc_slope * v + p.dvc_offset, p.dvc_min),
+            p.dvc_max,
+        )
     }
 }
 
@@ -130,8 +133,9 @@ impl CarFollowing for Insensitive {
     }
     /// One step, followers from the back. Every follower draws one uniform per step (used only
     /// when eq. 21 applies), and all three rules are evaluated and one selected: the choice
-    /// between them is data-dependent and would otherwise cost mispredicted branches. The
-    /// leader uses the FVDM on an empty road, κ(v_max − v).
+    /// between them is data-dependent and would otherwise cost mispredicted branches (so the
+    /// clamps and choices here are the `_branchless` ones, which in wasm are no branch either).
+    /// The leader uses the FVDM on an empty road, κ(v_max − v).
     fn step(&self, pl: &mut Platoon, leader: LeaderCommand, rng: &mut EngineRng) {
         let p = &self.params;
         let n = pl.x.len();
@@ -142,7 +146,8 @@ impl CarFollowing for Insensitive {
             let v_old = v[k];
             let dv = v[k - 1] - v_old;
             let xi = (2.0 * rng.random::<f64>() - 1.0) * p.xi;
-            let drift = min_to(max_to(acc[k] + xi, -p.a_bound), p.a_bound); // eq. (21)
+            // Eq. (21).
+            let drift = min_to_branchless(max_to_branchless(acc[k] + xi, -p.a_bound), p.a_bound);
             let sensitive = p.lambda * dv; // eq. (22)
             let fvdm = p.kappa * (self.optimal_velocity(d) - v_old) + p.lambda * dv;
             // Inside R the speed difference, which the noise moves across Δv_c, decides.
@@ -157,7 +162,11 @@ impl CarFollowing for Insensitive {
             // d ≤ d_hold: the car is held at v = 0.
             let held = d <= p.d_hold;
             x[k] = if held { x[k] } else { x_new };
-            v[k] = if held { 0.0 } else { min_to(v_new, p.v_max) };
+            v[k] = if held {
+                0.0
+            } else {
+                min_to_branchless(v_new, p.v_max)
+            };
             acc[k] = (v[k] - v_old) * inv_dt;
         }
         if n > 0 {

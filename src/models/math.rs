@@ -46,6 +46,19 @@ pub fn min_to_branchless(x: f64, limit: f64) -> f64 {
     min_to(x, limit)
 }
 
+/// [`max_to`] for a choice the data decide: `f64x2.pmax` in wasm (`x < floor ? floor : x`),
+/// see [`min_to_branchless`].
+#[inline(always)]
+pub fn max_to_branchless(x: f64, floor: f64) -> f64 {
+    #[cfg(all(target_arch = "wasm32", target_feature = "simd128"))]
+    {
+        use core::arch::wasm32::{f64x2_extract_lane, f64x2_pmax, f64x2_splat};
+        f64x2_extract_lane::<0>(f64x2_pmax(f64x2_splat(x), f64x2_splat(floor)))
+    }
+    #[cfg(not(all(target_arch = "wasm32", target_feature = "simd128")))]
+    max_to(x, floor)
+}
+
 /// `if cond { a } else { b }` for a choice the data decide, without a branch in wasm either
 /// (`v128.bitselect`; see [`min_to_branchless`]).
 #[inline(always)]

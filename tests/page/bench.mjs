@@ -2,16 +2,28 @@
 // native `platoon-lab bench`, run in the page's worker), side by side with the native numbers,
 // then page timings and the size of the optimised .wasm.
 //
-//   node bench.mjs NATIVE_BENCH.json [SECONDS_PER_MODEL]
+//   node bench.mjs NATIVE_BINARY [ROUNDS] [SECONDS_PER_MODEL_AND_ROUND] [MODELS] [--engine-only]
+//
+// Native and browser measurements alternate, model by model, for ROUNDS rounds, and each side
+// keeps its fastest: on a shared machine whose speed changes from one second to the next, a
+// native run in a fast phase against a browser run in a slow one would otherwise make the
+// ratio.
+import { execFileSync } from 'node:child_process';
 import { readFileSync, statSync, writeFileSync } from 'node:fs';
 import { gzipSync } from 'node:zlib';
 import { join } from 'node:path';
 import { ARTIFACTS, ROOT, startLab } from './harness.mjs';
 
-const nativeFile = process.argv[2];
-const seconds = Number(process.argv[3] ?? 1);
-const native = nativeFile ? JSON.parse(readFileSync(nativeFile, 'utf8')).results : [];
+const nativeBinary = process.argv[2];
+const rounds = Number(process.argv[3] ?? 6);
+const seconds = Number(process.argv[4] ?? 0.3);
+const MODELS = (process.argv[5] || 'ovm,fvdm,idm,newell,2d-idm,sdam,kkw,insensitive').split(',');
+const engineOnly = process.argv.includes('--engine-only');
 const median = (xs) => [...xs].sort((a, b) => a - b)[Math.floor(xs.length / 2)];
+const nativeBench = (model) => {
+  const out = execFileSync(nativeBinary, ['bench', '--json', '--seconds', String(seconds), '--models', model]);
+  return JSON.parse(out).results[0];
+};
 
 const lab = await startLab();
 const report = { engine: [], page: {}, wasm: {} };
@@ -21,22 +33,39 @@ try {
     const { page, context } = await lab.open();
     await page.waitForFunction(() => document.getElementById('status')?.dataset.state === 'ready');
     await page.evaluate(() => window.platoonLab.idle());
-    const models = native.length ? native.map((r) => r.model) : ['ovm', 'fvdm', 'idm', 'newell', '2d-idm', 'sdam', 'kkw', 'insensitive'];
-    const wasm = await page.evaluate(([m, s]) => window.platoonLab.bench(m, s), [models, seconds]);
-    for (const w of wasm) {
-      const n = native.find((r) => r.model === w.model);
+    const best = new Map(MODELS.map((m) => [m, { native: 0, wasm: 0, wasmMedians: [] }]));
+    for (let round = 0; round < rounds; round += 1) {
+      for (const model of MODELS) {
+        const b = best.get(model);
+        if (nativeBinary) b.native = Math.max(b.native, nativeBench(model).vehicle_updates_per_s);
+        const [w] = await page.evaluate(([m, s]) => window.platoonLab.bench([m], s), [model, seconds]);
+        b.wasm = Math.max(b.wasm, w.vehicle_updates_per_s);
+        b.wasmMedians.push(w.median_vehicle_updates_per_s);
+      }
+    }
+    for (const [model, b] of best) {
       report.engine.push({
-        model: w.model,
-        native_per_s: n?.vehicle_updates_per_s ?? null,
-        wasm_per_s: w.vehicle_updates_per_s,
-        wasm_median_per_s: w.median_vehicle_updates_per_s,
-        ratio: n ? w.vehicle_updates_per_s / n.vehicle_updates_per_s : null,
+        model,
+        native_per_s: nativeBinary ? b.native : null,
+        wasm_per_s: b.wasm,
+        wasm_median_per_s: median(b.wasmMedians),
+        ratio: nativeBinary ? b.wasm / b.native : null,
       });
     }
     await context.close();
   }
 
-  // Page: default plots visible after navigation (5 fresh loads, median).
+  if (!engineOnly) await pageTimings(lab, report);
+  const wasmFile = join(ROOT, 'www/pkg/platoon_lab_bg.wasm');
+  const bytes = readFileSync(wasmFile);
+  report.wasm = { bytes: statSync(wasmFile).size, gzip_bytes: gzipSync(bytes, { level: 9 }).length };
+} finally {
+  await lab.close();
+}
+
+/** Default plots visible after navigation (5 fresh loads, median); one panel's re-run and
+ *  redraw after a parameter change; the paper comparison. */
+async function pageTimings(lab, report) {
   const first = [];
   for (let i = 0; i < 5; i += 1) {
     const { page, context } = await lab.open();
@@ -80,23 +109,19 @@ try {
     report.page.paper_comparison_20_seeds_ms = { median: median(comparison), all: comparison, what: '2D-IDM, SDAM, KKW, Insensitive: 20 seeds each, run and drawn' };
     await context.close();
   }
-
-  const wasmFile = join(ROOT, 'www/pkg/platoon_lab_bg.wasm');
-  const bytes = readFileSync(wasmFile);
-  report.wasm = { bytes: statSync(wasmFile).size, gzip_bytes: gzipSync(bytes, { level: 9 }).length };
-} finally {
-  await lab.close();
 }
 
 const m = (v) => (v === null ? '   –   ' : `${(v / 1e6).toFixed(1).padStart(7)}`);
-console.log('model        native M/s   wasm M/s   wasm/native');
+console.log(`model        native M/s   wasm M/s   wasm/native   (fastest of ${rounds} alternating rounds of ${seconds} s each)`);
 for (const r of report.engine) {
   console.log(`${r.model.padEnd(12)} ${m(r.native_per_s)}    ${m(r.wasm_per_s)}    ${r.ratio === null ? '–' : r.ratio.toFixed(2)}`);
 }
 console.log();
-console.log(`default plots visible after navigation: ${report.page.default_plots_ms.median.toFixed(0)} ms (median of 5)`);
-console.log(`one panel re-run + redraw after a parameter change: ${report.page.rerun_one_panel_ms.median.toFixed(0)} ms (median of 5)`);
-console.log(`paper comparison, 4 models x 20 seeds, run + drawn: ${report.page.paper_comparison_20_seeds_ms.median.toFixed(0)} ms`);
+if (!engineOnly) {
+  console.log(`default plots visible after navigation: ${report.page.default_plots_ms.median.toFixed(0)} ms (median of 5)`);
+  console.log(`one panel re-run + redraw after a parameter change: ${report.page.rerun_one_panel_ms.median.toFixed(0)} ms (median of 5)`);
+  console.log(`paper comparison, 4 models x 20 seeds, run + drawn: ${report.page.paper_comparison_20_seeds_ms.median.toFixed(0)} ms`);
+}
 console.log(`optimised .wasm: ${report.wasm.bytes} bytes, ${report.wasm.gzip_bytes} bytes gzipped`);
 writeFileSync(join(ARTIFACTS, 'bench.json'), `${JSON.stringify(report, null, 2)}\n`);
 console.log(`(written to artifacts/bench.json)`);
