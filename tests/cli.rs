@@ -164,9 +164,32 @@ fn bench_reports_every_model() {
 }
 
 #[test]
+fn bench_can_measure_chosen_models_only() {
+    let v = json(&[
+        "bench",
+        "--seconds",
+        "0.01",
+        "--models",
+        "sdam,kkw",
+        "--json",
+    ]);
+    let ids: Vec<&str> = v["results"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|m| m["model"].as_str().unwrap())
+        .collect();
+    assert_eq!(ids, ["sdam", "kkw"]);
+}
+
+#[test]
 fn errors_go_to_stderr_with_a_nonzero_status() {
-    let cases: [(&[&str], &str); 6] = [
+    let cases: [(&[&str], &str); 7] = [
         (&["std", "--model", "gipps"], "unknown model `gipps`"),
+        (
+            &["bench", "--models", "sdam,gipps"],
+            "unknown model `gipps`",
+        ),
         (&["std", "--model", "idm", "--set", "b=-1"], "parameter `b`"),
         (
             &["std", "--model", "idm", "--set", "bee"],
