@@ -415,6 +415,44 @@ mod browser {
     }
 
     #[wasm_bindgen_test]
+    fn std_chart_draws_the_users_reference_instead_of_the_paper_fit() {
+        let series = || {
+            let s = js_sys::Object::new();
+            let mean = js_sys::Float64Array::from(&[2.0; 30][..]);
+            js_sys::Reflect::set(&s, &"label".into(), &"flat".into()).unwrap();
+            js_sys::Reflect::set(&s, &"mean".into(), &mean).unwrap();
+            js_sys::Array::of1(&s).into()
+        };
+        let ranges = r#""yRange":[0,12],"xRange":[0,30],"markers":false"#;
+        let fit = platoon_lab::analysis::PAPER_FIT;
+        // A flat reference curve at 8 m/s (a = 0), and measured points at 6 m/s.
+        for (reference, at, present) in [
+            (r#"{"label":"mine","a":0,"x0":1,"y0":8}"#, 8.0, true),
+            (
+                r#"{"label":"measured","std":[6,6,6,6,6,6,6,6,6,6,6,6,6,6,6,6,6,6,6,6]}"#,
+                6.0,
+                true,
+            ),
+            (r#""none""#, fit.eval(5.0), false),
+        ] {
+            let c = canvas(500, 350);
+            let opts =
+                js_sys::JSON::parse(&format!(r#"{{{ranges},"reference":{reference}}}"#)).unwrap();
+            let chart = web::draw_std(c.clone(), series(), opts).unwrap();
+            let px = pixels(&c);
+            let on_ref = xy(chart.to_pixel(5.0, at));
+            let on_paper = xy(chart.to_pixel(5.0, fit.eval(5.0)));
+            let black = |p| nearest(&px, 500, p, 3, (0, 0, 0));
+            assert_eq!(
+                black(on_ref) < 90.0,
+                present,
+                "{reference}: reference drawn"
+            );
+            assert!(black(on_paper) > 150.0, "{reference}: paper fit not drawn");
+        }
+    }
+
+    #[wasm_bindgen_test]
     fn trajectory_chart_colours_each_car_by_its_speed() {
         let c = canvas(600, 400);
         let (cars, samples) = (3usize, 101usize);

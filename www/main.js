@@ -600,8 +600,8 @@ function referenceOpts() {
   const ref = lab.reference;
   if (!ref) return {};
   const label = `field: ${ref.label}`;
-  if (ref.curve) return { referenceCurve: [ref.curve.a, ref.curve.x0, ref.curve.y0], referenceLabel: label };
-  return { referenceStd: ref.std, referenceLabel: label };
+  if (ref.curve) return { reference: { label, a: ref.curve.a, x0: ref.curve.x0, y0: ref.curve.y0 } };
+  return { reference: { label, std: Array.from(ref.std) } };
 }
 
 function stdSeries(p) {

@@ -103,46 +103,94 @@ impl Chart {
     }
 }
 
-/// Options every chart takes. Ranges are `[min, max]` in the axis' units; absent means "from
-/// the data".
+/// Options of every chart, the lab's and the NGSIM section's. Ranges are `[min, max]` in the
+/// axis' units; absent means "from the data".
 #[derive(Debug, Default, Deserialize)]
 #[serde(default, rename_all = "camelCase")]
-struct Opts {
-    title: Option<String>,
+pub(crate) struct ChartOpts {
+    pub title: Option<String>,
     /// Device pixels per CSS pixel (text and line sizes follow it).
-    scale: Option<f64>,
-    x_range: Option<(f64, f64)>,
-    y_range: Option<(f64, f64)>,
-    /// Trajectories: colour scale in km/h.
-    speed_range_kmh: Option<(f64, f64)>,
+    pub scale: Option<f64>,
+    pub x_range: Option<(f64, f64)>,
+    pub y_range: Option<(f64, f64)>,
+    /// Trajectories and lane diagrams: colour scale in km/h.
+    pub speed_range_kmh: Option<(f64, f64)>,
     /// Trajectories: draw every k-th car.
-    car_stride: Option<usize>,
-    /// Std plot: markers at each car.
-    markers: Option<bool>,
-    /// Std plot: the field reference (`"paper"`, default; `"none"`).
-    reference: Option<String>,
-    reference_label: Option<String>,
-    /// Std plot: the user's field reference curve `[a, x0, y0]` instead of the paper's fit.
-    reference_curve: Option<(f64, f64, f64)>,
+    pub car_stride: Option<usize>,
+    /// Std plots: markers at each car.
+    pub markers: Option<bool>,
+    /// Std plots: the field reference; the paper's fit when absent.
+    pub reference: Option<RefOpt>,
+    /// Lane diagrams: the legend entry of the flagged (blue) vehicles.
+    pub flagged_label: Option<String>,
 }
 
-fn opts(v: JsValue) -> Result<Opts, JsValue> {
-    if v.is_undefined() || v.is_null() {
-        return Ok(Opts::default());
+/// A std chart's field reference: `"paper"`, `"none"`, a curve `{label, a, x0, y0}` or
+/// measured points `{label, cars?, std}` (std per car in m/s, from car 1 unless `cars` says).
+#[derive(Debug, Deserialize)]
+#[serde(untagged)]
+pub(crate) enum RefOpt {
+    Named(String),
+    Curve {
+        label: String,
+        a: f64,
+        x0: f64,
+        y0: f64,
+    },
+    Points {
+        label: String,
+        #[serde(default)]
+        cars: Option<Vec<f64>>,
+        std: Vec<f64>,
+    },
+}
+
+impl ChartOpts {
+    pub fn from_js(v: JsValue) -> Result<ChartOpts, JsValue> {
+        if v.is_undefined() || v.is_null() {
+            return Ok(ChartOpts::default());
+        }
+        serde_wasm_bindgen::from_value(v).map_err(|e| input_error("plot options", e))
     }
-    serde_wasm_bindgen::from_value(v).map_err(|e| input_error("plot options", e))
-}
 
-fn style(o: &Opts) -> PlotStyle {
-    let s = o.scale.filter(|s| s.is_finite() && *s > 0.0).unwrap_or(1.0);
-    PlotStyle {
-        font_px: Some(12.5 * s),
-        line_px: Some((s.round() as u32).max(1)),
-        ..PlotStyle::default()
+    pub fn style(&self) -> PlotStyle {
+        let s = self
+            .scale
+            .filter(|s| s.is_finite() && *s > 0.0)
+            .unwrap_or(1.0);
+        PlotStyle {
+            font_px: Some(12.5 * s),
+            line_px: Some((s.round() as u32).max(1)),
+            ..PlotStyle::default()
+        }
+    }
+
+    /// The std chart's reference (the paper's fit unless the options name another or none).
+    pub fn std_reference(&self) -> StdReference<'_> {
+        const PAPER: &str = "field (paper fit)";
+        match &self.reference {
+            Some(RefOpt::Named(n)) if n == "none" => StdReference::None,
+            None | Some(RefOpt::Named(_)) => StdReference::Curve {
+                label: PAPER,
+                curve: PAPER_FIT,
+            },
+            Some(RefOpt::Curve { label, a, x0, y0 }) => StdReference::Curve {
+                label,
+                curve: ExpCurve {
+                    a: *a,
+                    x0: *x0,
+                    y0: *y0,
+                },
+            },
+            Some(RefOpt::Points { label, cars, std }) => StdReference::Points {
+                label,
+                cars: cars.as_deref(),
+                std,
+            },
+        }
     }
 }
 
-/// A `Float64Array` or an array of numbers under `key` (`None` when absent or null).
 fn floats(obj: &JsValue, key: &str) -> Result<Option<Vec<f64>>, JsValue> {
     let v = Reflect::get(obj, &key.into())?;
     if v.is_undefined() || v.is_null() {
@@ -375,11 +423,11 @@ pub fn draw_trajectories(
     data: JsValue,
     options: JsValue,
 ) -> Result<Chart, JsValue> {
-    let o = opts(options)?;
+    let o = ChartOpts::from_js(options)?;
     let (t, x, v) = (need(&data, "t")?, need(&data, "x")?, need(&data, "v")?);
     let cars = number(&data, "cars").unwrap_or(0.0) as usize;
     let car_stride = o.car_stride.unwrap_or(1).max(1);
-    let st = style(&o);
+    let st = o.style();
     super::init();
     let backend =
         BatchedCanvas::new(canvas).ok_or_else(|| input_error("canvas", "no 2D context"))?;
@@ -414,18 +462,16 @@ pub fn draw_trajectories(
 
 /// Std of speed versus car number (Figures 7, 9b–12b). `series`: `[{label, mean, sd?, fit?:
 /// {a, x0, y0}, colour?}]` (m/s, car 1 first). Options: `xRange` (car), `yRange` (m/s),
-/// `markers`, `reference` (`"paper"` or `"none"`), `referenceLabel`, and the user's field
-/// reference instead of the paper's fit: `referenceCurve` (`[a, x0, y0]`, drawn as a curve) or
-/// else `referenceStd` (measured std per car from car 1, m/s, drawn as points).
+/// `markers`, and `reference` ([`RefOpt`]: the paper's fit by default, `"none"`, the user's
+/// field reference as a curve `{label, a, x0, y0}` or as measured points `{label, std}`).
 #[wasm_bindgen(js_name = drawStd)]
 pub fn draw_std(
     canvas: HtmlCanvasElement,
     series: JsValue,
     options: JsValue,
 ) -> Result<Chart, JsValue> {
-    let reference_std = floats(&options, "referenceStd")?;
-    let o = opts(options)?;
-    let st = style(&o);
+    let o = ChartOpts::from_js(options)?;
+    let st = o.style();
     struct Owned {
         label: String,
         mean: Vec<f64>,
@@ -448,14 +494,6 @@ pub fn draw_std(
             colour: colour(&s, &st),
         });
     }
-    let label = o.reference_label.clone().unwrap_or_else(|| {
-        if reference_std.is_some() {
-            "field data"
-        } else {
-            "field (paper fit)"
-        }
-        .into()
-    });
     on_canvas(canvas, |area| {
         let series: Vec<StdSeries> = owned
             .iter()
@@ -473,20 +511,7 @@ pub fn draw_std(
         p.x_range = o.x_range;
         p.y_range = o.y_range;
         p.markers = o.markers.unwrap_or(true);
-        p.reference = match (o.reference.as_deref(), reference_std.as_deref()) {
-            (Some("none"), _) => StdReference::None,
-            (_, Some(std)) if o.reference_curve.is_none() => StdReference::Points {
-                label: &label,
-                cars: None,
-                std,
-            },
-            _ => StdReference::Curve {
-                label: &label,
-                curve: o
-                    .reference_curve
-                    .map_or(PAPER_FIT, |(a, x0, y0)| ExpCurve { a, x0, y0 }),
-            },
-        };
+        p.reference = o.std_reference();
         plot::draw_std_curves(area, &p, &st)
     })
 }
@@ -524,8 +549,8 @@ fn draw_xy(
     x_key: &str,
     draw: XyDraw,
 ) -> Result<Chart, JsValue> {
-    let o = opts(options)?;
-    let st = style(&o);
+    let o = ChartOpts::from_js(options)?;
+    let st = o.style();
     let owned = xy_series(&series, x_key, &st)?;
     on_canvas(canvas, |area| {
         let series: Vec<XySeries> = owned
@@ -575,8 +600,8 @@ pub fn draw_gain(
     series: JsValue,
     options: JsValue,
 ) -> Result<Chart, JsValue> {
-    let o = opts(options)?;
-    let st = style(&o);
+    let o = ChartOpts::from_js(options)?;
+    let st = o.style();
     struct Owned {
         label: String,
         points: Vec<(f64, f64)>,

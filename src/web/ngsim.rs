@@ -12,17 +12,15 @@
 //! Errors are JS `Error`s; a refused file's error carries `problem` (`{kind, action, line,
 //! column, message}`, the message reading `file:line:column: text`).
 
-use super::draw::{on_canvas, Chart};
+use super::draw::{on_canvas, Chart, ChartOpts};
 use super::{init, input_error, to_js};
-use crate::analysis::{self, AnalysisError, Collapse, ExpCurve, PAPER_FIT};
+use crate::analysis::{self, AnalysisError, Collapse, ExpCurve};
 use crate::models::ModelSpec;
 use crate::ngsim::{
     self, bench, Dataset, LaneDiagram, LoadError, ParseOptions, Parser, PlatoonCsvOptions,
     PlatoonOptions, Problem,
 };
-use crate::plot::{
-    self, PlotStyle, PositionUnit, StdPlot, StdReference, StdSeries, Track, TrajectoryPlot,
-};
+use crate::plot::{self, PositionUnit, StdPlot, StdSeries, Track, TrajectoryPlot};
 use js_sys::{Float32Array, Float64Array, Object, Reflect, Uint32Array, Uint8Array};
 use serde::{Deserialize, Serialize};
 use wasm_bindgen::prelude::*;
@@ -409,56 +407,6 @@ fn need_u32(obj: &JsValue, key: &str) -> Result<Vec<u32>, JsValue> {
     serde_wasm_bindgen::from_value(v).map_err(|e| input_error(key, e))
 }
 
-/// Options of the NGSIM charts.
-#[derive(Debug, Default, Deserialize)]
-#[serde(default, rename_all = "camelCase")]
-struct DrawOpts {
-    title: Option<String>,
-    scale: Option<f64>,
-    x_range: Option<(f64, f64)>,
-    y_range: Option<(f64, f64)>,
-    speed_range_kmh: Option<(f64, f64)>,
-    markers: Option<bool>,
-    flagged_label: Option<String>,
-    reference: Option<RefOpt>,
-}
-
-/// The std chart's reference: `"paper"`, `"none"`, a curve `{label, a, x0, y0}` or points
-/// `{label, cars?, std}`.
-#[derive(Debug, Deserialize)]
-#[serde(untagged)]
-enum RefOpt {
-    Named(String),
-    Curve {
-        label: String,
-        a: f64,
-        x0: f64,
-        y0: f64,
-    },
-    Points {
-        label: String,
-        #[serde(default)]
-        cars: Option<Vec<f64>>,
-        std: Vec<f64>,
-    },
-}
-
-fn draw_opts(v: JsValue) -> Result<DrawOpts, JsValue> {
-    if v.is_undefined() || v.is_null() {
-        return Ok(DrawOpts::default());
-    }
-    serde_wasm_bindgen::from_value(v).map_err(|e| input_error("plot options", e))
-}
-
-fn draw_style(o: &DrawOpts) -> PlotStyle {
-    let s = o.scale.filter(|s| s.is_finite() && *s > 0.0).unwrap_or(1.0);
-    PlotStyle {
-        font_px: Some(12.5 * s),
-        line_px: Some((s.round() as u32).max(1)),
-        ..PlotStyle::default()
-    }
-}
-
 /// A lane's time–space diagram coloured by speed (Figure 2 / A1), lane changers and short
 /// stays in blue. `data`: [`NgsimLane::data`]'s object. Options: `title`, `scale`, `xRange`
 /// (s), `yRange` (m), `speedRangeKmh`, `flaggedLabel`.
@@ -468,7 +416,7 @@ pub fn draw_lane_diagram(
     data: JsValue,
     options: JsValue,
 ) -> Result<Chart, JsValue> {
-    let o = draw_opts(options)?;
+    let o = ChartOpts::from_js(options)?;
     let (t, y, v) = (
         need_f64(&data, "t")?,
         need_f64(&data, "y")?,
@@ -502,7 +450,7 @@ pub fn draw_lane_diagram(
     if tracks.is_empty() {
         return Err(input_error("lane diagram", "the lane has no trajectory"));
     }
-    let st = draw_style(&o);
+    let st = o.style();
     let label = o
         .flagged_label
         .clone()
@@ -530,8 +478,8 @@ pub fn draw_curves(
     series: JsValue,
     options: JsValue,
 ) -> Result<Chart, JsValue> {
-    let o = draw_opts(options)?;
-    let st = draw_style(&o);
+    let o = ChartOpts::from_js(options)?;
+    let st = o.style();
     struct Owned {
         label: String,
         cars: Option<Vec<f64>>,
@@ -577,30 +525,7 @@ pub fn draw_curves(
         p.x_range = o.x_range;
         p.y_range = o.y_range;
         p.markers = o.markers.unwrap_or(true);
-        p.reference = match &o.reference {
-            None => StdReference::Curve {
-                label: "field (paper fit)",
-                curve: PAPER_FIT,
-            },
-            Some(RefOpt::Named(n)) if n == "none" => StdReference::None,
-            Some(RefOpt::Named(_)) => StdReference::Curve {
-                label: "field (paper fit)",
-                curve: PAPER_FIT,
-            },
-            Some(RefOpt::Curve { label, a, x0, y0 }) => StdReference::Curve {
-                label,
-                curve: ExpCurve {
-                    a: *a,
-                    x0: *x0,
-                    y0: *y0,
-                },
-            },
-            Some(RefOpt::Points { label, cars, std }) => StdReference::Points {
-                label,
-                cars: cars.as_deref(),
-                std,
-            },
-        };
+        p.reference = o.std_reference();
         plot::draw_std_curves(area, &p, &st)
     })
 }
