@@ -39,8 +39,17 @@ fn text_round_trip_keeps_positions_and_speeds_within_format_precision() {
         Some("2005-01-01T00:00:00.0Z")
     );
     assert!((s.time_span_s - 59.9).abs() < 1e-9);
-    // Only notes: the exporter writes nothing the parser complains about.
-    assert!(s.problems.is_empty(), "{:?}", s.problems);
+    // The exporter writes nothing the parser complains about; the one note says that 2005-01-01
+    // is none of NGSIM's recording days, so the location is named after the file.
+    let kinds: Vec<_> = s.problems.iter().map(|p| (p.kind, p.count)).collect();
+    assert_eq!(
+        kinds,
+        [(ProblemKind::LocationFromFileName, 1)],
+        "{:?}",
+        s.problems
+    );
+    assert!(s.problems[0].first.message.starts_with("rt.txt:1:"));
+    assert_eq!(ds.locations, ["rt"]);
     // 0.0005 ft of rounding plus the f32 half-step at ~1 km.
     let tol_y = 0.0005 * FT + 1.3e-4;
     let tol_v = 0.005 * FT + 1e-5;

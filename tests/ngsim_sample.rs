@@ -3,7 +3,7 @@
 
 use platoon_lab::models::ModelSpec;
 use platoon_lab::ngsim::{
-    parse_bytes, platoon_from, Format, LaneDiagram, ParseOptions, PlatoonOptions,
+    parse_bytes, platoon_from, Format, LaneDiagram, ParseOptions, PlatoonOptions, ProblemKind,
 };
 use platoon_lab::sim::{ngsim_sample, ngsim_sample::SECTION_LENGTH};
 
@@ -24,7 +24,15 @@ fn the_sample_round_trips_and_its_lane_changers_are_excluded() {
     assert_eq!(s.rows, sample.stats.rows);
     assert_eq!(s.vehicles, 95);
     assert_eq!(s.lanes, vec![1, 2]);
-    assert!(s.problems.is_empty(), "{:?}", s.problems);
+    // A simulation is recorded on none of NGSIM's days: the location is named after the file.
+    let kinds: Vec<_> = s.problems.iter().map(|p| p.kind).collect();
+    assert_eq!(
+        kinds,
+        [ProblemKind::LocationFromFileName],
+        "{:?}",
+        s.problems
+    );
+    assert_eq!(ds.locations, ["sample"]);
     // The section is 640 m long (Local_Y measured from its start).
     let opts = PlatoonOptions::default();
     let lane1 = LaneDiagram::new(&ds, 0, 1, &opts).unwrap();

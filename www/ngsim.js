@@ -60,6 +60,7 @@ const KIND_TEXT = {
   blank_line: 'blank line',
   missing_final_newline: 'no final line end',
   location_from_date: 'location from the date',
+  location_from_file_name: 'location from the file name',
 };
 const ACTION_TEXT = {
   refused: 'load refused',
@@ -397,6 +398,14 @@ function periodLabel(s, i) {
   return `${p.location_name} period ${p.index_in_location + 1}`;
 }
 
+/** The period's label where the file is named too: without the location when that is the
+ *  file's own name (a file recorded on none of NGSIM's days is named after the file). */
+function periodInFile(f, i) {
+  const p = f.kept.summary.periods[i];
+  const stem = f.name.replace(/^.*[\\/]/, '').replace(/\.[^.]*$/, '').trim().toLowerCase();
+  return p.location_name === stem ? `period ${p.index_in_location + 1}` : periodLabel(f.kept.summary, i);
+}
+
 function renderSummary() {
   const box = $('.ngsim-summary', st.el);
   const f = activeFile();
@@ -552,7 +561,7 @@ function drawLane() {
     const t0 = performance.now();
     const chart = draw((w) => w.drawLaneDiagram(canvas, v.data, {
       scale,
-      title: `${f.name}: ${periodLabel(f.kept.summary, v.period)}, lane ${v.lane}`,
+      title: `${f.name}: ${periodInFile(f, v.period)}, lane ${v.lane}`,
       flaggedLabel: 'lane changers, short stays',
     }));
     st.timings.laneDrawMs = performance.now() - t0;
@@ -629,7 +638,7 @@ async function addPlatoon(f, how) {
   const excluded = p.chain.filter((c) => c.car === null).length;
   await addCurve({
     kind: 'platoon',
-    label: `${f.name} · ${periodLabel(f.kept.summary, p.period)} · lane ${p.lane} · leader ${p.chain[0].vehicle_id}`,
+    label: `${f.name} · ${periodInFile(f, p.period)} · lane ${p.lane} · leader ${p.chain[0].vehicle_id}`,
     short: `${shorten(f.name, 28)} · lane ${p.lane} · leader ${p.chain[0].vehicle_id}`,
     std: p.std,
     platoon: { leader: p.chain[0].vehicle_id, excluded, growth: p.growth, leaderStd: p.leader_std, jam: p.downstream_jam_at },

@@ -816,7 +816,20 @@ impl Parser {
                                 });
                                 n.to_string()
                             }
-                            None => "unknown".to_string(),
+                            None => match file_stem(&self.opts.file_name) {
+                                Some(stem) => {
+                                    let line = self.line_no;
+                                    let col = self.column_of(Col::GlobalTime);
+                                    self.log.add(ProblemKind::LocationFromFileName, line, col, || {
+                                        format!(
+                                            "Global_Time {} is on none of NGSIM's recording days; the location is named after the file: {stem}",
+                                            row.global_time.unwrap_or(0)
+                                        )
+                                    });
+                                    stem
+                                }
+                                None => "unknown".to_string(),
+                            },
                         }
                     } else {
                         "unknown".to_string()
@@ -1172,6 +1185,14 @@ fn binary_at(l: &[u8]) -> Option<usize> {
         (Some(a), Some(b)) => Some(a.min(b) + 1),
         (a, b) => a.or(b).map(|i| i + 1),
     }
+}
+
+/// A location name from a file name: its last path component without the extension, lower
+/// case; `None` when nothing is left.
+fn file_stem(file_name: &str) -> Option<String> {
+    let base = file_name.rsplit(['/', '\\']).next().unwrap_or(file_name);
+    let stem = base.rsplit_once('.').map_or(base, |(stem, _)| stem).trim();
+    (!stem.is_empty() && !stem.chars().any(char::is_control)).then(|| stem.to_ascii_lowercase())
 }
 
 /// The NGSIM location recorded on the local date of `ms` (epoch ms), if any.

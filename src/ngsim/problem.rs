@@ -84,6 +84,9 @@ pub enum ProblemKind {
     MissingFinalNewline,
     /// The location of a text-format file was inferred from the recording date of Global_Time.
     LocationFromDate,
+    /// A text-format file recorded on none of NGSIM's days (a simulation, another site): its
+    /// location is named after the file.
+    LocationFromFileName,
 }
 
 /// What the parser did about a problem.
@@ -125,7 +128,8 @@ impl ProblemKind {
             | StoppedTimeHeadway
             | BlankLine
             | MissingFinalNewline
-            | LocationFromDate => Action::Note,
+            | LocationFromDate
+            | LocationFromFileName => Action::Note,
         }
     }
 }

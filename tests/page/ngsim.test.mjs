@@ -109,13 +109,17 @@ test('the sample file: summary from its content, lane diagram with the lane chan
   assert.equal(f.summary.vehicles, ids.size);
   assert.deepEqual(f.summary.lanes, lanes);
   assert.equal(f.summary.periods.length, 1);
-  assert.deepEqual(f.summary.problems, []);
+  // A simulation is recorded on none of NGSIM's days: the one note says the location is named
+  // after the file.
+  assert.deepEqual(f.summary.problems.map((p) => [p.kind, p.action, p.count]), [['location_from_file_name', 'note', 1]]);
+  assert.deepEqual(f.summary.locations.map((l) => l.name), ['ngsim-sample-2d-idm-seed-1']);
   // One location and one period: kept at once, every lane.
   assert.equal(f.kept.rows_kept, lines.length);
   // The page shows the same numbers.
   assert.equal(await page.textContent('#ngsim dd[data-key="rows"]'), lines.length.toLocaleString('en-US'));
   assert.equal(await page.textContent('#ngsim dd[data-key="vehicles"]'), String(ids.size));
-  assert.match(await page.textContent('#ngsim .ngsim-problems, #ngsim .ok'), /No problems found/);
+  assert.match(await page.textContent('#ngsim table.ngsim-locations'), /ngsim-sample-2d-idm-seed-1/);
+  assert.match(await page.textContent('#ngsim table.ngsim-problems'), /location from the file name.*named after the file/s);
   // The lane diagram of lane 1: every vehicle but none of lane 2 only; the sample's three lane
   // changers (cars 25, 40, 60) drawn in blue.
   assert.equal(f.view.lane, 1);
