@@ -94,28 +94,43 @@ class NgsimWorker {
 
   spawn() {
     this.worker = new Worker(new URL('./worker.js', import.meta.url), { type: 'module' });
+    this.started = false;
     this.ready = new Promise((resolve) => { this.setReady = resolve; });
     this.worker.onmessage = (e) => this.receive(e.data);
     this.worker.onerror = (e) => {
       e.preventDefault();
-      this.crashed(`the NGSIM worker failed: ${e.message || 'could not start'}`);
+      if (this.started) this.crashed(`the NGSIM worker failed: ${e.message || 'unknown error'}`);
+      else this.failedToStart(e.message);
     };
     this.worker.postMessage({ type: 'init', module: this.module });
   }
 
+  /** The worker could not load (say the page went offline before it had): its jobs fail with
+   *  that reason, and the next request tries again — no restart loop. */
+  failedToStart(reason) {
+    this.worker.terminate();
+    this.worker = null;
+    const jobs = [...this.pending.values()];
+    this.pending.clear();
+    for (const job of jobs) {
+      job.reject(new Error(`the NGSIM worker could not start (${reason || 'its files did not load'}); try again once the page is online`));
+    }
+  }
+
   /** Sends `{type, ...body}`; resolves with the reply. `onProgress(reply)` gets progress. */
   request(type, body = {}, { onProgress, transfer = [] } = {}) {
+    if (!this.worker) this.spawn();
     const id = this.nextId++;
     const promise = new Promise((resolve, reject) => {
       this.pending.set(id, { resolve, reject, onProgress });
     });
-    this.ready.then(() => this.worker.postMessage({ type, id, ...body }, transfer));
+    this.ready.then(() => this.worker?.postMessage({ type, id, ...body }, transfer));
     promise.id = id;
     return promise;
   }
 
   cancel(id) {
-    this.ready.then(() => this.worker.postMessage({ type: 'ngsim-cancel', target: id }));
+    this.ready.then(() => this.worker?.postMessage({ type: 'ngsim-cancel', target: id }));
   }
 
   get busy() {
@@ -124,6 +139,7 @@ class NgsimWorker {
 
   receive(data) {
     if (data.type === 'ready') {
+      this.started = true;
       this.setReady();
       return;
     }
@@ -1048,6 +1064,8 @@ const testApi = {
   curves: () => st.curves.map((c) => ({ label: c.label, kind: c.kind, std: Array.from(c.std), shift: c.shift, fixed: c.fixed, include: c.include })),
   collapse: () => st.collapse,
   sampleFile: () => st.sample?.file ?? null,
+  /** Resolves once the NGSIM worker has loaded (the page then works offline). */
+  workerReady: () => st.worker.ready.then(() => true),
   timings: () => ({ ...st.timings }),
   tune: (t) => { st.tuning = Object.fromEntries(Object.entries(t).filter(([, v]) => v !== undefined)); },
   addCandidate: (i) => {

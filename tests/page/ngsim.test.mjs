@@ -22,6 +22,8 @@ async function ready(page) {
   await page.waitForFunction(() => window.platoonLab?.ngsim && document.getElementById('status')?.dataset.state !== 'loading',
     null, { timeout: 20000 });
   await page.evaluate(() => window.platoonLab.idle());
+  // Both workers loaded: only then may a test take the page offline.
+  await page.evaluate(() => window.platoonLab.ngsim.workerReady());
 }
 
 /** A screenshot of one element of the full page (not covered by the sticky header). */
@@ -402,6 +404,28 @@ test('a panic in the NGSIM worker is reported, the worker restarted, and the fil
   [f] = await files(page);
   assert.equal(f.kept.rows_kept, f.summary.rows);
   assert.ok(await ink(page, '#ngsim .lane-canvas') > 0.05);
+  await context.close();
+});
+
+test('an NGSIM worker that cannot load says why, is not restarted in a loop, and starts at the next request', async () => {
+  const { page, context } = await lab.open('', VIEW);
+  await ready(page);
+  // From now on the worker script does not load (as if the page had gone offline before it had).
+  let fetches = 0;
+  await context.route('**/www/worker.js*', (route) => { fetches += 1; return route.abort(); });
+  const reply = await page.evaluate(() => window.platoonLab.ngsim.crashTest('on purpose'));
+  assert.match(reply, /NGSIM worker crashed/);
+  await page.waitForTimeout(1500);
+  assert.equal(fetches, 1, 'one restart attempt, not a loop');
+  await page.click('#ngsim .try-sample');
+  await page.waitForFunction(() => /could not start/.test(document.querySelector('#ngsim .ngsim-error .text')?.textContent ?? ''));
+  assert.equal(fetches, 2, 'the request tried to start it once');
+  assert.equal((await files(page)).length, 0);
+  // Back online: the next request starts the worker and works.
+  await context.unroute('**/www/worker.js*');
+  await loadSample(page);
+  const [f] = await files(page);
+  assert.ok(f.view, 'the sample is loaded and its lane drawn');
   await context.close();
 });
 
