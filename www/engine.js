@@ -24,14 +24,27 @@ export class Engine {
 
   spawn() {
     const worker = new Worker(new URL('./worker.js', import.meta.url), { type: 'module' });
-    const slot = { worker, job: null, ready: false };
+    const slot = { worker, job: null, ready: false, failed: false };
     worker.onmessage = (e) => this.message(slot, e.data);
     worker.onerror = (e) => {
       e.preventDefault();
-      this.died(slot, `engine worker failed: ${e.message || 'could not start'}`);
+      if (slot.ready) this.died(slot, `engine worker failed: ${e.message || 'unknown error'}`);
+      else this.failedToStart(slot, e.message);
     };
     worker.postMessage({ type: 'init', module: this.module });
     return slot;
+  }
+
+  /** A worker that could not load (say the page went offline before a replacement had) is
+   *  not replaced at once, which would loop; the next job starts it again. When no worker is
+   *  left, the queued jobs fail with the reason. */
+  failedToStart(slot, reason) {
+    slot.worker.terminate();
+    slot.failed = true;
+    if (this.slots.every((s) => s.failed)) {
+      const err = new Error(`the engine could not start (${reason || 'its files did not load'}); try again once the page is online`);
+      for (const job of this.queue.splice(0)) job.reject(err);
+    }
   }
 
   /** Runs `config` (a PanelConfig) for `owner`; resolves to the result object. */
@@ -50,6 +63,7 @@ export class Engine {
   }
 
   submit(msg, owner, onProgress = () => {}) {
+    this.slots = this.slots.map((s) => (s.failed ? this.spawn() : s));
     return new Promise((resolve, reject) => {
       this.queue.push({ id: this.nextId++, owner, msg, onProgress, resolve, reject });
       this.pump();

@@ -19,6 +19,8 @@ async function ready(page) {
   await page.waitForFunction(() => window.platoonLab && document.getElementById('status')?.dataset.state !== 'loading',
     null, { timeout: 15000 });
   await page.evaluate(() => window.platoonLab.idle());
+  // The NGSIM section's worker too: only then may a test take the page offline.
+  await page.evaluate(() => window.platoonLab.ngsim?.workerReady());
 }
 
 /** Fraction of a canvas' pixels that are not (near) white, and a hash of its pixels. */
@@ -287,6 +289,28 @@ test('a wasm panic in the engine is reported and the engine restarted, not a dea
   await setField(page, 1, 'seed', 11);
   await ready(page);
   assert.deepEqual((await page.evaluate(() => window.platoonLab.panels()))[0].summary.seeds, [11, 12, 13, 14, 15]);
+  await context.close();
+});
+
+test('an engine worker that cannot load is not restarted in a loop, and runs go on', async () => {
+  const { page, context } = await lab.open();
+  await ready(page);
+  // From now on the worker script does not load (as if the page had gone offline).
+  let fetches = 0;
+  await context.route('**/www/worker.js*', (route) => { fetches += 1; return route.abort(); });
+  const reply = await page.evaluate(() => window.platoonLab.crashTest('on purpose'));
+  assert.match(reply, /crashed: crash test: on purpose/);
+  await page.waitForTimeout(1500);
+  assert.equal(fetches, 1, 'one replacement attempt, not a loop');
+  // A run still goes through (on the worker that is left, or a fresh one).
+  await openSettings(page, 1, 'scenario');
+  await setField(page, 1, 'seed', 21);
+  await ready(page);
+  assert.deepEqual((await page.evaluate(() => window.platoonLab.panels()))[0].summary.seeds, [21, 22, 23, 24, 25]);
+  await context.unroute('**/www/worker.js*');
+  await setField(page, 1, 'seed', 31);
+  await ready(page);
+  assert.deepEqual((await page.evaluate(() => window.platoonLab.panels()))[0].summary.seeds, [31, 32, 33, 34, 35]);
   await context.close();
 });
 
