@@ -108,6 +108,8 @@ function safe(f) {
 
 // `reference`: null for the paper's fit, or {label, std: [m/s of car 1, 2, …]} loaded by the user.
 const lab = { panels: [], sharedAxes: true, nextNumber: 1, reference: null };
+/** What www/ngsim.js offers back: {referenceReplaced()}. */
+let ngsimHooks = null;
 const timings = { firstPlots: null, lastRunMs: null, lastDrawMs: null };
 let engine;
 
@@ -806,7 +808,7 @@ function setFieldReference(ref) {
     message(`The field reference was not used: ${e.message}`);
     return;
   }
-  showReference();
+  showReference({ byNgsim: true });
   saveState();
   for (const p of lab.panels) runPanel(p);
 }
@@ -970,7 +972,10 @@ async function loadReference(file) {
   for (const p of lab.panels) runPanel(p);
 }
 
-function showReference() {
+/** Shows the field reference in the header and Table 1; unless the NGSIM section set it, tells
+ *  that section its merged fit is no longer the reference. */
+function showReference({ byNgsim = false } = {}) {
+  if (!byNgsim) ngsimHooks?.referenceReplaced();
   $('#reference-name').textContent = lab.reference ? `${lab.reference.label} (${lab.reference.std.length} cars)` : 'paper fit';
   $('#reference-reset').hidden = !lab.reference;
   $('#table1-reference').textContent = lab.reference ? `field data "${lab.reference.label}"` : 'the paper fit';
@@ -1065,7 +1070,7 @@ async function start() {
   const size = Math.max(1, Math.min(4, navigator.hardwareConcurrency || 2));
   engine = new Engine(wasmModule, size, { onCrash: (text) => message(`${text}; the engine was restarted.`) });
   wireControls();
-  initNgsim({
+  ngsimHooks = initNgsim({
     module: wasmModule,
     draw: safe,
     panels: () => lab.panels.map((p) => ({ number: p.number, name: panelName(p) })),

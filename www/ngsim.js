@@ -1086,10 +1086,11 @@ const testApi = {
 
 /** Builds the NGSIM section in `#ngsim`. `api`: {module (the compiled WebAssembly.Module),
  *  draw(f) (calls f with the page's wasm instance), panels() ([{number, name}]),
- *  setFieldReference({std, curve, label} | null), replayLeader(number, {dt, speeds, label})}. */
+ *  setFieldReference({std, curve, label} | null), replayLeader(number, {dt, speeds, label})}.
+ *  Returns the hooks the lab calls back ({referenceReplaced()}), or null without `#ngsim`. */
 export function initNgsim(api) {
   const root = document.getElementById('ngsim');
-  if (!root) return;
+  if (!root) return null;
   st.api = api;
   st.el = root;
   st.platoonOptions = api.draw((w) => w.platoonDefaults());
@@ -1104,4 +1105,13 @@ export function initNgsim(api) {
   build(root);
   if (window.platoonLab) window.platoonLab.ngsim = testApi;
   else window.platoonLab = { ngsim: testApi };
+  return {
+    /** The lab's field reference was reset, loaded or restored elsewhere: the merged fit is no
+     *  longer it. */
+    referenceReplaced() {
+      if (!st.reference) return;
+      st.reference = false;
+      renderCurves();
+    },
+  };
 }

@@ -382,6 +382,13 @@ test('two platoons collapse onto one curve with the shift shown and editable; fi
   assert.ok(pert.speeds.length > 100, `${pert.speeds.length} samples`);
   assert.match(await page.textContent('#ngsim .ngsim-note'), /Panel #1's leader now replays/);
   await page.screenshot({ path: screenshotPath('ngsim-reference'), fullPage: true });
+  // The header's reset restores the paper fit, and the NGSIM section says so.
+  assert.match(await page.textContent('#ngsim .use-reference'), /Paper fit as field reference/);
+  await page.click('#reference-reset');
+  await page.evaluate(() => window.platoonLab.idle());
+  assert.equal(await page.textContent('#reference-name'), 'paper fit');
+  assert.equal(await page.textContent('#ngsim .use-reference'), 'Use as field reference');
+  assert.equal(await page.locator('#ngsim .ref-on').count(), 0);
   assert.deepEqual(errors, []);
   assert.deepEqual(foreign, []);
   await context.close();
