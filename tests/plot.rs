@@ -200,6 +200,60 @@ fn trajectories_are_red_where_slow_green_where_fast_and_flagged_blue() {
 }
 
 #[test]
+fn highlighted_vehicles_are_drawn_thick_in_their_colour_with_a_legend_entry() {
+    let cars = 20;
+    let (t, x, v) = slow_then_fast(cars);
+    let mut plot = TrajectoryPlot::new(Trajectories::Platoon {
+        t: &t,
+        x: &x,
+        v: &v,
+        cars,
+    });
+    plot.speed_range_kmh = Some((0.0, 60.0));
+    // Magenta: no speed colour (red → yellow → green) and not the flag blue.
+    let magenta = RGBColor(200, 0, 200);
+    let is_magenta = |c: Rgb| near(c, (200, 0, 200), 40);
+    let marks = [Highlight {
+        vehicle: 4,
+        colour: magenta,
+        label: "platoon leader",
+    }];
+    plot.highlighted = &marks;
+    let (img, res) = render("trajectories_highlighted.png", (500, 350), |a| {
+        draw_trajectories(a, &plot, &PlotStyle::default())
+    });
+    let map = res.expect("drawn");
+    let on = |tt: f64, car: usize| {
+        let (px, py) = map.to_pixel((tt, car_pos(tt, car)));
+        img.count((px - 1, py - 1), (px + 1, py + 1), is_magenta)
+    };
+    assert!(on(150.0, 4) > 0 && on(450.0, 4) > 0);
+    assert_eq!(on(450.0, 14), 0);
+    // A thick line, and its legend sample.
+    let (l, top, r, b) = map.plot_rect();
+    let all = img.count((l, top), (r, b), is_magenta);
+    assert!(all > 300, "a thick line: {all} px");
+    plot.highlighted = &[];
+    let (img, _) = render("unused.png", (500, 350), |a| {
+        draw_trajectories(a, &plot, &PlotStyle::default())
+    });
+    assert_eq!(img.count((0, 0), (499, 349), is_magenta), 0);
+    let bad = [Highlight {
+        vehicle: cars,
+        colour: magenta,
+        label: "x",
+    }];
+    plot.highlighted = &bad;
+    let (_, res) = render("unused.png", (300, 200), |a| {
+        draw_trajectories(a, &plot, &PlotStyle::default())
+    });
+    assert!(res
+        .expect_err("no such vehicle")
+        .to_string()
+        .contains("highlighted vehicle 20"));
+}
+
+#[test]
 fn trajectory_windows_clip_instead_of_smearing_along_the_frame() {
     let cars = 20;
     let (t, x, v) = slow_then_fast(cars);

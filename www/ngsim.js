@@ -579,6 +579,7 @@ function drawLane() {
       scale,
       title: `${f.name}: ${periodInFile(f, v.period)}, lane ${v.lane}`,
       flaggedLabel: 'lane changers, short stays',
+      highlight: laneHighlights(f, v),
     }));
     st.timings.laneDrawMs = performance.now() - t0;
     st.charts.lane?.free();
@@ -587,6 +588,13 @@ function drawLane() {
   } catch (e) {
     showError(`Could not draw the lane diagram: ${e.message}`);
   }
+}
+
+/** The leaders of the platoons taken from this lane, in their curves' colours. */
+function laneHighlights(f, v) {
+  return st.curves
+    .filter((c) => c.platoon && c.platoon.fileId === f.id && c.platoon.period === v.period && c.platoon.lane === v.lane)
+    .map((c) => ({ vehicle: c.platoon.leaderLane, colour: c.colour, label: `leader ${c.platoon.leader} (platoon curve)` }));
 }
 
 function canvasPoint(chart, canvas, e) {
@@ -657,7 +665,11 @@ async function addPlatoon(f, how) {
     label: `${f.name} · ${periodInFile(f, p.period)} · lane ${p.lane} · leader ${p.chain[0].vehicle_id}`,
     short: `${shorten(f.name, 28)} · lane ${p.lane} · leader ${p.chain[0].vehicle_id}`,
     std: p.std,
-    platoon: { leader: p.chain[0].vehicle_id, excluded, growth: p.growth, leaderStd: p.leader_std, jam: p.downstream_jam_at },
+    platoon: {
+      leader: p.chain[0].vehicle_id, excluded, growth: p.growth, leaderStd: p.leader_std, jam: p.downstream_jam_at,
+      // where its leader is drawn: file, period, lane and index among the lane's vehicles
+      fileId: f.id, period: p.period, lane: p.lane, leaderLane: p.chain[0].lane_vehicle,
+    },
     leaderTrace: p.leaderTrace,
   });
   showNote(`Added the platoon led by vehicle ${p.chain[0].vehicle_id}: ${p.std.length} cars${excluded ? `, ${excluded} ${excluded > 1 ? 'lane changers or short stays' : 'lane changer or short stay'} left out` : ''}${p.downstream_jam_at !== null ? `; cut at chain position ${p.downstream_jam_at} (a jam from downstream)` : ''}.`);
@@ -678,6 +690,7 @@ function nextColour() {
 
 function addCurve(c) {
   st.curves.push({ id: st.nextCurveId++, shift: 0, fixed: false, include: true, colour: nextColour(), ...c });
+  if (c.platoon) drawLane();
   return recollapse();
 }
 
@@ -743,7 +756,7 @@ function renderCurves() {
       h('td', {}, fmt(c.std[c.std.length - 1])),
       h('td', {}, shift), h('td', {}, fixed), h('td', {}, use), h('td', {}, rmse),
       h('td', {}, drive),
-      h('td', {}, h('button', { class: 'remove-curve', title: 'Remove', onclick: () => { st.curves = st.curves.filter((x) => x !== c); busy(() => recollapse()); } }, '×')));
+      h('td', {}, h('button', { class: 'remove-curve', title: 'Remove', onclick: () => { st.curves = st.curves.filter((x) => x !== c); if (c.platoon) drawLane(); busy(() => recollapse()); } }, '×')));
   });
   $('.curves-table tbody', box).replaceChildren(...rows);
   const fit = st.collapse?.fit;
@@ -993,7 +1006,7 @@ function build(root) {
       h('h3', {}, 'Time–space diagram of the lane'),
       h('div', { class: 'lane-controls' }),
       h('figure', { class: 'plot' }, laneCanvas,
-        h('figcaption', {}, h('span', { class: 'caption' }, 'Local_Y against time, coloured by speed; lane changers and short stays in blue (Figure 2)'),
+        h('figcaption', {}, h('span', { class: 'caption' }, 'Local_Y against time, coloured by speed; lane changers and short stays in blue, the leaders of the platoons taken in their curves\' colours (Figure 2)'),
           h('span', { class: 'readout lane-readout' }), png('lane-canvas', 'ngsim-lane.png'))),
       h('div', { class: 'ngsim-candidates' })),
     h('div', { class: 'ngsim-curves', hidden: true },
@@ -1064,6 +1077,7 @@ const testApi = {
   curves: () => st.curves.map((c) => ({ label: c.label, kind: c.kind, std: Array.from(c.std), shift: c.shift, fixed: c.fixed, include: c.include })),
   collapse: () => st.collapse,
   sampleFile: () => st.sample?.file ?? null,
+  laneHighlights: () => { const f = activeFile(); return f?.view ? laneHighlights(f, f.view) : []; },
   /** Resolves once the NGSIM worker has loaded (the page then works offline). */
   workerReady: () => st.worker.ready.then(() => true),
   timings: () => ({ ...st.timings }),

@@ -33,7 +33,7 @@ pub use common::{
 pub use gain::{draw_gain, GainPlot, GainSeries};
 pub use std_curve::{draw_std_curves, StdPlot, StdReference, StdSeries};
 pub use trajectories::{
-    draw_trajectories, PositionUnit, Track, Trajectories, TrajectoryHit, TrajectoryPlot,
+    draw_trajectories, Highlight, PositionUnit, Track, Trajectories, TrajectoryHit, TrajectoryPlot,
 };
 pub use xy::{draw_speed_spacing, draw_speed_time, SpeedUnit, XyPlot, XySeries};
 

@@ -174,6 +174,9 @@ pub struct TrajectoryPlot<'a> {
     pub flagged: &'a [usize],
     /// Legend text for the flagged vehicles.
     pub flagged_label: &'a str,
+    /// Vehicles drawn thick in their own colour on top of everything, each with a legend entry
+    /// (e.g. the leaders of the platoons taken from an NGSIM lane).
+    pub highlighted: &'a [Highlight<'a>],
     /// Fixed time window, s; `None`: the data's.
     pub time_range: Option<(f64, f64)>,
     /// Fixed position window in `position_unit` (like every fixed range, in the axis' units);
@@ -182,6 +185,14 @@ pub struct TrajectoryPlot<'a> {
     /// Colour scale, km/h; `None`: 0 to the top speed rounded up.
     pub speed_range_kmh: Option<(f64, f64)>,
     pub position_unit: PositionUnit,
+}
+
+/// One highlighted vehicle of a [`TrajectoryPlot`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Highlight<'a> {
+    pub vehicle: usize,
+    pub colour: RGBColor,
+    pub label: &'a str,
 }
 
 impl<'a> TrajectoryPlot<'a> {
@@ -193,6 +204,7 @@ impl<'a> TrajectoryPlot<'a> {
             car_stride: 1,
             flagged: &[],
             flagged_label: "flagged",
+            highlighted: &[],
             time_range: None,
             position_range: None,
             speed_range_kmh: None,
@@ -210,6 +222,15 @@ impl<'a> TrajectoryPlot<'a> {
             return Err(input_err(
                 PLOT,
                 format!("flagged vehicle {f} does not exist (there are {n})"),
+            ));
+        }
+        if let Some(h) = self.highlighted.iter().find(|h| h.vehicle >= n) {
+            return Err(input_err(
+                PLOT,
+                format!(
+                    "highlighted vehicle {} does not exist (there are {n})",
+                    h.vehicle
+                ),
             ));
         }
         check_range(PLOT, "time_range", self.time_range, false)?;
@@ -332,7 +353,8 @@ fn widen((a, b): (f64, f64)) -> (f64, f64) {
 
 /// Draws the time–space diagram: x = time (s), y = position (m or km), one line per vehicle with
 /// each piece coloured by its speed on a red (slow) → green (fast) scale, shown as a colour bar in
-/// km/h at the right; flagged vehicles in blue on top. Lines are clipped to the windows and
+/// km/h at the right; flagged vehicles in blue on top, highlighted ones thick in their colours
+/// (cased in white). Lines are clipped to the windows and
 /// thinned to the pixel grid, so a long run costs a few points per pixel column per vehicle.
 pub fn draw_trajectories<DB: DrawingBackend>(
     area: &DrawingArea<DB, Shift>,
@@ -441,12 +463,36 @@ pub fn draw_trajectories<DB: DrawingBackend>(
             ))?;
         }
     }
-    if !plot.flagged.is_empty() {
+    // highlighted vehicles on top of all: thick, in their colours, cased in white so that they
+    // stand out from the speed colours and the flagged blue
+    let casing = ShapeStyle::from(&WHITE).stroke_width(lw + 4);
+    for h in plot.highlighted {
+        let st = ShapeStyle::from(&h.colour).stroke_width(lw + 2);
+        let pts = (0..plot.data.samples(h.vehicle)).map(|i| {
+            let (t, x, _) = plot.data.at(h.vehicle, i);
+            (t, x * k)
+        });
+        for piece in clip_polyline(pts, r.x, r.y) {
+            let piece = super::common::thin_to_pixels(piece, &map);
+            area.draw(&PathElement::new(piece.clone(), casing))?;
+            area.draw(&PathElement::new(piece, st))?;
+        }
+    }
+    if !plot.flagged.is_empty() || !plot.highlighted.is_empty() {
         let len = (m.font * 1.6) as i32;
-        chart
-            .draw_series(std::iter::empty::<PathElement<(f64, f64)>>())?
-            .label(plot.flagged_label)
-            .legend(move |c| legend_line(c, len, flag_style));
+        if !plot.flagged.is_empty() {
+            chart
+                .draw_series(std::iter::empty::<PathElement<(f64, f64)>>())?
+                .label(plot.flagged_label)
+                .legend(move |c| legend_line(c, len, flag_style));
+        }
+        for h in plot.highlighted {
+            let st = ShapeStyle::from(&h.colour).stroke_width(lw + 2);
+            chart
+                .draw_series(std::iter::empty::<PathElement<(f64, f64)>>())?
+                .label(h.label)
+                .legend(move |c| legend_line(c, len, st));
+        }
         let lines: Vec<(Vec<(f64, f64)>, usize)> = (0..n)
             .step_by(plot.car_stride)
             .map(|car| {
@@ -458,12 +504,19 @@ pub fn draw_trajectories<DB: DrawingBackend>(
                 (line.collect(), 1)
             })
             .collect();
-        let longest = plot.flagged_label.chars().count();
+        let entries = usize::from(!plot.flagged.is_empty()) + plot.highlighted.len();
+        let longest = plot
+            .highlighted
+            .iter()
+            .map(|h| h.label.chars().count())
+            .chain((!plot.flagged.is_empty()).then(|| plot.flagged_label.chars().count()))
+            .max()
+            .unwrap_or(0);
         let corner = pick_corner(
             style,
             &m,
             &map,
-            1,
+            entries,
             longest,
             &lines,
             [

@@ -123,6 +123,17 @@ pub(crate) struct ChartOpts {
     pub reference: Option<RefOpt>,
     /// Lane diagrams: the legend entry of the flagged (blue) vehicles.
     pub flagged_label: Option<String>,
+    /// Lane diagrams: vehicles drawn thick in a palette colour with a legend entry each.
+    pub highlight: Vec<HighlightOpt>,
+}
+
+/// One highlighted vehicle of a lane diagram: its index among the lane's vehicles, a palette
+/// colour index and a legend label.
+#[derive(Debug, Deserialize)]
+pub(crate) struct HighlightOpt {
+    pub vehicle: usize,
+    pub colour: usize,
+    pub label: String,
 }
 
 /// A std chart's field reference: `"paper"`, `"none"`, a curve `{label, a, x0, y0}` or

@@ -20,7 +20,7 @@ use crate::ngsim::{
     self, bench, Dataset, LaneDiagram, LoadError, ParseOptions, Parser, PlatoonCsvOptions,
     PlatoonOptions, Problem,
 };
-use crate::plot::{self, PositionUnit, StdPlot, StdSeries, Track, TrajectoryPlot};
+use crate::plot::{self, Highlight, PositionUnit, StdPlot, StdSeries, Track, TrajectoryPlot};
 use js_sys::{Float32Array, Float64Array, Object, Reflect, Uint32Array, Uint8Array};
 use serde::{Deserialize, Serialize};
 use wasm_bindgen::prelude::*;
@@ -409,7 +409,8 @@ fn need_u32(obj: &JsValue, key: &str) -> Result<Vec<u32>, JsValue> {
 
 /// A lane's time–space diagram coloured by speed (Figure 2 / A1), lane changers and short
 /// stays in blue. `data`: [`NgsimLane::data`]'s object. Options: `title`, `scale`, `xRange`
-/// (s), `yRange` (m), `speedRangeKmh`, `flaggedLabel`.
+/// (s), `yRange` (m), `speedRangeKmh`, `flaggedLabel`, `highlight` (`[{vehicle, colour,
+/// label}]`: lane vehicle indices drawn thick in palette colours, e.g. chosen leaders).
 #[wasm_bindgen(js_name = drawLaneDiagram)]
 pub fn draw_lane_diagram(
     canvas: HtmlCanvasElement,
@@ -455,11 +456,21 @@ pub fn draw_lane_diagram(
         .flagged_label
         .clone()
         .unwrap_or_else(|| "lane changers, short stays".into());
+    let highlighted: Vec<Highlight> = o
+        .highlight
+        .iter()
+        .map(|h| Highlight {
+            vehicle: h.vehicle,
+            colour: st.series_colour(h.colour),
+            label: &h.label,
+        })
+        .collect();
     on_canvas(canvas, |area| {
         let mut p = TrajectoryPlot::new(plot::Trajectories::Tracks(&tracks));
         p.title = o.title.as_deref();
         p.flagged = &flagged;
         p.flagged_label = &label;
+        p.highlighted = &highlighted;
         p.time_range = o.x_range;
         p.position_range = o.y_range;
         p.speed_range_kmh = o.speed_range_kmh;

@@ -58,6 +58,18 @@ async function bluePixels(page, selector) {
   });
 }
 
+/** Pixels of a canvas within `tol` of `rgb` in every channel. */
+async function pixelsNear(page, selector, rgb, tol = 12) {
+  return page.$eval(selector, (c, [rgb, tol]) => {
+    const d = c.getContext('2d').getImageData(0, 0, c.width, c.height).data;
+    let n = 0;
+    for (let i = 0; i < d.length; i += 4) {
+      if (Math.abs(d[i] - rgb[0]) <= tol && Math.abs(d[i + 1] - rgb[1]) <= tol && Math.abs(d[i + 2] - rgb[2]) <= tol) n += 1;
+    }
+    return n;
+  }, [rgb, tol]);
+}
+
 /** Loads the sample through the "Try the sample file" button; returns its bytes (downloaded
  *  through the page's own link). */
 async function loadSample(page, seed = 1) {
@@ -337,9 +349,17 @@ test('two platoons collapse onto one curve with the shift shown and editable; fi
   await ready(page);
   await context.setOffline(true);
   await loadSample(page);
+  // The chosen leaders are drawn on the lane diagram in their curves' colours (palette 0 is
+  // rgb(31, 119, 180), a colour no speed and not the lane changers' blue).
+  const paletteBlue = [31, 119, 180];
+  assert.equal(await pixelsNear(page, '#ngsim .lane-canvas', paletteBlue), 0);
   await page.evaluate(() => window.platoonLab.ngsim.addLeader(1));
   await page.evaluate(() => window.platoonLab.ngsim.addLeader(30));
   await idle(page);
+  assert.deepEqual(await page.evaluate(() => window.platoonLab.ngsim.laneHighlights()),
+    [{ vehicle: 0, colour: 0, label: 'leader 1 (platoon curve)' }, { vehicle: 29, colour: 1, label: 'leader 30 (platoon curve)' }]);
+  assert.ok(await pixelsNear(page, '#ngsim .lane-canvas', paletteBlue) > 500, 'leader 1 drawn in its colour');
+  await shot(page, '#ngsim .lane-canvas', 'ngsim-lane-leaders');
   const curves = await page.evaluate(() => window.platoonLab.ngsim.curves());
   assert.deepEqual(curves.map((c) => c.std.length), [92, 64]);
   // Vehicle 30 is car 29 of the first platoon (car 25 changes lanes), so the second curve is the
