@@ -1,7 +1,8 @@
 //! Generic experiment platoon CSV: column choice, units, window, missing values, errors.
 
 use platoon_lab::ngsim::{
-    mean_std, parse_platoon_csv, PlatoonCsvOptions, ProblemKind, SpeedColumns, SpeedUnit,
+    mean_std, parse_platoon_csv, platoon_csv_columns, PlatoonCsvOptions, ProblemKind, SpeedColumns,
+    SpeedUnit,
 };
 
 /// Car k's speed (km/h) at sample s: 40 + (1 + k)·sin(s/7): the s.d. grows with k.
@@ -173,4 +174,41 @@ proptest::proptest! {
         with_header.extend_from_slice(&bytes);
         let _ = parse_platoon_csv(&with_header, &o);
     }
+}
+
+#[test]
+fn the_column_pickers_get_the_names_the_reader_accepts() {
+    for delim in [",", ";", "\t", " "] {
+        let text = format!("\u{feff}\r\n\n{}", csv(delim));
+        // Any prefix that holds the first line will do (the page reads 64 KB).
+        let cols = platoon_csv_columns(&text[..40]);
+        assert_eq!(
+            cols,
+            ["t", "x1", "v1", "v2", "v3", "v4", "v5", "note"],
+            "{delim:?}"
+        );
+        let mut o = opts(
+            SpeedColumns::Names(cols[2..7].to_vec()),
+            SpeedUnit::KilometresPerHour,
+        );
+        o.time_column = cols[0].clone();
+        let r = parse_platoon_csv(text.as_bytes(), &o).expect("the picked names are read");
+        assert_eq!(r.curve.cars, 5);
+    }
+    // A first line of numbers is data: the columns are numbered, and the reader takes those.
+    let data = "0,40,41\n0.5,40.5,42\n1,41,40\n";
+    let cols = platoon_csv_columns(data);
+    assert_eq!(cols, ["1", "2", "3"]);
+    let mut o = opts(
+        SpeedColumns::Names(cols[1..].to_vec()),
+        SpeedUnit::MetresPerSecond,
+    );
+    o.time_column = cols[0].clone();
+    assert_eq!(
+        parse_platoon_csv(data.as_bytes(), &o).unwrap().time.len(),
+        3
+    );
+    // Hex is not a number for the reader, so it is a header here too.
+    assert_eq!(platoon_csv_columns("0x10,1\n"), ["0x10", "1"]);
+    assert!(platoon_csv_columns(" \r\n\n").is_empty());
 }

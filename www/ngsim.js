@@ -860,16 +860,6 @@ function driveLeader(c, panel) {
 // ------------------------------------------------------------------------------------------
 // Experiment CSV: a time column and one speed column per car (platoon order)
 
-/** The header cells of a delimited file, for the column pickers (the core reads the file). */
-function headerColumns(text) {
-  const first = text.replace(/^\uFEFF/, '').split('\n').map((l) => l.replace(/\r$/, '')).find((l) => l.trim() !== '');
-  if (first === undefined) return [];
-  const delim = [',', ';', '\t'].find((d) => first.includes(d));
-  const cells = (delim ? first.split(delim) : first.trim().split(/\s+/)).map((c) => c.trim());
-  const numeric = cells.every((c) => c !== '' && Number.isFinite(Number(c)));
-  return numeric ? cells.map((_, i) => String(i + 1)) : cells;
-}
-
 async function pickExperiment(file) {
   if (!file) return;
   clearError();
@@ -880,7 +870,8 @@ async function pickExperiment(file) {
     showError(`${file.name}: ${e.message}`);
     return;
   }
-  st.experiment = { file, columns: headerColumns(head) };
+  // The core names the columns as it will read them.
+  st.experiment = { file, columns: draw((w) => w.experimentColumns(head)) };
   renderExperiment();
 }
 

@@ -129,6 +129,53 @@ fn split(line: &[u8], delim: Option<u8>, f: &mut Fields) {
     }
 }
 
+/// The column names of an experiment CSV as [`parse_platoon_csv`] reads them, from its
+/// beginning (any prefix holding the first non-blank line): the header cells, or `1`, `2`, …
+/// when that line is data. Empty when there is no such line. For the page's column pickers.
+pub fn platoon_csv_columns(head: &str) -> Vec<String> {
+    let head = head.strip_prefix('\u{feff}').unwrap_or(head);
+    head.split('\n')
+        .map(|l| l.strip_suffix('\r').unwrap_or(l))
+        .find(|l| !l.trim().is_empty())
+        .map_or_else(Vec::new, |first| header(first).names)
+}
+
+/// What the first line says: the delimiter, the column names, whether the line is data (then
+/// the names are `1`, `2`, …) and how many fields it has (names stop at
+/// [`number::MAX_FIELDS`]).
+struct Header {
+    delim: Option<u8>,
+    names: Vec<String>,
+    headerless: bool,
+    fields: usize,
+}
+
+fn header(first: &str) -> Header {
+    let delim = [b',', b';', b'\t']
+        .into_iter()
+        .find(|d| first.as_bytes().contains(d));
+    let mut f = Fields::new();
+    split(first.as_bytes(), delim, &mut f);
+    let ncols = f.n.min(number::MAX_FIELDS);
+    let cells: Vec<&str> = (0..ncols)
+        .map(|i| std::str::from_utf8(f.get(first.as_bytes(), i)).unwrap_or(""))
+        .collect();
+    let headerless = cells
+        .iter()
+        .all(|c| number::parse_f64(c.as_bytes()).is_some());
+    let names = if headerless {
+        (1..=ncols).map(|i| i.to_string()).collect()
+    } else {
+        cells.iter().map(|c| c.trim().to_string()).collect()
+    };
+    Header {
+        delim,
+        names,
+        headerless,
+        fields: f.n,
+    }
+}
+
 /// Read an experiment platoon CSV and compute its std curve.
 pub fn parse_platoon_csv(bytes: &[u8], opts: &PlatoonCsvOptions) -> Result<PlatoonCsv, Problem> {
     let log = ProblemLog::new(&opts.file_name);
@@ -157,31 +204,22 @@ pub fn parse_platoon_csv(bytes: &[u8], opts: &PlatoonCsvOptions) -> Result<Plato
     let Some((first_no, first)) = lines.next() else {
         return Err(log.make(ProblemKind::EmptyFile, 0, 0, "the file is empty"));
     };
-    let delim = [b',', b';', b'\t']
-        .into_iter()
-        .find(|d| first.as_bytes().contains(d));
-    let mut f = Fields::new();
-    split(first.as_bytes(), delim, &mut f);
-    let ncols = f.n;
-    if ncols > number::MAX_FIELDS {
+    let Header {
+        delim,
+        names,
+        headerless,
+        fields,
+    } = header(first);
+    if fields > number::MAX_FIELDS {
         return Err(log.make(
             ProblemKind::WrongColumnCount,
             first_no,
             0,
-            &format!("{ncols} columns; at most {} are read", number::MAX_FIELDS),
+            &format!("{fields} columns; at most {} are read", number::MAX_FIELDS),
         ));
     }
-    let cells: Vec<&str> = (0..ncols)
-        .map(|i| std::str::from_utf8(f.get(first.as_bytes(), i)).unwrap_or(""))
-        .collect();
-    let headerless = cells
-        .iter()
-        .all(|c| number::parse_f64(c.as_bytes()).is_some());
-    let names: Vec<String> = if headerless {
-        (1..=ncols).map(|i| i.to_string()).collect()
-    } else {
-        cells.iter().map(|c| c.trim().to_string()).collect()
-    };
+    let ncols = names.len();
+    let mut f = Fields::new();
     let find = |want: &str| {
         names
             .iter()

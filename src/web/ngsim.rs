@@ -312,6 +312,13 @@ pub fn collapse_curves(
     })
 }
 
+/// The column names of an experiment CSV from its beginning, as [`experiment_curve`] will read
+/// them ([`ngsim::platoon_csv_columns`]), for the column pickers.
+#[wasm_bindgen(js_name = experimentColumns)]
+pub fn experiment_columns(head: &str) -> Vec<String> {
+    ngsim::platoon_csv_columns(head)
+}
+
 /// Reads an experiment platoon CSV ([`ngsim::parse_platoon_csv`]; `options` a
 /// [`PlatoonCsvOptions`]: `{file_name, time_column, speed_columns: {names: [..]} | {pattern},
 /// unit: "m/s" | "km/h" | "mph" | "ft/s", window: [t0, t1] | null}`). Returns
