@@ -105,6 +105,30 @@ fn branchless_mismatches() -> Vec<String> {
     bad
 }
 
+/// A hash of 10⁶ standard normal draws (about 260 from the tail, 12 000 through the wedge test,
+/// the paths that take log and exp) from a fixed seed.
+fn normal_draws_hash() -> u64 {
+    use rand::SeedableRng;
+    let mut rng = platoon_lab::models::EngineRng::seed_from_u64(99);
+    (0..1_000_000).fold(0u64, |h, _| {
+        let z = platoon_lab::models::normal::standard_normal(&mut rng);
+        h.rotate_left(5) ^ z.to_bits()
+    })
+}
+
+const NORMAL_DRAWS_HASH: u64 = 0x9a188a260d9c08a3;
+
+#[cfg(not(target_arch = "wasm32"))]
+#[test]
+fn normal_draws_match_the_literal_natively() {
+    assert_eq!(
+        normal_draws_hash(),
+        NORMAL_DRAWS_HASH,
+        "{:#018x}",
+        normal_draws_hash()
+    );
+}
+
 #[cfg(not(target_arch = "wasm32"))]
 #[test]
 fn branchless_choices_equal_the_scalar_rules_natively() {
@@ -132,6 +156,16 @@ mod browser {
     fn branchless_choices_equal_the_scalar_rules_in_the_browser() {
         let bad = branchless_mismatches();
         assert!(bad.is_empty(), "{}", bad.join("\n"));
+    }
+
+    #[wasm_bindgen_test]
+    fn normal_draws_match_the_literal_in_the_browser() {
+        assert_eq!(
+            normal_draws_hash(),
+            NORMAL_DRAWS_HASH,
+            "{:#018x}",
+            normal_draws_hash()
+        );
     }
 
     #[wasm_bindgen_test]

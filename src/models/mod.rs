@@ -15,6 +15,7 @@ pub mod idm;
 pub mod insensitive;
 pub mod kkw;
 pub mod math;
+pub mod normal;
 pub mod ovm;
 pub mod params;
 pub mod sdam;

@@ -8,9 +8,9 @@
 //! spacing is δ. With σ = 0 this is the deterministic Newell model. One ξ per vehicle per τ.
 
 use super::math::{max_to, min_to, min_to_branchless};
+use super::normal::standard_normal;
 use super::params::model_params;
 use super::{leader_speed, CarFollowing, EngineRng, LeaderCommand, Platoon};
-use rand_distr::{Distribution, StandardNormal};
 
 model_params! {
     /// SDAM parameters; defaults from the paper's Section 5.2.
@@ -103,7 +103,7 @@ impl CarFollowing for Sdam {
         for k in (1..n).rev() {
             let mut xi = self.mean_advance(v[k]);
             if noisy {
-                let z: f64 = StandardNormal.sample(rng);
+                let z = standard_normal(rng);
                 xi += self.sd * z;
             }
             // Whether the free advance or the car ahead limits is decided by the noise.

@@ -11,9 +11,9 @@
 //! 0.005 ft/s (1.5 mm/s) of the input (plus the store's f32 rounding).
 
 use super::parser::FT;
+use crate::models::normal::standard_normal;
 use rand::rngs::Xoshiro256PlusPlus;
 use rand::SeedableRng;
-use rand_distr::{Distribution, StandardNormal};
 use serde::{Deserialize, Serialize};
 use std::fmt::Write as _;
 
@@ -267,8 +267,8 @@ pub fn write_ngsim_text(
             }
             let (mut x, mut v) = (input.positions[c][s], input.speeds[c][s]);
             if let (Some(r), Some(nz)) = (rng.as_mut(), opts.noise) {
-                let zx: f64 = StandardNormal.sample(r);
-                let zv: f64 = StandardNormal.sample(r);
+                let zx = standard_normal(r);
+                let zv = standard_normal(r);
                 x += nz.position_sd_m * zx;
                 v = (v + nz.speed_sd_mps * zv).max(0.0);
             }

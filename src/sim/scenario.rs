@@ -1,9 +1,9 @@
 //! The paper's platoon set-up (Section 5) and the leader perturbations SPEC.md adds for Figure 7.
 
+use crate::models::normal::standard_normal;
 use crate::models::EngineRng;
 use crate::models::{LeaderCommand, ModelSpec, ParamError};
 use rand::SeedableRng;
-use rand_distr::{Distribution, StandardNormal};
 use serde::{Deserialize, Serialize};
 
 /// Largest platoon a scenario accepts.
@@ -320,7 +320,7 @@ impl LeaderDriver {
         let (target, exact) = match &self.perturbation {
             Perturbation::None => (self.v_l, false),
             Perturbation::OrnsteinUhlenbeck { .. } => {
-                let z: f64 = StandardNormal.sample(&mut self.rng);
+                let z = standard_normal(&mut self.rng);
                 self.ou = self.ou * self.ou_decay + self.ou_kick * z;
                 ((self.v_l + self.ou).max(0.0), false)
             }
