@@ -221,10 +221,11 @@ pub fn fit_exponential(x: &[f64], y: &[f64]) -> Result<ExpFit, FitError> {
         ybar,
     };
 
-    // Scan u = span/x0 from −U_MAX to U_MAX: log-spaced in |u|, with u = 0 (the line) between.
-    let ratio = (U_MAX / U_MIN).ln() / (SCAN_PER_SIGN - 1) as f64;
+    // Scan u = span/x0 from −U_MAX to U_MAX: log-spaced in |u|, with u = 0 (the line) between
+    // (libm, so the page and the CLI scan the same grid).
+    let ratio = libm::log(U_MAX / U_MIN) / (SCAN_PER_SIGN - 1) as f64;
     let mags: Vec<f64> = (0..SCAN_PER_SIGN)
-        .map(|i| U_MIN * (ratio * i as f64).exp())
+        .map(|i| U_MIN * libm::exp(ratio * i as f64))
         .collect();
     let grid: Vec<f64> = mags
         .iter()

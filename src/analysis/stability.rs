@@ -58,9 +58,9 @@ impl FrequencyGrid {
 
     /// The grid's frequencies, log-spaced.
     pub fn omegas(&self) -> Vec<f64> {
-        let step = (self.omega_max / self.omega_min).ln() / (self.points - 1) as f64;
+        let step = libm::log(self.omega_max / self.omega_min) / (self.points - 1) as f64;
         (0..self.points)
-            .map(|i| self.omega_min * (step * i as f64).exp())
+            .map(|i| self.omega_min * libm::exp(step * i as f64))
             .collect()
     }
 }
