@@ -5,9 +5,12 @@
 //!
 //! `ngsim_bench --portal MB [LOCATION]` streams a generated portal CSV of MB megabytes (four
 //! locations; never held in memory whole) through the parser keeping one location (default
-//! i-80), and prints the throughput and the peak resident memory.
+//! i-80), and prints the throughput and the peak resident memory. Both modes also print the
+//! bytes per kept row: (peak resident memory − resident memory before the load) / rows kept.
 
-use platoon_lab::ngsim::bench::{generate_text, parse_throughput, peak_rss_bytes, PortalStream};
+use platoon_lab::ngsim::bench::{
+    generate_text, parse_throughput, peak_rss_bytes, rss_bytes, PortalStream,
+};
 use platoon_lab::ngsim::{Filter, ParseOptions, Parser};
 
 fn portal(mb: u64, location: String) {
@@ -21,7 +24,9 @@ fn portal(mb: u64, location: String) {
     });
     let mut parse_s = 0.0;
     let mut bytes = 0u64;
-    for chunk in PortalStream::new(mb * 1_000_000) {
+    let stream = PortalStream::new(mb * 1_000_000);
+    let before = rss_bytes();
+    for chunk in stream {
         let t = std::time::Instant::now();
         // Feed in 1 MiB pieces, as the page's worker does.
         for piece in chunk.chunks(1 << 20) {
@@ -57,9 +62,19 @@ fn portal(mb: u64, location: String) {
         parse_s,
         bytes as f64 / 1e6 / parse_s
     );
-    match peak_rss_bytes() {
-        Some(b) => println!("peak resident memory {:.0} MB", b as f64 / 1e6),
-        None => println!("peak resident memory unknown (no /proc)"),
+    print_memory(before, s.rows_kept);
+}
+
+/// Peak resident memory, and the bytes per kept row above the resident memory `before`.
+fn print_memory(before: Option<u64>, rows_kept: u64) {
+    match (peak_rss_bytes(), before) {
+        (Some(peak), Some(before)) => println!(
+            "peak resident memory {:.0} MB ({:.0} MB before the load), {:.1} B per kept row",
+            peak as f64 / 1e6,
+            before as f64 / 1e6,
+            peak.saturating_sub(before) as f64 / rows_kept.max(1) as f64
+        ),
+        _ => println!("peak resident memory unknown (no /proc)"),
     }
 }
 
@@ -91,6 +106,8 @@ fn main() {
         },
     };
     let mut best = f64::MAX;
+    let before = rss_bytes();
+    let mut rows = 0;
     for run in 1..=3 {
         match parse_throughput(&bytes) {
             Ok(t) => {
@@ -103,6 +120,7 @@ fn main() {
                     t.rows
                 );
                 best = best.min(t.seconds);
+                rows = t.rows;
             }
             Err(e) => {
                 eprintln!("{e}");
@@ -111,4 +129,5 @@ fn main() {
         }
     }
     println!("best: {:.0} MB/s", bytes.len() as f64 / 1e6 / best);
+    print_memory(before, rows);
 }

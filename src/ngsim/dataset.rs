@@ -2,7 +2,7 @@
 //! by time gaps, the kept rows sorted by vehicle and time, and the summary.
 
 use super::columns::Format;
-use super::parser::{ClockMode, Filter, Parser};
+use super::parser::{ClockMode, Filter, Parser, RowStore};
 use super::problem::{ProblemCount, ProblemKind, FIRST_LINES_KEPT};
 use serde::Serialize;
 use std::ops::Range;
@@ -261,7 +261,7 @@ pub(crate) fn build(p: Parser) -> Dataset {
     let frame_col = p.frame_column();
     let mut log = p.log;
     let spans = p.spans;
-    let store = p.store;
+    let mut store = p.store;
     let locs = p.locations;
 
     // 1. Join spans of the same (location, id, Total_Frames) that overlap or nearly touch.
@@ -443,52 +443,80 @@ pub(crate) fn build(p: Parser) -> Dataset {
         log.add(kind, line, vid_col, || text);
     }
 
-    // 4. Kept rows: sort by (vehicle, clock, line), drop duplicates, convert the clock.
+    // 4. Kept rows: sort by (vehicle, clock, line), drop duplicates, convert the clock. All in
+    // place, so the peak is the store plus one index (unsorted files) or one column (`t`).
+
     let n = store.y.len();
-    let veh_of = |r: usize| merged_to_vehicle[span_to_merged[store.span[r] as usize] as usize];
-    let key = |r: usize| (veh_of(r), store.clock[r], store.line[r]);
-    let mut perm: Vec<u32> = (0..n as u32).collect();
-    // Files sorted by vehicle and frame (the original text files) need no sort and no copy.
-    let sorted = (1..n).all(|r| key(r - 1) <= key(r));
-    if !sorted {
-        perm.sort_unstable_by_key(|&r| key(r as usize));
+    let span_vehicle: Vec<u32> = span_to_merged
+        .iter()
+        .map(|&m| merged_to_vehicle[m as usize])
+        .collect();
+    drop(span_to_merged);
+    drop(merged_to_vehicle);
+    // From here on, `store.span` holds the vehicle index of each row.
+    for s in &mut store.span {
+        *s = span_vehicle[*s as usize];
     }
-    let same_values = |a: usize, b: usize| {
-        store.x[a].to_bits() == store.x[b].to_bits()
-            && store.y[a].to_bits() == store.y[b].to_bits()
-            && store.v[a].to_bits() == store.v[b].to_bits()
-            && store.a[a].to_bits() == store.a[b].to_bits()
-            && store.lane[a] == store.lane[b]
-            && store.preceding[a] == store.preceding[b]
-            && store.following[a] == store.following[b]
-            && store.space_headway[a].to_bits() == store.space_headway[b].to_bits()
-            && store.time_headway[a].to_bits() == store.time_headway[b].to_bits()
+    drop(span_vehicle);
+    let key = |s: &RowStore, r: usize| (s.span[r], s.clock[r], s.line[r]);
+    // Files sorted by vehicle and frame (the original text files) need no sort.
+    let sorted = (1..n).all(|r| key(&store, r - 1) <= key(&store, r));
+    let mut order: Vec<u32> = Vec::new();
+    if !sorted {
+        order = (0..n as u32).collect();
+        order.sort_unstable_by_key(|&r| key(&store, r as usize));
+    }
+    let same_values = |s: &RowStore, a: usize, b: usize| {
+        s.x[a].to_bits() == s.x[b].to_bits()
+            && s.y[a].to_bits() == s.y[b].to_bits()
+            && s.v[a].to_bits() == s.v[b].to_bits()
+            && s.a[a].to_bits() == s.a[b].to_bits()
+            && s.lane[a] == s.lane[b]
+            && s.preceding[a] == s.preceding[b]
+            && s.following[a] == s.following[b]
+            && s.space_headway[a].to_bits() == s.space_headway[b].to_bits()
+            && s.time_headway[a].to_bits() == s.time_headway[b].to_bits()
     };
-    let mut keep: Vec<u32> = Vec::with_capacity(n);
     // Per kind: the count, and the earliest few (line, earlier line, Vehicle_ID) — bounded
     // memory even when a whole file is repeated.
     let mut dropped: [(u64, Vec<DroppedRow>); 2] = [(0, Vec::new()), (0, Vec::new())];
-    for (k, &r) in perm.iter().enumerate() {
-        let r = r as usize;
-        if k > 0 {
-            if let Some(&prev) = keep.last() {
-                let prev = prev as usize;
-                if veh_of(prev) == veh_of(r) && store.clock[prev] == store.clock[r] {
-                    let d = &mut dropped[usize::from(!same_values(prev, r))];
-                    d.0 += 1;
-                    let vid = vehicles[veh_of(r) as usize].vehicle_id;
-                    d.1.push((store.line[r], store.line[prev], vid));
-                    if d.1.len() > 4 * FIRST_LINES_KEPT {
-                        d.1.sort_unstable();
-                        d.1.truncate(FIRST_LINES_KEPT);
-                    }
-                    continue;
+    // The kept rows: `order[..kept]` (unsorted), or rows `..kept` once compacted (sorted).
+    let mut kept = 0;
+    for k in 0..n {
+        let r = if sorted { k } else { order[k] as usize };
+        if kept > 0 {
+            let prev = if sorted {
+                kept - 1
+            } else {
+                order[kept - 1] as usize
+            };
+            if store.span[prev] == store.span[r] && store.clock[prev] == store.clock[r] {
+                let d = &mut dropped[usize::from(!same_values(&store, prev, r))];
+                d.0 += 1;
+                let vid = vehicles[store.span[r] as usize].vehicle_id;
+                d.1.push((store.line[r], store.line[prev], vid));
+                if d.1.len() > 4 * FIRST_LINES_KEPT {
+                    d.1.sort_unstable();
+                    d.1.truncate(FIRST_LINES_KEPT);
                 }
+                continue;
             }
         }
-        keep.push(r as u32);
+        if sorted {
+            if kept != r {
+                store.copy_row(r, kept);
+            }
+        } else {
+            // Dropped rows collect behind the kept ones; `order` stays a permutation.
+            order.swap(kept, k);
+        }
+        kept += 1;
     }
-    drop(perm);
+    if !sorted {
+        store.permute(&mut order);
+        drop(order);
+    }
+    store.truncate(kept);
     for (i, (count, mut first)) in dropped.into_iter().enumerate() {
         let (kind, what) = if i == 0 {
             (ProblemKind::DuplicateRow, "an exact duplicate of")
@@ -507,46 +535,29 @@ pub(crate) fn build(p: Parser) -> Dataset {
         }
         log.add_more(kind, count - first.len() as u64);
     }
-    let t: Vec<f32> = keep
+    let t: Vec<f32> = store
+        .clock
         .iter()
-        .map(|&r| {
-            let v = &vehicles[veh_of(r as usize) as usize];
-            ((store.clock[r as usize] - periods[v.period].start_ms) as f64 / 1000.0) as f32
+        .zip(&store.span)
+        .map(|(&c, &v)| {
+            let start = periods[vehicles[v as usize].period].start_ms;
+            ((c - start) as f64 / 1000.0) as f32
         })
         .collect();
-    let vehicle: Vec<u32> = keep.iter().map(|&r| veh_of(r as usize)).collect();
-    let rows = if sorted && keep.len() == n {
-        // Identity permutation: move the columns.
-        Rows {
-            vehicle,
-            line: store.line,
-            t,
-            x: store.x,
-            y: store.y,
-            v: store.v,
-            a: store.a,
-            lane: store.lane,
-            preceding: store.preceding,
-            following: store.following,
-            space_headway: store.space_headway,
-            time_headway: store.time_headway,
-        }
-    } else {
-        let take_f32 = |col: &Vec<f32>| keep.iter().map(|&r| col[r as usize]).collect::<Vec<f32>>();
-        Rows {
-            line: keep.iter().map(|&r| store.line[r as usize]).collect(),
-            t,
-            x: take_f32(&store.x),
-            y: take_f32(&store.y),
-            v: take_f32(&store.v),
-            a: take_f32(&store.a),
-            lane: keep.iter().map(|&r| store.lane[r as usize]).collect(),
-            preceding: keep.iter().map(|&r| store.preceding[r as usize]).collect(),
-            following: keep.iter().map(|&r| store.following[r as usize]).collect(),
-            space_headway: take_f32(&store.space_headway),
-            time_headway: take_f32(&store.time_headway),
-            vehicle,
-        }
+    drop(store.clock);
+    let rows = Rows {
+        vehicle: store.span,
+        line: store.line,
+        t,
+        x: store.x,
+        y: store.y,
+        v: store.v,
+        a: store.a,
+        lane: store.lane,
+        preceding: store.preceding,
+        following: store.following,
+        space_headway: store.space_headway,
+        time_headway: store.time_headway,
     };
     let mut i = 0;
     while i < rows.vehicle.len() {

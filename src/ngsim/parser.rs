@@ -149,6 +149,76 @@ pub(crate) struct RowStore {
     pub time_headway: Vec<f32>,
 }
 
+/// Calls `$f!(column)` for every column of a [`RowStore`] but the clock.
+macro_rules! for_each_column {
+    ($s:expr, $f:ident) => {
+        $f!($s.span);
+        $f!($s.line);
+        $f!($s.x);
+        $f!($s.y);
+        $f!($s.v);
+        $f!($s.a);
+        $f!($s.lane);
+        $f!($s.preceding);
+        $f!($s.following);
+        $f!($s.space_headway);
+        $f!($s.time_headway);
+    };
+}
+
+impl RowStore {
+    /// Swap rows `a` and `b` in every column.
+    pub fn swap_rows(&mut self, a: usize, b: usize) {
+        macro_rules! swap {
+            ($c:expr) => {
+                $c.swap(a, b)
+            };
+        }
+        for_each_column!(self, swap);
+        self.clock.swap(a, b);
+    }
+
+    /// Copy row `from` over row `to` in every column.
+    pub fn copy_row(&mut self, from: usize, to: usize) {
+        macro_rules! copy {
+            ($c:expr) => {
+                $c[to] = $c[from]
+            };
+        }
+        for_each_column!(self, copy);
+        self.clock[to] = self.clock[from];
+    }
+
+    /// Reorder the rows in place so that row `k` becomes the old row `order[k]` (`order` is a
+    /// permutation; it is left as the identity).
+    pub fn permute(&mut self, order: &mut [u32]) {
+        for start in 0..order.len() {
+            let mut j = start;
+            loop {
+                let src = order[j] as usize;
+                order[j] = j as u32;
+                if src == start {
+                    break;
+                }
+                self.swap_rows(j, src);
+                j = src;
+            }
+        }
+    }
+
+    /// Keep the first `n` rows and free the spare capacity of every column.
+    pub fn truncate(&mut self, n: usize) {
+        macro_rules! cut {
+            ($c:expr) => {{
+                $c.truncate(n);
+                $c.shrink_to_fit();
+            }};
+        }
+        for_each_column!(self, cut);
+        cut!(self.clock);
+    }
+}
+
 /// A fast hash for the packed (location, Vehicle_ID) key (folded 128-bit multiply).
 #[derive(Default)]
 pub(crate) struct KeyHasher(u64);
