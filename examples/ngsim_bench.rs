@@ -3,9 +3,10 @@
 //! /tmp/ngsim-bench.txt (for comparisons with other readers) and parses it three times;
 //! with a file name, parses that file.
 //!
-//! `ngsim_bench --portal MB [LOCATION]` streams a generated portal CSV of MB megabytes (four
-//! locations; never held in memory whole) through the parser keeping one location (default
-//! i-80), and prints the throughput and the peak resident memory. Both modes also print the
+//! `ngsim_bench --portal MB [LOCATION [EXPECTED_ROWS]]` streams a generated portal CSV of MB
+//! megabytes (four locations; never held in memory whole) through the parser keeping one
+//! location (default i-80), and prints the throughput and the peak resident memory;
+//! EXPECTED_ROWS is `ParseOptions::expected_rows` (the page passes its summary's count). Both modes also print the
 //! bytes per kept row: (peak resident memory − resident memory before the load) / rows kept.
 
 use platoon_lab::ngsim::bench::{
@@ -13,13 +14,14 @@ use platoon_lab::ngsim::bench::{
 };
 use platoon_lab::ngsim::{Filter, ParseOptions, Parser};
 
-fn portal(mb: u64, location: String) {
+fn portal(mb: u64, location: String, expected_rows: Option<u64>) {
     let mut p = Parser::new(ParseOptions {
         file_name: "generated-portal.csv".into(),
         filter: Filter {
             location: Some(location.clone()),
             ..Default::default()
         },
+        expected_rows,
         ..Default::default()
     });
     let mut parse_s = 0.0;
@@ -83,7 +85,8 @@ fn main() {
     let arg = args.next().unwrap_or_else(|| "200".to_string());
     if arg == "--portal" {
         let mb = args.next().and_then(|a| a.parse().ok()).unwrap_or(1500);
-        portal(mb, args.next().unwrap_or_else(|| "i-80".to_string()));
+        let location = args.next().unwrap_or_else(|| "i-80".to_string());
+        portal(mb, location, args.next().and_then(|a| a.parse().ok()));
         return;
     }
     let bytes = match arg.parse::<usize>() {

@@ -372,6 +372,30 @@ fn streaming_keeps_memory_to_the_filter() {
 }
 
 #[test]
+fn an_expected_row_count_changes_nothing_but_the_allocation() {
+    // Exact, too small, too large; on a portal file with a filter and a text file with
+    // duplicates (its finish drops rows, so the reserved columns shrink).
+    let (portal, _) = portal_fixture();
+    let once = text_fixture(3, 500, &[], &ExportOptions::default());
+    let twice = [once.clone(), once].concat();
+    for (bytes, name, location) in [
+        (&portal, "portal.csv", Some("us-101")),
+        (&twice, "twice.txt", None),
+    ] {
+        let load = |expected_rows| {
+            let mut o = opts(name);
+            o.filter.location = location.map(String::from);
+            o.expected_rows = expected_rows;
+            format!("{:?}", parse_bytes(bytes, o).unwrap())
+        };
+        let plain = load(None);
+        for hint in [1200, 3000, 10, 1_000_000] {
+            assert!(load(Some(hint)) == plain, "{name}, expected_rows {hint}");
+        }
+    }
+}
+
+#[test]
 fn a_file_repeated_twice_drops_every_second_copy() {
     let once = text_fixture(3, 500, &[], &ExportOptions::default());
     let mut twice = once.clone();

@@ -256,13 +256,13 @@ function setProgress(p) {
 }
 
 /** Streams `file` through the worker with `filter`; resolves to the loaded reply. */
-async function stream(file, fileId, filter, pass) {
+async function stream(file, fileId, filter, pass, expectedRows = null) {
   if (st.loading) {
     st.worker.cancel(st.loading.promise.id);
     await st.loading.promise.catch(() => {});
   }
   const label = pass === 'summary' ? `Reading ${file.name} (summary pass)` : `Reading ${file.name} (keeping the selection)`;
-  const promise = st.worker.request('ngsim-load', { file, fileId, options: { file_name: file.name, filter }, ...st.tuning }, {
+  const promise = st.worker.request('ngsim-load', { file, fileId, options: { file_name: file.name, filter, expected_rows: expectedRows }, ...st.tuning }, {
     onProgress: (p) => setProgress({ ...p, label, pass }),
   });
   st.loading = { promise, name: file.name };
@@ -327,9 +327,14 @@ async function keepSelection(entry, sel) {
     const p = s.periods[sel.period];
     filter.time_ms = [p.start_ms, p.end_ms];
   }
+  // Every lane of a period or location: the summary says how many rows will be kept, and the
+  // core allocates them once (no doubling columns: about half the worker's memory).
+  const expected = sel.lane !== null ? null
+    : sel.period !== null ? s.periods[sel.period].rows
+      : s.locations.find((l) => l.name === sel.location)?.rows ?? null;
   let reply;
   try {
-    reply = await stream(entry.file, entry.id, filter, 'keep');
+    reply = await stream(entry.file, entry.id, filter, 'keep', expected);
   } catch (e) {
     if (e.cancelled) showNote(`Keeping the selection of ${entry.name} was cancelled; what was kept before stays.`);
     else showError(loadMessage(e, entry.name));

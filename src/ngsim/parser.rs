@@ -75,6 +75,11 @@ pub struct ParseOptions {
     pub split_gap_s: f64,
     /// A gap in a location's recorded time longer than this starts a new period, in s.
     pub period_gap_s: f64,
+    /// How many rows the filter will keep, when known (the page's keep pass takes it from its
+    /// summary pass): the row columns are allocated once at that size instead of doubling as
+    /// they fill, which in wasm, whose memory never shrinks, roughly halves the peak. More rows
+    /// still fit; at most 100 M are reserved.
+    pub expected_rows: Option<u64>,
 }
 
 impl Default for ParseOptions {
@@ -85,6 +90,7 @@ impl Default for ParseOptions {
             filter: Filter::default(),
             split_gap_s: 10.0,
             period_gap_s: 60.0,
+            expected_rows: None,
         }
     }
 }
@@ -167,6 +173,18 @@ macro_rules! for_each_column {
 }
 
 impl RowStore {
+    /// Room for `n` rows in every column, as far as memory allows (a column that cannot get
+    /// it grows as it fills, as without a hint).
+    fn reserve_exact(&mut self, n: usize) {
+        macro_rules! reserve {
+            ($c:expr) => {
+                let _ = $c.try_reserve_exact(n);
+            };
+        }
+        for_each_column!(self, reserve);
+        let _ = self.clock.try_reserve_exact(n);
+    }
+
     /// Swap rows `a` and `b` in every column.
     pub fn swap_rows(&mut self, a: usize, b: usize) {
         macro_rules! swap {
@@ -337,6 +355,10 @@ impl Parser {
             lane_filter.insert(l);
         }
         let split_gap_ms = (opts.split_gap_s.max(0.0) * 1000.0).round() as i64;
+        let mut store = RowStore::default();
+        if let Some(n) = opts.expected_rows {
+            store.reserve_exact(n.min(100_000_000) as usize);
+        }
         Self {
             log: ProblemLog::new(&opts.file_name),
             opts,
@@ -360,7 +382,7 @@ impl Parser {
             spans: Vec::new(),
             span_head: KeyMap::default(),
             last_span: u32::MAX,
-            store: RowStore::default(),
+            store,
             lane_filter,
             split_gap_ms,
             has_unused: false,
