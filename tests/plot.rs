@@ -111,6 +111,11 @@ fn slow_then_fast(cars: usize) -> (Vec<f64>, Vec<f64>, Vec<f64>) {
     (t, x, v)
 }
 
+/// A trajectory plot of a whole platoon: `x[s·cars + k]`, `v[s·cars + k]` is car k at `t[s]`.
+fn platoon_plot<'a>(t: &'a [f64], x: &'a [f64], v: &'a [f64], cars: usize) -> TrajectoryPlot<'a> {
+    TrajectoryPlot::new(Trajectories::Platoon { t, x, v, cars })
+}
+
 fn car_pos(t: f64, car: usize) -> f64 {
     (if t < 300.0 {
         3.0 * t
@@ -123,12 +128,7 @@ fn car_pos(t: f64, car: usize) -> f64 {
 fn trajectories_are_red_where_slow_green_where_fast_and_flagged_blue() {
     let cars = 20;
     let (t, x, v) = slow_then_fast(cars);
-    let mut plot = TrajectoryPlot::new(Trajectories::Platoon {
-        t: &t,
-        x: &x,
-        v: &v,
-        cars,
-    });
+    let mut plot = platoon_plot(&t, &x, &v, cars);
     plot.title = Some("Synthetic platoon: slow, then fast");
     plot.speed_range_kmh = Some((0.0, 60.0)); // 10.8 km/h → red, 54 km/h → green
     plot.flagged = &[7];
@@ -203,12 +203,7 @@ fn trajectories_are_red_where_slow_green_where_fast_and_flagged_blue() {
 fn highlighted_vehicles_are_drawn_thick_in_their_colour_with_a_legend_entry() {
     let cars = 20;
     let (t, x, v) = slow_then_fast(cars);
-    let mut plot = TrajectoryPlot::new(Trajectories::Platoon {
-        t: &t,
-        x: &x,
-        v: &v,
-        cars,
-    });
+    let mut plot = platoon_plot(&t, &x, &v, cars);
     plot.speed_range_kmh = Some((0.0, 60.0));
     // Magenta: no speed colour (red → yellow → green) and not the flag blue.
     let magenta = RGBColor(200, 0, 200);
@@ -257,12 +252,7 @@ fn highlighted_vehicles_are_drawn_thick_in_their_colour_with_a_legend_entry() {
 fn trajectory_windows_clip_instead_of_smearing_along_the_frame() {
     let cars = 20;
     let (t, x, v) = slow_then_fast(cars);
-    let mut plot = TrajectoryPlot::new(Trajectories::Platoon {
-        t: &t,
-        x: &x,
-        v: &v,
-        cars,
-    });
+    let mut plot = platoon_plot(&t, &x, &v, cars);
     plot.position_range = Some((1.0, 2.5)); // km: cuts through every trajectory
     plot.position_unit = PositionUnit::Kilometre;
     plot.time_range = Some((250.0, 450.0));
@@ -326,33 +316,9 @@ fn trajectory_bad_input_is_an_error_and_leaves_the_area_untouched() {
     let untouched = |img: &Image| img.buf.iter().all(|&b| b == 77);
     let short = &x[..x.len() - 1];
     let cases: Vec<(TrajectoryPlot, &str)> = vec![
-        (
-            TrajectoryPlot::new(Trajectories::Platoon {
-                t: &t,
-                x: short,
-                v: &v,
-                cars,
-            }),
-            "x has",
-        ),
-        (
-            TrajectoryPlot::new(Trajectories::Platoon {
-                t: &[],
-                x: &[],
-                v: &[],
-                cars,
-            }),
-            "t is empty",
-        ),
-        (
-            TrajectoryPlot::new(Trajectories::Platoon {
-                t: &t,
-                x: &x,
-                v: &v,
-                cars: 0,
-            }),
-            "cars is 0",
-        ),
+        (platoon_plot(&t, short, &v, cars), "x has"),
+        (platoon_plot(&[], &[], &[], cars), "t is empty"),
+        (platoon_plot(&t, &x, &v, 0), "cars is 0"),
         (TrajectoryPlot::new(Trajectories::Tracks(&[])), "no tracks"),
     ];
     for (plot, msg) in &cases {
@@ -364,12 +330,7 @@ fn trajectory_bad_input_is_an_error_and_leaves_the_area_untouched() {
         assert!(untouched(&img), "{e}: area was drawn on");
     }
     v[5 * cars + 2] = f64::NAN;
-    let plot = TrajectoryPlot::new(Trajectories::Platoon {
-        t: &t,
-        x: &x,
-        v: &v,
-        cars,
-    });
+    let plot = platoon_plot(&t, &x, &v, cars);
     let (img, res) = render("unused.png", (300, 200), |a| {
         draw_trajectories(a, &plot, &PlotStyle::default())
     });
@@ -377,12 +338,7 @@ fn trajectory_bad_input_is_an_error_and_leaves_the_area_untouched() {
     assert!(e.contains("sample 5, car 2") && e.contains("NaN"), "{e}");
     assert!(untouched(&img));
     v[5 * cars + 2] = 1.0;
-    let mut plot = TrajectoryPlot::new(Trajectories::Platoon {
-        t: &t,
-        x: &x,
-        v: &v,
-        cars,
-    });
+    let mut plot = platoon_plot(&t, &x, &v, cars);
     plot.flagged = &[3];
     let (_, res) = render("unused.png", (300, 200), |a| {
         draw_trajectories(a, &plot, &PlotStyle::default())
@@ -882,12 +838,7 @@ fn figures_from_engine_runs() {
     let scenario = Scenario::default();
     let ens = run_ensemble(&spec, &scenario, &seeds(1, 3)).expect("runs");
     let tr = &ens.first.trajectories;
-    let mut plot = TrajectoryPlot::new(Trajectories::Platoon {
-        t: &tr.t,
-        x: &tr.x,
-        v: &tr.v,
-        cars: tr.cars,
-    });
+    let mut plot = platoon_plot(&tr.t, &tr.x, &tr.v, tr.cars);
     plot.title = Some("2D-IDM, 95 cars, leader at 38 km/h");
     plot.position_unit = PositionUnit::Kilometre;
     let started = std::time::Instant::now();
@@ -1067,12 +1018,7 @@ fn bench_trajectory_drawing() {
         };
         let r = run(&ModelSpec::preset("2d-idm").unwrap(), &sc, 1).expect("run");
         let tr = &r.trajectories;
-        let plot = TrajectoryPlot::new(Trajectories::Platoon {
-            t: &tr.t,
-            x: &tr.x,
-            v: &tr.v,
-            cars: tr.cars,
-        });
+        let plot = platoon_plot(&tr.t, &tr.x, &tr.v, tr.cars);
         for (w, h) in [(500u32, 350u32), (1000, 700)] {
             let mut buf = vec![0u8; (w * h * 3) as usize];
             let reps = 5;
