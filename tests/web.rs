@@ -449,6 +449,31 @@ mod browser {
     }
 
     #[wasm_bindgen_test]
+    fn std_chart_draws_a_shifted_curve_at_its_car_numbers() {
+        // A flat curve at 4 m/s on cars 11..20 (an NGSIM platoon shifted by 10 cars).
+        let c = canvas(500, 350);
+        let s = js_sys::Object::new();
+        let cars: Vec<f64> = (11..=20).map(f64::from).collect();
+        js_sys::Reflect::set(
+            &s,
+            &"mean".into(),
+            &js_sys::Float64Array::from(&[4.0; 10][..]),
+        )
+        .unwrap();
+        js_sys::Reflect::set(&s, &"cars".into(), &js_sys::Float64Array::from(&cars[..])).unwrap();
+        js_sys::Reflect::set(&s, &"colour".into(), &3.into()).unwrap();
+        let opts = js_sys::JSON::parse(
+            r#"{"yRange":[0,12],"xRange":[0,30],"markers":false,"reference":"none"}"#,
+        )
+        .unwrap();
+        let chart = web::draw_std(c.clone(), js_sys::Array::of1(&s).into(), opts).unwrap();
+        let px = pixels(&c);
+        let red = |car: f64| nearest(&px, 500, xy(chart.to_pixel(car, 4.0)), 2, (214, 39, 40));
+        assert!(red(15.0) < 60.0, "drawn on cars 11..20");
+        assert!(red(5.0) > 150.0, "not from car 1");
+    }
+
+    #[wasm_bindgen_test]
     fn std_chart_draws_the_users_reference_instead_of_the_paper_fit() {
         let series = || {
             let s = js_sys::Object::new();

@@ -34,3 +34,13 @@ export function sizeCanvas(canvas) {
   if (canvas.height !== hgt) canvas.height = hgt;
   return dpr;
 }
+
+/** Saves `blob` as the file `name` (a local object URL; nothing leaves the page). */
+export function download(blob, name) {
+  const url = URL.createObjectURL(blob);
+  const a = h('a', { href: url, download: name });
+  document.body.append(a);
+  a.click();
+  a.remove();
+  setTimeout(() => URL.revokeObjectURL(url), 1000);
+}

@@ -6,7 +6,7 @@
 import * as glue from './pkg/platoon_lab.js';
 import { CancelledError, Engine } from './engine.js';
 import { initNgsim } from './ngsim.js';
-import { $, fmt, h, sizeCanvas } from './dom.js';
+import { $, download, fmt, h, sizeCanvas } from './dom.js';
 
 const KMH = 3.6;
 const LABEL = {
@@ -835,15 +835,6 @@ function replayLeader(number, { dt, speeds }) {
 
 // ------------------------------------------------------------------------------------------
 // Export
-
-function download(blob, name) {
-  const url = URL.createObjectURL(blob);
-  const a = h('a', { href: url, download: name });
-  document.body.append(a);
-  a.click();
-  a.remove();
-  setTimeout(() => URL.revokeObjectURL(url), 1000);
-}
 
 function fileStem(p) {
   return `platoon-lab-${p.number}-${p.spec.model}`;

@@ -12,7 +12,7 @@
 // platoon's measured leader speed can drive a panel's leader.
 //
 // Everything read from a file (names, messages) is put on the page as text, never as HTML.
-import { $, fmt, h, sizeCanvas } from './dom.js';
+import { $, download, fmt, h, sizeCanvas } from './dom.js';
 
 const KMH = 3.6;
 const FRAME_S = 0.1;
@@ -779,21 +779,21 @@ function drawCurves() {
   if (box.hidden) return;
   const cv3 = $('.fig3', box);
   const cv4 = $('.fig4', box);
-  const all = st.curves.map((c) => ({ label: c.short ?? c.label, std: Array.from(c.std), colour: c.colour }));
+  const all = st.curves.map((c) => ({ label: c.short ?? c.label, mean: Array.from(c.std), colour: c.colour }));
   try {
-    const chart = draw((w) => w.drawCurves(cv3, all, { scale: sizeCanvas(cv3), title: 'Std of speed per platoon (Figure 3)', reference: 'none' }));
+    const chart = draw((w) => w.drawStd(cv3, all, { scale: sizeCanvas(cv3), title: 'Std of speed per platoon (Figure 3)', reference: 'none' }));
     st.charts.fig3?.free();
     st.charts.fig3 = chart;
     const inc = included();
     const fit = st.collapse?.fit;
     const shifted = inc.map((c) => ({
       label: `${c.short ?? c.label} (Δ ${fmt(c.shift, 3)})`,
-      std: Array.from(c.std),
+      mean: Array.from(c.std),
       cars: Array.from(c.std, (_, k) => k + 1 + c.shift),
       colour: c.colour,
     }));
     if (shifted.length) {
-      const chart4 = draw((w) => w.drawCurves(cv4, shifted, {
+      const chart4 = draw((w) => w.drawStd(cv4, shifted, {
         scale: sizeCanvas(cv4),
         title: 'Shifted onto one curve, merged fit (Figure 4)',
         reference: fit ? { label: 'merged fit', a: fit.a, x0: fit.x0, y0: fit.y0 } : 'none',
@@ -1052,15 +1052,7 @@ function build(root) {
 }
 
 function savePng(canvas, name) {
-  canvas.toBlob((blob) => {
-    if (!blob) return;
-    const url = URL.createObjectURL(blob);
-    const a = h('a', { href: url, download: name });
-    document.body.append(a);
-    a.click();
-    a.remove();
-    setTimeout(() => URL.revokeObjectURL(url), 1000);
-  }, 'image/png');
+  canvas.toBlob((blob) => blob && download(blob, name), 'image/png');
 }
 
 /** What the page tests and the benchmark read and do. */

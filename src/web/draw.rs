@@ -471,10 +471,12 @@ pub fn draw_trajectories(
     })
 }
 
-/// Std of speed versus car number (Figures 7, 9b–12b). `series`: `[{label, mean, sd?, fit?:
-/// {a, x0, y0}, colour?}]` (m/s, car 1 first). Options: `xRange` (car), `yRange` (m/s),
-/// `markers`, and `reference` ([`RefOpt`]: the paper's fit by default, `"none"`, the user's
-/// field reference as a curve `{label, a, x0, y0}` or as measured points `{label, std}`).
+/// Std of speed versus car number: the panels' (Figures 7, 9b–12b) and the NGSIM section's
+/// measured platoons (Figures 3 and 4). `series`: `[{label, mean, sd?, cars?, fit?: {a, x0,
+/// y0}, colour?}]` (m/s; `cars` the car numbers, e.g. after a shift; absent: 1, 2, …).
+/// Options: `title`, `scale`, `xRange` (car), `yRange` (m/s), `markers`, and `reference`
+/// ([`RefOpt`]: the paper's fit by default, `"none"`, a curve `{label, a, x0, y0}` or measured
+/// points `{label, cars?, std}`).
 #[wasm_bindgen(js_name = drawStd)]
 pub fn draw_std(
     canvas: HtmlCanvasElement,
@@ -485,6 +487,7 @@ pub fn draw_std(
     let st = o.style();
     struct Owned {
         label: String,
+        cars: Option<Vec<f64>>,
         mean: Vec<f64>,
         sd: Option<Vec<f64>>,
         fit: Option<ExpCurve>,
@@ -499,6 +502,7 @@ pub fn draw_std(
         };
         owned.push(Owned {
             label: string(&s, "label").unwrap_or_default(),
+            cars: floats(&s, "cars")?,
             mean: need(&s, "mean")?,
             sd: floats(&s, "sd")?,
             fit,
@@ -510,7 +514,7 @@ pub fn draw_std(
             .iter()
             .map(|s| StdSeries {
                 label: &s.label,
-                cars: None,
+                cars: s.cars.as_deref(),
                 mean: &s.mean,
                 sd: s.sd.as_deref(),
                 fit: s.fit,

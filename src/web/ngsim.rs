@@ -7,20 +7,21 @@
 //! samples come out as `Float32Array`s, and whose platoons and ranked candidates come out as
 //! plain objects. [`collapse_curves`] runs the horizontal shift collapse (Figure 4, Appendix B),
 //! [`experiment_curve`] reads an experiment platoon CSV, [`ngsim_sample`] writes the sample file.
-//! On the main thread: [`draw_lane_diagram`] and [`draw_curves`] draw on the page's canvases.
+//! On the main thread: [`draw_lane_diagram`] draws on the page's canvas (the std curves go
+//! through [`super::draw::draw_std`]).
 //!
 //! Errors are JS `Error`s; a refused file's error carries `problem` (`{kind, action, line,
 //! column, message}`, the message reading `file:line:column: text`).
 
 use super::draw::{on_canvas, Chart, ChartOpts};
 use super::{init, input_error, to_js};
-use crate::analysis::{self, AnalysisError, Collapse, ExpCurve};
+use crate::analysis::{self, AnalysisError, Collapse};
 use crate::models::ModelSpec;
 use crate::ngsim::{
     self, bench, Dataset, LaneDiagram, LoadError, ParseOptions, Parser, PlatoonCsvOptions,
     PlatoonOptions, Problem,
 };
-use crate::plot::{self, Highlight, PositionUnit, StdPlot, StdSeries, Track, TrajectoryPlot};
+use crate::plot::{self, Highlight, PositionUnit, Track, TrajectoryPlot};
 use js_sys::{Float32Array, Float64Array, Object, Reflect, Uint32Array, Uint8Array};
 use serde::{Deserialize, Serialize};
 use wasm_bindgen::prelude::*;
@@ -483,67 +484,5 @@ pub fn draw_lane_diagram(
         p.speed_range_kmh = o.speed_range_kmh;
         p.position_unit = PositionUnit::Metre;
         plot::draw_trajectories(area, &p, &st)
-    })
-}
-
-/// Std of speed against car number for measured platoons (Figures 3 and 4). `series`:
-/// `[{label, std, cars?, colour?, fit?: {a, x0, y0}}]` (m/s; `cars` the car numbers after a
-/// shift, absent: 1, 2, …). Options: `title`, `scale`, `xRange`, `yRange`, `markers`,
-/// `reference`: `"paper"` (default), `"none"`, `{label, a, x0, y0}` or `{label, cars?, std}`.
-#[wasm_bindgen(js_name = drawCurves)]
-pub fn draw_curves(
-    canvas: HtmlCanvasElement,
-    series: JsValue,
-    options: JsValue,
-) -> Result<Chart, JsValue> {
-    let o = ChartOpts::from_js(options)?;
-    let st = o.style();
-    struct Owned {
-        label: String,
-        cars: Option<Vec<f64>>,
-        std: Vec<f64>,
-        colour: Option<usize>,
-        fit: Option<ExpCurve>,
-    }
-    if !js_sys::Array::is_array(&series) {
-        return Err(input_error("series", "expected an array"));
-    }
-    let mut owned = Vec::new();
-    for s in js_sys::Array::from(&series).iter() {
-        let fit = Reflect::get(&s, &"fit".into())?;
-        let num = |o: &JsValue, k: &str| Reflect::get(o, &k.into()).ok().and_then(|v| v.as_f64());
-        let fit = match (num(&fit, "a"), num(&fit, "x0"), num(&fit, "y0")) {
-            (Some(a), Some(x0), Some(y0)) => Some(ExpCurve { a, x0, y0 }),
-            _ => None,
-        };
-        owned.push(Owned {
-            label: Reflect::get(&s, &"label".into())?
-                .as_string()
-                .unwrap_or_default(),
-            cars: typed_f64(&s, "cars")?,
-            std: need_f64(&s, "std")?,
-            colour: num(&s, "colour").map(|c| c.max(0.0) as usize),
-            fit,
-        });
-    }
-    on_canvas(canvas, |area| {
-        let series: Vec<StdSeries> = owned
-            .iter()
-            .map(|s| StdSeries {
-                label: &s.label,
-                cars: s.cars.as_deref(),
-                mean: &s.std,
-                sd: None,
-                fit: s.fit,
-                colour: s.colour.map(|c| st.series_colour(c)),
-            })
-            .collect();
-        let mut p = StdPlot::new(&series);
-        p.title = o.title.as_deref();
-        p.x_range = o.x_range;
-        p.y_range = o.y_range;
-        p.markers = o.markers.unwrap_or(true);
-        p.reference = o.std_reference();
-        plot::draw_std_curves(area, &p, &st)
     })
 }
