@@ -9,6 +9,10 @@
 //! | [`draw_speed_spacing`] | Figure 8 c/d | speed–spacing plane of chosen followers |
 //! | [`draw_speed_time`] | Figure 8 a/b | speed vs time of a follower and its leader |
 //! | [`draw_gain`] | Section 3 | \|H(jω)\| on a log ω axis with ‖H‖∞ |
+//! | [`draw_heatmap`] | issue 8 | a parameter map: cells coloured by RMSE, colour bar, preset and calibrated point |
+//! | [`draw_sweep`] | issue 8 | a 1D sweep: RMSE against one parameter with its seed band |
+//! | [`draw_convergence`] | issue 8 | a calibration's best value and generation spread against evaluations |
+//! | [`draw_traces`] | issue 8 | the best parameters' positions between their bounds against evaluations |
 //!
 //! Every function validates its whole input before it touches the drawing area, so bad input
 //! (empty, mismatched lengths, NaN, a window with no data) gives a [`PlotError`] and a blank-free
@@ -21,8 +25,11 @@
 //! `assets/fonts/`), otherwise drawing fails with a font error.
 
 mod common;
+mod convergence;
 mod gain;
+mod heatmap;
 mod std_curve;
+mod sweep;
 mod trajectories;
 mod xy;
 
@@ -30,8 +37,16 @@ pub use common::{
     nice_range, speed_colour, union_ranges, AxisMap, ChartMapping, LegendCorner, PlotError,
     PlotStyle, Ranges, PALETTE,
 };
+pub use convergence::{
+    draw_convergence, draw_traces, ConvergencePlot, GenerationSpread, ParamTrace, TracesPlot,
+};
 pub use gain::{draw_gain, GainPlot, GainSeries};
+pub use heatmap::{
+    draw_heatmap, ColourScale, GridAxis, HeatmapChart, HeatmapPlot, MapGrid, COLLISION_COLOUR,
+    MAX_MAP_CELLS, NO_VALUE_COLOUR,
+};
 pub use std_curve::{draw_std_curves, StdPlot, StdReference, StdSeries};
+pub use sweep::{draw_sweep, SweepPlot};
 pub use trajectories::{
     draw_trajectories, Highlight, PositionUnit, Track, Trajectories, TrajectoryHit, TrajectoryPlot,
 };
