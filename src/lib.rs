@@ -7,6 +7,7 @@
 //! thin wasm-bindgen layer, compiled only for wasm32.
 
 pub mod analysis;
+pub mod budget;
 pub mod models;
 pub mod ngsim;
 pub mod plot;

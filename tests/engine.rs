@@ -431,6 +431,60 @@ fn invalid_settings_are_refused_with_the_parameter_and_range() {
         "scenario.perturbation.correlation_time",
         "allowed range",
     );
+    // Perturbations start inside the run (a pulse after the end would silently do nothing).
+    check(
+        Scenario {
+            perturbation: Perturbation::Pulse {
+                start: 1500.0,
+                depth: 2.0,
+                duration: 10.0,
+            },
+            ..d()
+        },
+        "scenario.perturbation.start",
+        "1500 s is outside the run: a perturbation starts from 0 s to before the run's end at 1500 s",
+    );
+    check(
+        Scenario {
+            perturbation: Perturbation::Replay {
+                dt: 0.1,
+                speeds: vec![10.0; 10_000_001],
+                start: 0.0,
+            },
+            ..d()
+        },
+        "scenario.perturbation.speeds",
+        "10000001 recorded samples is more than the limit of 10000000",
+    );
+    // Traced cars are bounded in number, and trajectories by the recorded-samples limit.
+    check(
+        Scenario {
+            trace_cars: (1..=95).chain(1..=6).collect(),
+            ..d()
+        },
+        "scenario.trace_cars",
+        "101 traced cars is more than the limit of 100 traced cars",
+    );
+    check(
+        Scenario {
+            n_vehicles: 100_000,
+            duration: 1980.0,
+            window: (0.0, 1980.0),
+            trajectory_interval: 10.0,
+            ..d()
+        },
+        "scenario.trajectory_interval",
+        "20000000 recorded samples (trajectories of 100000 cars every 10 s",
+    );
+    // Numbers are echoed readably, not with 309 digits.
+    check(
+        Scenario {
+            duration: 1e308,
+            ..d()
+        },
+        "scenario.duration",
+        "1e308 s is outside the allowed range",
+    );
     // A negative time step is a model parameter.
     let mut bad = spec("idm");
     let e = bad.set("dt", -0.1).unwrap_err();

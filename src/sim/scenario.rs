@@ -1,19 +1,22 @@
 //! The paper's platoon set-up (Section 5) and the leader perturbations SPEC.md adds for Figure 7.
 
+use crate::budget::{readable_number, Cost, Limit, Limits, DEFAULT_LIMITS};
 use crate::models::normal::standard_normal;
 use crate::models::EngineRng;
 use crate::models::{LeaderCommand, ModelSpec, ParamError};
 use rand::SeedableRng;
 use serde::{Deserialize, Serialize};
 
-/// Largest platoon a scenario accepts.
-pub const MAX_VEHICLES: usize = 100_000;
+/// Largest platoon a scenario accepts by default ([`crate::budget::Limits::cars`]).
+pub const MAX_VEHICLES: usize = DEFAULT_LIMITS.cars as usize;
 /// Largest run length in seconds (about 11.6 days of traffic).
 pub const MAX_DURATION: f64 = 1.0e6;
-/// Largest number of vehicle-updates one run may ask for (≈ 100 s of native compute).
-pub const MAX_VEHICLE_UPDATES: f64 = 1.0e10;
-/// Largest number of recorded (sample, car) cells in trajectories plus traces.
-pub const MAX_RECORDED_CELLS: f64 = 2.0e7;
+/// Largest number of vehicle-updates one run may ask for by default
+/// ([`crate::budget::Limits::updates`]).
+pub const MAX_VEHICLE_UPDATES: f64 = DEFAULT_LIMITS.updates as f64;
+/// Largest number of recorded samples one run may keep by default
+/// ([`crate::budget::Limits::samples`]).
+pub const MAX_RECORDED_CELLS: f64 = DEFAULT_LIMITS.samples as f64;
 
 /// What disturbs the leader once it has started (off by default; SPEC.md "Figure 7").
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
@@ -92,6 +95,20 @@ impl Default for Scenario {
     }
 }
 
+/// A perturbation's start must be inside the run [0, duration).
+fn starts_inside(start: f64, duration: f64) -> Result<(), ParamError> {
+    if !(start.is_finite() && start >= 0.0 && start < duration) {
+        return Err(bad(
+            "perturbation.start",
+            format!(
+                "{} s is outside the run: a perturbation starts from 0 s to before the run's end at {duration} s",
+                readable_number(start)
+            ),
+        ));
+    }
+    Ok(())
+}
+
 fn bad(parameter: &str, message: String) -> ParamError {
     ParamError::new(format!("scenario.{parameter}"), message)
 }
@@ -106,7 +123,10 @@ fn finite_in(
     if !value.is_finite() || value < min || value > max {
         return Err(bad(
             parameter,
-            format!("{value} {unit} is outside the allowed range {min} to {max} {unit}"),
+            format!(
+                "{} {unit} is outside the allowed range {min} to {max} {unit}",
+                readable_number(value)
+            ),
         ));
     }
     Ok(())
@@ -118,15 +138,26 @@ impl Scenario {
         (self.duration / dt + 1e-9).floor() as usize
     }
 
-    /// Checks the scenario against the model that will run it; the error names the setting
-    /// (`scenario.n_vehicles`, `scenario.window`, ...) and the allowed range.
+    /// Checks the scenario against the model that will run it and this process's limits
+    /// ([`Limits::current`]); the error names the setting (`scenario.n_vehicles`,
+    /// `scenario.window`, ...) and the allowed range.
     pub fn validate(&self, spec: &ModelSpec) -> Result<(), ParamError> {
+        self.validate_within(spec, &Limits::current())
+    }
+
+    /// [`Scenario::validate`] against given limits: cars, traced cars, and one run's
+    /// vehicle-updates and recorded samples ([`Cost::of_runs`] of one run).
+    pub fn validate_within(&self, spec: &ModelSpec, limits: &Limits) -> Result<(), ParamError> {
         let dt = spec.dt();
         let n = self.n_vehicles;
-        if n == 0 || n > MAX_VEHICLES {
+        if n == 0 || n as u64 > limits.cars {
             return Err(bad(
                 "n_vehicles",
-                format!("{n} cars is outside the allowed range 1 to {MAX_VEHICLES}"),
+                format!(
+                    "{n} cars is outside the allowed range 1 to {} (to raise the limit: --limit {}=N)",
+                    limits.cars,
+                    Limit::Cars.name()
+                ),
             ));
         }
         let v_max = spec.max_speed();
@@ -135,7 +166,7 @@ impl Scenario {
                 "leader_speed",
                 format!(
                     "{} m/s ({:.1} km/h) is outside the allowed range: above 0 and at most the {} model's v_max {:.3} m/s ({:.1} km/h)",
-                    self.leader_speed,
+                    readable_number(self.leader_speed),
                     self.leader_speed * 3.6,
                     spec.id(),
                     v_max,
@@ -154,18 +185,9 @@ impl Scenario {
             return Err(bad(
                 "window",
                 format!(
-                    "{a}:{b} s must lie inside the run 0:{} s, start before end, and span at least one time step ({dt} s)",
-                    self.duration
-                ),
-            ));
-        }
-        let steps = self.steps(dt) as f64;
-        let updates = steps * n as f64;
-        if updates > MAX_VEHICLE_UPDATES {
-            return Err(bad(
-                "duration",
-                format!(
-                    "{n} cars for {} s is {updates:.3e} vehicle-updates; at most {MAX_VEHICLE_UPDATES:.0e} per run",
+                    "{}:{} s must lie inside the run 0:{} s, start before end, and span at least one time step ({dt} s)",
+                    readable_number(a),
+                    readable_number(b),
                     self.duration
                 ),
             ));
@@ -177,10 +199,17 @@ impl Scenario {
                 "trajectory_interval",
                 format!(
                     "{} s must be 0 (no trajectories) or a positive number of seconds",
-                    self.trajectory_interval
+                    readable_number(self.trajectory_interval)
                 ),
             ));
         }
+        limits
+            .check_count(
+                Limit::TraceCars,
+                "scenario.trace_cars",
+                self.trace_cars.len() as u128,
+            )
+            .map_err(ParamError::from)?;
         for &car in &self.trace_cars {
             if car == 0 || car > n {
                 return Err(bad(
@@ -189,21 +218,30 @@ impl Scenario {
                 ));
             }
         }
-        let cells = self.trajectory_samples(dt) as f64 * n as f64
-            + (steps + 1.0) * self.trace_cars.len() as f64;
-        if cells > MAX_RECORDED_CELLS {
-            return Err(bad(
-                "trajectory_interval",
-                format!(
-                    "recording {cells:.3e} samples is more than the {MAX_RECORDED_CELLS:.0e} allowed; use a longer interval or fewer traced cars"
-                ),
-            ));
-        }
+        let steps = self.steps(dt);
+        let cost = Cost::of_runs(spec, self, 1);
+        limits
+            .check_count(Limit::Updates, "scenario.duration", cost.vehicle_updates)
+            .map_err(|e| {
+                e.with_detail(format!(
+                    " ({n} cars for {} s, {steps} steps of {dt} s)",
+                    self.duration
+                ))
+            })?;
+        limits
+            .check_count(Limit::Samples, "scenario.trajectory_interval", cost.samples)
+            .map_err(|e| {
+                e.with_detail(format!(
+                    " (trajectories of {n} cars every {} s, {} traced cars; use a longer interval or fewer traced cars)",
+                    self.trajectory_interval,
+                    self.trace_cars.len()
+                ))
+            })?;
         if let Start::Moving { speed, spacing } = self.start {
             finite_in("start.speed", speed, 0.0, v_max, "m/s")?;
             finite_in("start.spacing", spacing, 0.0, 1.0e4, "m")?;
         }
-        self.perturbation.validate()
+        self.perturbation.validate(self.duration, limits)
     }
 
     /// Steps between two trajectory samples (0 = none).
@@ -225,7 +263,8 @@ impl Scenario {
 }
 
 impl Perturbation {
-    fn validate(&self) -> Result<(), ParamError> {
+    /// Checks the perturbation of a run of `duration` s: it must start inside the run.
+    fn validate(&self, run_end: f64, limits: &Limits) -> Result<(), ParamError> {
         match self {
             Perturbation::None => Ok(()),
             Perturbation::OrnsteinUhlenbeck {
@@ -246,13 +285,20 @@ impl Perturbation {
                 depth,
                 duration,
             } => {
-                finite_in("perturbation.start", *start, 0.0, MAX_DURATION, "s")?;
+                starts_inside(*start, run_end)?;
                 finite_in("perturbation.depth", *depth, 0.0, 100.0, "m/s")?;
                 finite_in("perturbation.duration", *duration, 0.01, MAX_DURATION, "s")
             }
             Perturbation::Replay { dt, speeds, start } => {
                 finite_in("perturbation.dt", *dt, 0.001, 100.0, "s")?;
-                finite_in("perturbation.start", *start, 0.0, MAX_DURATION, "s")?;
+                starts_inside(*start, run_end)?;
+                limits
+                    .check_count(
+                        Limit::Samples,
+                        "scenario.perturbation.speeds",
+                        speeds.len() as u128,
+                    )
+                    .map_err(ParamError::from)?;
                 if speeds.is_empty() {
                     return Err(bad(
                         "perturbation.speeds",
@@ -266,7 +312,10 @@ impl Perturbation {
                 {
                     return Err(bad(
                         "perturbation.speeds",
-                        format!("sample {i} is {v} m/s; speeds must be finite, 0 to 100 m/s"),
+                        format!(
+                            "sample {i} is {} m/s; speeds must be finite, 0 to 100 m/s",
+                            readable_number(*v)
+                        ),
                     ));
                 }
                 Ok(())

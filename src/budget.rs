@@ -1,0 +1,602 @@
+//! The one budget for work and memory: every request (a CLI command, a page panel or lab, a
+//! sweep, a calibration) is costed with [`Cost`] *before* anything is allocated and checked
+//! against [`Limits`]; a refusal is a [`BudgetError`] that names the thing, the request's size,
+//! the limit and how to raise it. The CLI raises a limit with `--limit NAME=N` ([`Limit::name`]);
+//! the page and Python read the same numbers from here.
+//!
+//! Sizes are computed in `u128` with saturating arithmetic, so no request (2^63 seeds of
+//! 10^5 cars) can overflow the estimate itself.
+
+use crate::models::{ModelSpec, ParamError};
+use crate::sim::Scenario;
+use serde::Serialize;
+use std::fmt;
+use std::sync::Mutex;
+
+/// Vehicle-updates per second of one native core used to turn a cost into seconds: the engine
+/// runs 106–360 M/s per model (README "Performance"), 150 M/s is a typical model on a busy core.
+pub const NATIVE_UPDATES_PER_S: f64 = 1.5e8;
+
+/// One limited quantity. [`Limit::name`] is the name `--limit NAME=N` takes.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Limit {
+    /// Vehicle-updates (runs × cars × steps) of one request.
+    Updates,
+    /// Recorded values one request keeps: trajectory (time, car) samples, trace samples and
+    /// one std value per car per run.
+    Samples,
+    /// Bytes of one file or saved state read whole (experiment or reference CSV, lab JSON).
+    Bytes,
+    /// Seeds (runs) of one ensemble.
+    Seeds,
+    /// Cars of one platoon, leader included.
+    Cars,
+    /// Traced cars of one run (speed and spacing at every step).
+    TraceCars,
+    /// Panels of one lab.
+    Panels,
+    /// Cells of one parameter sweep.
+    Cells,
+    /// Objective evaluations of one calibration.
+    Evaluations,
+}
+
+impl Limit {
+    /// Every limit, in the order the README and `--help` list them.
+    pub const ALL: [Limit; 9] = [
+        Limit::Updates,
+        Limit::Samples,
+        Limit::Bytes,
+        Limit::Seeds,
+        Limit::Cars,
+        Limit::TraceCars,
+        Limit::Panels,
+        Limit::Cells,
+        Limit::Evaluations,
+    ];
+
+    /// The name `--limit NAME=N` takes (and the JSON key of [`Limits`]' list).
+    pub fn name(self) -> &'static str {
+        match self {
+            Limit::Updates => "updates",
+            Limit::Samples => "samples",
+            Limit::Bytes => "bytes",
+            Limit::Seeds => "seeds",
+            Limit::Cars => "cars",
+            Limit::TraceCars => "trace-cars",
+            Limit::Panels => "panels",
+            Limit::Cells => "cells",
+            Limit::Evaluations => "evaluations",
+        }
+    }
+
+    /// The unit a size of this limit is counted in.
+    pub fn unit(self) -> &'static str {
+        match self {
+            Limit::Updates => "vehicle-updates",
+            Limit::Samples => "recorded samples",
+            Limit::Bytes => "bytes",
+            Limit::Seeds => "seeds",
+            Limit::Cars => "cars",
+            Limit::TraceCars => "traced cars",
+            Limit::Panels => "panels",
+            Limit::Cells => "sweep cells",
+            Limit::Evaluations => "evaluations",
+        }
+    }
+
+    /// Why the default is what it is (one line, shown in refusals and the README).
+    pub fn why(self) -> &'static str {
+        match self {
+            Limit::Updates => {
+                "about 2 minutes of work on one core at 150 M vehicle-updates/s, 1 on two"
+            }
+            Limit::Samples => "a trajectory sample holds x, v and spacing: 10^7 of them are 240 MB",
+            Limit::Bytes => "a file read whole is held in memory about three times over",
+            Limit::Seeds => "1000 seeds put the s.d. over seeds within about 2 % of its value",
+            Limit::Cars => "10^5 cars, 1000 times the paper's platoon of 95",
+            Limit::TraceCars => "each traced car records every step of the run",
+            Limit::Panels => "12 panels fit one screen and one saved lab",
+            Limit::Cells => "a sweep's table of 10^4 cells is still readable",
+            Limit::Evaluations => {
+                "a calibration that has not converged after 5000 evaluations will not"
+            }
+        }
+    }
+
+    /// The limit named `name` (as `--limit NAME=N` spells it).
+    pub fn from_name(name: &str) -> Option<Limit> {
+        Limit::ALL.into_iter().find(|l| l.name() == name)
+    }
+
+    fn names() -> String {
+        Limit::ALL.map(Limit::name).join(", ")
+    }
+}
+
+/// The limits of one request. `Default` gives the defaults every front end applies; each
+/// number's reason is [`Limit::why`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+pub struct Limits {
+    /// Vehicle-updates per request (runs × cars × steps): 2·10^10, about 133 s on one core at
+    /// 150 M/s (67 s on two), so the paper's 7 × 20-seed reproduction (2·10^9) fits ten times.
+    pub updates: u64,
+    /// Recorded samples per request: trajectory samples × cars + trace samples + runs × cars
+    /// (the per-seed std curves): 10^7, 240 MB of trajectories.
+    pub samples: u64,
+    /// Bytes of one file or saved state read whole: 64 MiB, the page's experiment-file cap.
+    pub bytes: u64,
+    /// Seeds per ensemble: 1000, the page's cap.
+    pub seeds: u64,
+    /// Cars per platoon: 10^5.
+    pub cars: u64,
+    /// Traced cars per run: 100.
+    pub trace_cars: u64,
+    /// Panels per lab: 12, what the page loads.
+    pub panels: u64,
+    /// Cells per sweep: 10^4.
+    pub cells: u64,
+    /// Evaluations per calibration: 5000.
+    pub evaluations: u64,
+}
+
+/// The defaults (what `Limits::default()` returns), as a constant for other constants.
+pub const DEFAULT_LIMITS: Limits = Limits {
+    updates: 20_000_000_000,
+    samples: 10_000_000,
+    bytes: 64 << 20,
+    seeds: 1000,
+    cars: 100_000,
+    trace_cars: 100,
+    panels: 12,
+    cells: 10_000,
+    evaluations: 5000,
+};
+
+impl Default for Limits {
+    fn default() -> Self {
+        DEFAULT_LIMITS
+    }
+}
+
+/// The process's limits: the defaults unless a front end raised them (the CLI's `--limit`).
+static CURRENT: Mutex<Limits> = Mutex::new(DEFAULT_LIMITS);
+
+impl Limits {
+    /// The limits the core's own checks ([`crate::sim::Scenario::validate`], and so every run)
+    /// apply in this process: [`DEFAULT_LIMITS`] unless [`Limits::set_current`] changed them.
+    pub fn current() -> Limits {
+        *CURRENT.lock().unwrap_or_else(|e| e.into_inner())
+    }
+
+    /// Makes `self` the process's limits (the CLI does this once, from `--limit`, before any
+    /// work; the page never does).
+    pub fn set_current(self) {
+        *CURRENT.lock().unwrap_or_else(|e| e.into_inner()) = self;
+    }
+
+    /// The value of one limit.
+    pub fn get(&self, limit: Limit) -> u64 {
+        match limit {
+            Limit::Updates => self.updates,
+            Limit::Samples => self.samples,
+            Limit::Bytes => self.bytes,
+            Limit::Seeds => self.seeds,
+            Limit::Cars => self.cars,
+            Limit::TraceCars => self.trace_cars,
+            Limit::Panels => self.panels,
+            Limit::Cells => self.cells,
+            Limit::Evaluations => self.evaluations,
+        }
+    }
+
+    /// Sets one limit.
+    pub fn set(&mut self, limit: Limit, value: u64) {
+        let slot = match limit {
+            Limit::Updates => &mut self.updates,
+            Limit::Samples => &mut self.samples,
+            Limit::Bytes => &mut self.bytes,
+            Limit::Seeds => &mut self.seeds,
+            Limit::Cars => &mut self.cars,
+            Limit::TraceCars => &mut self.trace_cars,
+            Limit::Panels => &mut self.panels,
+            Limit::Cells => &mut self.cells,
+            Limit::Evaluations => &mut self.evaluations,
+        };
+        *slot = value;
+    }
+
+    /// Applies one `NAME=N` override (the CLI's `--limit`); `N` is a whole number, written
+    /// plainly or as `2e10`. The error names the option and lists the limits.
+    pub fn apply(&mut self, text: &str) -> Result<(), ParamError> {
+        let bad = |m: String| ParamError::new(format!("--limit {text}"), m);
+        let (name, value) = text.split_once('=').ok_or_else(|| {
+            bad(format!(
+                "expected NAME=N with NAME one of {}",
+                Limit::names()
+            ))
+        })?;
+        let limit = Limit::from_name(name.trim()).ok_or_else(|| {
+            bad(format!(
+                "unknown limit `{}`; the limits are {}",
+                name.trim(),
+                Limit::names()
+            ))
+        })?;
+        let value = parse_count(value.trim()).ok_or_else(|| {
+            bad(format!(
+                "`{}` is not a whole number from 1 to {} (plain or as 2e10)",
+                value.trim(),
+                u64::MAX
+            ))
+        })?;
+        self.set(limit, value);
+        Ok(())
+    }
+
+    /// `(limit, value)` for every limit, in [`Limit::ALL`] order.
+    pub fn list(&self) -> Vec<(Limit, u64)> {
+        Limit::ALL.iter().map(|&l| (l, self.get(l))).collect()
+    }
+
+    /// Refuses a count above its limit: `what` names the thing counted (`--seeds`, `seeds`,
+    /// `panels[2].scenario.trace_cars`, a file name).
+    pub fn check_count(&self, limit: Limit, what: &str, size: u128) -> Result<(), BudgetError> {
+        let max = self.get(limit);
+        if size > max as u128 {
+            return Err(BudgetError {
+                limit,
+                what: what.to_string(),
+                size,
+                max,
+                detail: String::new(),
+            });
+        }
+        Ok(())
+    }
+
+    /// Refuses a file or state of `size` bytes above [`Limits::bytes`].
+    pub fn check_bytes(&self, what: &str, size: u128) -> Result<(), BudgetError> {
+        self.check_count(Limit::Bytes, what, size)
+    }
+
+    /// Refuses a request whose vehicle-updates or recorded samples are above the limits.
+    /// `what` names the request (`std`, `panel 3`, `this lab`).
+    pub fn check(&self, what: &str, cost: &Cost) -> Result<(), BudgetError> {
+        let detail = format!(
+            " ({} runs; about {} on one core)",
+            readable_count(cost.runs),
+            readable_seconds(cost.seconds(NATIVE_UPDATES_PER_S))
+        );
+        self.check_count(Limit::Updates, what, cost.vehicle_updates)
+            .map_err(|e| e.with_detail(detail))?;
+        self.check_count(Limit::Samples, what, cost.samples)
+    }
+}
+
+/// Accepts `123`, `2e10`, `1.5e3` when it is a whole number from 1 to u64::MAX.
+fn parse_count(s: &str) -> Option<u64> {
+    if let Ok(v) = s.parse::<u64>() {
+        return (v > 0).then_some(v);
+    }
+    let v: f64 = s.parse().ok()?;
+    (v.is_finite() && v >= 1.0 && v.fract() == 0.0 && v < 18_446_744_073_709_551_616.0)
+        .then_some(v as u64)
+}
+
+/// The size of a request, estimated before anything is allocated.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize)]
+pub struct Cost {
+    /// Platoon runs.
+    pub runs: u128,
+    /// Σ cars × steps over the runs.
+    pub vehicle_updates: u128,
+    /// Recorded samples kept: trajectory (time, car) samples, trace samples, and one std value
+    /// per car per run.
+    pub samples: u128,
+}
+
+impl Cost {
+    /// `runs` runs of `scenario` as [`crate::sim::run_ensemble`] does them: every run costs
+    /// cars × steps and keeps its std curve; the first also records the scenario's trajectories
+    /// and traces. Computed from the scenario's numbers only, valid or not.
+    pub fn of_runs(spec: &ModelSpec, scenario: &Scenario, runs: u64) -> Cost {
+        let dt = spec.dt();
+        let runs = runs as u128;
+        let cars = scenario.n_vehicles as u128;
+        let steps = scenario.steps(dt) as u128;
+        let recorded = if runs == 0 {
+            0
+        } else {
+            (scenario.trajectory_samples(dt) as u128)
+                .saturating_mul(cars)
+                .saturating_add((scenario.trace_cars.len() as u128).saturating_mul(steps + 1))
+        };
+        Cost {
+            runs,
+            vehicle_updates: runs.saturating_mul(cars).saturating_mul(steps),
+            samples: recorded.saturating_add(runs.saturating_mul(cars)),
+        }
+    }
+
+    /// The cost of `k` requests like this one.
+    pub fn times(self, k: u64) -> Cost {
+        let k = k as u128;
+        Cost {
+            runs: self.runs.saturating_mul(k),
+            vehicle_updates: self.vehicle_updates.saturating_mul(k),
+            samples: self.samples.saturating_mul(k),
+        }
+    }
+
+    /// Seconds of work at `rate` vehicle-updates per second.
+    pub fn seconds(&self, rate: f64) -> f64 {
+        self.vehicle_updates as f64 / rate
+    }
+}
+
+impl std::ops::Add for Cost {
+    type Output = Cost;
+    fn add(self, o: Cost) -> Cost {
+        Cost {
+            runs: self.runs.saturating_add(o.runs),
+            vehicle_updates: self.vehicle_updates.saturating_add(o.vehicle_updates),
+            samples: self.samples.saturating_add(o.samples),
+        }
+    }
+}
+
+impl std::iter::Sum for Cost {
+    fn sum<I: Iterator<Item = Cost>>(iter: I) -> Cost {
+        iter.fold(Cost::default(), |a, b| a + b)
+    }
+}
+
+/// A request refused by the budget: what was asked, its size, the limit and the way to raise it.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize)]
+pub struct BudgetError {
+    pub limit: Limit,
+    /// The thing refused: a flag (`--seeds`), a JSON field (`panels[2].seeds`), a file name,
+    /// or the request (`std`).
+    pub what: String,
+    /// The request's size, in [`Limit::unit`].
+    pub size: u128,
+    /// The limit it exceeds.
+    pub max: u64,
+    /// Extra words after the size (e.g. the runs and the time the work would take).
+    pub detail: String,
+}
+
+impl BudgetError {
+    /// The same refusal with `detail` after the size (what makes it up, what to change).
+    pub fn with_detail(mut self, detail: String) -> Self {
+        self.detail = detail;
+        self
+    }
+
+    /// The sentence without the thing's name: "9.22e18 seeds is more than the limit of 1000
+    /// seeds (…why…); to raise it: --limit seeds=N".
+    pub fn message(&self) -> String {
+        let unit = self.limit.unit();
+        let (mut size, max) = (readable_count(self.size), readable_count(self.max as u128));
+        if size == max {
+            size = self.size.to_string();
+        }
+        format!(
+            "{size} {unit}{} is more than the limit of {max} {unit} ({}); to raise it: --limit {}=N",
+            self.detail,
+            self.limit.why(),
+            self.limit.name()
+        )
+    }
+}
+
+impl fmt::Display for BudgetError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "{}: {}", self.what, self.message())
+    }
+}
+
+impl std::error::Error for BudgetError {}
+
+impl From<BudgetError> for ParamError {
+    fn from(e: BudgetError) -> Self {
+        ParamError::new(e.what.clone(), e.message())
+    }
+}
+
+/// A count for a message: exact below 10^9, else three significant digits (`1.31e25`,
+/// `2e10`).
+pub fn readable_count(n: u128) -> String {
+    if n < 1_000_000_000 {
+        return n.to_string();
+    }
+    readable_number(n as f64)
+}
+
+/// A number for a message, readably: plain between 10^-4 and 10^7 (shortest round trip), else
+/// in scientific notation with at most three significant digits (`1e308`, not 309 digits).
+pub fn readable_number(v: f64) -> String {
+    let a = v.abs();
+    if !v.is_finite() || a == 0.0 || (1e-4..1e7).contains(&a) {
+        return format!("{v}");
+    }
+    let s = format!("{v:.2e}");
+    // 1.00e308 -> 1e308, 1.50e10 -> 1.5e10
+    match s.split_once('e') {
+        Some((m, e)) => {
+            let m = m.trim_end_matches('0').trim_end_matches('.');
+            format!("{m}e{e}")
+        }
+        None => s,
+    }
+}
+
+fn readable_seconds(s: f64) -> String {
+    if !s.is_finite() || s > 3.15e9 {
+        return "more than a century".into();
+    }
+    if s < 120.0 {
+        format!("{s:.0} s")
+    } else if s < 7200.0 {
+        format!("{:.0} min", s / 60.0)
+    } else if s < 2.0 * 86400.0 {
+        format!("{:.0} h", s / 3600.0)
+    } else if s < 2.0 * 3.15e7 {
+        format!("{:.0} days", s / 86400.0)
+    } else {
+        format!("{:.0} years", s / 3.15e7)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn idm() -> ModelSpec {
+        ModelSpec::preset("idm").unwrap()
+    }
+
+    #[test]
+    fn cost_counts_runs_cars_steps_and_recorded_samples() {
+        // The paper's scenario: 95 cars, 1500 s at dt 0.1 = 15000 steps, trajectories every
+        // 1 s = 1501 samples, one traced car recording 15001 samples.
+        let s = Scenario {
+            trajectory_interval: 1.0,
+            trace_cars: vec![2],
+            ..Scenario::default()
+        };
+        let c = Cost::of_runs(&idm(), &s, 20);
+        assert_eq!(c.runs, 20);
+        assert_eq!(c.vehicle_updates, 20 * 95 * 15_000);
+        assert_eq!(c.samples, 1501 * 95 + 15_001 + 20 * 95);
+        assert_eq!(Cost::of_runs(&idm(), &s, 0), Cost::default());
+        assert_eq!((c + c).vehicle_updates, 2 * c.vehicle_updates);
+        assert_eq!(c.times(3), c + c + c);
+        assert_eq!([c, c].into_iter().sum::<Cost>(), c + c);
+        assert!((c.seconds(1.5e8) - 0.19).abs() < 1e-9);
+    }
+
+    #[test]
+    fn huge_requests_saturate_instead_of_overflowing() {
+        let s = Scenario {
+            n_vehicles: usize::MAX,
+            duration: f64::INFINITY,
+            trajectory_interval: 1e-9,
+            ..Scenario::default()
+        };
+        let c = Cost::of_runs(&idm(), &s, u64::MAX).times(u64::MAX);
+        assert_eq!(c.vehicle_updates, u128::MAX);
+        assert!(Limits::default().check("std", &c).is_err());
+        let c = Cost::of_runs(&idm(), &Scenario::default(), 9_223_372_036_854_775_808);
+        assert_eq!(
+            c.vehicle_updates,
+            9_223_372_036_854_775_808u128 * 95 * 15_000
+        );
+    }
+
+    #[test]
+    fn check_refuses_above_each_limit_and_names_size_limit_and_flag() {
+        let l = Limits::default();
+        // 100 000 cars × 2 steps × 100 000 seeds = 2·10^10 updates: at the limit, accepted by
+        // the work check; its 10^10 per-seed std values are refused by the samples limit.
+        let s = Scenario {
+            n_vehicles: 100_000,
+            duration: 0.2,
+            window: (0.0, 0.2),
+            trajectory_interval: 0.0,
+            ..Scenario::default()
+        };
+        let c = Cost::of_runs(&idm(), &s, 100_000);
+        assert_eq!(c.vehicle_updates, 20_000_000_000);
+        let e = l.check("std", &c).unwrap_err();
+        assert_eq!(e.limit, Limit::Samples);
+        let m = e.to_string();
+        assert!(m.starts_with("std: 1e10 recorded samples"), "{m}");
+        assert!(m.contains("limit of 10000000 recorded samples"), "{m}");
+        assert!(m.contains("--limit samples=N"), "{m}");
+        // One more seed is over the work limit too, which is checked first.
+        let e = l
+            .check("std", &Cost::of_runs(&idm(), &s, 100_001))
+            .unwrap_err();
+        assert_eq!(e.limit, Limit::Updates);
+        assert!(
+            e.to_string().contains(
+                "std: 20000200000 vehicle-updates (100001 runs; about 2 min on one core) is more \
+                 than the limit of 2e10 vehicle-updates"
+            ),
+            "{e}"
+        );
+        let mut raised = l;
+        raised.apply("updates=1e11").unwrap();
+        raised.apply("samples=20000000000").unwrap();
+        assert!(raised.check("std", &c).is_ok());
+    }
+
+    #[test]
+    fn counts_and_bytes_are_checked_inclusively() {
+        let l = Limits::default();
+        assert!(l.check_count(Limit::Seeds, "--seeds", 1000).is_ok());
+        let e = l
+            .check_count(Limit::Seeds, "--seeds", 9_223_372_036_854_775_808)
+            .unwrap_err();
+        assert_eq!(
+            e.to_string(),
+            "--seeds: 9.22e18 seeds is more than the limit of 1000 seeds (1000 seeds put the s.d. \
+             over seeds within about 2 % of its value); to raise it: --limit seeds=N"
+        );
+        assert!(l.check_bytes("f.csv", 64 << 20).is_ok());
+        let e = l.check_bytes("f.csv", (64 << 20) + 1).unwrap_err();
+        assert!(
+            e.to_string()
+                .starts_with("f.csv: 67108865 bytes is more than the limit of 67108864 bytes"),
+            "{e}"
+        );
+        let p: ParamError = e.into();
+        assert_eq!(p.parameter, "f.csv");
+        assert!(p.message.starts_with("67108865 bytes"), "{p}");
+    }
+
+    #[test]
+    fn overrides_name_the_option_and_the_limits() {
+        let mut l = Limits::default();
+        l.apply("trace-cars=5").unwrap();
+        assert_eq!(l.trace_cars, 5);
+        l.apply("cells = 2e5").unwrap();
+        assert_eq!(l.cells, 200_000);
+        for (text, words) in [
+            (
+                "speed=3",
+                "unknown limit `speed`; the limits are updates, samples, bytes",
+            ),
+            ("seeds", "expected NAME=N"),
+            ("seeds=0", "not a whole number"),
+            ("seeds=1.5", "not a whole number"),
+            ("seeds=inf", "not a whole number"),
+            ("seeds=-3", "not a whole number"),
+        ] {
+            let e = l.apply(text).unwrap_err();
+            assert_eq!(e.parameter, format!("--limit {text}"));
+            assert!(e.message.contains(words), "{text}: {e}");
+        }
+        assert_eq!(l.list().len(), Limit::ALL.len());
+        for lim in Limit::ALL {
+            assert_eq!(Limit::from_name(lim.name()), Some(lim));
+        }
+    }
+
+    #[test]
+    fn numbers_are_echoed_readably() {
+        assert_eq!(readable_number(1e308), "1e308");
+        assert_eq!(readable_number(-1.5e10), "-1.5e10");
+        assert_eq!(readable_number(2.5), "2.5");
+        assert_eq!(readable_number(0.0), "0");
+        assert_eq!(readable_number(1.234567e-9), "1.23e-9");
+        assert_eq!(readable_number(f64::NAN), "NaN");
+        assert_eq!(readable_count(999_999_999), "999999999");
+        assert_eq!(readable_count(1_000_000_000), "1e9");
+        assert_eq!(readable_count(20_000_000_000), "2e10");
+        assert_eq!(readable_count(u128::MAX), "3.4e38");
+    }
+}
