@@ -164,6 +164,26 @@ fn bench_reports_every_model() {
 }
 
 #[test]
+fn bench_names_the_instructions_and_the_environment_forces_the_baseline() {
+    use platoon_lab::sim::{Instructions, INSTRUCTIONS_ENV};
+    let bench = |baseline: bool| {
+        let mut c = Command::new(env!("CARGO_BIN_EXE_platoon-lab"));
+        c.args(["bench", "--seconds", "0.01", "--models", "idm", "--json"]);
+        if baseline {
+            c.env(INSTRUCTIONS_ENV, "baseline");
+        } else {
+            c.env_remove(INSTRUCTIONS_ENV);
+        }
+        let out = c.output().expect("the binary runs");
+        assert!(out.status.success());
+        let v: Value = serde_json::from_slice(&out.stdout).unwrap();
+        v["instructions"].as_str().unwrap().to_string()
+    };
+    assert_eq!(bench(false), Instructions::detected().name());
+    assert_eq!(bench(true), "baseline");
+}
+
+#[test]
 fn bench_can_measure_chosen_models_only() {
     let v = json(&[
         "bench",

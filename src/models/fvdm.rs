@@ -76,6 +76,7 @@ impl CarFollowing for Fvdm {
     fn max_speed(&self) -> f64 {
         self.ov.max_speed()
     }
+    #[inline(always)]
     fn step(&self, p: &mut Platoon, leader: LeaderCommand, _rng: &mut EngineRng) {
         step_acceleration_model(self, self.params.dt, p, leader);
     }

@@ -109,6 +109,7 @@ impl CarFollowing for Idm {
     fn max_speed(&self) -> f64 {
         self.params.v_max
     }
+    #[inline(always)]
     fn step(&self, p: &mut Platoon, leader: LeaderCommand, _rng: &mut EngineRng) {
         step_acceleration_model(self, self.params.dt, p, leader);
     }

@@ -136,6 +136,7 @@ impl CarFollowing for Insensitive {
     /// between them is data-dependent and would otherwise cost mispredicted branches (so the
     /// clamps and choices here are the `_branchless` ones, which in wasm are no branch either).
     /// The leader uses the FVDM on an empty road, κ(v_max − v).
+    #[inline(always)]
     fn step(&self, pl: &mut Platoon, leader: LeaderCommand, rng: &mut EngineRng) {
         let p = &self.params;
         let n = pl.x.len();

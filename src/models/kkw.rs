@@ -112,6 +112,7 @@ impl CarFollowing for Kkw {
     /// One second: followers from the back (one uniform each), then Step 3 x ← x + v. The leader
     /// accelerates by a per step up to ⌊target⌋ cells/s (38 km/h → 21 cells/s), or drives at
     /// the nearest whole speed to an exact (replayed) target.
+    #[inline(always)]
     fn step(&self, pl: &mut Platoon, leader: LeaderCommand, rng: &mut EngineRng) {
         let p = &self.params;
         let n = pl.x.len();

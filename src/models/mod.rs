@@ -96,7 +96,8 @@ pub trait CarFollowing: Clone {
     fn max_speed(&self) -> f64;
     /// Sets per-driver state (`aux`) at the start of a run.
     fn init(&self, _platoon: &mut Platoon, _rng: &mut EngineRng) {}
-    /// Advances the whole platoon by one time step.
+    /// Advances the whole platoon by one time step. Implementations are `#[inline(always)]`:
+    /// the run loop is compiled once per instruction set (`sim::isa`) with the step inside.
     fn step(&self, platoon: &mut Platoon, leader: LeaderCommand, rng: &mut EngineRng);
 }
 
@@ -153,8 +154,21 @@ pub fn step_acceleration_model<M: AccelerationModel>(
     for k in 1..n {
         acc[k] = model.acceleration(x[k - 1] - x[k], v[k], v[k - 1]);
     }
-    for k in 1..n {
-        ballistic(&mut x[k], &mut v[k], acc[k], dt);
+    // The stopping case of `ballistic` costs a division per car; in a step where no car
+    // stops (almost every step) the moves need none and give the same numbers. (A NaN speed
+    // takes `ballistic`'s stopping branch, so "stops" is "not ≥ 0", not "< 0".)
+    #[allow(clippy::neg_cmp_op_on_partial_ord)]
+    let stops = (1..n).fold(false, |any, k| any | !(v[k] + acc[k] * dt >= 0.0));
+    if stops {
+        for k in 1..n {
+            ballistic(&mut x[k], &mut v[k], acc[k], dt);
+        }
+    } else {
+        for k in 1..n {
+            let v_new = v[k] + acc[k] * dt;
+            x[k] += 0.5 * (v[k] + v_new) * dt;
+            v[k] = v_new;
+        }
     }
     let v0 = v[0];
     let v1 = leader_speed(v0 + model.free_acceleration(v0) * dt, leader);

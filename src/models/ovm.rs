@@ -104,6 +104,7 @@ impl CarFollowing for Ovm {
     fn max_speed(&self) -> f64 {
         self.ov.max_speed()
     }
+    #[inline(always)]
     fn step(&self, p: &mut Platoon, leader: LeaderCommand, _rng: &mut EngineRng) {
         step_acceleration_model(self, self.params.dt, p, leader);
     }

@@ -94,6 +94,7 @@ impl CarFollowing for Sdam {
     }
     /// One τ: followers from the back by eq. (13)–(14), one standard normal each (none when
     /// σ = 0); the leader advances by E[ξ] without noise, capped by its command.
+    #[inline(always)]
     fn step(&self, p: &mut Platoon, leader: LeaderCommand, rng: &mut EngineRng) {
         let (tau, delta) = (self.params.tau, self.params.delta);
         let max_advance = self.params.v_max * tau;

@@ -89,6 +89,7 @@ impl CarFollowing for TwoDIdm {
     }
     /// One step: accelerations from T(t), then T(t+Δt) by eq. (12). Followers are updated from
     /// the back of the platoon to the front; a driver whose wait runs out draws r and a new wait.
+    #[inline(always)]
     fn step(&self, pl: &mut Platoon, leader: LeaderCommand, rng: &mut EngineRng) {
         let p = &self.params;
         let n = pl.x.len();

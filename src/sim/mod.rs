@@ -3,12 +3,14 @@
 //! and the paper's experiments (`paper`).
 
 pub mod ensemble;
+pub mod isa;
 pub mod ngsim_sample;
 pub mod paper;
 pub mod run;
 pub mod scenario;
 
 pub use ensemble::{mean_and_sd, run_ensemble, seeds, Ensemble};
+pub use isa::{Instructions, INSTRUCTIONS_ENV};
 pub use ngsim_sample::{ngsim_sample, NgsimSample};
 pub use run::{run, Collision, NonFinite, RunResult, Simulation, Trace, Trajectories};
 pub use scenario::{Perturbation, Scenario, Start};

@@ -5,6 +5,7 @@
 //! the back of the platoon to the front in every step (see each model's `step`); the leader's
 //! noise has a second stream (see `LeaderDriver`).
 
+use super::isa::{self, Instructions, Kernel};
 use super::scenario::{LeaderDriver, Scenario, Start};
 use crate::models::math::min_to;
 use crate::models::{CarFollowing, EngineRng, ModelSpec, ParamError, Platoon};
@@ -173,8 +174,9 @@ impl Recorder {
     }
 
     /// Observes the state after step `step` (time `t`). Returns `false` when the state is not
-    /// finite and the run must stop.
-    #[inline]
+    /// finite and the run must stop. (Always inlined: it is part of the run loop that
+    /// [`isa::run`] compiles for each instruction set.)
+    #[inline(always)]
     fn observe(&mut self, step: usize, t: f64, p: &Platoon) -> bool {
         let n = p.x.len();
         let (x, v) = (&p.x[..n], &p.v[..n]);
@@ -194,23 +196,34 @@ impl Recorder {
             });
             return false;
         }
-        // Spacing and collisions.
+        // Spacing, and whether any follower started or stopped overlapping its leader, in one
+        // pass without branches (it vectorizes); the collision bookkeeping below runs only
+        // after such a change, recomputing the same spacings.
+        // A nanometre of slack: a car stopped exactly at the jam spacing is no collision.
+        let limit = self.length - 1e-9;
         let min_spacing = &mut self.min_spacing[..n];
+        let overlapping = &self.overlapping[..n];
+        let mut changed = 0u8;
         for k in 1..n {
             let s = (x[k - 1] - x[k]) * u;
             min_spacing[k] = min_to(min_spacing[k], s);
-            // A nanometre of slack: a car stopped exactly at the jam spacing is no collision.
-            let overlap = s < self.length - 1e-9;
-            if overlap != self.overlapping[k] {
-                self.overlapping[k] = overlap;
-                if overlap {
-                    self.collisions += 1;
-                    if self.first_collision.is_none() {
-                        self.first_collision = Some(Collision {
-                            time: t,
-                            car: k + 1,
-                            gap: s - self.length,
-                        });
+            changed |= u8::from(s < limit) ^ u8::from(overlapping[k]);
+        }
+        if changed != 0 {
+            for k in 1..n {
+                let s = (x[k - 1] - x[k]) * u;
+                let overlap = s < limit;
+                if overlap != self.overlapping[k] {
+                    self.overlapping[k] = overlap;
+                    if overlap {
+                        self.collisions += 1;
+                        if self.first_collision.is_none() {
+                            self.first_collision = Some(Collision {
+                                time: t,
+                                car: k + 1,
+                                gap: s - self.length,
+                            });
+                        }
                     }
                 }
             }
@@ -282,10 +295,17 @@ struct Runner<M: CarFollowing> {
     step: usize,
     steps: usize,
     stopped: bool,
+    instructions: Instructions,
 }
 
 impl<M: CarFollowing + 'static> Runner<M> {
-    fn new(model: M, model_id: &'static str, scenario: &Scenario, seed: u64) -> Self {
+    fn new(
+        model: M,
+        model_id: &'static str,
+        scenario: &Scenario,
+        seed: u64,
+        instructions: Instructions,
+    ) -> Self {
         let dt = model.dt();
         let unit = model.length_unit();
         let mut platoon = match scenario.start {
@@ -312,15 +332,18 @@ impl<M: CarFollowing + 'static> Runner<M> {
             step: 0,
             steps: scenario.steps(dt),
             stopped,
+            instructions,
         }
     }
 }
 
-impl<M: CarFollowing> Stepper for Runner<M> {
-    fn advance(&mut self, max_steps: usize) -> usize {
+impl<M: CarFollowing> Runner<M> {
+    /// The run loop: steps until `end` or a non-finite state. Always inlined, with everything
+    /// it calls per step (the model's `step`, the recorder), so that each copy [`isa::run`]
+    /// makes is compiled for its own instructions.
+    #[inline(always)]
+    fn run_to(&mut self, end: usize) {
         let dt = self.model.dt();
-        let end = self.steps.min(self.step.saturating_add(max_steps));
-        let start = self.step;
         while self.step < end && !self.stopped {
             let step = self.step + 1;
             let t = step as f64 * dt;
@@ -329,6 +352,29 @@ impl<M: CarFollowing> Stepper for Runner<M> {
             self.stopped = !self.recorder.observe(step, t, &self.platoon);
             self.step = step;
         }
+    }
+}
+
+/// One slice of a run, as the work [`isa::run`] dispatches.
+struct Slice<'a, M: CarFollowing> {
+    runner: &'a mut Runner<M>,
+    end: usize,
+}
+
+impl<M: CarFollowing> Kernel for Slice<'_, M> {
+    type Output = ();
+    #[inline(always)]
+    fn run(&mut self) {
+        self.runner.run_to(self.end);
+    }
+}
+
+impl<M: CarFollowing> Stepper for Runner<M> {
+    fn advance(&mut self, max_steps: usize) -> usize {
+        let end = self.steps.min(self.step.saturating_add(max_steps));
+        let start = self.step;
+        let instructions = self.instructions;
+        isa::run(instructions, &mut Slice { runner: self, end });
         self.step - start
     }
     fn step_index(&self) -> usize {
@@ -390,13 +436,42 @@ impl<M: CarFollowing> Stepper for Runner<M> {
 
 impl Simulation {
     /// Validates the model and scenario and sets the platoon up as `scenario.start` says (the
-    /// leader at x = 0). Errors name the parameter and its allowed range.
+    /// leader at x = 0). Errors name the parameter and its allowed range. The run loop uses
+    /// [`Instructions::for_runs`].
     pub fn new(spec: &ModelSpec, scenario: &Scenario, seed: u64) -> Result<Self, ParamError> {
+        Self::with_instructions(spec, scenario, seed, Instructions::for_runs())
+    }
+
+    /// [`Simulation::new`] with the run loop compiled for `instructions` (the same bits with
+    /// any of them); refuses a set this CPU does not have.
+    pub fn with_instructions(
+        spec: &ModelSpec,
+        scenario: &Scenario,
+        seed: u64,
+        instructions: Instructions,
+    ) -> Result<Self, ParamError> {
         spec.validate()?;
         scenario.validate(spec)?;
+        if !instructions.available() {
+            return Err(ParamError::new(
+                "instructions",
+                format!(
+                    "this CPU does not have the {} instructions; available: {}",
+                    instructions.name(),
+                    Instructions::ALL
+                        .iter()
+                        .filter(|i| i.available())
+                        .map(|i| i.name())
+                        .collect::<Vec<_>>()
+                        .join(", ")
+                ),
+            ));
+        }
         let id = spec.id();
-        let inner: Box<dyn Stepper> =
-            with_model!(spec, m => Box::new(Runner::new(m, id, scenario, seed)));
+        let inner: Box<dyn Stepper> = with_model!(
+            spec,
+            m => Box::new(Runner::new(m, id, scenario, seed, instructions))
+        );
         Ok(Simulation { inner })
     }
 

@@ -480,8 +480,10 @@ fn std_curve(args: &RunArgs, k: usize, base: u64) -> Outcome {
 /// the core do not count against the engine (the median is reported too).
 fn bench(seconds: f64, only: &[String]) -> Outcome {
     let mut results = Vec::new();
-    let mut text = String::from(
-        "model        vehicle-updates/s, best (median) of repeated runs: 95 cars, 1500 s, std recorder on\n",
+    // The run loop's copy: x86-64-v3 where the CPU has it, unless PLATOON_LAB_INSTRUCTIONS=baseline.
+    let instructions = sim::Instructions::for_runs().name();
+    let mut text = format!(
+        "model        vehicle-updates/s, best (median) of repeated runs: 95 cars, 1500 s, std recorder on, {instructions} instructions\n",
     );
     for id in only {
         ModelSpec::preset(id)?;
@@ -513,7 +515,10 @@ fn bench(seconds: f64, only: &[String]) -> Outcome {
         );
         results.push(json!({"model": m.id, "vehicle_updates_per_s": best, "median_vehicle_updates_per_s": median, "runs": rates.len()}));
     }
-    Ok((json!({ "results": results }), text.trim_end().to_string()))
+    Ok((
+        json!({ "instructions": instructions, "results": results }),
+        text.trim_end().to_string(),
+    ))
 }
 
 fn models() -> Outcome {

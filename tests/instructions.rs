@@ -1,0 +1,190 @@
+//! The run loop compiled for x86-64-v3 (AVX2, FMA, ...) gives the baseline build's bits: every
+//! model, on the paper's scenario, with leader noise, pulses, collisions and a spread of
+//! parameter values, compared number by number (`sim::isa` explains why they must agree).
+
+use platoon_lab::models::{ModelSpec, MODELS};
+use platoon_lab::sim::{paper, Instructions, Perturbation, RunResult, Scenario, Simulation, Start};
+
+/// Every number a run reports, as bit patterns (NaN marks "no car ahead", so `==` on the
+/// floats cannot be used), and the rest of the result as text.
+fn fingerprint(r: &RunResult) -> (Vec<u64>, String) {
+    let t = &r.trajectories;
+    let mut bits = Vec::new();
+    for s in [&r.std_speed, &r.mean_speed, &t.t, &t.x, &t.v, &t.spacing] {
+        bits.extend(s.iter().map(|v| v.to_bits()));
+    }
+    for tr in &r.traces {
+        for s in [&tr.t, &tr.v, &tr.v_ahead, &tr.spacing] {
+            bits.extend(s.iter().map(|v| v.to_bits()));
+        }
+    }
+    bits.extend([r.min_spacing.to_bits(), r.min_gap.to_bits()]);
+    let rest = format!(
+        "{} {} {} {:?} {:?}",
+        r.steps, r.collisions, r.window_samples, r.first_collision, r.non_finite
+    );
+    (bits, rest)
+}
+
+fn run_with(spec: &ModelSpec, scenario: &Scenario, seed: u64, i: Instructions) -> RunResult {
+    Simulation::with_instructions(spec, scenario, seed, i)
+        .unwrap_or_else(|e| panic!("{}: {e}", spec.id()))
+        .finish()
+}
+
+/// Runs `spec` through both copies of the run loop; panics with the first difference.
+fn assert_same_bits(spec: &ModelSpec, scenario: &Scenario, seed: u64, what: &str) -> RunResult {
+    let base = run_with(spec, scenario, seed, Instructions::Baseline);
+    let fast = run_with(spec, scenario, seed, Instructions::X86_64V3);
+    let (a, b) = (fingerprint(&base), fingerprint(&fast));
+    assert_eq!(a.1, b.1, "{} {what}: steps/collisions differ", spec.id());
+    assert_eq!(a.0.len(), b.0.len(), "{} {what}: lengths differ", spec.id());
+    if let Some(i) = (0..a.0.len()).find(|&i| a.0[i] != b.0[i]) {
+        panic!(
+            "{} {what}: number {i} differs: baseline {:e}, x86-64-v3 {:e}",
+            spec.id(),
+            f64::from_bits(a.0[i]),
+            f64::from_bits(b.0[i])
+        );
+    }
+    base
+}
+
+/// `None` (with a message) on a CPU without x86-64-v3, where only the refusal can be tested.
+fn v3_or_skip() -> Option<()> {
+    if Instructions::X86_64V3.available() {
+        return Some(());
+    }
+    eprintln!("skipped: this CPU has no x86-64-v3 (AVX2/FMA) instructions to compare");
+    let e = Simulation::with_instructions(
+        &ModelSpec::preset("idm").unwrap(),
+        &Scenario::default(),
+        1,
+        Instructions::X86_64V3,
+    )
+    .err()
+    .expect("an unavailable instruction set is refused");
+    assert_eq!(e.parameter, "instructions");
+    assert!(e.message.contains("x86-64-v3"), "{e}");
+    None
+}
+
+#[test]
+fn every_model_gives_the_same_bits_on_the_paper_scenarios() {
+    if v3_or_skip().is_none() {
+        return;
+    }
+    // The paper's 95-car scenario (as benchmarked) with 1 s trajectories; Figure 7's noisy
+    // leader (the OVM collides there); a pulse into a moving platoon with every state recorded.
+    let scenarios = [
+        (
+            "paper",
+            Scenario {
+                trajectory_interval: 1.0,
+                trace_cars: vec![2, 95],
+                ..Scenario::default()
+            },
+        ),
+        ("figure 7", paper::figure7_scenario()),
+        (
+            "pulse",
+            Scenario {
+                n_vehicles: 40,
+                duration: 300.0,
+                window: (50.0, 300.0),
+                start: Start::Moving {
+                    speed: 9.0,
+                    spacing: 25.0,
+                },
+                perturbation: Perturbation::Pulse {
+                    start: 20.0,
+                    depth: 8.0,
+                    duration: 15.0,
+                },
+                trajectory_interval: 0.0,
+                trace_cars: vec![1, 20, 40],
+                ..Scenario::default()
+            },
+        ),
+    ];
+    let mut collided = Vec::new();
+    for m in MODELS {
+        let spec = ModelSpec::preset(m.id).unwrap();
+        for (what, scenario) in &scenarios {
+            for seed in [1, 2] {
+                let r = assert_same_bits(&spec, scenario, seed, what);
+                if r.collisions > 0 {
+                    collided.push(format!("{} {what}", m.id));
+                }
+            }
+        }
+    }
+    // The collision path was compared too (SPEC.md: the OVM collides under Figure 7's noise).
+    assert!(
+        collided.iter().any(|c| c == "ovm figure 7"),
+        "no run collided: {collided:?}"
+    );
+}
+
+#[test]
+fn every_parameter_across_its_range_gives_the_same_bits() {
+    if v3_or_skip().is_none() {
+        return;
+    }
+    // Each parameter in turn at 5 %, 50 % and 95 % of its allowed range (whole numbers for
+    // KKW's cell quantities), the others at the paper's values: stopping cars, saturated
+    // tanh/exp, redraws in every step, short and long time steps.
+    let scenario = Scenario {
+        n_vehicles: 12,
+        duration: 60.0,
+        window: (10.0, 60.0),
+        perturbation: Perturbation::OrnsteinUhlenbeck {
+            sd: 1.0,
+            correlation_time: 5.0,
+        },
+        trajectory_interval: 0.5,
+        trace_cars: vec![6],
+        ..Scenario::default()
+    };
+    let (mut compared, mut refused) = (0, 0);
+    for m in MODELS {
+        let preset = ModelSpec::preset(m.id).unwrap();
+        for p in preset.param_info() {
+            for u in [0.05, 0.5, 0.95] {
+                let mut spec = preset.clone();
+                let mut value = p.min + u * (p.max - p.min);
+                if p.integer {
+                    value = value.round();
+                }
+                // A set the model or the scenario refuses (the Insensitive model's Δv_c bounds
+                // crossed, a v_max below the leader's speed) is not a run.
+                let ok = spec.set(p.name, value).is_ok()
+                    && Simulation::with_instructions(&spec, &scenario, 3, Instructions::Baseline)
+                        .is_ok();
+                if !ok {
+                    refused += 1;
+                    continue;
+                }
+                assert_same_bits(&spec, &scenario, 3, &format!("{}={value}", p.name));
+                compared += 1;
+            }
+        }
+    }
+    assert!(
+        compared > 150 && refused < 20,
+        "{compared} compared, {refused} refused"
+    );
+}
+
+#[test]
+fn the_default_choice_is_the_best_the_cpu_has_unless_the_environment_says_baseline() {
+    let forced = std::env::var(platoon_lab::sim::INSTRUCTIONS_ENV).as_deref() == Ok("baseline");
+    let want = if forced {
+        Instructions::Baseline
+    } else {
+        Instructions::detected()
+    };
+    assert_eq!(Instructions::for_runs(), want);
+    assert!(Instructions::Baseline.available());
+    assert!(Instructions::for_runs().available());
+}
