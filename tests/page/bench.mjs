@@ -7,7 +7,10 @@
 // Native and browser measurements alternate, model by model, for ROUNDS rounds, and each side
 // keeps its fastest: on a shared machine whose speed changes from one second to the next, a
 // native run in a fast phase against a browser run in a slow one would otherwise make the
-// ratio.
+// ratio. Natively both copies of the run loop are measured (src/sim/isa.rs): the baseline
+// (PLATOON_LAB_INSTRUCTIONS=baseline), which the browser's ratio is taken against — the same
+// instructions wasm's simd128 has — and the one the CLI dispatches to (x86-64-v3 on a CPU with
+// AVX2).
 import { execFileSync } from 'node:child_process';
 import { readFileSync, statSync, writeFileSync } from 'node:fs';
 import { gzipSync } from 'node:zlib';
@@ -20,9 +23,12 @@ const seconds = Number(process.argv[4] ?? 0.3);
 const MODELS = (process.argv[5] || 'ovm,fvdm,idm,newell,2d-idm,sdam,kkw,insensitive').split(',');
 const engineOnly = process.argv.includes('--engine-only');
 const median = (xs) => [...xs].sort((a, b) => a - b)[Math.floor(xs.length / 2)];
-const nativeBench = (model) => {
-  const out = execFileSync(nativeBinary, ['bench', '--json', '--seconds', String(seconds), '--models', model]);
-  return JSON.parse(out).results[0];
+const nativeBench = (model, baseline) => {
+  const env = { ...process.env };
+  if (baseline) env.PLATOON_LAB_INSTRUCTIONS = 'baseline';
+  else delete env.PLATOON_LAB_INSTRUCTIONS;
+  const out = JSON.parse(execFileSync(nativeBinary, ['bench', '--json', '--seconds', String(seconds), '--models', model], { env }));
+  return { ...out.results[0], instructions: out.instructions };
 };
 
 const lab = await startLab();
@@ -33,11 +39,16 @@ try {
     const { page, context } = await lab.open();
     await page.waitForFunction(() => document.getElementById('status')?.dataset.state === 'ready');
     await page.evaluate(() => window.platoonLab.idle());
-    const best = new Map(MODELS.map((m) => [m, { native: 0, wasm: 0, wasmMedians: [] }]));
+    const best = new Map(MODELS.map((m) => [m, { native: 0, dispatched: 0, instructions: null, wasm: 0, wasmMedians: [] }]));
     for (let round = 0; round < rounds; round += 1) {
       for (const model of MODELS) {
         const b = best.get(model);
-        if (nativeBinary) b.native = Math.max(b.native, nativeBench(model).vehicle_updates_per_s);
+        if (nativeBinary) {
+          b.native = Math.max(b.native, nativeBench(model, true).vehicle_updates_per_s);
+          const d = nativeBench(model, false);
+          b.dispatched = Math.max(b.dispatched, d.vehicle_updates_per_s);
+          b.instructions = d.instructions;
+        }
         const [w] = await page.evaluate(([m, s]) => window.platoonLab.bench([m], s), [model, seconds]);
         b.wasm = Math.max(b.wasm, w.vehicle_updates_per_s);
         b.wasmMedians.push(w.median_vehicle_updates_per_s);
@@ -47,6 +58,8 @@ try {
       report.engine.push({
         model,
         native_per_s: nativeBinary ? b.native : null,
+        native_dispatched_per_s: nativeBinary ? b.dispatched : null,
+        native_dispatched_instructions: b.instructions,
         wasm_per_s: b.wasm,
         wasm_median_per_s: median(b.wasmMedians),
         ratio: nativeBinary ? b.wasm / b.native : null,
@@ -112,9 +125,10 @@ async function pageTimings(lab, report) {
 }
 
 const m = (v) => (v === null ? '   –   ' : `${(v / 1e6).toFixed(1).padStart(7)}`);
-console.log(`model        native M/s   wasm M/s   wasm/native   (fastest of ${rounds} alternating rounds of ${seconds} s each)`);
+const dispatched = report.engine.find((r) => r.native_dispatched_instructions)?.native_dispatched_instructions ?? 'dispatched';
+console.log(`model        native baseline M/s   native ${dispatched} M/s   wasm M/s   wasm/native baseline   (fastest of ${rounds} alternating rounds of ${seconds} s each)`);
 for (const r of report.engine) {
-  console.log(`${r.model.padEnd(12)} ${m(r.native_per_s)}    ${m(r.wasm_per_s)}    ${r.ratio === null ? '–' : r.ratio.toFixed(2)}`);
+  console.log(`${r.model.padEnd(12)} ${m(r.native_per_s)}               ${m(r.native_dispatched_per_s)}               ${m(r.wasm_per_s)}    ${r.ratio === null ? '–' : r.ratio.toFixed(2)}`);
 }
 console.log();
 if (!engineOnly) {
