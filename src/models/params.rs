@@ -50,12 +50,18 @@ impl std::error::Error for ParamError {}
 impl ParamInfo {
     /// Checks one value against this description.
     pub fn check(&self, value: f64) -> Result<(), ParamError> {
+        // Dimensionless parameters have the unit "1", which is not written after a number.
+        let unit = match self.unit {
+            "1" | "" => String::new(),
+            u => format!(" {u}"),
+        };
+        let shown = crate::budget::readable_number(value);
         if !value.is_finite() {
             return Err(ParamError::new(
                 self.name,
                 format!(
-                    "{value} is not a finite number; allowed range is {} to {} {}",
-                    self.min, self.max, self.unit
+                    "{shown} is not a finite number; the allowed range is {} to {}{unit}",
+                    self.min, self.max
                 ),
             ));
         }
@@ -63,15 +69,15 @@ impl ParamInfo {
             return Err(ParamError::new(
                 self.name,
                 format!(
-                    "{value} {} is outside the allowed range {} to {} {}",
-                    self.unit, self.min, self.max, self.unit
+                    "{shown}{unit} is outside the allowed range {} to {}{unit}",
+                    self.min, self.max
                 ),
             ));
         }
         if self.integer && value.fract() != 0.0 {
             return Err(ParamError::new(
                 self.name,
-                format!("{value} must be a whole number of {}", self.unit),
+                format!("{shown}{unit} is not allowed: it must be a whole number"),
             ));
         }
         Ok(())

@@ -166,9 +166,92 @@ pub struct Summary {
     pub filter: Filter,
     /// One entry per kind, refusals first and notes last.
     pub problems: Vec<ProblemCount>,
+    /// Problem kinds this pass could not look for: a summary pass
+    /// ([`super::Filter::summary_only`]) keeps no rows, and duplicate and conflicting rows are
+    /// found among kept rows only, so a pass that keeps rows may still report them.
+    pub not_checked: Vec<ProblemKind>,
 }
 
 impl Summary {
+    /// Why the filter kept nothing, naming what the file has instead: a location that is not
+    /// in the file (with its locations, rows and lanes), lanes that none of the kept
+    /// location's rows are on (with its lanes), or a keeping pass that kept no row. `None` when
+    /// the filter found something (a summary pass keeps no rows by design).
+    pub fn empty_filter(&self) -> Option<String> {
+        let f = &self.filter;
+        let list = |locs: &[&LocationSummary]| {
+            locs.iter()
+                .map(|l| {
+                    format!(
+                        "{} ({} rows, lanes {})",
+                        l.name,
+                        l.rows,
+                        lane_ranges(&l.lanes)
+                    )
+                })
+                .collect::<Vec<_>>()
+                .join("; ")
+        };
+        let all: Vec<&LocationSummary> = self.locations.iter().collect();
+        if all.is_empty() {
+            return None;
+        }
+        let located: Vec<&LocationSummary> = match &f.location {
+            Some(name) => {
+                let hit: Vec<&LocationSummary> = all
+                    .iter()
+                    .copied()
+                    .filter(|l| l.name.eq_ignore_ascii_case(name.trim()))
+                    .collect();
+                if hit.is_empty() {
+                    return Some(format!(
+                        "{}: no location `{}`, so the filter keeps nothing; its locations are: {}",
+                        self.file,
+                        name.trim(),
+                        list(&all)
+                    ));
+                }
+                hit
+            }
+            None => all,
+        };
+        if !f.lanes.is_empty() {
+            let mut there = LaneSet::default();
+            for l in &located {
+                for &lane in &l.lanes {
+                    there.insert(lane);
+                }
+            }
+            if !f.lanes.iter().any(|&lane| there.contains(lane)) {
+                let mut asked = f.lanes.clone();
+                asked.sort_unstable();
+                asked.dedup();
+                return Some(format!(
+                    "{}: no row on lane {}{}, so the filter keeps nothing; the lanes are: {}",
+                    self.file,
+                    lane_ranges(&asked),
+                    f.location
+                        .as_ref()
+                        .map_or(String::new(), |n| format!(" in {}", n.trim())),
+                    list(&located)
+                ));
+            }
+        }
+        if !f.summary_only && self.rows_kept == 0 && self.rows > 0 {
+            return Some(format!(
+                "{}: the filter kept none of the file's {} rows{}",
+                self.file,
+                self.rows,
+                if f.time_ms.is_some() {
+                    " (no row of the chosen location and lanes is inside the time range)"
+                } else {
+                    ""
+                }
+            ));
+        }
+        None
+    }
+
     /// The count of one problem kind (0 when absent).
     pub fn problem_count(&self, kind: ProblemKind) -> u64 {
         self.problems
@@ -605,6 +688,11 @@ pub(crate) fn build(p: Parser) -> Dataset {
         time_span_s: periods.iter().map(|p| p.duration_s).sum(),
         filter: opts.filter.clone(),
         problems: log.into_sorted(),
+        not_checked: if opts.filter.summary_only {
+            vec![ProblemKind::DuplicateRow, ProblemKind::ConflictingRow]
+        } else {
+            Vec::new()
+        },
     };
     Dataset {
         summary,
@@ -711,6 +799,14 @@ impl std::fmt::Display for Summary {
         }
         if self.problems.is_empty() {
             writeln!(f, "no problems")?;
+        }
+        if !self.not_checked.is_empty() {
+            let kinds: Vec<String> = self.not_checked.iter().map(|k| format!("{k:?}")).collect();
+            writeln!(
+                f,
+                "not checked by a summary, which keeps no rows: {} (they are found when rows are kept)",
+                kinds.join(", ")
+            )?;
         }
         for p in &self.problems {
             let lines: Vec<String> = p.first_lines.iter().map(u64::to_string).collect();

@@ -7,12 +7,114 @@
 //! line whose fields are all numbers is data, and the columns are then named `1`, `2`, …
 //! Empty cells and `NaN`/`NA` are missing values (skipped); any other text in a selected column
 //! refuses the file with its line and column. Experiment files are small, so the whole file is
-//! read at once and the first problem refuses it.
+//! held in memory and the first problem refuses it; [`read_capped`] reads it in chunks, refusing
+//! binary data on the first chunk and a file above the budget's bytes limit before it is held.
 
 use super::number::{self, Fields};
 use super::platoon::mean_std;
 use super::problem::{Problem, ProblemKind, ProblemLog};
+use crate::budget::{BudgetError, Limit, Limits};
 use serde::{Deserialize, Serialize};
+use std::fmt;
+use std::io::Read;
+
+/// Size of the chunks [`read_capped`] reads (the first one is checked for binary data).
+pub const READ_CHUNK: usize = 1 << 20;
+
+/// Why [`read_capped`] refused a file.
+#[derive(Debug)]
+pub enum ReadError {
+    /// The file could not be read.
+    Io(String, std::io::Error),
+    /// Binary data in the first chunk.
+    Problem(Problem),
+    /// Larger than the bytes limit.
+    TooLarge(Problem, BudgetError),
+}
+
+impl fmt::Display for ReadError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            ReadError::Io(file, e) => write!(f, "{file}: {e}"),
+            ReadError::Problem(p) | ReadError::TooLarge(p, _) => write!(f, "{}", p.message),
+        }
+    }
+}
+
+impl std::error::Error for ReadError {}
+
+/// Refuses a file whose beginning (`head`, e.g. its first chunk) is not text: a NUL byte, a
+/// control byte other than tab, CR, LF and form feed, or invalid UTF-8 (an incomplete character
+/// at the very end of `head` is allowed: the chunk may cut it). The page checks the first slice
+/// of a file with it before showing column names.
+pub fn check_text_start(head: &[u8], file_name: &str) -> Result<(), Problem> {
+    let log = ProblemLog::new(file_name);
+    let line_of = |pos: usize| head[..pos].iter().filter(|&&b| b == b'\n').count() as u64 + 1;
+    if let Some(pos) = head
+        .iter()
+        .position(|&b| b < 0x20 && !matches!(b, b'\t' | b'\r' | b'\n' | 0x0c) || b == 0x7f)
+    {
+        let what = if head[pos] == 0 {
+            "a NUL byte".to_string()
+        } else {
+            format!("control byte 0x{:02x}", head[pos])
+        };
+        return Err(log.make(
+            ProblemKind::NotText,
+            line_of(pos),
+            0,
+            &format!("binary data ({what}); an experiment file is CSV text"),
+        ));
+    }
+    if let Err(e) = std::str::from_utf8(head) {
+        if e.error_len().is_some() {
+            return Err(log.make(
+                ProblemKind::NotText,
+                line_of(e.valid_up_to()),
+                0,
+                "not UTF-8 text; an experiment file is CSV text",
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// Reads an experiment CSV from `reader` in [`READ_CHUNK`] chunks: refused on the first chunk
+/// when it is binary ([`check_text_start`]) and as soon as it passes `limits.bytes`, so an
+/// endless stream (a random device) costs at most that much memory.
+pub fn read_capped(
+    mut reader: impl Read,
+    file_name: &str,
+    limits: &Limits,
+) -> Result<Vec<u8>, ReadError> {
+    let io = |e| ReadError::Io(file_name.to_string(), e);
+    let mut bytes = Vec::new();
+    let mut chunk = vec![0u8; READ_CHUNK];
+    let mut first = true;
+    loop {
+        let k = match reader.read(&mut chunk) {
+            Ok(0) => break,
+            Ok(k) => k,
+            Err(e) if e.kind() == std::io::ErrorKind::Interrupted => continue,
+            Err(e) => return Err(io(e)),
+        };
+        if first {
+            check_text_start(&chunk[..k], file_name).map_err(ReadError::Problem)?;
+            first = false;
+        }
+        let size = (bytes.len() + k) as u128;
+        if let Err(e) = limits.check_count(Limit::Bytes, file_name, size) {
+            let e = BudgetError {
+                detail: " read so far".into(),
+                ..e
+            };
+            let p = ProblemLog::new(file_name).make(ProblemKind::FileTooLarge, 0, 0, &e.message());
+            return Err(ReadError::TooLarge(p, e));
+        }
+        bytes.extend_from_slice(&chunk[..k]);
+    }
+    Ok(bytes)
+}
 
 /// Unit of the speed columns.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
@@ -267,11 +369,10 @@ pub fn parse_platoon_csv(bytes: &[u8], opts: &PlatoonCsvOptions) -> Result<Plato
     let k = opts.unit.to_mps();
     let mut time = Vec::new();
     let mut speeds: Vec<Vec<f64>> = vec![Vec::new(); speed_idx.len()];
-    let mut data: Vec<(u64, &str)> = Vec::new();
-    if headerless {
-        data.push((first_no, first));
-    }
-    data.extend(lines);
+    let data = headerless
+        .then_some((first_no, first))
+        .into_iter()
+        .chain(lines);
     for (no, line) in data {
         split(line.as_bytes(), delim, &mut f);
         if f.n != ncols {

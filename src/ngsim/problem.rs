@@ -34,6 +34,9 @@ pub enum ProblemKind {
     TooManyBadLines,
     /// More than 255 distinct Location names.
     TooManyLocations,
+    /// A file read whole (an experiment CSV) is larger than the budget's bytes limit
+    /// ([`crate::budget::Limits::bytes`]).
+    FileTooLarge,
     // ---- the line is skipped ----
     /// A data line with the wrong number of fields.
     WrongColumnCount,
@@ -115,7 +118,7 @@ impl ProblemKind {
         use ProblemKind::*;
         match self {
             EmptyFile | NotText | UnknownFormat | HeaderOnly | MissingColumn | DuplicateColumn
-            | LineTooLong | TooManyBadLines | TooManyLocations => Action::Refused,
+            | LineTooLong | TooManyBadLines | TooManyLocations | FileTooLarge => Action::Refused,
             WrongColumnCount | BadNumber | TruncatedLastLine | NegativeSpeed | ImplausibleValue
             | BinaryLine | RepeatedHeader => Action::LineSkipped,
             DuplicateRow | ConflictingRow => Action::RowDropped,

@@ -11,6 +11,24 @@ pub fn seeds(base: u64, k: usize) -> Vec<u64> {
     (0..k as u64).map(|i| base.wrapping_add(i)).collect()
 }
 
+/// [`seeds`] refused when the last seed would pass 2^64 − 1 (they would wrap to 0, 1, …):
+/// the error names the first seed (`seed`) and its largest allowed value. Check the count
+/// against the budget ([`crate::budget::Limits::seeds`]) first: this allocates `k` seeds.
+pub fn checked_seeds(base: u64, k: u64) -> Result<Vec<u64>, ParamError> {
+    let last = k.saturating_sub(1);
+    if base.checked_add(last).is_none() {
+        return Err(ParamError::new(
+            "seed",
+            format!(
+                "{base} with {k} seeds would pass the largest seed {} (2^64 − 1); the first seed may be at most {}",
+                u64::MAX,
+                u64::MAX - last
+            ),
+        ));
+    }
+    Ok(seeds(base, k as usize))
+}
+
 /// Std curves of one model over several seeds.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Ensemble {

@@ -9,7 +9,7 @@ pub mod paper;
 pub mod run;
 pub mod scenario;
 
-pub use ensemble::{mean_and_sd, run_ensemble, seeds, Ensemble};
+pub use ensemble::{checked_seeds, mean_and_sd, run_ensemble, seeds, Ensemble};
 pub use isa::{Instructions, INSTRUCTIONS_ENV};
 pub use ngsim_sample::{ngsim_sample, NgsimSample};
 pub use run::{run, Collision, NonFinite, RunResult, Simulation, Trace, Trajectories};

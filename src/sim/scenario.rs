@@ -165,9 +165,16 @@ impl Scenario {
             return Err(bad(
                 "leader_speed",
                 format!(
-                    "{} m/s ({:.1} km/h) is outside the allowed range: above 0 and at most the {} model's v_max {:.3} m/s ({:.1} km/h)",
+                    "{} m/s ({} km/h) is outside the allowed range: above 0 and at most the {} model's v_max {:.3} m/s ({:.1} km/h)",
                     readable_number(self.leader_speed),
-                    self.leader_speed * 3.6,
+                    {
+                        let kmh = self.leader_speed * 3.6;
+                        if kmh.abs() < 1e7 {
+                            format!("{kmh:.1}")
+                        } else {
+                            readable_number(kmh)
+                        }
+                    },
                     spec.id(),
                     v_max,
                     v_max * 3.6

@@ -3,6 +3,7 @@
 
 use clap::{Args, Parser, Subcommand};
 use platoon_lab::analysis;
+use platoon_lab::budget::{readable_number, Cost, Limit, Limits};
 use platoon_lab::models::{ModelSpec, MODELS};
 use platoon_lab::ngsim;
 use platoon_lab::sim::{self, paper, Perturbation, Scenario};
@@ -20,6 +21,10 @@ use std::time::Instant;
 struct Cli {
     #[command(subcommand)]
     command: Command,
+    /// Change a limit of the work and memory budget, NAME=N (repeatable): updates, samples,
+    /// bytes, seeds, cars, trace-cars, panels, cells, evaluations (README "Limits").
+    #[arg(long = "limit", global = true, value_name = "NAME=N")]
+    limit: Vec<String>,
 }
 
 #[derive(Subcommand)]
@@ -69,8 +74,8 @@ enum Command {
     },
     /// Vehicle-updates per second of every model on one core (the paper's 95-car scenario).
     Bench {
-        /// Seconds of measurement per model.
-        #[arg(long, default_value_t = 1.0)]
+        /// Seconds of measurement per model (above 0, at most 3600).
+        #[arg(long, default_value_t = 1.0, allow_hyphen_values = true)]
         seconds: f64,
         /// Only these models (comma-separated ids); all by default.
         #[arg(long, value_delimiter = ',')]
@@ -193,6 +198,12 @@ fn numbers(option: &str, text: &str, sep: char, count: usize) -> Result<Vec<f64>
             "--{option} {text}: expected {count} numbers separated by '{sep}'"
         )));
     }
+    if text.len() > 200 {
+        return Err(CliError(format!(
+            "--{option}: {} characters; expected {count} numbers separated by '{sep}'",
+            text.len()
+        )));
+    }
     parts
         .iter()
         .enumerate()
@@ -267,6 +278,14 @@ impl RunArgs {
 
 pub fn main() -> ExitCode {
     let cli = Cli::parse();
+    let mut limits = Limits::default();
+    for l in &cli.limit {
+        if let Err(e) = limits.apply(l) {
+            eprintln!("platoon-lab: error: {}: {}", e.parameter, e.message);
+            return ExitCode::from(2);
+        }
+    }
+    limits.set_current();
     let (json_out, result) = match cli.command {
         Command::Simulate {
             run,
@@ -359,6 +378,12 @@ fn fmt_opt_f64(v: f64) -> Value {
 }
 
 fn simulate(args: &RunArgs, seed: u64, interval: f64, out: Option<&str>) -> Outcome {
+    if out.is_some() && !(interval.is_finite() && interval > 0.0) {
+        return Err(CliError(format!(
+            "--interval {}: --out writes trajectory samples taken every --interval seconds, so the interval must be a number of seconds above 0 (e.g. 1)",
+            readable_number(interval)
+        )));
+    }
     let spec = args.spec()?;
     let scenario = Scenario {
         trajectory_interval: if out.is_some() { interval } else { 0.0 },
@@ -377,7 +402,6 @@ fn simulate(args: &RunArgs, seed: u64, interval: f64, out: Option<&str>) -> Outc
         "dt": r.dt,
         "steps": r.steps,
         "vehicle_updates": r.vehicle_updates(),
-        "elapsed_s": elapsed,
         "window": [r.window.0, r.window.1],
         "window_samples": r.window_samples,
         "min_spacing": fmt_opt_f64(r.min_spacing),
@@ -387,6 +411,7 @@ fn simulate(args: &RunArgs, seed: u64, interval: f64, out: Option<&str>) -> Outc
         "non_finite": r.non_finite,
         "std_speed": r.std_speed,
         "out": out,
+        "timing": { "elapsed_s": elapsed },
     });
     let mut text = format!(
         "{} seed {}: {} cars, {} steps of {} s in {:.3} s\nmin spacing {:.3} m, min gap {:.3} m, collisions {}\n",
@@ -450,10 +475,10 @@ fn short_curve(c: &[f64]) -> String {
 fn std_curve(args: &RunArgs, k: usize, base: u64) -> Outcome {
     let spec = args.spec()?;
     let scenario = args.scenario()?;
-    if k == 0 {
-        return Err(CliError("--seeds must be at least 1".into()));
-    }
-    let e = sim::run_ensemble(&spec, &scenario, &sim::seeds(base, k))?;
+    scenario.validate(&spec)?;
+    let seeds = ensemble_seeds(k, base)?;
+    Limits::current().check("std", &Cost::of_runs(&spec, &scenario, k as u64))?;
+    let e = sim::run_ensemble(&spec, &scenario, &seeds)?;
     let cars: Vec<usize> = (1..=e.mean.len()).collect();
     let value = json!({
         "model": e.model,
@@ -475,6 +500,21 @@ fn std_curve(args: &RunArgs, k: usize, base: u64) -> Outcome {
     Ok((value, text.trim_end().to_string()))
 }
 
+/// The seeds BASE..BASE+K−1 of `--seeds K --seed BASE`, refused before they are allocated
+/// when K is 0 or above the seeds limit, or when they would pass 2^64 − 1.
+fn ensemble_seeds(k: usize, base: u64) -> Result<Vec<u64>, CliError> {
+    let limits = Limits::current();
+    if k == 0 {
+        return Err(CliError(format!(
+            "--seeds 0: the number of seeds is a whole number from 1 to {}",
+            limits.seeds
+        )));
+    }
+    limits.check_count(Limit::Seeds, "--seeds", k as u128)?;
+    sim::checked_seeds(base, k as u64)
+        .map_err(|e| CliError(format!("--seed {base}: {}", e.message)))
+}
+
 /// Vehicle-updates per second of each model on the paper's scenario (no trajectories): the
 /// fastest of repeated single runs within the time budget, so that other processes sharing
 /// the core do not count against the engine (the median is reported too).
@@ -485,6 +525,12 @@ fn bench(seconds: f64, only: &[String]) -> Outcome {
     let mut text = format!(
         "model        vehicle-updates/s, best (median) of repeated runs: 95 cars, 1500 s, std recorder on, {instructions} instructions\n",
     );
+    if !(seconds.is_finite() && seconds > 0.0 && seconds <= 3600.0) {
+        return Err(CliError(format!(
+            "--seconds {}: the measurement time per model is a number of seconds above 0 and at most 3600",
+            readable_number(seconds)
+        )));
+    }
     for id in only {
         ModelSpec::preset(id)?;
     }
@@ -593,11 +639,13 @@ fn stability(model: &str, v0_kmh: f64, set: &[String]) -> Outcome {
 }
 
 fn reproduce(k: usize, base: u64, out: Option<&str>) -> Outcome {
-    if k == 0 {
-        return Err(CliError("--seeds must be at least 1".into()));
-    }
-    let seeds = sim::seeds(base, k);
+    let seeds = ensemble_seeds(k, base)?;
     let experiments = paper::experiments();
+    let mut cost = Cost::default();
+    for (model, scenario) in &experiments {
+        cost = cost + Cost::of_runs(&ModelSpec::preset(model)?, scenario, k as u64);
+    }
+    Limits::current().check("reproduce", &cost)?;
     let t0 = Instant::now();
     // One thread per experiment; each run is single-threaded and deterministic.
     let rows: Vec<Result<paper::Table1Row, CliError>> = std::thread::scope(|scope| {
@@ -628,8 +676,8 @@ fn reproduce(k: usize, base: u64, out: Option<&str>) -> Outcome {
         "seeds": k,
         "window": [window.0, window.1],
         "reference": "paper fit y = -10.4 exp(-x/94.29) + 10.56 (m/s) at cars 1..N",
-        "elapsed_s": elapsed,
         "models": rows,
+        "timing": { "elapsed_s": elapsed },
     });
     let mut text = format!(
         "Table 1 over {k} seeds (window {}-{} s; reference: the paper's fit at cars 1..95); {elapsed:.2} s\n",
@@ -752,6 +800,9 @@ fn ngsim(path: &str, location: Option<String>, lane: Option<u8>, platoons: bool)
         parser.feed(&chunk[..k])?;
     }
     let ds = parser.finish()?;
+    if let Some(m) = ds.summary.empty_filter() {
+        return Err(CliError(m));
+    }
     let mut value = serde_json::to_value(&ds.summary)?;
     let mut text = ds.summary.to_string();
     if platoons {
@@ -784,7 +835,14 @@ fn ngsim(path: &str, location: Option<String>, lane: Option<u8>, platoons: bool)
 }
 
 fn experiment_platoon(path: &str, time_col: &str, speed_cols: &str, unit: &str) -> Outcome {
-    let bytes = std::fs::read(path).map_err(|e| CliError(format!("{path}: {e}")))?;
+    let limits = Limits::current();
+    let file = std::fs::File::open(path).map_err(|e| CliError(format!("{path}: {e}")))?;
+    if let Ok(m) = file.metadata() {
+        if m.is_file() {
+            limits.check_bytes(path, m.len() as u128)?;
+        }
+    }
+    let bytes = ngsim::read_capped(file, &file_name(path), &limits)?;
     let unit = ngsim::SpeedUnit::parse(unit)
         .ok_or_else(|| CliError(format!("--unit {unit}: use m/s, km/h, mph or ft/s")))?;
     let speed_columns = if speed_cols.contains(',') {
