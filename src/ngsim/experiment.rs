@@ -492,6 +492,43 @@ mod tests {
     }
 
     #[test]
+    fn text_starts_and_capped_reads() {
+        // "é" cut after its first byte at the end of a chunk is text; inside it is not.
+        assert!(check_text_start("t,v\n1,é".as_bytes(), "f.csv").is_ok());
+        assert!(check_text_start(&"t,v\n1,é".as_bytes()[..8], "f.csv").is_ok());
+        let e = check_text_start(b"t,v\n\xc3(", "f.csv").unwrap_err();
+        assert_eq!(
+            e.message,
+            "f.csv:2: not UTF-8 text; an experiment file is CSV text"
+        );
+        let e = check_text_start(b"t\tv\r\n1\x1b", "f.csv").unwrap_err();
+        assert_eq!(e.kind, ProblemKind::NotText);
+        assert!(
+            e.message
+                .starts_with("f.csv:2: binary data (control byte 0x1b)"),
+            "{e:?}"
+        );
+        let limits = Limits {
+            bytes: 10,
+            ..Limits::default()
+        };
+        assert_eq!(
+            read_capped(&b"0123456789"[..], "f.csv", &limits)
+                .unwrap()
+                .len(),
+            10
+        );
+        let e = read_capped(&b"0123456789a"[..], "f.csv", &limits).unwrap_err();
+        assert_eq!(
+            e.to_string(),
+            format!(
+                "f.csv: 11 bytes read so far is more than the limit of 10 bytes ({}); to raise it: --limit bytes=N",
+                Limit::Bytes.why()
+            )
+        );
+    }
+
+    #[test]
     fn units() {
         assert_eq!(SpeedUnit::parse("KM/H"), Some(SpeedUnit::KilometresPerHour));
         assert!((SpeedUnit::MilesPerHour.to_mps() - 0.44704).abs() < 1e-12);
