@@ -8,6 +8,7 @@
 
 pub mod analysis;
 pub mod budget;
+pub mod lab_state;
 pub mod models;
 pub mod ngsim;
 pub mod plot;

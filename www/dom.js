@@ -44,3 +44,25 @@ export function download(blob, name) {
   a.remove();
   setTimeout(() => URL.revokeObjectURL(url), 1000);
 }
+
+/** Asks a question in the page (a modal <dialog>: Tab moves between the buttons, Enter
+ *  answers, Escape says no); resolves to true for `yes`. Never window.confirm, which blocks
+ *  the page. */
+export function ask(text, { yes = 'Run', no = 'Cancel', detail = '' } = {}) {
+  return new Promise((resolve) => {
+    const yesBtn = h('button', { class: 'ask-yes', value: 'yes' }, yes);
+    const noBtn = h('button', { class: 'ask-no', value: 'no' }, no);
+    const dialog = h('dialog', { class: 'ask', 'aria-label': text },
+      h('form', { method: 'dialog' },
+        h('p', { class: 'ask-text' }, text),
+        detail ? h('p', { class: 'ask-detail' }, detail) : null,
+        h('div', { class: 'ask-buttons' }, yesBtn, noBtn)));
+    dialog.addEventListener('close', () => {
+      dialog.remove();
+      resolve(dialog.returnValue === 'yes');
+    });
+    document.body.append(dialog);
+    dialog.showModal();
+    noBtn.focus();
+  });
+}

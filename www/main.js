@@ -6,7 +6,7 @@
 import * as glue from './pkg/platoon_lab.js';
 import { CancelledError, Engine } from './engine.js';
 import { initNgsim } from './ngsim.js';
-import { $, download, fmt, h, sizeCanvas } from './dom.js';
+import { $, ask, download, fmt, h, sizeCanvas } from './dom.js';
 
 const KMH = 3.6;
 const LABEL = {
@@ -113,25 +113,15 @@ let ngsimHooks = null;
 const timings = { firstPlots: null, lastRunMs: null, lastDrawMs: null };
 let engine;
 
-function defaultScenario() {
-  return {
-    n_vehicles: 95,
-    leader_speed: 38 / KMH,
-    duration: 1500,
-    window: [300, 1500],
-    start: { kind: 'standstill' },
-    perturbation: { kind: 'none' },
-    trajectory_interval: 1,
-    trace_cars: defaultTraceCars(95),
-  };
-}
-
-/** Cars 10, 50 and 95 where the platoon has them, and its last car. */
-function defaultTraceCars(n) {
-  const cars = [10, 50, 95].filter((k) => k <= n);
-  if (!cars.includes(n) && n < 95) cars.push(n);
-  return cars;
-}
+/** The core's limits (src/budget.rs): panels per lab, bytes of a file read whole, seeds, … */
+let LIMITS = null;
+/** Work above this many seconds is asked for first (issue 12: "asks before anything that
+ *  would take more than ~30 s"). */
+const ASK_SECONDS = 30;
+/** Vehicle-updates per second of one engine worker until a run has been measured: below the
+ *  slowest model's rate in Chromium (README "Performance": 70 M/s), so the first estimates
+ *  err on the long side. */
+const FALLBACK_RATE = 5e7;
 
 function panelConfig(p) {
   const config = { spec: p.spec, scenario: p.scenario, seed: p.seed, seeds: p.seeds };
@@ -153,22 +143,52 @@ function labState() {
   };
 }
 
+/** The hash of the lab on the page: what the address bar must show. */
+let shownHash = '';
+
 function saveState() {
-  const hash = `#lab=${encodeURIComponent(JSON.stringify(labState()))}`;
-  if (location.hash !== hash) history.replaceState(null, '', hash);
+  shownHash = `#lab=${encodeURIComponent(JSON.stringify(labState()))}`;
+  if (location.hash !== shownHash) history.replaceState(null, '', shownHash);
 }
 
-/** Reads a saved state (from the hash or a JSON file); throws with a sentence on bad input. */
+/** Reads a saved state (a JSON file's text or the hash) with the core (src/lab_state): checked
+ *  field by field and complete, or an Error whose `parameter` is the refused field's path. */
 function parseState(text) {
-  let state;
-  try {
-    state = JSON.parse(text);
-  } catch (e) {
-    throw new Error(`not JSON (${e.message})`);
-  }
-  if (!state || !Array.isArray(state.panels)) throw new Error('no "panels" list');
-  if (state.panels.length > 12) throw new Error(`${state.panels.length} panels; at most 12`);
-  return state;
+  return safe((w) => w.parseLabState(text));
+}
+
+/** A complete panel config, checked by the core exactly as a saved panel is, from a partial
+ *  one (absent fields take the paper's values). */
+function newPanel(partial) {
+  return safe((w) => w.parsePanelState(JSON.stringify(partial)));
+}
+
+/** Vehicle-updates per second of one engine worker: measured on the last run, else the
+ *  cautious FALLBACK_RATE. */
+function engineRate() {
+  return timings.rate ?? FALLBACK_RATE;
+}
+
+function duration(secs) {
+  if (secs < 120) return `${Math.round(secs)} s`;
+  if (secs < 7200) return `${Math.round(secs / 60)} min`;
+  return `${fmt(secs / 3600, 2)} h`;
+}
+
+/** Checks a request with the core's budget before anything starts: `run`, the panel configs
+ *  that would run, and `kept`, the panels whose results stay. Throws the core's refusal (size
+ *  and limit); asks first when the estimate (the core's vehicle-updates at the measured engine
+ *  rate) is above ASK_SECONDS; resolves true to go ahead. */
+async function approve(what, run, kept) {
+  const cost = safe((w) => w.checkRequest(what, run, kept));
+  const workers = Math.max(1, Math.min(engine.slots.length, run.length));
+  const secs = cost.vehicle_updates / (engineRate() * workers);
+  if (secs <= ASK_SECONDS) return true;
+  return ask(`${what} would take about ${duration(secs)}. Run it?`, {
+    detail: `${fmt(cost.vehicle_updates)} vehicle-updates in ${cost.runs} runs, at ${fmt(engineRate() / 1e6)} M/s per engine worker${timings.rate ? ' (measured on the last run)' : ' (a cautious guess until a run is measured)'} on ${workers} worker${workers > 1 ? 's' : ''}. It shows progress and can be cancelled.`,
+    yes: 'Run it',
+    no: 'Cancel',
+  });
 }
 
 // ------------------------------------------------------------------------------------------
@@ -184,37 +204,45 @@ function panelName(p) {
   return `#${p.number} ${LABEL[p.spec.model] ?? p.spec.model}`;
 }
 
-/** Adds a panel from a saved config (validated field by field; a bad one shows its message). */
-function addPanel(config = {}, { run = true } = {}) {
+/** Adds a panel from a complete config the core has checked (parseState, newPanel). */
+function addPanel(config, { run = true } = {}) {
   const p = {
     number: lab.nextNumber++,
     colour: nextColour(),
-    spec: null,
-    scenario: { ...defaultScenario(), ...(config.scenario ?? {}) },
-    seed: config.seed ?? 1,
-    seeds: config.seeds ?? 5,
+    spec: config.spec,
+    scenario: config.scenario,
+    seed: config.seed,
+    seeds: config.seeds,
     result: null,
     charts: {},
     runToken: 0,
     timer: null,
   };
-  if (!config.scenario?.trace_cars && Number.isInteger(p.scenario.n_vehicles)) {
-    p.scenario.trace_cars = defaultTraceCars(p.scenario.n_vehicles);
-  }
-  let specError = null;
-  try {
-    p.spec = safe((w) => w.checkSpec(config.spec ?? w.preset('2d-idm')));
-  } catch (e) {
-    specError = e;
-    const id = config.spec?.model;
-    p.spec = safe((w) => w.preset(LABEL[id] ? id : '2d-idm'));
-  }
   lab.panels.push(p);
   buildPanel(p);
-  if (specError) panelMessage(p, `The saved model could not be used (${specError.message}); showing the preset.`);
+  updateAddButton();
   saveState();
   if (run) runPanel(p);
   return p;
+}
+
+/** "+ Panel": the last panel's model with the paper's settings, within the core's limits. */
+async function addPanelClicked() {
+  try {
+    const config = newPanel({ spec: safe((w) => w.preset(lab.panels.at(-1)?.spec.model ?? '2d-idm')) });
+    if (!(await approve('The new panel', [config], lab.panels.map(panelConfig)))) return;
+    addPanel(config);
+  } catch (e) {
+    message(`No panel added: ${e.message}`);
+  }
+}
+
+/** "+ Panel" is off when the lab holds the core's most panels (so every lab reopens). */
+function updateAddButton() {
+  const button = $('#add-panel');
+  const full = LIMITS && lab.panels.length >= LIMITS.panels;
+  button.disabled = !!full;
+  button.title = full ? `A lab holds at most ${LIMITS.panels} panels; remove one first` : 'Add a comparison panel';
 }
 
 function removePanel(p) {
@@ -222,6 +250,7 @@ function removePanel(p) {
   for (const c of Object.values(p.charts)) c?.free?.();
   p.el.remove();
   lab.panels = lab.panels.filter((q) => q !== p);
+  updateAddButton();
   saveState();
   redrawAll();
 }
@@ -234,6 +263,8 @@ function replacePanels(configs) {
   lab.panels = [];
   lab.nextNumber = 1;
   for (const c of configs) addPanel(c);
+  updateAddButton();
+  saveState();
   redrawAll();
 }
 
@@ -311,13 +342,18 @@ function buildParamForm(p) {
       title: `${pi.doc} (${pi.min} to ${pi.max} ${pi.unit}${pi.integer ? ', whole number' : ''})`,
       onchange: (v) => {
         if (Number.isNaN(v)) return fieldError(p, pi.name, `${pi.name}: enter a number (${pi.min} to ${pi.max} ${pi.unit})`);
+        let next;
         try {
-          p.spec = safe((w) => w.setParam(p.spec, pi.name, v));
-          fieldError(p, pi.name, null);
-          changed(p);
+          next = { ...panelConfig(p), spec: safe((w) => w.setParam(p.spec, pi.name, v)) };
         } catch (e) {
           fieldError(p, pi.name, e.message);
+          return;
         }
+        commitPanel(p, next).then((ok) => {
+          if (!ok) return;
+          fieldError(p, pi.name, null);
+          changed(p);
+        });
       },
     }));
   }
@@ -325,8 +361,41 @@ function buildParamForm(p) {
   $('.model-source', p.el).textContent = m ? `${m.name} — ${m.source}` : '';
 }
 
+/** The configs of every panel but `p` (their results stay in memory while `p` runs). */
+function otherConfigs(p) {
+  return lab.panels.filter((q) => q !== p).map(panelConfig);
+}
+
+/** Makes `next` (a checked config) panel p's settings once the budget allows it and, for
+ *  long work, the user agreed; otherwise p keeps its settings and its forms show them again.
+ *  Resolves true when applied. */
+async function commitPanel(p, next) {
+  // While the question is open the input loses focus and fires "change" again: one question.
+  if (p.asking) return false;
+  let ok;
+  try {
+    p.asking = true;
+    ok = await approve(`Panel ${panelName(p)}`, [next], otherConfigs(p));
+  } catch (e) {
+    showRefusal(p, e);
+    return false;
+  } finally {
+    p.asking = false;
+  }
+  if (!ok) {
+    buildParamForm(p);
+    buildScenarioForm(p);
+    return false;
+  }
+  p.spec = next.spec;
+  p.scenario = next.scenario;
+  p.seed = next.seed;
+  p.seeds = next.seeds;
+  return true;
+}
+
 /** Sets one scenario value (through `update`), checking the whole panel with the core. */
-function scenarioChange(p, param, update) {
+async function scenarioChange(p, param, update) {
   const next = structuredClone(panelConfig(p));
   update(next);
   try {
@@ -335,11 +404,9 @@ function scenarioChange(p, param, update) {
     showRefusal(p, e);
     return;
   }
+  if (!(await commitPanel(p, next))) return;
   clearFieldErrors(p);
   panelMessage(p, null);
-  p.scenario = next.scenario;
-  p.seed = next.seed;
-  p.seeds = next.seeds;
   changed(p);
 }
 
@@ -357,18 +424,17 @@ function buildScenarioForm(p) {
     onclick: (e) => {
       e.preventDefault();
       const seed = glue.randomSeed();
-      scenarioChange(p, 'seed', (c) => { c.seed = seed; });
-      $('input', seedRow).value = String(p.seed);
+      scenarioChange(p, 'seed', (c) => { c.seed = seed; }).then(() => { $('input', seedRow).value = String(p.seed); });
     },
   }, 'random'));
   box.append(
     seedRow,
-    num('seeds', '', p.seeds, 'seeds', (c, v) => { c.seeds = v; }, { step: 1, min: 1, max: 1000, title: 'Number of seeds (runs) averaged' }),
+    num('seeds', '', p.seeds, 'seeds', (c, v) => { c.seeds = v; }, { step: 1, min: 1, max: LIMITS.seeds, title: 'Number of seeds (runs) averaged' }),
     num('cars N', '', s.n_vehicles, 'scenario.n_vehicles', (c, v) => {
       c.scenario.n_vehicles = v;
       // Keep the traced cars inside the platoon.
       const kept = c.scenario.trace_cars.filter((k) => k <= v);
-      c.scenario.trace_cars = kept.length ? kept : defaultTraceCars(Math.max(1, Math.floor(v) || 1));
+      c.scenario.trace_cars = kept.length ? kept : Array.from(safe((w) => w.defaultTraceCars(Math.max(1, Math.floor(v) || 1))));
     }, { step: 1, min: 1, title: 'Cars in the platoon, leader included (car 1)' }),
     num('leader v_l', 'km/h', fmt(s.leader_speed * KMH, 6), 'scenario.leader_speed', (c, v) => { c.scenario.leader_speed = v / KMH; }, { title: 'Cruise speed of the leader' }),
     num('duration', 's', s.duration, 'scenario.duration', (c, v) => { c.scenario.duration = v; }, { title: 'Run length' }),
@@ -397,8 +463,7 @@ function buildScenarioForm(p) {
     const kind = select.value;
     const fresh = kind === 'ornstein-uhlenbeck' ? { ...FIGURE7_NOISE }
       : kind === 'pulse' ? { kind, start: 400, depth: 3, duration: 10 } : { kind: 'none' };
-    scenarioChange(p, 'scenario.perturbation', (c) => { c.scenario.perturbation = fresh; });
-    buildScenarioForm(p);
+    scenarioChange(p, 'scenario.perturbation', (c) => { c.scenario.perturbation = fresh; }).then(() => buildScenarioForm(p));
   });
   box.append(h('label', { class: 'field' }, h('span', { class: 'name', title: 'What disturbs the leader after start-up (SPEC: Figure 7 needs a disturbance)' }, 'leader'), select, h('span'), h('small')));
   const pf = (label, unit, key, title) => num(label, unit, pert[key], `scenario.perturbation.${key}`, (c, v) => { c.scenario.perturbation = { ...c.scenario.perturbation, [key]: v }; }, { title });
@@ -417,8 +482,19 @@ function buildScenarioForm(p) {
 function buildPanel(p) {
   const select = h('select', { class: 'model', 'aria-label': 'model' },
     MODELS.map((m) => h('option', { value: m.id, selected: m.id === p.spec.model }, `${LABEL[m.id]} — ${m.name}`)));
-  select.addEventListener('change', () => {
-    p.spec = safe((w) => w.preset(select.value));
+  select.addEventListener('change', async () => {
+    const next = { ...panelConfig(p), spec: safe((w) => w.preset(select.value)) };
+    try {
+      safe((w) => w.checkPanel(next));
+    } catch (e) {
+      select.value = p.spec.model;
+      showRefusal(p, e);
+      return;
+    }
+    if (!(await commitPanel(p, next))) {
+      select.value = p.spec.model;
+      return;
+    }
     buildParamForm(p);
     $('.panel-title', p.el).textContent = panelName(p);
     changed(p);
@@ -515,6 +591,8 @@ async function runPanel(p) {
     const d0 = performance.now();
     redrawAll(p);
     timings.lastRunMs = result.timing?.runMs ?? null;
+    // The engine rate for the next estimates, from runs long enough to time.
+    if (timings.lastRunMs > 200) timings.rate = result.summary.vehicle_updates / (timings.lastRunMs / 1000);
     timings.lastDrawMs = performance.now() - d0;
   } catch (e) {
     if (token !== p.runToken || e instanceof CancelledError) return;
@@ -803,7 +881,7 @@ function updateTable() {
  *  panels. The NGSIM section's merged data come in here, a loaded CSV through loadReference. */
 function setFieldReference(ref) {
   try {
-    lab.reference = ref ? checkReference(ref.label, Array.from(ref.std), ref.curve) : null;
+    lab.reference = ref ? safe((w) => w.checkReference({ label: String(ref.label).slice(0, 60), std: Array.from(ref.std), curve: ref.curve ?? null })) : null;
   } catch (e) {
     message(`The field reference was not used: ${e.message}`);
     return;
@@ -887,75 +965,40 @@ function exportState() {
   download(new Blob([`${JSON.stringify(labState(), null, 2)}\n`], { type: 'application/json' }), 'platoon-lab-state.json');
 }
 
+/** Opens a saved lab (Open JSON): the size is checked before the file is read, the text by
+ *  the core; a refusal names the field and the lab shown stays. */
 async function importState(file) {
   try {
+    safe((w) => w.checkBytes(file.name, file.size));
     const state = parseState(await file.text());
-    applyState(state);
+    await applyState(state, `The lab in ${file.name}`);
   } catch (e) {
     message(`${file.name}: ${e.message}`);
   }
 }
 
-function applyState(state) {
-  lab.sharedAxes = state.sharedAxes !== false;
+/** Replaces the lab with a state the core has checked, once the budget allows running it all
+ *  (and the user agreed to long work). Resolves false when nothing changed. */
+async function applyState(state, what) {
+  const configs = state.panels.map((c) => (state.reference ? { ...c, reference: state.reference.std } : c));
+  if (!(await approve(what, configs, []))) return false;
+  lab.sharedAxes = state.sharedAxes;
   $('#shared-axes').checked = lab.sharedAxes;
-  lab.reference = null;
-  if (state.reference) {
-    try {
-      lab.reference = checkReference(state.reference.label, state.reference.std, state.reference.curve);
-    } catch (e) {
-      message(`The saved field reference was not used: ${e.message}`);
-    }
-  }
+  lab.reference = state.reference;
   showReference();
   replacePanels(state.panels);
+  return true;
 }
 
-/** {label, std, curve?} if `std` is a usable field curve (≥ 2 cars, finite, ≥ 0 m/s) and
- *  `curve` (optional) a finite fit {a, x0, y0}, else throws. */
-function checkReference(label, std, curve) {
-  if (!Array.isArray(std) || std.length < 2) throw new Error('a field std curve needs at least 2 cars');
-  std.forEach((v, i) => {
-    if (!(typeof v === 'number' && Number.isFinite(v) && v >= 0)) throw new Error(`car ${i + 1}: ${v} is not a std of speed in m/s (finite, ≥ 0)`);
-  });
-  const ref = { label: String(label || 'field data').slice(0, 60), std };
-  if (curve) {
-    const { a, x0, y0 } = curve;
-    if (![a, x0, y0].every(Number.isFinite) || x0 === 0) throw new Error('the field curve needs finite a, x0 ≠ 0, y0');
-    ref.curve = { a, x0, y0 };
-  }
-  return ref;
-}
-
-/** Reads a field std curve from CSV text: `car,std` rows (cars 1, 2, 3, … in order; a header
- *  and extra columns are allowed, e.g. this page's own std export), or one std per line. */
-function parseReferenceCsv(text) {
-  const std = [];
-  const lines = text.split(/\r?\n/);
-  lines.forEach((line, i) => {
-    const cells = line.split(/[,;\t ]+/).filter(Boolean);
-    if (cells.length === 0) return;
-    const nums = cells.map(Number);
-    if (nums.some((v) => Number.isNaN(v))) {
-      if (std.length === 0) return; // a header
-      throw new Error(`line ${i + 1}: "${line.slice(0, 40)}" is not numbers`);
-    }
-    if (nums.length >= 2) {
-      if (nums[0] !== std.length + 1) throw new Error(`line ${i + 1}: car ${nums[0]}, expected car ${std.length + 1} (cars must run 1, 2, 3, … in order)`);
-      std.push(nums[1]);
-    } else {
-      std.push(nums[0]);
-    }
-  });
-  return std;
-}
-
+/** Load CSV: a field std curve from a `car,std` file (the core's reader: the size is checked
+ *  before reading, binary data refused on its first line, every refusal with file:line). */
 async function loadReference(file) {
   try {
-    const std = parseReferenceCsv(await file.text());
-    lab.reference = checkReference(file.name.replace(/\.[^.]*$/, ''), std);
+    safe((w) => w.checkBytes(file.name, file.size));
+    const bytes = new Uint8Array(await file.arrayBuffer());
+    lab.reference = safe((w) => w.readReferenceCsv(bytes, file.name));
   } catch (e) {
-    message(`${file.name}: ${e.message}`);
+    message(e.message.startsWith(file.name) ? e.message : `${file.name}: ${e.message}`);
     return;
   }
   showReference();
@@ -977,15 +1020,26 @@ function showReference({ byNgsim = false } = {}) {
 
 let MODELS = [];
 
+/** Replaces the panels with `partials` completed and checked by the core. */
+async function loadPanels(what, partials) {
+  try {
+    const configs = partials.map(newPanel);
+    const withRef = configs.map((c) => (lab.reference ? { ...c, reference: lab.reference.std } : c));
+    if (await approve(what, withRef, [])) replacePanels(configs);
+  } catch (e) {
+    message(`${what}: ${e.message}`);
+  }
+}
+
 function paperComparison() {
-  replacePanels(PAPER_SET.map((id) => ({ spec: safe((w) => w.preset(id)), seeds: COMPARISON_SEEDS })));
+  return loadPanels('The paper comparison', PAPER_SET.map((id) => ({ spec: safe((w) => w.preset(id)), seeds: COMPARISON_SEEDS })));
 }
 
 function figure7() {
-  replacePanels(FIGURE7_SET.map((id) => ({
+  return loadPanels('Figure 7', FIGURE7_SET.map((id) => ({
     spec: safe((w) => w.preset(id)),
     seeds: COMPARISON_SEEDS,
-    scenario: { ...defaultScenario(), perturbation: { ...FIGURE7_NOISE } },
+    scenario: { perturbation: { ...FIGURE7_NOISE } },
   })));
 }
 
@@ -998,7 +1052,7 @@ function whenIdle() {
 }
 
 function wireControls() {
-  $('#add-panel').addEventListener('click', () => addPanel({ spec: safe((w) => w.preset(lab.panels.at(-1)?.spec.model ?? '2d-idm')) }));
+  $('#add-panel').addEventListener('click', addPanelClicked);
   $('#paper').addEventListener('click', paperComparison);
   $('#figure7').addEventListener('click', figure7);
   $('#export-state').addEventListener('click', exportState);
@@ -1034,21 +1088,27 @@ function wireControls() {
     resizeTimer = setTimeout(() => redrawAll(), 150);
   }).observe(panelsEl);
   window.addEventListener('hashchange', () => {
-    if (location.hash === `#lab=${encodeURIComponent(JSON.stringify(labState()))}`) return;
-    restoreFromHash();
+    if (location.hash !== shownHash) restoreFromHash();
   });
 }
 
-function restoreFromHash() {
-  const m = location.hash.match(/^#lab=(.*)$/s);
+/** Opens the lab of a `#lab=` link. Refused (the message names the field) or declined, the
+ *  lab shown stays and so does its own hash in the address bar; at start-up the default
+ *  scenario is shown instead. Resolves true when the link's lab is shown. */
+async function restoreFromHash({ atStart = false, hash = location.hash } = {}) {
+  const m = hash.match(/^#lab=(.*)$/s);
   if (!m) return false;
+  const instead = atStart ? 'showing the default scenario' : 'the lab shown is unchanged';
   try {
-    applyState(parseState(decodeURIComponent(m[1])));
-    return true;
+    // The link's length is checked before it is decoded (decoding only shortens it).
+    safe((w) => w.checkBytes('the link', m[1].length));
+    if (await applyState(parseState(decodeURIComponent(m[1])), "The link's lab")) return true;
+    message(`The link's lab was not run; ${instead}.`, 'info');
   } catch (e) {
-    message(`The link's lab state could not be read (${e.message}); showing the default scenario.`);
-    return false;
+    message(`The link's lab state was refused: ${e.message}; ${instead}.`);
   }
+  if (!atStart) history.replaceState(null, '', shownHash);
+  return false;
 }
 
 async function start() {
@@ -1058,6 +1118,7 @@ async function start() {
   await glue.default({ module_or_path: wasmModule });
   glue.init();
   MODELS = glue.models();
+  LIMITS = glue.limits();
   const size = Math.max(1, Math.min(4, navigator.hardwareConcurrency || 2));
   engine = new Engine(wasmModule, size, { onCrash: (text) => message(`${text}; the engine was restarted.`) });
   wireControls();
@@ -1068,7 +1129,7 @@ async function start() {
     setFieldReference,
     replayLeader,
   });
-  if (!restoreFromHash()) addPanel({ spec: glue.preset('2d-idm') });
+  if (!(await restoreFromHash({ atStart: true }))) addPanel(newPanel({}));
   updateStatus();
 }
 
@@ -1081,6 +1142,9 @@ window.platoonLab = {
   timings,
   idle: whenIdle,
   panels: () => lab.panels.map((p) => ({ number: p.number, model: p.spec.model, summary: p.result?.summary ?? null })),
+  limits: () => LIMITS,
+  /** Opens `text` as a `#lab=` link would be (a browser cuts real URLs at 2 MB). */
+  openLink: (text) => restoreFromHash({ hash: `#lab=${text}` }),
   curvesCsv: (i) => curvesCsv(lab.panels[i]),
   trajectoriesCsv: (i) => trajectoriesCsv(lab.panels[i]),
   bench: (models, seconds) => engine.bench(models, seconds),

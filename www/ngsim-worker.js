@@ -24,14 +24,13 @@
 // Errors: {type: 'error', id, error: {message, problem?, cancelled?}}; a wasm panic is rethrown
 // to worker.js, which reports it (the page then starts a fresh worker).
 import {
-  NgsimLoad, collapseCurves, experimentCurve, ngsimBenchText, ngsimSample, wasmMemoryBytes,
+  NgsimLoad, checkBytes, collapseCurves, experimentCurve, ngsimBenchText, ngsimSample, wasmMemoryBytes,
 } from './pkg/platoon_lab.js';
 
 const CHUNK = 4 << 20;
 /** Reads in flight while a chunk is parsed. */
 const READ_AHEAD = 2;
 const PROGRESS_MS = 100;
-const MAX_EXPERIMENT_BYTES = 64 << 20;
 
 /** fileId -> {dataset, lane, laneKey}; the wasm objects are freed when replaced. */
 const files = new Map();
@@ -154,9 +153,8 @@ function near({ id, fileId, at }) {
 }
 
 async function experiment({ id, file, options }) {
-  if (file.size > MAX_EXPERIMENT_BYTES) {
-    throw new Error(`${file.name}: ${(file.size / 1e6).toFixed(0)} MB; an experiment CSV is read whole, at most ${MAX_EXPERIMENT_BYTES >> 20} MB`);
-  }
+  // An experiment CSV is read whole: its size is checked against the core's byte cap first.
+  checkBytes(file.name, file.size);
   const bytes = new Uint8Array(await file.arrayBuffer());
   reply(id, 'ngsim-experiment', { result: experimentCurve(bytes, options) });
 }

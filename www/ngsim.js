@@ -870,6 +870,8 @@ async function pickExperiment(file) {
   clearError();
   let head;
   try {
+    // Read whole later: refused by its size now, before any of it is read.
+    draw((w) => w.checkBytes(file.name, file.size));
     head = await file.slice(0, 64 * 1024).text();
   } catch (e) {
     showError(`${file.name}: ${e.message}`);

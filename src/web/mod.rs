@@ -85,6 +85,7 @@ pub fn check_spec(spec: JsValue) -> Result<JsValue, JsValue> {
 pub mod draw;
 pub mod ngsim;
 pub mod run;
+pub mod state;
 pub use draw::{
     draw_gain, draw_speed_spacing, draw_speed_time, draw_std, draw_trajectories, nice_range, Chart,
 };

@@ -8,16 +8,15 @@
 
 use super::{input_error, param_error, to_js};
 use crate::analysis::{self, SeedScore};
+use crate::budget::{Cost, Limits};
 use crate::models::{ModelSpec, ParamError};
 use crate::sim::{self, RunResult, Scenario, Simulation};
 use js_sys::{Array, Float64Array, Object, Reflect};
 use serde::{Deserialize, Serialize};
 use wasm_bindgen::prelude::*;
 
-/// Most seeds one panel may ask for.
-pub const MAX_SEEDS: usize = 1000;
 /// Largest seed that survives the trip through a JS number exactly (2^53 − 1).
-pub const MAX_SEED: f64 = 9_007_199_254_740_991.0;
+pub const MAX_SEED: f64 = crate::lab_state::MAX_SEED as f64;
 
 /// What a panel asks the worker to run. Seeds are `seed, seed+1, ..., seed+seeds−1`
 /// ([`crate::sim::seeds`]); `reference` is the field std curve (m/s, car 1 first) the Table 1
@@ -44,10 +43,12 @@ fn default_seeds() -> f64 {
 }
 
 impl PanelConfig {
-    /// Checks everything a run needs; the error names the setting.
+    /// Checks everything a run needs, within the budget ([`Limits::current`]); the error
+    /// names the setting.
     pub fn validate(&self) -> Result<Vec<u64>, ParamError> {
+        let limits = Limits::current();
         self.spec.validate()?;
-        self.scenario.validate(&self.spec)?;
+        self.scenario.validate_within(&self.spec, &limits)?;
         let whole = |v: f64| v.is_finite() && v.fract() == 0.0;
         if !(whole(self.seed) && (0.0..=MAX_SEED).contains(&self.seed)) {
             return Err(ParamError::new(
@@ -58,15 +59,20 @@ impl PanelConfig {
                 ),
             ));
         }
-        if !(whole(self.seeds) && self.seeds >= 1.0 && self.seeds <= MAX_SEEDS as f64) {
+        if !(whole(self.seeds) && self.seeds >= 1.0 && self.seeds <= limits.seeds as f64) {
             return Err(ParamError::new(
                 "seeds",
                 format!(
-                    "{} is not allowed: the number of seeds is a whole number from 1 to {MAX_SEEDS}",
-                    self.seeds
+                    "{} is not allowed: the number of seeds is a whole number from 1 to {}",
+                    crate::budget::readable_number(self.seeds),
+                    limits.seeds
                 ),
             ));
         }
+        limits.check(
+            "the panel",
+            &Cost::of_runs(&self.spec, &self.scenario, self.seeds as u64),
+        )?;
         if let Some(r) = &self.reference {
             if let Some((i, v)) = r
                 .iter()

@@ -1,0 +1,411 @@
+//! The page's saved lab state — what Save JSON writes and the URL hash holds — read and checked
+//! field by field. A state is applied exactly as written or refused with a message naming the
+//! field by its JSON path (`panels[2].spec.params.t`), its value and what is allowed; nothing is
+//! replaced by a default behind the user's back (a field that is *absent* takes the documented
+//! default: the paper's parameters, the paper's scenario, seed 1, 5 seeds).
+//!
+//! Reading is bounded before anything is allocated: the text's length is checked against the
+//! budget's byte cap ([`Limits::bytes`]), then [`scan`] checks nesting, list and string lengths
+//! (each list against its own limit: panels, cars, traced cars, recorded samples), and only
+//! then does serde build the state. Each panel is then checked by the core (parameters,
+//! [`Scenario::validate_within`], seeds) and the whole lab against the budget ([`Cost`]).
+//!
+//! ```json
+//! {"version": 1, "sharedAxes": true,
+//!  "reference": {"label": "i-80", "std": [0.1, 0.4], "curve": {"a": -10.4, "x0": 94.29, "y0": 10.56}},
+//!  "panels": [{"spec": {"model": "idm", "params": {"t": 1.2}},
+//!              "scenario": {"n_vehicles": 30}, "seed": 1, "seeds": 5}]}
+//! ```
+
+pub mod reference_csv;
+pub mod scan;
+
+pub use crate::budget::readable_number as show;
+use crate::budget::{Cost, Limit, Limits};
+use crate::models::{ModelSpec, ParamError};
+use crate::sim::{Perturbation, Scenario, Start};
+use scan::Segment;
+use serde::{Deserialize, Serialize};
+
+/// The saved-state format version this crate writes and reads.
+pub const VERSION: u32 = 1;
+/// Seeds of a panel whose state does not say (the page's default).
+pub const DEFAULT_SEEDS: usize = 5;
+/// Largest seed that survives the trip through a JS number exactly (2^53 − 1).
+pub const MAX_SEED: u64 = 9_007_199_254_740_991;
+
+/// A whole lab: shared axes on or off, the field reference (the paper's fit when `None`) and
+/// its panels.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+#[serde(rename_all = "camelCase")]
+pub struct LabState {
+    pub version: u32,
+    pub shared_axes: bool,
+    pub reference: Option<FieldReference>,
+    pub panels: Vec<PanelState>,
+}
+
+/// A field std curve the panels are scored against: m/s per car, car 1 first, and optionally
+/// the exponential fit y = a·exp(−x/x0) + y0 drawn in its place.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct FieldReference {
+    #[serde(default = "default_label")]
+    pub label: String,
+    pub std: Vec<f64>,
+    #[serde(default)]
+    pub curve: Option<ReferenceCurve>,
+}
+
+/// The fit y = a·exp(−x/x0) + y0 of a field reference.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ReferenceCurve {
+    pub a: f64,
+    pub x0: f64,
+    pub y0: f64,
+}
+
+fn default_label() -> String {
+    "field data".into()
+}
+
+/// One panel as saved: complete (every parameter and scenario field present).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct PanelState {
+    pub spec: ModelSpec,
+    pub scenario: Scenario,
+    pub seed: u64,
+    pub seeds: usize,
+}
+
+/// A refused state: `field` is the JSON path of what was refused (empty for the whole text).
+#[derive(Debug, Clone, PartialEq)]
+pub struct StateError {
+    pub field: String,
+    pub message: String,
+}
+
+impl std::fmt::Display for StateError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        if self.field.is_empty() {
+            f.write_str(&self.message)
+        } else {
+            write!(f, "{}: {}", self.field, self.message)
+        }
+    }
+}
+
+impl std::error::Error for StateError {}
+
+impl From<StateError> for ParamError {
+    fn from(e: StateError) -> Self {
+        ParamError::new(e.field.clone(), e.to_string())
+    }
+}
+
+fn refuse(field: impl Into<String>, message: impl Into<String>) -> StateError {
+    StateError {
+        field: field.into(),
+        message: message.into(),
+    }
+}
+
+// ---------------------------------------------------------------------------------------------
+// The text as written: every field optional, nothing unknown allowed.
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields, rename_all = "camelCase")]
+struct LabIn {
+    #[serde(default)]
+    version: Option<f64>,
+    #[serde(default)]
+    shared_axes: Option<bool>,
+    #[serde(default)]
+    reference: Option<FieldReference>,
+    panels: Vec<PanelIn>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct PanelIn {
+    #[serde(default)]
+    spec: Option<ModelSpec>,
+    #[serde(default)]
+    scenario: Option<ScenarioIn>,
+    #[serde(default)]
+    seed: Option<f64>,
+    #[serde(default)]
+    seeds: Option<f64>,
+}
+
+/// [`Scenario`]'s fields, each optional: an absent field takes the paper's value, absent
+/// traced cars the default choice for the platoon ([`default_trace_cars`]).
+#[derive(Deserialize, Default)]
+#[serde(deny_unknown_fields)]
+struct ScenarioIn {
+    n_vehicles: Option<usize>,
+    leader_speed: Option<f64>,
+    duration: Option<f64>,
+    window: Option<(f64, f64)>,
+    start: Option<Start>,
+    perturbation: Option<Perturbation>,
+    trajectory_interval: Option<f64>,
+    trace_cars: Option<Vec<usize>>,
+}
+
+impl ScenarioIn {
+    fn complete(self) -> Scenario {
+        let d = Scenario::default();
+        let n_vehicles = self.n_vehicles.unwrap_or(d.n_vehicles);
+        Scenario {
+            n_vehicles,
+            leader_speed: self.leader_speed.unwrap_or(d.leader_speed),
+            duration: self.duration.unwrap_or(d.duration),
+            window: self.window.unwrap_or(d.window),
+            start: self.start.unwrap_or(d.start),
+            perturbation: self.perturbation.unwrap_or(d.perturbation),
+            trajectory_interval: self.trajectory_interval.unwrap_or(d.trajectory_interval),
+            trace_cars: self
+                .trace_cars
+                .unwrap_or_else(|| default_trace_cars(n_vehicles)),
+        }
+    }
+}
+
+/// The cars a new panel traces: 10, 50 and 95 where the platoon has them, and its last car.
+pub fn default_trace_cars(n: usize) -> Vec<usize> {
+    let mut cars: Vec<usize> = [10, 50, 95].into_iter().filter(|&k| k <= n).collect();
+    if n >= 1 && n < 95 && !cars.contains(&n) {
+        cars.push(n);
+    }
+    cars
+}
+
+/// The most entries the list at `path` may hold.
+fn list_cap(limits: &Limits, path: &[Segment]) -> usize {
+    let cap = |n: u64| usize::try_from(n).unwrap_or(usize::MAX);
+    let key = |i: usize| match path.len().checked_sub(i + 1).map(|j| &path[j]) {
+        Some(Segment::Key(k)) => k.as_str(),
+        _ => "",
+    };
+    match (key(1), key(0)) {
+        (_, "panels") if path.len() == 1 => cap(limits.panels),
+        ("reference", "std") => cap(limits.cars),
+        ("scenario", "trace_cars") => cap(limits.trace_cars),
+        ("perturbation", "speeds") => cap(limits.samples),
+        (_, "window") => 2,
+        // Anything else is refused by serde as unknown or mistyped; this only bounds it.
+        _ => 64,
+    }
+}
+
+/// Reads a saved lab state from its JSON text, or says which field is wrong and why.
+pub fn parse(text: &str, limits: &Limits) -> Result<LabState, StateError> {
+    check_size(text, limits)?;
+    scan::scan(text.as_bytes(), &|p| list_cap(limits, p)).map_err(|e| refuse(e.path, e.message))?;
+    let raw: LabIn = from_json(text)?;
+    limits
+        .check_count(Limit::Panels, "panels", raw.panels.len() as u128)
+        .map_err(budget_refusal)?;
+    let version = raw.version.unwrap_or(VERSION as f64);
+    if version != VERSION as f64 {
+        return Err(refuse(
+            "version",
+            format!("{} is not a lab state version this page reads (it reads {VERSION})", show(version)),
+        ));
+    }
+    let reference = raw
+        .reference
+        .map(|r| check_reference(r, limits).map_err(|e| prefixed("reference", e)))
+        .transpose()?;
+    let panels: Vec<PanelState> = raw
+        .panels
+        .into_iter()
+        .enumerate()
+        .map(|(i, p)| complete_panel(p, limits).map_err(|e| prefixed(&format!("panels[{i}]"), e)))
+        .collect::<Result<_, _>>()?;
+    // Opening the lab runs every panel and keeps every panel's results: one request.
+    let cost: Cost = panels.iter().map(PanelState::cost).sum();
+    limits.check("panels", &cost).map_err(budget_refusal)?;
+    Ok(LabState {
+        version: VERSION,
+        shared_axes: raw.shared_axes.unwrap_or(true),
+        reference,
+        panels,
+    })
+}
+
+/// Reads one panel (`{spec, scenario, seed, seeds}`, each optional) from JSON text: how the
+/// page makes every new panel, so "+ Panel" and loading share one check.
+pub fn parse_panel(text: &str, limits: &Limits) -> Result<PanelState, StateError> {
+    check_size(text, limits)?;
+    scan::scan(text.as_bytes(), &|p| list_cap(limits, p)).map_err(|e| refuse(e.path, e.message))?;
+    complete_panel(from_json(text)?, limits)
+}
+
+fn check_size(text: &str, limits: &Limits) -> Result<(), StateError> {
+    limits
+        .check_bytes("", text.len() as u128)
+        .map_err(budget_refusal)
+}
+
+/// A budget refusal as a state error: the field is what the budget was told it counts.
+fn budget_refusal(e: crate::budget::BudgetError) -> StateError {
+    refuse(e.what.clone(), e.message())
+}
+
+impl PanelState {
+    /// The work and recorded samples of this panel's runs ([`Cost::of_runs`]).
+    pub fn cost(&self) -> Cost {
+        Cost::of_runs(&self.spec, &self.scenario, self.seeds as u64)
+    }
+}
+
+/// serde_json with the path of the failing field in the error.
+fn from_json<T: for<'de> Deserialize<'de>>(text: &str) -> Result<T, StateError> {
+    let mut de = serde_json::Deserializer::from_str(text);
+    let value: T = serde_path_to_error::deserialize(&mut de).map_err(|e| {
+        let field = path_of(e.path());
+        let inner = e.into_inner();
+        let m = inner.to_string();
+        // A number too large for f64 (1e999) is a value of a field; other syntax errors are
+        // where the text breaks: its line and column, not a field.
+        if (inner.is_syntax() && !m.starts_with("number out of range")) || inner.is_eof() {
+            return refuse("", format!("not JSON ({m})"));
+        }
+        // serde_json appends " at line 1 column 40"; the path says where.
+        let message = match m.rfind(" at line ") {
+            Some(k) => m[..k].to_string(),
+            None => m,
+        };
+        refuse(field, message)
+    })?;
+    de.end()
+        .map_err(|e| refuse("", format!("not JSON ({e})")))?;
+    Ok(value)
+}
+
+fn path_of(path: &serde_path_to_error::Path) -> String {
+    use serde_path_to_error::Segment as S;
+    let segs: Vec<Segment> = path
+        .iter()
+        .filter_map(|s| match s {
+            S::Seq { index } => Some(Segment::Index(*index)),
+            S::Map { key } => Some(Segment::Key(key.clone())),
+            S::Enum { .. } | S::Unknown => None,
+        })
+        .collect();
+    scan::path_string(&segs)
+}
+
+/// `e` with its field under `prefix` (`panels[2]` + `seeds` = `panels[2].seeds`).
+pub fn prefixed(prefix: &str, e: StateError) -> StateError {
+    let field = if e.field.is_empty() {
+        prefix.to_string()
+    } else if e.field.starts_with('[') {
+        format!("{prefix}{}", e.field)
+    } else {
+        format!("{prefix}.{}", e.field)
+    };
+    StateError {
+        field,
+        message: e.message,
+    }
+}
+
+/// Checks a field reference: at least 2 cars, each std finite and ≥ 0 m/s, at most
+/// [`Limits::cars`] cars; a fit with finite a, y0 and a finite x0 ≠ 0.
+pub fn check_reference(r: FieldReference, limits: &Limits) -> Result<FieldReference, StateError> {
+    let n = r.std.len();
+    if n < 2 || n as u64 > limits.cars {
+        return Err(refuse(
+            "std",
+            format!(
+                "a field std curve of {n} cars; it needs 2 to {} cars",
+                limits.cars
+            ),
+        ));
+    }
+    if let Some((i, v)) = r
+        .std
+        .iter()
+        .enumerate()
+        .find(|(_, v)| !(v.is_finite() && **v >= 0.0))
+    {
+        return Err(refuse(
+            format!("std[{i}]"),
+            format!(
+                "{} is not a std of speed in m/s (car {}; finite, ≥ 0)",
+                show(*v),
+                i + 1
+            ),
+        ));
+    }
+    if let Some(c) = &r.curve {
+        for (name, v) in [("a", c.a), ("x0", c.x0), ("y0", c.y0)] {
+            if !v.is_finite() || (name == "x0" && v == 0.0) {
+                return Err(refuse(
+                    format!("curve.{name}"),
+                    format!(
+                        "{} is not allowed: the field curve needs finite a, y0 and x0 ≠ 0",
+                        show(v)
+                    ),
+                ));
+            }
+        }
+    }
+    Ok(r)
+}
+
+fn complete_panel(p: PanelIn, limits: &Limits) -> Result<PanelState, StateError> {
+    let spec = match p.spec {
+        Some(s) => s,
+        None => ModelSpec::preset("2d-idm").map_err(|e| refuse("spec.model", e.message))?,
+    };
+    spec.validate().map_err(|e| {
+        let field = if e.parameter == "model" {
+            "spec.model".to_string()
+        } else {
+            format!("spec.params.{}", e.parameter)
+        };
+        refuse(field, e.message)
+    })?;
+    let scenario = p.scenario.unwrap_or_default().complete();
+    scenario
+        .validate_within(&spec, limits)
+        .map_err(|e| refuse(e.parameter, e.message))?;
+    let seed = p.seed.unwrap_or(1.0);
+    let whole = |v: f64| v.is_finite() && v.fract() == 0.0;
+    if !(whole(seed) && (0.0..=MAX_SEED as f64).contains(&seed)) {
+        return Err(refuse(
+            "seed",
+            format!(
+                "{} is not allowed: a seed is a whole number from 0 to {MAX_SEED}",
+                show(seed)
+            ),
+        ));
+    }
+    let seeds = p.seeds.unwrap_or(DEFAULT_SEEDS as f64);
+    if !(whole(seeds) && seeds >= 1.0 && seeds <= limits.seeds as f64) {
+        return Err(refuse(
+            "seeds",
+            format!(
+                "{} is not allowed: the number of seeds is a whole number from 1 to {}",
+                show(seeds),
+                limits.seeds
+            ),
+        ));
+    }
+    let panel = PanelState {
+        spec,
+        scenario,
+        seed: seed as u64,
+        seeds: seeds as usize,
+    };
+    limits.check("", &panel.cost()).map_err(budget_refusal)?;
+    Ok(panel)
+}
+
+#[cfg(test)]
+mod tests;

@@ -1,0 +1,223 @@
+//! The page's "Load CSV" field reference: a std-of-speed curve, one car per line, as `car,std`
+//! rows (cars 1, 2, 3, … in order; a header line and extra columns are allowed, e.g. the page's
+//! own std export) or one std per line. Cells are separated by commas, semicolons, tabs or
+//! spaces.
+//!
+//! Bounded: the caller checks the file's size before reading it; binary data is refused on
+//! the first line that has it, and reading stops at the first car over the cap. Every refusal
+//! is `file:line:column: message`.
+
+use super::{check_reference, FieldReference};
+use crate::budget::Limits;
+
+/// Longest label taken from a file name (characters).
+pub const MAX_LABEL_CHARS: usize = 60;
+
+/// The label of a reference read from `file_name`: the name without its extension, at most
+/// [`MAX_LABEL_CHARS`] characters.
+pub fn label_from_file_name(file_name: &str) -> String {
+    let stem = match file_name.rfind('.') {
+        Some(i) if i > 0 => &file_name[..i],
+        _ => file_name,
+    };
+    stem.chars().take(MAX_LABEL_CHARS).collect()
+}
+
+/// Reads a field reference curve from the bytes of a CSV file named `file_name`.
+pub fn read_reference_csv(
+    bytes: &[u8],
+    file_name: &str,
+    limits: &Limits,
+) -> Result<FieldReference, String> {
+    let at = |line: usize, col: usize, m: &str| {
+        if col == 0 {
+            format!("{file_name}:{line}: {m}")
+        } else {
+            format!("{file_name}:{line}:{col}: {m}")
+        }
+    };
+    let bytes = bytes.strip_prefix(b"\xEF\xBB\xBF").unwrap_or(bytes);
+    if bytes.iter().all(|b| b.is_ascii_whitespace()) {
+        return Err(at(1, 0, "the file is empty; expected car,std rows (m/s)"));
+    }
+    let mut std: Vec<f64> = Vec::new();
+    let mut first = true;
+    for (i, raw) in bytes.split(|&b| b == b'\n').enumerate() {
+        let line_no = i + 1;
+        let raw = raw.strip_suffix(b"\r").unwrap_or(raw);
+        if let Some(col) = raw
+            .iter()
+            .position(|&b| b == 0 || (b < 0x20 && b != b'\t') || b == 0x7f)
+        {
+            return Err(at(
+                line_no,
+                col + 1,
+                &format!(
+                    "binary data, not a text file (byte 0x{:02x}); expected car,std rows (m/s)",
+                    raw[col]
+                ),
+            ));
+        }
+        let line = std::str::from_utf8(raw).map_err(|e| {
+            at(
+                line_no,
+                e.valid_up_to() + 1,
+                "not UTF-8 text; expected car,std rows (m/s)",
+            )
+        })?;
+        let cells: Vec<(usize, &str)> = cells(line).collect();
+        if cells.is_empty() {
+            continue;
+        }
+        let mut nums = Vec::with_capacity(2);
+        let mut bad = None;
+        for &(col, c) in cells.iter().take(2) {
+            match c.parse::<f64>() {
+                Ok(v) => nums.push(v),
+                Err(_) => {
+                    bad = Some((col, c));
+                    break;
+                }
+            }
+        }
+        let header = std::mem::replace(&mut first, false);
+        if let Some((col, c)) = bad {
+            if header {
+                continue;
+            }
+            let shown: String = c.chars().take(40).collect();
+            return Err(at(
+                line_no,
+                col,
+                &format!("\"{shown}\" is not a number; expected car,std rows (m/s)"),
+            ));
+        }
+        if std.len() as u64 == limits.cars {
+            return Err(at(
+                line_no,
+                0,
+                &format!(
+                    "more than {} cars; a field reference has at most {} (one per line)",
+                    limits.cars, limits.cars
+                ),
+            ));
+        }
+        let value = if nums.len() >= 2 {
+            let want = std.len() + 1;
+            if nums[0] != want as f64 {
+                return Err(at(
+                    line_no,
+                    cells[0].0,
+                    &format!(
+                        "car {}, expected car {want} (cars must run 1, 2, 3, … in order)",
+                        super::show(nums[0])
+                    ),
+                ));
+            }
+            nums[1]
+        } else {
+            nums[0]
+        };
+        if !(value.is_finite() && value >= 0.0) {
+            let col = cells[cells.len().min(2) - 1].0;
+            return Err(at(
+                line_no,
+                col,
+                &format!(
+                    "{} is not a std of speed in m/s (finite, ≥ 0)",
+                    super::show(value)
+                ),
+            ));
+        }
+        std.push(value);
+    }
+    check_reference(
+        FieldReference {
+            label: label_from_file_name(file_name),
+            std,
+            curve: None,
+        },
+        limits,
+    )
+    .map_err(|e| format!("{file_name}: {}", e.message))
+}
+
+/// The cells of a line with their 1-based byte columns.
+fn cells(line: &str) -> impl Iterator<Item = (usize, &str)> {
+    let sep = |c: char| matches!(c, ',' | ';' | '\t' | ' ');
+    let mut rest = line;
+    let mut offset = 0;
+    std::iter::from_fn(move || {
+        let start = rest.find(|c: char| !sep(c))?;
+        let tail = &rest[start..];
+        let len = tail.find(sep).unwrap_or(tail.len());
+        let cell = &tail[..len];
+        let col = offset + start + 1;
+        offset += start + len;
+        rest = &tail[len..];
+        Some((col, cell))
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn read(text: &[u8]) -> Result<Vec<f64>, String> {
+        read_reference_csv(text, "ref.csv", &Limits::default()).map(|r| r.std)
+    }
+
+    #[test]
+    fn reads_car_std_rows_a_header_and_one_std_per_line() {
+        assert_eq!(read(b"car,std\n1,0.1\n2,0.5\n3,0.9\n").unwrap(), vec![0.1, 0.5, 0.9]);
+        assert_eq!(read(b"\xEF\xBB\xBF0.2\r\n0.4\r\n\r\n").unwrap(), vec![0.2, 0.4]);
+        // The page's own std export: extra columns after car and std.
+        let export = b"car,std_mean_m_s,std_sd_m_s,reference_m_s\n1,0,0,0.16\n2,0.3,0.1,0.4\n";
+        assert_eq!(read(export).unwrap(), vec![0.0, 0.3]);
+        assert_eq!(read(b"1;0.5\n2\t0.7\n").unwrap(), vec![0.5, 0.7]);
+        let r = read_reference_csv(b"1\n2\n", "i-80 merged.csv", &Limits::default()).unwrap();
+        assert_eq!(r.label, "i-80 merged");
+    }
+
+    #[test]
+    fn refusals_say_file_line_column_and_what() {
+        assert_eq!(read(b"").unwrap_err(), "ref.csv:1: the file is empty; expected car,std rows (m/s)");
+        let e = read(b"1,0.1\n2,abc\n").unwrap_err();
+        assert_eq!(e, "ref.csv:2:3: \"abc\" is not a number; expected car,std rows (m/s)");
+        let e = read(b"1,0.1\n3,0.2\n").unwrap_err();
+        assert!(e.starts_with("ref.csv:2:1: car 3, expected car 2"), "{e}");
+        let e = read(b"1,0.1\n2,-1\n").unwrap_err();
+        assert!(e.starts_with("ref.csv:2:3: -1 is not a std"), "{e}");
+        let e = read(b"0.5\n").unwrap_err();
+        assert!(e.starts_with("ref.csv: a field std curve of 1 cars"), "{e}");
+        // Binary garbage is refused on its first line, never read as a header.
+        let e = read(b"car\x01std\n1,2\n").unwrap_err();
+        assert!(e.starts_with("ref.csv:1:4: binary data, not a text file (byte 0x01)"), "{e}");
+        let e = read(b"\x89PNG\r\n\x1a\n\x00\x00").unwrap_err();
+        assert!(e.starts_with("ref.csv:1:1: not UTF-8"), "{e}");
+        // Only the first line may be a header.
+        let e = read(b"name\nother words\n1\n2\n").unwrap_err();
+        assert!(e.starts_with("ref.csv:2:1: \"other\" is not a number"), "{e}");
+        let e = read(b"car,std\n1,\xff\xfe\n").unwrap_err();
+        assert!(e.starts_with("ref.csv:2:3: not UTF-8"), "{e}");
+    }
+
+    #[test]
+    fn reading_stops_at_the_first_car_over_the_cap() {
+        // Issue 12 item 1: 3·10^7 lines of `1.0` were accepted as 30 000 000 cars.
+        let caps = Limits {
+            cars: 1000,
+            ..Limits::default()
+        };
+        let text = "1.0\n".repeat(30_000);
+        let e = read_reference_csv(text.as_bytes(), "big.csv", &caps).unwrap_err();
+        assert_eq!(e, "big.csv:1001: more than 1000 cars; a field reference has at most 1000 (one per line)");
+    }
+
+    #[test]
+    fn labels_drop_the_extension_and_stay_short() {
+        assert_eq!(label_from_file_name("a.b.csv"), "a.b");
+        assert_eq!(label_from_file_name(".hidden"), ".hidden");
+        assert_eq!(label_from_file_name(&"x".repeat(300)).chars().count(), MAX_LABEL_CHARS);
+    }
+}

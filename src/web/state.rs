@@ -1,0 +1,133 @@
+//! The page's saved states, field references and request budget, read and checked by the core
+//! ([`crate::lab_state`], [`crate::budget`]); errors are JS `Error`s whose `parameter` names
+//! the refused field (`panels[2].spec.params.t`) or file.
+
+use super::run::PanelConfig;
+use super::{input_error, param_error, to_js};
+use crate::budget::{Cost, Limit, Limits};
+use crate::lab_state::{self, reference_csv, FieldReference, StateError};
+use crate::models::ParamError;
+use js_sys::JsString;
+use serde::Serialize;
+use wasm_bindgen::prelude::*;
+
+fn state_error(e: StateError) -> JsValue {
+    param_error(&ParamError::new(e.field.clone(), e.to_string()))
+}
+
+/// Refuses text longer than the byte cap before it is copied into wasm memory: a JS string of
+/// `n` UTF-16 units is at least `n` bytes of UTF-8.
+fn text_within_cap(text: &JsString, what: &str) -> Result<String, JsValue> {
+    let limits = Limits::current();
+    limits
+        .check_bytes(what, text.length() as u128)
+        .map_err(|e| param_error(&e.into()))?;
+    Ok(String::from(text))
+}
+
+/// The budget's limits for the page: `{updates, samples, bytes, seeds, cars, trace_cars,
+/// panels, ...}`.
+#[wasm_bindgen]
+pub fn limits() -> Result<JsValue, JsValue> {
+    to_js(&Limits::current())
+}
+
+/// Refuses a file (or link) of `size` bytes above the byte cap, before it is read: throws an
+/// Error naming `what` with its size and the limit.
+#[wasm_bindgen(js_name = checkBytes)]
+pub fn check_bytes(what: &str, size: f64) -> Result<(), JsValue> {
+    let size = if size.is_finite() && size > 0.0 { size as u128 } else { 0 };
+    Limits::current()
+        .check_bytes(what, size)
+        .map_err(|e| param_error(&e.into()))
+}
+
+/// Reads a saved lab state (Save JSON's text, a `#lab=` link decoded): `{version, sharedAxes,
+/// reference, panels: [{spec, scenario, seed, seeds}]}`, complete and checked, or an Error
+/// whose `parameter` is the refused field's path.
+#[wasm_bindgen(js_name = parseLabState)]
+pub fn parse_lab_state(text: JsString) -> Result<JsValue, JsValue> {
+    let text = text_within_cap(&text, "the lab state")?;
+    let state = lab_state::parse(&text, &Limits::current()).map_err(state_error)?;
+    to_js(&state)
+}
+
+/// Reads one panel `{spec?, scenario?, seed?, seeds?}` (JSON text) as a saved panel is read:
+/// how the page makes every new panel.
+#[wasm_bindgen(js_name = parsePanelState)]
+pub fn parse_panel_state(text: JsString) -> Result<JsValue, JsValue> {
+    let text = text_within_cap(&text, "the panel")?;
+    let panel = lab_state::parse_panel(&text, &Limits::current()).map_err(state_error)?;
+    to_js(&panel)
+}
+
+/// Checks a field reference `{label?, std, curve?}` (2 to `cars` values, finite, ≥ 0 m/s; a
+/// fit with finite a, y0 and x0 ≠ 0) and returns it.
+#[wasm_bindgen(js_name = checkReference)]
+pub fn check_reference(reference: JsValue) -> Result<JsValue, JsValue> {
+    let r: FieldReference = serde_wasm_bindgen::from_value(reference)
+        .map_err(|e| input_error("reference", e))?;
+    let r = lab_state::check_reference(r, &Limits::current())
+        .map_err(|e| state_error(lab_state::prefixed("reference", e)))?;
+    to_js(&r)
+}
+
+/// Reads a field reference from a `car,std` CSV file's bytes ([`reference_csv`]); the error's
+/// message is `file:line:column: …`.
+#[wasm_bindgen(js_name = readReferenceCsv)]
+pub fn read_reference_csv(bytes: &[u8], file_name: &str) -> Result<JsValue, JsValue> {
+    let limits = Limits::current();
+    limits
+        .check_bytes(file_name, bytes.len() as u128)
+        .map_err(|e| param_error(&e.into()))?;
+    let r = reference_csv::read_reference_csv(bytes, file_name, &limits)
+        .map_err(|m| param_error(&ParamError::new(file_name, m)))?;
+    to_js(&r)
+}
+
+/// The traced cars of a new panel of `n` cars.
+#[wasm_bindgen(js_name = defaultTraceCars)]
+pub fn default_trace_cars(n: f64) -> Vec<u32> {
+    let n = if n.is_finite() && n >= 1.0 { n.min(1e9) as usize } else { 1 };
+    lab_state::default_trace_cars(n)
+        .into_iter()
+        .map(|k| k as u32)
+        .collect()
+}
+
+#[derive(Serialize)]
+struct RequestCost {
+    runs: f64,
+    vehicle_updates: f64,
+    samples: f64,
+}
+
+/// Checks a request against the budget before it starts: `run`, the panel configs that would
+/// run, and `kept`, those of the panels whose results stay. The runs' vehicle-updates, the
+/// samples of every panel held (run and kept) and the number of panels are checked; returns
+/// `{runs, vehicle_updates, samples}` of the runs, or throws the refusal (size and limit)
+/// naming `what`.
+#[wasm_bindgen(js_name = checkRequest)]
+pub fn check_request(what: &str, run: JsValue, kept: JsValue) -> Result<JsValue, JsValue> {
+    let read = |v: JsValue| -> Result<Vec<PanelConfig>, JsValue> {
+        serde_wasm_bindgen::from_value(v).map_err(|e| input_error("panels", e))
+    };
+    let (run, kept) = (read(run)?, read(kept)?);
+    let limits = Limits::current();
+    let err = |e: crate::budget::BudgetError| param_error(&e.into());
+    limits
+        .check_count(Limit::Panels, what, (run.len() + kept.len()) as u128)
+        .map_err(err)?;
+    let cost = |c: &PanelConfig| Cost::of_runs(&c.spec, &c.scenario, c.seeds.max(0.0) as u64);
+    let running: Cost = run.iter().map(cost).sum();
+    let held: Cost = running + kept.iter().map(cost).sum();
+    limits.check(what, &running).map_err(err)?;
+    limits
+        .check_count(Limit::Samples, what, held.samples)
+        .map_err(|e| err(e.with_detail(" (every panel's results together)".into())))?;
+    to_js(&RequestCost {
+        runs: running.runs as f64,
+        vehicle_updates: running.vehicle_updates as f64,
+        samples: held.samples as f64,
+    })
+}
