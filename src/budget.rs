@@ -378,16 +378,25 @@ impl BudgetError {
     /// The sentence without the thing's name: "9.22e18 seeds is more than the limit of 1000
     /// seeds (…why…); to raise it: --limit seeds=N".
     pub fn message(&self) -> String {
+        format!(
+            "{}; to raise it: --limit {}=N",
+            self.sentence(),
+            self.limit.name()
+        )
+    }
+
+    /// [`BudgetError::message`] without the way to raise the limit, for front ends that cannot
+    /// raise it (the page): "9.22e18 seeds is more than the limit of 1000 seeds (…why…)".
+    pub fn sentence(&self) -> String {
         let unit = self.limit.unit();
         let (mut size, max) = (readable_count(self.size), readable_count(self.max as u128));
         if size == max {
             size = self.size.to_string();
         }
         format!(
-            "{size} {unit}{} is more than the limit of {max} {unit} ({}); to raise it: --limit {}=N",
+            "{size} {unit}{} is more than the limit of {max} {unit} ({})",
             self.detail,
-            self.limit.why(),
-            self.limit.name()
+            self.limit.why()
         )
     }
 }

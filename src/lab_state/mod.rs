@@ -176,7 +176,7 @@ impl ScenarioIn {
 /// The cars a new panel traces: 10, 50 and 95 where the platoon has them, and its last car.
 pub fn default_trace_cars(n: usize) -> Vec<usize> {
     let mut cars: Vec<usize> = [10, 50, 95].into_iter().filter(|&k| k <= n).collect();
-    if n >= 1 && n < 95 && !cars.contains(&n) {
+    if (1..95).contains(&n) && !cars.contains(&n) {
         cars.push(n);
     }
     cars
@@ -212,7 +212,10 @@ pub fn parse(text: &str, limits: &Limits) -> Result<LabState, StateError> {
     if version != VERSION as f64 {
         return Err(refuse(
             "version",
-            format!("{} is not a lab state version this page reads (it reads {VERSION})", show(version)),
+            format!(
+                "{} is not a lab state version this page reads (it reads {VERSION})",
+                show(version)
+            ),
         ));
     }
     let reference = raw
@@ -250,9 +253,10 @@ fn check_size(text: &str, limits: &Limits) -> Result<(), StateError> {
         .map_err(budget_refusal)
 }
 
-/// A budget refusal as a state error: the field is what the budget was told it counts.
+/// A budget refusal as a state error: the field is what the budget was told it counts. Saved
+/// states are the page's, which cannot raise a limit: the sentence leaves out `--limit`.
 fn budget_refusal(e: crate::budget::BudgetError) -> StateError {
-    refuse(e.what.clone(), e.message())
+    refuse(e.what.clone(), e.sentence())
 }
 
 impl PanelState {

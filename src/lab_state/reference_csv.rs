@@ -169,8 +169,14 @@ mod tests {
 
     #[test]
     fn reads_car_std_rows_a_header_and_one_std_per_line() {
-        assert_eq!(read(b"car,std\n1,0.1\n2,0.5\n3,0.9\n").unwrap(), vec![0.1, 0.5, 0.9]);
-        assert_eq!(read(b"\xEF\xBB\xBF0.2\r\n0.4\r\n\r\n").unwrap(), vec![0.2, 0.4]);
+        assert_eq!(
+            read(b"car,std\n1,0.1\n2,0.5\n3,0.9\n").unwrap(),
+            vec![0.1, 0.5, 0.9]
+        );
+        assert_eq!(
+            read(b"\xEF\xBB\xBF0.2\r\n0.4\r\n\r\n").unwrap(),
+            vec![0.2, 0.4]
+        );
         // The page's own std export: extra columns after car and std.
         let export = b"car,std_mean_m_s,std_sd_m_s,reference_m_s\n1,0,0,0.16\n2,0.3,0.1,0.4\n";
         assert_eq!(read(export).unwrap(), vec![0.0, 0.3]);
@@ -181,9 +187,15 @@ mod tests {
 
     #[test]
     fn refusals_say_file_line_column_and_what() {
-        assert_eq!(read(b"").unwrap_err(), "ref.csv:1: the file is empty; expected car,std rows (m/s)");
+        assert_eq!(
+            read(b"").unwrap_err(),
+            "ref.csv:1: the file is empty; expected car,std rows (m/s)"
+        );
         let e = read(b"1,0.1\n2,abc\n").unwrap_err();
-        assert_eq!(e, "ref.csv:2:3: \"abc\" is not a number; expected car,std rows (m/s)");
+        assert_eq!(
+            e,
+            "ref.csv:2:3: \"abc\" is not a number; expected car,std rows (m/s)"
+        );
         let e = read(b"1,0.1\n3,0.2\n").unwrap_err();
         assert!(e.starts_with("ref.csv:2:1: car 3, expected car 2"), "{e}");
         let e = read(b"1,0.1\n2,-1\n").unwrap_err();
@@ -192,12 +204,18 @@ mod tests {
         assert!(e.starts_with("ref.csv: a field std curve of 1 cars"), "{e}");
         // Binary garbage is refused on its first line, never read as a header.
         let e = read(b"car\x01std\n1,2\n").unwrap_err();
-        assert!(e.starts_with("ref.csv:1:4: binary data, not a text file (byte 0x01)"), "{e}");
+        assert!(
+            e.starts_with("ref.csv:1:4: binary data, not a text file (byte 0x01)"),
+            "{e}"
+        );
         let e = read(b"\x89PNG\r\n\x1a\n\x00\x00").unwrap_err();
         assert!(e.starts_with("ref.csv:1:1: not UTF-8"), "{e}");
         // Only the first line may be a header.
         let e = read(b"name\nother words\n1\n2\n").unwrap_err();
-        assert!(e.starts_with("ref.csv:2:1: \"other\" is not a number"), "{e}");
+        assert!(
+            e.starts_with("ref.csv:2:1: \"other\" is not a number"),
+            "{e}"
+        );
         let e = read(b"car,std\n1,\xff\xfe\n").unwrap_err();
         assert!(e.starts_with("ref.csv:2:3: not UTF-8"), "{e}");
     }
@@ -211,13 +229,19 @@ mod tests {
         };
         let text = "1.0\n".repeat(30_000);
         let e = read_reference_csv(text.as_bytes(), "big.csv", &caps).unwrap_err();
-        assert_eq!(e, "big.csv:1001: more than 1000 cars; a field reference has at most 1000 (one per line)");
+        assert_eq!(
+            e,
+            "big.csv:1001: more than 1000 cars; a field reference has at most 1000 (one per line)"
+        );
     }
 
     #[test]
     fn labels_drop_the_extension_and_stay_short() {
         assert_eq!(label_from_file_name("a.b.csv"), "a.b");
         assert_eq!(label_from_file_name(".hidden"), ".hidden");
-        assert_eq!(label_from_file_name(&"x".repeat(300)).chars().count(), MAX_LABEL_CHARS);
+        assert_eq!(
+            label_from_file_name(&"x".repeat(300)).chars().count(),
+            MAX_LABEL_CHARS
+        );
     }
 }

@@ -178,7 +178,20 @@ pub fn scan(text: &[u8], list_cap: &dyn Fn(&[Segment]) -> usize) -> Result<(), S
                 // A number or a literal (true, false, null), or a syntax error serde reports.
                 value_start(&mut stack, &mut oversized);
                 let start = i;
-                while i < n && !matches!(text[i], b',' | b']' | b'}' | b' ' | b'\t' | b'\n' | b'\r' | b':' | b'"' | b'[' | b'{')
+                while i < n
+                    && !matches!(
+                        text[i],
+                        b',' | b']'
+                            | b'}'
+                            | b' '
+                            | b'\t'
+                            | b'\n'
+                            | b'\r'
+                            | b':'
+                            | b'"'
+                            | b'['
+                            | b'{'
+                    )
                 {
                     i += 1;
                 }

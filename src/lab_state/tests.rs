@@ -64,7 +64,11 @@ fn absent_fields_take_the_documented_defaults() {
     assert_eq!(p.scenario.trace_cars, vec![10, 30]);
     assert_eq!((p.seed, p.seeds), (1, DEFAULT_SEEDS));
     // An empty panel is the paper's 2D-IDM; traced cars given as [] stay [].
-    let s = parse(r#"{"panels":[{}, {"scenario":{"trace_cars":[]}}]}"#, &caps()).unwrap();
+    let s = parse(
+        r#"{"panels":[{}, {"scenario":{"trace_cars":[]}}]}"#,
+        &caps(),
+    )
+    .unwrap();
     assert_eq!(s.panels[0].spec, ModelSpec::preset("2d-idm").unwrap());
     assert_eq!(s.panels[0].scenario.trace_cars, vec![10, 50, 95]);
     assert_eq!(s.panels[1].scenario.trace_cars, Vec::<usize>::new());
@@ -108,10 +112,16 @@ fn bad_parameters_are_refused_naming_the_field_value_and_range() {
 fn unknown_models_and_fields_are_refused_by_name() {
     let (f, m) = refused(r#"{"panels":[{"spec":{"model":"<script>","params":{}}}]}"#);
     assert_eq!(f, "panels[0].spec.model");
-    assert!(m.contains("unknown variant `<script>`") && m.contains("2d-idm"), "{m}");
+    assert!(
+        m.contains("unknown variant `<script>`") && m.contains("2d-idm"),
+        "{m}"
+    );
     let (f, m) = refused(r#"{"__proto__":{"polluted":1},"panels":[]}"#);
     assert_eq!(f, "__proto__");
-    assert!(m.contains("unknown field `__proto__`") && m.contains("panels"), "{m}");
+    assert!(
+        m.contains("unknown field `__proto__`") && m.contains("panels"),
+        "{m}"
+    );
     let (f, m) = refused(r#"{"panels":[{"scenario":{"__proto__":{}}}]}"#);
     assert_eq!(f, "panels[0].scenario.__proto__");
     assert!(m.contains("n_vehicles"), "{m}");
@@ -126,13 +136,19 @@ fn unknown_models_and_fields_are_refused_by_name() {
 fn wrong_types_and_broken_text_say_what_and_where() {
     let (f, m) = refused(r#"{"panels": 3}"#);
     assert_eq!(f, "panels");
-    assert!(m.contains("invalid type: integer `3`, expected a sequence"), "{m}");
+    assert!(
+        m.contains("invalid type: integer `3`, expected a sequence"),
+        "{m}"
+    );
     let (f, m) = refused(r#"{"panels":[{"scenario":{"window":"<img src=x onerror=alert(1)>"}}]}"#);
     assert_eq!(f, "panels[0].scenario.window");
     assert!(m.contains("invalid type: string"), "{m}");
     let (f, m) = refused(r#"{"panels": [{"seed": 1"#);
     assert_eq!(f, "");
-    assert!(m.starts_with("not JSON (EOF while parsing an object at line 1 column 22"), "{m}");
+    assert!(
+        m.starts_with("not JSON (EOF while parsing an object at line 1 column 22"),
+        "{m}"
+    );
     let (_, m) = refused(r#"{"panels":[]} trailing"#);
     assert!(m.starts_with("not JSON"), "{m}");
     let (f, _) = refused(r#"{"sharedAxes":"yes","panels":[]}"#);
@@ -165,7 +181,8 @@ fn scenario_and_seeds_are_checked_by_the_core() {
     assert_eq!(f, "panels[0].seeds");
     let (f, _) = refused(r#"{"panels":[{"seed":-1}]}"#);
     assert_eq!(f, "panels[0].seed");
-    let (f, _) = refused(r#"{"panels":[{"scenario":{"perturbation":{"kind":"pulse","start":1}}}]}"#);
+    let (f, _) =
+        refused(r#"{"panels":[{"scenario":{"perturbation":{"kind":"pulse","start":1}}}]}"#);
     assert_eq!(f, "panels[0].scenario.perturbation");
 }
 
@@ -179,7 +196,8 @@ fn field_references_are_checked() {
     assert!(m.contains("-2") && m.contains("car 2"), "{m}");
     let (f, _) = refused(r#"{"reference":{"std":[1,"x"]},"panels":[]}"#);
     assert_eq!(f, "reference.std[1]");
-    let (f, _) = refused(r#"{"reference":{"std":[1,2],"curve":{"a":1,"x0":0,"y0":1}},"panels":[]}"#);
+    let (f, _) =
+        refused(r#"{"reference":{"std":[1,2],"curve":{"a":1,"x0":0,"y0":1}},"panels":[]}"#);
     assert_eq!(f, "reference.curve.x0");
     let s = parse(r#"{"reference":{"std":[1,2]},"panels":[]}"#, &caps()).unwrap();
     assert_eq!(s.reference.unwrap().label, "field data");
@@ -193,18 +211,33 @@ fn oversized_lists_are_refused_with_their_size_before_serde_builds_them() {
     let (f, m) = refused(&text);
     assert_eq!(f, "panels");
     assert_eq!(m, "a list of 13 entries; at most 12 allowed here");
-    let text = format!(r#"{{"panels":[{{"scenario":{{"trace_cars":[{}]}}}}]}}"#, many(150_000));
+    let text = format!(
+        r#"{{"panels":[{{"scenario":{{"trace_cars":[{}]}}}}]}}"#,
+        many(150_000)
+    );
     let (f, m) = refused(&text);
     assert_eq!(f, "panels[0].scenario.trace_cars");
     assert_eq!(m, "a list of 150000 entries; at most 100 allowed here");
-    let text = format!(r#"{{"reference":{{"std":[{}]}},"panels":[]}}"#, many(100_001));
+    let text = format!(
+        r#"{{"reference":{{"std":[{}]}},"panels":[]}}"#,
+        many(100_001)
+    );
     let (f, m) = refused(&text);
     assert_eq!(f, "reference.std");
     assert!(m.contains("100001 entries"), "{m}");
     let (f, m) = refused(r#"{"panels":[{"scenario":{"window":[1,2,3]}}]}"#);
-    assert_eq!((f.as_str(), m.as_str()), ("panels[0].scenario.window", "a list of 3 entries; at most 2 allowed here"));
+    assert_eq!(
+        (f.as_str(), m.as_str()),
+        (
+            "panels[0].scenario.window",
+            "a list of 3 entries; at most 2 allowed here"
+        )
+    );
     // Cut off inside the list: still its size so far, never a panic.
-    let text = format!(r#"{{"panels":[{{"scenario":{{"trace_cars":[{}"#, many(200_000));
+    let text = format!(
+        r#"{{"panels":[{{"scenario":{{"trace_cars":[{}"#,
+        many(200_000)
+    );
     let (_, m) = refused(&text);
     assert!(m.contains("at least 200000 entries"), "{m}");
 }
@@ -216,19 +249,33 @@ fn the_text_is_measured_before_it_is_read() {
         bytes: 1000,
         ..caps()
     };
-    let text = format!(r#"{{"panels":[{{"scenario":{{"trace_cars":[{}]}}}}]}}"#, vec!["1"; 600].join(","));
+    let text = format!(
+        r#"{{"panels":[{{"scenario":{{"trace_cars":[{}]}}}}]}}"#,
+        vec!["1"; 600].join(",")
+    );
     let e = parse(&text, &small).unwrap_err();
     assert_eq!(e.field, "");
-    assert!(e.message.contains(&format!("{} bytes", text.len())) && e.message.contains("more than the limit of 1000 bytes"), "{e}");
+    assert!(
+        e.message.contains(&format!("{} bytes", text.len()))
+            && e.message.contains("more than the limit of 1000 bytes"),
+        "{e}"
+    );
 }
 
 #[test]
 fn deep_nesting_long_strings_and_long_numbers_are_refused() {
-    let deep = format!(r#"{{"panels":{}{}}}"#, "[".repeat(100_000), "]".repeat(100_000));
+    let deep = format!(
+        r#"{{"panels":{}{}}}"#,
+        "[".repeat(100_000),
+        "]".repeat(100_000)
+    );
     let (f, m) = refused(&deep);
     assert!(f.starts_with("panels[0][0]"), "{f}");
     assert!(m.contains("nested deeper than 16"), "{m}");
-    let long = format!(r#"{{"panels":[{{"spec":{{"model":"{}"}}}}]}}"#, "x".repeat(5000));
+    let long = format!(
+        r#"{{"panels":[{{"spec":{{"model":"{}"}}}}]}}"#,
+        "x".repeat(5000)
+    );
     let (f, m) = refused(&long);
     assert_eq!(f, "panels[0].spec.model");
     assert!(m.contains("5000 bytes") && m.contains("256"), "{m}");
@@ -237,13 +284,21 @@ fn deep_nesting_long_strings_and_long_numbers_are_refused() {
     assert_eq!(f, "panels[0].seed");
     assert!(m.contains("1000 characters"), "{m}");
     // Escaped quotes do not end a string early.
-    let s = parse(r#"{"reference":{"label":"a \"quoted\" [name]","std":[1,2]},"panels":[]}"#, &caps()).unwrap();
+    let s = parse(
+        r#"{"reference":{"label":"a \"quoted\" [name]","std":[1,2]},"panels":[]}"#,
+        &caps(),
+    )
+    .unwrap();
     assert_eq!(s.reference.unwrap().label, r#"a "quoted" [name]"#);
 }
 
 #[test]
 fn one_panel_reads_like_a_panel_of_a_state() {
-    let p = parse_panel(r#"{"spec":{"model":"kkw","params":{}},"seeds":20}"#, &caps()).unwrap();
+    let p = parse_panel(
+        r#"{"spec":{"model":"kkw","params":{}},"seeds":20}"#,
+        &caps(),
+    )
+    .unwrap();
     assert_eq!(p.spec, ModelSpec::preset("kkw").unwrap());
     assert_eq!(p.seeds, 20);
     let e = parse_panel(r#"{"spec":{"model":"kkw","params":{"a":2.5}}}"#, &caps()).unwrap_err();
@@ -287,18 +342,28 @@ fn the_budget_bounds_each_panel_and_the_whole_lab() {
     // Issue 12 item 6: 12 panels of 100 000 cars × 1980 s with trajectories every 10 s (5.8 GB
     // in the page): each panel alone records 2·10^7 samples, over the limit of 10^7.
     let heavy = r#"{"scenario":{"n_vehicles":100000,"duration":1980,"window":[300,1980],"trajectory_interval":10,"trace_cars":[]}}"#;
-    let (f, m) = refused(&format!(r#"{{"panels":[{}]}}"#, vec![heavy; 12].join(",")));
+    let (f, m) = refused(&format!(r#"{{"panels":[{}]}}"#, [heavy; 12].join(",")));
     assert_eq!(f, "panels[0].scenario.trajectory_interval");
-    assert!(m.contains("is more than the limit of 10000000 recorded samples"), "{m}");
+    assert!(
+        m.contains("is more than the limit of 10000000 recorded samples"),
+        "{m}"
+    );
     // 12 panels of 1.95·10^9 vehicle-updates each pass alone, not together (2.3·10^10).
     let panel = r#"{"seeds":13,"scenario":{"n_vehicles":10000,"trajectory_interval":0}}"#;
     let one = parse(&format!(r#"{{"panels":[{panel}]}}"#), &caps()).unwrap();
     assert_eq!(one.panels[0].cost().vehicle_updates, 13 * 10_000 * 15_000);
-    let (f, m) = refused(&format!(r#"{{"panels":[{}]}}"#, vec![panel; 12].join(",")));
+    let (f, m) = refused(&format!(r#"{{"panels":[{}]}}"#, [panel; 12].join(",")));
     assert_eq!(f, "panels");
-    assert!(m.contains("vehicle-updates") && m.contains("limit of 2e10"), "{m}");
+    assert!(
+        m.contains("vehicle-updates") && m.contains("limit of 2e10"),
+        "{m}"
+    );
+    // The page cannot raise a limit: its refusals do not name the CLI's flag.
+    assert!(!m.contains("--limit"), "{m}");
     // 1000 seeds × 100 000 cars × 15 000 steps: days of work, refused with its size.
-    let (f, m) = refused(r#"{"panels":[{"seeds":1000,"scenario":{"n_vehicles":100000,"trajectory_interval":0}}]}"#);
+    let (f, m) = refused(
+        r#"{"panels":[{"seeds":1000,"scenario":{"n_vehicles":100000,"trajectory_interval":0}}]}"#,
+    );
     assert_eq!(f, "panels[0]");
     assert!(m.starts_with("1.5e12 vehicle-updates"), "{m}");
 }

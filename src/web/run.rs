@@ -69,10 +69,12 @@ impl PanelConfig {
                 ),
             ));
         }
-        limits.check(
-            "the panel",
-            &Cost::of_runs(&self.spec, &self.scenario, self.seeds as u64),
-        )?;
+        limits
+            .check(
+                "the panel",
+                &Cost::of_runs(&self.spec, &self.scenario, self.seeds as u64),
+            )
+            .map_err(|e| ParamError::new(e.what.clone(), e.sentence()))?;
         if let Some(r) = &self.reference {
             if let Some((i, v)) = r
                 .iter()

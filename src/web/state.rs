@@ -15,13 +15,19 @@ fn state_error(e: StateError) -> JsValue {
     param_error(&ParamError::new(e.field.clone(), e.to_string()))
 }
 
+/// A budget refusal for the page: the parameter is what was counted; the message has the size
+/// and the limit but not the CLI's `--limit`, which the page has not.
+pub(crate) fn budget_error(e: crate::budget::BudgetError) -> JsValue {
+    param_error(&ParamError::new(e.what.clone(), e.sentence()))
+}
+
 /// Refuses text longer than the byte cap before it is copied into wasm memory: a JS string of
 /// `n` UTF-16 units is at least `n` bytes of UTF-8.
 fn text_within_cap(text: &JsString, what: &str) -> Result<String, JsValue> {
     let limits = Limits::current();
     limits
         .check_bytes(what, text.length() as u128)
-        .map_err(|e| param_error(&e.into()))?;
+        .map_err(budget_error)?;
     Ok(String::from(text))
 }
 
@@ -36,10 +42,14 @@ pub fn limits() -> Result<JsValue, JsValue> {
 /// Error naming `what` with its size and the limit.
 #[wasm_bindgen(js_name = checkBytes)]
 pub fn check_bytes(what: &str, size: f64) -> Result<(), JsValue> {
-    let size = if size.is_finite() && size > 0.0 { size as u128 } else { 0 };
+    let size = if size.is_finite() && size > 0.0 {
+        size as u128
+    } else {
+        0
+    };
     Limits::current()
         .check_bytes(what, size)
-        .map_err(|e| param_error(&e.into()))
+        .map_err(budget_error)
 }
 
 /// Reads a saved lab state (Save JSON's text, a `#lab=` link decoded): `{version, sharedAxes,
@@ -65,8 +75,8 @@ pub fn parse_panel_state(text: JsString) -> Result<JsValue, JsValue> {
 /// fit with finite a, y0 and x0 ≠ 0) and returns it.
 #[wasm_bindgen(js_name = checkReference)]
 pub fn check_reference(reference: JsValue) -> Result<JsValue, JsValue> {
-    let r: FieldReference = serde_wasm_bindgen::from_value(reference)
-        .map_err(|e| input_error("reference", e))?;
+    let r: FieldReference =
+        serde_wasm_bindgen::from_value(reference).map_err(|e| input_error("reference", e))?;
     let r = lab_state::check_reference(r, &Limits::current())
         .map_err(|e| state_error(lab_state::prefixed("reference", e)))?;
     to_js(&r)
@@ -79,7 +89,7 @@ pub fn read_reference_csv(bytes: &[u8], file_name: &str) -> Result<JsValue, JsVa
     let limits = Limits::current();
     limits
         .check_bytes(file_name, bytes.len() as u128)
-        .map_err(|e| param_error(&e.into()))?;
+        .map_err(budget_error)?;
     let r = reference_csv::read_reference_csv(bytes, file_name, &limits)
         .map_err(|m| param_error(&ParamError::new(file_name, m)))?;
     to_js(&r)
@@ -88,7 +98,11 @@ pub fn read_reference_csv(bytes: &[u8], file_name: &str) -> Result<JsValue, JsVa
 /// The traced cars of a new panel of `n` cars.
 #[wasm_bindgen(js_name = defaultTraceCars)]
 pub fn default_trace_cars(n: f64) -> Vec<u32> {
-    let n = if n.is_finite() && n >= 1.0 { n.min(1e9) as usize } else { 1 };
+    let n = if n.is_finite() && n >= 1.0 {
+        n.min(1e9) as usize
+    } else {
+        1
+    };
     lab_state::default_trace_cars(n)
         .into_iter()
         .map(|k| k as u32)
@@ -114,7 +128,7 @@ pub fn check_request(what: &str, run: JsValue, kept: JsValue) -> Result<JsValue,
     };
     let (run, kept) = (read(run)?, read(kept)?);
     let limits = Limits::current();
-    let err = |e: crate::budget::BudgetError| param_error(&e.into());
+    let err = budget_error;
     limits
         .check_count(Limit::Panels, what, (run.len() + kept.len()) as u128)
         .map_err(err)?;
