@@ -221,7 +221,7 @@ test('a URL with lab state restores its panels and parameters; a saved JSON file
   await fresh.setInputFiles('#import-state', { name: 'broken.json', mimeType: 'application/json', buffer: Buffer.from('{"panels": 3') });
   const broken = fresh.locator('#messages .message', { hasText: 'broken.json' });
   await broken.waitFor();
-  assert.match(await broken.innerText(), /broken\.json: not JSON/);
+  assert.match(await broken.innerText(), /broken\.json: panels: invalid type: integer `3`, expected a sequence/);
   assert.equal((await fresh.evaluate(() => window.platoonLab.panels())).length, 2, 'a bad file changes nothing');
   assert.deepEqual(errors, []);
   await context.close();
@@ -265,6 +265,9 @@ test('long runs show progress and can be cancelled, keeping the previous results
   const plot = await ink(page, `${panel(1)} canvas[data-plot="std"]`);
   await openSettings(page, 1, 'scenario');
   await setField(page, 1, 'seeds', 400);
+  // On a slow machine the estimate passes 30 s and the page asks first (www/main.js approve).
+  await page.locator(`${panel(1)} .progress:not([hidden]), dialog.ask`).first().waitFor();
+  if (await page.locator('dialog.ask').count()) await page.click('dialog.ask .ask-yes');
   await page.locator(`${panel(1)} .progress`).waitFor({ state: 'visible' });
   await page.waitForFunction((sel) => Number(document.querySelector(`${sel} progress`).value) > 0, panel(1));
   await page.click(`${panel(1)} button.cancel`);
