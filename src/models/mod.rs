@@ -261,6 +261,63 @@ pub const MODELS: &[ModelInfo] = &[
     },
 ];
 
+/// One model as the registry lists it: its facts, its time step and every parameter with the
+/// preset's value. The CLI's `models --json` and Python's `models()` print this.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct ModelEntry {
+    pub id: &'static str,
+    pub name: &'static str,
+    pub source: &'static str,
+    pub stochastic: bool,
+    /// Model time step, s.
+    pub dt: f64,
+    pub params: Vec<ParamEntry>,
+}
+
+/// A parameter's description with its preset (literature default) value.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct ParamEntry {
+    pub name: &'static str,
+    /// The preset's value, in `unit`.
+    pub value: f64,
+    pub unit: &'static str,
+    pub min: f64,
+    pub max: f64,
+    pub integer: bool,
+    pub doc: &'static str,
+}
+
+/// Every model of [`MODELS`] with its parameters and defaults, in the paper's order.
+pub fn registry() -> Vec<ModelEntry> {
+    MODELS
+        .iter()
+        .map(|m| {
+            let spec = ModelSpec::preset(m.id).expect("every MODELS id has a preset");
+            let params = spec
+                .param_info()
+                .iter()
+                .map(|p| ParamEntry {
+                    name: p.name,
+                    value: spec.get(p.name).expect("INFO lists only real fields"),
+                    unit: p.unit,
+                    min: p.min,
+                    max: p.max,
+                    integer: p.integer,
+                    doc: p.doc,
+                })
+                .collect();
+            ModelEntry {
+                id: m.id,
+                name: m.name,
+                source: m.source,
+                stochastic: m.stochastic,
+                dt: spec.dt(),
+                params,
+            }
+        })
+        .collect()
+}
+
 /// Applies `$body` to the typed model inside a [`ModelSpec`], binding it to `$m`.
 #[macro_export]
 macro_rules! with_model {

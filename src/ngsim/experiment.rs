@@ -141,6 +141,12 @@ impl SpeedUnit {
         }
     }
 
+    /// [`parse`](Self::parse), or the message that lists the units.
+    pub fn parse_or_explain(s: &str) -> Result<Self, String> {
+        Self::parse(s)
+            .ok_or_else(|| format!("`{s}` is not a speed unit: use m/s, km/h, mph or ft/s"))
+    }
+
     /// Metres per second in one unit (exact definitions: 1 mi = 1609.344 m, 1 ft = 0.3048 m).
     pub fn to_mps(self) -> f64 {
         match self {
@@ -161,6 +167,17 @@ pub enum SpeedColumns {
     /// Every column whose name matches this glob (`*` any run, `?` one character; ignoring
     /// case), in file order, except the time column.
     Pattern(String),
+}
+
+impl SpeedColumns {
+    /// A comma-separated list of names, else a glob (`v*`): the CLI's `--speed-cols`.
+    pub fn parse(text: &str) -> Self {
+        if text.contains(',') {
+            SpeedColumns::Names(text.split(',').map(|s| s.trim().to_string()).collect())
+        } else {
+            SpeedColumns::Pattern(text.to_string())
+        }
+    }
 }
 
 /// How to read the file.

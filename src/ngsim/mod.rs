@@ -40,6 +40,7 @@ mod columns;
 mod dataset;
 pub mod experiment;
 pub mod export;
+mod file;
 mod number;
 mod parser;
 pub mod platoon;
@@ -55,6 +56,7 @@ pub use export::{
     export_ngsim_text, write_ngsim_text, ExportError, ExportInput, ExportOptions, ExportStats,
     LaneChange, Noise,
 };
+pub use file::{file_name, parse_file, read_bytes, FileError, CHUNK_BYTES};
 pub use parser::{parse_bytes, ClockMode, Filter, ParseOptions, Parser, FT, MAX_LINE};
 pub use platoon::{
     candidates_by_period, leftmost_lane, mean_std, platoon_from, propose_platoons, Exclusion,

@@ -568,30 +568,16 @@ fn bench(seconds: f64, only: &[String]) -> Outcome {
 }
 
 fn models() -> Outcome {
-    let mut list = Vec::new();
+    let list = platoon_lab::models::registry();
     let mut text = String::new();
-    for m in MODELS {
-        let spec = ModelSpec::preset(m.id)?;
-        let params: Vec<Value> = spec
-            .param_info()
-            .iter()
-            .map(|p| {
-                json!({"name": p.name, "value": spec.get(p.name), "unit": p.unit, "min": p.min, "max": p.max, "integer": p.integer, "doc": p.doc})
-            })
-            .collect();
+    for m in &list {
         text += &format!("{} — {} ({})\n", m.id, m.name, m.source);
-        for p in spec.param_info() {
+        for p in &m.params {
             text += &format!(
                 "    {:<12} {:>10.4} {:<9} [{}, {}]  {}\n",
-                p.name,
-                spec.get(p.name).unwrap_or(f64::NAN),
-                p.unit,
-                p.min,
-                p.max,
-                p.doc
+                p.name, p.value, p.unit, p.min, p.max, p.doc
             );
         }
-        list.push(json!({"id": m.id, "name": m.name, "source": m.source, "stochastic": m.stochastic, "dt": spec.dt(), "params": params}));
     }
     Ok((json!({ "models": list }), text.trim_end().to_string()))
 }
@@ -776,30 +762,18 @@ fn export_ngsim(model: &str, seed: u64, set: &[String], out: &str) -> Outcome {
 }
 
 fn ngsim(path: &str, location: Option<String>, lane: Option<u8>, platoons: bool) -> Outcome {
-    use std::io::Read;
-    let name = file_name(path);
-    let mut parser = ngsim::Parser::new(ngsim::ParseOptions {
-        file_name: name,
-        filter: ngsim::Filter {
-            location: location.clone(),
-            lanes: lane.into_iter().collect(),
-            summary_only: !platoons,
-            ..ngsim::Filter::default()
+    let ds = ngsim::parse_file(
+        std::path::Path::new(path),
+        ngsim::ParseOptions {
+            filter: ngsim::Filter {
+                location: location,
+                lanes: lane.into_iter().collect(),
+                summary_only: !platoons,
+                ..ngsim::Filter::default()
+            },
+            ..ngsim::ParseOptions::default()
         },
-        ..ngsim::ParseOptions::default()
-    });
-    let mut file = std::fs::File::open(path).map_err(|e| CliError(format!("{path}: {e}")))?;
-    let mut chunk = vec![0u8; 8 << 20];
-    loop {
-        let k = file
-            .read(&mut chunk)
-            .map_err(|e| CliError(format!("{path}: {e}")))?;
-        if k == 0 {
-            break;
-        }
-        parser.feed(&chunk[..k])?;
-    }
-    let ds = parser.finish()?;
+    )?;
     if let Some(m) = ds.summary.empty_filter() {
         return Err(CliError(m));
     }
@@ -842,20 +816,10 @@ fn experiment_platoon(path: &str, time_col: &str, speed_cols: &str, unit: &str) 
             limits.check_bytes(path, m.len() as u128)?;
         }
     }
-    let bytes = ngsim::read_capped(file, &file_name(path), &limits)?;
-    let unit = ngsim::SpeedUnit::parse(unit)
-        .ok_or_else(|| CliError(format!("--unit {unit}: use m/s, km/h, mph or ft/s")))?;
-    let speed_columns = if speed_cols.contains(',') {
-        ngsim::SpeedColumns::Names(
-            speed_cols
-                .split(',')
-                .map(|s| s.trim().to_string())
-                .collect(),
-        )
-    } else {
-        ngsim::SpeedColumns::Pattern(speed_cols.to_string())
-    };
-    let name = file_name(path);
+    let name = ngsim::file_name(std::path::Path::new(path));
+    let bytes = ngsim::read_capped(file, &name, &limits)?;
+    let unit = ngsim::SpeedUnit::parse_or_explain(unit).map_err(|e| format!("--unit {e}"))?;
+    let speed_columns = ngsim::SpeedColumns::parse(speed_cols);
     let p = ngsim::parse_platoon_csv(
         &bytes,
         &ngsim::PlatoonCsvOptions {
@@ -873,11 +837,4 @@ fn experiment_platoon(path: &str, time_col: &str, speed_cols: &str, unit: &str) 
         short_curve(&p.curve.std)
     );
     Ok((serde_json::to_value(&p.curve)?, text))
-}
-
-/// The last component of `path`, the name problems are reported under.
-fn file_name(path: &str) -> String {
-    std::path::Path::new(path)
-        .file_name()
-        .map_or(path.to_string(), |n| n.to_string_lossy().into_owned())
 }

@@ -1,0 +1,90 @@
+//! Python values to the core's request types and back.
+
+use numpy::{PyArray1, PyArrayMethods};
+use platoon_lab::models::ModelSpec;
+use platoon_lab::sim::Scenario;
+use pyo3::exceptions::PyValueError;
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+use serde::Serialize;
+use std::fmt::Display;
+
+/// `ValueError` carrying the core's message.
+pub fn value_error(e: impl Display) -> PyErr {
+    PyValueError::new_err(e.to_string())
+}
+
+/// The preset of `model` with `params` (a mapping NAME -> number) applied in order; the core
+/// refuses unknown names and values outside their range.
+pub fn model_spec(model: &str, params: Option<&Bound<'_, PyAny>>) -> PyResult<ModelSpec> {
+    let mut spec = ModelSpec::preset(model).map_err(value_error)?;
+    if let Some(params) = params.filter(|p| !p.is_none()) {
+        for (name, value) in overrides(params, "params")? {
+            spec.set(&name, value).map_err(value_error)?;
+        }
+    }
+    Ok(spec)
+}
+
+/// The (name, value) pairs of a mapping of parameter overrides; `what` names it in errors.
+pub fn overrides(params: &Bound<'_, PyAny>, what: &str) -> PyResult<Vec<(String, f64)>> {
+    let dict = params.cast::<PyDict>().map_err(|_| {
+        value_error(format!(
+            "{what}: expected a dict of parameter name -> number, got {}",
+            type_name(params)
+        ))
+    })?;
+    dict.iter()
+        .map(|(k, v)| {
+            let name: String = k
+                .extract()
+                .map_err(|_| value_error(format!("{what}: parameter names must be strings")))?;
+            let value: f64 = v.extract().map_err(|_| {
+                value_error(format!(
+                    "{what}[{name:?}]: expected a number, got {}",
+                    type_name(&v)
+                ))
+            })?;
+            Ok((name, value))
+        })
+        .collect()
+}
+
+/// The Python type name of `obj`, for messages.
+pub fn type_name(obj: &Bound<'_, PyAny>) -> String {
+    obj.get_type()
+        .name()
+        .map_or_else(|_| "?".into(), |n| n.to_string())
+}
+
+/// A scenario from a dict in the core's serde form (`{"n_vehicles": 95, "leader_speed": 10.5,
+/// "window": [300, 1500], "perturbation": {"kind": "pulse", ...}}`); `None` is the paper's.
+pub fn scenario(obj: Option<&Bound<'_, PyAny>>) -> PyResult<Scenario> {
+    match obj.filter(|o| !o.is_none()) {
+        None => Ok(Scenario::default()),
+        Some(o) => pythonize::depythonize::<Scenario>(o)
+            .map_err(|e| value_error(format!("scenario: {e}"))),
+    }
+}
+
+/// A core value as Python values (dicts, lists, floats) through its serde form.
+pub fn to_py<'py, T: Serialize>(py: Python<'py>, value: &T) -> PyResult<Bound<'py, PyAny>> {
+    pythonize::pythonize(py, value).map_err(value_error)
+}
+
+/// A row-major `rows × cols` float64 array.
+pub fn matrix<'py, T: numpy::Element>(
+    py: Python<'py>,
+    data: Vec<T>,
+    rows: usize,
+    cols: usize,
+) -> PyResult<Bound<'py, PyAny>> {
+    Ok(PyArray1::from_vec(py, data)
+        .reshape([rows, cols])?
+        .into_any())
+}
+
+/// A 1-D array.
+pub fn vector<'py, T: numpy::Element>(py: Python<'py>, data: Vec<T>) -> Bound<'py, PyAny> {
+    PyArray1::from_vec(py, data).into_any()
+}

@@ -1,0 +1,22 @@
+//! `platoon_lab._native`: the Python binding of the Platoon Lab engine. Conversions only —
+//! every run, score, limit and message comes from the `platoon-lab` crate; this layer turns
+//! Python values into its request types, releases the GIL while it works, and returns numpy
+//! arrays and plain Python values. Errors raise `ValueError` with the core's message.
+
+mod convert;
+mod ngsim;
+mod runs;
+
+use pyo3::prelude::*;
+
+#[pymodule]
+fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    m.add_function(wrap_pyfunction!(runs::models, m)?)?;
+    m.add_function(wrap_pyfunction!(runs::simulate, m)?)?;
+    m.add_function(wrap_pyfunction!(runs::std_curve, m)?)?;
+    m.add_function(wrap_pyfunction!(ngsim::load_ngsim, m)?)?;
+    m.add_function(wrap_pyfunction!(ngsim::platoons, m)?)?;
+    m.add_function(wrap_pyfunction!(ngsim::load_platoon_csv, m)?)?;
+    Ok(())
+}

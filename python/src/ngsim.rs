@@ -1,0 +1,179 @@
+//! NGSIM files, their oscillation platoons, and experiment platoon CSVs.
+
+use crate::convert::{matrix, to_py, type_name, value_error, vector};
+use platoon_lab::ngsim::{self, Dataset, Filter, ParseOptions};
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+use std::path::PathBuf;
+
+fn parse(
+    py: Python<'_>,
+    path: PathBuf,
+    location: Option<String>,
+    lane: Option<u8>,
+    summary_only: bool,
+) -> PyResult<Dataset> {
+    let opts = ParseOptions {
+        filter: Filter {
+            location,
+            lanes: lane.into_iter().collect(),
+            summary_only,
+            ..Filter::default()
+        },
+        ..ParseOptions::default()
+    };
+    py.detach(|| ngsim::parse_file(&path, opts))
+        .map_err(value_error)
+}
+
+/// Loads an NGSIM file (original text or data-portal CSV, streamed; the CLI's `ngsim`),
+/// keeping `location` and `lane` when given. Returns `{"rows", "vehicles", "summary",
+/// "problems"}`: `rows` and `vehicles` as dicts of numpy columns in SI units (the Python
+/// wrapper makes pandas DataFrames of them when pandas is installed), `summary` the load
+/// summary and `problems` every problem kind with its count, first lines and first message.
+#[pyfunction]
+#[pyo3(signature = (path, location=None, lane=None))]
+pub fn load_ngsim<'py>(
+    py: Python<'py>,
+    path: PathBuf,
+    location: Option<String>,
+    lane: Option<u8>,
+) -> PyResult<Bound<'py, PyDict>> {
+    let ds = parse(py, path, location, lane, false)?;
+    let out = PyDict::new(py);
+    out.set_item("rows", rows(py, &ds)?)?;
+    out.set_item("vehicles", vehicles(py, &ds)?)?;
+    out.set_item("problems", to_py(py, &ds.summary.problems)?)?;
+    out.set_item("summary", to_py(py, &ds.summary)?)?;
+    Ok(out)
+}
+
+fn rows<'py>(py: Python<'py>, ds: &Dataset) -> PyResult<Bound<'py, PyDict>> {
+    let r = &ds.rows;
+    let d = PyDict::new(py);
+    let id: Vec<u32> = r
+        .vehicle
+        .iter()
+        .map(|&k| ds.vehicles[k as usize].vehicle_id)
+        .collect();
+    d.set_item("vehicle", vector(py, r.vehicle.clone()))?;
+    d.set_item("vehicle_id", vector(py, id))?;
+    d.set_item("line", vector(py, r.line.clone()))?;
+    d.set_item("t", vector(py, r.t.clone()))?;
+    d.set_item("x", vector(py, r.x.clone()))?;
+    d.set_item("y", vector(py, r.y.clone()))?;
+    d.set_item("v", vector(py, r.v.clone()))?;
+    d.set_item("a", vector(py, r.a.clone()))?;
+    d.set_item("lane", vector(py, r.lane.clone()))?;
+    d.set_item("preceding", vector(py, r.preceding.clone()))?;
+    d.set_item("following", vector(py, r.following.clone()))?;
+    d.set_item("space_headway", vector(py, r.space_headway.clone()))?;
+    d.set_item("time_headway", vector(py, r.time_headway.clone()))?;
+    Ok(d)
+}
+
+fn vehicles<'py>(py: Python<'py>, ds: &Dataset) -> PyResult<Bound<'py, PyDict>> {
+    let vs = &ds.vehicles;
+    let d = PyDict::new(py);
+    macro_rules! column {
+        ($name:literal, $f:expr) => {
+            d.set_item($name, vector(py, vs.iter().map($f).collect::<Vec<_>>()))?;
+        };
+    }
+    let names: Vec<&str> = vs
+        .iter()
+        .map(|v| ds.locations[v.location].as_str())
+        .collect();
+    d.set_item("location", names)?;
+    column!("period", |v| v.period as u64);
+    column!("vehicle_id", |v| v.vehicle_id);
+    column!("part", |v| v.part);
+    column!("total_frames", |v| v.total_frames);
+    column!("changes_lane", |v| v.changes_lane());
+    column!("t_start", |v| v.t_start);
+    column!("t_end", |v| v.t_end);
+    column!("y_min", |v| v.y_min);
+    column!("y_max", |v| v.y_max);
+    column!("length", |v| v.length);
+    column!("width", |v| v.width);
+    column!("class", |v| v.class);
+    column!("first_line", |v| v.first_line);
+    column!("rows_in_file", |v| v.rows_in_file);
+    column!("row_start", |v| v.rows.start as u64);
+    column!("row_end", |v| v.rows.end as u64);
+    d.set_item(
+        "lanes",
+        vs.iter().map(|v| v.lanes.clone()).collect::<Vec<_>>(),
+    )?;
+    Ok(d)
+}
+
+/// The paper's oscillation platoons (Section 2.1) of every period of an NGSIM file, on `lane`
+/// or else each period's leftmost lane (the CLI's `ngsim FILE --platoons`): a list of
+/// `{"period", "location_name", "lane", "candidates": [...]}`, each candidate with its
+/// vehicle chain, leader std, growth and per-vehicle std curve `std` (m/s).
+#[pyfunction]
+#[pyo3(signature = (path, location=None, lane=None))]
+pub fn platoons<'py>(
+    py: Python<'py>,
+    path: PathBuf,
+    location: Option<String>,
+    lane: Option<u8>,
+) -> PyResult<Bound<'py, PyAny>> {
+    let ds = parse(py, path, location, lane, false)?;
+    let found = py.detach(|| {
+        ngsim::platoon::candidates_by_period(&ds, lane, &ngsim::PlatoonOptions::default())
+    });
+    to_py(py, &found)
+}
+
+/// The std curve of an experiment platoon CSV (the CLI's `platoon`): a time column and one
+/// speed column per car in platoon order, named by a glob (`"v*"`), a comma-separated string
+/// or a list of names, in `unit` (m/s, km/h, mph or ft/s). Returns the curve (`cars`, `std`,
+/// `samples`, `columns`, `unit`) with numpy `time` [sample] and `speeds` [car, sample] in m/s.
+#[pyfunction]
+#[pyo3(signature = (path, time_col, speed_cols, unit="m/s", window=None))]
+pub fn load_platoon_csv<'py>(
+    py: Python<'py>,
+    path: PathBuf,
+    time_col: String,
+    speed_cols: &Bound<'py, PyAny>,
+    unit: &str,
+    window: Option<(f64, f64)>,
+) -> PyResult<Bound<'py, PyDict>> {
+    let speed_columns = if let Ok(text) = speed_cols.extract::<String>() {
+        ngsim::SpeedColumns::parse(&text)
+    } else if let Ok(names) = speed_cols.extract::<Vec<String>>() {
+        ngsim::SpeedColumns::Names(names)
+    } else {
+        return Err(value_error(format!(
+            "speed_cols: expected a glob, a comma-separated string or a list of names, got {}",
+            type_name(speed_cols)
+        )));
+    };
+    let unit = ngsim::SpeedUnit::parse_or_explain(unit)
+        .map_err(|e| value_error(format!("unit: {e}")))?;
+    let opts = ngsim::PlatoonCsvOptions {
+        file_name: ngsim::file_name(&path),
+        time_column: time_col,
+        speed_columns,
+        unit,
+        window,
+    };
+    let p = py
+        .detach(|| {
+            let bytes = ngsim::read_bytes(&path).map_err(|e| e.to_string())?;
+            ngsim::parse_platoon_csv(&bytes, &opts).map_err(|e| e.to_string())
+        })
+        .map_err(value_error)?;
+    let out = to_py(py, &p.curve)?.cast_into::<PyDict>()?;
+    let samples = p.time.len();
+    let cars = p.speeds.len();
+    out.set_item("time_column", p.time_column)?;
+    out.set_item("time", vector(py, p.time))?;
+    out.set_item(
+        "speeds",
+        matrix(py, p.speeds.into_iter().flatten().collect(), cars, samples)?,
+    )?;
+    Ok(out)
+}

@@ -1,0 +1,117 @@
+//! Models, single runs and seed ensembles.
+
+use crate::convert::{matrix, model_spec, scenario, to_py, value_error, vector};
+use platoon_lab::analysis;
+use platoon_lab::sim::{self, paper, Scenario};
+use pyo3::prelude::*;
+use pyo3::types::{PyDict, PyList};
+
+/// The model registry: for every model its id, name, source, whether it is stochastic, its
+/// time step (s) and each parameter with unit, allowed range, whether it is whole, the
+/// preset's value and what it is (`platoon-lab models --json`).
+#[pyfunction]
+pub fn models(py: Python<'_>) -> PyResult<Bound<'_, PyAny>> {
+    to_py(py, &platoon_lab::models::registry())
+}
+
+/// One platoon run (the CLI's `simulate`). Returns the run summary (steps, minimum spacing and
+/// gap, collisions, `std_speed`, `mean_speed`, ...) with the trajectories sampled every
+/// `interval` s as numpy arrays: `t` [time], `x`, `v`, `spacing` [time, car] (car 0 is the
+/// leader, whose spacing is NaN), and `traces` for `scenario["trace_cars"]`.
+#[pyfunction]
+#[pyo3(signature = (model, params=None, scenario=None, seed=1, interval=1.0))]
+pub fn simulate<'py>(
+    py: Python<'py>,
+    model: &str,
+    params: Option<&Bound<'py, PyAny>>,
+    scenario: Option<&Bound<'py, PyAny>>,
+    seed: u64,
+    interval: f64,
+) -> PyResult<Bound<'py, PyDict>> {
+    let spec = model_spec(model, params)?;
+    let scenario = Scenario {
+        trajectory_interval: interval,
+        ..self::scenario(scenario)?
+    };
+    let mut r = py
+        .detach(|| sim::run(&spec, &scenario, seed))
+        .map_err(value_error)?;
+    let tr = std::mem::take(&mut r.trajectories);
+    let traces = std::mem::take(&mut r.traces);
+    let out = to_py(py, &r)?.cast_into::<PyDict>()?;
+    out.del_item("trajectories")?;
+    out.set_item("vehicle_updates", r.vehicle_updates())?;
+    out.set_item("interval", tr.interval)?;
+    let samples = tr.samples();
+    out.set_item("t", vector(py, tr.t))?;
+    out.set_item("x", matrix(py, tr.x, samples, tr.cars)?)?;
+    out.set_item("v", matrix(py, tr.v, samples, tr.cars)?)?;
+    out.set_item("spacing", matrix(py, tr.spacing, samples, tr.cars)?)?;
+    let list = PyList::empty(py);
+    for tc in traces {
+        let d = PyDict::new(py);
+        d.set_item("car", tc.car)?;
+        d.set_item("t", vector(py, tc.t))?;
+        d.set_item("v", vector(py, tc.v))?;
+        d.set_item("v_ahead", vector(py, tc.v_ahead))?;
+        d.set_item("spacing", vector(py, tc.spacing))?;
+        list.append(d)?;
+    }
+    out.set_item("traces", list)?;
+    Ok(out)
+}
+
+/// The per-car std-of-speed curve over `seeds` seeds `seed, seed+1, ...` (the CLI's `std`):
+/// numpy `mean`, `sd` [car] and `per_seed` [seed, car] (m/s), collisions per seed, and the
+/// Table 1 scores (`table1`: RMSE, RMSPE, per-seed RMSE, concavity verdict) against
+/// `reference` (m/s per car; default the paper's merged fit at cars 1..N).
+#[pyfunction]
+#[pyo3(signature = (model, params=None, scenario=None, seeds=5, seed=1, reference=None))]
+pub fn std_curve<'py>(
+    py: Python<'py>,
+    model: &str,
+    params: Option<&Bound<'py, PyAny>>,
+    scenario: Option<&Bound<'py, PyAny>>,
+    seeds: usize,
+    seed: u64,
+    reference: Option<Vec<f64>>,
+) -> PyResult<Bound<'py, PyDict>> {
+    let spec = model_spec(model, params)?;
+    let scenario = Scenario {
+        trajectory_interval: 0.0,
+        trace_cars: Vec::new(),
+        ..self::scenario(scenario)?
+    };
+    if seeds == 0 {
+        return Err(value_error("seeds: at least one seed is needed"));
+    }
+    let reference = reference.unwrap_or_else(|| analysis::paper_reference(scenario.n_vehicles));
+    let seed_list = sim::seeds(seed, seeds);
+    let (e, row) = py
+        .detach(|| {
+            let e = sim::run_ensemble(&spec, &scenario, &seed_list).map_err(value_error)?;
+            let row = paper::score(&e, &reference)
+                .map_err(|err| value_error(format!("reference: {err}")))?;
+            Ok::<_, PyErr>((e, row))
+        })?;
+    let out = PyDict::new(py);
+    out.set_item("model", e.model)?;
+    out.set_item("seeds", e.seeds.clone())?;
+    out.set_item("window", scenario.window)?;
+    let cars = e.mean.len();
+    out.set_item("mean", vector(py, e.mean))?;
+    out.set_item("sd", vector(py, e.sd))?;
+    let k = e.curves.len();
+    out.set_item(
+        "per_seed",
+        matrix(py, e.curves.into_iter().flatten().collect(), k, cars)?,
+    )?;
+    out.set_item("collisions", e.collisions)?;
+    out.set_item("min_spacing", e.min_spacing)?;
+    out.set_item("reference", vector(py, reference))?;
+    let table1 = to_py(py, &row)?.cast_into::<PyDict>()?;
+    table1.del_item("mean")?;
+    table1.del_item("sd")?;
+    out.set_item("table1", table1)?;
+    Ok(out)
+}
