@@ -7,7 +7,16 @@ parameter, the scenario field, or file:line:column).
 
 import os as _os
 
-from ._native import __version__, load_platoon_csv, models, platoons, simulate, std_curve
+from ._native import (
+    __version__,
+    load_platoon_csv,
+    models,
+    paper_experiments,
+    platoons,
+    score,
+    simulate,
+    std_curve,
+)
 from ._native import load_ngsim as _load_ngsim
 
 __all__ = [
@@ -15,7 +24,9 @@ __all__ = [
     "load_ngsim",
     "load_platoon_csv",
     "models",
+    "paper_experiments",
     "platoons",
+    "score",
     "simulate",
     "std_curve",
 ]

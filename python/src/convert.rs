@@ -62,8 +62,9 @@ pub fn type_name(obj: &Bound<'_, PyAny>) -> String {
 pub fn scenario(obj: Option<&Bound<'_, PyAny>>) -> PyResult<Scenario> {
     match obj.filter(|o| !o.is_none()) {
         None => Ok(Scenario::default()),
-        Some(o) => pythonize::depythonize::<Scenario>(o)
-            .map_err(|e| value_error(format!("scenario: {e}"))),
+        Some(o) => {
+            pythonize::depythonize::<Scenario>(o).map_err(|e| value_error(format!("scenario: {e}")))
+        }
     }
 }
 

@@ -15,6 +15,8 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(runs::models, m)?)?;
     m.add_function(wrap_pyfunction!(runs::simulate, m)?)?;
     m.add_function(wrap_pyfunction!(runs::std_curve, m)?)?;
+    m.add_function(wrap_pyfunction!(runs::score, m)?)?;
+    m.add_function(wrap_pyfunction!(runs::paper_experiments, m)?)?;
     m.add_function(wrap_pyfunction!(ngsim::load_ngsim, m)?)?;
     m.add_function(wrap_pyfunction!(ngsim::platoons, m)?)?;
     m.add_function(wrap_pyfunction!(ngsim::load_platoon_csv, m)?)?;

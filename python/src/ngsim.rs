@@ -151,8 +151,8 @@ pub fn load_platoon_csv<'py>(
             type_name(speed_cols)
         )));
     };
-    let unit = ngsim::SpeedUnit::parse_or_explain(unit)
-        .map_err(|e| value_error(format!("unit: {e}")))?;
+    let unit =
+        ngsim::SpeedUnit::parse_or_explain(unit).map_err(|e| value_error(format!("unit: {e}")))?;
     let opts = ngsim::PlatoonCsvOptions {
         file_name: ngsim::file_name(&path),
         time_column: time_col,

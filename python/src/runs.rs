@@ -87,13 +87,12 @@ pub fn std_curve<'py>(
     }
     let reference = reference.unwrap_or_else(|| analysis::paper_reference(scenario.n_vehicles));
     let seed_list = sim::seeds(seed, seeds);
-    let (e, row) = py
-        .detach(|| {
-            let e = sim::run_ensemble(&spec, &scenario, &seed_list).map_err(value_error)?;
-            let row = paper::score(&e, &reference)
-                .map_err(|err| value_error(format!("reference: {err}")))?;
-            Ok::<_, PyErr>((e, row))
-        })?;
+    let (e, row) = py.detach(|| {
+        let e = sim::run_ensemble(&spec, &scenario, &seed_list).map_err(value_error)?;
+        let row =
+            paper::score(&e, &reference).map_err(|err| value_error(format!("reference: {err}")))?;
+        Ok::<_, PyErr>((e, row))
+    })?;
     let out = PyDict::new(py);
     out.set_item("model", e.model)?;
     out.set_item("seeds", e.seeds.clone())?;
@@ -113,5 +112,32 @@ pub fn std_curve<'py>(
     table1.del_item("mean")?;
     table1.del_item("sd")?;
     out.set_item("table1", table1)?;
+    Ok(out)
+}
+
+/// The paper's experiments as `(model, scenario)` pairs: Section 5's four 2D models on the
+/// default scenario, then Figure 7's OVM, FVDM and IDM with leader noise (what the CLI's
+/// `reproduce` runs). The scenarios are dicts that `simulate`, `std_curve` and `run_batch` take.
+#[pyfunction]
+pub fn paper_experiments(py: Python<'_>) -> PyResult<Bound<'_, PyAny>> {
+    to_py(py, &paper::experiments())
+}
+
+/// Table 1's errors of per-seed std curves `per_seed` [seed, car] (m/s) against `reference`
+/// (default the paper's fit at cars 1..N): RMSE (eq. 23) and RMSPE (eq. 24) per seed and of
+/// the seed-mean curve, and the concavity verdict of the seed-mean curve's front.
+#[pyfunction]
+#[pyo3(signature = (per_seed, reference=None))]
+pub fn score<'py>(
+    py: Python<'py>,
+    per_seed: Vec<Vec<f64>>,
+    reference: Option<Vec<f64>>,
+) -> PyResult<Bound<'py, PyDict>> {
+    let cars = per_seed.first().map_or(0, |c| c.len());
+    let reference = reference.unwrap_or_else(|| analysis::paper_reference(cars));
+    let s = analysis::score_seeds(&per_seed, &reference).map_err(value_error)?;
+    let c = analysis::concavity(&s.mean_curve, analysis::DEFAULT_FRONT).map_err(value_error)?;
+    let out = to_py(py, &s)?.cast_into::<PyDict>()?;
+    out.set_item("concavity", to_py(py, &c)?)?;
     Ok(out)
 }

@@ -766,7 +766,7 @@ fn ngsim(path: &str, location: Option<String>, lane: Option<u8>, platoons: bool)
         std::path::Path::new(path),
         ngsim::ParseOptions {
             filter: ngsim::Filter {
-                location: location,
+                location,
                 lanes: lane.into_iter().collect(),
                 summary_only: !platoons,
                 ..ngsim::Filter::default()

@@ -1,0 +1,60 @@
+"""Shared fixtures: the CLI binary the results are compared with, and the real data folder."""
+
+import json
+import math
+import os
+import pathlib
+import subprocess
+
+import pytest
+
+ROOT = pathlib.Path(__file__).resolve().parents[2]
+
+
+def _cli_path():
+    env = os.environ.get("PLATOON_LAB_CLI")
+    if env:
+        return pathlib.Path(env)
+    target = pathlib.Path(os.environ.get("CARGO_TARGET_DIR", ROOT / "target"))
+    return target / "release" / "platoon-lab"
+
+
+@pytest.fixture(scope="session")
+def cli():
+    """Runs `platoon-lab ARGS --json` and returns the parsed document (or, with
+    ``fail=True``, the error message it printed)."""
+    path = _cli_path()
+    if not path.exists():
+        pytest.fail(
+            f"{path} not found: build it with `cargo build --release` (or set PLATOON_LAB_CLI)"
+        )
+
+    def run(*args, fail=False):
+        p = subprocess.run([str(path), *map(str, args), "--json"], capture_output=True, text=True)
+        if fail:
+            assert p.returncode == 2, p.stdout
+            return p.stderr.strip().removeprefix("platoon-lab: error: ")
+        assert p.returncode == 0, p.stderr
+        return json.loads(p.stdout)
+
+    return run
+
+
+@pytest.fixture(scope="session")
+def data_dir():
+    """The real data files (../shared/data beside the checkout, or $PLATOON_LAB_DATA)."""
+    d = pathlib.Path(os.environ.get("PLATOON_LAB_DATA", ROOT.parent / "shared" / "data"))
+    if not d.is_dir():
+        pytest.skip(f"real data folder {d} is absent (tests of real files need ../shared/data)")
+    return d
+
+
+def json_form(value):
+    """A Python value as the CLI's JSON prints it: NaN and infinities become null."""
+    if isinstance(value, float) and not math.isfinite(value):
+        return None
+    if isinstance(value, dict):
+        return {k: json_form(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [json_form(v) for v in value]
+    return value

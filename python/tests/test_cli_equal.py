@@ -1,0 +1,106 @@
+"""The binding returns the CLI's numbers bit for bit: same runs, same scores, same messages.
+
+Floats are compared with ==: the CLI prints shortest round-trip decimals (serde_json/ryu),
+which parse back to the same double, so any difference is a real difference."""
+
+import math
+
+import numpy as np
+import pytest
+
+import platoon_lab as pl
+
+SMALL = ["--n", "30", "--duration", "600", "--window", "200:600"]
+SMALL_SCENARIO = {"n_vehicles": 30, "duration": 600.0, "window": [200.0, 600.0]}
+
+
+def test_models_are_the_cli_registry(cli):
+    assert pl.models() == cli("models")["models"]
+    ids = [m["id"] for m in pl.models()]
+    assert ids == ["ovm", "fvdm", "idm", "newell", "2d-idm", "sdam", "kkw", "insensitive"]
+
+
+def test_simulate_equals_cli_summary_and_trajectories(cli, tmp_path):
+    csv = tmp_path / "run.csv"
+    c = cli("simulate", "--model", "2d-idm", "--seed", "7", "--set", "p=0.02", "--interval", "5",
+            "--out", csv, *SMALL)
+    r = pl.simulate("2d-idm", {"p": 0.02}, SMALL_SCENARIO, seed=7, interval=5.0)
+    for key in ["model", "seed", "cars", "dt", "steps", "window_samples", "collisions",
+                "std_speed", "vehicle_updates", "first_collision", "non_finite"]:
+        assert r[key] == c[key], key
+    assert list(r["window"]) == c["window"]
+    assert r["min_spacing"] == c["min_spacing"] and r["min_gap"] == c["min_gap"]
+    # Trajectories: the CLI's CSV rows t,car,x,v,spacing against the [time, car] arrays.
+    lines = csv.read_text().splitlines()
+    assert lines[0] == "t,car,x,v,spacing"
+    rows = [line.split(",") for line in lines[1:]]
+    assert len(rows) == r["x"].size == len(r["t"]) * 30
+    assert r["x"].shape == (len(r["t"]), 30) and r["x"].dtype == np.float64
+    for t, car, x, v, s in rows:
+        i = round(float(t) / 5.0)
+        k = int(car) - 1
+        assert (r["t"][i], r["x"][i, k], r["v"][i, k]) == (float(t), float(x), float(v))
+        assert math.isnan(r["spacing"][i, k]) if s == "" else r["spacing"][i, k] == float(s)
+
+
+def test_simulate_with_leader_noise_equals_cli(cli):
+    c = cli("simulate", "--model", "ovm", "--seed", "3", "--leader-noise", "0.1,10", *SMALL)
+    r = pl.simulate("ovm", scenario={**SMALL_SCENARIO, "perturbation": {
+        "kind": "ornstein-uhlenbeck", "sd": 0.1, "correlation_time": 10.0}}, seed=3)
+    assert r["std_speed"] == c["std_speed"]
+    assert r["collisions"] == c["collisions"]
+
+
+def test_std_curve_equals_cli(cli):
+    c = cli("std", "--model", "sdam", "--seeds", "3", "--seed", "5", "--set", "sigma=0.8", *SMALL)
+    s = pl.std_curve("sdam", {"sigma": 0.8}, SMALL_SCENARIO, seeds=3, seed=5)
+    assert s["mean"].tolist() == c["mean"] and s["sd"].tolist() == c["sd"]
+    assert s["seeds"] == c["seeds"] == [5, 6, 7]
+    assert s["per_seed"].shape == (3, 30)
+    assert s["collisions"] == c["collisions"]
+    # The per-seed curves are the seeds' own runs.
+    one = pl.simulate("sdam", {"sigma": 0.8}, SMALL_SCENARIO, seed=6, interval=0.0)
+    assert s["per_seed"][1].tolist() == one["std_speed"]
+
+
+def test_std_curve_table1_equals_reproduce(cli):
+    rows = {r["model"]: r for r in cli("reproduce", "--seeds", "3", "--seed", "2")["models"]}
+    for model in ["2d-idm", "kkw"]:
+        t = pl.std_curve(model, seeds=3, seed=2)
+        row = rows[model]
+        assert t["mean"].tolist() == row["mean"] and t["sd"].tolist() == row["sd"]
+        for key, value in t["table1"].items():
+            assert value == row[key], (model, key)
+        assert t["table1"]["verdict"] == "concave"
+
+
+@pytest.mark.parametrize(
+    "cli_args, call",
+    [
+        (["--model", "idm", "--set", "t=-1"], lambda: pl.std_curve("idm", {"t": -1.0})),
+        (["--model", "gipps"], lambda: pl.std_curve("gipps")),
+        (["--model", "idm", "--set", "speed=3"], lambda: pl.std_curve("idm", {"speed": 3.0})),
+        (["--model", "idm", "--n", "0"], lambda: pl.std_curve("idm", scenario={"n_vehicles": 0})),
+        (["--model", "kkw", "--duration", "100"],
+         lambda: pl.std_curve("kkw", scenario={"duration": 100.0})),
+    ],
+)
+def test_errors_are_the_cli_messages(cli, cli_args, call):
+    message = cli("std", "--seeds", "2", *cli_args, fail=True)
+    with pytest.raises(ValueError) as e:
+        call()
+    assert str(e.value) == message
+    assert message.startswith("parameter `")
+
+
+def test_bad_python_values_raise_value_error_naming_them():
+    with pytest.raises(ValueError, match=r"scenario: unknown field `cars`"):
+        pl.simulate("idm", scenario={"cars": 10})
+    with pytest.raises(ValueError, match=r'params\["t"\]: expected a number, got str'):
+        pl.simulate("idm", {"t": "slow"})
+    with pytest.raises(ValueError, match=r"params: expected a dict"):
+        pl.simulate("idm", [1.0])
+    with pytest.raises(ValueError, match=r"seeds: at least one seed"):
+        pl.std_curve("idm", seeds=0)
+    with pytest.raises(ValueError, match=r"reference: seed curve 1: field std at car 1 is NaN"):
+        pl.std_curve("idm", seeds=1, scenario=SMALL_SCENARIO, reference=[float("nan")] * 30)
