@@ -7,11 +7,12 @@ wall time, the median of --repeats runs.
 Run in a venv of its own (these packages are benchmarks only, not test dependencies):
 
     python3 -m venv /tmp/peers && /tmp/peers/bin/pip install eclipse-sumo==1.28.0 \\
-        libsumo==1.28.0 autopysta ./python
-    /tmp/peers/bin/python python/bench/peers.py --repeats 3
+        libsumo==1.28.0 autopysta
+    /tmp/peers/bin/python python/bench/peers.py --repeats 3 --cli target/release/platoon-lab
 """
 
 import argparse
+import json
 import os
 import statistics
 import sys
@@ -88,11 +89,12 @@ def libsumo_run(args, read_speeds):
 def autopysta_run():
     import autopysta as ap
 
-    model = ap.idm(ap.p_idm(120 / 3.6, 1.5, 0.6, 2.0, 1.5, 5.0))
+    params = ap.p_idm(120 / 3.6, 1.5, 0.6, 2.0, 1.5, 5.0)
+    model = ap.idm(params)
     # A leader on a given trajectory (accelerating at 0.6 m/s² to 38 km/h, then cruising) and
     # 94 IDM followers injected behind it at standstill spacing.
     x, v, xs = 1000.0, 0.0, []
-    for _ in range(STEPS + 1):
+    for _ in range(STEPS + 10):  # autopysta reads a few points past the end
         xs.append(x)
         v = min(v + 0.6 * DT, VL)
         x += v * DT
@@ -102,8 +104,14 @@ def autopysta_run():
     creator = ap.FixedStateCreator(model, 6.5, 0.0, CARS - 1)
     lcm, road = ap.no_lch(), ap.Geometry(25000.0, 1)
     sim = ap.Simulation(lcm, DURATION, road, [creator], [leader], DT)
+    t0 = time.perf_counter()
     results = sim.run()
-    return sum(len(t) for t in results.get_all_trajectories())
+    seconds = time.perf_counter() - t0
+    # Reading the results aborts with a double free in autopysta 0.0.40, so the updates are
+    # counted as 95 cars x steps: an upper bound (the creator lets followers in one by one,
+    # at most 94), which can only flatter autopysta's rate.
+    del results
+    return CARS * STEPS, seconds
 
 
 def autopysta_in_child():
@@ -118,28 +126,32 @@ def autopysta_in_child():
     return int(updates), float(seconds)
 
 
-def lab_run():
-    import platoon_lab as pl
-
-    r = pl.simulate("idm", seed=1, interval=0.0)
-    return r["vehicle_updates"]
+def lab_run(cli):
+    """The lab's figure on the same machine: `platoon-lab bench --models idm` (one core, the
+    same 95-car 1500 s IDM platoon), its median run."""
+    out = subprocess.run([cli, "bench", "--models", "idm", "--seconds", "3", "--json"],
+                         check=True, capture_output=True, text=True).stdout
+    r = json.loads(out)["results"][0]
+    return r["median_vehicle_updates_per_s"]
 
 
 def main():
     ap_ = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap_.add_argument("--repeats", type=int, default=3)
+    ap_.add_argument("--cli", default=os.environ.get("PLATOON_LAB_CLI", "target/release/platoon-lab"))
     ap_.add_argument("--autopysta-child", action="store_true", help=argparse.SUPPRESS)
     args = ap_.parse_args()
     if args.autopysta_child:
-        t0 = time.perf_counter()
-        updates = autopysta_run()
-        print(f"RESULT {updates} {time.perf_counter() - t0}", flush=True)
+        updates, seconds = autopysta_run()
+        print(f"RESULT {updates} {seconds}", flush=True)
         return
     rows = []
     with tempfile.TemporaryDirectory() as d:
         sargs = sumo_files(d)
+        lab = statistics.median(lab_run(args.cli) for _ in range(args.repeats))
+        rows.append(("platoon-lab (CLI bench, one core)", lab, CARS * STEPS))
+        print(f"{rows[0][0]:<44} {lab / 1e6:8.2f} M vehicle-updates/s", flush=True)
         for name, f in [
-            ("platoon-lab (Python, simulate)", lab_run),
             ("SUMO 1.28 sumo binary, no output", lambda: sumo_binary(sargs)),
             ("SUMO 1.28 libsumo, stepping only", lambda: libsumo_run(sargs, False)),
             ("SUMO 1.28 libsumo, + every speed", lambda: libsumo_run(sargs, True)),
@@ -148,14 +160,12 @@ def main():
             try:
                 rate, updates = median_rate(f, args.repeats)
                 rows.append((name, rate, updates))
-                print(f"{name:<38} {rate / 1e6:8.2f} M vehicle-updates/s ({updates} updates)",
+                print(f"{name:<44} {rate / 1e6:8.2f} M vehicle-updates/s ({updates} updates)",
                       flush=True)
             except Exception as e:  # a peer that cannot run here is reported, not hidden
-                print(f"{name:<38} could not run: {type(e).__name__}: {e}", flush=True)
-    lab = rows[0][1] if rows and rows[0][0].startswith("platoon-lab") else None
-    if lab:
-        for name, rate, _ in rows[1:]:
-            print(f"platoon-lab is {lab / rate:6.1f}x {name}")
+                print(f"{name:<44} could not run: {type(e).__name__}: {e}", flush=True)
+    for name, rate, _ in rows[1:]:
+        print(f"platoon-lab is {lab / rate:7.1f}x {name}")
 
 
 if __name__ == "__main__":
