@@ -8,6 +8,7 @@
 
 pub mod analysis;
 pub mod budget;
+pub mod calib;
 pub mod lab_state;
 pub mod models;
 pub mod ngsim;

@@ -295,9 +295,39 @@ fn header(first: &str) -> Header {
     }
 }
 
-/// Read an experiment platoon CSV and compute its std curve.
-pub fn parse_platoon_csv(bytes: &[u8], opts: &PlatoonCsvOptions) -> Result<PlatoonCsv, Problem> {
-    let log = ProblemLog::new(&opts.file_name);
+/// Columns read from an experiment CSV by [`read_columns`]: the time column and, per group of
+/// columns asked for, each column's name, field number and values (NaN where missing).
+#[derive(Debug, Clone, PartialEq)]
+pub struct ColumnTable {
+    pub time_column: String,
+    pub time: Vec<f64>,
+    /// The file's line number of each sample.
+    pub lines: Vec<u64>,
+    /// `groups[g][c]`: column `c` of group `g`.
+    pub groups: Vec<Vec<TableColumn>>,
+}
+
+/// One column of a [`ColumnTable`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct TableColumn {
+    pub name: String,
+    /// 1-based field number (the column of `file:line:column` messages).
+    pub field: u32,
+    /// Values as written; NaN for empty cells and `NaN`/`NA`.
+    pub values: Vec<f64>,
+}
+
+/// Reads the time column and groups of columns (each picked by names or a glob; `role` names
+/// the group in messages, e.g. `speed`, `gap`) from an experiment CSV. Times must not decrease;
+/// empty cells and `NaN`/`NA` are missing values (NaN); any other text in a selected column
+/// refuses the file with its line and column.
+pub fn read_columns(
+    bytes: &[u8],
+    file_name: &str,
+    time_column: &str,
+    groups: &[(&str, &SpeedColumns)],
+) -> Result<ColumnTable, Problem> {
+    let log = ProblemLog::new(file_name);
     let bytes = bytes.strip_prefix(b"\xEF\xBB\xBF").unwrap_or(bytes);
     let text = std::str::from_utf8(bytes).map_err(|e| {
         let line = bytes[..e.valid_up_to()]
@@ -345,51 +375,62 @@ pub fn parse_platoon_csv(bytes: &[u8], opts: &PlatoonCsvOptions) -> Result<Plato
             .position(|n| n.eq_ignore_ascii_case(want.trim()))
     };
     let available = || names.join(", ");
-    let time_idx = find(&opts.time_column).ok_or_else(|| {
+    let time_idx = find(time_column).ok_or_else(|| {
         log.make(
             ProblemKind::MissingColumn,
             first_no,
             0,
             &format!(
                 "no time column '{}'; the columns are: {}",
-                opts.time_column,
+                time_column,
                 available()
             ),
         )
     })?;
-    let speed_idx: Vec<usize> = match &opts.speed_columns {
-        SpeedColumns::Names(list) => list
-            .iter()
-            .map(|n| {
-                find(n).ok_or_else(|| {
-                    log.make(
-                        ProblemKind::MissingColumn,
-                        first_no,
-                        0,
-                        &format!("no speed column '{n}'; the columns are: {}", available()),
-                    )
+    let mut picked: Vec<(&str, Vec<usize>)> = Vec::new();
+    for (role, cols) in groups {
+        let idx: Vec<usize> = match cols {
+            SpeedColumns::Names(list) => list
+                .iter()
+                .map(|n| {
+                    find(n).ok_or_else(|| {
+                        log.make(
+                            ProblemKind::MissingColumn,
+                            first_no,
+                            0,
+                            &format!("no {role} column '{n}'; the columns are: {}", available()),
+                        )
+                    })
                 })
-            })
-            .collect::<Result<_, _>>()?,
-        SpeedColumns::Pattern(p) => (0..ncols)
-            .filter(|&i| i != time_idx && glob_match(p, &names[i]))
-            .collect(),
-    };
-    if speed_idx.is_empty() {
-        return Err(log.make(
-            ProblemKind::MissingColumn,
-            first_no,
-            0,
-            &format!("no speed column selected; the columns are: {}", available()),
-        ));
+                .collect::<Result<_, _>>()?,
+            SpeedColumns::Pattern(p) => (0..ncols)
+                .filter(|&i| i != time_idx && glob_match(p, &names[i]))
+                .collect(),
+        };
+        if idx.is_empty() {
+            return Err(log.make(
+                ProblemKind::MissingColumn,
+                first_no,
+                0,
+                &format!(
+                    "no {role} column selected; the columns are: {}",
+                    available()
+                ),
+            ));
+        }
+        picked.push((role, idx));
     }
-    let k = opts.unit.to_mps();
     let mut time = Vec::new();
-    let mut speeds: Vec<Vec<f64>> = vec![Vec::new(); speed_idx.len()];
-    let data = headerless
-        .then_some((first_no, first))
-        .into_iter()
-        .chain(lines);
+    let mut line_nos = Vec::new();
+    let mut values: Vec<Vec<Vec<f64>>> = picked
+        .iter()
+        .map(|(_, idx)| vec![Vec::new(); idx.len()])
+        .collect();
+    let mut data: Vec<(u64, &str)> = Vec::new();
+    if headerless {
+        data.push((first_no, first));
+    }
+    data.extend(lines);
     for (no, line) in data {
         split(line.as_bytes(), delim, &mut f);
         if f.n != ncols {
@@ -420,42 +461,85 @@ pub fn parse_platoon_csv(bytes: &[u8], opts: &PlatoonCsvOptions) -> Result<Plato
             }
         }
         time.push(t);
-        for (car, &i) in speed_idx.iter().enumerate() {
-            let c = cell(i);
-            let v = if c.is_empty()
-                || c.eq_ignore_ascii_case(b"nan")
-                || c.eq_ignore_ascii_case(b"na")
-            {
-                f64::NAN
-            } else {
-                let v = number::parse_f64(c).ok_or_else(|| {
-                    log.make(
-                        ProblemKind::BadNumber,
-                        no,
-                        i as u32 + 1,
-                        &format!(
-                            "speed {} of column '{}' is not a number",
-                            number::show(c),
-                            names[i]
-                        ),
-                    )
-                })?;
-                if v < 0.0 {
-                    return Err(log.make(
-                        ProblemKind::NegativeSpeed,
-                        no,
-                        i as u32 + 1,
-                        &format!("negative speed {v} in column '{}'", names[i]),
-                    ));
-                }
-                v * k
-            };
-            speeds[car].push(v);
+        line_nos.push(no);
+        for ((role, idx), out) in picked.iter().zip(values.iter_mut()) {
+            for (&i, col) in idx.iter().zip(out.iter_mut()) {
+                let c = cell(i);
+                let v = if c.is_empty()
+                    || c.eq_ignore_ascii_case(b"nan")
+                    || c.eq_ignore_ascii_case(b"na")
+                {
+                    f64::NAN
+                } else {
+                    number::parse_f64(c).ok_or_else(|| {
+                        log.make(
+                            ProblemKind::BadNumber,
+                            no,
+                            i as u32 + 1,
+                            &format!(
+                                "{role} {} of column '{}' is not a number",
+                                number::show(c),
+                                names[i]
+                            ),
+                        )
+                    })?
+                };
+                col.push(v);
+            }
         }
     }
     if time.is_empty() {
         return Err(log.make(ProblemKind::HeaderOnly, first_no, 0, "a header but no data"));
     }
+    let groups = picked
+        .iter()
+        .zip(values)
+        .map(|((_, idx), vals)| {
+            idx.iter()
+                .zip(vals)
+                .map(|(&i, values)| TableColumn {
+                    name: names[i].clone(),
+                    field: i as u32 + 1,
+                    values,
+                })
+                .collect()
+        })
+        .collect();
+    Ok(ColumnTable {
+        time_column: names[time_idx].clone(),
+        time,
+        lines: line_nos,
+        groups,
+    })
+}
+
+/// Read an experiment platoon CSV and compute its std curve.
+pub fn parse_platoon_csv(bytes: &[u8], opts: &PlatoonCsvOptions) -> Result<PlatoonCsv, Problem> {
+    let log = ProblemLog::new(&opts.file_name);
+    let mut table = read_columns(
+        bytes,
+        &opts.file_name,
+        &opts.time_column,
+        &[("speed", &opts.speed_columns)],
+    )?;
+    let cols = table.groups.remove(0);
+    let k = opts.unit.to_mps();
+    // The first negative speed in file order (line, then column).
+    let negative =
+        (0..table.time.len()).find_map(|s| cols.iter().find(|c| c.values[s] < 0.0).map(|c| (s, c)));
+    if let Some((s, c)) = negative {
+        return Err(log.make(
+            ProblemKind::NegativeSpeed,
+            table.lines[s],
+            c.field,
+            &format!("negative speed {} in column '{}'", c.values[s], c.name),
+        ));
+    }
+    let time = table.time;
+    let speeds: Vec<Vec<f64>> = cols
+        .iter()
+        .map(|c| c.values.iter().map(|v| v * k).collect())
+        .collect();
     let in_window = |t: f64| opts.window.is_none_or(|(a, b)| t >= a && t <= b);
     let mut std = Vec::with_capacity(speeds.len());
     let mut samples = Vec::with_capacity(speeds.len());
@@ -470,10 +554,10 @@ pub fn parse_platoon_csv(bytes: &[u8], opts: &PlatoonCsvOptions) -> Result<Plato
             return Err(log.make(
                 ProblemKind::MissingColumn,
                 0,
-                speed_idx[car] as u32 + 1,
+                cols[car].field,
                 &format!(
                     "column '{}' has no speed in the time window",
-                    names[speed_idx[car]]
+                    cols[car].name
                 ),
             ));
         };
@@ -481,14 +565,14 @@ pub fn parse_platoon_csv(bytes: &[u8], opts: &PlatoonCsvOptions) -> Result<Plato
         samples.push(vals.len());
     }
     Ok(PlatoonCsv {
-        time_column: names[time_idx].clone(),
+        time_column: table.time_column,
         time,
         speeds,
         curve: StdCurve {
             cars: std.len(),
             std,
             samples,
-            columns: speed_idx.iter().map(|&i| names[i].clone()).collect(),
+            columns: cols.iter().map(|c| c.name.clone()).collect(),
             unit: opts.unit,
         },
     })

@@ -1,5 +1,6 @@
 //! Runs over several seeds: per-car mean and s.d. of the std-of-speed curve.
 
+use super::batch::{std_curves, Threads};
 use super::run::{run, RunResult};
 use super::scenario::Scenario;
 use crate::analysis;
@@ -60,19 +61,14 @@ pub fn run_ensemble(
         return Err(ParamError::new("seeds", "at least one seed is needed"));
     };
     let first = run(spec, scenario, first_seed)?;
-    let lean = Scenario {
-        trajectory_interval: 0.0,
-        trace_cars: Vec::new(),
-        ..scenario.clone()
-    };
     let mut curves = vec![first.std_speed.clone()];
     let mut collisions = vec![first.collisions];
     let mut min_spacing = first.min_spacing;
-    for &seed in rest {
-        let r = run(spec, &lean, seed)?;
-        collisions.push(r.collisions);
-        min_spacing = min_spacing.min(r.min_spacing);
-        curves.push(r.std_speed);
+    if !rest.is_empty() {
+        let b = std_curves(std::slice::from_ref(spec), scenario, rest, Threads::ONE)?;
+        curves.extend(b.curves_of(0));
+        collisions.extend_from_slice(&b.collisions);
+        min_spacing = b.min_spacing.iter().fold(min_spacing, |m, &s| m.min(s));
     }
     let (mean, sd) = mean_and_sd(&curves);
     Ok(Ensemble {

@@ -2,6 +2,7 @@
 //! the recorder (online std over the window, decimated trajectories, collisions), ensembles,
 //! and the paper's experiments (`paper`).
 
+pub mod batch;
 pub mod ensemble;
 pub mod isa;
 pub mod ngsim_sample;
@@ -9,6 +10,7 @@ pub mod paper;
 pub mod run;
 pub mod scenario;
 
+pub use batch::{std_curves, StdBatch, Threads};
 pub use ensemble::{checked_seeds, mean_and_sd, run_ensemble, seeds, Ensemble};
 pub use isa::{Instructions, INSTRUCTIONS_ENV};
 pub use ngsim_sample::{ngsim_sample, NgsimSample};

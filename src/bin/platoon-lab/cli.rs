@@ -146,6 +146,11 @@ enum Command {
         #[arg(long)]
         json: bool,
     },
+    /// Fit a model's free parameters to a std curve (--reference) or to measured trajectories
+    /// (--platoon): differential evolution then Nelder-Mead, re-checked on fresh seeds.
+    Calibrate(Box<crate::calib::CalibrateArgs>),
+    /// A 1D or 2D map over model parameters: each cell's RMSE, RMSPE, seed s.d., q, verdict.
+    Sweep(crate::calib::SweepArgs),
     /// List the models and their parameters (with units and allowed ranges).
     Models {
         #[arg(long)]
@@ -183,7 +188,7 @@ struct RunArgs {
 }
 
 /// A failed command: the message for stderr.
-struct CliError(String);
+pub(crate) struct CliError(pub(crate) String);
 
 impl<E: std::fmt::Display> From<E> for CliError {
     fn from(e: E) -> Self {
@@ -191,7 +196,12 @@ impl<E: std::fmt::Display> From<E> for CliError {
     }
 }
 
-fn numbers(option: &str, text: &str, sep: char, count: usize) -> Result<Vec<f64>, CliError> {
+pub(crate) fn numbers(
+    option: &str,
+    text: &str,
+    sep: char,
+    count: usize,
+) -> Result<Vec<f64>, CliError> {
     let parts: Vec<&str> = text.split(sep).collect();
     if parts.len() != count {
         return Err(CliError(format!(
@@ -219,7 +229,7 @@ fn numbers(option: &str, text: &str, sep: char, count: usize) -> Result<Vec<f64>
 }
 
 /// The preset of `model` with the `--set NAME=VALUE` changes applied.
-fn model_spec(model: &str, set: &[String]) -> Result<ModelSpec, CliError> {
+pub(crate) fn model_spec(model: &str, set: &[String]) -> Result<ModelSpec, CliError> {
     let mut spec = ModelSpec::preset(model)?;
     for s in set {
         let (name, value) = s
@@ -341,6 +351,8 @@ pub fn main() -> ExitCode {
             json,
             experiment_platoon(&file, &time_col, &speed_cols, &unit),
         ),
+        Command::Calibrate(a) => (a.json, crate::calib::calibrate(&a)),
+        Command::Sweep(a) => (a.json, crate::calib::sweep(&a)),
         Command::Models { json } => (json, models()),
     };
     match result {
@@ -367,7 +379,7 @@ pub fn main() -> ExitCode {
     }
 }
 
-type Outcome = Result<(Value, String), CliError>;
+pub(crate) type Outcome = Result<(Value, String), CliError>;
 
 fn fmt_opt_f64(v: f64) -> Value {
     if v.is_finite() {

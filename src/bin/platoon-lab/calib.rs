@@ -1,0 +1,363 @@
+//! `calibrate` and `sweep`: the command-line front end of `platoon_lab::calib`. Flags build the
+//! same request JSON the page and Python send.
+
+use crate::cli::{model_spec, numbers, CliError, Outcome};
+use clap::Args;
+use platoon_lab::calib::{
+    self, Axis, Calibration, CalibrationRequest, FreeParam, Loop, Objective, PlatoonFileOptions,
+    Reference, StdMetric, StdObjective, Sweep, SweepRequest, TrajectoryMetric, TrajectoryObjective,
+};
+use platoon_lab::ngsim::{SpeedColumns, SpeedUnit};
+use platoon_lab::sim::{Scenario, Threads};
+use serde_json::json;
+use std::io::Write;
+use std::time::Instant;
+
+/// Fit a model's parameters to a std curve or to measured trajectories.
+#[derive(Args)]
+pub struct CalibrateArgs {
+    /// Model id.
+    #[arg(long)]
+    model: String,
+    /// Std-curve objective: `paper` (the paper's merged fit) or a `car,std` CSV file.
+    #[arg(long)]
+    reference: Option<String>,
+    /// Trajectory objective: a platoon CSV (time, one speed column per car leader first, gaps).
+    #[arg(long)]
+    platoon: Option<String>,
+    #[arg(long = "time-col")]
+    time_col: Option<String>,
+    /// Speed columns, leader first: a comma-separated list or a glob.
+    #[arg(long = "speed-cols")]
+    speed_cols: Option<String>,
+    /// Gap columns (m, bumper to bumper), one per follower: a list or a glob.
+    #[arg(long = "gap-cols")]
+    gap_cols: Option<String>,
+    /// Position columns (m), one per car, when there are no gap columns.
+    #[arg(long = "position-cols")]
+    position_cols: Option<String>,
+    /// Unit of the speed columns: m/s, km/h, mph or ft/s.
+    #[arg(long, default_value = "m/s")]
+    unit: String,
+    /// Fit window A:B, s (default: the whole record).
+    #[arg(long = "fit-window")]
+    fit_window: Option<String>,
+    /// Held-out check window A:B, s.
+    #[arg(long = "check-window")]
+    check_window: Option<String>,
+    /// Followers follow the measured (open) or the simulated (closed) car ahead.
+    #[arg(long = "loop", default_value = "open")]
+    loop_mode: String,
+    /// rmse, rmspe (std curve); gap-rmse, gap-rmspe, speed-rmse, theil-u (trajectories).
+    #[arg(long)]
+    objective: Option<String>,
+    /// Std curve scored from car 1 (Table 1) or car 2 (without the leader).
+    #[arg(long = "from-car", default_value_t = 1)]
+    from_car: usize,
+    /// Free parameters: NAME[=LO:HI][,NAME[=LO:HI]...] (bounds default to the allowed range).
+    #[arg(long)]
+    free: String,
+    /// Fixed parameter values, NAME=VALUE (repeatable); also the free ones' start point.
+    #[arg(long = "set")]
+    set: Vec<String>,
+    /// K, the common seeds of every candidate.
+    #[arg(long, default_value_t = 10)]
+    seeds: usize,
+    /// Objective evaluations in all.
+    #[arg(long, default_value_t = 400)]
+    budget: usize,
+    /// First seed of the runs and seed of the search.
+    #[arg(long, default_value_t = 1)]
+    seed: u64,
+    /// Fresh seeds of the re-check (std curve).
+    #[arg(long = "recheck-seeds", default_value_t = calib::DEFAULT_RECHECK_SEEDS)]
+    recheck_seeds: usize,
+    /// Threads (0 = every core).
+    #[arg(long, default_value_t = 0)]
+    threads: usize,
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// A 1D or 2D map of the std-curve scores over model parameters.
+#[derive(Args)]
+pub struct SweepArgs {
+    #[arg(long)]
+    model: String,
+    /// NAME=LO:HI:N, N values from LO to HI inclusive.
+    #[arg(long)]
+    x: String,
+    #[arg(long)]
+    y: Option<String>,
+    #[arg(long, default_value_t = 10)]
+    seeds: usize,
+    /// First seed (seeds S, S+1, ..., as `std --seed`).
+    #[arg(long, default_value_t = 1)]
+    seed: u64,
+    /// `paper` or a `car,std` CSV file.
+    #[arg(long, default_value = "paper")]
+    reference: String,
+    /// Fixed parameter values, NAME=VALUE (repeatable).
+    #[arg(long = "set")]
+    set: Vec<String>,
+    #[arg(long, default_value_t = 0)]
+    threads: usize,
+    /// Write the cells as CSV.
+    #[arg(long)]
+    out: Option<String>,
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// The name a file's problems are reported under.
+fn file_name(path: &str) -> String {
+    platoon_lab::ngsim::file_name(std::path::Path::new(path))
+}
+
+fn reference(arg: &str) -> Result<Reference, CliError> {
+    if arg == "paper" {
+        return Ok(Reference::Paper);
+    }
+    let text = std::fs::read_to_string(arg).map_err(|e| CliError(format!("{arg}: {e}")))?;
+    Ok(Reference::Curve(calib::parse_reference_csv(
+        &text,
+        &file_name(arg),
+    )?))
+}
+
+fn columns(list: &str) -> SpeedColumns {
+    if list.contains(',') {
+        SpeedColumns::Names(list.split(',').map(|s| s.trim().to_string()).collect())
+    } else {
+        SpeedColumns::Pattern(list.to_string())
+    }
+}
+
+fn window(option: &str, w: &Option<String>) -> Result<Option<(f64, f64)>, CliError> {
+    w.as_ref()
+        .map(|w| numbers(option, w, ':', 2).map(|v| (v[0], v[1])))
+        .transpose()
+}
+
+/// The request the flags describe (the JSON the page and Python send).
+fn calibrate_request(a: &CalibrateArgs) -> Result<CalibrationRequest, CliError> {
+    let spec = model_spec(&a.model, &a.set)?;
+    let objective = match (&a.reference, &a.platoon) {
+        (Some(_), Some(_)) => {
+            return Err(CliError(
+                "--reference (std curve) and --platoon (trajectories) are two objectives: give one"
+                    .into(),
+            ))
+        }
+        (None, None) => {
+            return Err(CliError(
+                "give --reference paper|FILE.csv (std curve) or --platoon FILE (trajectories)"
+                    .into(),
+            ))
+        }
+        (Some(r), None) => {
+            let metric = match a.objective.as_deref().unwrap_or("rmse") {
+                "rmse" => StdMetric::Rmse,
+                "rmspe" => StdMetric::Rmspe,
+                o => {
+                    return Err(CliError(format!(
+                        "--objective {o}: a std-curve objective is rmse or rmspe"
+                    )))
+                }
+            };
+            Objective::StdCurve(StdObjective {
+                reference: reference(r)?,
+                metric,
+                from_car: a.from_car,
+                seeds: a.seeds,
+                seed: a.seed,
+                scenario: Scenario {
+                    trajectory_interval: 0.0,
+                    ..Scenario::default()
+                },
+            })
+        }
+        (None, Some(path)) => {
+            let metric = match a.objective.as_deref().unwrap_or("gap-rmse") {
+                "gap-rmse" => TrajectoryMetric::GapRmse,
+                "gap-rmspe" => TrajectoryMetric::GapRmspe,
+                "speed-rmse" => TrajectoryMetric::SpeedRmse,
+                "theil-u" => TrajectoryMetric::TheilU,
+                o => {
+                    return Err(CliError(format!(
+                        "--objective {o}: a trajectory objective is gap-rmse, gap-rmspe, speed-rmse or theil-u"
+                    )))
+                }
+            };
+            let need = |v: &Option<String>, flag: &str| {
+                v.clone()
+                    .ok_or_else(|| CliError(format!("--platoon needs {flag}")))
+            };
+            let unit = SpeedUnit::parse(&a.unit).ok_or_else(|| {
+                CliError(format!("--unit {}: use m/s, km/h, mph or ft/s", a.unit))
+            })?;
+            let loop_mode = match a.loop_mode.as_str() {
+                "open" => Loop::Open,
+                "closed" => Loop::Closed,
+                o => return Err(CliError(format!("--loop {o}: open or closed"))),
+            };
+            let bytes = std::fs::read(path).map_err(|e| CliError(format!("{path}: {e}")))?;
+            let record = calib::parse_platoon_record(
+                &bytes,
+                &PlatoonFileOptions {
+                    file_name: file_name(path),
+                    time_column: need(&a.time_col, "--time-col")?,
+                    speed_columns: columns(&need(&a.speed_cols, "--speed-cols")?),
+                    gap_columns: a.gap_cols.as_deref().map(columns),
+                    position_columns: a.position_cols.as_deref().map(columns),
+                    unit,
+                },
+            )?;
+            Objective::Trajectory(TrajectoryObjective {
+                record,
+                metric,
+                fit_window: window("fit-window", &a.fit_window)?,
+                check_window: window("check-window", &a.check_window)?,
+                loop_mode,
+                seeds: a.seeds,
+                seed: a.seed,
+            })
+        }
+    };
+    Ok(CalibrationRequest {
+        spec,
+        free: FreeParam::parse_list(&a.free)?,
+        objective,
+        budget: a.budget,
+        seed: a.seed,
+        recheck_seeds: a.recheck_seeds,
+        population: None,
+    })
+}
+
+pub fn calibrate(a: &CalibrateArgs) -> Outcome {
+    let request = calibrate_request(a)?;
+    let threads = Threads(a.threads);
+    let mut c = Calibration::new(request)?;
+    let t0 = Instant::now();
+    let mut err = std::io::stderr().lock();
+    while c.step(threads) > 0 {
+        if !a.json {
+            if let Some(h) = c.history().last() {
+                let _ = write!(
+                    err,
+                    "\r{:>6}/{} evaluations, best {:.5} ({})   ",
+                    h.evaluations, a.budget, h.best, h.phase
+                );
+            }
+        }
+    }
+    if !a.json {
+        let _ = writeln!(err);
+    }
+    let mut report = c
+        .report(threads)
+        .ok_or_else(|| CliError("no candidate was evaluated".into()))?;
+    report.seconds = t0.elapsed().as_secs_f64();
+    let mut text = format!(
+        "{} {}: best {:.5} after {} evaluations in {:.2} s\n",
+        report.model, report.objective, report.best.value, report.evaluations, report.seconds
+    );
+    for (n, v) in &report.best.params {
+        text += &format!("  {n} = {v}\n");
+    }
+    if let (Some(r), Some(p)) = (report.best.rmse, report.best.rmspe) {
+        text += &format!("fit seeds: RMSE {r:.4} m/s, RMSPE {p:.4}\n");
+    }
+    if let Some(r) = &report.recheck {
+        text += &format!(
+            "re-check on {} fresh seeds ({}..): RMSE {:.4} m/s, per-seed RMSE s.d. {:.4}, collisions {}\n",
+            r.seeds,
+            r.first_seed,
+            r.rmse_mean,
+            r.rmse_sd,
+            r.collisions
+        );
+    }
+    for (name, e) in [("fit", &report.best.fit), ("check", &report.best.check)] {
+        if let Some(e) = e {
+            text += &format!(
+                "{name} window: gap RMSE {:.4} m, speed RMSE {:.4} m/s, gap RMSPE {:.4}, Theil U {:.4}\n",
+                e.gap_rmse, e.speed_rmse, e.gap_rmspe, e.theil_u
+            );
+        }
+    }
+    Ok((serde_json::to_value(&report)?, text.trim_end().to_string()))
+}
+
+pub fn sweep(a: &SweepArgs) -> Outcome {
+    let request = SweepRequest {
+        spec: model_spec(&a.model, &a.set)?,
+        x: Axis::parse(&a.x)?,
+        y: a.y.as_deref().map(Axis::parse).transpose()?,
+        seeds: a.seeds,
+        seed: a.seed,
+        reference: reference(&a.reference)?,
+        scenario: Scenario {
+            trajectory_interval: 0.0,
+            ..Scenario::default()
+        },
+    };
+    let sweep = Sweep::new(request)?;
+    let t0 = Instant::now();
+    let r = sweep.run(Threads(a.threads))?;
+    let seconds = t0.elapsed().as_secs_f64();
+    let opt = |v: Option<f64>| v.map_or(String::new(), |v| v.to_string());
+    let verdict = |c: &calib::Cell| {
+        c.verdict
+            .map_or(String::new(), |v| format!("{v:?}").to_lowercase())
+    };
+    let mut csv = format!(
+        "{},{},rmse,rmspe,rmse_sd,q,verdict,collisions\n",
+        r.x.name,
+        r.y.as_ref().map_or("y", |y| y.name.as_str())
+    );
+    for c in &r.cells {
+        csv += &format!(
+            "{},{},{},{},{},{},{},{}\n",
+            c.x,
+            opt(c.y),
+            c.rmse,
+            c.rmspe,
+            c.rmse_sd,
+            opt(c.q),
+            verdict(c),
+            c.collisions
+        );
+    }
+    if let Some(path) = &a.out {
+        std::fs::write(path, &csv).map_err(|e| CliError(format!("{path}: {e}")))?;
+    }
+    let cells: Vec<serde_json::Value> = r
+        .cells
+        .iter()
+        .map(|c| {
+            json!({"x": c.x, "y": c.y, "rmse": c.rmse, "rmspe": c.rmspe, "rmse_sd": c.rmse_sd,
+                   "q": c.q, "verdict": c.verdict, "collisions": c.collisions})
+        })
+        .collect();
+    let value = json!({
+        "model": r.model,
+        "x": r.x,
+        "y": r.y,
+        "seeds": r.seeds,
+        "seconds": seconds,
+        "cells": cells,
+    });
+    let mut text = format!(
+        "{} map, {} cells × {} seeds in {seconds:.2} s\n",
+        r.model,
+        r.cells.len(),
+        r.seeds.len()
+    );
+    text += &csv;
+    if let Some(path) = &a.out {
+        text += &format!("cells written to {path}");
+    }
+    Ok((value, text.trim_end().to_string()))
+}

@@ -1,0 +1,427 @@
+//! Calibration and parameter maps: which parameters fit the data, how sure that is, and how
+//! each parameter moves the std curve.
+//!
+//! - [`objective`]: what a candidate scores — the std-curve RMSE/RMSPE against a reference on
+//!   common random numbers ([`StdObjective`]) or the trajectory errors of followers behind a
+//!   measured platoon ([`TrajectoryObjective`]);
+//! - [`optim`]: a seeded, bounded, derivative-free minimiser (differential evolution, then
+//!   Nelder–Mead) driven by ask/tell;
+//! - [`Calibration`]: a request turned into a search that steps one generation at a time
+//!   (progress between steps, cancel = stop stepping, the best is kept), then [`Calibration::recheck`]
+//!   on fresh seeds;
+//! - [`sweep`]: 1D/2D grids over any parameters, each cell the same numbers as a standalone
+//!   `std` run with those values and seeds.
+//!
+//! Every request type is serde (`deny_unknown_fields`), so the page, Python and the CLI send the
+//! same JSON.
+
+pub mod objective;
+pub mod optim;
+pub mod reference;
+pub mod space;
+pub mod sweep;
+pub mod trajectory;
+
+pub use objective::{
+    Evaluation, Objective, StdMetric, StdObjective, StdScore, FAILED_RUN_PENALTY, REFUSED_VALUE,
+};
+pub use optim::{HistoryPoint, OptimOptions, Optimizer};
+pub use reference::{check_reference, parse_reference_csv, Reference, MIN_REFERENCE_CARS};
+pub use space::{FreeParam, Space};
+pub use sweep::{Axis, AxisValues, Cell, Sweep, SweepRequest, SweepResult};
+pub use trajectory::{
+    parse_platoon_record, Loop, PlatoonFileOptions, PlatoonRecord, TrajectoryErrors,
+    TrajectoryMetric, TrajectoryObjective,
+};
+
+use crate::models::{ModelSpec, ParamError};
+use crate::sim::{self, std_curves, Threads};
+use objective::{std_score, StdProblem};
+use serde::{Deserialize, Serialize};
+use std::collections::BTreeMap;
+use trajectory::TrajectoryProblem;
+
+/// Default number of fresh seeds the best set is re-checked on.
+pub const DEFAULT_RECHECK_SEEDS: usize = 20;
+
+/// A calibration as the page, Python and the CLI send it.
+/// JSON: `{"spec":{"model":"2d-idm","params":{}},"free":[{"name":"t1"},{"name":"p","lo":0,"hi":0.1}],
+/// "objective":{"kind":"std-curve",..},"budget":400,"seed":1,"recheck_seeds":20}`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CalibrationRequest {
+    /// The model, its fixed parameters and the start point of the free ones.
+    pub spec: ModelSpec,
+    pub free: Vec<FreeParam>,
+    pub objective: Objective,
+    /// Objective evaluations in all (each is K seeds).
+    #[serde(default = "default_budget")]
+    pub budget: usize,
+    /// Seed of the search's own draws.
+    #[serde(default = "default_seed")]
+    pub seed: u64,
+    /// Fresh seeds for [`Calibration::recheck`] (std-curve objective).
+    #[serde(default = "default_recheck")]
+    pub recheck_seeds: usize,
+    /// Differential evolution population (default 5 per free parameter, 10 to 40).
+    #[serde(default)]
+    pub population: Option<usize>,
+}
+
+fn default_budget() -> usize {
+    400
+}
+fn default_seed() -> u64 {
+    1
+}
+fn default_recheck() -> usize {
+    DEFAULT_RECHECK_SEEDS
+}
+
+#[derive(Debug, Clone, PartialEq)]
+enum Kind {
+    Std(StdProblem),
+    Trajectory(TrajectoryProblem),
+}
+
+/// A checked objective over a search space: what [`evaluate`] needs, in any worker.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Problem {
+    pub spec: ModelSpec,
+    pub space: Space,
+    kind: Kind,
+}
+
+impl Problem {
+    /// Checks the model, the free parameters and the objective (reference, record, windows,
+    /// seeds). Nothing runs.
+    pub fn new(
+        spec: &ModelSpec,
+        free: &[FreeParam],
+        objective: &Objective,
+    ) -> Result<Self, ParamError> {
+        spec.validate()?;
+        let space = Space::new(spec, free)?;
+        let kind = match objective {
+            Objective::StdCurve(o) => Kind::Std(StdProblem::new(o, spec)?),
+            Objective::Trajectory(o) => Kind::Trajectory(TrajectoryProblem::new(o, spec)?),
+        };
+        Ok(Problem {
+            spec: spec.clone(),
+            space,
+            kind,
+        })
+    }
+
+    /// Runs one candidate: the parameter values of the free parameters, in order.
+    pub fn evaluate(&self, params: &[f64], threads: Threads) -> Evaluation {
+        self.evaluate_many(&[params.to_vec()], threads).remove(0)
+    }
+
+    /// Runs candidates (all their seeds in one parallel batch), results in order.
+    pub fn evaluate_many(&self, candidates: &[Vec<f64>], threads: Threads) -> Vec<Evaluation> {
+        let specs: Vec<Result<ModelSpec, ParamError>> = candidates
+            .iter()
+            .map(|c| {
+                if c.len() != self.space.dim() {
+                    return Err(ParamError::new(
+                        "params",
+                        format!(
+                            "{} values for {} free parameters",
+                            c.len(),
+                            self.space.dim()
+                        ),
+                    ));
+                }
+                self.space.apply(&self.spec, c)
+            })
+            .collect();
+        match &self.kind {
+            Kind::Std(p) => p.evaluate(&specs, threads),
+            Kind::Trajectory(p) => threads.map(specs.len(), |i| match &specs[i] {
+                Err(e) => Evaluation::refused(e.clone()),
+                Ok(s) => {
+                    let fit = p.errors(s, &p.fit);
+                    Evaluation {
+                        value: fit.value(p.objective.metric),
+                        failed_runs: fit.collided_seeds,
+                        std: None,
+                        fit: Some(fit),
+                        refused: None,
+                    }
+                }
+            }),
+        }
+    }
+
+    /// Trajectory objective: the errors of `params` on the check window (None without one).
+    pub fn check(&self, params: &[f64]) -> Option<TrajectoryErrors> {
+        match &self.kind {
+            Kind::Trajectory(p) => {
+                let spec = self.space.apply(&self.spec, params).ok()?;
+                p.check.as_ref().map(|w| p.errors(&spec, w))
+            }
+            Kind::Std(_) => None,
+        }
+    }
+
+    /// The seeds every candidate runs with (std-curve objective; empty otherwise).
+    pub fn seeds(&self) -> &[u64] {
+        match &self.kind {
+            Kind::Std(p) => &p.seeds,
+            Kind::Trajectory(_) => &[],
+        }
+    }
+}
+
+/// One candidate on one thread: the pure function a worker calls.
+pub fn evaluate(problem: &Problem, params: &[f64]) -> Evaluation {
+    problem.evaluate(params, Threads::ONE)
+}
+
+/// The best set found so far.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Best {
+    /// `(name, value)` of each free parameter, in the request's order.
+    pub params: Vec<(&'static str, f64)>,
+    pub value: f64,
+    /// Its evaluation (when it was told through [`Calibration::tell_evaluations`]).
+    pub evaluation: Option<Evaluation>,
+}
+
+impl Best {
+    /// The model with the best values set.
+    pub fn spec(&self, base: &ModelSpec) -> ModelSpec {
+        let mut s = base.clone();
+        for (n, v) in &self.params {
+            // Inside the bounds, so inside the allowed range.
+            let _ = s.set(n, *v);
+        }
+        s
+    }
+}
+
+/// Re-check of the best set on fresh seeds (std-curve objective): the same measures as a sweep
+/// cell, over seeds disjoint from the fit seeds.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Recheck {
+    /// Number of fresh seeds and the first one (they are first, first+1, ...).
+    pub seeds: usize,
+    pub first_seed: u64,
+    /// RMSE of the fresh seeds' mean curve over cars 1..N (Table 1's measure).
+    pub rmse_mean: f64,
+    /// Sample s.d. over the fresh seeds of the per-seed RMSE.
+    pub rmse_sd: f64,
+    /// Mean over the fresh seeds of the per-seed RMSE.
+    pub rmse_per_seed_mean: f64,
+    /// RMSPE of the fresh seeds' mean curve over cars 1..N.
+    pub rmspe: f64,
+    pub collisions: usize,
+}
+
+/// What a calibration reports (the CLI's `--json`): see the field list.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct CalibrationReport {
+    pub model: &'static str,
+    pub objective: &'static str,
+    pub evaluations: usize,
+    /// Wall-clock seconds, filled in by the caller (the core does not read clocks).
+    pub seconds: f64,
+    pub best: BestReport,
+    pub recheck: Option<Recheck>,
+    pub history: Vec<HistoryPoint>,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct BestReport {
+    pub params: BTreeMap<String, f64>,
+    pub value: f64,
+    /// Std-curve objective: the seed-mean curve's RMSE and RMSPE over cars 1..N on the fit seeds.
+    pub rmse: Option<f64>,
+    pub rmspe: Option<f64>,
+    /// Trajectory objective: errors on the fit and check windows.
+    pub fit: Option<TrajectoryErrors>,
+    pub check: Option<TrajectoryErrors>,
+    /// Std-curve objective: every score of the fit seeds, with the seed-mean curve.
+    pub score: Option<StdScore>,
+}
+
+/// A calibration in progress: ask a generation, evaluate it anywhere, tell the values.
+#[derive(Debug, Clone)]
+pub struct Calibration {
+    pub request: CalibrationRequest,
+    pub problem: Problem,
+    optimizer: Optimizer,
+    best_eval: Option<Evaluation>,
+}
+
+impl Calibration {
+    /// Checks the request (model, free parameters and bounds, objective, budget); nothing runs.
+    pub fn new(request: CalibrationRequest) -> Result<Calibration, ParamError> {
+        if request.budget == 0 {
+            return Err(ParamError::new(
+                "budget",
+                "0 evaluations: the budget must be at least 1",
+            ));
+        }
+        let problem = Problem::new(&request.spec, &request.free, &request.objective)?;
+        if request.recheck_seeds == 0 && matches!(problem.kind, Kind::Std(_)) {
+            return Err(ParamError::new(
+                "recheck_seeds",
+                "at least one fresh seed is needed",
+            ));
+        }
+        let start = problem
+            .space
+            .encode(&problem.space.values_of(&request.spec));
+        let optimizer = Optimizer::new(
+            problem.space.dim(),
+            OptimOptions {
+                budget: request.budget,
+                seed: request.seed,
+                population: request.population,
+                ..OptimOptions::default()
+            },
+            Some(start),
+        );
+        Ok(Calibration {
+            request,
+            problem,
+            optimizer,
+            best_eval: None,
+        })
+    }
+
+    /// The next generation as parameter values (free parameters in order); empty when done.
+    /// Asking again before telling returns the same candidates.
+    pub fn ask(&mut self) -> Vec<Vec<f64>> {
+        let space = &self.problem.space;
+        self.optimizer
+            .ask()
+            .iter()
+            .map(|u| space.decode(u))
+            .collect()
+    }
+
+    /// The objective values of the candidates last asked, in order.
+    pub fn tell(&mut self, values: &[f64]) {
+        self.optimizer.tell(values);
+    }
+
+    /// Like [`Calibration::tell`], keeping the best candidate's evaluation for the report.
+    pub fn tell_evaluations(&mut self, evals: &[Evaluation]) {
+        let values: Vec<f64> = evals.iter().map(|e| e.value).collect();
+        let before = self.optimizer.best().map(|b| b.1);
+        self.optimizer.tell(&values);
+        if let Some((_, now)) = self.optimizer.best() {
+            if before != Some(now) || self.best_eval.is_none() {
+                if let Some(e) = evals.iter().find(|e| e.value == now) {
+                    self.best_eval = Some(e.clone());
+                }
+            }
+        }
+    }
+
+    /// Ask, evaluate in parallel on `threads`, tell. Returns the evaluations done (0 = done).
+    pub fn step(&mut self, threads: Threads) -> usize {
+        let cands = self.ask();
+        if cands.is_empty() {
+            return 0;
+        }
+        let evals = self.problem.evaluate_many(&cands, threads);
+        self.tell_evaluations(&evals);
+        evals.len()
+    }
+
+    /// Steps until the budget is spent or the search has converged.
+    pub fn run(&mut self, threads: Threads) {
+        while self.step(threads) > 0 {}
+    }
+
+    pub fn is_done(&self) -> bool {
+        self.optimizer.is_done()
+    }
+
+    pub fn evaluations(&self) -> usize {
+        self.optimizer.evaluations()
+    }
+
+    pub fn history(&self) -> &[HistoryPoint] {
+        self.optimizer.history()
+    }
+
+    /// The best set so far (None before the first tell).
+    pub fn best(&self) -> Option<Best> {
+        let (u, value) = self.optimizer.best()?;
+        let values = self.problem.space.decode(u);
+        Some(Best {
+            params: self.problem.space.names().into_iter().zip(values).collect(),
+            value,
+            evaluation: self.best_eval.clone().filter(|e| e.value == value),
+        })
+    }
+
+    /// The fresh seeds of the re-check: right after the fit seeds, so disjoint from them.
+    pub fn recheck_seeds(&self) -> Vec<u64> {
+        match &self.problem.kind {
+            Kind::Std(p) => sim::seeds(
+                p.objective.seed.wrapping_add(p.objective.seeds as u64),
+                self.request.recheck_seeds,
+            ),
+            Kind::Trajectory(_) => Vec::new(),
+        }
+    }
+
+    /// Std-curve objective: the best set on [`Calibration::recheck_seeds`].
+    pub fn recheck(&self, threads: Threads) -> Option<Recheck> {
+        let Kind::Std(p) = &self.problem.kind else {
+            return None;
+        };
+        let best = self.best()?;
+        let spec = best.spec(&self.request.spec);
+        let seeds = self.recheck_seeds();
+        let b = std_curves(&[spec], &p.objective.scenario, &seeds, threads).ok()?;
+        let s = std_score(&b, 0, &p.reference)?;
+        Some(Recheck {
+            seeds: seeds.len(),
+            first_seed: seeds[0],
+            rmse_mean: s.rmse,
+            rmse_sd: s.rmse_sd,
+            rmse_per_seed_mean: s.rmse_per_seed_mean,
+            rmspe: s.rmspe,
+            collisions: s.collisions,
+        })
+    }
+
+    /// The report: the best set with its scores (evaluated again if it was told without its
+    /// evaluation), the re-check and the history. `seconds` is 0 for the caller to fill.
+    pub fn report(&self, threads: Threads) -> Option<CalibrationReport> {
+        let best = self.best()?;
+        let values: Vec<f64> = best.params.iter().map(|p| p.1).collect();
+        let eval = best
+            .evaluation
+            .clone()
+            .unwrap_or_else(|| self.problem.evaluate(&values, threads));
+        Some(CalibrationReport {
+            model: self.request.spec.id(),
+            objective: self.request.objective.name(),
+            evaluations: self.evaluations(),
+            seconds: 0.0,
+            best: BestReport {
+                params: best
+                    .params
+                    .iter()
+                    .map(|(n, v)| (n.to_string(), *v))
+                    .collect(),
+                value: best.value,
+                rmse: eval.std.as_ref().map(|s| s.rmse),
+                rmspe: eval.std.as_ref().map(|s| s.rmspe),
+                fit: eval.fit,
+                check: self.problem.check(&values),
+                score: eval.std,
+            },
+            recheck: self.recheck(threads),
+            history: self.history().to_vec(),
+        })
+    }
+}

@@ -1,0 +1,586 @@
+//! Calibration and parameter maps: recovery of known parameters (std curve and trajectory),
+//! reproducibility, stopping between generations, thread-count independence, and the CLI's
+//! `calibrate` / `sweep` (a cell equals a standalone `std` run bit for bit; bad input).
+
+use platoon_lab::analysis;
+use platoon_lab::calib::{Axis, Problem};
+use platoon_lab::calib::{
+    Calibration, CalibrationRequest, FreeParam, Loop, Objective, PlatoonRecord, Reference,
+    StdMetric, StdObjective, Sweep, SweepRequest, TrajectoryMetric, TrajectoryObjective,
+};
+use platoon_lab::models::normal::standard_normal;
+use platoon_lab::models::{EngineRng, ModelSpec};
+use platoon_lab::sim::{self, Perturbation, Scenario, Start, Threads};
+use rand::SeedableRng;
+use serde_json::Value;
+use std::process::Command;
+
+/// A small platoon: 20 cars for 400 s, std over 150–400 s (a fraction of the paper's cost).
+fn small() -> Scenario {
+    Scenario {
+        n_vehicles: 20,
+        duration: 400.0,
+        window: (150.0, 400.0),
+        trajectory_interval: 0.0,
+        ..Scenario::default()
+    }
+}
+
+fn two_d_idm(t1: f64, t2: f64, p: f64) -> ModelSpec {
+    let mut s = ModelSpec::preset("2d-idm").unwrap();
+    s.set("t1", t1).unwrap();
+    s.set("t2", t2).unwrap();
+    s.set("p", p).unwrap();
+    s
+}
+
+fn std_request(reference: Vec<f64>, free: &str, budget: usize, seed: u64) -> CalibrationRequest {
+    CalibrationRequest {
+        spec: ModelSpec::preset("2d-idm").unwrap(),
+        free: FreeParam::parse_list(free).unwrap(),
+        objective: Objective::StdCurve(StdObjective {
+            reference: Reference::Curve(reference),
+            metric: StdMetric::Rmse,
+            from_car: 1,
+            seeds: 4,
+            seed: 1,
+            scenario: small(),
+        }),
+        budget,
+        seed,
+        recheck_seeds: 4,
+        population: None,
+    }
+}
+
+/// The seed-mean curve of `spec` on the small scenario with seeds 1..=4 (the objective's).
+fn model_curve(spec: &ModelSpec) -> Vec<f64> {
+    sim::run_ensemble(spec, &small(), &sim::seeds(1, 4))
+        .unwrap()
+        .mean
+}
+
+#[test]
+fn a_std_curve_of_the_model_itself_is_calibrated_back() {
+    // Reference: 2D-IDM with t1 = 0.8 s, t2 = 1.4 s on the objective's own seeds, so the true
+    // parameters score exactly 0 (common random numbers). Starting from the preset (t1 0.5,
+    // t2 1.9), the search must find a set within 0.03 m/s of that and within 0.1 s of the
+    // truth in each time gap: a miss of 0.1 s in t1 moves the curve by ~0.1 m/s here.
+    let truth = two_d_idm(0.8, 1.4, 0.015);
+    let reference = model_curve(&truth);
+    let mut c = Calibration::new(std_request(
+        reference.clone(),
+        "t1=0.2:1.5,t2=0.5:2.5",
+        200,
+        3,
+    ))
+    .unwrap();
+    c.run(Threads::ALL);
+    let best = c.best().unwrap();
+    assert!(best.value < 0.03, "best RMSE {}", best.value);
+    let (t1, t2) = (best.params[0].1, best.params[1].1);
+    assert!(
+        (t1 - 0.8).abs() < 0.1 && (t2 - 1.4).abs() < 0.1,
+        "t1 {t1}, t2 {t2}"
+    );
+    // The reported RMSE is the objective: the seed-mean curve's RMSE against the reference.
+    let spec = best.spec(&ModelSpec::preset("2d-idm").unwrap());
+    let direct = analysis::rmse(&model_curve(&spec), &reference).unwrap();
+    assert_eq!(direct, best.value);
+    // Fresh seeds: 5..=8, disjoint from the fit seeds 1..=4.
+    let r = c.recheck(Threads::ALL).unwrap();
+    assert_eq!((r.seeds, r.first_seed), (4, 5));
+    assert!(r.rmse_mean.is_finite() && r.rmse_sd >= 0.0);
+}
+
+#[test]
+fn same_seed_same_result_for_any_thread_count_and_stopping_keeps_the_best() {
+    let reference = model_curve(&two_d_idm(0.7, 1.6, 0.02));
+    let run = |seed: u64, threads: Threads| {
+        let mut c = Calibration::new(std_request(reference.clone(), "t1,t2,p", 40, seed)).unwrap();
+        c.run(threads);
+        // As JSON: NaN (the RMSPE against a leader std of 0) prints as null and compares equal.
+        serde_json::to_value(c.report(threads).unwrap()).unwrap()
+    };
+    let a = run(5, Threads::ONE);
+    assert_eq!(run(5, Threads(2)), a);
+    assert_eq!(run(5, Threads::ALL), a);
+    assert_ne!(run(6, Threads::ONE)["history"], a["history"]);
+    assert_eq!(a["evaluations"], 40);
+
+    // Stop after three generations: the best is the smallest value told so far.
+    let mut c = Calibration::new(std_request(reference.clone(), "t1,t2,p", 400, 5)).unwrap();
+    let mut told = Vec::new();
+    for _ in 0..3 {
+        let cands = c.ask();
+        let evals = c.problem.evaluate_many(&cands, Threads::ALL);
+        told.extend(evals.iter().map(|e| e.value));
+        c.tell_evaluations(&evals);
+    }
+    let best = c.best().unwrap();
+    assert_eq!(
+        best.value,
+        told.iter().copied().fold(f64::INFINITY, f64::min)
+    );
+    assert_eq!(c.history().last().unwrap().best, best.value);
+    assert!(!c.is_done());
+    // Its evaluation is what a worker computes for those parameters on its own.
+    let values: Vec<f64> = best.params.iter().map(|p| p.1).collect();
+    assert_eq!(
+        platoon_lab::calib::evaluate(&c.problem, &values).value,
+        best.value
+    );
+}
+
+/// A 2-car platoon: a leader with a noisy speed (an Ornstein–Uhlenbeck wander around 12 m/s
+/// plus two slow waves) replayed exactly, and an IDM follower with `spec`, recorded every step.
+fn follower_record(spec: &ModelSpec, seed: u64) -> PlatoonRecord {
+    let dt = 0.1;
+    let n = 3000;
+    let mut rng = EngineRng::seed_from_u64(seed);
+    let mut ou = 0.0;
+    let speeds: Vec<f64> = (0..n)
+        .map(|i| {
+            let t = i as f64 * dt;
+            ou = ou * 0.99 + 0.14 * standard_normal(&mut rng);
+            (12.0 + 3.0 * (t / 25.0).sin() + 2.0 * (t / 7.0).sin() + ou).max(0.0)
+        })
+        .collect();
+    let scenario = Scenario {
+        n_vehicles: 2,
+        leader_speed: 12.0,
+        duration: (n - 1) as f64 * dt,
+        window: (0.0, (n - 1) as f64 * dt),
+        start: Start::Moving {
+            speed: 12.0,
+            spacing: 30.0,
+        },
+        perturbation: Perturbation::Replay {
+            dt,
+            speeds,
+            start: 0.0,
+        },
+        trajectory_interval: dt,
+        trace_cars: Vec::new(),
+    };
+    let r = sim::run(spec, &scenario, 1).unwrap();
+    assert_eq!(r.collisions, 0);
+    let tr = &r.trajectories;
+    let len = 5.0; // IDM's L_veh: gap = spacing − 5 m.
+    PlatoonRecord {
+        time: tr.t.clone(),
+        speeds: vec![
+            (0..tr.samples()).map(|s| tr.v[s * 2]).collect(),
+            (0..tr.samples()).map(|s| tr.v[s * 2 + 1]).collect(),
+        ],
+        gaps: vec![(0..tr.samples())
+            .map(|s| tr.spacing[s * 2 + 1] - len)
+            .collect()],
+        columns: vec!["v1".into(), "v2".into(), "gap2".into()],
+    }
+}
+
+fn idm(a_max: f64, b: f64, d0: f64, t: f64) -> ModelSpec {
+    let mut s = ModelSpec::preset("idm").unwrap();
+    for (n, v) in [("a_max", a_max), ("b", b), ("d0", d0), ("t", t)] {
+        s.set(n, v).unwrap();
+    }
+    s
+}
+
+fn trajectory_request(record: PlatoonRecord, budget: usize) -> CalibrationRequest {
+    CalibrationRequest {
+        spec: ModelSpec::preset("idm").unwrap(),
+        free: FreeParam::parse_list("a_max=0.2:3,b=0.5:5,d0=0.5:5,t=0.5:3").unwrap(),
+        objective: Objective::Trajectory(TrajectoryObjective {
+            record,
+            metric: TrajectoryMetric::GapRmse,
+            fit_window: Some((0.0, 200.0)),
+            check_window: Some((200.0, 299.9)),
+            loop_mode: Loop::Open,
+            seeds: 1,
+            seed: 1,
+        }),
+        budget,
+        seed: 2,
+        recheck_seeds: 20,
+        population: None,
+    }
+}
+
+#[test]
+fn an_idm_follower_behind_a_noisy_leader_is_calibrated_back() {
+    // The record is the engine's own run of IDM (a_max 1.2, b 1.8, d0 2.5, T 1.1 s) behind a
+    // replayed leader, so the true set reproduces the gap to rounding (< 1e-6 m); the search
+    // from the preset must get the gap within 2 cm and T, d0 within 5 %, a_max and b within 15 %
+    // (the leader's moderate waves inform the comfort deceleration b least).
+    let truth = idm(1.2, 1.8, 2.5, 1.1);
+    let record = follower_record(&truth, 7);
+    let req = trajectory_request(record, 1500);
+    let problem = Problem::new(&req.spec, &req.free, &req.objective).unwrap();
+    let exact = problem.evaluate(&[1.2, 1.8, 2.5, 1.1], Threads::ONE);
+    assert!(exact.value < 1e-6, "the true set scores {}", exact.value);
+    let mut c = Calibration::new(req).unwrap();
+    c.run(Threads::ALL);
+    let r = c.report(Threads::ALL).unwrap();
+    let p = &r.best.params;
+    assert!(r.best.value < 0.02, "fit gap RMSE {}", r.best.value);
+    assert!(
+        (p["t"] - 1.1).abs() < 0.055 && (p["d0"] - 2.5).abs() < 0.125,
+        "{p:?}"
+    );
+    assert!(
+        (p["a_max"] - 1.2).abs() < 0.18 && (p["b"] - 1.8).abs() < 0.27,
+        "{p:?}"
+    );
+    let check = r.best.check.unwrap();
+    assert!(check.gap_rmse < 0.05, "check gap RMSE {}", check.gap_rmse);
+    // A wrong T is visibly worse on the same data.
+    let off = problem.evaluate(&[1.2, 1.8, 2.5, 1.3], Threads::ONE);
+    assert!(off.value > 0.5, "T off by 0.2 s scores {}", off.value);
+}
+
+#[test]
+fn closed_loop_equals_open_loop_for_one_follower() {
+    let record = follower_record(&idm(1.0, 2.0, 2.0, 1.2), 3);
+    let mut req = trajectory_request(record, 10);
+    let open = Problem::new(&req.spec, &req.free, &req.objective).unwrap();
+    if let Objective::Trajectory(t) = &mut req.objective {
+        t.loop_mode = Loop::Closed;
+    }
+    let closed = Problem::new(&req.spec, &req.free, &req.objective).unwrap();
+    let x = [1.5, 2.5, 3.0, 1.0];
+    assert_eq!(
+        open.evaluate(&x, Threads::ONE),
+        closed.evaluate(&x, Threads::ONE)
+    );
+}
+
+#[test]
+fn sweep_cells_equal_standalone_runs_for_any_thread_count() {
+    let req = SweepRequest {
+        spec: ModelSpec::preset("2d-idm").unwrap(),
+        x: Axis::parse("t1=0.3:0.9:3").unwrap(),
+        y: Some(Axis::parse("p=0.01:0.03:2").unwrap()),
+        seeds: 3,
+        seed: 4,
+        reference: Reference::Paper,
+        scenario: small(),
+    };
+    let sweep = Sweep::new(req).unwrap();
+    assert_eq!(sweep.cells(), 6);
+    let all = sweep.run(Threads::ONE).unwrap();
+    assert_eq!(sweep.run(Threads(2)).unwrap(), all);
+    let reference = analysis::paper_reference(20);
+    for (i, cell) in all.cells.iter().enumerate() {
+        assert_eq!(&sweep.run_cell(i, Threads::ONE).unwrap(), cell);
+        let mut spec = ModelSpec::preset("2d-idm").unwrap();
+        spec.set("t1", cell.x).unwrap();
+        spec.set("p", cell.y.unwrap()).unwrap();
+        let e = sim::run_ensemble(&spec, &small(), &sim::seeds(4, 3)).unwrap();
+        assert_eq!(cell.mean, e.mean);
+        assert_eq!(cell.rmse, analysis::rmse(&e.mean, &reference).unwrap());
+        assert_eq!(cell.collisions, e.collisions.iter().sum::<usize>());
+    }
+    // x runs fastest.
+    let xs = Axis::parse("t1=0.3:0.9:3").unwrap().values();
+    assert_eq!((all.cells[1].x, all.cells[1].y), (xs[1], Some(0.01)));
+    assert_eq!(all.cells[3].y, Some(0.03));
+}
+
+// ---- the command line ----
+
+fn cli(args: &[&str]) -> (i32, String, String) {
+    let out = Command::new(env!("CARGO_BIN_EXE_platoon-lab"))
+        .args(args)
+        .output()
+        .expect("the binary runs");
+    (
+        out.status.code().unwrap_or(-1),
+        String::from_utf8_lossy(&out.stdout).into_owned(),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+    )
+}
+
+fn json(args: &[&str]) -> Value {
+    let (code, stdout, stderr) = cli(args);
+    assert_eq!(code, 0, "{args:?}: {stderr}");
+    serde_json::from_str(&stdout).unwrap_or_else(|e| panic!("{args:?}: {e}: {stdout}"))
+}
+
+#[test]
+fn cli_sweep_cell_is_the_std_command_bit_for_bit_and_threads_do_not_matter() {
+    let args = [
+        "sweep",
+        "--model",
+        "2d-idm",
+        "--x",
+        "p=0.01:0.03:3",
+        "--seeds",
+        "2",
+        "--seed",
+        "3",
+        "--json",
+    ];
+    let one = json(&[&args[..], &["--threads", "1"]].concat());
+    let two = json(&[&args[..], &["--threads", "2"]].concat());
+    assert_eq!(one["cells"], two["cells"]);
+    assert_eq!(one["x"]["name"], "p");
+    let cells = one["cells"].as_array().unwrap();
+    assert_eq!(cells.len(), 3);
+    for key in [
+        "x",
+        "y",
+        "rmse",
+        "rmspe",
+        "rmse_sd",
+        "q",
+        "verdict",
+        "collisions",
+    ] {
+        assert!(cells[0].get(key).is_some(), "cell field {key}");
+    }
+    let reference = analysis::paper_reference(95);
+    for c in cells {
+        // The value as printed, given to `std`.
+        let p = c["x"].to_string();
+        let s = json(&[
+            "std",
+            "--model",
+            "2d-idm",
+            "--set",
+            &format!("p={p}"),
+            "--seeds",
+            "2",
+            "--seed",
+            "3",
+            "--json",
+        ]);
+        let mean: Vec<f64> = s["mean"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|v| v.as_f64().unwrap())
+            .collect();
+        let rmse = analysis::rmse(&mean, &reference).unwrap();
+        assert_eq!(c["rmse"].as_f64().unwrap(), rmse, "cell p = {p}");
+    }
+}
+
+#[test]
+fn cli_calibrate_prints_every_field() {
+    let v = json(&[
+        "calibrate",
+        "--model",
+        "2d-idm",
+        "--reference",
+        "paper",
+        "--free",
+        "p=0.01:0.05",
+        "--seeds",
+        "1",
+        "--budget",
+        "2",
+        "--recheck-seeds",
+        "1",
+        "--json",
+    ]);
+    for key in [
+        "model",
+        "objective",
+        "evaluations",
+        "seconds",
+        "best",
+        "recheck",
+        "history",
+    ] {
+        assert!(v.get(key).is_some(), "field {key}: {v}");
+    }
+    assert_eq!(v["evaluations"], 2);
+    assert!(v["best"]["params"]["p"].as_f64().is_some());
+    assert!(v["best"]["rmse"].as_f64().unwrap() > 0.0);
+    assert!(v["best"]["rmspe"].as_f64().is_some());
+    assert_eq!(v["recheck"]["seeds"], 1);
+    assert!(v["recheck"]["rmse_mean"].as_f64().is_some() && v["recheck"]["rmse_sd"].is_number());
+    let h = v["history"].as_array().unwrap();
+    assert!(h[0]["evaluations"].is_number() && h[0]["best"].is_number());
+}
+
+const PAIR: &str = "../shared/data/openacc-pair-050719-platoon1-f3.csv";
+
+#[test]
+fn cli_calibrate_a_real_follower() {
+    if !std::path::Path::new(PAIR).exists() {
+        eprintln!("skipped: {PAIR} is absent");
+        return;
+    }
+    let v = json(&[
+        "calibrate",
+        "--model",
+        "idm",
+        "--platoon",
+        PAIR,
+        "--time-col",
+        "t",
+        "--speed-cols",
+        "v_leader,v_follower",
+        "--gap-cols",
+        "spacing",
+        "--unit",
+        "m/s",
+        "--fit-window",
+        "100:1000",
+        "--check-window",
+        "1000:1500",
+        "--free",
+        "a_max,b,d0,t",
+        "--budget",
+        "60",
+        "--json",
+    ]);
+    assert_eq!(v["objective"], "gap-rmse");
+    for w in ["fit", "check"] {
+        for key in ["gap_rmse", "speed_rmse", "gap_rmspe", "theil_u"] {
+            assert!(v["best"][w][key].as_f64().unwrap() >= 0.0, "{w}.{key}");
+        }
+    }
+    // The real pair is followed within a few metres (the preset IDM is already close).
+    assert!(v["best"]["fit"]["gap_rmse"].as_f64().unwrap() < 5.0, "{v}");
+}
+
+#[test]
+fn cli_bad_input_is_named_and_nothing_runs() {
+    let dir = std::env::temp_dir().join(format!("calib-bad-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let nan = dir.join("nan.csv");
+    std::fs::write(&nan, "car,std\n1,0.1\n2,NaN\n3,0.4\n").unwrap();
+    let short = dir.join("short.csv");
+    std::fs::write(&short, "car,std\n1,0.1\n2,0.2\n").unwrap();
+    let pl = dir.join("platoon.csv");
+    let mut text = String::from("t,v1,v2,gap\n");
+    for i in 0..50 {
+        text += &format!("{},{},{},20\n", i as f64 * 0.1, 10.0, 10.0);
+    }
+    std::fs::write(&pl, text).unwrap();
+    let (nan, short, pl) = (
+        nan.to_str().unwrap(),
+        short.to_str().unwrap(),
+        pl.to_str().unwrap(),
+    );
+    let std_case = |extra: &[&'static str]| -> Vec<&str> {
+        let mut a = vec!["calibrate", "--model", "2d-idm", "--reference", "paper"];
+        a.extend_from_slice(extra);
+        a
+    };
+    let plat = |extra: &[&'static str]| -> Vec<&str> {
+        let mut a = vec![
+            "calibrate",
+            "--model",
+            "idm",
+            "--platoon",
+            pl,
+            "--time-col",
+            "t",
+            "--unit",
+            "m/s",
+            "--free",
+            "t",
+        ];
+        a.extend_from_slice(extra);
+        a
+    };
+    let cases: Vec<(Vec<&str>, &[&str])> = vec![
+        (std_case(&["--free", "t9"]), &["t9", "unknown parameter"]),
+        (
+            std_case(&["--free", "p=0:2"]),
+            &["`p`", "outside the allowed range"],
+        ),
+        (std_case(&["--free", "t2=3:1"]), &["`t2`", "reversed"]),
+        (
+            std_case(&["--free", "p", "--budget", "0"]),
+            &["budget", "at least 1"],
+        ),
+        (
+            vec![
+                "calibrate",
+                "--model",
+                "2d-idm",
+                "--reference",
+                nan,
+                "--free",
+                "p",
+            ],
+            &["nan.csv:3", "NaN"],
+        ),
+        (
+            vec![
+                "calibrate",
+                "--model",
+                "2d-idm",
+                "--reference",
+                short,
+                "--free",
+                "p",
+            ],
+            &["short.csv", "at least 3"],
+        ),
+        (plat(&["--speed-cols", "v1,v2"]), &["gap columns"]),
+        (
+            plat(&["--speed-cols", "v1,v3", "--gap-cols", "gap"]),
+            &["no speed column 'v3'"],
+        ),
+        (
+            plat(&["--speed-cols", "v1,v2", "--gap-cols", "gip"]),
+            &["no gap column", "gap"],
+        ),
+        (
+            plat(&[
+                "--speed-cols",
+                "v1,v2",
+                "--gap-cols",
+                "gap",
+                "--fit-window",
+                "1:9",
+            ]),
+            &["fit_window", "inside the record 0:4.9"],
+        ),
+        (
+            plat(&[
+                "--speed-cols",
+                "v1,v2",
+                "--gap-cols",
+                "gap",
+                "--check-window",
+                "3:2",
+            ]),
+            &["check_window"],
+        ),
+        (
+            vec![
+                "sweep",
+                "--model",
+                "2d-idm",
+                "--x",
+                "t1=1:0.5:3",
+                "--seeds",
+                "1",
+            ],
+            &["`t1`", "reversed"],
+        ),
+        (
+            vec![
+                "sweep", "--model", "2d-idm", "--x", "q=0:1:3", "--seeds", "1",
+            ],
+            &["`q`", "unknown parameter"],
+        ),
+    ];
+    for (args, needles) in cases {
+        let (code, stdout, stderr) = cli(&args);
+        assert_eq!(code, 2, "{args:?}: {stderr}");
+        assert!(stdout.is_empty(), "{args:?} printed {stdout}");
+        for n in needles {
+            assert!(stderr.contains(n), "{args:?}: `{n}` not in {stderr}");
+        }
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
+}
