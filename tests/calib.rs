@@ -573,6 +573,33 @@ fn cli_bad_input_is_named_and_nothing_runs() {
             ],
             &["`q`", "unknown parameter"],
         ),
+        (
+            std_case(&["--free", "p", "--budget", "1000000"]),
+            &[
+                "budget",
+                "1000000 evaluations",
+                "limit of",
+                "--limit evaluations=N",
+            ],
+        ),
+        (
+            std_case(&["--free", "p", "--budget", "4000", "--seeds", "900"]),
+            &["calibrate", "vehicle-updates", "--limit updates=N"],
+        ),
+        (
+            vec![
+                "sweep",
+                "--model",
+                "2d-idm",
+                "--x",
+                "t1=0:1:200",
+                "--y",
+                "t2=0:2:200",
+                "--seeds",
+                "1",
+            ],
+            &["cells", "40000", "--limit cells=N"],
+        ),
     ];
     for (args, needles) in cases {
         let (code, stdout, stderr) = cli(&args);

@@ -34,6 +34,7 @@ pub use trajectory::{
     TrajectoryMetric, TrajectoryObjective,
 };
 
+use crate::budget::{Cost, Limit, Limits};
 use crate::models::{ModelSpec, ParamError};
 use crate::sim::{self, std_curves, Threads};
 use objective::{std_score, StdProblem};
@@ -165,6 +166,35 @@ impl Problem {
         }
     }
 
+    /// The most work `evaluations` candidates (plus a re-check on `recheck` fresh seeds, for
+    /// the std curve) can take: what [`Calibration::new`] checks against [`Limits`].
+    pub fn cost(&self, evaluations: usize, recheck: usize) -> Cost {
+        match &self.kind {
+            Kind::Std(p) => {
+                let runs = (evaluations as u64)
+                    .saturating_mul(p.seeds.len() as u64)
+                    .saturating_add(recheck as u64);
+                Cost::of_runs(&self.spec, &p.objective.scenario, runs)
+            }
+            Kind::Trajectory(p) => {
+                let seeds = if self.spec.is_stochastic() {
+                    p.objective.seeds
+                } else {
+                    1
+                } as u128;
+                let followers = p.fit.v.len().saturating_sub(1) as u128;
+                let steps =
+                    p.fit.v[0].len() as u128 + p.check.as_ref().map_or(0, |w| w.v[0].len() as u128);
+                let runs = (evaluations as u128).saturating_mul(seeds);
+                Cost {
+                    runs,
+                    vehicle_updates: runs.saturating_mul(followers).saturating_mul(steps),
+                    samples: 0,
+                }
+            }
+        }
+    }
+
     /// The seeds every candidate runs with (std-curve objective; empty otherwise).
     pub fn seeds(&self) -> &[u64] {
         match &self.kind {
@@ -264,6 +294,8 @@ impl Calibration {
                 "0 evaluations: the budget must be at least 1",
             ));
         }
+        let limits = Limits::current();
+        limits.check_count(Limit::Evaluations, "budget", request.budget as u128)?;
         let problem = Problem::new(&request.spec, &request.free, &request.objective)?;
         if request.recheck_seeds == 0 && matches!(problem.kind, Kind::Std(_)) {
             return Err(ParamError::new(
@@ -271,6 +303,11 @@ impl Calibration {
                 "at least one fresh seed is needed",
             ));
         }
+        limits.check_count(Limit::Seeds, "recheck_seeds", request.recheck_seeds as u128)?;
+        limits.check(
+            "calibrate",
+            &problem.cost(request.budget, request.recheck_seeds),
+        )?;
         let start = problem
             .space
             .encode(&problem.space.values_of(&request.spec));

@@ -14,6 +14,7 @@
 use super::reference::Reference;
 use super::trajectory::{TrajectoryErrors, TrajectoryObjective};
 use crate::analysis::{self, Verdict};
+use crate::budget::{Limit, Limits};
 use crate::models::{ModelSpec, ParamError};
 use crate::sim::{std_curves, Scenario, StdBatch, Threads};
 use serde::{Deserialize, Serialize};
@@ -187,6 +188,7 @@ impl StdProblem {
         if o.seeds == 0 {
             return Err(ParamError::new("seeds", "at least one seed is needed"));
         }
+        Limits::current().check_count(Limit::Seeds, "seeds", o.seeds as u128)?;
         if !(o.from_car == 1 || o.from_car == 2) {
             return Err(ParamError::new(
                 "from_car",

@@ -4,7 +4,7 @@
 //!
 //! A cell is the same computation as `std --model M --set X=x --set Y=y --seeds K --seed S` (the
 //! runs of [`crate::sim::run`], the seed mean of [`crate::sim::mean_and_sd`], the RMSE of
-//! [`crate::analysis::score_seeds`]), so it equals that run bit for bit. Axis values are
+//! [`crate::analysis::rmse`] against the reference), so it equals that run bit for bit. Axis values are
 //! (LO·(N−1−i) + HI·i)/(N−1), exactly LO and HI at the ends, and every report prints them as the
 //! shortest decimal that reads back as the same number, so a value copied from a report
 //! reproduces the cell.
@@ -12,6 +12,7 @@
 use super::objective::{std_score, StdScore};
 use super::reference::Reference;
 use crate::analysis::Verdict;
+use crate::budget::{Cost, Limit, Limits};
 use crate::models::{ModelSpec, ParamError};
 use crate::sim::{self, std_curves, Scenario, Threads};
 use serde::{Deserialize, Serialize};
@@ -211,6 +212,15 @@ impl Sweep {
         if request.seeds == 0 {
             return Err(ParamError::new("seeds", "at least one seed is needed"));
         }
+        let limits = Limits::current();
+        let cells = xs.len() as u128 * ys.as_ref().map_or(1, |y| y.len()) as u128;
+        limits.check_count(Limit::Cells, "cells", cells)?;
+        limits.check_count(Limit::Seeds, "seeds", request.seeds as u128)?;
+        let runs = (cells as u64).saturating_mul(request.seeds as u64);
+        limits.check(
+            "sweep",
+            &Cost::of_runs(&request.spec, &request.scenario, runs),
+        )?;
         request.scenario.validate(&request.spec)?;
         let reference = request.reference.curve(request.scenario.n_vehicles)?;
         Ok(Sweep {

@@ -23,6 +23,7 @@
 //! [`super::objective::FAILED_RUN_PENALTY`]).
 
 use super::objective::FAILED_RUN_PENALTY;
+use crate::budget::{Limit, Limits};
 use crate::models::{CarFollowing, EngineRng, LeaderCommand, ModelSpec, ParamError, Platoon};
 use crate::ngsim::{read_columns, SpeedColumns, SpeedUnit};
 use crate::with_model;
@@ -475,6 +476,7 @@ impl TrajectoryProblem {
         if o.seeds == 0 {
             return Err(ParamError::new("seeds", "at least one seed is needed"));
         }
+        Limits::current().check_count(Limit::Seeds, "seeds", o.seeds as u128)?;
         let dt = spec.dt();
         Ok(TrajectoryProblem {
             fit: window_data(&o.record, o.fit_window, "fit_window", dt)?,
