@@ -118,11 +118,25 @@ fn reference(arg: &str) -> Result<Reference, CliError> {
     if arg == "paper" {
         return Ok(Reference::Paper);
     }
-    let text = std::fs::read_to_string(arg).map_err(|e| CliError(format!("{arg}: {e}")))?;
+    let text = String::from_utf8(read_file(arg)?).map_err(|_| {
+        CliError(format!(
+            "{arg}: not UTF-8 text; a reference is a car,std CSV"
+        ))
+    })?;
     Ok(Reference::Curve(calib::parse_reference_csv(
         &text,
         &file_name(arg),
     )?))
+}
+
+/// A whole file, read in chunks and refused above the budget's bytes limit.
+fn read_file(path: &str) -> Result<Vec<u8>, CliError> {
+    let file = std::fs::File::open(path).map_err(|e| CliError(format!("{path}: {e}")))?;
+    Ok(platoon_lab::ngsim::read_capped(
+        file,
+        &file_name(path),
+        &platoon_lab::budget::Limits::current(),
+    )?)
 }
 
 fn columns(list: &str) -> SpeedColumns {
@@ -201,7 +215,7 @@ fn calibrate_request(a: &CalibrateArgs) -> Result<CalibrationRequest, CliError> 
                 "closed" => Loop::Closed,
                 o => return Err(CliError(format!("--loop {o}: open or closed"))),
             };
-            let bytes = std::fs::read(path).map_err(|e| CliError(format!("{path}: {e}")))?;
+            let bytes = read_file(path)?;
             let record = calib::parse_platoon_record(
                 &bytes,
                 &PlatoonFileOptions {
