@@ -52,6 +52,27 @@ export class Engine {
     return this.submit({ type: 'run', config }, owner, onProgress);
   }
 
+  /** Evaluates calibration candidates (each a list of the free parameters' values) with the
+   *  core's objective `problem` ({spec, free, objective}); resolves to their evaluations. */
+  evaluate(owner, problem, candidates) {
+    return this.submit({ type: 'calib-eval', problem, candidates }, owner);
+  }
+
+  /** Runs cell `index` of the parameter map `request` (a SweepRequest); resolves to the cell. */
+  sweepCell(owner, request, index) {
+    return this.submit({ type: 'sweep-cell', request, index }, owner);
+  }
+
+  /** Number of workers. */
+  get size() {
+    return this.slots.length;
+  }
+
+  /** Workers running a job now. */
+  get running() {
+    return this.slots.filter((s) => s.job).length;
+  }
+
   /** The engine benchmark in one worker. */
   bench(models, seconds) {
     return this.submit({ type: 'bench', models, seconds }, 'bench');

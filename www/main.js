@@ -6,6 +6,7 @@
 import * as glue from './pkg/platoon_lab.js';
 import { CancelledError, Engine } from './engine.js';
 import { initNgsim } from './ngsim.js';
+import { initCalib } from './calib.js';
 import { $, ask, download, fmt, h, sizeCanvas } from './dom.js';
 
 const KMH = 3.6;
@@ -110,6 +111,8 @@ function safe(f) {
 const lab = { panels: [], sharedAxes: true, nextNumber: 1, reference: null };
 /** What www/ngsim.js offers back: {referenceReplaced()}. */
 let ngsimHooks = null;
+/** The panels' Calibrate and Map sections (www/calib.js). */
+let calib = null;
 const timings = { firstPlots: null, lastRunMs: null, lastDrawMs: null };
 let engine;
 
@@ -131,7 +134,7 @@ function panelConfig(p) {
 
 /** The panel's own settings, as saved (the reference belongs to the lab). */
 function panelState(p) {
-  return { spec: p.spec, scenario: p.scenario, seed: p.seed, seeds: p.seeds };
+  return { spec: p.spec, scenario: p.scenario, seed: p.seed, seeds: p.seeds, calib: calib?.state(p) };
 }
 
 function labState() {
@@ -217,6 +220,7 @@ function addPanel(config, { run = true } = {}) {
     charts: {},
     runToken: 0,
     timer: null,
+    savedCalib: config.calib,
   };
   lab.panels.push(p);
   buildPanel(p);
@@ -247,6 +251,7 @@ function updateAddButton() {
 
 function removePanel(p) {
   engine.cancel(p);
+  calib.cancel(p);
   for (const c of Object.values(p.charts)) c?.free?.();
   p.el.remove();
   lab.panels = lab.panels.filter((q) => q !== p);
@@ -258,6 +263,7 @@ function removePanel(p) {
 function replacePanels(configs) {
   for (const p of [...lab.panels]) {
     engine.cancel(p);
+    calib.cancel(p);
     p.el.remove();
   }
   lab.panels = [];
@@ -495,6 +501,7 @@ function buildPanel(p) {
       select.value = p.spec.model;
       return;
     }
+    calib.cancel(p);
     buildParamForm(p);
     $('.panel-title', p.el).textContent = panelName(p);
     changed(p);
@@ -531,6 +538,17 @@ function buildPanel(p) {
   buildParamForm(p);
   buildScenarioForm(p);
   panelsEl.append(p.el);
+  calib.attach(p, p.savedCalib);
+}
+
+/** Sets the panel's parameters to `params` ([[name, value], …], a calibration's best set) and
+ *  re-runs it; the core refuses a value outside its range. */
+function applyParams(p, params) {
+  let spec = p.spec;
+  for (const [name, v] of params) spec = safe((w) => w.setParam(spec, name, v));
+  p.spec = spec;
+  buildParamForm(p);
+  changed(p);
 }
 
 // ------------------------------------------------------------------------------------------
@@ -766,6 +784,7 @@ function redrawAll(changedPanel) {
   const all = key !== lastRangesKey || !changedPanel;
   lastRangesKey = key;
   for (const p of lab.panels) if (all || p === changedPanel) drawPanel(p, ranges);
+  if (all) for (const p of lab.panels) calib.redraw(p);
   drawOverlay(ranges);
   updateTable();
   if (timings.firstPlots === null && lab.panels.some((p) => p.result)) {
@@ -1121,6 +1140,9 @@ async function start() {
   LIMITS = glue.limits();
   const size = Math.max(1, Math.min(4, navigator.hardwareConcurrency || 2));
   engine = new Engine(wasmModule, size, { onCrash: (text) => message(`${text}; the engine was restarted.`) });
+  calib = initCalib({
+    engine: () => engine, draw: safe, reference: () => lab.reference, apply: applyParams, saved: saveState, panelName,
+  });
   wireControls();
   ngsimHooks = initNgsim({
     module: wasmModule,
@@ -1149,6 +1171,11 @@ window.platoonLab = {
   trajectoriesCsv: (i) => trajectoriesCsv(lab.panels[i]),
   bench: (models, seconds) => engine.bench(models, seconds),
   crashTest: (text) => engine.crashTest(text).catch((e) => e.message),
+  workers: () => engine.size,
+  calib: (i) => {
+    const c = lab.panels[i]?.cal;
+    return c ? { running: c.running, mapping: c.mapping, result: c.result && { ...c.result }, map: c.map && { ...c.map } } : null;
+  },
 };
 
 start().catch((e) => {

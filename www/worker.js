@@ -5,10 +5,13 @@
 // a new one.
 //
 // Messages in:  {type: 'init', module} | {type: 'run', id, config} | {type: 'bench', id, models, seconds}
-//               | {type: 'crash-test', id, message}
+//               | {type: 'crash-test', id, message} | {type: 'calib-eval', id, problem, candidates}
+//               | {type: 'sweep-cell', id, request, index}
 // Messages out: {type: 'ready'} | {type: 'progress', id, fraction} | {type: 'result', id, result}
 //               | {type: 'bench', id, results} | {type: 'error', id, error: {message, parameter, panic}}
-import init, { PanelRun, benchRun, crashTest, init as installPanicHook } from './pkg/platoon_lab.js';
+import init, {
+  PanelRun, benchRun, crashTest, evaluateCandidates, sweepCell, init as installPanicHook,
+} from './pkg/platoon_lab.js';
 import { ngsimMessage } from './ngsim-worker.js'; // every ngsim-* message (www/ngsim.js)
 
 const SLICE_MS = 40;
@@ -114,6 +117,12 @@ self.onmessage = async (event) => {
     if (msg.type === 'run') run(msg);
     else if (msg.type === 'bench') bench(msg);
     else if (msg.type === 'crash-test') crashTest(msg.message ?? 'requested');
+    else if (msg.type === 'calib-eval') {
+      // a calibration's candidates, scored by the core's objective (src/calib)
+      self.postMessage({ type: 'result', id: msg.id, result: evaluateCandidates(msg.problem, msg.candidates) });
+    } else if (msg.type === 'sweep-cell') {
+      self.postMessage({ type: 'result', id: msg.id, result: sweepCell(msg.request, msg.index) });
+    }
     else if (msg.type.startsWith('ngsim-')) await ngsimMessage(msg);
     else throw new Error(`unknown message type ${msg.type}`);
   } catch (e) {

@@ -34,6 +34,14 @@ pub struct Chart {
     mapping: ChartMapping,
     /// The trajectory chart keeps its data for [`Chart::nearest_vehicle`].
     traj: Option<OwnedTrajectories>,
+    /// Maps and sweeps keep their cells for [`Chart::cell_at`].
+    grid: Option<plot::MapGrid>,
+}
+
+impl Chart {
+    pub(crate) fn set_grid(&mut self, grid: Option<plot::MapGrid>) {
+        self.grid = grid;
+    }
 }
 
 struct OwnedTrajectories {
@@ -75,6 +83,17 @@ impl Chart {
             Some(hit) => super::to_js(&hit),
             None => Ok(JsValue::UNDEFINED),
         }
+    }
+
+    /// Map or sweep: `[ix, iy]` of the cell under canvas pixel (px, py) (iy 0 for a sweep), or
+    /// `undefined` outside the cells and for other charts.
+    #[wasm_bindgen(js_name = cellAt)]
+    pub fn cell_at(&self, px: f64, py: f64) -> Option<Vec<u32>> {
+        let at = self
+            .mapping
+            .to_data((px.round() as i32, py.round() as i32))?;
+        let (ix, iy) = self.grid.as_ref()?.cell(at)?;
+        Some(vec![ix as u32, iy as u32])
     }
 
     /// Canvas pixel `[px, py]` of data point (x, y).
@@ -202,7 +221,7 @@ impl ChartOpts {
     }
 }
 
-fn floats(obj: &JsValue, key: &str) -> Result<Option<Vec<f64>>, JsValue> {
+pub(crate) fn floats(obj: &JsValue, key: &str) -> Result<Option<Vec<f64>>, JsValue> {
     let v = Reflect::get(obj, &key.into())?;
     if v.is_undefined() || v.is_null() {
         return Ok(None);
@@ -227,19 +246,19 @@ fn floats(obj: &JsValue, key: &str) -> Result<Option<Vec<f64>>, JsValue> {
     ))
 }
 
-fn need(obj: &JsValue, key: &str) -> Result<Vec<f64>, JsValue> {
+pub(crate) fn need(obj: &JsValue, key: &str) -> Result<Vec<f64>, JsValue> {
     floats(obj, key)?.ok_or_else(|| input_error(key, "missing"))
 }
 
-fn string(obj: &JsValue, key: &str) -> Option<String> {
+pub(crate) fn string(obj: &JsValue, key: &str) -> Option<String> {
     Reflect::get(obj, &key.into()).ok()?.as_string()
 }
 
-fn number(obj: &JsValue, key: &str) -> Option<f64> {
+pub(crate) fn number(obj: &JsValue, key: &str) -> Option<f64> {
     Reflect::get(obj, &key.into()).ok()?.as_f64()
 }
 
-fn list(v: &JsValue, what: &str) -> Result<Vec<JsValue>, JsValue> {
+pub(crate) fn list(v: &JsValue, what: &str) -> Result<Vec<JsValue>, JsValue> {
     if !Array::is_array(v) {
         return Err(input_error(what, "expected an array"));
     }
@@ -251,7 +270,7 @@ fn colour(obj: &JsValue, style: &PlotStyle) -> Option<RGBColor> {
     number(obj, "colour").map(|i| style.series_colour(i.max(0.0) as usize))
 }
 
-fn plot_error(e: PlotError) -> JsValue {
+pub(crate) fn plot_error(e: PlotError) -> JsValue {
     let err = js_sys::Error::new(&e.to_string());
     let _ = Reflect::set(&err, &"parameter".into(), &"plot".into());
     err.into()
@@ -271,6 +290,7 @@ pub(crate) fn on_canvas(
     Ok(Chart {
         mapping,
         traj: None,
+        grid: None,
     })
 }
 
@@ -468,6 +488,7 @@ pub fn draw_trajectories(
             cars,
             car_stride,
         }),
+        grid: None,
     })
 }
 

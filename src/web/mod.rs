@@ -82,6 +82,8 @@ pub fn check_spec(spec: JsValue) -> Result<JsValue, JsValue> {
     to_js(&spec_from_js(spec)?)
 }
 
+pub mod calib;
+pub mod calib_draw;
 pub mod draw;
 pub mod ngsim;
 pub mod run;

@@ -1,0 +1,231 @@
+//! What a calibration or a map offers, with labels and units, for the page's forms (and any
+//! other front end): the std-curve metrics, the measures a map cell has, the defaults of a
+//! request, the free parameters suggested for a model and a map axis' default range. The page
+//! renders [`page_defaults`]; it keeps no table of its own.
+
+use super::objective::{StdMetric, StdObjective};
+use super::sweep::MAX_AXIS_VALUES;
+use super::{CalibrationRequest, OptimOptions, DEFAULT_RECHECK_SEEDS};
+use crate::models::{ModelSpec, ParamError};
+use serde::Serialize;
+
+/// A named choice: the id the request uses, its label and unit ("" for none).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+pub struct Choice {
+    pub id: &'static str,
+    pub label: &'static str,
+    pub unit: &'static str,
+}
+
+/// The std-curve objective's metrics ([`StdMetric`], eq. 23 and 24).
+pub const STD_METRICS: [Choice; 2] = [
+    Choice {
+        id: "rmse",
+        label: "RMSE of the std curve",
+        unit: "m/s",
+    },
+    Choice {
+        id: "rmspe",
+        label: "RMSPE of the std curve",
+        unit: "",
+    },
+];
+
+/// The measures of a map cell ([`super::Cell`]'s fields) a map can be coloured by.
+pub const MAP_MEASURES: [Choice; 4] = [
+    Choice {
+        id: "rmse",
+        label: "RMSE",
+        unit: "m/s",
+    },
+    Choice {
+        id: "rmspe",
+        label: "RMSPE",
+        unit: "",
+    },
+    Choice {
+        id: "rmse_sd",
+        label: "s.d. of RMSE over seeds",
+        unit: "m/s",
+    },
+    Choice {
+        id: "q",
+        label: "concavity q",
+        unit: "",
+    },
+];
+
+/// The map measure `id`, or an error naming the choices.
+pub fn measure(id: &str) -> Result<&'static Choice, ParamError> {
+    MAP_MEASURES.iter().find(|m| m.id == id).ok_or_else(|| {
+        ParamError::new(
+            "measure",
+            format!(
+                "'{id}' is not a map measure; one of {}",
+                MAP_MEASURES.map(|m| m.id).join(", ")
+            ),
+        )
+    })
+}
+
+/// The free parameters suggested for `spec`'s model: the 2D-IDM's T1, T2 and p (the issue's
+/// benchmark: its stochastic time gap), otherwise the model's first two parameters.
+pub fn default_free(spec: &ModelSpec) -> Vec<&'static str> {
+    let info = spec.param_info();
+    if spec.id() == "2d-idm" {
+        return vec!["t1", "t2", "p"];
+    }
+    info.iter().take(2).map(|p| p.name).collect()
+}
+
+/// A map axis' default range for a parameter at `value`: half to twice the value, inside the
+/// allowed range (the allowed range for a value of 0).
+pub fn map_range(min: f64, max: f64, value: f64) -> (f64, f64) {
+    if value > 0.0 {
+        ((0.5 * value).max(min), (2.0 * value).min(max))
+    } else {
+        (min, max)
+    }
+}
+
+/// One parameter as a calibration form shows it.
+#[derive(Debug, Clone, Serialize)]
+pub struct FreeChoice {
+    pub name: &'static str,
+    pub unit: &'static str,
+    pub doc: &'static str,
+    pub integer: bool,
+    /// The allowed range: the default search bounds.
+    pub min: f64,
+    pub max: f64,
+    /// The default range of a map axis over it ([`map_range`]).
+    pub default_lo: f64,
+    pub default_hi: f64,
+}
+
+/// Everything a calibration and a map form needs for one model.
+#[derive(Debug, Clone, Serialize)]
+pub struct PageDefaults {
+    pub about: &'static str,
+    pub map_about: &'static str,
+    pub metrics: [Choice; 2],
+    pub metric: &'static str,
+    /// `from_car` choices: 1 (cars 1..N, Table 1) or 2 (cars 2..N).
+    pub from_cars: [FromCar; 2],
+    pub from_car: usize,
+    pub seeds: usize,
+    pub budget: usize,
+    pub search_seed: u64,
+    pub recheck_seeds: usize,
+    pub max_axis_values: usize,
+    /// Values per map axis suggested (a 10 × 10 map).
+    pub map_values: usize,
+    pub measures: [Choice; 4],
+    pub free: Vec<FreeChoice>,
+    pub default_free: Vec<&'static str>,
+}
+
+#[derive(Debug, Clone, Copy, Serialize)]
+pub struct FromCar {
+    pub id: usize,
+    pub label: &'static str,
+}
+
+/// The defaults and choices of a calibration and a map of `spec`'s model (its current values
+/// centre the map axes).
+pub fn page_defaults(spec: &ModelSpec) -> PageDefaults {
+    let o = StdObjective::default();
+    // The request's own defaults: a minimal request read as the CLI and the page send it.
+    let minimal = serde_json::json!({"spec": spec, "free": [], "objective": {"kind": "std-curve"}});
+    let (budget, search_seed) = serde_json::from_value::<CalibrationRequest>(minimal)
+        .map(|r| (r.budget, r.seed))
+        .unwrap_or_else(|_| {
+            let o = OptimOptions::default();
+            (o.budget, o.seed)
+        });
+    PageDefaults {
+        about: "Searches the free parameters within their bounds (differential evolution, then \
+                Nelder–Mead) for the least error of the seed-mean std curve against the field \
+                reference; every candidate runs the same K seeds, a run with a collision \
+                scores worse than any without. The best set is then re-checked on fresh seeds.",
+        map_about: "Every cell runs the panel's scenario with the cell's values on the same seeds \
+                    and scores its seed-mean std curve against the field reference; a cell is \
+                    bit for bit a standalone run with those values and seeds.",
+        metrics: STD_METRICS,
+        metric: match o.metric {
+            StdMetric::Rmse => "rmse",
+            StdMetric::Rmspe => "rmspe",
+        },
+        from_cars: [
+            FromCar {
+                id: 1,
+                label: "cars 1..N (Table 1)",
+            },
+            FromCar {
+                id: 2,
+                label: "cars 2..N (without the leader)",
+            },
+        ],
+        from_car: o.from_car,
+        seeds: o.seeds,
+        budget,
+        search_seed,
+        recheck_seeds: DEFAULT_RECHECK_SEEDS,
+        max_axis_values: MAX_AXIS_VALUES,
+        map_values: 10,
+        measures: MAP_MEASURES,
+        free: spec
+            .param_info()
+            .iter()
+            .map(|p| {
+                let (default_lo, default_hi) =
+                    map_range(p.min, p.max, spec.get(p.name).unwrap_or(p.min));
+                FreeChoice {
+                    name: p.name,
+                    unit: p.unit,
+                    doc: p.doc,
+                    integer: p.integer,
+                    min: p.min,
+                    max: p.max,
+                    default_lo,
+                    default_hi,
+                }
+            })
+            .collect(),
+        default_free: default_free(spec),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn every_map_measure_is_a_cell_field_and_the_defaults_are_the_requests() {
+        let cell = serde_json::to_value(super::super::Cell {
+            x: 0.5,
+            y: None,
+            rmse: 0.1,
+            rmspe: 0.2,
+            rmse_sd: 0.01,
+            q: Some(-1.0),
+            verdict: None,
+            collisions: 0,
+            mean: vec![],
+        })
+        .unwrap();
+        for m in MAP_MEASURES {
+            assert!(cell.get(m.id).is_some(), "{} is not a Cell field", m.id);
+        }
+        assert!(measure("nope").unwrap_err().message.contains("rmse, rmspe"));
+        let spec = ModelSpec::preset("2d-idm").unwrap();
+        let d = page_defaults(&spec);
+        assert_eq!((d.seeds, d.budget, d.recheck_seeds), (10, 400, 20));
+        assert_eq!(d.default_free, ["t1", "t2", "p"]);
+        let t1 = d.free.iter().find(|f| f.name == "t1").unwrap();
+        assert_eq!((t1.default_lo, t1.default_hi), (0.25, 1.0));
+        for name in default_free(&ModelSpec::preset("kkw").unwrap()) {
+            assert!(ModelSpec::preset("kkw").unwrap().get(name).is_some());
+        }
+    }
+}

@@ -1,0 +1,260 @@
+//! Drawing a calibration's charts on the page's canvases (the core's `plot::draw_heatmap`,
+//! `draw_sweep`, `draw_convergence`, `draw_traces`): conversions only. Parameter units come
+//! from the model's own parameter descriptions, the measures' labels and units from the core.
+
+use super::draw::{floats, list, number, on_canvas, string, Chart, ChartOpts};
+use super::{input_error, param_error};
+use crate::calib::choices::measure;
+use crate::models::ModelSpec;
+use crate::plot::{
+    self, ConvergencePlot, GenerationSpread, GridAxis, HeatmapPlot, ParamTrace, SweepPlot,
+    TracesPlot,
+};
+use js_sys::Reflect;
+use wasm_bindgen::prelude::*;
+use web_sys::HtmlCanvasElement;
+
+/// The unit of parameter `name` of `model` (an error naming it when the model has none).
+fn param_unit(model: &str, name: &str) -> Result<&'static str, JsValue> {
+    let spec = ModelSpec::preset(model).map_err(|e| param_error(&e))?;
+    spec.param_info()
+        .iter()
+        .find(|p| p.name == name)
+        .map(|p| p.unit)
+        .ok_or_else(|| input_error(name, format!("{model} has no parameter '{name}'")))
+}
+
+/// A grid axis `{name, values}` of `data[key]`, owned.
+struct OwnedAxis {
+    name: String,
+    unit: &'static str,
+    values: Vec<f64>,
+}
+
+impl OwnedAxis {
+    fn read(data: &JsValue, key: &str, model: &str) -> Result<Option<OwnedAxis>, JsValue> {
+        let a = Reflect::get(data, &key.into())?;
+        if a.is_undefined() || a.is_null() {
+            return Ok(None);
+        }
+        let name = string(&a, "name").ok_or_else(|| input_error(key, "the axis has no name"))?;
+        let unit = param_unit(model, &name)?;
+        let values = floats(&a, "values")?.ok_or_else(|| input_error(key, "no values"))?;
+        Ok(Some(OwnedAxis { name, unit, values }))
+    }
+
+    fn axis(&self) -> GridAxis<'_> {
+        GridAxis {
+            name: &self.name,
+            unit: self.unit,
+            values: &self.values,
+        }
+    }
+}
+
+/// `[x, y]` of `data[key]`, if present.
+fn point(data: &JsValue, key: &str) -> Result<Option<Vec<f64>>, JsValue> {
+    floats(data, key)
+}
+
+/// A per-cell flag list (`[true, false, …]` or a typed array of 0/1) of `data[key]`.
+fn flags(data: &JsValue, key: &str) -> Result<Option<Vec<bool>>, JsValue> {
+    let v = Reflect::get(data, &key.into())?;
+    if v.is_undefined() || v.is_null() {
+        return Ok(None);
+    }
+    Ok(Some(
+        list_or_typed(&v, key)?
+            .into_iter()
+            .map(|x| x != 0.0)
+            .collect(),
+    ))
+}
+
+fn list_or_typed(v: &JsValue, key: &str) -> Result<Vec<f64>, JsValue> {
+    if let Some(a) = v.dyn_ref::<js_sys::Uint8Array>() {
+        return Ok(a.to_vec().into_iter().map(f64::from).collect());
+    }
+    list(v, key)?
+        .iter()
+        .map(|x| {
+            x.as_bool()
+                .map(|b| if b { 1.0 } else { 0.0 })
+                .or_else(|| x.as_f64())
+                .ok_or_else(|| input_error(key, "expected booleans"))
+        })
+        .collect()
+}
+
+/// The measure `data.measure` ("rmse", "rmspe", "rmse_sd", "q"): label and unit from the core.
+fn measure_of(data: &JsValue) -> Result<(&'static str, &'static str), JsValue> {
+    let key = string(data, "measure").unwrap_or_else(|| "rmse".into());
+    let m = measure(&key).map_err(|e| param_error(&e))?;
+    Ok((m.label, m.unit))
+}
+
+/// A parameter map (2D) or sweep (1D) of model `data.model`:
+/// `{model, x: {name, values}, y?: {name, values}, values, sd?, pending?, collided?, measure?,
+/// preset?: [x, y?], calibrated?: [x, y?]}` (values row by row, `values[iy * nx + ix]`; NaN: no
+/// value). Options: `title`, `scale`, `yRange` (sweep), `colourRange` as `xRange` (map).
+/// The returned chart's `cellAt(px, py)` gives `[ix, iy]` under the mouse.
+#[wasm_bindgen(js_name = drawMap)]
+pub fn draw_map(
+    canvas: HtmlCanvasElement,
+    data: JsValue,
+    options: JsValue,
+) -> Result<Chart, JsValue> {
+    let o = ChartOpts::from_js(options)?;
+    let st = o.style();
+    let model = string(&data, "model").ok_or_else(|| input_error("model", "missing"))?;
+    let x = OwnedAxis::read(&data, "x", &model)?.ok_or_else(|| input_error("x", "missing"))?;
+    let y = OwnedAxis::read(&data, "y", &model)?;
+    let values = floats(&data, "values")?.ok_or_else(|| input_error("values", "missing"))?;
+    let sd = floats(&data, "sd")?;
+    let pending = flags(&data, "pending")?;
+    let collided = flags(&data, "collided")?;
+    let (quantity, unit) = measure_of(&data)?;
+    let preset = point(&data, "preset")?;
+    let calibrated = point(&data, "calibrated")?;
+    let mut grid = None;
+    let mut chart = on_canvas(canvas, |area| match &y {
+        Some(y) => {
+            let mut p = HeatmapPlot::new(x.axis(), y.axis(), &values);
+            p.title = o.title.as_deref();
+            p.pending = pending.as_deref();
+            p.collided = collided.as_deref();
+            p.quantity = quantity;
+            p.unit = unit;
+            p.colour_range = o.x_range;
+            let xy = |v: &Option<Vec<f64>>| match v.as_deref() {
+                Some([a, b]) => Some((*a, *b)),
+                _ => None,
+            };
+            p.preset = xy(&preset);
+            p.calibrated = xy(&calibrated);
+            let drawn = plot::draw_heatmap(area, &p, &st)?;
+            grid = Some(drawn.grid);
+            Ok(drawn.mapping)
+        }
+        None => {
+            let mut p = SweepPlot::new(x.axis(), &values);
+            p.title = o.title.as_deref();
+            p.sd = sd.as_deref();
+            p.pending = pending.as_deref();
+            p.collided = collided.as_deref();
+            p.quantity = quantity;
+            p.unit = unit;
+            p.y_range = o.y_range;
+            p.preset = preset.as_ref().and_then(|v| v.first().copied());
+            p.calibrated = calibrated.as_ref().and_then(|v| v.first().copied());
+            let (mapping, g) = plot::draw_sweep(area, &p, &st)?;
+            grid = Some(g);
+            Ok(mapping)
+        }
+    })?;
+    chart.set_grid(grid);
+    Ok(chart)
+}
+
+/// A calibration's convergence: `{measure?, best: [[evaluations, value], …], generations:
+/// [{evaluations, min, max}, …]}`. Options: `title`, `scale`, `xRange` (evaluations, e.g.
+/// `[0, budget]`).
+#[wasm_bindgen(js_name = drawConvergence)]
+pub fn draw_convergence(
+    canvas: HtmlCanvasElement,
+    data: JsValue,
+    options: JsValue,
+) -> Result<Chart, JsValue> {
+    let o = ChartOpts::from_js(options)?;
+    let st = o.style();
+    let (quantity, unit) = measure_of(&data)?;
+    let pairs = |key: &str| -> Result<Vec<Vec<f64>>, JsValue> {
+        list(&Reflect::get(&data, &key.into())?, key)?
+            .iter()
+            .map(|p| list_or_typed(p, key))
+            .collect()
+    };
+    let best: Vec<(f64, f64)> = pairs("best")?
+        .into_iter()
+        .map(|p| match p.as_slice() {
+            [e, v] => Ok((*e, *v)),
+            _ => Err(input_error("best", "each entry is [evaluations, value]")),
+        })
+        .collect::<Result<_, _>>()?;
+    let gens: Vec<GenerationSpread> =
+        list(&Reflect::get(&data, &"generations".into())?, "generations")?
+            .iter()
+            .map(|g| {
+                let n = |k: &str| {
+                    number(g, k).ok_or_else(|| input_error("generations", format!("no '{k}'")))
+                };
+                Ok(GenerationSpread {
+                    evaluations: n("evaluations")?,
+                    min: n("min")?,
+                    max: n("max")?,
+                })
+            })
+            .collect::<Result<_, JsValue>>()?;
+    on_canvas(canvas, |area| {
+        let mut p = ConvergencePlot::new(&best, &gens);
+        p.title = o.title.as_deref();
+        p.quantity = quantity;
+        p.unit = unit;
+        p.x_range = o.x_range;
+        plot::draw_convergence(area, &p, &st)
+    })
+}
+
+/// The best set's parameters against evaluations: `{model, evaluations: [...], params:
+/// [{name, bounds: [lo, hi], values: [...]}, …]}`. Options: `title`, `scale`, `xRange`.
+#[wasm_bindgen(js_name = drawTraces)]
+pub fn draw_traces(
+    canvas: HtmlCanvasElement,
+    data: JsValue,
+    options: JsValue,
+) -> Result<Chart, JsValue> {
+    let o = ChartOpts::from_js(options)?;
+    let st = o.style();
+    let model = string(&data, "model").ok_or_else(|| input_error("model", "missing"))?;
+    let evaluations =
+        floats(&data, "evaluations")?.ok_or_else(|| input_error("evaluations", "missing"))?;
+    struct Owned {
+        name: String,
+        unit: &'static str,
+        bounds: (f64, f64),
+        values: Vec<f64>,
+    }
+    let mut owned = Vec::new();
+    for p in list(&Reflect::get(&data, &"params".into())?, "params")? {
+        let name =
+            string(&p, "name").ok_or_else(|| input_error("params", "a parameter has no name"))?;
+        let bounds = match floats(&p, "bounds")?.as_deref() {
+            Some([lo, hi]) => (*lo, *hi),
+            _ => return Err(input_error(&name, "bounds are [lo, hi]")),
+        };
+        owned.push(Owned {
+            unit: param_unit(&model, &name)?,
+            values: floats(&p, "values")?.ok_or_else(|| input_error(&name, "no values"))?,
+            name,
+            bounds,
+        });
+    }
+    on_canvas(canvas, |area| {
+        let params: Vec<ParamTrace> = owned
+            .iter()
+            .map(|p| ParamTrace {
+                name: &p.name,
+                unit: p.unit,
+                bounds: p.bounds,
+                values: &p.values,
+            })
+            .collect();
+        let plot = TracesPlot {
+            title: o.title.as_deref(),
+            evaluations: &evaluations,
+            params: &params,
+            x_range: o.x_range,
+        };
+        plot::draw_traces(area, &plot, &st)
+    })
+}

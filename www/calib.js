@@ -1,0 +1,660 @@
+// Calibration and parameter maps in each panel (issue 8). The main thread's wasm instance holds
+// the core's search (src/calib through src/web/calib.rs: a CalibrationRun asks for a generation
+// of candidates and is told their values) and a map's plan (SweepPlan); the candidates and the
+// cells are spread over the engine's workers (www/engine.js), each evaluating with the core's
+// own function. Labels, units, defaults and ranges come from the core (calibDefaults), the
+// charts from src/plot; this file only wires them to the DOM.
+import { $, download, fmt, h, sizeCanvas } from './dom.js';
+import { CancelledError } from './engine.js';
+
+/** The page's hooks: {engine(), draw(f), reference(), apply(p, params), saved(), panelName(p)}. */
+let ctx = null;
+
+export function initCalib(hooks) {
+  ctx = hooks;
+  return { attach, state, cancel, redraw, restore };
+}
+
+const defaultsCache = new Map();
+/** The core's defaults and choices for a model's calibration and maps (cached per model). */
+function defaults(model) {
+  if (!defaultsCache.has(model)) defaultsCache.set(model, ctx.draw((w) => w.calibDefaults(model)));
+  return defaultsCache.get(model);
+}
+
+// ------------------------------------------------------------------------------------------
+// The panel's sections
+
+/** Adds the Calibrate and Map sections to panel `p` (restoring `saved`, the panel's saved
+ *  `calib` state, when given). */
+function attach(p, saved) {
+  p.cal = {
+    owner: { kind: 'calibrate', panel: p },
+    mapOwner: { kind: 'map', panel: p },
+    result: null,
+    map: null,
+    charts: {},
+    running: false,
+    mapping: false,
+    busy: null,
+  };
+  const box = h('div', { class: 'calib-sections' });
+  p.el.querySelector('.facts').before(box);
+  p.cal.box = box;
+  build(p);
+  if (saved) restore(p, saved);
+}
+
+/** Rebuilds both sections for the panel's model (after a model change). */
+function build(p) {
+  const d = defaults(p.spec.model);
+  p.cal.model = p.spec.model;
+  const calib = h('details', { class: 'settings calib', dataset: { section: 'calibrate' } },
+    h('summary', {}, 'Calibrate'),
+    h('p', { class: 'note' }, d.about),
+    freeTable(p, d),
+    h('div', { class: 'calib-opts' },
+      select(p, 'objective', 'objective', d.metrics.map((m) => [m.id, m.label]), d.metric,
+        'What is minimised: the error of the seed-mean std curve against the field reference'),
+      select(p, 'from_car', 'cars', d.from_cars.map((c) => [String(c.id), c.label]), String(d.from_car),
+        'Cars the error is taken over'),
+      num(p, 'seeds', 'seeds K', d.seeds, { min: 1, max: d.max_seeds, step: 1, title: 'Common seeds every candidate runs on' }),
+      num(p, 'budget', 'evaluations', d.budget, { min: 1, max: d.max_budget, step: 1, title: 'Objective evaluations in all (each runs K seeds)' }),
+      num(p, 'search_seed', 'search seed', d.search_seed, { min: 0, step: 1, title: 'Seed of the search’s own random draws' }),
+      num(p, 'recheck_seeds', 'recheck seeds', d.recheck_seeds, { min: 1, max: d.max_seeds, step: 1, title: 'Fresh seeds the best set is re-checked on' })),
+    h('p', { class: 'note calib-reference' }),
+    h('div', { class: 'calib-actions' },
+      h('button', { class: 'calibrate', type: 'button', onclick: () => calibrate(p) }, 'Calibrate'),
+      h('button', { class: 'calib-cancel', type: 'button', disabled: true, onclick: () => ctx.engine().cancel(p.cal.owner) }, 'Cancel'),
+      h('button', { class: 'calib-apply', type: 'button', disabled: true, title: 'Set the panel’s parameters to the best set and run it', onclick: () => apply(p) }, 'Apply'),
+      h('progress', { class: 'calib-progress', max: 1, value: 0, hidden: true, 'aria-label': 'calibration progress' }),
+      h('span', { class: 'calib-status', role: 'status' })),
+    h('div', { class: 'calib-error', role: 'alert', hidden: true }),
+    h('div', { class: 'calib-result' }),
+    h('div', { class: 'plots calib-plots', hidden: true },
+      figure(p, 'conv', 'Convergence: best value and each generation’s spread'),
+      figure(p, 'traces', 'The best set’s parameters between their bounds'),
+      figure(p, 'best', 'The best set’s std curve over the field reference')),
+    h('footer', { class: 'calib-export', hidden: true },
+      h('button', { type: 'button', onclick: () => exportCalib(p, 'csv') }, 'CSV: history'),
+      h('button', { type: 'button', onclick: () => exportCalib(p, 'json') }, 'JSON: result')));
+  const axisRow = (axis, optional) => {
+    const names = d.free.map((f) => f.name);
+    const first = optional ? '' : names[0];
+    const choices = optional ? [['', '— (1D sweep)'], ...names.map((n) => [n, n])] : names.map((n) => [n, n]);
+    const row = h('div', { class: 'map-axis', dataset: { axis } },
+      h('span', { class: 'name' }, `${axis} axis`),
+      select(p, `map_${axis}`, `${axis} parameter`, choices, optional && names.length > 1 ? names[1] : first, `Parameter on the ${axis} axis`, true),
+      num(p, `map_${axis}_lo`, `${axis} from`, '', { step: 'any', bare: true }),
+      num(p, `map_${axis}_hi`, `${axis} to`, '', { step: 'any', bare: true }),
+      num(p, `map_${axis}_n`, `${axis} values`, d.map_values, { min: 1, max: d.max_axis_values, step: 1, bare: true, title: 'Number of values, from LO to HI inclusive' }));
+    return row;
+  };
+  const map = h('details', { class: 'settings map', dataset: { section: 'map' } },
+    h('summary', {}, 'Map'),
+    h('p', { class: 'note' }, d.map_about),
+    h('div', { class: 'map-axes' }, axisRow('x', false), axisRow('y', true)),
+    h('div', { class: 'calib-opts' },
+      num(p, 'map_seeds', 'seeds', d.seeds, { min: 1, max: d.max_seeds, step: 1, title: 'Seeds per cell' }),
+      select(p, 'map_measure', 'colour by', d.measures.map((m) => [m.id, m.unit ? `${m.label} (${m.unit})` : m.label]), d.measures[0].id, 'What the cells show')),
+    h('div', { class: 'calib-actions' },
+      h('button', { class: 'map-run', type: 'button', onclick: () => runMap(p) }, 'Map'),
+      h('button', { class: 'map-cancel', type: 'button', disabled: true, onclick: () => ctx.engine().cancel(p.cal.mapOwner) }, 'Cancel'),
+      h('progress', { class: 'map-progress', max: 1, value: 0, hidden: true, 'aria-label': 'map progress' }),
+      h('span', { class: 'map-status', role: 'status' })),
+    h('div', { class: 'map-error', role: 'alert', hidden: true }),
+    h('div', { class: 'plots map-plots', hidden: true }, figure(p, 'map', 'Parameter map (hover a cell for its values)')),
+    h('footer', { class: 'map-export', hidden: true },
+      h('button', { type: 'button', onclick: () => exportMap(p, 'csv') }, 'CSV: cells'),
+      h('button', { type: 'button', onclick: () => exportMap(p, 'json') }, 'JSON: map')));
+  p.cal.box.replaceChildren(calib, map);
+  for (const axis of ['x', 'y']) {
+    const sel = $(`select[data-key="map_${axis}"]`, map);
+    sel.addEventListener('change', () => axisDefaults(p, axis));
+    axisDefaults(p, axis);
+  }
+  showReference(p);
+}
+
+/** A map axis' range: the parameter's allowed range from the core, or the calibration's bounds
+ *  when it is free there. */
+function axisDefaults(p, axis) {
+  const name = $(`select[data-key="map_${axis}"]`, p.cal.box).value;
+  const info = defaults(p.spec.model).free.find((f) => f.name === name);
+  for (const k of ['lo', 'hi', 'n']) $(`input[data-key="map_${axis}_${k}"]`, p.cal.box).disabled = !info;
+  if (!info) return;
+  $(`input[data-key="map_${axis}_lo"]`, p.cal.box).value = String(info.default_lo);
+  $(`input[data-key="map_${axis}_hi"]`, p.cal.box).value = String(info.default_hi);
+}
+
+function freeTable(p, d) {
+  const rows = d.free.map((f) => h('tr', { dataset: { param: f.name } },
+    h('td', {}, h('label', { class: 'check', title: f.doc },
+      h('input', { type: 'checkbox', class: 'free-on', checked: d.default_free.includes(f.name), 'aria-label': `${f.name} free` }), f.name)),
+    h('td', {}, h('input', { type: 'number', class: 'free-lo', value: String(f.min), step: f.integer ? '1' : 'any', min: String(f.min), max: String(f.max), 'aria-label': `${f.name} lower bound` })),
+    h('td', {}, h('input', { type: 'number', class: 'free-hi', value: String(f.max), step: f.integer ? '1' : 'any', min: String(f.min), max: String(f.max), 'aria-label': `${f.name} upper bound` })),
+    h('td', { class: 'unit' }, f.unit)));
+  return h('table', { class: 'free' },
+    h('caption', {}, 'Free parameters and their bounds (the allowed range unless narrowed)'),
+    h('thead', {}, h('tr', {}, h('th', {}, 'free'), h('th', {}, 'from'), h('th', {}, 'to'), h('th', {}, 'unit'))),
+    h('tbody', {}, rows));
+}
+
+function select(p, key, label, choices, value, title, bare = false) {
+  const sel = h('select', { dataset: { key }, 'aria-label': label, title },
+    choices.map(([v, text]) => h('option', { value: v, selected: v === value }, text)));
+  if (bare) return sel;
+  return h('label', { class: 'field' }, h('span', { class: 'name', title }, label), sel, h('span'));
+}
+
+function num(p, key, label, value, { min, max, step = 'any', title, bare = false } = {}) {
+  const input = h('input', {
+    type: 'number', value: String(value), step: String(step), dataset: { key }, 'aria-label': label, title,
+    min: min !== undefined ? String(min) : undefined, max: max !== undefined ? String(max) : undefined,
+  });
+  if (bare) return input;
+  return h('label', { class: 'field' }, h('span', { class: 'name', title }, label), input, h('span'));
+}
+
+function figure(p, key, caption) {
+  const canvas = h('canvas', { dataset: { plot: key }, 'aria-label': caption });
+  const readout = h('span', { class: 'readout' }, '');
+  canvas.addEventListener('mousemove', (e) => hover(p, key, canvas, readout, e));
+  canvas.addEventListener('mouseleave', () => { readout.textContent = ''; });
+  return h('figure', { class: `plot plot-${key}`, dataset: { plot: key } }, canvas,
+    h('figcaption', {}, h('span', { class: 'caption' }, caption), readout,
+      h('button', { class: 'png', type: 'button', title: 'Save this plot as PNG', onclick: () => exportPng(p, key) }, 'PNG')));
+}
+
+function value(p, key) {
+  return $(`[data-key="${key}"]`, p.cal.box).value;
+}
+
+function numberOf(p, key) {
+  const v = value(p, key).trim();
+  return v === '' ? NaN : Number(v);
+}
+
+function showReference(p) {
+  const ref = ctx.reference();
+  $('.calib-reference', p.cal.box).textContent = `Reference: ${ref ? `the lab's field data "${ref.label}" (${ref.std.length} cars)` : 'the paper’s fit'}; scenario and fixed parameters: this panel’s.`;
+}
+
+function sectionError(p, which, text) {
+  const el = $(`.${which}-error`, p.cal.box);
+  el.textContent = text ?? '';
+  el.hidden = !text;
+}
+
+// ------------------------------------------------------------------------------------------
+// Requests: the panel's spec and scenario with the section's settings, as the core reads them
+
+function leanScenario(p) {
+  return { ...structuredClone(p.scenario), trajectory_interval: 0, trace_cars: [] };
+}
+
+function referenceField() {
+  const ref = ctx.reference();
+  return ref ? { curve: Array.from(ref.std) } : 'paper';
+}
+
+function calibRequest(p) {
+  const free = [];
+  for (const row of p.cal.box.querySelectorAll('table.free tbody tr')) {
+    if (!$('.free-on', row).checked) continue;
+    const lo = $('.free-lo', row).value.trim();
+    const hi = $('.free-hi', row).value.trim();
+    free.push({ name: row.dataset.param, lo: lo === '' ? null : Number(lo), hi: hi === '' ? null : Number(hi) });
+  }
+  return {
+    spec: structuredClone(p.spec),
+    free,
+    objective: {
+      kind: 'std-curve',
+      reference: referenceField(),
+      metric: value(p, 'objective'),
+      from_car: numberOf(p, 'from_car'),
+      seeds: numberOf(p, 'seeds'),
+      seed: p.seed,
+      scenario: leanScenario(p),
+    },
+    budget: numberOf(p, 'budget'),
+    seed: numberOf(p, 'search_seed'),
+    recheck_seeds: numberOf(p, 'recheck_seeds'),
+  };
+}
+
+function sweepRequest(p) {
+  const axis = (a) => ({ name: value(p, `map_${a}`), lo: numberOf(p, `map_${a}_lo`), hi: numberOf(p, `map_${a}_hi`), n: numberOf(p, `map_${a}_n`) });
+  return {
+    spec: structuredClone(p.spec),
+    x: axis('x'),
+    y: value(p, 'map_y') ? axis('y') : null,
+    seeds: numberOf(p, 'map_seeds'),
+    seed: p.seed,
+    reference: referenceField(),
+    scenario: leanScenario(p),
+  };
+}
+
+// ------------------------------------------------------------------------------------------
+// Calibration: ask a generation, spread its candidates over the workers, tell the values
+
+function setRunning(p, which, on) {
+  const box = p.cal.box;
+  const [run, cancelBtn, bar] = which === 'calib'
+    ? ['.calibrate', '.calib-cancel', '.calib-progress'] : ['.map-run', '.map-cancel', '.map-progress'];
+  $(run, box).disabled = on;
+  $(cancelBtn, box).disabled = !on;
+  $(bar, box).hidden = !on;
+}
+
+async function calibrate(p) {
+  const c = p.cal;
+  if (c.running) return;
+  sectionError(p, 'calib', null);
+  const request = calibRequest(p);
+  let run;
+  try {
+    run = ctx.draw((w) => new w.CalibrationRun(request));
+  } catch (e) {
+    sectionError(p, 'calib', e.message);
+    return;
+  }
+  const engine = ctx.engine();
+  const problem = run.problem();
+  const space = run.space();
+  const t0 = performance.now();
+  const live = {
+    model: request.spec.model,
+    request,
+    space,
+    history: [],
+    traces: { evaluations: [], values: space.map(() => []) },
+    best: null,
+    bestScore: null,
+    recheck: null,
+    evaluations: 0,
+    seconds: 0,
+    status: 'running',
+  };
+  c.running = true;
+  c.result = live;
+  setRunning(p, 'calib', true);
+  $('.calib-apply', c.box).disabled = true;
+  try {
+    for (;;) {
+      const candidates = run.ask();
+      if (candidates.length === 0) break;
+      const evals = await Promise.all(candidates.map((x) => engine.evaluate(c.owner, problem, [Array.from(x)]).then((r) => r[0])));
+      run.tell(Float64Array.from(evals.map((e) => e.value)));
+      const best = run.best();
+      const hit = evals.find((e) => e.value === best.value);
+      if (hit) live.bestScore = hit.std ?? null;
+      live.best = best;
+      live.history = run.history();
+      live.evaluations = run.evaluations();
+      live.traces.evaluations.push(live.evaluations);
+      best.params.forEach(([, v], k) => live.traces.values[k].push(v));
+      live.seconds = (performance.now() - t0) / 1000;
+      progress(p, live, run.budget());
+      drawCalib(p);
+    }
+    $('.calib-status', c.box).textContent = `re-checking on ${request.recheck_seeds} fresh seeds…`;
+    const rc = run.recheckProblem();
+    if (rc) {
+      const [e] = await engine.evaluate(c.owner, rc.problem, [rc.candidate]);
+      live.recheck = { seeds: rc.seeds, first_seed: rc.first_seed, rmse_mean: e.std?.rmse ?? NaN, rmse_sd: e.std?.rmse_sd ?? NaN, collisions: e.std?.collisions ?? 0 };
+    }
+    live.status = 'done';
+  } catch (e) {
+    if (e instanceof CancelledError) live.status = 'cancelled';
+    else {
+      live.status = 'failed';
+      sectionError(p, 'calib', `Calibration failed: ${e.message}${live.best ? ' (the best so far is kept)' : ''}`);
+    }
+  } finally {
+    run.free();
+    live.seconds = (performance.now() - t0) / 1000;
+    c.running = false;
+    setRunning(p, 'calib', false);
+    $('.calib-apply', c.box).disabled = !live.best;
+    if (!live.best) c.result = null;
+    progress(p, live, request.budget);
+    drawCalib(p);
+    ctx.saved();
+  }
+}
+
+function paramText(model, params) {
+  const units = new Map(defaults(model).free.map((f) => [f.name, f.unit]));
+  return params.map(([n, v]) => `${n} = ${fmt(v, 4)}${units.get(n) ? ` ${units.get(n)}` : ''}`).join(', ');
+}
+
+function metricOf(r) {
+  return defaults(r.model).metrics.find((m) => m.id === r.request.objective.metric);
+}
+
+function progress(p, r, budget) {
+  const box = p.cal.box;
+  $('.calib-progress', box).value = Math.min(1, r.evaluations / budget);
+  const m = metricOf(r);
+  const unit = m?.unit ? ` ${m.unit}` : '';
+  const best = r.best ? `best ${m?.label ?? ''} ${fmt(r.best.value, 4)}${unit}` : '';
+  const state = { running: 'running', done: 'done', cancelled: 'cancelled, the best so far is kept', failed: 'failed' }[r.status];
+  $('.calib-status', box).textContent = `${r.evaluations} / ${budget} evaluations, ${fmt(r.seconds, 3)} s, ${best} (${state})`;
+  const result = $('.calib-result', box);
+  if (!r.best) {
+    result.replaceChildren();
+    return;
+  }
+  const parts = [h('div', {}, h('b', {}, 'Best: '), paramText(r.model, r.best.params))];
+  if (r.bestScore) parts.push(h('div', {}, `RMSE ${fmt(r.bestScore.rmse, 4)} m/s, RMSPE ${fmt(r.bestScore.rmspe, 4)} on the ${r.request.objective.seeds} fit seeds`));
+  if (r.recheck) parts.push(h('div', { class: 'recheck' }, `Re-checked on ${r.recheck.seeds} fresh seeds: RMSE ${fmt(r.recheck.rmse_mean, 4)} ± ${fmt(r.recheck.rmse_sd, 3)} m/s (s.d. over seeds)${r.recheck.collisions ? `, ${r.recheck.collisions} collisions` : ''}`));
+  result.replaceChildren(...parts);
+}
+
+function apply(p) {
+  const r = p.cal.result;
+  if (!r?.best) return;
+  if (r.model !== p.spec.model) {
+    sectionError(p, 'calib', `The result is for ${r.model}; the panel now shows ${p.spec.model}.`);
+    return;
+  }
+  ctx.apply(p, r.best.params);
+}
+
+// ------------------------------------------------------------------------------------------
+// Map: one job per cell, all workers busy; the heatmap fills in as cells arrive
+
+async function runMap(p) {
+  const c = p.cal;
+  if (c.mapping) return;
+  sectionError(p, 'map', null);
+  const request = sweepRequest(p);
+  let plan;
+  try {
+    plan = ctx.draw((w) => new w.SweepPlan(request));
+  } catch (e) {
+    sectionError(p, 'map', e.message);
+    return;
+  }
+  const engine = ctx.engine();
+  const n = plan.cells();
+  const m = {
+    model: request.spec.model,
+    request,
+    x: { name: request.x.name, values: Array.from(plan.xs()) },
+    y: request.y ? { name: request.y.name, values: Array.from(plan.ys()) } : null,
+    cells: new Array(n).fill(null),
+    done: 0,
+    seconds: 0,
+    status: 'running',
+    busy: { samples: 0, busy: 0, workers: engine.size },
+  };
+  plan.free();
+  c.map = m;
+  c.mapping = true;
+  setRunning(p, 'map', true);
+  const t0 = performance.now();
+  // Worker occupancy while the map runs: busy workers / all, sampled every 50 ms.
+  const sampler = setInterval(() => {
+    m.busy.samples += 1;
+    m.busy.busy += engine.running / engine.size;
+  }, 50);
+  let drawQueued = false;
+  const redrawSoon = () => {
+    if (drawQueued) return;
+    drawQueued = true;
+    requestAnimationFrame(() => { drawQueued = false; drawMapPlot(p); });
+  };
+  try {
+    await Promise.all(m.cells.map((_, i) => engine.sweepCell(c.mapOwner, request, i).then((cell) => {
+      m.cells[i] = cell;
+      m.done += 1;
+      m.seconds = (performance.now() - t0) / 1000;
+      $('.map-progress', c.box).value = m.done / n;
+      mapStatus(p);
+      redrawSoon();
+    })));
+    m.status = 'done';
+  } catch (e) {
+    if (e instanceof CancelledError) m.status = 'cancelled';
+    else {
+      m.status = 'failed';
+      sectionError(p, 'map', `Map failed: ${e.message}`);
+    }
+    engine.cancel(c.mapOwner);
+  } finally {
+    clearInterval(sampler);
+    m.seconds = (performance.now() - t0) / 1000;
+    c.mapping = false;
+    setRunning(p, 'map', false);
+    mapStatus(p);
+    drawMapPlot(p);
+    ctx.saved();
+  }
+}
+
+function mapStatus(p) {
+  const m = p.cal.map;
+  const busy = m.busy.samples ? ` · workers busy ${Math.round((100 * m.busy.busy) / m.busy.samples)} %` : '';
+  const state = m.status === 'running' ? '' : ` (${m.status})`;
+  $('.map-status', p.cal.box).textContent = `${m.done} / ${m.cells.length} cells, ${fmt(m.seconds, 3)} s${busy}${state}`;
+}
+
+// ------------------------------------------------------------------------------------------
+// Drawing
+
+function drawInto(p, key, f) {
+  const canvas = $(`canvas[data-plot="${key}"]`, p.cal.box);
+  if (!canvas || canvas.closest('[hidden]') || canvas.clientWidth === 0) return;
+  const scale = sizeCanvas(canvas);
+  try {
+    const chart = ctx.draw((w) => f(w, canvas, scale));
+    p.cal.charts[key]?.free();
+    p.cal.charts[key] = chart;
+  } catch (e) {
+    sectionError(p, key === 'map' ? 'map' : 'calib', `Could not draw the ${key} plot: ${e.message}`);
+  }
+}
+
+function drawCalib(p) {
+  const r = p.cal.result;
+  const box = p.cal.box;
+  $('.calib-plots', box).hidden = !r?.best;
+  $('.calib-export', box).hidden = !r?.best;
+  if (!r?.best) return;
+  const m = metricOf(r);
+  const budget = r.request.budget;
+  drawInto(p, 'conv', (w, canvas, scale) => w.drawConvergence(canvas, {
+    measure: m.id,
+    best: r.history.map((q) => [q.evaluations, q.best]),
+    generations: r.history.map((q) => ({ evaluations: q.evaluations, min: q.generation_min, max: q.generation_max })),
+  }, { scale, xRange: [0, budget], title: `${ctx.panelName(p)}: calibration` }));
+  drawInto(p, 'traces', (w, canvas, scale) => w.drawTraces(canvas, {
+    model: r.model,
+    evaluations: r.traces.evaluations,
+    params: r.space.map((s, k) => ({ name: s.name, bounds: [s.lo, s.hi], values: r.traces.values[k] })),
+  }, { scale, xRange: [0, budget], title: 'Best parameters' }));
+  if (r.bestScore?.mean) {
+    const ref = ctx.reference();
+    const reference = ref ? { label: `field: ${ref.label}`, std: Array.from(ref.std) } : undefined;
+    drawInto(p, 'best', (w, canvas, scale) => w.drawStd(canvas, [{
+      label: `best set (${r.request.objective.seeds} seeds)`, mean: r.bestScore.mean, colour: p.colour,
+    }], { scale, title: 'Best std curve', ...(reference ? { reference } : {}) }));
+  }
+}
+
+
+function drawMapPlot(p) {
+  const m = p.cal.map;
+  const box = p.cal.box;
+  $('.map-plots', box).hidden = !m;
+  $('.map-export', box).hidden = !m || m.done === 0;
+  if (!m) return;
+  const measure = value(p, 'map_measure');
+  const pick = (cell) => {
+    if (!cell) return NaN;
+    const v = cell[measure];
+    return typeof v === 'number' ? v : NaN;
+  };
+  const preset = ctx.draw((w) => w.preset(m.model)).params;
+  const point = (params) => {
+    if (!params) return undefined;
+    const xv = params[m.x.name];
+    const yv = m.y ? params[m.y.name] : 0;
+    return xv === undefined || yv === undefined ? undefined : (m.y ? [xv, yv] : [xv]);
+  };
+  const r = p.cal.result;
+  const calibrated = r?.best && r.model === m.model ? point(Object.fromEntries(r.best.params)) : undefined;
+  const data = {
+    model: m.model,
+    x: m.x,
+    y: m.y ?? undefined,
+    values: Float64Array.from(m.cells, pick),
+    sd: !m.y && measure === 'rmse' ? Float64Array.from(m.cells, (c) => c?.rmse_sd ?? NaN) : undefined,
+    pending: m.cells.map((c) => c === null),
+    collided: m.cells.map((c) => (c?.collisions ?? 0) > 0),
+    measure,
+    preset: point(preset),
+    calibrated,
+  };
+  const title = m.y ? `${ctx.panelName(p)}: map over ${m.x.name}, ${m.y.name}` : `${ctx.panelName(p)}: sweep of ${m.x.name}`;
+  drawInto(p, 'map', (w, canvas, scale) => w.drawMap(canvas, data, { scale, title }));
+}
+
+function redraw(p) {
+  if (!p.cal) return;
+  showReference(p);
+  drawCalib(p);
+  drawMapPlot(p);
+}
+
+function hover(p, key, canvas, readout, e) {
+  const chart = p.cal.charts[key];
+  if (!chart) return;
+  const dpr = canvas.width / canvas.clientWidth;
+  const [px, py] = [e.offsetX * dpr, e.offsetY * dpr];
+  if (key === 'map') {
+    const m = p.cal.map;
+    const at = chart.cellAt(px, py);
+    if (!at) { readout.textContent = ''; return; }
+    const i = at[1] * m.x.values.length + at[0];
+    readout.textContent = cellText(p, m, i);
+    return;
+  }
+  const at = chart.at(px, py);
+  if (!at) { readout.textContent = ''; return; }
+  readout.textContent = `${fmt(at[0], 4)} ${chart.xUnit}, ${fmt(at[1], 4)} ${chart.yUnit}`.trim();
+}
+
+function cellText(p, m, i) {
+  const units = new Map(defaults(m.model).free.map((f) => [f.name, f.unit]));
+  const ix = i % m.x.values.length;
+  const iy = Math.floor(i / m.x.values.length);
+  const where = [`${m.x.name} = ${fmt(m.x.values[ix], 4)} ${units.get(m.x.name) ?? ''}`.trim()];
+  if (m.y) where.push(`${m.y.name} = ${fmt(m.y.values[iy], 4)} ${units.get(m.y.name) ?? ''}`.trim());
+  const c = m.cells[i];
+  if (!c) return `${where.join(', ')}: not computed yet`;
+  const q = c.q === null || c.q === undefined ? 'q n/a' : `q ${fmt(c.q, 3)}${c.verdict ? ` (${c.verdict})` : ''}`;
+  return `${where.join(', ')}: RMSE ${fmt(c.rmse, 4)} ± ${fmt(c.rmse_sd, 3)} m/s, RMSPE ${fmt(c.rmspe, 3)}, ${q}, ${c.collisions} collision${c.collisions === 1 ? '' : 's'}`;
+}
+
+// ------------------------------------------------------------------------------------------
+// Export and saved state
+
+function stem(p, what) {
+  return `platoon-lab-${p.number}-${p.spec.model}-${what}`;
+}
+
+function exportPng(p, key) {
+  const canvas = $(`canvas[data-plot="${key}"]`, p.cal.box);
+  canvas.toBlob((blob) => blob && download(blob, `${stem(p, key)}.png`), 'image/png');
+}
+
+function historyCsv(r) {
+  const names = r.space.map((s) => s.name);
+  const lines = [['evaluations', 'best', 'generation_min', 'generation_max', 'phase', ...names.map((n) => `best_${n}`)].join(',')];
+  r.history.forEach((q, k) => {
+    lines.push([q.evaluations, q.best, q.generation_min, q.generation_max, q.phase, ...names.map((_, j) => r.traces.values[j][k] ?? '')].join(','));
+  });
+  return `${lines.join('\n')}\n`;
+}
+
+function exportCalib(p, kind) {
+  const r = p.cal.result;
+  if (!r) return;
+  if (kind === 'csv') download(new Blob([historyCsv(r)], { type: 'text/csv' }), `${stem(p, 'calibration')}.csv`);
+  else download(new Blob([`${JSON.stringify(savedCalib(r), null, 2)}\n`], { type: 'application/json' }), `${stem(p, 'calibration')}.json`);
+}
+
+function mapCsv(m) {
+  const lines = ['x,y,rmse,rmspe,rmse_sd,q,verdict,collisions'];
+  for (const c of m.cells) {
+    if (!c) continue;
+    lines.push([c.x, c.y ?? '', c.rmse ?? '', c.rmspe ?? '', c.rmse_sd ?? '', c.q ?? '', c.verdict ?? '', c.collisions].join(','));
+  }
+  return `${lines.join('\n')}\n`;
+}
+
+function exportMap(p, kind) {
+  const m = p.cal.map;
+  if (!m) return;
+  if (kind === 'csv') download(new Blob([mapCsv(m)], { type: 'text/csv' }), `${stem(p, 'map')}.csv`);
+  else download(new Blob([`${JSON.stringify(savedMap(m), null, 2)}\n`], { type: 'application/json' }), `${stem(p, 'map')}.json`);
+}
+
+function savedCalib(r) {
+  const { model, request, space, history, traces, best, bestScore, recheck, evaluations, seconds, status } = r;
+  return { model, request, space, history, traces, best, bestScore, recheck, evaluations, seconds, status };
+}
+
+/** A map as saved: the cells without their mean curves (the URL stays short). */
+function savedMap(m) {
+  const { model, request, x, y, done, seconds, status } = m;
+  return { model, request, x, y, done, seconds, status, cells: m.cells.map((c) => (c ? { ...c, mean: undefined } : null)) };
+}
+
+/** The panel's `calib` state for Save JSON and the URL, or undefined when it has none. */
+function state(p) {
+  const c = p.cal;
+  if (!c || (!c.result && !c.map)) return undefined;
+  const out = {};
+  if (c.result && c.result.status !== 'running') out.result = savedCalib(c.result);
+  if (c.map && c.map.status !== 'running') out.map = savedMap(c.map);
+  return Object.keys(out).length ? out : undefined;
+}
+
+/** Shows a saved `calib` state (from Save JSON or a link); a part that does not fit the panel's
+ *  model is dropped with a message. */
+function restore(p, saved) {
+  if (!saved || typeof saved !== 'object') return;
+  const c = p.cal;
+  const model = p.spec.model;
+  if (saved.result?.model === model && saved.result.best && Array.isArray(saved.result.history)) {
+    c.result = saved.result;
+    progress(p, c.result, c.result.request.budget);
+    $('.calib-apply', c.box).disabled = false;
+  }
+  if (saved.map?.model === model && Array.isArray(saved.map.cells) && saved.map.x) {
+    c.map = { ...saved.map, busy: { samples: 0, busy: 0 } };
+    mapStatus(p);
+  }
+  requestAnimationFrame(() => redraw(p));
+}
+
+/** Stops the panel's calibration and map (the panel goes away or changes model). */
+function cancel(p) {
+  if (!p.cal) return;
+  const engine = ctx.engine();
+  engine.cancel(p.cal.owner);
+  engine.cancel(p.cal.mapOwner);
+  if (p.cal.model !== p.spec.model) {
+    for (const ch of Object.values(p.cal.charts)) ch?.free?.();
+    p.cal.charts = {};
+    p.cal.result = null;
+    p.cal.map = null;
+    build(p);
+  }
+}
