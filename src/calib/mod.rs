@@ -15,6 +15,7 @@
 //! Every request type is serde (`deny_unknown_fields`), so the page, Python and the CLI send the
 //! same JSON.
 
+pub mod choices;
 pub mod objective;
 pub mod optim;
 pub mod reference;
