@@ -378,11 +378,7 @@ impl BudgetError {
     /// The sentence without the thing's name: "9.22e18 seeds is more than the limit of 1000
     /// seeds (…why…); to raise it: --limit seeds=N".
     pub fn message(&self) -> String {
-        format!(
-            "{}; to raise it: --limit {}=N",
-            self.sentence(),
-            self.limit.name()
-        )
+        format!("{}{}", self.sentence(), raise_hint(self.limit))
     }
 
     /// [`BudgetError::message`] without the way to raise the limit, for front ends that cannot
@@ -399,6 +395,28 @@ impl BudgetError {
             self.limit.why()
         )
     }
+}
+
+/// The words a CLI message ends with to say how `limit` is raised: "; to raise it: --limit
+/// seeds=N".
+pub fn raise_hint(limit: Limit) -> String {
+    format!("{RAISE_HINT}{}=N", limit.name())
+}
+
+const RAISE_HINT: &str = "; to raise it: --limit ";
+
+/// `message` for a front end that cannot raise a limit (the page): every [`raise_hint`] left
+/// out, the rest unchanged.
+pub fn without_raise_hint(message: &str) -> String {
+    let mut out = String::with_capacity(message.len());
+    let mut rest = message;
+    while let Some(i) = rest.find(RAISE_HINT) {
+        out.push_str(&rest[..i]);
+        let after = &rest[i + RAISE_HINT.len()..];
+        rest = after.find("=N").map_or("", |j| &after[j + 2..]);
+    }
+    out.push_str(rest);
+    out
 }
 
 impl fmt::Display for BudgetError {
@@ -541,6 +559,20 @@ mod tests {
         raised.apply("updates=1e11").unwrap();
         raised.apply("samples=20000000000").unwrap();
         assert!(raised.check("std", &c).is_ok());
+    }
+
+    #[test]
+    fn the_page_wording_leaves_out_every_raise_hint_and_nothing_else() {
+        let l = Limits::default();
+        let e = l.check_count(Limit::Seeds, "--seeds", 1001).unwrap_err();
+        assert_eq!(without_raise_hint(&e.message()), e.sentence());
+        let two = format!(
+            "a{}, b{} (c)",
+            raise_hint(Limit::Cars),
+            raise_hint(Limit::Bytes)
+        );
+        assert_eq!(without_raise_hint(&two), "a, b (c)");
+        assert_eq!(without_raise_hint("no hint = N"), "no hint = N");
     }
 
     #[test]

@@ -154,9 +154,9 @@ impl Scenario {
             return Err(bad(
                 "n_vehicles",
                 format!(
-                    "{n} cars is outside the allowed range 1 to {} (to raise the limit: --limit {}=N)",
+                    "{n} cars is outside the allowed range 1 to {}{}",
                     limits.cars,
-                    Limit::Cars.name()
+                    crate::budget::raise_hint(Limit::Cars)
                 ),
             ));
         }

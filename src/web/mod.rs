@@ -16,12 +16,19 @@ pub fn init() {
     console_error_panic_hook::set_once();
 }
 
-/// A JS `Error` carrying the parameter the core refused.
+/// A JS `Error` carrying the parameter the core refused. Every message for the page passes
+/// through [`page_message`].
 pub(crate) fn param_error(e: &ParamError) -> JsValue {
-    let err = js_sys::Error::new(&e.message);
+    let err = js_sys::Error::new(&page_message(&e.message));
     // Reflect::set on a fresh Error object cannot fail.
     let _ = js_sys::Reflect::set(&err, &"parameter".into(), &e.parameter.as_str().into());
     err.into()
+}
+
+/// A core message as the page shows it: without the CLI's `--limit` (the page cannot raise a
+/// limit), [`crate::budget::without_raise_hint`].
+pub(crate) fn page_message(message: &str) -> String {
+    crate::budget::without_raise_hint(message)
 }
 
 /// A JS `Error` for input that could not even be read (wrong shape, wrong type).

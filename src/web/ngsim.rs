@@ -14,7 +14,7 @@
 //! column, message}`, the message reading `file:line:column: text`).
 
 use super::draw::{on_canvas, Chart, ChartOpts};
-use super::{init, input_error, to_js};
+use super::{init, input_error, page_message, to_js};
 use crate::analysis::{self, AnalysisError, Collapse};
 use crate::models::ModelSpec;
 use crate::ngsim::{
@@ -33,8 +33,10 @@ fn set(obj: &Object, key: &str, value: impl Into<JsValue>) -> Result<(), JsValue
 
 /// A JS `Error` for a problem in a file, with the problem attached as `problem`.
 fn problem_error(p: &Problem) -> JsValue {
-    let err = js_sys::Error::new(&p.message);
-    if let Ok(v) = to_js(p) {
+    let err = js_sys::Error::new(&page_message(&p.message));
+    let mut p = p.clone();
+    p.message = page_message(&p.message);
+    if let Ok(v) = to_js(&p) {
         let _ = Reflect::set(&err, &"problem".into(), &v);
     }
     err.into()
@@ -45,7 +47,7 @@ fn load_error(e: &LoadError) -> JsValue {
 }
 
 fn analysis_error(e: &AnalysisError) -> JsValue {
-    js_sys::Error::new(e.message()).into()
+    js_sys::Error::new(&page_message(e.message())).into()
 }
 
 fn platoon_options(v: JsValue) -> Result<PlatoonOptions, JsValue> {

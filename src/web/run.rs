@@ -74,7 +74,7 @@ impl PanelConfig {
                 "the panel",
                 &Cost::of_runs(&self.spec, &self.scenario, self.seeds as u64),
             )
-            .map_err(|e| ParamError::new(e.what.clone(), e.sentence()))?;
+            .map_err(ParamError::from)?;
         if let Some(r) = &self.reference {
             if let Some((i, v)) = r
                 .iter()

@@ -16,9 +16,9 @@ fn state_error(e: StateError) -> JsValue {
 }
 
 /// A budget refusal for the page: the parameter is what was counted; the message has the size
-/// and the limit but not the CLI's `--limit`, which the page has not.
+/// and the limit ([`param_error`] leaves out the CLI's `--limit`).
 pub(crate) fn budget_error(e: crate::budget::BudgetError) -> JsValue {
-    param_error(&ParamError::new(e.what.clone(), e.sentence()))
+    param_error(&e.into())
 }
 
 /// Refuses text longer than the byte cap before it is copied into wasm memory: a JS string of

@@ -134,6 +134,7 @@ test('hostile links are refused naming the field; the lab shown and its address 
       assert.match(msg, words, name);
       assert.match(msg, /the lab shown is unchanged/, name);
       assert.doesNotMatch(msg, /default scenario/, name);
+      assert.doesNotMatch(msg, /--limit/, `${name}: the page cannot raise a limit`);
       await ready(page);
       assert.deepEqual(await page.evaluate(() => window.platoonLab.state()), shown, `${name}: the lab stays`);
       assert.equal(await page.evaluate(() => location.hash), hash, `${name}: the address bar shows the lab shown`);
@@ -336,6 +337,7 @@ test('heavy requests: above the budget refused with size and limit; long ones as
   await set('seeds', 1000);
   await page.waitForFunction((sel) => /vehicle-updates/.test(document.querySelector(sel).textContent), `${panel(1)} .panel-msg`);
   assert.match(await page.locator(`${panel(1)} .panel-msg`).innerText(), /1\.5e12 vehicle-updates .* is more than the limit of 2e10 vehicle-updates/);
+  assert.doesNotMatch(await page.locator('body').innerText(), /--limit/, 'no page message tells of the CLI\'s --limit');
   assert.equal((await page.evaluate(() => window.platoonLab.state())).panels[0].seeds, 5);
   assert.equal(await page.locator('dialog.ask').count(), 0);
   assert.deepEqual(errors, []);
