@@ -868,17 +868,18 @@ function driveLeader(c, panel) {
 async function pickExperiment(file) {
   if (!file) return;
   clearError();
-  let head;
+  let columns;
   try {
     // Read whole later: refused by its size now, before any of it is read.
     draw((w) => w.checkBytes(file.name, file.size));
-    head = await file.slice(0, 64 * 1024).text();
+    const head = new Uint8Array(await file.slice(0, 64 * 1024).arrayBuffer());
+    // The core refuses a beginning that is not text, then names the columns as it will read them.
+    columns = draw((w) => w.experimentColumns(head, file.name));
   } catch (e) {
-    showError(`${file.name}: ${e.message}`);
+    showError(e.problem?.message ?? `${file.name}: ${e.message}`);
     return;
   }
-  // The core names the columns as it will read them.
-  st.experiment = { file, columns: draw((w) => w.experimentColumns(head)) };
+  st.experiment = { file, columns };
   renderExperiment();
 }
 

@@ -315,11 +315,14 @@ pub fn collapse_curves(
     })
 }
 
-/// The column names of an experiment CSV from its beginning, as [`experiment_curve`] will read
-/// them ([`ngsim::platoon_csv_columns`]), for the column pickers.
+/// The column names of an experiment CSV from its beginning (`head`, its first bytes), as
+/// [`experiment_curve`] will read them ([`ngsim::platoon_csv_columns`]), for the column
+/// pickers; a beginning that is not text is refused first ([`ngsim::check_text_start`]: an
+/// Error whose `problem` names the file and line), so no binary is shown as a name.
 #[wasm_bindgen(js_name = experimentColumns)]
-pub fn experiment_columns(head: &str) -> Vec<String> {
-    ngsim::platoon_csv_columns(head)
+pub fn experiment_columns(head: &[u8], file_name: &str) -> Result<Vec<String>, JsValue> {
+    ngsim::check_text_start(head, file_name).map_err(|p| problem_error(&p))?;
+    Ok(ngsim::platoon_csv_columns(&String::from_utf8_lossy(head)))
 }
 
 /// Reads an experiment platoon CSV ([`ngsim::parse_platoon_csv`]; `options` a

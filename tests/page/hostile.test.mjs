@@ -263,6 +263,43 @@ test('reference CSVs: size, binary data and too many cars are refused with file:
   await context.close();
 });
 
+test('NGSIM section: a file over the byte cap is named once; a binary experiment CSV is refused before any column is shown', async () => {
+  const { page, context, errors } = await lab.open('');
+  await ready(page);
+  await page.waitForFunction(() => window.platoonLab?.ngsim);
+  await page.evaluate(() => window.platoonLab.ngsim.workerReady());
+  const error = () => page.textContent('#ngsim .ngsim-error .text');
+  const refused = async (selector, file) => {
+    await page.evaluate(() => { const b = document.querySelector('#ngsim .ngsim-error'); if (b) b.hidden = true; });
+    await page.setInputFiles(selector, file);
+    await page.waitForSelector('#ngsim .ngsim-error:not([hidden])');
+    return error();
+  };
+  // 105 MB (sparse) of experiment CSV: over the 64 MB cap, refused by its size, named once.
+  const big = join(TMP, 'line100mb.csv');
+  const fd = openSync(big, 'w');
+  ftruncateSync(fd, 105000000);
+  closeSync(fd);
+  for (const selector of ['#ngsim .exp-only input', '#ngsim input.ngsim-input']) {
+    const msg = await refused(selector, big);
+    assert.equal(msg.split('line100mb.csv').length - 1, 1, `${selector}: the file is named once: ${msg}`);
+    if (selector.includes('exp')) assert.match(msg, /^line100mb\.csv: (105000000|1\.05e8) bytes is more than the limit of [\d.e]+ bytes/);
+    assert.doesNotMatch(msg, /--limit/);
+  }
+  // Binary data where a CSV header should be: the core's check_text_start refuses it (file,
+  // line, what) before any column name is shown.
+  const binary = Buffer.concat([Buffer.from('time,v1\n'), Buffer.from([0x00, 0xff, 0x13, 0x37, 0x01, 0x2c, 0xfe, 0x0a])]);
+  const msg = await refused('#ngsim .exp-only input', { name: 'garbage.csv', mimeType: 'text/csv', buffer: binary });
+  assert.match(msg, /^garbage\.csv:2: binary data \(a NUL byte\); an experiment file is CSV text/);
+  assert.equal(await page.locator('#ngsim .ngsim-experiment .exp-time').count(), 0, 'no column picker');
+  assert.equal(await page.locator('#ngsim .ngsim-experiment:not([hidden])').count(), 0);
+  const png = await refused('#ngsim .exp-only input', { name: 'image.csv', mimeType: 'text/csv', buffer: Buffer.from([0x89, 0x50, 0x4e, 0x47, 0x0d, 0x0a, 0x1a, 0x0a]) });
+  assert.match(png, /^image\.csv:2: binary data \(control byte 0x1a\)/);
+  assert.equal(await page.locator('#ngsim .ngsim-experiment .exp-time').count(), 0, 'no column picker');
+  assert.deepEqual(errors, []);
+  await context.close();
+});
+
 test('a bad link at start-up is refused by name and the default shown, with its own address; + Panel stops at the limit and the lab reopens', async () => {
   // Issue 12 item 2's repro: t = 99 used to become the preset without a word.
   const bad = `#lab=${encodeURIComponent('{"panels":[{"spec":{"model":"idm","params":{"t":99}}}]}')}`;
