@@ -77,6 +77,12 @@ pub struct PanelState {
     pub scenario: Scenario,
     pub seed: u64,
     pub seeds: usize,
+    /// The panel's calibration result and parameter map as the page saved them (www/calib.js),
+    /// passed through: bounded here like every list of the state (depth, strings, numbers,
+    /// [`Limits::evaluations`] / [`Limits::cells`] entries), checked by the page against the
+    /// panel's model when it restores them.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub calib: Option<serde_json::Value>,
 }
 
 /// A refused state: `field` is the JSON path of what was refused (empty for the whole text).
@@ -137,6 +143,8 @@ struct PanelIn {
     seed: Option<f64>,
     #[serde(default)]
     seeds: Option<f64>,
+    #[serde(default)]
+    calib: Option<serde_json::Value>,
 }
 
 /// [`Scenario`]'s fields, each optional: an absent field takes the paper's value, absent
@@ -195,6 +203,11 @@ fn list_cap(limits: &Limits, path: &[Segment]) -> usize {
         ("scenario", "trace_cars") => cap(limits.trace_cars),
         ("perturbation", "speeds") => cap(limits.samples),
         (_, "window") => 2,
+        // A panel's saved calibration (history and traces, one entry per generation or
+        // evaluation) and parameter map (one entry per cell).
+        _ if path.len() > 2 && matches!(&path[2], Segment::Key(k) if k == "calib") => {
+            cap(limits.evaluations.max(limits.cells))
+        }
         // Anything else is refused by serde as unknown or mistyped; this only bounds it.
         _ => 64,
     }
@@ -406,6 +419,7 @@ fn complete_panel(p: PanelIn, limits: &Limits) -> Result<PanelState, StateError>
         scenario,
         seed: seed as u64,
         seeds: seeds as usize,
+        calib: p.calib,
     };
     limits.check("", &panel.cost()).map_err(budget_refusal)?;
     Ok(panel)

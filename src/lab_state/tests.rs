@@ -40,6 +40,7 @@ fn a_saved_state_round_trips_exactly() {
             },
             seed: 7,
             seeds: 3,
+            calib: None,
         }],
     };
     let text = serde_json::to_string(&state).unwrap();
@@ -366,4 +367,32 @@ fn the_budget_bounds_each_panel_and_the_whole_lab() {
     );
     assert_eq!(f, "panels[0]");
     assert!(m.starts_with("1.5e12 vehicle-updates"), "{m}");
+}
+
+#[test]
+fn a_panels_saved_calibration_and_map_reopen_and_stay_bounded() {
+    // The shape www/calib.js saves: a result with its history and a map with one entry per cell.
+    let cells: Vec<String> = (0..400)
+        .map(|i| format!(r#"{{"x":{i},"rmse":0.5,"collisions":0}}"#))
+        .collect();
+    let text = format!(
+        r#"{{"panels":[{{"spec":{{"model":"idm","params":{{}}}},"calib":{{"result":{{"model":"idm","best":[["t",1.2]],"history":[{{"evaluations":10,"best":0.4}}]}},"map":{{"model":"idm","cells":[{}]}}}}}}]}}"#,
+        cells.join(",")
+    );
+    let s = parse(&text, &caps()).unwrap();
+    let calib = s.panels[0].calib.as_ref().expect("the calibration is kept");
+    assert_eq!(calib["map"]["cells"].as_array().unwrap().len(), 400);
+    assert_eq!(calib["result"]["best"][0][1], 1.2);
+    // Saved again, it reads back the same (the lab's own link reopens).
+    let again = serde_json::to_string(&s).unwrap();
+    assert_eq!(parse(&again, &caps()).unwrap(), s);
+    // A list inside it longer than any calibration or map could make is refused by its size.
+    let n = caps().evaluations.max(caps().cells) as usize + 1;
+    let text = format!(
+        r#"{{"panels":[{{"calib":{{"map":{{"cells":[{}]}}}}}}]}}"#,
+        vec!["0"; n].join(",")
+    );
+    let (f, m) = refused(&text);
+    assert_eq!(f, "panels[0].calib.map.cells");
+    assert!(m.contains(&n.to_string()) || m.contains("more than"), "{m}");
 }
