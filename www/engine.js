@@ -63,6 +63,17 @@ export class Engine {
     return this.submit({ type: 'sweep-cell', request, index }, owner);
   }
 
+  /** Reads a saved lab state in a worker (the core's parseLabState): `source` a File or a
+   *  link's text (`encoded`: not yet URI-decoded). Queued ahead of runs. */
+  parseState(source, encoded = false) {
+    return this.submit({ type: 'parse-state', source, encoded }, 'parse', undefined, true);
+  }
+
+  /** Reads a `car,std` reference CSV File in a worker (the core's readReferenceCsv). */
+  readReference(file) {
+    return this.submit({ type: 'read-reference', file }, 'parse', undefined, true);
+  }
+
   /** Number of workers. */
   get size() {
     return this.slots.length;
@@ -83,10 +94,12 @@ export class Engine {
     return this.submit({ type: 'crash-test', message }, 'crash-test');
   }
 
-  submit(msg, owner, onProgress = () => {}) {
+  submit(msg, owner, onProgress = () => {}, first = false) {
     this.slots = this.slots.map((s) => (s.failed ? this.spawn() : s));
     return new Promise((resolve, reject) => {
-      this.queue.push({ id: this.nextId++, owner, msg, onProgress, resolve, reject });
+      const job = { id: this.nextId++, owner, msg, onProgress, resolve, reject };
+      if (first) this.queue.unshift(job);
+      else this.queue.push(job);
       this.pump();
     });
   }

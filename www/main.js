@@ -148,6 +148,8 @@ function labState() {
 
 /** The hash of the lab on the page: what the address bar must show. */
 let shownHash = '';
+/** Links longer than this (characters) are read in an engine worker, not on the main thread. */
+const LINK_IN_WORKER = 64 * 1024;
 
 function saveState() {
   shownHash = `#lab=${encodeURIComponent(JSON.stringify(labState()))}`;
@@ -989,7 +991,8 @@ function exportState() {
 async function importState(file) {
   try {
     safe((w) => w.checkBytes(file.name, file.size));
-    const state = parseState(await file.text());
+    // Read and checked in an engine worker: a multi-megabyte file must not block the page.
+    const state = await engine.parseState(file);
     await applyState(state, `The lab in ${file.name}`);
   } catch (e) {
     message(`${file.name}: ${e.message}`);
@@ -1014,8 +1017,7 @@ async function applyState(state, what) {
 async function loadReference(file) {
   try {
     safe((w) => w.checkBytes(file.name, file.size));
-    const bytes = new Uint8Array(await file.arrayBuffer());
-    lab.reference = safe((w) => w.readReferenceCsv(bytes, file.name));
+    lab.reference = await engine.readReference(file); // in a worker, as Open JSON
   } catch (e) {
     message(e.message.startsWith(file.name) ? e.message : `${file.name}: ${e.message}`);
     return;
@@ -1121,7 +1123,9 @@ async function restoreFromHash({ atStart = false, hash = location.hash } = {}) {
   try {
     // The link's length is checked before it is decoded (decoding only shortens it).
     safe((w) => w.checkBytes('the link', m[1].length));
-    if (await applyState(parseState(decodeURIComponent(m[1])), "The link's lab")) return true;
+    // A long link is decoded and read in an engine worker, so that it cannot block the page.
+    const state = m[1].length > LINK_IN_WORKER ? await engine.parseState(m[1], true) : parseState(decodeURIComponent(m[1]));
+    if (await applyState(state, "The link's lab")) return true;
     message(`The link's lab was not run; ${instead}.`, 'info');
   } catch (e) {
     message(`The link's lab state was refused: ${e.message}; ${instead}.`);

@@ -7,10 +7,12 @@
 // Messages in:  {type: 'init', module} | {type: 'run', id, config} | {type: 'bench', id, models, seconds}
 //               | {type: 'crash-test', id, message} | {type: 'calib-eval', id, problem, candidates}
 //               | {type: 'sweep-cell', id, request, index}
+//               | {type: 'parse-state', id, source: File | string, encoded} | {type: 'read-reference', id, file}
 // Messages out: {type: 'ready'} | {type: 'progress', id, fraction} | {type: 'result', id, result}
 //               | {type: 'bench', id, results} | {type: 'error', id, error: {message, parameter, panic}}
 import init, {
-  PanelRun, benchRun, crashTest, evaluateCandidates, sweepCell, init as installPanicHook,
+  PanelRun, benchRun, checkBytes, crashTest, evaluateCandidates, parseLabState, readReferenceCsv, sweepCell,
+  init as installPanicHook,
 } from './pkg/platoon_lab.js';
 import { ngsimMessage } from './ngsim-worker.js'; // every ngsim-* message (www/ngsim.js)
 
@@ -34,6 +36,26 @@ function describe(e) {
     message = lastConsoleError.replace(/^panicked at [^\n]*:\d+:\d+:\s*/, '').split('\n')[0] || message;
   }
   return { message, parameter: e?.parameter ?? null, panic };
+}
+
+/** A saved lab state read and checked by the core (parseLabState), here rather than on the
+ *  page's main thread, which a multi-megabyte text would block: `source` is a File (Open JSON)
+ *  or a link's text, still URI-encoded when `encoded`. */
+async function parseState({ source, encoded }) {
+  let text = source;
+  if (typeof source !== 'string') {
+    checkBytes(source.name, source.size);
+    text = await source.text();
+  } else if (encoded) {
+    text = decodeURIComponent(source);
+  }
+  return parseLabState(text);
+}
+
+/** A field reference from a `car,std` CSV File, read by the core (readReferenceCsv). */
+async function readReference({ file }) {
+  checkBytes(file.name, file.size);
+  return readReferenceCsv(new Uint8Array(await file.arrayBuffer()), file.name);
 }
 
 /** Every ArrayBuffer under `value` (typed arrays of the result), for the transfer list. */
@@ -123,6 +145,8 @@ self.onmessage = async (event) => {
     } else if (msg.type === 'sweep-cell') {
       self.postMessage({ type: 'result', id: msg.id, result: sweepCell(msg.request, msg.index) });
     }
+    else if (msg.type === 'parse-state') self.postMessage({ type: 'result', id: msg.id, result: await parseState(msg) });
+    else if (msg.type === 'read-reference') self.postMessage({ type: 'result', id: msg.id, result: await readReference(msg) });
     else if (msg.type.startsWith('ngsim-')) await ngsimMessage(msg);
     else throw new Error(`unknown message type ${msg.type}`);
   } catch (e) {

@@ -149,9 +149,9 @@ test('hostile links are refused naming the field; the lab shown and its address 
       await check(await nextMessage(page, n), 'openLink');
     }
     if (process.env.LAG_LOG) console.log('link', name, await lag(page));
-    // Not asserted for the texts of a megabyte and more: the page reads them on its main
-    // thread (0.1–0.6 s here under load). Known gap: parse those in a worker.
-    if (!big) assert.ok(await lag(page) < PING_MS, `${name}: the page answered within ${PING_MS} ms (worst ${await lag(page)} ms)`);
+    // The texts of a megabyte and more too: long links are read in an engine worker (for the
+    // big ones the record covers openLink only, without Chrome's own URL work).
+    assert.ok(await lag(page) < PING_MS, `${name}: the page answered within ${PING_MS} ms (worst ${await lag(page)} ms)`);
     await page.evaluate(() => { window.__lag = 0; });
   }
   assert.equal(await page.evaluate(() => window.pwned), undefined);
@@ -183,9 +183,10 @@ test('hostile and oversized JSON files are refused before or while reading, and 
     assert.ok(msg.startsWith(`edited.json: ${field}: `), `${name}: ${msg}`);
     assert.match(msg, words, name);
     assert.deepEqual(await page.evaluate(() => window.platoonLab.state()), shown, `${name}: the lab stays`);
-    assert.deepEqual(await hashState(page), shown, `${name}: the hash is the lab shown`);
+    assert.deepEqual(await hashState(page), JSON.parse(JSON.stringify(shown)), `${name}: the hash is the lab shown (as JSON: no undefined fields)`);
     if (process.env.LAG_LOG) console.log('file', name, await lag(page));
-    if (text.length < 100000) assert.ok(await lag(page) < PING_MS, `${name}: worst ${await lag(page)} ms`);
+    // Every size: Open JSON reads and checks the file in an engine worker.
+    assert.ok(await lag(page) < PING_MS, `${name}: worst ${await lag(page)} ms`);
     await page.evaluate(() => { window.__lag = 0; });
   }
   // Issue 12 item 1: traced cars 1, 2, …, 25 000 000: 214 MB of JSON. Refused by its size
@@ -209,6 +210,8 @@ test('hostile and oversized JSON files are refused before or while reading, and 
   writeFileSync(join(TMP, 'five.json'), five);
   await page.setInputFiles('#import-state', join(TMP, 'five.json'));
   assert.match(await nextMessage(page, n), /^five\.json: panels\[0\]\.scenario\.trace_cars: a list of 5000000 entries; at most 100 allowed here/);
+  if (process.env.LAG_LOG) console.log('five.json (10 MB)', await lag(page));
+  assert.ok(await lag(page) < PING_MS, `the 10 MB five.json: worst ${await lag(page)} ms`);
   // A 2 GB file (sparse) says its size, not "permission problems".
   const huge = join(TMP, 'huge.json');
   const hfd = openSync(huge, 'w');
@@ -217,7 +220,6 @@ test('hostile and oversized JSON files are refused before or while reading, and 
   n = await messageCount(page);
   await page.setInputFiles('#import-state', huge);
   assert.match(await nextMessage(page, n), /^huge\.json: (2147483648|2\.15e9) bytes is more than the limit of [\d.e]+ bytes/);
-  // The 10 MB file is read on the main thread (not asserted: see the links test).
   if (process.env.LAG_LOG) console.log('files: worst after the big ones', await lag(page));
   assert.deepEqual(await page.evaluate(() => window.platoonLab.state()), shown);
   await page.screenshot({ path: screenshotPath('hostile-files'), fullPage: false });
@@ -241,8 +243,9 @@ test('reference CSVs: size, binary data and too many cars are refused with file:
     await page.setInputFiles('#reference-file', join(TMP, name));
     assert.match(await nextMessage(page, n), want, name);
     assert.equal(await page.textContent('#reference-name'), 'paper fit');
-    // The 10 MB many.csv is read on the main thread (0.2 s here): not asserted, a known gap.
-    if (buffer.length < 100000) assert.ok(await lag(page) < PING_MS, `${name}: worst ${await lag(page)} ms`);
+    // The 10 MB many.csv too: Load CSV reads it in an engine worker.
+    if (process.env.LAG_LOG) console.log('reference', name, await lag(page));
+    assert.ok(await lag(page) < PING_MS, `${name}: worst ${await lag(page)} ms`);
     await page.evaluate(() => { window.__lag = 0; });
   }
   // 3·10^7 lines of 1.0 (120 MB): refused by size before reading; and a 2 GB file.
