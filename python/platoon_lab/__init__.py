@@ -9,26 +9,36 @@ import os as _os
 
 from ._native import (
     __version__,
+    calibrate,
+    limits,
     load_platoon_csv,
     models,
     paper_experiments,
     platoons,
+    run_batch,
     score,
+    set_limits,
     simulate,
     std_curve,
+    sweep,
 )
 from ._native import load_ngsim as _load_ngsim
 
 __all__ = [
     "__version__",
+    "calibrate",
+    "limits",
     "load_ngsim",
     "load_platoon_csv",
     "models",
     "paper_experiments",
     "platoons",
+    "run_batch",
     "score",
+    "set_limits",
     "simulate",
     "std_curve",
+    "sweep",
 ]
 
 

@@ -3,6 +3,7 @@
 //! Python values into its request types, releases the GIL while it works, and returns numpy
 //! arrays and plain Python values. Errors raise `ValueError` with the core's message.
 
+mod batch;
 mod convert;
 mod ngsim;
 mod runs;
@@ -20,5 +21,10 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(ngsim::load_ngsim, m)?)?;
     m.add_function(wrap_pyfunction!(ngsim::platoons, m)?)?;
     m.add_function(wrap_pyfunction!(ngsim::load_platoon_csv, m)?)?;
+    m.add_function(wrap_pyfunction!(batch::run_batch, m)?)?;
+    m.add_function(wrap_pyfunction!(batch::calibrate, m)?)?;
+    m.add_function(wrap_pyfunction!(batch::sweep, m)?)?;
+    m.add_function(wrap_pyfunction!(batch::limits, m)?)?;
+    m.add_function(wrap_pyfunction!(batch::set_limits, m)?)?;
     Ok(())
 }

@@ -1,6 +1,7 @@
 //! NGSIM files, their oscillation platoons, and experiment platoon CSVs.
 
 use crate::convert::{matrix, to_py, type_name, value_error, vector};
+use platoon_lab::budget::Limits;
 use platoon_lab::ngsim::{self, Dataset, Filter, ParseOptions};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
@@ -160,9 +161,14 @@ pub fn load_platoon_csv<'py>(
         unit,
         window,
     };
+    let limits = Limits::current();
     let p = py
         .detach(|| {
-            let bytes = ngsim::read_bytes(&path).map_err(|e| e.to_string())?;
+            // Read in chunks and refused above the bytes limit, as the CLI reads it.
+            let file =
+                std::fs::File::open(&path).map_err(|e| format!("{}: {e}", path.display()))?;
+            let bytes =
+                ngsim::read_capped(file, &opts.file_name, &limits).map_err(|e| e.to_string())?;
             ngsim::parse_platoon_csv(&bytes, &opts).map_err(|e| e.to_string())
         })
         .map_err(value_error)?;

@@ -2,6 +2,7 @@
 
 use crate::convert::{matrix, model_spec, scenario, to_py, value_error, vector};
 use platoon_lab::analysis;
+use platoon_lab::budget::{Cost, Limit, Limits};
 use platoon_lab::sim::{self, paper, Scenario};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
@@ -85,6 +86,13 @@ pub fn std_curve<'py>(
     if seeds == 0 {
         return Err(value_error("seeds: at least one seed is needed"));
     }
+    let limits = Limits::current();
+    limits
+        .check_count(Limit::Seeds, "seeds", seeds as u128)
+        .map_err(value_error)?;
+    limits
+        .check("std_curve", &Cost::of_runs(&spec, &scenario, seeds as u64))
+        .map_err(value_error)?;
     let reference = reference.unwrap_or_else(|| analysis::paper_reference(scenario.n_vehicles));
     let seed_list = sim::seeds(seed, seeds);
     let (e, row) = py.detach(|| {

@@ -104,3 +104,13 @@ def test_bad_python_values_raise_value_error_naming_them():
         pl.std_curve("idm", seeds=0)
     with pytest.raises(ValueError, match=r"reference: seed curve 1: field std at car 1 is NaN"):
         pl.std_curve("idm", seeds=1, scenario=SMALL_SCENARIO, reference=[float("nan")] * 30)
+
+
+def test_requests_are_bounded_before_they_run():
+    # 10^6 seeds would be 1.4e12 vehicle-updates: refused at once, the limit in the message.
+    with pytest.raises(ValueError, match=r"^seeds: 1000000 seeds is more than the limit of 1000"):
+        pl.std_curve("idm", seeds=1_000_000)
+    with pytest.raises(ValueError, match=r"^std_curve: .* vehicle-updates .* is more than the "
+                                         r"limit of 2e10 vehicle-updates"):
+        pl.std_curve("idm", scenario={"n_vehicles": 20000, "duration": 1.0e5,
+                                      "window": [0.0, 1.0e5]}, seeds=1000)

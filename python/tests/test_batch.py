@@ -1,0 +1,224 @@
+"""run_batch: shape, the same bits as std_curve and the CLI, any number of threads, the GIL
+released, the same numbers from a Dask cluster, limits checked before anything runs."""
+
+import os
+import threading
+import time
+
+import numpy as np
+import pytest
+
+import platoon_lab as pl
+
+SCENARIO = {"n_vehicles": 30, "duration": 600.0, "window": [200.0, 600.0]}
+PARAMS = [{"t1": 0.4, "p": 0.01}, {}, {"t1": 0.8, "p": 0.03}]
+SEEDS = [3, 4, 5, 9]
+
+
+def same_bits(a, b):
+    return a.shape == b.shape and a.dtype == b.dtype and a.tobytes() == b.tobytes()
+
+
+def test_shape_and_values_are_std_curve_and_cli(cli):
+    curves = pl.run_batch("2d-idm", PARAMS, SEEDS, scenario=SCENARIO)
+    assert curves.shape == (3, 4, 30) and curves.dtype == np.float64
+    for i, p in enumerate(PARAMS):
+        for j, seed in enumerate(SEEDS):
+            one = pl.std_curve("2d-idm", p, SCENARIO, seeds=1, seed=seed)
+            assert curves[i, j].tolist() == one["per_seed"][0].tolist()
+    c = cli("std", "--model", "2d-idm", "--set", "t1=0.8", "--set", "p=0.03", "--seeds", "3",
+            "--seed", "3", "--n", "30", "--duration", "600", "--window", "200:600")
+    mean = pl.std_curve("2d-idm", PARAMS[2], SCENARIO, seeds=3, seed=3)["mean"]
+    assert mean.tolist() == c["mean"]
+    assert same_bits(pl.run_batch("2d-idm", [PARAMS[2]], [3, 4, 5], SCENARIO).mean(axis=1)[0],
+                     np.asarray(curves[2, :3].mean(axis=0)))
+
+
+def test_threads_do_not_change_the_bits():
+    one = pl.run_batch("sdam", [{"sigma": 0.5}, {"sigma": 1.2}], SEEDS, SCENARIO, threads=1)
+    two = pl.run_batch("sdam", [{"sigma": 0.5}, {"sigma": 1.2}], SEEDS, SCENARIO, threads=2)
+    every = pl.run_batch("sdam", [{"sigma": 0.5}, {"sigma": 1.2}], SEEDS, SCENARIO)
+    assert same_bits(one, two) and same_bits(one, every)
+
+
+def test_structured_array_and_full_results():
+    arr = np.array([(0.4, 0.01), (0.8, 0.03)], dtype=[("t1", "f8"), ("p", "f8")])
+    a = pl.run_batch("2d-idm", arr, SEEDS, SCENARIO)
+    b = pl.run_batch("2d-idm", [PARAMS[0], PARAMS[2]], SEEDS, SCENARIO)
+    assert same_bits(a, b)
+    full = pl.run_batch("2d-idm", [PARAMS[0]], SEEDS, SCENARIO, full=True)
+    assert same_bits(full["curves"], a[:1])
+    assert full["collisions"].shape == full["min_spacing"].shape == (1, 4)
+    assert full["seeds"] == SEEDS and not full["non_finite"].any()
+    one = pl.simulate("2d-idm", PARAMS[0], SCENARIO, seed=SEEDS[2], interval=0.0)
+    assert full["min_spacing"][0, 2] == one["min_spacing"]
+
+
+def test_bad_requests_raise_value_error_before_running():
+    with pytest.raises(ValueError, match=r"^params\[1\]: parameter `p`: "):
+        pl.run_batch("2d-idm", [{}, {"p": 2.0}], SEEDS, SCENARIO)
+    with pytest.raises(ValueError, match=r'^params\[0\]\["t1"\]: expected a number'):
+        pl.run_batch("2d-idm", [{"t1": None}], SEEDS, SCENARIO)
+    with pytest.raises(ValueError, match=r"^params: expected a list of dicts"):
+        pl.run_batch("2d-idm", 3.0, SEEDS, SCENARIO)
+    with pytest.raises(ValueError, match=r"seeds"):
+        pl.run_batch("2d-idm", [{}], [], SCENARIO)
+    # 10^4 sets x 1000 seeds of the paper's scenario would be 1.4e13 vehicle-updates (a day):
+    # refused at once, with the limit in the message.
+    t0 = time.perf_counter()
+    with pytest.raises(ValueError) as e:
+        pl.run_batch("2d-idm", [{}] * 10_000, list(range(1000)))
+    assert time.perf_counter() - t0 < 5
+    # 10^7 runs x 95 cars x 15000 steps = 1.425e13, printed to three digits.
+    assert str(e.value).startswith("run_batch: 1.42e13 vehicle-updates (10000000 runs")
+    assert "is more than the limit of 2e10 vehicle-updates" in str(e.value)
+    with pytest.raises(ValueError, match=r"^seeds: 1001 seeds is more than the limit of 1000"):
+        pl.run_batch("2d-idm", [{}], list(range(1001)), SCENARIO)
+
+
+def test_limits_can_be_read_and_raised():
+    before = pl.limits()
+    assert before["seeds"] == 1000 and before["updates"] == 20_000_000_000
+    try:
+        pl.set_limits(seeds=1001)
+        assert pl.limits()["seeds"] == 1001
+        assert pl.run_batch("idm", [{}], list(range(1001)),
+                            {"n_vehicles": 2, "duration": 1.0, "window": [0.0, 1.0]}).shape == (1, 1001, 2)
+        with pytest.raises(ValueError, match="unknown limit `speed`"):
+            pl.set_limits({"speed": 3})
+    finally:
+        pl.set_limits(seeds=before["seeds"])
+    assert pl.limits() == before
+
+
+# About 0.5 s of engine work per call on a free core (30 runs of 95 cars x 1500 s).
+GIL_WORK = dict(model="2d-idm", params=[{}] * 3, seeds=list(range(10)), threads=1)
+
+
+def _two_threads():
+    spans = {}
+
+    def call(name):
+        t0, c0 = time.perf_counter(), time.thread_time()
+        pl.run_batch(**GIL_WORK)
+        spans[name] = (t0, time.perf_counter(), time.thread_time() - c0)
+
+    wall0, cpu0 = time.perf_counter(), time.process_time()
+    threads = [threading.Thread(target=call, args=(n,)) for n in "ab"]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join()
+    return spans, time.perf_counter() - wall0, time.process_time() - cpu0
+
+
+def test_gil_released_calls_overlap():
+    # With the GIL held for the call, the second thread could not even enter run_batch until
+    # the first returned: the two calls' wall intervals would overlap by microseconds. Released,
+    # they overlap for all but the start-up skew of the threads (milliseconds). Half the
+    # shorter call is a margin that is independent of how busy the machine is.
+    spans, _, _ = _two_threads()
+    (a0, a1, _), (b0, b1, _) = spans["a"], spans["b"]
+    overlap = min(a1, b1) - max(a0, b0)
+    assert overlap > 0.5 * min(a1 - a0, b1 - b0), spans
+
+
+def test_gil_released_cpu_time_exceeds_wall_time():
+    cores = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count()
+    if cores < 2:
+        pytest.skip("one core: two threads cannot run at once here")
+    if os.getloadavg()[0] > cores - 1:
+        pytest.skip(f"load average {os.getloadavg()[0]:.1f} on {cores} cores: no free core to "
+                    "show CPU time above wall time (the overlap test still runs)")
+    # Held, the process's CPU time could not exceed its wall time (one thread computes at a
+    # time); released, on two free cores it approaches twice the wall time. 1.3 leaves room
+    # for thread start-up and a little load from others.
+    _, wall, cpu = _two_threads()
+    assert cpu > 1.3 * wall, (cpu, wall)
+
+
+def test_dask_cluster_gives_the_same_numbers():
+    distributed = pytest.importorskip("dask.distributed", reason="dask[distributed] is not installed")
+    import sys
+
+    sys.path.insert(0, os.path.join(os.path.dirname(__file__), "..", "examples"))
+    import dask_sweep
+
+    params = [{"t1": 0.3 + 0.1 * i, "p": 0.01 + 0.004 * i} for i in range(6)]
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
+                                  dashboard_address=None) as cluster, \
+            distributed.Client(cluster) as client:
+        pids = client.run(os.getpid)
+        assert len(set(pids.values())) == 2 and os.getpid() not in pids.values()
+        curves, busy = dask_sweep.sweep(client, params, SEEDS, chunk=2, scenario=SCENARIO)
+    assert busy > 0
+    assert same_bits(curves, pl.run_batch("2d-idm", params, SEEDS, SCENARIO))
+
+
+def test_ray_gives_the_same_numbers():
+    ray = pytest.importorskip("ray", reason="ray is not installed (examples only; pip install ray)")
+    ray.init(num_cpus=2, include_dashboard=False)
+    try:
+        task = ray.remote(lambda p: pl.run_batch("2d-idm", p, SEEDS, SCENARIO, threads=1))
+        got = np.concatenate(ray.get([task.remote(PARAMS[:2]), task.remote(PARAMS[2:])]))
+    finally:
+        ray.shutdown()
+    assert same_bits(got, pl.run_batch("2d-idm", PARAMS, SEEDS, SCENARIO))
+
+
+# The CLI's calibrate and sweep: the same request through the core's request types, the same
+# numbers. Small on purpose (the paper's scenario, 2 seeds): a few seconds of engine work.
+def _without(d, *keys):
+    return {k: v for k, v in d.items() if k not in keys}
+
+
+def test_sweep_equals_the_cli(cli):
+    from conftest import json_form
+
+    c = cli("sweep", "--model", "2d-idm", "--x", "t1=0.5:1.0:3", "--seeds", "2", "--seed", "4",
+            "--set", "p=0.02")
+    r = pl.sweep(model="2d-idm", params={"p": 0.02}, x="t1=0.5:1.0:3", seeds=2, seed=4)
+    assert r["model"] == c["model"] and r["seeds"] == c["seeds"] == [4, 5]
+    assert r["x"] == c["x"] and r["y"] is None and c["y"] is None
+    # The CLI's cells are the core's cells without the seed-mean curve.
+    assert [json_form(_without(cell, "mean")) for cell in r["cells"]] == c["cells"]
+    # A cell is a standalone std run with its values and seeds (the mean curve included).
+    s = pl.std_curve("2d-idm", {"p": 0.02, "t1": 0.75}, seeds=2, seed=4)
+    assert r["cells"][1]["mean"] == s["mean"].tolist()
+    # The same request as the core's JSON form (axis as a dict), and threads=1: the same bits.
+    again = pl.sweep({"spec": {"model": "2d-idm", "params": {"p": 0.02}},
+                      "x": {"name": "t1", "lo": 0.5, "hi": 1.0, "n": 3},
+                      "seeds": 2, "seed": 4}, threads=1)
+    assert again == r
+
+
+def test_calibrate_equals_the_cli(cli):
+    from conftest import json_form
+
+    c = cli("calibrate", "--model", "2d-idm", "--reference", "paper", "--free", "t1=0.4:1.2",
+            "--seeds", "2", "--budget", "12", "--recheck-seeds", "2")
+    seen = []
+    r = pl.calibrate(model="2d-idm", free="t1=0.4:1.2",
+                     objective={"kind": "std-curve", "seeds": 2}, budget=12, recheck_seeds=2,
+                     progress=lambda n, best: seen.append((n, best)))
+    assert c["evaluations"] == r["evaluations"] == 12
+    assert json_form(_without(r, "seconds")) == _without(c, "seconds")
+    assert 0.4 <= r["best"]["params"]["t1"] <= 1.2
+    # Progress after each generation: evaluations grow to the budget, the best never worsens.
+    assert [n for n, _ in seen] == sorted(n for n, _ in seen) and seen[-1][0] == 12
+    bests = [b for _, b in seen]
+    assert all(a >= b for a, b in zip(bests, bests[1:])) and bests[-1] == r["best"]["value"]
+
+
+def test_calibrate_stops_when_progress_says_so_and_refuses_bad_requests():
+    r = pl.calibrate(model="2d-idm", free="t1", objective={"kind": "std-curve", "seeds": 1},
+                     budget=200, recheck_seeds=1, progress=lambda n, best: False)
+    assert r["evaluations"] < 200 and r["best"]["value"] > 0
+    with pytest.raises(ValueError, match=r"`budget`: 0 evaluations"):
+        pl.calibrate(model="2d-idm", free="t1", objective={"kind": "std-curve"}, budget=0)
+    with pytest.raises(ValueError, match=r"`budget`: 5001 evaluations is more than the limit of 5000"):
+        pl.calibrate(model="2d-idm", free="t1", objective={"kind": "std-curve"}, budget=5001)
+    with pytest.raises(ValueError, match=r"^request: .*unknown field `budgett`"):
+        pl.calibrate(model="2d-idm", free="t1", objective={"kind": "std-curve"}, budgett=3)
+    with pytest.raises(ValueError, match=r"`cells`: 1000000 sweep cells is more than the limit of 10000"):
+        pl.sweep(model="2d-idm", x="t1=0.3:1.2:1000", y="p=0:0.05:1000")
