@@ -312,7 +312,7 @@ test('a bad link at start-up is refused by name and the default shown, with its 
   assert.match(msg, /refused: panels\[0\]\.spec\.params\.t: 99 s is outside the allowed range 0 to 10 s; showing the default scenario/);
   const state = await page.evaluate(() => window.platoonLab.state());
   assert.deepEqual(state.panels.map((p) => p.spec.model), ['2d-idm']);
-  assert.deepEqual(await hashState(page), state);
+  assert.deepEqual(await hashState(page), JSON.parse(JSON.stringify(state))); // as JSON: no undefined fields
   // + Panel up to the core's 12, then off (issue 12 item 3: a 13-panel lab could not reopen).
   const limit = await page.evaluate(() => window.platoonLab.limits().panels);
   assert.equal(limit, 12);
@@ -362,7 +362,7 @@ test('heavy requests: above the budget refused with size and limit; long ones as
   const kept = await page.evaluate(() => window.platoonLab.state());
   assert.equal(kept.panels[0].scenario.n_vehicles, 95);
   assert.equal(kept.panels[0].scenario.trajectory_interval, 0);
-  assert.deepEqual(await hashState(page), kept);
+  assert.deepEqual(await hashState(page), JSON.parse(JSON.stringify(kept))); // as JSON: no undefined fields
   // Keyboard: the focus starts on Cancel; Shift+Tab reaches "Run it", Enter runs.
   await set('scenario.n_vehicles', 100000);
   await page.locator('dialog.ask').waitFor();
