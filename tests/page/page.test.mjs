@@ -373,7 +373,7 @@ test('a loaded field reference replaces the paper fit in the plots and in Table 
   await page.setInputFiles('#reference-file', { name: 'bad.csv', mimeType: 'text/csv', buffer: Buffer.from('car,std\n1,0\n3,1.2\n') });
   const msg = page.locator('#messages .message', { hasText: 'bad.csv' });
   await msg.waitFor();
-  assert.match(await msg.innerText(), /line 3: car 3, expected car 2/);
+  assert.match(await msg.innerText(), /bad\.csv:3:1: car 3, expected car 2/);
   assert.match(await page.locator('#reference-name').innerText(), /half-fit/);
   await page.screenshot({ path: screenshotPath('field-reference'), fullPage: true });
   await page.click('#reference-reset');
