@@ -252,7 +252,18 @@ fn platoon_refuses_binary_streams_quickly_and_files_above_the_byte_limit() {
         "--speed-cols",
         "v*",
     ];
-    let e = refused_with(run_limited(&args), &args, &["urandom:1: binary data"]);
+    // Random bytes: the first control byte is usually on line 1, but a 0x0a may come first.
+    let e = refused_with(run_limited(&args), &args, &["urandom:", ": binary data"]);
+    let line: u32 = e
+        .split("urandom:")
+        .nth(1)
+        .and_then(|r| r.split(':').next())
+        .and_then(|n| n.parse().ok())
+        .unwrap_or_else(|| panic!("no line number in {e}"));
+    assert!(
+        line <= 64,
+        "a random stream read {line} lines before refusing: {e}"
+    );
     assert!(
         t0.elapsed().as_secs_f64() < 5.0,
         "took {:?}: {e}",

@@ -780,6 +780,15 @@ function drawCurves() {
   const cv3 = $('.fig3', box);
   const cv4 = $('.fig4', box);
   const all = st.curves.map((c) => ({ label: c.short ?? c.label, mean: Array.from(c.std), colour: c.colour }));
+  if (!all.length) {
+    // Nothing measured yet (e.g. an experiment file picked, columns not chosen): blank plots, no error.
+    for (const cv of [cv3, cv4]) cv.getContext('2d').clearRect(0, 0, cv.width, cv.height);
+    for (const key of ['fig3', 'fig4']) {
+      st.charts[key]?.free();
+      st.charts[key] = null;
+    }
+    return;
+  }
   try {
     const chart = draw((w) => w.drawStd(cv3, all, { scale: sizeCanvas(cv3), title: 'Std of speed per platoon (Figure 3)', reference: 'none' }));
     st.charts.fig3?.free();
