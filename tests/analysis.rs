@@ -3,7 +3,7 @@
 use platoon_lab::analysis::stability;
 use platoon_lab::models::{
     step_acceleration_model, AccelerationModel, Idm, IdmParams, LeaderCommand, Ovm, OvmParams,
-    Platoon,
+    PlatoonState,
 };
 
 /// Drives a platoon at the equilibrium of `v0` with the leader's speed
@@ -13,7 +13,7 @@ fn amplitudes<M: AccelerationModel>(model: &M, v0: f64, omega: f64, cars: usize)
     let eps = 1e-3;
     let dt = 0.005;
     let spacing = stability::equilibrium_spacing(model, v0).unwrap();
-    let mut p = Platoon::at_rest(cars, spacing);
+    let mut p = PlatoonState::at_rest(cars, spacing);
     p.v.iter_mut().for_each(|v| *v = v0);
     let period = 2.0 * std::f64::consts::PI / omega;
     let settle = 60.0 * period;

@@ -34,7 +34,7 @@ fn slow_then_fast(cars: usize) -> (Vec<f64>, Vec<f64>, Vec<f64>) {
 
 /// A trajectory plot of a whole platoon: `x[s·cars + k]`, `v[s·cars + k]` is car k at `t[s]`.
 fn platoon_plot<'a>(t: &'a [f64], x: &'a [f64], v: &'a [f64], cars: usize) -> TrajectoryPlot<'a> {
-    TrajectoryPlot::new(Trajectories::Platoon { t, x, v, cars })
+    TrajectoryPlot::new(TrajectoryData::Platoon { t, x, v, cars })
 }
 
 fn car_pos(t: f64, car: usize) -> f64 {
@@ -219,7 +219,7 @@ fn ngsim_style_tracks_with_their_own_times() {
             v: &v2,
         },
     ];
-    let mut plot = TrajectoryPlot::new(Trajectories::Tracks(&tracks));
+    let mut plot = TrajectoryPlot::new(TrajectoryData::Tracks(&tracks));
     plot.speed_range_kmh = Some((0.0, 40.0));
     let (img, res) = render("tracks.png", (500, 350), |a| {
         draw_trajectories(a, &plot, &PlotStyle::default())
@@ -240,7 +240,10 @@ fn trajectory_bad_input_is_an_error_and_leaves_the_area_untouched() {
         (platoon_plot(&t, short, &v, cars), "x has"),
         (platoon_plot(&[], &[], &[], cars), "t is empty"),
         (platoon_plot(&t, &x, &v, 0), "cars is 0"),
-        (TrajectoryPlot::new(Trajectories::Tracks(&[])), "no tracks"),
+        (
+            TrajectoryPlot::new(TrajectoryData::Tracks(&[])),
+            "no tracks",
+        ),
     ];
     for (plot, msg) in &cases {
         let (img, res) = render("unused.png", (300, 200), |a| {
@@ -585,7 +588,7 @@ fn speed_time_of_a_follower_and_its_leader() {
         },
     ];
     let mut plot = XyPlot::new(&series);
-    plot.speed_unit = SpeedUnit::MetrePerSecond;
+    plot.speed_unit = SpeedAxisUnit::MetrePerSecond;
     plot.title = Some("Speed of a follower and its leader");
     let (img, res) = render("speed_time_500x350.png", (500, 350), |a| {
         draw_speed_time(a, &plot, &PlotStyle::default())

@@ -4,7 +4,7 @@
 //!   fit [`PAPER_FIT`] (a = −10.4, x0 = 94.29, y0 = 10.56, in m/s);
 //! - [`concavity`](mod@concavity): the concave/convex/linear/flat verdict on the front of a std curve, the
 //!   paper's central question, with the curvature statistic it rests on;
-//! - [`errors`](mod@errors): RMSE (eq. 23) and RMSPE (eq. 24) of a simulated std curve against field data,
+//! - [`scores`](mod@scores): RMSE (eq. 23) and RMSPE (eq. 24) of a simulated std curve against field data,
 //!   per seed and for the seed-mean curve (Table 1);
 //! - [`collapse`](mod@collapse): the horizontal shifts of Figure 4 / Appendix B that put several datasets
 //!   on one curve;
@@ -17,16 +17,16 @@
 
 pub mod collapse;
 pub mod concavity;
-pub mod errors;
 pub mod fit;
+pub mod scores;
 pub mod stability;
 
 pub use collapse::{collapse, collapse_with_shifts, Collapse};
 pub use concavity::{concavity, ConcavityReport, Verdict, DEFAULT_FRONT};
-pub use errors::{
-    errors, paper_reference, rmse, rmspe, score_seeds, CurveErrors, MeanSd, SeedScore,
-};
 pub use fit::{fit_exponential, ExpCurve, ExpFit, FitError, PAPER_FIT};
+pub use scores::{
+    curve_scores, paper_reference, rmse, rmspe, score_seeds, CurveScores, MeanSd, SeedScore,
+};
 pub use stability::{
     equilibrium_spacing, partial_derivatives, stability, stability_on, transfer_magnitude,
     FrequencyGrid, Stability,

@@ -24,7 +24,7 @@
 
 use super::objective::FAILED_RUN_PENALTY;
 use crate::budget::{Limit, Limits};
-use crate::models::{CarFollowing, EngineRng, LeaderCommand, ModelSpec, ParamError, Platoon};
+use crate::models::{CarFollowing, EngineRng, LeaderCommand, ModelSpec, ParamError, PlatoonState};
 use crate::ngsim::{read_columns, SpeedColumns, SpeedUnit};
 use crate::with_model;
 use rand::SeedableRng;
@@ -404,7 +404,7 @@ fn simulate<M: CarFollowing>(model: &M, w: &WindowData, closed: bool, seed: u64)
             EngineRng::seed_from_u64(seed ^ (f as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15));
         let follow_sim = closed && f > 1;
         let (va, gm, dm) = (&w.v[f - 1], &w.gap[f - 1], &w.dist[f]);
-        let mut p = Platoon::at_rest(2, 1.0);
+        let mut p = PlatoonState::at_rest(2, 1.0);
         let mut v_sim = w.v[f][0];
         p.v[1] = v_sim / u;
         p.v[0] = va[0] / u;

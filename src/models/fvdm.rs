@@ -4,7 +4,8 @@
 use super::ovm::OptimalVelocity;
 use super::params::model_params;
 use super::{
-    step_acceleration_model, AccelerationModel, CarFollowing, EngineRng, LeaderCommand, Platoon,
+    step_acceleration_model, AccelerationModel, CarFollowing, EngineRng, LeaderCommand,
+    PlatoonState,
 };
 
 model_params! {
@@ -77,7 +78,7 @@ impl CarFollowing for Fvdm {
         self.ov.max_speed()
     }
     #[inline(always)]
-    fn step(&self, p: &mut Platoon, leader: LeaderCommand, _rng: &mut EngineRng) {
+    fn step(&self, p: &mut PlatoonState, leader: LeaderCommand, _rng: &mut EngineRng) {
         step_acceleration_model(self, self.params.dt, p, leader);
     }
 }

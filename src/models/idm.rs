@@ -6,7 +6,8 @@
 use super::math::max_to;
 use super::params::model_params;
 use super::{
-    step_acceleration_model, AccelerationModel, CarFollowing, EngineRng, LeaderCommand, Platoon,
+    step_acceleration_model, AccelerationModel, CarFollowing, EngineRng, LeaderCommand,
+    PlatoonState,
 };
 
 /// Smallest gap the IDM formula is evaluated at, so that an overlap (a reported collision)
@@ -110,7 +111,7 @@ impl CarFollowing for Idm {
         self.params.v_max
     }
     #[inline(always)]
-    fn step(&self, p: &mut Platoon, leader: LeaderCommand, _rng: &mut EngineRng) {
+    fn step(&self, p: &mut PlatoonState, leader: LeaderCommand, _rng: &mut EngineRng) {
         step_acceleration_model(self, self.params.dt, p, leader);
     }
 }

@@ -7,7 +7,7 @@
 #[cfg(not(target_arch = "wasm32"))]
 use super::math::{max_to, min_to};
 use super::params::model_params;
-use super::{CarFollowing, EngineRng, LeaderCommand, Platoon};
+use super::{CarFollowing, EngineRng, LeaderCommand, PlatoonState};
 use rand::RngExt;
 
 model_params! {
@@ -113,7 +113,7 @@ impl CarFollowing for Kkw {
     /// accelerates by a per step up to ⌊target⌋ cells/s (38 km/h → 21 cells/s), or drives at
     /// the nearest whole speed to an exact (replayed) target.
     #[inline(always)]
-    fn step(&self, pl: &mut Platoon, leader: LeaderCommand, rng: &mut EngineRng) {
+    fn step(&self, pl: &mut PlatoonState, leader: LeaderCommand, rng: &mut EngineRng) {
         let p = &self.params;
         let n = pl.x.len();
         let (x, v) = (&mut pl.x[..n], &mut pl.v[..n]);

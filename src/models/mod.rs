@@ -37,7 +37,7 @@ pub type EngineRng = rand::rngs::Xoshiro256PlusPlus;
 
 /// State of a platoon in the model's own units. Index 0 is the leader (car 1).
 #[derive(Debug, Clone, PartialEq)]
-pub struct Platoon {
+pub struct PlatoonState {
     /// Front-bumper positions.
     pub x: Vec<f64>,
     /// Speeds.
@@ -49,10 +49,10 @@ pub struct Platoon {
     pub aux2: Vec<f64>,
 }
 
-impl Platoon {
+impl PlatoonState {
     /// `n` cars at rest, `spacing` apart (front to front), the leader at position 0.
     pub fn at_rest(n: usize, spacing: f64) -> Self {
-        Platoon {
+        PlatoonState {
             x: (0..n).map(|k| -(k as f64) * spacing).collect(),
             v: vec![0.0; n],
             aux: vec![0.0; n],
@@ -95,10 +95,10 @@ pub trait CarFollowing: Clone {
     /// Largest speed the model allows, in m/s.
     fn max_speed(&self) -> f64;
     /// Sets per-driver state (`aux`) at the start of a run.
-    fn init(&self, _platoon: &mut Platoon, _rng: &mut EngineRng) {}
+    fn init(&self, _platoon: &mut PlatoonState, _rng: &mut EngineRng) {}
     /// Advances the whole platoon by one time step. Implementations are `#[inline(always)]`:
     /// the run loop is compiled once per instruction set (`sim::isa`) with the step inside.
-    fn step(&self, platoon: &mut Platoon, leader: LeaderCommand, rng: &mut EngineRng);
+    fn step(&self, platoon: &mut PlatoonState, leader: LeaderCommand, rng: &mut EngineRng);
 }
 
 /// Deterministic models written as dv/dt = f(spacing, v, v_ahead) (eq. 1), which is what the
@@ -143,7 +143,7 @@ pub fn leader_speed(v_free: f64, cmd: LeaderCommand) -> f64 {
 pub fn step_acceleration_model<M: AccelerationModel>(
     model: &M,
     dt: f64,
-    p: &mut Platoon,
+    p: &mut PlatoonState,
     leader: LeaderCommand,
 ) {
     let n = p.x.len();

@@ -5,7 +5,8 @@
 use super::math::tanh;
 use super::params::model_params;
 use super::{
-    step_acceleration_model, AccelerationModel, CarFollowing, EngineRng, LeaderCommand, Platoon,
+    step_acceleration_model, AccelerationModel, CarFollowing, EngineRng, LeaderCommand,
+    PlatoonState,
 };
 
 model_params! {
@@ -105,7 +106,7 @@ impl CarFollowing for Ovm {
         self.ov.max_speed()
     }
     #[inline(always)]
-    fn step(&self, p: &mut Platoon, leader: LeaderCommand, _rng: &mut EngineRng) {
+    fn step(&self, p: &mut PlatoonState, leader: LeaderCommand, _rng: &mut EngineRng) {
         step_acceleration_model(self, self.params.dt, p, leader);
     }
 }

@@ -10,7 +10,7 @@
 use super::math::{max_to, min_to, min_to_branchless};
 use super::normal::standard_normal;
 use super::params::model_params;
-use super::{leader_speed, CarFollowing, EngineRng, LeaderCommand, Platoon};
+use super::{leader_speed, CarFollowing, EngineRng, LeaderCommand, PlatoonState};
 
 model_params! {
     /// SDAM parameters; defaults from the paper's Section 5.2.
@@ -95,7 +95,7 @@ impl CarFollowing for Sdam {
     /// One τ: followers from the back by eq. (13)–(14), one standard normal each (none when
     /// σ = 0); the leader advances by E[ξ] without noise, capped by its command.
     #[inline(always)]
-    fn step(&self, p: &mut Platoon, leader: LeaderCommand, rng: &mut EngineRng) {
+    fn step(&self, p: &mut PlatoonState, leader: LeaderCommand, rng: &mut EngineRng) {
         let (tau, delta) = (self.params.tau, self.params.delta);
         let max_advance = self.params.v_max * tau;
         let noisy = self.sd > 0.0;

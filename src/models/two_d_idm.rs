@@ -1,14 +1,14 @@
 //! 2D intelligent driver model (Jiang et al. 2014), paper eq. (11)–(12): the IDM with a desired
 //! time gap T that every driver redraws as T1 + r·T2 (r uniform in [0, 1)) with probability p in
-//! each step. Each driver starts with its own draw. `Platoon::aux` holds each driver's T.
+//! each step. Each driver starts with its own draw. `PlatoonState::aux` holds each driver's T.
 //!
 //! Instead of a uniform number per driver per step for the redraw test, each driver draws the
 //! number of steps until its next redraw from the geometric distribution with parameter p
-//! (`Platoon::aux2` counts it down): the same Bernoulli process, with ~1/p fewer draws.
+//! (`PlatoonState::aux2` counts it down): the same Bernoulli process, with ~1/p fewer draws.
 
 use super::idm::idm_acceleration;
 use super::params::model_params;
-use super::{ballistic, leader_speed, CarFollowing, EngineRng, LeaderCommand, Platoon};
+use super::{ballistic, leader_speed, CarFollowing, EngineRng, LeaderCommand, PlatoonState};
 use rand::RngExt;
 
 model_params! {
@@ -81,7 +81,7 @@ impl CarFollowing for TwoDIdm {
         self.params.v_max
     }
     /// Draws every driver's initial T and wait until the first redraw, leader first.
-    fn init(&self, p: &mut Platoon, rng: &mut EngineRng) {
+    fn init(&self, p: &mut PlatoonState, rng: &mut EngineRng) {
         for (t, wait) in p.aux.iter_mut().zip(p.aux2.iter_mut()) {
             *t = self.draw_t(rng);
             *wait = self.draw_wait(rng);
@@ -90,7 +90,7 @@ impl CarFollowing for TwoDIdm {
     /// One step: accelerations from T(t), then T(t+Δt) by eq. (12). Followers are updated from
     /// the back of the platoon to the front; a driver whose wait runs out draws r and a new wait.
     #[inline(always)]
-    fn step(&self, pl: &mut Platoon, leader: LeaderCommand, rng: &mut EngineRng) {
+    fn step(&self, pl: &mut PlatoonState, leader: LeaderCommand, rng: &mut EngineRng) {
         let p = &self.params;
         let n = pl.x.len();
         let (x, v) = (&mut pl.x[..n], &mut pl.v[..n]);

@@ -48,9 +48,10 @@ pub use heatmap::{
 pub use std_curve::{draw_std_curves, StdPlot, StdReference, StdSeries};
 pub use sweep::{draw_sweep, SweepPlot};
 pub use trajectories::{
-    draw_trajectories, Highlight, PositionUnit, Track, Trajectories, TrajectoryHit, TrajectoryPlot,
+    draw_trajectories, Highlight, PositionUnit, Track, TrajectoryData, TrajectoryHit,
+    TrajectoryPlot,
 };
-pub use xy::{draw_speed_spacing, draw_speed_time, SpeedUnit, XyPlot, XySeries};
+pub use xy::{draw_speed_spacing, draw_speed_time, SpeedAxisUnit, XyPlot, XySeries};
 
 /// DejaVu Sans (Bitstream Vera licence, see `assets/fonts/LICENSE-DejaVu.txt`).
 #[cfg(not(target_arch = "wasm32"))]

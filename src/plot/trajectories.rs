@@ -28,9 +28,9 @@ pub struct Track<'a> {
     pub v: &'a [f64],
 }
 
-/// Trajectories to draw.
+/// Borrowed trajectories to draw, in one of two layouts (a simulated platoon or NGSIM tracks).
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub enum Trajectories<'a> {
+pub enum TrajectoryData<'a> {
     /// The simulation's layout: shared sample times `t` (s) and row-major `x` (m), `v` (m/s) of
     /// length `t.len() * cars`, index `[sample * cars + car]`, car 0 = platoon leader.
     Platoon {
@@ -43,32 +43,34 @@ pub enum Trajectories<'a> {
     Tracks(&'a [Track<'a>]),
 }
 
-impl Trajectories<'_> {
+impl TrajectoryData<'_> {
     fn vehicles(&self) -> usize {
         match self {
-            Trajectories::Platoon { cars, .. } => *cars,
-            Trajectories::Tracks(tr) => tr.len(),
+            TrajectoryData::Platoon { cars, .. } => *cars,
+            TrajectoryData::Tracks(tr) => tr.len(),
         }
     }
 
     fn samples(&self, car: usize) -> usize {
         match self {
-            Trajectories::Platoon { t, .. } => t.len(),
-            Trajectories::Tracks(tr) => tr[car].t.len(),
+            TrajectoryData::Platoon { t, .. } => t.len(),
+            TrajectoryData::Tracks(tr) => tr[car].t.len(),
         }
     }
 
     /// (t s, x m, v m/s) of sample `i` of vehicle `car`.
     fn at(&self, car: usize, i: usize) -> (f64, f64, f64) {
         match self {
-            Trajectories::Platoon { t, x, v, cars } => (t[i], x[i * cars + car], v[i * cars + car]),
-            Trajectories::Tracks(tr) => (tr[car].t[i], tr[car].x[i], tr[car].v[i]),
+            TrajectoryData::Platoon { t, x, v, cars } => {
+                (t[i], x[i * cars + car], v[i * cars + car])
+            }
+            TrajectoryData::Tracks(tr) => (tr[car].t[i], tr[car].x[i], tr[car].v[i]),
         }
     }
 
     fn validate(&self) -> Result<(), PlotError> {
         match *self {
-            Trajectories::Platoon { t, x, v, cars } => {
+            TrajectoryData::Platoon { t, x, v, cars } => {
                 if cars == 0 {
                     return Err(input_err(PLOT, "cars is 0"));
                 }
@@ -95,7 +97,7 @@ impl Trajectories<'_> {
                     }
                 }
             }
-            Trajectories::Tracks(tracks) => {
+            TrajectoryData::Tracks(tracks) => {
                 if tracks.is_empty() {
                     return Err(input_err(PLOT, "no tracks"));
                 }
@@ -167,7 +169,7 @@ impl PositionUnit {
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct TrajectoryPlot<'a> {
     pub title: Option<&'a str>,
-    pub data: Trajectories<'a>,
+    pub data: TrajectoryData<'a>,
     /// Draw every k-th vehicle (0, k, 2k, …; flagged ones always); 1 draws all.
     pub car_stride: usize,
     /// Vehicle indices drawn in blue on top (e.g. NGSIM lane changers).
@@ -197,7 +199,7 @@ pub struct Highlight<'a> {
 
 impl<'a> TrajectoryPlot<'a> {
     /// All vehicles, nothing flagged, windows and colour scale from the data, positions in m.
-    pub fn new(data: Trajectories<'a>) -> Self {
+    pub fn new(data: TrajectoryData<'a>) -> Self {
         TrajectoryPlot {
             title: None,
             data,
@@ -263,7 +265,7 @@ impl<'a> TrajectoryPlot<'a> {
     fn extents(&self) -> ((f64, f64), (f64, f64), (f64, f64)) {
         let (mut t, mut x, mut v) = (None, None, None);
         match self.data {
-            Trajectories::Platoon {
+            TrajectoryData::Platoon {
                 t: ts,
                 x: xs,
                 v: vs,
@@ -273,7 +275,7 @@ impl<'a> TrajectoryPlot<'a> {
                 x = extent(xs);
                 v = extent(vs);
             }
-            Trajectories::Tracks(tracks) => {
+            TrajectoryData::Tracks(tracks) => {
                 for tr in tracks {
                     t = merge(t, extent(tr.t));
                     x = merge(x, extent(tr.x));

@@ -14,22 +14,22 @@ use super::common::{
 
 /// Unit of the speed axis.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
-pub enum SpeedUnit {
+pub enum SpeedAxisUnit {
     MetrePerSecond,
     KilometrePerHour,
 }
 
-impl SpeedUnit {
+impl SpeedAxisUnit {
     fn per_ms(self) -> f64 {
         match self {
-            SpeedUnit::MetrePerSecond => 1.0,
-            SpeedUnit::KilometrePerHour => 3.6,
+            SpeedAxisUnit::MetrePerSecond => 1.0,
+            SpeedAxisUnit::KilometrePerHour => 3.6,
         }
     }
     fn name(self) -> &'static str {
         match self {
-            SpeedUnit::MetrePerSecond => "m/s",
-            SpeedUnit::KilometrePerHour => "km/h",
+            SpeedAxisUnit::MetrePerSecond => "m/s",
+            SpeedAxisUnit::KilometrePerHour => "km/h",
         }
     }
 }
@@ -51,7 +51,7 @@ pub struct XySeries<'a> {
 pub struct XyPlot<'a> {
     pub title: Option<&'a str>,
     pub series: &'a [XySeries<'a>],
-    pub speed_unit: SpeedUnit,
+    pub speed_unit: SpeedAxisUnit,
     /// Fixed x axis (spacing m, or time s); `None`: from the data.
     pub x_range: Option<(f64, f64)>,
     /// Fixed speed axis in `speed_unit`; `None`: from the data.
@@ -66,7 +66,7 @@ impl<'a> XyPlot<'a> {
         XyPlot {
             title: None,
             series,
-            speed_unit: SpeedUnit::KilometrePerHour,
+            speed_unit: SpeedAxisUnit::KilometrePerHour,
             x_range: None,
             y_range: None,
             markers: false,

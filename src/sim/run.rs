@@ -8,7 +8,7 @@
 use super::isa::{self, Instructions, Kernel};
 use super::scenario::{LeaderDriver, Scenario, Start};
 use crate::models::math::min_to;
-use crate::models::{CarFollowing, EngineRng, ModelSpec, ParamError, Platoon};
+use crate::models::{CarFollowing, EngineRng, ModelSpec, ParamError, PlatoonState};
 use crate::with_model;
 use rand::SeedableRng;
 use serde::Serialize;
@@ -177,7 +177,7 @@ impl Recorder {
     /// finite and the run must stop. (Always inlined: it is part of the run loop that
     /// [`isa::run`] compiles for each instruction set.)
     #[inline(always)]
-    fn observe(&mut self, step: usize, t: f64, p: &Platoon) -> bool {
+    fn observe(&mut self, step: usize, t: f64, p: &PlatoonState) -> bool {
         let n = p.x.len();
         let (x, v) = (&p.x[..n], &p.v[..n]);
         let u = self.unit;
@@ -288,7 +288,7 @@ struct Runner<M: CarFollowing> {
     model_id: &'static str,
     seed: u64,
     scenario_window: (f64, f64),
-    platoon: Platoon,
+    platoon: PlatoonState,
     rng: EngineRng,
     leader: LeaderDriver,
     recorder: Recorder,
@@ -309,9 +309,11 @@ impl<M: CarFollowing + 'static> Runner<M> {
         let dt = model.dt();
         let unit = model.length_unit();
         let mut platoon = match scenario.start {
-            Start::Standstill => Platoon::at_rest(scenario.n_vehicles, model.standing_spacing()),
+            Start::Standstill => {
+                PlatoonState::at_rest(scenario.n_vehicles, model.standing_spacing())
+            }
             Start::Moving { speed, spacing } => {
-                let mut p = Platoon::at_rest(scenario.n_vehicles, spacing / unit);
+                let mut p = PlatoonState::at_rest(scenario.n_vehicles, spacing / unit);
                 p.v.fill(speed / unit);
                 p
             }

@@ -71,7 +71,7 @@ impl Chart {
         let Some(d) = &self.traj else {
             return Ok(JsValue::UNDEFINED);
         };
-        let mut p = TrajectoryPlot::new(plot::Trajectories::Platoon {
+        let mut p = TrajectoryPlot::new(plot::TrajectoryData::Platoon {
             t: &d.t,
             x: &d.x,
             v: &d.v,
@@ -464,7 +464,7 @@ pub fn draw_trajectories(
         BatchedCanvas::new(canvas).ok_or_else(|| input_error("canvas", "no 2D context"))?;
     let area = backend.into_drawing_area();
     let mapping = {
-        let mut p = TrajectoryPlot::new(plot::Trajectories::Platoon {
+        let mut p = TrajectoryPlot::new(plot::TrajectoryData::Platoon {
             t: &t,
             x: &x,
             v: &v,

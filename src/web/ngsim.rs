@@ -479,7 +479,7 @@ pub fn draw_lane_diagram(
         })
         .collect();
     on_canvas(canvas, |area| {
-        let mut p = TrajectoryPlot::new(plot::Trajectories::Tracks(&tracks));
+        let mut p = TrajectoryPlot::new(plot::TrajectoryData::Tracks(&tracks));
         p.title = o.title.as_deref();
         p.flagged = &flagged;
         p.flagged_label = &label;

@@ -318,7 +318,7 @@ struct SeedScoreSummary {
     rmse: analysis::MeanSd,
     rmspe: analysis::MeanSd,
     rmspe_from_car_2: analysis::MeanSd,
-    mean_curve: analysis::CurveErrors,
+    mean_curve: analysis::CurveScores,
 }
 
 impl From<SeedScore> for SeedScoreSummary {

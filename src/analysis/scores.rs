@@ -52,7 +52,7 @@ pub fn rmspe(x: &[f64], y: &[f64]) -> Result<f64, AnalysisError> {
 
 /// The error tests of one curve against the field data.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
-pub struct CurveErrors {
+pub struct CurveScores {
     /// Number of cars compared (N).
     pub cars: usize,
     /// Eq. (23) over cars 1..N.
@@ -64,14 +64,14 @@ pub struct CurveErrors {
 }
 
 /// RMSE and RMSPE of `x` against `y` over the cars they share (at least 2).
-pub fn errors(x: &[f64], y: &[f64]) -> Result<CurveErrors, AnalysisError> {
+pub fn curve_scores(x: &[f64], y: &[f64]) -> Result<CurveScores, AnalysisError> {
     let cars = x.len().min(y.len());
     if cars < 2 {
         return Err(AnalysisError::Input(format!(
             "error test: needs at least 2 shared cars (for RMSPE over cars 2..N), got {cars}"
         )));
     }
-    Ok(CurveErrors {
+    Ok(CurveScores {
         cars,
         rmse: rmse(x, y)?,
         rmspe: rmspe(x, y)?,
@@ -106,7 +106,7 @@ pub struct SeedScore {
     /// Cars compared (N).
     pub cars: usize,
     /// Each seed's errors, in the order given.
-    pub per_seed: Vec<CurveErrors>,
+    pub per_seed: Vec<CurveScores>,
     /// Mean and s.d. over seeds of the per-seed RMSE.
     pub rmse: MeanSd,
     /// Mean and s.d. over seeds of the per-seed RMSPE over cars 1..N.
@@ -116,7 +116,7 @@ pub struct SeedScore {
     /// The seed-mean std curve (cars 1..N).
     pub mean_curve: Vec<f64>,
     /// Errors of the seed-mean curve.
-    pub mean_curve_errors: CurveErrors,
+    pub mean_curve_errors: CurveScores,
 }
 
 /// Scores per-seed std curves (all of one length) against `reference` (e.g.
@@ -141,7 +141,7 @@ pub fn score_seeds(curves: &[Vec<f64>], reference: &[f64]) -> Result<SeedScore, 
         .iter()
         .enumerate()
         .map(|(i, c)| {
-            errors(c, reference)
+            curve_scores(c, reference)
                 .map_err(|e| AnalysisError::Input(format!("seed curve {}: {}", i + 1, e.message())))
         })
         .collect::<Result<Vec<_>, _>>()?;
@@ -150,14 +150,14 @@ pub fn score_seeds(curves: &[Vec<f64>], reference: &[f64]) -> Result<SeedScore, 
     let mean_curve: Vec<f64> = (0..cars)
         .map(|k| curves.iter().map(|c| c[k]).sum::<f64>() / n)
         .collect();
-    let pick = |f: fn(&CurveErrors) -> f64| MeanSd::of(&per_seed.iter().map(f).collect::<Vec<_>>());
+    let pick = |f: fn(&CurveScores) -> f64| MeanSd::of(&per_seed.iter().map(f).collect::<Vec<_>>());
     Ok(SeedScore {
         seeds: curves.len(),
         cars,
         rmse: pick(|e| e.rmse),
         rmspe: pick(|e| e.rmspe),
         rmspe_from_car_2: pick(|e| e.rmspe_from_car_2),
-        mean_curve_errors: errors(&mean_curve, reference)?,
+        mean_curve_errors: curve_scores(&mean_curve, reference)?,
         mean_curve,
         per_seed,
     })
@@ -178,7 +178,7 @@ mod tests {
         let (x, y) = ([1.0, 2.0, 3.0], [1.0, 2.0, 5.0]);
         assert!((rmse(&x, &y).unwrap() - 1.154_700_538_379_251_5).abs() < 1e-15);
         assert!((rmspe(&x, &y).unwrap() - 0.230_940_107_675_850_3).abs() < 1e-15);
-        let e = errors(&x, &y).unwrap();
+        let e = curve_scores(&x, &y).unwrap();
         // Cars 2..3: relative 0, −0.4 → √(0.16/2) = 0.282842712.
         assert!((e.rmspe_from_car_2 - 0.282_842_712_474_619).abs() < 1e-15);
         assert_eq!(e.cars, 3);
@@ -189,7 +189,7 @@ mod tests {
         // The extra simulated cars 4 and 5 are ignored.
         let (x, y) = ([1.0, 2.0, 3.0, 100.0, 100.0], [1.0, 2.0, 5.0]);
         assert!((rmse(&x, &y).unwrap() - (4.0_f64 / 3.0).sqrt()).abs() < 1e-15);
-        assert_eq!(errors(&x, &y).unwrap().cars, 3);
+        assert_eq!(curve_scores(&x, &y).unwrap().cars, 3);
     }
 
     #[test]
@@ -198,7 +198,7 @@ mod tests {
         let field = paper_reference(95);
         let mut sim = field.clone();
         sim[0] = 0.0;
-        let e = errors(&sim, &field).unwrap();
+        let e = curve_scores(&sim, &field).unwrap();
         assert!((e.rmspe - (1.0_f64 / 95.0).sqrt()).abs() < 1e-14, "{e:?}");
         assert!(e.rmspe > 0.1);
         assert_eq!(e.rmspe_from_car_2, 0.0);
@@ -218,7 +218,7 @@ mod tests {
         let e = rmse(&[1.0, 2.0], &[f64::NAN, 2.0]).unwrap_err();
         assert!(e.message().contains("field std at car 1"), "{e}");
         assert!(rmse(&[], &[1.0]).is_err());
-        assert!(errors(&[1.0], &[1.0]).is_err());
+        assert!(curve_scores(&[1.0], &[1.0]).is_err());
     }
 
     #[test]
