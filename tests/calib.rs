@@ -5,7 +5,7 @@
 use platoon_lab::analysis;
 use platoon_lab::calib::{Axis, Problem};
 use platoon_lab::calib::{
-    Calibration, CalibrationRequest, FreeParam, Loop, Objective, PlatoonRecord, Reference,
+    Calibration, CalibrationRequest, FreeParam, Loop, Objective, PlatoonRecord, Reference, Sets,
     StdMetric, StdObjective, Sweep, SweepRequest, TrajectoryMetric, TrajectoryObjective,
 };
 use platoon_lab::models::normal::standard_normal;
@@ -132,52 +132,71 @@ fn same_seed_same_result_for_any_thread_count_and_stopping_keeps_the_best() {
     );
 }
 
-/// A 2-car platoon: a leader with a noisy speed (an Ornstein–Uhlenbeck wander around 12 m/s
-/// plus two slow waves) replayed exactly, and an IDM follower with `spec`, recorded every step.
-fn follower_record(spec: &ModelSpec, seed: u64) -> PlatoonRecord {
+/// A platoon behind a leader with a noisy speed (an Ornstein–Uhlenbeck wander around 12 m/s
+/// plus two slow waves) replayed exactly: follower k is IDM with `specs[k − 1]`, run by the
+/// engine behind the recorded speed of the car ahead, recorded every step.
+fn platoon_record(specs: &[ModelSpec], seed: u64) -> PlatoonRecord {
     let dt = 0.1;
     let n = 3000;
     let mut rng = EngineRng::seed_from_u64(seed);
     let mut ou = 0.0;
-    let speeds: Vec<f64> = (0..n)
+    let mut ahead: Vec<f64> = (0..n)
         .map(|i| {
             let t = i as f64 * dt;
             ou = ou * 0.99 + 0.14 * standard_normal(&mut rng);
             (12.0 + 3.0 * (t / 25.0).sin() + 2.0 * (t / 7.0).sin() + ou).max(0.0)
         })
         .collect();
-    let scenario = Scenario {
-        n_vehicles: 2,
-        leader_speed: 12.0,
-        duration: (n - 1) as f64 * dt,
-        window: (0.0, (n - 1) as f64 * dt),
-        start: Start::Moving {
-            speed: 12.0,
-            spacing: 30.0,
-        },
-        perturbation: Perturbation::Replay {
-            dt,
-            speeds,
-            start: 0.0,
-        },
-        trajectory_interval: dt,
-        trace_cars: Vec::new(),
+    let mut rec = PlatoonRecord {
+        time: Vec::new(),
+        speeds: vec![ahead.clone()],
+        gaps: Vec::new(),
+        columns: vec!["v1".into()],
     };
-    let r = sim::run(spec, &scenario, 1).unwrap();
-    assert_eq!(r.collisions, 0);
-    let tr = &r.trajectories;
-    let len = 5.0; // IDM's L_veh: gap = spacing − 5 m.
-    PlatoonRecord {
-        time: tr.t.clone(),
-        speeds: vec![
-            (0..tr.samples()).map(|s| tr.v[s * 2]).collect(),
-            (0..tr.samples()).map(|s| tr.v[s * 2 + 1]).collect(),
-        ],
-        gaps: vec![(0..tr.samples())
-            .map(|s| tr.spacing[s * 2 + 1] - len)
-            .collect()],
-        columns: vec!["v1".into(), "v2".into(), "gap2".into()],
+    for (k, spec) in specs.iter().enumerate() {
+        let scenario = Scenario {
+            n_vehicles: 2,
+            leader_speed: 12.0,
+            duration: (n - 1) as f64 * dt,
+            window: (0.0, (n - 1) as f64 * dt),
+            start: Start::Moving {
+                speed: 12.0,
+                spacing: 30.0,
+            },
+            perturbation: Perturbation::Replay {
+                dt,
+                speeds: ahead.clone(),
+                start: 0.0,
+            },
+            trajectory_interval: dt,
+            trace_cars: Vec::new(),
+        };
+        let r = sim::run(spec, &scenario, 1).unwrap();
+        assert_eq!(r.collisions, 0);
+        let tr = &r.trajectories;
+        let len = 5.0; // IDM's L_veh: gap = spacing − 5 m.
+        rec.time = tr.t.clone();
+        if k == 0 {
+            rec.speeds[0] = (0..tr.samples()).map(|s| tr.v[s * 2]).collect();
+        }
+        ahead = (0..tr.samples()).map(|s| tr.v[s * 2 + 1]).collect();
+        rec.speeds.push(ahead.clone());
+        rec.gaps.push(
+            (0..tr.samples())
+                .map(|s| tr.spacing[s * 2 + 1] - len)
+                .collect(),
+        );
+        rec.columns.push(format!("v{}", k + 2));
     }
+    for k in 0..specs.len() {
+        rec.columns.push(format!("gap{}", k + 2));
+    }
+    rec
+}
+
+/// A 2-car platoon: one IDM follower with `spec` behind the noisy leader.
+fn follower_record(spec: &ModelSpec, seed: u64) -> PlatoonRecord {
+    platoon_record(std::slice::from_ref(spec), seed)
 }
 
 fn idm(a_max: f64, b: f64, d0: f64, t: f64) -> ModelSpec {
@@ -198,6 +217,7 @@ fn trajectory_request(record: PlatoonRecord, budget: usize) -> CalibrationReques
             fit_window: Some((0.0, 200.0)),
             check_window: Some((200.0, 299.9)),
             loop_mode: Loop::Open,
+            sets: Sets::Shared,
             seeds: 1,
             seed: 1,
         }),
@@ -253,6 +273,152 @@ fn closed_loop_equals_open_loop_for_one_follower() {
     assert_eq!(
         open.evaluate(&x, Threads::ONE),
         closed.evaluate(&x, Threads::ONE)
+    );
+}
+
+/// Two IDM followers with different sets (the second keeps a longer time gap and standstill
+/// gap and accelerates more gently) behind the noisy leader.
+fn two_follower_request(sets: Sets, loop_mode: Loop, budget: usize) -> CalibrationRequest {
+    let record = platoon_record(&[idm(1.2, 1.8, 2.5, 1.1), idm(0.8, 2.5, 3.5, 1.6)], 7);
+    let mut req = trajectory_request(record, budget);
+    if let Objective::Trajectory(t) = &mut req.objective {
+        t.sets = sets;
+        t.loop_mode = loop_mode;
+    }
+    req
+}
+
+#[test]
+fn per_follower_sets_recover_each_follower_and_a_shared_set_cannot() {
+    // Each follower's record is the engine's own run behind the recorded car ahead, so in open
+    // loop each true set reproduces its gap to rounding; the tolerances are those of the
+    // one-follower recovery above (same leader, budget and bounds per follower): the gap within
+    // 2 cm, T and d0 within 5 %, a_max and b within 15 %.
+    let truths = [[1.2, 1.8, 2.5, 1.1], [0.8, 2.5, 3.5, 1.6]];
+    let mut c =
+        Calibration::new(two_follower_request(Sets::PerFollower, Loop::Open, 1500)).unwrap();
+    c.run(Threads::ALL);
+    let r = c.report(Threads::ALL).unwrap();
+    let v = serde_json::to_value(&r).unwrap();
+    assert_eq!(v["sets"], "per-follower");
+    let followers = r.followers.as_ref().unwrap();
+    assert_eq!(followers.len(), 2);
+    assert_eq!(
+        r.evaluations,
+        followers.iter().map(|f| f.evaluations).sum::<usize>()
+    );
+    for (f, t) in followers.iter().zip(truths) {
+        let p = &f.params;
+        let fit = f.fit.unwrap();
+        assert!(
+            f.evaluations <= 1500 && fit.gap_rmse < 0.02,
+            "car {}: {fit:?}",
+            f.car
+        );
+        assert!(
+            f.check.unwrap().gap_rmse < 0.05,
+            "car {}: {:?}",
+            f.car,
+            f.check
+        );
+        let near = |name: &str, truth: f64, tol: f64| (p[name] - truth).abs() < tol * truth;
+        assert!(
+            near("a_max", t[0], 0.15) && near("b", t[1], 0.15),
+            "car {}: {p:?}",
+            f.car
+        );
+        assert!(
+            near("d0", t[2], 0.05) && near("t", t[3], 0.05),
+            "car {}: {p:?}",
+            f.car
+        );
+    }
+    // the whole platoon, each with its own set: the pooled measures a shared set is scored by
+    let per = r.best.fit.unwrap();
+    assert!(r.best.params.is_empty() && per.gap_rmse < 0.02, "{per:?}");
+    assert_eq!(per.samples, 2 * followers[0].fit.unwrap().samples);
+    // One set for both: its best pooled gap error is far above (T differs by 0.5 s, about
+    // 6 m of gap at 12 m/s), whatever the search does with the same budget.
+    let mut shared =
+        Calibration::new(two_follower_request(Sets::Shared, Loop::Open, 1500)).unwrap();
+    shared.run(Threads::ALL);
+    let s = shared.report(Threads::ALL).unwrap();
+    assert!(s.followers.is_none() && s.best.params.len() == 4);
+    let sh = s.best.fit.unwrap();
+    assert!(
+        sh.gap_rmse > 0.5 && sh.gap_rmse > 20.0 * per.gap_rmse,
+        "shared {} vs per follower {}",
+        sh.gap_rmse,
+        per.gap_rmse
+    );
+    // the gap series of the best sets: measured and simulated per follower, both windows
+    let g = c.gap_series().unwrap();
+    assert_eq!(g.cars, [2, 3]);
+    let check = g.check.as_ref().unwrap();
+    assert_eq!((g.fit.start, check.start), (0.0, 200.0));
+    for w in [&g.fit, check] {
+        assert_eq!(w.measured.len(), 2);
+        for (m, s) in w.measured.iter().zip(&w.simulated) {
+            assert_eq!(m.len(), s.len());
+            let worst = m
+                .iter()
+                .zip(s)
+                .map(|(a, b)| (a - b).abs())
+                .fold(0.0, f64::max);
+            assert!(worst < 0.2, "simulated gap off by {worst} m");
+        }
+    }
+}
+
+#[test]
+fn per_follower_closed_loop_follows_the_fitted_car_ahead_and_threads_do_not_matter() {
+    let run = |loop_mode, threads| {
+        let mut c =
+            Calibration::new(two_follower_request(Sets::PerFollower, loop_mode, 200)).unwrap();
+        c.run(threads);
+        serde_json::to_value(c.report(threads).unwrap()).unwrap()
+    };
+    let open = run(Loop::Open, Threads::ONE);
+    let closed = run(Loop::Closed, Threads(2));
+    assert_eq!(
+        closed,
+        run(Loop::Closed, Threads::ONE),
+        "threads changed bits"
+    );
+    assert_eq!(open, run(Loop::Open, Threads::ALL), "threads changed bits");
+    // The first follower follows the measured leader in both loops: the same search.
+    assert_eq!(open["followers"][0], closed["followers"][0]);
+    // The second one follows a simulated car ahead in closed loop: another problem.
+    assert_ne!(open["followers"][1]["fit"], closed["followers"][1]["fit"]);
+    // A stage names its follower; a closed-loop stage needs the fitted sets ahead.
+    let req = two_follower_request(Sets::PerFollower, Loop::Closed, 10);
+    let p = Problem::new(&req.spec, &req.free, &req.objective).unwrap();
+    let e = p
+        .at_stage(&platoon_lab::calib::FollowerStage {
+            follower: 2,
+            ahead: vec![],
+        })
+        .unwrap_err();
+    assert!(
+        e.parameter == "stage" && e.message.contains("fitted values"),
+        "{e}"
+    );
+    let e = p
+        .at_stage(&platoon_lab::calib::FollowerStage {
+            follower: 3,
+            ahead: vec![],
+        })
+        .unwrap_err();
+    assert!(e.message.contains("followers 1..2"), "{e}");
+    // per-follower on one follower is refused naming the option
+    let mut one = trajectory_request(follower_record(&idm(1.0, 2.0, 2.0, 1.2), 3), 10);
+    if let Objective::Trajectory(t) = &mut one.objective {
+        t.sets = Sets::PerFollower;
+    }
+    let e = Calibration::new(one).unwrap_err();
+    assert!(
+        e.parameter == "sets" && e.message.contains("two followers"),
+        "{e}"
     );
 }
 
@@ -406,6 +572,78 @@ fn cli_calibrate_prints_every_field() {
     assert!(h[0]["evaluations"].is_number() && h[0]["best"].is_number());
 }
 
+#[test]
+fn cli_calibrate_per_follower_gives_each_follower_its_set_and_errors() {
+    let rec = platoon_record(&[idm(1.2, 1.8, 2.5, 1.1), idm(0.8, 2.5, 3.5, 1.6)], 7);
+    let path = std::env::temp_dir().join(format!("calib-followers-{}.csv", std::process::id()));
+    let mut text = String::from("t,v1,v2,v3,gap2,gap3\n");
+    for j in 0..rec.time.len() {
+        text += &format!(
+            "{},{},{},{},{},{}\n",
+            rec.time[j],
+            rec.speeds[0][j],
+            rec.speeds[1][j],
+            rec.speeds[2][j],
+            rec.gaps[0][j],
+            rec.gaps[1][j]
+        );
+    }
+    std::fs::write(&path, text).unwrap();
+    let args = |threads: &'static str| {
+        vec![
+            "calibrate",
+            "--model",
+            "idm",
+            "--platoon",
+            path.to_str().unwrap(),
+            "--time-col",
+            "t",
+            "--speed-cols",
+            "v1,v2,v3",
+            "--gap-cols",
+            "gap2,gap3",
+            "--fit-window",
+            "0:200",
+            "--check-window",
+            "200:299",
+            "--free",
+            "a_max=0.2:3,b=0.5:5,d0=0.5:5,t=0.5:3",
+            "--sets",
+            "per-follower",
+            "--budget",
+            "40",
+            "--threads",
+            threads,
+            "--json",
+        ]
+    };
+    let mut v = json(&args("1"));
+    let mut w = json(&args("2"));
+    std::fs::remove_file(&path).unwrap();
+    assert_eq!(v["sets"], "per-follower");
+    assert_eq!(v["evaluations"], 80, "40 per follower");
+    let f = v["followers"].as_array().unwrap();
+    assert_eq!(f.len(), 2);
+    for (k, f) in f.iter().enumerate() {
+        assert_eq!(
+            (f["follower"].as_u64(), f["car"].as_u64()),
+            (Some(k as u64 + 1), Some(k as u64 + 2))
+        );
+        assert_eq!(f["evaluations"], 40);
+        assert_eq!(f["params"].as_object().unwrap().len(), 4);
+        for win in ["fit", "check"] {
+            assert!(f[win]["gap_rmse"].as_f64().unwrap() >= 0.0, "{win}: {f}");
+        }
+    }
+    assert!(
+        v["best"]["fit"]["gap_rmse"].as_f64().is_some()
+            && v["best"]["check"]["theil_u"].is_number()
+    );
+    v["seconds"] = Value::Null;
+    w["seconds"] = Value::Null;
+    assert_eq!(v, w, "--threads 1 and 2 differ");
+}
+
 const PAIR: &str = "../shared/data/openacc-pair-050719-platoon1-f3.csv";
 
 #[test]
@@ -525,6 +763,32 @@ fn cli_bad_input_is_named_and_nothing_runs() {
             &["short.csv", "at least 3"],
         ),
         (plat(&["--speed-cols", "v1,v2"]), &["gap columns"]),
+        (
+            std_case(&["--free", "p", "--sets", "per-follower"]),
+            &["--sets per-follower", "trajectory objective (--platoon)"],
+        ),
+        (
+            plat(&[
+                "--speed-cols",
+                "v1,v2",
+                "--gap-cols",
+                "gap",
+                "--sets",
+                "each",
+            ]),
+            &["--sets each", "shared or per-follower"],
+        ),
+        (
+            plat(&[
+                "--speed-cols",
+                "v1,v2",
+                "--gap-cols",
+                "gap",
+                "--sets",
+                "per-follower",
+            ]),
+            &["sets", "at least two followers"],
+        ),
         (
             plat(&["--speed-cols", "v1,v3", "--gap-cols", "gap"]),
             &["no speed column 'v3'"],

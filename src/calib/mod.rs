@@ -18,7 +18,9 @@
 pub mod choices;
 pub mod objective;
 pub mod optim;
+pub mod record;
 pub mod reference;
+mod report;
 pub mod space;
 pub mod sweep;
 pub mod trajectory;
@@ -31,8 +33,8 @@ pub use reference::{check_reference, parse_reference_csv, Reference, MIN_REFEREN
 pub use space::{FreeParam, Space};
 pub use sweep::{Axis, AxisValues, Cell, Sweep, SweepRequest, SweepResult};
 pub use trajectory::{
-    parse_platoon_record, Loop, PlatoonFileOptions, PlatoonRecord, TrajectoryErrors,
-    TrajectoryMetric, TrajectoryObjective,
+    parse_platoon_record, FollowerStage, GapSeries, GapWindow, Loop, PlatoonFileOptions,
+    PlatoonRecord, Sets, TrajectoryErrors, TrajectoryMetric, TrajectoryObjective,
 };
 
 use crate::budget::{Cost, Limit, Limits};
@@ -115,6 +117,80 @@ impl Problem {
         })
     }
 
+    /// The problem of one follower's search (trajectory objective with `sets` per-follower):
+    /// follower `stage.follower` scored alone, behind the measured car ahead (open loop) or
+    /// behind the followers ahead simulated with their fitted values `stage.ahead` (closed).
+    pub fn at_stage(&self, stage: &FollowerStage) -> Result<Problem, ParamError> {
+        let bad = |m: String| Err(ParamError::new("stage", m));
+        let Kind::Trajectory(t) = &self.kind else {
+            return bad("a follower stage belongs to the trajectory objective".into());
+        };
+        if t.objective.sets != Sets::PerFollower {
+            return bad(
+                "a follower stage needs sets per-follower; this objective's sets are shared".into(),
+            );
+        }
+        let n = t.followers();
+        if stage.follower == 0 || stage.follower > n {
+            return bad(format!(
+                "follower {} of a record with followers 1..{n}",
+                stage.follower
+            ));
+        }
+        let ahead = if t.objective.loop_mode == Loop::Closed {
+            if stage.ahead.len() != stage.follower - 1 {
+                return bad(format!(
+                    "closed loop: follower {} needs the fitted values of the {} followers ahead, not {}",
+                    stage.follower,
+                    stage.follower - 1,
+                    stage.ahead.len()
+                ));
+            }
+            stage
+                .ahead
+                .iter()
+                .map(|v| {
+                    if v.len() != self.space.dim() {
+                        return Err(ParamError::new(
+                            "stage",
+                            format!(
+                                "{} values for {} free parameters",
+                                v.len(),
+                                self.space.dim()
+                            ),
+                        ));
+                    }
+                    self.space.apply(&self.spec, v)
+                })
+                .collect::<Result<Vec<_>, _>>()?
+        } else {
+            Vec::new()
+        };
+        let mut t = t.clone();
+        t.stage = Some((stage.follower, ahead));
+        Ok(Problem {
+            spec: self.spec.clone(),
+            space: self.space.clone(),
+            kind: Kind::Trajectory(t),
+        })
+    }
+
+    /// The follower a per-follower problem scores (None otherwise).
+    pub fn follower(&self) -> Option<usize> {
+        match &self.kind {
+            Kind::Trajectory(t) => t.stage.as_ref().map(|s| s.0),
+            Kind::Std(_) => None,
+        }
+    }
+
+    /// Trajectory objective: the record's followers and whether each gets its own set.
+    pub fn sets(&self) -> Option<(Sets, usize)> {
+        match &self.kind {
+            Kind::Trajectory(t) => Some((t.objective.sets, t.followers())),
+            Kind::Std(_) => None,
+        }
+    }
+
     /// Runs one candidate: the parameter values of the free parameters, in order.
     pub fn evaluate(&self, params: &[f64], threads: Threads) -> Evaluation {
         self.evaluate_many(&[params.to_vec()], threads).remove(0)
@@ -183,10 +259,18 @@ impl Problem {
                 } else {
                     1
                 } as u128;
-                let followers = p.fit.v.len().saturating_sub(1) as u128;
+                // Per-follower: `evaluations` per follower, each simulating one follower (open
+                // loop) or the chain up to it (closed loop, counted as the whole platoon).
+                let searches = match p.objective.sets {
+                    Sets::Shared => 1,
+                    Sets::PerFollower => p.followers() as u128,
+                };
+                let followers = p.simulated_per_evaluation() as u128;
                 let steps =
                     p.fit.v[0].len() as u128 + p.check.as_ref().map_or(0, |w| w.v[0].len() as u128);
-                let runs = (evaluations as u128).saturating_mul(seeds);
+                let runs = (evaluations as u128)
+                    .saturating_mul(searches)
+                    .saturating_mul(seeds);
                 Cost {
                     runs,
                     vehicle_updates: runs.saturating_mul(followers).saturating_mul(steps),
@@ -255,6 +339,12 @@ pub struct Recheck {
 pub struct CalibrationReport {
     pub model: &'static str,
     pub objective: &'static str,
+    /// Trajectory objective: `shared` or `per-follower`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub sets: Option<&'static str>,
+    /// Per-follower: each follower's own search, first follower first (those fitted so far).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub followers: Option<Vec<FollowerReport>>,
     pub evaluations: usize,
     /// Wall-clock seconds, filled in by the caller (the core does not read clocks).
     pub seconds: f64,
@@ -263,6 +353,26 @@ pub struct CalibrationReport {
     pub history: Vec<HistoryPoint>,
 }
 
+/// One follower's search (per-follower trajectory objective).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct FollowerReport {
+    /// 1 = the first follower (car 2, behind the leader).
+    pub follower: usize,
+    pub car: usize,
+    pub params: BTreeMap<String, f64>,
+    /// The minimised value of this follower alone.
+    pub value: f64,
+    /// This follower's errors on the fit and check windows.
+    pub fit: Option<TrajectoryErrors>,
+    pub check: Option<TrajectoryErrors>,
+    /// Evaluations its search used.
+    pub evaluations: usize,
+}
+
+/// `best`: the best set with its scores. Per-follower, `params` is empty (see `followers`) and
+/// `value`, `fit`, `check` are those of the whole platoon, each follower driven by its own set
+/// (the same pooled measures a shared set is scored by; NaN / null until every follower is
+/// fitted).
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct BestReport {
     pub params: BTreeMap<String, f64>,
@@ -277,13 +387,36 @@ pub struct BestReport {
     pub score: Option<StdScore>,
 }
 
+/// A follower whose search is finished (per-follower).
+#[derive(Debug, Clone)]
+struct FollowerFit {
+    values: Vec<f64>,
+    value: f64,
+    evaluation: Option<Evaluation>,
+    evaluations: usize,
+}
+
+/// Per-follower: the problem without a stage and the searches finished so far.
+#[derive(Debug, Clone)]
+struct PerFollower {
+    base: Problem,
+    followers: usize,
+    done: Vec<FollowerFit>,
+    /// Evaluations and history of the finished searches (evaluations counted from the first).
+    evaluations: usize,
+    history: Vec<HistoryPoint>,
+}
+
 /// A calibration in progress: ask a generation, evaluate it anywhere, tell the values.
+/// Per-follower, the searches run one after the other (follower 1 first), each with the whole
+/// budget; `problem` is the current follower's.
 #[derive(Debug, Clone)]
 pub struct Calibration {
     pub request: CalibrationRequest,
     pub problem: Problem,
     optimizer: Optimizer,
     best_eval: Option<Evaluation>,
+    per_follower: Option<PerFollower>,
 }
 
 impl Calibration {
@@ -297,7 +430,7 @@ impl Calibration {
         }
         let limits = Limits::current();
         limits.check_count(Limit::Evaluations, "budget", request.budget as u128)?;
-        let problem = Problem::new(&request.spec, &request.free, &request.objective)?;
+        let mut problem = Problem::new(&request.spec, &request.free, &request.objective)?;
         if request.recheck_seeds == 0 && matches!(problem.kind, Kind::Std(_)) {
             return Err(ParamError::new(
                 "recheck_seeds",
@@ -309,36 +442,119 @@ impl Calibration {
             "calibrate",
             &problem.cost(request.budget, request.recheck_seeds),
         )?;
-        let start = problem
-            .space
-            .encode(&problem.space.values_of(&request.spec));
-        let optimizer = Optimizer::new(
-            problem.space.dim(),
-            OptimOptions {
-                budget: request.budget,
-                seed: request.seed,
-                population: request.population,
-                ..OptimOptions::default()
-            },
-            Some(start),
-        );
+        let per_follower = match problem.sets() {
+            Some((Sets::PerFollower, followers)) => {
+                let base = problem.clone();
+                problem = base.at_stage(&FollowerStage {
+                    follower: 1,
+                    ahead: Vec::new(),
+                })?;
+                Some(PerFollower {
+                    base,
+                    followers,
+                    done: Vec::new(),
+                    evaluations: 0,
+                    history: Vec::new(),
+                })
+            }
+            _ => None,
+        };
+        let optimizer = Self::optimizer(&request, &problem, 0);
         Ok(Calibration {
             request,
             problem,
             optimizer,
             best_eval: None,
+            per_follower,
+        })
+    }
+
+    /// A search from the request's start point; follower k's (per-follower) is seeded
+    /// `seed + k − 1`.
+    fn optimizer(request: &CalibrationRequest, problem: &Problem, k: u64) -> Optimizer {
+        let start = problem
+            .space
+            .encode(&problem.space.values_of(&request.spec));
+        Optimizer::new(
+            problem.space.dim(),
+            OptimOptions {
+                budget: request.budget,
+                seed: request.seed.wrapping_add(k),
+                population: request.population,
+                ..OptimOptions::default()
+            },
+            Some(start),
+        )
+    }
+
+    /// Per-follower: finishes the current follower's search and starts the next one's. False
+    /// when there is none (or nothing was told yet).
+    fn next_follower(&mut self) -> bool {
+        let Some(pf) = &mut self.per_follower else {
+            return false;
+        };
+        let k = pf.done.len() + 1;
+        if k >= pf.followers {
+            return false;
+        }
+        let Some((u, value)) = self.optimizer.best() else {
+            return false;
+        };
+        let values = self.problem.space.decode(u);
+        pf.history
+            .extend(self.optimizer.history().iter().map(|h| HistoryPoint {
+                evaluations: h.evaluations + pf.evaluations,
+                ..*h
+            }));
+        pf.evaluations += self.optimizer.evaluations();
+        pf.done.push(FollowerFit {
+            values,
+            value,
+            evaluation: self.best_eval.take().filter(|e| e.value == value),
+            evaluations: self.optimizer.evaluations(),
+        });
+        let stage = FollowerStage {
+            follower: k + 1,
+            ahead: pf.done.iter().map(|f| f.values.clone()).collect(),
+        };
+        match pf.base.at_stage(&stage) {
+            Ok(p) => self.problem = p,
+            Err(_) => return false,
+        }
+        self.optimizer = Self::optimizer(&self.request, &self.problem, k as u64);
+        true
+    }
+
+    /// Per-follower: the follower searched now (1-based) and the number of followers.
+    pub fn follower(&self) -> Option<(usize, usize)> {
+        self.per_follower
+            .as_ref()
+            .map(|pf| (pf.done.len() + 1, pf.followers))
+    }
+
+    /// The current search's problem as a worker needs it: per-follower, its stage.
+    pub fn stage(&self) -> Option<FollowerStage> {
+        let pf = self.per_follower.as_ref()?;
+        Some(FollowerStage {
+            follower: pf.done.len() + 1,
+            ahead: pf.done.iter().map(|f| f.values.clone()).collect(),
         })
     }
 
     /// The next generation as parameter values (free parameters in order); empty when done.
     /// Asking again before telling returns the same candidates.
+    /// Per-follower, the next follower's search starts when the current one is done.
     pub fn ask(&mut self) -> Vec<Vec<f64>> {
-        let space = &self.problem.space;
-        self.optimizer
-            .ask()
-            .iter()
-            .map(|u| space.decode(u))
-            .collect()
+        loop {
+            let asked = self.optimizer.ask();
+            if !asked.is_empty() {
+                let space = &self.problem.space;
+                return asked.iter().map(|u| space.decode(u)).collect();
+            }
+            if !self.next_follower() {
+                return Vec::new();
+            }
+        }
     }
 
     /// The objective values of the candidates last asked, in order.
@@ -378,17 +594,32 @@ impl Calibration {
 
     pub fn is_done(&self) -> bool {
         self.optimizer.is_done()
+            && self
+                .per_follower
+                .as_ref()
+                .is_none_or(|pf| pf.done.len() + 1 >= pf.followers)
     }
 
+    /// Evaluations so far (per-follower: of every follower's search).
     pub fn evaluations(&self) -> usize {
-        self.optimizer.evaluations()
+        self.optimizer.evaluations() + self.per_follower.as_ref().map_or(0, |pf| pf.evaluations)
     }
 
-    pub fn history(&self) -> &[HistoryPoint] {
-        self.optimizer.history()
+    /// One point per generation told; per-follower, the searches one after the other, their
+    /// evaluations counted from the first search's start (`best` is the current search's).
+    pub fn history(&self) -> Vec<HistoryPoint> {
+        let Some(pf) = &self.per_follower else {
+            return self.optimizer.history().to_vec();
+        };
+        let mut h = pf.history.clone();
+        h.extend(self.optimizer.history().iter().map(|p| HistoryPoint {
+            evaluations: p.evaluations + pf.evaluations,
+            ..*p
+        }));
+        h
     }
 
-    /// The best set so far (None before the first tell).
+    /// The best set so far of the current search (None before the first tell).
     pub fn best(&self) -> Option<Best> {
         let (u, value) = self.optimizer.best()?;
         let values = self.problem.space.decode(u);
@@ -428,38 +659,6 @@ impl Calibration {
             rmse_per_seed_mean: s.rmse_per_seed_mean,
             rmspe: s.rmspe,
             collisions: s.collisions,
-        })
-    }
-
-    /// The report: the best set with its scores (evaluated again if it was told without its
-    /// evaluation), the re-check and the history. `seconds` is 0 for the caller to fill.
-    pub fn report(&self, threads: Threads) -> Option<CalibrationReport> {
-        let best = self.best()?;
-        let values: Vec<f64> = best.params.iter().map(|p| p.1).collect();
-        let eval = best
-            .evaluation
-            .clone()
-            .unwrap_or_else(|| self.problem.evaluate(&values, threads));
-        Some(CalibrationReport {
-            model: self.request.spec.id(),
-            objective: self.request.objective.name(),
-            evaluations: self.evaluations(),
-            seconds: 0.0,
-            best: BestReport {
-                params: best
-                    .params
-                    .iter()
-                    .map(|(n, v)| (n.to_string(), *v))
-                    .collect(),
-                value: best.value,
-                rmse: eval.std.as_ref().map(|s| s.rmse),
-                rmspe: eval.std.as_ref().map(|s| s.rmspe),
-                fit: eval.fit,
-                check: self.problem.check(&values),
-                score: eval.std,
-            },
-            recheck: self.recheck(threads),
-            history: self.history().to_vec(),
         })
     }
 }

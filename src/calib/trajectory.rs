@@ -25,120 +25,12 @@
 use super::objective::FAILED_RUN_PENALTY;
 use crate::budget::{Limit, Limits};
 use crate::models::{CarFollowing, EngineRng, LeaderCommand, ModelSpec, ParamError, PlatoonState};
-use crate::ngsim::{read_columns, SpeedColumns, SpeedUnit};
 use crate::with_model;
 use rand::SeedableRng;
 use serde::{Deserialize, Serialize};
 
-/// A measured platoon in SI units. Index 0 of `speeds` is the leader; `gaps[k]` is the gap of
-/// follower k + 1 (car k + 2) to the car ahead. NaN marks a missing value.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct PlatoonRecord {
-    /// Sample times, s (not decreasing).
-    pub time: Vec<f64>,
-    /// `speeds[car][sample]`, m/s.
-    pub speeds: Vec<Vec<f64>>,
-    /// `gaps[follower][sample]`, m, bumper to bumper.
-    pub gaps: Vec<Vec<f64>>,
-    /// Column names, speed columns then gap (or position) columns, for messages.
-    #[serde(default)]
-    pub columns: Vec<String>,
-}
-
-/// How to read a platoon file.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct PlatoonFileOptions {
-    pub file_name: String,
-    pub time_column: String,
-    /// One speed column per car, leader first.
-    pub speed_columns: SpeedColumns,
-    /// One gap column per follower (m, bumper to bumper), in platoon order.
-    pub gap_columns: Option<SpeedColumns>,
-    /// One position column per car (m): without gap columns, follower k's gap is the position
-    /// of the car ahead minus its own (record the car ahead's rear bumper and one's own front
-    /// bumper, as the OpenACC pair files do with `leader_length` 0).
-    pub position_columns: Option<SpeedColumns>,
-    /// Unit of the speed columns (gaps and positions are in metres).
-    pub unit: SpeedUnit,
-}
-
-/// Reads a platoon file into a [`PlatoonRecord`]. Errors say `file:line:column: what`.
-pub fn parse_platoon_record(
-    bytes: &[u8],
-    opts: &PlatoonFileOptions,
-) -> Result<PlatoonRecord, ParamError> {
-    let err = |m: String| ParamError::new("platoon", m);
-    let (role, cols) = match (&opts.gap_columns, &opts.position_columns) {
-        (Some(g), _) => ("gap", g),
-        (None, Some(p)) => ("position", p),
-        (None, None) => {
-            return Err(err(format!(
-                "{}: a trajectory objective needs gap columns (--gap-cols) or position columns (--position-cols)",
-                opts.file_name
-            )))
-        }
-    };
-    let t = read_columns(
-        bytes,
-        &opts.file_name,
-        &opts.time_column,
-        &[("speed", &opts.speed_columns), (role, cols)],
-    )
-    .map_err(|p| err(p.message))?;
-    let (speed_cols, other) = (&t.groups[0], &t.groups[1]);
-    let cars = speed_cols.len();
-    if cars < 2 {
-        return Err(err(format!(
-            "{}: {} speed column ({}); a platoon needs the leader's and at least one follower's",
-            opts.file_name, cars, speed_cols[0].name
-        )));
-    }
-    let want = if role == "gap" { cars - 1 } else { cars };
-    if other.len() != want {
-        return Err(err(format!(
-            "{}: {} {role} columns ({}) for {cars} speed columns; {want} are needed (one per {})",
-            opts.file_name,
-            other.len(),
-            other
-                .iter()
-                .map(|c| c.name.as_str())
-                .collect::<Vec<_>>()
-                .join(", "),
-            if role == "gap" { "follower" } else { "car" }
-        )));
-    }
-    let k = opts.unit.to_mps();
-    let speeds: Vec<Vec<f64>> = speed_cols
-        .iter()
-        .map(|c| c.values.iter().map(|v| v * k).collect())
-        .collect();
-    let gaps: Vec<Vec<f64>> = if role == "gap" {
-        other.iter().map(|c| c.values.clone()).collect()
-    } else {
-        (1..cars)
-            .map(|f| {
-                other[f - 1]
-                    .values
-                    .iter()
-                    .zip(&other[f].values)
-                    .map(|(a, b)| a - b)
-                    .collect()
-            })
-            .collect()
-    };
-    Ok(PlatoonRecord {
-        time: t.time,
-        speeds,
-        gaps,
-        columns: speed_cols
-            .iter()
-            .chain(other.iter())
-            .map(|c| c.name.clone())
-            .collect(),
-    })
-}
+use super::record::{check_record, window_data, WindowData};
+pub use super::record::{parse_platoon_record, PlatoonFileOptions, PlatoonRecord};
 
 /// What the trajectory objective minimises.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
@@ -171,8 +63,30 @@ pub enum Loop {
     Closed,
 }
 
+/// Whether all followers share one parameter set or each gets its own.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "kebab-case")]
+pub enum Sets {
+    /// One set for every follower, fitted to their pooled errors (the default).
+    #[default]
+    Shared,
+    /// One search per follower, each with the whole `budget`, first follower first: follower
+    /// k is scored alone, behind the measured car ahead (open loop) or behind follower k − 1
+    /// simulated with the set already fitted for it (closed loop).
+    PerFollower,
+}
+
+impl Sets {
+    pub fn name(self) -> &'static str {
+        match self {
+            Sets::Shared => "shared",
+            Sets::PerFollower => "per-follower",
+        }
+    }
+}
+
 /// The trajectory objective. JSON: `{"kind":"trajectory","record":{..},"metric":"gap-rmse",
-/// "fit_window":[A,B],"check_window":[A,B],"loop":"open","seeds":10,"seed":1}`.
+/// "fit_window":[A,B],"check_window":[A,B],"loop":"open","sets":"shared","seeds":10,"seed":1}`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct TrajectoryObjective {
@@ -187,6 +101,9 @@ pub struct TrajectoryObjective {
     pub check_window: Option<(f64, f64)>,
     #[serde(default, rename = "loop")]
     pub loop_mode: Loop,
+    /// One set shared by the followers (default) or one per follower.
+    #[serde(default)]
+    pub sets: Sets,
     /// Seeds per candidate for stochastic models (deterministic ones run once).
     #[serde(default = "ten")]
     pub seeds: usize,
@@ -238,147 +155,6 @@ impl TrajectoryErrors {
     }
 }
 
-/// The record resampled at the model's step times over one window.
-#[derive(Debug, Clone, PartialEq)]
-pub(crate) struct WindowData {
-    pub dt: f64,
-    /// `v[car][j]` at t = start + j·dt, m/s.
-    pub v: Vec<Vec<f64>>,
-    /// `gap[follower][j]`, m.
-    pub gap: Vec<Vec<f64>>,
-    /// Distance travelled since the start, trapezoid rule, `dist[car][j]`, m.
-    pub dist: Vec<Vec<f64>>,
-}
-
-impl WindowData {
-    fn steps(&self) -> usize {
-        self.v[0].len()
-    }
-}
-
-/// Linear interpolation of `y` (sampled at `t`) at `at`, from index hint `i`.
-fn interp(t: &[f64], y: &[f64], at: f64, i: &mut usize) -> f64 {
-    while *i + 1 < t.len() && t[*i + 1] <= at {
-        *i += 1;
-    }
-    if *i + 1 >= t.len() || t[*i + 1] == t[*i] {
-        return y[*i];
-    }
-    let f = (at - t[*i]) / (t[*i + 1] - t[*i]);
-    y[*i] * (1.0 - f) + y[*i + 1] * f
-}
-
-/// Checks a window against the record and resamples it at steps of `dt`.
-pub(crate) fn window_data(
-    rec: &PlatoonRecord,
-    window: Option<(f64, f64)>,
-    what: &str,
-    dt: f64,
-) -> Result<WindowData, ParamError> {
-    let (t0, t1) = (rec.time[0], rec.time[rec.time.len() - 1]);
-    let (a, b) = window.unwrap_or((t0, t1));
-    if !(a.is_finite() && b.is_finite() && a >= t0 && b <= t1 && a < b) {
-        return Err(ParamError::new(
-            what,
-            format!("{a}:{b} s must lie inside the record {t0}:{t1} s with start before end"),
-        ));
-    }
-    let steps = ((b - a) / dt + 1e-9).floor() as usize + 1;
-    if steps < 3 {
-        return Err(ParamError::new(
-            what,
-            format!("{a}:{b} s is shorter than two model steps of {dt} s"),
-        ));
-    }
-    // Every sample inside the window (and the ones bracketing it) must be there.
-    let lo = rec.time.partition_point(|&t| t < a).saturating_sub(1);
-    let hi = (rec.time.partition_point(|&t| t <= b) + 1).min(rec.time.len());
-    let series = rec.speeds.iter().chain(&rec.gaps);
-    for (c, s) in series.enumerate() {
-        if let Some(j) = (lo..hi).find(|&j| !s[j].is_finite()) {
-            let name = rec.columns.get(c).cloned().unwrap_or_else(|| {
-                if c < rec.speeds.len() {
-                    format!("speed of car {}", c + 1)
-                } else {
-                    format!("gap of car {}", c - rec.speeds.len() + 2)
-                }
-            });
-            return Err(ParamError::new(
-                what,
-                format!(
-                    "column '{name}' has no value at t = {} s (sample {}), inside the window {a}:{b} s",
-                    rec.time[j],
-                    j + 1
-                ),
-            ));
-        }
-    }
-    let resample = |y: &[f64]| {
-        let mut i = lo;
-        (0..steps)
-            .map(|j| interp(&rec.time, y, a + j as f64 * dt, &mut i))
-            .collect::<Vec<f64>>()
-    };
-    let v: Vec<Vec<f64>> = rec.speeds.iter().map(|s| resample(s)).collect();
-    let gap = rec.gaps.iter().map(|g| resample(g)).collect();
-    let dist = v
-        .iter()
-        .map(|s| {
-            let mut d = vec![0.0; steps];
-            for j in 1..steps {
-                d[j] = d[j - 1] + 0.5 * (s[j - 1] + s[j]) * dt;
-            }
-            d
-        })
-        .collect();
-    Ok(WindowData { dt, v, gap, dist })
-}
-
-/// Checks the record's shape: at least two cars, one gap series per follower, equal lengths.
-pub(crate) fn check_record(rec: &PlatoonRecord) -> Result<(), ParamError> {
-    let n = rec.time.len();
-    let bad = |m: String| Err(ParamError::new("record", m));
-    if rec.speeds.len() < 2 {
-        return bad(format!(
-            "{} speed series; the leader's and at least one follower's are needed",
-            rec.speeds.len()
-        ));
-    }
-    if rec.gaps.len() != rec.speeds.len() - 1 {
-        return bad(format!(
-            "{} gap series for {} cars; one per follower ({}) is needed",
-            rec.gaps.len(),
-            rec.speeds.len(),
-            rec.speeds.len() - 1
-        ));
-    }
-    if n < 3 {
-        return bad(format!("{n} samples; at least 3 are needed"));
-    }
-    if let Some(i) = rec
-        .time
-        .windows(2)
-        .position(|w| w[1].partial_cmp(&w[0]).is_none_or(|o| o.is_lt()))
-    {
-        return bad(format!(
-            "time at sample {} goes backwards or is not a number",
-            i + 2
-        ));
-    }
-    if let Some(c) = rec
-        .speeds
-        .iter()
-        .chain(&rec.gaps)
-        .position(|s| s.len() != n)
-    {
-        return bad(format!(
-            "series {} does not have {n} samples like the time column",
-            c + 1
-        ));
-    }
-    Ok(())
-}
-
 /// Squared-error sums of one simulation.
 #[derive(Default, Clone, Copy)]
 struct Sums {
@@ -390,76 +166,143 @@ struct Sums {
     collided: bool,
 }
 
-/// Simulates every follower over the window (see the module doc) with `model` and one seed.
-fn simulate<M: CarFollowing>(model: &M, w: &WindowData, closed: bool, seed: u64) -> Sums {
+/// One follower's simulated speed, distance travelled and gap at every step of a window.
+#[derive(Default)]
+struct Trace {
+    v: Vec<f64>,
+    d: Vec<f64>,
+    gap: Vec<f64>,
+}
+
+/// Simulates follower `f` (1-based, car f + 1) over the window with one seed (see the module
+/// doc), behind the measured car ahead or, given `ahead`, the simulated one; adds its errors to
+/// `sums` and, when `keep`, records its trace.
+#[allow(clippy::too_many_arguments)]
+fn simulate_follower<M: CarFollowing>(
+    model: &M,
+    w: &WindowData,
+    f: usize,
+    ahead: Option<&Trace>,
+    seed: u64,
+    sums: &mut Sums,
+    keep: bool,
+) -> Trace {
     let (dt, steps) = (w.dt, w.steps());
     let u = model.length_unit();
     let len = model.vehicle_length();
-    let mut sums = Sums::default();
-    // The simulated speed and distance of the car ahead (closed loop).
-    let mut ahead_v: Vec<f64> = Vec::new();
-    let mut ahead_d: Vec<f64> = Vec::new();
-    for f in 1..w.v.len() {
-        let mut rng =
-            EngineRng::seed_from_u64(seed ^ (f as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15));
-        let follow_sim = closed && f > 1;
-        let (va, gm, dm) = (&w.v[f - 1], &w.gap[f - 1], &w.dist[f]);
-        let mut p = PlatoonState::at_rest(2, 1.0);
-        let mut v_sim = w.v[f][0];
-        p.v[1] = v_sim / u;
-        p.v[0] = va[0] / u;
-        p.x[0] = gm[0] / u + len;
+    let mut rng = EngineRng::seed_from_u64(seed ^ (f as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15));
+    let (va, gm, dm) = (&w.v[f - 1], &w.gap[f - 1], &w.dist[f]);
+    let mut p = PlatoonState::at_rest(2, 1.0);
+    let mut v_sim = w.v[f][0];
+    p.v[1] = v_sim / u;
+    p.v[0] = va[0] / u;
+    p.x[0] = gm[0] / u + len;
+    p.x[1] = 0.0;
+    model.init(&mut p, &mut rng);
+    let mut d_sim = 0.0;
+    let cap = if keep { steps } else { 0 };
+    let mut tr = Trace {
+        v: Vec::with_capacity(cap),
+        d: Vec::with_capacity(cap),
+        gap: Vec::with_capacity(cap),
+    };
+    if keep {
+        tr.v.push(v_sim);
+        tr.d.push(0.0);
+        tr.gap.push(gm[0]);
+    }
+    let off = |j: usize| match ahead {
+        Some(a) => a.d[j] - w.dist[f - 1][j],
+        None => 0.0,
+    };
+    let speed_ahead = |j: usize| match ahead {
+        Some(a) => a.v[j],
+        None => va[j],
+    };
+    for j in 0..steps - 1 {
+        let gap = gm[j] + (dm[j] - d_sim) + off(j);
         p.x[1] = 0.0;
-        model.init(&mut p, &mut rng);
-        let mut d_sim = 0.0;
-        let mut my_v = Vec::with_capacity(if closed { steps } else { 0 });
-        let mut my_d = Vec::with_capacity(if closed { steps } else { 0 });
-        if closed {
-            my_v.push(v_sim);
-            my_d.push(0.0);
-        }
-        let off = |j: usize| {
-            if follow_sim {
-                ahead_d[j] - w.dist[f - 1][j]
-            } else {
-                0.0
-            }
+        p.x[0] = gap / u + len;
+        p.v[0] = speed_ahead(j) / u;
+        p.v[1] = v_sim / u;
+        let cmd = LeaderCommand {
+            target: speed_ahead(j + 1) / u,
+            exact: true,
         };
-        let speed_ahead = |j: usize| if follow_sim { ahead_v[j] } else { va[j] };
-        for j in 0..steps - 1 {
-            let gap = gm[j] + (dm[j] - d_sim) + off(j);
-            p.x[1] = 0.0;
-            p.x[0] = gap / u + len;
-            p.v[0] = speed_ahead(j) / u;
-            p.v[1] = v_sim / u;
-            let cmd = LeaderCommand {
-                target: speed_ahead(j + 1) / u,
-                exact: true,
-            };
-            model.step(&mut p, cmd, &mut rng);
-            let v_new = p.v[1] * u;
-            d_sim += 0.5 * (v_sim + v_new) * dt;
-            v_sim = v_new;
-            if closed {
-                my_v.push(v_sim);
-                my_d.push(d_sim);
-            }
-            let g_sim = gm[j + 1] + (dm[j + 1] - d_sim) + off(j + 1);
-            let e = g_sim - gm[j + 1];
-            sums.gap_e2 += e * e;
-            sums.gap_meas2 += gm[j + 1] * gm[j + 1];
-            sums.gap_sim2 += g_sim * g_sim;
-            let ev = v_sim - w.v[f][j + 1];
-            sums.speed_e2 += ev * ev;
-            sums.n += 1;
-            sums.collided |= g_sim < 0.0 || !v_sim.is_finite();
+        model.step(&mut p, cmd, &mut rng);
+        let v_new = p.v[1] * u;
+        d_sim += 0.5 * (v_sim + v_new) * dt;
+        v_sim = v_new;
+        let g_sim = gm[j + 1] + (dm[j + 1] - d_sim) + off(j + 1);
+        if keep {
+            tr.v.push(v_sim);
+            tr.d.push(d_sim);
+            tr.gap.push(g_sim);
+        }
+        let e = g_sim - gm[j + 1];
+        sums.gap_e2 += e * e;
+        sums.gap_meas2 += gm[j + 1] * gm[j + 1];
+        sums.gap_sim2 += g_sim * g_sim;
+        let ev = v_sim - w.v[f][j + 1];
+        sums.speed_e2 += ev * ev;
+        sums.n += 1;
+        sums.collided |= g_sim < 0.0 || !v_sim.is_finite();
+    }
+    tr
+}
+
+/// Which followers one evaluation simulates and scores: `specs[i]` drives follower
+/// `first + i`; the errors of followers `scored_from..` are summed.
+#[derive(Clone, Copy)]
+struct Chain<'a> {
+    specs: &'a [&'a ModelSpec],
+    first: usize,
+    scored_from: usize,
+}
+
+/// Simulates a chain of followers with one seed: their pooled sums and, when `keep_gaps`, the
+/// simulated gap of each scored follower.
+fn simulate(
+    chain: Chain,
+    w: &WindowData,
+    closed: bool,
+    seed: u64,
+    keep_gaps: bool,
+) -> (Sums, Vec<Vec<f64>>) {
+    let mut sums = Sums::default();
+    let mut ahead: Option<Trace> = None;
+    let mut gaps = Vec::new();
+    for (i, spec) in chain.specs.iter().enumerate() {
+        let f = chain.first + i;
+        let scored = f >= chain.scored_from;
+        let mut scratch = Sums::default();
+        let s = if scored { &mut sums } else { &mut scratch };
+        let behind = if closed && f > 1 {
+            ahead.as_ref()
+        } else {
+            None
+        };
+        let keep = closed || keep_gaps;
+        let mut tr = with_model!(*spec, m => simulate_follower(&m, w, f, behind, seed, s, keep));
+        if keep_gaps && scored {
+            gaps.push(std::mem::take(&mut tr.gap));
         }
         if closed {
-            ahead_v = my_v;
-            ahead_d = my_d;
+            ahead = Some(tr);
         }
     }
-    sums
+    (sums, gaps)
+}
+
+/// Per-follower calibration: the follower one search fits (1-based: 1 is car 2, behind the
+/// leader) and, in closed loop, the free parameters' values already fitted for every follower
+/// ahead of it, first follower first. JSON: `{"follower":2,"ahead":[[1.2,1.8,2.5,1.1]]}`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct FollowerStage {
+    pub follower: usize,
+    #[serde(default)]
+    pub ahead: Vec<Vec<f64>>,
 }
 
 /// A checked trajectory objective: windows resampled at the model's step.
@@ -468,6 +311,8 @@ pub(crate) struct TrajectoryProblem {
     pub objective: TrajectoryObjective,
     pub fit: WindowData,
     pub check: Option<WindowData>,
+    /// Per-follower: the follower scored and the models of the followers ahead (closed loop).
+    pub stage: Option<(usize, Vec<ModelSpec>)>,
 }
 
 impl TrajectoryProblem {
@@ -477,6 +322,12 @@ impl TrajectoryProblem {
             return Err(ParamError::new("seeds", "at least one seed is needed"));
         }
         Limits::current().check_count(Limit::Seeds, "seeds", o.seeds as u128)?;
+        if o.sets == Sets::PerFollower && o.record.gaps.len() < 2 {
+            return Err(ParamError::new(
+                "sets",
+                "per-follower needs at least two followers; this record has one (use shared)",
+            ));
+        }
         let dt = spec.dt();
         Ok(TrajectoryProblem {
             fit: window_data(&o.record, o.fit_window, "fit_window", dt)?,
@@ -485,18 +336,90 @@ impl TrajectoryProblem {
                 .map(|w| window_data(&o.record, Some(w), "check_window", dt))
                 .transpose()?,
             objective: o.clone(),
+            stage: None,
         })
     }
 
-    /// The measures of `spec` on one window.
+    /// Number of followers in the record.
+    pub fn followers(&self) -> usize {
+        self.objective.record.gaps.len()
+    }
+
+    /// Followers simulated per evaluation (at most).
+    pub fn simulated_per_evaluation(&self) -> usize {
+        match (self.objective.sets, self.objective.loop_mode) {
+            (Sets::PerFollower, Loop::Open) => 1,
+            _ => self.followers(),
+        }
+    }
+
+    /// The measures of `spec` on one window: every follower with `spec` (shared), or the
+    /// stage's follower alone (per-follower).
     pub fn errors(&self, spec: &ModelSpec, w: &WindowData) -> TrajectoryErrors {
+        self.with_chain(spec, |chain| self.chain_errors(chain, w))
+    }
+
+    /// The measures of the whole platoon, follower k driven by `specs[k − 1]`.
+    pub fn errors_each(&self, specs: &[ModelSpec], w: &WindowData) -> TrajectoryErrors {
+        let refs: Vec<&ModelSpec> = specs.iter().collect();
+        self.chain_errors(
+            Chain {
+                specs: &refs,
+                first: 1,
+                scored_from: 1,
+            },
+            w,
+        )
+    }
+
+    /// The simulated gap of every follower, follower k driven by `specs[k − 1]`.
+    pub fn gaps_each(&self, specs: &[ModelSpec], w: &WindowData) -> Vec<Vec<f64>> {
+        let refs: Vec<&ModelSpec> = specs.iter().collect();
+        let chain = Chain {
+            specs: &refs,
+            first: 1,
+            scored_from: 1,
+        };
+        let closed = self.objective.loop_mode == Loop::Closed;
+        simulate(chain, w, closed, self.objective.seed, true).1
+    }
+
+    fn with_chain<T>(&self, spec: &ModelSpec, f: impl FnOnce(Chain) -> T) -> T {
+        let closed = self.objective.loop_mode == Loop::Closed;
+        match &self.stage {
+            None => {
+                let specs = vec![spec; self.followers()];
+                f(Chain {
+                    specs: &specs,
+                    first: 1,
+                    scored_from: 1,
+                })
+            }
+            Some((k, ahead)) if closed => {
+                let specs: Vec<&ModelSpec> = ahead.iter().chain([spec]).collect();
+                f(Chain {
+                    specs: &specs,
+                    first: 1,
+                    scored_from: *k,
+                })
+            }
+            Some((k, _)) => f(Chain {
+                specs: &[spec],
+                first: *k,
+                scored_from: *k,
+            }),
+        }
+    }
+
+    fn chain_errors(&self, chain: Chain, w: &WindowData) -> TrajectoryErrors {
         let o = &self.objective;
-        let k = if spec.is_stochastic() { o.seeds } else { 1 };
+        let stochastic = chain.specs.first().is_some_and(|s| s.is_stochastic());
+        let k = if stochastic { o.seeds } else { 1 };
         let closed = o.loop_mode == Loop::Closed;
         let mut acc = [0.0; 4];
         let (mut samples, mut collided) = (0, 0);
         for s in 0..k as u64 {
-            let sums = with_model!(spec, m => simulate(&m, w, closed, o.seed.wrapping_add(s)));
+            let (sums, _) = simulate(chain, w, closed, o.seed.wrapping_add(s), false);
             let n = sums.n.max(1) as f64;
             let rmse = (sums.gap_e2 / n).sqrt();
             acc[0] += rmse;
@@ -514,6 +437,44 @@ impl TrajectoryProblem {
             theil_u: acc[3] / k,
             samples,
             collided_seeds: collided,
+        }
+    }
+}
+
+/// Largest number of samples per series a [`GapSeries`] keeps (every n-th step beyond it).
+pub const GAP_SERIES_POINTS: usize = 2000;
+
+/// Measured and simulated gaps over one window, for the gap chart: sample j at
+/// `start + j·dt` s; `measured[i]`, `simulated[i]` of the follower `GapSeries::cars[i]`, m.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct GapWindow {
+    pub start: f64,
+    pub dt: f64,
+    pub measured: Vec<Vec<f64>>,
+    pub simulated: Vec<Vec<f64>>,
+}
+
+/// The best set's simulated gaps against the measured ones on the fit and check windows
+/// (first seed; each window simulated from its own start, as it is scored).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct GapSeries {
+    /// Car numbers of the followers shown (2 = the first follower).
+    pub cars: Vec<usize>,
+    pub fit: GapWindow,
+    pub check: Option<GapWindow>,
+}
+
+impl TrajectoryProblem {
+    /// The gaps of followers 1..=specs.len(), follower k driven by `specs[k − 1]`, on `w`,
+    /// thinned to at most [`GAP_SERIES_POINTS`] samples.
+    pub fn gap_window(&self, specs: &[ModelSpec], w: &WindowData) -> GapWindow {
+        let stride = w.steps().div_ceil(GAP_SERIES_POINTS).max(1);
+        let thin = |s: &[f64]| s.iter().step_by(stride).copied().collect::<Vec<f64>>();
+        GapWindow {
+            start: w.start,
+            dt: w.dt * stride as f64,
+            measured: w.gap[..specs.len()].iter().map(|g| thin(g)).collect(),
+            simulated: self.gaps_each(specs, w).iter().map(|g| thin(g)).collect(),
         }
     }
 }

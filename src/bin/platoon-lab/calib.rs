@@ -5,7 +5,8 @@ use crate::cli::{model_spec, numbers, CliError, Outcome};
 use clap::Args;
 use platoon_lab::calib::{
     self, Axis, Calibration, CalibrationRequest, FreeParam, Loop, Objective, PlatoonFileOptions,
-    Reference, StdMetric, StdObjective, Sweep, SweepRequest, TrajectoryMetric, TrajectoryObjective,
+    Reference, Sets, StdMetric, StdObjective, Sweep, SweepRequest, TrajectoryMetric,
+    TrajectoryObjective,
 };
 use platoon_lab::ngsim::{SpeedColumns, SpeedUnit};
 use platoon_lab::sim::{Scenario, Threads};
@@ -48,6 +49,10 @@ pub struct CalibrateArgs {
     /// Followers follow the measured (open) or the simulated (closed) car ahead.
     #[arg(long = "loop", default_value = "open")]
     loop_mode: String,
+    /// Trajectories: one parameter set shared by the followers, or one per follower (each its
+    /// own search with the whole --budget, first follower first).
+    #[arg(long)]
+    sets: Option<String>,
     /// rmse, rmspe (std curve); gap-rmse, gap-rmspe, speed-rmse, theil-u (trajectories).
     #[arg(long)]
     objective: Option<String>,
@@ -170,6 +175,11 @@ fn calibrate_request(a: &CalibrateArgs) -> Result<CalibrationRequest, CliError> 
             ))
         }
         (Some(r), None) => {
+            if let Some(s) = &a.sets {
+                return Err(CliError(format!(
+                    "--sets {s}: one set per follower belongs to the trajectory objective (--platoon), not to a std curve (--reference)"
+                )));
+            }
             let metric = match a.objective.as_deref().unwrap_or("rmse") {
                 "rmse" => StdMetric::Rmse,
                 "rmspe" => StdMetric::Rmspe,
@@ -215,6 +225,11 @@ fn calibrate_request(a: &CalibrateArgs) -> Result<CalibrationRequest, CliError> 
                 "closed" => Loop::Closed,
                 o => return Err(CliError(format!("--loop {o}: open or closed"))),
             };
+            let sets = match a.sets.as_deref().unwrap_or("shared") {
+                "shared" => Sets::Shared,
+                "per-follower" => Sets::PerFollower,
+                o => return Err(CliError(format!("--sets {o}: shared or per-follower"))),
+            };
             let bytes = read_file(path)?;
             let record = calib::parse_platoon_record(
                 &bytes,
@@ -233,6 +248,7 @@ fn calibrate_request(a: &CalibrateArgs) -> Result<CalibrationRequest, CliError> 
                 fit_window: window("fit-window", &a.fit_window)?,
                 check_window: window("check-window", &a.check_window)?,
                 loop_mode,
+                sets,
                 seeds: a.seeds,
                 seed: a.seed,
             })
@@ -258,10 +274,16 @@ pub fn calibrate(a: &CalibrateArgs) -> Outcome {
     while c.step(threads) > 0 {
         if !a.json {
             if let Some(h) = c.history().last() {
+                let who = c
+                    .follower()
+                    .map_or(String::new(), |(k, n)| format!(", follower {k} of {n}"));
                 let _ = write!(
                     err,
-                    "\r{:>6}/{} evaluations, best {:.5} ({})   ",
-                    h.evaluations, a.budget, h.best, h.phase
+                    "\r{:>6}/{} evaluations{who}, best {:.5} ({})   ",
+                    h.evaluations,
+                    a.budget * c.follower().map_or(1, |f| f.1),
+                    h.best,
+                    h.phase
                 );
             }
         }
@@ -293,14 +315,31 @@ pub fn calibrate(a: &CalibrateArgs) -> Outcome {
             r.collisions
         );
     }
-    for (name, e) in [("fit", &report.best.fit), ("check", &report.best.check)] {
-        if let Some(e) = e {
-            text += &format!(
-                "{name} window: gap RMSE {:.4} m, speed RMSE {:.4} m/s, gap RMSPE {:.4}, Theil U {:.4}\n",
-                e.gap_rmse, e.speed_rmse, e.gap_rmspe, e.theil_u
-            );
+    let windows = |text: &mut String, fit: &Option<_>, check: &Option<_>, indent: &str| {
+        for (name, e) in [("fit", fit), ("check", check)] {
+            let e: &Option<calib::TrajectoryErrors> = e;
+            if let Some(e) = e {
+                *text += &format!(
+                    "{indent}{name} window: gap RMSE {:.4} m, speed RMSE {:.4} m/s, gap RMSPE {:.4}, Theil U {:.4}\n",
+                    e.gap_rmse, e.speed_rmse, e.gap_rmspe, e.theil_u
+                );
+            }
         }
+    };
+    for f in report.followers.iter().flatten() {
+        text += &format!(
+            "follower {} (car {}), {} evaluations:\n",
+            f.follower, f.car, f.evaluations
+        );
+        for (n, v) in &f.params {
+            text += &format!("  {n} = {v}\n");
+        }
+        windows(&mut text, &f.fit, &f.check, "  ");
     }
+    if report.followers.is_some() {
+        text += "whole platoon, each follower with its own set:\n";
+    }
+    windows(&mut text, &report.best.fit, &report.best.check, "");
     Ok((serde_json::to_value(&report)?, text.trim_end().to_string()))
 }
 

@@ -1,0 +1,266 @@
+//! A measured platoon: the [`PlatoonRecord`] a trajectory objective replays, read from a file
+//! by the core's column reader (`ngsim::read_columns`, the same detection as the NGSIM and
+//! experiment importers), checked, and resampled at a model's step over a window.
+
+use crate::models::ParamError;
+use crate::ngsim::{read_columns, SpeedColumns, SpeedUnit};
+use serde::{Deserialize, Serialize};
+
+/// A measured platoon in SI units. Index 0 of `speeds` is the leader; `gaps[k]` is the gap of
+/// follower k + 1 (car k + 2) to the car ahead. NaN marks a missing value.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PlatoonRecord {
+    /// Sample times, s (not decreasing).
+    pub time: Vec<f64>,
+    /// `speeds[car][sample]`, m/s.
+    pub speeds: Vec<Vec<f64>>,
+    /// `gaps[follower][sample]`, m, bumper to bumper.
+    pub gaps: Vec<Vec<f64>>,
+    /// Column names, speed columns then gap (or position) columns, for messages.
+    #[serde(default)]
+    pub columns: Vec<String>,
+}
+
+/// How to read a platoon file.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PlatoonFileOptions {
+    pub file_name: String,
+    pub time_column: String,
+    /// One speed column per car, leader first.
+    pub speed_columns: SpeedColumns,
+    /// One gap column per follower (m, bumper to bumper), in platoon order.
+    pub gap_columns: Option<SpeedColumns>,
+    /// One position column per car (m): without gap columns, follower k's gap is the position
+    /// of the car ahead minus its own (record the car ahead's rear bumper and one's own front
+    /// bumper, as the OpenACC pair files do with `leader_length` 0).
+    pub position_columns: Option<SpeedColumns>,
+    /// Unit of the speed columns (gaps and positions are in metres).
+    pub unit: SpeedUnit,
+}
+
+/// Reads a platoon file into a [`PlatoonRecord`]. Errors say `file:line:column: what`.
+pub fn parse_platoon_record(
+    bytes: &[u8],
+    opts: &PlatoonFileOptions,
+) -> Result<PlatoonRecord, ParamError> {
+    let err = |m: String| ParamError::new("platoon", m);
+    let (role, cols) = match (&opts.gap_columns, &opts.position_columns) {
+        (Some(g), _) => ("gap", g),
+        (None, Some(p)) => ("position", p),
+        (None, None) => {
+            return Err(err(format!(
+                "{}: a trajectory objective needs gap columns (--gap-cols) or position columns (--position-cols)",
+                opts.file_name
+            )))
+        }
+    };
+    let t = read_columns(
+        bytes,
+        &opts.file_name,
+        &opts.time_column,
+        &[("speed", &opts.speed_columns), (role, cols)],
+    )
+    .map_err(|p| err(p.message))?;
+    let (speed_cols, other) = (&t.groups[0], &t.groups[1]);
+    let cars = speed_cols.len();
+    if cars < 2 {
+        return Err(err(format!(
+            "{}: {} speed column ({}); a platoon needs the leader's and at least one follower's",
+            opts.file_name, cars, speed_cols[0].name
+        )));
+    }
+    let want = if role == "gap" { cars - 1 } else { cars };
+    if other.len() != want {
+        return Err(err(format!(
+            "{}: {} {role} columns ({}) for {cars} speed columns; {want} are needed (one per {})",
+            opts.file_name,
+            other.len(),
+            other
+                .iter()
+                .map(|c| c.name.as_str())
+                .collect::<Vec<_>>()
+                .join(", "),
+            if role == "gap" { "follower" } else { "car" }
+        )));
+    }
+    let k = opts.unit.to_mps();
+    let speeds: Vec<Vec<f64>> = speed_cols
+        .iter()
+        .map(|c| c.values.iter().map(|v| v * k).collect())
+        .collect();
+    let gaps: Vec<Vec<f64>> = if role == "gap" {
+        other.iter().map(|c| c.values.clone()).collect()
+    } else {
+        (1..cars)
+            .map(|f| {
+                other[f - 1]
+                    .values
+                    .iter()
+                    .zip(&other[f].values)
+                    .map(|(a, b)| a - b)
+                    .collect()
+            })
+            .collect()
+    };
+    Ok(PlatoonRecord {
+        time: t.time,
+        speeds,
+        gaps,
+        columns: speed_cols
+            .iter()
+            .chain(other.iter())
+            .map(|c| c.name.clone())
+            .collect(),
+    })
+}
+
+/// The record resampled at the model's step times over one window.
+#[derive(Debug, Clone, PartialEq)]
+pub(crate) struct WindowData {
+    /// Time of the first step, s.
+    pub start: f64,
+    pub dt: f64,
+    /// `v[car][j]` at t = start + j·dt, m/s.
+    pub v: Vec<Vec<f64>>,
+    /// `gap[follower][j]`, m.
+    pub gap: Vec<Vec<f64>>,
+    /// Distance travelled since the start, trapezoid rule, `dist[car][j]`, m.
+    pub dist: Vec<Vec<f64>>,
+}
+
+impl WindowData {
+    pub(crate) fn steps(&self) -> usize {
+        self.v[0].len()
+    }
+}
+
+/// Linear interpolation of `y` (sampled at `t`) at `at`, from index hint `i`.
+fn interp(t: &[f64], y: &[f64], at: f64, i: &mut usize) -> f64 {
+    while *i + 1 < t.len() && t[*i + 1] <= at {
+        *i += 1;
+    }
+    if *i + 1 >= t.len() || t[*i + 1] == t[*i] {
+        return y[*i];
+    }
+    let f = (at - t[*i]) / (t[*i + 1] - t[*i]);
+    y[*i] * (1.0 - f) + y[*i + 1] * f
+}
+
+/// Checks a window against the record and resamples it at steps of `dt`.
+pub(crate) fn window_data(
+    rec: &PlatoonRecord,
+    window: Option<(f64, f64)>,
+    what: &str,
+    dt: f64,
+) -> Result<WindowData, ParamError> {
+    let (t0, t1) = (rec.time[0], rec.time[rec.time.len() - 1]);
+    let (a, b) = window.unwrap_or((t0, t1));
+    if !(a.is_finite() && b.is_finite() && a >= t0 && b <= t1 && a < b) {
+        return Err(ParamError::new(
+            what,
+            format!("{a}:{b} s must lie inside the record {t0}:{t1} s with start before end"),
+        ));
+    }
+    let steps = ((b - a) / dt + 1e-9).floor() as usize + 1;
+    if steps < 3 {
+        return Err(ParamError::new(
+            what,
+            format!("{a}:{b} s is shorter than two model steps of {dt} s"),
+        ));
+    }
+    // Every sample inside the window (and the ones bracketing it) must be there.
+    let lo = rec.time.partition_point(|&t| t < a).saturating_sub(1);
+    let hi = (rec.time.partition_point(|&t| t <= b) + 1).min(rec.time.len());
+    let series = rec.speeds.iter().chain(&rec.gaps);
+    for (c, s) in series.enumerate() {
+        if let Some(j) = (lo..hi).find(|&j| !s[j].is_finite()) {
+            let name = rec.columns.get(c).cloned().unwrap_or_else(|| {
+                if c < rec.speeds.len() {
+                    format!("speed of car {}", c + 1)
+                } else {
+                    format!("gap of car {}", c - rec.speeds.len() + 2)
+                }
+            });
+            return Err(ParamError::new(
+                what,
+                format!(
+                    "column '{name}' has no value at t = {} s (sample {}), inside the window {a}:{b} s",
+                    rec.time[j],
+                    j + 1
+                ),
+            ));
+        }
+    }
+    let resample = |y: &[f64]| {
+        let mut i = lo;
+        (0..steps)
+            .map(|j| interp(&rec.time, y, a + j as f64 * dt, &mut i))
+            .collect::<Vec<f64>>()
+    };
+    let v: Vec<Vec<f64>> = rec.speeds.iter().map(|s| resample(s)).collect();
+    let gap = rec.gaps.iter().map(|g| resample(g)).collect();
+    let dist = v
+        .iter()
+        .map(|s| {
+            let mut d = vec![0.0; steps];
+            for j in 1..steps {
+                d[j] = d[j - 1] + 0.5 * (s[j - 1] + s[j]) * dt;
+            }
+            d
+        })
+        .collect();
+    Ok(WindowData {
+        start: a,
+        dt,
+        v,
+        gap,
+        dist,
+    })
+}
+
+/// Checks the record's shape: at least two cars, one gap series per follower, equal lengths.
+pub(crate) fn check_record(rec: &PlatoonRecord) -> Result<(), ParamError> {
+    let n = rec.time.len();
+    let bad = |m: String| Err(ParamError::new("record", m));
+    if rec.speeds.len() < 2 {
+        return bad(format!(
+            "{} speed series; the leader's and at least one follower's are needed",
+            rec.speeds.len()
+        ));
+    }
+    if rec.gaps.len() != rec.speeds.len() - 1 {
+        return bad(format!(
+            "{} gap series for {} cars; one per follower ({}) is needed",
+            rec.gaps.len(),
+            rec.speeds.len(),
+            rec.speeds.len() - 1
+        ));
+    }
+    if n < 3 {
+        return bad(format!("{n} samples; at least 3 are needed"));
+    }
+    if let Some(i) = rec
+        .time
+        .windows(2)
+        .position(|w| w[1].partial_cmp(&w[0]).is_none_or(|o| o.is_lt()))
+    {
+        return bad(format!(
+            "time at sample {} goes backwards or is not a number",
+            i + 2
+        ));
+    }
+    if let Some(c) = rec
+        .speeds
+        .iter()
+        .chain(&rec.gaps)
+        .position(|s| s.len() != n)
+    {
+        return bad(format!(
+            "series {} does not have {n} samples like the time column",
+            c + 1
+        ));
+    }
+    Ok(())
+}
