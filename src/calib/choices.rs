@@ -17,6 +17,16 @@ pub struct Choice {
     pub unit: &'static str,
 }
 
+/// A parameter's unit as forms and axes show it: "" for a dimensionless one (the models write
+/// "1", e.g. the 2D-IDM's p), so it reads "p", not "p (1)".
+pub fn shown_unit(unit: &'static str) -> &'static str {
+    if unit == "1" {
+        ""
+    } else {
+        unit
+    }
+}
+
 /// The std-curve objective's metrics ([`StdMetric`], eq. 23 and 24).
 pub const STD_METRICS: [Choice; 2] = [
     Choice {
@@ -182,7 +192,7 @@ pub fn page_defaults(spec: &ModelSpec) -> PageDefaults {
                     map_range(p.min, p.max, spec.get(p.name).unwrap_or(p.min));
                 FreeChoice {
                     name: p.name,
-                    unit: p.unit,
+                    unit: shown_unit(p.unit),
                     doc: p.doc,
                     integer: p.integer,
                     min: p.min,
@@ -223,6 +233,8 @@ mod tests {
         assert_eq!((d.seeds, d.budget, d.recheck_seeds), (10, 400, 20));
         assert_eq!(d.default_free, ["t1", "t2", "p"]);
         let t1 = d.free.iter().find(|f| f.name == "t1").unwrap();
+        assert_eq!(t1.unit, "s");
+        assert_eq!(d.free.iter().find(|f| f.name == "p").unwrap().unit, "");
         assert_eq!((t1.default_lo, t1.default_hi), (0.25, 1.0));
         for name in default_free(&ModelSpec::preset("kkw").unwrap()) {
             assert!(ModelSpec::preset("kkw").unwrap().get(name).is_some());

@@ -130,7 +130,7 @@ impl CalibrationRun {
             .enumerate()
             .map(|(i, p)| SpaceParam {
                 name: p.name,
-                unit: p.unit,
+                unit: choices::shown_unit(p.unit),
                 lo: s.lo[i],
                 hi: s.hi[i],
             })

@@ -4,7 +4,7 @@
 
 use super::draw::{floats, list, number, on_canvas, string, Chart, ChartOpts};
 use super::{input_error, param_error};
-use crate::calib::choices::measure;
+use crate::calib::choices::{self, measure};
 use crate::models::ModelSpec;
 use crate::plot::{
     self, ConvergencePlot, GenerationSpread, GridAxis, HeatmapPlot, ParamTrace, SweepPlot,
@@ -20,7 +20,7 @@ fn param_unit(model: &str, name: &str) -> Result<&'static str, JsValue> {
     spec.param_info()
         .iter()
         .find(|p| p.name == name)
-        .map(|p| p.unit)
+        .map(|p| choices::shown_unit(p.unit))
         .ok_or_else(|| input_error(name, format!("{model} has no parameter '{name}'")))
 }
 
