@@ -95,7 +95,7 @@ impl CalibrationRun {
 
     /// `[{evaluations, best, generation_min, generation_max, phase}, …]`, one per generation.
     pub fn history(&self) -> Result<JsValue, JsValue> {
-        to_js(self.inner.history())
+        to_js(&self.inner.history())
     }
 
     pub fn evaluations(&self) -> f64 {
