@@ -408,12 +408,31 @@ const RAISE_HINT: &str = "; to raise it: --limit ";
 /// `message` for a front end that cannot raise a limit (the page): every [`raise_hint`] left
 /// out, the rest unchanged.
 pub fn without_raise_hint(message: &str) -> String {
+    replace_raise_hints(message, |_| String::new())
+}
+
+/// `message` as the Python package says it: every [`raise_hint`] spelled as the call that
+/// raises the limit there, "; to raise it: platoon_lab.set_limits(seeds=N)".
+pub fn python_raise_hint(message: &str) -> String {
+    replace_raise_hints(message, |name| {
+        format!("; to raise it: platoon_lab.set_limits({name}=N)")
+    })
+}
+
+/// Every [`raise_hint`] in `message` replaced by `hint(limit name)`.
+fn replace_raise_hints(message: &str, hint: impl Fn(&str) -> String) -> String {
     let mut out = String::with_capacity(message.len());
     let mut rest = message;
     while let Some(i) = rest.find(RAISE_HINT) {
         out.push_str(&rest[..i]);
         let after = &rest[i + RAISE_HINT.len()..];
-        rest = after.find("=N").map_or("", |j| &after[j + 2..]);
+        match after.find("=N") {
+            Some(j) => {
+                out.push_str(&hint(&after[..j]));
+                rest = &after[j + 2..];
+            }
+            None => rest = "",
+        }
     }
     out.push_str(rest);
     out
@@ -573,6 +592,11 @@ mod tests {
         );
         assert_eq!(without_raise_hint(&two), "a, b (c)");
         assert_eq!(without_raise_hint("no hint = N"), "no hint = N");
+        assert_eq!(
+            python_raise_hint(&two),
+            "a; to raise it: platoon_lab.set_limits(cars=N), b; to raise it: \
+             platoon_lab.set_limits(bytes=N) (c)"
+        );
     }
 
     #[test]

@@ -3,7 +3,9 @@
 use crate::convert::{matrix, model_spec, overrides, scenario, to_py, type_name, value_error};
 use numpy::{PyArray1, PyArrayMethods};
 use platoon_lab::budget::{Cost, Limit, Limits};
-use platoon_lab::calib::{Axis, Calibration, CalibrationRequest, FreeParam, Sweep, SweepRequest};
+use platoon_lab::calib::{
+    self, Axis, Calibration, CalibrationRequest, FreeParam, Sweep, SweepRequest,
+};
 use platoon_lab::models::ModelSpec;
 use platoon_lab::sim::{self, Scenario, Threads};
 use pyo3::prelude::*;
@@ -141,7 +143,9 @@ pub fn set_limits(
     let mut limits = Limits::current();
     let mut apply = |k: Bound<'_, PyAny>, v: Bound<'_, PyAny>| -> PyResult<()> {
         let text = format!("{}={}", k.str()?, v.str()?);
-        limits.apply(&text).map_err(value_error)
+        limits
+            .apply(&text)
+            .map_err(|e| value_error(format!("set_limits({text}): {}", e.message)))
     };
     if let Some(c) = changes {
         for item in c.items()?.iter() {
@@ -183,6 +187,21 @@ fn request<'py>(
             out.del_item("params")?;
         }
         out.set_item("spec", to_py(py, &spec)?)?;
+    }
+    // A reference given as `"paper"` or the path of a `car,std` CSV, as the CLI's
+    // `--reference` takes it (read and checked by the core): the sweep's, or the objective's.
+    let limits = Limits::current();
+    let objective = out
+        .get_item("objective")?
+        .and_then(|o| o.cast_into::<PyDict>().ok());
+    for holder in [Some(out.clone()), objective].into_iter().flatten() {
+        if let Some(r) = holder.get_item("reference")? {
+            if let Ok(path) = r.extract::<std::path::PathBuf>() {
+                let path = path.to_string_lossy().into_owned();
+                let reference = calib::reference_file(&path, &limits).map_err(value_error)?;
+                holder.set_item("reference", to_py(py, &reference)?)?;
+            }
+        }
     }
     // The CLI's spellings: `free="t1,p=0:0.05"`, `x="t1=0.3:1.2:10"` (parsed by the core).
     if let Some(free) = out.get_item("free")? {

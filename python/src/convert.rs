@@ -1,6 +1,7 @@
 //! Python values to the core's request types and back.
 
 use numpy::{PyArray1, PyArrayMethods};
+use platoon_lab::budget;
 use platoon_lab::models::ModelSpec;
 use platoon_lab::sim::Scenario;
 use pyo3::exceptions::PyValueError;
@@ -9,9 +10,10 @@ use pyo3::types::PyDict;
 use serde::Serialize;
 use std::fmt::Display;
 
-/// `ValueError` carrying the core's message.
+/// `ValueError` carrying the core's message, a limit's way out spelled for Python
+/// (`platoon_lab.set_limits(seeds=N)`, not the CLI's `--limit seeds=N`).
 pub fn value_error(e: impl Display) -> PyErr {
-    PyValueError::new_err(e.to_string())
+    PyValueError::new_err(budget::python_raise_hint(&e.to_string()))
 }
 
 /// The preset of `model` with `params` (a mapping NAME -> number) applied in order; the core

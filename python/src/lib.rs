@@ -21,6 +21,7 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(ngsim::load_ngsim, m)?)?;
     m.add_function(wrap_pyfunction!(ngsim::platoons, m)?)?;
     m.add_function(wrap_pyfunction!(ngsim::load_platoon_csv, m)?)?;
+    m.add_function(wrap_pyfunction!(ngsim::load_platoon_record, m)?)?;
     m.add_function(wrap_pyfunction!(batch::run_batch, m)?)?;
     m.add_function(wrap_pyfunction!(batch::calibrate, m)?)?;
     m.add_function(wrap_pyfunction!(batch::sweep, m)?)?;

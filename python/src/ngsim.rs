@@ -2,6 +2,7 @@
 
 use crate::convert::{matrix, to_py, type_name, value_error, vector};
 use platoon_lab::budget::Limits;
+use platoon_lab::calib::{self, PlatoonFileOptions};
 use platoon_lab::ngsim::{self, Dataset, Filter, ParseOptions};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
@@ -142,16 +143,7 @@ pub fn load_platoon_csv<'py>(
     unit: &str,
     window: Option<(f64, f64)>,
 ) -> PyResult<Bound<'py, PyDict>> {
-    let speed_columns = if let Ok(text) = speed_cols.extract::<String>() {
-        ngsim::SpeedColumns::parse(&text)
-    } else if let Ok(names) = speed_cols.extract::<Vec<String>>() {
-        ngsim::SpeedColumns::Names(names)
-    } else {
-        return Err(value_error(format!(
-            "speed_cols: expected a glob, a comma-separated string or a list of names, got {}",
-            type_name(speed_cols)
-        )));
-    };
+    let speed_columns = columns(speed_cols, "speed_cols")?;
     let unit =
         ngsim::SpeedUnit::parse_or_explain(unit).map_err(|e| value_error(format!("unit: {e}")))?;
     let opts = ngsim::PlatoonCsvOptions {
@@ -165,10 +157,7 @@ pub fn load_platoon_csv<'py>(
     let p = py
         .detach(|| {
             // Read in chunks and refused above the bytes limit, as the CLI reads it.
-            let file =
-                std::fs::File::open(&path).map_err(|e| format!("{}: {e}", path.display()))?;
-            let bytes =
-                ngsim::read_capped(file, &opts.file_name, &limits).map_err(|e| e.to_string())?;
+            let bytes = ngsim::read_capped_file(&path, &limits).map_err(|e| e.to_string())?;
             ngsim::parse_platoon_csv(&bytes, &opts).map_err(|e| e.to_string())
         })
         .map_err(value_error)?;
@@ -182,4 +171,54 @@ pub fn load_platoon_csv<'py>(
         matrix(py, p.speeds.into_iter().flatten().collect(), cars, samples)?,
     )?;
     Ok(out)
+}
+
+/// Columns named by a glob (`"v*"`), a comma-separated string or a list of names; `what`
+/// names the argument in errors.
+fn columns(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<ngsim::SpeedColumns> {
+    if let Ok(text) = obj.extract::<String>() {
+        Ok(ngsim::SpeedColumns::parse(&text))
+    } else if let Ok(names) = obj.extract::<Vec<String>>() {
+        Ok(ngsim::SpeedColumns::Names(names))
+    } else {
+        Err(value_error(format!(
+            "{what}: expected a glob, a comma-separated string or a list of names, got {}",
+            type_name(obj)
+        )))
+    }
+}
+
+/// A measured platoon for the trajectory objective (the CLI's `calibrate --platoon FILE`): a
+/// time column, one speed column per car (leader first) in `unit`, and for each follower its
+/// gap to the car ahead (`gap_cols`, m) or every car's position (`position_cols`, m). Returns
+/// the record as the core's request form — `calibrate(objective={"kind": "trajectory",
+/// "record": load_platoon_record(...), ...})` — with `time` [sample], `speeds` [car][sample]
+/// and `gaps` [follower][sample] in SI units (NaN where a value is missing).
+#[pyfunction]
+#[pyo3(signature = (path, time_col, speed_cols, gap_cols=None, position_cols=None, unit="m/s"))]
+pub fn load_platoon_record<'py>(
+    py: Python<'py>,
+    path: PathBuf,
+    time_col: String,
+    speed_cols: &Bound<'py, PyAny>,
+    gap_cols: Option<&Bound<'py, PyAny>>,
+    position_cols: Option<&Bound<'py, PyAny>>,
+    unit: &str,
+) -> PyResult<Bound<'py, PyAny>> {
+    let opts = PlatoonFileOptions {
+        file_name: String::new(),
+        time_column: time_col,
+        speed_columns: columns(speed_cols, "speed_cols")?,
+        gap_columns: gap_cols.map(|c| columns(c, "gap_cols")).transpose()?,
+        position_columns: position_cols
+            .map(|c| columns(c, "position_cols"))
+            .transpose()?,
+        unit: ngsim::SpeedUnit::parse_or_explain(unit)
+            .map_err(|e| value_error(format!("unit: {e}")))?,
+    };
+    let limits = Limits::current();
+    let record = py
+        .detach(|| calib::platoon_file(&path, opts, &limits))
+        .map_err(value_error)?;
+    to_py(py, &record)
 }

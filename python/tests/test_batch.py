@@ -72,8 +72,12 @@ def test_bad_requests_raise_value_error_before_running():
     # 10^7 runs x 95 cars x 15000 steps = 1.425e13, printed to three digits.
     assert str(e.value).startswith("run_batch: 1.42e13 vehicle-updates (10000000 runs")
     assert "is more than the limit of 2e10 vehicle-updates" in str(e.value)
-    with pytest.raises(ValueError, match=r"^seeds: 1001 seeds is more than the limit of 1000"):
+    # The way out is spelled for Python, never as the CLI's flag.
+    assert str(e.value).endswith("; to raise it: platoon_lab.set_limits(updates=N)"), str(e.value)
+    assert "--limit" not in str(e.value)
+    with pytest.raises(ValueError, match=r"^seeds: 1001 seeds is more than the limit of 1000") as e:
         pl.run_batch("2d-idm", [{}], list(range(1001)), SCENARIO)
+    assert "platoon_lab.set_limits(seeds=N)" in str(e.value) and "--limit" not in str(e.value)
 
 
 def test_limits_can_be_read_and_raised():
@@ -84,7 +88,7 @@ def test_limits_can_be_read_and_raised():
         assert pl.limits()["seeds"] == 1001
         assert pl.run_batch("idm", [{}], list(range(1001)),
                             {"n_vehicles": 2, "duration": 1.0, "window": [0.0, 1.0]}).shape == (1, 1001, 2)
-        with pytest.raises(ValueError, match="unknown limit `speed`"):
+        with pytest.raises(ValueError, match=r"^set_limits\(speed=3\): unknown limit `speed`"):
             pl.set_limits({"speed": 3})
     finally:
         pl.set_limits(seeds=before["seeds"])
@@ -222,3 +226,61 @@ def test_calibrate_stops_when_progress_says_so_and_refuses_bad_requests():
         pl.calibrate(model="2d-idm", free="t1", objective={"kind": "std-curve"}, budgett=3)
     with pytest.raises(ValueError, match=r"`cells`: 1000000 sweep cells is more than the limit of 10000"):
         pl.sweep(model="2d-idm", x="t1=0.3:1.2:1000", y="p=0:0.05:1000")
+
+
+def _follower_csv(path):
+    """A small leader-follower file: a sine leader and an IDM-like follower (the exact
+    dynamics do not matter: the CLI and Python read and fit the same file)."""
+    import math
+    rows = ["t,v1,v2,gap"]
+    gap, v2 = 20.0, 10.0
+    for i in range(600):
+        t = i * 0.1
+        v1 = 10.0 + 2.0 * math.sin(t / 5.0)
+        rows.append(f"{t:.1f},{v1:.4f},{v2:.4f},{gap:.4f}")
+        a = 0.5 * (v1 - v2) + 0.05 * (gap - 2.0 - 1.5 * v2)
+        v2 = max(0.0, v2 + 0.1 * a)
+        gap += 0.1 * (v1 - v2)
+    path.write_text("\n".join(rows) + "\n")
+
+
+def test_calibrate_and_sweep_read_files_as_the_cli_does(cli, tmp_path):
+    from conftest import json_form
+
+    ref = tmp_path / "ref.csv"
+    # The paper's platoon (95 cars): the sweep runs the paper's scenario.
+    ref.write_text("car,std\n" + "".join(f"{k},{0.1 * k ** 0.5:.4f}\n" for k in range(1, 96)))
+    c = cli("sweep", "--model", "2d-idm", "--x", "t1=0.5:1.0:2", "--seeds", "1",
+            "--reference", ref)
+    r = pl.sweep(model="2d-idm", x="t1=0.5:1.0:2", seeds=1, reference=ref)
+    assert [json_form(_without(cell, "mean")) for cell in r["cells"]] == c["cells"]
+    # The same path as a string, and as the core's form: the same cells.
+    assert pl.sweep(model="2d-idm", x="t1=0.5:1.0:2", seeds=1,
+                    reference=str(ref))["cells"] == r["cells"]
+
+    plat = tmp_path / "pair.csv"
+    _follower_csv(plat)
+    c = cli("calibrate", "--model", "idm", "--platoon", plat, "--time-col", "t",
+            "--speed-cols", "v1,v2", "--gap-cols", "gap", "--free", "t,d0", "--budget", "30",
+            "--fit-window", "0:40", "--check-window", "40:59")
+    record = pl.load_platoon_record(plat, "t", "v1,v2", gap_cols=["gap"])
+    assert record["columns"] == ["v1", "v2", "gap"] and len(record["speeds"]) == 2
+    r = pl.calibrate(model="idm", free="t,d0", budget=30,
+                     objective={"kind": "trajectory", "record": record,
+                                "fit_window": [0, 40], "check_window": [40, 59]})
+    assert json_form(_without(r, "seconds")) == _without(c, "seconds")
+
+    # Files refused as the CLI refuses them, file:line:column named.
+    bad = tmp_path / "bad.csv"
+    bad.write_text("car,std\n1,0.1\n2,abc\n3,0.3\n")
+    with pytest.raises(ValueError, match=r"bad\.csv:3:3: \"abc\" is not a number"):
+        pl.sweep(model="2d-idm", x="t1=0.5:1.0:2", seeds=1, reference=bad)
+    with pytest.raises(ValueError, match=r"bad\.csv:3:3"):
+        pl.calibrate(model="2d-idm", free="t1", budget=5,
+                     objective={"kind": "std-curve", "reference": bad})
+    with pytest.raises(ValueError, match=r"missing\.csv"):
+        pl.sweep(model="2d-idm", x="t1=0.5:1.0:2", seeds=1, reference=tmp_path / "missing.csv")
+    with pytest.raises(ValueError, match=r"pair\.csv: .*gap columns"):
+        pl.load_platoon_record(plat, "t", "v1,v2")
+    with pytest.raises(ValueError, match=r"^gap_cols: expected a glob"):
+        pl.load_platoon_record(plat, "t", "v1,v2", gap_cols=3)

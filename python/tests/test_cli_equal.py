@@ -89,7 +89,9 @@ def test_errors_are_the_cli_messages(cli, cli_args, call):
     message = cli("std", "--seeds", "2", *cli_args, fail=True)
     with pytest.raises(ValueError) as e:
         call()
-    assert str(e.value) == message
+    # The same message, but a limit's way out spelled for Python rather than as the CLI's flag.
+    assert str(e.value) == message.replace("; to raise it: --limit cars=N",
+                                           "; to raise it: platoon_lab.set_limits(cars=N)")
     assert message.startswith("parameter `")
 
 

@@ -16,6 +16,7 @@
 //! same JSON.
 
 pub mod choices;
+mod files;
 pub mod objective;
 pub mod optim;
 pub mod record;
@@ -25,11 +26,12 @@ pub mod space;
 pub mod sweep;
 pub mod trajectory;
 
+pub use files::{platoon_file, reference_file};
 pub use objective::{
     Evaluation, Objective, StdMetric, StdObjective, StdScore, FAILED_RUN_PENALTY, REFUSED_VALUE,
 };
 pub use optim::{HistoryPoint, OptimOptions, Optimizer};
-pub use reference::{check_reference, parse_reference_csv, Reference, MIN_REFERENCE_CARS};
+pub use reference::{check_reference, read_reference_csv, Reference, MIN_REFERENCE_CARS};
 pub use space::{FreeParam, Space};
 pub use sweep::{Axis, AxisValues, Cell, Sweep, SweepRequest, SweepResult};
 pub use trajectory::{

@@ -2,6 +2,8 @@
 //! fit, a loaded `car,std` CSV, or a given curve (e.g. the NGSIM section's merged curve).
 
 use crate::analysis;
+use crate::budget::Limits;
+use crate::lab_state;
 use crate::models::ParamError;
 use serde::{Deserialize, Serialize};
 
@@ -68,90 +70,56 @@ pub fn check_reference(curve: &[f64]) -> Result<(), ParamError> {
     Ok(())
 }
 
-/// Reads a field std curve from CSV text: `car,std` rows (cars 1, 2, 3, … in order; a header
-/// line and extra columns are allowed, e.g. the page's std export) or one std per line; cells
-/// separated by `,`, `;`, tabs or spaces. Errors say `file:line: what`.
-pub fn parse_reference_csv(text: &str, file_name: &str) -> Result<Vec<f64>, ParamError> {
-    let mut std = Vec::new();
-    let bad = |line: usize, what: String| {
-        ParamError::new("reference", format!("{file_name}:{line}: {what}"))
-    };
-    for (i, line) in text.lines().enumerate() {
-        let cells: Vec<&str> = line
-            .split([',', ';', '\t', ' '])
-            .map(str::trim)
-            .filter(|c| !c.is_empty())
-            .collect();
-        if cells.is_empty() {
-            continue;
-        }
-        let nums: Vec<Option<f64>> = cells.iter().map(|c| c.parse::<f64>().ok()).collect();
-        if nums.iter().any(|n| n.is_none()) {
-            if std.is_empty() {
-                continue; // a header
-            }
-            let short: String = line.chars().take(40).collect();
-            return Err(bad(i + 1, format!("`{short}` is not numbers")));
-        }
-        let nums: Vec<f64> = nums.into_iter().flatten().collect();
-        let v = if nums.len() >= 2 {
-            if nums[0] != (std.len() + 1) as f64 {
-                return Err(bad(
-                    i + 1,
-                    format!(
-                        "car {}, expected car {} (cars must run 1, 2, 3, … in order)",
-                        nums[0],
-                        std.len() + 1
-                    ),
-                ));
-            }
-            nums[1]
-        } else {
-            nums[0]
-        };
-        if !(v.is_finite() && v >= 0.0) {
-            return Err(bad(
-                i + 1,
-                format!("std {v} is not a finite number ≥ 0 (m/s)"),
-            ));
-        }
-        std.push(v);
-    }
-    check_reference(&std)
+/// Reads a field std curve from the bytes of a CSV file: the page's "Load CSV" format
+/// ([`crate::lab_state::reference_csv::read_reference_csv`]: `car,std` rows or one std per line, binary data
+/// and too many cars refused with `file:line:column`), then at least [`MIN_REFERENCE_CARS`]
+/// cars. The error names the field `reference`.
+pub fn read_reference_csv(
+    bytes: &[u8],
+    file_name: &str,
+    limits: &Limits,
+) -> Result<Vec<f64>, ParamError> {
+    let r = lab_state::reference_csv::read_reference_csv(bytes, file_name, limits)
+        .map_err(|m| ParamError::new("reference", m))?;
+    check_reference(&r.std)
         .map_err(|e| ParamError::new("reference", format!("{file_name}: {}", e.message)))?;
-    Ok(std)
+    Ok(r.std)
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
 
+    fn read(text: &str) -> Result<Vec<f64>, ParamError> {
+        read_reference_csv(text.as_bytes(), "f.csv", &Limits::default())
+    }
+
     #[test]
     fn reads_car_std_rows_and_plain_columns() {
-        let c = parse_reference_csv("car,std,sd\n1,0.2,0\n2,0.5,0\n3,0.9,0\n", "f.csv").unwrap();
+        let c = read("car,std,sd\n1,0.2,0\n2,0.5,0\n3,0.9,0\n").unwrap();
         assert_eq!(c, [0.2, 0.5, 0.9]);
-        assert_eq!(
-            parse_reference_csv("0.1\n0.2\n\n0.3\n", "g").unwrap(),
-            [0.1, 0.2, 0.3]
-        );
+        assert_eq!(read("0.1\n0.2\n\n0.3\n").unwrap(), [0.1, 0.2, 0.3]);
     }
 
     #[test]
     fn bad_references_name_the_line() {
-        let e = parse_reference_csv("car,std\n1,0.2\n2,NaN\n3,1\n", "f.csv").unwrap_err();
+        let e = read("car,std\n1,0.2\n2,NaN\n3,1\n").unwrap_err();
         assert!(
-            e.message.contains("f.csv:3") && e.message.contains("NaN"),
+            e.message.contains("f.csv:3:3") && e.message.contains("NaN"),
             "{e}"
         );
-        let e = parse_reference_csv("1,0.2\n2,0.3\n", "f.csv").unwrap_err();
+        let e = read("1,0.2\n2,0.3\n").unwrap_err();
         assert!(e.message.contains("at least 3"), "{e}");
-        let e = parse_reference_csv("1,0.2\n3,0.3\n", "f.csv").unwrap_err();
+        let e = read("1,0.2\n3,0.3\n").unwrap_err();
         assert!(
-            e.message.contains("f.csv:2") && e.message.contains("expected car 2"),
+            e.message.contains("f.csv:2:1") && e.message.contains("expected car 2"),
             "{e}"
         );
-        let e = parse_reference_csv("1,0.2\n2,x\n", "f.csv").unwrap_err();
-        assert!(e.message.contains("f.csv:2"), "{e}");
+        let e = read("1,0.2\n2,x\n").unwrap_err();
+        assert!(e.message.contains("f.csv:2:3"), "{e}");
+        let e = read("1,0.2\n2,\u{0}\n").unwrap_err();
+        assert!(e.message.contains("binary data"), "{e}");
+        assert_eq!(e.parameter, "reference");
         assert!(Reference::Curve(vec![1.0, f64::NAN, 2.0]).curve(3).is_err());
     }
 }

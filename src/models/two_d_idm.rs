@@ -67,6 +67,17 @@ impl TwoDIdm {
     }
 }
 
+impl TwoDIdm {
+    /// A driver's redraw (eq. 12): a new T and a new wait. Out of line and cold: it runs once
+    /// in ~1/p steps, and inlined its two logarithms crowd the car loop's registers.
+    #[cold]
+    #[inline(never)]
+    fn redraw(&self, tgap: &mut f64, wait: &mut f64, rng: &mut EngineRng) {
+        *tgap = self.draw_t(rng);
+        *wait = self.draw_wait(rng);
+    }
+}
+
 impl CarFollowing for TwoDIdm {
     fn dt(&self) -> f64 {
         self.params.dt
@@ -110,8 +121,7 @@ impl CarFollowing for TwoDIdm {
             ballistic(&mut x[k], &mut v[k], a, p.dt);
             wait[k] -= 1.0;
             if wait[k] <= 0.0 {
-                tgap[k] = self.draw_t(rng);
-                wait[k] = self.draw_wait(rng);
+                self.redraw(&mut tgap[k], &mut wait[k], rng);
             }
         }
         if n > 0 {

@@ -10,6 +10,7 @@
 //! held in memory and the first problem refuses it; [`read_capped`] reads it in chunks, refusing
 //! binary data on the first chunk and a file above the budget's bytes limit before it is held.
 
+use super::file::file_name;
 use super::number::{self, Fields};
 use super::platoon::mean_std;
 use super::problem::{Problem, ProblemKind, ProblemLog};
@@ -114,6 +115,25 @@ pub fn read_capped(
         bytes.extend_from_slice(&chunk[..k]);
     }
     Ok(bytes)
+}
+
+/// Opens `path` and reads it with [`read_capped`] (a regular file's size is checked before
+/// the first byte is read); a file that cannot be opened is named by its path, problems in it
+/// by [`file_name`]. The one way the
+/// CLI and the Python package read an experiment, reference or platoon file.
+pub fn read_capped_file(path: &std::path::Path, limits: &Limits) -> Result<Vec<u8>, ReadError> {
+    let name = file_name(path);
+    let file =
+        std::fs::File::open(path).map_err(|e| ReadError::Io(path.display().to_string(), e))?;
+    if let Ok(m) = file.metadata() {
+        if m.is_file() {
+            if let Err(e) = limits.check_count(Limit::Bytes, &name, m.len() as u128) {
+                let p = ProblemLog::new(&name).make(ProblemKind::FileTooLarge, 0, 0, &e.message());
+                return Err(ReadError::TooLarge(p, e));
+            }
+        }
+    }
+    read_capped(file, &name, limits)
 }
 
 /// Unit of the speed columns.

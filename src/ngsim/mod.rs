@@ -50,8 +50,8 @@ pub use columns::Format;
 pub use dataset::{Dataset, LaneSet, LocationSummary, Period, Rows, Summary, Vehicle};
 pub use experiment::{
     check_text_start, glob_match, parse_platoon_csv, platoon_csv_columns, read_capped,
-    read_columns, ColumnTable, PlatoonCsv, PlatoonCsvOptions, ReadError, SpeedColumns, SpeedUnit,
-    StdCurve, TableColumn, READ_CHUNK,
+    read_capped_file, read_columns, ColumnTable, PlatoonCsv, PlatoonCsvOptions, ReadError,
+    SpeedColumns, SpeedUnit, StdCurve, TableColumn, READ_CHUNK,
 };
 pub use export::{
     export_ngsim_text, write_ngsim_text, ExportError, ExportInput, ExportOptions, ExportStats,

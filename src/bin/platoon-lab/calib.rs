@@ -3,10 +3,10 @@
 
 use crate::cli::{model_spec, numbers, CliError, Outcome};
 use clap::Args;
+use platoon_lab::budget::Limits;
 use platoon_lab::calib::{
     self, Axis, Calibration, CalibrationRequest, FreeParam, Loop, Objective, PlatoonFileOptions,
-    Reference, Sets, StdMetric, StdObjective, Sweep, SweepRequest, TrajectoryMetric,
-    TrajectoryObjective,
+    Sets, StdMetric, StdObjective, Sweep, SweepRequest, TrajectoryMetric, TrajectoryObjective,
 };
 use platoon_lab::ngsim::{SpeedColumns, SpeedUnit};
 use platoon_lab::sim::{Scenario, Threads};
@@ -114,36 +114,6 @@ pub struct SweepArgs {
     pub json: bool,
 }
 
-/// The name a file's problems are reported under.
-fn file_name(path: &str) -> String {
-    platoon_lab::ngsim::file_name(std::path::Path::new(path))
-}
-
-fn reference(arg: &str) -> Result<Reference, CliError> {
-    if arg == "paper" {
-        return Ok(Reference::Paper);
-    }
-    let text = String::from_utf8(read_file(arg)?).map_err(|_| {
-        CliError(format!(
-            "{arg}: not UTF-8 text; a reference is a car,std CSV"
-        ))
-    })?;
-    Ok(Reference::Curve(calib::parse_reference_csv(
-        &text,
-        &file_name(arg),
-    )?))
-}
-
-/// A whole file, read in chunks and refused above the budget's bytes limit.
-fn read_file(path: &str) -> Result<Vec<u8>, CliError> {
-    let file = std::fs::File::open(path).map_err(|e| CliError(format!("{path}: {e}")))?;
-    Ok(platoon_lab::ngsim::read_capped(
-        file,
-        &file_name(path),
-        &platoon_lab::budget::Limits::current(),
-    )?)
-}
-
 fn columns(list: &str) -> SpeedColumns {
     if list.contains(',') {
         SpeedColumns::Names(list.split(',').map(|s| s.trim().to_string()).collect())
@@ -190,7 +160,7 @@ fn calibrate_request(a: &CalibrateArgs) -> Result<CalibrationRequest, CliError> 
                 }
             };
             Objective::StdCurve(StdObjective {
-                reference: reference(r)?,
+                reference: calib::reference_file(r, &Limits::current())?,
                 metric,
                 from_car: a.from_car,
                 seeds: a.seeds,
@@ -230,17 +200,17 @@ fn calibrate_request(a: &CalibrateArgs) -> Result<CalibrationRequest, CliError> 
                 "per-follower" => Sets::PerFollower,
                 o => return Err(CliError(format!("--sets {o}: shared or per-follower"))),
             };
-            let bytes = read_file(path)?;
-            let record = calib::parse_platoon_record(
-                &bytes,
-                &PlatoonFileOptions {
-                    file_name: file_name(path),
+            let record = calib::platoon_file(
+                std::path::Path::new(path),
+                PlatoonFileOptions {
+                    file_name: String::new(),
                     time_column: need(&a.time_col, "--time-col")?,
                     speed_columns: columns(&need(&a.speed_cols, "--speed-cols")?),
                     gap_columns: a.gap_cols.as_deref().map(columns),
                     position_columns: a.position_cols.as_deref().map(columns),
                     unit,
                 },
+                &Limits::current(),
             )?;
             Objective::Trajectory(TrajectoryObjective {
                 record,
@@ -350,7 +320,7 @@ pub fn sweep(a: &SweepArgs) -> Outcome {
         y: a.y.as_deref().map(Axis::parse).transpose()?,
         seeds: a.seeds,
         seed: a.seed,
-        reference: reference(&a.reference)?,
+        reference: calib::reference_file(&a.reference, &Limits::current())?,
         scenario: Scenario {
             trajectory_interval: 0.0,
             ..Scenario::default()

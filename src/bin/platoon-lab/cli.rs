@@ -822,14 +822,8 @@ fn ngsim(path: &str, location: Option<String>, lane: Option<u8>, platoons: bool)
 
 fn experiment_platoon(path: &str, time_col: &str, speed_cols: &str, unit: &str) -> Outcome {
     let limits = Limits::current();
-    let file = std::fs::File::open(path).map_err(|e| CliError(format!("{path}: {e}")))?;
-    if let Ok(m) = file.metadata() {
-        if m.is_file() {
-            limits.check_bytes(path, m.len() as u128)?;
-        }
-    }
     let name = ngsim::file_name(std::path::Path::new(path));
-    let bytes = ngsim::read_capped(file, &name, &limits)?;
+    let bytes = ngsim::read_capped_file(std::path::Path::new(path), &limits)?;
     let unit = ngsim::SpeedUnit::parse_or_explain(unit).map_err(|e| format!("--unit {e}"))?;
     let speed_columns = ngsim::SpeedColumns::parse(speed_cols);
     let p = ngsim::parse_platoon_csv(
