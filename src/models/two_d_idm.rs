@@ -39,11 +39,16 @@ model_params! {
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct TwoDIdm {
     pub params: TwoDIdmParams,
+    /// ln(1 − p), the denominator of every geometric wait (computed once, not per redraw).
+    ln_keep: f64,
 }
 
 impl TwoDIdm {
     pub fn new(params: TwoDIdmParams) -> Self {
-        TwoDIdm { params }
+        TwoDIdm {
+            params,
+            ln_keep: libm::log1p(-params.p),
+        }
     }
 
     #[inline(always)]
@@ -63,7 +68,15 @@ impl TwoDIdm {
             return 1.0;
         }
         let u = 1.0 - rng.random::<f64>();
-        (libm::log(u) / libm::log1p(-p)).floor() + 1.0
+        let x = libm::log(u) / self.ln_keep; // ≥ 0: both logarithms are ≤ 0
+                                             // ⌊x⌋ without a libm call on the baseline target: truncation is floor for x ≥ 0, and
+                                             // every double ≥ 2^52 is already whole.
+        let whole = if x < 4_503_599_627_370_496.0 {
+            (x as u64) as f64
+        } else {
+            x
+        };
+        whole + 1.0
     }
 }
 
@@ -130,6 +143,31 @@ impl CarFollowing for TwoDIdm {
             let v1 = leader_speed(v0 + p.a_max * (1.0 - r * r * r * r) * p.dt, leader);
             x[0] += 0.5 * (v0 + v1) * p.dt;
             v[0] = v1;
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::SeedableRng;
+
+    /// The wait as eq. (12)'s geometric law writes it, ⌊ln U / ln(1 − p)⌋ + 1, with libm's
+    /// floor and ln(1 − p) taken per draw: the engine's shortcuts must give the same bits.
+    #[test]
+    fn waits_equal_the_floor_formula_bit_for_bit() {
+        for p in [1e-300, 1e-12, 1e-4, 0.015, 0.3, 0.5, 0.9, 0.999_999] {
+            let m = TwoDIdm::new(TwoDIdmParams {
+                p,
+                ..TwoDIdmParams::default()
+            });
+            let mut a = EngineRng::seed_from_u64(7);
+            let mut b = EngineRng::seed_from_u64(7);
+            for _ in 0..20_000 {
+                let u = 1.0 - b.random::<f64>();
+                let want = (libm::log(u) / libm::log1p(-p)).floor() + 1.0;
+                assert_eq!(m.draw_wait(&mut a).to_bits(), want.to_bits(), "p = {p}");
+            }
         }
     }
 }
