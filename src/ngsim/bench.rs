@@ -5,7 +5,8 @@
 //! MB/s counts 10⁶ bytes of input per second of feeding and finishing (sorting included).
 
 use super::export::{export_ngsim_text, ExportInput, ExportOptions};
-use super::parser::{ParseOptions, Parser};
+use super::options::ParseOptions;
+use super::parser::Parser;
 use super::problem::LoadError;
 use serde::Serialize;
 

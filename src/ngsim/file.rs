@@ -1,7 +1,8 @@
 //! Loading from a path: the CLI's and Python's way into the streaming parser (the page feeds
 //! the parser chunks of a `File` itself).
 
-use super::parser::{ParseOptions, Parser};
+use super::options::ParseOptions;
+use super::parser::Parser;
 use super::{Dataset, LoadError};
 use std::fmt;
 use std::io::Read;

@@ -34,17 +34,30 @@
 //! Every problem has a kind with a fixed action ([`ProblemKind::action`]): refuse the load, skip
 //! the line, drop the row, split the vehicle, sort, ignore a column, or note. Messages read
 //! `file:line:column: text`, the column being the 1-based field number.
+//!
+//! # The reader's layers
+//! One-way, each file importing only the ones below it (checked by a test here):
+//! `parser` ([`Parser`]: feed, finish) → `finish` (the dataset built in named steps) →
+//! `collect` (locations, clocks, vehicle spans, the row store) → `record` (format detection,
+//! header map, row parse, the messages about a line) → `lines` (line framing: chunk carry,
+//! BOM, line limit, binary check; nothing of NGSIM) → `dataset` (what a load produces) →
+//! `options` (what it takes), with the helpers `columns`, `number` and `problem` beneath.
 
 pub mod bench;
+mod collect;
 mod columns;
 mod dataset;
 pub mod experiment;
 pub mod export;
 mod file;
+mod finish;
+mod lines;
 mod number;
+mod options;
 mod parser;
 pub mod platoon;
 mod problem;
+mod record;
 
 pub use columns::Format;
 pub use dataset::{Dataset, LaneSet, LocationSummary, Period, Rows, Summary, Vehicle};
@@ -58,10 +71,74 @@ pub use export::{
     LaneChange, Noise,
 };
 pub use file::{file_name, parse_file, read_bytes, FileError, CHUNK_BYTES};
-pub use parser::{parse_bytes, ClockMode, Filter, ParseOptions, Parser, FT, MAX_LINE};
+pub use lines::MAX_LINE;
+pub use options::{ClockMode, Filter, ParseOptions};
+pub use parser::{parse_bytes, Parser};
 pub use platoon::{
     candidates_by_period, leftmost_lane, mean_std, platoon_from, propose_platoons, Exclusion,
     LaneDiagram, LaneVehicle, PeriodPlatoons, Platoon, PlatoonCar, PlatoonError, PlatoonOptions,
     Trajectory,
 };
 pub use problem::{Action, LoadError, Problem, ProblemCount, ProblemKind, FIRST_LINES_KEPT};
+pub use record::FT;
+
+#[cfg(test)]
+mod layering {
+    /// The reader's files, lowest first, with the helpers every layer may use.
+    const LAYERS: [(&str, &str); 7] = [
+        ("options", include_str!("options.rs")),
+        ("dataset", include_str!("dataset.rs")),
+        ("lines", include_str!("lines.rs")),
+        ("record", include_str!("record.rs")),
+        ("collect", include_str!("collect.rs")),
+        ("finish", include_str!("finish.rs")),
+        ("parser", include_str!("parser.rs")),
+    ];
+    const HELPERS: [&str; 3] = ["columns", "number", "problem"];
+
+    /// The module names a file reaches through `super::` (in code and doc links alike).
+    fn reached(src: &str) -> Vec<String> {
+        src.match_indices("super::")
+            .map(|(i, _)| {
+                let rest = &src[i + "super::".len()..];
+                let end = rest
+                    .find(|c: char| !(c.is_ascii_alphanumeric() || c == '_'))
+                    .unwrap_or(rest.len());
+                rest[..end].to_string()
+            })
+            .collect()
+    }
+
+    #[test]
+    fn reader_layers_import_only_downwards() {
+        for (i, (name, src)) in LAYERS.iter().enumerate() {
+            // Unit tests (`use super::*` of the file itself) are not imports of another layer.
+            let code = src.split("#[cfg(test)]").next().unwrap_or(src);
+            assert!(
+                !code.contains("crate::ngsim"),
+                "{name}.rs reaches crate::ngsim"
+            );
+            for m in reached(code) {
+                let below = LAYERS[..i].iter().any(|(l, _)| *l == m);
+                assert!(
+                    below || HELPERS.contains(&m.as_str()),
+                    "{name}.rs reaches super::{m}, which is not a layer below it"
+                );
+            }
+        }
+        // The helpers reach no layer of the reader.
+        for (name, src) in [
+            ("columns", include_str!("columns.rs")),
+            ("number", include_str!("number.rs")),
+            ("problem", include_str!("problem.rs")),
+        ] {
+            let code = src.split("#[cfg(test)]").next().unwrap_or(src);
+            for m in reached(code) {
+                assert!(
+                    !LAYERS.iter().any(|(l, _)| *l == m),
+                    "{name}.rs reaches super::{m}"
+                );
+            }
+        }
+    }
+}
