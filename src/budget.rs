@@ -356,6 +356,7 @@ impl std::iter::Sum for Cost {
 /// A request refused by the budget: what was asked, its size, the limit and the way to raise it.
 #[derive(Debug, Clone, PartialEq, Eq, Serialize)]
 pub struct BudgetError {
+    /// The limit that refused it.
     pub limit: Limit,
     /// The thing refused: a flag (`--seeds`), a JSON field (`panels[2].seeds`), a file name,
     /// or the request (`std`).

@@ -54,15 +54,20 @@ const MIN_CARS: usize = 5;
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Verdict {
+    /// The std grows ever more slowly along the front (curvature significantly below 0): the paper's finding.
     Concave,
+    /// The std grows ever faster along the front (curvature significantly above 0), as linear instability predicts.
     Convex,
+    /// The std grows, at a rate no different from constant.
     Linear,
+    /// The std does not grow along the front.
     Flat,
 }
 
 /// The verdict and the statistics it rests on.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct ConcavityReport {
+    /// The shape of the front.
     pub verdict: Verdict,
     /// Front cars used: 1..=cars (the requested front, or the whole curve if shorter).
     pub cars: usize,

@@ -25,8 +25,11 @@ pub type FitError = AnalysisError;
 /// The curve y = a·exp(−x/x0) + y0.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct ExpCurve {
+    /// Amplitude a, m/s (negative for a growing curve).
     pub a: f64,
+    /// Decay length x0, in cars.
     pub x0: f64,
+    /// Asymptote y0, m/s.
     pub y0: f64,
 }
 
@@ -48,8 +51,11 @@ pub const PAPER_FIT: ExpCurve = ExpCurve {
 /// A least-squares exponential fit and its goodness of fit.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct ExpFit {
+    /// Amplitude a, m/s.
     pub a: f64,
+    /// Decay length x0, in cars.
     pub x0: f64,
+    /// Asymptote y0, m/s.
     pub y0: f64,
     /// √(SSR/n).
     pub rmse: f64,
@@ -65,6 +71,7 @@ impl ExpFit {
         self.curve().eval(x)
     }
 
+    /// The fitted curve without its goodness of fit.
     pub fn curve(&self) -> ExpCurve {
         ExpCurve {
             a: self.a,

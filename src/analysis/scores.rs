@@ -82,11 +82,14 @@ pub fn curve_scores(x: &[f64], y: &[f64]) -> Result<CurveScores, AnalysisError> 
 /// Mean and sample standard deviation (divisor n − 1; 0 for a single value).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct MeanSd {
+    /// The mean.
     pub mean: f64,
+    /// The sample standard deviation (divisor n − 1; 0 for one value).
     pub sd: f64,
 }
 
 impl MeanSd {
+    /// The mean and sample s.d. of `values` (NaN mean for none).
     pub fn of(values: &[f64]) -> MeanSd {
         let n = values.len() as f64;
         let mean = values.iter().sum::<f64>() / n;
@@ -102,6 +105,7 @@ impl MeanSd {
 /// Error tests of several seeds of one model against one field curve.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct SeedScore {
+    /// Number of seeds scored.
     pub seeds: usize,
     /// Cars compared (N).
     pub cars: usize,

@@ -24,8 +24,11 @@ use serde::Serialize;
 /// The frequencies |H(jω)| is evaluated on: `points` log-spaced values of ω in rad/s.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct FrequencyGrid {
+    /// Lowest angular frequency, rad/s.
     pub omega_min: f64,
+    /// Highest angular frequency, rad/s.
     pub omega_max: f64,
+    /// Number of frequencies, log-spaced from `omega_min` to `omega_max`.
     pub points: usize,
 }
 

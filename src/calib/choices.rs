@@ -12,8 +12,11 @@ use serde::Serialize;
 /// A named choice: the id the request uses, its label and unit ("" for none).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
 pub struct Choice {
+    /// The id a request uses.
     pub id: &'static str,
+    /// The label a form shows.
     pub label: &'static str,
+    /// Its unit ("" for none).
     pub unit: &'static str,
 }
 
@@ -101,43 +104,65 @@ pub fn map_range(min: f64, max: f64, value: f64) -> (f64, f64) {
 /// One parameter as a calibration form shows it.
 #[derive(Debug, Clone, Serialize)]
 pub struct FreeChoice {
+    /// Parameter name.
     pub name: &'static str,
+    /// Its unit.
     pub unit: &'static str,
+    /// What it is, with its symbol.
     pub doc: &'static str,
+    /// True when only whole numbers are accepted.
     pub integer: bool,
     /// The allowed range: the default search bounds.
     pub min: f64,
+    /// Largest allowed value.
     pub max: f64,
     /// The default range of a map axis over it ([`map_range`]).
     pub default_lo: f64,
+    /// Upper end of the default map range.
     pub default_hi: f64,
 }
 
 /// Everything a calibration and a map form needs for one model.
 #[derive(Debug, Clone, Serialize)]
 pub struct PageDefaults {
+    /// What a calibration does, in a sentence for the form.
     pub about: &'static str,
+    /// What a map does, in a sentence for the form.
     pub map_about: &'static str,
+    /// The std-curve metrics (RMSE, RMSPE).
     pub metrics: [Choice; 2],
+    /// The default metric's id.
     pub metric: &'static str,
     /// `from_car` choices: 1 (cars 1..N, Table 1) or 2 (cars 2..N).
     pub from_cars: [FromCar; 2],
+    /// The default `from_car`.
     pub from_car: usize,
+    /// Default seeds per candidate.
     pub seeds: usize,
+    /// Default evaluation budget.
     pub budget: usize,
+    /// Default seed of the search.
     pub search_seed: u64,
+    /// Default fresh seeds of the re-check.
     pub recheck_seeds: usize,
+    /// Most values per map axis.
     pub max_axis_values: usize,
     /// Values per map axis suggested (a 10 × 10 map).
     pub map_values: usize,
+    /// The measures a map can show.
     pub measures: [Choice; 4],
+    /// Every parameter that can be set free.
     pub free: Vec<FreeChoice>,
+    /// The parameters free by default.
     pub default_free: Vec<&'static str>,
 }
 
+/// One `from_car` choice.
 #[derive(Debug, Clone, Copy, Serialize)]
 pub struct FromCar {
+    /// The first car scored.
     pub id: usize,
+    /// The label a form shows.
     pub label: &'static str,
 }
 

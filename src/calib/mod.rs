@@ -58,7 +58,9 @@ pub const DEFAULT_RECHECK_SEEDS: usize = 20;
 pub struct CalibrationRequest {
     /// The model, its fixed parameters and the start point of the free ones.
     pub spec: ModelSpec,
+    /// The free parameters, with optional bounds.
     pub free: Vec<FreeParam>,
+    /// What is minimised.
     pub objective: Objective,
     /// Objective evaluations in all (each is K seeds).
     #[serde(default = "default_budget")]
@@ -93,7 +95,9 @@ enum Kind {
 /// A checked objective over a search space: what [`evaluate`] needs, in any worker.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Problem {
+    /// The model with its fixed parameters.
     pub spec: ModelSpec,
+    /// The free parameters and their bounds.
     pub space: Space,
     kind: Kind,
 }
@@ -301,6 +305,7 @@ pub fn evaluate(problem: &Problem, params: &[f64]) -> Evaluation {
 pub struct Best {
     /// `(name, value)` of each free parameter, in the request's order.
     pub params: Vec<(&'static str, f64)>,
+    /// The objective's value there.
     pub value: f64,
     /// Its evaluation (when it was told through [`Calibration::tell_evaluations`]).
     pub evaluation: Option<Evaluation>,
@@ -324,6 +329,7 @@ impl Best {
 pub struct Recheck {
     /// Number of fresh seeds and the first one (they are first, first+1, ...).
     pub seeds: usize,
+    /// The first fresh seed.
     pub first_seed: u64,
     /// RMSE of the fresh seeds' mean curve over cars 1..N (Table 1's measure).
     pub rmse_mean: f64,
@@ -333,13 +339,16 @@ pub struct Recheck {
     pub rmse_per_seed_mean: f64,
     /// RMSPE of the fresh seeds' mean curve over cars 1..N.
     pub rmspe: f64,
+    /// Collisions summed over the fresh seeds.
     pub collisions: usize,
 }
 
 /// What a calibration reports (the CLI's `--json`): see the field list.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct CalibrationReport {
+    /// Model id.
     pub model: &'static str,
+    /// The objective's name (`rmse`, `gap-rmse`, ...).
     pub objective: &'static str,
     /// Trajectory objective: `shared` or `per-follower`.
     #[serde(skip_serializing_if = "Option::is_none")]
@@ -347,11 +356,15 @@ pub struct CalibrationReport {
     /// Per-follower: each follower's own search, first follower first (those fitted so far).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub followers: Option<Vec<FollowerReport>>,
+    /// Objective evaluations used.
     pub evaluations: usize,
     /// Wall-clock seconds, filled in by the caller (the core does not read clocks).
     pub seconds: f64,
+    /// The best set with its scores.
     pub best: BestReport,
+    /// The best set re-checked on fresh seeds (std-curve objective).
     pub recheck: Option<Recheck>,
+    /// The convergence history, one point per generation.
     pub history: Vec<HistoryPoint>,
 }
 
@@ -360,12 +373,15 @@ pub struct CalibrationReport {
 pub struct FollowerReport {
     /// 1 = the first follower (car 2, behind the leader).
     pub follower: usize,
+    /// Its car number (2 = the first follower).
     pub car: usize,
+    /// Its fitted free parameters.
     pub params: BTreeMap<String, f64>,
     /// The minimised value of this follower alone.
     pub value: f64,
     /// This follower's errors on the fit and check windows.
     pub fit: Option<TrajectoryErrors>,
+    /// Errors on the check window, if any.
     pub check: Option<TrajectoryErrors>,
     /// Evaluations its search used.
     pub evaluations: usize,
@@ -377,13 +393,17 @@ pub struct FollowerReport {
 /// fitted).
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct BestReport {
+    /// The best free parameters (empty per-follower).
     pub params: BTreeMap<String, f64>,
+    /// The minimised value.
     pub value: f64,
     /// Std-curve objective: the seed-mean curve's RMSE and RMSPE over cars 1..N on the fit seeds.
     pub rmse: Option<f64>,
+    /// Std-curve objective: the seed-mean curve's RMSPE over cars 1..N.
     pub rmspe: Option<f64>,
     /// Trajectory objective: errors on the fit and check windows.
     pub fit: Option<TrajectoryErrors>,
+    /// Trajectory objective: errors on the check window.
     pub check: Option<TrajectoryErrors>,
     /// Std-curve objective: every score of the fit seeds, with the seed-mean curve.
     pub score: Option<StdScore>,
@@ -414,7 +434,9 @@ struct PerFollower {
 /// budget; `problem` is the current follower's.
 #[derive(Debug, Clone)]
 pub struct Calibration {
+    /// The request, as checked.
     pub request: CalibrationRequest,
+    /// The objective being minimised (per-follower: the current follower's).
     pub problem: Problem,
     optimizer: Optimizer,
     best_eval: Option<Evaluation>,
@@ -594,6 +616,7 @@ impl Calibration {
         while self.step(threads) > 0 {}
     }
 
+    /// True once the budget is spent or the search converged (per-follower: every follower's).
     pub fn is_done(&self) -> bool {
         self.optimizer.is_done()
             && self

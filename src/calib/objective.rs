@@ -29,8 +29,10 @@ pub const REFUSED_VALUE: f64 = 1.0e12;
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
 #[serde(rename_all = "kebab-case")]
 pub enum StdMetric {
+    /// RMSE, eq. (23).
     #[default]
     Rmse,
+    /// RMSPE, eq. (24).
     Rmspe,
 }
 
@@ -39,7 +41,9 @@ pub enum StdMetric {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct StdObjective {
+    /// The field curve scored against.
     pub reference: Reference,
+    /// The error minimised.
     pub metric: StdMetric,
     /// 1: cars 1..N (Table 1); 2: cars 2..N (leaves out the simulated leader's std of 0).
     pub from_car: usize,
@@ -71,7 +75,9 @@ impl Default for StdObjective {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "kind", rename_all = "kebab-case")]
 pub enum Objective {
+    /// The std-of-speed curve against a field curve (Table 1's errors).
     StdCurve(StdObjective),
+    /// Simulated against measured trajectories of a platoon.
     Trajectory(TrajectoryObjective),
 }
 
@@ -101,10 +107,12 @@ pub struct StdScore {
     pub rmse_cars_2_n: f64,
     /// Mean and sample s.d. over seeds of the per-seed RMSE (cars 1..N).
     pub rmse_per_seed_mean: f64,
+    /// Sample s.d. over seeds of the per-seed RMSE (cars 1..N).
     pub rmse_sd: f64,
     /// Concavity q of the seed-mean curve's front and its verdict (None when it cannot be
     /// computed, e.g. fewer than 5 cars).
     pub q: Option<f64>,
+    /// The concavity verdict.
     pub verdict: Option<Verdict>,
     /// Collisions summed over seeds.
     pub collisions: usize,

@@ -44,10 +44,13 @@ impl Default for OptimOptions {
 /// spread of the generation just told.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct HistoryPoint {
+    /// Evaluations so far.
     pub evaluations: usize,
+    /// The best value so far.
     pub best: f64,
     /// Smallest and largest value of the generation (the largest finite one).
     pub generation_min: f64,
+    /// Largest finite value of the generation.
     pub generation_max: f64,
     /// `global` (differential evolution) or `polish` (Nelder–Mead).
     pub phase: &'static str,
@@ -139,6 +142,7 @@ impl Optimizer {
         }
     }
 
+    /// Points per generation of the global phase.
     pub fn population(&self) -> usize {
         self.opts
             .population
@@ -146,10 +150,12 @@ impl Optimizer {
             .max(4)
     }
 
+    /// Evaluations told so far.
     pub fn evaluations(&self) -> usize {
         self.evaluations
     }
 
+    /// The evaluation budget.
     pub fn budget(&self) -> usize {
         self.opts.budget
     }
@@ -159,6 +165,7 @@ impl Optimizer {
         self.best.as_ref().map(|(x, f)| (&x[..], *f))
     }
 
+    /// The convergence history, one point per generation told.
     pub fn history(&self) -> &[HistoryPoint] {
         &self.history
     }

@@ -26,7 +26,9 @@ pub struct PlatoonRecord {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct PlatoonFileOptions {
+    /// Shown in every message (`file:line:column: …`).
     pub file_name: String,
+    /// Name of the time column.
     pub time_column: String,
     /// One speed column per car, leader first.
     pub speed_columns: SpeedColumns,

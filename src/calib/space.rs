@@ -11,6 +11,7 @@ use serde::{Deserialize, Serialize};
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct FreeParam {
+    /// Parameter name.
     pub name: String,
     /// Lower bound (default: the parameter's allowed minimum).
     #[serde(default)]
@@ -66,7 +67,9 @@ impl FreeParam {
 pub struct Space {
     /// The parameters, in the order given.
     pub params: Vec<&'static ParamInfo>,
+    /// Lower bound of each parameter.
     pub lo: Vec<f64>,
+    /// Upper bound of each parameter.
     pub hi: Vec<f64>,
 }
 

@@ -22,9 +22,13 @@ use std::ops::Range;
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Axis {
+    /// Parameter name.
     pub name: String,
+    /// First value.
     pub lo: f64,
+    /// Last value.
     pub hi: f64,
+    /// Number of values.
     pub n: usize,
 }
 
@@ -122,14 +126,18 @@ impl Axis {
 pub struct SweepRequest {
     /// The model and the values of the parameters not on an axis.
     pub spec: ModelSpec,
+    /// The x axis.
     pub x: Axis,
+    /// The y axis; `None`: a 1D sweep.
     #[serde(default)]
     pub y: Option<Axis>,
+    /// Seeds per cell.
     #[serde(default = "ten")]
     pub seeds: usize,
     /// The first seed (seeds seed, seed+1, ..., as `std --seed`).
     #[serde(default = "one")]
     pub seed: u64,
+    /// The field curve scored against.
     #[serde(default)]
     pub reference: Reference,
     /// The platoon set-up (the paper's by default, as `std`'s defaults).
@@ -153,15 +161,19 @@ fn paper_scenario() -> Scenario {
 /// One cell of a map.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Cell {
+    /// The x value.
     pub x: f64,
+    /// The y value (`None` in a 1D sweep).
     pub y: Option<f64>,
     /// RMSE of the seed-mean curve over cars 1..N (m/s); NaN (null) if a run did not finish.
     pub rmse: f64,
+    /// RMSPE of the seed-mean curve over cars 1..N.
     pub rmspe: f64,
     /// Sample s.d. over seeds of the per-seed RMSE.
     pub rmse_sd: f64,
     /// Concavity q of the seed-mean curve and its verdict.
     pub q: Option<f64>,
+    /// The concavity verdict.
     pub verdict: Option<Verdict>,
     /// Collisions summed over seeds.
     pub collisions: usize,
@@ -172,26 +184,37 @@ pub struct Cell {
 /// An axis's name and values, as reported.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct AxisValues {
+    /// Parameter name.
     pub name: String,
+    /// Its values, in order.
     pub values: Vec<f64>,
 }
 
 /// A whole map: cells row by row, x fastest (cell i has x index i % nx, y index i / nx).
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct SweepResult {
+    /// Model id.
     pub model: &'static str,
+    /// The x axis.
     pub x: AxisValues,
+    /// The y axis (`None` in a 1D sweep).
     pub y: Option<AxisValues>,
+    /// The seeds of every cell.
     pub seeds: Vec<u64>,
+    /// The cells, row by row, x fastest.
     pub cells: Vec<Cell>,
 }
 
 /// A checked map, ready to fill cell by cell or all at once.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Sweep {
+    /// The request, as checked.
     pub request: SweepRequest,
+    /// The x values.
     pub xs: Vec<f64>,
+    /// The y values (`None` in a 1D sweep).
     pub ys: Option<Vec<f64>>,
+    /// The seeds of every cell.
     pub seeds: Vec<u64>,
     reference: Vec<f64>,
 }

@@ -36,14 +36,19 @@ pub use super::record::{parse_platoon_record, PlatoonFileOptions, PlatoonRecord}
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
 #[serde(rename_all = "kebab-case")]
 pub enum TrajectoryMetric {
+    /// RMSE of the gap (bumper to bumper), m.
     #[default]
     GapRmse,
+    /// RMSPE of the gap.
     GapRmspe,
+    /// RMSE of the speed, m/s.
     SpeedRmse,
+    /// Theil's inequality coefficient U of the gap.
     TheilU,
 }
 
 impl TrajectoryMetric {
+    /// The metric's name as the CLI's `--objective` spells it.
     pub fn name(self) -> &'static str {
         match self {
             TrajectoryMetric::GapRmse => "gap-rmse",
@@ -58,8 +63,10 @@ impl TrajectoryMetric {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
 #[serde(rename_all = "kebab-case")]
 pub enum Loop {
+    /// Behind the measured car ahead.
     #[default]
     Open,
+    /// Behind the simulated car ahead.
     Closed,
 }
 
@@ -77,6 +84,7 @@ pub enum Sets {
 }
 
 impl Sets {
+    /// The name as the CLI's `--sets` spells it.
     pub fn name(self) -> &'static str {
         match self {
             Sets::Shared => "shared",
@@ -90,7 +98,9 @@ impl Sets {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct TrajectoryObjective {
+    /// The measured platoon.
     pub record: PlatoonRecord,
+    /// The error minimised.
     #[serde(default)]
     pub metric: TrajectoryMetric,
     /// Fit window [start, end], s (default: the whole record).
@@ -99,6 +109,7 @@ pub struct TrajectoryObjective {
     /// Held-out window the best set is checked on (default: none).
     #[serde(default)]
     pub check_window: Option<(f64, f64)>,
+    /// Open or closed loop.
     #[serde(default, rename = "loop")]
     pub loop_mode: Loop,
     /// One set shared by the followers (default) or one per follower.
@@ -107,6 +118,7 @@ pub struct TrajectoryObjective {
     /// Seeds per candidate for stochastic models (deterministic ones run once).
     #[serde(default = "ten")]
     pub seeds: usize,
+    /// The first seed.
     #[serde(default = "one")]
     pub seed: u64,
 }
@@ -125,7 +137,9 @@ pub struct TrajectoryErrors {
     pub gap_rmse: f64,
     /// m/s.
     pub speed_rmse: f64,
+    /// RMSPE of the gap.
     pub gap_rmspe: f64,
+    /// Theil's U of the gap.
     pub theil_u: f64,
     /// Simulated samples per seed (followers × steps).
     pub samples: usize,
@@ -134,6 +148,7 @@ pub struct TrajectoryErrors {
 }
 
 impl TrajectoryErrors {
+    /// The value of measure `m`.
     pub fn get(&self, m: TrajectoryMetric) -> f64 {
         match m {
             TrajectoryMetric::GapRmse => self.gap_rmse,
@@ -300,7 +315,9 @@ fn simulate(
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct FollowerStage {
+    /// The follower searched (1 = the first).
     pub follower: usize,
+    /// Closed loop: the fitted free values of each follower ahead.
     #[serde(default)]
     pub ahead: Vec<Vec<f64>>,
 }
@@ -448,9 +465,13 @@ pub const GAP_SERIES_POINTS: usize = 2000;
 /// `start + j·dt` s; `measured[i]`, `simulated[i]` of the follower `GapSeries::cars[i]`, m.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct GapWindow {
+    /// Time of the first sample, s.
     pub start: f64,
+    /// Sampling interval, s.
     pub dt: f64,
+    /// Measured gaps (bumper to bumper) per follower, m.
     pub measured: Vec<Vec<f64>>,
+    /// Simulated gaps per follower, m.
     pub simulated: Vec<Vec<f64>>,
 }
 
@@ -460,7 +481,9 @@ pub struct GapWindow {
 pub struct GapSeries {
     /// Car numbers of the followers shown (2 = the first follower).
     pub cars: Vec<usize>,
+    /// The fit window.
     pub fit: GapWindow,
+    /// The check window, if any.
     pub check: Option<GapWindow>,
 }
 

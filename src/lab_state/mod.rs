@@ -39,9 +39,13 @@ pub const MAX_SEED: u64 = 9_007_199_254_740_991;
 #[derive(Debug, Clone, PartialEq, Serialize)]
 #[serde(rename_all = "camelCase")]
 pub struct LabState {
+    /// Version of the saved format.
     pub version: u32,
+    /// The panels share their axes.
     pub shared_axes: bool,
+    /// The field reference; `None`: the paper's fit.
     pub reference: Option<FieldReference>,
+    /// The panels, in order.
     pub panels: Vec<PanelState>,
 }
 
@@ -50,9 +54,12 @@ pub struct LabState {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct FieldReference {
+    /// Legend text (default "field data").
     #[serde(default = "default_label")]
     pub label: String,
+    /// s.d. of speed per car, m/s, car 1 first.
     pub std: Vec<f64>,
+    /// A fit drawn in place of the points, if any.
     #[serde(default)]
     pub curve: Option<ReferenceCurve>,
 }
@@ -61,8 +68,11 @@ pub struct FieldReference {
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ReferenceCurve {
+    /// Amplitude a, m/s.
     pub a: f64,
+    /// Decay length x0, in cars.
     pub x0: f64,
+    /// Asymptote y0, m/s.
     pub y0: f64,
 }
 
@@ -73,9 +83,13 @@ fn default_label() -> String {
 /// One panel as saved: complete (every parameter and scenario field present).
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct PanelState {
+    /// The model and its parameters.
     pub spec: ModelSpec,
+    /// The scenario.
     pub scenario: Scenario,
+    /// First seed.
     pub seed: u64,
+    /// Number of seeds.
     pub seeds: usize,
     /// The panel's calibration result and parameter map as the page saved them (www/calib.js),
     /// passed through: bounded here like every list of the state (depth, strings, numbers,
@@ -88,7 +102,9 @@ pub struct PanelState {
 /// A refused state: `field` is the JSON path of what was refused (empty for the whole text).
 #[derive(Debug, Clone, PartialEq)]
 pub struct StateError {
+    /// JSON path of what was refused (empty: the whole text).
     pub field: String,
+    /// What is wrong, with the limit.
     pub message: String,
 }
 

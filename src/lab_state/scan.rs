@@ -23,7 +23,9 @@ const MAX_KEY_SHOWN: usize = 40;
 /// One step of a JSON path.
 #[derive(Debug, Clone, PartialEq)]
 pub enum Segment {
+    /// An object key.
     Key(String),
+    /// An array index.
     Index(usize),
 }
 
@@ -50,7 +52,9 @@ pub fn path_string(segments: &[Segment]) -> String {
 /// the limit.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ScanError {
+    /// JSON path of the offending value.
     pub path: String,
+    /// Its size and the limit.
     pub message: String,
 }
 

@@ -33,11 +33,13 @@ model_params! {
 /// FVDM with its parameters.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Fvdm {
+    /// The parameters.
     pub params: FvdmParams,
     ov: OptimalVelocity,
 }
 
 impl Fvdm {
+    /// The model with these parameters.
     pub fn new(params: FvdmParams) -> Self {
         let ov = OptimalVelocity {
             v1: params.v1,

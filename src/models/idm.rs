@@ -57,10 +57,12 @@ pub fn idm_acceleration(
 /// IDM with its parameters.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Idm {
+    /// The parameters.
     pub params: IdmParams,
 }
 
 impl Idm {
+    /// The model with these parameters.
     pub fn new(params: IdmParams) -> Self {
         Idm { params }
     }

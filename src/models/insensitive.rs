@@ -76,10 +76,12 @@ impl InsensitiveParams {
 /// The Insensitive model with its parameters.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Insensitive {
+    /// The parameters.
     pub params: InsensitiveParams,
 }
 
 impl Insensitive {
+    /// The model with these parameters.
     pub fn new(params: InsensitiveParams) -> Self {
         Insensitive { params }
     }

@@ -39,10 +39,12 @@ model_params! {
 /// KKW with its parameters.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Kkw {
+    /// The parameters.
     pub params: KkwParams,
 }
 
 impl Kkw {
+    /// The model with these parameters.
     pub fn new(params: KkwParams) -> Self {
         Kkw { params }
     }

@@ -60,10 +60,12 @@ impl PlatoonState {
         }
     }
 
+    /// Number of cars.
     pub fn len(&self) -> usize {
         self.x.len()
     }
 
+    /// True for a platoon of no cars.
     pub fn is_empty(&self) -> bool {
         self.x.is_empty()
     }
@@ -181,21 +183,28 @@ pub fn step_acceleration_model<M: AccelerationModel>(
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "model", content = "params")]
 pub enum ModelSpec {
+    /// Optimal velocity model (Bando et al. 1995, OV function of Helbing & Tilch 1998), Section 3.
     #[serde(rename = "ovm")]
     Ovm(OvmParams),
+    /// Full velocity difference model (Jiang, Wu & Zhu 2001), Section 3.
     #[serde(rename = "fvdm")]
     Fvdm(FvdmParams),
+    /// Intelligent driver model (Treiber, Hennecke & Helbing 2000), Section 3.
     #[serde(rename = "idm")]
     Idm(IdmParams),
     /// Newell (2002): SDAM with σ = 0.
     #[serde(rename = "newell")]
     Newell(SdamParams),
+    /// 2D intelligent driver model (Jiang et al. 2014), eq. (11)–(12): T redrawn at random.
     #[serde(rename = "2d-idm")]
     TwoDIdm(TwoDIdmParams),
+    /// Stochastic desired acceleration model (Laval, Toth & Zhou 2014), eq. (13)–(16).
     #[serde(rename = "sdam")]
     Sdam(SdamParams),
+    /// Kerner–Klenov–Wolf cellular automaton (2002), eq. (17)–(20).
     #[serde(rename = "kkw")]
     Kkw(KkwParams),
+    /// Insensitive model (Jiang et al. 2015), eq. (21)–(22).
     #[serde(rename = "insensitive")]
     Insensitive(InsensitiveParams),
 }
@@ -203,9 +212,13 @@ pub enum ModelSpec {
 /// Static facts about a model id.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct ModelInfo {
+    /// Stable id, as in `ModelSpec`'s serde name (`"2d-idm"`).
     pub id: &'static str,
+    /// Display name.
     pub name: &'static str,
+    /// Where the model comes from (authors, year).
     pub source: &'static str,
+    /// True when a run depends on the seed.
     pub stochastic: bool,
 }
 
@@ -265,25 +278,36 @@ pub const MODELS: &[ModelInfo] = &[
 /// preset's value. The CLI's `models --json` and Python's `models()` print this.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct ModelEntry {
+    /// Stable id (`"2d-idm"`).
     pub id: &'static str,
+    /// Display name.
     pub name: &'static str,
+    /// Where the model comes from (authors, year).
     pub source: &'static str,
+    /// True when a run depends on the seed.
     pub stochastic: bool,
     /// Model time step, s.
     pub dt: f64,
+    /// Every parameter with the preset's value, in declaration order.
     pub params: Vec<ParamEntry>,
 }
 
 /// A parameter's description with its preset (literature default) value.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct ParamEntry {
+    /// Parameter name, as in JSON and `--set name=value`.
     pub name: &'static str,
     /// The preset's value, in `unit`.
     pub value: f64,
+    /// Unit of `value`, `min` and `max` (`"1"` when dimensionless).
     pub unit: &'static str,
+    /// Smallest accepted value.
     pub min: f64,
+    /// Largest accepted value.
     pub max: f64,
+    /// True when only whole numbers are accepted.
     pub integer: bool,
+    /// What the parameter is, with its symbol.
     pub doc: &'static str,
 }
 
@@ -411,6 +435,7 @@ impl ModelSpec {
         }
     }
 
+    /// The static facts of this model (id, name, source, stochastic).
     pub fn info(&self) -> &'static ModelInfo {
         let id = self.id();
         MODELS
@@ -429,6 +454,7 @@ impl ModelSpec {
         with_params!(self, p => p.values())
     }
 
+    /// The value of parameter `name`, `None` when the model has none by that name.
     pub fn get(&self, name: &str) -> Option<f64> {
         with_params!(self, p => p.get(name))
     }

@@ -32,10 +32,15 @@ model_params! {
 /// The Helbing–Tilch optimal velocity function, shared by OVM and FVDM.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct OptimalVelocity {
+    /// V1, offset of the OV function, m/s.
     pub v1: f64,
+    /// V2, amplitude of the OV function, m/s.
     pub v2: f64,
+    /// C1, slope of the OV function, 1/m.
     pub c1: f64,
+    /// C2, shift of the OV function (dimensionless).
     pub c2: f64,
+    /// l_c, vehicle length, m.
     pub l_c: f64,
 }
 
@@ -61,11 +66,13 @@ impl OptimalVelocity {
 /// OVM with its parameters.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Ovm {
+    /// The parameters.
     pub params: OvmParams,
     ov: OptimalVelocity,
 }
 
 impl Ovm {
+    /// The model with these parameters.
     pub fn new(params: OvmParams) -> Self {
         let ov = OptimalVelocity {
             v1: params.v1,

@@ -31,6 +31,7 @@ pub struct ParamError {
 }
 
 impl ParamError {
+    /// The error for `parameter` with this message.
     pub fn new(parameter: impl Into<String>, message: impl Into<String>) -> Self {
         ParamError {
             parameter: parameter.into(),

@@ -41,6 +41,7 @@ impl SdamParams {
 /// SDAM (or Newell with σ = 0) with its parameters and the per-step constants of eq. (15)–(16).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Sdam {
+    /// The parameters.
     pub params: SdamParams,
     /// (1 − e^{−βτ})/β: how much of the speed deficit is kept over one τ, eq. (15).
     relax: f64,
@@ -49,6 +50,7 @@ pub struct Sdam {
 }
 
 impl Sdam {
+    /// The model with these parameters (the per-step constants of eq. (15)–(16) precomputed).
     pub fn new(params: SdamParams) -> Self {
         let (b, tau) = (params.beta, params.tau);
         let u = b * tau;

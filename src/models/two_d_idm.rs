@@ -38,12 +38,14 @@ model_params! {
 /// 2D-IDM with its parameters.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct TwoDIdm {
+    /// The parameters.
     pub params: TwoDIdmParams,
     /// ln(1 − p), the denominator of every geometric wait (computed once, not per redraw).
     ln_keep: f64,
 }
 
 impl TwoDIdm {
+    /// The model with these parameters.
     pub fn new(params: TwoDIdmParams) -> Self {
         TwoDIdm {
             params,

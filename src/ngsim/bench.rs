@@ -13,11 +13,17 @@ use serde::Serialize;
 /// One timed parse.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct Throughput {
+    /// Bytes parsed.
     pub bytes: u64,
+    /// Valid rows.
     pub rows: u64,
+    /// Size of the chunks fed, bytes.
     pub chunk_bytes: usize,
+    /// Wall time of the parse, s.
     pub seconds: f64,
+    /// Throughput, MB/s (10⁶ bytes).
     pub mb_per_s: f64,
+    /// Rows per second.
     pub rows_per_s: f64,
 }
 
@@ -117,6 +123,7 @@ pub struct PortalStream {
 }
 
 impl PortalStream {
+    /// A stream of `total_bytes` bytes of portal CSV.
     pub fn new(total_bytes: u64) -> Self {
         Self {
             base: generate_text(4_000_000),

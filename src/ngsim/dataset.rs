@@ -12,20 +12,25 @@ use std::ops::Range;
 pub struct LaneSet([u64; 4]);
 
 impl LaneSet {
+    /// Add `lane`.
     pub fn insert(&mut self, lane: u8) {
         self.0[usize::from(lane >> 6)] |= 1u64 << (lane & 63);
     }
+    /// True when `lane` is in the set.
     pub fn contains(&self, lane: u8) -> bool {
         self.0[usize::from(lane >> 6)] & (1u64 << (lane & 63)) != 0
     }
+    /// Add every lane of `other`.
     pub fn union(&mut self, other: &LaneSet) {
         for i in 0..4 {
             self.0[i] |= other.0[i];
         }
     }
+    /// Number of lanes in the set.
     pub fn len(&self) -> usize {
         self.0.iter().map(|w| w.count_ones() as usize).sum()
     }
+    /// True when the set has no lane.
     pub fn is_empty(&self) -> bool {
         self.len() == 0
     }
@@ -52,43 +57,56 @@ impl Filter {
 pub struct Period {
     /// Index into [`Dataset::locations`].
     pub location: usize,
+    /// Name of that location, lower case.
     pub location_name: String,
     /// 0-based index among the periods of its location, in time order.
     pub index_in_location: usize,
     /// Clock of the first and last row (epoch ms, or 100 ms·Frame_ID; see `clock`).
     pub start_ms: i64,
+    /// Clock of the last row, ms.
     pub end_ms: i64,
+    /// `end_ms − start_ms`, s.
     pub duration_s: f64,
+    /// How the location's time is read.
     pub clock: ClockMode,
     /// The start as UTC date-time when the clock is epoch ms.
     pub start_utc: Option<String>,
     /// Rows and vehicles of the whole file in this period.
     pub rows: u64,
+    /// Vehicles of the whole file in this period.
     pub vehicles: u64,
 }
 
 /// One vehicle: a (location, period, Vehicle_ID) with reused ids split into parts.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Vehicle {
+    /// Index into [`Dataset::locations`].
     pub location: usize,
     /// Index into [`Dataset::periods`].
     pub period: usize,
+    /// Vehicle_ID as in the file.
     pub vehicle_id: u32,
     /// 0 for the first vehicle with this id in the period, 1, 2, … for reuses (by start time).
     pub part: u32,
+    /// Total_Frames of its rows.
     pub total_frames: u32,
     /// Lanes of all its rows in the file (also rows the filter did not keep).
     pub lanes: Vec<u8>,
     /// First and last time in the file, s since the period start.
     pub t_start: f64,
+    /// Last time in the file, s since the period start.
     pub t_end: f64,
     /// Smallest and largest Local_Y in the file, m.
     pub y_min: f32,
+    /// Largest Local_Y in the file, m.
     pub y_max: f32,
     /// Length, width (m) and class of its first row (1 motorcycle, 2 auto, 3 truck).
     pub length: f32,
+    /// Width of its first row, m.
     pub width: f32,
+    /// v_Class of its first row (1 motorcycle, 2 auto, 3 truck).
     pub class: u8,
+    /// Line of its first row in the file.
     pub first_line: u64,
     /// Rows in the file (before duplicates were dropped).
     pub rows_in_file: u32,
@@ -112,17 +130,22 @@ pub struct Rows {
     pub vehicle: Vec<u32>,
     /// Line in the file.
     pub line: Vec<u32>,
+    /// Time, s since the period start.
     pub t: Vec<f32>,
     /// Local_X, lateral position of the front centre, m.
     pub x: Vec<f32>,
     /// Local_Y, longitudinal position of the front, m.
     pub y: Vec<f32>,
+    /// v_Vel, speed, m/s.
     pub v: Vec<f32>,
+    /// v_Acc, acceleration, m/s².
     pub a: Vec<f32>,
+    /// Lane_ID.
     pub lane: Vec<u8>,
     /// Vehicle_ID of the vehicle ahead / behind (0: none), raw as in the file; resolve with
     /// [`Dataset::find_vehicle`].
     pub preceding: Vec<u32>,
+    /// Vehicle_ID of the vehicle behind (0: none), raw as in the file.
     pub following: Vec<u32>,
     /// Front-to-front spacing to the preceding vehicle, m (0 when none).
     pub space_headway: Vec<f32>,
@@ -131,9 +154,11 @@ pub struct Rows {
 }
 
 impl Rows {
+    /// Number of rows.
     pub fn len(&self) -> usize {
         self.t.len()
     }
+    /// True when no row was kept.
     pub fn is_empty(&self) -> bool {
         self.t.is_empty()
     }
@@ -142,11 +167,17 @@ impl Rows {
 /// One location of the file.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct LocationSummary {
+    /// Name, lower case.
     pub name: String,
+    /// Valid rows of this location in the file.
     pub rows: u64,
+    /// Vehicles of this location.
     pub vehicles: u64,
+    /// Every Lane_ID of its rows.
     pub lanes: Vec<u8>,
+    /// Number of periods.
     pub periods: usize,
+    /// How its time is read (`None`: no valid row).
     pub clock: Option<ClockMode>,
     /// Recorded time: the sum of its periods' durations, s.
     pub time_span_s: f64,
@@ -157,9 +188,13 @@ pub struct LocationSummary {
 /// The summary of a load (the CLI prints it as JSON).
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Summary {
+    /// The file name the messages show.
     pub file: String,
+    /// The format detected.
     pub format: Format,
+    /// Bytes read.
     pub bytes: u64,
+    /// Lines read.
     pub lines: u64,
     /// Valid data rows in the whole file (every location; duplicates included).
     pub rows: u64,
@@ -169,12 +204,15 @@ pub struct Summary {
     pub vehicles: u64,
     /// Vehicles with at least one kept row.
     pub vehicles_kept: u64,
+    /// Every location, in order of first appearance.
     pub locations: Vec<LocationSummary>,
+    /// Every period, by location then time.
     pub periods: Vec<Period>,
     /// Every Lane_ID in the file.
     pub lanes: Vec<u8>,
     /// Recorded time over all periods (sum of their durations), s.
     pub time_span_s: f64,
+    /// The filter the load used.
     pub filter: Filter,
     /// One entry per kind, refusals first and notes last.
     pub problems: Vec<ProblemCount>,
@@ -280,13 +318,16 @@ impl Summary {
 /// A loaded file.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Dataset {
+    /// The summary of the load.
     pub summary: Summary,
     /// Location names, lower case; index = `Vehicle::location`.
     pub locations: Vec<String>,
+    /// Every period, by location then time (index = `Vehicle::period`).
     pub periods: Vec<Period>,
     /// Every vehicle of the file, sorted by (location, period, Vehicle_ID, part); those outside
     /// the filter have an empty `rows` range.
     pub vehicles: Vec<Vehicle>,
+    /// The kept rows, sorted by vehicle then time.
     pub rows: Rows,
 }
 

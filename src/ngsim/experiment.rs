@@ -139,12 +139,16 @@ pub fn read_capped_file(path: &std::path::Path, limits: &Limits) -> Result<Vec<u
 /// Unit of the speed columns.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 pub enum SpeedUnit {
+    /// Metres per second.
     #[serde(rename = "m/s")]
     MetresPerSecond,
+    /// Kilometres per hour.
     #[serde(rename = "km/h")]
     KilometresPerHour,
+    /// Miles per hour.
     #[serde(rename = "mph")]
     MilesPerHour,
+    /// Feet per second.
     #[serde(rename = "ft/s")]
     FeetPerSecond,
 }
@@ -203,9 +207,13 @@ impl SpeedColumns {
 /// How to read the file.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct PlatoonCsvOptions {
+    /// Shown in every message (`file:line:column: …`).
     pub file_name: String,
+    /// Name of the time column.
     pub time_column: String,
+    /// Which columns hold the cars' speeds.
     pub speed_columns: SpeedColumns,
+    /// Unit of the speed columns.
     pub unit: SpeedUnit,
     /// Only samples with time in `[start, end]` (in the file's time unit) count.
     pub window: Option<(f64, f64)>,
@@ -214,22 +222,28 @@ pub struct PlatoonCsvOptions {
 /// The std curve of an experiment platoon (the CLI prints it: `{"cars","std":[..],...}`).
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct StdCurve {
+    /// Number of cars.
     pub cars: usize,
     /// Population s.d. of speed per car, car 1 (leader) first, m/s.
     pub std: Vec<f64>,
     /// Samples used per car.
     pub samples: Vec<usize>,
+    /// The speed column of each car, car 1 first.
     pub columns: Vec<String>,
+    /// Unit the speed columns were read in.
     pub unit: SpeedUnit,
 }
 
 /// The parsed platoon: the time column, speeds in m/s (NaN where missing) and the curve.
 #[derive(Debug, Clone, PartialEq)]
 pub struct PlatoonCsv {
+    /// Name of the time column.
     pub time_column: String,
+    /// Sample times, in the file's time unit.
     pub time: Vec<f64>,
     /// `speeds[car][sample]`, m/s.
     pub speeds: Vec<Vec<f64>>,
+    /// The std curve of the platoon.
     pub curve: StdCurve,
 }
 
@@ -319,7 +333,9 @@ fn header(first: &str) -> Header {
 /// columns asked for, each column's name, field number and values (NaN where missing).
 #[derive(Debug, Clone, PartialEq)]
 pub struct ColumnTable {
+    /// Name of the time column.
     pub time_column: String,
+    /// Sample times, in the file's time unit.
     pub time: Vec<f64>,
     /// The file's line number of each sample.
     pub lines: Vec<u64>,
@@ -330,6 +346,7 @@ pub struct ColumnTable {
 /// One column of a [`ColumnTable`].
 #[derive(Debug, Clone, PartialEq)]
 pub struct TableColumn {
+    /// Column name as in the header.
     pub name: String,
     /// 1-based field number (the column of `file:line:column` messages).
     pub field: u32,

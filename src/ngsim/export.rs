@@ -20,8 +20,11 @@ use std::fmt::Write as _;
 /// A lane change: from time `time` (s) on, car `car` (0 = leader) is in lane `lane`.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct LaneChange {
+    /// Car index (0 = leader).
     pub car: usize,
+    /// From this time on, s.
     pub time: f64,
+    /// The new Lane_ID.
     pub lane: u8,
 }
 
@@ -30,8 +33,11 @@ pub struct LaneChange {
 /// time order; position then speed for each row).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Noise {
+    /// s.d. of the position noise, m.
     pub position_sd_m: f64,
+    /// s.d. of the speed noise, m/s.
     pub speed_sd_mps: f64,
+    /// Seed of the noise stream.
     pub seed: u64,
 }
 
@@ -39,8 +45,11 @@ pub struct Noise {
 /// position (m, increasing downstream) and speed (m/s) at `times[sample]` (s).
 #[derive(Debug, Clone, Copy)]
 pub struct ExportInput<'a> {
+    /// Sample times, s.
     pub times: &'a [f64],
+    /// `positions[car][sample]`: front position, m, increasing downstream.
     pub positions: &'a [Vec<f64>],
+    /// `speeds[car][sample]`, m/s.
     pub speeds: &'a [Vec<f64>],
     /// `lanes[car][sample]`; `None`: every car is in [`ExportOptions::default_lane`].
     pub lanes: Option<&'a [Vec<u8>]>,
@@ -52,10 +61,13 @@ pub struct ExportInput<'a> {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default)]
 pub struct ExportOptions {
+    /// Vehicle_ID of the leader; the followers count up from it.
     pub first_vehicle_id: u32,
+    /// Lane_ID where neither `lanes` nor a lane change says otherwise.
     pub default_lane: u8,
     /// Vehicle length and width, m (one value for all cars).
     pub vehicle_length_m: f64,
+    /// Vehicle width, m.
     pub vehicle_width_m: f64,
     /// v_Class: 1 motorcycle, 2 auto, 3 truck.
     pub vehicle_class: u8,
@@ -66,6 +78,7 @@ pub struct ExportOptions {
     /// `start`: cars enter and leave the observed section as in NGSIM. `None`: all samples,
     /// Local_Y = position.
     pub section: Option<(f64, f64)>,
+    /// Measurement noise, if any.
     pub noise: Option<Noise>,
     /// Lane width used for Local_X (lane centres), m. NGSIM freeway lanes are 12 ft.
     pub lane_width_m: f64,
@@ -90,8 +103,11 @@ impl Default for ExportOptions {
 /// What was written.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
 pub struct ExportStats {
+    /// Rows written.
     pub rows: u64,
+    /// Vehicles written.
     pub vehicles: u32,
+    /// Bytes written.
     pub bytes: u64,
 }
 

@@ -31,6 +31,7 @@ pub struct ParseOptions {
     /// from the recording date of Global_Time (I-80 2005-04-13, US-101 2005-06-15,
     /// Lankershim 2005-06-16 Pacific time; Peachtree 2006-11-08 Eastern), else `"unknown"`.
     pub location: Option<String>,
+    /// What to keep.
     pub filter: Filter,
     /// Rows of one Vehicle_ID (and Total_Frames) further apart in time than this belong to
     /// different vehicles, in s. NGSIM trajectories have no holes: every 0.1 s frame is there.

@@ -71,7 +71,12 @@ pub enum Exclusion {
     /// Its rows are on more than one lane.
     ChangesLane,
     /// On the lane for `time_s`, covering `distance_m`: below the thresholds.
-    Short { time_s: f64, distance_m: f64 },
+    Short {
+        /// Time on the lane, s.
+        time_s: f64,
+        /// Distance covered on the lane, m.
+        distance_m: f64,
+    },
 }
 
 /// What the platoon cannot be built from.
@@ -104,19 +109,27 @@ pub fn mean_std(xs: impl IntoIterator<Item = f64>) -> Option<(f64, f64)> {
 pub struct LaneVehicle {
     /// Index into [`Dataset::vehicles`].
     pub vehicle: usize,
+    /// Vehicle_ID as in the file.
     pub vehicle_id: u32,
+    /// Part of a reused Vehicle_ID (0 for the first).
     pub part: u32,
+    /// Its rows in the file are on more than one lane.
     pub changes_lane: bool,
     /// Under the time or distance threshold on this lane.
     pub short: bool,
+    /// Samples on this lane.
     pub samples: usize,
+    /// First time on the lane, s since the period start.
     pub t_enter: f64,
+    /// Last time on the lane, s since the period start.
     pub t_exit: f64,
     /// Distance covered on the lane (largest − smallest Local_Y), m.
     pub distance_m: f64,
     /// Population s.d. and mean of speed on the lane, m/s.
     pub std_speed: f64,
+    /// Mean speed on the lane, m/s.
     pub mean_speed: f64,
+    /// Lowest speed on the lane, m/s.
     pub min_speed: f64,
     /// Local_Y where the speed was lowest, m.
     pub y_at_min_speed: f64,
@@ -125,6 +138,7 @@ pub struct LaneVehicle {
 }
 
 impl LaneVehicle {
+    /// Why this vehicle gets no car number in a platoon, if it does not.
     pub fn exclusion(&self) -> Option<Exclusion> {
         if self.changes_lane {
             Some(Exclusion::ChangesLane)
@@ -144,28 +158,39 @@ impl LaneVehicle {
 pub struct Trajectory {
     /// Index into [`LaneDiagram::vehicles`].
     pub lane_vehicle: usize,
+    /// Vehicle_ID as in the file.
     pub vehicle_id: u32,
+    /// First sample (index into [`LaneDiagram::t`]).
     pub start: usize,
+    /// End of the samples (exclusive).
     pub end: usize,
     /// Drawn apart (the paper's blue): a lane changer or a short stay.
     pub changes_lane: bool,
+    /// Under the time or distance threshold on this lane.
     pub short: bool,
 }
 
 /// The time–space diagram of one lane (Figure 2 / A1) and its vehicles.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct LaneDiagram {
+    /// Index into [`Dataset::locations`].
     pub location: usize,
+    /// Index into [`Dataset::periods`].
     pub period: usize,
+    /// Lane_ID.
     pub lane: u8,
     /// Smallest and largest Local_Y of the period's kept rows (all lanes), m.
     pub section: (f64, f64),
     /// Samples of all trajectories, concatenated: time (s since the period start), Local_Y (m),
     /// speed (m/s).
     pub t: Vec<f32>,
+    /// Local_Y of each sample, m.
     pub y: Vec<f32>,
+    /// Speed of each sample, m/s.
     pub v: Vec<f32>,
+    /// The trajectory pieces, one per vehicle stay.
     pub trajectories: Vec<Trajectory>,
+    /// The vehicles on this lane.
     pub vehicles: Vec<LaneVehicle>,
     /// Row indices of each vehicle on this lane (into [`Dataset::rows`]).
     #[serde(skip)]
@@ -407,32 +432,42 @@ impl LaneDiagram {
 pub struct PlatoonCar {
     /// Index into [`LaneDiagram::vehicles`].
     pub lane_vehicle: usize,
+    /// Vehicle_ID as in the file.
     pub vehicle_id: u32,
     /// 0 for the leader, 1 for its follower, …, over the whole chain.
     pub chain_position: usize,
     /// Car number (1 = leader) among the included cars; `None` when excluded.
     pub car: Option<usize>,
+    /// Why it has no car number, if it has none.
     pub excluded: Option<Exclusion>,
+    /// s.d. of its speed on the lane, m/s.
     pub std_speed: f64,
+    /// Mean speed on the lane, m/s.
     pub mean_speed: f64,
 }
 
 /// A platoon and its std curve (Figure 3).
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Platoon {
+    /// Index into [`Dataset::locations`].
     pub location: usize,
+    /// Index into [`Dataset::periods`].
     pub period: usize,
+    /// Lane_ID.
     pub lane: u8,
     /// The chain in order, excluded vehicles included.
     pub chain: Vec<PlatoonCar>,
     /// s.d. of speed of the included cars, car 1 first, m/s.
     pub std: Vec<f64>,
+    /// The leader's s.d. of speed, m/s.
     pub leader_std: f64,
+    /// Mean s.d. of the last third of the included cars minus `leader_std`, m/s.
     pub growth: f64,
     /// Car number at which the oscillation has formed (see the module doc), if any.
     pub formation_car: Option<usize>,
     /// Local_Y of that car's lowest speed, m.
     pub formation_y: Option<f64>,
+    /// True when the oscillation forms inside the observed section.
     pub formation_inside: bool,
     /// The chain was cut before this chain position: a jam from downstream.
     pub downstream_jam_at: Option<usize>,
@@ -573,8 +608,11 @@ pub fn leftmost_lane(ds: &Dataset, period: usize) -> Option<u8> {
 pub struct PeriodPlatoons {
     /// Index into [`Dataset::periods`].
     pub period: usize,
+    /// Name of its location.
     pub location_name: String,
+    /// Lane_ID.
     pub lane: u8,
+    /// The platoons found, best first.
     pub candidates: Vec<Platoon>,
 }
 

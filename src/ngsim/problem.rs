@@ -141,10 +141,15 @@ impl ProblemKind {
 /// file is meant) and a message that names the file, the line and the column.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Problem {
+    /// What went wrong.
     pub kind: ProblemKind,
+    /// What the reader did about it.
     pub action: Action,
+    /// 1-based line (0: the whole file).
     pub line: u64,
+    /// 1-based field number (0: the whole line).
     pub column: u32,
+    /// `file:line:column: text`.
     pub message: String,
 }
 
@@ -157,6 +162,7 @@ impl fmt::Display for Problem {
 /// The error of a refused load: the problem that refused it.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct LoadError {
+    /// The problem that refused the load.
     pub problem: Problem,
 }
 
@@ -171,8 +177,11 @@ impl std::error::Error for LoadError {}
 /// All problems of one kind: how many, the first line numbers, and the first message in full.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct ProblemCount {
+    /// The kind.
     pub kind: ProblemKind,
+    /// What the reader did about it.
     pub action: Action,
+    /// How many times it happened.
     pub count: u64,
     /// Up to [`FIRST_LINES_KEPT`] line numbers, in the order found.
     pub first_lines: Vec<u64>,

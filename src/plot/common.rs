@@ -13,7 +13,12 @@ use serde::Serialize;
 #[derive(Debug, Clone, PartialEq)]
 pub enum PlotError {
     /// The data can't be plotted: `plot` names the chart, `reason` says what and where.
-    Input { plot: &'static str, reason: String },
+    Input {
+        /// The chart, e.g. "std plot".
+        plot: &'static str,
+        /// What is wrong and where.
+        reason: String,
+    },
     /// The backend failed (canvas, bitmap, font).
     Drawing(String),
 }
@@ -105,9 +110,13 @@ pub struct PlotStyle {
 /// Corner for the legend box.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
 pub enum LegendCorner {
+    /// Top left.
     UpperLeft,
+    /// Top right.
     UpperRight,
+    /// Bottom left.
     LowerLeft,
+    /// Bottom right.
     LowerRight,
 }
 
@@ -176,10 +185,15 @@ pub(crate) struct Metrics {
 /// the bottom row). The same rounding as plotters' own coordinate spec.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct AxisMap {
+    /// Data value at `pixel_start`.
     pub min: f64,
+    /// Data value at `pixel_end`.
     pub max: f64,
+    /// Logarithmic axis.
     pub log: bool,
+    /// First pixel (for y, the bottom row).
     pub pixel_start: i32,
+    /// Last pixel.
     pub pixel_end: i32,
 }
 
@@ -236,9 +250,13 @@ impl AxisMap {
 /// units, named by `x_unit` / `y_unit` (e.g. "s", "km", "m/s").
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct ChartMapping {
+    /// The x axis.
     pub x: AxisMap,
+    /// The y axis.
     pub y: AxisMap,
+    /// Unit of x values.
     pub x_unit: &'static str,
+    /// Unit of y values.
     pub y_unit: &'static str,
 }
 
@@ -300,7 +318,9 @@ impl ChartMapping {
 /// Axis ranges of a chart: `x` and `y` as (min, max) in the axes' units.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct Ranges {
+    /// x range (min, max).
     pub x: (f64, f64),
+    /// y range (min, max).
     pub y: (f64, f64),
 }
 

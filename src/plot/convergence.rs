@@ -20,20 +20,26 @@ const TRACES: &str = "parameter traces plot";
 /// largest objective value among its candidates (finite ones).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct GenerationSpread {
+    /// Evaluations so far when the generation was told.
     pub evaluations: f64,
+    /// Least objective value of the generation.
     pub min: f64,
+    /// Largest objective value of the generation.
     pub max: f64,
 }
 
 /// Input of [`draw_convergence`].
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ConvergencePlot<'a> {
+    /// Chart title, if any.
     pub title: Option<&'a str>,
     /// The objective, e.g. "RMSE".
     pub quantity: &'a str,
+    /// Its unit, e.g. "m/s".
     pub unit: &'static str,
     /// (evaluations so far, best value so far), in order.
     pub best: &'a [(f64, f64)],
+    /// Each generation's spread, drawn as a bar.
     pub generations: &'a [GenerationSpread],
     /// Fixed evaluation axis, e.g. `(0, budget)` so the plot does not rescale as it fills.
     pub x_range: Option<(f64, f64)>,
@@ -43,6 +49,7 @@ pub struct ConvergencePlot<'a> {
 }
 
 impl<'a> ConvergencePlot<'a> {
+    /// A plot of these series with every option at its default.
     pub fn new(best: &'a [(f64, f64)], generations: &'a [GenerationSpread]) -> Self {
         ConvergencePlot {
             title: None,
@@ -228,7 +235,9 @@ pub fn draw_convergence<DB: DrawingBackend>(
 /// One free parameter's value in the best set after each generation.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ParamTrace<'a> {
+    /// Parameter name.
     pub name: &'a str,
+    /// Its unit.
     pub unit: &'static str,
     /// The search bounds (lo < hi).
     pub bounds: (f64, f64),
@@ -239,10 +248,13 @@ pub struct ParamTrace<'a> {
 /// Input of [`draw_traces`].
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct TracesPlot<'a> {
+    /// Chart title, if any.
     pub title: Option<&'a str>,
     /// Evaluation count after each generation.
     pub evaluations: &'a [f64],
+    /// The free parameters' traces, one panel each.
     pub params: &'a [ParamTrace<'a>],
+    /// Fixed evaluation axis; `None`: from the data.
     pub x_range: Option<(f64, f64)>,
 }
 

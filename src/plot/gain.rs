@@ -31,6 +31,7 @@ pub struct GainSeries<'a> {
 }
 
 impl<'a> GainSeries<'a> {
+    /// A series with the grid's largest gain as its peak and the palette colour.
     pub fn new(label: &'a str, points: &'a [(f64, f64)]) -> Self {
         GainSeries {
             label,
@@ -57,7 +58,9 @@ impl<'a> GainSeries<'a> {
 /// Input of [`draw_gain`].
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct GainPlot<'a> {
+    /// Chart title, if any.
     pub title: Option<&'a str>,
+    /// The |H(jω)| curves, one per model.
     pub series: &'a [GainSeries<'a>],
     /// Fixed ω axis, rad/s (min > 0); `None`: whole decades around the data.
     pub omega_range: Option<(f64, f64)>,
@@ -66,6 +69,7 @@ pub struct GainPlot<'a> {
 }
 
 impl<'a> GainPlot<'a> {
+    /// A plot of these series with every option at its default.
     pub fn new(series: &'a [GainSeries<'a>]) -> Self {
         GainPlot {
             title: None,

@@ -31,8 +31,11 @@ pub const NO_VALUE_COLOUR: RGBColor = RGBColor(185, 185, 185);
 /// (strictly increasing).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct GridAxis<'a> {
+    /// Parameter name.
     pub name: &'a str,
+    /// Its unit.
     pub unit: &'static str,
+    /// Grid values, strictly increasing.
     pub values: &'a [f64],
 }
 
@@ -101,6 +104,7 @@ fn cell_index(edges: &[f64], v: f64) -> Option<usize> {
 /// The cells of a drawn map or sweep, for hover read-outs: which cell holds a data point.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct MapGrid {
+    /// Cell edges along x, in the x axis' unit.
     pub x_edges: Vec<f64>,
     /// `None` for a 1D sweep (every cell is in row 0).
     pub y_edges: Option<Vec<f64>>,
@@ -175,8 +179,11 @@ fn min_step(values: &[f64], range: (f64, f64)) -> f64 {
 /// and in grey) from `min` (dark violet) to `max` (yellow), linear or logarithmic.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct ColourScale {
+    /// Value drawn dark violet.
     pub min: f64,
+    /// Value drawn yellow.
     pub max: f64,
+    /// Logarithmic scale.
     pub log: bool,
 }
 
@@ -245,8 +252,11 @@ impl ColourScale {
 /// Input of [`draw_heatmap`].
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct HeatmapPlot<'a> {
+    /// Chart title, if any.
     pub title: Option<&'a str>,
+    /// The x parameter.
     pub x: GridAxis<'a>,
+    /// The y parameter.
     pub y: GridAxis<'a>,
     /// Cell values row by row, `values[iy * nx + ix]`, in `unit`; NaN: the cell has no value.
     pub values: &'a [f64],
@@ -269,6 +279,7 @@ pub struct HeatmapPlot<'a> {
 }
 
 impl<'a> HeatmapPlot<'a> {
+    /// A map of these values with every option at its default.
     pub fn new(x: GridAxis<'a>, y: GridAxis<'a>, values: &'a [f64]) -> Self {
         HeatmapPlot {
             title: None,
@@ -353,9 +364,13 @@ impl<'a> HeatmapPlot<'a> {
 /// and the colour bar's own mapping (its y axis is the scale).
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct HeatmapChart {
+    /// The cells' pixel mapping.
     pub mapping: ChartMapping,
+    /// The grid drawn.
     pub grid: MapGrid,
+    /// The colour scale used.
     pub scale: ColourScale,
+    /// The colour bar's mapping (its y axis is the scale).
     pub bar: ChartMapping,
 }
 

@@ -71,16 +71,22 @@ impl<'a> StdSeries<'a> {
 /// The field data the curves are compared with (drawn black).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum StdReference<'a> {
+    /// No reference.
     None,
     /// A fitted curve, e.g. [`PAPER_FIT`] (`analysis::fit`).
     Curve {
+        /// Legend text.
         label: &'a str,
+        /// The curve, std in m/s against car number.
         curve: ExpCurve,
     },
     /// Measured std per car (m/s), e.g. from NGSIM; `cars: None` means 1..=n.
     Points {
+        /// Legend text.
         label: &'a str,
+        /// Car number of each point; `None`: 1..=n.
         cars: Option<&'a [f64]>,
+        /// s.d. of speed per point, m/s.
         std: &'a [f64],
     },
 }
@@ -97,8 +103,11 @@ impl Default for StdReference<'_> {
 /// Input of [`draw_std_curves`].
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct StdPlot<'a> {
+    /// Chart title, if any.
     pub title: Option<&'a str>,
+    /// The simulated curves.
     pub series: &'a [StdSeries<'a>],
+    /// The field data drawn with them.
     pub reference: StdReference<'a>,
     /// Fixed car-number axis (e.g. shared by several panels); `None`: from the data.
     pub x_range: Option<(f64, f64)>,

@@ -18,7 +18,9 @@ const PLOT: &str = "sweep plot";
 /// Input of [`draw_sweep`].
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SweepPlot<'a> {
+    /// Chart title, if any.
     pub title: Option<&'a str>,
+    /// The swept parameter.
     pub x: GridAxis<'a>,
     /// The quantity at each grid value, in `unit`; NaN: no value (a gap in the line).
     pub values: &'a [f64],
@@ -28,7 +30,9 @@ pub struct SweepPlot<'a> {
     pub pending: Option<&'a [bool]>,
     /// Values where a run collided, crossed in red.
     pub collided: Option<&'a [bool]>,
+    /// The quantity, e.g. "RMSE".
     pub quantity: &'a str,
+    /// Its unit, e.g. "m/s".
     pub unit: &'static str,
     /// Fixed quantity axis; `None`: from 0 to the top of the band.
     pub y_range: Option<(f64, f64)>,
@@ -39,6 +43,7 @@ pub struct SweepPlot<'a> {
 }
 
 impl<'a> SweepPlot<'a> {
+    /// A sweep plot of these values with every option at its default.
     pub fn new(x: GridAxis<'a>, values: &'a [f64]) -> Self {
         SweepPlot {
             title: None,

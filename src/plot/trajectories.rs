@@ -34,9 +34,13 @@ pub enum TrajectoryData<'a> {
     /// The simulation's layout: shared sample times `t` (s) and row-major `x` (m), `v` (m/s) of
     /// length `t.len() * cars`, index `[sample * cars + car]`, car 0 = platoon leader.
     Platoon {
+        /// Sample times, s.
         t: &'a [f64],
+        /// Positions, m, row-major.
         x: &'a [f64],
+        /// Speeds, m/s, row-major.
         v: &'a [f64],
+        /// Number of cars.
         cars: usize,
     },
     /// One track per vehicle.
@@ -146,7 +150,9 @@ pub struct TrajectoryHit {
 /// Unit of the position axis.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
 pub enum PositionUnit {
+    /// Metres.
     Metre,
+    /// Kilometres.
     Kilometre,
 }
 
@@ -168,7 +174,9 @@ impl PositionUnit {
 /// Input of [`draw_trajectories`].
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct TrajectoryPlot<'a> {
+    /// Chart title, if any.
     pub title: Option<&'a str>,
+    /// The trajectories.
     pub data: TrajectoryData<'a>,
     /// Draw every k-th vehicle (0, k, 2k, …; flagged ones always); 1 draws all.
     pub car_stride: usize,
@@ -186,14 +194,18 @@ pub struct TrajectoryPlot<'a> {
     pub position_range: Option<(f64, f64)>,
     /// Colour scale, km/h; `None`: 0 to the top speed rounded up.
     pub speed_range_kmh: Option<(f64, f64)>,
+    /// Unit of the position axis.
     pub position_unit: PositionUnit,
 }
 
 /// One highlighted vehicle of a [`TrajectoryPlot`].
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Highlight<'a> {
+    /// Index of the vehicle in the data.
     pub vehicle: usize,
+    /// Its colour.
     pub colour: RGBColor,
+    /// Its legend text.
     pub label: &'a str,
 }
 

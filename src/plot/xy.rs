@@ -15,7 +15,9 @@ use super::common::{
 /// Unit of the speed axis.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
 pub enum SpeedAxisUnit {
+    /// m/s.
     MetrePerSecond,
+    /// km/h.
     KilometrePerHour,
 }
 
@@ -39,6 +41,7 @@ impl SpeedAxisUnit {
 pub struct XySeries<'a> {
     /// Legend text, e.g. "car 10" or "car 9 (leader)".
     pub label: &'a str,
+    /// Spacing (m, front to front) or time (s), per point.
     pub x: &'a [f64],
     /// Speed, m/s (drawn in the plot's `speed_unit`).
     pub y: &'a [f64],
@@ -49,8 +52,11 @@ pub struct XySeries<'a> {
 /// Input of [`draw_speed_spacing`] and [`draw_speed_time`].
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct XyPlot<'a> {
+    /// Chart title, if any.
     pub title: Option<&'a str>,
+    /// The series, one per car.
     pub series: &'a [XySeries<'a>],
+    /// Unit the speed axis is drawn in.
     pub speed_unit: SpeedAxisUnit,
     /// Fixed x axis (spacing m, or time s); `None`: from the data.
     pub x_range: Option<(f64, f64)>,

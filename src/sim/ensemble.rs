@@ -33,7 +33,9 @@ pub fn checked_seeds(base: u64, k: u64) -> Result<Vec<u64>, ParamError> {
 /// Std curves of one model over several seeds.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Ensemble {
+    /// Model id.
     pub model: &'static str,
+    /// The seeds run, in order (one curve each).
     pub seeds: Vec<u64>,
     /// One std-of-speed curve per seed (m/s, car 1 first).
     pub curves: Vec<Vec<f64>>,

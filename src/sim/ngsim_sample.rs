@@ -26,12 +26,15 @@ pub struct NgsimSample {
     /// The 18-column NGSIM text.
     #[serde(skip)]
     pub text: Vec<u8>,
+    /// Model id.
     pub model: &'static str,
+    /// Seed of the run.
     pub seed: u64,
     /// Observed section [start, end] in the simulation's coordinates, m (Local_Y = x − start).
     pub section: (f64, f64),
     /// Cars (1-based) labelled as changing lanes.
     pub lane_changers: Vec<usize>,
+    /// What the exporter wrote (rows, vehicles, bytes).
     pub stats: ExportStats,
 }
 

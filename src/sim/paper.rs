@@ -46,7 +46,9 @@ pub fn experiments() -> Vec<(&'static str, Scenario)> {
 /// One row of Table 1: a model's seed ensemble scored against the field reference.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Table1Row {
+    /// Model id.
     pub model: &'static str,
+    /// Number of seeds.
     pub seeds: usize,
     /// RMSE (eq. 23) of the seed-mean curve over cars 1..N.
     pub rmse: f64,
@@ -56,22 +58,27 @@ pub struct Table1Row {
     pub rmspe_cars_2_n: f64,
     /// Mean and s.d. over seeds of the per-seed RMSE.
     pub rmse_per_seed_mean: f64,
+    /// Sample s.d. over seeds of the per-seed RMSE.
     pub rmse_per_seed_sd: f64,
     /// Mean and s.d. over seeds of the per-seed RMSPE over cars 1..N.
     pub rmspe_per_seed_mean: f64,
+    /// Sample s.d. over seeds of the per-seed RMSPE.
     pub rmspe_per_seed_sd: f64,
     /// Concavity of the front of the seed-mean curve (cars 1..40).
     pub verdict: Verdict,
     /// The curvature statistic q the verdict rests on, with its standard error.
     pub curvature: f64,
+    /// Standard error of q.
     pub curvature_se: f64,
     /// The paper's Table 1 values, where the paper reports the model.
     pub paper_rmse: Option<f64>,
+    /// The paper's RMSPE.
     pub paper_rmspe: Option<f64>,
     /// Collisions summed over seeds.
     pub collisions: usize,
     /// Seed-mean std curve and its s.d. over seeds (m/s, car 1 first).
     pub mean: Vec<f64>,
+    /// s.d. over seeds of each car's std, m/s.
     pub sd: Vec<f64>,
 }
 

@@ -27,7 +27,9 @@ pub struct Collision {
 /// A non-finite position or speed: reported, and the run stopped there.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct NonFinite {
+    /// Time of the first non-finite value, s.
     pub time: f64,
+    /// 1-based car number.
     pub car: usize,
 }
 
@@ -37,6 +39,7 @@ pub struct NonFinite {
 pub struct Trajectories {
     /// Sampling interval, s.
     pub interval: f64,
+    /// Number of cars (the row length of `x`, `v`, `spacing`).
     pub cars: usize,
     /// Sample times, s.
     pub t: Vec<f64>,
@@ -49,6 +52,7 @@ pub struct Trajectories {
 }
 
 impl Trajectories {
+    /// Number of samples (the length of `t`).
     pub fn samples(&self) -> usize {
         self.t.len()
     }
@@ -59,6 +63,7 @@ impl Trajectories {
 pub struct Trace {
     /// 1-based car number.
     pub car: usize,
+    /// Sample times, s (every model step).
     pub t: Vec<f64>,
     /// Speed of this car, m/s.
     pub v: Vec<f64>,
@@ -71,12 +76,17 @@ pub struct Trace {
 /// What a run reports.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct RunResult {
+    /// Model id.
     pub model: &'static str,
+    /// Seed of the run's random generator.
     pub seed: u64,
     /// Model time step, s.
     pub dt: f64,
+    /// Model steps run.
     pub steps: usize,
+    /// Number of cars, leader included.
     pub cars: usize,
+    /// The time window [start, end] the std of speed is measured over, s.
     pub window: (f64, f64),
     /// Speed samples per car inside the window.
     pub window_samples: usize,
@@ -90,9 +100,13 @@ pub struct RunResult {
     pub min_gap: f64,
     /// Number of times a follower went from a non-negative to a negative gap.
     pub collisions: usize,
+    /// The first time a gap became negative, if any.
     pub first_collision: Option<Collision>,
+    /// The first non-finite position or speed, if any (the run stopped there).
     pub non_finite: Option<NonFinite>,
+    /// Decimated trajectories of every car.
     pub trajectories: Trajectories,
+    /// Every-step traces of the cars asked for.
     pub traces: Vec<Trace>,
 }
 
@@ -492,6 +506,7 @@ impl Simulation {
         }
     }
 
+    /// True once every step has run (or the run stopped early).
     pub fn is_finished(&self) -> bool {
         self.inner.finished()
     }

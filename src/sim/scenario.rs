@@ -28,20 +28,31 @@ pub enum Perturbation {
     /// Ornstein–Uhlenbeck noise u(t) on the leader's target speed v_l + u, with stationary s.d.
     /// `sd` (m/s) and correlation time `correlation_time` (s), started at u(0) = 0 and advanced
     /// with the exact discretisation u ← u·e^{−Δt/θ} + sd·√(1 − e^{−2Δt/θ})·N(0, 1).
-    OrnsteinUhlenbeck { sd: f64, correlation_time: f64 },
+    OrnsteinUhlenbeck {
+        /// Stationary s.d. of u, m/s.
+        sd: f64,
+        /// Correlation time θ, s.
+        correlation_time: f64,
+    },
     /// One triangular dip of the target speed: from `start` (s) over `duration` (s), down by
     /// `depth` (m/s) at the middle and back.
     Pulse {
+        /// Start of the dip, s.
         start: f64,
+        /// Speed drop at the middle, m/s.
         depth: f64,
+        /// Length of the dip, s.
         duration: f64,
     },
     /// Replay of a measured leader speed series (m/s, one value every `dt` s) from time
     /// `start` (s): before it the leader accelerates freely towards `speeds[0]`; from it the
     /// leader drives exactly at the linearly interpolated series, and holds the last value.
     Replay {
+        /// Sampling interval of `speeds`, s.
         dt: f64,
+        /// Measured leader speeds, m/s.
         speeds: Vec<f64>,
+        /// Time the replay starts, s.
         start: f64,
     },
 }
@@ -55,7 +66,12 @@ pub enum Start {
     Standstill,
     /// All cars moving at `speed` (m/s), `spacing` (m, front to front) apart: a steady platoon
     /// when `spacing` is the model's equilibrium spacing for `speed`.
-    Moving { speed: f64, spacing: f64 },
+    Moving {
+        /// Speed of every car, m/s.
+        speed: f64,
+        /// Spacing (front to front), m.
+        spacing: f64,
+    },
 }
 
 /// A platoon run's set-up. `Default` is the paper's Section 5 scenario.
