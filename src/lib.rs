@@ -6,8 +6,7 @@
 //! The core (`models`, `sim`, `analysis`, `ngsim`, `plot`) has no web dependency; `web` is the
 //! thin wasm-bindgen layer, compiled only for wasm32.
 
-// Every public item has a doc comment (natively; the wasm-only `web` layer is not covered yet).
-#![cfg_attr(not(target_arch = "wasm32"), warn(missing_docs))]
+#![warn(missing_docs)]
 
 pub mod analysis;
 pub mod budget;

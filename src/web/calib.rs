@@ -63,6 +63,7 @@ struct RecheckJob {
 
 #[wasm_bindgen]
 impl CalibrationRun {
+    /// A calibration of `request` (the core's `CalibrationRequest` JSON), checked; throws its first refusal.
     #[wasm_bindgen(constructor)]
     pub fn new(request: JsValue) -> Result<CalibrationRun, JsValue> {
         super::init();
@@ -98,14 +99,17 @@ impl CalibrationRun {
         to_js(&self.inner.history())
     }
 
+    /// Objective evaluations told so far.
     pub fn evaluations(&self) -> f64 {
         self.inner.evaluations() as f64
     }
 
+    /// The evaluation budget.
     pub fn budget(&self) -> f64 {
         self.inner.request.budget as f64
     }
 
+    /// True once the budget is spent or the search converged.
     #[wasm_bindgen(js_name = isDone)]
     pub fn is_done(&self) -> bool {
         self.inner.is_done()
@@ -203,10 +207,12 @@ impl SweepPlan {
         Ok(SweepPlan { inner })
     }
 
+    /// Number of cells of the map.
     pub fn cells(&self) -> f64 {
         self.inner.cells() as f64
     }
 
+    /// The x axis' values.
     pub fn xs(&self) -> Vec<f64> {
         self.inner.xs.clone()
     }

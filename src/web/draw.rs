@@ -109,6 +109,7 @@ impl Chart {
         self.mapping.x_unit.to_string()
     }
 
+    /// Unit of the y axis ("m/s", "km", "1").
     #[wasm_bindgen(getter, js_name = yUnit)]
     pub fn y_unit(&self) -> String {
         self.mapping.y_unit.to_string()

@@ -75,6 +75,7 @@ pub struct NgsimLoad {
 
 #[wasm_bindgen]
 impl NgsimLoad {
+    /// A load with these `ParseOptions` (JSON; the defaults when absent).
     #[wasm_bindgen(constructor)]
     pub fn new(options: JsValue) -> Result<NgsimLoad, JsValue> {
         init();

@@ -24,13 +24,18 @@ pub const MAX_SEED: f64 = crate::lab_state::MAX_SEED as f64;
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct PanelConfig {
+    /// The model and its parameters.
     pub spec: ModelSpec,
+    /// The scenario (the paper's by default).
     #[serde(default)]
     pub scenario: Scenario,
+    /// The first seed.
     #[serde(default = "default_seed")]
     pub seed: f64,
+    /// Number of seeds.
     #[serde(default = "default_seeds")]
     pub seeds: f64,
+    /// The field std curve, m/s, car 1 first; `None`: the paper's fit.
     #[serde(default)]
     pub reference: Option<Vec<f64>>,
 }
@@ -127,6 +132,7 @@ pub struct PanelRun {
 
 #[wasm_bindgen]
 impl PanelRun {
+    /// A run of the panel `config` (a [`PanelConfig`] as JSON), checked.
     #[wasm_bindgen(constructor)]
     pub fn new(config: JsValue) -> Result<PanelRun, JsValue> {
         super::init();
