@@ -524,7 +524,7 @@ fn a_summary_says_which_problems_it_cannot_know_yet() {
     let (_, text, _) = run(&["ngsim", p], None);
     assert!(
         text.contains(
-            "not checked by a summary, which keeps no rows: DuplicateRow, ConflictingRow"
+            "not checked by a summary, which keeps no rows: duplicate row, conflicting row"
         ),
         "{text}"
     );

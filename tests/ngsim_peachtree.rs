@@ -154,7 +154,7 @@ fn peachtree_sample_loads_with_its_quirks_reported() {
         text.contains("location peachtree: 5000 rows") && text.contains("lanes 1-2, 11"),
         "{text}"
     );
-    assert!(text.contains("ReusedVehicleId (VehicleSplit)"), "{text}");
+    assert!(text.contains("reused Vehicle_ID (vehicle split)"), "{text}");
 }
 
 #[test]

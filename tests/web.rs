@@ -564,4 +564,121 @@ mod browser {
         let s = js_sys::JSON::parse(r#"[{"label":"x","omega":[1,2],"gain":[1]}]"#).unwrap();
         assert!(web::draw_gain(c, s, JsValue::UNDEFINED).is_err());
     }
+
+    // ---- The core's tables reach the page unchanged (the page keeps no copy) ----
+
+    #[wasm_bindgen_test]
+    fn the_bindings_paper_experiments_are_sim_papers() {
+        let js = web::tables::paper_experiments().unwrap();
+        assert_eq!(get(&js, "seeds").as_f64(), Some(sim::paper::SEEDS as f64));
+        let list: js_sys::Array = get(&js, "experiments").dyn_into().unwrap();
+        let core = sim::paper::paper_experiments();
+        assert_eq!(list.length() as usize, core.len());
+        for (e, want) in list.iter().zip(&core) {
+            assert_eq!(get(&e, "id").as_string().as_deref(), Some(want.id));
+            assert_eq!(get(&e, "title").as_string().as_deref(), Some(want.title));
+            let models: Vec<String> = serde_wasm_bindgen::from_value(get(&e, "models")).unwrap();
+            assert_eq!(models, want.models);
+            let scenario: Scenario = serde_wasm_bindgen::from_value(get(&e, "scenario")).unwrap();
+            assert_eq!(scenario, want.scenario);
+        }
+        // And they are the reproduction's: Section 5 then Figure 7, model by model.
+        let flat: Vec<(&str, Scenario)> = core
+            .iter()
+            .flat_map(|e| e.models.iter().map(|m| (*m, e.scenario.clone())))
+            .collect();
+        assert_eq!(flat, sim::paper::experiments());
+    }
+
+    #[wasm_bindgen_test]
+    fn leader_choices_carry_the_cores_presets() {
+        let list: js_sys::Array = web::tables::leader_choices().unwrap().dyn_into().unwrap();
+        let core = sim::paper::leader_choices();
+        assert_eq!(list.length() as usize, core.len());
+        for (c, want) in list.iter().zip(&core) {
+            assert_eq!(get(&c, "kind").as_string().as_deref(), Some(want.kind));
+            assert_eq!(get(&c, "label").as_string().as_deref(), Some(want.label));
+            let preset: Option<Perturbation> =
+                serde_wasm_bindgen::from_value(get(&c, "preset")).unwrap();
+            assert_eq!(preset, want.preset);
+        }
+    }
+
+    #[wasm_bindgen_test]
+    fn ngsim_labels_name_every_problem_kind_action_and_format() {
+        use platoon_lab::ngsim::{Action, Format, ProblemKind};
+        let js = web::tables::ngsim_labels().unwrap();
+        let map = |key: &str| -> std::collections::BTreeMap<String, String> {
+            serde_wasm_bindgen::from_value(get(&js, key)).unwrap()
+        };
+        let name = |v: serde_json::Value| v.as_str().unwrap().to_string();
+        let kinds = map("kinds");
+        assert_eq!(kinds.len(), ProblemKind::ALL.len());
+        for k in ProblemKind::ALL {
+            let key = name(serde_json::to_value(k).unwrap());
+            assert_eq!(kinds[&key], k.label(), "{key}");
+        }
+        assert_eq!(kinds["bad_number"], "not a number");
+        let actions = map("actions");
+        assert_eq!(actions.len(), Action::ALL.len());
+        for a in Action::ALL {
+            assert_eq!(actions[&name(serde_json::to_value(a).unwrap())], a.label());
+        }
+        let formats = map("formats");
+        assert_eq!(formats["portal-csv"], Format::PortalCsv.label());
+        assert_eq!(formats.len(), 2);
+    }
+
+    #[wasm_bindgen_test]
+    fn a_replayed_leader_is_the_cores_resampled_series() {
+        let t = [10.0, 10.25, 10.5, 11.0];
+        let v = [8.0, 9.0, 9.5, 7.0];
+        let base = Scenario::default();
+        let js = web::tables::replay_scenario(serde_wasm_bindgen::to_value(&base).unwrap(), &t, &v)
+            .unwrap();
+        let got: Scenario = serde_wasm_bindgen::from_value(js).unwrap();
+        let speeds = sim::scenario::resample_speeds(&t, &v, web::tables::FRAME_S, 1000).unwrap();
+        assert_eq!(speeds.len(), 11);
+        assert_eq!(got, base.replaying_leader(web::tables::FRAME_S, speeds));
+        // An empty series is refused with the parameter named, not a panic.
+        let err =
+            web::tables::replay_scenario(serde_wasm_bindgen::to_value(&base).unwrap(), &[], &[])
+                .unwrap_err();
+        assert_eq!(
+            get(&err, "parameter").as_string().as_deref(),
+            Some("scenario.perturbation.speeds")
+        );
+    }
+
+    #[wasm_bindgen_test]
+    fn the_pages_csv_files_are_the_cores() {
+        let spec = ModelSpec::preset("idm").unwrap();
+        let scenario = Scenario {
+            n_vehicles: 5,
+            duration: 60.0,
+            window: (10.0, 60.0),
+            trajectory_interval: 7.0,
+            ..Scenario::default()
+        };
+        let r = sim::run(&spec, &scenario, 3).unwrap();
+        let tr = &r.trajectories;
+        let obj = js_sys::Object::new();
+        let set = |k: &str, v: JsValue| {
+            js_sys::Reflect::set(&obj, &k.into(), &v).unwrap();
+        };
+        set("interval", tr.interval.into());
+        set("cars", (tr.cars as f64).into());
+        for (k, xs) in [
+            ("t", &tr.t),
+            ("x", &tr.x),
+            ("v", &tr.v),
+            ("spacing", &tr.spacing),
+        ] {
+            set(k, js_sys::Float64Array::from(&xs[..]).into());
+        }
+        let csv = web::tables::trajectories_csv(obj.into()).unwrap();
+        assert_eq!(csv, sim::trajectories_csv(tr));
+        assert!(csv.starts_with("t,car,x,v,spacing\n0,1,"));
+        assert_eq!(csv.lines().count(), 1 + tr.t.len() * 5);
+    }
 }

@@ -1,55 +1,65 @@
-// A small pool of engine workers (www/worker.js). Jobs queue per pool; each worker runs one at
-// a time. Cancelling a job that is running terminates its worker and starts a fresh one (a
-// synchronous wasm loop cannot be interrupted any other way); a wasm panic does the same, so a
-// crash costs one job, never the page.
+// A small pool of engine workers (www/worker.js through www/worker-client.js). Jobs queue per
+// pool; each worker runs one at a time. Cancelling a job that is running terminates its worker
+// and starts a fresh one (a synchronous wasm loop cannot be interrupted any other way); a wasm
+// panic does the same, so a crash costs one job, never the page.
+import { AbortError, WorkerClient } from './worker-client.js';
 
-export class CancelledError extends Error {
-  constructor() {
-    super('cancelled');
-    this.cancelled = true;
-  }
-}
+/** The abort error of a cancelled job (www/calib.js checks for it under this name). */
+export { AbortError as CancelledError };
+
+/** @typedef {import('./worker.js').PanelResult} PanelResult */
+
+/**
+ * @typedef {object} Job
+ * @property {any} owner whose job it is (a panel, a calibration), for `cancel(owner)`
+ * @property {{type: string} & Record<string, any>} msg the request (www/worker.js)
+ * @property {(reply: any) => void} onProgress
+ * @property {(value: any) => void} resolve
+ * @property {(error: Error) => void} reject
+ * @property {AbortController} abort
+ */
+
+/** @typedef {{client: WorkerClient, job: Job | null}} Slot */
 
 export class Engine {
   /** `module`: the compiled WebAssembly.Module; `size`: number of workers. `onCrash(message)`
-   *  is told when a worker panicked or died and was replaced. */
+   *  is told when a worker panicked or died and was replaced.
+   *  @param {WebAssembly.Module} module
+   *  @param {number} size
+   *  @param {{onCrash?: (message: string) => void}} [options] */
   constructor(module, size, { onCrash = () => {} } = {}) {
-    this.module = module;
-    this.onCrash = onCrash;
+    /** @type {Job[]} */
     this.queue = [];
+    /** @type {Slot[]} */
     this.slots = [];
-    this.nextId = 1;
-    for (let i = 0; i < size; i += 1) this.slots.push(this.spawn());
-  }
-
-  spawn() {
-    const worker = new Worker(new URL('./worker.js', import.meta.url), { type: 'module' });
-    const slot = { worker, job: null, ready: false, failed: false };
-    worker.onmessage = (e) => this.message(slot, e.data);
-    worker.onerror = (e) => {
-      e.preventDefault();
-      if (slot.ready) this.died(slot, `engine worker failed: ${e.message || 'unknown error'}`);
-      else this.failedToStart(slot, e.message);
-    };
-    worker.postMessage({ type: 'init', module: this.module });
-    return slot;
-  }
-
-  /** A worker that could not load (say the page went offline before a replacement had) is
-   *  not replaced at once, which would loop; the next job starts it again. When no worker is
-   *  left, the queued jobs fail with the reason. */
-  failedToStart(slot, reason) {
-    slot.worker.terminate();
-    slot.failed = true;
-    if (this.slots.every((s) => s.failed)) {
-      const err = new Error(`the engine could not start (${reason || 'its files did not load'}); try again once the page is online`);
-      for (const job of this.queue.splice(0)) job.reject(err);
+    for (let i = 0; i < size; i += 1) {
+      this.slots.push({
+        client: new WorkerClient(module, {
+          name: 'the engine',
+          onCrash,
+          onReady: () => this.pump(),
+          onFailed: (reason) => this.failedToStart(reason),
+        }),
+        job: null,
+      });
     }
   }
 
-  /** Runs `config` (a PanelConfig) for `owner`; resolves to the result object. */
+  /** When no worker could start, the queued jobs fail with the reason (a worker is started
+   *  again at the next job, never in a loop). */
+  failedToStart(reason) {
+    if (!this.slots.every((s) => s.client.state === 'failed')) return;
+    const err = this.slots[0].client.startError(reason);
+    for (const job of this.queue.splice(0)) job.reject(err);
+  }
+
+  /** Runs `config` (a PanelConfig) for `owner`; resolves to the result object.
+   *  @param {any} owner
+   *  @param {object} config
+   *  @param {(fraction: number) => void} [onProgress]
+   *  @returns {Promise<PanelResult>} */
   run(owner, config, onProgress = () => {}) {
-    return this.submit({ type: 'run', config }, owner, onProgress);
+    return this.submit({ type: 'run', config }, owner, (d) => onProgress(d.fraction));
   }
 
   /** Evaluates calibration candidates (each a list of the free parameters' values) with the
@@ -64,7 +74,9 @@ export class Engine {
   }
 
   /** Reads a saved lab state in a worker (the core's parseLabState): `source` a File or a
-   *  link's text (`encoded`: not yet URI-decoded). Queued ahead of runs. */
+   *  link's text (`encoded`: not yet URI-decoded). Queued ahead of runs.
+   *  @param {File | string} source
+   *  @returns {Promise<any>} */
   parseState(source, encoded = false) {
     return this.submit({ type: 'parse-state', source, encoded }, 'parse', undefined, true);
   }
@@ -94,34 +106,31 @@ export class Engine {
     return this.submit({ type: 'crash-test', message }, 'crash-test');
   }
 
+  /** Queues `msg` for `owner` (ahead of the queue when `first`); resolves to the reply's
+   *  `result`. */
   submit(msg, owner, onProgress = () => {}, first = false) {
-    this.slots = this.slots.map((s) => (s.failed ? this.spawn() : s));
+    for (const s of this.slots) if (s.client.state === 'failed') s.client.start();
     return new Promise((resolve, reject) => {
-      const job = { id: this.nextId++, owner, msg, onProgress, resolve, reject };
+      /** @type {Job} */
+      const job = { owner, msg, onProgress, resolve, reject, abort: new AbortController() };
       if (first) this.queue.unshift(job);
       else this.queue.push(job);
       this.pump();
     });
   }
 
-  /** Drops `owner`'s queued jobs and stops its running one; their promises reject with
-   *  CancelledError. */
+  /** Drops `owner`'s queued jobs and stops its running one; their promises reject with the
+   *  AbortError. */
   cancel(owner) {
-    for (const job of this.queue.filter((j) => j.owner === owner)) job.reject(new CancelledError());
+    for (const job of this.queue.filter((j) => j.owner === owner)) job.reject(new AbortError());
     this.queue = this.queue.filter((j) => j.owner !== owner);
-    for (const slot of this.slots) {
-      if (slot.job?.owner === owner) {
-        const job = slot.job;
-        this.replace(slot);
-        job.reject(new CancelledError());
-      }
-    }
+    for (const slot of this.slots) if (slot.job?.owner === owner) slot.job.abort.abort();
     this.pump();
   }
 
   /** Jobs queued or running. */
   get busy() {
-    return this.queue.length + this.slots.filter((s) => s.job).length;
+    return this.queue.length + this.running;
   }
 
   isRunning(owner) {
@@ -130,60 +139,20 @@ export class Engine {
 
   pump() {
     for (const slot of this.slots) {
-      if (!slot.ready || slot.job || this.queue.length === 0) continue;
-      const job = this.queue.shift();
+      if (slot.client.state !== 'ready' || slot.job || this.queue.length === 0) continue;
+      const job = /** @type {Job} */ (this.queue.shift());
       slot.job = job;
-      slot.worker.postMessage({ ...job.msg, id: job.id });
+      const { type, ...body } = job.msg;
+      // The slot is free again before the job's owner hears of the outcome.
+      const settle = (/** @type {() => void} */ tell) => {
+        if (slot.job === job) slot.job = null;
+        tell();
+        this.pump();
+      };
+      slot.client.request(type, body, { signal: job.abort.signal, onProgress: job.onProgress }).then(
+        (reply) => settle(() => job.resolve(reply.result)),
+        (err) => settle(() => job.reject(err)),
+      );
     }
-  }
-
-  replace(slot) {
-    slot.worker.terminate();
-    const i = this.slots.indexOf(slot);
-    const fresh = this.spawn();
-    if (i >= 0) this.slots[i] = fresh;
-    return fresh;
-  }
-
-  died(slot, message) {
-    const job = slot.job;
-    slot.job = null;
-    this.replace(slot);
-    this.onCrash(message);
-    if (job) {
-      const err = new Error(message);
-      err.panic = true;
-      job.reject(err);
-    }
-    this.pump();
-  }
-
-  message(slot, data) {
-    if (data.type === 'ready') {
-      slot.ready = true;
-      this.pump();
-      return;
-    }
-    const job = slot.job;
-    if (!job || data.id !== job.id) return; // a reply to a job cancelled meanwhile
-    if (data.type === 'progress') {
-      job.onProgress(data.fraction);
-      return;
-    }
-    if (data.type === 'error' && data.error.panic) {
-      this.died(slot, `the engine crashed: ${data.error.message}`);
-      return;
-    }
-    slot.job = null;
-    if (data.type === 'error') {
-      const err = new Error(data.error.message);
-      err.parameter = data.error.parameter;
-      job.reject(err);
-    } else if (data.type === 'result') {
-      job.resolve(data.result);
-    } else if (data.type === 'bench') {
-      job.resolve(data.results);
-    }
-    this.pump();
   }
 }

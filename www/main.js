@@ -10,20 +10,6 @@ import { initCalib } from './calib.js';
 import { $, ask, download, fmt, h, sizeCanvas } from './dom.js';
 
 const KMH = 3.6;
-const LABEL = {
-  ovm: 'OVM',
-  fvdm: 'FVDM',
-  idm: 'IDM',
-  newell: 'Newell',
-  '2d-idm': '2D-IDM',
-  sdam: 'SDAM',
-  kkw: 'KKW',
-  insensitive: 'Insensitive',
-};
-const PAPER_SET = ['2d-idm', 'sdam', 'kkw', 'insensitive'];
-const FIGURE7_SET = ['ovm', 'fvdm', 'idm'];
-const FIGURE7_NOISE = { kind: 'ornstein-uhlenbeck', sd: 0.1, correlation_time: 10 };
-const COMPARISON_SEEDS = 20;
 const PALETTE_SIZE = 10;
 const PLOTS = [
   { key: 'traj', name: 'trajectories', caption: 'Time–space trajectories, coloured by speed' },
@@ -205,8 +191,13 @@ function nextColour() {
   return lab.panels.length % PALETTE_SIZE;
 }
 
+/** A model's short label (the core's registry, src/models). */
+function modelLabel(id) {
+  return MODELS.find((m) => m.id === id)?.label ?? id;
+}
+
 function panelName(p) {
-  return `#${p.number} ${LABEL[p.spec.model] ?? p.spec.model}`;
+  return `#${p.number} ${modelLabel(p.spec.model)}`;
 }
 
 /** Adds a panel from a complete config the core has checked (parseState, newPanel). */
@@ -235,7 +226,8 @@ function addPanel(config, { run = true } = {}) {
 /** "+ Panel": the last panel's model with the paper's settings, within the core's limits. */
 async function addPanelClicked() {
   try {
-    const config = newPanel({ spec: safe((w) => w.preset(lab.panels.at(-1)?.spec.model ?? '2d-idm')) });
+    const last = lab.panels.at(-1);
+    const config = newPanel(last ? { spec: safe((w) => w.preset(last.spec.model)) } : {});
     if (!(await approve('The new panel', [config], lab.panels.map(panelConfig)))) return;
     addPanel(config);
   } catch (e) {
@@ -463,14 +455,13 @@ function buildScenarioForm(p) {
     h('span', { class: 'name', title: 'Cars (1-based) recorded at every step for the speed–spacing and speed–time plots' }, 'traced cars'),
     traced, h('span', { class: 'unit' }, ''), h('small', { class: 'field-error', role: 'alert', hidden: true })));
 
-  const pert = s.perturbation ?? { kind: 'none' };
-  const kinds = { none: 'none', 'ornstein-uhlenbeck': 'OU noise', pulse: 'pulse', ...(pert.kind === 'replay' ? { replay: 'measured leader' } : {}) };
+  const pert = s.perturbation;
+  // The core's choices (sim::paper::leader_choices); a replay only when measured data set it.
+  const choices = LEADER_CHOICES.filter((c) => c.preset || c.kind === pert.kind);
   const select = h('select', { 'aria-label': 'leader perturbation' },
-    Object.entries(kinds).map(([k, label]) => h('option', { value: k, selected: pert.kind === k }, label)));
+    choices.map((c) => h('option', { value: c.kind, selected: pert.kind === c.kind }, c.label)));
   select.addEventListener('change', () => {
-    const kind = select.value;
-    const fresh = kind === 'ornstein-uhlenbeck' ? { ...FIGURE7_NOISE }
-      : kind === 'pulse' ? { kind, start: 400, depth: 3, duration: 10 } : { kind: 'none' };
+    const fresh = structuredClone(choices.find((c) => c.kind === select.value).preset);
     scenarioChange(p, 'scenario.perturbation', (c) => { c.scenario.perturbation = fresh; }).then(() => buildScenarioForm(p));
   });
   box.append(h('label', { class: 'field' }, h('span', { class: 'name', title: 'What disturbs the leader after start-up (SPEC: Figure 7 needs a disturbance)' }, 'leader'), select, h('span'), h('small')));
@@ -489,7 +480,7 @@ function buildScenarioForm(p) {
 
 function buildPanel(p) {
   const select = h('select', { class: 'model', 'aria-label': 'model' },
-    MODELS.map((m) => h('option', { value: m.id, selected: m.id === p.spec.model }, `${LABEL[m.id]} — ${m.name}`)));
+    MODELS.map((m) => h('option', { value: m.id, selected: m.id === p.spec.model }, `${m.label} — ${m.name}`)));
   select.addEventListener('change', async () => {
     const next = { ...panelConfig(p), spec: safe((w) => w.preset(select.value)) };
     try {
@@ -708,7 +699,7 @@ function stdSeries(p) {
   const r = p.result;
   const fit = r.summary.fit && 'a' in r.summary.fit ? r.summary.fit : undefined;
   return {
-    label: `${LABEL[r.spec.model]} (${r.summary.seeds.length} seed${r.summary.seeds.length > 1 ? 's' : ''})`,
+    label: `${modelLabel(r.spec.model)} (${r.summary.seeds.length} seed${r.summary.seeds.length > 1 ? 's' : ''})`,
     mean: r.std.mean,
     sd: r.summary.seeds.length > 1 ? r.std.sd : undefined,
     fit,
@@ -720,7 +711,7 @@ function drawPlot(p, key, ranges) {
   const fig = $(`figure[data-plot="${key}"]`, p.el);
   const canvas = $('canvas', fig);
   const r = p.result;
-  const name = LABEL[r.spec.model];
+  const name = modelLabel(r.spec.model);
   fig.hidden = key === 'gain' && !r.gain;
   if (fig.hidden || (key === 'traj' && r.trajectories.t.length < 2) || ((key === 'ss' || key === 'st') && r.traces.length === 0)) {
     p.charts[key]?.free();
@@ -912,21 +903,17 @@ function setFieldReference(ref) {
   for (const p of lab.panels) runPanel(p);
 }
 
-/** Drives panel `number`'s leader with a measured speed series (m/s every `dt` s) from the
- *  start of its std window; the window is stretched to cover the series plus 1.5 s per car for
- *  the disturbance to reach the last car. Returns the panel; throws when the core refuses. */
-function replayLeader(number, { dt, speeds }) {
+/** Drives panel `number`'s leader with a measured speed series (`t` in s, `v` in m/s) from
+ *  the start of its std window, as the core sets it up (replayScenario: resampled, the window
+ *  stretched for the disturbance to reach the last car). Returns the panel; throws when the
+ *  core refuses. */
+function replayLeader(number, { t, v }) {
   const p = lab.panels.find((q) => q.number === number);
   if (!p) throw new Error(`there is no panel #${number}`);
   const next = structuredClone(panelConfig(p));
-  const sc = next.scenario;
-  const start = sc.window[0];
-  const end = start + speeds.length * dt + 1.5 * sc.n_vehicles;
-  sc.perturbation = { kind: 'replay', dt, speeds: Array.from(speeds), start };
-  sc.window = [start, end];
-  sc.duration = Math.max(sc.duration, end);
+  next.scenario = safe((w) => w.replayScenario(next.scenario, Float64Array.from(t), Float64Array.from(v)));
   safe((w) => w.checkPanel(next));
-  p.scenario = sc;
+  p.scenario = next.scenario;
   buildScenarioForm(p);
   changed(p);
   return p;
@@ -945,31 +932,16 @@ function exportPng(p, key) {
   canvas.toBlob((blob) => blob && download(blob, name), 'image/png');
 }
 
-/** Per-car curves: car, mean and s.d. over seeds, the field reference, each seed's curve. */
+/** Per-car curves: car, mean and s.d. over seeds, the field reference, each seed's curve
+ *  (the core's layout, src/sim/csv.rs). */
 function curvesCsv(p) {
-  const r = p.result;
-  const seeds = r.summary.seeds;
-  const n = r.std.mean.length;
-  const lines = [['car', 'std_mean_m_s', 'std_sd_m_s', 'reference_m_s', 'mean_speed_m_s', ...seeds.map((s) => `std_seed_${s}_m_s`)].join(',')];
-  for (let i = 0; i < n; i += 1) {
-    const row = [i + 1, r.std.mean[i], r.std.sd[i], r.std.reference[i] ?? '', r.std.meanSpeed[i]];
-    for (let k = 0; k < seeds.length; k += 1) row.push(r.std.curves[k * n + i]);
-    lines.push(row.join(','));
-  }
-  return `${lines.join('\n')}\n`;
+  return safe((w) => w.stdCurvesCsv(p.result));
 }
 
-/** Decimated trajectories of the first seed, as the CLI's `simulate --out` writes them. */
+/** Decimated trajectories of the first seed, as the CLI's `simulate --out` writes them (one
+ *  core function, src/sim/csv.rs). */
 function trajectoriesCsv(p) {
-  const { t, x, v, spacing, cars } = p.result.trajectories;
-  const out = ['t,car,x,v,spacing'];
-  for (let i = 0; i < t.length; i += 1) {
-    for (let k = 0; k < cars; k += 1) {
-      const j = i * cars + k;
-      out.push(`${t[i]},${k + 1},${x[j]},${v[j]},${Number.isFinite(spacing[j]) ? spacing[j] : ''}`);
-    }
-  }
-  return `${out.join('\n')}\n`;
+  return safe((w) => w.trajectoriesCsv(p.result.trajectories));
 }
 
 function exportCurves(p) {
@@ -1039,7 +1011,11 @@ function showReference({ byNgsim = false } = {}) {
 // ------------------------------------------------------------------------------------------
 // Start
 
+/** The core's model registry ([{id, label, name, source, stochastic}]), the paper's
+ *  experiments ({seeds, experiments}) and a panel's leader perturbations. */
 let MODELS = [];
+let PAPER = null;
+let LEADER_CHOICES = [];
 
 /** Replaces the panels with `partials` completed and checked by the core. */
 async function loadPanels(what, partials) {
@@ -1052,15 +1028,16 @@ async function loadPanels(what, partials) {
   }
 }
 
-function paperComparison() {
-  return loadPanels('The paper comparison', PAPER_SET.map((id) => ({ spec: safe((w) => w.preset(id)), seeds: COMPARISON_SEEDS })));
-}
-
-function figure7() {
-  return loadPanels('Figure 7', FIGURE7_SET.map((id) => ({
-    spec: safe((w) => w.preset(id)),
-    seeds: COMPARISON_SEEDS,
-    scenario: { perturbation: { ...FIGURE7_NOISE } },
+/** Runs one of the paper's experiments (src/sim/paper.rs, through paperExperiments): its
+ *  models' presets on its leader perturbation, the paper's seeds each; the other scenario
+ *  settings are a new panel's. */
+function paperExperiment(id) {
+  const { seeds, experiments } = PAPER;
+  const x = experiments.find((e) => e.id === id);
+  return loadPanels(x.title, x.models.map((m) => ({
+    spec: safe((w) => w.preset(m)),
+    seeds,
+    scenario: { perturbation: structuredClone(x.scenario.perturbation) },
   })));
 }
 
@@ -1074,8 +1051,8 @@ function whenIdle() {
 
 function wireControls() {
   $('#add-panel').addEventListener('click', addPanelClicked);
-  $('#paper').addEventListener('click', paperComparison);
-  $('#figure7').addEventListener('click', figure7);
+  $('#paper').addEventListener('click', () => paperExperiment('section5'));
+  $('#figure7').addEventListener('click', () => paperExperiment('figure7'));
   $('#export-state').addEventListener('click', exportState);
   $('#import-state').addEventListener('change', (e) => {
     const f = e.target.files?.[0];
@@ -1141,6 +1118,8 @@ async function start() {
   await glue.default({ module_or_path: wasmModule });
   glue.init();
   MODELS = glue.models();
+  PAPER = glue.paperExperiments();
+  LEADER_CHOICES = glue.leaderChoices();
   LIMITS = glue.limits();
   const size = Math.max(1, Math.min(4, navigator.hardwareConcurrency || 2));
   engine = new Engine(wasmModule, size, { onCrash: (text) => message(`${text}; the engine was restarted.`) });

@@ -159,7 +159,7 @@ async function experiment({ id, file, options }) {
   reply(id, 'ngsim-experiment', { result: experimentCurve(bytes, options) });
 }
 
-function sample({ id, model = '2d-idm', seed }) {
+function sample({ id, model, seed }) {
   const s = ngsimSample(model, seed);
   const { text, ...info } = s;
   const file = new File([text], `ngsim-sample-${model}-seed-${seed}.txt`, { type: 'text/plain' });

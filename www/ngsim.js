@@ -13,9 +13,9 @@
 //
 // Everything read from a file (names, messages) is put on the page as text, never as HTML.
 import { $, download, fmt, h, sizeCanvas } from './dom.js';
+import { WorkerClient } from './worker-client.js';
 
 const KMH = 3.6;
-const FRAME_S = 0.1;
 const MB = 1e6;
 
 const int = (n) => Number(n).toLocaleString('en-US');
@@ -30,153 +30,11 @@ function duration(s) {
   return `${fmt(s / 3600, 3)} h`;
 }
 
-const KIND_TEXT = {
-  empty_file: 'empty file',
-  not_text: 'not text',
-  unknown_format: 'unknown format',
-  header_only: 'header only',
-  missing_column: 'missing column',
-  duplicate_column: 'duplicate column',
-  line_too_long: 'line too long',
-  too_many_bad_lines: 'too many bad lines',
-  too_many_locations: 'too many locations',
-  wrong_column_count: 'wrong column count',
-  bad_number: 'not a number',
-  truncated_last_line: 'truncated last line',
-  negative_speed: 'negative speed',
-  implausible_value: 'implausible value',
-  binary_line: 'binary line',
-  repeated_header: 'repeated header',
-  duplicate_row: 'duplicate row',
-  conflicting_row: 'conflicting row',
-  reused_vehicle_id: 'reused Vehicle_ID',
-  vehicle_time_gap: 'time gap in a vehicle',
-  frames_out_of_order: 'frames out of order',
-  unknown_column: 'unknown column',
-  missing_optional_column: 'missing optional column',
-  column_name_case: 'column name case',
-  frame_clock: 'clock from Frame_ID',
-  stopped_time_headway: 'stopped (Time_Headway 9999.99)',
-  blank_line: 'blank line',
-  missing_final_newline: 'no final line end',
-  location_from_date: 'location from the date',
-  location_from_file_name: 'location from the file name',
-};
-const ACTION_TEXT = {
-  refused: 'load refused',
-  line_skipped: 'line skipped',
-  row_dropped: 'row dropped',
-  vehicle_split: 'vehicle split',
-  sorted: 'rows sorted',
-  column_ignored: 'column ignored',
-  note: 'note',
-};
-const FORMAT_TEXT = { 'ngsim-text': 'NGSIM text (18/24 columns)', 'portal-csv': 'data-portal CSV' };
-
-// ------------------------------------------------------------------------------------------
-// The worker: one of www/worker.js, for NGSIM only (its wasm memory holds the kept files).
-
-class CancelledError extends Error {
-  constructor() {
-    super('cancelled');
-    this.cancelled = true;
-  }
-}
-
-class NgsimWorker {
-  constructor(module, onCrash) {
-    this.module = module;
-    this.onCrash = onCrash;
-    this.pending = new Map();
-    this.nextId = 1;
-    this.spawn();
-  }
-
-  spawn() {
-    this.worker = new Worker(new URL('./worker.js', import.meta.url), { type: 'module' });
-    this.started = false;
-    this.ready = new Promise((resolve) => { this.setReady = resolve; });
-    this.worker.onmessage = (e) => this.receive(e.data);
-    this.worker.onerror = (e) => {
-      e.preventDefault();
-      if (this.started) this.crashed(`the NGSIM worker failed: ${e.message || 'unknown error'}`);
-      else this.failedToStart(e.message);
-    };
-    this.worker.postMessage({ type: 'init', module: this.module });
-  }
-
-  /** The worker could not load (say the page went offline before it had): its jobs fail with
-   *  that reason, and the next request tries again — no restart loop. */
-  failedToStart(reason) {
-    this.worker.terminate();
-    this.worker = null;
-    const jobs = [...this.pending.values()];
-    this.pending.clear();
-    for (const job of jobs) {
-      job.reject(new Error(`the NGSIM worker could not start (${reason || 'its files did not load'}); try again once the page is online`));
-    }
-  }
-
-  /** Sends `{type, ...body}`; resolves with the reply. `onProgress(reply)` gets progress. */
-  request(type, body = {}, { onProgress, transfer = [] } = {}) {
-    if (!this.worker) this.spawn();
-    const id = this.nextId++;
-    const promise = new Promise((resolve, reject) => {
-      this.pending.set(id, { resolve, reject, onProgress });
-    });
-    this.ready.then(() => this.worker?.postMessage({ type, id, ...body }, transfer));
-    promise.id = id;
-    return promise;
-  }
-
-  cancel(id) {
-    this.ready.then(() => this.worker?.postMessage({ type: 'ngsim-cancel', target: id }));
-  }
-
-  get busy() {
-    return this.pending.size;
-  }
-
-  receive(data) {
-    if (data.type === 'ready') {
-      this.started = true;
-      this.setReady();
-      return;
-    }
-    const job = this.pending.get(data.id);
-    if (!job) return;
-    if (data.type === 'ngsim-progress') {
-      job.onProgress?.(data);
-      return;
-    }
-    this.pending.delete(data.id);
-    if (data.type === 'error') {
-      if (data.error.panic) {
-        this.pending.set(data.id, job);
-        this.crashed(`the NGSIM worker crashed: ${data.error.message}`);
-        return;
-      }
-      const err = data.error.cancelled ? new CancelledError() : new Error(data.error.message);
-      err.problem = data.error.problem;
-      job.reject(err);
-    } else {
-      job.resolve(data);
-    }
-  }
-
-  crashed(message) {
-    this.worker.terminate();
-    const jobs = [...this.pending.values()];
-    this.pending.clear();
-    this.spawn();
-    for (const job of jobs) {
-      const err = new Error(message);
-      err.panic = true;
-      job.reject(err);
-    }
-    this.onCrash(message);
-  }
-}
+/** The reader's labels for problem kinds, actions and formats, keyed by their JSON names
+ *  (the core's ProblemKind::label and friends, through ngsimLabels). */
+let LABELS = { kinds: {}, actions: {}, formats: {} };
+/** The model of a new panel (the core's default), the sample's model until one is picked. */
+let DEFAULT_MODEL = '';
 
 // ------------------------------------------------------------------------------------------
 // State
@@ -258,14 +116,16 @@ function setProgress(p) {
 /** Streams `file` through the worker with `filter`; resolves to the loaded reply. */
 async function stream(file, fileId, filter, pass, expectedRows = null) {
   if (st.loading) {
-    st.worker.cancel(st.loading.promise.id);
+    st.loading.stop.abort();
     await st.loading.promise.catch(() => {});
   }
   const label = pass === 'summary' ? `Reading ${file.name} (summary pass)` : `Reading ${file.name} (keeping the selection)`;
+  const stop = new AbortController();
   const promise = st.worker.request('ngsim-load', { file, fileId, options: { file_name: file.name, filter, expected_rows: expectedRows }, ...st.tuning }, {
+    signal: stop.signal,
     onProgress: (p) => setProgress({ ...p, label, pass }),
   });
-  st.loading = { promise, name: file.name };
+  st.loading = { promise, stop, name: file.name };
   setProgress({ bytes: 0, total: file.size, label, pass });
   try {
     return await promise;
@@ -278,7 +138,7 @@ async function stream(file, fileId, filter, pass, expectedRows = null) {
 }
 
 function cancelLoad() {
-  if (st.loading) st.worker.cancel(st.loading.promise.id);
+  st.loading?.stop.abort();
 }
 
 /** The message of a failed load: the problem's `file:line:column: text`. */
@@ -392,7 +252,7 @@ async function trySample() {
     link.textContent = `Download the sample (${mb(reply.file.size)})`;
     link.hidden = false;
     const name = $('.sample-model', st.el).selectedOptions[0]?.textContent ?? model;
-    $('.sample-info', st.el).textContent = `Sample: ${name} platoon of 95 cars (the paper's scenario, seed ${reply.info.seed}) seen on a ${fmt(reply.info.section[1] - reply.info.section[0])} m section, written in NGSIM text format with measurement noise; cars ${reply.info.lane_changers.join(', ')} change lanes.`;
+    $('.sample-info', st.el).textContent = `Sample: ${name} platoon of ${reply.info.stats.vehicles} cars (the paper's scenario, seed ${reply.info.seed}) seen on a ${fmt(reply.info.section[1] - reply.info.section[0])} m section, written in NGSIM text format with measurement noise; cars ${reply.info.lane_changers.join(', ')} change lanes.`;
     await loadFile(reply.file);
   });
 }
@@ -438,7 +298,7 @@ function renderSummary() {
   box.hidden = false;
   const s = f.summary;
   const facts = [
-    ['file', s.file], ['format', FORMAT_TEXT[s.format] ?? s.format], ['size', mb(s.bytes)], ['lines', int(s.lines)],
+    ['file', s.file], ['format', LABELS.formats[s.format] ?? s.format], ['size', mb(s.bytes)], ['lines', int(s.lines)],
     ['rows', int(s.rows)], ['vehicles', int(s.vehicles)], ['locations', String(s.locations.length)],
     ['periods', String(s.periods.length)], ['lanes', s.lanes.join(', ')], ['time span', duration(s.time_span_s)],
   ];
@@ -450,7 +310,7 @@ function renderSummary() {
   const problems = s.problems.length === 0
     ? h('p', { class: 'ok' }, 'No problems found.')
     : table(['problem', 'what was done', 'count', 'first lines', 'first message'],
-      s.problems.map((p) => [KIND_TEXT[p.kind] ?? p.kind, ACTION_TEXT[p.action] ?? p.action, int(p.count), p.first_lines.join(', '), p.first.message]), 'ngsim-problems');
+      s.problems.map((p) => [LABELS.kinds[p.kind] ?? p.kind, LABELS.actions[p.action] ?? p.action, int(p.count), p.first_lines.join(', '), p.first.message]), 'ngsim-problems');
   box.replaceChildren(
     h('h3', {}, 'Summary'), dl,
     h('div', { class: 'ngsim-tables' }, h('div', {}, h('h4', {}, 'Locations'), locs), h('div', {}, h('h4', {}, 'Periods (split at gaps over 60 s)'), periods)),
@@ -639,11 +499,11 @@ function renderCandidates(f) {
   const box = $('.ngsim-candidates', st.el);
   const c = f.view.candidates;
   if (c.length === 0) {
-    box.replaceChildren(h('p', { class: 'note' }, 'No candidate platoon on this lane by the paper\'s criteria (formation inside the section, growth behind a steady leader, at least 10 cars); click a leader on the diagram instead.'));
+    box.replaceChildren(h('p', { class: 'note' }, `No candidate platoon on this lane by the paper's criteria (formation inside the section, growth behind a steady leader, at least ${st.platoonOptions.min_cars} cars); click a leader on the diagram instead.`));
     return;
   }
   box.replaceChildren(h('h4', {}, 'Candidate platoons, ranked'), table(
-    ['#', 'leader Vehicle_ID', 'cars', ['leader s.d.', 'the leader\'s std of speed, m/s'], ['growth', 'mean std of the last third minus the leader\'s, m/s'], ['forms at', 'car whose std first exceeds the leader\'s by 0.5 m/s'], ['score', 'growth / (leader s.d. + 0.1 m/s)'], ''],
+    ['#', 'leader Vehicle_ID', 'cars', ['leader s.d.', 'the leader\'s std of speed, m/s'], ['growth', 'mean std of the last third minus the leader\'s, m/s'], ['forms at', `car whose std first exceeds the leader's by ${fmt(st.platoonOptions.oscillation_std_mps)} m/s`], ['score', 'growth / (leader s.d. + 0.1 m/s)'], ''],
     c.map((p, i) => [String(i + 1), String(p.chain[0].vehicle_id), String(p.std.length), `${fmt(p.leader_std)} m/s`, `${fmt(p.growth)} m/s`,
       p.formation_car ? `car ${p.formation_car}` : '–', fmt(p.score),
       h('button', { class: 'add-candidate', onclick: () => busy(() => addPlatoon(f, { leader: p.chain[0].lane_vehicle })) }, 'Add')]),
@@ -840,32 +700,15 @@ function toggleReference() {
   renderCurves();
 }
 
-/** A measured speed series resampled every 0.1 s (the NGSIM frame), m/s. */
-function resample(t, v) {
-  const out = [];
-  const t0 = t[0];
-  const n = Math.floor((t[t.length - 1] - t0) / FRAME_S + 1e-6) + 1;
-  let j = 0;
-  for (let k = 0; k < n; k += 1) {
-    const tk = t0 + k * FRAME_S;
-    while (j + 1 < t.length - 1 && t[j + 1] < tk) j += 1;
-    const a = t[j];
-    const b = t[Math.min(j + 1, t.length - 1)];
-    const f = b > a ? Math.min(1, Math.max(0, (tk - a) / (b - a))) : 0;
-    out.push(v[j] * (1 - f) + v[Math.min(j + 1, v.length - 1)] * f);
-  }
-  return out;
-}
-
 function driveLeader(c, panel) {
   if (!Number.isInteger(panel)) {
     showError('Add a model panel first: there is no panel to drive.');
     return;
   }
-  const speeds = resample(c.leaderTrace.t, c.leaderTrace.v);
   try {
-    const p = st.api.replayLeader(panel, { dt: FRAME_S, speeds, label: c.label });
-    showNote(`Panel #${p.number}'s leader now replays the measured leader of ${c.label} (${fmt(speeds.length * FRAME_S, 3)} s, mean ${fmt(speeds.reduce((a, b) => a + b, 0) / speeds.length * KMH)} km/h) from t = ${fmt(p.scenario.perturbation.start)} s; std window ${fmt(p.scenario.window[0])}–${fmt(p.scenario.window[1])} s.`);
+    const p = st.api.replayLeader(panel, { t: c.leaderTrace.t, v: c.leaderTrace.v });
+    const { dt, speeds } = p.scenario.perturbation;
+    showNote(`Panel #${p.number}'s leader now replays the measured leader of ${c.label} (${fmt(speeds.length * dt, 3)} s, mean ${fmt(speeds.reduce((a, b) => a + b, 0) / speeds.length * KMH)} km/h) from t = ${fmt(p.scenario.perturbation.start)} s; std window ${fmt(p.scenario.window[0])}–${fmt(p.scenario.window[1])} s.`);
   } catch (e) {
     showError(`Could not drive panel #${panel}: ${e.message}`);
   }
@@ -966,7 +809,7 @@ function build(root) {
       h('button', { class: 'try-sample', onclick: trySample }, 'Try the sample file'),
       h('label', { title: 'Model of the simulated sample (the paper\'s parameters)' }, ' of ',
         h('select', { class: 'sample-model', 'aria-label': 'sample model' },
-          draw((w) => w.models()).map((m) => option(m.id, m.name, m.id === '2d-idm')))),
+          draw((w) => w.models()).map((m) => option(m.id, m.name, m.id === DEFAULT_MODEL)))),
       h('label', { title: 'Seed of the simulated sample' }, ' seed ', h('input', { type: 'number', class: 'sample-seed', value: '1', min: '0', step: '1' })),
       ' ', h('a', { class: 'sample-download', hidden: true }, '')));
   for (const type of ['dragenter', 'dragover']) {
@@ -1100,7 +943,7 @@ const testApi = {
 
 /** Builds the NGSIM section in `#ngsim`. `api`: {module (the compiled WebAssembly.Module),
  *  draw(f) (calls f with the page's wasm instance), panels() ([{number, name}]),
- *  setFieldReference({std, curve, label} | null), replayLeader(number, {dt, speeds, label})}.
+ *  setFieldReference({std, curve, label} | null), replayLeader(number, {t, v}) (the measured leader's times, s, and speeds, m/s)}.
  *  Returns the hooks the lab calls back ({referenceReplaced()}), or null without `#ngsim`. */
 export function initNgsim(api) {
   const root = document.getElementById('ngsim');
@@ -1108,13 +951,20 @@ export function initNgsim(api) {
   st.api = api;
   st.el = root;
   st.platoonOptions = api.draw((w) => w.platoonDefaults());
+  LABELS = api.draw((w) => w.ngsimLabels());
+  DEFAULT_MODEL = api.draw((w) => w.parsePanelState('{}')).spec.model;
   root.dataset.busy = '0';
-  st.worker = new NgsimWorker(api.module, (message) => {
-    // The worker's memory is gone: every file must be loaded again.
-    for (const f of st.files) { f.kept = null; f.view = null; }
-    renderSummary();
-    renderLane();
-    showError(`${message}; it was restarted — load the files again.`);
+  st.worker = new WorkerClient(api.module, {
+    name: 'the NGSIM worker',
+    // A load yields between chunks and stops at this message (www/ngsim-worker.js).
+    stop: (id) => ({ type: 'ngsim-cancel', target: id }),
+    onCrash: (message) => {
+      // The worker's memory is gone: every file must be loaded again.
+      for (const f of st.files) { f.kept = null; f.view = null; }
+      renderSummary();
+      renderLane();
+      showError(`${message}; it was restarted — load the files again.`);
+    },
   });
   build(root);
   if (window.platoonLab) window.platoonLab.ngsim = testApi;

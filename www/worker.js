@@ -2,19 +2,91 @@
 // it compiled, so nothing is fetched twice), runs one panel job at a time in slices of about
 // 40 ms, posts progress between slices, and sends the result back with its Float64Array
 // buffers transferred (no copy). Cancelling a job is terminating this worker; the page starts
-// a new one.
+// a new one. The page talks to it through www/worker-client.js.
 //
 // Messages in:  {type: 'init', module} | {type: 'run', id, config} | {type: 'bench', id, models, seconds}
 //               | {type: 'crash-test', id, message} | {type: 'calib-eval', id, problem, candidates}
 //               | {type: 'sweep-cell', id, request, index}
 //               | {type: 'parse-state', id, source: File | string, encoded} | {type: 'read-reference', id, file}
+//               | every ngsim-* message of www/ngsim-worker.js
 // Messages out: {type: 'ready'} | {type: 'progress', id, fraction} | {type: 'result', id, result}
-//               | {type: 'bench', id, results} | {type: 'error', id, error: {message, parameter, panic}}
+//               | {type: 'error', id, error: {message, parameter, panic}}
+// A run's `result` is a PanelResult (below).
 import init, {
   PanelRun, benchRun, checkBytes, crashTest, evaluateCandidates, parseLabState, readReferenceCsv, sweepCell,
   init as installPanicHook,
 } from './pkg/platoon_lab.js';
 import { ngsimMessage } from './ngsim-worker.js'; // every ngsim-* message (www/ngsim.js)
+
+/**
+ * A value the core could not compute, and why (an exponential fit of a flat curve, ...).
+ * @typedef {{error: string}} Failed
+ */
+
+/**
+ * Mean and s.d. over seeds.
+ * @typedef {{mean: number, sd: number}} MeanSd
+ */
+
+/**
+ * A panel's run: what `PanelRun.finish()` (src/web/run.rs) returns, with the worker's
+ * `timing`. Bulk data are Float64Arrays (transferred, not copied); cars are 1-based, car 1
+ * the leader; speeds m/s, positions and spacings m, times s.
+ * @typedef {object} PanelResult
+ * @property {PanelSummary} summary
+ * @property {{model: string, params: Record<string, number>}} spec the model run
+ * @property {any} scenario the scenario run (src/sim/scenario.rs, as JSON)
+ * @property {{mean: Float64Array, sd: Float64Array, curves: Float64Array, reference: Float64Array, meanSpeed: Float64Array}} std
+ *   std of speed per car: mean and s.d. over seeds, every seed's curve (`curves[k * cars + i]`),
+ *   the field reference, and each car's mean speed (first seed)
+ * @property {Trajectories} trajectories the first seed's decimated trajectories
+ * @property {Trace[]} traces the first seed's traced cars, every step
+ * @property {{omega: Float64Array, gain: Float64Array} | undefined} gain |H(jω)| on a grid
+ *   (rad/s), for the models with a linearisation
+ * @property {{runMs: number}} [timing] the run's wall time in the worker, ms
+ */
+
+/**
+ * @typedef {object} Trajectories
+ * @property {number} interval sampling interval, s
+ * @property {number} cars
+ * @property {Float64Array} t
+ * @property {Float64Array} x front positions, `x[sample * cars + car]`
+ * @property {Float64Array} v
+ * @property {Float64Array} spacing front to front; NaN for the leader
+ */
+
+/**
+ * @typedef {object} Trace
+ * @property {number} car
+ * @property {Float64Array} t
+ * @property {Float64Array} v
+ * @property {Float64Array} vAhead the speed of the car ahead
+ * @property {Float64Array} spacing
+ */
+
+/**
+ * @typedef {object} PanelSummary
+ * @property {string} model
+ * @property {number[]} seeds
+ * @property {number} dt
+ * @property {number} steps
+ * @property {number} cars
+ * @property {[number, number]} window the std window, s
+ * @property {number} window_samples
+ * @property {number} vehicle_updates over every seed
+ * @property {number[]} collisions per seed
+ * @property {number} min_spacing
+ * @property {number} min_gap
+ * @property {{car: number, time: number} | null} first_collision
+ * @property {{car: number, time: number} | null} non_finite
+ * @property {{a: number, x0: number, y0: number, r_squared: number} | Failed} fit
+ *   the exponential fit of the mean curve
+ * @property {{verdict: string, curvature: number, curvature_se: number, cars: number} | Failed} concavity
+ * @property {{cars: number, rmse: MeanSd, rmspe: MeanSd, rmspe_from_car_2: MeanSd, mean_curve: {rmse: number, rmspe: number, rmspe_from_car_2: number}} | Failed} score
+ *   Table 1's errors against the field reference
+ * @property {{v0: number, equilibrium_spacing: number, equilibrium_gap: number, fd: number, fv: number, fl: number, hinf: number, omega: number, string_stable: boolean} | Failed | null} stability
+ */
 
 const SLICE_MS = 40;
 let ready = null;
@@ -123,7 +195,7 @@ function bench({ id, models, seconds }) {
       runs: seed - 1,
     });
   }
-  self.postMessage({ type: 'bench', id, results });
+  self.postMessage({ type: 'result', id, result: results });
 }
 
 self.onmessage = async (event) => {

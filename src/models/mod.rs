@@ -214,7 +214,9 @@ pub enum ModelSpec {
 pub struct ModelInfo {
     /// Stable id, as in `ModelSpec`'s serde name (`"2d-idm"`).
     pub id: &'static str,
-    /// Display name.
+    /// Short label, the paper's abbreviation (`2D-IDM`): plot legends, panel titles.
+    pub label: &'static str,
+    /// Display name, in full (`2D intelligent driver model`).
     pub name: &'static str,
     /// Where the model comes from (authors, year).
     pub source: &'static str,
@@ -226,48 +228,56 @@ pub struct ModelInfo {
 pub const MODELS: &[ModelInfo] = &[
     ModelInfo {
         id: "ovm",
+        label: "OVM",
         name: "Optimal velocity model",
         source: "Bando et al. 1995; OV function of Helbing & Tilch 1998",
         stochastic: false,
     },
     ModelInfo {
         id: "fvdm",
+        label: "FVDM",
         name: "Full velocity difference model",
         source: "Jiang, Wu & Zhu 2001",
         stochastic: false,
     },
     ModelInfo {
         id: "idm",
+        label: "IDM",
         name: "Intelligent driver model",
         source: "Treiber, Hennecke & Helbing 2000",
         stochastic: false,
     },
     ModelInfo {
         id: "newell",
+        label: "Newell",
         name: "Newell model",
         source: "Newell 2002 (SDAM with σ = 0)",
         stochastic: false,
     },
     ModelInfo {
         id: "2d-idm",
+        label: "2D-IDM",
         name: "2D intelligent driver model",
         source: "Jiang et al. 2014; paper eq. (11)-(12)",
         stochastic: true,
     },
     ModelInfo {
         id: "sdam",
+        label: "SDAM",
         name: "Stochastic desired acceleration model",
         source: "Laval, Toth & Zhou 2014; paper eq. (13)-(16)",
         stochastic: true,
     },
     ModelInfo {
         id: "kkw",
+        label: "KKW",
         name: "Kerner-Klenov-Wolf cellular automaton",
         source: "Kerner, Klenov & Wolf 2002; paper eq. (17)-(20)",
         stochastic: true,
     },
     ModelInfo {
         id: "insensitive",
+        label: "Insensitive",
         name: "Insensitive model",
         source: "Jiang et al. 2015; paper eq. (21)-(22)",
         stochastic: true,
@@ -280,6 +290,8 @@ pub const MODELS: &[ModelInfo] = &[
 pub struct ModelEntry {
     /// Stable id (`"2d-idm"`).
     pub id: &'static str,
+    /// Short label ([`ModelInfo::label`]).
+    pub label: &'static str,
     /// Display name.
     pub name: &'static str,
     /// Where the model comes from (authors, year).
@@ -332,6 +344,7 @@ pub fn registry() -> Vec<ModelEntry> {
                 .collect();
             ModelEntry {
                 id: m.id,
+                label: m.label,
                 name: m.name,
                 source: m.source,
                 stochastic: m.stochastic,

@@ -155,3 +155,16 @@ pub enum Format {
     #[serde(rename = "portal-csv")]
     PortalCsv,
 }
+
+impl Format {
+    /// Both formats.
+    pub const ALL: [Format; 2] = [Format::NgsimText, Format::PortalCsv];
+
+    /// The format as the page's summary names it.
+    pub fn label(self) -> &'static str {
+        match self {
+            Format::NgsimText => "NGSIM text (18/24 columns)",
+            Format::PortalCsv => "data-portal CSV",
+        }
+    }
+}

@@ -466,7 +466,7 @@ impl std::fmt::Display for Summary {
             writeln!(f, "no problems")?;
         }
         if !self.not_checked.is_empty() {
-            let kinds: Vec<String> = self.not_checked.iter().map(|k| format!("{k:?}")).collect();
+            let kinds: Vec<&str> = self.not_checked.iter().map(|k| k.label()).collect();
             writeln!(
                 f,
                 "not checked by a summary, which keeps no rows: {} (they are found when rows are kept)",
@@ -477,9 +477,9 @@ impl std::fmt::Display for Summary {
             let lines: Vec<String> = p.first_lines.iter().map(u64::to_string).collect();
             writeln!(
                 f,
-                "{:?} ({:?}): {} (lines {}{}) e.g. {}",
-                p.kind,
-                p.action,
+                "{} ({}): {} (lines {}{}) e.g. {}",
+                p.kind.label(),
+                p.action.label(),
                 p.count,
                 lines.join(", "),
                 if p.count > p.first_lines.len() as u64 {

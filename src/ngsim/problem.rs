@@ -113,6 +113,82 @@ pub enum Action {
 }
 
 impl ProblemKind {
+    /// Every kind, in order (refusals first, notes last).
+    pub const ALL: [ProblemKind; 31] = {
+        use ProblemKind::*;
+        [
+            EmptyFile,
+            NotText,
+            UnknownFormat,
+            HeaderOnly,
+            MissingColumn,
+            DuplicateColumn,
+            LineTooLong,
+            TooManyBadLines,
+            TooManyLocations,
+            FileTooLarge,
+            WrongColumnCount,
+            BadNumber,
+            TruncatedLastLine,
+            NegativeSpeed,
+            ImplausibleValue,
+            BinaryLine,
+            RepeatedHeader,
+            DuplicateRow,
+            ConflictingRow,
+            ReusedVehicleId,
+            VehicleTimeGap,
+            FramesOutOfOrder,
+            UnknownColumn,
+            MissingOptionalColumn,
+            ColumnNameCase,
+            FrameClock,
+            StoppedTimeHeadway,
+            BlankLine,
+            MissingFinalNewline,
+            LocationFromDate,
+            LocationFromFileName,
+        ]
+    };
+
+    /// The kind in a few words, as the page's problem table and the CLI's summary say it.
+    pub fn label(self) -> &'static str {
+        use ProblemKind::*;
+        match self {
+            EmptyFile => "empty file",
+            NotText => "not text",
+            UnknownFormat => "unknown format",
+            HeaderOnly => "header only",
+            MissingColumn => "missing column",
+            DuplicateColumn => "duplicate column",
+            LineTooLong => "line too long",
+            TooManyBadLines => "too many bad lines",
+            TooManyLocations => "too many locations",
+            FileTooLarge => "file too large",
+            WrongColumnCount => "wrong column count",
+            BadNumber => "not a number",
+            TruncatedLastLine => "truncated last line",
+            NegativeSpeed => "negative speed",
+            ImplausibleValue => "implausible value",
+            BinaryLine => "binary line",
+            RepeatedHeader => "repeated header",
+            DuplicateRow => "duplicate row",
+            ConflictingRow => "conflicting row",
+            ReusedVehicleId => "reused Vehicle_ID",
+            VehicleTimeGap => "time gap in a vehicle",
+            FramesOutOfOrder => "frames out of order",
+            UnknownColumn => "unknown column",
+            MissingOptionalColumn => "missing optional column",
+            ColumnNameCase => "column name case",
+            FrameClock => "clock from Frame_ID",
+            StoppedTimeHeadway => "stopped (Time_Headway 9999.99)",
+            BlankLine => "blank line",
+            MissingFinalNewline => "no final line end",
+            LocationFromDate => "location from the date",
+            LocationFromFileName => "location from the file name",
+        }
+    }
+
     /// The fixed action for this kind.
     pub fn action(self) -> Action {
         use ProblemKind::*;
@@ -133,6 +209,32 @@ impl ProblemKind {
             | MissingFinalNewline
             | LocationFromDate
             | LocationFromFileName => Action::Note,
+        }
+    }
+}
+
+impl Action {
+    /// Every action, in order.
+    pub const ALL: [Action; 7] = [
+        Action::Refused,
+        Action::LineSkipped,
+        Action::RowDropped,
+        Action::VehicleSplit,
+        Action::Sorted,
+        Action::ColumnIgnored,
+        Action::Note,
+    ];
+
+    /// The action in a few words.
+    pub fn label(self) -> &'static str {
+        match self {
+            Action::Refused => "load refused",
+            Action::LineSkipped => "line skipped",
+            Action::RowDropped => "row dropped",
+            Action::VehicleSplit => "vehicle split",
+            Action::Sorted => "rows sorted",
+            Action::ColumnIgnored => "column ignored",
+            Action::Note => "note",
         }
     }
 }

@@ -3,6 +3,7 @@
 //! and the paper's experiments (`paper`).
 
 pub mod batch;
+pub mod csv;
 pub mod ensemble;
 pub mod isa;
 pub mod ngsim_sample;
@@ -11,6 +12,7 @@ pub mod run;
 pub mod scenario;
 
 pub use batch::{std_curves, StdBatch, Threads};
+pub use csv::{trajectories_csv, write_trajectories_csv};
 pub use ensemble::{checked_seeds, mean_and_sd, run_ensemble, seeds, Ensemble};
 pub use isa::{Instructions, INSTRUCTIONS_ENV};
 pub use ngsim_sample::{ngsim_sample, NgsimSample};

@@ -1,7 +1,8 @@
 //! The paper's experiments as data: Section 5's four stochastic models on the default scenario,
 //! Figure 7's three deterministic models with the leader noise SPEC.md adds, and the scoring of
 //! Table 1 (RMSE, RMSPE against the field reference, concavity verdict). The CLI's `reproduce`
-//! and the page's comparison buttons both run these.
+//! and the page's comparison buttons both run these ([`paper_experiments`], through the
+//! binding's `paperExperiments`).
 
 use super::ensemble::{run_ensemble, Ensemble};
 use super::scenario::{Perturbation, Scenario};
@@ -14,6 +15,10 @@ pub const SECTION5_MODELS: [&str; 4] = ["2d-idm", "sdam", "kkw", "insensitive"];
 /// Figure 7: the classical models, with the leader noise of [`figure7_scenario`].
 pub const FIGURE7_MODELS: [&str; 3] = ["ovm", "fvdm", "idm"];
 
+/// Seeds per model of the reproduction: the CLI's `reproduce --seeds` default and the page's
+/// comparison buttons.
+pub const SEEDS: usize = 20;
+
 /// Table 1 of the paper: (model, RMSE, RMSPE).
 pub const PAPER_TABLE1: [(&str, f64, f64); 4] = [
     ("2d-idm", 0.35, 0.21),
@@ -22,25 +27,97 @@ pub const PAPER_TABLE1: [(&str, f64, f64); 4] = [
     ("insensitive", 0.67, 0.26),
 ];
 
-/// The Figure 7 set-up: the default scenario with Ornstein–Uhlenbeck noise of s.d. 0.1 m/s
-/// and correlation time 10 s on the leader (SPEC.md "Figure 7 needs a disturbance").
+/// Figure 7's leader disturbance: Ornstein–Uhlenbeck noise of s.d. 0.1 m/s and correlation
+/// time 10 s (SPEC.md "Figure 7 needs a disturbance").
+pub fn figure7_noise() -> Perturbation {
+    Perturbation::OrnsteinUhlenbeck {
+        sd: 0.1,
+        correlation_time: 10.0,
+    }
+}
+
+/// The Figure 7 set-up: the default scenario with [`figure7_noise`] on the leader.
 pub fn figure7_scenario() -> Scenario {
     Scenario {
-        perturbation: Perturbation::OrnsteinUhlenbeck {
-            sd: 0.1,
-            correlation_time: 10.0,
-        },
+        perturbation: figure7_noise(),
         ..Scenario::default()
     }
 }
 
+/// One of the paper's experiments: its models, each on `scenario` over [`SEEDS`] seeds.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Experiment {
+    /// Short id (`section5`, `figure7`).
+    pub id: &'static str,
+    /// What the page calls it (its button and its questions).
+    pub title: &'static str,
+    /// Model ids, in the paper's order.
+    pub models: &'static [&'static str],
+    /// The scenario every model runs on.
+    pub scenario: Scenario,
+}
+
+/// The paper's experiments: Section 5 (the 2D models on the default scenario) and Figure 7
+/// (the classical models with [`figure7_noise`]).
+pub fn paper_experiments() -> Vec<Experiment> {
+    vec![
+        Experiment {
+            id: "section5",
+            title: "The paper comparison",
+            models: &SECTION5_MODELS,
+            scenario: Scenario::default(),
+        },
+        Experiment {
+            id: "figure7",
+            title: "Figure 7",
+            models: &FIGURE7_MODELS,
+            scenario: figure7_scenario(),
+        },
+    ]
+}
+
 /// Every experiment of the reproduction: (model id, scenario).
 pub fn experiments() -> Vec<(&'static str, Scenario)> {
-    SECTION5_MODELS
-        .iter()
-        .map(|m| (*m, Scenario::default()))
-        .chain(FIGURE7_MODELS.iter().map(|m| (*m, figure7_scenario())))
+    paper_experiments()
+        .into_iter()
+        .flat_map(|e| e.models.iter().map(move |m| (*m, e.scenario.clone())))
         .collect()
+}
+
+/// A leader perturbation a panel offers: its kind as the scenario's JSON names it, its label,
+/// and the values it starts with when picked (`None` for a replay, which only measured data
+/// set up: [`Scenario::replaying_leader`]).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct LeaderChoice {
+    /// The `kind` of the perturbation's JSON (`ornstein-uhlenbeck`).
+    pub kind: &'static str,
+    /// What the panel's menu says.
+    pub label: &'static str,
+    /// The perturbation as it starts when picked.
+    pub preset: Option<Perturbation>,
+}
+
+/// The leader perturbations of a panel, in the order it lists them.
+pub fn leader_choices() -> Vec<LeaderChoice> {
+    let choice = |kind, label, preset| LeaderChoice {
+        kind,
+        label,
+        preset,
+    };
+    vec![
+        choice("none", "none", Some(Perturbation::None)),
+        choice("ornstein-uhlenbeck", "OU noise", Some(figure7_noise())),
+        choice(
+            "pulse",
+            "pulse",
+            Some(Perturbation::Pulse {
+                start: 400.0,
+                depth: 3.0,
+                duration: 10.0,
+            }),
+        ),
+        choice("replay", "measured leader", None),
+    ]
 }
 
 /// One row of Table 1: a model's seed ensemble scored against the field reference.
@@ -147,4 +224,42 @@ pub fn follower_phase(
     trace.v_ahead.drain(..skip);
     trace.spacing.drain(..skip);
     Ok(trace)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn each_leader_choice_is_named_as_its_json_names_it() {
+        for c in leader_choices() {
+            if let Some(p) = &c.preset {
+                let v = serde_json::to_value(p).unwrap();
+                assert_eq!(v["kind"], c.kind, "{}", c.label);
+            }
+        }
+        let replay = Perturbation::Replay {
+            dt: 0.1,
+            speeds: vec![1.0],
+            start: 0.0,
+        };
+        let last = leader_choices().pop().unwrap();
+        assert_eq!(serde_json::to_value(replay).unwrap()["kind"], last.kind);
+        assert_eq!(last.preset, None);
+    }
+
+    #[test]
+    fn the_reproduction_runs_section5_then_figure7() {
+        let e = experiments();
+        assert_eq!(e.len(), SECTION5_MODELS.len() + FIGURE7_MODELS.len());
+        assert_eq!(e[0], ("2d-idm", Scenario::default()));
+        assert_eq!(e[4], ("ovm", figure7_scenario()));
+        assert_eq!(
+            figure7_scenario().perturbation,
+            Perturbation::OrnsteinUhlenbeck {
+                sd: 0.1,
+                correlation_time: 10.0
+            }
+        );
+    }
 }

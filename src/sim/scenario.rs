@@ -148,7 +148,75 @@ fn finite_in(
     Ok(())
 }
 
+/// Resamples a measured speed series `v` (m/s) at times `t` (s, increasing) every `dt` s from
+/// `t[0]` to the last time, by linear interpolation: the series a replayed leader drives
+/// ([`Scenario::replaying_leader`]). Refused, before anything is allocated, when the two
+/// series differ in length, are empty or not finite, or would give more than `max` samples.
+pub fn resample_speeds(t: &[f64], v: &[f64], dt: f64, max: u64) -> Result<Vec<f64>, ParamError> {
+    if t.is_empty() || t.len() != v.len() {
+        return Err(bad(
+            "perturbation.speeds",
+            format!(
+                "a measured speed series needs as many times as speeds, at least one ({} times, {} speeds)",
+                t.len(),
+                v.len()
+            ),
+        ));
+    }
+    if !(dt.is_finite() && dt > 0.0) || t.iter().chain(v).any(|x| !x.is_finite()) {
+        return Err(bad(
+            "perturbation.speeds",
+            "a measured speed series must be finite, with a time step above 0 s".into(),
+        ));
+    }
+    let (t0, t1) = (t[0], t[t.len() - 1]);
+    let span = ((t1 - t0) / dt + 1e-6).floor();
+    if !(span >= 0.0 && span < max as f64) {
+        return Err(bad(
+            "perturbation.speeds",
+            format!(
+                "{} s to {} s every {dt} s is not a series of 1 to {max} samples",
+                readable_number(t0),
+                readable_number(t1)
+            ),
+        ));
+    }
+    let n = span as usize + 1;
+    let last = t.len() - 1;
+    let mut out = Vec::with_capacity(n);
+    let mut j = 0;
+    for k in 0..n {
+        let tk = t0 + k as f64 * dt;
+        while j + 1 < last && t[j + 1] < tk {
+            j += 1;
+        }
+        let (a, b) = (t[j], t[(j + 1).min(last)]);
+        let f = if b > a {
+            ((tk - a) / (b - a)).clamp(0.0, 1.0)
+        } else {
+            0.0
+        };
+        out.push(v[j] * (1.0 - f) + v[(j + 1).min(last)] * f);
+    }
+    Ok(out)
+}
+
 impl Scenario {
+    /// This scenario with its leader replaying `speeds` (m/s every `dt` s) from the start of
+    /// the std window ([`Perturbation::Replay`]): the window is stretched to cover the series
+    /// plus 1.5 s per car for the disturbance to reach the last car, and the run lengthened to
+    /// the window's end when it is shorter.
+    pub fn replaying_leader(&self, dt: f64, speeds: Vec<f64>) -> Scenario {
+        let start = self.window.0;
+        let end = start + speeds.len() as f64 * dt + 1.5 * self.n_vehicles as f64;
+        Scenario {
+            perturbation: Perturbation::Replay { dt, speeds, start },
+            window: (start, end),
+            duration: self.duration.max(end),
+            ..self.clone()
+        }
+    }
+
     /// Number of model steps the run takes with time step `dt`.
     pub fn steps(&self, dt: f64) -> usize {
         (self.duration / dt + 1e-9).floor() as usize
@@ -429,5 +497,38 @@ impl LeaderDriver {
             target: target / self.unit,
             exact,
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_measured_series_is_resampled_linearly_on_the_frame() {
+        // Uneven times: 0, 0.2, 0.5 s; every 0.1 s from 0 to 0.5 s.
+        let got = resample_speeds(&[0.0, 0.2, 0.5], &[0.0, 2.0, 5.0], 0.1, 100).unwrap();
+        let want = [0.0, 1.0, 2.0, 3.0, 4.0, 5.0];
+        assert_eq!(got.len(), want.len());
+        for (g, w) in got.iter().zip(want) {
+            assert!((g - w).abs() < 1e-12, "{got:?}");
+        }
+        // One sample gives one speed; a series longer than the cap is refused before it is made.
+        assert_eq!(resample_speeds(&[3.0], &[7.0], 0.1, 100).unwrap(), [7.0]);
+        let e = resample_speeds(&[0.0, 1e6], &[1.0, 1.0], 0.1, 100).unwrap_err();
+        assert_eq!(e.parameter, "scenario.perturbation.speeds");
+        assert!(resample_speeds(&[0.0, 1.0], &[1.0], 0.1, 100).is_err());
+        assert!(resample_speeds(&[0.0, f64::NAN], &[1.0, 1.0], 0.1, 100).is_err());
+    }
+
+    #[test]
+    fn a_replayed_leader_stretches_the_window_for_the_platoon() {
+        let s = Scenario::default().replaying_leader(0.1, vec![10.0; 3000]);
+        // 300 s of replay from the window's start at 300 s, plus 1.5 s for each of 95 cars.
+        assert_eq!(s.window, (300.0, 300.0 + 300.0 + 142.5));
+        assert_eq!(s.duration, 1500.0);
+        let long = Scenario::default().replaying_leader(0.1, vec![10.0; 20000]);
+        assert_eq!(long.duration, long.window.1);
+        assert!(matches!(long.perturbation, Perturbation::Replay { start, .. } if start == 300.0));
     }
 }

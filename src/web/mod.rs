@@ -95,6 +95,7 @@ pub mod draw;
 pub mod ngsim;
 pub mod run;
 pub mod state;
+pub mod tables;
 pub use draw::{
     draw_gain, draw_speed_spacing, draw_speed_time, draw_std, draw_trajectories, nice_range, Chart,
 };

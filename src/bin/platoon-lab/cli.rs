@@ -61,7 +61,7 @@ enum Command {
     /// The paper's Section 5 and Figure 7 experiments over K seeds, scored as Table 1.
     Reproduce {
         /// Seeds per model.
-        #[arg(long, default_value_t = 20)]
+        #[arg(long, default_value_t = paper::SEEDS)]
         seeds: usize,
         /// First seed.
         #[arg(long = "seed", default_value_t = 1)]
@@ -459,18 +459,7 @@ fn write_trajectories_csv(path: &str, tr: &sim::Trajectories) -> Result<(), CliE
     let file = std::fs::File::create(path).map_err(|e| CliError(format!("{path}: {e}")))?;
     let mut w = std::io::BufWriter::new(file);
     let io = |e: std::io::Error| CliError(format!("{path}: {e}"));
-    writeln!(w, "t,car,x,v,spacing").map_err(io)?;
-    for (s, t) in tr.t.iter().enumerate() {
-        for car in 0..tr.cars {
-            let i = s * tr.cars + car;
-            let sp = tr.spacing[i];
-            if sp.is_finite() {
-                writeln!(w, "{t},{},{},{},{sp}", car + 1, tr.x[i], tr.v[i]).map_err(io)?;
-            } else {
-                writeln!(w, "{t},{},{},{},", car + 1, tr.x[i], tr.v[i]).map_err(io)?;
-            }
-        }
-    }
+    sim::write_trajectories_csv(&mut w, tr).map_err(io)?;
     w.flush().map_err(io)
 }
 
