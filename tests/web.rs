@@ -681,4 +681,75 @@ mod browser {
         assert!(csv.starts_with("t,car,x,v,spacing\n0,1,"));
         assert_eq!(csv.lines().count(), 1 + tr.t.len() * 5);
     }
+
+    /// The properties of `@typedef {object} name` in www/worker.js (the page's description of
+    /// a panel's result), in order; `[timing]`-style optional names without their brackets.
+    fn typedef_properties(name: &str) -> Vec<String> {
+        const WORKER_JS: &str = include_str!("../www/worker.js");
+        let start = WORKER_JS
+            .find(&format!("@typedef {{object}} {name}\n"))
+            .unwrap_or_else(|| panic!("www/worker.js describes {name}"));
+        let block = &WORKER_JS[start..];
+        let block = &block[..block.find("*/").unwrap()];
+        let mut names = Vec::new();
+        for line in block.lines() {
+            let Some(rest) = line
+                .trim_start_matches([' ', '*'])
+                .strip_prefix("@property {")
+            else {
+                continue;
+            };
+            // Skip the type: braces may nest.
+            let mut depth = 1;
+            let mut end = 0;
+            for (i, c) in rest.char_indices() {
+                match c {
+                    '{' => depth += 1,
+                    '}' => depth -= 1,
+                    _ => {}
+                }
+                if depth == 0 {
+                    end = i + 1;
+                    break;
+                }
+            }
+            let name = rest[end..].split_whitespace().next().unwrap();
+            names.push(name.trim_matches(['[', ']']).to_string());
+        }
+        names
+    }
+
+    fn keys(obj: &JsValue) -> Vec<String> {
+        js_sys::Object::keys(obj.unchecked_ref::<js_sys::Object>())
+            .iter()
+            .map(|k| k.as_string().unwrap())
+            .collect()
+    }
+
+    #[wasm_bindgen_test]
+    fn a_panel_result_has_the_shape_the_page_describes() {
+        let out = web::PanelRun::new(panel_config("idm", 1, 2))
+            .unwrap()
+            .finish()
+            .unwrap();
+        let mut want = typedef_properties("PanelResult");
+        // The worker adds its own wall time; the core does not know it.
+        assert_eq!(want.pop().as_deref(), Some("timing"));
+        assert_eq!(keys(&out), want);
+        assert_eq!(
+            keys(&get(&out, "summary")),
+            typedef_properties("PanelSummary")
+        );
+        assert_eq!(
+            keys(&get(&out, "trajectories")),
+            typedef_properties("Trajectories")
+        );
+        let traces: js_sys::Array = get(&out, "traces").dyn_into().unwrap();
+        assert_eq!(traces.length(), 2);
+        assert_eq!(keys(&traces.get(0)), typedef_properties("Trace"));
+        assert_eq!(
+            keys(&get(&out, "std")),
+            ["mean", "sd", "curves", "reference", "meanSpeed"]
+        );
+    }
 }

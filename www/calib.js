@@ -147,6 +147,8 @@ function select(p, key, label, choices, value, title, bare = false) {
   return h('label', { class: 'field' }, h('span', { class: 'name', title }, label), sel, h('span'));
 }
 
+/** @param {any} p @param {string} key @param {string} label @param {number | string} value
+ *  @param {{min?: number, max?: number, step?: number | string, title?: string, bare?: boolean}} [options] */
 function num(p, key, label, value, { min, max, step = 'any', title, bare = false } = {}) {
   const input = h('input', {
     type: 'number', value: String(value), step: String(step), dataset: { key }, 'aria-label': label, title,

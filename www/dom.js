@@ -1,6 +1,7 @@
 // Small DOM and formatting helpers shared by the page's modules (main.js, ngsim.js).
 
-/** The first element matching `sel` under `root`. */
+/** The first element matching `sel` under `root`.
+ *  @param {string} sel @param {ParentNode} [root] @returns {any} */
 export const $ = (sel, root = document) => root.querySelector(sel);
 
 /** document.createElement with attributes, `on*` handlers and children (text is text). */

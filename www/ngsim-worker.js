@@ -27,6 +27,9 @@ import {
   NgsimLoad, checkBytes, collapseCurves, experimentCurve, ngsimBenchText, ngsimSample, wasmMemoryBytes,
 } from './pkg/platoon_lab.js';
 
+/** The worker's global scope (the page's type check knows the DOM's Window only). */
+const scope = /** @type {any} */ (self);
+
 const CHUNK = 4 << 20;
 /** Reads in flight while a chunk is parsed. */
 const READ_AHEAD = 2;
@@ -45,7 +48,7 @@ class Cancelled extends Error {
 }
 
 function reply(id, type, body, transfer = []) {
-  self.postMessage({ type, id, ...body }, transfer);
+  scope.postMessage({ type, id, ...body }, transfer);
 }
 
 async function load({ id, file, fileId, options, chunk = CHUNK, depth = READ_AHEAD }) {

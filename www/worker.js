@@ -18,9 +18,13 @@ import init, {
 } from './pkg/platoon_lab.js';
 import { ngsimMessage } from './ngsim-worker.js'; // every ngsim-* message (www/ngsim.js)
 
+/** The worker's global scope (the page's type check knows the DOM's Window only). */
+const scope = /** @type {any} */ (self);
+
 /**
- * A value the core could not compute, and why (an exponential fit of a flat curve, ...).
- * @typedef {{error: string}} Failed
+ * An analysis the core could not do carries only `error`, the reason (an exponential fit of a
+ * flat curve, ...); one it did carries its values and no `error`.
+ * @typedef {{error?: string}} Failed
  */
 
 /**
@@ -80,12 +84,14 @@ import { ngsimMessage } from './ngsim-worker.js'; // every ngsim-* message (www/
  * @property {number} min_gap
  * @property {{car: number, time: number} | null} first_collision
  * @property {{car: number, time: number} | null} non_finite
- * @property {{a: number, x0: number, y0: number, r_squared: number} | Failed} fit
+ * @property {{a?: number, x0?: number, y0?: number, r_squared?: number} & Failed} fit
  *   the exponential fit of the mean curve
- * @property {{verdict: string, curvature: number, curvature_se: number, cars: number} | Failed} concavity
- * @property {{cars: number, rmse: MeanSd, rmspe: MeanSd, rmspe_from_car_2: MeanSd, mean_curve: {rmse: number, rmspe: number, rmspe_from_car_2: number}} | Failed} score
+ * @property {{verdict?: string, curvature?: number, curvature_se?: number, cars?: number} & Failed} concavity
+ *   the concavity of the front of the mean curve
+ * @property {{cars?: number, rmse?: MeanSd, rmspe?: MeanSd, rmspe_from_car_2?: MeanSd, mean_curve?: {rmse: number, rmspe: number, rmspe_from_car_2: number}} & Failed} score
  *   Table 1's errors against the field reference
- * @property {{v0: number, equilibrium_spacing: number, equilibrium_gap: number, fd: number, fv: number, fl: number, hinf: number, omega: number, string_stable: boolean} | Failed | null} stability
+ * @property {({v0?: number, equilibrium_spacing?: number, equilibrium_gap?: number, fd?: number, fv?: number, fl?: number, hinf?: number, omega?: number, string_stable?: boolean} & Failed) | null} stability
+ *   the linear stability, for the models with a linearisation
  */
 
 const SLICE_MS = 40;
@@ -154,14 +160,14 @@ function run({ id, config }) {
       const s1 = performance.now();
       budget = Math.min(1e9, Math.max(1e4, Math.min(4 * budget, (budget * SLICE_MS) / Math.max(s1 - s0, 1))));
       if (s1 - lastPost > 60 && progress < 1) {
-        self.postMessage({ type: 'progress', id, fraction: progress });
+        scope.postMessage({ type: 'progress', id, fraction: progress });
         lastPost = s1;
       }
     }
     const result = job.finish();
     finished = true;
     result.timing = { runMs: performance.now() - t0 };
-    self.postMessage({ type: 'result', id, result }, buffers(result));
+    scope.postMessage({ type: 'result', id, result }, buffers(result));
   } finally {
     if (!finished) job.free();
   }
@@ -195,16 +201,16 @@ function bench({ id, models, seconds }) {
       runs: seed - 1,
     });
   }
-  self.postMessage({ type: 'result', id, result: results });
+  scope.postMessage({ type: 'result', id, result: results });
 }
 
-self.onmessage = async (event) => {
+scope.onmessage = async (event) => {
   const msg = event.data;
   try {
     if (msg.type === 'init') {
       ready = init({ module_or_path: msg.module }).then(() => installPanicHook());
       await ready;
-      self.postMessage({ type: 'ready' });
+      scope.postMessage({ type: 'ready' });
       return;
     }
     await ready;
@@ -213,15 +219,15 @@ self.onmessage = async (event) => {
     else if (msg.type === 'crash-test') crashTest(msg.message ?? 'requested');
     else if (msg.type === 'calib-eval') {
       // a calibration's candidates, scored by the core's objective (src/calib)
-      self.postMessage({ type: 'result', id: msg.id, result: evaluateCandidates(msg.problem, msg.candidates) });
+      scope.postMessage({ type: 'result', id: msg.id, result: evaluateCandidates(msg.problem, msg.candidates) });
     } else if (msg.type === 'sweep-cell') {
-      self.postMessage({ type: 'result', id: msg.id, result: sweepCell(msg.request, msg.index) });
+      scope.postMessage({ type: 'result', id: msg.id, result: sweepCell(msg.request, msg.index) });
     }
-    else if (msg.type === 'parse-state') self.postMessage({ type: 'result', id: msg.id, result: await parseState(msg) });
-    else if (msg.type === 'read-reference') self.postMessage({ type: 'result', id: msg.id, result: await readReference(msg) });
+    else if (msg.type === 'parse-state') scope.postMessage({ type: 'result', id: msg.id, result: await parseState(msg) });
+    else if (msg.type === 'read-reference') scope.postMessage({ type: 'result', id: msg.id, result: await readReference(msg) });
     else if (msg.type.startsWith('ngsim-')) await ngsimMessage(msg);
     else throw new Error(`unknown message type ${msg.type}`);
   } catch (e) {
-    self.postMessage({ type: 'error', id: msg.id, error: describe(e) });
+    scope.postMessage({ type: 'error', id: msg.id, error: describe(e) });
   }
 };

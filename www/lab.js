@@ -1,0 +1,217 @@
+// The lab's shared state and the page's way into the core: the lab (panels, field reference,
+// shared axes) and the context every module reads (the engine pool, the core's registry and
+// limits); the main thread's wasm instance behind `safe` (a panic in it is reported and a
+// fresh instance loaded); saving the lab into the URL hash; the budget check before any run.
+import * as glue from './pkg/platoon_lab.js';
+import { $, ask, fmt, h } from './dom.js';
+
+/**
+ * What every module reads, set once at start (www/main.js) unless said otherwise.
+ * @type {{
+ *   engine: import('./engine.js').Engine,
+ *   calib: any,
+ *   ngsimHooks: {referenceReplaced(): void} | null,
+ *   limits: any,
+ *   models: {id: string, label: string, name: string, source: string, stochastic: boolean}[],
+ *   paper: {seeds: number, experiments: {id: string, title: string, models: string[], scenario: any}[]},
+ *   leaderChoices: {kind: string, label: string, preset: any}[],
+ *   wasmModule: WebAssembly.Module | null,
+ *   shownHash: string,
+ *   overlayChart: any,
+ *   onRestart: () => void,
+ * }}
+ * `engine`: the engine pool; `calib`: the panels' Calibrate and Map sections (www/calib.js);
+ * `ngsimHooks`: what www/ngsim.js offers back; `limits`: the core's limits (src/budget.rs:
+ * panels per lab, bytes of a file read whole, seeds, …); `models`, `paper`, `leaderChoices`:
+ * the core's registry, the paper's experiments and a panel's leader perturbations;
+ * `shownHash`: the hash of the lab on the page (what the address bar must show), kept by
+ * saveState; `onRestart`: called once a fresh wasm instance replaced a crashed one.
+ */
+export const ctx = {
+  engine: /** @type {any} */ (null),
+  calib: null,
+  ngsimHooks: null,
+  limits: null,
+  models: [],
+  paper: /** @type {any} */ (null),
+  leaderChoices: [],
+  wasmModule: null,
+  shownHash: '',
+  overlayChart: null,
+  onRestart: () => {},
+};
+
+export const KMH = 3.6;
+export const PALETTE_SIZE = 10;
+export const PLOTS = [
+  { key: 'traj', name: 'trajectories', caption: 'Time–space trajectories, coloured by speed' },
+  { key: 'std', name: 'std', caption: 'Std of speed vs car number' },
+  { key: 'ss', name: 'speed-spacing', caption: 'Speed–spacing plane of the traced cars' },
+  { key: 'st', name: 'speed-time', caption: 'Speed vs time of the first traced car and its leader' },
+  { key: 'gain', name: 'gain', caption: '|H(jω)| of the linearised model (Section 3)' },
+];
+
+export const statusEl = $('#status');
+export const messagesEl = $('#messages');
+export const panelsEl = $('#panels');
+
+/** Shows a message at the top of the page (an error unless `kind` says otherwise). */
+export function message(text, kind = 'error') {
+  const item = h('div', { class: `message ${kind}`, role: kind === 'error' ? 'alert' : 'status' }, text,
+    h('button', { class: 'close', title: 'dismiss', onclick: () => item.remove() }, '×'));
+  messagesEl.append(item);
+  return item;
+}
+
+/** The main thread's instance of the wasm module (replaced after a panic). */
+let wasm = glue;
+let instances = 1;
+
+export async function freshInstance() {
+  instances += 1;
+  const mod = await import(`./pkg/platoon_lab.js?instance=${instances}`);
+  await mod.default({ module_or_path: ctx.wasmModule });
+  mod.init();
+  wasm = mod;
+}
+
+/** Calls the main instance; a wasm panic is reported, the instance replaced, and the error
+ *  rethrown as an ordinary one. */
+export function safe(f) {
+  try {
+    return f(wasm);
+  } catch (e) {
+    if (e instanceof WebAssembly.RuntimeError) {
+      message(`The drawing module crashed (${e.message}); it has been restarted.`);
+      freshInstance().then(() => ctx.onRestart(), (err) => message(`Could not restart the drawing module: ${err.message}`));
+      throw Object.assign(new Error(`internal error: ${e.message}`), { panic: true });
+    }
+    throw e;
+  }
+}
+
+/** @typedef {import('./worker.js').PanelResult} PanelResult */
+
+/**
+ * A panel of the lab: its settings (as the core checked them), its last result and its DOM.
+ * @typedef {object} Panel
+ * @property {number} number shown as #n
+ * @property {number} colour the palette index of its swatch and curves
+ * @property {{model: string, params: Record<string, number>}} spec
+ * @property {any} scenario src/sim/scenario.rs as JSON
+ * @property {number} seed
+ * @property {number} seeds
+ * @property {PanelResult | null} result
+ * @property {Record<string, any>} charts the core's Chart of each plot (hover, free)
+ * @property {number} runToken the latest run's number: an older run's result is dropped
+ * @property {any} timer the debounced re-run
+ * @property {HTMLElement} [el]
+ * @property {boolean} [asking] a question about this panel is open
+ * @property {boolean} [pending] a re-run is about to start
+ * @property {any} [savedCalib] the saved Calibrate and Map state, until www/calib.js takes it
+ * @property {any} [cal] www/calib.js's state of the panel
+ */
+
+/**
+ * The lab: its panels, whether they share axes, and the field reference (`null` for the
+ * paper's fit, or `{label, std: [m/s of car 1, 2, …], curve?}` loaded by the user).
+ * @type {{panels: Panel[], sharedAxes: boolean, nextNumber: number, reference: any}}
+ */
+export const lab = { panels: [], sharedAxes: true, nextNumber: 1, reference: null };
+export const timings = { firstPlots: null, lastRunMs: null, lastDrawMs: null };
+
+/** Work above this many seconds is asked for first (issue 12: "asks before anything that
+ *  would take more than ~30 s"). */
+export const ASK_SECONDS = 30;
+/** Vehicle-updates per second of one engine worker until a run has been measured: below the
+ *  slowest model's rate in Chromium (README "Performance": 70 M/s), so the first estimates
+ *  err on the long side. */
+export const FALLBACK_RATE = 5e7;
+
+/** @param {Panel} p */
+export function panelConfig(p) {
+  const config = { spec: p.spec, scenario: p.scenario, seed: p.seed, seeds: p.seeds };
+  if (lab.reference) config.reference = lab.reference.std;
+  return config;
+}
+
+/** The panel's own settings, as saved (the reference belongs to the lab).
+ *  @param {Panel} p */
+export function panelState(p) {
+  return { spec: p.spec, scenario: p.scenario, seed: p.seed, seeds: p.seeds, calib: ctx.calib?.state(p) };
+}
+
+export function labState() {
+  return {
+    version: 1,
+    sharedAxes: lab.sharedAxes,
+    reference: lab.reference,
+    panels: lab.panels.map(panelState),
+  };
+}
+
+/** Links longer than this (characters) are read in an engine worker, not on the main thread. */
+export const LINK_IN_WORKER = 64 * 1024;
+
+export function saveState() {
+  ctx.shownHash = `#lab=${encodeURIComponent(JSON.stringify(labState()))}`;
+  if (location.hash !== ctx.shownHash) history.replaceState(null, '', ctx.shownHash);
+}
+
+/** Reads a saved state (a JSON file's text or the hash) with the core (src/lab_state): checked
+ *  field by field and complete, or an Error whose `parameter` is the refused field's path. */
+export function parseState(text) {
+  return safe((w) => w.parseLabState(text));
+}
+
+/** A complete panel config, checked by the core exactly as a saved panel is, from a partial
+ *  one (absent fields take the paper's values). */
+export function newPanel(partial) {
+  return safe((w) => w.parsePanelState(JSON.stringify(partial)));
+}
+
+/** Vehicle-updates per second of one engine worker: measured on the last run, else the
+ *  cautious FALLBACK_RATE. */
+export function engineRate() {
+  return timings.rate ?? FALLBACK_RATE;
+}
+
+export function duration(secs) {
+  if (secs < 120) return `${Math.round(secs)} s`;
+  if (secs < 7200) return `${Math.round(secs / 60)} min`;
+  return `${fmt(secs / 3600, 2)} h`;
+}
+
+/** Checks a request with the core's budget before anything starts: `run`, the panel configs
+ *  that would run, and `kept`, the panels whose results stay. Throws the core's refusal (size
+ *  and limit); asks first when the estimate (the core's vehicle-updates at the measured engine
+ *  rate) is above ASK_SECONDS; resolves true to go ahead. */
+export async function approve(what, run, kept) {
+  const cost = safe((w) => w.checkRequest(what, run, kept));
+  const workers = Math.max(1, Math.min(ctx.engine.slots.length, run.length));
+  const secs = cost.vehicle_updates / (engineRate() * workers);
+  if (secs <= ASK_SECONDS) return true;
+  return ask(`${what} would take about ${duration(secs)}. Run it?`, {
+    detail: `${fmt(cost.vehicle_updates)} vehicle-updates in ${cost.runs} runs, at ${fmt(engineRate() / 1e6)} M/s per engine worker${timings.rate ? ' (measured on the last run)' : ' (a cautious guess until a run is measured)'} on ${workers} worker${workers > 1 ? 's' : ''}. It shows progress and can be cancelled.`,
+    yes: 'Run it',
+    no: 'Cancel',
+  });
+}
+
+/** A model's short label (the core's registry, src/models). */
+export function modelLabel(id) {
+  return ctx.models.find((m) => m.id === id)?.label ?? id;
+}
+
+/** @param {Panel} p */
+export function panelName(p) {
+  return `#${p.number} ${modelLabel(p.spec.model)}`;
+}
+
+/** @param {Panel} p */
+export function panelMessage(p, text) {
+  const el = $('.panel-msg', p.el);
+  el.textContent = text ?? '';
+  el.hidden = !text;
+}
+

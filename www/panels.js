@@ -1,0 +1,451 @@
+// Panels: one model each, with its parameter and scenario forms (every value checked by the
+// core, a refusal shown next to its input), its run in the engine pool with progress and
+// cancel, and its buttons.
+import { $, fmt, h } from './dom.js';
+import { CancelledError } from './engine.js';
+import { approve, ctx, KMH, lab, message, newPanel, PALETTE_SIZE, panelConfig, panelMessage, panelName, panelsEl, PLOTS, safe, saveState, statusEl, timings } from './lab.js';
+import { hover } from './plots.js';
+import { redrawAll } from './overlay.js';
+import { exportCurves, exportPng, exportTrajectories } from './exports.js';
+
+/** @typedef {import('./lab.js').Panel} Panel */
+
+export function nextColour() {
+  const used = new Set(lab.panels.map((p) => p.colour));
+  for (let i = 0; i < PALETTE_SIZE; i += 1) if (!used.has(i)) return i;
+  return lab.panels.length % PALETTE_SIZE;
+}
+
+/** Adds a panel from a complete config the core has checked (parseState, newPanel). */
+export function addPanel(config, { run = true } = {}) {
+  const p = {
+    number: lab.nextNumber++,
+    colour: nextColour(),
+    spec: config.spec,
+    scenario: config.scenario,
+    seed: config.seed,
+    seeds: config.seeds,
+    result: null,
+    charts: {},
+    runToken: 0,
+    timer: null,
+    savedCalib: config.calib,
+  };
+  lab.panels.push(p);
+  buildPanel(p);
+  updateAddButton();
+  saveState();
+  if (run) runPanel(p);
+  return p;
+}
+
+/** "+ Panel": the last panel's model with the paper's settings, within the core's limits. */
+export async function addPanelClicked() {
+  try {
+    const last = lab.panels.at(-1);
+    const config = newPanel(last ? { spec: safe((w) => w.preset(last.spec.model)) } : {});
+    if (!(await approve('The new panel', [config], lab.panels.map(panelConfig)))) return;
+    addPanel(config);
+  } catch (e) {
+    message(`No panel added: ${e.message}`);
+  }
+}
+
+/** "+ Panel" is off when the lab holds the core's most panels (so every lab reopens). */
+export function updateAddButton() {
+  const button = $('#add-panel');
+  const full = ctx.limits && lab.panels.length >= ctx.limits.panels;
+  button.disabled = !!full;
+  button.title = full ? `A lab holds at most ${ctx.limits.panels} panels; remove one first` : 'Add a comparison panel';
+}
+
+/** @param {Panel} p */
+export function removePanel(p) {
+  ctx.engine.cancel(p);
+  ctx.calib.cancel(p);
+  for (const c of Object.values(p.charts)) c?.free?.();
+  p.el.remove();
+  lab.panels = lab.panels.filter((q) => q !== p);
+  updateAddButton();
+  saveState();
+  redrawAll();
+}
+
+export function replacePanels(configs) {
+  for (const p of [...lab.panels]) {
+    ctx.engine.cancel(p);
+    ctx.calib.cancel(p);
+    p.el.remove();
+  }
+  lab.panels = [];
+  lab.nextNumber = 1;
+  for (const c of configs) addPanel(c);
+  updateAddButton();
+  saveState();
+  redrawAll();
+}
+
+/** A labelled number input whose refusals are shown in place. `param` names what the core
+ *  calls it (a model parameter, `scenario.window`, `seeds`), so errors find their input.
+ *  @param {{label: string, unit?: string, value: number | string, param: string, min?: number,
+ *    max?: number, step?: number | string, title?: string, showRange?: boolean,
+ *    onchange: (value: number, input: HTMLInputElement) => void}} field */
+export function numberField({ label, unit, value, param, min, max, step = 'any', title, onchange, showRange = false }) {
+  const range = showRange && min !== undefined && max !== undefined ? `${fmt(min, 4)} – ${fmt(max, 4)}` : null;
+  const input = h('input', {
+    type: 'number',
+    value: String(value),
+    step: String(step),
+    min: min !== undefined ? String(min) : undefined,
+    max: max !== undefined ? String(max) : undefined,
+    title,
+    dataset: { param },
+    'aria-label': label,
+  });
+  const err = h('small', { class: 'field-error', role: 'alert', hidden: true });
+  const row = h('label', { class: 'field', dataset: { param } },
+    h('span', { class: 'name', title }, label), input,
+    h('span', { class: 'unit', title: range ?? '' }, unit ?? '', range ? h('small', { class: 'range' }, range) : null), err);
+  input.addEventListener('change', () => {
+    const v = input.value.trim() === '' ? NaN : Number(input.value);
+    onchange(v, input);
+  });
+  return row;
+}
+
+/** @param {Panel} p */
+export function fieldError(p, param, text) {
+  const rows = p.el.querySelectorAll(`.field[data-param="${CSS.escape(param)}"]`);
+  for (const row of rows) {
+    const err = $('.field-error', row);
+    err.textContent = text ?? '';
+    err.hidden = !text;
+    $('input', row)?.setAttribute('aria-invalid', text ? 'true' : 'false');
+    row.classList.toggle('invalid', !!text);
+  }
+  return rows.length > 0;
+}
+
+/** @param {Panel} p */
+export function clearFieldErrors(p) {
+  for (const row of p.el.querySelectorAll('.field.invalid')) {
+    row.classList.remove('invalid');
+    $('.field-error', row).hidden = true;
+    $('input', row)?.setAttribute('aria-invalid', 'false');
+  }
+}
+
+/** Shows a refusal from the core next to its input (or at the top of the panel).
+ *  @param {Panel} p */
+export function showRefusal(p, e) {
+  const param = e.parameter ?? '';
+  if (!(param && fieldError(p, param, e.message))) panelMessage(p, e.message);
+}
+
+/** @param {Panel} p */
+export function buildParamForm(p) {
+  const form = $('.params', p.el);
+  form.replaceChildren();
+  const info = safe((w) => w.paramInfo(p.spec.model));
+  for (const pi of info) {
+    form.append(numberField({
+      label: pi.name,
+      unit: pi.unit,
+      value: p.spec.params[pi.name],
+      param: pi.name,
+      min: pi.min,
+      max: pi.max,
+      step: pi.integer ? 1 : 'any',
+      showRange: true,
+      title: `${pi.doc} (${pi.min} to ${pi.max} ${pi.unit}${pi.integer ? ', whole number' : ''})`,
+      onchange: (v) => {
+        if (Number.isNaN(v)) return fieldError(p, pi.name, `${pi.name}: enter a number (${pi.min} to ${pi.max} ${pi.unit})`);
+        let next;
+        try {
+          next = { ...panelConfig(p), spec: safe((w) => w.setParam(p.spec, pi.name, v)) };
+        } catch (e) {
+          fieldError(p, pi.name, e.message);
+          return;
+        }
+        commitPanel(p, next).then((ok) => {
+          if (!ok) return;
+          fieldError(p, pi.name, null);
+          changed(p);
+        });
+      },
+    }));
+  }
+  const m = ctx.models.find((x) => x.id === p.spec.model);
+  $('.model-source', p.el).textContent = m ? `${m.name} — ${m.source}` : '';
+}
+
+/** The configs of every panel but `p` (their results stay in memory while `p` runs).
+ *  @param {Panel} p */
+export function otherConfigs(p) {
+  return lab.panels.filter((q) => q !== p).map(panelConfig);
+}
+
+/** Makes `next` (a checked config) panel p's settings once the budget allows it and, for
+ *  long work, the user agreed; otherwise p keeps its settings and its forms show them again.
+ *  Resolves true when applied.
+ *  @param {Panel} p */
+export async function commitPanel(p, next) {
+  // While the question is open the input loses focus and fires "change" again: one question.
+  if (p.asking) return false;
+  let ok;
+  try {
+    p.asking = true;
+    ok = await approve(`Panel ${panelName(p)}`, [next], otherConfigs(p));
+  } catch (e) {
+    showRefusal(p, e);
+    return false;
+  } finally {
+    p.asking = false;
+  }
+  if (!ok) {
+    buildParamForm(p);
+    buildScenarioForm(p);
+    return false;
+  }
+  p.spec = next.spec;
+  p.scenario = next.scenario;
+  p.seed = next.seed;
+  p.seeds = next.seeds;
+  return true;
+}
+
+/** Sets one scenario value (through `update`), checking the whole panel with the core.
+ *  @param {Panel} p */
+export async function scenarioChange(p, param, update) {
+  const next = structuredClone(panelConfig(p));
+  update(next);
+  try {
+    safe((w) => w.checkPanel(next));
+  } catch (e) {
+    showRefusal(p, e);
+    return;
+  }
+  if (!(await commitPanel(p, next))) return;
+  clearFieldErrors(p);
+  panelMessage(p, null);
+  changed(p);
+}
+
+/** @param {Panel} p */
+export function buildScenarioForm(p) {
+  const box = $('.scenario', p.el);
+  box.replaceChildren();
+  const s = p.scenario;
+  const num = (label, unit, value, param, set, extra = {}) =>
+    numberField({ label, unit, value, param, ...extra, onchange: (v) => scenarioChange(p, param, (c) => set(c, v)) });
+  const seedRow = num('seed', '', p.seed, 'seed', (c, v) => { c.seed = v; }, { step: 1, min: 0, title: 'First seed; the seeds are seed, seed+1, …' });
+  $('.unit', seedRow).append(h('button', {
+    class: 'random-seed',
+    type: 'button',
+    title: 'A random seed (from the browser\'s cryptographic generator)',
+    onclick: (e) => {
+      e.preventDefault();
+      const seed = safe((w) => w.randomSeed());
+      scenarioChange(p, 'seed', (c) => { c.seed = seed; }).then(() => { $('input', seedRow).value = String(p.seed); });
+    },
+  }, 'random'));
+  box.append(
+    seedRow,
+    num('seeds', '', p.seeds, 'seeds', (c, v) => { c.seeds = v; }, { step: 1, min: 1, max: ctx.limits.seeds, title: 'Number of seeds (runs) averaged' }),
+    num('cars N', '', s.n_vehicles, 'scenario.n_vehicles', (c, v) => {
+      c.scenario.n_vehicles = v;
+      // Keep the traced cars inside the platoon.
+      const kept = c.scenario.trace_cars.filter((k) => k <= v);
+      c.scenario.trace_cars = kept.length ? kept : Array.from(safe((w) => w.defaultTraceCars(Math.max(1, Math.floor(v) || 1))));
+    }, { step: 1, min: 1, title: 'Cars in the platoon, leader included (car 1)' }),
+    num('leader v_l', 'km/h', fmt(s.leader_speed * KMH, 6), 'scenario.leader_speed', (c, v) => { c.scenario.leader_speed = v / KMH; }, { title: 'Cruise speed of the leader' }),
+    num('duration', 's', s.duration, 'scenario.duration', (c, v) => { c.scenario.duration = v; }, { title: 'Run length' }),
+    num('window from', 's', s.window[0], 'scenario.window', (c, v) => { c.scenario.window = [v, c.scenario.window[1]]; }, { title: 'Start of the std window' }),
+    num('window to', 's', s.window[1], 'scenario.window', (c, v) => { c.scenario.window = [c.scenario.window[0], v]; }, { title: 'End of the std window' }),
+    num('trajectory every', 's', s.trajectory_interval, 'scenario.trajectory_interval', (c, v) => { c.scenario.trajectory_interval = v; }, { min: 0, title: 'Sampling interval of the stored trajectories (0 = none)' }),
+  );
+  const traced = h('input', { type: 'text', value: s.trace_cars.join(', '), dataset: { param: 'scenario.trace_cars' }, 'aria-label': 'traced cars' });
+  traced.addEventListener('change', () => {
+    const cars = traced.value.split(/[\s,;]+/).filter(Boolean).map(Number);
+    if (cars.some((k) => !Number.isInteger(k))) {
+      fieldError(p, 'scenario.trace_cars', 'traced cars: whole car numbers separated by commas');
+      return;
+    }
+    scenarioChange(p, 'scenario.trace_cars', (c) => { c.scenario.trace_cars = cars; });
+  });
+  box.append(h('label', { class: 'field', dataset: { param: 'scenario.trace_cars' } },
+    h('span', { class: 'name', title: 'Cars (1-based) recorded at every step for the speed–spacing and speed–time plots' }, 'traced cars'),
+    traced, h('span', { class: 'unit' }, ''), h('small', { class: 'field-error', role: 'alert', hidden: true })));
+
+  const pert = s.perturbation;
+  // The core's choices (sim::paper::leader_choices); a replay only when measured data set it.
+  const choices = ctx.leaderChoices.filter((c) => c.preset || c.kind === pert.kind);
+  const select = h('select', { 'aria-label': 'leader perturbation' },
+    choices.map((c) => h('option', { value: c.kind, selected: pert.kind === c.kind }, c.label)));
+  select.addEventListener('change', () => {
+    const fresh = structuredClone(choices.find((c) => c.kind === select.value).preset);
+    scenarioChange(p, 'scenario.perturbation', (c) => { c.scenario.perturbation = fresh; }).then(() => buildScenarioForm(p));
+  });
+  box.append(h('label', { class: 'field' }, h('span', { class: 'name', title: 'What disturbs the leader after start-up (SPEC: Figure 7 needs a disturbance)' }, 'leader'), select, h('span'), h('small')));
+  const pf = (label, unit, key, title) => num(label, unit, pert[key], `scenario.perturbation.${key}`, (c, v) => { c.scenario.perturbation = { ...c.scenario.perturbation, [key]: v }; }, { title });
+  if (pert.kind === 'ornstein-uhlenbeck') {
+    box.append(pf('noise s.d.', 'm/s', 'sd', 'Stationary s.d. of the OU noise on the target speed'),
+      pf('correlation', 's', 'correlation_time', 'Correlation time of the OU noise'));
+  } else if (pert.kind === 'pulse') {
+    box.append(pf('pulse at', 's', 'start', 'Start of the deceleration pulse'),
+      pf('depth', 'm/s', 'depth', 'Speed drop at the middle of the pulse'),
+      pf('pulse length', 's', 'duration', 'Duration of the pulse'));
+  } else if (pert.kind === 'replay') {
+    box.append(h('p', { class: 'note' }, `replaying a measured leader (${pert.speeds?.length ?? 0} samples every ${pert.dt} s)`));
+  }
+}
+
+/** @param {Panel} p */
+export function buildPanel(p) {
+  const select = h('select', { class: 'model', 'aria-label': 'model' },
+    ctx.models.map((m) => h('option', { value: m.id, selected: m.id === p.spec.model }, `${m.label} — ${m.name}`)));
+  select.addEventListener('change', async () => {
+    const next = { ...panelConfig(p), spec: safe((w) => w.preset(select.value)) };
+    try {
+      safe((w) => w.checkPanel(next));
+    } catch (e) {
+      select.value = p.spec.model;
+      showRefusal(p, e);
+      return;
+    }
+    if (!(await commitPanel(p, next))) {
+      select.value = p.spec.model;
+      return;
+    }
+    ctx.calib.cancel(p);
+    buildParamForm(p);
+    $('.panel-title', p.el).textContent = panelName(p);
+    changed(p);
+  });
+  const plots = PLOTS.map(({ key, caption }) => {
+    const canvas = h('canvas', { dataset: { plot: key }, 'aria-label': caption });
+    const readout = h('span', { class: 'readout' }, '');
+    const fig = h('figure', { class: `plot plot-${key}`, dataset: { plot: key } }, canvas,
+      h('figcaption', {}, h('span', { class: 'caption' }, caption), readout,
+        h('button', { class: 'png', title: 'Save this plot as PNG', onclick: () => exportPng(p, key) }, 'PNG')));
+    canvas.addEventListener('mousemove', (e) => hover(p, key, canvas, readout, e));
+    canvas.addEventListener('mouseleave', () => { readout.textContent = ''; });
+    return fig;
+  });
+  p.el = h('section', { class: 'panel', dataset: { panel: String(p.number), draws: '0', runs: '0' } },
+    h('header', {},
+      h('span', { class: 'swatch', dataset: { colour: String(p.colour) } }),
+      h('span', { class: 'panel-title' }, panelName(p)),
+      select,
+      h('button', { class: 'run', title: 'Run this panel again', onclick: () => runPanel(p) }, 'Run'),
+      h('button', { class: 'remove', title: 'Remove this panel', onclick: () => removePanel(p) }, '×')),
+    h('div', { class: 'progress', hidden: true },
+      h('progress', { max: 1, value: 0 }), h('span', { class: 'progress-text' }, ''),
+      h('button', { class: 'cancel', onclick: () => cancelPanel(p) }, 'Cancel')),
+    h('div', { class: 'panel-msg', role: 'alert', hidden: true }),
+    h('details', { class: 'settings' }, h('summary', {}, 'Parameters'),
+      h('p', { class: 'model-source' }), h('div', { class: 'params' })),
+    h('details', { class: 'settings' }, h('summary', {}, 'Scenario, seeds'), h('div', { class: 'scenario' })),
+    h('div', { class: 'facts' }),
+    h('div', { class: 'plots' }, plots),
+    h('footer', {},
+      h('button', { class: 'csv-curves', onclick: () => exportCurves(p) }, 'CSV: std curves'),
+      h('button', { class: 'csv-traj', onclick: () => exportTrajectories(p) }, 'CSV: trajectories')));
+  buildParamForm(p);
+  buildScenarioForm(p);
+  panelsEl.append(p.el);
+  ctx.calib.attach(p, p.savedCalib);
+}
+
+/** Sets the panel's parameters to `params` ([[name, value], …], a calibration's best set) and
+ *  re-runs it; the core refuses a value outside its range.
+ *  @param {Panel} p */
+export function applyParams(p, params) {
+  let spec = p.spec;
+  for (const [name, v] of params) spec = safe((w) => w.setParam(spec, name, v));
+  p.spec = spec;
+  buildParamForm(p);
+  changed(p);
+}
+
+/** Re-runs a changed panel: at once when it is idle; after a short pause when it is already
+ *  running, so that a burst of edits (spinner clicks) restarts the engine once, not per click.
+ *  @param {Panel} p */
+export function changed(p) {
+  saveState();
+  clearTimeout(p.timer);
+  p.pending = true;
+  p.timer = setTimeout(() => runPanel(p), ctx.engine.isRunning(p) ? 150 : 0);
+}
+
+/** @param {Panel} p */
+export function setProgress(p, fraction) {
+  const box = $('.progress', p.el);
+  if (fraction === null) {
+    box.hidden = true;
+    return;
+  }
+  box.hidden = false;
+  $('progress', box).value = fraction;
+  $('.progress-text', box).textContent = `${Math.round(fraction * 100)} %`;
+}
+
+/** @param {Panel} p */
+export function cancelPanel(p) {
+  p.runToken += 1;
+  ctx.engine.cancel(p);
+  setProgress(p, null);
+  panelMessage(p, 'Run cancelled; the previous results are kept.');
+  updateStatus();
+}
+
+/** @param {Panel} p */
+export async function runPanel(p) {
+  clearTimeout(p.timer);
+  p.pending = false;
+  const token = ++p.runToken;
+  ctx.engine.cancel(p); // whatever this panel was running is obsolete
+  const config = panelConfig(p);
+  try {
+    safe((w) => w.checkPanel(config));
+  } catch (e) {
+    showRefusal(p, e);
+    updateStatus();
+    return;
+  }
+  panelMessage(p, null);
+  setProgress(p, 0);
+  p.el.classList.add('running');
+  updateStatus();
+  try {
+    const result = await ctx.engine.run(p, structuredClone(config), (f) => {
+      if (token === p.runToken) setProgress(p, f);
+    });
+    if (token !== p.runToken) return;
+    p.result = result;
+    p.el.dataset.runs = String(Number(p.el.dataset.runs) + 1);
+    const d0 = performance.now();
+    redrawAll(p);
+    timings.lastRunMs = result.timing?.runMs ?? null;
+    // The engine rate for the next estimates, from runs long enough to time.
+    if (timings.lastRunMs > 200) timings.rate = result.summary.vehicle_updates / (timings.lastRunMs / 1000);
+    timings.lastDrawMs = performance.now() - d0;
+  } catch (e) {
+    if (token !== p.runToken || e instanceof CancelledError) return;
+    const reason = e.panic ? e.message : `Run failed: ${e.message}`;
+    panelMessage(p, p.result ? `${reason} (the previous results are kept)` : reason);
+    if (e.parameter) fieldError(p, e.parameter, e.message);
+  } finally {
+    if (token === p.runToken) {
+      setProgress(p, null);
+      p.el.classList.remove('running');
+    }
+    updateStatus();
+  }
+}
+
+export function updateStatus() {
+  const running = lab.panels.filter((p) => ctx.engine?.isRunning(p)).length;
+  statusEl.textContent = running ? `running ${running} panel${running > 1 ? 's' : ''}…` : 'ready';
+  statusEl.dataset.state = running ? 'running' : 'ready';
+}

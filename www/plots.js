@@ -1,0 +1,205 @@
+// A panel's plots, drawn by the core (src/web/draw.rs, plotters on a canvas): trajectories,
+// std of speed, speed–spacing, speed–time and |H(jω)|, on axis ranges shared by every panel;
+// the facts line under the title; the hover read-outs.
+import { $, fmt, h, sizeCanvas } from './dom.js';
+import { ctx, KMH, lab, modelLabel, panelMessage, panelName, PLOTS, safe, timings } from './lab.js';
+
+/** @typedef {import('./lab.js').Panel} Panel */
+
+export function extent(values, init = [Infinity, -Infinity]) {
+  let [lo, hi] = init;
+  for (const v of values) {
+    if (Number.isFinite(v)) {
+      if (v < lo) lo = v;
+      if (v > hi) hi = v;
+    }
+  }
+  return [lo, hi];
+}
+
+export function nice(lo, hi) {
+  if (!(Number.isFinite(lo) && Number.isFinite(hi))) return undefined;
+  return Array.from(safe((w) => w.niceRange(lo, hi)));
+}
+
+/** Axis ranges shared by every panel with results, so the panels compare by eye. */
+export function sharedRanges() {
+  const done = lab.panels.filter((p) => p.result);
+  if (!lab.sharedAxes || done.length === 0) return {};
+  let t = [0, -Infinity];
+  let x = [Infinity, -Infinity];
+  let v = [0, -Infinity];
+  let cars = 1;
+  let std = [0, -Infinity];
+  let spacing = [0, -Infinity];
+  let vTrace = [0, -Infinity];
+  let gain = [0, 1];
+  for (const p of done) {
+    const r = p.result;
+    t = extent([0, r.scenario.duration], t);
+    x = extent(r.trajectories.x, x);
+    v = extent(r.trajectories.v, v);
+    cars = Math.max(cars, r.std.mean.length);
+    const up = r.std.mean.map((m, i) => m + r.std.sd[i]);
+    std = extent(up, std);
+    std = extent(r.std.reference, std);
+    for (const tr of r.traces) {
+      spacing = extent(tr.spacing, spacing);
+      vTrace = extent(tr.v, vTrace);
+      vTrace = extent(tr.vAhead, vTrace);
+    }
+    if (r.gain) gain = extent(r.gain.gain, gain);
+  }
+  return {
+    traj: {
+      xRange: nice(t[0], t[1]) && [t[0], t[1]],
+      yRange: nice(x[0] / 1000, x[1] / 1000),
+      speedRangeKmh: nice(0, Math.max(1, v[1] * KMH)),
+    },
+    std: { xRange: nice(0, cars), yRange: nice(0, std[1] * 1.04) },
+    ss: { xRange: nice(0, spacing[1] * 1.04), yRange: nice(0, vTrace[1] * KMH * 1.04) },
+    st: { xRange: [t[0], t[1]], yRange: nice(0, vTrace[1] * KMH * 1.04) },
+    gain: { yRange: nice(0, gain[1] * 1.3) },
+  };
+}
+
+/** drawStd options for the field reference: its fitted curve when it has one, else its
+ *  points; nothing for the paper's fit (the default). */
+export function referenceOpts() {
+  const ref = lab.reference;
+  if (!ref) return {};
+  const label = `field: ${ref.label}`;
+  if (ref.curve) return { reference: { label, a: ref.curve.a, x0: ref.curve.x0, y0: ref.curve.y0 } };
+  return { reference: { label, std: Array.from(ref.std) } };
+}
+
+/** @param {Panel} p */
+export function stdSeries(p) {
+  const r = p.result;
+  const fit = r.summary.fit && 'a' in r.summary.fit ? r.summary.fit : undefined;
+  return {
+    label: `${modelLabel(r.spec.model)} (${r.summary.seeds.length} seed${r.summary.seeds.length > 1 ? 's' : ''})`,
+    mean: r.std.mean,
+    sd: r.summary.seeds.length > 1 ? r.std.sd : undefined,
+    fit,
+    colour: p.colour,
+  };
+}
+
+/** @param {Panel} p */
+export function drawPlot(p, key, ranges) {
+  const fig = $(`figure[data-plot="${key}"]`, p.el);
+  const canvas = $('canvas', fig);
+  const r = p.result;
+  const name = modelLabel(r.spec.model);
+  fig.hidden = key === 'gain' && !r.gain;
+  if (fig.hidden || (key === 'traj' && r.trajectories.t.length < 2) || ((key === 'ss' || key === 'st') && r.traces.length === 0)) {
+    p.charts[key]?.free();
+    p.charts[key] = null;
+    if (!fig.hidden) {
+      const ctx = canvas.getContext('2d');
+      ctx.clearRect(0, 0, canvas.width, canvas.height);
+    }
+    return;
+  }
+  const scale = sizeCanvas(canvas);
+  const opts = { scale, ...(ranges[key] ?? {}) };
+  let chart;
+  if (key === 'traj') {
+    const n = r.trajectories.cars;
+    chart = safe((w) => w.drawTrajectories(canvas, r.trajectories, {
+      ...opts, title: `${name}: trajectories (seed ${r.summary.seeds[0]})`, carStride: Math.max(1, Math.ceil(n / 100)),
+    }));
+  } else if (key === 'std') {
+    chart = safe((w) => w.drawStd(canvas, [stdSeries(p)], { ...opts, ...referenceOpts(), title: `${name}: std of speed` }));
+  } else if (key === 'ss') {
+    const series = r.traces.map((tr, i) => ({ label: `car ${tr.car}`, spacing: tr.spacing, v: tr.v, colour: i }));
+    const usable = series.filter((s) => s.spacing.every(Number.isFinite));
+    if (usable.length === 0) return;
+    chart = safe((w) => w.drawSpeedSpacing(canvas, usable, { ...opts, title: `${name}: speed–spacing` }));
+  } else if (key === 'st') {
+    const tr = r.traces[0];
+    const series = [{ label: `car ${tr.car}`, t: tr.t, v: tr.v, colour: 0 }];
+    if (tr.car > 1) series.push({ label: `car ${tr.car - 1} (ahead)`, t: tr.t, v: tr.vAhead, colour: 1 });
+    chart = safe((w) => w.drawSpeedTime(canvas, series, { ...opts, title: `${name}: speed of car ${tr.car}` }));
+  } else if (key === 'gain') {
+    const st = r.summary.stability;
+    chart = safe((w) => w.drawGain(canvas, [{
+      label: `${name} at ${fmt(r.scenario.leader_speed * KMH)} km/h`, omega: r.gain.omega, gain: r.gain.gain,
+      hinf: st?.hinf, peakOmega: st?.omega, colour: p.colour,
+    }], { ...opts, title: `${name}: |H(jω)|` }));
+  }
+  p.charts[key]?.free();
+  p.charts[key] = chart;
+}
+
+/** @param {Panel} p */
+export function drawPanel(p, ranges) {
+  if (!p.result) return;
+  timings.plotMs = {};
+  for (const { key } of PLOTS) {
+    try {
+      const t0 = performance.now();
+      drawPlot(p, key, ranges);
+      timings.plotMs[key] = performance.now() - t0;
+    } catch (e) {
+      panelMessage(p, `Could not draw the ${key} plot: ${e.message}`);
+    }
+  }
+  showFacts(p);
+  p.el.dataset.draws = String(Number(p.el.dataset.draws) + 1);
+}
+
+/** @param {Panel} p */
+export function showFacts(p) {
+  const s = p.result.summary;
+  const facts = [];
+  const collisions = s.collisions.reduce((a, b) => a + b, 0);
+  facts.push(h('span', { class: collisions ? 'bad' : '' },
+    collisions ? `${collisions} collision${collisions > 1 ? 's' : ''} (first: car ${s.first_collision?.car} at ${fmt(s.first_collision?.time)} s)` : 'no collision'));
+  // Below a micrometre the gap is float rounding of a car stopped exactly at its jam spacing.
+  facts.push(h('span', {}, `min gap ${fmt(Math.abs(s.min_gap) < 1e-6 ? 0 : s.min_gap)} m`));
+  if (s.non_finite) facts.push(h('span', { class: 'bad' }, `stopped: non-finite state of car ${s.non_finite.car} at ${fmt(s.non_finite.time)} s`));
+  if (s.concavity?.verdict) facts.push(h('span', { class: 'verdict' }, `front (cars 1–${s.concavity.cars}): ${s.concavity.verdict}, q = ${fmt(s.concavity.curvature, 2)} ± ${fmt(s.concavity.curvature_se, 2)}`));
+  if (s.fit?.a !== undefined) facts.push(h('span', {}, `fit: ${fmt(s.fit.a)}·exp(−x/${fmt(s.fit.x0)}) + ${fmt(s.fit.y0)}, R² ${fmt(s.fit.r_squared)}`));
+  else if (s.fit?.error) facts.push(h('span', { class: 'muted', title: s.fit.error }, 'no exponential fit'));
+  if (s.stability?.hinf !== undefined) facts.push(h('span', {}, `‖H‖∞ = ${fmt(s.stability.hinf, 5)} at ω ${fmt(s.stability.omega)} rad/s (${s.stability.string_stable ? 'string-stable' : 'string-unstable'})`));
+  const secs = (p.result.timing?.runMs ?? 0) / 1000;
+  facts.push(h('span', { class: 'muted' }, `${fmt(s.vehicle_updates / 1e6)} M vehicle-updates in ${fmt(secs, 2)} s`));
+  $('.facts', p.el).replaceChildren(...facts);
+}
+
+/** @param {Panel} p */
+export function hover(p, key, canvas, readout, e) {
+  const chart = key === 'overlay' ? ctx.overlayChart : p?.charts[key];
+  if (!chart) return;
+  const dpr = canvas.width / canvas.clientWidth;
+  const at = chart.at(e.offsetX * dpr, e.offsetY * dpr);
+  if (!at) {
+    readout.textContent = '';
+    return;
+  }
+  const [x, y] = at;
+  let text = `${fmt(x, 4)} ${chart.xUnit}, ${fmt(y, 4)} ${chart.yUnit}`;
+  if (key === 'std' || key === 'overlay') {
+    const car = Math.round(x);
+    const parts = [];
+    for (const q of key === 'overlay' ? lab.panels.filter((r) => r.result) : [p]) {
+      const m = q.result.std.mean[car - 1];
+      if (m === undefined) continue;
+      const sd = q.result.std.sd[car - 1];
+      parts.push(`${key === 'overlay' ? `${panelName(q)} ` : ''}${fmt(m)}${q.result.summary.seeds.length > 1 ? ` ± ${fmt(sd, 2)}` : ''}`);
+    }
+    const ref = (key === 'overlay' ? lab.panels.find((q) => q.result) : p)?.result.std.reference[car - 1];
+    text = `car ${car}: ${parts.join(', ')} m/s${ref !== undefined ? ` (field ${fmt(ref)})` : ''}`;
+  } else if (key === 'traj') {
+    const hit = chart.nearestVehicle(x, y);
+    if (hit) text = `car ${hit.vehicle + 1} at ${fmt(hit.t, 4)} s: x ${fmt(hit.x / 1000, 4)} km, ${fmt(hit.v * KMH, 3)} km/h`;
+  } else if (key === 'gain') {
+    const { omega, gain } = p.result.gain;
+    let best = 0;
+    for (let i = 1; i < omega.length; i += 1) if (Math.abs(Math.log(omega[i] / x)) < Math.abs(Math.log(omega[best] / x))) best = i;
+    text = `ω ${fmt(omega[best], 4)} rad/s: |H| = ${fmt(gain[best], 6)}`;
+  }
+  readout.textContent = text;
+}
