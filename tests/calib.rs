@@ -764,6 +764,17 @@ fn cli_bad_input_is_named_and_nothing_runs() {
         ),
         (plat(&["--speed-cols", "v1,v2"]), &["gap columns"]),
         (
+            plat(&[
+                "--speed-cols",
+                "v1,v2",
+                "--gap-cols",
+                "gap",
+                "--fit-window",
+                "1-3",
+            ]),
+            &["--fit-window", "'1-3' is not a window A:B"],
+        ),
+        (
             std_case(&["--free", "p", "--sets", "per-follower"]),
             &["--sets per-follower", "trajectory objective (--platoon)"],
         ),

@@ -6,6 +6,9 @@
 // charts from src/plot; this file only wires them to the DOM.
 import { $, download, fmt, h, sizeCanvas } from './dom.js';
 import { CancelledError } from './engine.js';
+import {
+  applicableSets, leanRequest, restoreForm, trajectoryForm, trajectoryObjective, trajectoryResult,
+} from './calib-traj.js';
 
 /** The page's hooks: {engine(), draw(f), reference(), apply(p, params), saved(), panelName(p)}. */
 let ctx = null;
@@ -49,23 +52,30 @@ function attach(p, saved) {
 function build(p) {
   const d = defaults(p.spec.model);
   p.cal.model = p.spec.model;
+  const kinds = d.objectives.map((o) => [o.id, o.label]);
   const calib = h('details', { class: 'settings calib', dataset: { section: 'calibrate' } },
     h('summary', {}, 'Calibrate'),
-    h('p', { class: 'note' }, d.about),
+    h('p', { class: 'note calib-about' }, d.about),
     freeTable(p, d),
     h('div', { class: 'calib-opts' },
-      select(p, 'objective', 'objective', d.metrics.map((m) => [m.id, m.label]), d.metric,
-        'What is minimised: the error of the seed-mean std curve against the field reference'),
-      select(p, 'from_car', 'cars', d.from_cars.map((c) => [String(c.id), c.label]), String(d.from_car),
-        'Cars the error is taken over'),
-      num(p, 'seeds', 'seeds K', d.seeds, { min: 1, max: d.max_seeds, step: 1, title: 'Common seeds every candidate runs on' }),
-      num(p, 'budget', 'evaluations', d.budget, { min: 1, max: d.max_budget, step: 1, title: 'Objective evaluations in all (each runs K seeds)' }),
-      num(p, 'search_seed', 'search seed', d.search_seed, { min: 0, step: 1, title: 'Seed of the search’s own random draws' }),
-      num(p, 'recheck_seeds', 'recheck seeds', d.recheck_seeds, { min: 1, max: d.max_seeds, step: 1, title: 'Fresh seeds the best set is re-checked on' })),
-    h('p', { class: 'note calib-reference' }),
+      select(p, 'calib_kind', 'fit to', kinds, kinds[0][0], 'The std-of-speed curve (Table 1) or measured trajectories (a platoon file)')),
+    h('div', { class: 'calib-std' },
+      h('div', { class: 'calib-opts' },
+        select(p, 'objective', 'objective', d.metrics.map((m) => [m.id, m.label]), d.metric,
+          'What is minimised: the error of the seed-mean std curve against the field reference'),
+        select(p, 'from_car', 'cars', d.from_cars.map((c) => [String(c.id), c.label]), String(d.from_car),
+          'Cars the error is taken over'),
+        num(p, 'recheck_seeds', 'recheck seeds', d.recheck_seeds, { min: 1, max: d.max_seeds, step: 1, title: 'Fresh seeds the best set is re-checked on' })),
+      h('p', { class: 'note calib-reference' })),
+    trajectoryForm(p, d, { ...ctx, error: (q, text) => sectionError(q, 'calib', text) }, { select, num, field }),
+    h('div', { class: 'calib-opts' },
+      num(p, 'seeds', 'seeds K', d.seeds, { min: 1, max: d.max_seeds, step: 1, title: 'Common seeds every candidate runs on (a deterministic model runs once)' }),
+      num(p, 'budget', 'evaluations', d.budget, { min: 1, max: d.max_budget, step: 1, title: 'Objective evaluations in all (each runs K seeds); per follower for one set per follower' }),
+      num(p, 'search_seed', 'search seed', d.search_seed, { min: 0, step: 1, title: 'Seed of the search’s own random draws' })),
     h('div', { class: 'calib-actions' },
       h('button', { class: 'calibrate', type: 'button', onclick: () => calibrate(p) }, 'Calibrate'),
       h('button', { class: 'calib-cancel', type: 'button', disabled: true, onclick: () => ctx.engine().cancel(p.cal.owner) }, 'Cancel'),
+      h('select', { class: 'calib-apply-set', hidden: true, 'aria-label': 'set to apply', title: 'Which follower’s set Apply sets' }),
       h('button', { class: 'calib-apply', type: 'button', disabled: true, title: 'Set the panel’s parameters to the best set and run it', onclick: () => apply(p) }, 'Apply'),
       h('progress', { class: 'calib-progress', max: 1, value: 0, hidden: true, 'aria-label': 'calibration progress' }),
       h('span', { class: 'calib-status', role: 'status' })),
@@ -74,7 +84,8 @@ function build(p) {
     h('div', { class: 'plots calib-plots', hidden: true },
       figure(p, 'conv', 'Convergence: best value and each generation’s spread'),
       figure(p, 'traces', 'The best set’s parameters between their bounds'),
-      figure(p, 'best', 'The best set’s std curve over the field reference')),
+      figure(p, 'best', 'The best set’s std curve over the field reference'),
+      figure(p, 'gaps', 'The best set’s simulated gap over the measured gap, fit and check windows')),
     h('footer', { class: 'calib-export', hidden: true },
       h('button', { type: 'button', onclick: () => exportCalib(p, 'csv') }, 'CSV: history'),
       h('button', { type: 'button', onclick: () => exportCalib(p, 'json') }, 'JSON: result')));
@@ -108,6 +119,8 @@ function build(p) {
       h('button', { type: 'button', onclick: () => exportMap(p, 'csv') }, 'CSV: cells'),
       h('button', { type: 'button', onclick: () => exportMap(p, 'json') }, 'JSON: map')));
   p.cal.box.replaceChildren(calib, map);
+  $('select[data-key="calib_kind"]', calib).addEventListener('change', () => showKind(p));
+  showKind(p);
   for (const axis of ['x', 'y']) {
     const sel = $(`select[data-key="map_${axis}"]`, map);
     sel.addEventListener('change', () => axisDefaults(p, axis));
@@ -125,6 +138,15 @@ function axisDefaults(p, axis) {
   if (!info) return;
   $(`input[data-key="map_${axis}_lo"]`, p.cal.box).value = String(info.default_lo);
   $(`input[data-key="map_${axis}_hi"]`, p.cal.box).value = String(info.default_hi);
+}
+
+/** Shows the settings of the objective picked (std curve or trajectories). */
+function showKind(p) {
+  const traj = value(p, 'calib_kind') === 'trajectory';
+  const d = defaults(p.spec.model);
+  $('.calib-std', p.cal.box).hidden = traj;
+  $('.calib-traj', p.cal.box).hidden = !traj;
+  $('.calib-about', p.cal.box).textContent = traj ? d.trajectory.about_search : d.about;
 }
 
 function freeTable(p, d) {
@@ -155,6 +177,11 @@ function num(p, key, label, value, { min, max, step = 'any', title, bare = false
     min: min !== undefined ? String(min) : undefined, max: max !== undefined ? String(max) : undefined,
   });
   if (bare) return input;
+  return h('label', { class: 'field' }, h('span', { class: 'name', title }, label), input, h('span'));
+}
+
+function field(p, key, label, value, title) {
+  const input = h('input', { type: 'text', value: String(value), dataset: { key }, 'aria-label': label, title, placeholder: title });
   return h('label', { class: 'field' }, h('span', { class: 'name', title }, label), input, h('span'));
 }
 
@@ -200,13 +227,22 @@ function referenceField() {
   return ref ? { curve: Array.from(ref.std) } : 'paper';
 }
 
-function calibRequest(p) {
+async function calibRequest(p) {
   const free = [];
   for (const row of p.cal.box.querySelectorAll('table.free tbody tr')) {
     if (!$('.free-on', row).checked) continue;
     const lo = $('.free-lo', row).value.trim();
     const hi = $('.free-hi', row).value.trim();
     free.push({ name: row.dataset.param, lo: lo === '' ? null : Number(lo), hi: hi === '' ? null : Number(hi) });
+  }
+  if (value(p, 'calib_kind') === 'trajectory') {
+    return {
+      spec: structuredClone(p.spec),
+      free,
+      objective: await trajectoryObjective(p, ctx, numberOf(p, 'seeds'), p.seed),
+      budget: numberOf(p, 'budget'),
+      seed: numberOf(p, 'search_seed'),
+    };
   }
   return {
     spec: structuredClone(p.spec),
@@ -251,62 +287,105 @@ function setRunning(p, which, on) {
   $(bar, box).hidden = !on;
 }
 
+/** Spreads a generation over the workers: one job per candidate (std curve: a candidate is
+ *  K whole platoon runs), or one job per worker with its share (trajectories: a candidate is a
+ *  few milliseconds, so the record is sent to each worker once per generation, and the
+ *  worker keeps the problem it built for the next ones, by its key). */
+async function evaluateGeneration(engine, owner, problem, candidates, trajectory) {
+  const list = candidates.map((x) => Array.from(x));
+  if (!trajectory) return Promise.all(list.map((x) => engine.evaluate(owner, problem, [x]).then((r) => r[0])));
+  const jobs = Math.min(list.length, engine.size);
+  const parts = Array.from({ length: jobs }, (_, k) => list.filter((_, i) => i % jobs === k));
+  const done = await Promise.all(parts.map((part) => engine.evaluate(owner, problem, part)));
+  return list.map((_, i) => done[i % jobs][Math.floor(i / jobs)]);
+}
+
+/** A refusal as the section shows it: the core's message, after the request field it names
+ *  (`fit_window: …`) unless the message names it already (a file's problems name file:line). */
+function errorText(e) {
+  if (e.problem?.message) return e.problem.message;
+  const field = e.parameter;
+  return field && field !== 'platoon' && !e.message.includes(field) ? `${field}: ${e.message}` : e.message;
+}
+
 async function calibrate(p) {
   const c = p.cal;
   if (c.running) return;
   sectionError(p, 'calib', null);
-  const request = calibRequest(p);
+  c.running = true; // (reading the file takes a moment; a second click must not start twice)
+  let request;
   let run;
   try {
+    request = await calibRequest(p);
     run = ctx.draw((w) => new w.CalibrationRun(request));
   } catch (e) {
-    sectionError(p, 'calib', e.message);
+    c.running = false;
+    sectionError(p, 'calib', errorText(e));
     return;
   }
+  const trajectory = request.objective.kind === 'trajectory';
   const engine = ctx.engine();
-  const problem = run.problem();
   const space = run.space();
   const t0 = performance.now();
   const live = {
     model: request.spec.model,
-    request,
+    request: leanRequest(request, p),
     space,
     history: [],
     traces: { evaluations: [], values: space.map(() => []) },
     best: null,
     bestScore: null,
+    bestFit: null,
+    follower: null,
+    report: null,
+    gaps: null,
     recheck: null,
     evaluations: 0,
+    budget: run.budget(),
     seconds: 0,
     status: 'running',
   };
-  c.running = true;
   c.result = live;
   setRunning(p, 'calib', true);
   $('.calib-apply', c.box).disabled = true;
+  let gapsAt = -1;
+  const updateGaps = (force) => {
+    // the best set's gaps: one simulation of each window on this thread, when the best changed
+    if (!trajectory || (!force && performance.now() - gapsAt < 250)) return;
+    live.gaps = run.gapSeries() ?? live.gaps;
+    gapsAt = performance.now();
+  };
   try {
     for (;;) {
       const candidates = run.ask();
       if (candidates.length === 0) break;
-      const evals = await Promise.all(candidates.map((x) => engine.evaluate(c.owner, problem, [Array.from(x)]).then((r) => r[0])));
+      const evals = await evaluateGeneration(engine, c.owner, run.problem(), candidates, trajectory);
+      const before = live.best?.value;
       run.tell(Float64Array.from(evals.map((e) => e.value)));
       const best = run.best();
       const hit = evals.find((e) => e.value === best.value);
-      if (hit) live.bestScore = hit.std ?? null;
+      if (hit) {
+        live.bestScore = hit.std ?? live.bestScore;
+        live.bestFit = hit.fit ?? live.bestFit;
+      }
       live.best = best;
+      live.follower = run.follower() ?? null;
       live.history = run.history();
       live.evaluations = run.evaluations();
       live.traces.evaluations.push(live.evaluations);
       best.params.forEach(([, v], k) => live.traces.values[k].push(v));
       live.seconds = (performance.now() - t0) / 1000;
-      progress(p, live, run.budget());
+      if (best.value !== before) updateGaps(false);
+      progress(p, live, live.budget);
       drawCalib(p);
     }
-    $('.calib-status', c.box).textContent = `re-checking on ${request.recheck_seeds} fresh seeds…`;
-    const rc = run.recheckProblem();
-    if (rc) {
-      const [e] = await engine.evaluate(c.owner, rc.problem, [rc.candidate]);
-      live.recheck = { seeds: rc.seeds, first_seed: rc.first_seed, rmse_mean: e.std?.rmse ?? NaN, rmse_sd: e.std?.rmse_sd ?? NaN, collisions: e.std?.collisions ?? 0 };
+    if (!trajectory) {
+      $('.calib-status', c.box).textContent = `re-checking on ${request.recheck_seeds} fresh seeds…`;
+      const rc = run.recheckProblem();
+      if (rc) {
+        const [e] = await engine.evaluate(c.owner, rc.problem, [rc.candidate]);
+        live.recheck = { seeds: rc.seeds, first_seed: rc.first_seed, rmse_mean: e.std?.rmse ?? NaN, rmse_sd: e.std?.rmse_sd ?? NaN, collisions: e.std?.collisions ?? 0 };
+      }
     }
     live.status = 'done';
   } catch (e) {
@@ -316,13 +395,22 @@ async function calibrate(p) {
       sectionError(p, 'calib', `Calibration failed: ${e.message}${live.best ? ' (the best so far is kept)' : ''}`);
     }
   } finally {
+    if (trajectory && live.best) {
+      try {
+        const { history, ...report } = ctx.draw(() => run.report());
+        live.report = report;
+        updateGaps(true);
+      } catch (e) {
+        sectionError(p, 'calib', `The report could not be made: ${e.message}`);
+      }
+    }
     run.free();
     live.seconds = (performance.now() - t0) / 1000;
     c.running = false;
     setRunning(p, 'calib', false);
     $('.calib-apply', c.box).disabled = !live.best;
     if (!live.best) c.result = null;
-    progress(p, live, request.budget);
+    progress(p, live, live.budget);
     drawCalib(p);
     ctx.saved();
   }
@@ -334,7 +422,9 @@ function paramText(model, params) {
 }
 
 function metricOf(r) {
-  return defaults(r.model).metrics.find((m) => m.id === r.request.objective.metric);
+  const d = defaults(r.model);
+  const list = r.request.objective.kind === 'trajectory' ? d.trajectory.metrics : d.metrics;
+  return list.find((m) => m.id === r.request.objective.metric);
 }
 
 function progress(p, r, budget) {
@@ -344,16 +434,34 @@ function progress(p, r, budget) {
   const unit = m?.unit ? ` ${m.unit}` : '';
   const best = r.best ? `best ${m?.label ?? ''} ${fmt(r.best.value, 4)}${unit}` : '';
   const state = { running: 'running', done: 'done', cancelled: 'cancelled, the best so far is kept', failed: 'failed' }[r.status];
-  $('.calib-status', box).textContent = `${r.evaluations} / ${budget} evaluations, ${fmt(r.seconds, 3)} s, ${best} (${state})`;
+  const who = r.follower ? `, car ${r.follower[0] + 1} (follower ${r.follower[0]} of ${r.follower[1]})` : '';
+  $('.calib-status', box).textContent = `${r.evaluations} / ${budget} evaluations${who}, ${fmt(r.seconds, 3)} s, ${best} (${state})`;
   const result = $('.calib-result', box);
   if (!r.best) {
     result.replaceChildren();
+    return;
+  }
+  applyChoices(p, r);
+  if (r.request.objective.kind === 'trajectory') {
+    result.replaceChildren(...trajectoryResult(r, paramText));
     return;
   }
   const parts = [h('div', {}, h('b', {}, 'Best: '), paramText(r.model, r.best.params))];
   if (r.bestScore) parts.push(h('div', {}, `RMSE ${fmt(r.bestScore.rmse, 4)} m/s, RMSPE ${fmt(r.bestScore.rmspe, 4)} on the ${r.request.objective.seeds} fit seeds`));
   if (r.recheck) parts.push(h('div', { class: 'recheck' }, `Re-checked on ${r.recheck.seeds} fresh seeds: RMSE ${fmt(r.recheck.rmse_mean, 4)} ± ${fmt(r.recheck.rmse_sd, 3)} m/s (s.d. over seeds)${r.recheck.collisions ? `, ${r.recheck.collisions} collisions` : ''}`));
   result.replaceChildren(...parts);
+}
+
+/** The Apply choice of set: one per follower (per-follower results), else hidden. */
+function applyChoices(p, r) {
+  const sel = $('.calib-apply-set', p.cal.box);
+  const sets = applicableSets(r);
+  const labels = sets.map((x) => x.label).join('|');
+  if (sel.dataset.labels !== labels) {
+    sel.replaceChildren(...sets.map((x, i) => h('option', { value: String(i) }, `Apply ${x.label}`)));
+    sel.dataset.labels = labels;
+  }
+  sel.hidden = sets.length < 2;
 }
 
 function apply(p) {
@@ -363,7 +471,9 @@ function apply(p) {
     sectionError(p, 'calib', `The result is for ${r.model}; the panel now shows ${p.spec.model}.`);
     return;
   }
-  ctx.apply(p, r.best.params);
+  const sets = applicableSets(r);
+  const pick = sets[Number($('.calib-apply-set', p.cal.box).value) || 0] ?? sets[0];
+  ctx.apply(p, pick.params);
 }
 
 // ------------------------------------------------------------------------------------------
@@ -468,7 +578,7 @@ function drawCalib(p) {
   $('.calib-export', box).hidden = !r?.best;
   if (!r?.best) return;
   const m = metricOf(r);
-  const budget = r.request.budget;
+  const budget = r.budget ?? r.request.budget;
   drawInto(p, 'conv', (w, canvas, scale) => w.drawConvergence(canvas, {
     measure: m.id,
     best: r.history.map((q) => [q.evaluations, q.best]),
@@ -479,7 +589,14 @@ function drawCalib(p) {
     evaluations: r.traces.evaluations,
     params: r.space.map((s, k) => ({ name: s.name, bounds: [s.lo, s.hi], values: r.traces.values[k] })),
   }, { scale, xRange: [0, budget], title: 'Best parameters' }));
-  if (r.bestScore?.mean) {
+  const trajectory = r.request.objective.kind === 'trajectory';
+  $('.plot-best', box).hidden = trajectory;
+  $('.plot-gaps', box).hidden = !trajectory || !r.gaps;
+  if (trajectory && r.gaps) {
+    const g = r.gaps;
+    drawInto(p, 'gaps', (w, canvas, scale) => w.drawGapFit(canvas, g, { scale, title: `${ctx.panelName(p)}: gap, measured and simulated` }));
+  }
+  if (!trajectory && r.bestScore?.mean) {
     const ref = ctx.reference();
     const reference = ref ? { label: `field: ${ref.label}`, std: Array.from(ref.std) } : undefined;
     drawInto(p, 'best', (w, canvas, scale) => w.drawStd(canvas, [{
@@ -607,9 +724,11 @@ function exportMap(p, kind) {
   else download(new Blob([`${JSON.stringify(savedMap(m), null, 2)}\n`], { type: 'application/json' }), `${stem(p, 'map')}.json`);
 }
 
+/** A result as saved: without the trajectory's gap series and record (a saved state never
+ *  holds the platoon file; reopened, the numbers are shown and the file is asked for again). */
 function savedCalib(r) {
-  const { model, request, space, history, traces, best, bestScore, recheck, evaluations, seconds, status } = r;
-  return { model, request, space, history, traces, best, bestScore, recheck, evaluations, seconds, status };
+  const { model, request, space, history, traces, best, bestScore, bestFit, report, recheck, evaluations, budget, seconds, status } = r;
+  return { model, request, space, history, traces, best, bestScore, bestFit, report, recheck, evaluations, budget, seconds, status };
 }
 
 /** A map as saved: the cells without their mean curves (the URL stays short). */
@@ -636,7 +755,9 @@ function restore(p, saved) {
   const model = p.spec.model;
   if (saved.result?.model === model && saved.result.best && Array.isArray(saved.result.history)) {
     c.result = saved.result;
-    progress(p, c.result, c.result.request.budget);
+    restoreForm(p, c.result.request);
+    showKind(p);
+    progress(p, c.result, c.result.budget ?? c.result.request.budget);
     $('.calib-apply', c.box).disabled = false;
   }
   if (saved.map?.model === model && Array.isArray(saved.map.cells) && saved.map.x) {

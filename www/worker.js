@@ -9,11 +9,12 @@
 //               | {type: 'sweep-cell', id, request, index}
 //               | {type: 'parse-state', id, source: File | string, encoded} | {type: 'read-reference', id, file}
 //               | every ngsim-* message of www/ngsim-worker.js
+//               | {type: 'read-platoon', id, file, form} (a calibration's platoon file, www/calib-traj.js)
 // Messages out: {type: 'ready'} | {type: 'progress', id, fraction} | {type: 'result', id, result}
 //               | {type: 'error', id, error: {message, parameter, panic}}
 // A run's `result` is a PanelResult (below).
 import init, {
-  PanelRun, benchRun, checkBytes, crashTest, evaluateCandidates, parseLabState, readReferenceCsv, sweepCell,
+  PanelRun, benchRun, checkBytes, crashTest, evaluateCandidates, parseLabState, readPlatoonRecord, readReferenceCsv, sweepCell,
   init as installPanicHook,
 } from './pkg/platoon_lab.js';
 import { ngsimMessage } from './ngsim-worker.js'; // every ngsim-* message (www/ngsim.js)
@@ -225,6 +226,12 @@ scope.onmessage = async (event) => {
     }
     else if (msg.type === 'parse-state') scope.postMessage({ type: 'result', id: msg.id, result: await parseState(msg) });
     else if (msg.type === 'read-reference') scope.postMessage({ type: 'result', id: msg.id, result: await readReference(msg) });
+    else if (msg.type === 'read-platoon') {
+      // a trajectory calibration's platoon file, refused by its size before it is read
+      checkBytes(msg.file.name, msg.file.size);
+      const bytes = new Uint8Array(await msg.file.arrayBuffer());
+      scope.postMessage({ type: 'result', id: msg.id, result: readPlatoonRecord(bytes, msg.file.name, msg.form) });
+    }
     else if (msg.type.startsWith('ngsim-')) await ngsimMessage(msg);
     else throw new Error(`unknown message type ${msg.type}`);
   } catch (e) {

@@ -5,7 +5,9 @@
 
 use super::objective::{StdMetric, StdObjective};
 use super::sweep::MAX_AXIS_VALUES;
-use super::{CalibrationRequest, OptimOptions, DEFAULT_RECHECK_SEEDS};
+use super::{
+    CalibrationRequest, Loop, OptimOptions, Sets, TrajectoryObjective, DEFAULT_RECHECK_SEEDS,
+};
 use crate::models::{ModelSpec, ParamError};
 use serde::Serialize;
 
@@ -43,6 +45,132 @@ pub const STD_METRICS: [Choice; 2] = [
         unit: "",
     },
 ];
+
+/// What a calibration fits to.
+pub const OBJECTIVES: [Choice; 2] = [
+    Choice {
+        id: "std-curve",
+        label: "the std curve (Table 1)",
+        unit: "",
+    },
+    Choice {
+        id: "trajectory",
+        label: "trajectories (a platoon file)",
+        unit: "",
+    },
+];
+
+/// The trajectory objective's metrics ([`super::TrajectoryMetric`]; ids as the CLI's
+/// `--objective`).
+pub const TRAJECTORY_METRICS: [Choice; 4] = [
+    Choice {
+        id: "gap-rmse",
+        label: "RMSE of the gap",
+        unit: "m",
+    },
+    Choice {
+        id: "gap-rmspe",
+        label: "RMSPE of the gap",
+        unit: "",
+    },
+    Choice {
+        id: "speed-rmse",
+        label: "RMSE of the speed",
+        unit: "m/s",
+    },
+    Choice {
+        id: "theil-u",
+        label: "Theil's U of the gap",
+        unit: "",
+    },
+];
+
+/// An objective metric (std curve or trajectories) by id, or an error naming the choices.
+pub fn objective_metric(id: &str) -> Result<&'static Choice, ParamError> {
+    STD_METRICS
+        .iter()
+        .chain(TRAJECTORY_METRICS.iter())
+        .find(|m| m.id == id)
+        .ok_or_else(|| {
+            ParamError::new(
+                "measure",
+                format!(
+                    "'{id}' is not an objective; one of {}",
+                    STD_METRICS
+                        .iter()
+                        .chain(TRAJECTORY_METRICS.iter())
+                        .map(|m| m.id)
+                        .collect::<Vec<_>>()
+                        .join(", ")
+                ),
+            )
+        })
+}
+
+/// The trajectory objective's choices and defaults.
+#[derive(Debug, Clone, Serialize)]
+pub struct TrajectoryDefaults {
+    pub about: &'static str,
+    /// The search's description when the objective is trajectories.
+    pub about_search: &'static str,
+    pub metrics: [Choice; 4],
+    pub metric: &'static str,
+    pub loops: [Choice; 2],
+    #[serde(rename = "loop")]
+    pub loop_mode: &'static str,
+    pub sets: [Choice; 2],
+    pub sets_default: &'static str,
+    /// Speed units of a platoon file ([`crate::ngsim::SpeedUnit`]'s names).
+    pub units: [&'static str; 4],
+}
+
+fn trajectory_defaults() -> TrajectoryDefaults {
+    let o = TrajectoryObjective::default_for_choices();
+    TrajectoryDefaults {
+        about: "The leader is replayed; each follower starts from its measured speed and gap and \
+                follows the measured car ahead (open loop) or the simulated one (closed loop). \
+                The simulated gap is the measured gap plus the difference of measured and \
+                simulated distance travelled, so the error does not drift. Window out \
+                standstills (at rest the gap is a parking distance, not car following).",
+        about_search: "Searches the free parameters within their bounds (differential \
+                       evolution, then Nelder–Mead) for the least error of the simulated \
+                       followers against the measured ones over the fit window; the best set \
+                       is then checked on the held-out check window. One set per follower: a \
+                       search per follower, each with the whole budget.",
+        metrics: TRAJECTORY_METRICS,
+        metric: o.metric.name(),
+        loops: [
+            Choice {
+                id: "open",
+                label: "open: behind the measured car ahead",
+                unit: "",
+            },
+            Choice {
+                id: "closed",
+                label: "closed: behind the simulated car ahead",
+                unit: "",
+            },
+        ],
+        loop_mode: match o.loop_mode {
+            Loop::Open => "open",
+            Loop::Closed => "closed",
+        },
+        sets: [
+            Choice {
+                id: Sets::Shared.name(),
+                label: "one set shared by the followers",
+                unit: "",
+            },
+            Choice {
+                id: Sets::PerFollower.name(),
+                label: "one set per follower",
+                unit: "",
+            },
+        ],
+        sets_default: o.sets.name(),
+        units: ["m/s", "km/h", "mph", "ft/s"],
+    }
+}
 
 /// The measures of a map cell ([`super::Cell`]'s fields) a map can be coloured by.
 pub const MAP_MEASURES: [Choice; 4] = [
@@ -129,6 +257,10 @@ pub struct PageDefaults {
     pub about: &'static str,
     /// What a map does, in a sentence for the form.
     pub map_about: &'static str,
+    /// What a calibration fits to (std curve or trajectories).
+    pub objectives: [Choice; 2],
+    /// The trajectory objective's choices and defaults.
+    pub trajectory: TrajectoryDefaults,
     /// The std-curve metrics (RMSE, RMSPE).
     pub metrics: [Choice; 2],
     /// The default metric's id.
@@ -186,6 +318,8 @@ pub fn page_defaults(spec: &ModelSpec) -> PageDefaults {
         map_about: "Every cell runs the panel's scenario with the cell's values on the same seeds \
                     and scores its seed-mean std curve against the field reference; a cell is \
                     bit for bit a standalone run with those values and seeds.",
+        objectives: OBJECTIVES,
+        trajectory: trajectory_defaults(),
         metrics: STD_METRICS,
         metric: match o.metric {
             StdMetric::Rmse => "rmse",
@@ -253,6 +387,20 @@ mod tests {
             assert!(cell.get(m.id).is_some(), "{} is not a Cell field", m.id);
         }
         assert!(measure("nope").unwrap_err().message.contains("rmse, rmspe"));
+        assert_eq!(objective_metric("theil-u").unwrap().unit, "");
+        for m in TRAJECTORY_METRICS {
+            let v: super::super::TrajectoryMetric =
+                serde_json::from_value(serde_json::json!(m.id)).unwrap();
+            assert_eq!(v.name(), m.id);
+        }
+        let t = page_defaults(&ModelSpec::preset("idm").unwrap()).trajectory;
+        assert_eq!(
+            (t.metric, t.loop_mode, t.sets_default),
+            ("gap-rmse", "open", "shared")
+        );
+        for u in t.units {
+            assert!(crate::ngsim::SpeedUnit::parse(u).is_some(), "{u}");
+        }
         let spec = ModelSpec::preset("2d-idm").unwrap();
         let d = page_defaults(&spec);
         assert_eq!((d.seeds, d.budget, d.recheck_seeds), (10, 400, 20));

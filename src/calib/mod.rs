@@ -35,8 +35,9 @@ pub use reference::{check_reference, read_reference_csv, Reference, MIN_REFERENC
 pub use space::{FreeParam, Space};
 pub use sweep::{Axis, AxisValues, Cell, Sweep, SweepRequest, SweepResult};
 pub use trajectory::{
-    parse_platoon_record, FollowerStage, GapSeries, GapWindow, Loop, PlatoonFileOptions,
-    PlatoonRecord, Sets, TrajectoryErrors, TrajectoryMetric, TrajectoryObjective,
+    guess_time_column, parse_platoon_record, parse_window, FollowerStage, GapSeries, GapWindow,
+    Loop, PlatoonFileForm, PlatoonFileOptions, PlatoonRecord, Sets, TrajectoryErrors,
+    TrajectoryMetric, TrajectoryObjective,
 };
 
 use crate::budget::{Cost, Limit, Limits};

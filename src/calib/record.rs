@@ -42,6 +42,94 @@ pub struct PlatoonFileOptions {
     pub unit: SpeedUnit,
 }
 
+/// A platoon file's settings as a form or the command line types them: column lists as
+/// typed (`a,b,c` or a glob `v*`, see [`SpeedColumns::parse`]), "" for none. JSON:
+/// `{"time_column":"t","speed_columns":"v_leader,v_follower","gap_columns":"spacing",
+/// "position_columns":"","unit":"m/s"}`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PlatoonFileForm {
+    pub time_column: String,
+    pub speed_columns: String,
+    #[serde(default)]
+    pub gap_columns: String,
+    #[serde(default)]
+    pub position_columns: String,
+    pub unit: String,
+}
+
+impl PlatoonFileOptions {
+    /// The options a form describes; a missing column or an unknown unit is refused naming
+    /// the form's field.
+    pub fn from_form(file_name: &str, f: &PlatoonFileForm) -> Result<Self, ParamError> {
+        let need = |v: &str, field: &str, what: &str| {
+            let v = v.trim();
+            if v.is_empty() {
+                Err(ParamError::new(
+                    field,
+                    format!("{file_name}: name the {what}"),
+                ))
+            } else {
+                Ok(v.to_string())
+            }
+        };
+        let time_column = need(&f.time_column, "time column", "time column")?;
+        let speeds = need(
+            &f.speed_columns,
+            "speed columns",
+            "speed columns, leader first (a list a,b,c or a glob such as v*)",
+        )?;
+        let opt = |v: &str| (!v.trim().is_empty()).then(|| SpeedColumns::parse(v.trim()));
+        let unit =
+            SpeedUnit::parse_or_explain(&f.unit).map_err(|m| ParamError::new("speed unit", m))?;
+        Ok(PlatoonFileOptions {
+            file_name: file_name.to_string(),
+            time_column,
+            speed_columns: SpeedColumns::parse(&speeds),
+            gap_columns: opt(&f.gap_columns),
+            position_columns: opt(&f.position_columns),
+            unit,
+        })
+    }
+}
+
+/// A window typed `A:B` in seconds (`None` for an empty text); a malformed one is refused
+/// naming `field`. Whether it lies inside the record is checked with the record.
+pub fn parse_window(field: &str, text: &str) -> Result<Option<(f64, f64)>, ParamError> {
+    let t = text.trim();
+    if t.is_empty() {
+        return Ok(None);
+    }
+    let parts: Vec<&str> = t.split(':').map(str::trim).collect();
+    match parts.as_slice() {
+        [a, b] => match (a.parse::<f64>(), b.parse::<f64>()) {
+            (Ok(a), Ok(b)) if a.is_finite() && b.is_finite() => Ok(Some((a, b))),
+            _ => Err(ParamError::new(
+                field,
+                format!("'{t}': start and end must be numbers of seconds, as A:B (e.g. 10:1300)"),
+            )),
+        },
+        _ => Err(ParamError::new(
+            field,
+            format!("'{t}' is not a window A:B in seconds (e.g. 10:1300)"),
+        )),
+    }
+}
+
+/// The time column a platoon file most likely has: the first one named `t`, `time`, `time_s`,
+/// `t_s` or `time (s)` (ignoring case).
+pub fn guess_time_column(columns: &[String]) -> Option<&str> {
+    columns
+        .iter()
+        .find(|c| {
+            matches!(
+                c.trim().to_ascii_lowercase().as_str(),
+                "t" | "time" | "time_s" | "t_s" | "time (s)"
+            )
+        })
+        .map(String::as_str)
+}
+
 /// Reads a platoon file into a [`PlatoonRecord`]. Errors say `file:line:column: what`.
 pub fn parse_platoon_record(
     bytes: &[u8],

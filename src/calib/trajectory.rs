@@ -30,7 +30,10 @@ use rand::SeedableRng;
 use serde::{Deserialize, Serialize};
 
 use super::record::{check_record, window_data, WindowData};
-pub use super::record::{parse_platoon_record, PlatoonFileOptions, PlatoonRecord};
+pub use super::record::{
+    guess_time_column, parse_platoon_record, parse_window, PlatoonFileForm, PlatoonFileOptions,
+    PlatoonRecord,
+};
 
 /// What the trajectory objective minimises.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
@@ -121,6 +124,28 @@ pub struct TrajectoryObjective {
     /// The first seed.
     #[serde(default = "one")]
     pub seed: u64,
+}
+
+impl TrajectoryObjective {
+    /// The defaults of the optional fields (metric, loop, sets, seeds) on an empty record:
+    /// what a form starts from.
+    pub fn default_for_choices() -> Self {
+        TrajectoryObjective {
+            record: PlatoonRecord {
+                time: Vec::new(),
+                speeds: Vec::new(),
+                gaps: Vec::new(),
+                columns: Vec::new(),
+            },
+            metric: TrajectoryMetric::default(),
+            fit_window: None,
+            check_window: None,
+            loop_mode: Loop::default(),
+            sets: Sets::default(),
+            seeds: ten(),
+            seed: one(),
+        }
+    }
 }
 
 fn ten() -> usize {

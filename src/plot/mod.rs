@@ -13,6 +13,7 @@
 //! | [`draw_sweep`] | issue 8 | a 1D sweep: RMSE against one parameter with its seed band |
 //! | [`draw_convergence`] | issue 8 | a calibration's best value and generation spread against evaluations |
 //! | [`draw_traces`] | issue 8 | the best parameters' positions between their bounds against evaluations |
+//! | [`draw_gap_fit`] | issue 8 | a trajectory calibration: measured and simulated gap against time, fit and check windows |
 //!
 //! Every function validates its whole input before it touches the drawing area, so bad input
 //! (empty, mismatched lengths, NaN, a window with no data) gives a [`PlotError`] and a blank-free
@@ -27,6 +28,7 @@
 mod common;
 mod convergence;
 mod gain;
+mod gap_fit;
 mod heatmap;
 mod std_curve;
 mod sweep;
@@ -41,6 +43,7 @@ pub use convergence::{
     draw_convergence, draw_traces, ConvergencePlot, GenerationSpread, ParamTrace, TracesPlot,
 };
 pub use gain::{draw_gain, GainPlot, GainSeries};
+pub use gap_fit::{draw_gap_fit, GapFitPlot, GapFitWindow, GapTrace};
 pub use heatmap::{
     draw_heatmap, ColourScale, GridAxis, HeatmapChart, HeatmapPlot, MapGrid, COLLISION_COLOUR,
     MAX_MAP_CELLS, NO_VALUE_COLOUR,

@@ -10,25 +10,52 @@
 
 use super::{input_error, param_error, to_js};
 use crate::calib::{
-    self, choices, Calibration, CalibrationRequest, FreeParam, Objective, Problem, Sweep,
-    SweepRequest,
+    self, choices, Calibration, CalibrationRequest, FollowerStage, FreeParam, Objective,
+    PlatoonFileForm, PlatoonFileOptions, Problem, Sweep, SweepRequest,
 };
 use crate::models::ModelSpec;
 use crate::sim::Threads;
 use serde::{Deserialize, Serialize};
+use std::cell::RefCell;
+use std::sync::atomic::{AtomicU64, Ordering};
 use wasm_bindgen::prelude::*;
 
 fn read<T: for<'de> Deserialize<'de>>(what: &str, v: JsValue) -> Result<T, JsValue> {
     serde_wasm_bindgen::from_value(v).map_err(|e| input_error(what, e))
 }
 
-/// What a worker needs to score candidates: the request without the search's settings.
+/// What a worker needs to score candidates: the request without the search's settings; per
+/// follower, the follower searched now (`stage`). `key` names the problem: a worker keeps the
+/// last problem it built and reuses it for the same key (a trajectory record is read once).
 #[derive(Debug, Clone, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 struct ProblemRequest {
     spec: ModelSpec,
     free: Vec<FreeParam>,
     objective: Objective,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    stage: Option<FollowerStage>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    key: Option<String>,
+}
+
+impl ProblemRequest {
+    fn build(&self) -> Result<Problem, JsValue> {
+        let p =
+            Problem::new(&self.spec, &self.free, &self.objective).map_err(|e| param_error(&e))?;
+        match &self.stage {
+            Some(s) => p.at_stage(s).map_err(|e| param_error(&e)),
+            None => Ok(p),
+        }
+    }
+}
+
+/// Distinct keys for the problems of this page's calibrations.
+static NEXT_RUN: AtomicU64 = AtomicU64::new(1);
+
+thread_local! {
+    /// A worker's last problem and its key.
+    static PROBLEM: RefCell<Option<(String, Problem)>> = const { RefCell::new(None) };
 }
 
 /// A calibration in progress on the page's main thread: `new CalibrationRun(request)` (a
@@ -37,6 +64,9 @@ struct ProblemRequest {
 #[wasm_bindgen]
 pub struct CalibrationRun {
     inner: Calibration,
+    id: u64,
+    /// The current search's problem for the workers, with the follower it was made for.
+    problem: Option<(usize, JsValue)>,
 }
 
 #[derive(Serialize)]
@@ -69,7 +99,11 @@ impl CalibrationRun {
         super::init();
         let request: CalibrationRequest = read("calibration", request)?;
         let inner = Calibration::new(request).map_err(|e| param_error(&e))?;
-        Ok(CalibrationRun { inner })
+        Ok(CalibrationRun {
+            inner,
+            id: NEXT_RUN.fetch_add(1, Ordering::Relaxed),
+            problem: None,
+        })
     }
 
     /// The next generation: an array of candidates, each the free parameters' values in order;
@@ -104,9 +138,33 @@ impl CalibrationRun {
         self.inner.evaluations() as f64
     }
 
-    /// The evaluation budget.
+    /// Evaluations in all: the request's budget, per follower for one set per follower.
     pub fn budget(&self) -> f64 {
-        self.inner.request.budget as f64
+        (self.inner.request.budget * self.inner.follower().map_or(1, |f| f.1)) as f64
+    }
+
+    /// Per-follower: `[follower searched now (1 = car 2), followers]`; `undefined` otherwise.
+    pub fn follower(&self) -> Option<Vec<f64>> {
+        self.inner.follower().map(|(k, n)| vec![k as f64, n as f64])
+    }
+
+    /// The core's report so far (the CLI's `--json` without `seconds`): per follower for one
+    /// set per follower, fit and check errors for trajectories.
+    pub fn report(&self) -> Result<JsValue, JsValue> {
+        match self.inner.report(Threads::ONE) {
+            Some(r) => to_js(&r),
+            None => Ok(JsValue::UNDEFINED),
+        }
+    }
+
+    /// Trajectories: the best set's simulated and measured gaps on the fit and check windows
+    /// (`{cars, fit: {start, dt, measured, simulated}, check}`), for `drawGapFit`.
+    #[wasm_bindgen(js_name = gapSeries)]
+    pub fn gap_series(&self) -> Result<JsValue, JsValue> {
+        match self.inner.gap_series() {
+            Some(g) => to_js(&g),
+            None => Ok(JsValue::UNDEFINED),
+        }
     }
 
     /// True once the budget is spent or the search converged.
@@ -115,14 +173,25 @@ impl CalibrationRun {
         self.inner.is_done()
     }
 
-    /// `{spec, free, objective}`: what the workers' `evaluateCandidates` takes.
-    pub fn problem(&self) -> Result<JsValue, JsValue> {
+    /// `{spec, free, objective, stage?, key}`: what the workers' `evaluateCandidates` takes for
+    /// the current search (made once per search).
+    pub fn problem(&mut self) -> Result<JsValue, JsValue> {
+        let follower = self.inner.follower().map_or(0, |f| f.0);
+        if let Some((f, js)) = &self.problem {
+            if *f == follower {
+                return Ok(js.clone());
+            }
+        }
         let r = &self.inner.request;
-        to_js(&ProblemRequest {
+        let js = to_js(&ProblemRequest {
             spec: r.spec.clone(),
             free: r.free.clone(),
             objective: r.objective.clone(),
-        })
+            stage: self.inner.stage(),
+            key: Some(format!("run {} follower {follower}", self.id)),
+        })?;
+        self.problem = Some((follower, js.clone()));
+        Ok(js)
     }
 
     /// The free parameters with their checked bounds: `[{name, unit, lo, hi}, …]`.
@@ -166,6 +235,8 @@ impl CalibrationRun {
                 spec: r.spec.clone(),
                 free: r.free.clone(),
                 objective: Objective::StdCurve(o),
+                stage: None,
+                key: None,
             },
             candidate: best.params.iter().map(|p| p.1).collect(),
             seeds: seeds.len(),
@@ -180,14 +251,60 @@ impl CalibrationRun {
 #[wasm_bindgen(js_name = evaluateCandidates)]
 pub fn evaluate_candidates(problem: JsValue, candidates: JsValue) -> Result<JsValue, JsValue> {
     super::init();
-    let p: ProblemRequest = read("problem", problem)?;
     let candidates: Vec<Vec<f64>> = read("candidates", candidates)?;
-    let problem = Problem::new(&p.spec, &p.free, &p.objective).map_err(|e| param_error(&e))?;
+    let key = js_sys::Reflect::get(&problem, &"key".into())?.as_string();
+    let cached = PROBLEM.with_borrow(|c| match (c, &key) {
+        (Some((k, p)), Some(key)) if k == key => Some(p.clone()),
+        _ => None,
+    });
+    let problem = match cached {
+        Some(p) => p,
+        None => {
+            let p: ProblemRequest = read("problem", problem)?;
+            let built = p.build()?;
+            if let Some(key) = key {
+                PROBLEM.with_borrow_mut(|c| *c = Some((key, built.clone())));
+            }
+            built
+        }
+    };
     let evals: Vec<calib::Evaluation> = candidates
         .iter()
         .map(|c| calib::evaluate(&problem, c))
         .collect();
     to_js(&evals)
+}
+
+/// Worker: a platoon file for the trajectory objective, read by the core's column reader
+/// ([`calib::parse_platoon_record`]); `form` is a [`PlatoonFileForm`] (`{time_column,
+/// speed_columns: "a,b" | "v*", gap_columns, position_columns, unit}`). Returns the record
+/// (`{time, speeds, gaps, columns}`); refusals name `file:line:column` or the form's field.
+#[wasm_bindgen(js_name = readPlatoonRecord)]
+pub fn read_platoon_record(
+    bytes: &[u8],
+    file_name: &str,
+    form: JsValue,
+) -> Result<JsValue, JsValue> {
+    super::init();
+    let form: PlatoonFileForm = read("platoon file settings", form)?;
+    let opts = PlatoonFileOptions::from_form(file_name, &form).map_err(|e| param_error(&e))?;
+    let rec = calib::parse_platoon_record(bytes, &opts).map_err(|e| param_error(&e))?;
+    to_js(&rec)
+}
+
+/// A window typed `A:B` (s) as `[A, B]`, `undefined` for an empty text; a malformed one is
+/// refused naming `field`.
+#[wasm_bindgen(js_name = parseWindow)]
+pub fn parse_window(field: &str, text: &str) -> Result<Option<Vec<f64>>, JsValue> {
+    calib::parse_window(field, text)
+        .map(|w| w.map(|(a, b)| vec![a, b]))
+        .map_err(|e| param_error(&e))
+}
+
+/// The time column a platoon file most likely has (of `columns`), or `undefined`.
+#[wasm_bindgen(js_name = platoonTimeColumn)]
+pub fn platoon_time_column(columns: Vec<String>) -> Option<String> {
+    calib::guess_time_column(&columns).map(String::from)
 }
 
 /// A checked map on the main thread: its grid and cell count.

@@ -7,8 +7,8 @@ use super::{input_error, param_error};
 use crate::calib::choices::{self, measure};
 use crate::models::ModelSpec;
 use crate::plot::{
-    self, ConvergencePlot, GenerationSpread, GridAxis, HeatmapPlot, ParamTrace, SweepPlot,
-    TracesPlot,
+    self, ConvergencePlot, GapFitPlot, GapFitWindow, GapTrace, GenerationSpread, GridAxis,
+    HeatmapPlot, ParamTrace, SweepPlot, TracesPlot,
 };
 use js_sys::Reflect;
 use wasm_bindgen::prelude::*;
@@ -86,10 +86,13 @@ fn list_or_typed(v: &JsValue, key: &str) -> Result<Vec<f64>, JsValue> {
         .collect()
 }
 
-/// The measure `data.measure` ("rmse", "rmspe", "rmse_sd", "q"): label and unit from the core.
+/// The measure `data.measure` (a map measure "rmse", "rmspe", "rmse_sd", "q", or an objective
+/// such as "gap-rmse"): label and unit from the core.
 fn measure_of(data: &JsValue) -> Result<(&'static str, &'static str), JsValue> {
     let key = string(data, "measure").unwrap_or_else(|| "rmse".into());
-    let m = measure(&key).map_err(|e| param_error(&e))?;
+    let m = measure(&key)
+        .or_else(|_| choices::objective_metric(&key))
+        .map_err(|e| param_error(&e))?;
     Ok((m.label, m.unit))
 }
 
@@ -257,4 +260,59 @@ pub fn draw_traces(
         };
         plot::draw_traces(area, &plot, &st)
     })
+}
+
+/// A gap series as `CalibrationRun.gapSeries()` gives it.
+#[derive(serde::Deserialize)]
+struct GapWindowIn {
+    start: f64,
+    dt: f64,
+    measured: Vec<Vec<f64>>,
+    simulated: Vec<Vec<f64>>,
+}
+
+#[derive(serde::Deserialize)]
+struct GapSeriesIn {
+    cars: Vec<usize>,
+    fit: GapWindowIn,
+    check: Option<GapWindowIn>,
+}
+
+fn gap_window(w: &GapWindowIn) -> GapFitWindow<'_> {
+    GapFitWindow {
+        start: w.start,
+        dt: w.dt,
+        traces: w
+            .measured
+            .iter()
+            .zip(&w.simulated)
+            .map(|(m, s)| GapTrace {
+                measured: m,
+                simulated: s,
+            })
+            .collect(),
+    }
+}
+
+/// A trajectory calibration's gaps, measured and simulated, over the fit and check windows:
+/// `data` is `CalibrationRun.gapSeries()`'s `{cars, fit: {start, dt, measured: [[..]],
+/// simulated: [[..]]}, check?}`. Options: `title`, `scale`.
+#[wasm_bindgen(js_name = drawGapFit)]
+pub fn draw_gap_fit(
+    canvas: HtmlCanvasElement,
+    data: JsValue,
+    options: JsValue,
+) -> Result<Chart, JsValue> {
+    let o = ChartOpts::from_js(options)?;
+    let st = o.style();
+    let g: GapSeriesIn =
+        serde_wasm_bindgen::from_value(data).map_err(|e| input_error("gaps", e))?;
+    let check = g.check.as_ref().map(gap_window);
+    let plot = GapFitPlot {
+        title: o.title.as_deref(),
+        labels: g.cars.iter().map(|c| format!("car {c}")).collect(),
+        fit: gap_window(&g.fit),
+        check,
+    };
+    on_canvas(canvas, |area| plot::draw_gap_fit(area, &plot, &st))
 }

@@ -173,3 +173,167 @@ test('a 3 × 3 map draws its heatmap cell by cell, hover reads a cell, and the m
   assert.deepEqual(errors, []);
   await context.close();
 });
+
+// ---- the trajectory objective ----
+
+/** A platoon CSV written here: two IDM followers (the lab's IDM equations, T 1.2 s and 1.8 s)
+ *  behind a leader whose speed is two sines around 12 m/s, 10 Hz for 600 s; speeds and
+ *  positions by the trapezoid rule, so the gaps agree with the speeds. */
+function platoonCsv() {
+  const dt = 0.1;
+  const n = 6001;
+  const idm = { v0: 33.3, a: 1.0, b: 1.5, s0: 2.0, len: 5 };
+  const T = [1.2, 1.8];
+  const v = [[], [], []];
+  const x = [[], [], []];
+  const lead = (t) => 12 + 3 * Math.sin(t / 12) + 1.5 * Math.sin(t / 4.3);
+  const vs = [lead(0), 12, 12];
+  let xs = [0, -(idm.len + idm.s0 + 12 * T[0]) / Math.sqrt(1 - (12 / idm.v0) ** 4), 0];
+  xs[2] = xs[1] - (idm.len + idm.s0 + 12 * T[1]) / Math.sqrt(1 - (12 / idm.v0) ** 4);
+  for (let j = 0; j < n; j += 1) {
+    for (let c = 0; c < 3; c += 1) { v[c].push(vs[c]); x[c].push(xs[c]); }
+    const next = [lead((j + 1) * dt)];
+    for (let f = 1; f < 3; f += 1) {
+      const s = xs[f - 1] - xs[f] - idm.len;
+      const dv = vs[f] - vs[f - 1];
+      const star = idm.s0 + Math.max(0, vs[f] * T[f - 1] + (vs[f] * dv) / (2 * Math.sqrt(idm.a * idm.b)));
+      const acc = idm.a * (1 - (vs[f] / idm.v0) ** 4 - (star / s) ** 2);
+      next.push(Math.max(0, vs[f] + acc * dt));
+    }
+    for (let c = 0; c < 3; c += 1) xs[c] += 0.5 * (vs[c] + next[c]) * dt;
+    for (let c = 0; c < 3; c += 1) vs[c] = next[c];
+  }
+  const lines = ['t,v1,v2,v3,gap2,gap3'];
+  for (let j = 0; j < n; j += 1) {
+    lines.push([(j * dt).toFixed(1), v[0][j], v[1][j], v[2][j], x[0][j] - x[1][j] - idm.len, x[1][j] - x[2][j] - idm.len].join(','));
+  }
+  return Buffer.from(`${lines.join('\n')}\n`);
+}
+
+function idmLink() {
+  const state = { version: 1, sharedAxes: true, reference: null, panels: [{ spec: { model: 'idm', params: {} }, scenario: { n_vehicles: 10, duration: 100, window: [20, 100], trace_cars: [10] }, seed: 1, seeds: 1 }] };
+  return `#lab=${encodeURIComponent(JSON.stringify(state))}`;
+}
+
+/** Opens Calibrate on trajectories with the generated file and the form filled. */
+async function trajectoryForm(page, { sets = 'shared', budget = 3000, fit = '5:400', check = '400:590' } = {}) {
+  await open(page, 'calibrate');
+  await page.locator(`${panel(1)} select[data-key="calib_kind"]`).selectOption('trajectory');
+  await page.locator(`${panel(1)} input.traj-file`).setInputFiles({ name: 'platoon.csv', mimeType: 'text/csv', buffer: platoonCsv() });
+  await page.waitForFunction(() => /6 columns/.test(document.querySelector('.panel[data-panel="1"] .traj-file-note').textContent));
+  assert.equal(await page.locator(`${panel(1)} select[data-key="traj_time"]`).inputValue(), 't', 'the core guesses the time column');
+  await fill(page, 'traj_speeds', 'v1,v2,v3');
+  await fill(page, 'traj_gaps', 'gap2,gap3');
+  await fill(page, 'traj_fit', fit);
+  await fill(page, 'traj_check', check);
+  await page.locator(`${panel(1)} select[data-key="traj_sets"]`).selectOption(sets);
+  for (const name of ['d0', 't']) await page.locator(`${panel(1)} tr[data-param="${name}"] .free-on`).check();
+  await fill(page, 'budget', budget);
+}
+
+test('trajectories: the platoon file is read in a worker, progress and the gap plot show, Cancel keeps the best, Apply sets the parameters, the saved state holds no file', async () => {
+  const { page, context, errors, foreign } = await lab.open(idmLink());
+  await ready(page);
+  await trajectoryForm(page);
+  await page.locator(`${panel(1)} button.calibrate`).click();
+  await page.waitForFunction(() => (window.platoonLab.calib(0)?.result?.evaluations ?? 0) >= 60, null, { timeout: 60000 })
+    .catch(async (e) => {
+      await page.screenshot({ path: screenshotPath('calib-traj-timeout'), fullPage: true });
+      throw new Error(`${e.message}: ${await page.locator(`${panel(1)} .calib-sections`).innerText()}`);
+    });
+  assert.equal(await page.locator(`${panel(1)} .calib-progress`).isVisible(), true);
+  assert.match(await page.locator(`${panel(1)} .calib-status`).innerText(), /\d+ \/ 3000 evaluations, .* best RMSE of the gap [\d.]+ m \(running\)/);
+  assert.ok(await ink(page, `${panel(1)} canvas[data-plot="conv"]`) > 0.02, 'convergence plot while running');
+  await page.waitForFunction(() => document.querySelector('.panel[data-panel="1"] .plot-gaps')?.hidden === false);
+  await page.locator(`${panel(1)} button.calib-cancel`).click();
+  await page.waitForFunction(() => window.platoonLab.calib(0)?.running === false);
+  const r = await page.evaluate(() => window.platoonLab.calib(0).result);
+  assert.equal(r.status, 'cancelled');
+  assert.ok(r.best && r.evaluations >= 60 && r.evaluations < 3000, `${r.evaluations}`);
+  assert.match(await page.locator(`${panel(1)} .calib-status`).innerText(), /cancelled, the best so far is kept/);
+  // the kept best is the report's, with fit and check errors on the record's two followers
+  assert.deepEqual(r.report.best.params, Object.fromEntries(r.best.params));
+  assert.equal(r.report.best.value, r.best.value);
+  assert.ok(r.report.best.fit.gap_rmse > 0 && r.report.best.check.gap_rmse > 0, JSON.stringify(r.report.best));
+  assert.equal(r.report.best.fit.samples, 2 * 3950, 'two followers over 5:400 s at the model step of 0.1 s');
+  assert.match(await page.locator(`${panel(1)} .calib-result`).innerText(), /fit window: gap RMSE [\d.]+ m.*\n.*check window: gap RMSE [\d.]+ m/s);
+  const gaps = `${panel(1)} canvas[data-plot="gaps"]`;
+  const f = await ink(page, gaps);
+  assert.ok(f > 0.05 && f < 0.9, `gap plot ink ${f}`);
+  await page.locator(`${panel(1)} figure.plot-gaps`).screenshot({ path: screenshotPath('calib-gaps') });
+  // Apply: the best set in the panel's inputs
+  const runs = Number(await page.locator(panel(1)).getAttribute('data-runs'));
+  await page.locator(`${panel(1)} button.calib-apply`).click();
+  await page.waitForFunction((n) => Number(document.querySelector('.panel[data-panel="1"]').dataset.runs) > n, runs, { timeout: 30000 });
+  for (const [name, v] of r.best.params) {
+    const shown = await page.locator(`${panel(1)} .params .field[data-param="${name}"] input`).inputValue();
+    assert.equal(Number(shown), v, `${name} in the form`);
+  }
+  // saved: the settings and the result, not the record
+  await page.evaluate(() => window.platoonLab.idle());
+  const hash = new URL(page.url()).hash;
+  assert.ok(hash.length < 60000, `the link is ${hash.length} characters`);
+  const saved = hashState(page.url()).panels[0].calib.result;
+  assert.equal(saved.request.objective.record, undefined);
+  assert.equal(saved.request.objective.file.name, 'platoon.csv');
+  assert.equal(saved.request.objective.file.samples, 6001);
+  assert.deepEqual(saved.best, r.best);
+  const again = await lab.open(hash);
+  await ready(again.page);
+  await open(again.page, 'calibrate');
+  assert.match(await again.page.locator(`${panel(1)} .traj-file-note`).innerText(), /needs its file again to re-run: pick platoon\.csv/);
+  assert.match(await again.page.locator(`${panel(1)} .calib-result`).innerText(), /fit window: gap RMSE/);
+  assert.equal(await again.page.locator(`${panel(1)} [data-key="traj_fit"]`).inputValue(), '5:400');
+  await again.page.locator(`${panel(1)} button.calibrate`).click();
+  assert.match(await again.page.locator(`${panel(1)} .calib-error`).innerText(), /needs its file again/);
+  await again.context.close();
+  assert.deepEqual(errors, []);
+  assert.deepEqual(foreign, []);
+  await context.close();
+});
+
+test('trajectories: one set per follower gives each car its own set, and Apply takes the chosen car’s', async () => {
+  const { page, context, errors } = await lab.open(idmLink());
+  await ready(page);
+  await trajectoryForm(page, { sets: 'per-follower', budget: 40 });
+  await page.locator(`${panel(1)} button.calibrate`).click();
+  await page.waitForFunction(() => window.platoonLab.calib(0)?.result?.status === 'done', null, { timeout: 60000 });
+  const r = await page.evaluate(() => window.platoonLab.calib(0).result);
+  assert.equal(r.evaluations, 80, '40 per follower');
+  assert.deepEqual(r.report.followers.map((f) => f.car), [2, 3]);
+  // T of the second car (1.8 s in the file) is above the first one's (1.2 s)
+  assert.ok(r.report.followers[1].params.t > r.report.followers[0].params.t, JSON.stringify(r.report.followers.map((f) => f.params)));
+  assert.match(await page.locator(`${panel(1)} .calib-result`).innerText(), /Car 2: .*\n.*fit: gap RMSE.*Car 3: /s);
+  await page.locator(`${panel(1)} details[data-section="calibrate"]`).screenshot({ path: screenshotPath('calib-traj-form') });
+  const choice = page.locator(`${panel(1)} select.calib-apply-set`);
+  assert.equal(await choice.isVisible(), true);
+  await choice.selectOption({ label: 'Apply car 3' });
+  await page.locator(`${panel(1)} button.calib-apply`).click();
+  await page.evaluate(() => window.platoonLab.idle());
+  const t = await page.locator(`${panel(1)} .params .field[data-param="t"] input`).inputValue();
+  assert.equal(Number(t), r.report.followers[1].params.t);
+  assert.deepEqual(errors, []);
+  await context.close();
+});
+
+test('trajectories: a bad window is refused naming the field, and nothing runs', async () => {
+  const { page, context, errors } = await lab.open(idmLink());
+  await ready(page);
+  await trajectoryForm(page, { fit: '5-400', budget: 20 });
+  await page.locator(`${panel(1)} button.calibrate`).click();
+  await page.waitForFunction(() => !document.querySelector('.panel[data-panel="1"] .calib-error').hidden);
+  assert.match(await page.locator(`${panel(1)} .calib-error`).innerText(), /fit_window: '5-400' is not a window A:B/);
+  await fill(page, 'traj_fit', '5:400');
+  await fill(page, 'traj_check', '400:900');
+  await page.locator(`${panel(1)} button.calibrate`).click();
+  await page.waitForFunction(() => /check_window/.test(document.querySelector('.panel[data-panel="1"] .calib-error').textContent));
+  assert.match(await page.locator(`${panel(1)} .calib-error`).innerText(), /check_window: 400:900 s must lie inside the record 0:600 s/);
+  assert.equal(await page.evaluate(() => window.platoonLab.calib(0).result), null);
+  // a gap column the file does not have: the core's reader names it
+  await fill(page, 'traj_check', '');
+  await fill(page, 'traj_gaps', 'gap2,gap4');
+  await page.locator(`${panel(1)} button.calibrate`).click();
+  await page.waitForFunction(() => /gap4/.test(document.querySelector('.panel[data-panel="1"] .calib-error').textContent));
+  assert.deepEqual(errors, []);
+  await context.close();
+});

@@ -1,7 +1,7 @@
 //! `calibrate` and `sweep`: the command-line front end of `platoon_lab::calib`. Flags build the
 //! same request JSON the page and Python send.
 
-use crate::cli::{model_spec, numbers, CliError, Outcome};
+use crate::cli::{model_spec, CliError, Outcome};
 use clap::Args;
 use platoon_lab::budget::Limits;
 use platoon_lab::calib::{
@@ -115,17 +115,14 @@ pub struct SweepArgs {
 }
 
 fn columns(list: &str) -> SpeedColumns {
-    if list.contains(',') {
-        SpeedColumns::Names(list.split(',').map(|s| s.trim().to_string()).collect())
-    } else {
-        SpeedColumns::Pattern(list.to_string())
-    }
+    SpeedColumns::parse(list)
 }
 
 fn window(option: &str, w: &Option<String>) -> Result<Option<(f64, f64)>, CliError> {
-    w.as_ref()
-        .map(|w| numbers(option, w, ':', 2).map(|v| (v[0], v[1])))
-        .transpose()
+    match w {
+        Some(w) => Ok(calib::parse_window(option, w)?),
+        None => Ok(None),
+    }
 }
 
 /// The request the flags describe (the JSON the page and Python send).
@@ -215,8 +212,8 @@ fn calibrate_request(a: &CalibrateArgs) -> Result<CalibrationRequest, CliError> 
             Objective::Trajectory(TrajectoryObjective {
                 record,
                 metric,
-                fit_window: window("fit-window", &a.fit_window)?,
-                check_window: window("check-window", &a.check_window)?,
+                fit_window: window("--fit-window", &a.fit_window)?,
+                check_window: window("--check-window", &a.check_window)?,
                 loop_mode,
                 sets,
                 seeds: a.seeds,

@@ -1,0 +1,235 @@
+//! A trajectory calibration's fit (issue 8): each follower's measured and simulated
+//! bumper-to-bumper gap against time over the fit window and the held-out check window, the
+//! windows shaded and named ([`draw_gap_fit`]). Each window is simulated from its own start, as
+//! it is scored, so the two simulated pieces are not joined.
+
+use plotters::coord::Shift;
+use plotters::prelude::*;
+
+use super::common::{
+    check_area, check_finite, check_len, clip_polyline, draw_legend, draw_mesh, frame, input_err,
+    legend_line, linear_chart, nice_range, pick_corner, thin_to_pixels, tick_format, ChartMapping,
+    LegendCorner, PlotError, PlotStyle,
+};
+
+const PLOT: &str = "gap plot";
+
+/// One follower on one window: gaps at `start + j·dt`, m.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct GapTrace<'a> {
+    pub measured: &'a [f64],
+    pub simulated: &'a [f64],
+}
+
+/// One window: its first sample's time and step, s, and a trace per follower (in
+/// [`GapFitPlot::labels`]' order).
+#[derive(Debug, Clone, PartialEq)]
+pub struct GapFitWindow<'a> {
+    pub start: f64,
+    pub dt: f64,
+    pub traces: Vec<GapTrace<'a>>,
+}
+
+impl GapFitWindow<'_> {
+    fn end(&self) -> f64 {
+        let n = self.traces.first().map_or(1, |t| t.measured.len());
+        self.start + (n.max(1) - 1) as f64 * self.dt
+    }
+
+    fn validate(&self, what: &str, followers: usize) -> Result<(), PlotError> {
+        if !(self.start.is_finite() && self.dt.is_finite() && self.dt > 0.0) {
+            return Err(input_err(
+                PLOT,
+                format!(
+                    "{what}: start {} s and step {} s must be finite, step > 0",
+                    self.start, self.dt
+                ),
+            ));
+        }
+        check_len(
+            PLOT,
+            &format!("{what}.traces"),
+            self.traces.len(),
+            "labels",
+            followers,
+        )?;
+        for (i, t) in self.traces.iter().enumerate() {
+            check_finite(PLOT, &format!("{what}.traces[{i}].measured"), t.measured)?;
+            check_len(
+                PLOT,
+                &format!("{what}.traces[{i}].simulated"),
+                t.simulated.len(),
+                "measured",
+                t.measured.len(),
+            )?;
+            if t.measured.len() < 2 {
+                return Err(input_err(
+                    PLOT,
+                    format!("{what}.traces[{i}] has fewer than 2 samples"),
+                ));
+            }
+        }
+        Ok(())
+    }
+}
+
+/// Input of [`draw_gap_fit`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct GapFitPlot<'a> {
+    pub title: Option<&'a str>,
+    /// One label per follower, e.g. "car 2".
+    pub labels: Vec<String>,
+    pub fit: GapFitWindow<'a>,
+    pub check: Option<GapFitWindow<'a>>,
+}
+
+/// Light fills of the fit and check windows.
+const FIT_FILL: RGBColor = RGBColor(222, 235, 247);
+const CHECK_FILL: RGBColor = RGBColor(253, 232, 214);
+/// Measured gaps: dark grey, under the simulated ones.
+const MEASURED: RGBColor = RGBColor(40, 40, 40);
+
+/// Draws the measured gap (dark grey) and the simulated gap (a colour per follower) against
+/// time, the fit window shaded blue and the check window orange, each named at its top.
+pub fn draw_gap_fit<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    plot: &GapFitPlot<'_>,
+    style: &PlotStyle,
+) -> Result<ChartMapping, PlotError> {
+    let dim = check_area(PLOT, area)?;
+    if plot.labels.is_empty() {
+        return Err(input_err(PLOT, "no follower to show (labels is empty)"));
+    }
+    let n = plot.labels.len();
+    plot.fit.validate("fit", n)?;
+    if let Some(c) = &plot.check {
+        c.validate("check", n)?;
+    }
+    let windows: Vec<(&GapFitWindow, &str, RGBColor)> =
+        std::iter::once((&plot.fit, "fit window", FIT_FILL))
+            .chain(plot.check.iter().map(|c| (c, "check window", CHECK_FILL)))
+            .collect();
+    let x0 = windows
+        .iter()
+        .map(|w| w.0.start)
+        .fold(f64::INFINITY, f64::min);
+    let x1 = windows
+        .iter()
+        .map(|w| w.0.end())
+        .fold(f64::NEG_INFINITY, f64::max);
+    let top = windows
+        .iter()
+        .flat_map(|w| w.0.traces.iter())
+        .flat_map(|t| t.measured.iter().chain(t.simulated.iter()))
+        .filter(|v| v.is_finite())
+        .fold(1.0f64, |a, &b| a.max(b));
+    let xr = (x0, x1);
+    // Headroom for the window names above the data.
+    let yr = nice_range((0.0, top * 1.12));
+    let (inner, m) = frame(area, plot.title, style, dim)?;
+    let mut chart = linear_chart(&inner, &m, xr, yr)?;
+    let x_fmt = tick_format(xr.1 - xr.0);
+    let y_fmt = tick_format(yr.1 - yr.0);
+    // The windows' fills go under the grid.
+    for (w, _, fill) in &windows {
+        chart.draw_series(std::iter::once(Rectangle::new(
+            [(w.start, yr.0), (w.end(), yr.1)],
+            fill.filled(),
+        )))?;
+    }
+    draw_mesh(
+        &mut chart,
+        &m,
+        style,
+        "Time (s)",
+        "Gap, bumper to bumper (m)",
+        &x_fmt,
+        &y_fmt,
+    )?;
+    let map = ChartMapping::of(&chart, (xr.0, xr.1, false), (yr.0, yr.1, false), ("s", "m"));
+    let text = style.text(m.font * 0.85);
+    for (w, name, _) in &windows {
+        // the window's name just inside its top-left corner
+        let off = ((m.font * 0.4) as i32, (m.font * 0.3) as i32);
+        chart.draw_series(std::iter::once(
+            EmptyElement::at((w.start, yr.1)) + Text::new(name.to_string(), off, text.clone()),
+        ))?;
+    }
+    let len = (m.font * 1.6) as i32;
+    let measured_st = ShapeStyle::from(&MEASURED).stroke_width(m.line);
+    let mut lines = Vec::new();
+    let series = |w: &GapFitWindow, s: &[f64]| -> Vec<Vec<(f64, f64)>> {
+        // Non-finite simulated values (a run that blew up) break the line.
+        let mut pieces = Vec::new();
+        let mut cur = Vec::new();
+        for (j, &v) in s.iter().enumerate() {
+            if v.is_finite() {
+                cur.push((w.start + j as f64 * w.dt, v));
+            } else if !cur.is_empty() {
+                pieces.push(std::mem::take(&mut cur));
+            }
+        }
+        pieces.push(cur);
+        pieces
+            .into_iter()
+            .flat_map(|p| clip_polyline(p, xr, yr))
+            .map(|p| thin_to_pixels(p, &map))
+            .collect()
+    };
+    for i in 0..n {
+        let first = i == 0;
+        let pieces: Vec<_> = windows
+            .iter()
+            .flat_map(|(w, _, _)| series(w, w.traces[i].measured))
+            .collect();
+        let s = chart.draw_series(
+            pieces
+                .iter()
+                .map(|p| PathElement::new(p.clone(), measured_st)),
+        )?;
+        if first {
+            let label = if n == 1 {
+                "measured gap".to_string()
+            } else {
+                "measured gaps".to_string()
+            };
+            s.label(label)
+                .legend(move |c| legend_line(c, len, measured_st));
+        }
+        lines.extend(pieces.into_iter().map(|p| (p, 1)));
+    }
+    for i in 0..n {
+        let st = ShapeStyle::from(&style.series_colour(i)).stroke_width(m.line + 1);
+        let pieces: Vec<_> = windows
+            .iter()
+            .flat_map(|(w, _, _)| series(w, w.traces[i].simulated))
+            .collect();
+        chart
+            .draw_series(pieces.iter().map(|p| PathElement::new(p.clone(), st)))?
+            .label(format!("simulated, {}", plot.labels[i]))
+            .legend(move |c| legend_line(c, len, st));
+        lines.extend(pieces.into_iter().map(|p| (p, 2)));
+    }
+    let longest = plot
+        .labels
+        .iter()
+        .map(|l| l.chars().count() + 11)
+        .max()
+        .unwrap_or(14);
+    let corner = pick_corner(
+        style,
+        &m,
+        &map,
+        n + 1,
+        longest.max(14),
+        &lines,
+        [
+            LegendCorner::UpperRight,
+            LegendCorner::LowerRight,
+            LegendCorner::LowerLeft,
+            LegendCorner::UpperLeft,
+        ],
+    );
+    draw_legend(&mut chart, &m, style, corner)?;
+    Ok(map)
+}
