@@ -233,3 +233,65 @@ pub fn draw_gap_fit<DB: DrawingBackend>(
     draw_legend(&mut chart, &m, style, corner)?;
     Ok(map)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn draws_both_windows_with_labels_and_refuses_mismatched_traces() {
+        crate::plot::register_bundled_font().expect("font");
+        let m: Vec<f64> = (0..200)
+            .map(|j| 20.0 + 5.0 * (j as f64 / 20.0).sin())
+            .collect();
+        let s: Vec<f64> = m.iter().map(|g| g + 1.0).collect();
+        let plot = GapFitPlot {
+            title: Some("gaps"),
+            labels: vec!["car 2".into()],
+            fit: GapFitWindow {
+                start: 10.0,
+                dt: 1.0,
+                traces: vec![GapTrace {
+                    measured: &m[..120],
+                    simulated: &s[..120],
+                }],
+            },
+            check: Some(GapFitWindow {
+                start: 130.0,
+                dt: 1.0,
+                traces: vec![GapTrace {
+                    measured: &m[120..],
+                    simulated: &s[120..],
+                }],
+            }),
+        };
+        let mut svg = String::new();
+        {
+            let root = SVGBackend::with_string(&mut svg, (700, 400)).into_drawing_area();
+            let map = draw_gap_fit(&root, &plot, &PlotStyle::default()).expect("drawn");
+            // the time axis spans both windows: 10 s to 209 s
+            assert_eq!((map.x.min, map.x.max), (10.0, 209.0));
+            root.present().expect("present");
+        }
+        for text in [
+            "fit window",
+            "check window",
+            "Time (s)",
+            "Gap, bumper to bumper (m)",
+            "simulated, car 2",
+            "measured gap",
+        ] {
+            assert!(svg.contains(text), "{text} not drawn");
+        }
+        let mut bad = plot.clone();
+        bad.fit.traces[0].simulated = &s[..10];
+        let mut svg = String::new();
+        let root = SVGBackend::with_string(&mut svg, (700, 400)).into_drawing_area();
+        let e = draw_gap_fit(&root, &bad, &PlotStyle::default()).unwrap_err();
+        assert!(
+            e.to_string()
+                .contains("fit.traces[0].simulated has 10 values"),
+            "{e}"
+        );
+    }
+}
