@@ -50,7 +50,9 @@ impl ProblemRequest {
     }
 }
 
-/// Distinct keys for the problems of this page's calibrations.
+/// Distinct keys for the problems of this page's calibrations: a count, and a random salt per
+/// run, so a main-thread instance restarted after a crash (its count back at 1) never names a
+/// new problem like one a worker still holds.
 static NEXT_RUN: AtomicU64 = AtomicU64::new(1);
 
 thread_local! {
@@ -64,7 +66,7 @@ thread_local! {
 #[wasm_bindgen]
 pub struct CalibrationRun {
     inner: Calibration,
-    id: u64,
+    id: String,
     /// The current search's problem for the workers, with the follower it was made for.
     problem: Option<(usize, JsValue)>,
 }
@@ -101,7 +103,11 @@ impl CalibrationRun {
         let inner = Calibration::new(request).map_err(|e| param_error(&e))?;
         Ok(CalibrationRun {
             inner,
-            id: NEXT_RUN.fetch_add(1, Ordering::Relaxed),
+            id: format!(
+                "{}-{:x}",
+                NEXT_RUN.fetch_add(1, Ordering::Relaxed),
+                (js_sys::Math::random() * 9.007_199_254_740_992e15) as u64
+            ),
             problem: None,
         })
     }
