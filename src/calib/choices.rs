@@ -110,15 +110,22 @@ pub fn objective_metric(id: &str) -> Result<&'static Choice, ParamError> {
 /// The trajectory objective's choices and defaults.
 #[derive(Debug, Clone, Serialize)]
 pub struct TrajectoryDefaults {
+    /// What the trajectory objective does, for the form's note.
     pub about: &'static str,
     /// The search's description when the objective is trajectories.
     pub about_search: &'static str,
+    /// The metrics ([`TRAJECTORY_METRICS`]) and the default one.
     pub metrics: [Choice; 4],
+    /// The default metric's id.
     pub metric: &'static str,
+    /// Open or closed loop, and the default.
     pub loops: [Choice; 2],
+    /// The default loop's id.
     #[serde(rename = "loop")]
     pub loop_mode: &'static str,
+    /// Shared or per-follower parameter sets.
     pub sets: [Choice; 2],
+    /// The default sets' id.
     pub sets_default: &'static str,
     /// Speed units of a platoon file ([`crate::ngsim::SpeedUnit`]'s names).
     pub units: [&'static str; 4],

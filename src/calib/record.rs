@@ -49,12 +49,17 @@ pub struct PlatoonFileOptions {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct PlatoonFileForm {
+    /// The time column's name (s).
     pub time_column: String,
+    /// Speed columns, leader first.
     pub speed_columns: String,
+    /// Gap columns (m, bumper to bumper), one per follower; "" for none.
     #[serde(default)]
     pub gap_columns: String,
+    /// Position columns (m), one per car, without gap columns; "" for none.
     #[serde(default)]
     pub position_columns: String,
+    /// Unit of the speed columns: m/s, km/h, mph or ft/s.
     pub unit: String,
 }
 

@@ -17,7 +17,9 @@ const PLOT: &str = "gap plot";
 /// One follower on one window: gaps at `start + j·dt`, m.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct GapTrace<'a> {
+    /// The measured gap, m.
     pub measured: &'a [f64],
+    /// The simulated gap (same samples; a non-finite value breaks the line), m.
     pub simulated: &'a [f64],
 }
 
@@ -25,8 +27,11 @@ pub struct GapTrace<'a> {
 /// [`GapFitPlot::labels`]' order).
 #[derive(Debug, Clone, PartialEq)]
 pub struct GapFitWindow<'a> {
+    /// Time of the first sample, s.
     pub start: f64,
+    /// Time between samples, s.
     pub dt: f64,
+    /// One trace per follower.
     pub traces: Vec<GapTrace<'a>>,
 }
 
@@ -76,10 +81,13 @@ impl GapFitWindow<'_> {
 /// Input of [`draw_gap_fit`].
 #[derive(Debug, Clone, PartialEq)]
 pub struct GapFitPlot<'a> {
+    /// Chart title.
     pub title: Option<&'a str>,
     /// One label per follower, e.g. "car 2".
     pub labels: Vec<String>,
+    /// The fit window.
     pub fit: GapFitWindow<'a>,
+    /// The held-out check window, if any.
     pub check: Option<GapFitWindow<'a>>,
 }
 
