@@ -35,6 +35,14 @@ model_params! {
     }
 }
 
+/// How many short waits [`TwoDIdm`] decides by comparison instead of a logarithm.
+const WAIT_TABLE: usize = 16;
+
+/// Relative margin around each threshold (1 − p)^m inside which the logarithm decides: far
+/// wider than the few-ulp errors of `log`, `log1p`, the division and the thresholds' products
+/// (< 10⁻¹³ relative for m ≤ 16), far narrower than anything a uniform draw hits often.
+const WAIT_MARGIN: f64 = 1e-9;
+
 /// 2D-IDM with its parameters.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct TwoDIdm {
@@ -42,14 +50,28 @@ pub struct TwoDIdm {
     pub params: TwoDIdmParams,
     /// ln(1 − p), the denominator of every geometric wait (computed once, not per redraw).
     ln_keep: f64,
+    /// (1 − p)^m·(1 + margin) and (1 − p)^m·(1 − margin) for m = 1..=WAIT_TABLE: the draws
+    /// above / below which the wait is surely ≤ m / > m (see [`TwoDIdm::wait_for`]).
+    above: [f64; WAIT_TABLE],
+    below: [f64; WAIT_TABLE],
 }
 
 impl TwoDIdm {
     /// The model with these parameters.
     pub fn new(params: TwoDIdmParams) -> Self {
+        let keep = 1.0 - params.p;
+        let (mut above, mut below) = ([f64::INFINITY; WAIT_TABLE], [f64::INFINITY; WAIT_TABLE]);
+        let mut power = 1.0;
+        for m in 0..WAIT_TABLE {
+            power *= keep;
+            above[m] = power * (1.0 + WAIT_MARGIN);
+            below[m] = power * (1.0 - WAIT_MARGIN);
+        }
         TwoDIdm {
             params,
             ln_keep: libm::log1p(-params.p),
+            above,
+            below,
         }
     }
 
@@ -69,7 +91,25 @@ impl TwoDIdm {
         if p >= 1.0 {
             return 1.0;
         }
-        let u = 1.0 - rng.random::<f64>();
+        self.wait_for(1.0 - rng.random::<f64>())
+    }
+
+    /// The wait for the uniform draw `u` ∈ (0, 1], 0 < p < 1, bit for bit ⌊ln u / ln(1 − p)⌋ + 1.
+    /// Since ln u / ln(1 − p) < m exactly when u > (1 − p)^m, a short wait is found by comparing
+    /// u with the table, shortest first; only a draw within `WAIT_MARGIN` of a threshold, or a
+    /// wait longer than the table, takes the logarithm (at p = 0.9, 2× faster runs; a
+    /// branch-free count over the whole table was slower).
+    #[inline]
+    fn wait_for(&self, u: f64) -> f64 {
+        // Invariant at m: u < below[m − 1], so the quotient is surely ≥ m (trivially for m = 0).
+        for m in 0..WAIT_TABLE {
+            if u > self.above[m] {
+                return (m + 1) as f64;
+            }
+            if u >= self.below[m] {
+                break;
+            }
+        }
         let x = libm::log(u) / self.ln_keep; // ≥ 0: both logarithms are ≤ 0
                                              // ⌊x⌋ without a libm call on the baseline target: truncation is floor for x ≥ 0, and
                                              // every double ≥ 2^52 is already whole.
@@ -167,7 +207,9 @@ mod tests {
     /// floor and ln(1 − p) taken per draw: the engine's shortcuts must give the same bits.
     #[test]
     fn waits_equal_the_floor_formula_bit_for_bit() {
-        for p in [1e-300, 1e-12, 1e-4, 0.015, 0.3, 0.5, 0.9, 0.999_999] {
+        for p in [
+            1e-300, 1e-12, 1e-4, 0.015, 0.05, 0.1, 0.3, 0.5, 0.7, 0.9, 0.999_999,
+        ] {
             let m = TwoDIdm::new(TwoDIdmParams {
                 p,
                 ..TwoDIdmParams::default()
@@ -178,6 +220,61 @@ mod tests {
                 let u = 1.0 - b.random::<f64>();
                 let want = (libm::log(u) / libm::log1p(-p)).floor() + 1.0;
                 assert_eq!(m.draw_wait(&mut a).to_bits(), want.to_bits(), "p = {p}");
+            }
+        }
+    }
+
+    /// The table's comparisons where they are hardest: draws a few ulps either side of every
+    /// threshold (1 − p)^m and of its margins, for p from tiny to nearly 1.
+    #[test]
+    fn waits_at_the_thresholds_equal_the_floor_formula() {
+        let ulp = f64::EPSILON;
+        for p in [
+            1e-9,
+            0.001,
+            0.015,
+            0.05,
+            0.1,
+            0.25,
+            0.5,
+            0.75,
+            0.9,
+            0.999,
+            1.0 - 1e-12,
+        ] {
+            let m = TwoDIdm::new(TwoDIdmParams {
+                p,
+                ..TwoDIdmParams::default()
+            });
+            let mut power = 1.0_f64;
+            for _ in 0..WAIT_TABLE + 2 {
+                power *= 1.0 - p;
+                for centre in [
+                    power,
+                    power * (1.0 + WAIT_MARGIN),
+                    power * (1.0 - WAIT_MARGIN),
+                ] {
+                    for k in -300..=300 {
+                        let u = (centre * (1.0 + k as f64 * ulp)).min(1.0);
+                        if u <= 0.0 || u.is_nan() {
+                            continue;
+                        }
+                        let want = (libm::log(u) / libm::log1p(-p)).floor() + 1.0;
+                        assert_eq!(
+                            m.wait_for(u).to_bits(),
+                            want.to_bits(),
+                            "p = {p}, u = {u:e}"
+                        );
+                    }
+                }
+            }
+            for u in [1.0, 1.0 - ulp / 2.0, f64::MIN_POSITIVE, 1e-300] {
+                let want = (libm::log(u) / libm::log1p(-p)).floor() + 1.0;
+                assert_eq!(
+                    m.wait_for(u).to_bits(),
+                    want.to_bits(),
+                    "p = {p}, u = {u:e}"
+                );
             }
         }
     }
