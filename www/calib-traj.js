@@ -3,18 +3,18 @@
 // (readPlatoonRecord, size-checked first), the windows checked by the core (parseWindow), and
 // the best set's gaps drawn by the core (drawGapFit). Labels and choices come from the core's
 // calibDefaults(model).trajectory; this file only wires them to the DOM.
-import { $, fmt, h } from './dom.js';
+import { $, filePicker, fmt, h } from './dom.js';
 
 /** The trajectory settings of the Calibrate section (hidden until "trajectories" is picked). */
 export function trajectoryForm(p, d, ctx, { select, num, field }) {
   const t = d.trajectory;
-  const fileInput = h('input', {
-    type: 'file', class: 'traj-file', accept: '.csv,.txt,.tsv,text/csv,text/plain', 'aria-label': 'platoon file (CSV)',
-    onchange: () => pickFile(p, ctx, fileInput.files[0]),
+  const picker = filePicker({
+    text: 'Platoon file (CSV)…', name: 'Choose the platoon file (CSV)', inputClass: 'traj-file', accept: '.csv,.txt,.tsv,text/csv,text/plain',
+    onfiles: ([f]) => pickFile(p, ctx, f),
   });
   return h('div', { class: 'calib-traj', hidden: true },
     h('p', { class: 'note' }, t.about),
-    h('label', { class: 'file' }, 'Platoon file (CSV)… ', fileInput),
+    picker.el,
     h('p', { class: 'note traj-file-note' }, 'No file yet: pick an experiment CSV with a time column, a speed column per car (leader first) and a gap column per follower.'),
     h('div', { class: 'calib-opts' },
       select(p, 'traj_time', 'time column', [], '', 'The time column, s'),

@@ -19,6 +19,39 @@ export function h(tag, attrs = {}, ...children) {
   return el;
 }
 
+/**
+ * A file picker that works by keyboard: a real `<button>` (Tab reaches it, Enter and Space
+ * open the browser's file chooser) driving a hidden `<input type=file>` that Tab skips. The
+ * button's accessible name is `name` (default: its text); `onfiles` gets the picked files as
+ * an Array, never empty (the input is cleared, so picking the same file again works).
+ * Returns `{el, button, input, open}`: `el` holds both, `open()` opens the chooser (a drop
+ * zone calls it on Enter/Space).
+ * @param {{text: string, name?: string, title?: string, accept?: string, multiple?: boolean,
+ *   cls?: string, inputClass?: string, inputId?: string, onfiles: (files: File[]) => void}} o
+ */
+export function filePicker({ text, name, title, accept, multiple = false, cls, inputClass, inputId, onfiles }) {
+  const input = h('input', { type: 'file', class: inputClass, id: inputId, accept, multiple, hidden: true, tabindex: '-1', 'aria-hidden': 'true' });
+  input.addEventListener('change', () => {
+    const files = Array.from(input.files ?? []);
+    input.value = '';
+    if (files.length) onfiles(files);
+  });
+  const open = () => input.click();
+  const button = h('button', { type: 'button', class: `file-pick${cls ? ` ${cls}` : ''}`, title, 'aria-label': name, onclick: open }, text);
+  return { el: h('span', { class: 'file-picker' }, button, input), button, input, open };
+}
+
+/** Makes `zone` (a focusable drop zone) open `open()` on Enter or Space when the zone itself
+ *  has the focus (not a control inside it).
+ *  @param {HTMLElement} zone @param {() => void} open */
+export function openOnEnter(zone, open) {
+  zone.addEventListener('keydown', (e) => {
+    if (e.target !== zone || (e.key !== 'Enter' && e.key !== ' ')) return;
+    e.preventDefault();
+    open();
+  });
+}
+
 export function fmt(v, digits = 3) {
   if (v === null || v === undefined || Number.isNaN(v)) return '–';
   if (!Number.isFinite(v)) return v > 0 ? '∞' : '−∞';

@@ -9,7 +9,7 @@
 // paper's experiments), ngsim*.js (the NGSIM section), calib.js (Calibrate and Map); this file
 // starts them and wires the header's controls.
 import * as glue from './pkg/platoon_lab.js';
-import { $ } from './dom.js';
+import { $, filePicker } from './dom.js';
 import { Engine } from './engine.js';
 import { initNgsim } from './ngsim.js';
 import { initCalib } from './calib.js';
@@ -63,16 +63,14 @@ function wireControls() {
   $('#paper').addEventListener('click', () => paperExperiment('section5'));
   $('#figure7').addEventListener('click', () => paperExperiment('figure7'));
   $('#export-state').addEventListener('click', exportState);
-  $('#import-state').addEventListener('change', (e) => {
-    const f = e.target.files?.[0];
-    if (f) importState(f);
-    e.target.value = '';
-  });
-  $('#reference-file').addEventListener('change', (e) => {
-    const f = e.target.files?.[0];
-    if (f) loadReference(f);
-    e.target.value = '';
-  });
+  $('#import-picker').replaceWith(filePicker({
+    text: 'Open JSON', name: 'Open JSON: a saved lab state', title: 'Open a saved lab state', inputId: 'import-state',
+    accept: 'application/json,.json', onfiles: ([f]) => importState(f),
+  }).el);
+  $('#reference-picker').replaceWith(filePicker({
+    text: 'Load CSV', name: 'Load CSV: a field std curve', title: 'CSV of car,std (m/s) rows for cars 1, 2, 3, …, or one std per line', inputId: 'reference-file',
+    accept: '.csv,.txt,text/csv,text/plain', onfiles: ([f]) => loadReference(f),
+  }).el);
   $('#reference-reset').addEventListener('click', () => {
     lab.reference = null;
     showReference();

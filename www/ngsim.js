@@ -12,7 +12,7 @@
 // platoon's measured leader speed can drive a panel's leader.
 //
 // Everything read from a file (names, messages) is put on the page as text, never as HTML.
-import { $, download, fmt, h } from './dom.js';
+import { $, download, filePicker, fmt, h, openOnEnter } from './dom.js';
 import { WorkerClient } from './worker-client.js';
 import { activeFile, busy, canvasPoint, draw, option, showError, st } from './ngsim-state.js';
 import { addPlatoon, drawCurves, drawLane, included, laneClick, laneHighlights, laneHover, recollapse, renderCurves, renderLane, toggleReference } from './ngsim-views.js';
@@ -20,22 +20,17 @@ import { cancelLoad, loadFile, renderSummary, trySample } from './ngsim-import.j
 import { pickExperiment } from './ngsim-experiment.js';
 
 function build(root) {
-  const fileInput = h('input', { type: 'file', class: 'ngsim-input', 'aria-label': 'NGSIM file' });
-  fileInput.addEventListener('change', () => {
-    const f = fileInput.files?.[0];
-    fileInput.value = '';
-    if (f) loadFile(f);
+  const picker = filePicker({
+    text: 'choose a file…', name: 'Choose an NGSIM trajectory file', inputClass: 'ngsim-input', onfiles: ([f]) => loadFile(f),
   });
-  const expInput = h('input', { type: 'file', class: 'experiment-input', accept: '.csv,.txt,.tsv,text/csv,text/plain', 'aria-label': 'experiment CSV' });
-  expInput.addEventListener('change', () => {
-    const f = expInput.files?.[0];
-    expInput.value = '';
-    if (f) pickExperiment(f);
+  const expPicker = filePicker({
+    text: 'Add an experiment CSV…', name: 'Add an experiment CSV', inputClass: 'experiment-input', accept: '.csv,.txt,.tsv,text/csv,text/plain',
+    onfiles: ([f]) => pickExperiment(f),
   });
-  const drop = h('div', { class: 'ngsim-drop', tabindex: '0' },
+  const drop = h('div', { class: 'ngsim-drop', tabindex: '0', role: 'group', 'aria-label': 'NGSIM file: drop a file here, or press Enter to choose one' },
     h('strong', {}, 'Drop an NGSIM trajectory file here'),
     ' (the original text files or the data-portal CSV, any size; the format is read from the content), or ',
-    h('label', { class: 'file' }, 'choose a file…', fileInput),
+    picker.el,
     h('span', { class: 'sample' }, ' or ',
       h('button', { class: 'try-sample', onclick: trySample }, 'Try the sample file'),
       h('label', { title: 'Model of the simulated sample (the paper\'s parameters)' }, ' of ',
@@ -49,6 +44,7 @@ function build(root) {
       drop.classList.add('drag');
     });
   }
+  openOnEnter(drop, picker.open);
   drop.addEventListener('dragleave', () => drop.classList.remove('drag'));
   drop.addEventListener('drop', (e) => {
     e.preventDefault();
@@ -99,7 +95,7 @@ function build(root) {
       h('div', { class: 'collapse-row' },
         h('button', { class: 'auto-shift', title: 'Fit every shift again (the first curve stays at 0)', onclick: () => { included().forEach((c, i) => { c.fixed = i === 0; if (i === 0) c.shift = 0; }); busy(() => recollapse()); } }, 'Automatic shifts'),
         h('button', { class: 'use-reference', onclick: toggleReference }, 'Use as field reference'),
-        h('label', { class: 'file' }, 'Add an experiment CSV…', expInput),
+        expPicker.el,
         h('span', { class: 'collapse-facts' })),
       h('div', { class: 'ngsim-experiment', hidden: true }),
       h('div', { class: 'curve-plots' },
@@ -110,18 +106,13 @@ function build(root) {
   );
   // Shown before any curve, so experiment data can be merged without NGSIM too.
   const expOnly = h('p', { class: 'note exp-only' }, 'Experiment data (a time column and one speed column per car): ',
-    h('label', { class: 'file' }, 'add an experiment CSV…', (() => {
-      const input = h('input', { type: 'file', accept: '.csv,.txt,.tsv,text/csv,text/plain', 'aria-label': 'experiment CSV (without NGSIM)' });
-      input.addEventListener('change', () => {
-        const f = input.files?.[0];
-        input.value = '';
-        if (f) {
-          $('.ngsim-curves', st.el).hidden = false;
-          pickExperiment(f);
-        }
-      });
-      return input;
-    })()));
+    filePicker({
+      text: 'add an experiment CSV…', name: 'Add an experiment CSV (without NGSIM)', accept: '.csv,.txt,.tsv,text/csv,text/plain',
+      onfiles: ([f]) => {
+        $('.ngsim-curves', st.el).hidden = false;
+        pickExperiment(f);
+      },
+    }).el);
   root.insertBefore(expOnly, $('.ngsim-progress', root));
   for (const [cls, key] of [['fig3', 'fig3'], ['fig4', 'fig4']]) {
     const canvas = $(`.${cls}`, root);
