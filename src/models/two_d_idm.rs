@@ -123,10 +123,8 @@ impl TwoDIdm {
 }
 
 impl TwoDIdm {
-    /// A driver's redraw (eq. 12): a new T and a new wait. Out of line and cold: it runs once
-    /// in ~1/p steps, and inlined its two logarithms crowd the car loop's registers.
-    #[cold]
-    #[inline(never)]
+    /// A driver's redraw (eq. 12): a new T and a new wait.
+    #[inline(always)]
     fn redraw(&self, tgap: &mut f64, wait: &mut f64, rng: &mut EngineRng) {
         *tgap = self.draw_t(rng);
         *wait = self.draw_wait(rng);
@@ -183,9 +181,30 @@ impl CarFollowing for TwoDIdm {
         // The redraws of eq. (12), in the same order (from the back), after the moves: a new T
         // acts from the next step on, so the moves do not depend on them and vectorise (with
         // the copy above, 2D-IDM runs about 2× faster natively, the same bits).
-        for k in (1..n).rev() {
-            if wait[k] <= 0.0 {
-                model.redraw(&mut tgap[k], &mut wait[k], rng);
+        if p.p < 0.25 {
+            for k in (1..n).rev() {
+                if wait[k] <= 0.0 {
+                    model.redraw(&mut tgap[k], &mut wait[k], rng);
+                }
+            }
+        } else {
+            // At large p, in blocks: first the drivers whose wait ran out, listed without a
+            // branch (which would be mispredicted every other car), then their redraws.
+            // Measured: 1.15× faster at p = 0.5, but 1.05–1.1× slower at p ≤ 0.1.
+            let mut due = [0u32; 64];
+            let mut end = n;
+            while end > 1 {
+                let start = end.saturating_sub(64).max(1);
+                let mut count = 0;
+                for k in (start..end).rev() {
+                    due[count] = k as u32;
+                    count += usize::from(wait[k] <= 0.0);
+                }
+                for &k in &due[..count] {
+                    let k = k as usize;
+                    model.redraw(&mut tgap[k], &mut wait[k], rng);
+                }
+                end = start;
             }
         }
         if n > 0 {
