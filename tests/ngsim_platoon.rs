@@ -260,3 +260,25 @@ fn a_jam_at_the_exit_cuts_the_platoon_and_is_not_a_formation_inside() {
         .iter()
         .all(|c| c.chain[0].vehicle_id != 1));
 }
+
+/// The form's thresholds are exactly the editable fields of `PlatoonOptions` (all but the
+/// display limit `max_candidates`), each once, and a count is a count.
+#[test]
+fn threshold_fields_name_every_editable_option_once() {
+    let json = serde_json::to_value(PlatoonOptions::default()).unwrap();
+    let mut fields: Vec<&str> = json
+        .as_object()
+        .unwrap()
+        .keys()
+        .map(|k| k.as_str())
+        .filter(|k| *k != "max_candidates")
+        .collect();
+    let mut keys: Vec<&str> = PlatoonOptions::FIELDS.iter().map(|f| f.key).collect();
+    fields.sort_unstable();
+    keys.sort_unstable();
+    assert_eq!(keys, fields);
+    for f in PlatoonOptions::FIELDS {
+        assert_eq!(f.whole, json[f.key].is_u64(), "{}", f.key);
+        assert!(!f.label.is_empty() && !f.unit.is_empty() && !f.title.is_empty());
+    }
+}

@@ -40,9 +40,12 @@ export const st = {
   platoonOptions: null, // the selection thresholds (PlatoonOptions), from the core's defaults
   nearPending: false,
   thresholdsOpen: false,
-  /** The reader's labels for problem kinds, actions and formats, keyed by their JSON names
-   *  (the core's ProblemKind::label and friends, through ngsimLabels). */
-  labels: { kinds: {}, actions: {}, formats: {} },
+  /** The reader's labels for problem kinds, actions and formats, keyed by their JSON names,
+   *  and the selection thresholds' form fields (the core's ProblemKind::label and friends,
+   *  PlatoonOptions::FIELDS, through ngsimLabels).
+   *  @type {{kinds: Record<string, string>, actions: Record<string, string>, formats: Record<string, string>,
+   *    thresholds: {key: string, label: string, unit: string, title: string, whole: boolean}[]}} */
+  labels: { kinds: {}, actions: {}, formats: {}, thresholds: [] },
   /** The model of a new panel (the core's default), the sample's model until one is picked. */
   defaultModel: '',
 };

@@ -47,23 +47,14 @@ export function renderLane() {
   renderCandidates(f);
 }
 
-export const THRESHOLDS = [
-  ['min_time_on_lane_s', 'short stay: under', 's on the lane', 'A vehicle on the lane for less time is left out of platoons (drawn blue)'],
-  ['min_section_fraction', 'or covering under', '× the section', 'A vehicle covering less of the section length is left out'],
-  ['min_cars', 'candidates: at least', 'cars', 'Fewest cars of a proposed platoon'],
-  ['oscillation_std_mps', 'formed at std above the leader\'s by', 'm/s', 'The oscillation has formed at the first car whose std exceeds the leader\'s by this'],
-  ['jam_speed_ratio', 'jam from downstream: exit speed under', '× the leader\'s', 'A car leaving the section slower than this fraction of the leader\'s mean speed met a jam from downstream; the platoon is cut before it'],
-  ['max_cars', 'longest chain', 'cars', 'Most vehicles followed along the Preceding chain'],
-];
-
 /** The selection thresholds (the paper's criteria as numbers); a change rebuilds the lane. */
 export function thresholdsForm(f) {
   const o = st.platoonOptions;
-  const fields = THRESHOLDS.map(([key, label, unit, title]) => {
+  // The fields, labels and units are the core's (PlatoonOptions::FIELDS, through ngsimLabels).
+  const fields = st.labels.thresholds.map(({ key, label, unit, title, whole }) => {
     const input = h('input', { type: 'number', step: 'any', min: '0', value: String(o[key]), class: `th-${key}`, title, 'aria-label': key });
     input.addEventListener('change', () => {
       const v = Number(input.value);
-      const whole = key === 'min_cars' || key === 'max_cars';
       if (input.value.trim() === '' || !Number.isFinite(v) || v < 0 || (whole && !Number.isInteger(v))) {
         showError(`${label} ${unit}: ${input.value} is not ${whole ? 'a whole number' : 'a number'} ≥ 0`);
         input.value = String(st.platoonOptions[key]);

@@ -77,7 +77,7 @@ pub use parser::{parse_bytes, Parser};
 pub use platoon::{
     candidates_by_period, leftmost_lane, mean_std, platoon_from, propose_platoons, Exclusion,
     LaneDiagram, LaneVehicle, PeriodPlatoons, Platoon, PlatoonCar, PlatoonError, PlatoonOptions,
-    Trajectory,
+    ThresholdInfo, Trajectory,
 };
 pub use problem::{Action, LoadError, Problem, ProblemCount, ProblemKind, FIRST_LINES_KEPT};
 pub use record::FT;

@@ -64,6 +64,71 @@ impl Default for PlatoonOptions {
     }
 }
 
+/// One selection threshold as a form shows it: the [`PlatoonOptions`] field, its label and
+/// unit (read as "label [value] unit"), a sentence on what it does, and whether it is a count.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct ThresholdInfo {
+    /// The field's JSON name in [`PlatoonOptions`].
+    pub key: &'static str,
+    /// Text before the value.
+    pub label: &'static str,
+    /// Text after the value (its unit).
+    pub unit: &'static str,
+    /// What the threshold does.
+    pub title: &'static str,
+    /// A whole number (a count of cars), not any number ≥ 0.
+    pub whole: bool,
+}
+
+impl PlatoonOptions {
+    /// The thresholds a user edits, in the order a form shows them (`max_candidates`, a
+    /// display limit, is not one of them).
+    pub const FIELDS: [ThresholdInfo; 6] = [
+        ThresholdInfo {
+            key: "min_time_on_lane_s",
+            label: "short stay: under",
+            unit: "s on the lane",
+            title: "A vehicle on the lane for less time is left out of platoons (drawn blue)",
+            whole: false,
+        },
+        ThresholdInfo {
+            key: "min_section_fraction",
+            label: "or covering under",
+            unit: "× the section",
+            title: "A vehicle covering less of the section length is left out",
+            whole: false,
+        },
+        ThresholdInfo {
+            key: "min_cars",
+            label: "candidates: at least",
+            unit: "cars",
+            title: "Fewest cars of a proposed platoon",
+            whole: true,
+        },
+        ThresholdInfo {
+            key: "oscillation_std_mps",
+            label: "formed at std above the leader's by",
+            unit: "m/s",
+            title: "The oscillation has formed at the first car whose std exceeds the leader's by this",
+            whole: false,
+        },
+        ThresholdInfo {
+            key: "jam_speed_ratio",
+            label: "jam from downstream: exit speed under",
+            unit: "× the leader's",
+            title: "A car leaving the section slower than this fraction of the leader's mean speed met a jam from downstream; the platoon is cut before it",
+            whole: false,
+        },
+        ThresholdInfo {
+            key: "max_cars",
+            label: "longest chain",
+            unit: "cars",
+            title: "Most vehicles followed along the Preceding chain",
+            whole: true,
+        },
+    ];
+}
+
 /// Why a vehicle of a chain has no car number.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 #[serde(rename_all = "snake_case", tag = "reason")]

@@ -4,7 +4,7 @@
 
 use super::{input_error, param_error, to_js};
 use crate::budget::Limits;
-use crate::ngsim::{Action, Format, ProblemKind};
+use crate::ngsim::{Action, Format, PlatoonOptions, ProblemKind, ThresholdInfo};
 use crate::sim::{self, csv, paper, Scenario, Trajectories};
 use js_sys::{Float64Array, Reflect};
 use serde::Serialize;
@@ -41,6 +41,7 @@ struct NgsimLabels {
     kinds: BTreeMap<String, &'static str>,
     actions: BTreeMap<String, &'static str>,
     formats: BTreeMap<String, &'static str>,
+    thresholds: &'static [ThresholdInfo],
 }
 
 /// The JSON name serde gives a unit variant.
@@ -52,8 +53,8 @@ fn json_name<T: Serialize>(v: T) -> String {
 }
 
 /// The NGSIM reader's labels keyed by their JSON names: `{kinds: {bad_number: "not a number",
-/// …}, actions: {…}, formats: {…}}` ([`ProblemKind::label`], [`Action::label`],
-/// [`Format::label`]).
+/// …}, actions: {…}, formats: {…}, thresholds: [{key, label, unit, title, whole}]}`
+/// ([`ProblemKind::label`], [`Action::label`], [`Format::label`], [`PlatoonOptions::FIELDS`]).
 #[wasm_bindgen(js_name = ngsimLabels)]
 pub fn ngsim_labels() -> Result<JsValue, JsValue> {
     to_js(&NgsimLabels {
@@ -69,6 +70,7 @@ pub fn ngsim_labels() -> Result<JsValue, JsValue> {
             .iter()
             .map(|f| (json_name(f), f.label()))
             .collect(),
+        thresholds: &PlatoonOptions::FIELDS,
     })
 }
 
