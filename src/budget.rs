@@ -17,45 +17,34 @@ use std::sync::Mutex;
 /// runs 106–360 M/s per model (README "Performance"), 150 M/s is a typical model on a busy core.
 pub const NATIVE_UPDATES_PER_S: f64 = 1.5e8;
 
-/// One limited quantity. [`Limit::name`] is the name `--limit NAME=N` takes.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum Limit {
-    /// Vehicle-updates (runs × cars × steps) of one request.
-    Updates,
-    /// Recorded values one request keeps: trajectory (time, car) samples, trace samples and
-    /// one std value per car per run.
-    Samples,
-    /// Bytes of one file or saved state read whole (experiment or reference CSV, lab JSON).
-    Bytes,
-    /// Seeds (runs) of one ensemble.
-    Seeds,
-    /// Cars of one platoon, leader included.
-    Cars,
-    /// Traced cars of one run (speed and spacing at every step).
-    TraceCars,
-    /// Panels of one lab.
-    Panels,
-    /// Cells of one parameter sweep.
-    Cells,
-    /// Objective evaluations of one calibration.
-    Evaluations,
+enum_with_all! {
+    /// One limited quantity. [`Limit::name`] is the name `--limit NAME=N` takes.
+    #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize)]
+    #[serde(rename_all = "kebab-case")]
+    pub enum Limit {
+        /// Vehicle-updates (runs × cars × steps) of one request.
+        Updates,
+        /// Recorded values one request keeps: trajectory (time, car) samples, trace samples and
+        /// one std value per car per run.
+        Samples,
+        /// Bytes of one file or saved state read whole (experiment or reference CSV, lab JSON).
+        Bytes,
+        /// Seeds (runs) of one ensemble.
+        Seeds,
+        /// Cars of one platoon, leader included.
+        Cars,
+        /// Traced cars of one run (speed and spacing at every step).
+        TraceCars,
+        /// Panels of one lab.
+        Panels,
+        /// Cells of one parameter sweep.
+        Cells,
+        /// Objective evaluations of one calibration.
+        Evaluations,
+    }
 }
 
 impl Limit {
-    /// Every limit, in the order the README and `--help` list them.
-    pub const ALL: [Limit; 9] = [
-        Limit::Updates,
-        Limit::Samples,
-        Limit::Bytes,
-        Limit::Seeds,
-        Limit::Cars,
-        Limit::TraceCars,
-        Limit::Panels,
-        Limit::Cells,
-        Limit::Evaluations,
-    ];
-
     /// The name `--limit NAME=N` takes (and the JSON key of [`Limits`]' list).
     pub fn name(self) -> &'static str {
         match self {

@@ -8,6 +8,27 @@
 
 #![warn(missing_docs)]
 
+/// Declares a fieldless enum and its `ALL`: every variant, in declaration order, so that no
+/// variant can be left out of the list.
+macro_rules! enum_with_all {
+    (
+        $(#[$meta:meta])*
+        $vis:vis enum $name:ident {
+            $($(#[$vmeta:meta])* $variant:ident,)*
+        }
+    ) => {
+        $(#[$meta])*
+        $vis enum $name {
+            $($(#[$vmeta])* $variant,)*
+        }
+
+        impl $name {
+            /// Every variant, in declaration order.
+            pub const ALL: [$name; [$($name::$variant),*].len()] = [$($name::$variant),*];
+        }
+    };
+}
+
 pub mod analysis;
 pub mod budget;
 pub mod calib;

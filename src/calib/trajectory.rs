@@ -24,8 +24,8 @@
 
 use super::objective::FAILED_RUN_PENALTY;
 use crate::budget::{Limit, Limits};
+use crate::models::with_model;
 use crate::models::{CarFollowing, EngineRng, LeaderCommand, ModelSpec, ParamError, PlatoonState};
-use crate::with_model;
 use rand::SeedableRng;
 use serde::{Deserialize, Serialize};
 

@@ -79,6 +79,12 @@ impl CarFollowing for Fvdm {
     fn max_speed(&self) -> f64 {
         self.ov.max_speed()
     }
+    fn is_stochastic(&self) -> bool {
+        false
+    }
+    fn acceleration_model(&self) -> Option<Box<dyn AccelerationModel>> {
+        Some(Box::new(*self))
+    }
     #[inline(always)]
     fn step(&self, p: &mut PlatoonState, leader: LeaderCommand, _rng: &mut EngineRng) {
         step_acceleration_model(self, self.params.dt, p, leader);

@@ -112,6 +112,12 @@ impl CarFollowing for Idm {
     fn max_speed(&self) -> f64 {
         self.params.v_max
     }
+    fn is_stochastic(&self) -> bool {
+        false
+    }
+    fn acceleration_model(&self) -> Option<Box<dyn AccelerationModel>> {
+        Some(Box::new(*self))
+    }
     #[inline(always)]
     fn step(&self, p: &mut PlatoonState, leader: LeaderCommand, _rng: &mut EngineRng) {
         step_acceleration_model(self, self.params.dt, p, leader);

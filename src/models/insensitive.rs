@@ -133,6 +133,13 @@ impl CarFollowing for Insensitive {
     fn max_speed(&self) -> f64 {
         self.params.v_max
     }
+    fn is_stochastic(&self) -> bool {
+        true
+    }
+    /// Δv_c's bounds in order ([`InsensitiveParams::check_region`]).
+    fn check(&self) -> Result<(), ParamError> {
+        self.params.check_region()
+    }
     /// One step, followers from the back. Every follower draws one uniform per step (used only
     /// when eq. 21 applies), and all three rules are evaluated and one selected: the choice
     /// between them is data-dependent and would otherwise cost mispredicted branches (so the

@@ -111,6 +111,9 @@ impl CarFollowing for Kkw {
     fn max_speed(&self) -> f64 {
         self.params.v_max * self.params.l_cell
     }
+    fn is_stochastic(&self) -> bool {
+        true
+    }
     /// One second: followers from the back (one uniform each), then Step 3 x ← x + v. The leader
     /// accelerates by a per step up to ⌊target⌋ cells/s (38 km/h → 21 cells/s), or drives at
     /// the nearest whole speed to an exact (replayed) target.

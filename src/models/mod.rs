@@ -9,6 +9,19 @@
 //! Every step is a *parallel* update: each car reacts to the state of the car ahead at the start
 //! of the step. The loops run from the back of the platoon to the front, so the car ahead is
 //! still unchanged when a car is updated and no second buffer is needed.
+//!
+//! # Adding a model
+//! 1. Create `src/models/<name>.rs`: the parameter struct with `model_params!` (unit, range and
+//!    source of every parameter, the literature's defaults), the model type with
+//!    `new(params)`, and its [`CarFollowing`] impl (`step` from the equations, `is_stochastic`,
+//!    and `check` / `acceleration_model` / `init` when it has them).
+//! 2. Add `pub mod <name>;` and its `pub use` below, and its one entry in the `models!` list
+//!    (variant, params type, preset, model type, id, label, name, source, stochastic): that
+//!    gives the [`ModelSpec`] variant and its serde name, the [`MODELS`] registry entry, the
+//!    preset, the id and the dispatch. The page, the CLI and Python list it from the registry.
+//! 3. Add its golden hash to `GOLDEN` in `tests/web.rs` (run the test; the message prints the
+//!    line to paste), natively and in the browser the same.
+//! 4. Add its row to the README's model table (equation, Δt, parameters, source).
 
 pub mod fvdm;
 pub mod idm;
@@ -98,6 +111,18 @@ pub trait CarFollowing: Clone {
     fn max_speed(&self) -> f64;
     /// Sets per-driver state (`aux`) at the start of a run.
     fn init(&self, _platoon: &mut PlatoonState, _rng: &mut EngineRng) {}
+    /// True when a run draws random numbers with these parameters (for the preset, the
+    /// registry's [`ModelInfo::stochastic`]).
+    fn is_stochastic(&self) -> bool;
+    /// Checks between parameters that the per-parameter ranges cannot express (run after
+    /// [`Params::validate`]).
+    fn check(&self) -> Result<(), ParamError> {
+        Ok(())
+    }
+    /// The model as dv/dt = f(spacing, v, v_ahead) ([`AccelerationModel`]), when it is one.
+    fn acceleration_model(&self) -> Option<Box<dyn AccelerationModel>> {
+        None
+    }
     /// Advances the whole platoon by one time step. Implementations are `#[inline(always)]`:
     /// the run loop is compiled once per instruction set (`sim::isa`) with the step inside.
     fn step(&self, platoon: &mut PlatoonState, leader: LeaderCommand, rng: &mut EngineRng);
@@ -178,36 +203,112 @@ pub fn step_acceleration_model<M: AccelerationModel>(
     v[0] = v1;
 }
 
-/// A model and its parameters: what a panel, a CLI call or a saved lab state names.
-/// Serialized as `{"model": "2d-idm", "params": {...}}`.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(tag = "model", content = "params")]
-pub enum ModelSpec {
-    /// Optimal velocity model (Bando et al. 1995, OV function of Helbing & Tilch 1998), Section 3.
-    #[serde(rename = "ovm")]
-    Ovm(OvmParams),
-    /// Full velocity difference model (Jiang, Wu & Zhu 2001), Section 3.
-    #[serde(rename = "fvdm")]
-    Fvdm(FvdmParams),
-    /// Intelligent driver model (Treiber, Hennecke & Helbing 2000), Section 3.
-    #[serde(rename = "idm")]
-    Idm(IdmParams),
-    /// Newell (2002): SDAM with σ = 0.
-    #[serde(rename = "newell")]
-    Newell(SdamParams),
-    /// 2D intelligent driver model (Jiang et al. 2014), eq. (11)–(12): T redrawn at random.
-    #[serde(rename = "2d-idm")]
-    TwoDIdm(TwoDIdmParams),
-    /// Stochastic desired acceleration model (Laval, Toth & Zhou 2014), eq. (13)–(16).
-    #[serde(rename = "sdam")]
-    Sdam(SdamParams),
-    /// Kerner–Klenov–Wolf cellular automaton (2002), eq. (17)–(20).
-    #[serde(rename = "kkw")]
-    Kkw(KkwParams),
-    /// Insensitive model (Jiang et al. 2015), eq. (21)–(22).
-    #[serde(rename = "insensitive")]
-    Insensitive(InsensitiveParams),
+/// Declares every model once: each entry generates its [`ModelSpec`] variant (with its serde
+/// name), its [`MODELS`] entry, its case of [`ModelSpec::preset`] and [`ModelSpec::id`], and its
+/// arm of the dispatch macros (`with_model!`, `with_params!`). An entry reads
+/// `Variant(ParamsType) = preset => ModelType, "id", "label", "name", "source", stochastic;`,
+/// ModelType having `new(ParamsType)` and implementing [`CarFollowing`]. (`$d` is the `$` the
+/// generated macros write their own variables with.)
+macro_rules! models {
+    ($d:tt $(
+        $(#[$doc:meta])*
+        $variant:ident($params:ty) = $preset:expr => $model:ident,
+            $id:literal, $label:literal, $name:literal, $source:literal, $stochastic:literal;
+    )*) => {
+        /// A model and its parameters: what a panel, a CLI call or a saved lab state names.
+        /// Serialized as `{"model": "2d-idm", "params": {...}}`.
+        #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+        #[serde(tag = "model", content = "params")]
+        pub enum ModelSpec {
+            $(
+                $(#[$doc])*
+                #[serde(rename = $id)]
+                $variant($params),
+            )*
+        }
+
+        /// Every model, in the paper's order: the deterministic ones of Section 3, then
+        /// Section 5's.
+        pub const MODELS: &[ModelInfo] = &[
+            $(
+                ModelInfo {
+                    id: $id,
+                    label: $label,
+                    name: $name,
+                    source: $source,
+                    stochastic: $stochastic,
+                },
+            )*
+        ];
+
+        /// Applies `$body` to the typed model inside a [`ModelSpec`], binding it to `$m`.
+        macro_rules! with_model {
+            ($d spec:expr, $d m:ident => $d body:expr) => {
+                match $d spec {
+                    $(
+                        $crate::models::ModelSpec::$variant(p) => {
+                            let $d m = $crate::models::$model::new(*p);
+                            $d body
+                        }
+                    )*
+                }
+            };
+        }
+
+        /// Applies `$body` to the parameter struct inside a [`ModelSpec`] (`&` or `&mut`).
+        macro_rules! with_params {
+            ($d spec:expr, $d p:ident => $d body:expr) => {
+                match $d spec {
+                    $(ModelSpec::$variant($d p) => $d body,)*
+                }
+            };
+        }
+
+        impl ModelSpec {
+            /// The paper's parameters for a model id (one of [`MODELS`]' ids).
+            pub fn preset(id: &str) -> Result<ModelSpec, ParamError> {
+                Ok(match id {
+                    $($id => ModelSpec::$variant($preset),)*
+                    other => {
+                        let ids: Vec<&str> = MODELS.iter().map(|m| m.id).collect();
+                        return Err(ParamError::new(
+                            "model",
+                            format!("unknown model `{other}`; choose one of {}", ids.join(", ")),
+                        ));
+                    }
+                })
+            }
+
+            /// The model's command-line id.
+            pub fn id(&self) -> &'static str {
+                match self {
+                    $(ModelSpec::$variant(_) => $id,)*
+                }
+            }
+        }
+    };
 }
+
+models! { $
+    /// Optimal velocity model (Bando et al. 1995, OV function of Helbing & Tilch 1998), Section 3.
+    Ovm(OvmParams) = OvmParams::default() => Ovm, "ovm", "OVM", "Optimal velocity model", "Bando et al. 1995; OV function of Helbing & Tilch 1998", false;
+    /// Full velocity difference model (Jiang, Wu & Zhu 2001), Section 3.
+    Fvdm(FvdmParams) = FvdmParams::default() => Fvdm, "fvdm", "FVDM", "Full velocity difference model", "Jiang, Wu & Zhu 2001", false;
+    /// Intelligent driver model (Treiber, Hennecke & Helbing 2000), Section 3.
+    Idm(IdmParams) = IdmParams::default() => Idm, "idm", "IDM", "Intelligent driver model", "Treiber, Hennecke & Helbing 2000", false;
+    /// Newell (2002): SDAM with σ = 0.
+    Newell(SdamParams) = SdamParams::newell() => Sdam, "newell", "Newell", "Newell model", "Newell 2002 (SDAM with σ = 0)", false;
+    /// 2D intelligent driver model (Jiang et al. 2014), eq. (11)–(12): T redrawn at random.
+    TwoDIdm(TwoDIdmParams) = TwoDIdmParams::default() => TwoDIdm, "2d-idm", "2D-IDM", "2D intelligent driver model", "Jiang et al. 2014; paper eq. (11)-(12)", true;
+    /// Stochastic desired acceleration model (Laval, Toth & Zhou 2014), eq. (13)–(16).
+    Sdam(SdamParams) = SdamParams::default() => Sdam, "sdam", "SDAM", "Stochastic desired acceleration model", "Laval, Toth & Zhou 2014; paper eq. (13)-(16)", true;
+    /// Kerner–Klenov–Wolf cellular automaton (2002), eq. (17)–(20).
+    Kkw(KkwParams) = KkwParams::default() => Kkw, "kkw", "KKW", "Kerner-Klenov-Wolf cellular automaton", "Kerner, Klenov & Wolf 2002; paper eq. (17)-(20)", true;
+    /// Insensitive model (Jiang et al. 2015), eq. (21)–(22).
+    Insensitive(InsensitiveParams) = InsensitiveParams::default() => Insensitive, "insensitive", "Insensitive", "Insensitive model", "Jiang et al. 2015; paper eq. (21)-(22)", true;
+}
+
+pub(crate) use with_model;
 
 /// Static facts about a model id.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
@@ -223,66 +324,6 @@ pub struct ModelInfo {
     /// True when a run depends on the seed.
     pub stochastic: bool,
 }
-
-/// Every model, in the paper's order: the deterministic ones of Section 3, then Section 5's.
-pub const MODELS: &[ModelInfo] = &[
-    ModelInfo {
-        id: "ovm",
-        label: "OVM",
-        name: "Optimal velocity model",
-        source: "Bando et al. 1995; OV function of Helbing & Tilch 1998",
-        stochastic: false,
-    },
-    ModelInfo {
-        id: "fvdm",
-        label: "FVDM",
-        name: "Full velocity difference model",
-        source: "Jiang, Wu & Zhu 2001",
-        stochastic: false,
-    },
-    ModelInfo {
-        id: "idm",
-        label: "IDM",
-        name: "Intelligent driver model",
-        source: "Treiber, Hennecke & Helbing 2000",
-        stochastic: false,
-    },
-    ModelInfo {
-        id: "newell",
-        label: "Newell",
-        name: "Newell model",
-        source: "Newell 2002 (SDAM with σ = 0)",
-        stochastic: false,
-    },
-    ModelInfo {
-        id: "2d-idm",
-        label: "2D-IDM",
-        name: "2D intelligent driver model",
-        source: "Jiang et al. 2014; paper eq. (11)-(12)",
-        stochastic: true,
-    },
-    ModelInfo {
-        id: "sdam",
-        label: "SDAM",
-        name: "Stochastic desired acceleration model",
-        source: "Laval, Toth & Zhou 2014; paper eq. (13)-(16)",
-        stochastic: true,
-    },
-    ModelInfo {
-        id: "kkw",
-        label: "KKW",
-        name: "Kerner-Klenov-Wolf cellular automaton",
-        source: "Kerner, Klenov & Wolf 2002; paper eq. (17)-(20)",
-        stochastic: true,
-    },
-    ModelInfo {
-        id: "insensitive",
-        label: "Insensitive",
-        name: "Insensitive model",
-        source: "Jiang et al. 2015; paper eq. (21)-(22)",
-        stochastic: true,
-    },
-];
 
 /// One model as the registry lists it: its facts, its time step and every parameter with the
 /// preset's value. The CLI's `models --json` and Python's `models()` print this.
@@ -355,99 +396,11 @@ pub fn registry() -> Vec<ModelEntry> {
         .collect()
 }
 
-/// Applies `$body` to the typed model inside a [`ModelSpec`], binding it to `$m`.
-#[macro_export]
-macro_rules! with_model {
-    ($spec:expr, $m:ident => $body:expr) => {
-        match $spec {
-            $crate::models::ModelSpec::Ovm(p) => {
-                let $m = $crate::models::Ovm::new(*p);
-                $body
-            }
-            $crate::models::ModelSpec::Fvdm(p) => {
-                let $m = $crate::models::Fvdm::new(*p);
-                $body
-            }
-            $crate::models::ModelSpec::Idm(p) => {
-                let $m = $crate::models::Idm::new(*p);
-                $body
-            }
-            $crate::models::ModelSpec::Newell(p) | $crate::models::ModelSpec::Sdam(p) => {
-                let $m = $crate::models::Sdam::new(*p);
-                $body
-            }
-            $crate::models::ModelSpec::TwoDIdm(p) => {
-                let $m = $crate::models::TwoDIdm::new(*p);
-                $body
-            }
-            $crate::models::ModelSpec::Kkw(p) => {
-                let $m = $crate::models::Kkw::new(*p);
-                $body
-            }
-            $crate::models::ModelSpec::Insensitive(p) => {
-                let $m = $crate::models::Insensitive::new(*p);
-                $body
-            }
-        }
-    };
-}
-
-/// Applies `$body` to the parameter struct inside a [`ModelSpec`] (`&` or `&mut`).
-macro_rules! with_params {
-    ($spec:expr, $p:ident => $body:expr) => {
-        match $spec {
-            ModelSpec::Ovm($p) => $body,
-            ModelSpec::Fvdm($p) => $body,
-            ModelSpec::Idm($p) => $body,
-            ModelSpec::Newell($p) | ModelSpec::Sdam($p) => $body,
-            ModelSpec::TwoDIdm($p) => $body,
-            ModelSpec::Kkw($p) => $body,
-            ModelSpec::Insensitive($p) => $body,
-        }
-    };
-}
-
 fn info_of<P: Params>(_: &P) -> &'static [ParamInfo] {
     P::INFO
 }
 
 impl ModelSpec {
-    /// The paper's parameters for a model id (`ovm`, `fvdm`, `idm`, `newell`, `2d-idm`, `sdam`,
-    /// `kkw`, `insensitive`).
-    pub fn preset(id: &str) -> Result<ModelSpec, ParamError> {
-        Ok(match id {
-            "ovm" => ModelSpec::Ovm(OvmParams::default()),
-            "fvdm" => ModelSpec::Fvdm(FvdmParams::default()),
-            "idm" => ModelSpec::Idm(IdmParams::default()),
-            "newell" => ModelSpec::Newell(SdamParams::newell()),
-            "2d-idm" => ModelSpec::TwoDIdm(TwoDIdmParams::default()),
-            "sdam" => ModelSpec::Sdam(SdamParams::default()),
-            "kkw" => ModelSpec::Kkw(KkwParams::default()),
-            "insensitive" => ModelSpec::Insensitive(InsensitiveParams::default()),
-            other => {
-                let ids: Vec<&str> = MODELS.iter().map(|m| m.id).collect();
-                return Err(ParamError::new(
-                    "model",
-                    format!("unknown model `{other}`; choose one of {}", ids.join(", ")),
-                ));
-            }
-        })
-    }
-
-    /// The model's command-line id.
-    pub fn id(&self) -> &'static str {
-        match self {
-            ModelSpec::Ovm(_) => "ovm",
-            ModelSpec::Fvdm(_) => "fvdm",
-            ModelSpec::Idm(_) => "idm",
-            ModelSpec::Newell(_) => "newell",
-            ModelSpec::TwoDIdm(_) => "2d-idm",
-            ModelSpec::Sdam(_) => "sdam",
-            ModelSpec::Kkw(_) => "kkw",
-            ModelSpec::Insensitive(_) => "insensitive",
-        }
-    }
-
     /// The static facts of this model (id, name, source, stochastic).
     pub fn info(&self) -> &'static ModelInfo {
         let id = self.id();
@@ -480,10 +433,7 @@ impl ModelSpec {
     /// Checks every parameter (use after deserializing).
     pub fn validate(&self) -> Result<(), ParamError> {
         with_params!(self, p => p.validate())?;
-        if let ModelSpec::Insensitive(p) = self {
-            p.check_region()?;
-        }
-        Ok(())
+        with_model!(self, m => m.check())
     }
 
     /// Time step in seconds.
@@ -499,21 +449,12 @@ impl ModelSpec {
     /// The model as dv/dt = f(spacing, v, v_ahead) for the linear stability analysis: the OVM,
     /// FVDM and IDM; `None` for the others (delay, cellular or stochastic models).
     pub fn acceleration_model(&self) -> Option<Box<dyn AccelerationModel>> {
-        match self {
-            ModelSpec::Ovm(p) => Some(Box::new(Ovm::new(*p))),
-            ModelSpec::Fvdm(p) => Some(Box::new(Fvdm::new(*p))),
-            ModelSpec::Idm(p) => Some(Box::new(Idm::new(*p))),
-            _ => None,
-        }
+        with_model!(self, m => m.acceleration_model())
     }
 
     /// Whether the model draws random numbers with its current parameters.
     pub fn is_stochastic(&self) -> bool {
-        match self {
-            ModelSpec::Sdam(p) | ModelSpec::Newell(p) => p.sigma > 0.0,
-            ModelSpec::TwoDIdm(p) => p.p > 0.0,
-            _ => self.info().stochastic,
-        }
+        with_model!(self, m => m.is_stochastic())
     }
 }
 
@@ -526,6 +467,11 @@ mod tests {
         for m in MODELS {
             let spec = ModelSpec::preset(m.id).unwrap();
             assert_eq!(spec.id(), m.id);
+            assert_eq!(spec.is_stochastic(), m.stochastic, "{}", m.id);
+            assert_eq!(
+                spec.acceleration_model().is_some(),
+                !m.stochastic && m.id != "newell"
+            );
             spec.validate().unwrap();
             assert!(!spec.param_info().is_empty());
         }

@@ -94,6 +94,9 @@ impl CarFollowing for Sdam {
     fn max_speed(&self) -> f64 {
         self.params.v_max
     }
+    fn is_stochastic(&self) -> bool {
+        self.params.sigma > 0.0
+    }
     /// One τ: followers from the back by eq. (13)–(14), one standard normal each (none when
     /// σ = 0); the leader advances by E[ξ] without noise, capped by its command.
     #[inline(always)]

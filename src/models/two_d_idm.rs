@@ -144,6 +144,9 @@ impl CarFollowing for TwoDIdm {
     fn max_speed(&self) -> f64 {
         self.params.v_max
     }
+    fn is_stochastic(&self) -> bool {
+        self.params.p > 0.0
+    }
     /// Draws every driver's initial T and wait until the first redraw, leader first.
     fn init(&self, p: &mut PlatoonState, rng: &mut EngineRng) {
         for (t, wait) in p.aux.iter_mut().zip(p.aux2.iter_mut()) {

@@ -143,23 +143,22 @@ pub(crate) fn name(c: Col) -> &'static str {
     NAMES[c as usize]
 }
 
-/// The detected file format.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-pub enum Format {
-    /// The original per-period text files: 18 whitespace-separated columns, no header (24 for
-    /// the arterial files, which add O_Zone, D_Zone, Int_ID, Section_ID, Direction and Movement
-    /// after Lane_ID).
-    #[serde(rename = "ngsim-text")]
-    NgsimText,
-    /// The data-portal CSV: a header line naming the columns (any order, any case).
-    #[serde(rename = "portal-csv")]
-    PortalCsv,
+enum_with_all! {
+    /// The detected file format.
+    #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+    pub enum Format {
+        /// The original per-period text files: 18 whitespace-separated columns, no header (24 for
+        /// the arterial files, which add O_Zone, D_Zone, Int_ID, Section_ID, Direction and Movement
+        /// after Lane_ID).
+        #[serde(rename = "ngsim-text")]
+        NgsimText,
+        /// The data-portal CSV: a header line naming the columns (any order, any case).
+        #[serde(rename = "portal-csv")]
+        PortalCsv,
+    }
 }
 
 impl Format {
-    /// Both formats.
-    pub const ALL: [Format; 2] = [Format::NgsimText, Format::PortalCsv];
-
     /// The format as the page's summary names it.
     pub fn label(self) -> &'static str {
         match self {

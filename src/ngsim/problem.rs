@@ -10,147 +10,113 @@ use std::fmt;
 /// How many line numbers are kept per kind.
 pub const FIRST_LINES_KEPT: usize = 5;
 
-/// What kind of problem. The action taken for each kind is [`ProblemKind::action`].
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize)]
-#[serde(rename_all = "snake_case")]
-pub enum ProblemKind {
-    // ---- the load is refused ----
-    /// No data at all (zero bytes, or only blank lines / a byte-order mark).
-    EmptyFile,
-    /// Binary content: NUL or control bytes, or invalid UTF-8, in the first line.
-    NotText,
-    /// Neither the 18-column text format nor a header line with NGSIM column names.
-    UnknownFormat,
-    /// The portal header is there but no data line follows.
-    HeaderOnly,
-    /// A column the analysis needs (Vehicle_ID, Frame_ID, Local_Y, v_Vel, Lane_ID) is absent
-    /// from the header.
-    MissingColumn,
-    /// The same column name twice in the header.
-    DuplicateColumn,
-    /// A line longer than [`crate::ngsim::MAX_LINE`] bytes.
-    LineTooLong,
-    /// More bad lines than good ones (after at least 1000 bad lines), or no valid row at all.
-    TooManyBadLines,
-    /// More than 255 distinct Location names.
-    TooManyLocations,
-    /// A file read whole (an experiment CSV) is larger than the budget's bytes limit
-    /// ([`crate::budget::Limits::bytes`]).
-    FileTooLarge,
-    // ---- the line is skipped ----
-    /// A data line with the wrong number of fields.
-    WrongColumnCount,
-    /// Text (or nothing) where a number belongs, or a non-finite number.
-    BadNumber,
-    /// The last line has no line end and does not parse: the file was cut.
-    TruncatedLastLine,
-    /// v_Vel < 0.
-    NegativeSpeed,
-    /// A value outside any plausible range (|Local_Y| > 100 km, v_Vel > 100 m/s, Lane_ID > 255,
-    /// Vehicle_ID 0, a Global_Time that is not epoch ms in a location whose first row had one).
-    ImplausibleValue,
-    /// A data line with NUL/control bytes or invalid UTF-8 after a valid start.
-    BinaryLine,
-    /// The header line repeated inside the data (concatenated files).
-    RepeatedHeader,
-    // ---- a row is dropped ----
-    /// An exact duplicate of an earlier row of the same vehicle and frame (kept rows only).
-    DuplicateRow,
-    /// Same vehicle (after splitting) and frame as an earlier row but different values: the
-    /// first row in file order is kept.
-    ConflictingRow,
-    // ---- a vehicle is split ----
-    /// The same Vehicle_ID in one location and period with different Total_Frames: different
-    /// vehicles sharing an id (the portal's "repeats are not associated"); split.
-    ReusedVehicleId,
-    /// The same Vehicle_ID and Total_Frames with a time gap longer than the split gap; split.
-    VehicleTimeGap,
-    // ---- rows are re-sorted ----
-    /// A row earlier in time than the previous row of the same vehicle (rows are sorted).
-    FramesOutOfOrder,
-    // ---- a column is ignored ----
-    /// A header name that is not an NGSIM column.
-    UnknownColumn,
-    // ---- notes ----
-    /// An optional column is absent from the header; its default is used.
-    MissingOptionalColumn,
-    /// A header name matched an NGSIM column only when case is ignored (e.g. `v_length`).
-    ColumnNameCase,
-    /// Global_Time is not epoch milliseconds in this location (Peachtree in the portal file:
-    /// 1163030300 + 100·Frame_ID); time is taken from Frame_ID (0.1 s per frame).
-    FrameClock,
-    /// Time_Headway 9999.99: the NGSIM code for a stopped vehicle; read as infinite headway.
-    StoppedTimeHeadway,
-    /// A blank line (skipped, harmless).
-    BlankLine,
-    /// The last line has no line end but parsed as complete.
-    MissingFinalNewline,
-    /// The location of a text-format file was inferred from the recording date of Global_Time.
-    LocationFromDate,
-    /// A text-format file recorded on none of NGSIM's days (a simulation, another site): its
-    /// location is named after the file.
-    LocationFromFileName,
+enum_with_all! {
+    /// What kind of problem. The action taken for each kind is [`ProblemKind::action`].
+    #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize)]
+    #[serde(rename_all = "snake_case")]
+    pub enum ProblemKind {
+        // ---- the load is refused ----
+        /// No data at all (zero bytes, or only blank lines / a byte-order mark).
+        EmptyFile,
+        /// Binary content: NUL or control bytes, or invalid UTF-8, in the first line.
+        NotText,
+        /// Neither the 18-column text format nor a header line with NGSIM column names.
+        UnknownFormat,
+        /// The portal header is there but no data line follows.
+        HeaderOnly,
+        /// A column the analysis needs (Vehicle_ID, Frame_ID, Local_Y, v_Vel, Lane_ID) is absent
+        /// from the header.
+        MissingColumn,
+        /// The same column name twice in the header.
+        DuplicateColumn,
+        /// A line longer than [`crate::ngsim::MAX_LINE`] bytes.
+        LineTooLong,
+        /// More bad lines than good ones (after at least 1000 bad lines), or no valid row at all.
+        TooManyBadLines,
+        /// More than 255 distinct Location names.
+        TooManyLocations,
+        /// A file read whole (an experiment CSV) is larger than the budget's bytes limit
+        /// ([`crate::budget::Limits::bytes`]).
+        FileTooLarge,
+        // ---- the line is skipped ----
+        /// A data line with the wrong number of fields.
+        WrongColumnCount,
+        /// Text (or nothing) where a number belongs, or a non-finite number.
+        BadNumber,
+        /// The last line has no line end and does not parse: the file was cut.
+        TruncatedLastLine,
+        /// v_Vel < 0.
+        NegativeSpeed,
+        /// A value outside any plausible range (|Local_Y| > 100 km, v_Vel > 100 m/s, Lane_ID > 255,
+        /// Vehicle_ID 0, a Global_Time that is not epoch ms in a location whose first row had one).
+        ImplausibleValue,
+        /// A data line with NUL/control bytes or invalid UTF-8 after a valid start.
+        BinaryLine,
+        /// The header line repeated inside the data (concatenated files).
+        RepeatedHeader,
+        // ---- a row is dropped ----
+        /// An exact duplicate of an earlier row of the same vehicle and frame (kept rows only).
+        DuplicateRow,
+        /// Same vehicle (after splitting) and frame as an earlier row but different values: the
+        /// first row in file order is kept.
+        ConflictingRow,
+        // ---- a vehicle is split ----
+        /// The same Vehicle_ID in one location and period with different Total_Frames: different
+        /// vehicles sharing an id (the portal's "repeats are not associated"); split.
+        ReusedVehicleId,
+        /// The same Vehicle_ID and Total_Frames with a time gap longer than the split gap; split.
+        VehicleTimeGap,
+        // ---- rows are re-sorted ----
+        /// A row earlier in time than the previous row of the same vehicle (rows are sorted).
+        FramesOutOfOrder,
+        // ---- a column is ignored ----
+        /// A header name that is not an NGSIM column.
+        UnknownColumn,
+        // ---- notes ----
+        /// An optional column is absent from the header; its default is used.
+        MissingOptionalColumn,
+        /// A header name matched an NGSIM column only when case is ignored (e.g. `v_length`).
+        ColumnNameCase,
+        /// Global_Time is not epoch milliseconds in this location (Peachtree in the portal file:
+        /// 1163030300 + 100·Frame_ID); time is taken from Frame_ID (0.1 s per frame).
+        FrameClock,
+        /// Time_Headway 9999.99: the NGSIM code for a stopped vehicle; read as infinite headway.
+        StoppedTimeHeadway,
+        /// A blank line (skipped, harmless).
+        BlankLine,
+        /// The last line has no line end but parsed as complete.
+        MissingFinalNewline,
+        /// The location of a text-format file was inferred from the recording date of Global_Time.
+        LocationFromDate,
+        /// A text-format file recorded on none of NGSIM's days (a simulation, another site): its
+        /// location is named after the file.
+        LocationFromFileName,
+    }
 }
 
-/// What the parser did about a problem.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
-#[serde(rename_all = "snake_case")]
-pub enum Action {
-    /// The load is refused: nothing of the file is kept.
-    Refused,
-    /// The line is skipped and counted.
-    LineSkipped,
-    /// The row is dropped (it was a duplicate or a conflict).
-    RowDropped,
-    /// A Vehicle_ID was split into several vehicles.
-    VehicleSplit,
-    /// Rows were re-sorted by time.
-    Sorted,
-    /// A column was ignored.
-    ColumnIgnored,
-    /// Nothing was changed; this is information.
-    Note,
+enum_with_all! {
+    /// What the parser did about a problem.
+    #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+    #[serde(rename_all = "snake_case")]
+    pub enum Action {
+        /// The load is refused: nothing of the file is kept.
+        Refused,
+        /// The line is skipped and counted.
+        LineSkipped,
+        /// The row is dropped (it was a duplicate or a conflict).
+        RowDropped,
+        /// A Vehicle_ID was split into several vehicles.
+        VehicleSplit,
+        /// Rows were re-sorted by time.
+        Sorted,
+        /// A column was ignored.
+        ColumnIgnored,
+        /// Nothing was changed; this is information.
+        Note,
+    }
 }
 
 impl ProblemKind {
-    /// Every kind, in order (refusals first, notes last).
-    pub const ALL: [ProblemKind; 31] = {
-        use ProblemKind::*;
-        [
-            EmptyFile,
-            NotText,
-            UnknownFormat,
-            HeaderOnly,
-            MissingColumn,
-            DuplicateColumn,
-            LineTooLong,
-            TooManyBadLines,
-            TooManyLocations,
-            FileTooLarge,
-            WrongColumnCount,
-            BadNumber,
-            TruncatedLastLine,
-            NegativeSpeed,
-            ImplausibleValue,
-            BinaryLine,
-            RepeatedHeader,
-            DuplicateRow,
-            ConflictingRow,
-            ReusedVehicleId,
-            VehicleTimeGap,
-            FramesOutOfOrder,
-            UnknownColumn,
-            MissingOptionalColumn,
-            ColumnNameCase,
-            FrameClock,
-            StoppedTimeHeadway,
-            BlankLine,
-            MissingFinalNewline,
-            LocationFromDate,
-            LocationFromFileName,
-        ]
-    };
-
     /// The kind in a few words, as the page's problem table and the CLI's summary say it.
     pub fn label(self) -> &'static str {
         use ProblemKind::*;
@@ -214,17 +180,6 @@ impl ProblemKind {
 }
 
 impl Action {
-    /// Every action, in order.
-    pub const ALL: [Action; 7] = [
-        Action::Refused,
-        Action::LineSkipped,
-        Action::RowDropped,
-        Action::VehicleSplit,
-        Action::Sorted,
-        Action::ColumnIgnored,
-        Action::Note,
-    ];
-
     /// The action in a few words.
     pub fn label(self) -> &'static str {
         match self {

@@ -17,25 +17,24 @@
 
 use serde::Serialize;
 
-/// An instruction set the run loop is compiled for.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
-pub enum Instructions {
-    /// The build's own target: SSE2 on x86-64, simd128 in wasm32.
-    #[serde(rename = "baseline")]
-    Baseline,
-    /// x86-64-v3: AVX, AVX2, BMI1, BMI2, F16C, FMA, LZCNT, MOVBE and the SSE3/SSSE3/SSE4
-    /// levels below them (Haswell, Zen and later).
-    #[serde(rename = "x86-64-v3")]
-    X86_64V3,
+enum_with_all! {
+    /// An instruction set the run loop is compiled for.
+    #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+    pub enum Instructions {
+        /// The build's own target: SSE2 on x86-64, simd128 in wasm32.
+        #[serde(rename = "baseline")]
+        Baseline,
+        /// x86-64-v3: AVX, AVX2, BMI1, BMI2, F16C, FMA, LZCNT, MOVBE and the SSE3/SSSE3/SSE4
+        /// levels below them (Haswell, Zen and later).
+        #[serde(rename = "x86-64-v3")]
+        X86_64V3,
+    }
 }
 
 /// The environment variable that forces the baseline copy for a whole process.
 pub const INSTRUCTIONS_ENV: &str = "PLATOON_LAB_INSTRUCTIONS";
 
 impl Instructions {
-    /// Every variant, baseline first.
-    pub const ALL: [Instructions; 2] = [Instructions::Baseline, Instructions::X86_64V3];
-
     /// The name used by the CLI's output and [`INSTRUCTIONS_ENV`].
     pub fn name(self) -> &'static str {
         match self {

@@ -8,8 +8,8 @@
 use super::isa::{self, Instructions, Kernel};
 use super::scenario::{LeaderDriver, Scenario, Start};
 use crate::models::math::min_to;
+use crate::models::with_model;
 use crate::models::{CarFollowing, EngineRng, ModelSpec, ParamError, PlatoonState};
-use crate::with_model;
 use rand::SeedableRng;
 use serde::Serialize;
 
