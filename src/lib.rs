@@ -37,5 +37,6 @@ pub mod models;
 pub mod ngsim;
 pub mod plot;
 pub mod sim;
+pub mod text;
 #[cfg(target_arch = "wasm32")]
 pub mod web;

@@ -119,19 +119,29 @@ fn reproduce_prints_table1_for_every_model() {
         ] {
             assert!(m[key].as_f64().unwrap().is_finite(), "{key}: {m}");
         }
-        assert!(["concave", "convex", "linear", "flat"].contains(&m["verdict"].as_str().unwrap()));
+        assert!(
+            ["concave", "convex", "linear", "no-growth"].contains(&m["verdict"].as_str().unwrap())
+        );
         assert_eq!(m["mean"].as_array().unwrap().len(), 95);
     }
     let curves = std::fs::read_to_string(dir.join("std_curves.csv")).unwrap();
     assert!(curves.starts_with("car,paper_fit,2d-idm_mean,2d-idm_sd,sdam_mean"));
     assert_eq!(curves.lines().count(), 96);
-    assert!(
-        std::fs::read_to_string(dir.join("table1.csv"))
-            .unwrap()
-            .lines()
-            .count()
-            == 8
-    );
+    // Figure 7's FVDM stays at the leader's noise level: "no growth", and no curvature is
+    // written for it; the others' verdicts carry q.
+    let fvdm = &v["models"][5];
+    assert_eq!(fvdm["verdict"], "no-growth", "{fvdm}");
+    let table = std::fs::read_to_string(dir.join("table1.csv")).unwrap();
+    let rows: Vec<Vec<&str>> = table.lines().map(|l| l.split(',').collect()).collect();
+    assert_eq!(rows.len(), 8);
+    assert_eq!(rows[0][..3], ["label", "model", "seeds"]);
+    let col = |name: &str| rows[0].iter().position(|c| *c == name).unwrap();
+    assert_eq!(rows[6][col("verdict")], "no growth");
+    assert_eq!(rows[6][col("curvature")], "");
+    assert_eq!(rows[1][col("paper_rmse")], "0.35");
+    assert_eq!(rows[5][col("paper_rmse")], "");
+    let q: f64 = rows[5][col("curvature")].parse().unwrap();
+    assert_eq!(q, v["models"][4]["curvature"].as_f64().unwrap());
     std::fs::remove_dir_all(&dir).ok();
 }
 

@@ -146,3 +146,52 @@ fn figure8_newell_is_a_point_and_sdam_spans_a_2d_region() {
         assert!(sdam.spacing.iter().all(|s| *s >= 1.5 - 1e-9));
     }
 }
+
+#[test]
+fn fvdm_with_leader_noise_does_not_grow() {
+    // Figure 7's FVDM: ‖H‖∞ = 1.0054 amplifies the leader's 0.1 m/s by a few per cent over 40
+    // cars, far below the 20 % of its level the "no growth" rule allows, on every seed (its
+    // curvature statistic, large on so small a rise, is not read).
+    let v = verdicts("fvdm", &paper::figure7_scenario());
+    assert!(v.iter().all(|v| *v == Verdict::NoGrowth), "fvdm: {v:?}");
+}
+
+#[test]
+fn paper_table1_is_the_papers() {
+    // The paper's text (../shared/paper, outside the repository) holds Table 1 as a markdown
+    // table: | 2D-IDM | 0.35 | 0.21 | ...; the core's values must be those.
+    let Ok(dir) = std::fs::read_dir("../shared/paper") else {
+        eprintln!("skipped: ../shared/paper is absent");
+        return;
+    };
+    let text = dir
+        .filter_map(|e| std::fs::read_to_string(e.ok()?.path()).ok())
+        .find(|t| t.contains("**Table 1.**"));
+    let Some(text) = text else {
+        eprintln!("skipped: no paper text with Table 1 in ../shared/paper");
+        return;
+    };
+    let table = &text[text.find("**Table 1.**").unwrap()..];
+    let ids = [
+        ("2D-IDM", "2d-idm"),
+        ("SDAM", "sdam"),
+        ("KKW", "kkw"),
+        ("Insensitive model", "insensitive"),
+    ];
+    for (name, id) in ids {
+        let row = table
+            .lines()
+            .find(|l| l.starts_with(&format!("| {name} |")))
+            .unwrap_or_else(|| panic!("no row {name}"));
+        let cells: Vec<f64> = row
+            .split('|')
+            .filter_map(|c| c.trim().parse().ok())
+            .collect();
+        assert_eq!(
+            sim::table1::paper_values(id),
+            Some((cells[0], cells[1])),
+            "{name}"
+        );
+    }
+    assert_eq!(paper::PAPER_TABLE1.len(), ids.len());
+}

@@ -47,7 +47,8 @@ export const PLOTS = [
   { key: 'traj', name: 'trajectories', caption: 'Time–space trajectories, coloured by speed' },
   { key: 'std', name: 'std', caption: 'Std of speed vs car number' },
   { key: 'ss', name: 'speed-spacing', caption: 'Speed–spacing plane of the traced cars' },
-  { key: 'st', name: 'speed-time', caption: 'Speed vs time of the first traced car and its leader' },
+  { key: 'st', name: 'speed-time', caption: 'Speed vs time of the first traced car and the car ahead (Figure 8a/b)' },
+  { key: 'gap', name: 'gap-time', caption: 'Gap (bumper to bumper) vs time of the traced cars (Figure 8a/b)' },
   { key: 'gain', name: 'gain', caption: '|H(jω)| of the linearised model (Section 3)' },
 ];
 

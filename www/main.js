@@ -134,6 +134,15 @@ window.platoonLab = {
   timings,
   idle: whenIdle,
   panels: () => lab.panels.map((p) => ({ number: p.number, model: p.spec.model, summary: p.result?.summary ?? null })),
+  /** The data ranges a panel's plot shows: `{x: [lo, hi], y: [lo, hi]}` at its plot rectangle's edges. */
+  axes: (i, key) => {
+    const c = lab.panels[i]?.charts[key];
+    if (!c) return null;
+    const [l, t, r, b] = c.plotRect;
+    const lo = c.at(l + 1, b - 1);
+    const hi = c.at(r - 1, t + 1);
+    return lo && hi ? { x: [lo[0], hi[0]], y: [lo[1], hi[1]] } : null;
+  },
   limits: () => ctx.limits,
   /** Opens `text` as a `#lab=` link would be (a browser cuts real URLs at 2 MB). */
   openLink: (text) => restoreFromHash({ hash: `#lab=${text}` }),

@@ -252,7 +252,7 @@ export function renderCurves() {
   $('.curves-table tbody', box).replaceChildren(...rows);
   const fit = st.collapse?.fit;
   $('.collapse-facts', box).replaceChildren(
-    fit ? h('span', { class: 'fit' }, `merged fit (Figure 4b): ${fmt(fit.a, 4)}·exp(−x/${fmt(fit.x0, 4)}) + ${fmt(fit.y0, 4)} m/s, R² ${fmt(fit.r_squared)}, RMSE ${fmt(fit.rmse)} m/s over ${fit.n} points`)
+    fit ? h('span', { class: 'fit' }, `merged fit (Figure 4b): y = ${draw((w) => w.expFormula(fit.a, fit.x0, fit.y0, 4))} m/s, R² ${fmt(fit.r_squared)}, RMSE ${fmt(fit.rmse)} m/s over ${fit.n} points`)
       : h('span', { class: 'bad' }, st.collapseError ? `no merged fit: ${st.collapseError}` : 'no curve included'),
     st.reference ? h('span', { class: 'ref-on' }, ' · the model panels use this fit as their field reference') : '');
   $('.use-reference', box).disabled = !fit;

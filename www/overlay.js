@@ -1,6 +1,6 @@
 // The overlay of every panel's std curve and Table 1's error tests, and the redraw of the whole
 // lab when the shared axis ranges move.
-import { $, fmt, h, sizeCanvas } from './dom.js';
+import { $, download, h, sizeCanvas } from './dom.js';
 import { ctx, lab, message, panelName, safe, timings } from './lab.js';
 import { drawPanel, referenceOpts, sharedRanges, stdSeries } from './plots.js';
 
@@ -40,25 +40,46 @@ export function drawOverlay(ranges) {
   }
 }
 
+/** The last Table 1 the core laid out (its CSV is what the export saves). @type {any} */
+let lastTable = null;
+
+/** Table 1 as the core lays it out (src/sim/table1.rs through the binding's table1View): the
+ *  lab's errors beside the paper's values, the fit formula, the verdict in words, the ranking
+ *  note and the CSV the export button saves. */
 export function updateTable() {
-  const body = $('#table1 tbody');
-  const rows = lab.panels.filter((p) => p.result).map((p) => {
+  const done = lab.panels.filter((p) => p.result);
+  const panels = done.map((p) => {
     const s = p.result.summary;
-    const sc = s.score;
-    const ms = (m) => (m ? `${fmt(m.mean)} ± ${fmt(m.sd, 2)}` : '–');
-    const cells = sc?.rmse
-      ? [ms(sc.rmse), ms(sc.rmspe), ms(sc.rmspe_from_car_2),
-        `${fmt(sc.mean_curve.rmse)} / ${fmt(sc.mean_curve.rmspe)} / ${fmt(sc.mean_curve.rmspe_from_car_2)}`]
-      : [h('span', { title: sc?.error ?? '' }, 'n/a'), '–', '–', '–'];
-    const verdict = s.concavity?.verdict
-      ? `${s.concavity.verdict} (q ${fmt(s.concavity.curvature, 2)})`
-      : h('span', { title: s.concavity?.error ?? '' }, 'n/a');
-    return h('tr', { dataset: { panel: String(p.number) } },
-      h('td', {}, h('span', { class: 'swatch', dataset: { colour: String(p.colour) } }), panelName(p)),
-      h('td', {}, String(s.seeds.length)),
-      ...cells.map((c) => h('td', {}, c)),
-      h('td', {}, verdict),
-      h('td', {}, String(s.collisions.reduce((a, b) => a + b, 0))));
+    return {
+      label: panelName(p), model: p.result.spec.model, seeds: s.seeds.length,
+      score: s.score, concavity: s.concavity, fit: s.fit, collisions: Array.from(s.collisions),
+    };
   });
-  body.replaceChildren(...rows);
+  let view;
+  try {
+    view = safe((w) => w.table1View(panels, lab.reference ? lab.reference.label : undefined));
+  } catch (e) {
+    message(`Could not lay out Table 1: ${e.message}`);
+    return;
+  }
+  lastTable = view;
+  $('#table1 thead').replaceChildren(h('tr', {}, view.columns.map(([head, title]) => h('th', { title }, head))));
+  const rows = view.rows.map((row, i) => {
+    const p = done[i];
+    const [name, ...rest] = row.cells;
+    return h('tr', { dataset: { panel: String(p.number) }, title: row.error ?? undefined },
+      h('td', {}, h('span', { class: 'swatch', dataset: { colour: String(p.colour) } }), name),
+      rest.map((c, j) => h('td', { class: `c${j + 1}` }, c)));
+  });
+  $('#table1 tbody').replaceChildren(...rows);
+  $('#table1-reference').textContent = view.reference;
+  const note = $('#table1-ranking');
+  note.textContent = view.note ?? '';
+  note.hidden = !view.note;
 }
+
+/** Saves Table 1 as CSV, written by the core (the CLI's `reproduce --out` writes the same). */
+export function exportTable1() {
+  if (lastTable) download(new Blob([lastTable.csv], { type: 'text/csv' }), 'table1.csv');
+}
+$('#table1-csv').addEventListener('click', exportTable1);

@@ -252,12 +252,15 @@ export function buildScenarioForm(p) {
   box.append(
     seedRow,
     num('seeds', '', p.seeds, 'seeds', (c, v) => { c.seeds = v; }, { step: 1, min: 1, max: ctx.limits.seeds, title: 'Number of seeds (runs) averaged' }),
-    num('cars N', '', s.n_vehicles, 'scenario.n_vehicles', (c, v) => {
-      c.scenario.n_vehicles = v;
-      // Keep the traced cars inside the platoon.
-      const kept = c.scenario.trace_cars.filter((k) => k <= v);
-      c.scenario.trace_cars = kept.length ? kept : Array.from(safe((w) => w.defaultTraceCars(Math.max(1, Math.floor(v) || 1))));
-    }, { step: 1, min: 1, title: 'Cars in the platoon, leader included (car 1)' }),
+    numberField({
+      label: 'cars N', unit: '', value: s.n_vehicles, param: 'scenario.n_vehicles', step: 1, min: 1,
+      title: 'Cars in the platoon, leader included (car 1); the traced cars follow it',
+      // The traced cars follow N (the core's rule), and the form shows the ones now traced.
+      onchange: (v) => scenarioChange(p, 'scenario.n_vehicles', (c) => {
+        c.scenario.trace_cars = Array.from(safe((w) => w.traceCarsFor(c.scenario.n_vehicles, v, Uint32Array.from(c.scenario.trace_cars))));
+        c.scenario.n_vehicles = v;
+      }).then(() => { traced.value = p.scenario.trace_cars.join(', '); }),
+    }),
     num('leader v_l', 'km/h', fmt(s.leader_speed * KMH, 6), 'scenario.leader_speed', (c, v) => { c.scenario.leader_speed = v / KMH; }, { title: 'Cruise speed of the leader' }),
     num('duration', 's', s.duration, 'scenario.duration', (c, v) => { c.scenario.duration = v; }, { title: 'Run length' }),
     num('window from', 's', s.window[0], 'scenario.window', (c, v) => { c.scenario.window = [v, c.scenario.window[1]]; }, { title: 'Start of the std window' }),

@@ -32,6 +32,7 @@ export function sharedRanges() {
   let cars = 1;
   let std = [0, -Infinity];
   let spacing = [0, -Infinity];
+  let gap = [0, -Infinity];
   let vTrace = [0, -Infinity];
   let gain = [0, 1];
   for (const p of done) {
@@ -45,6 +46,7 @@ export function sharedRanges() {
     std = extent(r.std.reference, std);
     for (const tr of r.traces) {
       spacing = extent(tr.spacing, spacing);
+      if (tr.car > 1) gap = extent(tr.spacing.map((d) => d - r.summary.vehicle_length), gap);
       vTrace = extent(tr.v, vTrace);
       vTrace = extent(tr.vAhead, vTrace);
     }
@@ -59,6 +61,7 @@ export function sharedRanges() {
     std: { xRange: nice(0, cars), yRange: nice(0, std[1] * 1.04) },
     ss: { xRange: nice(0, spacing[1] * 1.04), yRange: nice(0, vTrace[1] * KMH * 1.04) },
     st: { xRange: [t[0], t[1]], yRange: nice(0, vTrace[1] * KMH * 1.04) },
+    gap: { xRange: [t[0], t[1]], yRange: nice(Math.min(0, gap[0]), Math.max(1, gap[1]) * 1.04) },
     gain: { yRange: nice(0, gain[1] * 1.3) },
   };
 }
@@ -93,7 +96,9 @@ export function drawPlot(p, key, ranges) {
   const r = p.result;
   const name = modelLabel(r.spec.model);
   fig.hidden = key === 'gain' && !r.gain;
-  if (fig.hidden || (key === 'traj' && r.trajectories.t.length < 2) || ((key === 'ss' || key === 'st') && r.traces.length === 0)) {
+  const followers = r.traces.filter((tr) => tr.car > 1);
+  if (fig.hidden || (key === 'traj' && r.trajectories.t.length < 2) || ((key === 'ss' || key === 'st') && r.traces.length === 0)
+    || (key === 'gap' && followers.length === 0)) {
     p.charts[key]?.free();
     p.charts[key] = null;
     if (!fig.hidden) {
@@ -122,6 +127,9 @@ export function drawPlot(p, key, ranges) {
     const series = [{ label: `car ${tr.car}`, t: tr.t, v: tr.v, colour: 0 }];
     if (tr.car > 1) series.push({ label: `car ${tr.car - 1} (ahead)`, t: tr.t, v: tr.vAhead, colour: 1 });
     chart = safe((w) => w.drawSpeedTime(canvas, series, { ...opts, title: `${name}: speed of car ${tr.car}` }));
+  } else if (key === 'gap') {
+    const series = followers.map((tr, i) => ({ label: `car ${tr.car}`, t: tr.t, spacing: tr.spacing, colour: i }));
+    chart = safe((w) => w.drawGapTime(canvas, series, r.summary.vehicle_length, { ...opts, title: `${name}: gap of the traced cars` }));
   } else if (key === 'gain') {
     const st = r.summary.stability;
     chart = safe((w) => w.drawGain(canvas, [{
@@ -160,8 +168,8 @@ export function showFacts(p) {
   // Below a micrometre the gap is float rounding of a car stopped exactly at its jam spacing.
   facts.push(h('span', {}, `min gap ${fmt(Math.abs(s.min_gap) < 1e-6 ? 0 : s.min_gap)} m`));
   if (s.non_finite) facts.push(h('span', { class: 'bad' }, `stopped: non-finite state of car ${s.non_finite.car} at ${fmt(s.non_finite.time)} s`));
-  if (s.concavity?.verdict) facts.push(h('span', { class: 'verdict' }, `front (cars 1–${s.concavity.cars}): ${s.concavity.verdict}, q = ${fmt(s.concavity.curvature, 2)} ± ${fmt(s.concavity.curvature_se, 2)}`));
-  if (s.fit?.a !== undefined) facts.push(h('span', {}, `fit: ${fmt(s.fit.a)}·exp(−x/${fmt(s.fit.x0)}) + ${fmt(s.fit.y0)}, R² ${fmt(s.fit.r_squared)}`));
+  if (s.concavity?.verdict) facts.push(h('span', { class: 'verdict' }, `front (cars 1–${s.concavity.cars}): ${safe((w) => w.verdictText(s.concavity))}`));
+  if (s.fit?.a !== undefined) facts.push(h('span', {}, `fit: y = ${safe((w) => w.expFormula(s.fit.a, s.fit.x0, s.fit.y0, 3))} m/s, R² ${fmt(s.fit.r_squared)}`));
   else if (s.fit?.error) facts.push(h('span', { class: 'muted', title: s.fit.error }, 'no exponential fit'));
   if (s.stability?.hinf !== undefined) facts.push(h('span', {}, `‖H‖∞ = ${fmt(s.stability.hinf, 5)} at ω ${fmt(s.stability.omega)} rad/s (${s.stability.string_stable ? 'string-stable' : 'string-unstable'})`));
   const secs = (p.result.timing?.runMs ?? 0) / 1000;

@@ -83,6 +83,7 @@ const scope = /** @type {any} */ (self);
  * @property {number[]} collisions per seed
  * @property {number} min_spacing
  * @property {number} min_gap
+ * @property {number} vehicle_length spacing − gap, m (the model's car length)
  * @property {{car: number, time: number} | null} first_collision
  * @property {{car: number, time: number} | null} non_finite
  * @property {{a?: number, x0?: number, y0?: number, r_squared?: number} & Failed} fit

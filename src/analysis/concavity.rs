@@ -19,13 +19,21 @@
 //! comes from the weighted residuals (delta method). Reference values (K = 40): the paper's fit
 //! −10.4·exp(−k/94.29) + 10.56 has q = −0.43, √k −1.78, 1.05^k − 1 +1.53, k² +1.90.
 //!
-//! Verdict:
-//! - `Flat` when the fitted curve's range over the front is at most
-//!   max(10⁻⁶ m/s, 0.2 × the mean std): the curve barely grows (deterministic models without a
-//!   disturbance give ~10⁻¹¹ m/s);
-//! - otherwise `Linear` when |q| ≤ max(0.2, 2·se): no curvature that is both material and
-//!   significant at about 95 %;
+//! Verdict, from the fitted quadratic ŷ(t) and its net growth G = ŷ(1) − ŷ(0) (car K's fitted
+//! std minus car 1's), against the noise level ε = max(10⁻⁶ m/s, 0.2 × the front's mean std):
+//! - `NoGrowth` when G ≤ ε: the std ends the front within 20 % of its level above where it
+//!   started, or below it — it stays at the leader's noise level (Figure 7's FVDM, whose
+//!   ‖H‖∞ = 1.0054 barely amplifies the leader's 0.1 m/s), or a deterministic run without a
+//!   disturbance (~10⁻¹¹ m/s). The curvature of so small a growth says nothing about the
+//!   paper's question, so q is not shown for it ([`ConcavityReport::shown_curvature`]);
+//! - otherwise `Linear` when |q| ≤ max(0.2, 2·se): growth with no curvature that is both
+//!   material and significant at about 95 %;
 //! - otherwise `Concave` (q < 0) or `Convex` (q > 0).
+//!
+//! Because G > 0 outside `NoGrowth`, the mean slope b1 + b2 = G is positive wherever q is
+//! read, so its sign means what the word says. [`ConcavityReport::describe`] is the one text
+//! of a verdict (the page's Table 1 and facts line, the CLI's table): the word, then q ± se where
+//! q means something, else the growth as a share of the level.
 //!
 //! Detection limit. Over 40 cars with 5 % multiplicative noise the paper curve is called
 //! concave in 99 % of draws; with 10 % noise its curvature is only ~2.2 standard errors from 0
@@ -33,7 +41,7 @@
 //! k²) keep their verdict at 10 % noise.
 
 use super::AnalysisError;
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 /// Default number of front cars the verdict looks at.
 pub const DEFAULT_FRONT: usize = 40;
@@ -41,18 +49,18 @@ pub const DEFAULT_FRONT: usize = 40;
 pub const LINEAR_CURVATURE: f64 = 0.2;
 /// A curvature counts only when |q| exceeds this many standard errors.
 pub const SIGNIFICANCE_Z: f64 = 2.0;
-/// A front whose fitted range is at most this fraction of its mean std is flat.
-pub const FLAT_RELATIVE_RANGE: f64 = 0.2;
+/// A front whose fitted net growth is at most this fraction of its mean std does not grow.
+pub const NO_GROWTH_RELATIVE: f64 = 0.2;
 /// ... or at most this many m/s.
-pub const FLAT_ABSOLUTE_RANGE: f64 = 1e-6;
+pub const NO_GROWTH_ABSOLUTE: f64 = 1e-6;
 /// Weights use ŷ floored at this fraction of the largest ŷ.
 const WEIGHT_FLOOR: f64 = 0.1;
 /// Fewest front cars: 3 coefficients plus 2 degrees of freedom for the standard error.
 const MIN_CARS: usize = 5;
 
 /// The shape of the front of a std-of-speed curve.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
-#[serde(rename_all = "lowercase")]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
 pub enum Verdict {
     /// The std grows ever more slowly along the front (curvature significantly below 0): the paper's finding.
     Concave,
@@ -60,12 +68,31 @@ pub enum Verdict {
     Convex,
     /// The std grows, at a rate no different from constant.
     Linear,
-    /// The std does not grow along the front.
-    Flat,
+    /// The std does not grow along the front beyond its noise level (net growth ≤ 20 % of
+    /// the front's mean std).
+    NoGrowth,
+}
+
+impl Verdict {
+    /// The word the page, the CLI and the CSV print: "concave", "convex", "linear",
+    /// "no growth".
+    pub fn label(self) -> &'static str {
+        match self {
+            Verdict::Concave => "concave",
+            Verdict::Convex => "convex",
+            Verdict::Linear => "linear",
+            Verdict::NoGrowth => "no growth",
+        }
+    }
+
+    /// Whether the curvature q says something about this verdict (not for `NoGrowth`).
+    pub fn has_curvature(self) -> bool {
+        self != Verdict::NoGrowth
+    }
 }
 
 /// The verdict and the statistics it rests on.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct ConcavityReport {
     /// The shape of the front.
     pub verdict: Verdict,
@@ -77,8 +104,10 @@ pub struct ConcavityReport {
     pub curvature_se: f64,
     /// (b0, b1, b2) of y ≈ b0 + b1·t + b2·t², t = (k − 1)/(cars − 1), y in m/s.
     pub quadratic: [f64; 3],
-    /// Range of the fitted quadratic over the front, m/s (the flatness test).
+    /// Range of the fitted quadratic over the front, m/s.
     pub range: f64,
+    /// Net growth G = ŷ(car K) − ŷ(car 1) of the fitted quadratic, m/s (the no-growth test).
+    pub growth: f64,
     /// Mean std over the front cars, m/s.
     pub mean: f64,
     /// std(cars/2)/std(cars): std(20)/std(40) for a 40-car front; 0.5 for a line through 0,
@@ -129,7 +158,7 @@ fn quad(b: &[f64; 3], t: f64) -> f64 {
     b[0] + t * (b[1] + t * b[2])
 }
 
-/// The concave/convex/linear/flat verdict for cars 1..`front` of a std-of-speed `curve`
+/// The concave/convex/linear/no-growth verdict for cars 1..`front` of a std-of-speed `curve`
 /// (element 0 = car 1, in m/s). Uses the whole curve when it is shorter than `front`; needs at
 /// least 5 cars. Errors name the car with a negative or non-finite std.
 pub fn concavity(curve: &[f64], front: usize) -> Result<ConcavityReport, AnalysisError> {
@@ -157,7 +186,7 @@ pub fn concavity(curve: &[f64], front: usize) -> Result<ConcavityReport, Analysi
     let mean = y.iter().sum::<f64>() / cars as f64;
     let mid_ratio = (y[cars - 1] > 0.0).then(|| y[cars / 2 - 1] / y[cars - 1]);
 
-    let flat_range = |b: &[f64; 3]| {
+    let front_range = |b: &[f64; 3]| {
         // Extremes of the quadratic on [0, 1]: the ends and the vertex if inside.
         let mut vals = vec![quad(b, 0.0), quad(b, 1.0)];
         if b[2] != 0.0 {
@@ -173,19 +202,20 @@ pub fn concavity(curve: &[f64], front: usize) -> Result<ConcavityReport, Analysi
     if floor <= 0.0 {
         // The first pass is identically 0: every std is 0.
         return Ok(ConcavityReport {
-            verdict: Verdict::Flat,
+            verdict: Verdict::NoGrowth,
             cars,
             curvature: 0.0,
             curvature_se: 0.0,
             quadratic: b_first,
-            range: flat_range(&b_first),
+            range: front_range(&b_first),
+            growth: b_first[1] + b_first[2],
             mean,
             mid_ratio,
         });
     }
     let w: Vec<f64> = fitted.iter().map(|&f| 1.0 / f.max(floor).powi(2)).collect();
     let (b, normal) = weighted_quadratic(&t, y, &w).ok_or_else(singular)?;
-    let range = flat_range(&b);
+    let range = front_range(&b);
 
     // Curvature and its standard error: Cov(b) = s²·(XᵀWX)⁻¹, s² = Σw·r²/(n − 3).
     let s2 = t
@@ -207,8 +237,8 @@ pub fn concavity(curve: &[f64], front: usize) -> Result<ConcavityReport, Analysi
     let cg = solve3(normal, g).ok_or_else(singular)?; // (XᵀWX)⁻¹·g
     let se = (s2 * (g[1] * cg[1] + g[2] * cg[2])).max(0.0).sqrt();
 
-    let verdict = if range <= FLAT_ABSOLUTE_RANGE.max(FLAT_RELATIVE_RANGE * mean) {
-        Verdict::Flat
+    let verdict = if slope <= NO_GROWTH_ABSOLUTE.max(NO_GROWTH_RELATIVE * mean) {
+        Verdict::NoGrowth
     } else if q.is_nan() || q.abs() <= LINEAR_CURVATURE.max(SIGNIFICANCE_Z * se) {
         Verdict::Linear
     } else if q < 0.0 {
@@ -223,9 +253,40 @@ pub fn concavity(curve: &[f64], front: usize) -> Result<ConcavityReport, Analysi
         curvature_se: se,
         quadratic: b,
         range,
+        growth: slope,
         mean,
         mid_ratio,
     })
+}
+
+impl ConcavityReport {
+    /// q where it means something (the front grows), `None` for `NoGrowth`.
+    pub fn shown_curvature(&self) -> Option<(f64, f64)> {
+        self.verdict
+            .has_curvature()
+            .then_some((self.curvature, self.curvature_se))
+    }
+
+    /// The verdict as the page and the CLI print it: "concave (q −1.89 ± 0.38)", or for a
+    /// front that does not grow "no growth (+12 % of its level)" — never a q that could
+    /// contradict the word.
+    pub fn describe(&self) -> String {
+        match self.shown_curvature() {
+            Some((q, se)) => format!(
+                "{} (q {} ± {})",
+                self.verdict.label(),
+                crate::text::signed(q, 2),
+                crate::text::fixed(se, 2)
+            ),
+            None if self.mean > 0.0 => format!(
+                "{} ({}{} % of its level)",
+                self.verdict.label(),
+                if self.growth >= 0.0 { "+" } else { "−" },
+                crate::text::fixed((100.0 * self.growth / self.mean).abs(), 0)
+            ),
+            None => self.verdict.label().to_string(),
+        }
+    }
 }
 
 #[cfg(test)]
@@ -289,14 +350,63 @@ mod tests {
     }
 
     #[test]
-    fn flat_curves() {
+    fn curves_that_do_not_grow() {
         // Deterministic models without a disturbance: ~1e-11 m/s of numerical noise.
         let c = curve(|k| 1e-11 * (1.0 + (k * 1.7).sin()));
-        assert_eq!(concavity(&c, 40).unwrap().verdict, Verdict::Flat);
-        assert_eq!(concavity(&[0.0; 40], 40).unwrap().verdict, Verdict::Flat);
+        assert_eq!(concavity(&c, 40).unwrap().verdict, Verdict::NoGrowth);
+        let zero = concavity(&[0.0; 40], 40).unwrap();
+        assert_eq!(zero.verdict, Verdict::NoGrowth);
+        assert_eq!(zero.describe(), "no growth");
         // A constant 2 m/s with a 5 % wiggle barely grows.
         let c = curve(|k| 2.0 + 0.05 * (k / 3.0).sin());
-        assert_eq!(concavity(&c, 40).unwrap().verdict, Verdict::Flat);
+        assert_eq!(concavity(&c, 40).unwrap().verdict, Verdict::NoGrowth);
+        // Figure 7's FVDM: the leader's 0.1 m/s noise barely amplified (‖H‖∞ = 1.0054), a small
+        // rise with a strong convex curvature (the lab once printed "flat (q 7.2)"). Here
+        // 0.1·(1 + 0.1·t³), t = (k − 1)/39: a rise of ~10 % of the level (the fitted quadratic's:
+        // 9 % of the mean) with q above 3 is
+        // "no growth", and no q is printed beside it.
+        let c = curve(|k| 0.1 * (1.0 + 0.1 * ((k - 1.0) / 39.0).powi(3)));
+        let r = concavity(&c, 40).unwrap();
+        assert!(r.curvature > 3.0, "{r:?}");
+        assert_eq!(r.verdict, Verdict::NoGrowth);
+        assert_eq!(r.shown_curvature(), None);
+        let text = r.describe();
+        assert!(
+            text.starts_with("no growth (+10 % of its level") && !text.contains('q'),
+            "{text}"
+        );
+        // A falling std does not grow either, whatever its curvature.
+        let r = concavity(&curve(|k| 3.0 - 0.05 * k), 40).unwrap();
+        assert_eq!(r.verdict, Verdict::NoGrowth);
+        assert!(r.describe().starts_with("no growth (−"), "{}", r.describe());
+    }
+
+    #[test]
+    fn no_growth_ends_where_growth_passes_a_fifth_of_the_level() {
+        // y = 1 + g·t over cars 1..40: G = g, mean = 1 + g/2, so the rule G ≤ 0.2·mean holds
+        // for g ≤ 0.2/0.9 = 0.2222 and fails above.
+        let line = |g: f64| -> Vec<f64> { (0..40).map(|k| 1.0 + g * k as f64 / 39.0).collect() };
+        assert_eq!(
+            concavity(&line(0.22), 40).unwrap().verdict,
+            Verdict::NoGrowth
+        );
+        let r = concavity(&line(0.225), 40).unwrap();
+        assert_eq!(r.verdict, Verdict::Linear);
+        assert!((r.growth - 0.225).abs() < 1e-9, "{r:?}");
+        assert_eq!(r.describe(), "linear (q 0.00 ± 0.00)");
+        // Where the front grows, q is shown with its sign.
+        let r = concavity(&curve(|k| PAPER_FIT.eval(k)), 40).unwrap();
+        assert!(
+            r.describe().starts_with("concave (q −0.4"),
+            "{}",
+            r.describe()
+        );
+        let r = concavity(&curve(|k| 0.002 * k * k), 40).unwrap();
+        assert!(
+            r.describe().starts_with("convex (q +1.9"),
+            "{}",
+            r.describe()
+        );
     }
 
     #[test]
@@ -358,6 +468,10 @@ mod tests {
             serde_json::to_string(&Verdict::Concave).unwrap(),
             "\"concave\""
         );
-        assert_eq!(serde_json::to_string(&Verdict::Flat).unwrap(), "\"flat\"");
+        assert_eq!(
+            serde_json::to_string(&Verdict::NoGrowth).unwrap(),
+            "\"no-growth\""
+        );
+        assert_eq!(Verdict::NoGrowth.label(), "no growth");
     }
 }

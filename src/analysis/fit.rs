@@ -23,7 +23,7 @@ use serde::Serialize;
 pub type FitError = AnalysisError;
 
 /// The curve y = a·exp(−x/x0) + y0.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, serde::Deserialize)]
 pub struct ExpCurve {
     /// Amplitude a, m/s (negative for a growing curve).
     pub a: f64,

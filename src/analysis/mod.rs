@@ -2,7 +2,7 @@
 //!
 //! - [`fit`](mod@fit): the exponential fit y = a·exp(−x/x0) + y0 of Figure 4(b), and the paper's merged
 //!   fit [`PAPER_FIT`] (a = −10.4, x0 = 94.29, y0 = 10.56, in m/s);
-//! - [`concavity`](mod@concavity): the concave/convex/linear/flat verdict on the front of a std curve, the
+//! - [`concavity`](mod@concavity): the concave/convex/linear/no-growth verdict on the front of a std curve, the
 //!   paper's central question, with the curvature statistic it rests on;
 //! - [`scores`](mod@scores): RMSE (eq. 23) and RMSPE (eq. 24) of a simulated std curve against field data,
 //!   per seed and for the seed-mean curve (Table 1);

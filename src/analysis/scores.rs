@@ -51,7 +51,7 @@ pub fn rmspe(x: &[f64], y: &[f64]) -> Result<f64, AnalysisError> {
 }
 
 /// The error tests of one curve against the field data.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, serde::Deserialize)]
 pub struct CurveScores {
     /// Number of cars compared (N).
     pub cars: usize,
@@ -80,7 +80,7 @@ pub fn curve_scores(x: &[f64], y: &[f64]) -> Result<CurveScores, AnalysisError> 
 }
 
 /// Mean and sample standard deviation (divisor n − 1; 0 for a single value).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, serde::Deserialize)]
 pub struct MeanSd {
     /// The mean.
     pub mean: f64,

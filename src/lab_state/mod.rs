@@ -206,6 +206,22 @@ pub fn default_trace_cars(n: usize) -> Vec<usize> {
     cars
 }
 
+/// The traced cars after the platoon changes from `old_n` to `new_n` cars: the traced cars
+/// follow N. A list that was the default for `old_n` becomes the default for `new_n` (95 → 2
+/// cars: 10, 50, 95 → 2, the paper's Figure 8 follower); a list the user chose keeps the cars
+/// the new platoon has, and falls back to the default when none is left.
+pub fn trace_cars_for(old_n: usize, new_n: usize, cars: &[usize]) -> Vec<usize> {
+    if cars == default_trace_cars(old_n).as_slice() {
+        return default_trace_cars(new_n);
+    }
+    let kept: Vec<usize> = cars.iter().copied().filter(|&k| k <= new_n).collect();
+    if kept.is_empty() {
+        default_trace_cars(new_n)
+    } else {
+        kept
+    }
+}
+
 /// The most entries the list at `path` may hold.
 fn list_cap(limits: &Limits, path: &[Segment]) -> usize {
     let cap = |n: u64| usize::try_from(n).unwrap_or(usize::MAX);

@@ -76,6 +76,20 @@ fn absent_fields_take_the_documented_defaults() {
     assert_eq!(default_trace_cars(1), vec![1]);
     assert_eq!(default_trace_cars(95), vec![10, 50, 95]);
     assert_eq!(default_trace_cars(200), vec![10, 50, 95]);
+    assert_eq!(default_trace_cars(2), vec![2]);
+    assert_eq!(default_trace_cars(20), vec![10, 20]);
+}
+
+#[test]
+fn traced_cars_follow_the_platoon_size() {
+    // The default follows N both ways: the paper's 95 cars to Figure 8's two and back.
+    assert_eq!(trace_cars_for(95, 2, &[10, 50, 95]), vec![2]);
+    assert_eq!(trace_cars_for(2, 95, &[2]), vec![10, 50, 95]);
+    assert_eq!(trace_cars_for(95, 60, &[10, 50, 95]), vec![10, 50, 60]);
+    // A chosen list keeps what the new platoon has, else falls back to the default.
+    assert_eq!(trace_cars_for(95, 40, &[3, 30, 80]), vec![3, 30]);
+    assert_eq!(trace_cars_for(95, 2, &[30, 80]), vec![2]);
+    assert_eq!(trace_cars_for(95, 200, &[3, 30]), vec![3, 30]);
 }
 
 #[test]

@@ -8,6 +8,7 @@
 //! | [`draw_std_curves`] | Figures 4b, 7, 9b–12b | std of speed vs car number, seed band, field reference, fit |
 //! | [`draw_speed_spacing`] | Figure 8 c/d | speed–spacing plane of chosen followers |
 //! | [`draw_speed_time`] | Figure 8 a/b | speed vs time of a follower and its leader |
+//! | [`draw_gap_time`] | Figure 8 a/b | gap (bumper to bumper) vs time of the traced followers |
 //! | [`draw_gain`] | Section 3 | \|H(jω)\| on a log ω axis with ‖H‖∞ |
 //! | [`draw_heatmap`] | issue 8 | a parameter map: cells coloured by RMSE, colour bar, preset and calibrated point |
 //! | [`draw_sweep`] | issue 8 | a 1D sweep: RMSE against one parameter with its seed band |
@@ -54,7 +55,7 @@ pub use trajectories::{
     draw_trajectories, Highlight, PositionUnit, Track, TrajectoryData, TrajectoryHit,
     TrajectoryPlot,
 };
-pub use xy::{draw_speed_spacing, draw_speed_time, SpeedAxisUnit, XyPlot, XySeries};
+pub use xy::{draw_gap_time, draw_speed_spacing, draw_speed_time, SpeedAxisUnit, XyPlot, XySeries};
 
 /// DejaVu Sans (Bitstream Vera licence, see `assets/fonts/LICENSE-DejaVu.txt`).
 #[cfg(not(target_arch = "wasm32"))]

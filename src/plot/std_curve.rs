@@ -16,6 +16,10 @@ use super::common::{
 
 const PLOT: &str = "std plot";
 
+/// An axis fitted to the series takes the reference in too unless its top is more than this
+/// many times the series' top.
+pub const REFERENCE_SQUEEZE: f64 = 3.0;
+
 /// Fails unless the curve y = a·exp(−x/x0) + y0 has finite parameters and x0 ≠ 0.
 fn check_curve(c: &ExpCurve, what: &str) -> Result<(), PlotError> {
     if !(c.a.is_finite() && c.x0.is_finite() && c.y0.is_finite()) || c.x0 == 0.0 {
@@ -207,16 +211,27 @@ impl<'a> StdPlot<'a> {
             ys = merge(ys, extent(up.iter()));
             ys = merge(ys, extent(s.mean.iter()));
         }
-        match self.reference {
+        let reference = match self.reference {
             StdReference::Curve { curve, .. } => {
                 let v: Vec<f64> = (0..=100)
                     .map(|i| curve.eval(x.0 + (x.1 - x.0) * i as f64 / 100.0))
                     .collect();
-                ys = merge(ys, extent(v.iter()));
+                extent(v.iter())
             }
-            StdReference::Points { std, .. } => ys = merge(ys, extent(std.iter())),
-            StdReference::None => {}
-        }
+            StdReference::Points { std, .. } => extent(std.iter()),
+            StdReference::None => None,
+        };
+        // The axis fits the series: the reference joins it unless it would squeeze them into
+        // the bottom 1/REFERENCE_SQUEEZE of the plot (Figure 7's FVDM at 0.1 m/s under a
+        // 7 m/s field curve); it is then drawn clipped at the top. Without series (measured
+        // points only) the reference is the data.
+        let series_top = ys.map_or(0.0, |y| y.1);
+        ys = match reference {
+            Some(r) if self.series.is_empty() || r.1 <= REFERENCE_SQUEEZE * series_top => {
+                merge(ys, Some(r))
+            }
+            _ => ys,
+        };
         let y = self.y_range.unwrap_or_else(|| {
             let (lo, hi) = ys.unwrap_or((0.0, 1.0));
             nice_range((lo.min(0.0), hi * 1.04))
@@ -226,7 +241,8 @@ impl<'a> StdPlot<'a> {
 }
 
 /// Draws std of speed (m/s) versus car number. Layers, bottom to top: each series' band
-/// mean ± sd, the reference (black), the fits (dashed), the seed-mean curves with markers;
+/// mean ± sd, the reference (black), the seed-mean curves with markers, the fits (dashed, so
+/// the markers never hide them);
 /// legend top left (where concave curves leave room).
 pub fn draw_std_curves<DB: DrawingBackend>(
     area: &DrawingArea<DB, Shift>,
@@ -316,46 +332,7 @@ pub fn draw_std_curves<DB: DrawingBackend>(
         }
     }
 
-    // 3. fits, dashed
-    let mut any_fit = false;
-    for (i, s) in plot.series.iter().enumerate() {
-        if let Some(f) = s.fit {
-            any_fit = true;
-            let (c0, c1) = extent(
-                (0..s.mean.len())
-                    .map(|j| s.car(j))
-                    .collect::<Vec<_>>()
-                    .iter(),
-            )
-            .unwrap_or(r.x);
-            let pts = (0..=300).map(|k| {
-                let x = c0 + (c1 - c0) * k as f64 / 300.0;
-                (x, f.eval(x))
-            });
-            let st = ShapeStyle::from(&colour(i, s)).stroke_width(lw);
-            let dash = (m.font * 0.6) as u32;
-            for piece in clip_polyline(pts, r.x, r.y) {
-                chart.draw_series(std::iter::once(DashedPathElement::new(
-                    piece,
-                    dash,
-                    dash * 2 / 3,
-                    st,
-                )))?;
-            }
-        }
-    }
-    if any_fit {
-        let st = ShapeStyle::from(&RGBColor(90, 90, 90)).stroke_width(lw);
-        let dash = (m.font * 0.35) as u32;
-        chart
-            .draw_series(std::iter::empty::<PathElement<(f64, f64)>>())?
-            .label("exponential fit")
-            .legend(move |(x, y)| {
-                DashedPathElement::new(vec![(x, y), (x + legend_len, y)], dash, dash, st)
-            });
-    }
-
-    // 4. seed-mean curves
+    // 3. seed-mean curves
     for (i, s) in plot.series.iter().enumerate() {
         let c = colour(i, s);
         let st = ShapeStyle::from(&c).stroke_width(lw + 1);
@@ -386,6 +363,49 @@ pub fn draw_std_curves<DB: DrawingBackend>(
                     .map(|p| Circle::new(p, marker, c.filled())),
             )?;
         }
+    }
+
+    // 4. fits, dashed, over the curves and their markers (a white under-stroke keeps the
+    //    dashes visible on a curve of the same colour)
+    let mut any_fit = false;
+    for (i, s) in plot.series.iter().enumerate() {
+        if let Some(f) = s.fit {
+            any_fit = true;
+            let (c0, c1) = extent(
+                (0..s.mean.len())
+                    .map(|j| s.car(j))
+                    .collect::<Vec<_>>()
+                    .iter(),
+            )
+            .unwrap_or(r.x);
+            let pts = (0..=300).map(|k| {
+                let x = c0 + (c1 - c0) * k as f64 / 300.0;
+                (x, f.eval(x))
+            });
+            let st = ShapeStyle::from(&colour(i, s)).stroke_width(lw + 1);
+            let halo = ShapeStyle::from(&WHITE.mix(0.85)).stroke_width(lw + 4);
+            let dash = (m.font * 0.6) as u32;
+            for piece in clip_polyline(pts, r.x, r.y) {
+                for style in [halo, st] {
+                    chart.draw_series(std::iter::once(DashedPathElement::new(
+                        piece.clone(),
+                        dash,
+                        dash * 2 / 3,
+                        style,
+                    )))?;
+                }
+            }
+        }
+    }
+    if any_fit {
+        let st = ShapeStyle::from(&RGBColor(90, 90, 90)).stroke_width(lw);
+        let dash = (m.font * 0.35) as u32;
+        chart
+            .draw_series(std::iter::empty::<PathElement<(f64, f64)>>())?
+            .label("exponential fit")
+            .legend(move |(x, y)| {
+                DashedPathElement::new(vec![(x, y), (x + legend_len, y)], dash, dash, st)
+            });
     }
 
     let mut labels: Vec<&str> = plot.series.iter().map(|s| s.label).collect();

@@ -1,5 +1,5 @@
-//! Figure 8: the speed–spacing plane of chosen followers (c/d) and speed versus time of a
-//! follower and its leader (a/b).
+//! Figure 8: the speed–spacing plane of chosen followers (c/d), speed versus time of a
+//! follower and its leader and their gap versus time (a/b).
 
 use plotters::coord::Shift;
 use plotters::prelude::*;
@@ -98,9 +98,10 @@ impl<'a> XyPlot<'a> {
         plot: &'static str,
         x_name: &str,
         x_from_zero: bool,
+        y: YQuantity,
     ) -> Result<Ranges, PlotError> {
         self.validate(plot, x_name)?;
-        let k = self.speed_unit.per_ms();
+        let k = y.scale(self.speed_unit);
         let (mut xs, mut ys) = (None, None);
         for s in self.series {
             xs = merge(xs, extent(s.x));
@@ -126,26 +127,64 @@ impl<'a> XyPlot<'a> {
         });
         let (y0, y1) = ys.unwrap_or((0.0, 1.0));
         let pad = 0.04 * (y1 - y0) * k;
-        let y = self
-            .y_range
-            .unwrap_or_else(|| nice_range(from_zero((y0 * k - pad, y1 * k + pad))));
+        // Speeds are never negative (the models stop, they do not reverse): the axis starts at
+        // 0 at the lowest, however the padding falls. A gap goes below 0 only when the data do
+        // (a collision).
+        let floor = match y {
+            YQuantity::Speed => 0.0,
+            YQuantity::Gap => (y0 * k).min(0.0),
+        };
+        let y = self.y_range.unwrap_or_else(|| {
+            let (lo, hi) = nice_range(from_zero(((y0 * k - pad).max(floor), y1 * k + pad)));
+            (lo.max(floor), hi)
+        });
         Ok(Ranges { x, y })
     }
 
     /// Axis ranges of the speed–spacing plot (spacing m, speed in `speed_unit`) when none are
     /// fixed.
     pub fn auto_ranges_speed_spacing(&self) -> Result<Ranges, PlotError> {
-        self.ranges(SPACING_PLOT, "spacing", true)
+        self.ranges(SPACING_PLOT, "spacing", true, YQuantity::Speed)
     }
 
     /// Axis ranges of the speed–time plot (time s, speed in `speed_unit`) when none are fixed.
     pub fn auto_ranges_speed_time(&self) -> Result<Ranges, PlotError> {
-        self.ranges(TIME_PLOT, "t", false)
+        self.ranges(TIME_PLOT, "t", false, YQuantity::Speed)
+    }
+
+    /// Axis ranges of the gap–time plot (time s, gap m) when none are fixed.
+    pub fn auto_ranges_gap_time(&self) -> Result<Ranges, PlotError> {
+        self.ranges(GAP_PLOT, "t", false, YQuantity::Gap)
     }
 }
 
 const SPACING_PLOT: &str = "speed-spacing plot";
 const TIME_PLOT: &str = "speed-time plot";
+const GAP_PLOT: &str = "gap-time plot";
+
+/// What the y values of an [`XyPlot`] are.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum YQuantity {
+    /// Speed, m/s in the data, drawn in the plot's `speed_unit`.
+    Speed,
+    /// Gap (bumper to bumper), m.
+    Gap,
+}
+
+impl YQuantity {
+    fn scale(self, unit: SpeedAxisUnit) -> f64 {
+        match self {
+            YQuantity::Speed => unit.per_ms(),
+            YQuantity::Gap => 1.0,
+        }
+    }
+    fn axis(self, unit: SpeedAxisUnit) -> (String, &'static str) {
+        match self {
+            YQuantity::Speed => (format!("Speed ({})", unit.name()), unit.name()),
+            YQuantity::Gap => ("Gap, bumper to bumper (m)".into(), "m"),
+        }
+    }
+}
 
 /// Speed (y, km/h or m/s) against spacing (x, front to front, m) of each series: the state of a
 /// follower moves along the line (Figure 8 c/d). A series whose states all fall within a few
@@ -157,7 +196,7 @@ pub fn draw_speed_spacing<DB: DrawingBackend>(
 ) -> Result<ChartMapping, PlotError> {
     let dim = check_area(SPACING_PLOT, area)?;
     let r = plot.auto_ranges_speed_spacing()?;
-    draw_xy(area, plot, style, dim, r, &SPACING_AXIS)
+    draw_xy(area, plot, style, dim, r, &SPACING_AXIS, YQuantity::Speed)
 }
 
 /// Speed (y, km/h or m/s) against time (x, s) of each series, e.g. a follower and its leader
@@ -169,7 +208,20 @@ pub fn draw_speed_time<DB: DrawingBackend>(
 ) -> Result<ChartMapping, PlotError> {
     let dim = check_area(TIME_PLOT, area)?;
     let r = plot.auto_ranges_speed_time()?;
-    draw_xy(area, plot, style, dim, r, &TIME_AXIS)
+    draw_xy(area, plot, style, dim, r, &TIME_AXIS, YQuantity::Speed)
+}
+
+/// Gap (y, bumper to bumper, m: `XySeries::y` holds gaps here) against time (x, s) of each
+/// series: the traced followers' gaps to the car ahead (Figure 8 a/b, which draws the gap
+/// under the speeds). `speed_unit` is not used.
+pub fn draw_gap_time<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    plot: &XyPlot<'_>,
+    style: &PlotStyle,
+) -> Result<ChartMapping, PlotError> {
+    let dim = check_area(GAP_PLOT, area)?;
+    let r = plot.auto_ranges_gap_time()?;
+    draw_xy(area, plot, style, dim, r, &TIME_AXIS, YQuantity::Gap)
 }
 
 /// What differs between the two charts.
@@ -213,29 +265,22 @@ fn draw_xy<DB: DrawingBackend>(
     dim: (u32, u32),
     r: Ranges,
     axis: &XAxis,
+    quantity: YQuantity,
 ) -> Result<ChartMapping, PlotError> {
     let (x_desc, x_unit, order, thin) = (axis.desc, axis.unit, axis.order, axis.thin);
     let (inner, m) = frame(area, plot.title, style, dim)?;
     let mut chart = linear_chart(&inner, &m, r.x, r.y)?;
     let x_fmt = tick_format(r.x.1 - r.x.0);
     let y_fmt = tick_format(r.y.1 - r.y.0);
-    let unit = plot.speed_unit;
-    draw_mesh(
-        &mut chart,
-        &m,
-        style,
-        x_desc,
-        &format!("Speed ({})", unit.name()),
-        &x_fmt,
-        &y_fmt,
-    )?;
+    let (y_desc, y_unit) = quantity.axis(plot.speed_unit);
+    draw_mesh(&mut chart, &m, style, x_desc, &y_desc, &x_fmt, &y_fmt)?;
     let map = ChartMapping::of(
         &chart,
         (r.x.0, r.x.1, false),
         (r.y.0, r.y.1, false),
-        (x_unit, unit.name()),
+        (x_unit, y_unit),
     );
-    let k = unit.per_ms();
+    let k = quantity.scale(plot.speed_unit);
     let len = (m.font * 1.6) as i32;
     for (i, s) in plot.series.iter().enumerate() {
         let c = s.colour.unwrap_or_else(|| style.series_colour(i));

@@ -10,6 +10,7 @@ pub mod ngsim_sample;
 pub mod paper;
 pub mod run;
 pub mod scenario;
+pub mod table1;
 
 pub use batch::{std_curves, StdBatch, Threads};
 pub use csv::{trajectories_csv, write_trajectories_csv};
@@ -18,6 +19,7 @@ pub use isa::{Instructions, INSTRUCTIONS_ENV};
 pub use ngsim_sample::{ngsim_sample, NgsimSample};
 pub use run::{run, Collision, NonFinite, RunResult, Simulation, Trace, Trajectories};
 pub use scenario::{Perturbation, Scenario, Start};
+pub use table1::{ranking_note, table1_csv, Table1Line};
 
 /// The benchmark workload: the paper's 95-car, 1500 s scenario with the std recorder on and no
 /// trajectories. The CLI's `bench` and the page's benchmark time runs of it.

@@ -141,12 +141,18 @@ pub struct Table1Row {
     pub rmspe_per_seed_mean: f64,
     /// Sample s.d. over seeds of the per-seed RMSPE.
     pub rmspe_per_seed_sd: f64,
+    /// Mean and s.d. over seeds of the per-seed RMSPE over cars 2..N.
+    pub rmspe_cars_2_n_per_seed: analysis::MeanSd,
     /// Concavity of the front of the seed-mean curve (cars 1..40).
     pub verdict: Verdict,
     /// The curvature statistic q the verdict rests on, with its standard error.
     pub curvature: f64,
     /// Standard error of q.
     pub curvature_se: f64,
+    /// The verdict and the statistics it rests on (its text: [`analysis::ConcavityReport::describe`]).
+    pub concavity: analysis::ConcavityReport,
+    /// Exponential fit y = a·exp(−x/x0) + y0 of the seed-mean curve, when one exists.
+    pub fit: Option<analysis::ExpCurve>,
     /// The paper's Table 1 values, where the paper reports the model.
     pub paper_rmse: Option<f64>,
     /// The paper's RMSPE.
@@ -163,7 +169,11 @@ pub struct Table1Row {
 pub fn score(ensemble: &Ensemble, reference: &[f64]) -> Result<Table1Row, analysis::AnalysisError> {
     let s = analysis::score_seeds(&ensemble.curves, reference)?;
     let c = analysis::concavity(&ensemble.mean, analysis::concavity::DEFAULT_FRONT)?;
-    let paper = PAPER_TABLE1.iter().find(|(m, _, _)| *m == ensemble.model);
+    let paper = super::table1::paper_values(ensemble.model);
+    let cars: Vec<f64> = (1..=ensemble.mean.len()).map(|k| k as f64).collect();
+    let fit = analysis::fit_exponential(&cars, &ensemble.mean)
+        .ok()
+        .map(|f| f.curve());
     Ok(Table1Row {
         model: ensemble.model,
         seeds: ensemble.seeds.len(),
@@ -174,11 +184,14 @@ pub fn score(ensemble: &Ensemble, reference: &[f64]) -> Result<Table1Row, analys
         rmse_per_seed_sd: s.rmse.sd,
         rmspe_per_seed_mean: s.rmspe.mean,
         rmspe_per_seed_sd: s.rmspe.sd,
+        rmspe_cars_2_n_per_seed: s.rmspe_from_car_2,
         verdict: c.verdict,
         curvature: c.curvature,
         curvature_se: c.curvature_se,
-        paper_rmse: paper.map(|p| p.1),
-        paper_rmspe: paper.map(|p| p.2),
+        concavity: c,
+        fit,
+        paper_rmse: paper.map(|p| p.0),
+        paper_rmspe: paper.map(|p| p.1),
         collisions: ensemble.collisions.iter().sum(),
         mean: ensemble.mean.clone(),
         sd: ensemble.sd.clone(),

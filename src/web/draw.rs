@@ -629,6 +629,57 @@ pub fn draw_speed_time(
     draw_xy(canvas, series, options, "t", plot::draw_speed_time)
 }
 
+/// Gap against time of the traced followers (Figure 8 a/b). `series`: `[{label, t, spacing,
+/// colour?}]` (s, m front to front); `vehicleLength` (m, the panel summary's
+/// `vehicle_length`) turns spacing into the gap, bumper to bumper. Options: `xRange` (s),
+/// `yRange` (m).
+#[wasm_bindgen(js_name = drawGapTime)]
+pub fn draw_gap_time(
+    canvas: HtmlCanvasElement,
+    series: JsValue,
+    vehicle_length: f64,
+    options: JsValue,
+) -> Result<Chart, JsValue> {
+    if !(vehicle_length.is_finite() && vehicle_length >= 0.0) {
+        return Err(input_error(
+            "vehicleLength",
+            format!("{vehicle_length} m is not a vehicle length"),
+        ));
+    }
+    let o = ChartOpts::from_js(options)?;
+    let st = o.style();
+    let owned: Vec<OwnedXy> = list(&series, "series")?
+        .iter()
+        .map(|s| {
+            Ok(OwnedXy {
+                label: string(s, "label").unwrap_or_default(),
+                x: need(s, "t")?,
+                y: need(s, "spacing")?
+                    .into_iter()
+                    .map(|d| d - vehicle_length)
+                    .collect(),
+                colour: colour(s, &st),
+            })
+        })
+        .collect::<Result<_, JsValue>>()?;
+    on_canvas(canvas, |area| {
+        let series: Vec<XySeries> = owned
+            .iter()
+            .map(|s| XySeries {
+                label: &s.label,
+                x: &s.x,
+                y: &s.y,
+                colour: s.colour,
+            })
+            .collect();
+        let mut p = XyPlot::new(&series);
+        p.title = o.title.as_deref();
+        p.x_range = o.x_range;
+        p.y_range = o.y_range;
+        plot::draw_gap_time(area, &p, &st)
+    })
+}
+
 /// |H(jω)| with ‖H‖∞ (Section 3). `series`: `[{label, omega, gain, hinf?, peakOmega?,
 /// colour?}]`. Options: `xRange` (rad/s), `yRange`.
 #[wasm_bindgen(js_name = drawGain)]

@@ -95,9 +95,11 @@ pub mod draw;
 pub mod ngsim;
 pub mod run;
 pub mod state;
+pub mod table1;
 pub mod tables;
 pub use draw::{
-    draw_gain, draw_speed_spacing, draw_speed_time, draw_std, draw_trajectories, nice_range, Chart,
+    draw_gain, draw_gap_time, draw_speed_spacing, draw_speed_time, draw_std, draw_trajectories,
+    nice_range, Chart,
 };
 pub use run::{bench_run, check_panel, PanelConfig, PanelRun};
 

@@ -385,6 +385,8 @@ struct Summary<'a> {
     collisions: &'a [usize],
     min_spacing: f64,
     min_gap: f64,
+    /// Spacing − gap, m: what [`super::draw::draw_gap_time`] subtracts from a trace's spacing.
+    vehicle_length: f64,
     first_collision: Option<sim::Collision>,
     non_finite: Option<sim::NonFinite>,
     fit: Outcome<analysis::ExpFit>,
@@ -406,6 +408,7 @@ fn summary<'a>(run: &'a PanelRun, first: &'a RunResult, a: Analysed) -> Summary<
         collisions: &run.collisions,
         min_spacing: run.min_spacing,
         min_gap: run.min_spacing - (first.min_spacing - first.min_gap),
+        vehicle_length: first.min_spacing - first.min_gap,
         first_collision: first.first_collision,
         non_finite: first.non_finite,
         fit: a.fit,

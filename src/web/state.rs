@@ -95,15 +95,29 @@ pub fn read_reference_csv(bytes: &[u8], file_name: &str) -> Result<JsValue, JsVa
     to_js(&r)
 }
 
-/// The traced cars of a new panel of `n` cars.
-#[wasm_bindgen(js_name = defaultTraceCars)]
-pub fn default_trace_cars(n: f64) -> Vec<u32> {
-    let n = if n.is_finite() && n >= 1.0 {
+fn car_count(n: f64) -> usize {
+    if n.is_finite() && n >= 1.0 {
         n.min(1e9) as usize
     } else {
         1
-    };
-    lab_state::default_trace_cars(n)
+    }
+}
+
+/// The traced cars after the platoon goes from `old_n` to `new_n` cars
+/// ([`lab_state::trace_cars_for`]: the default follows N, a chosen list keeps what fits).
+#[wasm_bindgen(js_name = traceCarsFor)]
+pub fn trace_cars_for(old_n: f64, new_n: f64, cars: Vec<u32>) -> Vec<u32> {
+    let cars: Vec<usize> = cars.into_iter().map(|k| k as usize).collect();
+    lab_state::trace_cars_for(car_count(old_n), car_count(new_n), &cars)
+        .into_iter()
+        .map(|k| k as u32)
+        .collect()
+}
+
+/// The traced cars of a new panel of `n` cars.
+#[wasm_bindgen(js_name = defaultTraceCars)]
+pub fn default_trace_cars(n: f64) -> Vec<u32> {
+    lab_state::default_trace_cars(car_count(n))
         .into_iter()
         .map(|k| k as u32)
         .collect()

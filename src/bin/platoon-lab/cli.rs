@@ -662,7 +662,8 @@ fn reproduce(k: usize, base: u64, out: Option<&str>) -> Outcome {
     let value = json!({
         "seeds": k,
         "window": [window.0, window.1],
-        "reference": "paper fit y = -10.4 exp(-x/94.29) + 10.56 (m/s) at cars 1..N",
+        "reference": format!("{} at cars 1..N", sim::table1::paper_reference_text()),
+        "ranking_note": sim::ranking_note(&rows.iter().map(sim::Table1Line::of_row).collect::<Vec<_>>()),
         "models": rows,
         "timing": { "elapsed_s": elapsed },
     });
@@ -670,26 +671,28 @@ fn reproduce(k: usize, base: u64, out: Option<&str>) -> Outcome {
         "Table 1 over {k} seeds (window {}-{} s; reference: the paper's fit at cars 1..95); {elapsed:.2} s\n",
         window.0, window.1
     );
-    text += "model        RMSE   RMSPE  RMSPE(2..N)  per-seed RMSE     verdict (q ± se)     paper RMSE/RMSPE  collisions\n";
+    text += "model        RMSE   RMSPE  RMSPE(2..N)  per-seed RMSE  paper RMSE/RMSPE  collisions  front (cars 1–40)\n";
     for r in &rows {
         let paper = match (r.paper_rmse, r.paper_rmspe) {
             (Some(a), Some(b)) => format!("{a:.2}/{b:.2}"),
             _ => "-".into(),
         };
         text += &format!(
-            "{:<12} {:>5.2}  {:>5.2}  {:>10.2}   {:.2} ± {:.2}    {:<8} ({:+.2} ± {:.2})  {:>12}  {:>5}\n",
+            "{:<12} {:>5.2}  {:>5.2}  {:>10.2}   {:.2} ± {:.2}  {:>16}  {:>10}  {}\n",
             r.model,
             r.rmse,
             r.rmspe,
             r.rmspe_cars_2_n,
             r.rmse_per_seed_mean,
             r.rmse_per_seed_sd,
-            format!("{:?}", r.verdict).to_lowercase(),
-            r.curvature,
-            r.curvature_se,
             paper,
-            r.collisions
+            r.collisions,
+            r.concavity.describe()
         );
+    }
+    let lines: Vec<sim::Table1Line> = rows.iter().map(sim::Table1Line::of_row).collect();
+    if let Some(note) = sim::ranking_note(&lines) {
+        text += &format!("{note}\n");
     }
     text += "(OVM, FVDM and IDM run with leader OU noise s.d. 0.1 m/s, 10 s, as Figure 7 needs.)";
     if let Some(dir) = out {
@@ -716,28 +719,8 @@ fn write_reproduction(dir: &str, rows: &[paper::Table1Row]) -> Result<(), CliErr
     }
     let path = format!("{dir}/std_curves.csv");
     std::fs::write(&path, csv).map_err(|e| CliError(format!("{path}: {e}")))?;
-    let mut t = String::from("model,seeds,rmse,rmspe,rmspe_cars_2_n,rmse_per_seed_mean,rmse_per_seed_sd,rmspe_per_seed_mean,rmspe_per_seed_sd,verdict,curvature,curvature_se,paper_rmse,paper_rmspe,collisions\n");
-    for r in rows {
-        let opt = |v: Option<f64>| v.map_or(String::new(), |v| v.to_string());
-        t += &format!(
-            "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n",
-            r.model,
-            r.seeds,
-            r.rmse,
-            r.rmspe,
-            r.rmspe_cars_2_n,
-            r.rmse_per_seed_mean,
-            r.rmse_per_seed_sd,
-            r.rmspe_per_seed_mean,
-            r.rmspe_per_seed_sd,
-            format!("{:?}", r.verdict).to_lowercase(),
-            r.curvature,
-            r.curvature_se,
-            opt(r.paper_rmse),
-            opt(r.paper_rmspe),
-            r.collisions
-        );
-    }
+    let lines: Vec<sim::Table1Line> = rows.iter().map(sim::Table1Line::of_row).collect();
+    let t = sim::table1_csv(&lines);
     let path = format!("{dir}/table1.csv");
     std::fs::write(&path, t).map_err(|e| CliError(format!("{path}: {e}")))
 }

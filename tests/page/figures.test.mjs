@@ -1,0 +1,175 @@
+// Page tests of the figures and Table 1 as the paper shows them (issue 9, item 4): Table 1 at
+// 1366 px with the paper's column, the fit formula, the ranking note and its CSV; the verdict
+// words; unshared axes fitted to each panel; speed axes from 0; Figure 8's speed and gap plots
+// in a 2-car set-up with the traced cars following N. Screenshots go to artifacts/.
+import { test, before, after } from 'node:test';
+import assert from 'node:assert/strict';
+import { readFileSync } from 'node:fs';
+import { startLab, screenshotPath } from './harness.mjs';
+
+let lab;
+before(async () => {
+  lab = await startLab();
+});
+after(async () => {
+  await lab?.close();
+});
+
+const panel = (n) => `.panel[data-panel="${n}"]`;
+
+async function ready(page) {
+  await page.waitForFunction(() => window.platoonLab && document.getElementById('status')?.dataset.state !== 'loading',
+    null, { timeout: 30000 });
+  await page.evaluate(() => window.platoonLab.idle());
+}
+
+/** Table 1's cells by row, as the page shows them. */
+async function table(page) {
+  return page.$$eval('#table1 tbody tr', (rows) => rows.map((r) => Array.from(r.cells, (c) => c.innerText.trim())));
+}
+
+async function headings(page) {
+  return page.$$eval('#table1 thead th', (th) => th.map((t) => t.innerText.trim()));
+}
+
+test('Figure 7 at 1366 px: Table 1 fits without a scroll bar, FVDM does not grow, unshared axes fit each panel', async () => {
+  const { page, context, errors } = await lab.open('', { viewport: { width: 1366, height: 900 } });
+  await ready(page);
+  await page.click('#figure7');
+  await ready(page);
+  const heads = await headings(page);
+  const front = heads.findIndex((h) => h.startsWith('front'));
+  const paper = heads.indexOf('paper');
+  const fit = heads.indexOf('fit (m/s)');
+  const collisions = heads.indexOf('collisions');
+  assert.ok(front > 0 && paper > 0 && fit > 0 && collisions > 0, heads.join(' | '));
+  // No horizontal scroll: the table is as wide as its box, and its last columns are on screen.
+  const box = await page.$eval('.table-box', (b) => ({ scroll: b.scrollWidth, client: b.clientWidth }));
+  assert.ok(box.scroll <= box.client, `Table 1 scrolls: ${box.scroll} > ${box.client}`);
+  const page1 = await page.evaluate(() => document.documentElement.scrollWidth);
+  assert.ok(page1 <= 1366, `the page is ${page1} px wide`);
+  for (const col of [front, collisions]) {
+    const right = await page.$eval(`#table1 thead th:nth-child(${col + 1})`, (th) => th.getBoundingClientRect().right);
+    assert.ok(right <= 1366, `column ${heads[col]} ends at ${right} px`);
+  }
+  const rows = await table(page);
+  assert.deepEqual(rows.map((r) => r[0]), ['#1 OVM', '#2 FVDM', '#3 IDM']);
+  // OVM and IDM grow convexly (q shown with its sign); FVDM stays at the leader's noise level:
+  // "no growth", no q beside it, whatever its curvature statistic says.
+  assert.match(rows[0][front], /^convex \(q \+\d/);
+  assert.match(rows[2][front], /^convex \(q \+\d/);
+  assert.match(rows[1][front], /^no growth \([+−]\d+ % of its level\)$/);
+  const fvdm = (await page.evaluate(() => window.platoonLab.panels()))[1].summary;
+  assert.equal(fvdm.concavity.verdict, 'no-growth');
+  assert.doesNotMatch(await page.locator(`${panel(2)} .facts`).innerText(), /q =|q \d|q \+/);
+  // The paper has no Table 1 values for the classical models; fits read as formulas.
+  for (const r of rows) {
+    assert.equal(r[paper], '–');
+    assert.doesNotMatch(r[fit], /-|\+ −|−x\/−|exp\(−x\/-/, r[fit]);
+    assert.match(r[fit], /^−?\d.*·exp\(−?x\/\d[\d.]*\) [+−] \d/, r[fit]);
+  }
+  assert.match(await page.locator('#table1-reference').innerText(), /−10\.4·exp\(−x\/94\.29\) \+ 10\.56/);
+  await page.locator('#overlay-box').screenshot({ path: screenshotPath('table1-figure7') });
+
+  // Shared axes: every std plot reaches the field curve (7 m/s at car 95); unshared, FVDM's
+  // plot fits its own 0.1 m/s curve so its shape can be seen.
+  const shared = await page.evaluate(() => window.platoonLab.axes(1, 'std'));
+  assert.ok(shared.y[1] >= 7, JSON.stringify(shared));
+  await page.uncheck('#shared-axes');
+  await page.waitForFunction(() => (window.platoonLab.axes(1, 'std')?.y[1] ?? 99) < 1);
+  const own = await page.evaluate(() => window.platoonLab.axes(1, 'std'));
+  assert.ok(own.y[1] < 1 && own.y[0] >= 0, JSON.stringify(own));
+  // OVM's curve and the field curve are of one size: its axis keeps the field curve in.
+  const ovm = await page.evaluate(() => window.platoonLab.axes(0, 'std'));
+  assert.ok(ovm.y[1] >= 7, JSON.stringify(ovm));
+  // Speed axes start at 0 (a run from standstill pads below 0 no more).
+  for (const i of [0, 1, 2]) {
+    for (const key of ['st', 'ss']) {
+      const a = await page.evaluate(([n, k]) => window.platoonLab.axes(n, k), [i, key]);
+      assert.ok(a.y[0] >= -0.5, `panel ${i + 1} ${key}: ${JSON.stringify(a)}`);
+    }
+  }
+  await page.locator(panel(2)).screenshot({ path: screenshotPath('figure7-fvdm-unshared') });
+  assert.deepEqual(errors, []);
+  await context.close();
+});
+
+test('the paper comparison: the paper\'s Table 1 beside the lab\'s, the ranking note, one CSV writer', async () => {
+  const { page, context, errors } = await lab.open('', { viewport: { width: 1366, height: 900 } });
+  await ready(page);
+  await page.click('#paper');
+  await ready(page);
+  const heads = await headings(page);
+  const paper = heads.indexOf('paper');
+  const rows = await table(page);
+  assert.deepEqual(rows.map((r) => r[paper]), ['0.35 / 0.21', '0.47 / 0.39', '1.26 / 0.51', '0.67 / 0.26']);
+  for (const r of rows) assert.match(r[heads.findIndex((h) => h.startsWith('front'))], /^concave \(q −\d/);
+  const box = await page.$eval('.table-box', (b) => ({ scroll: b.scrollWidth, client: b.clientWidth }));
+  assert.ok(box.scroll <= box.client, `Table 1 scrolls: ${box.scroll} > ${box.client}`);
+  // The lab's ranking (seed-mean RMSE) against the paper's: a note exactly when they differ.
+  const lab1 = rows.map((r, i) => [Number(r[heads.indexOf('seed-mean curve')].split(' / ')[0]), i]);
+  const order = (xs) => xs.slice().sort((a, b) => a[0] - b[0]).map((x) => x[1]).join();
+  const paperOrder = order([[0.35, 0], [0.47, 1], [1.26, 2], [0.67, 3]]);
+  const note = page.locator('#table1-ranking');
+  if (order(lab1) !== paperOrder) {
+    assert.match(await note.innerText(), /^Ranked by RMSE, the lab gives .*; the paper #1 2D-IDM 0\.35 < #2 SDAM 0\.47 < #4 Insensitive 0\.67 < #3 KKW 1\.26\./);
+    assert.match(await note.innerText(), /rank \d here, \d in the paper; per-seed RMSE \d\.\d\d ± \d\.\d\d m\/s over 20 seeds/);
+  } else {
+    assert.equal(await note.isHidden(), true);
+  }
+  await page.locator('#overlay-box').screenshot({ path: screenshotPath('table1-paper') });
+  const [dl] = await Promise.all([page.waitForEvent('download'), page.click('#table1-csv')]);
+  assert.equal(dl.suggestedFilename(), 'table1.csv');
+  const csv = readFileSync(await dl.path(), 'utf8').trim().split('\n');
+  assert.equal(csv.length, 5);
+  // The CLI's `reproduce --out` writes this header too (one writer: sim::table1_csv).
+  assert.equal(csv[0], 'label,model,seeds,rmse,rmspe,rmspe_cars_2_n,rmse_per_seed_mean,rmse_per_seed_sd,rmspe_per_seed_mean,rmspe_per_seed_sd,rmspe_cars_2_n_per_seed_mean,rmspe_cars_2_n_per_seed_sd,verdict,curvature,curvature_se,fit_a,fit_x0,fit_y0,paper_rmse,paper_rmspe,collisions');
+  const first = csv[1].split(',');
+  assert.equal(first[0], '#1 2D-IDM');
+  assert.equal(first[1], '2d-idm');
+  assert.equal(first[2], '20');
+  const s = (await page.evaluate(() => window.platoonLab.panels()))[0].summary;
+  assert.equal(Number(first[3]), s.score.mean_curve.rmse);
+  assert.equal(first[12], 'concave');
+  assert.deepEqual(first.slice(18, 20), ['0.35', '0.21']);
+  assert.deepEqual(errors, []);
+  await context.close();
+});
+
+test('Figure 8 set-up: two cars, the traced car follows N, speed and gap against time are drawn', async () => {
+  const { page, context, errors } = await lab.open('', { viewport: { width: 1366, height: 900 } });
+  await ready(page);
+  const details = page.locator(`${panel(1)} details.settings`).nth(1);
+  await details.locator('summary').click();
+  const traced = page.locator(`${panel(1)} .field[data-param="scenario.trace_cars"] input`);
+  assert.equal(await traced.inputValue(), '10, 50, 95');
+  const n = page.locator(`${panel(1)} .field[data-param="scenario.n_vehicles"] input`);
+  await n.fill('2');
+  await n.dispatchEvent('change');
+  await page.waitForFunction(() => window.platoonLab.panels()[0].summary?.cars === 2);
+  await ready(page);
+  assert.equal(await traced.inputValue(), '2');
+  const state = await page.evaluate(() => window.platoonLab.state());
+  assert.deepEqual(state.panels[0].scenario.trace_cars, [2]);
+  for (const key of ['st', 'gap', 'ss']) {
+    const fig = page.locator(`${panel(1)} figure[data-plot="${key}"]`);
+    assert.equal(await fig.isVisible(), true, key);
+    const a = await page.evaluate((k) => window.platoonLab.axes(0, k), key);
+    assert.ok(a, key);
+    if (key !== 'ss') assert.ok(a.x[1] > 1000, `${key}: time axis ${JSON.stringify(a)}`);
+  }
+  // The gap of the 2D-IDM follower at 38 km/h is some metres to tens of metres, never below 0.
+  const gap = await page.evaluate(() => window.platoonLab.axes(0, 'gap'));
+  assert.ok(gap.y[0] >= 0 && gap.y[1] > 5 && gap.y[1] < 100, JSON.stringify(gap));
+  assert.match(await page.locator(`${panel(1)} figure[data-plot="gap"] figcaption`).innerText(), /Figure 8/);
+  await page.locator(`${panel(1)} figure[data-plot="st"]`).screenshot({ path: screenshotPath('figure8-speed') });
+  await page.locator(`${panel(1)} figure[data-plot="gap"]`).screenshot({ path: screenshotPath('figure8-gap') });
+  // Back to 95 cars: the default traced cars come back.
+  await n.fill('95');
+  await n.dispatchEvent('change');
+  await page.waitForFunction(() => window.platoonLab.panels()[0].summary?.cars === 95);
+  await ready(page);
+  assert.equal(await traced.inputValue(), '10, 50, 95');
+  assert.deepEqual(errors, []);
+  await context.close();
+});
