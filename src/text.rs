@@ -129,3 +129,82 @@ mod tests {
         assert!((convex.eval(x) - printed).abs() < 1e-12);
     }
 }
+
+/// Models whose `v_max` the paper writes in km/h (IDM, 2D-IDM: 120 km/h; SDAM and Newell,
+/// Section 5.2). The Insensitive model's `v_max = 30` is written without a unit and stays m/s.
+const VMAX_IN_KMH: [&str; 4] = ["idm", "2d-idm", "sdam", "newell"];
+
+/// How a model parameter is shown: in the unit the paper writes it in (km/h for the `v_max`
+/// of [`VMAX_IN_KMH`]; no unit for a dimensionless one), with its range in that unit;
+/// `factor` = shown value per stored value (3.6 for m/s shown as km/h, else 1).
+pub fn shown_param(
+    model: &str,
+    info: &crate::models::ParamInfo,
+) -> (crate::models::ParamInfo, f64) {
+    let mut shown = *info;
+    if info.unit == "1" {
+        shown.unit = "";
+    }
+    if info.unit == "m/s" && info.name == "v_max" && VMAX_IN_KMH.contains(&model) {
+        let k = 3.6;
+        shown.unit = "km/h";
+        shown.min = round_shown(info.min * k);
+        shown.max = round_shown(info.max * k);
+        return (shown, k);
+    }
+    (shown, 1.0)
+}
+
+/// A converted value to 12 significant digits: 33.333333333333336 m/s shows as 120 km/h, not
+/// 120.00000000000001.
+pub fn round_shown(v: f64) -> f64 {
+    if v == 0.0 || !v.is_finite() {
+        return v;
+    }
+    format!("{v:.11e}").parse().unwrap_or(v)
+}
+
+#[cfg(test)]
+mod shown_tests {
+    use super::*;
+    use crate::models::ModelSpec;
+
+    #[test]
+    fn v_max_is_shown_as_the_paper_writes_it() {
+        let idm = ModelSpec::preset("idm").unwrap();
+        let info = idm.param_info().iter().find(|p| p.name == "v_max").unwrap();
+        let (shown, k) = shown_param("idm", info);
+        assert_eq!((shown.unit, k), ("km/h", 3.6));
+        assert_eq!(round_shown(idm.get("v_max").unwrap() * k), 120.0);
+        assert_eq!((shown.min, shown.max), (1.8, 360.0));
+        // A refusal speaks the shown unit.
+        let e = shown.check(400.0).unwrap_err();
+        assert_eq!(
+            e.message,
+            "400 km/h is outside the allowed range 1.8 to 360 km/h"
+        );
+        // The Insensitive model's v_max = 30 stays in m/s; the 2D-IDM's p has no unit.
+        let ins = ModelSpec::preset("insensitive").unwrap();
+        let info = ins.param_info().iter().find(|p| p.name == "v_max").unwrap();
+        assert_eq!(shown_param("insensitive", info).0.unit, "m/s");
+        let two = ModelSpec::preset("2d-idm").unwrap();
+        let p = two.param_info().iter().find(|p| p.name == "p").unwrap();
+        assert_eq!(
+            shown_param("2d-idm", p),
+            (ParamInfo { unit: "", ..*p }, 1.0)
+        );
+        for m in ["2d-idm", "sdam", "newell"] {
+            let spec = ModelSpec::preset(m).unwrap();
+            let info = spec
+                .param_info()
+                .iter()
+                .find(|p| p.name == "v_max")
+                .unwrap();
+            let (shown, k) = shown_param(m, info);
+            assert_eq!(shown.unit, "km/h", "{m}");
+            assert_eq!(round_shown(spec.get("v_max").unwrap() * k), 120.0, "{m}");
+        }
+    }
+
+    use crate::models::ParamInfo;
+}

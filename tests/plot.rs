@@ -961,3 +961,78 @@ fn bench_trajectory_drawing() {
         }
     }
 }
+
+#[test]
+fn unshared_std_axes_fit_the_curves_and_speed_axes_start_at_zero() {
+    // Figure 7's FVDM: a 0.1 m/s curve under the 7 m/s field curve. Its own axis fits it (the
+    // field curve is 70× its top, more than the 3× it may squeeze the curves by) ...
+    let low: Vec<f64> = (0..95).map(|k| 0.1 + 1e-4 * k as f64).collect();
+    let series = [StdSeries::new("FVDM", &low)];
+    let r = StdPlot::new(&series).auto_ranges().unwrap();
+    assert!(r.y.0 == 0.0 && r.y.1 < 0.2, "{r:?}");
+    // ... while a curve of the field curve's size keeps it in (top 6.9 m/s at car 95).
+    let high: Vec<f64> = (0..95).map(|k| 5.0 * (k as f64 / 94.0).sqrt()).collect();
+    let series = [StdSeries::new("2D-IDM", &high)];
+    let r = StdPlot::new(&series).auto_ranges().unwrap();
+    assert!(r.y.1 >= 6.9, "{r:?}");
+
+    // A follower from standstill: speeds 0..10.5 m/s, padding would reach below 0.
+    let t: Vec<f64> = (0..200).map(|i| i as f64).collect();
+    let v: Vec<f64> = t.iter().map(|t| (t / 10.0).min(10.5)).collect();
+    let series = [XySeries {
+        label: "car 2",
+        x: &t,
+        y: &v,
+        colour: None,
+    }];
+    let plot = XyPlot::new(&series);
+    let r = plot.auto_ranges_speed_time().unwrap();
+    assert_eq!(r.y.0, 0.0, "{r:?}");
+    assert!(r.y.1 >= 10.5 * 3.6, "{r:?}");
+    assert_eq!(plot.auto_ranges_speed_spacing().unwrap().y.0, 0.0);
+}
+
+#[test]
+fn gap_against_time_of_the_traced_followers() {
+    // Figure 8 a/b: a follower's gap settles from its standing 2 m to 16 m; the axis reads
+    // metres from 0, and the line lands where the gap is.
+    let t: Vec<f64> = (0..1500).map(|i| i as f64).collect();
+    let gap: Vec<f64> = t
+        .iter()
+        .map(|t| 2.0 + 14.0 * (t / 100.0).min(1.0))
+        .collect();
+    let series = [XySeries {
+        label: "car 2",
+        x: &t,
+        y: &gap,
+        colour: None,
+    }];
+    let mut plot = XyPlot::new(&series);
+    plot.title = Some("Gap of car 2");
+    let r = plot.auto_ranges_gap_time().unwrap();
+    assert!(r.y.0 == 0.0 && r.y.1 >= 16.0 && r.y.1 <= 20.0, "{r:?}");
+    let (img, res) = render("gap_time_500x350.png", (500, 350), |a| {
+        draw_gap_time(a, &plot, &PlotStyle::default())
+    });
+    let map = res.expect("drawn");
+    assert_eq!(map.y_unit, "m");
+    let p = PALETTE[0];
+    let (px, py) = map.to_pixel((800.0, 16.0));
+    assert!(
+        img.count((px - 1, py - 2), (px + 1, py + 2), |q| near(
+            q,
+            (p.0, p.1, p.2),
+            30
+        )) > 0,
+        "the line at 16 m"
+    );
+    // A collision (negative gap) is shown, not cut off.
+    let crash: Vec<f64> = gap.iter().map(|g| g - 3.0).collect();
+    let series = [XySeries {
+        label: "car 2",
+        x: &t,
+        y: &crash,
+        colour: None,
+    }];
+    assert!(XyPlot::new(&series).auto_ranges_gap_time().unwrap().y.0 < -1.0);
+}

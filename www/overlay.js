@@ -63,7 +63,7 @@ export function updateTable() {
     return;
   }
   lastTable = view;
-  $('#table1 thead').replaceChildren(h('tr', {}, view.columns.map(([head, title]) => h('th', { title }, head))));
+  $('#table1 thead').replaceChildren(h('tr', {}, view.columns.map(([head, title], j) => h('th', { title, class: `c${j}` }, head))));
   const rows = view.rows.map((row, i) => {
     const p = done[i];
     const [name, ...rest] = row.cells;

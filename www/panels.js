@@ -146,23 +146,25 @@ export function showRefusal(p, e) {
 export function buildParamForm(p) {
   const form = $('.params', p.el);
   form.replaceChildren();
-  const info = safe((w) => w.paramInfo(p.spec.model));
+  // In the units the paper writes them (the core's choice: 120 km/h for the IDM's v_max).
+  const info = safe((w) => w.shownParams(p.spec));
   for (const pi of info) {
+    const unit = pi.unit ? ` ${pi.unit}` : '';
     form.append(numberField({
       label: pi.name,
       unit: pi.unit,
-      value: p.spec.params[pi.name],
+      value: pi.value,
       param: pi.name,
       min: pi.min,
       max: pi.max,
       step: pi.integer ? 1 : 'any',
       showRange: true,
-      title: `${pi.doc} (${pi.min} to ${pi.max} ${pi.unit}${pi.integer ? ', whole number' : ''})`,
+      title: `${pi.doc} (${pi.min} to ${pi.max}${unit}${pi.integer ? ', whole number' : ''})`,
       onchange: (v) => {
-        if (Number.isNaN(v)) return fieldError(p, pi.name, `${pi.name}: enter a number (${pi.min} to ${pi.max} ${pi.unit})`);
+        if (Number.isNaN(v)) return fieldError(p, pi.name, `${pi.name}: enter a number (${pi.min} to ${pi.max}${unit})`);
         let next;
         try {
-          next = { ...panelConfig(p), spec: safe((w) => w.setParam(p.spec, pi.name, v)) };
+          next = { ...panelConfig(p), spec: safe((w) => w.setShownParam(p.spec, pi.name, v)) };
         } catch (e) {
           fieldError(p, pi.name, e.message);
           return;

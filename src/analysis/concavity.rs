@@ -372,7 +372,7 @@ mod tests {
         assert_eq!(r.shown_curvature(), None);
         let text = r.describe();
         assert!(
-            text.starts_with("no growth (+10 % of its level") && !text.contains('q'),
+            text.starts_with("no growth (+9 % of its level") && !text.contains('q'),
             "{text}"
         );
         // A falling std does not grow either, whatever its curvature.

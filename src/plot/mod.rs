@@ -49,7 +49,7 @@ pub use heatmap::{
     draw_heatmap, ColourScale, GridAxis, HeatmapChart, HeatmapPlot, MapGrid, COLLISION_COLOUR,
     MAX_MAP_CELLS, NO_VALUE_COLOUR,
 };
-pub use std_curve::{draw_std_curves, StdPlot, StdReference, StdSeries};
+pub use std_curve::{draw_std_curves, StdPlot, StdReference, StdSeries, REFERENCE_SQUEEZE};
 pub use sweep::{draw_sweep, SweepPlot};
 pub use trajectories::{
     draw_trajectories, Highlight, PositionUnit, Track, TrajectoryData, TrajectoryHit,

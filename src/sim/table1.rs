@@ -393,7 +393,8 @@ mod tests {
             "{note}"
         );
         assert!(
-            note.contains("the paper's 0.35 is within 2 seed s.d."),
+            note.contains("the paper's 0.35 is within the seed spread.")
+                && note.ends_with("in parameters or details the paper leaves open."),
             "{note}"
         );
         assert!(

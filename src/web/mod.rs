@@ -97,6 +97,7 @@ pub mod run;
 pub mod state;
 pub mod table1;
 pub mod tables;
+pub mod units;
 pub use draw::{
     draw_gain, draw_gap_time, draw_speed_spacing, draw_speed_time, draw_std, draw_trajectories,
     nice_range, Chart,
