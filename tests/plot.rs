@@ -1026,7 +1026,7 @@ fn gap_against_time_of_the_traced_followers() {
         )) > 0,
         "the line at 16 m"
     );
-    // A collision (negative gap) is shown, not cut off.
+    // A collision (a gap down to −1 m) is shown, not cut off at 0.
     let crash: Vec<f64> = gap.iter().map(|g| g - 3.0).collect();
     let series = [XySeries {
         label: "car 2",
@@ -1034,5 +1034,5 @@ fn gap_against_time_of_the_traced_followers() {
         y: &crash,
         colour: None,
     }];
-    assert!(XyPlot::new(&series).auto_ranges_gap_time().unwrap().y.0 < -1.0);
+    assert!(XyPlot::new(&series).auto_ranges_gap_time().unwrap().y.0 <= -1.0);
 }
