@@ -173,3 +173,28 @@ test('Figure 8 set-up: two cars, the traced car follows N, speed and gap against
   assert.deepEqual(errors, []);
   await context.close();
 });
+
+test('parameters in the paper\'s units: the IDM\'s v_max reads 120 km/h, is set and refused in km/h', async () => {
+  const { page, context, errors } = await lab.open('', { viewport: { width: 1366, height: 900 } });
+  await ready(page);
+  await page.selectOption(`${panel(1)} select.model`, 'idm');
+  await ready(page);
+  await page.locator(`${panel(1)} details.settings`).first().locator('summary').click();
+  const row = page.locator(`${panel(1)} .field[data-param="v_max"]`);
+  const input = row.locator('input');
+  assert.equal(await input.inputValue(), '120');
+  assert.match(await row.locator('.unit').innerText(), /^km\/h/);
+  await input.fill('100');
+  await input.dispatchEvent('change');
+  await page.waitForFunction(() => Math.abs(window.platoonLab.state().panels[0].spec.params.v_max - 100 / 3.6) < 1e-12);
+  await ready(page);
+  // The stored value is SI (the saved lab and the CLI's --set speak m/s); the form km/h.
+  await input.fill('400');
+  await input.dispatchEvent('change');
+  const err = row.locator('.field-error');
+  await err.waitFor({ state: 'visible' });
+  assert.match(await err.innerText(), /400 km\/h is outside the allowed range 1\.8 to 360 km\/h/);
+  assert.ok(Math.abs((await page.evaluate(() => window.platoonLab.state())).panels[0].spec.params.v_max - 100 / 3.6) < 1e-12);
+  assert.deepEqual(errors, []);
+  await context.close();
+});
