@@ -6,7 +6,7 @@ use platoon_lab::models::ModelSpec;
 use platoon_lab::sim::Scenario;
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
-use pyo3::types::PyDict;
+use pyo3::types::{PyDict, PyList, PyTuple};
 use serde::Serialize;
 use std::fmt::Display;
 
@@ -72,7 +72,26 @@ pub fn scenario(obj: Option<&Bound<'_, PyAny>>) -> PyResult<Scenario> {
 
 /// A core value as Python values (dicts, lists, floats) through its serde form.
 pub fn to_py<'py, T: Serialize>(py: Python<'py>, value: &T) -> PyResult<Bound<'py, PyAny>> {
-    pythonize::pythonize(py, value).map_err(value_error)
+    lists(pythonize::pythonize(py, value).map_err(value_error)?)
+}
+
+/// `value` with every tuple (pythonize's form of a fixed-size array such as a fit's
+/// coefficients) made a list, inside dicts and lists too: the same shape as the CLI's JSON.
+fn lists(value: Bound<'_, PyAny>) -> PyResult<Bound<'_, PyAny>> {
+    if let Ok(t) = value.cast::<PyTuple>() {
+        let items = t.iter().map(lists).collect::<PyResult<Vec<_>>>()?;
+        return Ok(PyList::new(value.py(), items)?.into_any());
+    }
+    if let Ok(l) = value.cast::<PyList>() {
+        for i in 0..l.len() {
+            l.set_item(i, lists(l.get_item(i)?)?)?;
+        }
+    } else if let Ok(d) = value.cast::<PyDict>() {
+        for (k, v) in d.iter() {
+            d.set_item(k, lists(v)?)?;
+        }
+    }
+    Ok(value)
 }
 
 /// A row-major `rows × cols` float64 array.
