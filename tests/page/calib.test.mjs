@@ -4,6 +4,14 @@ import { test, before, after } from 'node:test';
 import assert from 'node:assert/strict';
 import { startLab, screenshotPath } from './harness.mjs';
 
+/** The form shows a parameter as the core's shownParams does: in the paper's unit (v_max of
+ *  the IDM family in km/h) to 12 significant digits; the panel keeps the exact value. */
+function assertShown(shown, name, v) {
+  const k = name === 'v_max' ? 3.6 : 1;
+  const want = Number((v * k).toPrecision(12));
+  assert.equal(Number(shown), want, `${name} in the form: ${shown} for ${v}`);
+}
+
 let lab;
 before(async () => {
   lab = await startLab();
@@ -126,7 +134,7 @@ test('Cancel keeps the best so far; Apply sets the panel’s parameters, re-runs
   for (const [name, v] of r.best.params) {
     assert.equal(params[name], v, `${name} in the URL`);
     const shown = await page.locator(`${panel(1)} .params .field[data-param="${name}"] input`).inputValue();
-    assert.equal(Number(shown), v, `${name} in the form`);
+    assertShown(shown, name, v);
   }
   assert.deepEqual(errors, []);
   await context.close();
@@ -267,7 +275,7 @@ test('trajectories: the platoon file is read in a worker, progress and the gap p
   await page.waitForFunction((n) => Number(document.querySelector('.panel[data-panel="1"]').dataset.runs) > n, runs, { timeout: 30000 });
   for (const [name, v] of r.best.params) {
     const shown = await page.locator(`${panel(1)} .params .field[data-param="${name}"] input`).inputValue();
-    assert.equal(Number(shown), v, `${name} in the form`);
+    assertShown(shown, name, v);
   }
   // saved: the settings and the result, not the record
   await page.evaluate(() => window.platoonLab.idle());
@@ -311,7 +319,7 @@ test('trajectories: one set per follower gives each car its own set, and Apply t
   await page.locator(`${panel(1)} button.calib-apply`).click();
   await page.evaluate(() => window.platoonLab.idle());
   const t = await page.locator(`${panel(1)} .params .field[data-param="t"] input`).inputValue();
-  assert.equal(Number(t), r.report.followers[1].params.t);
+  assertShown(t, 't', r.report.followers[1].params.t);
   assert.deepEqual(errors, []);
   await context.close();
 });

@@ -388,7 +388,7 @@ test('two platoons collapse onto one curve with the shift shown and editable; fi
   await page.click('#ngsim button.use-reference');
   await page.evaluate(() => window.platoonLab.idle());
   assert.match(await page.textContent('#table1'), /./);
-  assert.match(await page.textContent('.table-box h3'), /your data \(2 curves, merged fit\)/);
+  assert.match(await page.textContent('#table1-reference'), /your data \(2 curves, merged fit\)/);
   const panelRef = await page.evaluate(() => window.platoonLab.panels()[0].summary);
   assert.ok(panelRef, 'the panel re-ran');
   const state = await page.evaluate(() => window.platoonLab.state());
