@@ -169,3 +169,45 @@ fn peachtree_sample_chunked_equals_whole() {
         assert_eq!(p.finish().unwrap(), whole, "chunk size {size}");
     }
 }
+
+#[test]
+fn peachtree_lane_1_says_why_no_platoon_qualifies_with_counts() {
+    use platoon_lab::ngsim::{candidate_shortfall, propose_platoons, LaneDiagram, PlatoonOptions};
+    let Some(bytes) = sample() else { return };
+    let ds = parse_bytes(
+        &bytes,
+        ParseOptions {
+            file_name: "peachtree.csv".into(),
+            ..Default::default()
+        },
+    )
+    .unwrap();
+    let opts = PlatoonOptions::default();
+    let d = LaneDiagram::new(&ds, 0, 1, &opts).unwrap();
+    assert!(propose_platoons(&d, &opts).is_empty());
+    let why = candidate_shortfall(&d, &opts);
+    // Counted from the diagram's own flags: the shortfall must agree with them.
+    let changers = d.vehicles.iter().filter(|v| v.changes_lane).count();
+    let short = d
+        .vehicles
+        .iter()
+        .filter(|v| v.short && !v.changes_lane)
+        .count();
+    assert_eq!(
+        (why.vehicles, why.lane_changers, why.short_stays),
+        (d.vehicles.len(), changers, short)
+    );
+    // The reading of this excerpt: 20 of the 23 lane-1 vehicles are short stays.
+    assert_eq!((why.vehicles, why.short_stays), (23, 20), "{why:?}");
+    assert!(
+        why.message.contains("of its 23 vehicles") && why.message.contains("20 stay only shortly"),
+        "{}",
+        why.message
+    );
+    let rest = why.vehicles - why.lane_changers - why.short_stays;
+    assert_eq!(
+        why.too_short + why.formed_outside + why.no_growth,
+        rest,
+        "every remaining leader is accounted for: {why:?}"
+    );
+}

@@ -60,13 +60,36 @@ export function fmt(v, digits = 3) {
   return Number(v.toPrecision(digits)).toString();
 }
 
+/** Pixels per CSS pixel of an exported PNG (issue 9: a figure for a paper, not the screen's
+ *  662 × 240): at least this, or the screen's own ratio when it is higher. */
+export const PNG_SCALE = 3;
+/** The canvas being drawn for a PNG export, and its scale (see exportCanvasPng). */
+let exporting = null;
+
+/** Sizes `canvas`'s bitmap to its CSS box × the device pixel ratio (× PNG_SCALE while it is
+ *  drawn for an export); returns the scale, which the core's drawing takes as `scale`. */
 export function sizeCanvas(canvas) {
-  const dpr = window.devicePixelRatio || 1;
+  const dpr = exporting?.canvas === canvas ? exporting.scale : window.devicePixelRatio || 1;
   const w = Math.max(200, Math.round(canvas.clientWidth * dpr));
   const hgt = Math.max(140, Math.round(canvas.clientHeight * dpr));
   if (canvas.width !== w) canvas.width = w;
   if (canvas.height !== hgt) canvas.height = hgt;
   return dpr;
+}
+
+/** Saves the plot on `canvas` as the PNG file `name`, drawn again by `redraw()` at
+ *  PNG_SCALE pixels per CSS pixel (or the screen's ratio when higher: the text, lines and
+ *  markers scale with it), then drawn again for the screen. */
+export function exportCanvasPng(canvas, name, redraw) {
+  exporting = { canvas, scale: Math.max(PNG_SCALE, window.devicePixelRatio || 1) };
+  try {
+    redraw();
+    // toBlob copies the bitmap now; the screen's drawing comes back right after.
+    canvas.toBlob((blob) => blob && download(blob, name), 'image/png');
+  } finally {
+    exporting = null;
+    redraw();
+  }
 }
 
 /** Saves `blob` as the file `name` (a local object URL; nothing leaves the page). */

@@ -1,7 +1,9 @@
 // Exports: a plot as PNG, a panel's std curves and trajectories as CSV (the core's layouts,
 // src/sim/csv.rs), the lab as JSON. Everything is saved locally; nothing leaves the page.
-import { $, download } from './dom.js';
+import { $, download, exportCanvasPng } from './dom.js';
 import { labState, panelMessage, PLOTS, safe } from './lab.js';
+import { drawPlot, sharedRanges } from './plots.js';
+import { drawOverlay } from './overlay.js';
 
 /** @typedef {import('./lab.js').Panel} Panel */
 
@@ -10,11 +12,16 @@ export function fileStem(p) {
   return `platoon-lab-${p.number}-${p.spec.model}`;
 }
 
-/** @param {Panel} p */
+/** A plot as PNG at PNG_SCALE × its size on screen (drawn again by the core at that scale).
+ *  @param {Panel | null} p @param {string} key a PLOTS key, or 'overlay' */
 export function exportPng(p, key) {
-  const canvas = key === 'overlay' ? $('#overlay') : $(`canvas[data-plot="${key}"]`, p.el);
-  const name = key === 'overlay' ? 'platoon-lab-overlay.png' : `${fileStem(p)}-${PLOTS.find((x) => x.key === key).name}.png`;
-  canvas.toBlob((blob) => blob && download(blob, name), 'image/png');
+  if (key === 'overlay') {
+    exportCanvasPng($('#overlay'), 'platoon-lab-overlay.png', () => drawOverlay(sharedRanges()));
+    return;
+  }
+  if (!p.result) return panelMessage(p, 'Nothing to export yet: the panel has not run.');
+  const canvas = $(`canvas[data-plot="${key}"]`, p.el);
+  exportCanvasPng(canvas, `${fileStem(p)}-${PLOTS.find((x) => x.key === key).name}.png`, () => drawPlot(p, key, sharedRanges()));
 }
 
 /** Per-car curves: car, mean and s.d. over seeds, the field reference, each seed's curve

@@ -10,7 +10,7 @@ import { $, ask, fmt, h } from './dom.js';
  * @type {{
  *   engine: import('./engine.js').Engine,
  *   calib: any,
- *   ngsimHooks: {referenceReplaced(): void} | null,
+ *   ngsimHooks: {referenceReplaced(): void, state(): any, restore(saved: any): Promise<void>} | null,
  *   limits: any,
  *   models: {id: string, label: string, name: string, source: string, stochastic: boolean}[],
  *   paper: {seeds: number, experiments: {id: string, title: string, models: string[], scenario: any}[]},
@@ -111,14 +111,18 @@ export function safe(f) {
  * @property {boolean} [pending] a re-run is about to start
  * @property {any} [savedCalib] the saved Calibrate and Map state, until www/calib.js takes it
  * @property {any} [cal] www/calib.js's state of the panel
+ * @property {boolean} [running] a run of the panel is queued or running
+ * @property {{spec: any, scenario: any, seed: number, seeds: number} | null} [shown] the
+ *   settings of the result shown (what Cancel goes back to)
  */
 
 /**
  * The lab: its panels, whether they share axes, and the field reference (`null` for the
  * paper's fit, or `{label, std: [m/s of car 1, 2, …], curve?}` loaded by the user).
- * @type {{panels: Panel[], sharedAxes: boolean, nextNumber: number, reference: any}}
+ * `cancelled`: the last run was cancelled (the status pill says so until a run starts).
+ * @type {{panels: Panel[], sharedAxes: boolean, nextNumber: number, reference: any, cancelled: boolean}}
  */
-export const lab = { panels: [], sharedAxes: true, nextNumber: 1, reference: null };
+export const lab = { panels: [], sharedAxes: true, nextNumber: 1, reference: null, cancelled: false };
 export const timings = { firstPlots: null, lastRunMs: null, lastDrawMs: null };
 
 /** Work above this many seconds is asked for first (issue 12: "asks before anything that
@@ -142,13 +146,35 @@ export function panelState(p) {
   return { spec: p.spec, scenario: p.scenario, seed: p.seed, seeds: p.seeds, calib: ctx.calib?.state(p) };
 }
 
+/** Everything the lab holds, as Save JSON writes it and the URL keeps it (read back by the
+ *  core, src/lab_state): the panels, the field reference, the NGSIM section's work and, for
+ *  citing, Table 1 as shown (derived: recomputed when the panels run again). */
 export function labState() {
   return {
     version: 1,
     sharedAxes: lab.sharedAxes,
     reference: lab.reference,
     panels: lab.panels.map(panelState),
+    ngsim: ctx.ngsimHooks?.state(),
+    table1: table1State(),
   };
+}
+
+/** Table 1's numbers, one row per panel that has run, or undefined before any has. */
+function table1State() {
+  const rows = lab.panels.filter((p) => p.result).map((p) => {
+    const s = p.result.summary;
+    const c = s.concavity;
+    return {
+      panel: p.number,
+      model: p.spec.model,
+      seeds: s.seeds.length,
+      score: s.score?.error ? { error: String(s.score.error).slice(0, 200) } : s.score,
+      concavity: c?.verdict ? { verdict: c.verdict, curvature: c.curvature, curvature_se: c.curvature_se, cars: c.cars } : { error: String(c?.error ?? '').slice(0, 200) },
+      collisions: s.collisions.reduce((a, b) => a + b, 0),
+    };
+  });
+  return rows.length ? rows : undefined;
 }
 
 /** Links longer than this (characters) are read in an engine worker, not on the main thread. */
@@ -157,6 +183,13 @@ export const LINK_IN_WORKER = 64 * 1024;
 export function saveState() {
   ctx.shownHash = `#lab=${encodeURIComponent(JSON.stringify(labState()))}`;
   if (location.hash !== ctx.shownHash) history.replaceState(null, '', ctx.shownHash);
+}
+
+/** Keeps the lab shown as a history entry of its own before it is replaced (Paper comparison,
+ *  Figure 7, Open JSON): Back brings it back (the `hashchange` handler reopens it). */
+export function keepInHistory() {
+  saveState();
+  history.pushState(null, '', ctx.shownHash);
 }
 
 /** Reads a saved state (a JSON file's text or the hash) with the core (src/lab_state): checked

@@ -120,6 +120,7 @@ async function start() {
     panels: () => lab.panels.map((p) => ({ number: p.number, name: panelName(p) })),
     setFieldReference,
     replayLeader,
+    saved: saveState,
   });
   if (!(await restoreFromHash({ atStart: true }))) addPanel(newPanel({}));
   updateStatus();

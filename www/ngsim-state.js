@@ -38,6 +38,7 @@ export const st = {
   timings: {},
   tuning: {}, // {chunk, depth} of the worker's reads (the benchmark tries others)
   platoonOptions: null, // the selection thresholds (PlatoonOptions), from the core's defaults
+  defaultOptions: null, // the core's defaults of the thresholds
   nearPending: false,
   thresholdsOpen: false,
   /** The reader's labels for problem kinds, actions and formats, keyed by their JSON names,

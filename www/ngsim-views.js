@@ -14,7 +14,7 @@ export async function openLane(entry, period, lane) {
     showError(`${entry.name}: ${e.message}`);
     return;
   }
-  entry.view = { period, lane, data: reply.data, vehicles: reply.vehicles, candidates: reply.candidates };
+  entry.view = { period, lane, data: reply.data, vehicles: reply.vehicles, candidates: reply.candidates, shortfall: reply.shortfall };
   if (st.active === entry.id) renderLane();
 }
 
@@ -61,6 +61,7 @@ export function thresholdsForm(f) {
         return;
       }
       st.platoonOptions = { ...st.platoonOptions, [key]: v };
+      st.api.saved?.();
       busy(() => openLane(f, f.view.period, f.view.lane));
     });
     return h('label', { title }, `${label} `, input, ` ${unit}`);
@@ -132,7 +133,7 @@ export function renderCandidates(f) {
   const box = $('.ngsim-candidates', st.el);
   const c = f.view.candidates;
   if (c.length === 0) {
-    box.replaceChildren(h('p', { class: 'note' }, `No candidate platoon on this lane by the paper's criteria (formation inside the section, growth behind a steady leader, at least ${st.platoonOptions.min_cars} cars); click a leader on the diagram instead.`));
+    box.replaceChildren(h('p', { class: 'note no-candidates' }, `${f.view.shortfall?.message ?? 'No platoon qualifies on this lane.'} Click a leader on the diagram instead, or lower the selection thresholds.`));
     return;
   }
   box.replaceChildren(h('h4', {}, 'Candidate platoons, ranked'), table(
@@ -165,6 +166,10 @@ export async function addPlatoon(f, how) {
     std: p.std,
     platoon: {
       leader: p.chain[0].vehicle_id, excluded, growth: p.growth, leaderStd: p.leader_std, jam: p.downstream_jam_at,
+      // what a saved lab cites: the file, location, period (numbered from 1) and vehicles
+      file: f.name, location: f.kept.summary.periods[p.period].location_name,
+      periodNumber: f.kept.summary.periods[p.period].index_in_location + 1,
+      vehicles: p.chain.filter((c) => c.car !== null).map((c) => c.vehicle_id),
       // where its leader is drawn: file, period, lane and index among the lane's vehicles
       fileId: f.id, period: p.period, lane: p.lane, leaderLane: p.chain[0].lane_vehicle,
     },
@@ -209,6 +214,7 @@ export async function recollapse() {
   }
   if (st.reference) applyReference();
   renderCurves();
+  st.api.saved?.();
 }
 
 export function renderCurves() {

@@ -133,7 +133,9 @@ function lane({ id, fileId, period, lane: laneId, options }) {
   const vehicles = next.vehicles();
   f.laneVehicles = vehicles;
   const candidates = next.candidates();
-  reply(id, 'ngsim-lane', { data, vehicles, candidates },
+  // Why none qualifies, with the core's counts (src/ngsim/platoon.rs candidate_shortfall).
+  const shortfall = candidates.length === 0 ? next.noCandidates() : null;
+  reply(id, 'ngsim-lane', { data, vehicles, candidates, shortfall },
     [data.t, data.y, data.v, data.start, data.end, data.flags, data.vehicleId, data.laneVehicle].map((a) => a.buffer));
 }
 

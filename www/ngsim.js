@@ -12,12 +12,13 @@
 // platoon's measured leader speed can drive a panel's leader.
 //
 // Everything read from a file (names, messages) is put on the page as text, never as HTML.
-import { $, download, filePicker, fmt, h, openOnEnter } from './dom.js';
+import { $, exportCanvasPng, filePicker, fmt, h, openOnEnter } from './dom.js';
 import { WorkerClient } from './worker-client.js';
 import { activeFile, busy, canvasPoint, draw, option, showError, st } from './ngsim-state.js';
 import { addPlatoon, drawCurves, drawLane, included, laneClick, laneHighlights, laneHover, recollapse, renderCurves, renderLane, toggleReference } from './ngsim-views.js';
 import { cancelLoad, loadFile, renderSummary, trySample } from './ngsim-import.js';
 import { pickExperiment } from './ngsim-experiment.js';
+import { exportNgsimCsv, ngsimState, restoreNgsim } from './ngsim-save.js';
 
 function build(root) {
   const picker = filePicker({
@@ -67,7 +68,11 @@ function build(root) {
   laneCanvas.addEventListener('mousemove', laneHover);
   laneCanvas.addEventListener('mouseleave', () => { $('.lane-readout', st.el).textContent = ''; });
   laneCanvas.addEventListener('click', laneClick);
-  const png = (cls, name) => h('button', { class: 'png', title: 'Save this plot as PNG', onclick: () => savePng($(`.${cls}`, st.el), name) }, 'PNG');
+  const redraws = { 'lane-canvas': drawLane, fig3: drawCurves, fig4: drawCurves };
+  const png = (cls, name, what) => h('button', {
+    class: 'png', title: 'Save this plot as PNG (3× its size on screen)', 'aria-label': `PNG of ${what}`,
+    onclick: () => exportCanvasPng($(`.${cls}`, st.el), name, redraws[cls]),
+  }, 'PNG');
 
   root.replaceChildren(
     h('h2', { id: 'ngsim-title' }, 'NGSIM field data: oscillation growth in your own trajectories'),
@@ -85,7 +90,7 @@ function build(root) {
       h('div', { class: 'lane-controls' }),
       h('figure', { class: 'plot' }, laneCanvas,
         h('figcaption', {}, h('span', { class: 'caption' }, 'Local_Y against time, coloured by speed; lane changers and short stays in blue, the leaders of the platoons taken in their curves\' colours (Figure 2)'),
-          h('span', { class: 'readout lane-readout' }), png('lane-canvas', 'ngsim-lane.png'))),
+          h('span', { class: 'readout lane-readout' }), png('lane-canvas', 'ngsim-lane.png', 'the NGSIM lane diagram'))),
       h('div', { class: 'ngsim-candidates' })),
     h('div', { class: 'ngsim-curves', hidden: true },
       h('h3', {}, 'Platoons and experiments: std of speed, collapse (Figures 3 and 4)'),
@@ -96,13 +101,15 @@ function build(root) {
         h('button', { class: 'auto-shift', title: 'Fit every shift again (the first curve stays at 0)', onclick: () => { included().forEach((c, i) => { c.fixed = i === 0; if (i === 0) c.shift = 0; }); busy(() => recollapse()); } }, 'Automatic shifts'),
         h('button', { class: 'use-reference', onclick: toggleReference }, 'Use as field reference'),
         expPicker.el,
+        h('button', { class: 'csv-measured', title: 'Every curve\'s std of speed per car, with its file, period, lane, leader and vehicles', onclick: () => exportNgsimCsv('measured') }, 'CSV: std curves'),
+        h('button', { class: 'csv-collapse', title: 'Each included curve at car k + Δ with the merged fit there (Figure 4)', onclick: () => exportNgsimCsv('collapse') }, 'CSV: collapse'),
         h('span', { class: 'collapse-facts' })),
       h('div', { class: 'ngsim-experiment', hidden: true }),
       h('div', { class: 'curve-plots' },
         h('figure', { class: 'plot' }, h('canvas', { class: 'fig3', 'aria-label': 'Std of speed per platoon' }),
-          h('figcaption', {}, h('span', { class: 'caption' }, 'Each platoon\'s per-vehicle std of speed over its time on the section'), h('span', { class: 'readout fig3-readout' }), png('fig3', 'ngsim-std.png'))),
+          h('figcaption', {}, h('span', { class: 'caption' }, 'Each platoon\'s per-vehicle std of speed over its time on the section'), h('span', { class: 'readout fig3-readout' }), png('fig3', 'ngsim-std.png', 'the platoons\' std curves (Figure 3)'))),
         h('figure', { class: 'plot' }, h('canvas', { class: 'fig4', 'aria-label': 'Shifted std curves with the merged fit' }),
-          h('figcaption', {}, h('span', { class: 'caption' }, 'Curves moved along the car axis onto one curve; exponential fit of the merged data'), h('span', { class: 'readout fig4-readout' }), png('fig4', 'ngsim-collapse.png'))))),
+          h('figcaption', {}, h('span', { class: 'caption' }, 'Curves moved along the car axis onto one curve; exponential fit of the merged data'), h('span', { class: 'readout fig4-readout' }), png('fig4', 'ngsim-collapse.png', 'the collapse (Figure 4)'))))),
   );
   // Shown before any curve, so experiment data can be merged without NGSIM too.
   const expOnly = h('p', { class: 'note exp-only' }, 'Experiment data (a time column and one speed column per car): ',
@@ -128,10 +135,6 @@ function build(root) {
   }).observe(root);
 }
 
-function savePng(canvas, name) {
-  canvas.toBlob((blob) => blob && download(blob, name), 'image/png');
-}
-
 /** What the page tests and the benchmark read and do. */
 const testApi = {
   idle: () => new Promise((resolve) => {
@@ -139,7 +142,7 @@ const testApi = {
     setTimeout(check, 0);
   }),
   files: () => st.files.map((f) => ({ id: f.id, name: f.name, summary: f.summary, timing: f.timing, kept: f.kept?.summary ?? null, view: f.view ? { period: f.view.period, lane: f.view.lane, vehicles: f.view.vehicles.length, samples: f.view.data.t.length, candidates: f.view.candidates.length } : null })),
-  curves: () => st.curves.map((c) => ({ label: c.label, kind: c.kind, std: Array.from(c.std), shift: c.shift, fixed: c.fixed, include: c.include })),
+  curves: () => st.curves.map((c) => ({ label: c.label, kind: c.kind, std: Array.from(c.std), shift: c.shift, fixed: c.fixed, include: c.include, platoon: c.platoon ?? null, source: c.source ?? null })),
   collapse: () => st.collapse,
   sampleFile: () => st.sample?.file ?? null,
   laneHighlights: () => { const f = activeFile(); return f?.view ? laneHighlights(f, f.view) : []; },
@@ -165,14 +168,16 @@ const testApi = {
 
 /** Builds the NGSIM section in `#ngsim`. `api`: {module (the compiled WebAssembly.Module),
  *  draw(f) (calls f with the page's wasm instance), panels() ([{number, name}]),
- *  setFieldReference({std, curve, label} | null), replayLeader(number, {t, v}) (the measured leader's times, s, and speeds, m/s)}.
- *  Returns the hooks the lab calls back ({referenceReplaced()}), or null without `#ngsim`. */
+ *  setFieldReference({std, curve, label} | null), replayLeader(number, {t, v}) (the measured leader's times, s, and speeds, m/s),
+ *  saved() (the section changed: the lab saves its state)}.
+ *  Returns the hooks the lab calls back ({referenceReplaced(), state(), restore(saved)}), or null without `#ngsim`. */
 export function initNgsim(api) {
   const root = document.getElementById('ngsim');
   if (!root) return null;
   st.api = api;
   st.el = root;
   st.platoonOptions = api.draw((w) => w.platoonDefaults());
+  st.defaultOptions = structuredClone(st.platoonOptions);
   st.labels = api.draw((w) => w.ngsimLabels());
   st.defaultModel = api.draw((w) => w.parsePanelState('{}')).spec.model;
   root.dataset.busy = '0';
@@ -199,6 +204,10 @@ export function initNgsim(api) {
       st.reference = false;
       renderCurves();
     },
+    /** The section as a saved lab holds it (www/ngsim-save.js), or undefined when empty. */
+    state: ngsimState,
+    /** Puts a saved section back (checked by the core); resolves when drawn. */
+    restore: restoreNgsim,
   };
 }
 

@@ -61,6 +61,7 @@ export function updateAddButton() {
 
 /** @param {Panel} p */
 export function removePanel(p) {
+  p.running = false;
   ctx.engine.cancel(p);
   ctx.calib.cancel(p);
   for (const c of Object.values(p.charts)) c?.free?.();
@@ -79,6 +80,7 @@ export function replacePanels(configs) {
   }
   lab.panels = [];
   lab.nextNumber = 1;
+  lab.cancelled = false;
   for (const c of configs) addPanel(c);
   updateAddButton();
   saveState();
@@ -244,6 +246,7 @@ export function buildScenarioForm(p) {
   $('.unit', seedRow).append(h('button', {
     class: 'random-seed',
     type: 'button',
+    'aria-label': `random seed for panel #${p.number}`,
     title: 'A random seed (from the browser\'s cryptographic generator)',
     onclick: (e) => {
       e.preventDefault();
@@ -332,7 +335,7 @@ export function buildPanel(p) {
     const readout = h('span', { class: 'readout' }, '');
     const fig = h('figure', { class: `plot plot-${key}`, dataset: { plot: key } }, canvas,
       h('figcaption', {}, h('span', { class: 'caption' }, caption), readout,
-        h('button', { class: 'png', title: 'Save this plot as PNG', onclick: () => exportPng(p, key) }, 'PNG')));
+        h('button', { class: 'png', title: 'Save this plot as PNG (3× its size on screen)', 'aria-label': `PNG of the ${PLOTS.find((x) => x.key === key).name} plot of panel #${p.number}`, onclick: () => exportPng(p, key) }, 'PNG')));
     canvas.addEventListener('mousemove', (e) => hover(p, key, canvas, readout, e));
     canvas.addEventListener('mouseleave', () => { readout.textContent = ''; });
     return fig;
@@ -342,11 +345,11 @@ export function buildPanel(p) {
       h('span', { class: 'swatch', dataset: { colour: String(p.colour) } }),
       h('span', { class: 'panel-title' }, panelName(p)),
       select,
-      h('button', { class: 'run', title: 'Run this panel again', onclick: () => runPanel(p) }, 'Run'),
-      h('button', { class: 'remove', title: 'Remove this panel', onclick: () => removePanel(p) }, '×')),
+      h('button', { class: 'run', title: 'Run this panel again', 'aria-label': `Run panel #${p.number} again`, onclick: () => runPanel(p) }, 'Run'),
+      h('button', { class: 'remove', title: 'Remove this panel', 'aria-label': `Remove panel #${p.number}`, onclick: () => removePanel(p) }, '×')),
     h('div', { class: 'progress', hidden: true },
       h('progress', { max: 1, value: 0 }), h('span', { class: 'progress-text' }, ''),
-      h('button', { class: 'cancel', onclick: () => cancelPanel(p) }, 'Cancel')),
+      h('button', { class: 'cancel', 'aria-label': `Cancel the run of panel #${p.number}`, onclick: () => cancelPanel(p) }, 'Cancel')),
     h('div', { class: 'panel-msg', role: 'alert', hidden: true }),
     h('details', { class: 'settings' }, h('summary', {}, 'Parameters'),
       h('p', { class: 'model-source' }), h('div', { class: 'params' })),
@@ -354,8 +357,8 @@ export function buildPanel(p) {
     h('div', { class: 'facts' }),
     h('div', { class: 'plots' }, plots),
     h('footer', {},
-      h('button', { class: 'csv-curves', onclick: () => exportCurves(p) }, 'CSV: std curves'),
-      h('button', { class: 'csv-traj', onclick: () => exportTrajectories(p) }, 'CSV: trajectories')));
+      h('button', { class: 'csv-curves', 'aria-label': `CSV: std curves of panel #${p.number}`, onclick: () => exportCurves(p) }, 'CSV: std curves'),
+      h('button', { class: 'csv-traj', 'aria-label': `CSV: trajectories of panel #${p.number}`, onclick: () => exportTrajectories(p) }, 'CSV: trajectories')));
   buildParamForm(p);
   buildScenarioForm(p);
   panelsEl.append(p.el);
@@ -395,13 +398,47 @@ export function setProgress(p, fraction) {
   $('.progress-text', box).textContent = `${Math.round(fraction * 100)} %`;
 }
 
-/** @param {Panel} p */
+/** Cancel: the run stops, the previous results stay, and the panel's settings (its forms, the
+ *  URL, Save JSON) go back to those of the results shown, so that nothing claims settings the
+ *  plots do not show (and reopening the link does not restart the cancelled run).
+ *  @param {Panel} p */
 export function cancelPanel(p) {
   p.runToken += 1;
+  p.running = false;
   ctx.engine.cancel(p);
   setProgress(p, null);
-  panelMessage(p, 'Run cancelled; the previous results are kept.');
+  p.el.classList.remove('running');
+  const back = p.shown && JSON.stringify(settingsOf(p)) !== JSON.stringify(p.shown);
+  if (back) restoreSettings(p, p.shown);
+  panelMessage(p, p.shown
+    ? `Run cancelled; the previous results are kept${back ? ` and the settings are back to theirs (${p.seeds} seed${p.seeds > 1 ? 's' : ''})` : ''}.`
+    : 'Run cancelled; nothing has run yet with these settings.');
+  lab.cancelled = true;
   updateStatus();
+}
+
+/** A panel's own settings (what a result was computed from).
+ *  @param {Panel} p */
+function settingsOf(p) {
+  return { spec: p.spec, scenario: p.scenario, seed: p.seed, seeds: p.seeds };
+}
+
+/** Puts saved settings back into panel `p` and its forms, and into the URL.
+ *  @param {Panel} p */
+function restoreSettings(p, s) {
+  const modelChanged = s.spec.model !== p.spec.model;
+  const copy = structuredClone(s);
+  p.spec = copy.spec;
+  p.scenario = copy.scenario;
+  p.seed = copy.seed;
+  p.seeds = copy.seeds;
+  if (modelChanged) ctx.calib.cancel(p);
+  $('select.model', p.el).value = p.spec.model;
+  $('.panel-title', p.el).textContent = panelName(p);
+  clearFieldErrors(p);
+  buildParamForm(p);
+  buildScenarioForm(p);
+  saveState();
 }
 
 /** @param {Panel} p */
@@ -410,6 +447,7 @@ export async function runPanel(p) {
   p.pending = false;
   const token = ++p.runToken;
   ctx.engine.cancel(p); // whatever this panel was running is obsolete
+  p.running = false;
   const config = panelConfig(p);
   try {
     safe((w) => w.checkPanel(config));
@@ -421,6 +459,8 @@ export async function runPanel(p) {
   panelMessage(p, null);
   setProgress(p, 0);
   p.el.classList.add('running');
+  p.running = true;
+  lab.cancelled = false;
   updateStatus();
   try {
     const result = await ctx.engine.run(p, structuredClone(config), (f) => {
@@ -428,6 +468,7 @@ export async function runPanel(p) {
     });
     if (token !== p.runToken) return;
     p.result = result;
+    p.shown = structuredClone({ spec: config.spec, scenario: config.scenario, seed: config.seed, seeds: config.seeds });
     p.el.dataset.runs = String(Number(p.el.dataset.runs) + 1);
     const d0 = performance.now();
     redrawAll(p);
@@ -444,13 +485,18 @@ export async function runPanel(p) {
     if (token === p.runToken) {
       setProgress(p, null);
       p.el.classList.remove('running');
+      p.running = false;
     }
     updateStatus();
   }
 }
 
+/** The status pill: running (how many panels), cancelled (a run was stopped; the plots show
+ *  the last finished runs) or ready. */
 export function updateStatus() {
-  const running = lab.panels.filter((p) => ctx.engine?.isRunning(p)).length;
-  statusEl.textContent = running ? `running ${running} panel${running > 1 ? 's' : ''}…` : 'ready';
-  statusEl.dataset.state = running ? 'running' : 'ready';
+  const running = lab.panels.filter((p) => p.running).length;
+  const state = running ? 'running' : lab.cancelled ? 'cancelled' : 'ready';
+  statusEl.textContent = running ? `running ${running} panel${running > 1 ? 's' : ''}…`
+    : state === 'cancelled' ? 'cancelled: the plots show the last finished runs' : 'ready';
+  statusEl.dataset.state = state;
 }

@@ -2,7 +2,7 @@
 // in a worker), the paper's experiments (src/sim/paper.rs), a field reference from a CSV file
 // or from the NGSIM section, and a measured leader replayed in a panel.
 import { $ } from './dom.js';
-import { approve, ctx, lab, LINK_IN_WORKER, message, newPanel, panelConfig, parseState, safe, saveState } from './lab.js';
+import { approve, ctx, keepInHistory, lab, LINK_IN_WORKER, message, newPanel, panelConfig, parseState, safe, saveState } from './lab.js';
 import { buildScenarioForm, changed, replacePanels, runPanel } from './panels.js';
 
 /** Makes `ref` ({std: m/s per car, car 1 first; curve?: {a, x0, y0}; label}) the field
@@ -59,6 +59,10 @@ export async function applyState(state, what) {
   lab.reference = state.reference;
   showReference();
   replacePanels(state.panels);
+  // The NGSIM section's work, when the state holds some (after showReference, which tells the
+  // section its fit is no longer the reference: the saved section says whether it is).
+  if (state.ngsim) await ctx.ngsimHooks?.restore(state.ngsim);
+  saveState();
   return true;
 }
 
@@ -91,7 +95,9 @@ export async function loadPanels(what, partials) {
   try {
     const configs = partials.map(newPanel);
     const withRef = configs.map((c) => (lab.reference ? { ...c, reference: lab.reference.std } : c));
-    if (await approve(what, withRef, [])) replacePanels(configs);
+    if (!(await approve(what, withRef, []))) return;
+    keepInHistory();
+    replacePanels(configs);
   } catch (e) {
     message(`${what}: ${e.message}`);
   }

@@ -17,6 +17,8 @@
 //!              "scenario": {"n_vehicles": 30}, "seed": 1, "seeds": 5}]}
 //! ```
 
+pub mod curves_csv;
+pub mod ngsim;
 pub mod reference_csv;
 pub mod scan;
 
@@ -24,6 +26,7 @@ pub use crate::budget::readable_number as show;
 use crate::budget::{Cost, Limit, Limits};
 use crate::models::{ModelSpec, ParamError};
 use crate::sim::{Perturbation, Scenario, Start};
+use ngsim::NgsimState;
 use scan::Segment;
 use serde::{Deserialize, Serialize};
 
@@ -47,6 +50,14 @@ pub struct LabState {
     pub reference: Option<FieldReference>,
     /// The panels, in order.
     pub panels: Vec<PanelState>,
+    /// The NGSIM section's platoons, experiment curves, shifts and merged fit ([`ngsim`]).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub ngsim: Option<NgsimState>,
+    /// Table 1 as the page showed it when saved (one row per panel that had run), for citing:
+    /// derived from the panels, which re-run on opening, so it is bounded and passed through,
+    /// never read back into the lab.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub table1: Option<serde_json::Value>,
 }
 
 /// A field std curve the panels are scored against: m/s per car, car 1 first, and optionally
@@ -139,25 +150,41 @@ fn refuse(field: impl Into<String>, message: impl Into<String>) -> StateError {
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields, rename_all = "camelCase")]
 struct LabIn {
-    #[serde(default)]
+    #[serde(default, deserialize_with = "present")]
     version: Option<f64>,
-    #[serde(default)]
+    #[serde(default, deserialize_with = "present")]
     shared_axes: Option<bool>,
+    /// `null` (or absent): the paper's fit.
     #[serde(default)]
     reference: Option<FieldReference>,
     panels: Vec<PanelIn>,
+    #[serde(default, deserialize_with = "present")]
+    ngsim: Option<NgsimState>,
+    #[serde(default, deserialize_with = "present")]
+    table1: Option<serde_json::Value>,
+}
+
+/// A field that is written must hold a value: `null` is refused by the field's own type (it
+/// would otherwise read as absent and silently take the default, e.g. the 2D-IDM preset for
+/// `"spec": null`). Only a field left out takes its default.
+fn present<'de, D, T>(d: D) -> Result<Option<T>, D::Error>
+where
+    D: serde::Deserializer<'de>,
+    T: Deserialize<'de>,
+{
+    T::deserialize(d).map(Some)
 }
 
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
 struct PanelIn {
-    #[serde(default)]
+    #[serde(default, deserialize_with = "present")]
     spec: Option<ModelSpec>,
-    #[serde(default)]
+    #[serde(default, deserialize_with = "present")]
     scenario: Option<ScenarioIn>,
-    #[serde(default)]
+    #[serde(default, deserialize_with = "present")]
     seed: Option<f64>,
-    #[serde(default)]
+    #[serde(default, deserialize_with = "present")]
     seeds: Option<f64>,
     #[serde(default)]
     calib: Option<serde_json::Value>,
@@ -168,13 +195,21 @@ struct PanelIn {
 #[derive(Deserialize, Default)]
 #[serde(deny_unknown_fields)]
 struct ScenarioIn {
+    #[serde(default, deserialize_with = "present")]
     n_vehicles: Option<usize>,
+    #[serde(default, deserialize_with = "present")]
     leader_speed: Option<f64>,
+    #[serde(default, deserialize_with = "present")]
     duration: Option<f64>,
+    #[serde(default, deserialize_with = "present")]
     window: Option<(f64, f64)>,
+    #[serde(default, deserialize_with = "present")]
     start: Option<Start>,
+    #[serde(default, deserialize_with = "present")]
     perturbation: Option<Perturbation>,
+    #[serde(default, deserialize_with = "present")]
     trajectory_interval: Option<f64>,
+    #[serde(default, deserialize_with = "present")]
     trace_cars: Option<Vec<usize>>,
 }
 
@@ -229,6 +264,27 @@ fn list_cap(limits: &Limits, path: &[Segment]) -> usize {
         Some(Segment::Key(k)) => k.as_str(),
         _ => "",
     };
+    if let Some(Segment::Key(k)) = path.first() {
+        let keys: Vec<&str> = path[1..]
+            .iter()
+            .filter_map(|s| match s {
+                Segment::Key(k) => Some(k.as_str()),
+                Segment::Index(_) => None,
+            })
+            .collect();
+        if k == "ngsim" {
+            // Anything else below `ngsim` is refused by serde as unknown; this only bounds it.
+            return ngsim::list_cap(limits, &keys).map_or(64, cap);
+        }
+        if k == "table1" {
+            // One row per panel; each row's lists are short (a few cells).
+            return if keys.is_empty() {
+                cap(limits.panels)
+            } else {
+                64
+            };
+        }
+    }
     match (key(1), key(0)) {
         (_, "panels") if path.len() == 1 => cap(limits.panels),
         ("reference", "std") => cap(limits.cars),
@@ -267,6 +323,9 @@ pub fn parse(text: &str, limits: &Limits) -> Result<LabState, StateError> {
         .reference
         .map(|r| check_reference(r, limits).map_err(|e| prefixed("reference", e)))
         .transpose()?;
+    if let Some(n) = &raw.ngsim {
+        ngsim::check(n, limits).map_err(|e| prefixed("ngsim", e))?;
+    }
     let panels: Vec<PanelState> = raw
         .panels
         .into_iter()
@@ -281,6 +340,8 @@ pub fn parse(text: &str, limits: &Limits) -> Result<LabState, StateError> {
         shared_axes: raw.shared_axes.unwrap_or(true),
         reference,
         panels,
+        ngsim: raw.ngsim,
+        table1: raw.table1,
     })
 }
 
@@ -290,6 +351,23 @@ pub fn parse_panel(text: &str, limits: &Limits) -> Result<PanelState, StateError
     check_size(text, limits)?;
     scan::scan(text.as_bytes(), &|p| list_cap(limits, p)).map_err(|e| refuse(e.path, e.message))?;
     complete_panel(from_json(text)?, limits)
+}
+
+/// Reads the NGSIM section alone (JSON text of a lab state's `"ngsim"`), bounded and checked
+/// as in a whole state: what the page's CSV exports of that section start from. Fields are
+/// named from `ngsim`.
+pub fn parse_ngsim(text: &str, limits: &Limits) -> Result<NgsimState, StateError> {
+    check_size(text, limits)?;
+    scan::scan(text.as_bytes(), &|p| {
+        let mut path = vec![Segment::Key("ngsim".into())];
+        path.extend_from_slice(p);
+        list_cap(limits, &path)
+    })
+    .map_err(|e| refuse(e.path, e.message))
+    .map_err(|e| prefixed("ngsim", e))?;
+    let s: NgsimState = from_json(text).map_err(|e| prefixed("ngsim", e))?;
+    ngsim::check(&s, limits).map_err(|e| prefixed("ngsim", e))?;
+    Ok(s)
 }
 
 fn check_size(text: &str, limits: &Limits) -> Result<(), StateError> {

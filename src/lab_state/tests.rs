@@ -42,6 +42,8 @@ fn a_saved_state_round_trips_exactly() {
             seeds: 3,
             calib: None,
         }],
+        ngsim: None,
+        table1: None,
     };
     let text = serde_json::to_string(&state).unwrap();
     assert!(text.contains(r#""sharedAxes":false"#), "{text}");
@@ -409,4 +411,186 @@ fn a_panels_saved_calibration_and_map_reopen_and_stay_bounded() {
     let (f, m) = refused(&text);
     assert_eq!(f, "panels[0].calib.map.cells");
     assert!(m.contains(&n.to_string()) || m.contains("more than"), "{m}");
+}
+
+#[test]
+fn a_null_is_refused_not_read_as_the_default() {
+    // `"spec": null` once opened as the 2D-IDM preset: a written field must hold a value.
+    for (text, field) in [
+        (r#"{"panels":[{"spec":null}]}"#, "panels[0].spec"),
+        (r#"{"panels":[{"seeds":null}]}"#, "panels[0].seeds"),
+        (
+            r#"{"panels":[{"scenario":{"n_vehicles":null}}]}"#,
+            "panels[0].scenario.n_vehicles",
+        ),
+        (r#"{"sharedAxes":null,"panels":[]}"#, "sharedAxes"),
+    ] {
+        let (f, m) = refused(text);
+        assert_eq!(f, field, "{text}");
+        assert!(m.contains("null"), "{m}");
+    }
+    // `"reference": null` is the paper's fit, as the page writes it.
+    assert_eq!(
+        parse(r#"{"reference":null,"panels":[]}"#, &caps())
+            .unwrap()
+            .reference,
+        None
+    );
+}
+
+/// The NGSIM section of a saved lab: a platoon and an experiment curve, collapsed.
+fn ngsim_section() -> String {
+    r#"{"thresholds":{"min_time_on_lane_s":20,"min_section_fraction":0.5,"max_cars":100,
+        "min_cars":10,"oscillation_std_mps":0.5,"jam_speed_ratio":0.5,"max_candidates":10},
+      "curves":[
+       {"kind":"platoon","label":"i-80.txt · period 1 · lane 2 · leader 1043","short":"i-80 · leader 1043",
+        "std":[0.2,0.4,0.7],"shift":0,"fixed":true,"include":true,"colour":0,
+        "platoon":{"file":"i-80.txt","location":"i-80","period":1,"lane":2,"leader":1043,
+                   "vehicles":[1043,1050,1061],"excluded":1,"growth":0.3,"leaderStd":0.2,"jam":null},
+        "leaderTrace":{"t":[0,0.1,0.2],"v":[10,10.5,10.2]}},
+       {"kind":"experiment","label":"run.csv (2 cars, m/s)","std":[0.1,0.3],"shift":2.5,
+        "fixed":false,"include":true,"colour":1,
+        "source":{"files":["run.csv"],"columns":["v1","v2"],"unit":"m/s","window":[10,200]}}],
+      "collapse":{"shifts":[0,2.5],"fit":{"a":-1.2,"x0":40,"y0":1.4,"rmse":0.02,"r_squared":0.97,"n":5},
+                  "dataset_rmse":[0.01,0.03],"reference":[0.23,0.26,0.29]},
+      "reference":true}"#
+        .to_string()
+}
+
+#[test]
+fn the_ngsim_work_round_trips_and_is_checked() {
+    let text = format!(r#"{{"panels":[],"ngsim":{}}}"#, ngsim_section());
+    let s = parse(&text, &caps()).unwrap();
+    let n = s.ngsim.as_ref().unwrap();
+    assert_eq!(n.curves.len(), 2);
+    assert_eq!(n.thresholds.as_ref().unwrap().min_time_on_lane_s, 20.0);
+    let p = n.curves[0].platoon.as_ref().unwrap();
+    assert_eq!((p.period, p.lane, p.leader), (1, 2, 1043));
+    assert_eq!(p.vehicles, vec![1043, 1050, 1061]);
+    assert_eq!(
+        n.curves[1].source.as_ref().unwrap()["columns"][1],
+        serde_json::json!("v2")
+    );
+    assert_eq!(n.collapse.as_ref().unwrap().fit.x0, 40.0);
+    // What the core writes, it reads back unchanged.
+    let again = parse(&serde_json::to_string(&s).unwrap(), &caps()).unwrap();
+    assert_eq!(again, s);
+}
+
+#[test]
+fn the_ngsim_work_is_refused_by_field_with_its_limits() {
+    let with = |from: &str, to: &str| {
+        let section = ngsim_section();
+        assert!(section.contains(from), "{from}");
+        format!(
+            r#"{{"panels":[],"ngsim":{}}}"#,
+            section.replacen(from, to, 1)
+        )
+    };
+    let cases = [
+        (
+            with(r#""std":[0.1,0.3]"#, r#""std":[0.1,-0.3]"#),
+            "ngsim.curves[1].std[1]",
+            "-0.3",
+        ),
+        (
+            with(r#""period":1"#, r#""period":0"#),
+            "ngsim.curves[0].platoon.period",
+            "numbered from 1",
+        ),
+        (
+            with(r#""shifts":[0,2.5]"#, r#""shifts":[0,3]"#),
+            "ngsim.collapse.shifts[1]",
+            "derived from the curves",
+        ),
+        (
+            with(r#""colour":1"#, r#""colour":12"#),
+            "ngsim.curves[1].colour",
+            "0 to 9",
+        ),
+        (
+            with(r#""vehicles":[1043,1050,1061]"#, r#""vehicles":[1043]"#),
+            "ngsim.curves[0].platoon.vehicles",
+            "1 vehicles for 3",
+        ),
+        (
+            with(r#""min_cars":10"#, r#""min_cars":10,"min_carz":3"#),
+            "ngsim.thresholds.min_carz",
+            "unknown field",
+        ),
+        (
+            with(r#""kind":"experiment""#, r#""kind":"simulation""#),
+            "ngsim.curves[1].kind",
+            "unknown variant `simulation`",
+        ),
+        (
+            with(r#""t":[0,0.1,0.2]"#, r#""t":[0,0.2,0.1]"#),
+            "ngsim.curves[0].leaderTrace.t[2]",
+            "increase",
+        ),
+    ];
+    for (text, field, part) in cases {
+        let (f, m) = refused(&text);
+        assert_eq!(f, field, "{m}");
+        assert!(m.contains(part), "{field}: {m}");
+    }
+    // Bounded before it is read: the list's size and the limit.
+    let curve = r#"{"kind":"experiment","label":"x","std":[0.1,0.2]}"#;
+    let many = vec![curve; ngsim::MAX_CURVES + 1].join(",");
+    let (f, m) = refused(&format!(r#"{{"panels":[],"ngsim":{{"curves":[{many}]}}}}"#));
+    assert_eq!(f, "ngsim.curves");
+    assert!(
+        m.contains(&format!("{} entries", ngsim::MAX_CURVES + 1))
+            && m.contains(&ngsim::MAX_CURVES.to_string()),
+        "{m}"
+    );
+    let caps = Limits {
+        cars: 3,
+        ..Limits::default()
+    };
+    let e = parse(
+        r#"{"panels":[],"ngsim":{"curves":[{"kind":"experiment","label":"x","std":[0.1,0.2,0.3,0.4]}]}}"#,
+        &caps,
+    )
+    .unwrap_err();
+    assert_eq!(e.field, "ngsim.curves[0].std");
+    assert!(
+        e.message.contains("4 entries") && e.message.contains('3'),
+        "{}",
+        e.message
+    );
+}
+
+#[test]
+fn the_ngsim_csv_exports_hold_every_curve_and_the_collapse() {
+    let s = parse_ngsim(&ngsim_section(), &caps()).unwrap();
+    let m = curves_csv::measured_curves_csv(&s);
+    let lines: Vec<&str> = m.lines().collect();
+    assert_eq!(lines[0], curves_csv::MEASURED_HEADER);
+    // 3 platoon cars and 2 experiment cars.
+    assert_eq!(lines.len(), 1 + 3 + 2);
+    assert_eq!(
+        lines[2],
+        "1,i-80.txt · period 1 · lane 2 · leader 1043,platoon,i-80.txt,1,2,1043,2,1050,0.4"
+    );
+    assert_eq!(
+        lines[5],
+        r#"2,"run.csv (2 cars, m/s)",experiment,,,,,2,,0.3"#
+    );
+    let c = curves_csv::collapse_csv(&s).unwrap();
+    let lines: Vec<&str> = c.lines().collect();
+    assert_eq!(lines[0], curves_csv::COLLAPSE_HEADER);
+    assert_eq!(lines.len(), 1 + 3 + 2);
+    // The experiment's car 2 sits at 2 + 2.5 = 4.5 on the merged fit −1.2·exp(−x/40) + 1.4.
+    let last: Vec<&str> = lines[5].rsplitn(5, ',').collect();
+    assert_eq!(last[3], "4.5");
+    let fit: f64 = last[0].parse().unwrap();
+    assert_eq!(fit, -1.2 * (-4.5f64 / 40.0).exp() + 1.4);
+    // Fields named from `ngsim` when the section alone is refused.
+    let e = parse_ngsim(
+        r#"{"curves":[{"kind":"platoon","label":"x","std":[1]}]}"#,
+        &caps(),
+    )
+    .unwrap_err();
+    assert_eq!(e.field, "ngsim.curves[0].std");
 }

@@ -458,7 +458,10 @@ impl std::fmt::Display for Summary {
                 writeln!(
                     f,
                     "  period {}: from {start}, {:.1} s, {} rows, {} vehicles",
-                    p.index_in_location, p.duration_s, p.rows, p.vehicles
+                    p.index_in_location + 1,
+                    p.duration_s,
+                    p.rows,
+                    p.vehicles
                 )?;
             }
         }

@@ -244,7 +244,7 @@ fn make_vehicles(
                             "Vehicle_ID {vid} is used by {} vehicles in {} period {} (Total_Frames differ); split into parts",
                             group.len(),
                             p.location_name,
-                            p.index_in_location
+                            p.index_in_location + 1
                         ),
                     )
                 } else {
@@ -254,7 +254,7 @@ fn make_vehicles(
                             "Vehicle_ID {vid} has rows more than {} s apart in {} period {}; split into {} vehicles",
                             opts.split_gap_s,
                             p.location_name,
-                            p.index_in_location,
+                            p.index_in_location + 1,
                             group.len()
                         ),
                     )

@@ -75,9 +75,9 @@ pub use lines::MAX_LINE;
 pub use options::{ClockMode, Filter, ParseOptions};
 pub use parser::{parse_bytes, Parser};
 pub use platoon::{
-    candidates_by_period, leftmost_lane, mean_std, platoon_from, propose_platoons, Exclusion,
-    LaneDiagram, LaneVehicle, PeriodPlatoons, Platoon, PlatoonCar, PlatoonError, PlatoonOptions,
-    ThresholdInfo, Trajectory,
+    candidate_shortfall, candidates_by_period, leftmost_lane, mean_std, platoon_from,
+    propose_platoons, CandidateShortfall, Exclusion, LaneDiagram, LaneVehicle, PeriodPlatoons,
+    Platoon, PlatoonCar, PlatoonError, PlatoonOptions, ThresholdInfo, Trajectory,
 };
 pub use problem::{Action, LoadError, Problem, ProblemCount, ProblemKind, FIRST_LINES_KEPT};
 pub use record::FT;

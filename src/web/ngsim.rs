@@ -226,6 +226,12 @@ impl NgsimLane {
     pub fn candidates(&self) -> Result<JsValue, JsValue> {
         to_js(&ngsim::propose_platoons(&self.diagram, &self.opts))
     }
+
+    /// Why no candidate qualifies, with counts ([`ngsim::candidate_shortfall`]).
+    #[wasm_bindgen(js_name = noCandidates)]
+    pub fn no_candidates(&self) -> Result<JsValue, JsValue> {
+        to_js(&ngsim::candidate_shortfall(&self.diagram, &self.opts))
+    }
 }
 
 /// One std curve to collapse: car numbers (absent: 1, 2, …) and std of speed, m/s.

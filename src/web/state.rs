@@ -95,6 +95,30 @@ pub fn read_reference_csv(bytes: &[u8], file_name: &str) -> Result<JsValue, JsVa
     to_js(&r)
 }
 
+/// The NGSIM section's measured std curves as CSV (`ngsim`: the section as a saved lab holds
+/// it, JSON text; checked as in a state), one row per curve and car
+/// ([`lab_state::curves_csv::MEASURED_HEADER`]).
+#[wasm_bindgen(js_name = measuredCurvesCsv)]
+pub fn measured_curves_csv(ngsim: JsString) -> Result<String, JsValue> {
+    let text = text_within_cap(&ngsim, "the NGSIM curves")?;
+    let s = lab_state::parse_ngsim(&text, &Limits::current()).map_err(state_error)?;
+    Ok(lab_state::curves_csv::measured_curves_csv(&s))
+}
+
+/// The collapse of the NGSIM section as CSV (each included curve's cars at k + Δ with the
+/// merged fit there, [`lab_state::curves_csv::COLLAPSE_HEADER`]); throws when there is none.
+#[wasm_bindgen(js_name = collapseCsv)]
+pub fn collapse_csv(ngsim: JsString) -> Result<String, JsValue> {
+    let text = text_within_cap(&ngsim, "the NGSIM curves")?;
+    let s = lab_state::parse_ngsim(&text, &Limits::current()).map_err(state_error)?;
+    lab_state::curves_csv::collapse_csv(&s).ok_or_else(|| {
+        state_error(StateError {
+            field: "ngsim.collapse".into(),
+            message: "no collapse yet: include at least one curve".into(),
+        })
+    })
+}
+
 fn car_count(n: f64) -> usize {
     if n.is_finite() && n >= 1.0 {
         n.min(1e9) as usize

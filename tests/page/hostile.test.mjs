@@ -370,7 +370,6 @@ test('heavy requests: above the budget refused with size and limit; long ones as
   assert.equal(await page.evaluate(() => document.activeElement.textContent), 'Run it');
   await page.keyboard.press('Enter');
   await page.locator(`${panel(1)} .progress`).waitFor({ state: 'visible' });
-  await page.click(`${panel(1)} button.cancel`);
   assert.equal((await page.evaluate(() => window.platoonLab.state())).panels[0].scenario.n_vehicles, 100000);
   // 1000 seeds of that: 1.5·10^12 vehicle-updates (days of work), refused at once with the
   // size and the limit; the panel keeps its 5 seeds.
@@ -379,6 +378,11 @@ test('heavy requests: above the budget refused with size and limit; long ones as
   assert.match(await page.locator(`${panel(1)} .panel-msg`).innerText(), /1\.5e12 vehicle-updates .* is more than the limit of 2e10 vehicle-updates/);
   assert.doesNotMatch(await page.locator('body').innerText(), /--limit/, 'no page message tells of the CLI\'s --limit');
   assert.equal((await page.evaluate(() => window.platoonLab.state())).panels[0].seeds, 5);
+  // Cancelled, the panel's settings are those of its plots again (issue 9): 95 cars, not the
+  // 100 000 that never ran.
+  await page.click(`${panel(1)} button.cancel`);
+  assert.equal((await page.evaluate(() => window.platoonLab.state())).panels[0].scenario.n_vehicles, 95);
+  assert.equal(await page.inputValue(`${panel(1)} .field[data-param="scenario.n_vehicles"] input`), '95');
   assert.equal(await page.locator('dialog.ask').count(), 0);
   assert.deepEqual(errors, []);
   await context.close();

@@ -4,7 +4,12 @@
 // artifacts/workflow-*.png (look at them).
 import { test, before, after } from 'node:test';
 import assert from 'node:assert/strict';
+import { readFileSync } from 'node:fs';
+import { createRequire } from 'node:module';
 import { startLab, screenshotPath } from './harness.mjs';
+
+/** axe-core's browser build (tests/page/package.json), evaluated in the page. */
+const AXE = readFileSync(createRequire(import.meta.url).resolve('axe-core/axe.min.js'), 'utf8');
 
 let lab;
 before(async () => {
@@ -72,5 +77,273 @@ test('keyboard only: Open JSON, Load CSV and the NGSIM drop zone open the file c
   // ... and its "choose a file…" button is a real button Tab reaches.
   await tabTo(page, '#ngsim button[aria-label="Choose an NGSIM trajectory file"]');
   assert.deepEqual(errors, []);
+  await context.close();
+});
+
+const panel = (n) => `.panel[data-panel="${n}"]`;
+
+async function setField(page, n, param, value) {
+  const details = page.locator(`${panel(n)} details.settings`).nth(1);
+  if (!(await details.evaluate((d) => d.open))) await details.locator('summary').click();
+  const input = page.locator(`${panel(n)} .field[data-param="${param}"] input`).first();
+  await input.fill(String(value));
+  await input.dispatchEvent('change');
+}
+
+test('the status pill says running, then cancelled; after Cancel the form, the URL and Save JSON are the plots\' settings again', async () => {
+  const { page, context, errors } = await lab.open();
+  await ready(page);
+  assert.equal(await page.getAttribute('#status', 'data-state'), 'ready');
+  await setField(page, 1, 'seeds', 1000);
+  await page.locator(`${panel(1)} .progress:not([hidden]), dialog.ask`).first().waitFor();
+  if (await page.locator('dialog.ask').count()) await page.click('dialog.ask .ask-yes');
+  await page.waitForFunction((sel) => Number(document.querySelector(`${sel} progress`).value) > 0, panel(1));
+  // While the 1000 seeds run, the pill says so (it said "ready" before issue 9).
+  assert.equal(await page.getAttribute('#status', 'data-state'), 'running');
+  assert.match(await page.locator('#status').innerText(), /running 1 panel/);
+  assert.equal((await page.evaluate(() => window.platoonLab.state())).panels[0].seeds, 1000);
+  await page.click(`${panel(1)} button.cancel`);
+  assert.equal(await page.getAttribute('#status', 'data-state'), 'cancelled');
+  // The plots show 5 seeds: so do the form, the state (Save JSON's content) and the link.
+  assert.equal((await page.evaluate(() => window.platoonLab.panels()))[0].summary.seeds.length, 5);
+  assert.equal(await page.inputValue(`${panel(1)} .field[data-param="seeds"] input`), '5');
+  assert.equal((await page.evaluate(() => window.platoonLab.state())).panels[0].seeds, 5);
+  const hash = decodeURIComponent(await page.evaluate(() => location.hash));
+  assert.match(hash, /"seeds":5[,}]/);
+  assert.doesNotMatch(hash, /"seeds":1000/);
+  assert.match(await page.locator(`${panel(1)} .panel-msg`).innerText(), /cancelled.*back to theirs \(5 seeds\)/);
+  const [download] = await Promise.all([page.waitForEvent('download'), page.click('#export-state')]);
+  const saved = JSON.parse(await streamText(await download.createReadStream()));
+  assert.equal(saved.panels[0].seeds, 5);
+  // A new run clears "cancelled".
+  await setField(page, 1, 'seeds', 2);
+  await page.evaluate(() => window.platoonLab.idle());
+  assert.equal(await page.getAttribute('#status', 'data-state'), 'ready');
+  assert.deepEqual(errors, []);
+  await context.close();
+});
+
+async function streamText(stream) {
+  const chunks = [];
+  for await (const c of stream) chunks.push(c);
+  return Buffer.concat(chunks).toString('utf8');
+}
+
+test('an unknown model, an unknown field or a null in an opened JSON or link is refused by name; the lab shown stays', async () => {
+  const { page, context } = await lab.open();
+  await ready(page);
+  const before = await page.evaluate(() => JSON.stringify(window.platoonLab.state()));
+  const cases = [
+    ['{"panels":[{"spec":{"model":"gipps","params":{}}}]}', /panels\[0\]\.spec\.model.*unknown variant `gipps`/],
+    ['{"panels":[{"spec":null}]}', /panels\[0\]\.spec.*null/],
+    ['{"panels":[{"seeds":null}]}', /panels\[0\]\.seeds.*null/],
+    ['{"panels":[{"model":"idm"}]}', /panels\[0\]\.model.*unknown field `model`/],
+    ['{"panels":[],"ngsim":{"curves":[{"kind":"platoon","label":"x","std":[0.1,0.2],"colour":3,"wobble":1}]}}', /ngsim\.curves\[0\]\.wobble.*unknown field/],
+  ];
+  for (const [i, [text, want]] of cases.entries()) {
+    await page.setInputFiles('#import-state', { name: `bad-${i}.json`, mimeType: 'application/json', buffer: Buffer.from(text) });
+    await page.waitForFunction((n) => document.querySelectorAll('#messages .message.error').length >= n, i + 1);
+    const msg = await page.locator('#messages .message.error').nth(i).innerText();
+    assert.match(msg, want, msg);
+    assert.match(msg, new RegExp(`bad-${i}\\.json`));
+    assert.equal(await page.evaluate(() => JSON.stringify(window.platoonLab.state())), before);
+  }
+  // The same by link.
+  const refused = await page.evaluate(() => window.platoonLab.openLink(encodeURIComponent('{"panels":[{"spec":{"model":"gipps","params":{}}}]}')));
+  assert.equal(refused, false);
+  assert.match(await page.locator('#messages .message.error').last().innerText(), /link.*panels\[0\]\.spec\.model.*gipps/);
+  assert.equal(await page.evaluate(() => JSON.stringify(window.platoonLab.state())), before);
+  await context.close();
+});
+
+test('Paper comparison and Figure 7 push a history entry: Back restores the previous lab', async () => {
+  const { page, context, errors } = await lab.open();
+  await ready(page);
+  await setField(page, 1, 'seeds', 2);
+  await page.evaluate(() => window.platoonLab.idle());
+  const mine = await page.evaluate(() => window.platoonLab.state().panels.map((p) => [p.spec.model, p.seeds]));
+  assert.deepEqual(mine, [['2d-idm', 2]]);
+  await page.click('#figure7');
+  await page.waitForFunction(() => window.platoonLab.panels().length === 3);
+  await page.evaluate(() => window.platoonLab.idle());
+  await page.goBack();
+  await page.waitForFunction(() => window.platoonLab.panels().length === 1);
+  await page.evaluate(() => window.platoonLab.idle());
+  assert.deepEqual(await page.evaluate(() => window.platoonLab.state().panels.map((p) => [p.spec.model, p.seeds])), mine);
+  assert.equal((await page.evaluate(() => window.platoonLab.panels()))[0].summary.seeds.length, 2);
+  // Forward again: Figure 7's lab.
+  await page.goForward();
+  await page.waitForFunction(() => window.platoonLab.panels().length === 3);
+  assert.deepEqual(await page.evaluate(() => window.platoonLab.state().panels.map((p) => p.spec.model)), ['ovm', 'fvdm', 'idm']);
+  await page.evaluate(() => window.platoonLab.idle());
+  assert.deepEqual(errors, []);
+  await context.close();
+});
+
+async function downloadText(page, click) {
+  const [download] = await Promise.all([page.waitForEvent('download'), click()]);
+  return { name: download.suggestedFilename(), text: await streamText(await download.createReadStream()) };
+}
+
+const ngsimIdle = (page) => page.evaluate(() => window.platoonLab.ngsim.idle());
+
+test('Save JSON holds the NGSIM work (platoons, shifts, merged fit, experiment curves) and Table 1; reopening restores it without the files', async () => {
+  const { page, context, errors } = await lab.open('', { viewport: { width: 1500, height: 1000 } });
+  await ready(page);
+  await page.click('#ngsim .try-sample');
+  await page.waitForFunction(() => window.platoonLab.ngsim.files()[0]?.view, null, { timeout: 60000 });
+  await ngsimIdle(page);
+  const file = (await page.evaluate(() => window.platoonLab.ngsim.files()))[0];
+  assert.ok(file.view.candidates >= 2, `the sample has ${file.view.candidates} candidates`);
+  await page.evaluate(() => window.platoonLab.ngsim.addCandidate(0));
+  await page.evaluate(() => window.platoonLab.ngsim.addCandidate(1));
+  await ngsimIdle(page);
+  await page.evaluate(() => window.platoonLab.idle());
+  const curves = await page.evaluate(() => window.platoonLab.ngsim.curves());
+  const collapse = await page.evaluate(() => window.platoonLab.ngsim.collapse());
+  assert.equal(curves.length, 2);
+  assert.ok(collapse?.fit, 'two platoons collapse');
+
+  const saved = JSON.parse((await downloadText(page, () => page.click('#export-state'))).text);
+  const n = saved.ngsim;
+  assert.equal(n.curves.length, 2);
+  for (const [i, c] of n.curves.entries()) {
+    assert.deepEqual(c.std, curves[i].std);
+    assert.equal(c.shift, curves[i].shift);
+    assert.equal(c.platoon.file, file.name);
+    assert.equal(c.platoon.period, 1, 'periods are numbered from 1, as the tables show them');
+    assert.equal(c.platoon.lane, file.view.lane);
+    assert.equal(c.platoon.vehicles.length, c.std.length);
+    assert.equal(c.platoon.vehicles[0], c.platoon.leader);
+    assert.ok(c.leaderTrace.t.length > 10);
+  }
+  assert.deepEqual(n.collapse.shifts, collapse.shifts);
+  assert.deepEqual(n.collapse.fit, collapse.fit);
+  assert.equal(n.thresholds.min_cars, 10);
+  // Table 1 for citing: the panel's numbers as shown.
+  const shown = (await page.evaluate(() => window.platoonLab.panels()))[0].summary;
+  assert.equal(saved.table1[0].seeds, 5);
+  assert.equal(saved.table1[0].score.rmse.mean, shown.score.rmse.mean);
+
+  // The core's CSVs of the section: one row per curve and car; the collapse at k + Δ.
+  const measured = await downloadText(page, () => page.click('#ngsim button.csv-measured'));
+  const rows = measured.text.trim().split('\n');
+  assert.equal(rows[0], 'curve,label,kind,file,period,lane,leader,car,vehicle_id,std_m_s');
+  assert.equal(rows.length - 1, curves[0].std.length + curves[1].std.length);
+  assert.equal(Number(rows[1].split(',').at(-1)), curves[0].std[0]);
+  const col = await downloadText(page, () => page.click('#ngsim button.csv-collapse'));
+  const crow = col.text.trim().split('\n');
+  assert.equal(crow[0], 'curve,label,car,shift_cars,shifted_car,std_m_s,fit_m_s');
+  const last = crow.at(-1).split(',');
+  assert.equal(Number(last.at(-3)), curves[1].std.length + collapse.shifts[1]);
+
+  // An experiment curve with its provenance (exp-import's `source`), left out of the collapse.
+  const source = { files: ['car1.csv', 'car2.csv'], columns: ['v1', 'v2'], unit: 'm/s', window: [12.5, 240] };
+  saved.ngsim.curves.push({ kind: 'experiment', label: 'ring road (2 cars, m/s)', std: [0.11, 0.32], shift: 0, fixed: false, include: false, colour: 5, source });
+
+  // A fresh page, without any file: Open JSON brings it all back.
+  const again = await lab.open('', { viewport: { width: 1500, height: 1000 } });
+  await ready(again.page);
+  await again.page.setInputFiles('#import-state', { name: 'work.json', mimeType: 'application/json', buffer: Buffer.from(JSON.stringify(saved)) });
+  await again.page.waitForFunction(() => window.platoonLab.ngsim.curves().length === 3, null, { timeout: 30000 });
+  await ngsimIdle(again.page);
+  await again.page.evaluate(() => window.platoonLab.idle());
+  const back = await again.page.evaluate(() => window.platoonLab.ngsim.curves());
+  assert.deepEqual(back.slice(0, 2).map((c) => [c.std, c.shift, c.fixed, c.include]), curves.map((c) => [c.std, c.shift, c.fixed, c.include]));
+  assert.deepEqual(back[2].source, source);
+  assert.equal(back[0].platoon.leader, n.curves[0].platoon.leader);
+  // The collapse is computed again from the curves: the same numbers, bit for bit.
+  const backCollapse = await again.page.evaluate(() => window.platoonLab.ngsim.collapse());
+  assert.deepEqual(backCollapse.shifts, collapse.shifts);
+  assert.deepEqual(backCollapse.fit, collapse.fit);
+  assert.equal(await again.page.locator('#ngsim .ngsim-curves').isVisible(), true);
+  assert.match(await again.page.locator('#ngsim .ngsim-note').innerText(), new RegExp(`Restored 3 curves.*need the file again: load ${file.name.replace(/[.]/g, '\\.')}`));
+  await again.page.locator('#ngsim .fig4').scrollIntoViewIfNeeded();
+  await again.page.screenshot({ path: screenshotPath('workflow-restored'), fullPage: true });
+  // The link holds it too: the reopened address shows the same curves.
+  const hash = await again.page.evaluate(() => location.hash);
+  const third = await lab.open(hash, { viewport: { width: 1500, height: 1000 } });
+  await ready(third.page);
+  await third.page.waitForFunction(() => window.platoonLab.ngsim.curves().length === 3, null, { timeout: 30000 });
+  assert.deepEqual(await third.page.evaluate(() => window.platoonLab.ngsim.curves().map((c) => c.std)), back.map((c) => c.std));
+  assert.deepEqual(errors, []);
+  assert.deepEqual(again.errors, []);
+  await third.context.close();
+  await again.context.close();
+  await context.close();
+});
+
+test('exports: every button has its own accessible name; PNGs are 3× the plot on screen', async () => {
+  const { page, context } = await lab.open();
+  await ready(page);
+  const names = await page.evaluate(() => [...document.querySelectorAll('button')].filter((b) => b.checkVisibility()).map((b) => b.getAttribute('aria-label') || b.textContent.trim()));
+  const png = names.filter((x) => /^PNG/.test(x));
+  assert.ok(png.length >= 5, png.join(' | '));
+  assert.equal(new Set(png).size, png.length, `PNG buttons share a name: ${png.join(' | ')}`);
+  assert.ok(names.every((x) => x.length > 0), 'every visible button has a name');
+  const canvas = await page.$eval('.panel[data-panel="1"] canvas[data-plot="std"]', (c) => [c.clientWidth, c.clientHeight]);
+  const [download] = await Promise.all([page.waitForEvent('download'), page.click('.panel[data-panel="1"] figure[data-plot="std"] button.png')]);
+  const chunks = [];
+  for await (const c of await download.createReadStream()) chunks.push(c);
+  const bytes = Buffer.concat(chunks);
+  // PNG: width and height are the IHDR's first two big-endian words (bytes 16..24).
+  const [w, hgt] = [bytes.readUInt32BE(16), bytes.readUInt32BE(20)];
+  assert.equal(w, Math.round(canvas[0] * 3));
+  assert.equal(hgt, Math.round(canvas[1] * 3));
+  // The screen's canvas is back at its own size.
+  assert.equal(await page.$eval('.panel[data-panel="1"] canvas[data-plot="std"]', (c) => c.width), Math.round(canvas[0]));
+  await context.close();
+});
+
+/** axe-core's serious and critical violations on the page as it is now (WCAG 2.x A and AA
+ *  rules plus best practices), as `rule: target` lines. */
+async function axeViolations(page) {
+  // Evaluated through the DevTools protocol: the page's Content-Security-Policy (no inline
+  // script) stays as it is.
+  await page.evaluate(AXE);
+  const result = await page.evaluate(() => window.axe.run(document, { resultTypes: ['violations'] }));
+  return result.violations
+    .filter((v) => v.impact === 'serious' || v.impact === 'critical')
+    .flatMap((v) => v.nodes.map((n) => `${v.id} (${v.impact}): ${n.target.join(' ')} — ${v.help}`));
+}
+
+test('axe-core finds no serious or critical violation: the lab, the NGSIM section with a file, settings open', async () => {
+  const { page, context } = await lab.open('', { viewport: { width: 1366, height: 900 } });
+  await ready(page);
+  for (const d of await page.locator('details').all()) await d.evaluate((el) => { el.open = true; });
+  await page.click('#ngsim .try-sample');
+  await page.waitForFunction(() => window.platoonLab.ngsim.files()[0]?.view, null, { timeout: 60000 });
+  await page.evaluate(() => window.platoonLab.ngsim.addCandidate(0));
+  await ngsimIdle(page);
+  await page.evaluate(() => window.platoonLab.idle());
+  for (const d of await page.locator('details').all()) await d.evaluate((el) => { el.open = true; });
+  assert.deepEqual(await axeViolations(page), []);
+  await context.close();
+});
+
+test('at 390 px nothing runs off the screen: no horizontal overflow, with NGSIM work and Table 1 shown', async () => {
+  const { page, context } = await lab.open('', { viewport: { width: 390, height: 844 } });
+  await ready(page);
+  await page.click('#ngsim .try-sample');
+  await page.waitForFunction(() => window.platoonLab.ngsim.files()[0]?.view, null, { timeout: 60000 });
+  await page.evaluate(() => window.platoonLab.ngsim.addCandidate(0));
+  await ngsimIdle(page);
+  await page.evaluate(() => window.platoonLab.idle());
+  for (const d of await page.locator('details').all()) await d.evaluate((el) => { el.open = true; });
+  await page.evaluate(() => new Promise((r) => setTimeout(r, 400))); // the resize redraw
+  const over = await page.evaluate(() => {
+    const w = document.documentElement.clientWidth;
+    const wide = [...document.querySelectorAll('body *')].filter((el) => {
+      if (!el.checkVisibility()) return false;
+      const r = el.getBoundingClientRect();
+      // Inside a box that scrolls on its own (a wide table), an element may be wider.
+      for (let p = el.parentElement; p; p = p.parentElement) if (['auto', 'scroll'].includes(getComputedStyle(p).overflowX)) return false;
+      return r.right > w + 1 || r.left < -1;
+    }).map((el) => `${el.tagName.toLowerCase()}.${[...el.classList].join('.')} right ${Math.round(el.getBoundingClientRect().right)}`);
+    return { scrollWidth: document.documentElement.scrollWidth, width: w, wide: wide.slice(0, 12) };
+  });
+  await page.screenshot({ path: screenshotPath('workflow-390'), fullPage: true });
+  assert.deepEqual(over.wide, []);
+  assert.ok(over.scrollWidth <= over.width, `the page is ${over.scrollWidth} px wide at ${over.width} px`);
   await context.close();
 });

@@ -767,13 +767,17 @@ fn ngsim(path: &str, location: Option<String>, lane: Option<u8>, platoons: bool)
         let found =
             ngsim::platoon::candidates_by_period(&ds, lane, &ngsim::PlatoonOptions::default());
         for p in &found {
+            // Periods numbered from 1 within their location, as every table shows them.
             text += &format!(
                 "\n{} period {} lane {}: {} candidate platoon(s)",
                 p.location_name,
-                p.period,
+                ds.periods[p.period].index_in_location + 1,
                 p.lane,
                 p.candidates.len()
             );
+            if let Some(why) = &p.shortfall {
+                text += &format!("\n  {}", why.message);
+            }
             for (i, c) in p.candidates.iter().enumerate() {
                 let leader = c.chain.first().map_or(0, |l| l.vehicle_id);
                 text += &format!(
