@@ -58,6 +58,7 @@ mod parser;
 pub mod platoon;
 mod problem;
 mod record;
+pub mod shortfall;
 
 pub use columns::Format;
 pub use dataset::{Dataset, LaneSet, LocationSummary, Period, Rows, Summary, Vehicle};
@@ -75,12 +76,13 @@ pub use lines::MAX_LINE;
 pub use options::{ClockMode, Filter, ParseOptions};
 pub use parser::{parse_bytes, Parser};
 pub use platoon::{
-    candidate_shortfall, candidates_by_period, leftmost_lane, mean_std, platoon_from,
-    propose_platoons, CandidateShortfall, Exclusion, LaneDiagram, LaneVehicle, PeriodPlatoons,
-    Platoon, PlatoonCar, PlatoonError, PlatoonOptions, ThresholdInfo, Trajectory,
+    candidates_by_period, leftmost_lane, mean_std, platoon_from, propose_platoons, Exclusion,
+    LaneDiagram, LaneVehicle, PeriodPlatoons, Platoon, PlatoonCar, PlatoonError, PlatoonOptions,
+    ThresholdInfo, Trajectory,
 };
 pub use problem::{Action, LoadError, Problem, ProblemCount, ProblemKind, FIRST_LINES_KEPT};
 pub use record::FT;
+pub use shortfall::{candidate_shortfall, CandidateShortfall};
 
 #[cfg(test)]
 mod layering {
