@@ -43,17 +43,20 @@ export async function importState(file) {
     safe((w) => w.checkBytes(file.name, file.size));
     // Read and checked in an engine worker: a multi-megabyte file must not block the page.
     const state = await ctx.engine.parseState(file);
-    await applyState(state, `The lab in ${file.name}`);
+    await applyState(state, `The lab in ${file.name}`, { push: true });
   } catch (e) {
     message(`${file.name}: ${e.message}`);
   }
 }
 
 /** Replaces the lab with a state the core has checked, once the budget allows running it all
- *  (and the user agreed to long work). Resolves false when nothing changed. */
-export async function applyState(state, what) {
+ *  (and the user agreed to long work); `push`: keep the lab shown as a history entry first.
+ *  Resolves false when nothing changed. */
+export async function applyState(state, what, { push = false } = {}) {
   const configs = state.panels.map((c) => (state.reference ? { ...c, reference: state.reference.std } : c));
   if (!(await approve(what, configs, []))) return false;
+  // Opening a file keeps the lab it replaces in the history (Back brings it back).
+  if (push) keepInHistory();
   lab.sharedAxes = state.sharedAxes;
   $('#shared-axes').checked = lab.sharedAxes;
   lab.reference = state.reference;

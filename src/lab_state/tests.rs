@@ -582,8 +582,9 @@ fn the_ngsim_csv_exports_hold_every_curve_and_the_collapse() {
     assert_eq!(lines[0], curves_csv::COLLAPSE_HEADER);
     assert_eq!(lines.len(), 1 + 3 + 2);
     // The experiment's car 2 sits at 2 + 2.5 = 4.5 on the merged fit −1.2·exp(−x/40) + 1.4.
+    // From the right: fit, std, shifted car, shift.
     let last: Vec<&str> = lines[5].rsplitn(5, ',').collect();
-    assert_eq!(last[3], "4.5");
+    assert_eq!((last[3], last[2], last[1]), ("2.5", "4.5", "0.3"));
     let fit: f64 = last[0].parse().unwrap();
     assert_eq!(fit, -1.2 * (-4.5f64 / 40.0).exp() + 1.4);
     // Fields named from `ngsim` when the section alone is refused.

@@ -164,8 +164,11 @@ test('Paper comparison and Figure 7 push a history entry: Back restores the prev
   const mine = await page.evaluate(() => window.platoonLab.state().panels.map((p) => [p.spec.model, p.seeds]));
   assert.deepEqual(mine, [['2d-idm', 2]]);
   await page.click('#figure7');
+  // On a slow machine the 3 × 20 seeds pass 30 s and the page asks first.
+  await page.waitForFunction(() => window.platoonLab.panels().length === 3 || document.querySelector('dialog.ask'));
+  if (await page.locator('dialog.ask').count()) await page.click('dialog.ask .ask-yes');
   await page.waitForFunction(() => window.platoonLab.panels().length === 3);
-  await page.evaluate(() => window.platoonLab.idle());
+  // Back while Figure 7 still runs: its runs are dropped, the previous lab comes back.
   await page.goBack();
   await page.waitForFunction(() => window.platoonLab.panels().length === 1);
   await page.evaluate(() => window.platoonLab.idle());
@@ -173,9 +176,10 @@ test('Paper comparison and Figure 7 push a history entry: Back restores the prev
   assert.equal((await page.evaluate(() => window.platoonLab.panels()))[0].summary.seeds.length, 2);
   // Forward again: Figure 7's lab.
   await page.goForward();
+  await page.waitForFunction(() => window.platoonLab.panels().length === 3 || document.querySelector('dialog.ask'));
+  if (await page.locator('dialog.ask').count()) await page.click('dialog.ask .ask-yes');
   await page.waitForFunction(() => window.platoonLab.panels().length === 3);
   assert.deepEqual(await page.evaluate(() => window.platoonLab.state().panels.map((p) => p.spec.model)), ['ovm', 'fvdm', 'idm']);
-  await page.evaluate(() => window.platoonLab.idle());
   assert.deepEqual(errors, []);
   await context.close();
 });
