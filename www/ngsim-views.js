@@ -234,9 +234,9 @@ export function renderCurves() {
       c.fixed = true;
       busy(() => recollapse());
     });
-    const fixed = h('input', { type: 'checkbox', checked: c.fixed, class: 'fixed', title: 'Keep this shift (unticked: fitted)', disabled: !c.include });
+    const fixed = h('input', { type: 'checkbox', checked: c.fixed, class: 'fixed', title: 'Keep this shift (unticked: fitted)', 'aria-label': `keep the shift of ${c.label}`, disabled: !c.include });
     fixed.addEventListener('change', () => { c.fixed = fixed.checked; busy(() => recollapse()); });
-    const use = h('input', { type: 'checkbox', checked: c.include, class: 'include', title: 'Include in the collapse and the merged fit' });
+    const use = h('input', { type: 'checkbox', checked: c.include, class: 'include', title: 'Include in the collapse and the merged fit', 'aria-label': `include ${c.label} in the collapse` });
     use.addEventListener('change', () => { c.include = use.checked; busy(() => recollapse()); });
     const drive = c.leaderTrace
       ? h('span', { class: 'drive' },

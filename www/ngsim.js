@@ -22,7 +22,7 @@ import { exportNgsimCsv, ngsimState, restoreNgsim } from './ngsim-save.js';
 
 function build(root) {
   const picker = filePicker({
-    text: 'choose a file…', name: 'Choose an NGSIM trajectory file', inputClass: 'ngsim-input', onfiles: ([f]) => loadFile(f),
+    text: 'choose a file…', name: 'choose a file… (an NGSIM trajectory file)', inputClass: 'ngsim-input', onfiles: ([f]) => loadFile(f),
   });
   const expPicker = filePicker({
     text: 'Add an experiment CSV…', name: 'Add an experiment CSV', inputClass: 'experiment-input', accept: '.csv,.txt,.tsv,text/csv,text/plain',
