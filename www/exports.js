@@ -51,5 +51,5 @@ export function exportTrajectories(p) {
 }
 
 export function exportState() {
-  download(new Blob([`${JSON.stringify(labState(), null, 2)}\n`], { type: 'application/json' }), 'platoon-lab-state.json');
+  download(new Blob([`${JSON.stringify(labState({ table1: true }), null, 2)}\n`], { type: 'application/json' }), 'platoon-lab-state.json');
 }

@@ -146,17 +146,18 @@ export function panelState(p) {
   return { spec: p.spec, scenario: p.scenario, seed: p.seed, seeds: p.seeds, calib: ctx.calib?.state(p) };
 }
 
-/** Everything the lab holds, as Save JSON writes it and the URL keeps it (read back by the
- *  core, src/lab_state): the panels, the field reference, the NGSIM section's work and, for
- *  citing, Table 1 as shown (derived: recomputed when the panels run again). */
-export function labState() {
+/** Everything the lab holds, as the URL keeps it and Save JSON writes it (read back by the
+ *  core, src/lab_state): the panels, the field reference, the NGSIM section's work; with
+ *  `table1` (Save JSON only), Table 1 as shown, for citing (derived from the results: the
+ *  panels re-run on opening, so a link, saved as settings change, does not carry it). */
+export function labState({ table1 = false } = {}) {
   return {
     version: 1,
     sharedAxes: lab.sharedAxes,
     reference: lab.reference,
     panels: lab.panels.map(panelState),
     ngsim: ctx.ngsimHooks?.state(),
-    table1: table1State(),
+    table1: table1 ? table1State() : undefined,
   };
 }
 

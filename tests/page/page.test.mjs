@@ -264,7 +264,10 @@ test('long runs show progress and can be cancelled, keeping the previous results
   await ready(page);
   const plot = await ink(page, `${panel(1)} canvas[data-plot="std"]`);
   await openSettings(page, 1, 'scenario');
-  await setField(page, 1, 'seeds', 400);
+  // Typed and Tab: the browser fires "change" once (a dispatched event leaves the edit pending,
+  // and the click on Cancel would commit it again, restarting the run).
+  await page.locator(`${panel(1)} .field[data-param="seeds"] input`).fill('400');
+  await page.locator(`${panel(1)} .field[data-param="seeds"] input`).press('Tab');
   // On a slow machine the estimate passes 30 s and the page asks first (www/main.js approve).
   await page.locator(`${panel(1)} .progress:not([hidden]), dialog.ask`).first().waitFor();
   if (await page.locator('dialog.ask').count()) await page.click('dialog.ask .ask-yes');
