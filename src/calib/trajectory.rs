@@ -232,7 +232,7 @@ fn simulate_follower<M: CarFollowing>(
     let len = model.vehicle_length();
     let mut rng = EngineRng::seed_from_u64(seed ^ (f as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15));
     let (va, gm, dm) = (&w.v[f - 1], &w.gap[f - 1], &w.dist[f]);
-    let mut p = PlatoonState::at_rest(2, 1.0);
+    let mut p = PlatoonState::<M::Drivers>::at_rest(2, 1.0);
     let mut v_sim = w.v[f][0];
     p.v[1] = v_sim / u;
     p.v[0] = va[0] / u;

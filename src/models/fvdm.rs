@@ -5,7 +5,7 @@ use super::ovm::OptimalVelocity;
 use super::params::model_params;
 use super::{
     step_acceleration_model, AccelerationModel, CarFollowing, EngineRng, LeaderCommand,
-    PlatoonState,
+    PlatoonState, StepAccelerations,
 };
 
 model_params! {
@@ -67,6 +67,7 @@ impl AccelerationModel for Fvdm {
 }
 
 impl CarFollowing for Fvdm {
+    type Drivers = StepAccelerations;
     fn dt(&self) -> f64 {
         self.params.dt
     }
@@ -86,7 +87,12 @@ impl CarFollowing for Fvdm {
         Some(Box::new(*self))
     }
     #[inline(always)]
-    fn step(&self, p: &mut PlatoonState, leader: LeaderCommand, _rng: &mut EngineRng) {
+    fn step(
+        &self,
+        p: &mut PlatoonState<StepAccelerations>,
+        leader: LeaderCommand,
+        _rng: &mut EngineRng,
+    ) {
         step_acceleration_model(self, self.params.dt, p, leader);
     }
 }

@@ -7,7 +7,7 @@ use super::math::max_to;
 use super::params::model_params;
 use super::{
     step_acceleration_model, AccelerationModel, CarFollowing, EngineRng, LeaderCommand,
-    PlatoonState,
+    PlatoonState, StepAccelerations,
 };
 
 /// Smallest gap the IDM formula is evaluated at, so that an overlap (a reported collision)
@@ -100,6 +100,7 @@ impl AccelerationModel for Idm {
 }
 
 impl CarFollowing for Idm {
+    type Drivers = StepAccelerations;
     fn dt(&self) -> f64 {
         self.params.dt
     }
@@ -119,7 +120,12 @@ impl CarFollowing for Idm {
         Some(Box::new(*self))
     }
     #[inline(always)]
-    fn step(&self, p: &mut PlatoonState, leader: LeaderCommand, _rng: &mut EngineRng) {
+    fn step(
+        &self,
+        p: &mut PlatoonState<StepAccelerations>,
+        leader: LeaderCommand,
+        _rng: &mut EngineRng,
+    ) {
         step_acceleration_model(self, self.params.dt, p, leader);
     }
 }

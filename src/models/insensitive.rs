@@ -3,12 +3,14 @@
 //! spacing and lets the acceleration drift: a(t+Δt) = max(min(a(t) + ξ, 0.1), −0.1), ξ uniform in
 //! [−0.02, 0.02] (eq. 21), a(t) the acceleration applied in the previous step; inside R with
 //! |Δv| ≥ Δv_c: dv/dt = λΔv (eq. 22); outside R: the FVDM with V(d) = max(min(v_max,
-//! 0.7(d − 6)), 0). A car with d ≤ 6 m is held (v = 0). `PlatoonState::aux` holds a(t).
+//! 0.7(d − 6)), 0). A car with d ≤ 6 m is held (v = 0). [`InsensitiveDrivers`] holds a(t).
 //! R: v ≤ 1.2(d − 6), v ≥ min(max(0.3(d − 6.8), 0.57(d − 9)), 0.35d + 3.3), 0 ≤ v ≤ v_max.
 
 use super::math::{max_to_branchless, min_to_branchless, pick_branchless};
 use super::params::{model_params, ParamError};
-use super::{ballistic, leader_speed, CarFollowing, EngineRng, LeaderCommand, PlatoonState};
+use super::{
+    ballistic, leader_speed, CarFollowing, DriverState, EngineRng, LeaderCommand, PlatoonState,
+};
 use rand::RngExt;
 
 model_params! {
@@ -73,6 +75,22 @@ impl InsensitiveParams {
     }
 }
 
+/// What an Insensitive driver remembers: the acceleration it applied in the last step, a(t) of
+/// eq. (21), which the drift inside R starts from.
+#[derive(Debug, Clone, PartialEq)]
+pub struct InsensitiveDrivers {
+    /// a(t) per car, m/s² (0 at the start).
+    pub last_a: Vec<f64>,
+}
+
+impl DriverState for InsensitiveDrivers {
+    fn for_cars(n: usize) -> Self {
+        InsensitiveDrivers {
+            last_a: vec![0.0; n],
+        }
+    }
+}
+
 /// The Insensitive model with its parameters.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Insensitive {
@@ -120,6 +138,7 @@ impl Insensitive {
 }
 
 impl CarFollowing for Insensitive {
+    type Drivers = InsensitiveDrivers;
     fn dt(&self) -> f64 {
         self.params.dt
     }
@@ -146,10 +165,15 @@ impl CarFollowing for Insensitive {
     /// clamps and choices here are the `_branchless` ones, which in wasm are no branch either).
     /// The leader uses the FVDM on an empty road, κ(v_max − v).
     #[inline(always)]
-    fn step(&self, pl: &mut PlatoonState, leader: LeaderCommand, rng: &mut EngineRng) {
+    fn step(
+        &self,
+        pl: &mut PlatoonState<InsensitiveDrivers>,
+        leader: LeaderCommand,
+        rng: &mut EngineRng,
+    ) {
         let p = &self.params;
         let n = pl.x.len();
-        let (x, v, acc) = (&mut pl.x[..n], &mut pl.v[..n], &mut pl.aux[..n]);
+        let (x, v, acc) = (&mut pl.x[..n], &mut pl.v[..n], &mut pl.drivers.last_a[..n]);
         let inv_dt = 1.0 / p.dt;
         for k in (1..n).rev() {
             let d = x[k - 1] - x[k];

@@ -96,6 +96,7 @@ impl Kkw {
 }
 
 impl CarFollowing for Kkw {
+    type Drivers = ();
     fn dt(&self) -> f64 {
         1.0
     }

@@ -14,7 +14,9 @@
 //! 1. Create `src/models/<name>.rs`: the parameter struct with `model_params!` (unit, range and
 //!    source of every parameter, the literature's defaults), the model type with
 //!    `new(params)`, and its [`CarFollowing`] impl (`step` from the equations, `is_stochastic`,
-//!    and `check` / `acceleration_model` / `init` when it has them).
+//!    and `check` / `acceleration_model` / `init` when it has them). What each driver
+//!    remembers between steps is the model's own `Drivers` type ([`DriverState`]: named
+//!    struct-of-arrays fields, `()` for nothing).
 //! 2. Add `pub mod <name>;` and its `pub use` below, and its one entry in the `models!` list
 //!    (variant, params type, preset, model type, id, label, name, source, stochastic): that
 //!    gives the [`ModelSpec`] variant and its serde name, the [`MODELS`] registry entry, the
@@ -36,43 +38,67 @@ pub mod two_d_idm;
 
 pub use fvdm::{Fvdm, FvdmParams};
 pub use idm::{Idm, IdmParams};
-pub use insensitive::{Insensitive, InsensitiveParams};
+pub use insensitive::{Insensitive, InsensitiveDrivers, InsensitiveParams};
 pub use kkw::{Kkw, KkwParams};
 pub use ovm::{OptimalVelocity, Ovm, OvmParams};
 pub use params::{ParamError, ParamInfo, Params};
 pub use sdam::{Sdam, SdamParams};
-pub use two_d_idm::{TwoDIdm, TwoDIdmParams};
+pub use two_d_idm::{TwoDIdm, TwoDIdmDrivers, TwoDIdmParams};
 
 use serde::{Deserialize, Serialize};
 
 /// The random generator of the engine: portable and seeded (`seed_from_u64`).
 pub type EngineRng = rand::rngs::Xoshiro256PlusPlus;
 
-/// State of a platoon in the model's own units. Index 0 is the leader (car 1).
+/// Per-driver state a model keeps beside positions and speeds ([`CarFollowing::Drivers`]):
+/// named struct-of-arrays fields, one entry per car, index 0 the leader. `()` for none.
+pub trait DriverState: std::fmt::Debug + Clone + PartialEq {
+    /// The state of `n` drivers before [`CarFollowing::init`] sets it.
+    fn for_cars(n: usize) -> Self;
+}
+
+impl DriverState for () {
+    fn for_cars(_: usize) -> Self {}
+}
+
+/// The acceleration of each car in the current step, from the state at its start: the
+/// scratch of [`step_acceleration_model`] (the OVM, FVDM and IDM keep no other state).
 #[derive(Debug, Clone, PartialEq)]
-pub struct PlatoonState {
+pub struct StepAccelerations {
+    /// Acceleration per car, m/s² (the leader's entry is unused).
+    pub a: Vec<f64>,
+}
+
+impl DriverState for StepAccelerations {
+    fn for_cars(n: usize) -> Self {
+        StepAccelerations { a: vec![0.0; n] }
+    }
+}
+
+/// State of a platoon in the model's own units: positions, speeds and the model's per-driver
+/// state `D`. Index 0 is the leader (car 1).
+#[derive(Debug, Clone, PartialEq)]
+pub struct PlatoonState<D = ()> {
     /// Front-bumper positions.
     pub x: Vec<f64>,
     /// Speeds.
     pub v: Vec<f64>,
-    /// One model-specific number per driver: 2D-IDM's desired time gap T, the Insensitive
-    /// model's last applied acceleration, the OVM/FVDM/IDM's acceleration in the current step.
-    pub aux: Vec<f64>,
-    /// A second per-driver number: 2D-IDM's steps left until the driver next redraws T.
-    pub aux2: Vec<f64>,
+    /// What each driver remembers, as the model defines it.
+    pub drivers: D,
 }
 
-impl PlatoonState {
+impl<D: DriverState> PlatoonState<D> {
     /// `n` cars at rest, `spacing` apart (front to front), the leader at position 0.
     pub fn at_rest(n: usize, spacing: f64) -> Self {
         PlatoonState {
             x: (0..n).map(|k| -(k as f64) * spacing).collect(),
             v: vec![0.0; n],
-            aux: vec![0.0; n],
-            aux2: vec![0.0; n],
+            drivers: D::for_cars(n),
         }
     }
+}
 
+impl<D> PlatoonState<D> {
     /// Number of cars.
     pub fn len(&self) -> usize {
         self.x.len()
@@ -97,6 +123,8 @@ pub struct LeaderCommand {
 
 /// A car-following model as the engine runs it.
 pub trait CarFollowing: Clone {
+    /// What each driver remembers between steps (`()` for nothing).
+    type Drivers: DriverState;
     /// Time step in seconds (0.1 s for the continuous models, τ for SDAM/Newell, 1 s for KKW).
     fn dt(&self) -> f64;
     /// Metres per model length unit (1 for SI models, L_cell for KKW).
@@ -109,8 +137,8 @@ pub trait CarFollowing: Clone {
     fn vehicle_length(&self) -> f64;
     /// Largest speed the model allows, in m/s.
     fn max_speed(&self) -> f64;
-    /// Sets per-driver state (`aux`) at the start of a run.
-    fn init(&self, _platoon: &mut PlatoonState, _rng: &mut EngineRng) {}
+    /// Sets the per-driver state ([`Self::Drivers`]) at the start of a run.
+    fn init(&self, _platoon: &mut PlatoonState<Self::Drivers>, _rng: &mut EngineRng) {}
     /// True when a run draws random numbers with these parameters (for the preset, the
     /// registry's [`ModelInfo::stochastic`]).
     fn is_stochastic(&self) -> bool;
@@ -125,7 +153,12 @@ pub trait CarFollowing: Clone {
     }
     /// Advances the whole platoon by one time step. Implementations are `#[inline(always)]`:
     /// the run loop is compiled once per instruction set (`sim::isa`) with the step inside.
-    fn step(&self, platoon: &mut PlatoonState, leader: LeaderCommand, rng: &mut EngineRng);
+    fn step(
+        &self,
+        platoon: &mut PlatoonState<Self::Drivers>,
+        leader: LeaderCommand,
+        rng: &mut EngineRng,
+    );
 }
 
 /// Deterministic models written as dv/dt = f(spacing, v, v_ahead) (eq. 1), which is what the
@@ -165,19 +198,20 @@ pub fn leader_speed(v_free: f64, cmd: LeaderCommand) -> f64 {
 
 /// One step of any [`AccelerationModel`]: leader by [`leader_speed`], followers by f, with
 /// [`ballistic`] integration. Two passes over the followers — all accelerations from the state
-/// at the start of the step (stored in `aux`), then the moves — so both loops vectorize.
+/// at the start of the step (kept in [`StepAccelerations`]), then the moves — so both loops
+/// vectorize.
 #[inline(always)]
 pub fn step_acceleration_model<M: AccelerationModel>(
     model: &M,
     dt: f64,
-    p: &mut PlatoonState,
+    p: &mut PlatoonState<StepAccelerations>,
     leader: LeaderCommand,
 ) {
     let n = p.x.len();
     if n == 0 {
         return;
     }
-    let (x, v, acc) = (&mut p.x[..n], &mut p.v[..n], &mut p.aux[..n]);
+    let (x, v, acc) = (&mut p.x[..n], &mut p.v[..n], &mut p.drivers.a[..n]);
     for k in 1..n {
         acc[k] = model.acceleration(x[k - 1] - x[k], v[k], v[k - 1]);
     }

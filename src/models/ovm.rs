@@ -6,7 +6,7 @@ use super::math::tanh;
 use super::params::model_params;
 use super::{
     step_acceleration_model, AccelerationModel, CarFollowing, EngineRng, LeaderCommand,
-    PlatoonState,
+    PlatoonState, StepAccelerations,
 };
 
 model_params! {
@@ -100,6 +100,7 @@ impl AccelerationModel for Ovm {
 }
 
 impl CarFollowing for Ovm {
+    type Drivers = StepAccelerations;
     fn dt(&self) -> f64 {
         self.params.dt
     }
@@ -119,7 +120,12 @@ impl CarFollowing for Ovm {
         Some(Box::new(*self))
     }
     #[inline(always)]
-    fn step(&self, p: &mut PlatoonState, leader: LeaderCommand, _rng: &mut EngineRng) {
+    fn step(
+        &self,
+        p: &mut PlatoonState<StepAccelerations>,
+        leader: LeaderCommand,
+        _rng: &mut EngineRng,
+    ) {
         step_acceleration_model(self, self.params.dt, p, leader);
     }
 }

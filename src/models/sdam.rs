@@ -82,6 +82,7 @@ impl Sdam {
 }
 
 impl CarFollowing for Sdam {
+    type Drivers = ();
     fn dt(&self) -> f64 {
         self.params.tau
     }

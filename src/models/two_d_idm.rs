@@ -1,14 +1,17 @@
 //! 2D intelligent driver model (Jiang et al. 2014), paper eq. (11)–(12): the IDM with a desired
 //! time gap T that every driver redraws as T1 + r·T2 (r uniform in [0, 1)) with probability p in
-//! each step. Each driver starts with its own draw. `PlatoonState::aux` holds each driver's T.
+//! each step. Each driver starts with its own draw. [`TwoDIdmDrivers`] holds each driver's T.
 //!
 //! Instead of a uniform number per driver per step for the redraw test, each driver draws the
 //! number of steps until its next redraw from the geometric distribution with parameter p
-//! (`PlatoonState::aux2` counts it down): the same Bernoulli process, with ~1/p fewer draws.
+//! ([`TwoDIdmDrivers::wait`] counts it down): the same Bernoulli process, with ~1/p fewer
+//! draws.
 
 use super::idm::idm_acceleration;
 use super::params::model_params;
-use super::{ballistic, leader_speed, CarFollowing, EngineRng, LeaderCommand, PlatoonState};
+use super::{
+    ballistic, leader_speed, CarFollowing, DriverState, EngineRng, LeaderCommand, PlatoonState,
+};
 use rand::RngExt;
 
 model_params! {
@@ -43,11 +46,31 @@ const WAIT_TABLE: usize = 16;
 /// (< 10⁻¹³ relative for m ≤ 16), far narrower than anything a uniform draw hits often.
 const WAIT_MARGIN: f64 = 1e-9;
 
-/// 2D-IDM with its parameters.
+/// What a 2D-IDM driver remembers: its desired time gap and the steps until it redraws it.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TwoDIdmDrivers {
+    /// T per car, s (eq. 12's current draw).
+    pub time_gap: Vec<f64>,
+    /// Steps per car until the next redraw of T: ≥ 1 between steps (1 before
+    /// [`CarFollowing::init`], so that a state never initialised redraws in its first step);
+    /// `u64::MAX` (never: more steps than any run has) when p = 0.
+    pub wait: Vec<u64>,
+}
+
+impl DriverState for TwoDIdmDrivers {
+    fn for_cars(n: usize) -> Self {
+        TwoDIdmDrivers {
+            time_gap: vec![0.0; n],
+            wait: vec![1; n],
+        }
+    }
+}
+
+/// 2D-IDM with its parameters (read with [`TwoDIdm::params`]: they are fixed with the model,
+/// so the constants derived from them cannot go stale).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct TwoDIdm {
-    /// The parameters.
-    pub params: TwoDIdmParams,
+    params: TwoDIdmParams,
     /// ln(1 − p), the denominator of every geometric wait (computed once, not per redraw).
     ln_keep: f64,
     /// (1 − p)^m·(1 + margin) and (1 − p)^m·(1 − margin) for m = 1..=WAIT_TABLE: the draws
@@ -73,6 +96,11 @@ impl TwoDIdm {
             above,
             below,
         }
+    }
+
+    /// The parameters.
+    pub fn params(&self) -> &TwoDIdmParams {
+        &self.params
     }
 
     #[inline(always)]
@@ -125,13 +153,21 @@ impl TwoDIdm {
 impl TwoDIdm {
     /// A driver's redraw (eq. 12): a new T and a new wait.
     #[inline(always)]
-    fn redraw(&self, tgap: &mut f64, wait: &mut f64, rng: &mut EngineRng) {
+    fn redraw(&self, tgap: &mut f64, wait: &mut u64, rng: &mut EngineRng) {
         *tgap = self.draw_t(rng);
-        *wait = self.draw_wait(rng);
+        *wait = steps(self.draw_wait(rng));
     }
 }
 
+/// A wait as a step count: exact below 2^53 (every wait a run can reach), `u64::MAX` for the
+/// infinite wait of p = 0 (the cast saturates).
+#[inline(always)]
+fn steps(wait: f64) -> u64 {
+    wait as u64
+}
+
 impl CarFollowing for TwoDIdm {
+    type Drivers = TwoDIdmDrivers;
     fn dt(&self) -> f64 {
         self.params.dt
     }
@@ -148,16 +184,22 @@ impl CarFollowing for TwoDIdm {
         self.params.p > 0.0
     }
     /// Draws every driver's initial T and wait until the first redraw, leader first.
-    fn init(&self, p: &mut PlatoonState, rng: &mut EngineRng) {
-        for (t, wait) in p.aux.iter_mut().zip(p.aux2.iter_mut()) {
+    fn init(&self, p: &mut PlatoonState<TwoDIdmDrivers>, rng: &mut EngineRng) {
+        let d = &mut p.drivers;
+        for (t, wait) in d.time_gap.iter_mut().zip(d.wait.iter_mut()) {
             *t = self.draw_t(rng);
-            *wait = self.draw_wait(rng);
+            *wait = steps(self.draw_wait(rng));
         }
     }
     /// One step: accelerations from T(t), then T(t+Δt) by eq. (12). Followers are updated from
     /// the back of the platoon to the front; a driver whose wait runs out draws r and a new wait.
     #[inline(always)]
-    fn step(&self, pl: &mut PlatoonState, leader: LeaderCommand, rng: &mut EngineRng) {
+    fn step(
+        &self,
+        pl: &mut PlatoonState<TwoDIdmDrivers>,
+        leader: LeaderCommand,
+        rng: &mut EngineRng,
+    ) {
         // A copy, not a borrow: the compiler then knows the platoon's stores cannot change the
         // parameters, and keeps them (and eq. 11's 2√(a_max·b)) in registers through the loop
         // instead of reloading them and taking the square root per car.
@@ -165,7 +207,8 @@ impl CarFollowing for TwoDIdm {
         let p = &model.params;
         let n = pl.x.len();
         let (x, v) = (&mut pl.x[..n], &mut pl.v[..n]);
-        let (tgap, wait) = (&mut pl.aux[..n], &mut pl.aux2[..n]);
+        let d = &mut pl.drivers;
+        let (tgap, wait) = (&mut d.time_gap[..n], &mut d.wait[..n]);
         for k in (1..n).rev() {
             let gap = x[k - 1] - x[k] - p.l_veh;
             let a = idm_acceleration(
@@ -179,14 +222,14 @@ impl CarFollowing for TwoDIdm {
                 v[k - 1] - v[k],
             );
             ballistic(&mut x[k], &mut v[k], a, p.dt);
-            wait[k] -= 1.0;
+            wait[k] -= 1; // ≥ 1 before the step
         }
         // The redraws of eq. (12), in the same order (from the back), after the moves: a new T
         // acts from the next step on, so the moves do not depend on them and vectorise (with
         // the copy above, 2D-IDM runs about 2× faster natively, the same bits).
         if p.p < 0.25 {
             for k in (1..n).rev() {
-                if wait[k] <= 0.0 {
+                if wait[k] == 0 {
                     model.redraw(&mut tgap[k], &mut wait[k], rng);
                 }
             }
@@ -201,7 +244,7 @@ impl CarFollowing for TwoDIdm {
                 let mut count = 0;
                 for k in (start..end).rev() {
                     due[count] = k as u32;
-                    count += usize::from(wait[k] <= 0.0);
+                    count += usize::from(wait[k] == 0);
                 }
                 for &k in &due[..count] {
                     let k = k as usize;

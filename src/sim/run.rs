@@ -191,7 +191,7 @@ impl Recorder {
     /// finite and the run must stop. (Always inlined: it is part of the run loop that
     /// [`isa::run`] compiles for each instruction set.)
     #[inline(always)]
-    fn observe(&mut self, step: usize, t: f64, p: &PlatoonState) -> bool {
+    fn observe<D>(&mut self, step: usize, t: f64, p: &PlatoonState<D>) -> bool {
         let n = p.x.len();
         let (x, v) = (&p.x[..n], &p.v[..n]);
         let u = self.unit;
@@ -302,7 +302,7 @@ struct Runner<M: CarFollowing> {
     model_id: &'static str,
     seed: u64,
     scenario_window: (f64, f64),
-    platoon: PlatoonState,
+    platoon: PlatoonState<M::Drivers>,
     rng: EngineRng,
     leader: LeaderDriver,
     recorder: Recorder,
