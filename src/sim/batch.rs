@@ -4,7 +4,7 @@
 //! Each (spec, seed) run is a pure function ([`super::run`]), and results are collected in index
 //! order, so a batch gives the same bits for any number of threads.
 
-use super::ensemble::mean_and_sd;
+use super::ensemble::{curves_only, mean_and_sd};
 use super::run::run;
 use super::scenario::Scenario;
 use crate::models::{ModelSpec, ParamError};
@@ -114,11 +114,7 @@ pub fn std_curves(
     if seeds.is_empty() {
         return Err(ParamError::new("seeds", "at least one seed is needed"));
     }
-    let lean = Scenario {
-        trajectory_interval: 0.0,
-        trace_cars: Vec::new(),
-        ..scenario.clone()
-    };
+    let lean = curves_only(scenario);
     for spec in specs {
         spec.validate()?;
         lean.validate(spec)?;

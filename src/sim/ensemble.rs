@@ -1,7 +1,7 @@
-//! Runs over several seeds: per-car mean and s.d. of the std-of-speed curve.
+//! Runs over several seeds: per-car mean and s.d. of the std-of-speed curve. One sliced
+//! [`EnsembleRun`] serves the CLI, Python and the page's panels alike.
 
-use super::batch::{std_curves, Threads};
-use super::run::{run, RunResult};
+use super::run::{RunResult, Simulation};
 use super::scenario::Scenario;
 use crate::analysis;
 use crate::models::{ModelSpec, ParamError};
@@ -45,44 +45,160 @@ pub struct Ensemble {
     pub sd: Vec<f64>,
     /// Collisions per seed.
     pub collisions: Vec<usize>,
-    /// Smallest spacing over all seeds, m.
+    /// Smallest spacing over all seeds, m (NaN for a platoon of one car).
     pub min_spacing: f64,
+    /// Vehicle-updates of every seed's run together.
+    pub vehicle_updates: u64,
     /// The full result of the first seed (trajectories, traces); the other seeds keep only
     /// their curves.
     pub first: RunResult,
 }
 
-/// Runs `spec` on `scenario` for every seed. Trajectories and traces are recorded for the first
-/// seed only.
+/// The scenario of an ensemble's other seeds, and of every run of a batch that keeps only the
+/// std curves: `scenario` without trajectories and traces.
+pub(crate) fn curves_only(scenario: &Scenario) -> Scenario {
+    Scenario {
+        trajectory_interval: 0.0,
+        trace_cars: Vec::new(),
+        ..scenario.clone()
+    }
+}
+
+/// An ensemble in progress, shaped like [`Simulation`]: the seeds one after another, the first
+/// with the scenario's trajectories and traces, the others with neither ([`curves_only`]),
+/// advanced in slices so that a caller (the page's worker) can report progress between them.
+/// [`run_ensemble`] runs one to the end.
+pub struct EnsembleRun {
+    spec: ModelSpec,
+    scenario: Scenario,
+    lean: Scenario,
+    seeds: Vec<u64>,
+    current: Option<Simulation>,
+    first: Option<RunResult>,
+    curves: Vec<Vec<f64>>,
+    collisions: Vec<usize>,
+    min_spacing: f64,
+    vehicle_updates: u64,
+}
+
+impl EnsembleRun {
+    /// Validates the model and scenario (errors name the parameter) and refuses an empty seed
+    /// list; nothing runs yet.
+    pub fn new(spec: &ModelSpec, scenario: &Scenario, seeds: &[u64]) -> Result<Self, ParamError> {
+        if seeds.is_empty() {
+            return Err(ParamError::new("seeds", "at least one seed is needed"));
+        }
+        let first = Simulation::new(spec, scenario, seeds[0])?;
+        Ok(EnsembleRun {
+            spec: spec.clone(),
+            scenario: scenario.clone(),
+            lean: curves_only(scenario),
+            current: Some(first),
+            first: None,
+            curves: Vec::with_capacity(seeds.len()),
+            collisions: Vec::with_capacity(seeds.len()),
+            min_spacing: f64::NAN,
+            vehicle_updates: 0,
+            seeds: seeds.to_vec(),
+        })
+    }
+
+    /// Runs up to `max_steps` more model steps over the seeds (at least one step of each run
+    /// it starts); returns how many were run.
+    pub fn advance(&mut self, max_steps: usize) -> Result<usize, ParamError> {
+        let mut budget = max_steps;
+        let mut ran = 0;
+        while budget > 0 && !self.is_finished() {
+            let sim = match &mut self.current {
+                Some(sim) => sim,
+                None => {
+                    let seed = self.seeds[self.curves.len()];
+                    self.current
+                        .insert(Simulation::new(&self.spec, &self.lean, seed)?)
+                }
+            };
+            let done = sim.advance(budget);
+            ran += done;
+            budget = budget.saturating_sub(done.max(1));
+            if sim.is_finished() {
+                if let Some(sim) = self.current.take() {
+                    self.store(sim.finish());
+                }
+            }
+        }
+        Ok(ran)
+    }
+
+    fn store(&mut self, r: RunResult) {
+        self.vehicle_updates += r.vehicle_updates();
+        self.collisions.push(r.collisions);
+        self.curves.push(r.std_speed.clone());
+        if self.first.is_none() {
+            self.min_spacing = r.min_spacing;
+            self.first = Some(r);
+        } else {
+            self.min_spacing = self.min_spacing.min(r.min_spacing);
+        }
+    }
+
+    /// Fraction of the ensemble done, 0 to 1 (each seed counts the same).
+    pub fn progress(&self) -> f64 {
+        let k = self.seeds.len() as f64;
+        let partial = self.current.as_ref().map_or(0.0, |s| s.progress());
+        ((self.curves.len() as f64 + partial) / k).min(1.0)
+    }
+
+    /// True once every seed has run.
+    pub fn is_finished(&self) -> bool {
+        self.curves.len() >= self.seeds.len()
+    }
+
+    /// The model, as given.
+    pub fn spec(&self) -> &ModelSpec {
+        &self.spec
+    }
+
+    /// The scenario, as given (the first seed's, with its trajectories and traces).
+    pub fn scenario(&self) -> &Scenario {
+        &self.scenario
+    }
+
+    /// The seeds, in the order they run.
+    pub fn seeds(&self) -> &[u64] {
+        &self.seeds
+    }
+
+    /// Runs what is left and returns the ensemble.
+    pub fn finish(mut self) -> Result<Ensemble, ParamError> {
+        while !self.is_finished() {
+            self.advance(usize::MAX)?;
+        }
+        let first = self
+            .first
+            .ok_or_else(|| ParamError::new("seeds", "at least one seed is needed"))?;
+        let (mean, sd) = mean_and_sd(&self.curves);
+        Ok(Ensemble {
+            model: self.spec.id(),
+            seeds: self.seeds,
+            curves: self.curves,
+            mean,
+            sd,
+            collisions: self.collisions,
+            min_spacing: self.min_spacing,
+            vehicle_updates: self.vehicle_updates,
+            first,
+        })
+    }
+}
+
+/// Runs `spec` on `scenario` for every seed ([`EnsembleRun`] to the end). Trajectories and
+/// traces are recorded for the first seed only.
 pub fn run_ensemble(
     spec: &ModelSpec,
     scenario: &Scenario,
     seeds: &[u64],
 ) -> Result<Ensemble, ParamError> {
-    let Some((&first_seed, rest)) = seeds.split_first() else {
-        return Err(ParamError::new("seeds", "at least one seed is needed"));
-    };
-    let first = run(spec, scenario, first_seed)?;
-    let mut curves = vec![first.std_speed.clone()];
-    let mut collisions = vec![first.collisions];
-    let mut min_spacing = first.min_spacing;
-    if !rest.is_empty() {
-        let b = std_curves(std::slice::from_ref(spec), scenario, rest, Threads::ONE)?;
-        curves.extend(b.curves_of(0));
-        collisions.extend_from_slice(&b.collisions);
-        min_spacing = b.min_spacing.iter().fold(min_spacing, |m, &s| m.min(s));
-    }
-    let (mean, sd) = mean_and_sd(&curves);
-    Ok(Ensemble {
-        model: spec.id(),
-        seeds: seeds.to_vec(),
-        curves,
-        mean,
-        sd,
-        collisions,
-        min_spacing,
-        first,
-    })
+    EnsembleRun::new(spec, scenario, seeds)?.finish()
 }
 
 /// Per-index mean and sample s.d. (K − 1) of equally long curves, by
@@ -98,4 +214,49 @@ pub fn mean_and_sd(curves: &[Vec<f64>]) -> (Vec<f64>, Vec<f64>) {
             (m.mean, m.sd)
         })
         .unzip()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::sim::run;
+
+    /// Any slicing gives the same ensemble, and the ensemble is the first seed's full run plus
+    /// the other seeds' runs without records.
+    #[test]
+    fn sliced_ensembles_are_the_single_runs_for_any_slice() {
+        let spec = ModelSpec::preset("2d-idm").unwrap();
+        let scenario = Scenario {
+            n_vehicles: 6,
+            duration: 60.0,
+            window: (20.0, 60.0),
+            trajectory_interval: 1.0,
+            trace_cars: vec![2],
+            ..Scenario::default()
+        };
+        let seeds = [4, 5, 6];
+        // Compared by their Debug text: the same text is the same bits, NaN (the leader's
+        // spacing) included, where `==` would call NaN unequal to itself.
+        let text = |x: &dyn std::fmt::Debug| format!("{x:?}");
+        let whole = run_ensemble(&spec, &scenario, &seeds).unwrap();
+        assert_eq!(text(&whole.first), text(&run(&spec, &scenario, 4).unwrap()));
+        for (i, &seed) in seeds.iter().enumerate().skip(1) {
+            let r = run(&spec, &curves_only(&scenario), seed).unwrap();
+            assert_eq!(whole.curves[i], r.std_speed);
+        }
+        assert_eq!(whole.vehicle_updates, 3 * 6 * 600);
+        for slice in [1, 7, 599, 600, 601, 5000] {
+            let mut e = EnsembleRun::new(&spec, &scenario, &seeds).unwrap();
+            let mut last = 0.0;
+            while !e.is_finished() {
+                let ran = e.advance(slice).unwrap();
+                assert!(ran <= slice && e.progress() >= last, "slice {slice}");
+                last = e.progress();
+            }
+            assert_eq!(e.progress(), 1.0);
+            assert_eq!(text(&e.finish().unwrap()), text(&whole), "slice {slice}");
+        }
+        let e = EnsembleRun::new(&spec, &scenario, &[]).err().unwrap();
+        assert_eq!(e.parameter, "seeds");
+    }
 }

@@ -14,7 +14,7 @@ pub mod table1;
 
 pub use batch::{std_curves, StdBatch, Threads};
 pub use csv::{trajectories_csv, write_trajectories_csv};
-pub use ensemble::{checked_seeds, mean_and_sd, run_ensemble, seeds, Ensemble};
+pub use ensemble::{checked_seeds, mean_and_sd, run_ensemble, seeds, Ensemble, EnsembleRun};
 pub use isa::{Instructions, INSTRUCTIONS_ENV};
 pub use ngsim_sample::{ngsim_sample, NgsimSample};
 pub use run::{run, Collision, NonFinite, RunResult, Simulation, Trace, Trajectories};

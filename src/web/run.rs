@@ -2,15 +2,15 @@
 //! report progress, then analysed (fit, Table 1 errors, stability) and handed to JS as one
 //! object whose bulk data are `Float64Array`s (transferable to the main thread).
 //!
-//! The seeds are run exactly as [`crate::sim::run_ensemble`] runs them: the first seed with
-//! the scenario's trajectories and traces, the others with neither, so a panel's curves are
-//! bit-identical to the native ensemble of the same (spec, scenario, seeds).
+//! The seeds are run by the core's [`EnsembleRun`], as [`crate::sim::run_ensemble`] runs
+//! them (the first seed with the scenario's trajectories and traces, the others with
+//! neither), so a panel's curves are the native ensemble's of the same (spec, scenario, seeds).
 
 use super::{input_error, param_error, to_js};
 use crate::analysis::{self, SeedScore};
 use crate::budget::{Cost, Limits};
 use crate::models::{ModelSpec, ParamError};
-use crate::sim::{self, RunResult, Scenario, Simulation};
+use crate::sim::{self, Ensemble, EnsembleRun, RunResult, Scenario};
 use js_sys::{Array, Float64Array, Object, Reflect};
 use serde::{Deserialize, Serialize};
 use wasm_bindgen::prelude::*;
@@ -115,19 +115,11 @@ pub fn check_panel(config: JsValue) -> Result<(), JsValue> {
 }
 
 /// One panel's runs in progress: `new PanelRun(config)`, `advance(updates)` until it returns
-/// 1, then `finish()`.
+/// 1, then `finish()`. A thin wrapper of the core's [`EnsembleRun`].
 #[wasm_bindgen]
 pub struct PanelRun {
     config: PanelConfig,
-    lean: Scenario,
-    seeds: Vec<u64>,
-    current: Option<Simulation>,
-    next: usize,
-    first: Option<RunResult>,
-    curves: Vec<Vec<f64>>,
-    collisions: Vec<usize>,
-    min_spacing: f64,
-    updates: f64,
+    run: EnsembleRun,
 }
 
 #[wasm_bindgen]
@@ -137,84 +129,42 @@ impl PanelRun {
     pub fn new(config: JsValue) -> Result<PanelRun, JsValue> {
         super::init();
         let (config, seeds) = config_from_js(config)?;
-        let lean = Scenario {
-            trajectory_interval: 0.0,
-            trace_cars: Vec::new(),
-            ..config.scenario.clone()
-        };
-        Ok(PanelRun {
-            config,
-            lean,
-            current: None,
-            next: 0,
-            first: None,
-            curves: Vec::with_capacity(seeds.len()),
-            collisions: Vec::with_capacity(seeds.len()),
-            min_spacing: f64::INFINITY,
-            updates: 0.0,
-            seeds,
-        })
+        let run = EnsembleRun::new(&config.spec, &config.scenario, &seeds)
+            .map_err(|e| param_error(&e))?;
+        Ok(PanelRun { config, run })
     }
 
     /// Runs about `vehicle_updates` more vehicle-updates (at least one step); returns the
     /// fraction done, 0 to 1 (1: call `finish`).
     pub fn advance(&mut self, vehicle_updates: f64) -> Result<f64, JsValue> {
         let cars = self.config.scenario.n_vehicles.max(1) as f64;
-        let mut budget = (vehicle_updates / cars).max(1.0).min(usize::MAX as f64) as usize;
-        while budget > 0 && self.next < self.seeds.len() {
-            if self.current.is_none() {
-                let scenario = if self.next == 0 {
-                    &self.config.scenario
-                } else {
-                    &self.lean
-                };
-                let sim = Simulation::new(&self.config.spec, scenario, self.seeds[self.next])
-                    .map_err(|e| param_error(&e))?;
-                self.current = Some(sim);
-            }
-            let Some(sim) = self.current.as_mut() else {
-                break;
-            };
-            let done = sim.advance(budget);
-            budget = budget.saturating_sub(done.max(1));
-            if sim.is_finished() {
-                if let Some(sim) = self.current.take() {
-                    self.store(sim.finish());
-                }
-            }
-        }
+        let steps = (vehicle_updates / cars).max(1.0).min(usize::MAX as f64) as usize;
+        self.run.advance(steps).map_err(|e| param_error(&e))?;
         Ok(self.progress())
     }
 
     /// Fraction of the panel's work done, 0 to 1.
     pub fn progress(&self) -> f64 {
-        let k = self.seeds.len() as f64;
-        let partial = self.current.as_ref().map_or(0.0, |s| s.progress());
-        ((self.curves.len() as f64 + partial) / k).min(1.0)
+        self.run.progress()
     }
 
     /// Runs whatever is left, analyses the curves and returns the panel's result object
-    /// (see `www/worker.js` for its shape).
-    pub fn finish(mut self) -> Result<JsValue, JsValue> {
-        while self.next < self.seeds.len() {
-            self.advance(f64::MAX)?;
-        }
-        let first = self
-            .first
-            .take()
-            .ok_or_else(|| input_error("seeds", "no seed was run"))?;
-        let (mean, sd) = sim::mean_and_sd(&self.curves);
-        let analysed = analyse(&self.config, &first, &self.curves, &mean);
+    /// (the JSDoc `PanelResult` of `www/worker.js` describes its shape).
+    pub fn finish(self) -> Result<JsValue, JsValue> {
+        let PanelRun { config, run } = self;
+        let e = run.finish().map_err(|e| param_error(&e))?;
+        let first = &e.first;
+        let analysed = analyse(&config, first, &e.curves, &e.mean);
         let out = Object::new();
-        set(&out, "summary", to_js(&summary(&self, &first, analysed))?)?;
-        set(&out, "spec", to_js(&self.config.spec)?)?;
-        set(&out, "scenario", to_js(&self.config.scenario)?)?;
+        set(&out, "summary", to_js(&summary(&e, analysed))?)?;
+        set(&out, "spec", to_js(&config.spec)?)?;
+        set(&out, "scenario", to_js(&config.scenario)?)?;
         let std = Object::new();
-        set(&std, "mean", f64s(&mean))?;
-        set(&std, "sd", f64s(&sd))?;
-        let flat: Vec<f64> = self.curves.iter().flatten().copied().collect();
+        set(&std, "mean", f64s(&e.mean))?;
+        set(&std, "sd", f64s(&e.sd))?;
+        let flat: Vec<f64> = e.curves.iter().flatten().copied().collect();
         set(&std, "curves", f64s(&flat))?;
-        set(&std, "reference", f64s(&reference(&self.config)))?;
+        set(&std, "reference", f64s(&reference(&config)))?;
         set(&std, "meanSpeed", f64s(&first.mean_speed))?;
         set(&out, "std", std.into())?;
         let tr = &first.trajectories;
@@ -237,7 +187,7 @@ impl PanelRun {
             traces.push(&o);
         }
         set(&out, "traces", traces.into())?;
-        if let Some(Ok(s)) = stability(&self.config) {
+        if let Some(Ok(s)) = stability(&config) {
             let (omega, gain): (Vec<f64>, Vec<f64>) = s.grid.iter().copied().unzip();
             let o = Object::new();
             set(&o, "omega", f64s(&omega))?;
@@ -245,19 +195,6 @@ impl PanelRun {
             set(&out, "gain", o.into())?;
         }
         Ok(out.into())
-    }
-}
-
-impl PanelRun {
-    fn store(&mut self, r: RunResult) {
-        self.updates += r.vehicle_updates() as f64;
-        self.collisions.push(r.collisions);
-        self.min_spacing = self.min_spacing.min(r.min_spacing);
-        self.curves.push(r.std_speed.clone());
-        if self.next == 0 {
-            self.first = Some(r);
-        }
-        self.next += 1;
     }
 }
 
@@ -395,19 +332,20 @@ struct Summary<'a> {
     stability: Option<Outcome<StabilitySummary>>,
 }
 
-fn summary<'a>(run: &'a PanelRun, first: &'a RunResult, a: Analysed) -> Summary<'a> {
+fn summary(e: &Ensemble, a: Analysed) -> Summary<'_> {
+    let first = &e.first;
     Summary {
         model: first.model,
-        seeds: run.seeds.iter().map(|&s| s as f64).collect(),
+        seeds: e.seeds.iter().map(|&s| s as f64).collect(),
         dt: first.dt,
         steps: first.steps,
         cars: first.cars,
         window: first.window,
         window_samples: first.window_samples,
-        vehicle_updates: run.updates,
-        collisions: &run.collisions,
-        min_spacing: run.min_spacing,
-        min_gap: run.min_spacing - (first.min_spacing - first.min_gap),
+        vehicle_updates: e.vehicle_updates as f64,
+        collisions: &e.collisions,
+        min_spacing: e.min_spacing,
+        min_gap: e.min_spacing - (first.min_spacing - first.min_gap),
         vehicle_length: first.min_spacing - first.min_gap,
         first_collision: first.first_collision,
         non_finite: first.non_finite,
