@@ -2,6 +2,9 @@
 //! reproducibility, stopping between generations, thread-count independence, and the CLI's
 //! `calibrate` / `sweep` (a cell equals a standalone `std` run bit for bit; bad input).
 
+mod cli_common;
+
+use cli_common::{cli, json};
 use platoon_lab::analysis;
 use platoon_lab::calib::{Axis, Problem};
 use platoon_lab::calib::{
@@ -13,7 +16,6 @@ use platoon_lab::models::{EngineRng, ModelSpec};
 use platoon_lab::sim::{self, Perturbation, Scenario, Start, Threads};
 use rand::SeedableRng;
 use serde_json::Value;
-use std::process::Command;
 
 /// A small platoon: 20 cars for 400 s, std over 150–400 s (a fraction of the paper's cost).
 fn small() -> Scenario {
@@ -456,24 +458,6 @@ fn sweep_cells_equal_standalone_runs_for_any_thread_count() {
 
 // ---- the command line ----
 
-fn cli(args: &[&str]) -> (i32, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_platoon-lab"))
-        .args(args)
-        .output()
-        .expect("the binary runs");
-    (
-        out.status.code().unwrap_or(-1),
-        String::from_utf8_lossy(&out.stdout).into_owned(),
-        String::from_utf8_lossy(&out.stderr).into_owned(),
-    )
-}
-
-fn json(args: &[&str]) -> Value {
-    let (code, stdout, stderr) = cli(args);
-    assert_eq!(code, 0, "{args:?}: {stderr}");
-    serde_json::from_str(&stdout).unwrap_or_else(|e| panic!("{args:?}: {e}: {stdout}"))
-}
-
 #[test]
 fn cli_sweep_cell_is_the_std_command_bit_for_bit_and_threads_do_not_matter() {
     let args = [
@@ -727,6 +711,12 @@ fn cli_bad_input_is_named_and_nothing_runs() {
         a.extend_from_slice(extra);
         a
     };
+    // The two-car record's columns, and more flags.
+    let plat_v1_v2_gap = |extra: &[&'static str]| -> Vec<&str> {
+        let mut a = plat(&["--speed-cols", "v1,v2", "--gap-cols", "gap"]);
+        a.extend_from_slice(extra);
+        a
+    };
     let cases: Vec<(Vec<&str>, &[&str])> = vec![
         (std_case(&["--free", "t9"]), &["t9", "unknown parameter"]),
         (
@@ -764,14 +754,7 @@ fn cli_bad_input_is_named_and_nothing_runs() {
         ),
         (plat(&["--speed-cols", "v1,v2"]), &["gap columns"]),
         (
-            plat(&[
-                "--speed-cols",
-                "v1,v2",
-                "--gap-cols",
-                "gap",
-                "--fit-window",
-                "1-3",
-            ]),
+            plat_v1_v2_gap(&["--fit-window", "1-3"]),
             &["--fit-window", "'1-3' is not a window A:B"],
         ),
         (
@@ -779,25 +762,11 @@ fn cli_bad_input_is_named_and_nothing_runs() {
             &["--sets per-follower", "trajectory objective (--platoon)"],
         ),
         (
-            plat(&[
-                "--speed-cols",
-                "v1,v2",
-                "--gap-cols",
-                "gap",
-                "--sets",
-                "each",
-            ]),
+            plat_v1_v2_gap(&["--sets", "each"]),
             &["--sets each", "shared or per-follower"],
         ),
         (
-            plat(&[
-                "--speed-cols",
-                "v1,v2",
-                "--gap-cols",
-                "gap",
-                "--sets",
-                "per-follower",
-            ]),
+            plat_v1_v2_gap(&["--sets", "per-follower"]),
             &["sets", "at least two followers"],
         ),
         (
@@ -809,25 +778,11 @@ fn cli_bad_input_is_named_and_nothing_runs() {
             &["no gap column", "gap"],
         ),
         (
-            plat(&[
-                "--speed-cols",
-                "v1,v2",
-                "--gap-cols",
-                "gap",
-                "--fit-window",
-                "1:9",
-            ]),
+            plat_v1_v2_gap(&["--fit-window", "1:9"]),
             &["fit_window", "inside the record 0:4.9"],
         ),
         (
-            plat(&[
-                "--speed-cols",
-                "v1,v2",
-                "--gap-cols",
-                "gap",
-                "--check-window",
-                "3:2",
-            ]),
+            plat_v1_v2_gap(&["--check-window", "3:2"]),
             &["check_window"],
         ),
         (

@@ -1,27 +1,11 @@
 //! The command line as a user calls it: JSON documents on stdout, errors on stderr with a
 //! non-zero exit status.
 
+mod cli_common;
+
+use cli_common::{cli, json, BIN};
 use serde_json::Value;
 use std::process::Command;
-
-fn cli(args: &[&str]) -> (i32, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_platoon-lab"))
-        .args(args)
-        .output()
-        .expect("the binary runs");
-    (
-        out.status.code().unwrap_or(-1),
-        String::from_utf8_lossy(&out.stdout).into_owned(),
-        String::from_utf8_lossy(&out.stderr).into_owned(),
-    )
-}
-
-fn json(args: &[&str]) -> Value {
-    let (code, stdout, stderr) = cli(args);
-    assert_eq!(code, 0, "{args:?}: {stderr}");
-    serde_json::from_str(&stdout)
-        .unwrap_or_else(|e| panic!("{args:?}: not one JSON document ({e}): {stdout}"))
-}
 
 #[test]
 fn std_prints_the_per_car_curve() {
@@ -177,7 +161,7 @@ fn bench_reports_every_model() {
 fn bench_names_the_instructions_and_the_environment_forces_the_baseline() {
     use platoon_lab::sim::{Instructions, INSTRUCTIONS_ENV};
     let bench = |baseline: bool| {
-        let mut c = Command::new(env!("CARGO_BIN_EXE_platoon-lab"));
+        let mut c = Command::new(BIN);
         c.args(["bench", "--seconds", "0.01", "--models", "idm", "--json"]);
         if baseline {
             c.env(INSTRUCTIONS_ENV, "baseline");

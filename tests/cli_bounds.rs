@@ -3,38 +3,11 @@
 //! bounded (the heavy cases run under a 1 GB address-space limit with `prlimit`); filters that
 //! keep nothing say so and list what the file has.
 
+mod cli_common;
+
+use cli_common::{run, run_cmd, BIN};
 use serde_json::Value;
-use std::io::Write;
-use std::process::{Command, Stdio};
-
-const BIN: &str = env!("CARGO_BIN_EXE_platoon-lab");
-
-/// Runs the CLI with `args` (and `stdin` piped in when given): (status, stdout, stderr).
-fn run(args: &[&str], stdin: Option<&[u8]>) -> (i32, String, String) {
-    run_cmd(Command::new(BIN), args, stdin)
-}
-
-fn run_cmd(mut cmd: Command, args: &[&str], stdin: Option<&[u8]>) -> (i32, String, String) {
-    cmd.args(args)
-        .stdin(if stdin.is_some() {
-            Stdio::piped()
-        } else {
-            Stdio::null()
-        })
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped());
-    let mut child = cmd.spawn().expect("the binary runs");
-    if let Some(input) = stdin {
-        // The CLI may refuse before reading everything: a broken pipe is fine.
-        let _ = child.stdin.take().unwrap().write_all(input);
-    }
-    let out = child.wait_with_output().unwrap();
-    (
-        out.status.code().unwrap_or(-1),
-        String::from_utf8_lossy(&out.stdout).into_owned(),
-        String::from_utf8_lossy(&out.stderr).into_owned(),
-    )
-}
+use std::process::Command;
 
 /// Under `prlimit --as=1 GB` when util-linux's prlimit is installed (it is on Debian), else
 /// plainly (the test then checks the refusal only, and says so).
