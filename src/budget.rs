@@ -41,6 +41,8 @@ enum_with_all! {
         Cells,
         /// Objective evaluations of one calibration.
         Evaluations,
+        /// Files of one experiment import (one per vehicle).
+        Files,
     }
 }
 
@@ -57,6 +59,7 @@ impl Limit {
             Limit::Panels => "panels",
             Limit::Cells => "cells",
             Limit::Evaluations => "evaluations",
+            Limit::Files => "files",
         }
     }
 
@@ -72,6 +75,7 @@ impl Limit {
             Limit::Panels => "panels",
             Limit::Cells => "sweep cells",
             Limit::Evaluations => "evaluations",
+            Limit::Files => "files",
         }
     }
 
@@ -90,6 +94,9 @@ impl Limit {
             Limit::Cells => "a sweep's table of 10^4 cells is still readable",
             Limit::Evaluations => {
                 "a calibration that has not converged after 5000 evaluations will not"
+            }
+            Limit::Files => {
+                "one file per car: 100 files are four times the paper's 25-car experiment"
             }
         }
     }
@@ -128,6 +135,8 @@ pub struct Limits {
     pub cells: u64,
     /// Evaluations per calibration: 5000.
     pub evaluations: u64,
+    /// Files per experiment import: 100.
+    pub files: u64,
 }
 
 /// The defaults (what `Limits::default()` returns), as a constant for other constants.
@@ -141,6 +150,7 @@ pub const DEFAULT_LIMITS: Limits = Limits {
     panels: 12,
     cells: 10_000,
     evaluations: 5000,
+    files: 100,
 };
 
 impl Default for Limits {
@@ -177,6 +187,7 @@ impl Limits {
             Limit::Panels => self.panels,
             Limit::Cells => self.cells,
             Limit::Evaluations => self.evaluations,
+            Limit::Files => self.files,
         }
     }
 
@@ -192,6 +203,7 @@ impl Limits {
             Limit::Panels => &mut self.panels,
             Limit::Cells => &mut self.cells,
             Limit::Evaluations => &mut self.evaluations,
+            Limit::Files => &mut self.files,
         };
         *slot = value;
     }

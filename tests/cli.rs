@@ -322,3 +322,121 @@ fn platoon_prints_an_experiment_std_curve() {
     assert!(stderr.contains("run.csv"), "{stderr}");
     std::fs::remove_dir_all(&dir).ok();
 }
+
+/// An OpenACC-style file: `Time, X1..3, SpeedDoppler1..3, Accel1..3, Spacing2..3`; the leader
+/// drives 5 m/s for 20 s, then 15 m/s ± 0.3 until 100 s, then 25 m/s; car k adds k·0.1·sin t.
+fn openacc_style() -> String {
+    let mut s = String::from("Time,X1,X2,X3,SpeedDoppler1,SpeedDoppler2,SpeedDoppler3,Accel1,Accel2,Accel3,Spacing2,Spacing3\n");
+    let mut x = [100.0, 80.0, 60.0];
+    for i in 0..1300 {
+        let t = i as f64 * 0.1;
+        let lead = if t < 20.0 {
+            5.0
+        } else if t < 100.0 {
+            15.0 + 0.3 * (0.7 * t).sin()
+        } else {
+            25.0
+        };
+        let v: Vec<f64> = (0..3).map(|k| lead + k as f64 * 0.1 * t.sin()).collect();
+        for k in 0..3 {
+            x[k] += v[k] * 0.1;
+        }
+        s += &format!(
+            "{t:.1},{:.3},{:.3},{:.3},{:.4},{:.4},{:.4},{:.4},{:.4},{:.4},{:.3},{:.3}\n",
+            x[0],
+            x[1],
+            x[2],
+            v[0],
+            v[1],
+            v[2],
+            -0.5 * t.cos(),
+            0.1,
+            -0.1,
+            x[0] - x[1] - 4.5,
+            x[1] - x[2] - 4.5
+        );
+    }
+    s
+}
+
+#[test]
+fn platoon_detects_the_speed_columns_and_takes_the_steady_window() {
+    let dir = std::env::temp_dir().join(format!("platoon-lab-exp-detect-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let file = dir.join("acc.csv");
+    std::fs::write(&file, openacc_style()).unwrap();
+    let f = file.to_str().unwrap();
+    let v = json(&["platoon", f, "--json"]);
+    assert_eq!(
+        v["columns"],
+        serde_json::json!(["SpeedDoppler1", "SpeedDoppler2", "SpeedDoppler3"]),
+        "{v}"
+    );
+    assert_eq!(v["window_source"], "steady");
+    let w = v["window"].as_array().unwrap();
+    let (a, b) = (w[0].as_f64().unwrap(), w[1].as_f64().unwrap());
+    // the 15 m/s stretch: 20 s (a band of 2 m/s reaches no further back) to 99.9 s
+    assert!(
+        (a - 20.0).abs() < 0.05 && (b - 99.9).abs() < 0.05,
+        "{a}:{b}"
+    );
+    // car 1's std over it is that of 0.3·sin(0.7t): about 0.3/√2
+    let s1 = v["std"][0].as_f64().unwrap();
+    assert!((s1 - 0.3 / 2f64.sqrt()).abs() < 0.01, "{s1}");
+    // --window A:B is used as typed
+    let v = json(&["platoon", f, "--window", "30:60", "--json"]);
+    assert_eq!(v["window"], serde_json::json!([30.0, 60.0]));
+    assert_eq!(v["window_source"], "given");
+    assert_eq!(v["samples"][0], 301);
+    // and refused, naming the option, when it is not a window of the record
+    let (code, _, stderr) = cli(&["platoon", f, "--window", "60:30"]);
+    assert_eq!(code, 2);
+    assert!(
+        stderr.contains("window: 60:30: the start must be before the end"),
+        "{stderr}"
+    );
+    let (code, _, stderr) = cli(&["platoon", f, "--window", "abc"]);
+    assert_eq!(code, 2);
+    assert!(stderr.contains("--window"), "{stderr}");
+    // the text names the columns in car order and the window
+    let (code, out, _) = cli(&["platoon", f]);
+    assert_eq!(code, 0);
+    assert!(
+        out.contains("3 cars (SpeedDoppler1, SpeedDoppler2, SpeedDoppler3), window 20"),
+        "{out}"
+    );
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn platoon_merges_per_vehicle_files() {
+    let dir = std::env::temp_dir().join(format!("platoon-lab-exp-merge-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let mut paths = Vec::new();
+    // car 2 at 30 Hz, car 1 at 10 Hz (given in that order: the file names order them)
+    for (k, hz) in [(2usize, 30.0), (1, 10.0)] {
+        let mut s = String::new();
+        for i in 0..=(60.0 * hz) as usize {
+            let t = i as f64 / hz;
+            s += &format!("{t:.5},{:.5}\n", 10.0 + k as f64 * 0.5 * (0.5 * t).sin());
+        }
+        let p = dir.join(format!("car{k}.csv"));
+        std::fs::write(&p, s).unwrap();
+        paths.push(p.to_str().unwrap().to_string());
+    }
+    let mut args: Vec<&str> = vec!["platoon"];
+    args.extend(paths.iter().map(String::as_str));
+    args.push("--json");
+    let v = json(&args);
+    assert_eq!(
+        v["columns"],
+        serde_json::json!(["car1.csv:2", "car2.csv:2"]),
+        "{v}"
+    );
+    assert_eq!(v["resampled"], true);
+    assert!(
+        v["notes"][0].as_str().unwrap().contains("car1.csv's"),
+        "{v}"
+    );
+    std::fs::remove_dir_all(&dir).ok();
+}

@@ -26,14 +26,22 @@ export const st = {
   active: null,
   nextFileId: 1,
   loading: null, // {promise, name}
-  curves: [], // {id, label, kind, std, shift, fixed, include, colour, platoon?, leaderTrace?}
+  /** The measured std curves: {id, label, short, kind: 'platoon' | 'experiment', std (m/s, car 1
+   *  first), shift, fixed, include, colour, platoon?, leaderTrace?, source?}. An experiment
+   *  curve's `source` says where it came from, for Save JSON and a citation: {files: [file
+   *  names], columns: [the speed columns in car order, 'file:column' when several files],
+   *  unit ('m/s' | 'km/h' | 'mph' | 'ft/s', of the columns), window: [A, B] (s, the std
+   *  window), window_source: 'given' | 'steady' | 'whole'}. */
+  curves: [],
   nextCurveId: 1,
   collapse: null,
   collapseError: null,
   reference: false,
-  charts: { lane: null, fig3: null, fig4: null },
+  charts: { lane: null, fig3: null, fig4: null, leader: null },
   sample: null, // {file, url, info}
-  experiment: null, // {file, columns}
+  /** The experiment import being set up (www/ngsim-experiment.js): {files: [{file, guess,
+   *  columns}], order: [{file, column}] (car order), unit, windowText, result, error}. */
+  experiment: null,
   busy: 0,
   timings: {},
   tuning: {}, // {chunk, depth} of the worker's reads (the benchmark tries others)

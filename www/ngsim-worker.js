@@ -17,14 +17,14 @@
 //                                                vehicles, candidates}
 //   ngsim-platoon {fileId, leader | at: [t, y]} -> ngsim-platoon {platoon}
 //   ngsim-collapse {curves, fixed?, shifts?}  -> ngsim-collapse {collapse}
-//   ngsim-experiment {file, options}          -> ngsim-experiment {result}
+//   ngsim-experiment {files, options}         -> ngsim-experiment {result} (importExperiment's)
 //   ngsim-sample {model, seed}                -> ngsim-sample {file: File, info}
 //   ngsim-near {fileId, at: [t, y]}           -> ngsim-near {vehicle: LaneVehicle | null}
 //   ngsim-bench {megabytes, chunk}            -> ngsim-bench {result}
 // Errors: {type: 'error', id, error: {message, problem?, cancelled?}}; a wasm panic is rethrown
 // to worker.js, which reports it (the page then starts a fresh worker).
 import {
-  NgsimLoad, checkBytes, collapseCurves, experimentCurve, ngsimBenchText, ngsimSample, wasmMemoryBytes,
+  NgsimLoad, checkExperimentFiles, collapseCurves, importExperiment, ngsimBenchText, ngsimSample, wasmMemoryBytes,
 } from './pkg/platoon_lab.js';
 
 /** The worker's global scope (the page's type check knows the DOM's Window only). */
@@ -157,11 +157,13 @@ function near({ id, fileId, at }) {
   reply(id, 'ngsim-near', { vehicle: i === undefined ? null : f.laneVehicles[i] });
 }
 
-async function experiment({ id, file, options }) {
-  // An experiment CSV is read whole: its size is checked against the core's byte cap first.
-  checkBytes(file.name, file.size);
-  const bytes = new Uint8Array(await file.arrayBuffer());
-  reply(id, 'ngsim-experiment', { result: experimentCurve(bytes, options) });
+async function experiment({ id, files, options }) {
+  // Experiment files are read whole: their count and sizes are checked by the core first.
+  checkExperimentFiles(files.map((f) => f.name), files.map((f) => f.size));
+  const bytes = [];
+  for (const f of files) bytes.push(new Uint8Array(await f.arrayBuffer()));
+  const result = importExperiment(bytes, options);
+  reply(id, 'ngsim-experiment', { result }, [result.time.buffer, result.leader.buffer]);
 }
 
 function sample({ id, model, seed }) {

@@ -17,7 +17,7 @@ import { WorkerClient } from './worker-client.js';
 import { activeFile, busy, canvasPoint, draw, option, showError, st } from './ngsim-state.js';
 import { addPlatoon, drawCurves, drawLane, included, laneClick, laneHighlights, laneHover, recollapse, renderCurves, renderLane, toggleReference } from './ngsim-views.js';
 import { cancelLoad, loadFile, renderSummary, trySample } from './ngsim-import.js';
-import { pickExperiment } from './ngsim-experiment.js';
+import { drawLeader, pickExperiment } from './ngsim-experiment.js';
 import { exportNgsimCsv, ngsimState, restoreNgsim } from './ngsim-save.js';
 
 function build(root) {
@@ -25,8 +25,9 @@ function build(root) {
     text: 'choose a file…', name: 'choose a file… (an NGSIM trajectory file)', inputClass: 'ngsim-input', onfiles: ([f]) => loadFile(f),
   });
   const expPicker = filePicker({
-    text: 'Add an experiment CSV…', name: 'Add an experiment CSV', inputClass: 'experiment-input', accept: '.csv,.txt,.tsv,text/csv,text/plain',
-    onfiles: ([f]) => pickExperiment(f),
+    text: 'Add experiment CSV files…', name: 'Add experiment CSV files', title: 'One CSV with a speed column per car, or one CSV per vehicle (pick several)',
+    inputClass: 'experiment-input', accept: '.csv,.txt,.tsv,text/csv,text/plain', multiple: true,
+    onfiles: (files) => pickExperiment(files),
   });
   const drop = h('div', { class: 'ngsim-drop', tabindex: '0', role: 'group', 'aria-label': 'NGSIM file: drop a file here, or press Enter to choose one' },
     h('strong', {}, 'Drop an NGSIM trajectory file here'),
@@ -112,12 +113,12 @@ function build(root) {
           h('figcaption', {}, h('span', { class: 'caption' }, 'Curves moved along the car axis onto one curve; exponential fit of the merged data'), h('span', { class: 'readout fig4-readout' }), png('fig4', 'ngsim-collapse.png', 'the collapse (Figure 4)'))))),
   );
   // Shown before any curve, so experiment data can be merged without NGSIM too.
-  const expOnly = h('p', { class: 'note exp-only' }, 'Experiment data (a time column and one speed column per car): ',
+  const expOnly = h('p', { class: 'note exp-only' }, 'Experiment data (one CSV with a speed column per car, or one CSV per vehicle; the columns are detected): ',
     filePicker({
-      text: 'add an experiment CSV…', name: 'Add an experiment CSV (without NGSIM)', accept: '.csv,.txt,.tsv,text/csv,text/plain',
-      onfiles: ([f]) => {
+      text: 'add experiment CSV files…', name: 'Add experiment CSV files (without NGSIM)', accept: '.csv,.txt,.tsv,text/csv,text/plain', multiple: true,
+      onfiles: (files) => {
         $('.ngsim-curves', st.el).hidden = false;
-        pickExperiment(f);
+        pickExperiment(files);
       },
     }).el);
   root.insertBefore(expOnly, $('.ngsim-progress', root));
@@ -131,7 +132,7 @@ function build(root) {
   let resizeTimer;
   new ResizeObserver(() => {
     clearTimeout(resizeTimer);
-    resizeTimer = setTimeout(() => { drawLane(); drawCurves(); }, 150);
+    resizeTimer = setTimeout(() => { drawLane(); drawCurves(); drawLeader(); }, 150);
   }).observe(root);
 }
 
@@ -143,6 +144,8 @@ const testApi = {
   }),
   files: () => st.files.map((f) => ({ id: f.id, name: f.name, summary: f.summary, timing: f.timing, kept: f.kept?.summary ?? null, view: f.view ? { period: f.view.period, lane: f.view.lane, vehicles: f.view.vehicles.length, samples: f.view.data.t.length, candidates: f.view.candidates.length } : null })),
   curves: () => st.curves.map((c) => ({ label: c.label, kind: c.kind, std: Array.from(c.std), shift: c.shift, fixed: c.fixed, include: c.include, platoon: c.platoon ?? null, source: c.source ?? null })),
+  /** The experiment import being set up: roles, car order, the last result's window and curve. */
+  experiment: () => { const x = st.experiment; return x && { files: x.files.map((f) => ({ name: f.file.name, headerless: f.guess.headerless, columns: f.columns })), order: x.order, error: x.error, result: x.result && { window: x.result.window, window_source: x.result.window_source, steady: x.result.steady, notes: x.result.notes, curve: x.result.curve, resampled: x.result.resampled } }; },
   collapse: () => st.collapse,
   sampleFile: () => st.sample?.file ?? null,
   laneHighlights: () => { const f = activeFile(); return f?.view ? laneHighlights(f, f.view) : []; },
@@ -160,6 +163,8 @@ const testApi = {
     return busy(() => addPlatoon(f, { leader: i }));
   },
   laneChartPixel: (t, y) => Array.from(st.charts.lane.toPixel(t, y)),
+  /** Canvas pixel of (t s, v km/h) on the leader's speed plot (Figure 5b). */
+  leaderPixel: (t, v) => Array.from(st.charts.leader.toPixel(t, v)),
   bench: (megabytes, chunk) => st.worker.request('ngsim-bench', { megabytes, chunk }).then((r) => r.result),
   memory: () => st.worker.request('ngsim-memory').then((r) => r.bytes),
   /** Makes the NGSIM worker panic on purpose (worker.js's crash self-test). */

@@ -63,9 +63,12 @@ pub mod shortfall;
 pub use columns::Format;
 pub use dataset::{Dataset, LaneSet, LocationSummary, Period, Rows, Summary, Vehicle};
 pub use experiment::{
-    check_text_start, glob_match, parse_platoon_csv, platoon_csv_columns, read_capped,
-    read_capped_file, read_columns, ColumnTable, PlatoonCsv, PlatoonCsvOptions, ReadError,
-    SpeedColumns, SpeedUnit, StdCurve, TableColumn, READ_CHUNK,
+    car_number, car_order, check_files, check_text_start, detect_columns, file_order, glob_match,
+    import_experiment, parse_platoon_csv, platoon_csv_columns, read_capped, read_capped_file,
+    read_columns, steady_window, CarColumn, ColumnGuess, ColumnRole, ColumnTable, DetectedColumn,
+    ExperimentFile, ExperimentImport, ExperimentOptions, ImportError, PlatoonCsv,
+    PlatoonCsvOptions, ReadError, SpeedColumns, SpeedUnit, StdCurve, TableColumn, WindowSource,
+    READ_CHUNK,
 };
 pub use export::{
     export_ngsim_text, write_ngsim_text, ExportError, ExportInput, ExportOptions, ExportStats,

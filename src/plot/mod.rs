@@ -15,6 +15,7 @@
 //! | [`draw_convergence`] | issue 8 | a calibration's best value and generation spread against evaluations |
 //! | [`draw_traces`] | issue 8 | the best parameters' positions between their bounds against evaluations |
 //! | [`draw_gap_fit`] | issue 8 | a trajectory calibration: measured and simulated gap against time, fit and check windows |
+//! | [`draw_leader_speed`] | Figure 5b | an experiment leader's speed against time, the std window shaded, its mean, the steady part |
 //!
 //! Every function validates its whole input before it touches the drawing area, so bad input
 //! (empty, mismatched lengths, NaN, a window with no data) gives a [`PlotError`] and a blank-free
@@ -31,6 +32,7 @@ mod convergence;
 mod gain;
 mod gap_fit;
 mod heatmap;
+mod leader_speed;
 mod std_curve;
 mod sweep;
 mod trajectories;
@@ -49,6 +51,7 @@ pub use heatmap::{
     draw_heatmap, ColourScale, GridAxis, HeatmapChart, HeatmapPlot, MapGrid, COLLISION_COLOUR,
     MAX_MAP_CELLS, NO_VALUE_COLOUR,
 };
+pub use leader_speed::{draw_leader_speed, LeaderSpeedPlot};
 pub use std_curve::{draw_std_curves, StdPlot, StdReference, StdSeries, REFERENCE_SQUEEZE};
 pub use sweep::{draw_sweep, SweepPlot};
 pub use trajectories::{

@@ -92,6 +92,7 @@ pub fn check_spec(spec: JsValue) -> Result<JsValue, JsValue> {
 pub mod calib;
 pub mod calib_draw;
 pub mod draw;
+pub mod experiment;
 pub mod ngsim;
 pub mod run;
 pub mod state;

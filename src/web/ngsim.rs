@@ -6,7 +6,7 @@
 //! object; [`NgsimDataset::lane`] builds one lane's time–space diagram ([`NgsimLane`]) whose
 //! samples come out as `Float32Array`s, and whose platoons and ranked candidates come out as
 //! plain objects. [`collapse_curves`] runs the horizontal shift collapse (Figure 4, Appendix B),
-//! [`experiment_curve`] reads an experiment platoon CSV, [`ngsim_sample`] writes the sample file.
+//! [`ngsim_sample`] writes the sample file (experiment files: [`super::experiment`]).
 //! On the main thread: [`draw_lane_diagram`] draws on the page's canvas (the std curves go
 //! through [`super::draw::draw_std`]).
 //!
@@ -18,8 +18,7 @@ use super::{init, input_error, page_message, to_js};
 use crate::analysis::{self, AnalysisError, Collapse};
 use crate::models::ModelSpec;
 use crate::ngsim::{
-    self, bench, Dataset, LaneDiagram, LoadError, ParseOptions, Parser, PlatoonCsvOptions,
-    PlatoonOptions, Problem,
+    self, bench, Dataset, LaneDiagram, LoadError, ParseOptions, Parser, PlatoonOptions, Problem,
 };
 use crate::plot::{self, Highlight, PositionUnit, Track, TrajectoryPlot};
 use js_sys::{Float32Array, Float64Array, Object, Reflect, Uint32Array, Uint8Array};
@@ -32,7 +31,7 @@ fn set(obj: &Object, key: &str, value: impl Into<JsValue>) -> Result<(), JsValue
 }
 
 /// A JS `Error` for a problem in a file, with the problem attached as `problem`.
-fn problem_error(p: &Problem) -> JsValue {
+pub(crate) fn problem_error(p: &Problem) -> JsValue {
     let err = js_sys::Error::new(&page_message(&p.message));
     let mut p = p.clone();
     p.message = page_message(&p.message);
@@ -323,42 +322,13 @@ pub fn collapse_curves(
 }
 
 /// The column names of an experiment CSV from its beginning (`head`, its first bytes), as
-/// [`experiment_curve`] will read them ([`ngsim::platoon_csv_columns`]), for the column
+/// the column reader reads them ([`ngsim::platoon_csv_columns`]), for the column
 /// pickers; a beginning that is not text is refused first ([`ngsim::check_text_start`]: an
 /// Error whose `problem` names the file and line), so no binary is shown as a name.
 #[wasm_bindgen(js_name = experimentColumns)]
 pub fn experiment_columns(head: &[u8], file_name: &str) -> Result<Vec<String>, JsValue> {
     ngsim::check_text_start(head, file_name).map_err(|p| problem_error(&p))?;
     Ok(ngsim::platoon_csv_columns(&String::from_utf8_lossy(head)))
-}
-
-/// Reads an experiment platoon CSV ([`ngsim::parse_platoon_csv`]; `options` a
-/// [`PlatoonCsvOptions`]: `{file_name, time_column, speed_columns: {names: [..]} | {pattern},
-/// unit: "m/s" | "km/h" | "mph" | "ft/s", window: [t0, t1] | null}`). Returns
-/// `{time_column, samples, duration, curve: {cars, std, samples, columns, unit}}`.
-#[wasm_bindgen(js_name = experimentCurve)]
-pub fn experiment_curve(bytes: &[u8], options: JsValue) -> Result<JsValue, JsValue> {
-    init();
-    let opts: PlatoonCsvOptions =
-        serde_wasm_bindgen::from_value(options).map_err(|e| input_error("CSV options", e))?;
-    let csv = ngsim::parse_platoon_csv(bytes, &opts).map_err(|p| problem_error(&p))?;
-    #[derive(Serialize)]
-    struct Out<'a> {
-        time_column: &'a str,
-        samples: usize,
-        duration: f64,
-        curve: &'a ngsim::StdCurve,
-    }
-    let duration = match (csv.time.first(), csv.time.last()) {
-        (Some(a), Some(b)) => b - a,
-        _ => 0.0,
-    };
-    to_js(&Out {
-        time_column: &csv.time_column,
-        samples: csv.time.len(),
-        duration,
-        curve: &csv.curve,
-    })
 }
 
 /// The sample file that ships with the page ([`crate::sim::ngsim_sample`]): model `model`

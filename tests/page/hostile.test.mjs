@@ -271,12 +271,13 @@ test('NGSIM section: a file over the byte cap is named once; a binary experiment
   await ready(page);
   await page.waitForFunction(() => window.platoonLab?.ngsim);
   await page.evaluate(() => window.platoonLab.ngsim.workerReady());
-  const error = () => page.textContent('#ngsim .ngsim-error .text');
   const refused = async (selector, file) => {
-    await page.evaluate(() => { const b = document.querySelector('#ngsim .ngsim-error'); if (b) b.hidden = true; });
+    // Experiment files are refused in the experiment box's own error (it stays until the user acts).
+    const box = selector.includes('exp') ? '#ngsim .exp-error' : '#ngsim .ngsim-error';
+    await page.evaluate((b) => { const el = document.querySelector(b); if (el) el.hidden = true; }, box);
     await page.setInputFiles(selector, file);
-    await page.waitForSelector('#ngsim .ngsim-error:not([hidden])');
-    return error();
+    await page.waitForSelector(`${box}:not([hidden])`);
+    return page.textContent(`${box} .text`);
   };
   // 105 MB (sparse) of experiment CSV: over the 64 MB cap, refused by its size, named once.
   const big = join(TMP, 'line100mb.csv');
@@ -294,11 +295,10 @@ test('NGSIM section: a file over the byte cap is named once; a binary experiment
   const binary = Buffer.concat([Buffer.from('time,v1\n'), Buffer.from([0x00, 0xff, 0x13, 0x37, 0x01, 0x2c, 0xfe, 0x0a])]);
   const msg = await refused('#ngsim .exp-only input', { name: 'garbage.csv', mimeType: 'text/csv', buffer: binary });
   assert.match(msg, /^garbage\.csv:2: binary data \(a NUL byte\); an experiment file is CSV text/);
-  assert.equal(await page.locator('#ngsim .ngsim-experiment .exp-time').count(), 0, 'no column picker');
-  assert.equal(await page.locator('#ngsim .ngsim-experiment:not([hidden])').count(), 0);
+  assert.equal(await page.locator('#ngsim .ngsim-experiment .exp-role').count(), 0, 'no column picker');
   const png = await refused('#ngsim .exp-only input', { name: 'image.csv', mimeType: 'text/csv', buffer: Buffer.from([0x89, 0x50, 0x4e, 0x47, 0x0d, 0x0a, 0x1a, 0x0a]) });
   assert.match(png, /^image\.csv:2: binary data \(control byte 0x1a\)/);
-  assert.equal(await page.locator('#ngsim .ngsim-experiment .exp-time').count(), 0, 'no column picker');
+  assert.equal(await page.locator('#ngsim .ngsim-experiment .exp-role').count(), 0, 'no column picker');
   assert.deepEqual(errors, []);
   await context.close();
 });

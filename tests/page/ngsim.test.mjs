@@ -456,7 +456,7 @@ test('an NGSIM worker that cannot load says why, is not restarted in a loop, and
   await context.close();
 });
 
-test('an experiment CSV gives its std curve (unit and columns picked by the user) and merges', async () => {
+test('an experiment CSV gives its std curve (roles detected, unit picked by the user) and merges', async () => {
   const { page, context, errors } = await lab.open('', VIEW);
   await ready(page);
   // Car k's speed 36 + k·sin(t) km/h over whole periods: its std is k/√2 km/h.
@@ -466,12 +466,14 @@ test('an experiment CSV gives its std curve (unit and columns picked by the user
     const t = (i / n) * 20 * Math.PI;
     rows.push([t.toFixed(6), ...[1, 2, 3, 4, 5].map((k) => (36 + k * Math.sin(t)).toFixed(6)), 'x'].join(','));
   }
-  await page.setInputFiles('#ngsim .exp-only input', { name: 'experiment.csv', mimeType: 'text/csv', buffer: Buffer.from(`${rows.join('\n')}\n`) });
-  await page.waitForSelector('#ngsim .ngsim-experiment:not([hidden]) .exp-time');
-  assert.equal(await page.inputValue('#ngsim .exp-time'), '0', 'the time column is guessed');
-  // The text column is not a speed: untick it.
-  await page.locator('#ngsim .exp-speeds label', { hasText: 'note' }).locator('input').uncheck();
+  const file = { name: 'experiment.csv', mimeType: 'text/csv', buffer: Buffer.from(`${rows.join('\n')}\n`) };
+  await page.setInputFiles('#ngsim .exp-only input', file);
+  await page.waitForSelector('#ngsim .ngsim-experiment:not([hidden]) .exp-role');
+  await idle(page);
+  assert.equal(await page.inputValue('#ngsim .exp-role[data-column="time"]'), 'time', 'the time column is detected');
+  assert.equal(await page.inputValue('#ngsim .exp-role[data-column="note"]'), 'unknown', 'a text column is no speed');
   await page.selectOption('#ngsim .exp-unit', 'km/h');
+  await idle(page);
   await shot(page, '#ngsim .ngsim-experiment', 'ngsim-experiment');
   await page.click('#ngsim .exp-add');
   await idle(page);
@@ -483,11 +485,12 @@ test('an experiment CSV gives its std curve (unit and columns picked by the user
     assert.ok(Math.abs(s - want) < 2e-3 * want, `car ${i + 1}: ${s} vs ${want}`);
   });
   // A text column picked as a speed is refused with its line and column.
-  await page.setInputFiles('#ngsim .experiment-input', { name: 'experiment.csv', mimeType: 'text/csv', buffer: Buffer.from(`${rows.join('\n')}\n`) });
-  await page.waitForSelector('#ngsim .ngsim-experiment:not([hidden]) .exp-time');
-  await page.click('#ngsim .exp-add');
+  await page.setInputFiles('#ngsim .experiment-input', file);
+  await page.waitForSelector('#ngsim .ngsim-experiment:not([hidden]) .exp-role');
   await idle(page);
-  assert.match(await page.textContent('#ngsim .ngsim-error .text'), /^experiment\.csv:2:7: speed 'x' of column 'note' is not a number/);
+  await page.selectOption('#ngsim .exp-role[data-column="note"]', 'speed');
+  await idle(page);
+  assert.match(await page.textContent('#ngsim .exp-error .text'), /^experiment\.csv:2:7: speed 'x' of column 'note' is not a number/);
   assert.equal((await page.evaluate(() => window.platoonLab.ngsim.curves())).length, 1);
   // With a platoon from the sample it merges into one collapse.
   await loadSample(page);

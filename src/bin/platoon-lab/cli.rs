@@ -130,19 +130,27 @@ enum Command {
         #[arg(long)]
         json: bool,
     },
-    /// The std curve of an experiment platoon CSV: a time column and one speed column per car.
+    /// The std curve of an experiment platoon: one CSV with a speed column per car, or one CSV
+    /// per vehicle (merged on a common time base). Columns not named are detected.
     Platoon {
-        /// The CSV file.
-        file: String,
-        /// Name of the time column.
+        /// The CSV file(s): one with a speed column per car, or one per vehicle (car order
+        /// from the numbers in the file names, else as given).
+        #[arg(required = true)]
+        files: Vec<String>,
+        /// Name of the time column (default: detected from the names and values).
         #[arg(long = "time-col")]
-        time_col: String,
-        /// Speed columns: a glob (`v*`) or a comma-separated list of names, in platoon order.
+        time_col: Option<String>,
+        /// Speed columns: a glob (`v*`) or a comma-separated list of names, in platoon order
+        /// (default: the columns detected as speeds, in the order of the cars their names
+        /// number).
         #[arg(long = "speed-cols")]
-        speed_cols: String,
+        speed_cols: Option<String>,
         /// Unit of the speeds: m/s, km/h, mph or ft/s.
         #[arg(long, default_value = "m/s")]
         unit: String,
+        /// Std window A:B, s (default: the longest steady part of the leader's speed).
+        #[arg(long)]
+        window: Option<String>,
         #[arg(long)]
         json: bool,
     },
@@ -342,14 +350,21 @@ pub fn main() -> ExitCode {
             json,
         } => (json, ngsim(&file, location, lane, platoons)),
         Command::Platoon {
-            file,
+            files,
             time_col,
             speed_cols,
             unit,
+            window,
             json,
         } => (
             json,
-            experiment_platoon(&file, &time_col, &speed_cols, &unit),
+            experiment_platoon(
+                &files,
+                time_col.as_deref(),
+                speed_cols.as_deref(),
+                &unit,
+                window.as_deref(),
+            ),
         ),
         Command::Calibrate(a) => (a.json, crate::calib::calibrate(&a)),
         Command::Sweep(a) => (a.json, crate::calib::sweep(&a)),
@@ -796,27 +811,124 @@ fn ngsim(path: &str, location: Option<String>, lane: Option<u8>, platoons: bool)
     Ok((value, text))
 }
 
-fn experiment_platoon(path: &str, time_col: &str, speed_cols: &str, unit: &str) -> Outcome {
+/// Bytes of a file's beginning the columns are detected from (as the page does).
+const DETECT_BYTES: usize = 64 * 1024;
+
+fn experiment_platoon(
+    paths: &[String],
+    time_col: Option<&str>,
+    speed_cols: Option<&str>,
+    unit: &str,
+    window: Option<&str>,
+) -> Outcome {
     let limits = Limits::current();
-    let name = ngsim::file_name(std::path::Path::new(path));
-    let bytes = ngsim::read_capped_file(std::path::Path::new(path), &limits)?;
+    let names: Vec<String> = paths
+        .iter()
+        .map(|p| ngsim::file_name(std::path::Path::new(p)))
+        .collect();
+    // Bounded before any is read: the count and, for regular files, the sizes together.
+    let sizes: Vec<u64> = paths
+        .iter()
+        .map(|p| std::fs::metadata(p).map_or(0, |m| if m.is_file() { m.len() } else { 0 }))
+        .collect();
+    ngsim::check_files(&names, &sizes, &limits)?;
     let unit = ngsim::SpeedUnit::parse_or_explain(unit).map_err(|e| format!("--unit {e}"))?;
-    let speed_columns = ngsim::SpeedColumns::parse(speed_cols);
-    let p = ngsim::parse_platoon_csv(
-        &bytes,
-        &ngsim::PlatoonCsvOptions {
-            file_name: name,
-            time_column: time_col.to_string(),
-            speed_columns,
+    let window = match window {
+        Some(w) => platoon_lab::calib::parse_window("--window", w)?,
+        None => None,
+    };
+    let mut bytes = Vec::new();
+    for p in paths {
+        bytes.push(ngsim::read_capped_file(std::path::Path::new(p), &limits)?);
+    }
+    let mut files = Vec::new();
+    let mut groups = Vec::new();
+    for (i, b) in bytes.iter().enumerate() {
+        let head = String::from_utf8_lossy(&b[..b.len().min(DETECT_BYTES)]);
+        let guess = ngsim::detect_columns(&head, &names[i]);
+        let all: Vec<&str> = guess.columns.iter().map(|c| c.name.as_str()).collect();
+        let time = time_col
+            .map(str::to_string)
+            .or(guess.time_column.clone())
+            .ok_or_else(|| {
+                format!(
+                    "{}: no time column found; name it with --time-col (the columns are: {})",
+                    names[i],
+                    all.join(", ")
+                )
+            })?;
+        let speeds: Vec<String> = match speed_cols.map(ngsim::SpeedColumns::parse) {
+            Some(ngsim::SpeedColumns::Names(list)) => list,
+            Some(ngsim::SpeedColumns::Pattern(p)) => all
+                .iter()
+                .filter(|c| !c.eq_ignore_ascii_case(&time) && ngsim::glob_match(&p, c))
+                .map(|c| c.to_string())
+                .collect(),
+            None => guess.speed_columns.clone(),
+        };
+        if speeds.is_empty() {
+            let roles: Vec<String> = guess
+                .columns
+                .iter()
+                .map(|c| format!("{} {}", c.name, c.role.id()))
+                .collect();
+            return Err(CliError(format!(
+                "{}: no speed column {}; name them with --speed-cols (detected: {})",
+                names[i],
+                if speed_cols.is_some() {
+                    "matches --speed-cols"
+                } else {
+                    "detected"
+                },
+                roles.join(", ")
+            )));
+        }
+        files.push(ngsim::ExperimentFile {
+            file_name: names[i].clone(),
+            time_column: time,
+        });
+        groups.push(speeds);
+    }
+    let cars: Vec<ngsim::CarColumn> = ngsim::file_order(&names)
+        .into_iter()
+        .flat_map(|i| {
+            groups[i].iter().map(move |c| ngsim::CarColumn {
+                file: i,
+                column: c.clone(),
+            })
+        })
+        .collect();
+    let slices: Vec<&[u8]> = bytes.iter().map(Vec::as_slice).collect();
+    let imp = ngsim::import_experiment(
+        &slices,
+        &ngsim::ExperimentOptions {
+            files,
+            cars,
             unit,
-            window: None,
+            window,
         },
+        &limits,
     )?;
-    let text = format!(
-        "{} cars ({}), std of speed (m/s): {}",
-        p.curve.cars,
-        p.curve.columns.join(", "),
-        short_curve(&p.curve.std)
+    let (a, b) = imp.window;
+    let whence = match imp.window_source {
+        ngsim::WindowSource::Given => "--window",
+        ngsim::WindowSource::Steady => "the longest steady part of the leader's speed",
+        ngsim::WindowSource::Whole => "the whole record",
+    };
+    let mut text = format!(
+        "{} cars ({}), window {a}–{b} s ({whence}), std of speed (m/s): {}",
+        imp.curve.cars,
+        imp.curve.columns.join(", "),
+        short_curve(&imp.curve.std)
     );
-    Ok((serde_json::to_value(&p.curve)?, text))
+    for n in &imp.notes {
+        text += &format!("\n{n}");
+    }
+    let mut value = serde_json::to_value(&imp.curve)?;
+    value["window_source"] = serde_json::to_value(imp.window_source)?;
+    value["steady"] = serde_json::to_value(imp.steady)?;
+    value["step"] = json!(imp.step);
+    value["resampled"] = json!(imp.resampled);
+    value["notes"] = json!(imp.notes);
+    Ok((value, text))
 }
