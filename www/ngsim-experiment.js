@@ -33,7 +33,7 @@ export async function pickExperiment(fileList) {
     renderExperiment();
     return;
   }
-  const order = draw((w) => w.experimentFileOrder(picked.map((p) => p.file.name)));
+  const order = Array.from(draw((w) => w.experimentFileOrder(picked.map((p) => p.file.name))));
   st.experiment = { files: picked, order: [], unit: 'm/s', windowText: '', result: null, error: null };
   st.experiment.order = order.flatMap((i) => carColumns(picked[i]).map((column) => ({ file: i, column })));
   renderExperiment();

@@ -30,7 +30,8 @@ fn import_error(e: ImportError) -> JsValue {
             err
         }
         ImportError::Invalid(field, m) => {
-            super::param_error(&crate::models::ParamError::new(field, m))
+            let message = format!("{field}: {m}");
+            super::param_error(&crate::models::ParamError::new(field, message))
         }
     }
 }

@@ -103,6 +103,7 @@ test('an OpenACC-style file imports with only its speed columns as speeds and th
   assert.equal(x.result.window_source, 'given');
   assert.equal(x.result.curve.samples[0], 301);
   // Dragged across Figure 5b from t = 40 s to t = 80 s.
+  await page.locator('#ngsim canvas.exp-leader').scrollIntoViewIfNeeded();
   const px = await page.evaluate(() => {
     const c = document.querySelector('#ngsim canvas.exp-leader');
     const r = c.getBoundingClientRect();

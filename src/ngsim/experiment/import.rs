@@ -226,6 +226,12 @@ fn resample(t: &[f64], v: &[f64], grid: &[f64], max_gap: f64) -> Vec<f64> {
         .collect()
 }
 
+/// A step in seconds to 4 significant digits (`0.1`, not `0.10000000000000053`).
+fn seconds(step: f64) -> String {
+    let s = format!("{step:.4e}");
+    s.parse::<f64>().map_or(s, |v| v.to_string())
+}
+
 fn hz(step: f64) -> String {
     let f = 1.0 / step;
     if (f - f.round()).abs() < 0.01 {
@@ -541,7 +547,7 @@ fn merge(
         "Merged on a common time base: {}–{} s at {} s ({}, the coarsest rate, {}'s); resampled by linear interpolation: {}.",
         t0,
         grid[grid.len() - 1],
-        step,
+        seconds(step),
         hz(step),
         name(coarse),
         moved.join(", ")
