@@ -131,8 +131,10 @@ pub fn platoons<'py>(
 
 /// The std curve of an experiment platoon CSV (the CLI's `platoon`): a time column and one
 /// speed column per car in platoon order, named by a glob (`"v*"`), a comma-separated string
-/// or a list of names, in `unit` (m/s, km/h, mph or ft/s). Returns the curve (`cars`, `std`,
-/// `samples`, `columns`, `unit`) with numpy `time` [sample] and `speeds` [car, sample] in m/s.
+/// or a list of names, in `unit` (m/s, km/h, mph or ft/s), over `window` (`(A, B)` s; by
+/// default the longest steady part of the leader's speed, else the whole record — the CLI's
+/// default too). Returns the curve (`cars`, `std`, `samples`, `columns`, `unit`, `window`),
+/// `window_source` and `steady`, with numpy `time` [sample] and `speeds` [car, sample] in m/s.
 #[pyfunction]
 #[pyo3(signature = (path, time_col, speed_cols, unit="m/s", window=None))]
 pub fn load_platoon_csv<'py>(
@@ -146,29 +148,40 @@ pub fn load_platoon_csv<'py>(
     let speed_columns = columns(speed_cols, "speed_cols")?;
     let unit =
         ngsim::SpeedUnit::parse_or_explain(unit).map_err(|e| value_error(format!("unit: {e}")))?;
-    let opts = ngsim::PlatoonCsvOptions {
-        file_name: ngsim::file_name(&path),
-        time_column: time_col,
-        speed_columns,
-        unit,
-        window,
-    };
     let limits = Limits::current();
-    let p = py
+    let imp = py
         .detach(|| {
-            // Read in chunks and refused above the bytes limit, as the CLI reads it.
+            // Read in chunks and refused above the bytes limit, then imported as the CLI's
+            // `platoon` imports (the same options, the same default window).
             let bytes = ngsim::read_capped_file(&path, &limits).map_err(|e| e.to_string())?;
-            ngsim::parse_platoon_csv(&bytes, &opts).map_err(|e| e.to_string())
+            let names = [ngsim::file_name(&path)];
+            let slices = [bytes.as_slice()];
+            let opts = ngsim::experiment_options(
+                &names,
+                &slices,
+                Some(&time_col),
+                Some(&speed_columns),
+                unit,
+                window,
+            )?;
+            ngsim::import_experiment(&slices, &opts, &limits).map_err(|e| e.to_string())
         })
         .map_err(value_error)?;
-    let out = to_py(py, &p.curve)?.cast_into::<PyDict>()?;
-    let samples = p.time.len();
-    let cars = p.speeds.len();
-    out.set_item("time_column", p.time_column)?;
-    out.set_item("time", vector(py, p.time))?;
+    let out = to_py(py, &imp.curve)?.cast_into::<PyDict>()?;
+    let samples = imp.time.len();
+    let cars = imp.speeds.len();
+    out.set_item("time_column", time_col)?;
+    out.set_item("window_source", to_py(py, &imp.window_source)?)?;
+    out.set_item("steady", imp.steady)?;
+    out.set_item("time", vector(py, imp.time))?;
     out.set_item(
         "speeds",
-        matrix(py, p.speeds.into_iter().flatten().collect(), cars, samples)?,
+        matrix(
+            py,
+            imp.speeds.into_iter().flatten().collect(),
+            cars,
+            samples,
+        )?,
     )?;
     Ok(out)
 }

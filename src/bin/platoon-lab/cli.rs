@@ -812,8 +812,6 @@ fn ngsim(path: &str, location: Option<String>, lane: Option<u8>, platoons: bool)
 }
 
 /// Bytes of a file's beginning the columns are detected from (as the page does).
-const DETECT_BYTES: usize = 64 * 1024;
-
 fn experiment_platoon(
     paths: &[String],
     time_col: Option<&str>,
@@ -841,74 +839,11 @@ fn experiment_platoon(
     for p in paths {
         bytes.push(ngsim::read_capped_file(std::path::Path::new(p), &limits)?);
     }
-    let mut files = Vec::new();
-    let mut groups = Vec::new();
-    for (i, b) in bytes.iter().enumerate() {
-        let head = String::from_utf8_lossy(&b[..b.len().min(DETECT_BYTES)]);
-        let guess = ngsim::detect_columns(&head, &names[i]);
-        let all: Vec<&str> = guess.columns.iter().map(|c| c.name.as_str()).collect();
-        let time = time_col
-            .map(str::to_string)
-            .or(guess.time_column.clone())
-            .ok_or_else(|| {
-                format!(
-                    "{}: no time column found; name it with --time-col (the columns are: {})",
-                    names[i],
-                    all.join(", ")
-                )
-            })?;
-        let speeds: Vec<String> = match speed_cols.map(ngsim::SpeedColumns::parse) {
-            Some(ngsim::SpeedColumns::Names(list)) => list,
-            Some(ngsim::SpeedColumns::Pattern(p)) => all
-                .iter()
-                .filter(|c| !c.eq_ignore_ascii_case(&time) && ngsim::glob_match(&p, c))
-                .map(|c| c.to_string())
-                .collect(),
-            None => guess.speed_columns.clone(),
-        };
-        if speeds.is_empty() {
-            let roles: Vec<String> = guess
-                .columns
-                .iter()
-                .map(|c| format!("{} {}", c.name, c.role.id()))
-                .collect();
-            return Err(CliError(format!(
-                "{}: no speed column {}; name them with --speed-cols (detected: {})",
-                names[i],
-                if speed_cols.is_some() {
-                    "matches --speed-cols"
-                } else {
-                    "detected"
-                },
-                roles.join(", ")
-            )));
-        }
-        files.push(ngsim::ExperimentFile {
-            file_name: names[i].clone(),
-            time_column: time,
-        });
-        groups.push(speeds);
-    }
-    let cars: Vec<ngsim::CarColumn> = ngsim::file_order(&names)
-        .into_iter()
-        .flat_map(|i| {
-            groups[i].iter().map(move |c| ngsim::CarColumn {
-                file: i,
-                column: c.clone(),
-            })
-        })
-        .collect();
     let slices: Vec<&[u8]> = bytes.iter().map(Vec::as_slice).collect();
-    let imp = ngsim::import_experiment(
-        &slices,
-        &ngsim::ExperimentOptions {
-            files,
-            cars,
-            unit,
-            window,
-        },
-        &limits,
-    )?;
+    let speed_cols = speed_cols.map(ngsim::SpeedColumns::parse);
+    let opts =
+        ngsim::experiment_options(&names, &slices, time_col, speed_cols.as_ref(), unit, window)?;
+    let imp = ngsim::import_experiment(&slices, &opts, &limits)?;
     let (a, b) = imp.window;
     let whence = match imp.window_source {
         ngsim::WindowSource::Given => "--window",

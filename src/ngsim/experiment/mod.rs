@@ -11,6 +11,7 @@
 //! binary data on the first chunk and a file above the budget's bytes limit before it is held.
 
 mod import;
+mod options;
 mod read;
 mod roles;
 mod table;
@@ -20,6 +21,7 @@ pub use import::{
     ExperimentOptions, ImportError, WindowSource, MAX_BRIDGED_STEPS, STANDSTILL_MPS,
     STEADY_BAND_MPS,
 };
+pub use options::{experiment_options, DETECT_BYTES};
 pub use read::{check_text_start, read_capped, read_capped_file, ReadError, READ_CHUNK};
 pub use roles::{
     car_number, car_order, detect_columns, file_order, ColumnGuess, ColumnRole, DetectedColumn,
