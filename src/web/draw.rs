@@ -576,7 +576,7 @@ fn xy_series(series: &JsValue, x_key: &str, st: &PlotStyle) -> Result<Vec<OwnedX
 
 /// The canvas area every chart draws on.
 type Area = DrawingArea<CanvasBackend, plotters::coord::Shift>;
-/// `plot::draw_speed_spacing` or `plot::draw_speed_time`.
+/// `plot::draw_speed_spacing`, `plot::draw_speed_time` or `plot::draw_gap_time`.
 type XyDraw = fn(&Area, &XyPlot<'_>, &PlotStyle) -> Result<ChartMapping, PlotError>;
 
 fn draw_xy(
@@ -589,6 +589,17 @@ fn draw_xy(
     let o = ChartOpts::from_js(options)?;
     let st = o.style();
     let owned = xy_series(&series, x_key, &st)?;
+    draw_owned_xy(canvas, &o, &st, &owned, draw)
+}
+
+/// Draws read series with `draw` on `canvas` (the XY charts' shared half).
+fn draw_owned_xy(
+    canvas: HtmlCanvasElement,
+    o: &ChartOpts,
+    st: &PlotStyle,
+    owned: &[OwnedXy],
+    draw: XyDraw,
+) -> Result<Chart, JsValue> {
     on_canvas(canvas, |area| {
         let series: Vec<XySeries> = owned
             .iter()
@@ -603,7 +614,7 @@ fn draw_xy(
         p.title = o.title.as_deref();
         p.x_range = o.x_range;
         p.y_range = o.y_range;
-        draw(area, &p, &st)
+        draw(area, &p, st)
     })
 }
 
@@ -662,22 +673,7 @@ pub fn draw_gap_time(
             })
         })
         .collect::<Result<_, JsValue>>()?;
-    on_canvas(canvas, |area| {
-        let series: Vec<XySeries> = owned
-            .iter()
-            .map(|s| XySeries {
-                label: &s.label,
-                x: &s.x,
-                y: &s.y,
-                colour: s.colour,
-            })
-            .collect();
-        let mut p = XyPlot::new(&series);
-        p.title = o.title.as_deref();
-        p.x_range = o.x_range;
-        p.y_range = o.y_range;
-        plot::draw_gap_time(area, &p, &st)
-    })
+    draw_owned_xy(canvas, &o, &st, &owned, plot::draw_gap_time)
 }
 
 /// |H(jω)| with ‖H‖∞ (Section 3). `series`: `[{label, omega, gain, hinf?, peakOmega?,
