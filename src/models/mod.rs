@@ -198,8 +198,8 @@ pub fn leader_speed(v_free: f64, cmd: LeaderCommand) -> f64 {
 
 /// One step of any [`AccelerationModel`]: leader by [`leader_speed`], followers by f, with
 /// [`ballistic`] integration. Two passes over the followers — all accelerations from the state
-/// at the start of the step (kept in [`StepAccelerations`]), then the moves — so both loops
-/// vectorize.
+/// at the start of the step (kept in [`StepAccelerations`]), then the moves ([`move_platoon`])
+/// — so both loops vectorize.
 #[inline(always)]
 pub fn step_acceleration_model<M: AccelerationModel>(
     model: &M,
@@ -215,6 +215,24 @@ pub fn step_acceleration_model<M: AccelerationModel>(
     for k in 1..n {
         acc[k] = model.acceleration(x[k - 1] - x[k], v[k], v[k - 1]);
     }
+    let free = model.free_acceleration(v[0]);
+    move_platoon(x, v, acc, dt, free, leader);
+}
+
+/// The moves of a step whose accelerations are known: each follower `k ≥ 1` by [`ballistic`]
+/// with `acc[k]`, the leader by [`leader_speed`] from its free-road acceleration `leader_free`.
+/// `x`, `v` and `acc` have the same length ≥ 1.
+#[inline(always)]
+pub fn move_platoon(
+    x: &mut [f64],
+    v: &mut [f64],
+    acc: &[f64],
+    dt: f64,
+    leader_free: f64,
+    leader: LeaderCommand,
+) {
+    let n = x.len();
+    let (x, v, acc) = (&mut x[..n], &mut v[..n], &acc[..n]);
     // The stopping case of `ballistic` costs a division per car; in a step where no car
     // stops (almost every step) the moves need none and give the same numbers. (A NaN speed
     // takes `ballistic`'s stopping branch, so "stops" is "not ≥ 0", not "< 0".)
@@ -232,7 +250,7 @@ pub fn step_acceleration_model<M: AccelerationModel>(
         }
     }
     let v0 = v[0];
-    let v1 = leader_speed(v0 + model.free_acceleration(v0) * dt, leader);
+    let v1 = leader_speed(v0 + leader_free * dt, leader);
     x[0] += 0.5 * (v0 + v1) * dt;
     v[0] = v1;
 }

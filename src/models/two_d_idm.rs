@@ -9,9 +9,7 @@
 
 use super::idm::idm_acceleration;
 use super::params::model_params;
-use super::{
-    ballistic, leader_speed, CarFollowing, DriverState, EngineRng, LeaderCommand, PlatoonState,
-};
+use super::{move_platoon, CarFollowing, DriverState, EngineRng, LeaderCommand, PlatoonState};
 use rand::RngExt;
 
 model_params! {
@@ -55,6 +53,9 @@ pub struct TwoDIdmDrivers {
     /// [`CarFollowing::init`], so that a state never initialised redraws in its first step);
     /// `u64::MAX` (never: more steps than any run has) when p = 0.
     pub wait: Vec<u64>,
+    /// Acceleration per car in the current step, m/s² (scratch of the step; the leader's entry
+    /// is unused).
+    pub a: Vec<f64>,
 }
 
 impl DriverState for TwoDIdmDrivers {
@@ -62,6 +63,7 @@ impl DriverState for TwoDIdmDrivers {
         TwoDIdmDrivers {
             time_gap: vec![0.0; n],
             wait: vec![1; n],
+            a: vec![0.0; n],
         }
     }
 }
@@ -191,8 +193,9 @@ impl CarFollowing for TwoDIdm {
             *wait = steps(self.draw_wait(rng));
         }
     }
-    /// One step: accelerations from T(t), then T(t+Δt) by eq. (12). Followers are updated from
-    /// the back of the platoon to the front; a driver whose wait runs out draws r and a new wait.
+    /// One step: accelerations from T(t) and the moves ([`move_platoon`]), then T(t+Δt) by
+    /// eq. (12): from the back of the platoon to the front, a driver whose wait runs out draws
+    /// r and a new wait.
     #[inline(always)]
     fn step(
         &self,
@@ -206,24 +209,29 @@ impl CarFollowing for TwoDIdm {
         let model = *self;
         let p = &model.params;
         let n = pl.x.len();
+        if n == 0 {
+            return;
+        }
         let (x, v) = (&mut pl.x[..n], &mut pl.v[..n]);
         let d = &mut pl.drivers;
-        let (tgap, wait) = (&mut d.time_gap[..n], &mut d.wait[..n]);
-        for k in (1..n).rev() {
-            let gap = x[k - 1] - x[k] - p.l_veh;
-            let a = idm_acceleration(
+        let (tgap, wait, acc) = (&mut d.time_gap[..n], &mut d.wait[..n], &mut d.a[..n]);
+        // Accelerations and moves in two passes, as the IDM's: the moves then skip
+        // `ballistic`'s stopping division in a step where no car stops.
+        for k in 1..n {
+            acc[k] = idm_acceleration(
                 p.v_max,
                 p.a_max,
                 p.b,
                 p.d0,
                 tgap[k],
-                gap,
+                x[k - 1] - x[k] - p.l_veh,
                 v[k],
                 v[k - 1] - v[k],
             );
-            ballistic(&mut x[k], &mut v[k], a, p.dt);
             wait[k] -= 1; // ≥ 1 before the step
         }
+        let r = v[0] / p.v_max;
+        move_platoon(x, v, acc, p.dt, p.a_max * (1.0 - r * r * r * r), leader);
         // The redraws of eq. (12), in the same order (from the back), after the moves: a new T
         // acts from the next step on, so the moves do not depend on them and vectorise (with
         // the copy above, 2D-IDM runs about 2× faster natively, the same bits).
@@ -252,13 +260,6 @@ impl CarFollowing for TwoDIdm {
                 }
                 end = start;
             }
-        }
-        if n > 0 {
-            let v0 = v[0];
-            let r = v0 / p.v_max;
-            let v1 = leader_speed(v0 + p.a_max * (1.0 - r * r * r * r) * p.dt, leader);
-            x[0] += 0.5 * (v0 + v1) * p.dt;
-            v[0] = v1;
         }
     }
 }
