@@ -234,14 +234,11 @@ impl CarFollowing for TwoDIdm {
         move_platoon(x, v, acc, p.dt, p.a_max * (1.0 - r * r * r * r), leader);
         // The redraws of eq. (12), in the same order (from the back), after the moves: a new T
         // acts from the next step on, so the moves do not depend on them and vectorise (with
-        // the copy above, 2D-IDM runs about 2× faster natively, the same bits). The generator
-        // is copied too, and written back after them: the copy stays in registers, where the
-        // borrowed one was stored and reloaded at every draw.
-        let mut g = rng.clone();
+        // the copy above, 2D-IDM runs about 2× faster natively, the same bits).
         if p.p < 0.25 {
             for k in (1..n).rev() {
                 if wait[k] == 0 {
-                    model.redraw(&mut tgap[k], &mut wait[k], &mut g);
+                    model.redraw(&mut tgap[k], &mut wait[k], rng);
                 }
             }
         } else {
@@ -259,12 +256,11 @@ impl CarFollowing for TwoDIdm {
                 }
                 for &k in &due[..count] {
                     let k = k as usize;
-                    model.redraw(&mut tgap[k], &mut wait[k], &mut g);
+                    model.redraw(&mut tgap[k], &mut wait[k], rng);
                 }
                 end = start;
             }
         }
-        *rng = g;
     }
 }
 

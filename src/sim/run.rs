@@ -360,14 +360,20 @@ impl<M: CarFollowing> Runner<M> {
     #[inline(always)]
     fn run_to(&mut self, end: usize) {
         let dt = self.model.dt();
+        // The generator as a local for the slice, written back after it: the compiler then
+        // keeps its state in registers through the model's draws, where the field was stored
+        // and reloaded at every draw (the platoon's stores might have changed it). 2D-IDM at
+        // p = 0.5 runs 7 % faster, the same bits.
+        let mut rng = self.rng.clone();
         while self.step < end && !self.stopped {
             let step = self.step + 1;
             let t = step as f64 * dt;
             let cmd = self.leader.command(t);
-            self.model.step(&mut self.platoon, cmd, &mut self.rng);
+            self.model.step(&mut self.platoon, cmd, &mut rng);
             self.stopped = !self.recorder.observe(step, t, &self.platoon);
             self.step = step;
         }
+        self.rng = rng;
     }
 }
 
