@@ -89,6 +89,14 @@ fn a_std_curve_of_the_model_itself_is_calibrated_back() {
     let spec = best.spec(&ModelSpec::preset("2d-idm").unwrap());
     let direct = analysis::rmse(&model_curve(&spec), &reference).unwrap();
     assert_eq!(direct, best.value);
+    // The objective's seed-mean curve is the ensemble's bit for bit (one way to run K seeds).
+    let x: Vec<f64> = best.params.iter().map(|p| p.1).collect();
+    let eval = c.problem.evaluate(&x, Threads(2));
+    let e = sim::run_ensemble(&spec, &small(), &sim::seeds(1, 4)).unwrap();
+    let std = eval.std.expect("a std-curve score");
+    assert_eq!(std.mean, e.mean);
+    assert_eq!(std.collisions, e.runs.total_collisions());
+    assert_eq!(eval.value, best.value);
     // Fresh seeds: 5..=8, disjoint from the fit seeds 1..=4.
     let r = c.recheck(Threads::ALL).unwrap();
     assert_eq!((r.seeds, r.first_seed), (4, 5));
@@ -448,7 +456,7 @@ fn sweep_cells_equal_standalone_runs_for_any_thread_count() {
         let e = sim::run_ensemble(&spec, &small(), &sim::seeds(4, 3)).unwrap();
         assert_eq!(cell.mean, e.mean);
         assert_eq!(cell.rmse, analysis::rmse(&e.mean, &reference).unwrap());
-        assert_eq!(cell.collisions, e.collisions.iter().sum::<usize>());
+        assert_eq!(cell.collisions, e.runs.total_collisions());
     }
     // x runs fastest.
     let xs = Axis::parse("t1=0.3:0.9:3").unwrap().values();

@@ -257,16 +257,16 @@ fn ensembles_report_mean_and_sample_sd_over_seeds() {
         ..Scenario::default()
     };
     let e = run_ensemble(&s, &scenario, &sim::seeds(3, 4)).unwrap();
-    assert_eq!(e.seeds, vec![3, 4, 5, 6]);
+    assert_eq!(e.runs.seeds, vec![3, 4, 5, 6]);
     for k in 0..20 {
-        let vals: Vec<f64> = e.curves.iter().map(|c| c[k]).collect();
+        let vals: Vec<f64> = e.runs.curves.iter().map(|c| c[k]).collect();
         let m = vals.iter().sum::<f64>() / 4.0;
         let sd = (vals.iter().map(|v| (v - m).powi(2)).sum::<f64>() / 3.0).sqrt();
         assert!((e.mean[k] - m).abs() < 1e-12 && (e.sd[k] - sd).abs() < 1e-12);
     }
     // Only the first seed keeps trajectories; its curve matches a single run.
     assert_eq!(e.first.std_speed, run(&s, &scenario, 3).unwrap().std_speed);
-    assert_eq!(e.curves[1], run(&s, &scenario, 4).unwrap().std_speed);
+    assert_eq!(e.runs.curves[1], run(&s, &scenario, 4).unwrap().std_speed);
 }
 
 #[test]

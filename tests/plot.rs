@@ -795,7 +795,7 @@ fn figures_from_engine_runs() {
 
     let cars: Vec<f64> = (1..=ens.mean.len()).map(|k| k as f64).collect();
     let fit = fit_exponential(&cars, &ens.mean).ok().map(|f| f.curve());
-    let label = format!("2D-IDM, mean of {} seeds", ens.seeds.len());
+    let label = format!("2D-IDM, mean of {} seeds", ens.runs.seeds.len());
     let series = [StdSeries {
         sd: Some(&ens.sd),
         fit,

@@ -315,7 +315,7 @@ mod browser {
         assert_eq!(seeds, [5.0, 6.0, 7.0]);
         // Table 1 numbers against the paper's fit, computed by the analysis module.
         let reference = platoon_lab::analysis::paper_reference(20);
-        let want = platoon_lab::analysis::score_seeds(&e.curves, &reference).unwrap();
+        let want = platoon_lab::analysis::score_seeds(&e.runs.curves, &reference).unwrap();
         let score = get(&summary, "score");
         assert_eq!(
             get(&get(&score, "rmse"), "mean").as_f64(),

@@ -105,8 +105,14 @@ pub fn run_batch<'py>(
     let b = py
         .detach(|| sim::std_curves(&specs, &scenario, &seeds, threads))
         .map_err(value_error)?;
-    let (p, k, cars) = (b.specs, b.seeds.len(), b.cars);
-    let curves = PyArray1::from_vec(py, b.curves)
+    let (p, k, cars) = (b.runs.len(), b.seeds.len(), b.cars);
+    let curves: Vec<f64> = b
+        .runs
+        .iter()
+        .flat_map(|r| r.curves.iter().flatten())
+        .copied()
+        .collect();
+    let curves = PyArray1::from_vec(py, curves)
         .reshape([p, k, cars])?
         .into_any();
     if !full {
@@ -114,10 +120,13 @@ pub fn run_batch<'py>(
     }
     let out = PyDict::new(py);
     out.set_item("curves", curves)?;
-    out.set_item("seeds", b.seeds)?;
-    out.set_item("collisions", matrix(py, b.collisions, p, k)?)?;
-    out.set_item("non_finite", matrix(py, b.non_finite, p, k)?)?;
-    out.set_item("min_spacing", matrix(py, b.min_spacing, p, k)?)?;
+    out.set_item("seeds", &b.seeds)?;
+    let collisions = b.runs.iter().flat_map(|r| r.collisions.iter().copied());
+    let non_finite = b.runs.iter().flat_map(|r| r.non_finite.iter().copied());
+    let min_spacing = b.runs.iter().flat_map(|r| r.min_spacing.iter().copied());
+    out.set_item("collisions", matrix(py, collisions.collect(), p, k)?)?;
+    out.set_item("non_finite", matrix(py, non_finite.collect(), p, k)?)?;
+    out.set_item("min_spacing", matrix(py, min_spacing.collect(), p, k)?)?;
     Ok(out.into_any())
 }
 

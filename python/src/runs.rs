@@ -103,18 +103,19 @@ pub fn std_curve<'py>(
     })?;
     let out = PyDict::new(py);
     out.set_item("model", e.model)?;
-    out.set_item("seeds", e.seeds.clone())?;
+    out.set_item("seeds", e.runs.seeds.clone())?;
     out.set_item("window", scenario.window)?;
     let cars = e.mean.len();
     out.set_item("mean", vector(py, e.mean))?;
     out.set_item("sd", vector(py, e.sd))?;
-    let k = e.curves.len();
+    let min_spacing = e.runs.smallest_spacing();
+    let k = e.runs.curves.len();
     out.set_item(
         "per_seed",
-        matrix(py, e.curves.into_iter().flatten().collect(), k, cars)?,
+        matrix(py, e.runs.curves.into_iter().flatten().collect(), k, cars)?,
     )?;
-    out.set_item("collisions", e.collisions)?;
-    out.set_item("min_spacing", e.min_spacing)?;
+    out.set_item("collisions", e.runs.collisions)?;
+    out.set_item("min_spacing", min_spacing)?;
     out.set_item("reference", vector(py, reference))?;
     let table1 = to_py(py, &row)?.cast_into::<PyDict>()?;
     table1.del_item("mean")?;

@@ -2,8 +2,10 @@
 //! each parameter moves the std curve.
 //!
 //! - [`objective`]: what a candidate scores — the std-curve RMSE/RMSPE against a reference on
-//!   common random numbers ([`StdObjective`]) or the trajectory errors of followers behind a
-//!   measured platoon ([`TrajectoryObjective`]);
+//!   common random numbers ([`StdObjective`]; its seeds run by [`crate::sim::std_curves`], the
+//!   ensemble's runs in parallel, so a candidate's seed-mean curve is
+//!   [`crate::sim::run_ensemble`]'s) or the trajectory errors of followers behind a measured
+//!   platoon ([`TrajectoryObjective`]);
 //! - [`optim`]: a seeded, bounded, derivative-free minimiser (differential evolution, then
 //!   Nelder–Mead) driven by ask/tell;
 //! - [`Calibration`]: a request turned into a search that steps one generation at a time
@@ -676,7 +678,7 @@ impl Calibration {
         let spec = best.spec(&self.request.spec);
         let seeds = self.recheck_seeds();
         let b = std_curves(&[spec], &p.objective.scenario, &seeds, threads).ok()?;
-        let s = std_score(&b, 0, &p.reference)?;
+        let s = std_score(&b.runs[0], &p.reference)?;
         Some(Recheck {
             seeds: seeds.len(),
             first_seed: seeds[0],

@@ -16,7 +16,7 @@ use super::trajectory::{TrajectoryErrors, TrajectoryObjective};
 use crate::analysis::{self, Verdict};
 use crate::budget::{Limit, Limits};
 use crate::models::{ModelSpec, ParamError};
-use crate::sim::{std_curves, Scenario, StdBatch, Threads};
+use crate::sim::{std_curves, Scenario, SeedCurves, Threads};
 use serde::{Deserialize, Serialize};
 
 /// Added to a candidate's value for each run that collided or did not stay finite.
@@ -120,17 +120,20 @@ pub struct StdScore {
     pub mean: Vec<f64>,
 }
 
-/// Scores spec `i` of a batch against `reference` over the cars both have (`None` when a run
-/// stopped early: a non-finite state leaves NaN in its curve). The seed-mean curve is
-/// [`StdBatch::mean_and_sd`]'s, the one `std` prints, so the RMSE is that curve's bit for bit.
-/// RMSPE is NaN when the reference has a 0 it would divide by.
-pub fn std_score(batch: &StdBatch, i: usize, reference: &[f64]) -> Option<StdScore> {
-    let (mean, _) = batch.mean_and_sd(i);
+/// Scores one parameter set's runs against `reference` over the cars both have (`None` when a
+/// run stopped early: a non-finite state leaves NaN in its curve). The seed-mean curve is
+/// [`SeedCurves::mean_and_sd`]'s, the one [`crate::sim::run_ensemble`] and `std` give, so the
+/// RMSE (eq. 23) is that curve's bit for bit. RMSPE (eq. 24) is NaN when the reference has a 0
+/// it would divide by.
+pub fn std_score(runs: &SeedCurves, reference: &[f64]) -> Option<StdScore> {
+    let (mean, _) = runs.mean_and_sd();
     let n = mean.len().min(reference.len());
     let (m, r) = (&mean[..n], &reference[..n]);
     let rmse = analysis::rmse(m, r).ok()?;
-    let per_seed: Vec<f64> = (0..batch.seeds.len())
-        .map(|s| analysis::rmse(batch.curve(i, s), r))
+    let per_seed: Vec<f64> = runs
+        .curves
+        .iter()
+        .map(|c| analysis::rmse(c, r))
         .collect::<Result<_, _>>()
         .ok()?;
     let per_seed = analysis::MeanSd::of(&per_seed);
@@ -151,7 +154,7 @@ pub fn std_score(batch: &StdBatch, i: usize, reference: &[f64]) -> Option<StdSco
         rmse_sd: per_seed.sd,
         q: c.as_ref().map(|c| c.curvature),
         verdict: c.map(|c| c.verdict),
-        collisions: batch.collisions_of(i),
+        collisions: runs.total_collisions(),
         mean,
     })
 }
@@ -243,17 +246,16 @@ impl StdProblem {
                 (Err(e), _) => Evaluation::refused(e.clone()),
                 (Ok(_), Err(e)) => Evaluation::refused(e.clone()),
                 (Ok(_), Ok(b)) => {
-                    let i = next;
                     next += 1;
-                    self.score(b, i)
+                    self.score(&b.runs[next - 1])
                 }
             })
             .collect()
     }
 
-    fn score(&self, b: &StdBatch, i: usize) -> Evaluation {
-        let failed = b.failed_runs_of(i);
-        let std = std_score(b, i, &self.reference);
+    fn score(&self, runs: &SeedCurves) -> Evaluation {
+        let failed = runs.failed_runs();
+        let std = std_score(runs, &self.reference);
         let raw = std.as_ref().map_or(FAILED_RUN_PENALTY, |s| {
             match (self.objective.metric, self.objective.from_car) {
                 (StdMetric::Rmse, 1) => s.rmse,

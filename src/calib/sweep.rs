@@ -2,9 +2,10 @@
 //! (the seed-mean curve's RMSE and RMSPE over cars 1..N, the seed s.d. of the per-seed RMSE, the
 //! concavity q and verdict, collisions).
 //!
-//! A cell is the same computation as `std --model M --set X=x --set Y=y --seeds K --seed S` (the
-//! runs of [`crate::sim::run`], the seed mean of [`crate::sim::mean_and_sd`], the RMSE of
-//! [`crate::analysis::rmse`] against the reference), so it equals that run bit for bit. Axis values are
+//! A cell is the same computation as `std --model M --set X=x --set Y=y --seeds K --seed S`: its
+//! seeds' runs kept by [`crate::sim::std_curves`] as [`crate::sim::run_ensemble`] keeps them
+//! ([`crate::sim::SeedCurves`]), the same seed mean, the RMSE of [`crate::analysis::rmse`]
+//! against the reference, so it equals that run bit for bit. Axis values are
 //! (LO·(N−1−i) + HI·i)/(N−1), exactly LO and HI at the ends, and every report prints them as the
 //! shortest decimal that reads back as the same number, so a value copied from a report
 //! reproduces the cell.
@@ -294,8 +295,13 @@ impl Sweep {
             .enumerate()
             .map(|(j, i)| {
                 let (x, y) = self.cell_values(i);
-                let s = std_score(&b, j, &self.reference);
-                cell(x, y, s, b.collisions_of(j))
+                let runs = &b.runs[j];
+                cell(
+                    x,
+                    y,
+                    std_score(runs, &self.reference),
+                    runs.total_collisions(),
+                )
             })
             .collect())
     }

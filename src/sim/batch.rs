@@ -1,10 +1,11 @@
 //! Many runs at once: the std curves of several parameter sets × seeds, in parallel natively
 //! (rayon) and one after another on wasm32 (the page spreads work over its Web Workers instead).
 //!
-//! Each (spec, seed) run is a pure function ([`super::run`]), and results are collected in index
-//! order, so a batch gives the same bits for any number of threads.
+//! Each (spec, seed) run is a pure function ([`super::run`]), kept in a [`SeedCurves`] per spec
+//! in index order, so a batch gives the same bits for any number of threads, and each spec's
+//! runs are those of an [`super::EnsembleRun`] with the same seeds.
 
-use super::ensemble::{curves_only, mean_and_sd};
+use super::ensemble::{curves_only, SeedCurves};
 use super::run::run;
 use super::scenario::Scenario;
 use crate::models::{ModelSpec, ParamError};
@@ -50,61 +51,22 @@ impl Threads {
     }
 }
 
-/// Std curves of `specs.len()` parameter sets over the same seeds (common random numbers).
+/// Std curves of several parameter sets over the same seeds (common random numbers): one
+/// [`SeedCurves`] per set, as an [`super::EnsembleRun`] of that set keeps its runs.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct StdBatch {
     /// Cars per curve (the scenario's N).
     pub cars: usize,
     /// The seeds every spec ran with.
     pub seeds: Vec<u64>,
-    /// Number of specs.
-    pub specs: usize,
-    /// Std of speed per car, m/s: row-major `[spec][seed][car]`.
-    pub curves: Vec<f64>,
-    /// Collisions per run, `[spec][seed]`.
-    pub collisions: Vec<usize>,
-    /// Runs stopped by a non-finite state, `[spec][seed]` (their curves hold NaN).
-    pub non_finite: Vec<bool>,
-    /// Smallest spacing of any follower per run, m, `[spec][seed]`.
-    pub min_spacing: Vec<f64>,
+    /// Each spec's runs, in the order of the specs.
+    pub runs: Vec<SeedCurves>,
 }
 
-impl StdBatch {
-    /// The curve of spec `i`, seed index `s`.
-    pub fn curve(&self, i: usize, s: usize) -> &[f64] {
-        let at = (i * self.seeds.len() + s) * self.cars;
-        &self.curves[at..at + self.cars]
-    }
-
-    /// Every seed's curve of spec `i`, as owned vectors (for [`crate::analysis::score_seeds`]).
-    pub fn curves_of(&self, i: usize) -> Vec<Vec<f64>> {
-        (0..self.seeds.len())
-            .map(|s| self.curve(i, s).to_vec())
-            .collect()
-    }
-
-    /// Per-car seed mean and sample s.d. of spec `i` ([`mean_and_sd`], as `std` prints them).
-    pub fn mean_and_sd(&self, i: usize) -> (Vec<f64>, Vec<f64>) {
-        mean_and_sd(&self.curves_of(i))
-    }
-
-    /// Collisions of spec `i`, summed over seeds.
-    pub fn collisions_of(&self, i: usize) -> usize {
-        let k = self.seeds.len();
-        self.collisions[i * k..(i + 1) * k].iter().sum()
-    }
-
-    /// Runs of spec `i` that collided or stopped on a non-finite state.
-    pub fn failed_runs_of(&self, i: usize) -> usize {
-        let k = self.seeds.len();
-        (i * k..(i + 1) * k)
-            .filter(|&j| self.collisions[j] > 0 || self.non_finite[j])
-            .count()
-    }
-}
-
-/// Runs every spec on `scenario` with every seed (trajectories and traces off) and collects the
-/// std curves. Every spec and the scenario are validated first; nothing runs if one is refused.
+/// Runs every spec on `scenario` with every seed (the [`curves_only`] scenario, as an
+/// ensemble's other seeds) and keeps each spec's runs. The (spec, seed) runs share out over
+/// `threads` and are kept in index order. Every spec and the scenario are validated first;
+/// nothing runs if one is refused.
 pub fn std_curves(
     specs: &[ModelSpec],
     scenario: &Scenario,
@@ -120,25 +82,22 @@ pub fn std_curves(
         lean.validate(spec)?;
     }
     let k = seeds.len();
-    let runs = threads.map(specs.len() * k, |j| run(&specs[j / k], &lean, seeds[j % k]));
-    let cars = lean.n_vehicles;
-    let mut batch = StdBatch {
-        cars,
-        seeds: seeds.to_vec(),
-        specs: specs.len(),
-        curves: Vec::with_capacity(runs.len() * cars),
-        collisions: Vec::with_capacity(runs.len()),
-        non_finite: Vec::with_capacity(runs.len()),
-        min_spacing: Vec::with_capacity(runs.len()),
-    };
-    for r in runs {
-        let r = r?;
-        batch.curves.extend_from_slice(&r.std_speed);
-        batch.collisions.push(r.collisions);
-        batch.non_finite.push(r.non_finite.is_some());
-        batch.min_spacing.push(r.min_spacing);
+    let mut done = threads
+        .map(specs.len() * k, |j| run(&specs[j / k], &lean, seeds[j % k]))
+        .into_iter();
+    let mut runs = Vec::with_capacity(specs.len());
+    for _ in specs {
+        let mut kept = SeedCurves::new(seeds);
+        for r in done.by_ref().take(k) {
+            kept.push(&r?);
+        }
+        runs.push(kept);
     }
-    Ok(batch)
+    Ok(StdBatch {
+        cars: lean.n_vehicles,
+        seeds: seeds.to_vec(),
+        runs,
+    })
 }
 
 #[cfg(test)]
@@ -168,11 +127,36 @@ mod tests {
         for (i, spec) in specs.iter().enumerate() {
             for (s, &seed) in seeds.iter().enumerate() {
                 let r = run(spec, &small(), seed).unwrap();
-                assert_eq!(one.curve(i, s), &r.std_speed[..]);
+                assert_eq!(one.runs[i].curves[s], r.std_speed);
             }
         }
         // The two parameter sets differ (p changes the curves).
-        assert_ne!(one.curve(0, 0), one.curve(1, 0));
+        assert_ne!(one.runs[0].curves[0], one.runs[1].curves[0]);
+    }
+
+    /// Each spec's runs are its [`super::super::run_ensemble`]'s, whose first seed keeps its
+    /// trajectories and traces: the same curves, collisions, spacings, updates, mean and s.d.,
+    /// bit for bit (the objectives, maps and panels cannot drift apart).
+    #[test]
+    fn a_batch_spec_is_the_ensemble_of_its_seeds() {
+        let mut b = ModelSpec::preset("2d-idm").unwrap();
+        b.set("p", 0.03).unwrap();
+        let specs = vec![ModelSpec::preset("kkw").unwrap(), b];
+        let seeds = [7, 8, 9];
+        let full = Scenario {
+            trajectory_interval: 1.0,
+            trace_cars: vec![3],
+            ..small()
+        };
+        let batch = std_curves(&specs, &full, &seeds, Threads(2)).unwrap();
+        for (spec, runs) in specs.iter().zip(&batch.runs) {
+            let e = super::super::run_ensemble(spec, &full, &seeds).unwrap();
+            assert!(!e.first.trajectories.t.is_empty() && e.first.traces.len() == 1);
+            // Compared by their Debug text: the same text is the same bits, NaN included.
+            assert_eq!(format!("{runs:?}"), format!("{:?}", e.runs));
+            assert_eq!(runs.mean_and_sd(), (e.mean.clone(), e.sd.clone()));
+            assert_eq!(runs.vehicle_updates, 3 * 8 * e.first.steps as u64);
+        }
     }
 
     #[test]

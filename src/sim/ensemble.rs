@@ -1,5 +1,9 @@
-//! Runs over several seeds: per-car mean and s.d. of the std-of-speed curve. One sliced
-//! [`EnsembleRun`] serves the CLI, Python and the page's panels alike.
+//! Runs over several seeds: per-car mean and s.d. of the std-of-speed curve. The one way to
+//! run K seeds: each seed's [`Simulation`] on the [`curves_only`] scenario (the first of an
+//! [`EnsembleRun`] keeps its trajectories and traces), its run kept in a [`SeedCurves`], the
+//! mean and s.d. by [`mean_and_sd`]. The sliced [`EnsembleRun`] serves the CLI, Python and the
+//! page's panels; a batch ([`super::std_curves`]) fills one [`SeedCurves`] per parameter set
+//! from the same runs made in parallel, for the calibration's objectives and maps.
 
 use super::run::{RunResult, Simulation};
 use super::scenario::Scenario;
@@ -30,28 +34,103 @@ pub fn checked_seeds(base: u64, k: u64) -> Result<Vec<u64>, ParamError> {
     Ok(seeds(base, k as usize))
 }
 
-/// Std curves of one model over several seeds.
+/// Std curves of one model over several seeds: a finished [`EnsembleRun`], its seeds' runs
+/// with their mean and s.d., and the first seed's full run.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Ensemble {
     /// Model id.
     pub model: &'static str,
-    /// The seeds run, in order (one curve each).
-    pub seeds: Vec<u64>,
-    /// One std-of-speed curve per seed (m/s, car 1 first).
-    pub curves: Vec<Vec<f64>>,
+    /// Every seed's run, in seed order.
+    pub runs: SeedCurves,
     /// Per-car mean over seeds.
     pub mean: Vec<f64>,
     /// Per-car sample s.d. over seeds (divides by K − 1; 0 for a single seed).
     pub sd: Vec<f64>,
-    /// Collisions per seed.
-    pub collisions: Vec<usize>,
-    /// Smallest spacing over all seeds, m (NaN for a platoon of one car).
-    pub min_spacing: f64,
-    /// Vehicle-updates of every seed's run together.
-    pub vehicle_updates: u64,
     /// The full result of the first seed (trajectories, traces); the other seeds keep only
     /// their curves.
     pub first: RunResult,
+}
+
+/// What an ensemble keeps of each seed's run, in seed order: its std curve, collisions, whether
+/// it stayed finite and its smallest spacing. [`EnsembleRun`] fills one seed after seed; a batch
+/// ([`super::std_curves`]) fills one per parameter set.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct SeedCurves {
+    /// The seeds, in order (the runs kept so far are the first `curves.len()`).
+    pub seeds: Vec<u64>,
+    /// One std-of-speed curve per seed run (m/s, car 1 first; NaN after a non-finite state).
+    pub curves: Vec<Vec<f64>>,
+    /// Collisions per seed.
+    pub collisions: Vec<usize>,
+    /// Per seed: the run stopped on a non-finite state.
+    pub non_finite: Vec<bool>,
+    /// Smallest spacing of any follower per seed, m (NaN for a platoon of one car).
+    pub min_spacing: Vec<f64>,
+    /// Vehicle-updates of the runs together.
+    pub vehicle_updates: u64,
+}
+
+impl SeedCurves {
+    /// Nothing run yet of `seeds`.
+    pub fn new(seeds: &[u64]) -> Self {
+        let k = seeds.len();
+        SeedCurves {
+            seeds: seeds.to_vec(),
+            curves: Vec::with_capacity(k),
+            collisions: Vec::with_capacity(k),
+            non_finite: Vec::with_capacity(k),
+            min_spacing: Vec::with_capacity(k),
+            vehicle_updates: 0,
+        }
+    }
+
+    /// Keeps the run of the next seed.
+    pub fn push(&mut self, r: &RunResult) {
+        debug_assert_eq!(
+            Some(r.seed),
+            self.next_seed(),
+            "runs kept out of seed order"
+        );
+        self.vehicle_updates += r.vehicle_updates();
+        self.curves.push(r.std_speed.clone());
+        self.collisions.push(r.collisions);
+        self.non_finite.push(r.non_finite.is_some());
+        self.min_spacing.push(r.min_spacing);
+    }
+
+    /// The seed to run next; `None` once every seed has run.
+    pub fn next_seed(&self) -> Option<u64> {
+        self.seeds.get(self.curves.len()).copied()
+    }
+
+    /// True once every seed has run.
+    pub fn is_complete(&self) -> bool {
+        self.curves.len() >= self.seeds.len()
+    }
+
+    /// Per-car seed mean and sample s.d. ([`mean_and_sd`]).
+    pub fn mean_and_sd(&self) -> (Vec<f64>, Vec<f64>) {
+        mean_and_sd(&self.curves)
+    }
+
+    /// Smallest spacing over every seed, m (NaN when no run has a follower).
+    pub fn smallest_spacing(&self) -> f64 {
+        self.min_spacing.iter().fold(f64::NAN, |a, &b| a.min(b))
+    }
+
+    /// Collisions summed over seeds.
+    pub fn total_collisions(&self) -> usize {
+        self.collisions.iter().sum()
+    }
+
+    /// Runs that collided or stopped on a non-finite state.
+    pub fn failed_runs(&self) -> usize {
+        self.collisions
+            .iter()
+            .zip(&self.non_finite)
+            .filter(|(&c, &nf)| c > 0 || nf)
+            .count()
+    }
 }
 
 /// The scenario of an ensemble's other seeds, and of every run of a batch that keeps only the
@@ -72,13 +151,9 @@ pub struct EnsembleRun {
     spec: ModelSpec,
     scenario: Scenario,
     lean: Scenario,
-    seeds: Vec<u64>,
     current: Option<Simulation>,
     first: Option<RunResult>,
-    curves: Vec<Vec<f64>>,
-    collisions: Vec<usize>,
-    min_spacing: f64,
-    vehicle_updates: u64,
+    runs: SeedCurves,
 }
 
 impl EnsembleRun {
@@ -95,11 +170,7 @@ impl EnsembleRun {
             lean: curves_only(scenario),
             current: Some(first),
             first: None,
-            curves: Vec::with_capacity(seeds.len()),
-            collisions: Vec::with_capacity(seeds.len()),
-            min_spacing: f64::NAN,
-            vehicle_updates: 0,
-            seeds: seeds.to_vec(),
+            runs: SeedCurves::new(seeds),
         })
     }
 
@@ -109,13 +180,12 @@ impl EnsembleRun {
         let mut budget = max_steps;
         let mut ran = 0;
         while budget > 0 && !self.is_finished() {
-            let sim = match &mut self.current {
-                Some(sim) => sim,
-                None => {
-                    let seed = self.seeds[self.curves.len()];
-                    self.current
-                        .insert(Simulation::new(&self.spec, &self.lean, seed)?)
-                }
+            let sim = match (&mut self.current, self.runs.next_seed()) {
+                (Some(sim), _) => sim,
+                (None, Some(seed)) => self
+                    .current
+                    .insert(Simulation::new(&self.spec, &self.lean, seed)?),
+                (None, None) => break,
             };
             let done = sim.advance(budget);
             ran += done;
@@ -130,27 +200,22 @@ impl EnsembleRun {
     }
 
     fn store(&mut self, r: RunResult) {
-        self.vehicle_updates += r.vehicle_updates();
-        self.collisions.push(r.collisions);
-        self.curves.push(r.std_speed.clone());
+        self.runs.push(&r);
         if self.first.is_none() {
-            self.min_spacing = r.min_spacing;
             self.first = Some(r);
-        } else {
-            self.min_spacing = self.min_spacing.min(r.min_spacing);
         }
     }
 
     /// Fraction of the ensemble done, 0 to 1 (each seed counts the same).
     pub fn progress(&self) -> f64 {
-        let k = self.seeds.len() as f64;
+        let k = self.runs.seeds.len() as f64;
         let partial = self.current.as_ref().map_or(0.0, |s| s.progress());
-        ((self.curves.len() as f64 + partial) / k).min(1.0)
+        ((self.runs.curves.len() as f64 + partial) / k).min(1.0)
     }
 
     /// True once every seed has run.
     pub fn is_finished(&self) -> bool {
-        self.curves.len() >= self.seeds.len()
+        self.runs.is_complete()
     }
 
     /// The model, as given.
@@ -165,7 +230,7 @@ impl EnsembleRun {
 
     /// The seeds, in the order they run.
     pub fn seeds(&self) -> &[u64] {
-        &self.seeds
+        &self.runs.seeds
     }
 
     /// Runs what is left and returns the ensemble.
@@ -176,16 +241,12 @@ impl EnsembleRun {
         let first = self
             .first
             .ok_or_else(|| ParamError::new("seeds", "at least one seed is needed"))?;
-        let (mean, sd) = mean_and_sd(&self.curves);
+        let (mean, sd) = self.runs.mean_and_sd();
         Ok(Ensemble {
             model: self.spec.id(),
-            seeds: self.seeds,
-            curves: self.curves,
+            runs: self.runs,
             mean,
             sd,
-            collisions: self.collisions,
-            min_spacing: self.min_spacing,
-            vehicle_updates: self.vehicle_updates,
             first,
         })
     }
@@ -242,9 +303,9 @@ mod tests {
         assert_eq!(text(&whole.first), text(&run(&spec, &scenario, 4).unwrap()));
         for (i, &seed) in seeds.iter().enumerate().skip(1) {
             let r = run(&spec, &curves_only(&scenario), seed).unwrap();
-            assert_eq!(whole.curves[i], r.std_speed);
+            assert_eq!(whole.runs.curves[i], r.std_speed);
         }
-        assert_eq!(whole.vehicle_updates, 3 * 6 * 600);
+        assert_eq!(whole.runs.vehicle_updates, 3 * 6 * 600);
         for slice in [1, 7, 599, 600, 601, 5000] {
             let mut e = EnsembleRun::new(&spec, &scenario, &seeds).unwrap();
             let mut last = 0.0;

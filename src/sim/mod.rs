@@ -1,6 +1,11 @@
 //! Platoon runs: the paper's scenario (Section 5), leader perturbations, the integrator loop,
 //! the recorder (online std over the window, decimated trajectories, collisions), ensembles,
 //! and the paper's experiments (`paper`).
+//!
+//! K seeds are run one way: each seed a [`Simulation`] kept in a [`SeedCurves`] (`ensemble`),
+//! driven seed after seed in slices by [`EnsembleRun`] (CLI, Python, the page's panels) or in
+//! parallel over (parameter set, seed) by [`std_curves`] (`batch`: the calibration's
+//! objectives, maps and re-checks, Python's `run_batch`).
 
 pub mod batch;
 pub mod csv;
@@ -14,7 +19,9 @@ pub mod table1;
 
 pub use batch::{std_curves, StdBatch, Threads};
 pub use csv::{trajectories_csv, write_trajectories_csv};
-pub use ensemble::{checked_seeds, mean_and_sd, run_ensemble, seeds, Ensemble, EnsembleRun};
+pub use ensemble::{
+    checked_seeds, mean_and_sd, run_ensemble, seeds, Ensemble, EnsembleRun, SeedCurves,
+};
 pub use isa::{Instructions, INSTRUCTIONS_ENV};
 pub use ngsim_sample::{ngsim_sample, NgsimSample};
 pub use run::{run, Collision, NonFinite, RunResult, Simulation, Trace, Trajectories};

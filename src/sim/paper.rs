@@ -167,7 +167,7 @@ pub struct Table1Row {
 
 /// Scores an ensemble against `reference` (m/s per car; see [`analysis::paper_reference`]).
 pub fn score(ensemble: &Ensemble, reference: &[f64]) -> Result<Table1Row, analysis::AnalysisError> {
-    let s = analysis::score_seeds(&ensemble.curves, reference)?;
+    let s = analysis::score_seeds(&ensemble.runs.curves, reference)?;
     let c = analysis::concavity(&ensemble.mean, analysis::concavity::DEFAULT_FRONT)?;
     let paper = super::table1::paper_values(ensemble.model);
     let cars: Vec<f64> = (1..=ensemble.mean.len()).map(|k| k as f64).collect();
@@ -176,7 +176,7 @@ pub fn score(ensemble: &Ensemble, reference: &[f64]) -> Result<Table1Row, analys
         .map(|f| f.curve());
     Ok(Table1Row {
         model: ensemble.model,
-        seeds: ensemble.seeds.len(),
+        seeds: ensemble.runs.seeds.len(),
         rmse: s.mean_curve_errors.rmse,
         rmspe: s.mean_curve_errors.rmspe,
         rmspe_cars_2_n: s.mean_curve_errors.rmspe_from_car_2,
@@ -192,7 +192,7 @@ pub fn score(ensemble: &Ensemble, reference: &[f64]) -> Result<Table1Row, analys
         fit,
         paper_rmse: paper.map(|p| p.0),
         paper_rmspe: paper.map(|p| p.1),
-        collisions: ensemble.collisions.iter().sum(),
+        collisions: ensemble.runs.total_collisions(),
         mean: ensemble.mean.clone(),
         sd: ensemble.sd.clone(),
     })

@@ -154,7 +154,7 @@ impl PanelRun {
         let PanelRun { config, run } = self;
         let e = run.finish().map_err(|e| param_error(&e))?;
         let first = &e.first;
-        let analysed = analyse(&config, first, &e.curves, &e.mean);
+        let analysed = analyse(&config, first, &e.runs.curves, &e.mean);
         let out = Object::new();
         set(&out, "summary", to_js(&summary(&e, analysed))?)?;
         set(&out, "spec", to_js(&config.spec)?)?;
@@ -162,7 +162,7 @@ impl PanelRun {
         let std = Object::new();
         set(&std, "mean", f64s(&e.mean))?;
         set(&std, "sd", f64s(&e.sd))?;
-        let flat: Vec<f64> = e.curves.iter().flatten().copied().collect();
+        let flat: Vec<f64> = e.runs.curves.iter().flatten().copied().collect();
         set(&std, "curves", f64s(&flat))?;
         set(&std, "reference", f64s(&reference(&config)))?;
         set(&std, "meanSpeed", f64s(&first.mean_speed))?;
@@ -334,18 +334,19 @@ struct Summary<'a> {
 
 fn summary(e: &Ensemble, a: Analysed) -> Summary<'_> {
     let first = &e.first;
+    let min_spacing = e.runs.smallest_spacing();
     Summary {
         model: first.model,
-        seeds: e.seeds.iter().map(|&s| s as f64).collect(),
+        seeds: e.runs.seeds.iter().map(|&s| s as f64).collect(),
         dt: first.dt,
         steps: first.steps,
         cars: first.cars,
         window: first.window,
         window_samples: first.window_samples,
-        vehicle_updates: e.vehicle_updates as f64,
-        collisions: &e.collisions,
-        min_spacing: e.min_spacing,
-        min_gap: e.min_spacing - (first.min_spacing - first.min_gap),
+        vehicle_updates: e.runs.vehicle_updates as f64,
+        collisions: &e.runs.collisions,
+        min_spacing,
+        min_gap: min_spacing - (first.min_spacing - first.min_gap),
         vehicle_length: first.min_spacing - first.min_gap,
         first_collision: first.first_collision,
         non_finite: first.non_finite,

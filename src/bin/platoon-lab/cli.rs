@@ -498,13 +498,13 @@ fn std_curve(args: &RunArgs, k: usize, base: u64) -> Outcome {
     let cars: Vec<usize> = (1..=e.mean.len()).collect();
     let value = json!({
         "model": e.model,
-        "seeds": e.seeds,
+        "seeds": e.runs.seeds,
         "window": [scenario.window.0, scenario.window.1],
         "cars": cars,
         "mean": e.mean,
         "sd": e.sd,
-        "collisions": e.collisions,
-        "min_spacing": fmt_opt_f64(e.min_spacing),
+        "collisions": e.runs.collisions,
+        "min_spacing": fmt_opt_f64(e.runs.smallest_spacing()),
     });
     let mut text = format!(
         "{} over {} seeds; car, mean std (m/s), sd over seeds\n",
