@@ -52,6 +52,11 @@ function tinyNgsim(cars = 4, frames = 50) {
 
 test('keyboard only: Open JSON, Load CSV and the NGSIM drop zone open the file chooser by Tab and Enter/Space', async () => {
   const { page, context, errors } = await lab.open();
+  // Playwright intercepts file choosers only while a listener is registered, and turns the
+  // interception on asynchronously: with only the waits below, a chooser opened at once by a
+  // key press could beat it (the drop zone's, about one run in two). One listener for the whole
+  // test keeps it on.
+  page.on('filechooser', () => {});
   await ready(page);
   // Open JSON: Tab to its button, Enter opens the chooser.
   await tabTo(page, 'button[aria-label^="Open JSON"]');
@@ -98,7 +103,12 @@ test('the status pill says running, then cancelled; after Cancel the form, the U
   assert.equal(await page.getAttribute('#status', 'data-state'), 'ready');
   await setField(page, 1, 'seeds', 1000);
   await page.locator(`${panel(1)} .progress:not([hidden]), dialog.ask`).first().waitFor();
-  if (await page.locator('dialog.ask').count()) await page.click('dialog.ask .ask-yes');
+  if (await page.locator('dialog.ask').count()) {
+    await page.click('dialog.ask .ask-yes');
+    // The run starts after the answer: until then the hidden bar still holds the last run's
+    // value (1), which the wait below would take for this run's progress.
+    await page.locator(`${panel(1)} .progress:not([hidden])`).waitFor();
+  }
   await page.waitForFunction((sel) => Number(document.querySelector(`${sel} progress`).value) > 0, panel(1));
   // While the 1000 seeds run, the pill says so (it said "ready" before issue 9).
   assert.equal(await page.getAttribute('#status', 'data-state'), 'running');
