@@ -582,9 +582,10 @@ mod browser {
             let scenario: Scenario = serde_wasm_bindgen::from_value(get(&e, "scenario")).unwrap();
             assert_eq!(scenario, want.scenario);
         }
-        // And they are the reproduction's: Section 5 then Figure 7, model by model.
+        // And Table 1's are the reproduction's: Section 5 then Figure 7, model by model.
         let flat: Vec<(&str, Scenario)> = core
             .iter()
+            .filter(|e| e.table1)
             .flat_map(|e| e.models.iter().map(|m| (*m, e.scenario.clone())))
             .collect();
         assert_eq!(flat, sim::paper::experiments());

@@ -13,7 +13,7 @@ import { $, ask, fmt, h } from './dom.js';
  *   ngsimHooks: {referenceReplaced(): void, state(): any, restore(saved: any): Promise<void>} | null,
  *   limits: any,
  *   models: {id: string, label: string, name: string, source: string, stochastic: boolean}[],
- *   paper: {seeds: number, experiments: {id: string, title: string, models: string[], scenario: any}[]},
+ *   paper: {seeds: number, experiments: {id: string, title: string, description: string, models: string[], scenario: any, table1: boolean}[]},
  *   leaderChoices: {kind: string, label: string, preset: any}[],
  *   wasmModule: WebAssembly.Module | null,
  *   shownHash: string,

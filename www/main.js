@@ -60,8 +60,12 @@ function whenIdle() {
 
 function wireControls() {
   $('#add-panel').addEventListener('click', addPanelClicked);
-  $('#paper').addEventListener('click', () => paperExperiment('section5'));
-  $('#figure7').addEventListener('click', () => paperExperiment('figure7'));
+  // The paper's experiments: each button names one of the core's (its tooltip is the core's).
+  for (const button of /** @type {NodeListOf<HTMLButtonElement>} */ (document.querySelectorAll('button[data-experiment]'))) {
+    const x = ctx.paper.experiments.find((e) => e.id === button.dataset.experiment);
+    button.title = x.description;
+    button.addEventListener('click', () => paperExperiment(x.id));
+  }
   $('#export-state').addEventListener('click', exportState);
   $('#import-picker').replaceWith(filePicker({
     text: 'Open JSON', name: 'Open JSON: a saved lab state', title: 'Open a saved lab state', inputId: 'import-state',
@@ -134,7 +138,9 @@ window.platoonLab = {
   state: labState,
   timings,
   idle: whenIdle,
-  panels: () => lab.panels.map((p) => ({ number: p.number, model: p.spec.model, summary: p.result?.summary ?? null })),
+  panels: () => lab.panels.map((p) => ({
+    number: p.number, model: p.spec.model, summary: p.result?.summary ?? null, std: p.result ? Array.from(p.result.std.mean) : null,
+  })),
   /** The data ranges a panel's plot shows: `{x: [lo, hi], y: [lo, hi]}` at its plot rectangle's edges. */
   axes: (i, key) => {
     const c = lab.panels[i]?.charts[key];

@@ -84,13 +84,13 @@ export async function loadReference(file) {
   for (const p of lab.panels) runPanel(p);
 }
 
-/** Shows the field reference in the header and Table 1; unless the NGSIM section set it, tells
- *  that section its merged fit is no longer the reference. */
+/** Shows the field reference in the header (Table 1 names it in the core's words when its rows
+ *  are scored again, overlay.js); unless the NGSIM section set it, tells that section its merged
+ *  fit is no longer the reference. */
 export function showReference({ byNgsim = false } = {}) {
   if (!byNgsim) ctx.ngsimHooks?.referenceReplaced();
   $('#reference-name').textContent = lab.reference ? `${lab.reference.label} (${lab.reference.std.length} cars)` : 'paper fit';
   $('#reference-reset').hidden = !lab.reference;
-  $('#table1-reference').textContent = lab.reference ? `field data "${lab.reference.label}"` : 'the paper fit';
 }
 
 /** Replaces the panels with `partials` completed and checked by the core. */
@@ -107,15 +107,16 @@ export async function loadPanels(what, partials) {
 }
 
 /** Runs one of the paper's experiments (src/sim/paper.rs, through paperExperiments): its
- *  models' presets on its leader perturbation, the paper's seeds each; the other scenario
- *  settings are a new panel's. */
+ *  models' presets on its scenario, the paper's seeds each, the cars a new panel traces for its
+ *  N (the core's default_trace_cars: 10, 50, 95 of 95 cars; Figure 8's follower of 2). */
 export function paperExperiment(id) {
   const { seeds, experiments } = ctx.paper;
   const x = experiments.find((e) => e.id === id);
+  const { trace_cars: _, ...scenario } = x.scenario;
   return loadPanels(x.title, x.models.map((m) => ({
     spec: safe((w) => w.preset(m)),
     seeds,
-    scenario: { perturbation: structuredClone(x.scenario.perturbation) },
+    scenario: structuredClone(scenario),
   })));
 }
 

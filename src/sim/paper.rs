@@ -1,8 +1,9 @@
 //! The paper's experiments as data: Section 5's four stochastic models on the default scenario,
-//! Figure 7's three deterministic models with the leader noise SPEC.md adds, and the scoring of
-//! Table 1 (RMSE, RMSPE against the field reference, concavity verdict). The CLI's `reproduce`
-//! and the page's comparison buttons both run these ([`paper_experiments`], through the
-//! binding's `paperExperiments`).
+//! Figure 7's three deterministic models with the leader noise SPEC.md adds, Figure 8's one
+//! follower of Newell and SDAM, and the scoring of Table 1 (RMSE, RMSPE against the field
+//! reference, concavity verdict). The CLI's `reproduce` runs the first two ([`experiments`]),
+//! the page's buttons all three ([`paper_experiments`], through the binding's
+//! `paperExperiments`).
 
 use super::ensemble::{run_ensemble, Ensemble};
 use super::scenario::{Perturbation, Scenario};
@@ -14,6 +15,9 @@ use serde::Serialize;
 pub const SECTION5_MODELS: [&str; 4] = ["2d-idm", "sdam", "kkw", "insensitive"];
 /// Figure 7: the classical models, with the leader noise of [`figure7_scenario`].
 pub const FIGURE7_MODELS: [&str; 3] = ["ovm", "fvdm", "idm"];
+/// Figure 8: Newell's model without and with its stochastic term (SDAM), one follower of
+/// [`figure8_scenario`].
+pub const FIGURE8_MODELS: [&str; 2] = ["newell", "sdam"];
 
 /// Seeds per model of the reproduction: the CLI's `reproduce --seeds` default and the page's
 /// comparison buttons.
@@ -44,6 +48,16 @@ pub fn figure7_scenario() -> Scenario {
     }
 }
 
+/// The Figure 8 set-up: one follower (car 2, traced) behind a leader at the default constant
+/// speed, from a standstill; the default window leaves the start-up out.
+pub fn figure8_scenario() -> Scenario {
+    Scenario {
+        n_vehicles: 2,
+        trace_cars: vec![2],
+        ..Scenario::default()
+    }
+}
+
 /// One of the paper's experiments: its models, each on `scenario` over [`SEEDS`] seeds.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Experiment {
@@ -51,35 +65,74 @@ pub struct Experiment {
     pub id: &'static str,
     /// What the page calls it (its button and its questions).
     pub title: &'static str,
+    /// What it runs, in a sentence (the button's tooltip).
+    pub description: String,
     /// Model ids, in the paper's order.
     pub models: &'static [&'static str],
     /// The scenario every model runs on.
     pub scenario: Scenario,
+    /// Whether it is a row group of Table 1 (the reproduction, [`experiments`]); Figure 8 is
+    /// looked at, not scored.
+    pub table1: bool,
 }
 
-/// The paper's experiments: Section 5 (the 2D models on the default scenario) and Figure 7
-/// (the classical models with [`figure7_noise`]).
+/// The paper's experiments: Section 5 (the 2D models on the default scenario), Figure 7 (the
+/// classical models with [`figure7_noise`]) and Figure 8 ([`figure8_scenario`]).
 pub fn paper_experiments() -> Vec<Experiment> {
     vec![
         Experiment {
             id: "section5",
             title: "The paper comparison",
+            description: format!(
+                "{} with {SEEDS} seeds each on the default scenario (Section 5, Table 1)",
+                labels(&SECTION5_MODELS)
+            ),
             models: &SECTION5_MODELS,
             scenario: Scenario::default(),
+            table1: true,
         },
         Experiment {
             id: "figure7",
             title: "Figure 7",
+            description: format!(
+                "{} with {SEEDS} seeds each, the leader under Ornstein–Uhlenbeck noise of s.d. 0.1 m/s and correlation time 10 s",
+                labels(&FIGURE7_MODELS)
+            ),
             models: &FIGURE7_MODELS,
             scenario: figure7_scenario(),
+            table1: true,
+        },
+        Experiment {
+            id: "figure8",
+            title: "Figure 8",
+            description: format!(
+                "One follower of {} behind a leader at constant speed: speed and gap against time, and a point or a 2D region in the speed–spacing plane",
+                labels(&FIGURE8_MODELS)
+            ),
+            models: &FIGURE8_MODELS,
+            scenario: figure8_scenario(),
+            table1: false,
         },
     ]
 }
 
-/// Every experiment of the reproduction: (model id, scenario).
+/// "A, B and C": the models' short labels.
+fn labels(ids: &[&str]) -> String {
+    let names: Vec<&str> = ids
+        .iter()
+        .map(|id| ModelSpec::preset(id).map_or(*id, |s| s.info().label))
+        .collect();
+    match names.split_last() {
+        Some((last, rest)) if !rest.is_empty() => format!("{} and {last}", rest.join(", ")),
+        _ => names.join(""),
+    }
+}
+
+/// Every experiment of the reproduction (Table 1's): (model id, scenario).
 pub fn experiments() -> Vec<(&'static str, Scenario)> {
     paper_experiments()
         .into_iter()
+        .filter(|e| e.table1)
         .flat_map(|e| e.models.iter().map(move |m| (*m, e.scenario.clone())))
         .collect()
 }
@@ -221,13 +274,11 @@ pub fn follower_phase(
 ) -> Result<super::run::Trace, ParamError> {
     let from = duration / 5.0;
     let scenario = Scenario {
-        n_vehicles: 2,
         leader_speed,
         duration,
         window: (from, duration),
         trajectory_interval: 0.0,
-        trace_cars: vec![2],
-        ..Scenario::default()
+        ..figure8_scenario()
     };
     let mut r = super::run::run(spec, &scenario, seed)?;
     let mut trace = r.traces.remove(0);
@@ -259,6 +310,25 @@ mod tests {
         let last = leader_choices().pop().unwrap();
         assert_eq!(serde_json::to_value(replay).unwrap()["kind"], last.kind);
         assert_eq!(last.preset, None);
+    }
+
+    #[test]
+    fn figure8_is_a_button_but_not_a_table1_row() {
+        let all = paper_experiments();
+        let f8 = all.iter().find(|e| e.id == "figure8").unwrap();
+        assert!(!f8.table1);
+        assert_eq!(f8.scenario.n_vehicles, 2);
+        assert_eq!(f8.scenario.trace_cars, vec![2]);
+        assert_eq!(f8.scenario.perturbation, Perturbation::None);
+        assert!(
+            f8.description.contains("Newell and SDAM"),
+            "{}",
+            f8.description
+        );
+        assert!(all[0]
+            .description
+            .starts_with("2D-IDM, SDAM, KKW and Insensitive with 20 seeds"));
+        assert!(!experiments().iter().any(|(m, _)| *m == "newell"));
     }
 
     #[test]

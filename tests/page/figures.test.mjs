@@ -174,6 +174,42 @@ test('Figure 8 set-up: two cars, the traced car follows N, speed and gap against
   await context.close();
 });
 
+test('the Figure 8 button: Newell\'s follower keeps one state, SDAM\'s wanders; the tooltip is the core\'s; Back restores the lab', async () => {
+  const { page, context, errors } = await lab.open('', { viewport: { width: 1366, height: 900 } });
+  await ready(page);
+  const before = await page.evaluate(() => location.hash);
+  assert.match(await page.getAttribute('#figure8', 'title'), /One follower of Newell and SDAM/);
+  assert.match(await page.getAttribute('#paper', 'title'), /^2D-IDM, SDAM, KKW and Insensitive with 20 seeds each/);
+  await page.focus('#figure8');
+  await page.keyboard.press('Enter');
+  await page.waitForFunction(() => window.platoonLab.panels().length === 2 && window.platoonLab.panels()[1].model === 'sdam');
+  await ready(page);
+  const [newell, sdam] = await page.evaluate(() => window.platoonLab.panels());
+  assert.equal(newell.model, 'newell');
+  for (const p of [newell, sdam]) {
+    assert.equal(p.summary.cars, 2);
+    assert.equal(p.summary.seeds.length, 20);
+  }
+  // Over the window (300–1500 s, after the start-up) Newell's follower drives at the leader's
+  // constant speed (a single point in Figure 8c: std 0 up to rounding); SDAM's stochastic term
+  // moves it by metres per second (Figure 8d: tests/paper.rs finds speed ranges of 3–6 m/s).
+  assert.ok(newell.std[1] < 1e-6, `Newell's follower: std ${newell.std[1]} m/s`);
+  assert.ok(sdam.std[1] > 0.3, `SDAM's follower: std ${sdam.std[1]} m/s`);
+  const state = await page.evaluate(() => window.platoonLab.state());
+  for (const p of state.panels) assert.deepEqual(p.scenario.trace_cars, [2]);
+  for (const key of ['st', 'gap', 'ss']) {
+    assert.equal(await page.locator(`${panel(2)} figure[data-plot="${key}"]`).isVisible(), true, key);
+  }
+  await page.locator(`${panel(2)} figure[data-plot="ss"]`).screenshot({ path: screenshotPath('figure8-sdam-speed-spacing') });
+  await page.goBack();
+  await page.waitForFunction(() => window.platoonLab.panels().length === 1);
+  await ready(page);
+  assert.equal((await page.evaluate(() => window.platoonLab.panels()))[0].model, '2d-idm');
+  assert.equal(await page.evaluate(() => location.hash), before);
+  assert.deepEqual(errors, []);
+  await context.close();
+});
+
 test('parameters in the paper\'s units: the IDM\'s v_max reads 120 km/h, is set and refused in km/h', async () => {
   const { page, context, errors } = await lab.open('', { viewport: { width: 1366, height: 900 } });
   await ready(page);
