@@ -111,9 +111,9 @@ impl TwoDIdm {
     }
 
     /// Steps until the next redraw, G ~ Geometric(p) on {1, 2, ...}: G = ⌊ln U / ln(1 − p)⌋ + 1
-    /// with U uniform in (0, 1]; infinite when p = 0.
-    #[inline]
-    fn draw_wait(&self, rng: &mut EngineRng) -> f64 {
+    /// with U uniform in (0, 1]; infinite when p = 0. `COUNT` as in [`Self::wait_for`].
+    #[inline(always)]
+    fn draw_wait<const COUNT: bool>(&self, rng: &mut EngineRng) -> f64 {
         let p = self.params.p;
         if p <= 0.0 {
             return f64::INFINITY;
@@ -121,23 +121,35 @@ impl TwoDIdm {
         if p >= 1.0 {
             return 1.0;
         }
-        self.wait_for(1.0 - rng.random::<f64>())
+        self.wait_for::<COUNT>(1.0 - rng.random::<f64>())
     }
 
     /// The wait for the uniform draw `u` ∈ (0, 1], 0 < p < 1, bit for bit ⌊ln u / ln(1 − p)⌋ + 1.
-    /// Since ln u / ln(1 − p) < m exactly when u > (1 − p)^m, a short wait is found by comparing
-    /// u with the table, shortest first; only a draw within `WAIT_MARGIN` of a threshold, or a
-    /// wait longer than the table, takes the logarithm (at p = 0.9, 2× faster runs; a
-    /// branch-free count over the whole table was slower).
-    #[inline]
-    fn wait_for(&self, u: f64) -> f64 {
-        // Invariant at m: u < below[m − 1], so the quotient is surely ≥ m (trivially for m = 0).
-        for m in 0..WAIT_TABLE {
-            if u > self.above[m] {
-                return (m + 1) as f64;
+    /// Since ln u / ln(1 − p) < m exactly when u > (1 − p)^m, a short wait is read from the
+    /// table; only a draw within `WAIT_MARGIN` of a threshold, or a wait longer than the table,
+    /// takes the logarithm (at p = 0.9, 2× faster runs). With `COUNT` the table is read
+    /// without a branch, for mid p; without, by a search that stops at the first threshold the
+    /// draw passes, for large p (see [`COUNT_BELOW`]).
+    #[inline(always)]
+    fn wait_for<const COUNT: bool>(&self, u: f64) -> f64 {
+        if COUNT {
+            // The thresholds decrease (not strictly for p below 1e-16), so the draw is below
+            // the first `c` of `below` and no other: the quotient is surely ≥ c, and < c + 1
+            // when u is above above[c].
+            let c: usize = self.below.iter().map(|&b| usize::from(u < b)).sum();
+            if c < WAIT_TABLE && u > self.above[c] {
+                return (c + 1) as f64;
             }
-            if u >= self.below[m] {
-                break;
+        } else {
+            // Invariant at m: u < below[m − 1], so the quotient is surely ≥ m (trivially for
+            // m = 0).
+            for m in 0..WAIT_TABLE {
+                if u > self.above[m] {
+                    return (m + 1) as f64;
+                }
+                if u >= self.below[m] {
+                    break;
+                }
             }
         }
         let x = libm::log(u) / self.ln_keep; // ≥ 0: both logarithms are ≤ 0
@@ -155,11 +167,46 @@ impl TwoDIdm {
 impl TwoDIdm {
     /// A driver's redraw (eq. 12): a new T and a new wait.
     #[inline(always)]
-    fn redraw(&self, tgap: &mut f64, wait: &mut u64, rng: &mut EngineRng) {
+    fn redraw<const COUNT: bool>(&self, tgap: &mut f64, wait: &mut u64, rng: &mut EngineRng) {
         *tgap = self.draw_t(rng);
-        *wait = steps(self.draw_wait(rng));
+        *wait = steps(self.draw_wait::<COUNT>(rng));
+    }
+
+    /// The redraws of the drivers `1..` whose wait ran out, from the back, in blocks: first
+    /// the drivers due, listed without a branch (which would be mispredicted every other car
+    /// at large p), then their redraws. Measured: 1.15× faster at p = 0.5, but 1.05–1.1×
+    /// slower at p ≤ 0.1.
+    #[inline(always)]
+    fn redraw_due<const COUNT: bool>(
+        &self,
+        tgap: &mut [f64],
+        wait: &mut [u64],
+        rng: &mut EngineRng,
+    ) {
+        let n = wait.len();
+        let (tgap, wait) = (&mut tgap[..n], &mut wait[..n]);
+        let mut due = [0u32; 64];
+        let mut end = n;
+        while end > 1 {
+            let start = end.saturating_sub(64).max(1);
+            let mut count = 0;
+            for k in (start..end).rev() {
+                due[count] = k as u32;
+                count += usize::from(wait[k] == 0);
+            }
+            for &k in &due[..count] {
+                let k = k as usize;
+                self.redraw::<COUNT>(&mut tgap[k], &mut wait[k], rng);
+            }
+            end = start;
+        }
     }
 }
+
+/// Below this p the table of waits is read by counting (a search branches on the wait itself,
+/// a coin toss at mid p: runs 1.15–1.3× faster at p = 0.1–0.5); above it, by a search that
+/// stops at once on the wait of 1 most draws give (the count made p = 0.9 1.2–1.5× slower).
+const COUNT_BELOW: f64 = 0.65;
 
 /// A wait as a step count: exact below 2^53 (every wait a run can reach), `u64::MAX` for the
 /// infinite wait of p = 0 (the cast saturates).
@@ -190,7 +237,7 @@ impl CarFollowing for TwoDIdm {
         let d = &mut p.drivers;
         for (t, wait) in d.time_gap.iter_mut().zip(d.wait.iter_mut()) {
             *t = self.draw_t(rng);
-            *wait = steps(self.draw_wait(rng));
+            *wait = steps(self.draw_wait::<true>(rng));
         }
     }
     /// One step: accelerations from T(t) and the moves ([`move_platoon`]), then T(t+Δt) by
@@ -238,28 +285,13 @@ impl CarFollowing for TwoDIdm {
         if p.p < 0.25 {
             for k in (1..n).rev() {
                 if wait[k] == 0 {
-                    model.redraw(&mut tgap[k], &mut wait[k], rng);
+                    model.redraw::<true>(&mut tgap[k], &mut wait[k], rng);
                 }
             }
+        } else if p.p < COUNT_BELOW {
+            model.redraw_due::<true>(tgap, wait, rng);
         } else {
-            // At large p, in blocks: first the drivers whose wait ran out, listed without a
-            // branch (which would be mispredicted every other car), then their redraws.
-            // Measured: 1.15× faster at p = 0.5, but 1.05–1.1× slower at p ≤ 0.1.
-            let mut due = [0u32; 64];
-            let mut end = n;
-            while end > 1 {
-                let start = end.saturating_sub(64).max(1);
-                let mut count = 0;
-                for k in (start..end).rev() {
-                    due[count] = k as u32;
-                    count += usize::from(wait[k] == 0);
-                }
-                for &k in &due[..count] {
-                    let k = k as usize;
-                    model.redraw(&mut tgap[k], &mut wait[k], rng);
-                }
-                end = start;
-            }
+            model.redraw_due::<false>(tgap, wait, rng);
         }
     }
 }
@@ -285,7 +317,17 @@ mod tests {
             for _ in 0..20_000 {
                 let u = 1.0 - b.random::<f64>();
                 let want = (libm::log(u) / libm::log1p(-p)).floor() + 1.0;
-                assert_eq!(m.draw_wait(&mut a).to_bits(), want.to_bits(), "p = {p}");
+                let mut c = a.clone();
+                assert_eq!(
+                    m.draw_wait::<true>(&mut a).to_bits(),
+                    want.to_bits(),
+                    "p = {p}"
+                );
+                assert_eq!(
+                    m.draw_wait::<false>(&mut c).to_bits(),
+                    want.to_bits(),
+                    "p = {p}"
+                );
             }
         }
     }
@@ -326,21 +368,17 @@ mod tests {
                             continue;
                         }
                         let want = (libm::log(u) / libm::log1p(-p)).floor() + 1.0;
-                        assert_eq!(
-                            m.wait_for(u).to_bits(),
-                            want.to_bits(),
-                            "p = {p}, u = {u:e}"
-                        );
+                        for got in [m.wait_for::<true>(u), m.wait_for::<false>(u)] {
+                            assert_eq!(got.to_bits(), want.to_bits(), "p = {p}, u = {u:e}");
+                        }
                     }
                 }
             }
             for u in [1.0, 1.0 - ulp / 2.0, f64::MIN_POSITIVE, 1e-300] {
                 let want = (libm::log(u) / libm::log1p(-p)).floor() + 1.0;
-                assert_eq!(
-                    m.wait_for(u).to_bits(),
-                    want.to_bits(),
-                    "p = {p}, u = {u:e}"
-                );
+                for got in [m.wait_for::<true>(u), m.wait_for::<false>(u)] {
+                    assert_eq!(got.to_bits(), want.to_bits(), "p = {p}, u = {u:e}");
+                }
             }
         }
     }
