@@ -909,24 +909,6 @@ fn figures_from_engine_runs() {
     );
 }
 
-#[test]
-fn svg_output_carries_text_and_paths() {
-    register_bundled_font().expect("font");
-    let mean: Vec<f64> = (1..=95).map(|k| paper_fit(k as f64) * 0.9).collect();
-    let series = [StdSeries::new("model", &mean)];
-    let plot = StdPlot::new(&series);
-    let mut svg = String::new();
-    {
-        let root = SVGBackend::with_string(&mut svg, (500, 350)).into_drawing_area();
-        draw_std_curves(&root, &plot, &PlotStyle::default()).expect("svg");
-        root.present().expect("present");
-    }
-    assert!(svg.contains("Car number (1 = platoon leader)"));
-    assert!(svg.contains("field (paper fit)"));
-    assert!(svg.contains("<polyline") || svg.contains("<path"));
-    std::fs::write(artifact("std_500x350.svg"), &svg).expect("write svg");
-}
-
 /// Drawing cost of the default run's trajectories (95 cars × 1501 samples) on a 1000×700
 /// bitmap. Run: `cargo test --release --test plot -- --ignored --nocapture bench_`.
 #[test]

@@ -429,7 +429,7 @@ mod browser {
         let series = js_sys::Array::of1(&s);
         let opts =
             js_sys::JSON::parse(r#"{"yRange":[0,12],"xRange":[0,30],"markers":false}"#).unwrap();
-        let chart = web::draw_std(c.clone(), series.into(), opts).unwrap();
+        let chart = web::draw_std(c.clone().into(), series.into(), opts).unwrap();
         let px = pixels(&c);
         // Palette colour 3 is (214, 39, 40); the field reference is black.
         let on_series = xy(chart.to_pixel(15.0, 2.0));
@@ -466,7 +466,7 @@ mod browser {
             r#"{"yRange":[0,12],"xRange":[0,30],"markers":false,"reference":"none"}"#,
         )
         .unwrap();
-        let chart = web::draw_std(c.clone(), js_sys::Array::of1(&s).into(), opts).unwrap();
+        let chart = web::draw_std(c.clone().into(), js_sys::Array::of1(&s).into(), opts).unwrap();
         let px = pixels(&c);
         let red = |car: f64| nearest(&px, 500, xy(chart.to_pixel(car, 4.0)), 2, (214, 39, 40));
         assert!(red(15.0) < 60.0, "drawn on cars 11..20");
@@ -497,7 +497,7 @@ mod browser {
             let c = canvas(500, 350);
             let opts =
                 js_sys::JSON::parse(&format!(r#"{{{ranges},"reference":{reference}}}"#)).unwrap();
-            let chart = web::draw_std(c.clone(), series(), opts).unwrap();
+            let chart = web::draw_std(c.clone().into(), series(), opts).unwrap();
             let px = pixels(&c);
             let on_ref = xy(chart.to_pixel(5.0, at));
             let on_paper = xy(chart.to_pixel(5.0, fit.eval(5.0)));
@@ -532,7 +532,7 @@ mod browser {
         js_sys::Reflect::set(&data, &"v".into(), &js_sys::Float64Array::from(&v[..])).unwrap();
         js_sys::Reflect::set(&data, &"cars".into(), &(cars as f64).into()).unwrap();
         let opts = js_sys::JSON::parse(r#"{"speedRangeKmh":[0,72],"carStride":1}"#).unwrap();
-        let chart = web::draw_trajectories(c.clone(), data.into(), opts).unwrap();
+        let chart = web::draw_trajectories(c.clone().into(), data.into(), opts).unwrap();
         assert_eq!(chart.y_unit(), "km");
         let px = pixels(&c);
         for k in 0..cars {
@@ -557,12 +557,173 @@ mod browser {
     fn bad_chart_input_is_an_error_not_a_panic() {
         let c = canvas(300, 200);
         let s = js_sys::JSON::parse(r#"[{"label":"x","mean":[1,2,null]}]"#).unwrap();
-        let err = web::draw_std(c.clone(), s, JsValue::UNDEFINED)
+        let err = web::draw_std(c.clone().into(), s, JsValue::UNDEFINED)
             .err()
             .expect("error");
         assert!(err.is_instance_of::<js_sys::Error>());
         let s = js_sys::JSON::parse(r#"[{"label":"x","omega":[1,2],"gain":[1]}]"#).unwrap();
-        assert!(web::draw_gain(c, s, JsValue::UNDEFINED).is_err());
+        assert!(web::draw_gain(c.into(), s, JsValue::UNDEFINED).is_err());
+    }
+
+    /// An SVG target as the page passes it: `{width, height}` in CSS px.
+    fn svg_target(width: f64, height: f64) -> JsValue {
+        let t = js_sys::Object::new();
+        js_sys::Reflect::set(&t, &"width".into(), &width.into()).unwrap();
+        js_sys::Reflect::set(&t, &"height".into(), &height.into()).unwrap();
+        t.into()
+    }
+
+    /// The browser's own parse of `svg` as an SVG document: its root, or the parser's error.
+    fn parse_svg(svg: &str) -> web_sys::Element {
+        let doc = web_sys::DomParser::new()
+            .unwrap()
+            .parse_from_string(svg, web_sys::SupportedType::ImageSvgXml)
+            .unwrap();
+        let root = doc.document_element().expect("a root element");
+        let error = doc.get_elements_by_tag_name("parsererror");
+        assert_eq!(
+            error.length(),
+            0,
+            "not well-formed: {:?}",
+            error.item(0).and_then(|e| e.text_content())
+        );
+        root
+    }
+
+    /// Every `font-size` an SVG's text is written with.
+    fn font_sizes(svg: &str) -> Vec<f64> {
+        svg.split("font-size=\"")
+            .skip(1)
+            .map(|s| s[..s.find('"').unwrap()].parse().unwrap())
+            .collect()
+    }
+
+    #[wasm_bindgen_test]
+    fn a_panel_result_draws_as_an_svg_of_the_size_asked_with_its_labels() {
+        let out = web::PanelRun::new(panel_config("idm", 1, 2))
+            .unwrap()
+            .finish()
+            .unwrap();
+        let std = get(&out, "std");
+        let s = js_sys::Object::new();
+        js_sys::Reflect::set(&s, &"label".into(), &"IDM, 2 seeds".into()).unwrap();
+        js_sys::Reflect::set(&s, &"mean".into(), &get(&std, "mean")).unwrap();
+        js_sys::Reflect::set(&s, &"sd".into(), &get(&std, "sd")).unwrap();
+        let opts = js_sys::JSON::parse(r#"{"title":"IDM: std of speed","scale":1}"#).unwrap();
+        let target = svg_target(662.0, 240.0);
+        let chart = web::draw_std(target.clone(), js_sys::Array::of1(&s).into(), opts).unwrap();
+        let svg = get(&target, "svg")
+            .as_string()
+            .expect("the SVG's text on the target");
+        let root = parse_svg(&svg);
+        assert_eq!(root.tag_name(), "svg");
+        assert_eq!(root.get_attribute("width").as_deref(), Some("662"));
+        assert_eq!(root.get_attribute("height").as_deref(), Some("240"));
+        // A white background over the whole plot, then the chart.
+        assert!(
+            svg.contains(
+                r##"<rect x="0" y="0" width="662" height="240" opacity="1" fill="#FFFFFF""##
+            ),
+            "{}",
+            &svg[..400.min(svg.len())]
+        );
+        // Title, axis descriptions with their units and the legend entries, as text.
+        let texts: Vec<String> = {
+            let list = root.get_elements_by_tag_name("text");
+            (0..list.length())
+                .filter_map(|i| list.item(i)?.text_content())
+                .map(|t| t.trim().to_string())
+                .collect()
+        };
+        for want in [
+            "IDM: std of speed",
+            "Car number (1 = platoon leader)",
+            "Std of speed (m/s)",
+            "IDM, 2 seeds",
+            "field (paper fit)",
+        ] {
+            assert!(
+                texts.iter().any(|t| t == want),
+                "no text {want:?} in {texts:?}"
+            );
+        }
+        // In a font every browser has, at the size the canvas draws it (12.5 px at scale 1,
+        // the title 1.15 × that, tick labels 0.9 ×, the legend 0.85 ×): not plotters' own
+        // 1/1.24 of it (10.1 px).
+        assert!(svg.contains(r#"font-family="sans-serif""#));
+        let sizes = font_sizes(&svg);
+        for want in [12.5, 12.5 * 1.15, 12.5 * 0.9, 12.5 * 0.85] {
+            assert!(
+                sizes.iter().any(|s| (s - want).abs() < 1e-6),
+                "{want} px not in {sizes:?}"
+            );
+        }
+        assert!(sizes.iter().all(|&s| s >= 12.5 * 0.85 - 1e-6), "{sizes:?}");
+        // The chart's mapping is the SVG's: the seed-mean curve's car 10 lies inside it.
+        let mean = f64s(&std, "mean");
+        let (px, py) = xy(chart.to_pixel(10.0, mean[9]));
+        assert!(
+            (0.0..662.0).contains(&px) && (0.0..240.0).contains(&py),
+            "{px} {py}"
+        );
+    }
+
+    #[wasm_bindgen_test]
+    fn every_xy_chart_draws_as_svg_and_a_bad_target_is_refused_by_name() {
+        let out = web::PanelRun::new(panel_config("idm", 1, 1))
+            .unwrap()
+            .finish()
+            .unwrap();
+        let traces: js_sys::Array = get(&out, "traces").dyn_into().unwrap();
+        let series = || {
+            let tr = traces.get(1);
+            let s = js_sys::Object::new();
+            for key in ["t", "v", "spacing"] {
+                js_sys::Reflect::set(&s, &key.into(), &get(&tr, key)).unwrap();
+            }
+            js_sys::Reflect::set(&s, &"label".into(), &"car 20".into()).unwrap();
+            js_sys::Array::of1(&s).into()
+        };
+        type Draw = fn(JsValue, JsValue, JsValue) -> Result<web::Chart, JsValue>;
+        let cases: [(&str, Draw); 2] = [
+            ("Time (s)", web::draw_speed_time),
+            ("Spacing (m)", web::draw_speed_spacing),
+        ];
+        for (label, draw) in cases {
+            let target = svg_target(500.0, 300.0);
+            draw(target.clone(), series(), JsValue::UNDEFINED).unwrap();
+            let svg = get(&target, "svg").as_string().unwrap();
+            parse_svg(&svg);
+            assert!(svg.contains(label), "{label}");
+        }
+        let target = svg_target(500.0, 300.0);
+        web::draw_gap_time(target.clone(), series(), 5.0, JsValue::UNDEFINED).unwrap();
+        let svg = get(&target, "svg").as_string().unwrap();
+        assert!(svg.contains("Gap, bumper to bumper (m)"), "gap chart");
+        let traj = get(&out, "trajectories");
+        let target = svg_target(640.0, 360.0);
+        web::draw_trajectories(target.clone(), traj, JsValue::UNDEFINED).unwrap();
+        let svg = get(&target, "svg").as_string().unwrap();
+        parse_svg(&svg);
+        assert!(svg.contains("<polyline"), "trajectories drawn as lines");
+        // A target that is neither a canvas nor a sensible size: refused, naming the target.
+        for bad in [
+            JsValue::UNDEFINED,
+            svg_target(0.0, 240.0),
+            svg_target(1e6, 240.0),
+        ] {
+            let err = web::draw_std(
+                bad,
+                js_sys::JSON::parse(r#"[{"mean":[1,2]}]"#).unwrap(),
+                JsValue::UNDEFINED,
+            )
+            .err()
+            .expect("refused");
+            assert_eq!(
+                get(&err, "parameter").as_string().as_deref(),
+                Some("target")
+            );
+        }
     }
 
     // ---- The core's tables reach the page unchanged (the page keeps no copy) ----

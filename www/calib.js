@@ -4,7 +4,7 @@
 // cells are spread over the engine's workers (www/engine.js), each evaluating with the core's
 // own function. Labels, units, defaults and ranges come from the core (calibDefaults), the
 // charts from src/plot; this file only wires them to the DOM.
-import { $, download, fmt, h, sizeCanvas } from './dom.js';
+import { $, download, drawTarget, exportCanvasSvg, fmt, h, sizeCanvas, svgButton } from './dom.js';
 import { CancelledError } from './engine.js';
 import {
   applicableSets, leanRequest, restoreForm, trajectoryForm, trajectoryObjective, trajectoryResult,
@@ -185,6 +185,9 @@ function field(p, key, label, value, title) {
   return h('label', { class: 'field' }, h('span', { class: 'name', title }, label), input, h('span'));
 }
 
+/** The plots' names in their export buttons' accessible names. */
+const PLOT_NAMES = { conv: 'convergence', traces: 'parameter traces', best: 'best std curve', gaps: 'gap fit', map: 'parameter map' };
+
 function figure(p, key, caption) {
   const canvas = h('canvas', { dataset: { plot: key }, 'aria-label': caption });
   const readout = h('span', { class: 'readout' }, '');
@@ -192,7 +195,8 @@ function figure(p, key, caption) {
   canvas.addEventListener('mouseleave', () => { readout.textContent = ''; });
   return h('figure', { class: `plot plot-${key}`, dataset: { plot: key } }, canvas,
     h('figcaption', {}, h('span', { class: 'caption' }, caption), readout,
-      h('button', { class: 'png', type: 'button', title: 'Save this plot as PNG', onclick: () => exportPng(p, key) }, 'PNG')));
+      h('button', { class: 'png', type: 'button', title: 'Save this plot as PNG', onclick: () => exportPng(p, key) }, 'PNG'),
+      svgButton(`the ${PLOT_NAMES[key]} plot of panel #${p.number}`, () => exportSvg(p, key))));
 }
 
 function value(p, key) {
@@ -563,7 +567,7 @@ function drawInto(p, key, f) {
   if (!canvas || canvas.closest('[hidden]') || canvas.clientWidth === 0) return;
   const scale = sizeCanvas(canvas);
   try {
-    const chart = ctx.draw((w) => f(w, canvas, scale));
+    const chart = ctx.draw((w) => f(w, drawTarget(canvas), scale));
     p.cal.charts[key]?.free();
     p.cal.charts[key] = chart;
   } catch (e) {
@@ -690,6 +694,17 @@ function stem(p, what) {
 function exportPng(p, key) {
   const canvas = $(`canvas[data-plot="${key}"]`, p.cal.box);
   canvas.toBlob((blob) => blob && download(blob, `${stem(p, key)}.png`), 'image/png');
+}
+
+/** A plot as SVG at its size on screen (drawn again by the core); a failure is said in the
+ *  section. */
+function exportSvg(p, key) {
+  const canvas = $(`canvas[data-plot="${key}"]`, p.cal.box);
+  try {
+    exportCanvasSvg(canvas, `${stem(p, key)}.svg`, () => (key === 'map' ? drawMapPlot(p) : drawCalib(p)));
+  } catch (e) {
+    sectionError(p, key === 'map' ? 'map' : 'calib', `Could not save the ${PLOT_NAMES[key]} plot as SVG: ${e.message}`);
+  }
 }
 
 function historyCsv(r) {

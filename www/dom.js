@@ -63,18 +63,33 @@ export function fmt(v, digits = 3) {
 /** Pixels per CSS pixel of an exported PNG (issue 9: a figure for a paper, not the screen's
  *  662 × 240): at least this, or the screen's own ratio when it is higher. */
 export const PNG_SCALE = 3;
-/** The canvas being drawn for a PNG export, and its scale (see exportCanvasPng). */
+/** The canvas being drawn for an export: `{canvas, scale}` for a PNG (see exportCanvasPng),
+ *  `{canvas, svg}` for an SVG (see exportCanvasSvg). */
 let exporting = null;
 
+/** The bitmap size of `canvas` at `scale` pixels per CSS pixel: its CSS box (at least
+ *  200 × 140 CSS px at scale 1), which an SVG export takes at scale 1. */
+function bitmapSize(canvas, scale) {
+  return [Math.max(200, Math.round(canvas.clientWidth * scale)), Math.max(140, Math.round(canvas.clientHeight * scale))];
+}
+
 /** Sizes `canvas`'s bitmap to its CSS box × the device pixel ratio (× PNG_SCALE while it is
- *  drawn for an export); returns the scale, which the core's drawing takes as `scale`. */
+ *  drawn for a PNG export); returns the scale, which the core's drawing takes as `scale`.
+ *  While the plot is drawn as SVG the canvas is left as it is and the scale is 1 (CSS px). */
 export function sizeCanvas(canvas) {
+  if (exporting?.canvas === canvas && exporting.svg) return 1;
   const dpr = exporting?.canvas === canvas ? exporting.scale : window.devicePixelRatio || 1;
-  const w = Math.max(200, Math.round(canvas.clientWidth * dpr));
-  const hgt = Math.max(140, Math.round(canvas.clientHeight * dpr));
+  const [w, hgt] = bitmapSize(canvas, dpr);
   if (canvas.width !== w) canvas.width = w;
   if (canvas.height !== hgt) canvas.height = hgt;
   return dpr;
+}
+
+/** What the core draws `canvas`'s plot on (the binding's drawing target, src/web/target.rs):
+ *  the canvas, or while the plot is exported as SVG the SVG document `{width, height}` on
+ *  which the binding leaves the SVG's text as `svg`. */
+export function drawTarget(canvas) {
+  return exporting?.canvas === canvas && exporting.svg ? exporting.svg : canvas;
 }
 
 /** Saves the plot on `canvas` as the PNG file `name`, drawn again by `redraw()` at
@@ -90,6 +105,40 @@ export function exportCanvasPng(canvas, name, redraw) {
     exporting = null;
     redraw();
   }
+}
+
+/** Saves the plot on `canvas` as the SVG file `name` (image/svg+xml): `redraw()` draws it once
+ *  more, by the core, into an SVG document of the canvas' size on screen (its CSS box; text
+ *  in sans-serif at the screen's size, on white) while the canvas keeps its drawing; then the
+ *  screen's chart is drawn again (its hover read-out). Throws when the plot could not be drawn
+ *  (the caller shows why); the plots on screen stay. */
+export function exportCanvasSvg(canvas, name, redraw) {
+  const [width, height] = bitmapSize(canvas, 1);
+  /** @type {{width: number, height: number, svg?: string}} */
+  const target = { width, height };
+  let failure = null;
+  exporting = { canvas, svg: target };
+  try {
+    redraw();
+  } catch (e) {
+    failure = e;
+  } finally {
+    exporting = null;
+  }
+  redraw();
+  if (failure) throw failure;
+  if (typeof target.svg !== 'string') throw new Error('the plot is not drawn (no data, or hidden)');
+  download(new Blob([target.svg], { type: 'image/svg+xml' }), name);
+}
+
+/** A plot's PNG button; `what` names the plot ("PNG of the std plot of panel #1"). */
+export function pngButton(what, onclick) {
+  return h('button', { class: 'png', type: 'button', title: `Save this plot as PNG (${PNG_SCALE}× its size on screen)`, 'aria-label': `PNG of ${what}`, onclick }, 'PNG');
+}
+
+/** A plot's SVG button, beside its PNG button ("SVG of the std plot of panel #1"). */
+export function svgButton(what, onclick) {
+  return h('button', { class: 'svg', type: 'button', title: 'Save this plot as SVG (vector graphics, its size on screen)', 'aria-label': `SVG of ${what}`, onclick }, 'SVG');
 }
 
 /** Saves `blob` as the file `name` (a local object URL; nothing leaves the page). */

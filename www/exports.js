@@ -1,7 +1,7 @@
-// Exports: a plot as PNG, a panel's std curves and trajectories as CSV (the core's layouts,
+// Exports: a plot as PNG or SVG, a panel's std curves and trajectories as CSV (the core's layouts,
 // src/sim/csv.rs), the lab as JSON. Everything is saved locally; nothing leaves the page.
-import { $, download, exportCanvasPng } from './dom.js';
-import { labState, panelMessage, PLOTS, safe } from './lab.js';
+import { $, download, exportCanvasPng, exportCanvasSvg } from './dom.js';
+import { labState, message, panelMessage, PLOTS, safe } from './lab.js';
 import { drawPlot, sharedRanges } from './plots.js';
 import { drawOverlay } from './overlay.js';
 
@@ -22,6 +22,28 @@ export function exportPng(p, key) {
   if (!p.result) return panelMessage(p, 'Nothing to export yet: the panel has not run.');
   const canvas = $(`canvas[data-plot="${key}"]`, p.el);
   exportCanvasPng(canvas, `${fileStem(p)}-${PLOTS.find((x) => x.key === key).name}.png`, () => drawPlot(p, key, sharedRanges()));
+}
+
+/** A plot as SVG at its size on screen, drawn again by the core into an SVG document; a
+ *  failure is said in the panel (or the page's message for the overlay), the plots stay.
+ *  @param {Panel | null} p @param {string} key a PLOTS key, or 'overlay' */
+export function exportSvg(p, key) {
+  if (key === 'overlay') {
+    try {
+      exportCanvasSvg($('#overlay'), 'platoon-lab-overlay.svg', () => drawOverlay(sharedRanges()));
+    } catch (e) {
+      message(`Could not save the all-panels plot as SVG: ${e.message}`);
+    }
+    return;
+  }
+  if (!p.result) return panelMessage(p, 'Nothing to export yet: the panel has not run.');
+  const canvas = $(`canvas[data-plot="${key}"]`, p.el);
+  const name = PLOTS.find((x) => x.key === key).name;
+  try {
+    exportCanvasSvg(canvas, `${fileStem(p)}-${name}.svg`, () => drawPlot(p, key, sharedRanges()));
+  } catch (e) {
+    panelMessage(p, `Could not save the ${name} plot as SVG: ${e.message}`);
+  }
 }
 
 /** Per-car curves: car, mean and s.d. over seeds, the field reference, each seed's curve

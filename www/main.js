@@ -16,7 +16,7 @@ import { initCalib } from './calib.js';
 import { ctx, lab, labState, message, newPanel, panelName, panelsEl, safe, saveState, statusEl, timings } from './lab.js';
 import { hover } from './plots.js';
 import { redrawAll } from './overlay.js';
-import { curvesCsv, exportPng, exportState, trajectoriesCsv } from './exports.js';
+import { curvesCsv, exportPng, exportState, exportSvg, trajectoriesCsv } from './exports.js';
 import { addPanel, addPanelClicked, applyParams, runPanel, updateStatus } from './panels.js';
 import { importState, loadReference, paperExperiment, replayLeader, restoreFromHash, setFieldReference, showReference } from './state.js';
 
@@ -87,6 +87,7 @@ function wireControls() {
     redrawAll();
   });
   $('#overlay-png').addEventListener('click', () => exportPng(null, 'overlay'));
+  $('#overlay-svg').addEventListener('click', () => exportSvg(null, 'overlay'));
   const oc = $('#overlay');
   const ro = $('#overlay-readout');
   oc.addEventListener('mousemove', (e) => hover(null, 'overlay', oc, ro, e));

@@ -5,7 +5,7 @@
 // speed with the std window (drawLeaderSpeed, Figure 5b). This file shows what came back and
 // lets the user change the roles, the car order, the unit and the window before the curve is
 // added. An import error stays in the section's own box until the user acts again.
-import { $, fmt, h, sizeCanvas } from './dom.js';
+import { $, drawTarget, exportCanvasPng, exportCanvasSvg, fmt, h, pngButton, sizeCanvas, svgButton } from './dom.js';
 import { busy, canvasPoint, draw, int, option, shorten, showNote, st } from './ngsim-state.js';
 import { addCurve } from './ngsim-views.js';
 
@@ -126,7 +126,7 @@ export function drawLeader() {
   const canvas = $('.exp-leader', st.el);
   if (!r || !canvas || canvas.closest('[hidden]')) return;
   try {
-    const chart = draw((w) => w.drawLeaderSpeed(canvas, { t: r.time, v: r.leader }, {
+    const chart = draw((w) => w.drawLeaderSpeed(drawTarget(canvas), { t: r.time, v: r.leader }, {
       scale: sizeCanvas(canvas),
       title: 'Speed of the leader (Figure 5b): drag across it to choose the std window',
       window: r.window,
@@ -230,7 +230,15 @@ export function renderExperiment() {
     h('div', { class: 'exp-facts' }),
     h('figure', { class: 'plot exp-plot', hidden: true }, canvas,
       h('figcaption', {}, h('span', { class: 'caption' }, 'The leader\'s speed (Figure 5b); the std curve is taken over the shaded window only. Type the window as A:B or drag across the plot.'),
-        h('span', { class: 'readout exp-readout' }))),
+        h('span', { class: 'readout exp-readout' }),
+        pngButton('the leader\'s speed (Figure 5b)', () => exportCanvasPng(canvas, 'experiment-leader-speed.png', drawLeader)),
+        svgButton('the leader\'s speed (Figure 5b)', () => {
+          try {
+            exportCanvasSvg(canvas, 'experiment-leader-speed.svg', drawLeader);
+          } catch (e) {
+            setError(`Could not save the leader's speed as SVG: ${e.message}`);
+          }
+        }))),
     h('div', { class: 'exp-row' },
       h('button', { class: 'exp-add', disabled: !x.result, onclick: () => busy(() => addExperiment(x)) }, 'Add std curve'),
       close));

@@ -2,7 +2,7 @@
 // platoons and experiment curves taken from it, their collapse onto one curve with the merged
 // fit (Figures 3 and 4), that fit as the panels' field reference, and a measured leader
 // replayed in a panel.
-import { $, fmt, h, sizeCanvas } from './dom.js';
+import { $, drawTarget, fmt, h, sizeCanvas } from './dom.js';
 import { activeFile, busy, canvasPoint, clearError, draw, int, KMH, option, periodInFile, periodLabel, shorten, showError, showNote, st, table } from './ngsim-state.js';
 
 export async function openLane(entry, period, lane) {
@@ -79,7 +79,7 @@ export function drawLane() {
   const scale = sizeCanvas(canvas);
   try {
     const t0 = performance.now();
-    const chart = draw((w) => w.drawLaneDiagram(canvas, v.data, {
+    const chart = draw((w) => w.drawLaneDiagram(drawTarget(canvas), v.data, {
       scale,
       title: `${f.name}: ${periodInFile(f, v.period)}, lane ${v.lane}`,
       flaggedLabel: 'lane changers, short stays',
@@ -282,7 +282,7 @@ export function drawCurves() {
     return;
   }
   try {
-    const chart = draw((w) => w.drawStd(cv3, all, { scale: sizeCanvas(cv3), title: 'Std of speed per platoon (Figure 3)', reference: 'none' }));
+    const chart = draw((w) => w.drawStd(drawTarget(cv3), all, { scale: sizeCanvas(cv3), title: 'Std of speed per platoon (Figure 3)', reference: 'none' }));
     st.charts.fig3?.free();
     st.charts.fig3 = chart;
     const inc = included();
@@ -294,7 +294,7 @@ export function drawCurves() {
       colour: c.colour,
     }));
     if (shifted.length) {
-      const chart4 = draw((w) => w.drawStd(cv4, shifted, {
+      const chart4 = draw((w) => w.drawStd(drawTarget(cv4), shifted, {
         scale: sizeCanvas(cv4),
         title: 'Shifted onto one curve, merged fit (Figure 4)',
         reference: fit ? { label: 'merged fit', a: fit.a, x0: fit.x0, y0: fit.y0 } : 'none',

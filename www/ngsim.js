@@ -12,7 +12,7 @@
 // platoon's measured leader speed can drive a panel's leader.
 //
 // Everything read from a file (names, messages) is put on the page as text, never as HTML.
-import { $, exportCanvasPng, filePicker, fmt, h, openOnEnter } from './dom.js';
+import { $, exportCanvasPng, exportCanvasSvg, filePicker, fmt, h, openOnEnter, pngButton, svgButton } from './dom.js';
 import { WorkerClient } from './worker-client.js';
 import { activeFile, busy, canvasPoint, draw, option, showError, st } from './ngsim-state.js';
 import { addPlatoon, drawCurves, drawLane, included, laneClick, laneHighlights, laneHover, recollapse, renderCurves, renderLane, toggleReference } from './ngsim-views.js';
@@ -70,10 +70,17 @@ function build(root) {
   laneCanvas.addEventListener('mouseleave', () => { $('.lane-readout', st.el).textContent = ''; });
   laneCanvas.addEventListener('click', laneClick);
   const redraws = { 'lane-canvas': drawLane, fig3: drawCurves, fig4: drawCurves };
-  const png = (cls, name, what) => h('button', {
-    class: 'png', title: 'Save this plot as PNG (3× its size on screen)', 'aria-label': `PNG of ${what}`,
-    onclick: () => exportCanvasPng($(`.${cls}`, st.el), name, redraws[cls]),
-  }, 'PNG');
+  // The PNG and SVG buttons of a plot: `stem` names the files (stem.png, stem.svg).
+  const png = (cls, stem, what) => [
+    pngButton(what, () => exportCanvasPng($(`.${cls}`, st.el), `${stem}.png`, redraws[cls])),
+    svgButton(what, () => {
+      try {
+        exportCanvasSvg($(`.${cls}`, st.el), `${stem}.svg`, redraws[cls]);
+      } catch (e) {
+        showError(`Could not save ${what} as SVG: ${e.message}`);
+      }
+    }),
+  ];
 
   root.replaceChildren(
     h('h2', { id: 'ngsim-title' }, 'NGSIM field data: oscillation growth in your own trajectories'),
@@ -91,7 +98,7 @@ function build(root) {
       h('div', { class: 'lane-controls' }),
       h('figure', { class: 'plot' }, laneCanvas,
         h('figcaption', {}, h('span', { class: 'caption' }, 'Local_Y against time, coloured by speed; lane changers and short stays in blue, the leaders of the platoons taken in their curves\' colours (Figure 2)'),
-          h('span', { class: 'readout lane-readout' }), png('lane-canvas', 'ngsim-lane.png', 'the NGSIM lane diagram'))),
+          h('span', { class: 'readout lane-readout' }), png('lane-canvas', 'ngsim-lane', 'the NGSIM lane diagram'))),
       h('div', { class: 'ngsim-candidates' })),
     h('div', { class: 'ngsim-curves', hidden: true },
       h('h3', {}, 'Platoons and experiments: std of speed, collapse (Figures 3 and 4)'),
@@ -108,9 +115,9 @@ function build(root) {
       h('div', { class: 'ngsim-experiment', hidden: true }),
       h('div', { class: 'curve-plots' },
         h('figure', { class: 'plot' }, h('canvas', { class: 'fig3', 'aria-label': 'Std of speed per platoon' }),
-          h('figcaption', {}, h('span', { class: 'caption' }, 'Each platoon\'s per-vehicle std of speed over its time on the section'), h('span', { class: 'readout fig3-readout' }), png('fig3', 'ngsim-std.png', 'the platoons\' std curves (Figure 3)'))),
+          h('figcaption', {}, h('span', { class: 'caption' }, 'Each platoon\'s per-vehicle std of speed over its time on the section'), h('span', { class: 'readout fig3-readout' }), png('fig3', 'ngsim-std', 'the platoons\' std curves (Figure 3)'))),
         h('figure', { class: 'plot' }, h('canvas', { class: 'fig4', 'aria-label': 'Shifted std curves with the merged fit' }),
-          h('figcaption', {}, h('span', { class: 'caption' }, 'Curves moved along the car axis onto one curve; exponential fit of the merged data'), h('span', { class: 'readout fig4-readout' }), png('fig4', 'ngsim-collapse.png', 'the collapse (Figure 4)'))))),
+          h('figcaption', {}, h('span', { class: 'caption' }, 'Curves moved along the car axis onto one curve; exponential fit of the merged data'), h('span', { class: 'readout fig4-readout' }), png('fig4', 'ngsim-collapse', 'the collapse (Figure 4)'))))),
   );
   // Shown before any curve, so experiment data can be merged without NGSIM too.
   const expOnly = h('p', { class: 'note exp-only' }, 'Experiment data (one CSV with a speed column per car, or one CSV per vehicle; the columns are detected): ',

@@ -1,6 +1,6 @@
 // The overlay of every panel's std curve and Table 1's error tests, and the redraw of the whole
 // lab when the shared axis ranges move.
-import { $, download, h, sizeCanvas } from './dom.js';
+import { $, download, drawTarget, h, sizeCanvas } from './dom.js';
 import { ctx, lab, message, panelName, safe, timings } from './lab.js';
 import { drawPanel, referenceOpts, sharedRanges, stdSeries } from './plots.js';
 
@@ -30,7 +30,7 @@ export function drawOverlay(ranges) {
   const scale = sizeCanvas(canvas);
   const series = done.map((p) => ({ ...stdSeries(p), label: panelName(p), sd: undefined, fit: undefined }));
   try {
-    const chart = safe((w) => w.drawStd(canvas, series, {
+    const chart = safe((w) => w.drawStd(drawTarget(canvas), series, {
       scale, markers: false, ...(ranges.std ?? {}), ...referenceOpts(), title: 'Std of speed: every panel',
     }));
     ctx.overlayChart?.free();

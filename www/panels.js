@@ -1,12 +1,12 @@
 // Panels: one model each, with its parameter and scenario forms (every value checked by the
 // core, a refusal shown next to its input), its run in the engine pool with progress and
 // cancel, and its buttons.
-import { $, fmt, h } from './dom.js';
+import { $, fmt, h, pngButton, svgButton } from './dom.js';
 import { CancelledError } from './engine.js';
 import { approve, ctx, KMH, lab, message, newPanel, PALETTE_SIZE, panelConfig, panelMessage, panelName, panelsEl, PLOTS, safe, saveState, statusEl, timings } from './lab.js';
 import { hover } from './plots.js';
 import { redrawAll } from './overlay.js';
-import { exportCurves, exportPng, exportTrajectories } from './exports.js';
+import { exportCurves, exportPng, exportSvg, exportTrajectories } from './exports.js';
 
 /** @typedef {import('./lab.js').Panel} Panel */
 
@@ -330,12 +330,13 @@ export function buildPanel(p) {
     $('.panel-title', p.el).textContent = panelName(p);
     changed(p);
   });
-  const plots = PLOTS.map(({ key, caption }) => {
+  const plots = PLOTS.map(({ key, name, caption }) => {
     const canvas = h('canvas', { dataset: { plot: key }, 'aria-label': caption });
     const readout = h('span', { class: 'readout' }, '');
     const fig = h('figure', { class: `plot plot-${key}`, dataset: { plot: key } }, canvas,
       h('figcaption', {}, h('span', { class: 'caption' }, caption), readout,
-        h('button', { class: 'png', title: 'Save this plot as PNG (3× its size on screen)', 'aria-label': `PNG of the ${PLOTS.find((x) => x.key === key).name} plot of panel #${p.number}`, onclick: () => exportPng(p, key) }, 'PNG')));
+        pngButton(`the ${name} plot of panel #${p.number}`, () => exportPng(p, key)),
+        svgButton(`the ${name} plot of panel #${p.number}`, () => exportSvg(p, key))));
     canvas.addEventListener('mousemove', (e) => hover(p, key, canvas, readout, e));
     canvas.addEventListener('mouseleave', () => { readout.textContent = ''; });
     return fig;

@@ -1,7 +1,7 @@
 // A panel's plots, drawn by the core (src/web/draw.rs, plotters on a canvas): trajectories,
 // std of speed, speed–spacing, speed–time and |H(jω)|, on axis ranges shared by every panel;
 // the facts line under the title; the hover read-outs.
-import { $, fmt, h, sizeCanvas } from './dom.js';
+import { $, drawTarget, fmt, h, sizeCanvas } from './dom.js';
 import { ctx, KMH, lab, modelLabel, panelMessage, panelName, PLOTS, safe, timings } from './lab.js';
 
 /** @typedef {import('./lab.js').Panel} Panel */
@@ -108,31 +108,32 @@ export function drawPlot(p, key, ranges) {
     return;
   }
   const scale = sizeCanvas(canvas);
+  const target = drawTarget(canvas);
   const opts = { scale, ...(ranges[key] ?? {}) };
   let chart;
   if (key === 'traj') {
     const n = r.trajectories.cars;
-    chart = safe((w) => w.drawTrajectories(canvas, r.trajectories, {
+    chart = safe((w) => w.drawTrajectories(target, r.trajectories, {
       ...opts, title: `${name}: trajectories (seed ${r.summary.seeds[0]})`, carStride: Math.max(1, Math.ceil(n / 100)),
     }));
   } else if (key === 'std') {
-    chart = safe((w) => w.drawStd(canvas, [stdSeries(p)], { ...opts, ...referenceOpts(), title: `${name}: std of speed` }));
+    chart = safe((w) => w.drawStd(target, [stdSeries(p)], { ...opts, ...referenceOpts(), title: `${name}: std of speed` }));
   } else if (key === 'ss') {
     const series = r.traces.map((tr, i) => ({ label: `car ${tr.car}`, spacing: tr.spacing, v: tr.v, colour: i }));
     const usable = series.filter((s) => s.spacing.every(Number.isFinite));
     if (usable.length === 0) return;
-    chart = safe((w) => w.drawSpeedSpacing(canvas, usable, { ...opts, title: `${name}: speed–spacing` }));
+    chart = safe((w) => w.drawSpeedSpacing(target, usable, { ...opts, title: `${name}: speed–spacing` }));
   } else if (key === 'st') {
     const tr = r.traces[0];
     const series = [{ label: `car ${tr.car}`, t: tr.t, v: tr.v, colour: 0 }];
     if (tr.car > 1) series.push({ label: `car ${tr.car - 1} (ahead)`, t: tr.t, v: tr.vAhead, colour: 1 });
-    chart = safe((w) => w.drawSpeedTime(canvas, series, { ...opts, title: `${name}: speed of car ${tr.car}` }));
+    chart = safe((w) => w.drawSpeedTime(target, series, { ...opts, title: `${name}: speed of car ${tr.car}` }));
   } else if (key === 'gap') {
     const series = followers.map((tr, i) => ({ label: `car ${tr.car}`, t: tr.t, spacing: tr.spacing, colour: i }));
-    chart = safe((w) => w.drawGapTime(canvas, series, r.summary.vehicle_length, { ...opts, title: `${name}: gap of the traced cars` }));
+    chart = safe((w) => w.drawGapTime(target, series, r.summary.vehicle_length, { ...opts, title: `${name}: gap of the traced cars` }));
   } else if (key === 'gain') {
     const st = r.summary.stability;
-    chart = safe((w) => w.drawGain(canvas, [{
+    chart = safe((w) => w.drawGain(target, [{
       label: `${name} at ${fmt(r.scenario.leader_speed * KMH)} km/h`, omega: r.gain.omega, gain: r.gain.gain,
       hinf: st?.hinf, peakOmega: st?.omega, colour: p.colour,
     }], { ...opts, title: `${name}: |H(jω)|` }));

@@ -1,6 +1,6 @@
 //! Charts of the lab, drawn with plotters and generic over its `DrawingBackend`: the page hands
-//! the functions a plotters-canvas `CanvasBackend`, native tests and the command line a
-//! `BitMapBackend` or `SVGBackend`.
+//! the functions a plotters-canvas `CanvasBackend`, or an `SVGBackend` for its SVG export
+//! (`src/web/target.rs`); native tests a `BitMapBackend` or `SVGBackend`.
 //!
 //! | function | paper | what it shows |
 //! |---|---|---|

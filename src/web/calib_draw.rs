@@ -1,18 +1,18 @@
-//! Drawing a calibration's charts on the page's canvases (the core's `plot::draw_heatmap`,
+//! Drawing a calibration's charts on the page's canvases or into an SVG (the core's `plot::draw_heatmap`,
 //! `draw_sweep`, `draw_convergence`, `draw_traces`): conversions only. Parameter units come
 //! from the model's own parameter descriptions, the measures' labels and units from the core.
 
-use super::draw::{floats, list, number, on_canvas, string, Chart, ChartOpts};
+use super::draw::{floats, list, number, string, Chart, ChartOpts};
+use super::target::draw_on;
 use super::{input_error, param_error};
 use crate::calib::choices::{self, measure};
 use crate::models::ModelSpec;
 use crate::plot::{
-    self, ConvergencePlot, GapFitPlot, GapFitWindow, GapTrace, GenerationSpread, GridAxis,
-    HeatmapPlot, ParamTrace, SweepPlot, TracesPlot,
+    ConvergencePlot, GapFitPlot, GapFitWindow, GapTrace, GenerationSpread, GridAxis, HeatmapPlot,
+    ParamTrace, SweepPlot, TracesPlot,
 };
 use js_sys::Reflect;
 use wasm_bindgen::prelude::*;
-use web_sys::HtmlCanvasElement;
 
 /// The unit of parameter `name` of `model` (an error naming it when the model has none).
 fn param_unit(model: &str, name: &str) -> Result<&'static str, JsValue> {
@@ -102,11 +102,7 @@ fn measure_of(data: &JsValue) -> Result<(&'static str, &'static str), JsValue> {
 /// value). Options: `title`, `scale`, `yRange` (sweep), `colourRange` as `xRange` (map).
 /// The returned chart's `cellAt(px, py)` gives `[ix, iy]` under the mouse.
 #[wasm_bindgen(js_name = drawMap)]
-pub fn draw_map(
-    canvas: HtmlCanvasElement,
-    data: JsValue,
-    options: JsValue,
-) -> Result<Chart, JsValue> {
+pub fn draw_map(target: JsValue, data: JsValue, options: JsValue) -> Result<Chart, JsValue> {
     let o = ChartOpts::from_js(options)?;
     let st = o.style();
     let model = string(&data, "model").ok_or_else(|| input_error("model", "missing"))?;
@@ -119,8 +115,7 @@ pub fn draw_map(
     let (quantity, unit) = measure_of(&data)?;
     let preset = point(&data, "preset")?;
     let calibrated = point(&data, "calibrated")?;
-    let mut grid = None;
-    let mut chart = on_canvas(canvas, |area| match &y {
+    match &y {
         Some(y) => {
             let mut p = HeatmapPlot::new(x.axis(), y.axis(), &values);
             p.title = o.title.as_deref();
@@ -135,9 +130,7 @@ pub fn draw_map(
             };
             p.preset = xy(&preset);
             p.calibrated = xy(&calibrated);
-            let drawn = plot::draw_heatmap(area, &p, &st)?;
-            grid = Some(drawn.grid);
-            Ok(drawn.mapping)
+            draw_on(target, &p, &st)
         }
         None => {
             let mut p = SweepPlot::new(x.axis(), &values);
@@ -150,13 +143,9 @@ pub fn draw_map(
             p.y_range = o.y_range;
             p.preset = preset.as_ref().and_then(|v| v.first().copied());
             p.calibrated = calibrated.as_ref().and_then(|v| v.first().copied());
-            let (mapping, g) = plot::draw_sweep(area, &p, &st)?;
-            grid = Some(g);
-            Ok(mapping)
+            draw_on(target, &p, &st)
         }
-    })?;
-    chart.set_grid(grid);
-    Ok(chart)
+    }
 }
 
 /// A calibration's convergence: `{measure?, best: [[evaluations, value], …], generations:
@@ -164,7 +153,7 @@ pub fn draw_map(
 /// `[0, budget]`).
 #[wasm_bindgen(js_name = drawConvergence)]
 pub fn draw_convergence(
-    canvas: HtmlCanvasElement,
+    target: JsValue,
     data: JsValue,
     options: JsValue,
 ) -> Result<Chart, JsValue> {
@@ -198,24 +187,18 @@ pub fn draw_convergence(
                 })
             })
             .collect::<Result<_, JsValue>>()?;
-    on_canvas(canvas, |area| {
-        let mut p = ConvergencePlot::new(&best, &gens);
-        p.title = o.title.as_deref();
-        p.quantity = quantity;
-        p.unit = unit;
-        p.x_range = o.x_range;
-        plot::draw_convergence(area, &p, &st)
-    })
+    let mut p = ConvergencePlot::new(&best, &gens);
+    p.title = o.title.as_deref();
+    p.quantity = quantity;
+    p.unit = unit;
+    p.x_range = o.x_range;
+    draw_on(target, &p, &st)
 }
 
 /// The best set's parameters against evaluations: `{model, evaluations: [...], params:
 /// [{name, bounds: [lo, hi], values: [...]}, …]}`. Options: `title`, `scale`, `xRange`.
 #[wasm_bindgen(js_name = drawTraces)]
-pub fn draw_traces(
-    canvas: HtmlCanvasElement,
-    data: JsValue,
-    options: JsValue,
-) -> Result<Chart, JsValue> {
+pub fn draw_traces(target: JsValue, data: JsValue, options: JsValue) -> Result<Chart, JsValue> {
     let o = ChartOpts::from_js(options)?;
     let st = o.style();
     let model = string(&data, "model").ok_or_else(|| input_error("model", "missing"))?;
@@ -242,24 +225,22 @@ pub fn draw_traces(
             bounds,
         });
     }
-    on_canvas(canvas, |area| {
-        let params: Vec<ParamTrace> = owned
-            .iter()
-            .map(|p| ParamTrace {
-                name: &p.name,
-                unit: p.unit,
-                bounds: p.bounds,
-                values: &p.values,
-            })
-            .collect();
-        let plot = TracesPlot {
-            title: o.title.as_deref(),
-            evaluations: &evaluations,
-            params: &params,
-            x_range: o.x_range,
-        };
-        plot::draw_traces(area, &plot, &st)
-    })
+    let params: Vec<ParamTrace> = owned
+        .iter()
+        .map(|p| ParamTrace {
+            name: &p.name,
+            unit: p.unit,
+            bounds: p.bounds,
+            values: &p.values,
+        })
+        .collect();
+    let plot = TracesPlot {
+        title: o.title.as_deref(),
+        evaluations: &evaluations,
+        params: &params,
+        x_range: o.x_range,
+    };
+    draw_on(target, &plot, &st)
 }
 
 /// A gap series as `CalibrationRun.gapSeries()` gives it.
@@ -298,11 +279,7 @@ fn gap_window(w: &GapWindowIn) -> GapFitWindow<'_> {
 /// `data` is `CalibrationRun.gapSeries()`'s `{cars, fit: {start, dt, measured: [[..]],
 /// simulated: [[..]]}, check?}`. Options: `title`, `scale`.
 #[wasm_bindgen(js_name = drawGapFit)]
-pub fn draw_gap_fit(
-    canvas: HtmlCanvasElement,
-    data: JsValue,
-    options: JsValue,
-) -> Result<Chart, JsValue> {
+pub fn draw_gap_fit(target: JsValue, data: JsValue, options: JsValue) -> Result<Chart, JsValue> {
     let o = ChartOpts::from_js(options)?;
     let st = o.style();
     let g: GapSeriesIn =
@@ -314,5 +291,5 @@ pub fn draw_gap_fit(
         fit: gap_window(&g.fit),
         check,
     };
-    on_canvas(canvas, |area| plot::draw_gap_fit(area, &plot, &st))
+    draw_on(target, &plot, &st)
 }

@@ -1,5 +1,5 @@
-//! Drawing on the page's canvases with the core's charts (`crate::plot`) through
-//! plotters-canvas.
+//! Drawing the core's charts (`crate::plot`) for the page: on its canvases through
+//! plotters-canvas, or into an SVG document for the SVG export ([`super::target`]).
 //!
 //! Where drawing happens: a canvas can only be drawn from the thread that owns it, and
 //! plotters-canvas takes an `HtmlCanvasElement` (no `OffscreenCanvas`), so the page's main
@@ -7,12 +7,14 @@
 //! back; the worker only simulates. Drawing a panel is a few milliseconds of work next to the
 //! runs, so the page stays responsive.
 //!
-//! Every function takes the canvas, the data (typed arrays, or plain arrays from a saved state)
-//! and an options object, draws the whole chart and returns a [`Chart`] that maps a pixel under
-//! the mouse to data values (the hover read-out). Canvas pixels are backend pixels: the page
-//! sizes the canvas by `devicePixelRatio` and passes `scale` so text and lines keep their size.
+//! Every function takes the target (the canvas, or `{width, height}` of an SVG: see
+//! [`super::target`]), the data (typed arrays, or plain arrays from a saved state) and an
+//! options object, draws the whole chart and returns a [`Chart`] that maps a pixel under the
+//! mouse to data values (the hover read-out). Canvas pixels are backend pixels: the page sizes
+//! the canvas by `devicePixelRatio` and passes `scale` so text and lines keep their size.
 
 use super::input_error;
+use super::target::{draw_batched_on, draw_on, Drawn, XyChart, XyFigure};
 use crate::analysis::{ExpCurve, PAPER_FIT};
 use crate::plot::{
     self, ChartMapping, GainPlot, GainSeries, PlotError, PlotStyle, PositionUnit, StdPlot,
@@ -20,13 +22,8 @@ use crate::plot::{
 };
 use js_sys::{Array, Float64Array, Reflect};
 use plotters::prelude::*;
-use plotters_backend::{
-    BackendColor, BackendCoord, BackendStyle, BackendTextStyle, DrawingErrorKind,
-};
-use plotters_canvas::CanvasBackend;
 use serde::Deserialize;
 use wasm_bindgen::prelude::*;
-use web_sys::HtmlCanvasElement;
 
 /// A drawn chart: maps canvas pixels to data values for hover read-outs.
 #[wasm_bindgen]
@@ -39,8 +36,12 @@ pub struct Chart {
 }
 
 impl Chart {
-    pub(crate) fn set_grid(&mut self, grid: Option<plot::MapGrid>) {
-        self.grid = grid;
+    pub(crate) fn new(drawn: Drawn) -> Chart {
+        Chart {
+            mapping: drawn.mapping,
+            traj: None,
+            grid: drawn.grid,
+        }
     }
 }
 
@@ -277,181 +278,12 @@ pub(crate) fn plot_error(e: PlotError) -> JsValue {
     err.into()
 }
 
-/// Runs a chart function on the canvas and wraps its mapping (also used by `web::ngsim`).
-pub(crate) fn on_canvas(
-    canvas: HtmlCanvasElement,
-    draw: impl FnOnce(&Area) -> Result<ChartMapping, PlotError>,
-) -> Result<Chart, JsValue> {
-    super::init();
-    let backend = CanvasBackend::with_canvas_object(canvas)
-        .ok_or_else(|| input_error("canvas", "no 2D context"))?;
-    let area = backend.into_drawing_area();
-    let mapping = draw(&area).map_err(plot_error)?;
-    area.present().map_err(|e| plot_error(e.into()))?;
-    Ok(Chart {
-        mapping,
-        traj: None,
-        grid: None,
-    })
-}
-
-/// The trajectory chart's backend: a [`CanvasBackend`] that collects stroked paths per
-/// (colour, width) and strokes each collection as one canvas path, when anything else is drawn
-/// and at the end. A 95-car run is some 10⁴ short pieces of one speed colour; stroked one by one
-/// (a colour string parsed and a path rasterised each) they took ~130 ms on a 680-px canvas,
-/// batched a few ms. Only the z-order between crossing lines of different colours changes, which
-/// the time–space diagram does not show; everything else keeps its order.
-struct BatchedCanvas {
-    inner: CanvasBackend,
-    ctx: web_sys::CanvasRenderingContext2d,
-    batches: Vec<Batch>,
-}
-
-struct Batch {
-    colour: BackendColor,
-    width: u32,
-    /// Subpaths, each a list of backend points.
-    paths: Vec<Vec<BackendCoord>>,
-}
-
-type CanvasResult = Result<(), DrawingErrorKind<<CanvasBackend as DrawingBackend>::ErrorType>>;
-
-impl BatchedCanvas {
-    fn new(canvas: HtmlCanvasElement) -> Option<Self> {
-        let ctx = canvas.get_context("2d").ok()??.dyn_into().ok()?;
-        Some(BatchedCanvas {
-            inner: CanvasBackend::with_canvas_object(canvas)?,
-            ctx,
-            batches: Vec::new(),
-        })
-    }
-
-    fn flush(&mut self) {
-        for b in self.batches.drain(..) {
-            let (r, g, bl) = b.colour.rgb;
-            self.ctx
-                .set_stroke_style_str(&format!("rgba({r},{g},{bl},{})", b.colour.alpha));
-            self.ctx.set_line_width(b.width as f64);
-            self.ctx.begin_path();
-            for path in &b.paths {
-                let mut pts = path.iter();
-                if let Some(&(x, y)) = pts.next() {
-                    self.ctx.move_to(x as f64, y as f64);
-                    for &(x, y) in pts {
-                        self.ctx.line_to(x as f64, y as f64);
-                    }
-                }
-            }
-            self.ctx.stroke();
-        }
-    }
-}
-
-impl DrawingBackend for BatchedCanvas {
-    type ErrorType = <CanvasBackend as DrawingBackend>::ErrorType;
-
-    fn get_size(&self) -> (u32, u32) {
-        self.inner.get_size()
-    }
-    fn ensure_prepared(&mut self) -> CanvasResult {
-        self.inner.ensure_prepared()
-    }
-    fn present(&mut self) -> CanvasResult {
-        self.flush();
-        self.inner.present()
-    }
-    fn draw_pixel(&mut self, point: BackendCoord, color: BackendColor) -> CanvasResult {
-        self.flush();
-        self.inner.draw_pixel(point, color)
-    }
-    fn draw_line<S: BackendStyle>(
-        &mut self,
-        from: BackendCoord,
-        to: BackendCoord,
-        style: &S,
-    ) -> CanvasResult {
-        self.flush();
-        self.inner.draw_line(from, to, style)
-    }
-    fn draw_rect<S: BackendStyle>(
-        &mut self,
-        upper_left: BackendCoord,
-        bottom_right: BackendCoord,
-        style: &S,
-        fill: bool,
-    ) -> CanvasResult {
-        self.flush();
-        self.inner.draw_rect(upper_left, bottom_right, style, fill)
-    }
-    fn draw_path<S: BackendStyle, I: IntoIterator<Item = BackendCoord>>(
-        &mut self,
-        path: I,
-        style: &S,
-    ) -> CanvasResult {
-        let colour = style.color();
-        if colour.alpha == 0.0 {
-            return Ok(());
-        }
-        let width = style.stroke_width();
-        let path: Vec<BackendCoord> = path.into_iter().collect();
-        match self.batches.iter_mut().find(|b| {
-            b.width == width && b.colour.rgb == colour.rgb && b.colour.alpha == colour.alpha
-        }) {
-            Some(b) => b.paths.push(path),
-            None => self.batches.push(Batch {
-                colour,
-                width,
-                paths: vec![path],
-            }),
-        }
-        Ok(())
-    }
-    fn draw_circle<S: BackendStyle>(
-        &mut self,
-        center: BackendCoord,
-        radius: u32,
-        style: &S,
-        fill: bool,
-    ) -> CanvasResult {
-        self.flush();
-        self.inner.draw_circle(center, radius, style, fill)
-    }
-    fn fill_polygon<S: BackendStyle, I: IntoIterator<Item = BackendCoord>>(
-        &mut self,
-        vert: I,
-        style: &S,
-    ) -> CanvasResult {
-        self.flush();
-        self.inner.fill_polygon(vert, style)
-    }
-    fn draw_text<S: BackendTextStyle>(
-        &mut self,
-        text: &str,
-        style: &S,
-        pos: BackendCoord,
-    ) -> CanvasResult {
-        self.flush();
-        self.inner.draw_text(text, style, pos)
-    }
-    fn estimate_text_size<S: BackendTextStyle>(
-        &self,
-        text: &str,
-        style: &S,
-    ) -> Result<(u32, u32), DrawingErrorKind<Self::ErrorType>> {
-        self.inner.estimate_text_size(text, style)
-    }
-    fn blit_bitmap(&mut self, pos: BackendCoord, size: (u32, u32), src: &[u8]) -> CanvasResult {
-        self.flush();
-        self.inner.blit_bitmap(pos, size, src)
-    }
-}
-
 /// Time–space diagram coloured by speed (Figures 9a–12a). `data`: `{t, x, v, cars}` as the
 /// worker's `trajectories` (row-major `[sample * cars + car]`, metres, m/s). Options: `xRange`
 /// (s), `yRange` (km), `speedRangeKmh`, `carStride`.
 #[wasm_bindgen(js_name = drawTrajectories)]
 pub fn draw_trajectories(
-    canvas: HtmlCanvasElement,
+    target: JsValue,
     data: JsValue,
     options: JsValue,
 ) -> Result<Chart, JsValue> {
@@ -460,37 +292,27 @@ pub fn draw_trajectories(
     let cars = number(&data, "cars").unwrap_or(0.0) as usize;
     let car_stride = o.car_stride.unwrap_or(1).max(1);
     let st = o.style();
-    super::init();
-    let backend =
-        BatchedCanvas::new(canvas).ok_or_else(|| input_error("canvas", "no 2D context"))?;
-    let area = backend.into_drawing_area();
-    let mapping = {
-        let mut p = TrajectoryPlot::new(plot::TrajectoryData::Platoon {
-            t: &t,
-            x: &x,
-            v: &v,
-            cars,
-        });
-        p.title = o.title.as_deref();
-        p.car_stride = car_stride;
-        p.time_range = o.x_range;
-        p.position_range = o.y_range;
-        p.speed_range_kmh = o.speed_range_kmh;
-        p.position_unit = PositionUnit::Kilometre;
-        plot::draw_trajectories(&area, &p, &st).map_err(plot_error)?
-    };
-    area.present().map_err(|e| plot_error(e.into()))?;
-    Ok(Chart {
-        mapping,
-        traj: Some(OwnedTrajectories {
-            t,
-            x,
-            v,
-            cars,
-            car_stride,
-        }),
-        grid: None,
-    })
+    let mut p = TrajectoryPlot::new(plot::TrajectoryData::Platoon {
+        t: &t,
+        x: &x,
+        v: &v,
+        cars,
+    });
+    p.title = o.title.as_deref();
+    p.car_stride = car_stride;
+    p.time_range = o.x_range;
+    p.position_range = o.y_range;
+    p.speed_range_kmh = o.speed_range_kmh;
+    p.position_unit = PositionUnit::Kilometre;
+    let mut chart = draw_batched_on(target, &p, &st)?;
+    chart.traj = Some(OwnedTrajectories {
+        t,
+        x,
+        v,
+        cars,
+        car_stride,
+    });
+    Ok(chart)
 }
 
 /// Std of speed versus car number: the panels' (Figures 7, 9b–12b) and the NGSIM section's
@@ -500,11 +322,7 @@ pub fn draw_trajectories(
 /// ([`RefOpt`]: the paper's fit by default, `"none"`, a curve `{label, a, x0, y0}` or measured
 /// points `{label, cars?, std}`).
 #[wasm_bindgen(js_name = drawStd)]
-pub fn draw_std(
-    canvas: HtmlCanvasElement,
-    series: JsValue,
-    options: JsValue,
-) -> Result<Chart, JsValue> {
+pub fn draw_std(target: JsValue, series: JsValue, options: JsValue) -> Result<Chart, JsValue> {
     let o = ChartOpts::from_js(options)?;
     let st = o.style();
     struct Owned {
@@ -531,26 +349,24 @@ pub fn draw_std(
             colour: colour(&s, &st),
         });
     }
-    on_canvas(canvas, |area| {
-        let series: Vec<StdSeries> = owned
-            .iter()
-            .map(|s| StdSeries {
-                label: &s.label,
-                cars: s.cars.as_deref(),
-                mean: &s.mean,
-                sd: s.sd.as_deref(),
-                fit: s.fit,
-                colour: s.colour,
-            })
-            .collect();
-        let mut p = StdPlot::new(&series);
-        p.title = o.title.as_deref();
-        p.x_range = o.x_range;
-        p.y_range = o.y_range;
-        p.markers = o.markers.unwrap_or(true);
-        p.reference = o.std_reference();
-        plot::draw_std_curves(area, &p, &st)
-    })
+    let series: Vec<StdSeries> = owned
+        .iter()
+        .map(|s| StdSeries {
+            label: &s.label,
+            cars: s.cars.as_deref(),
+            mean: &s.mean,
+            sd: s.sd.as_deref(),
+            fit: s.fit,
+            colour: s.colour,
+        })
+        .collect();
+    let mut p = StdPlot::new(&series);
+    p.title = o.title.as_deref();
+    p.x_range = o.x_range;
+    p.y_range = o.y_range;
+    p.markers = o.markers.unwrap_or(true);
+    p.reference = o.std_reference();
+    draw_on(target, &p, &st)
 }
 
 struct OwnedXy {
@@ -574,70 +390,63 @@ fn xy_series(series: &JsValue, x_key: &str, st: &PlotStyle) -> Result<Vec<OwnedX
         .collect()
 }
 
-/// The canvas area every chart draws on.
-type Area = DrawingArea<CanvasBackend, plotters::coord::Shift>;
-/// `plot::draw_speed_spacing`, `plot::draw_speed_time` or `plot::draw_gap_time`.
-type XyDraw = fn(&Area, &XyPlot<'_>, &PlotStyle) -> Result<ChartMapping, PlotError>;
-
 fn draw_xy(
-    canvas: HtmlCanvasElement,
+    target: JsValue,
     series: JsValue,
     options: JsValue,
     x_key: &str,
-    draw: XyDraw,
+    chart: XyChart,
 ) -> Result<Chart, JsValue> {
     let o = ChartOpts::from_js(options)?;
     let st = o.style();
     let owned = xy_series(&series, x_key, &st)?;
-    draw_owned_xy(canvas, &o, &st, &owned, draw)
+    draw_owned_xy(target, &o, &st, &owned, chart)
 }
 
-/// Draws read series with `draw` on `canvas` (the XY charts' shared half).
+/// Draws read series as `chart` on `target` (the XY charts' shared half).
 fn draw_owned_xy(
-    canvas: HtmlCanvasElement,
+    target: JsValue,
     o: &ChartOpts,
     st: &PlotStyle,
     owned: &[OwnedXy],
-    draw: XyDraw,
+    chart: XyChart,
 ) -> Result<Chart, JsValue> {
-    on_canvas(canvas, |area| {
-        let series: Vec<XySeries> = owned
-            .iter()
-            .map(|s| XySeries {
-                label: &s.label,
-                x: &s.x,
-                y: &s.y,
-                colour: s.colour,
-            })
-            .collect();
-        let mut p = XyPlot::new(&series);
-        p.title = o.title.as_deref();
-        p.x_range = o.x_range;
-        p.y_range = o.y_range;
-        draw(area, &p, st)
-    })
+    let series: Vec<XySeries> = owned
+        .iter()
+        .map(|s| XySeries {
+            label: &s.label,
+            x: &s.x,
+            y: &s.y,
+            colour: s.colour,
+        })
+        .collect();
+    let mut plot = XyPlot::new(&series);
+    plot.title = o.title.as_deref();
+    plot.x_range = o.x_range;
+    plot.y_range = o.y_range;
+    draw_on(target, &XyFigure { plot, chart }, st)
 }
 
 /// Speed–spacing plane of followers (Figure 8 c/d). `series`: `[{label, spacing, v, colour?}]`
 /// (m, m/s). Options: `xRange` (m), `yRange` (km/h).
 #[wasm_bindgen(js_name = drawSpeedSpacing)]
 pub fn draw_speed_spacing(
-    canvas: HtmlCanvasElement,
+    target: JsValue,
     series: JsValue,
     options: JsValue,
 ) -> Result<Chart, JsValue> {
-    draw_xy(canvas, series, options, "spacing", plot::draw_speed_spacing)
+    draw_xy(target, series, options, "spacing", XyChart::SpeedSpacing)
 }
 
 /// Speed against time (Figure 8 a/b). `series`: `[{label, t, v, colour?}]` (s, m/s).
 /// Options: `xRange` (s), `yRange` (km/h).
 #[wasm_bindgen(js_name = drawSpeedTime)]
 pub fn draw_speed_time(
-    canvas: HtmlCanvasElement,
+    target: JsValue,
     series: JsValue,
     options: JsValue,
 ) -> Result<Chart, JsValue> {
-    draw_xy(canvas, series, options, "t", plot::draw_speed_time)
+    draw_xy(target, series, options, "t", XyChart::SpeedTime)
 }
 
 /// Gap against time of the traced followers (Figure 8 a/b). `series`: `[{label, t, spacing,
@@ -646,7 +455,7 @@ pub fn draw_speed_time(
 /// `yRange` (m).
 #[wasm_bindgen(js_name = drawGapTime)]
 pub fn draw_gap_time(
-    canvas: HtmlCanvasElement,
+    target: JsValue,
     series: JsValue,
     vehicle_length: f64,
     options: JsValue,
@@ -673,17 +482,13 @@ pub fn draw_gap_time(
             })
         })
         .collect::<Result<_, JsValue>>()?;
-    draw_owned_xy(canvas, &o, &st, &owned, plot::draw_gap_time)
+    draw_owned_xy(target, &o, &st, &owned, XyChart::GapTime)
 }
 
 /// |H(jω)| with ‖H‖∞ (Section 3). `series`: `[{label, omega, gain, hinf?, peakOmega?,
 /// colour?}]`. Options: `xRange` (rad/s), `yRange`.
 #[wasm_bindgen(js_name = drawGain)]
-pub fn draw_gain(
-    canvas: HtmlCanvasElement,
-    series: JsValue,
-    options: JsValue,
-) -> Result<Chart, JsValue> {
+pub fn draw_gain(target: JsValue, series: JsValue, options: JsValue) -> Result<Chart, JsValue> {
     let o = ChartOpts::from_js(options)?;
     let st = o.style();
     struct Owned {
@@ -713,22 +518,20 @@ pub fn draw_gain(
             colour: colour(&s, &st),
         });
     }
-    on_canvas(canvas, |area| {
-        let series: Vec<GainSeries> = owned
-            .iter()
-            .map(|s| GainSeries {
-                label: &s.label,
-                points: &s.points,
-                peak: s.peak,
-                colour: s.colour,
-            })
-            .collect();
-        let mut p = GainPlot::new(&series);
-        p.title = o.title.as_deref();
-        p.omega_range = o.x_range;
-        p.gain_range = o.y_range;
-        plot::draw_gain(area, &p, &st)
-    })
+    let series: Vec<GainSeries> = owned
+        .iter()
+        .map(|s| GainSeries {
+            label: &s.label,
+            points: &s.points,
+            peak: s.peak,
+            colour: s.colour,
+        })
+        .collect();
+    let mut p = GainPlot::new(&series);
+    p.title = o.title.as_deref();
+    p.omega_range = o.x_range;
+    p.gain_range = o.y_range;
+    draw_on(target, &p, &st)
 }
 
 /// (min, max) widened to whole 1-2-5 tick steps: the page's shared axis ranges.

@@ -5,17 +5,17 @@
 //! [`experiment_file_order`]), checks the picked files ([`check_experiment_files`]) and draws
 //! Figure 5b ([`draw_leader_speed`]); in the NGSIM worker [`import_experiment`] reads the files.
 
-use super::draw::{need, on_canvas, Chart, ChartOpts};
+use super::draw::{need, Chart, ChartOpts};
 use super::ngsim::problem_error;
 use super::state::budget_error;
+use super::target::draw_on;
 use super::{input_error, page_message, to_js};
 use crate::budget::Limits;
 use crate::ngsim::{self, ColumnRole, DetectedColumn, ExperimentOptions, ImportError};
-use crate::plot::{self, LeaderSpeedPlot};
+use crate::plot::LeaderSpeedPlot;
 use js_sys::{Array, Float64Array, Reflect, Uint8Array};
 use serde::{Deserialize, Serialize};
 use wasm_bindgen::prelude::*;
-use web_sys::HtmlCanvasElement;
 
 fn import_error(e: ImportError) -> JsValue {
     match e {
@@ -163,12 +163,12 @@ pub fn import_experiment(files: Array, options: JsValue) -> Result<JsValue, JsVa
     Ok(out)
 }
 
-/// Figure 5b: the leader's speed against time ([`plot::draw_leader_speed`]). `data`: `{t, v}`
+/// Figure 5b: the leader's speed against time ([`crate::plot::draw_leader_speed`]). `data`: `{t, v}`
 /// (s, m/s; `Float64Array`s or arrays); options: `title`, `scale`, `window: [A, B]`,
 /// `steady: [A, B]`. The chart's `at` reads (s, km/h).
 #[wasm_bindgen(js_name = drawLeaderSpeed)]
 pub fn draw_leader_speed(
-    canvas: HtmlCanvasElement,
+    target: JsValue,
     data: JsValue,
     options: JsValue,
 ) -> Result<Chart, JsValue> {
@@ -187,17 +187,12 @@ pub fn draw_leader_speed(
     let o = ChartOpts::from_js(options)?;
     let (t, v) = (need(&data, "t")?, need(&data, "v")?);
     let st = o.style();
-    on_canvas(canvas, |area| {
-        plot::draw_leader_speed(
-            area,
-            &LeaderSpeedPlot {
-                title: o.title.as_deref(),
-                t: &t,
-                v: &v,
-                window: extra.window,
-                steady: extra.steady,
-            },
-            &st,
-        )
-    })
+    let plot = LeaderSpeedPlot {
+        title: o.title.as_deref(),
+        t: &t,
+        v: &v,
+        window: extra.window,
+        steady: extra.steady,
+    };
+    draw_on(target, &plot, &st)
 }

@@ -89,6 +89,7 @@ pub fn check_spec(spec: JsValue) -> Result<JsValue, JsValue> {
     to_js(&spec_from_js(spec)?)
 }
 
+mod backends;
 pub mod calib;
 pub mod calib_draw;
 pub mod draw;
@@ -98,6 +99,7 @@ pub mod run;
 pub mod state;
 pub mod table1;
 pub mod tables;
+pub mod target;
 pub mod units;
 pub use draw::{
     draw_gain, draw_gap_time, draw_speed_spacing, draw_speed_time, draw_std, draw_trajectories,

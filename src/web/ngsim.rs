@@ -13,7 +13,8 @@
 //! Errors are JS `Error`s; a refused file's error carries `problem` (`{kind, action, line,
 //! column, message}`, the message reading `file:line:column: text`).
 
-use super::draw::{on_canvas, Chart, ChartOpts};
+use super::draw::{Chart, ChartOpts};
+use super::target::draw_on;
 use super::{init, input_error, page_message, to_js};
 use crate::analysis::{self, AnalysisError, Collapse};
 use crate::models::ModelSpec;
@@ -24,7 +25,6 @@ use crate::plot::{self, Highlight, PositionUnit, Track, TrajectoryPlot};
 use js_sys::{Float32Array, Float64Array, Object, Reflect, Uint32Array, Uint8Array};
 use serde::{Deserialize, Serialize};
 use wasm_bindgen::prelude::*;
-use web_sys::HtmlCanvasElement;
 
 fn set(obj: &Object, key: &str, value: impl Into<JsValue>) -> Result<(), JsValue> {
     Reflect::set(obj, &key.into(), &value.into()).map(|_| ())
@@ -403,7 +403,7 @@ fn need_u32(obj: &JsValue, key: &str) -> Result<Vec<u32>, JsValue> {
 /// label}]`: lane vehicle indices drawn thick in palette colours, e.g. chosen leaders).
 #[wasm_bindgen(js_name = drawLaneDiagram)]
 pub fn draw_lane_diagram(
-    canvas: HtmlCanvasElement,
+    target: JsValue,
     data: JsValue,
     options: JsValue,
 ) -> Result<Chart, JsValue> {
@@ -455,16 +455,14 @@ pub fn draw_lane_diagram(
             label: &h.label,
         })
         .collect();
-    on_canvas(canvas, |area| {
-        let mut p = TrajectoryPlot::new(plot::TrajectoryData::Tracks(&tracks));
-        p.title = o.title.as_deref();
-        p.flagged = &flagged;
-        p.flagged_label = &label;
-        p.highlighted = &highlighted;
-        p.time_range = o.x_range;
-        p.position_range = o.y_range;
-        p.speed_range_kmh = o.speed_range_kmh;
-        p.position_unit = PositionUnit::Metre;
-        plot::draw_trajectories(area, &p, &st)
-    })
+    let mut p = TrajectoryPlot::new(plot::TrajectoryData::Tracks(&tracks));
+    p.title = o.title.as_deref();
+    p.flagged = &flagged;
+    p.flagged_label = &label;
+    p.highlighted = &highlighted;
+    p.time_range = o.x_range;
+    p.position_range = o.y_range;
+    p.speed_range_kmh = o.speed_range_kmh;
+    p.position_unit = PositionUnit::Metre;
+    draw_on(target, &p, &st)
 }

@@ -311,6 +311,126 @@ test('exports: every button has its own accessible name; PNGs are 3× the plot o
   await context.close();
 });
 
+/** Records the type of every Blob the page turns into a download URL (the download event does
+ *  not carry it): `window.blobTypes`. */
+async function recordBlobTypes(page) {
+  await page.evaluate(() => {
+    const create = URL.createObjectURL;
+    window.blobTypes = [];
+    URL.createObjectURL = (blob) => {
+      window.blobTypes.push(blob.type);
+      return create(blob);
+    };
+  });
+}
+
+/** Saves an SVG by keyboard (focus on its button, Enter): `{name, type, text}` of the download. */
+async function svgByKeyboard(page, button) {
+  await page.locator(button).focus();
+  const { name, text } = await downloadText(page, () => page.keyboard.press('Enter'));
+  return { name, text, type: await page.evaluate(() => window.blobTypes.at(-1)) };
+}
+
+/** The browser's own parse of an SVG: its parser error (null when well-formed), size and texts. */
+function parseSvg(page, text) {
+  return page.evaluate((t) => {
+    const doc = new DOMParser().parseFromString(t, 'image/svg+xml');
+    const root = doc.documentElement;
+    return {
+      error: doc.querySelector('parsererror')?.textContent ?? null,
+      root: root.nodeName,
+      size: [Number(root.getAttribute('width')), Number(root.getAttribute('height'))],
+      texts: [...doc.querySelectorAll('text')].map((e) => e.textContent.trim()),
+      fonts: [...new Set([...doc.querySelectorAll('text')].map((e) => e.getAttribute('font-family')))],
+    };
+  }, text);
+}
+
+/** Draws `svg` as an image in a page of its own (no scripts), for a look: artifacts/NAME.png. */
+async function screenshotSvg(context, svg, name) {
+  const view = await context.newPage();
+  await view.setContent(`<body style="margin:0;background:#888"><img src="data:image/svg+xml;base64,${Buffer.from(svg).toString('base64')}"></body>`);
+  await view.locator('img').screenshot({ path: screenshotPath(name) });
+  await view.close();
+}
+
+test('SVG export by keyboard: a panel\'s std plot and the NGSIM Figure 3 save as SVG of the plot\'s size, with their axis titles; the plots stay', async () => {
+  const { page, context, errors } = await lab.open('', { viewport: { width: 1500, height: 1000 } });
+  await ready(page);
+  await recordBlobTypes(page);
+  const names = await page.evaluate(() => [...document.querySelectorAll('button')].filter((b) => b.checkVisibility()).map((b) => b.getAttribute('aria-label') || b.textContent.trim()));
+  const svgs = names.filter((x) => /^SVG of /.test(x));
+  assert.equal(svgs.length, names.filter((x) => /^PNG of /.test(x)).length, 'an SVG button beside every PNG button');
+  assert.equal(new Set(svgs).size, svgs.length, `SVG buttons share a name: ${svgs.join(' | ')}`);
+  assert.ok(svgs.includes('SVG of the std plot of panel #1') && svgs.includes('SVG of the all-panels std plot'), svgs.join(' | '));
+
+  const std = '.panel[data-panel="1"] canvas[data-plot="std"]';
+  const before = await page.$eval(std, (c) => ({ w: c.width, h: c.height, css: [c.clientWidth, c.clientHeight], pixels: c.toDataURL() }));
+  const saved = await svgByKeyboard(page, '.panel[data-panel="1"] figure[data-plot="std"] button.svg');
+  assert.equal(saved.name, 'platoon-lab-1-2d-idm-std.svg');
+  assert.equal(saved.type, 'image/svg+xml');
+  const doc = await parseSvg(page, saved.text);
+  assert.equal(doc.error, null);
+  assert.equal(doc.root, 'svg');
+  assert.deepEqual(doc.size, before.css.map(Math.round), 'the SVG is the plot\'s size on screen');
+  for (const t of ['2D-IDM: std of speed', 'Car number (1 = platoon leader)', 'Std of speed (m/s)', 'field (paper fit)']) {
+    assert.ok(doc.texts.includes(t), `no ${t} in ${doc.texts.join(' | ')}`);
+  }
+  assert.deepEqual(doc.fonts, ['sans-serif']);
+  await screenshotSvg(context, saved.text, 'workflow-svg-std');
+  // The plot on screen is the one drawn before, at the screen's size.
+  const after = await page.$eval(std, (c) => ({ w: c.width, h: c.height, pixels: c.toDataURL() }));
+  assert.deepEqual([after.w, after.h], [before.w, before.h]);
+  assert.ok(after.pixels === before.pixels, 'the std plot on screen is unchanged');
+
+  // The NGSIM section's Figure 3, from the sample file.
+  await page.click('#ngsim .try-sample');
+  await page.waitForFunction(() => window.platoonLab.ngsim.files()[0]?.view, null, { timeout: 60000 });
+  await page.evaluate(() => window.platoonLab.ngsim.addCandidate(0));
+  await ngsimIdle(page);
+  const fig3 = await svgByKeyboard(page, '#ngsim button.svg[aria-label="SVG of the platoons\' std curves (Figure 3)"]');
+  assert.equal(fig3.name, 'ngsim-std.svg');
+  assert.equal(fig3.type, 'image/svg+xml');
+  const d3 = await parseSvg(page, fig3.text);
+  assert.equal(d3.error, null);
+  assert.deepEqual(d3.size, (await page.$eval('#ngsim .fig3', (c) => [c.clientWidth, c.clientHeight])).map(Math.round));
+  for (const t of ['Std of speed per platoon (Figure 3)', 'Car number (1 = platoon leader)', 'Std of speed (m/s)']) {
+    assert.ok(d3.texts.includes(t), `no ${t} in ${d3.texts.join(' | ')}`);
+  }
+  await screenshotSvg(context, fig3.text, 'workflow-svg-fig3');
+  const lane = await svgByKeyboard(page, '#ngsim button.svg[aria-label="SVG of the NGSIM lane diagram"]');
+  const dl = await parseSvg(page, lane.text);
+  assert.equal(dl.error, null);
+  assert.ok(dl.texts.includes('Time (s)'), dl.texts.join(' | '));
+  await screenshotSvg(context, lane.text, 'workflow-svg-lane');
+  assert.deepEqual(errors, []);
+  await context.close();
+});
+
+test('an SVG that cannot be drawn says why in the panel, and the plots stay', async () => {
+  const { page, context, errors } = await lab.open();
+  await ready(page);
+  await recordBlobTypes(page);
+  // Only the leader traced: the gap plot has no follower to draw (its canvas is blank).
+  await page.locator(`${panel(1)} details.settings`).nth(1).locator('summary').click();
+  const traced = page.locator(`${panel(1)} .field[data-param="scenario.trace_cars"] input`);
+  await traced.fill('1');
+  await traced.dispatchEvent('change');
+  await page.waitForFunction(() => window.platoonLab.state().panels[0].scenario.trace_cars.join() === '1');
+  await ready(page);
+  const std = `${panel(1)} canvas[data-plot="std"]`;
+  const before = await page.$eval(std, (c) => c.toDataURL());
+  await page.locator(`${panel(1)} figure[data-plot="gap"] button.svg`).focus();
+  await page.keyboard.press('Enter');
+  const msg = page.locator(`${panel(1)} .panel-msg`);
+  await msg.waitFor({ state: 'visible' });
+  assert.match(await msg.textContent(), /^Could not save the gap-time plot as SVG: the plot is not drawn/);
+  assert.deepEqual(await page.evaluate(() => window.blobTypes), [], 'nothing was saved');
+  assert.equal(await page.$eval(std, (c) => c.toDataURL()), before, 'the other plots stay');
+  assert.deepEqual(errors, []);
+  await context.close();
+});
+
 /** axe-core's serious and critical violations on the page as it is now (WCAG 2.x A and AA
  *  rules plus best practices), as `rule: target` lines. */
 async function axeViolations(page) {
