@@ -3,26 +3,22 @@
 // of candidates and is told their values) and a map's plan (SweepPlan); the candidates and the
 // cells are spread over the engine's workers (www/engine.js), each evaluating with the core's
 // own function. Labels, units, defaults and ranges come from the core (calibDefaults), the
-// charts from src/plot; this file only wires them to the DOM.
-import { $, download, drawTarget, exportCanvasSvg, fmt, h, sizeCanvas, svgButton } from './dom.js';
+// charts from src/plot; this file only wires them to the DOM. This file: the Calibrate section
+// and the panel's entry points (it adds the Map section of www/calib-map.js); both use the
+// shared parts of www/calib-form.js, and neither of those imports this file.
+import { $, fmt, h } from './dom.js';
 import { CancelledError } from './engine.js';
 import {
   applicableSets, leanRequest, restoreForm, trajectoryForm, trajectoryObjective, trajectoryResult,
 } from './calib-traj.js';
-
-/** The page's hooks: {engine(), draw(f), reference(), apply(p, params), saved(), panelName(p)}. */
-let ctx = null;
+import {
+  ctx, defaults, drawInto, exportFile, field, figure, leanScenario, num, numberOf, referenceField, sectionError, select, setHooks, setRunning, value,
+} from './calib-form.js';
+import { drawMapPlot, mapSection, restoreMap, savedMap, wireMap } from './calib-map.js';
 
 export function initCalib(hooks) {
-  ctx = hooks;
+  setHooks(hooks);
   return { attach, state, cancel, redraw, restore };
-}
-
-const defaultsCache = new Map();
-/** The core's defaults and choices for a model's calibration and maps (cached per model). */
-function defaults(model) {
-  if (!defaultsCache.has(model)) defaultsCache.set(model, ctx.draw((w) => w.calibDefaults(model)));
-  return defaultsCache.get(model);
 }
 
 // ------------------------------------------------------------------------------------------
@@ -40,6 +36,7 @@ function attach(p, saved) {
     running: false,
     mapping: false,
     busy: null,
+    redrawPlot: (key) => (key === 'map' ? drawMapPlot(p) : drawCalib(p)),
   };
   const box = h('div', { class: 'calib-sections' });
   p.el.querySelector('.facts').before(box);
@@ -89,55 +86,12 @@ function build(p) {
     h('footer', { class: 'calib-export', hidden: true },
       h('button', { type: 'button', onclick: () => exportCalib(p, 'csv') }, 'CSV: history'),
       h('button', { type: 'button', onclick: () => exportCalib(p, 'json') }, 'JSON: result')));
-  const axisRow = (axis, optional) => {
-    const names = d.free.map((f) => f.name);
-    const first = optional ? '' : names[0];
-    const choices = optional ? [['', '— (1D sweep)'], ...names.map((n) => [n, n])] : names.map((n) => [n, n]);
-    const row = h('div', { class: 'map-axis', dataset: { axis } },
-      h('span', { class: 'name' }, `${axis} axis`),
-      select(p, `map_${axis}`, `${axis} parameter`, choices, optional && names.length > 1 ? names[1] : first, `Parameter on the ${axis} axis`, true),
-      num(p, `map_${axis}_lo`, `${axis} from`, '', { step: 'any', bare: true }),
-      num(p, `map_${axis}_hi`, `${axis} to`, '', { step: 'any', bare: true }),
-      num(p, `map_${axis}_n`, `${axis} values`, d.map_values, { min: 1, max: d.max_axis_values, step: 1, bare: true, title: 'Number of values, from LO to HI inclusive' }));
-    return row;
-  };
-  const map = h('details', { class: 'settings map', dataset: { section: 'map' } },
-    h('summary', {}, 'Map'),
-    h('p', { class: 'note' }, d.map_about),
-    h('div', { class: 'map-axes' }, axisRow('x', false), axisRow('y', true)),
-    h('div', { class: 'calib-opts' },
-      num(p, 'map_seeds', 'seeds', d.seeds, { min: 1, max: d.max_seeds, step: 1, title: 'Seeds per cell' }),
-      select(p, 'map_measure', 'colour by', d.measures.map((m) => [m.id, m.unit ? `${m.label} (${m.unit})` : m.label]), d.measures[0].id, 'What the cells show')),
-    h('div', { class: 'calib-actions' },
-      h('button', { class: 'map-run', type: 'button', onclick: () => runMap(p) }, 'Map'),
-      h('button', { class: 'map-cancel', type: 'button', disabled: true, onclick: () => ctx.engine().cancel(p.cal.mapOwner) }, 'Cancel'),
-      h('progress', { class: 'map-progress', max: 1, value: 0, hidden: true, 'aria-label': 'map progress' }),
-      h('span', { class: 'map-status', role: 'status' })),
-    h('div', { class: 'map-error', role: 'alert', hidden: true }),
-    h('div', { class: 'plots map-plots', hidden: true }, figure(p, 'map', 'Parameter map (hover a cell for its values)')),
-    h('footer', { class: 'map-export', hidden: true },
-      h('button', { type: 'button', onclick: () => exportMap(p, 'csv') }, 'CSV: cells'),
-      h('button', { type: 'button', onclick: () => exportMap(p, 'json') }, 'JSON: map')));
+  const map = mapSection(p, d);
   p.cal.box.replaceChildren(calib, map);
   $('select[data-key="calib_kind"]', calib).addEventListener('change', () => showKind(p));
   showKind(p);
-  for (const axis of ['x', 'y']) {
-    const sel = $(`select[data-key="map_${axis}"]`, map);
-    sel.addEventListener('change', () => axisDefaults(p, axis));
-    axisDefaults(p, axis);
-  }
+  wireMap(p, map);
   showReference(p);
-}
-
-/** A map axis' range: the parameter's allowed range from the core, or the calibration's bounds
- *  when it is free there. */
-function axisDefaults(p, axis) {
-  const name = $(`select[data-key="map_${axis}"]`, p.cal.box).value;
-  const info = defaults(p.spec.model).free.find((f) => f.name === name);
-  for (const k of ['lo', 'hi', 'n']) $(`input[data-key="map_${axis}_${k}"]`, p.cal.box).disabled = !info;
-  if (!info) return;
-  $(`input[data-key="map_${axis}_lo"]`, p.cal.box).value = String(info.default_lo);
-  $(`input[data-key="map_${axis}_hi"]`, p.cal.box).value = String(info.default_hi);
 }
 
 /** Shows the settings of the objective picked (std curve or trajectories). */
@@ -162,74 +116,13 @@ function freeTable(p, d) {
     h('tbody', {}, rows));
 }
 
-function select(p, key, label, choices, value, title, bare = false) {
-  const sel = h('select', { dataset: { key }, 'aria-label': label, title },
-    choices.map(([v, text]) => h('option', { value: v, selected: v === value }, text)));
-  if (bare) return sel;
-  return h('label', { class: 'field' }, h('span', { class: 'name', title }, label), sel, h('span'));
-}
-
-/** @param {any} p @param {string} key @param {string} label @param {number | string} value
- *  @param {{min?: number, max?: number, step?: number | string, title?: string, bare?: boolean}} [options] */
-function num(p, key, label, value, { min, max, step = 'any', title, bare = false } = {}) {
-  const input = h('input', {
-    type: 'number', value: String(value), step: String(step), dataset: { key }, 'aria-label': label, title,
-    min: min !== undefined ? String(min) : undefined, max: max !== undefined ? String(max) : undefined,
-  });
-  if (bare) return input;
-  return h('label', { class: 'field' }, h('span', { class: 'name', title }, label), input, h('span'));
-}
-
-function field(p, key, label, value, title) {
-  const input = h('input', { type: 'text', value: String(value), dataset: { key }, 'aria-label': label, title, placeholder: title });
-  return h('label', { class: 'field' }, h('span', { class: 'name', title }, label), input, h('span'));
-}
-
-/** The plots' names in their export buttons' accessible names. */
-const PLOT_NAMES = { conv: 'convergence', traces: 'parameter traces', best: 'best std curve', gaps: 'gap fit', map: 'parameter map' };
-
-function figure(p, key, caption) {
-  const canvas = h('canvas', { dataset: { plot: key }, 'aria-label': caption });
-  const readout = h('span', { class: 'readout' }, '');
-  canvas.addEventListener('mousemove', (e) => hover(p, key, canvas, readout, e));
-  canvas.addEventListener('mouseleave', () => { readout.textContent = ''; });
-  return h('figure', { class: `plot plot-${key}`, dataset: { plot: key } }, canvas,
-    h('figcaption', {}, h('span', { class: 'caption' }, caption), readout,
-      h('button', { class: 'png', type: 'button', title: 'Save this plot as PNG', onclick: () => exportPng(p, key) }, 'PNG'),
-      svgButton(`the ${PLOT_NAMES[key]} plot of panel #${p.number}`, () => exportSvg(p, key))));
-}
-
-function value(p, key) {
-  return $(`[data-key="${key}"]`, p.cal.box).value;
-}
-
-function numberOf(p, key) {
-  const v = value(p, key).trim();
-  return v === '' ? NaN : Number(v);
-}
-
 function showReference(p) {
   const ref = ctx.reference();
   $('.calib-reference', p.cal.box).textContent = `Reference: ${ref ? `the lab's field data "${ref.label}" (${ref.std.length} cars)` : 'the paper’s fit'}; scenario and fixed parameters: this panel’s.`;
 }
 
-function sectionError(p, which, text) {
-  const el = $(`.${which}-error`, p.cal.box);
-  el.textContent = text ?? '';
-  el.hidden = !text;
-}
-
 // ------------------------------------------------------------------------------------------
-// Requests: the panel's spec and scenario with the section's settings, as the core reads them
-
-function leanScenario(p) {
-  return { ...structuredClone(p.scenario), trajectory_interval: 0, trace_cars: [] };
-}
-
-function referenceField() {
-  const ref = ctx.reference();
-  return ref ? { curve: Array.from(ref.std) } : 'paper';
-}
+// The request: the panel's spec and scenario with the section's settings, as the core reads them
 
 async function calibRequest(p) {
   const free = [];
@@ -266,30 +159,8 @@ async function calibRequest(p) {
   };
 }
 
-function sweepRequest(p) {
-  const axis = (a) => ({ name: value(p, `map_${a}`), lo: numberOf(p, `map_${a}_lo`), hi: numberOf(p, `map_${a}_hi`), n: numberOf(p, `map_${a}_n`) });
-  return {
-    spec: structuredClone(p.spec),
-    x: axis('x'),
-    y: value(p, 'map_y') ? axis('y') : null,
-    seeds: numberOf(p, 'map_seeds'),
-    seed: p.seed,
-    reference: referenceField(),
-    scenario: leanScenario(p),
-  };
-}
-
 // ------------------------------------------------------------------------------------------
 // Calibration: ask a generation, spread its candidates over the workers, tell the values
-
-function setRunning(p, which, on) {
-  const box = p.cal.box;
-  const [run, cancelBtn, bar] = which === 'calib'
-    ? ['.calibrate', '.calib-cancel', '.calib-progress'] : ['.map-run', '.map-cancel', '.map-progress'];
-  $(run, box).disabled = on;
-  $(cancelBtn, box).disabled = !on;
-  $(bar, box).hidden = !on;
-}
 
 /** Spreads a generation over the workers: one job per candidate (std curve: a candidate is
  *  K whole platoon runs), or one job per worker with its share (trajectories: a candidate is a
@@ -481,99 +352,7 @@ function apply(p) {
 }
 
 // ------------------------------------------------------------------------------------------
-// Map: one job per cell, all workers busy; the heatmap fills in as cells arrive
-
-async function runMap(p) {
-  const c = p.cal;
-  if (c.mapping) return;
-  sectionError(p, 'map', null);
-  const request = sweepRequest(p);
-  let plan;
-  try {
-    plan = ctx.draw((w) => new w.SweepPlan(request));
-  } catch (e) {
-    sectionError(p, 'map', e.message);
-    return;
-  }
-  const engine = ctx.engine();
-  const n = plan.cells();
-  const m = {
-    model: request.spec.model,
-    request,
-    x: { name: request.x.name, values: Array.from(plan.xs()) },
-    y: request.y ? { name: request.y.name, values: Array.from(plan.ys()) } : null,
-    cells: new Array(n).fill(null),
-    done: 0,
-    seconds: 0,
-    status: 'running',
-    busy: { samples: 0, busy: 0, workers: engine.size },
-  };
-  plan.free();
-  c.map = m;
-  c.mapping = true;
-  setRunning(p, 'map', true);
-  const t0 = performance.now();
-  // Worker occupancy while the map runs: busy workers / all, sampled every 50 ms.
-  const sampler = setInterval(() => {
-    m.busy.samples += 1;
-    m.busy.busy += engine.running / engine.size;
-  }, 50);
-  let drawQueued = false;
-  const redrawSoon = () => {
-    if (drawQueued) return;
-    drawQueued = true;
-    requestAnimationFrame(() => { drawQueued = false; drawMapPlot(p); });
-  };
-  try {
-    await Promise.all(m.cells.map((_, i) => engine.sweepCell(c.mapOwner, request, i).then((cell) => {
-      m.cells[i] = cell;
-      m.done += 1;
-      m.seconds = (performance.now() - t0) / 1000;
-      $('.map-progress', c.box).value = m.done / n;
-      mapStatus(p);
-      redrawSoon();
-    })));
-    m.status = 'done';
-  } catch (e) {
-    if (e instanceof CancelledError) m.status = 'cancelled';
-    else {
-      m.status = 'failed';
-      sectionError(p, 'map', `Map failed: ${e.message}`);
-    }
-    engine.cancel(c.mapOwner);
-  } finally {
-    clearInterval(sampler);
-    m.seconds = (performance.now() - t0) / 1000;
-    c.mapping = false;
-    setRunning(p, 'map', false);
-    mapStatus(p);
-    drawMapPlot(p);
-    ctx.saved();
-  }
-}
-
-function mapStatus(p) {
-  const m = p.cal.map;
-  const busy = m.busy.samples ? ` · workers busy ${Math.round((100 * m.busy.busy) / m.busy.samples)} %` : '';
-  const state = m.status === 'running' ? '' : ` (${m.status})`;
-  $('.map-status', p.cal.box).textContent = `${m.done} / ${m.cells.length} cells, ${fmt(m.seconds, 3)} s${busy}${state}`;
-}
-
-// ------------------------------------------------------------------------------------------
 // Drawing
-
-function drawInto(p, key, f) {
-  const canvas = $(`canvas[data-plot="${key}"]`, p.cal.box);
-  if (!canvas || canvas.closest('[hidden]') || canvas.clientWidth === 0) return;
-  const scale = sizeCanvas(canvas);
-  try {
-    const chart = ctx.draw((w) => f(w, drawTarget(canvas), scale));
-    p.cal.charts[key]?.free();
-    p.cal.charts[key] = chart;
-  } catch (e) {
-    sectionError(p, key === 'map' ? 'map' : 'calib', `Could not draw the ${key} plot: ${e.message}`);
-  }
-}
 
 function drawCalib(p) {
   const r = p.cal.result;
@@ -610,43 +389,6 @@ function drawCalib(p) {
 }
 
 
-function drawMapPlot(p) {
-  const m = p.cal.map;
-  const box = p.cal.box;
-  $('.map-plots', box).hidden = !m;
-  $('.map-export', box).hidden = !m || m.done === 0;
-  if (!m) return;
-  const measure = value(p, 'map_measure');
-  const pick = (cell) => {
-    if (!cell) return NaN;
-    const v = cell[measure];
-    return typeof v === 'number' ? v : NaN;
-  };
-  const preset = ctx.draw((w) => w.preset(m.model)).params;
-  const point = (params) => {
-    if (!params) return undefined;
-    const xv = params[m.x.name];
-    const yv = m.y ? params[m.y.name] : 0;
-    return xv === undefined || yv === undefined ? undefined : (m.y ? [xv, yv] : [xv]);
-  };
-  const r = p.cal.result;
-  const calibrated = r?.best && r.model === m.model ? point(Object.fromEntries(r.best.params)) : undefined;
-  const data = {
-    model: m.model,
-    x: m.x,
-    y: m.y ?? undefined,
-    values: Float64Array.from(m.cells, pick),
-    sd: !m.y && measure === 'rmse' ? Float64Array.from(m.cells, (c) => c?.rmse_sd ?? NaN) : undefined,
-    pending: m.cells.map((c) => c === null),
-    collided: m.cells.map((c) => (c?.collisions ?? 0) > 0),
-    measure,
-    preset: point(preset),
-    calibrated,
-  };
-  const title = m.y ? `${ctx.panelName(p)}: map over ${m.x.name}, ${m.y.name}` : `${ctx.panelName(p)}: sweep of ${m.x.name}`;
-  drawInto(p, 'map', (w, canvas, scale) => w.drawMap(canvas, data, { scale, title }));
-}
-
 function redraw(p) {
   if (!p.cal) return;
   showReference(p);
@@ -654,58 +396,8 @@ function redraw(p) {
   drawMapPlot(p);
 }
 
-function hover(p, key, canvas, readout, e) {
-  const chart = p.cal.charts[key];
-  if (!chart) return;
-  const dpr = canvas.width / canvas.clientWidth;
-  const [px, py] = [e.offsetX * dpr, e.offsetY * dpr];
-  if (key === 'map') {
-    const m = p.cal.map;
-    const at = chart.cellAt(px, py);
-    if (!at) { readout.textContent = ''; return; }
-    const i = at[1] * m.x.values.length + at[0];
-    readout.textContent = cellText(p, m, i);
-    return;
-  }
-  const at = chart.at(px, py);
-  if (!at) { readout.textContent = ''; return; }
-  readout.textContent = `${fmt(at[0], 4)} ${chart.xUnit}, ${fmt(at[1], 4)} ${chart.yUnit}`.trim();
-}
-
-function cellText(p, m, i) {
-  const units = new Map(defaults(m.model).free.map((f) => [f.name, f.unit]));
-  const ix = i % m.x.values.length;
-  const iy = Math.floor(i / m.x.values.length);
-  const where = [`${m.x.name} = ${fmt(m.x.values[ix], 4)} ${units.get(m.x.name) ?? ''}`.trim()];
-  if (m.y) where.push(`${m.y.name} = ${fmt(m.y.values[iy], 4)} ${units.get(m.y.name) ?? ''}`.trim());
-  const c = m.cells[i];
-  if (!c) return `${where.join(', ')}: not computed yet`;
-  const q = c.q === null || c.q === undefined ? 'q n/a' : `q ${fmt(c.q, 3)}${c.verdict ? ` (${c.verdict})` : ''}`;
-  return `${where.join(', ')}: RMSE ${fmt(c.rmse, 4)} ± ${fmt(c.rmse_sd, 3)} m/s, RMSPE ${fmt(c.rmspe, 3)}, ${q}, ${c.collisions} collision${c.collisions === 1 ? '' : 's'}`;
-}
-
 // ------------------------------------------------------------------------------------------
 // Export and saved state
-
-function stem(p, what) {
-  return `platoon-lab-${p.number}-${p.spec.model}-${what}`;
-}
-
-function exportPng(p, key) {
-  const canvas = $(`canvas[data-plot="${key}"]`, p.cal.box);
-  canvas.toBlob((blob) => blob && download(blob, `${stem(p, key)}.png`), 'image/png');
-}
-
-/** A plot as SVG at its size on screen (drawn again by the core); a failure is said in the
- *  section. */
-function exportSvg(p, key) {
-  const canvas = $(`canvas[data-plot="${key}"]`, p.cal.box);
-  try {
-    exportCanvasSvg(canvas, `${stem(p, key)}.svg`, () => (key === 'map' ? drawMapPlot(p) : drawCalib(p)));
-  } catch (e) {
-    sectionError(p, key === 'map' ? 'map' : 'calib', `Could not save the ${PLOT_NAMES[key]} plot as SVG: ${e.message}`);
-  }
-}
 
 function historyCsv(r) {
   const names = r.space.map((s) => s.name);
@@ -719,24 +411,7 @@ function historyCsv(r) {
 function exportCalib(p, kind) {
   const r = p.cal.result;
   if (!r) return;
-  if (kind === 'csv') download(new Blob([historyCsv(r)], { type: 'text/csv' }), `${stem(p, 'calibration')}.csv`);
-  else download(new Blob([`${JSON.stringify(savedCalib(r), null, 2)}\n`], { type: 'application/json' }), `${stem(p, 'calibration')}.json`);
-}
-
-function mapCsv(m) {
-  const lines = ['x,y,rmse,rmspe,rmse_sd,q,verdict,collisions'];
-  for (const c of m.cells) {
-    if (!c) continue;
-    lines.push([c.x, c.y ?? '', c.rmse ?? '', c.rmspe ?? '', c.rmse_sd ?? '', c.q ?? '', c.verdict ?? '', c.collisions].join(','));
-  }
-  return `${lines.join('\n')}\n`;
-}
-
-function exportMap(p, kind) {
-  const m = p.cal.map;
-  if (!m) return;
-  if (kind === 'csv') download(new Blob([mapCsv(m)], { type: 'text/csv' }), `${stem(p, 'map')}.csv`);
-  else download(new Blob([`${JSON.stringify(savedMap(m), null, 2)}\n`], { type: 'application/json' }), `${stem(p, 'map')}.json`);
+  exportFile(p, 'calibration', kind, () => historyCsv(r), () => savedCalib(r));
 }
 
 /** A result as saved: without the trajectory's gap series and record (a saved state never
@@ -744,12 +419,6 @@ function exportMap(p, kind) {
 function savedCalib(r) {
   const { model, request, space, history, traces, best, bestScore, bestFit, report, recheck, evaluations, budget, seconds, status } = r;
   return { model, request, space, history, traces, best, bestScore, bestFit, report, recheck, evaluations, budget, seconds, status };
-}
-
-/** A map as saved: the cells without their mean curves (the URL stays short). */
-function savedMap(m) {
-  const { model, request, x, y, done, seconds, status } = m;
-  return { model, request, x, y, done, seconds, status, cells: m.cells.map((c) => (c ? { ...c, mean: undefined } : null)) };
 }
 
 /** The panel's `calib` state for Save JSON and the URL, or undefined when it has none. */
@@ -775,10 +444,7 @@ function restore(p, saved) {
     progress(p, c.result, c.result.budget ?? c.result.request.budget);
     $('.calib-apply', c.box).disabled = false;
   }
-  if (saved.map?.model === model && Array.isArray(saved.map.cells) && saved.map.x) {
-    c.map = { ...saved.map, busy: { samples: 0, busy: 0 } };
-    mapStatus(p);
-  }
+  restoreMap(p, saved);
   requestAnimationFrame(() => redraw(p));
 }
 

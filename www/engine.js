@@ -4,7 +4,7 @@
 // panic does the same, so a crash costs one job, never the page.
 import { AbortError, WorkerClient } from './worker-client.js';
 
-/** The abort error of a cancelled job (www/calib.js checks for it under this name). */
+/** The abort error of a cancelled job (www/calib.js and www/calib-map.js check for it under this name). */
 export { AbortError as CancelledError };
 
 /** @typedef {import('./worker.js').PanelResult} PanelResult */
