@@ -121,17 +121,12 @@ pub fn parse_window(field: &str, text: &str) -> Result<Option<(f64, f64)>, Param
     }
 }
 
-/// The time column a platoon file most likely has: the first one named `t`, `time`, `time_s`,
-/// `t_s` or `time (s)` (ignoring case).
+/// The time column a platoon file most likely has: the first one whose name says time to the
+/// experiment import's column detection ([`crate::ngsim::names_time`]: `t`, `time (s)`, …).
 pub fn guess_time_column(columns: &[String]) -> Option<&str> {
     columns
         .iter()
-        .find(|c| {
-            matches!(
-                c.trim().to_ascii_lowercase().as_str(),
-                "t" | "time" | "time_s" | "t_s" | "time (s)"
-            )
-        })
+        .find(|c| crate::ngsim::names_time(c))
         .map(String::as_str)
 }
 
@@ -358,4 +353,26 @@ pub(crate) fn check_record(rec: &PlatoonRecord) -> Result<(), ParamError> {
         ));
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::guess_time_column;
+
+    #[test]
+    fn the_time_column_is_guessed_by_the_import_s_time_names() {
+        let cols = |n: &[&str]| n.iter().map(|s| s.to_string()).collect::<Vec<_>>();
+        for name in [
+            "t",
+            "time",
+            "time_s",
+            "t_s",
+            "time (s)",
+            "Time",
+            "timestamp",
+        ] {
+            assert_eq!(guess_time_column(&cols(&["gap_1", name, "t"])), Some(name));
+        }
+        assert_eq!(guess_time_column(&cols(&["time_headway", "gap_1"])), None);
+    }
 }

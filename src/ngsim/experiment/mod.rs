@@ -24,8 +24,8 @@ pub use import::{
 pub use options::{experiment_options, DETECT_BYTES};
 pub use read::{check_text_start, read_capped, read_capped_file, ReadError, READ_CHUNK};
 pub use roles::{
-    car_number, car_order, detect_columns, file_order, ColumnGuess, ColumnRole, DetectedColumn,
-    SAMPLE_ROWS,
+    car_number, car_order, detect_columns, file_order, names_time, ColumnGuess, ColumnRole,
+    DetectedColumn, SAMPLE_ROWS,
 };
 pub use table::{platoon_csv_columns, read_columns, ColumnTable, TableColumn};
 

@@ -146,6 +146,13 @@ pub fn car_number(name: &str) -> Option<u32> {
     w.iter().rev().find_map(|x| x.parse::<u32>().ok())
 }
 
+/// True when a column's name says time (`t`, `time`, `timestamp`, `sec`, … as a word, and no
+/// word that says otherwise, as in `time_headway`): the one list of time names, used by
+/// [`detect_columns`] and by a platoon file's time-column guess.
+pub fn names_time(name: &str) -> bool {
+    matches!(role_from_name(name), Some((ColumnRole::Time, _)))
+}
+
 /// The role a name says, with the reason; `None` when the name says nothing.
 fn role_from_name(name: &str) -> Option<(ColumnRole, String)> {
     let w = words(name);
@@ -542,5 +549,7 @@ mod tests {
         assert_eq!(r("leader_length"), Some(ColumnRole::Unknown));
         assert_eq!(r("time_headway"), Some(ColumnRole::Unknown));
         assert_eq!(r("note"), None);
+        assert!(names_time("time (s)") && names_time("t_s") && names_time("Timestamp"));
+        assert!(!names_time("time_headway") && !names_time("dt") && !names_time("gap"));
     }
 }
