@@ -668,6 +668,26 @@ pub(crate) fn linear_chart<'a, DB: DrawingBackend>(
     Ok(builder(area, m).build_cartesian_2d(x.0..x.1, y.0..y.1)?)
 }
 
+/// The axes of a linear chart on `inner` (from [`frame`]): [`linear_chart`] over `x` × `y`,
+/// `under` drawn below the grid (window fills), [`draw_mesh`] with the descriptions `desc`
+/// (x, y) and ticks to each range's precision, and the chart's mapping in `units` (x, y).
+pub(crate) fn linear_axes<'a, DB: DrawingBackend>(
+    inner: &'a DrawingArea<DB, Shift>,
+    m: &Metrics,
+    style: &PlotStyle,
+    (x, y): ((f64, f64), (f64, f64)),
+    desc: (&str, &str),
+    units: (&'static str, &'static str),
+    under: impl FnOnce(&mut LinearChart<'a, DB>) -> Result<(), PlotError>,
+) -> Result<(LinearChart<'a, DB>, ChartMapping), PlotError> {
+    let mut chart = linear_chart(inner, m, x, y)?;
+    under(&mut chart)?;
+    let (x_fmt, y_fmt) = (tick_format(x.1 - x.0), tick_format(y.1 - y.0));
+    draw_mesh(&mut chart, m, style, desc.0, desc.1, &x_fmt, &y_fmt)?;
+    let map = ChartMapping::of(&chart, (x.0, x.1, false), (y.0, y.1, false), units);
+    Ok((chart, map))
+}
+
 /// Axes, tick labels, light grid and axis descriptions.
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn draw_mesh<DB, X, Y>(

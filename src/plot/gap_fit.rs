@@ -7,9 +7,9 @@ use plotters::coord::Shift;
 use plotters::prelude::*;
 
 use super::common::{
-    check_area, check_finite, check_len, clip_polyline, draw_legend, draw_mesh, frame, input_err,
-    legend_line, linear_chart, nice_range, pick_corner, thin_to_pixels, tick_format, ChartMapping,
-    LegendCorner, PlotError, PlotStyle,
+    check_area, check_finite, check_len, clip_polyline, draw_legend, frame, input_err, legend_line,
+    linear_axes, nice_range, pick_corner, thin_to_pixels, ChartMapping, LegendCorner, PlotError,
+    PlotStyle,
 };
 
 const PLOT: &str = "gap plot";
@@ -135,26 +135,17 @@ pub fn draw_gap_fit<DB: DrawingBackend>(
     // Headroom for the window names above the data.
     let yr = nice_range((0.0, top * 1.12));
     let (inner, m) = frame(area, plot.title, style, dim)?;
-    let mut chart = linear_chart(&inner, &m, xr, yr)?;
-    let x_fmt = tick_format(xr.1 - xr.0);
-    let y_fmt = tick_format(yr.1 - yr.0);
-    // The windows' fills go under the grid.
-    for (w, _, fill) in &windows {
-        chart.draw_series(std::iter::once(Rectangle::new(
-            [(w.start, yr.0), (w.end(), yr.1)],
-            fill.filled(),
-        )))?;
-    }
-    draw_mesh(
-        &mut chart,
-        &m,
-        style,
-        "Time (s)",
-        "Gap, bumper to bumper (m)",
-        &x_fmt,
-        &y_fmt,
-    )?;
-    let map = ChartMapping::of(&chart, (xr.0, xr.1, false), (yr.0, yr.1, false), ("s", "m"));
+    let desc = ("Time (s)", "Gap, bumper to bumper (m)");
+    let (mut chart, map) = linear_axes(&inner, &m, style, (xr, yr), desc, ("s", "m"), |c| {
+        // The windows' fills go under the grid.
+        for (w, _, fill) in &windows {
+            c.draw_series(std::iter::once(Rectangle::new(
+                [(w.start, yr.0), (w.end(), yr.1)],
+                fill.filled(),
+            )))?;
+        }
+        Ok(())
+    })?;
     let text = style.text(m.font * 0.85);
     for (w, name, _) in &windows {
         // the window's name just inside its top-left corner

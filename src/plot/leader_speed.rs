@@ -8,9 +8,9 @@ use plotters::element::DashedPathElement;
 use plotters::prelude::*;
 
 use super::common::{
-    check_area, check_finite, check_len, clip_polyline, draw_legend, draw_mesh, frame, input_err,
-    legend_line, linear_chart, nice_range, pick_corner, thin_to_pixels, tick_format, ChartMapping,
-    LegendCorner, PlotError, PlotStyle,
+    check_area, check_finite, check_len, clip_polyline, draw_legend, frame, input_err, legend_line,
+    linear_axes, nice_range, pick_corner, thin_to_pixels, ChartMapping, LegendCorner, PlotError,
+    PlotStyle,
 };
 
 const PLOT: &str = "leader speed plot";
@@ -82,31 +82,17 @@ pub fn draw_leader_speed<DB: DrawingBackend>(
     // Headroom for the window's name above the data; speeds never below 0.
     let yr = nice_range((0.0, top * 1.15));
     let (inner, m) = frame(area, plot.title, style, dim)?;
-    let mut chart = linear_chart(&inner, &m, xr, yr)?;
-    let x_fmt = tick_format(xr.1 - xr.0);
-    let y_fmt = tick_format(yr.1 - yr.0);
     let clamp = |(a, b): (f64, f64)| (a.max(t0), b.min(t1));
-    if let Some(w) = plot.window.map(clamp) {
-        chart.draw_series(std::iter::once(Rectangle::new(
-            [(w.0, yr.0), (w.1, yr.1)],
-            WINDOW_FILL.filled(),
-        )))?;
-    }
-    draw_mesh(
-        &mut chart,
-        &m,
-        style,
-        "Time (s)",
-        "Speed of the leader (km/h)",
-        &x_fmt,
-        &y_fmt,
-    )?;
-    let map = ChartMapping::of(
-        &chart,
-        (xr.0, xr.1, false),
-        (yr.0, yr.1, false),
-        ("s", "km/h"),
-    );
+    let desc = ("Time (s)", "Speed of the leader (km/h)");
+    let (mut chart, map) = linear_axes(&inner, &m, style, (xr, yr), desc, ("s", "km/h"), |c| {
+        if let Some(w) = plot.window.map(clamp) {
+            c.draw_series(std::iter::once(Rectangle::new(
+                [(w.0, yr.0), (w.1, yr.1)],
+                WINDOW_FILL.filled(),
+            )))?;
+        }
+        Ok(())
+    })?;
     let len = (m.font * 1.6) as i32;
     let mut lines = Vec::new();
     let mut entries = 1;

@@ -9,9 +9,9 @@ use plotters::prelude::*;
 
 use super::common::clip_polyline;
 use super::common::{
-    check_area, check_finite, check_len, check_range, draw_legend, draw_mesh, extent, frame,
-    input_err, legend_line, linear_chart, merge, nice_range, pick_corner, thin_to_pixels,
-    tick_format, visible_points, ChartMapping, LegendCorner, PlotError, PlotStyle, Ranges,
+    check_area, check_finite, check_len, check_range, draw_legend, extent, frame, input_err,
+    legend_line, linear_axes, merge, nice_range, pick_corner, thin_to_pixels, visible_points,
+    ChartMapping, LegendCorner, PlotError, PlotStyle, Ranges,
 };
 
 const PLOT: &str = "std plot";
@@ -252,24 +252,9 @@ pub fn draw_std_curves<DB: DrawingBackend>(
     let dim = check_area(PLOT, area)?;
     let r = plot.auto_ranges()?;
     let (inner, m) = frame(area, plot.title, style, dim)?;
-    let mut chart = linear_chart(&inner, &m, r.x, r.y)?;
-    let x_fmt = tick_format(r.x.1 - r.x.0);
-    let y_fmt = tick_format(r.y.1 - r.y.0);
-    draw_mesh(
-        &mut chart,
-        &m,
-        style,
-        "Car number (1 = platoon leader)",
-        "Std of speed (m/s)",
-        &x_fmt,
-        &y_fmt,
-    )?;
-    let map = ChartMapping::of(
-        &chart,
-        (r.x.0, r.x.1, false),
-        (r.y.0, r.y.1, false),
-        ("", "m/s"),
-    );
+    let desc = ("Car number (1 = platoon leader)", "Std of speed (m/s)");
+    let (mut chart, map) =
+        linear_axes(&inner, &m, style, (r.x, r.y), desc, ("", "m/s"), |_| Ok(()))?;
     let colour = |i: usize, s: &StdSeries| s.colour.unwrap_or_else(|| style.series_colour(i));
     let lw = m.line;
     let legend_len = (m.font * 1.6) as i32;

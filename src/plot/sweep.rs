@@ -7,9 +7,8 @@ use plotters::element::DashedPathElement;
 use plotters::prelude::*;
 
 use super::common::{
-    check_area, check_finite, check_len, check_range, draw_legend, draw_mesh, frame, input_err,
-    legend_line, linear_chart, nice_range, pick_corner, tick_format, ChartMapping, LegendCorner,
-    PlotError, PlotStyle,
+    check_area, check_finite, check_len, check_range, draw_legend, frame, input_err, legend_line,
+    linear_axes, nice_range, pick_corner, ChartMapping, LegendCorner, PlotError, PlotStyle,
 };
 use super::heatmap::{cross, GridAxis, MapGrid, COLLISION_COLOUR, MAX_MAP_CELLS};
 
@@ -138,29 +137,22 @@ pub fn draw_sweep<DB: DrawingBackend>(
         .unwrap_or_else(|| nice_range((0.0, if top > 0.0 { top * 1.08 } else { 1.0 })));
     let xr = plot.x_range();
     let (inner, m) = frame(area, plot.title, style, dim)?;
-    let mut chart = linear_chart(&inner, &m, xr, yr)?;
-    let x_fmt = tick_format(xr.1 - xr.0);
-    let y_fmt = tick_format(yr.1 - yr.0);
     let y_desc = if plot.unit.is_empty() {
         plot.quantity.to_string()
     } else {
         format!("{} ({})", plot.quantity, plot.unit)
     };
-    draw_mesh(
-        &mut chart,
+    let desc = (plot.x.description(), y_desc);
+    let units = (plot.x.unit, plot.unit);
+    let (mut chart, map) = linear_axes(
+        &inner,
         &m,
         style,
-        &plot.x.description(),
-        &y_desc,
-        &x_fmt,
-        &y_fmt,
+        (xr, yr),
+        (&desc.0, &desc.1),
+        units,
+        |_| Ok(()),
     )?;
-    let map = ChartMapping::of(
-        &chart,
-        (xr.0, xr.1, false),
-        (yr.0, yr.1, false),
-        (plot.x.unit, plot.unit),
-    );
     let colour = style.series_colour(0);
     let len = (m.font * 1.6) as i32;
     let mut labels: Vec<String> = Vec::new();

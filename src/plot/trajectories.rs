@@ -7,7 +7,7 @@ use serde::Serialize;
 
 use super::common::{
     builder, check_area, check_finite, check_len, check_range, clip_polyline, clip_segment,
-    draw_legend, draw_mesh, extent, frame, input_err, legend_line, linear_chart, merge, nice_range,
+    draw_legend, extent, frame, input_err, legend_line, linear_axes, merge, nice_range,
     pick_corner, speed_colour, tick_format, ChartMapping, LegendCorner, PlotError, PlotStyle,
     Ranges,
 };
@@ -383,24 +383,16 @@ pub fn draw_trajectories<DB: DrawingBackend>(
     let (main, bar) = inner.split_horizontally(w_inner.saturating_sub(bar_w));
 
     let unit = plot.position_unit;
-    let mut chart = linear_chart(&main, &m, r.x, r.y)?;
-    let x_fmt = tick_format(r.x.1 - r.x.0);
-    let y_fmt = tick_format(r.y.1 - r.y.0);
-    draw_mesh(
-        &mut chart,
+    let y_desc = format!("Position ({})", unit.name());
+    let (mut chart, map) = linear_axes(
+        &main,
         &m,
         style,
-        "Time (s)",
-        &format!("Position ({})", unit.name()),
-        &x_fmt,
-        &y_fmt,
-    )?;
-    let map = ChartMapping::of(
-        &chart,
-        (r.x.0, r.x.1, false),
-        (r.y.0, r.y.1, false),
+        (r.x, r.y),
+        ("Time (s)", &y_desc),
         ("s", unit.name()),
-    );
+        |_| Ok(()),
+    )?;
 
     let k = unit.per_metre();
     let bin_of = |v_ms: f64| -> usize {

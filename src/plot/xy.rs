@@ -6,10 +6,9 @@ use plotters::prelude::*;
 use serde::Serialize;
 
 use super::common::{
-    check_area, check_finite, check_len, check_range, clip_polyline, draw_legend, draw_mesh,
-    extent, frame, input_err, legend_line, linear_chart, merge, nice_range, pick_corner,
-    thin_to_pixels, tick_format, visible_points, ChartMapping, LegendCorner, PlotError, PlotStyle,
-    Ranges,
+    check_area, check_finite, check_len, check_range, clip_polyline, draw_legend, extent, frame,
+    input_err, legend_line, linear_axes, merge, nice_range, pick_corner, thin_to_pixels,
+    visible_points, ChartMapping, LegendCorner, PlotError, PlotStyle, Ranges,
 };
 
 /// Unit of the speed axis.
@@ -269,17 +268,17 @@ fn draw_xy<DB: DrawingBackend>(
 ) -> Result<ChartMapping, PlotError> {
     let (x_desc, x_unit, order, thin) = (axis.desc, axis.unit, axis.order, axis.thin);
     let (inner, m) = frame(area, plot.title, style, dim)?;
-    let mut chart = linear_chart(&inner, &m, r.x, r.y)?;
-    let x_fmt = tick_format(r.x.1 - r.x.0);
-    let y_fmt = tick_format(r.y.1 - r.y.0);
     let (y_desc, y_unit) = quantity.axis(plot.speed_unit);
-    draw_mesh(&mut chart, &m, style, x_desc, &y_desc, &x_fmt, &y_fmt)?;
-    let map = ChartMapping::of(
-        &chart,
-        (r.x.0, r.x.1, false),
-        (r.y.0, r.y.1, false),
+    let desc = (x_desc, y_desc.as_ref());
+    let (mut chart, map) = linear_axes(
+        &inner,
+        &m,
+        style,
+        (r.x, r.y),
+        desc,
         (x_unit, y_unit),
-    );
+        |_| Ok(()),
+    )?;
     let k = quantity.scale(plot.speed_unit);
     let len = (m.font * 1.6) as i32;
     for (i, s) in plot.series.iter().enumerate() {
