@@ -316,34 +316,24 @@ fn unknown_columns_stay_out_and_limits_are_stated() {
             .starts_with("experiment files: 3 files is more than the limit of 2 files"),
         "{e}"
     );
-    let limits = Limits {
+    // The file alone under `limits`: the refusal's text.
+    let refused = |limits: Limits| {
+        let opts = one_file("u.csv", "time", &g.speed_columns, None);
+        import_experiment(&[text.as_bytes()], &opts, &limits)
+            .unwrap_err()
+            .to_string()
+    };
+    let e = refused(Limits {
         bytes: 1000,
         ..Limits::default()
-    };
-    let e = import_experiment(
-        &[text.as_bytes()],
-        &one_file("u.csv", "time", &g.speed_columns, None),
-        &limits,
-    )
-    .unwrap_err();
-    assert!(
-        e.to_string()
-            .contains("is more than the limit of 1000 bytes"),
-        "{e}"
-    );
-    let limits = Limits {
+    });
+    assert!(e.contains("is more than the limit of 1000 bytes"), "{e}");
+    let e = refused(Limits {
         samples: 100,
         ..Limits::default()
-    };
-    let e = import_experiment(
-        &[text.as_bytes()],
-        &one_file("u.csv", "time", &g.speed_columns, None),
-        &limits,
-    )
-    .unwrap_err();
+    });
     assert!(
-        e.to_string()
-            .starts_with("u.csv: 400 recorded samples is more than the limit of 100"),
+        e.starts_with("u.csv: 400 recorded samples is more than the limit of 100"),
         "{e}"
     );
 }
