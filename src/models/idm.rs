@@ -54,6 +54,14 @@ pub fn idm_acceleration(
     a_max * (1.0 - r2 * r2 - q * q)
 }
 
+/// Eq. (11) on an empty road, a_max·(1 − (v/v_max)⁴): the leader's free-road rule of the IDM
+/// and the 2D-IDM.
+#[inline(always)]
+pub fn idm_free_acceleration(v_max: f64, a_max: f64, v: f64) -> f64 {
+    let r = v / v_max;
+    a_max * (1.0 - r * r * r * r)
+}
+
 /// IDM with its parameters.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Idm {
@@ -91,8 +99,7 @@ impl AccelerationModel for Idm {
     }
     #[inline(always)]
     fn free_acceleration(&self, v: f64) -> f64 {
-        let r = v / self.params.v_max;
-        self.params.a_max * (1.0 - r * r * r * r)
+        idm_free_acceleration(self.params.v_max, self.params.a_max, v)
     }
     fn length(&self) -> f64 {
         self.params.l_veh

@@ -7,7 +7,7 @@
 //! ([`TwoDIdmDrivers::wait`] counts it down): the same Bernoulli process, with ~1/p fewer
 //! draws.
 
-use super::idm::idm_acceleration;
+use super::idm::{idm_acceleration, idm_free_acceleration};
 use super::params::model_params;
 use super::{move_platoon, CarFollowing, DriverState, EngineRng, LeaderCommand, PlatoonState};
 use rand::RngExt;
@@ -277,8 +277,8 @@ impl CarFollowing for TwoDIdm {
             );
             wait[k] -= 1; // ≥ 1 before the step
         }
-        let r = v[0] / p.v_max;
-        move_platoon(x, v, acc, p.dt, p.a_max * (1.0 - r * r * r * r), leader);
+        let free = idm_free_acceleration(p.v_max, p.a_max, v[0]);
+        move_platoon(x, v, acc, p.dt, free, leader);
         // The redraws of eq. (12), in the same order (from the back), after the moves: a new T
         // acts from the next step on, so the moves do not depend on them and vectorise (with
         // the copy above, 2D-IDM runs about 2× faster natively, the same bits).
