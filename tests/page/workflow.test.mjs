@@ -415,7 +415,10 @@ test('an SVG that cannot be drawn says why in the panel, and the plots stay', as
   await page.locator(`${panel(1)} details.settings`).nth(1).locator('summary').click();
   const traced = page.locator(`${panel(1)} .field[data-param="scenario.trace_cars"] input`);
   await traced.fill('1');
-  await traced.dispatchEvent('change');
+  // A real blur fires the browser's own change event: a synthetic one would leave it to fire
+  // when the SVG button takes focus, re-running the panel (which clears its message) just as
+  // the export's message appears.
+  await traced.blur();
   await page.waitForFunction(() => window.platoonLab.state().panels[0].scenario.trace_cars.join() === '1');
   await ready(page);
   const std = `${panel(1)} canvas[data-plot="std"]`;
