@@ -849,3 +849,58 @@ fn cli_bad_input_is_named_and_nothing_runs() {
     }
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+#[test]
+fn a_candidate_scored_from_shares_of_its_seeds_equals_its_whole_evaluation() {
+    // The page spreads one candidate's seeds over its workers and scores the shares on the
+    // main thread: every number must be the whole evaluation's (curves, per-seed spread,
+    // concavity, collisions), at mid and at large p.
+    let reference = model_curve(&two_d_idm(0.7, 1.2, 0.05));
+    let req = std_request(reference, "t1,t2,p", 40, 1);
+    let problem = Problem::new(&req.spec, &req.free, &req.objective).unwrap();
+    for params in [[0.6, 1.5, 0.3], [0.1, 0.4, 0.9]] {
+        let whole = problem.evaluate(&params, Threads::ONE);
+        let parts: Vec<_> = [0..1, 1..3, 3..4]
+            .into_iter()
+            .map(|r| problem.run_part(&params, r).unwrap())
+            .collect();
+        let shared = problem.score_parts(&parts).unwrap();
+        assert_eq!(
+            serde_json::to_string(&shared).unwrap(),
+            serde_json::to_string(&whole).unwrap()
+        );
+        // Shares that are not the seeds in order, or not all of them, are refused by name.
+        let swapped = [parts[1].clone(), parts[0].clone(), parts[2].clone()];
+        let e = problem.score_parts(&swapped).unwrap_err();
+        assert_eq!(e.parameter, "parts");
+        assert!(
+            e.to_string()
+                .contains("seeds [2, 3] came where seeds [1, 2] were due"),
+            "{e}"
+        );
+        let e = problem.score_parts(&parts[..2]).unwrap_err();
+        assert!(
+            e.to_string().contains("the shares hold 3 of the 4 seeds"),
+            "{e}"
+        );
+    }
+    // A share outside the seeds, or empty, is the candidate's refusal; so is a set that cannot
+    // run (too few values).
+    for bad in [3..5, 2..2] {
+        let e = problem.run_part(&[0.6, 1.5, 0.3], bad).unwrap_err();
+        assert!(
+            e.refused
+                .as_deref()
+                .unwrap()
+                .contains("a share is a non-empty range inside 0..4"),
+            "{:?}",
+            e.refused
+        );
+    }
+    let e = problem.run_part(&[0.6, 1.5], 0..4).unwrap_err();
+    assert!(e
+        .refused
+        .as_deref()
+        .unwrap()
+        .contains("2 values for 3 free parameters"));
+}

@@ -914,4 +914,43 @@ mod browser {
             ["mean", "sd", "curves", "reference", "meanSpeed"]
         );
     }
+    #[wasm_bindgen_test]
+    fn a_candidate_scored_in_shares_of_seeds_equals_its_whole_evaluation() {
+        // What the page's calibration does with one std-curve candidate: its seeds run in
+        // shares (each in a worker), scored together on the main thread.
+        let problem = js_sys::JSON::parse(
+            r#"{"spec":{"model":"2d-idm","params":{}},"free":[{"name":"t1"},{"name":"p"}],
+               "objective":{"kind":"std-curve","seeds":3,"scenario":{"n_vehicles":12,"duration":200,
+               "window":[50,200],"trajectory_interval":0}}}"#,
+        )
+        .unwrap();
+        let x = js_sys::JSON::parse("[0.6, 0.4]").unwrap();
+        let whole = web::calib::evaluate_candidates(
+            problem.clone(),
+            js_sys::JSON::parse("[[0.6, 0.4]]").unwrap(),
+        )
+        .unwrap();
+        let whole = js_sys::Reflect::get(&whole, &0.into()).unwrap();
+        let parts = js_sys::Array::new();
+        for (from, to) in [(0, 2), (2, 3)] {
+            let share =
+                web::calib::run_candidate_seeds(problem.clone(), x.clone(), from, to).unwrap();
+            parts.push(&get(&share, "part"));
+        }
+        let shared = web::calib::score_seed_parts(problem.clone(), parts.into()).unwrap();
+        let text = |v: &JsValue| js_sys::JSON::stringify(v).unwrap().as_string().unwrap();
+        assert_eq!(text(&shared), text(&whole));
+        assert!(get(&get(&shared, "std"), "rmse").as_f64().unwrap() > 0.0);
+        // A candidate that cannot run comes back as its refusal, not as a share.
+        let bad =
+            web::calib::run_candidate_seeds(problem, js_sys::JSON::parse("[0.6]").unwrap(), 0, 3)
+                .unwrap();
+        let refused = get(&get(&bad, "evaluation"), "refused")
+            .as_string()
+            .unwrap();
+        assert!(
+            refused.contains("1 values for 2 free parameters"),
+            "{refused}"
+        );
+    }
 }

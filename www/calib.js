@@ -162,17 +162,41 @@ async function calibRequest(p) {
 // ------------------------------------------------------------------------------------------
 // Calibration: ask a generation, spread its candidates over the workers, tell the values
 
-/** Spreads a generation over the workers: one job per candidate (std curve: a candidate is
- *  K whole platoon runs), or one job per worker with its share (trajectories: a candidate is a
- *  few milliseconds, so the record is sent to each worker once per generation, and the
- *  worker keeps the problem it built for the next ones, by its key). */
+/** How often a running search redraws its plots, ms (drawing takes the main thread, which
+ *  on a small machine shares the cores with the workers). */
+const DRAW_EVERY_MS = 250;
+
+/** Spreads a generation over the workers. Std curve: a candidate is K whole platoon runs, so
+ *  each candidate's seeds go out in shares (scoreSeeds), enough of them that every worker has
+ *  work when the generation is a single candidate (the polish) and a costly candidate (large
+ *  p runs 3× longer) does not leave the others idle at the generation's end. Trajectories: a
+ *  candidate is a few milliseconds, so one job per worker with its share of the candidates
+ *  (the record is sent to each worker once per generation, and the worker keeps the problem
+ *  it built for the next ones, by its key). */
 async function evaluateGeneration(engine, owner, problem, candidates, trajectory) {
   const list = candidates.map((x) => Array.from(x));
-  if (!trajectory) return Promise.all(list.map((x) => engine.evaluate(owner, problem, [x]).then((r) => r[0])));
+  if (!trajectory) {
+    const shares = engine.size > 1 ? Math.max(2, Math.ceil((4 * engine.size) / list.length)) : 1;
+    return Promise.all(list.map((x) => scoreSeeds(engine, owner, problem, x, shares)));
+  }
   const jobs = Math.min(list.length, engine.size);
   const parts = Array.from({ length: jobs }, (_, k) => list.filter((_, i) => i % jobs === k));
   const done = await Promise.all(parts.map((part) => engine.evaluate(owner, problem, part)));
   return list.map((_, i) => done[i % jobs][Math.floor(i / jobs)]);
+}
+
+/** A std-curve candidate `x` scored from at most `shares` jobs, each running a contiguous
+ *  share of the objective's K seeds in a worker (the core's runCandidateSeeds); the shares are
+ *  scored together on this thread (scoreSeedParts), bit for bit the evaluation one worker
+ *  would give (tests/calib.rs). A candidate refused before it runs is its refusal. */
+async function scoreSeeds(engine, owner, problem, x, shares) {
+  const k = problem.objective.seeds;
+  const n = Math.max(1, Math.min(shares, k));
+  const bounds = Array.from({ length: n + 1 }, (_, i) => Math.round((i * k) / n));
+  const done = await Promise.all(bounds.slice(1).map((to, i) => engine.runSeeds(owner, problem, x, bounds[i], to)));
+  const refused = done.find((d) => d.evaluation);
+  if (refused) return refused.evaluation;
+  return ctx.draw((w) => w.scoreSeedParts(problem, done.map((d) => d.part)));
 }
 
 /** A refusal as the section shows it: the core's message, after the request field it names
@@ -230,11 +254,20 @@ async function calibrate(p) {
     live.gaps = run.gapSeries() ?? live.gaps;
     gapsAt = performance.now();
   };
+  // The next generation goes to the workers as soon as this one is told, before the plots
+  // are drawn (the workers never wait for the drawing); the plots are drawn at most every
+  // DRAW_EVERY_MS while a search runs, and once at its end.
+  const submit = () => {
+    const candidates = run.ask();
+    if (candidates.length === 0) return null;
+    const job = evaluateGeneration(engine, c.owner, run.problem(), candidates, trajectory);
+    job.catch(() => {}); // awaited below; a cancelled job left behind by an error is no error
+    return job;
+  };
+  let drawnAt = -Infinity;
   try {
-    for (;;) {
-      const candidates = run.ask();
-      if (candidates.length === 0) break;
-      const evals = await evaluateGeneration(engine, c.owner, run.problem(), candidates, trajectory);
+    for (let job = submit(); job;) {
+      const evals = await job;
       const before = live.best?.value;
       run.tell(Float64Array.from(evals.map((e) => e.value)));
       const best = run.best();
@@ -251,14 +284,18 @@ async function calibrate(p) {
       best.params.forEach(([, v], k) => live.traces.values[k].push(v));
       live.seconds = (performance.now() - t0) / 1000;
       if (best.value !== before) updateGaps(false);
+      job = submit();
       progress(p, live, live.budget);
-      drawCalib(p);
+      if (!job || performance.now() - drawnAt >= DRAW_EVERY_MS) {
+        drawCalib(p);
+        drawnAt = performance.now();
+      }
     }
     if (!trajectory) {
       $('.calib-status', c.box).textContent = `re-checking on ${request.recheck_seeds} fresh seeds…`;
       const rc = run.recheckProblem();
       if (rc) {
-        const [e] = await engine.evaluate(c.owner, rc.problem, [rc.candidate]);
+        const e = await scoreSeeds(engine, c.owner, rc.problem, rc.candidate, engine.size);
         live.recheck = { seeds: rc.seeds, first_seed: rc.first_seed, rmse_mean: e.std?.rmse ?? NaN, rmse_sd: e.std?.rmse_sd ?? NaN, collisions: e.std?.collisions ?? 0 };
       }
     }
@@ -267,6 +304,7 @@ async function calibrate(p) {
     if (e instanceof CancelledError) live.status = 'cancelled';
     else {
       live.status = 'failed';
+      engine.cancel(c.owner); // the next generation, already on the workers
       sectionError(p, 'calib', `Calibration failed: ${e.message}${live.best ? ' (the best so far is kept)' : ''}`);
     }
   } finally {

@@ -68,6 +68,13 @@ export class Engine {
     return this.submit({ type: 'calib-eval', problem, candidates }, owner);
   }
 
+  /** Runs the fit seeds `from..to` (indices) of std-curve candidate `candidate` with the core's
+   *  objective `problem`; resolves to `{part}` (their runs, for scoreSeedParts) or
+   *  `{evaluation}` of a candidate refused before it runs. */
+  runSeeds(owner, problem, candidate, from, to) {
+    return this.submit({ type: 'calib-seeds', problem, candidate, from, to }, owner);
+  }
+
   /** Runs cell `index` of the parameter map `request` (a SweepRequest); resolves to the cell. */
   sweepCell(owner, request, index) {
     return this.submit({ type: 'sweep-cell', request, index }, owner);

@@ -6,6 +6,7 @@
 //
 // Messages in:  {type: 'init', module} | {type: 'run', id, config} | {type: 'bench', id, models, seconds}
 //               | {type: 'crash-test', id, message} | {type: 'calib-eval', id, problem, candidates}
+//               | {type: 'calib-seeds', id, problem, candidate, from, to}
 //               | {type: 'sweep-cell', id, request, index}
 //               | {type: 'parse-state', id, source: File | string, encoded} | {type: 'read-reference', id, file}
 //               | every ngsim-* message of www/ngsim-worker.js
@@ -14,7 +15,7 @@
 //               | {type: 'error', id, error: {message, parameter, panic}}
 // A run's `result` is a PanelResult (below).
 import init, {
-  PanelRun, benchRun, checkBytes, crashTest, evaluateCandidates, parseLabState, readPlatoonRecord, readReferenceCsv, sweepCell,
+  PanelRun, benchRun, checkBytes, crashTest, evaluateCandidates, parseLabState, readPlatoonRecord, readReferenceCsv, runCandidateSeeds, sweepCell,
   init as installPanicHook,
 } from './pkg/platoon_lab.js';
 import { ngsimMessage } from './ngsim-worker.js'; // every ngsim-* message (www/ngsim.js)
@@ -222,6 +223,9 @@ scope.onmessage = async (event) => {
     else if (msg.type === 'calib-eval') {
       // a calibration's candidates, scored by the core's objective (src/calib)
       scope.postMessage({ type: 'result', id: msg.id, result: evaluateCandidates(msg.problem, msg.candidates) });
+    } else if (msg.type === 'calib-seeds') {
+      // a share of one std-curve candidate's seeds (www/calib.js scores the shares together)
+      scope.postMessage({ type: 'result', id: msg.id, result: runCandidateSeeds(msg.problem, msg.candidate, msg.from, msg.to) });
     } else if (msg.type === 'sweep-cell') {
       scope.postMessage({ type: 'result', id: msg.id, result: sweepCell(msg.request, msg.index) });
     }

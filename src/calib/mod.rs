@@ -44,10 +44,11 @@ pub use trajectory::{
 
 use crate::budget::{Cost, Limit, Limits};
 use crate::models::{ModelSpec, ParamError};
-use crate::sim::{self, std_curves, Threads};
+use crate::sim::{self, std_curves, SeedCurves, Threads};
 use objective::{std_score, StdProblem};
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
+use std::ops::Range;
 use trajectory::TrajectoryProblem;
 
 /// Default number of fresh seeds the best set is re-checked on.
@@ -205,24 +206,57 @@ impl Problem {
         self.evaluate_many(&[params.to_vec()], threads).remove(0)
     }
 
+    /// The model with a candidate's values set (refused when they do not fit together).
+    fn candidate(&self, c: &[f64]) -> Result<ModelSpec, ParamError> {
+        if c.len() != self.space.dim() {
+            return Err(ParamError::new(
+                "params",
+                format!(
+                    "{} values for {} free parameters",
+                    c.len(),
+                    self.space.dim()
+                ),
+            ));
+        }
+        self.space.apply(&self.spec, c)
+    }
+
+    /// Std-curve objective: the runs of the fit seeds `seeds` (indices into them) for `params`,
+    /// one share of an evaluation that [`Problem::score_parts`] scores with the other shares —
+    /// how the page spreads one candidate over its workers. `Err` is the evaluation of a
+    /// candidate that cannot run (refused), as [`Problem::evaluate`] gives it.
+    pub fn run_part(
+        &self,
+        params: &[f64],
+        seeds: Range<usize>,
+    ) -> Result<SeedCurves, Box<Evaluation>> {
+        let Kind::Std(p) = &self.kind else {
+            return Err(Box::new(Evaluation::refused(ParamError::new(
+                "objective",
+                "only the std-curve objective is run in shares of seeds",
+            ))));
+        };
+        self.candidate(params)
+            .and_then(|spec| p.run_part(&spec, seeds))
+            .map_err(|e| Box::new(Evaluation::refused(e)))
+    }
+
+    /// Std-curve objective: the evaluation of one candidate from its shares of the fit seeds
+    /// ([`Problem::run_part`], in seed order): the same as [`Problem::evaluate`], bit for bit.
+    pub fn score_parts(&self, parts: &[SeedCurves]) -> Result<Evaluation, ParamError> {
+        match &self.kind {
+            Kind::Std(p) => p.score_parts(parts),
+            Kind::Trajectory(_) => Err(ParamError::new(
+                "objective",
+                "only the std-curve objective is scored from shares of seeds",
+            )),
+        }
+    }
+
     /// Runs candidates (all their seeds in one parallel batch), results in order.
     pub fn evaluate_many(&self, candidates: &[Vec<f64>], threads: Threads) -> Vec<Evaluation> {
-        let specs: Vec<Result<ModelSpec, ParamError>> = candidates
-            .iter()
-            .map(|c| {
-                if c.len() != self.space.dim() {
-                    return Err(ParamError::new(
-                        "params",
-                        format!(
-                            "{} values for {} free parameters",
-                            c.len(),
-                            self.space.dim()
-                        ),
-                    ));
-                }
-                self.space.apply(&self.spec, c)
-            })
-            .collect();
+        let specs: Vec<Result<ModelSpec, ParamError>> =
+            candidates.iter().map(|c| self.candidate(c)).collect();
         match &self.kind {
             Kind::Std(p) => p.evaluate(&specs, threads),
             Kind::Trajectory(p) => threads.map(specs.len(), |i| match &specs[i] {

@@ -18,6 +18,7 @@ use crate::budget::{Limit, Limits};
 use crate::models::{ModelSpec, ParamError};
 use crate::sim::{std_curves, Scenario, SeedCurves, Threads};
 use serde::{Deserialize, Serialize};
+use std::ops::Range;
 
 /// Added to a candidate's value for each run that collided or did not stay finite.
 pub const FAILED_RUN_PENALTY: f64 = 1.0e6;
@@ -251,6 +252,51 @@ impl StdProblem {
                 }
             })
             .collect()
+    }
+
+    /// The runs of the fit seeds `range` for `spec`: one worker's share of an evaluation.
+    pub fn run_part(
+        &self,
+        spec: &ModelSpec,
+        range: Range<usize>,
+    ) -> Result<SeedCurves, ParamError> {
+        let k = self.seeds.len();
+        let Some(seeds) = self.seeds.get(range.clone()).filter(|s| !s.is_empty()) else {
+            return Err(ParamError::new(
+                "seeds",
+                format!(
+                    "a share {}..{} of {k} seeds: a share is a non-empty range inside 0..{k}",
+                    range.start, range.end
+                ),
+            ));
+        };
+        let mut batch = std_curves(
+            std::slice::from_ref(spec),
+            &self.objective.scenario,
+            seeds,
+            Threads::ONE,
+        )?;
+        Ok(batch.runs.remove(0))
+    }
+
+    /// Scores the shares of one candidate's runs, in seed order ([`StdProblem::run_part`]):
+    /// the evaluation [`StdProblem::evaluate`] gives, bit for bit.
+    pub fn score_parts(&self, parts: &[SeedCurves]) -> Result<Evaluation, ParamError> {
+        let mut runs = SeedCurves::new(&self.seeds);
+        for part in parts {
+            runs.append(part)?;
+        }
+        if !runs.is_complete() {
+            return Err(ParamError::new(
+                "parts",
+                format!(
+                    "the shares hold {} of the {} seeds",
+                    runs.curves.len(),
+                    self.seeds.len()
+                ),
+            ));
+        }
+        Ok(self.score(&runs))
     }
 
     fn score(&self, runs: &SeedCurves) -> Evaluation {

@@ -9,7 +9,7 @@ use super::run::{RunResult, Simulation};
 use super::scenario::Scenario;
 use crate::analysis;
 use crate::models::{ModelSpec, ParamError};
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 /// The seeds of a K-seed ensemble starting at `base`: base, base+1, ..., base+K−1.
 pub fn seeds(base: u64, k: usize) -> Vec<u64> {
@@ -53,8 +53,9 @@ pub struct Ensemble {
 
 /// What an ensemble keeps of each seed's run, in seed order: its std curve, collisions, whether
 /// it stayed finite and its smallest spacing. [`EnsembleRun`] fills one seed after seed; a batch
-/// ([`super::std_curves`]) fills one per parameter set.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+/// ([`super::std_curves`]) fills one per parameter set; the page's workers each fill one for
+/// their share of the seeds, which [`SeedCurves::append`] puts together.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct SeedCurves {
     /// The seeds, in order (the runs kept so far are the first `curves.len()`).
     pub seeds: Vec<u64>,
@@ -96,6 +97,43 @@ impl SeedCurves {
         self.collisions.push(r.collisions);
         self.non_finite.push(r.non_finite.is_some());
         self.min_spacing.push(r.min_spacing);
+    }
+
+    /// Keeps the runs of `part`, a complete share of the seeds that come next (a worker's share
+    /// of the ensemble): the same as having pushed its runs here. `Err` says which seed is not
+    /// the one due, and nothing is kept.
+    pub fn append(&mut self, part: &SeedCurves) -> Result<(), ParamError> {
+        let k = part.seeds.len();
+        let (n_c, n_col, n_nf, n_min) = (
+            part.curves.len(),
+            part.collisions.len(),
+            part.non_finite.len(),
+            part.min_spacing.len(),
+        );
+        if [n_c, n_col, n_nf, n_min] != [k; 4] {
+            return Err(ParamError::new(
+                "parts",
+                format!("a share of {k} seeds holds {n_c} curves, {n_col} collision counts, {n_nf} finiteness flags and {n_min} spacings"),
+            ));
+        }
+        let start = self.curves.len();
+        let due = self.seeds.get(start..start + k);
+        if due != Some(&part.seeds[..]) {
+            return Err(ParamError::new(
+                "parts",
+                format!(
+                    "a share of seeds {:?} came where seeds {:?} were due",
+                    part.seeds,
+                    &self.seeds[start.min(self.seeds.len())..(start + k).min(self.seeds.len())]
+                ),
+            ));
+        }
+        self.curves.extend(part.curves.iter().cloned());
+        self.collisions.extend(&part.collisions);
+        self.non_finite.extend(&part.non_finite);
+        self.min_spacing.extend(&part.min_spacing);
+        self.vehicle_updates += part.vehicle_updates;
+        Ok(())
     }
 
     /// The seed to run next; `None` once every seed has run.

@@ -258,6 +258,57 @@ impl CalibrationRun {
 pub fn evaluate_candidates(problem: JsValue, candidates: JsValue) -> Result<JsValue, JsValue> {
     super::init();
     let candidates: Vec<Vec<f64>> = read("candidates", candidates)?;
+    let problem = problem_of(problem)?;
+    let evals: Vec<calib::Evaluation> = candidates
+        .iter()
+        .map(|c| calib::evaluate(&problem, c))
+        .collect();
+    to_js(&evals)
+}
+
+/// One worker's share of a std-curve candidate: its runs, or the evaluation of a candidate
+/// that cannot run.
+#[derive(Serialize)]
+#[serde(rename_all = "snake_case")]
+enum Share {
+    Part(crate::sim::SeedCurves),
+    Evaluation(calib::Evaluation),
+}
+
+/// Worker: the runs of the fit seeds `from..to` (indices into them) of one std-curve candidate
+/// ([`Problem::run_part`]): `{part}`, which [`score_seed_parts`] scores with the other shares,
+/// or `{evaluation}` of a candidate refused before it runs. A generation of one candidate (the
+/// polish) so keeps every worker busy.
+#[wasm_bindgen(js_name = runCandidateSeeds)]
+pub fn run_candidate_seeds(
+    problem: JsValue,
+    candidate: JsValue,
+    from: usize,
+    to: usize,
+) -> Result<JsValue, JsValue> {
+    super::init();
+    let candidate: Vec<f64> = read("candidate", candidate)?;
+    let problem = problem_of(problem)?;
+    to_js(&match problem.run_part(&candidate, from..to) {
+        Ok(part) => Share::Part(part),
+        Err(e) => Share::Evaluation(*e),
+    })
+}
+
+/// Main thread: a std-curve candidate's evaluation from its shares `parts` (the `part`s of
+/// [`run_candidate_seeds`], in seed order), bit for bit what [`evaluate_candidates`] gives.
+#[wasm_bindgen(js_name = scoreSeedParts)]
+pub fn score_seed_parts(problem: JsValue, parts: JsValue) -> Result<JsValue, JsValue> {
+    super::init();
+    let parts: Vec<crate::sim::SeedCurves> = read("parts", parts)?;
+    let problem = problem_of(problem)?;
+    let e = problem.score_parts(&parts).map_err(|e| param_error(&e))?;
+    to_js(&e)
+}
+
+/// The problem `problem` (a [`ProblemRequest`]) names: this thread's last one when the key is
+/// the same, else built now (and kept, when it has a key).
+fn problem_of(problem: JsValue) -> Result<Problem, JsValue> {
     let key = js_sys::Reflect::get(&problem, &"key".into())?.as_string();
     let cached = PROBLEM.with_borrow(|c| match (c, &key) {
         (Some((k, p)), Some(key)) if k == key => Some(p.clone()),
@@ -274,11 +325,7 @@ pub fn evaluate_candidates(problem: JsValue, candidates: JsValue) -> Result<JsVa
             built
         }
     };
-    let evals: Vec<calib::Evaluation> = candidates
-        .iter()
-        .map(|c| calib::evaluate(&problem, c))
-        .collect();
-    to_js(&evals)
+    Ok(problem)
 }
 
 /// Worker: a platoon file for the trajectory objective, read by the core's column reader
