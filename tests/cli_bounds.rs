@@ -212,6 +212,21 @@ fn the_limit_option_names_the_limits() {
         ],
     );
     refused(&["models", "--limit", "seeds=-1"], &["not a whole number"]);
+    // The help of --limit lists the same names as the refusal (the core's list), every one.
+    let e = refused(&["models", "--limit", "speed=3"], &["the limits are "]);
+    let names = e.split("the limits are ").nth(1).unwrap().trim();
+    assert!(names.ends_with("files"), "{e}");
+    let (code, help, stderr) = run(&["--help"], None);
+    assert_eq!(code, 0, "{stderr}");
+    let help = help.split_whitespace().collect::<Vec<_>>().join(" ");
+    assert!(
+        help.contains(&format!(": {names} (README")),
+        "{names} not in {help}"
+    );
+    for name in names.split(", ") {
+        let (code, _, stderr) = run(&["models", "--limit", &format!("{name}=7")], None);
+        assert_eq!(code, 0, "--limit {name}=7: {stderr}");
+    }
 }
 
 #[test]
@@ -313,6 +328,43 @@ fn platoon_refuses_binary_streams_quickly_and_files_above_the_byte_limit() {
         &args,
         &["stdin:3: binary data (a NUL byte)"],
     );
+}
+
+#[test]
+fn reference_files_of_calibrate_and_sweep_are_bounded_like_experiment_files() {
+    let mut csv = String::from("car,std\n");
+    for car in 1..=95 {
+        csv += &format!("{car},{}\n", 0.1 + car as f64 / 100.0);
+    }
+    let path = temp("reference.csv");
+    std::fs::write(&path, &csv).unwrap();
+    let p = path.to_str().unwrap();
+    let calibrate = ["calibrate", "--model", "idm", "--free", "t", "--reference"];
+    let sweep = ["sweep", "--model", "idm", "--x", "t=0.5:2:3", "--reference"];
+    for cmd in [&calibrate[..], &sweep[..]] {
+        // Over the bytes limit: refused by its size before it is read, named once.
+        let args: Vec<&str> = cmd
+            .iter()
+            .copied()
+            .chain([p, "--limit", "bytes=100"])
+            .collect();
+        let e = refused(
+            &args,
+            &[
+                "parameter `reference`: reference.csv: ",
+                &format!("{} bytes is more than the limit of 100 bytes", csv.len()),
+                "--limit bytes=N",
+            ],
+        );
+        assert_eq!(e.matches("reference.csv").count(), 1, "{e}");
+        // An endless random stream: refused on its first chunk, in bounded memory.
+        let args: Vec<&str> = cmd.iter().copied().chain(["/dev/urandom"]).collect();
+        refused_with(
+            run_limited(&args),
+            &args,
+            &["parameter `reference`: urandom:", ": binary data"],
+        );
+    }
 }
 
 #[test]

@@ -187,14 +187,25 @@ export function renderSummary() {
     s.locations.map((l) => [l.name, int(l.rows), int(l.vehicles), l.lanes.join(', '), String(l.periods), duration(l.time_span_s), l.clock === 'frame' ? 'Frame_ID' : 'Global_Time']), 'ngsim-locations');
   const periods = table(['period', 'start', 'duration', 'rows', 'vehicles'],
     s.periods.map((p, i) => [periodLabel(s, i), p.start_utc ? p.start_utc.replace('T', ' ').replace(/\.\d+Z$|Z$/, ' UTC') : `frame ${fmt(p.start_ms / 100, 6)}`, duration(p.duration_s), int(p.rows), int(p.vehicles)]), 'ngsim-periods');
-  const problems = s.problems.length === 0
-    ? h('p', { class: 'ok' }, 'No problems found.')
+  // The kinds a summary cannot know (the core's not_checked: duplicate and conflicting rows,
+  // found among kept rows) come from the keeping pass once rows are kept; until then the list
+  // says they are not checked yet.
+  const label = (kind) => st.labels.kinds[kind] ?? kind;
+  const notChecked = s.not_checked ?? [];
+  const k = f.kept?.summary;
+  const rows = [...s.problems, ...(k ? k.problems.filter((p) => notChecked.includes(p.kind)) : [])];
+  const problems = rows.length === 0
+    ? h('p', { class: 'ok' }, notChecked.length && !k ? 'No problems found so far.' : 'No problems found.')
     : table(['problem', 'what was done', 'count', 'first lines', 'first message'],
-      s.problems.map((p) => [st.labels.kinds[p.kind] ?? p.kind, st.labels.actions[p.action] ?? p.action, int(p.count), p.first_lines.join(', '), p.first.message]), 'ngsim-problems');
+      rows.map((p) => [label(p.kind), st.labels.actions[p.action] ?? p.action, int(p.count), p.first_lines.join(', '), p.first.message]), 'ngsim-problems');
+  const unchecked = notChecked.length === 0 ? null
+    : h('p', { class: 'not-checked' }, k
+      ? `${notChecked.map(label).join(', ')}: checked among the ${int(k.rows_kept)} kept rows only.`
+      : `Not checked yet: ${notChecked.map(label).join(', ')} (found among the rows kept; the summary keeps none).`);
   box.replaceChildren(
     h('h3', {}, 'Summary'), dl,
     h('div', { class: 'ngsim-tables' }, h('div', {}, h('h4', {}, 'Locations'), locs), h('div', {}, h('h4', {}, 'Periods (split at gaps over 60 s)'), periods)),
-    h('h4', {}, 'Problems'), problems,
+    h('h4', {}, 'Problems'), problems, unchecked,
     selectionForm(f));
 }
 

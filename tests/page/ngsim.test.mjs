@@ -265,6 +265,49 @@ test('dropped files: a portal CSV with two locations, names shown as text; the u
   await context.close();
 });
 
+test('the problem list says which kinds a summary cannot know, and shows them once rows are kept (issue 12 item 8)', async () => {
+  const { page, context, errors } = await lab.open('', VIEW);
+  await ready(page);
+  const header = 'Vehicle_ID,Frame_ID,Total_Frames,Global_Time,Local_X,Local_Y,Global_X,Global_Y,v_length,v_Width,v_Class,v_Vel,v_Acc,Lane_ID,Preceding,Following,Space_Headway,Time_Headway,Location';
+  const rows = [];
+  for (const [loc, lane] of [['us-101', 2], ['i-80', 1]]) {
+    for (let k = 1; k <= 3; k += 1) {
+      for (let f = 0; f < 40; f += 1) {
+        const frame = 10 + f + 15 * k;
+        rows.push([k, frame, 40, 1118846980000 + frame * 100, 6, ((f * 1.0) / 0.3048).toFixed(3), 0, 0, 15, 6, 2, 32.81, 0, lane, k - 1, 0, 0, 0, loc].join(','));
+      }
+    }
+  }
+  // Two files concatenated: us-101's first three rows again at the end, the same bytes.
+  const csv = `${header}\n${[...rows, ...rows.slice(0, 3)].join('\n')}\n`;
+  await dropFiles(page, [{ name: 'dup.csv', text: csv }]);
+  await page.waitForFunction(() => window.platoonLab.ngsim.files().length === 1);
+  await idle(page);
+  let [f] = await files(page);
+  assert.equal(f.kept, null, 'two locations: nothing is kept until the user picks');
+  assert.deepEqual(f.summary.not_checked, ['duplicate_row', 'conflicting_row']);
+  // The summary's own list says what it has not checked, in the core's words.
+  const words = ['duplicate row', 'conflicting row'];
+  assert.equal(await page.textContent('#ngsim .ngsim-summary .not-checked'),
+    `Not checked yet: ${words.join(', ')} (found among the rows kept; the summary keeps none).`);
+  assert.doesNotMatch(await page.textContent('#ngsim .ngsim-summary'), /duplicate row \(/);
+  // Keeping us-101 finds the three duplicates: the list shows them with their lines.
+  await page.selectOption('#ngsim .keep-location', 'us-101');
+  await page.click('#ngsim button.keep');
+  await page.waitForFunction(() => window.platoonLab.ngsim.files()[0].view);
+  await idle(page);
+  [f] = await files(page);
+  const dup = f.kept.problems.find((p) => p.kind === 'duplicate_row');
+  assert.equal(dup.count, 3);
+  const row = await page.locator('#ngsim table.ngsim-problems tr', { hasText: words[0] }).innerText();
+  assert.match(row, /\b3\b/, row);
+  assert.match(row, new RegExp(dup.first_lines.join(', ')), row);
+  assert.equal(await page.textContent('#ngsim .ngsim-summary .not-checked'),
+    `${words.join(', ')}: checked among the ${f.kept.rows_kept} kept rows only.`);
+  assert.deepEqual(errors, []);
+  await context.close();
+});
+
 test('bad files show their file:line:column message and the previous results stay', async () => {
   const { page, context, errors } = await lab.open('', VIEW);
   await ready(page);

@@ -22,7 +22,7 @@ struct Cli {
     #[command(subcommand)]
     command: Command,
     /// Change a limit of the work and memory budget, NAME=N (repeatable): updates, samples,
-    /// bytes, seeds, cars, trace-cars, panels, cells, evaluations (README "Limits").
+    /// bytes, seeds, cars, trace-cars, panels, cells, evaluations, files (README "Limits").
     #[arg(long = "limit", global = true, value_name = "NAME=N")]
     limit: Vec<String>,
 }
