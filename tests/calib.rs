@@ -803,13 +803,25 @@ fn cli_bad_input_is_named_and_nothing_runs() {
                 "--seeds",
                 "1",
             ],
-            &["`t1`", "reversed"],
+            &["`t1`", "on the x axis is reversed"],
         ),
         (
             vec![
-                "sweep", "--model", "2d-idm", "--x", "q=0:1:3", "--seeds", "1",
+                "sweep", "--model", "2d-idm", "--x", "t1=0:1:3", "--y", "q=0:1:3", "--seeds", "1",
             ],
-            &["`q`", "unknown parameter"],
+            &["`q`", "on the y axis: unknown parameter"],
+        ),
+        (
+            vec![
+                "sweep",
+                "--model",
+                "2d-idm",
+                "--x",
+                "t1=0.5:2:20000",
+                "--seeds",
+                "1",
+            ],
+            &["`t1`", "20000 values on the x axis; an axis has 1 to 1000"],
         ),
         (
             std_case(&["--free", "p", "--budget", "1000000"]),

@@ -79,16 +79,17 @@ impl Axis {
             .collect()
     }
 
-    /// Checks the axis against the model: a known parameter, 1..=MAX values, LO ≤ HI (LO < HI
-    /// when N > 1), every value allowed (whole numbers where the parameter needs them).
-    fn check(&self, spec: &ModelSpec) -> Result<Vec<f64>, ParamError> {
+    /// Checks the axis (`axis`: "x" or "y", which its refusals name) against the model: a known
+    /// parameter, 1..=MAX values, LO ≤ HI (LO < HI when N > 1), every value allowed (whole
+    /// numbers where the parameter needs them).
+    fn check(&self, spec: &ModelSpec, axis: &str) -> Result<Vec<f64>, ParamError> {
         let info = spec.param_info();
         let p = info.iter().find(|p| p.name == self.name).ok_or_else(|| {
             let names: Vec<&str> = info.iter().map(|p| p.name).collect();
             ParamError::new(
                 &self.name,
                 format!(
-                    "unknown parameter of {}; it has {}",
+                    "on the {axis} axis: unknown parameter of {}; it has {}",
                     spec.id(),
                     names.join(", ")
                 ),
@@ -97,7 +98,10 @@ impl Axis {
         if self.n == 0 || self.n > MAX_AXIS_VALUES {
             return Err(ParamError::new(
                 p.name,
-                format!("{} values; an axis has 1 to {MAX_AXIS_VALUES}", self.n),
+                format!(
+                    "{} values on the {axis} axis; an axis has 1 to {MAX_AXIS_VALUES}",
+                    self.n
+                ),
             ));
         }
         if !(self.lo.is_finite() && self.hi.is_finite())
@@ -107,7 +111,7 @@ impl Axis {
             return Err(ParamError::new(
                 p.name,
                 format!(
-                    "range {}:{} is reversed or empty: LO must be below HI",
+                    "range {}:{} on the {axis} axis is reversed or empty: LO must be below HI",
                     self.lo, self.hi
                 ),
             ));
@@ -224,11 +228,11 @@ impl Sweep {
     /// Checks the model, axes, seeds, reference and scenario; nothing runs.
     pub fn new(request: SweepRequest) -> Result<Sweep, ParamError> {
         request.spec.validate()?;
-        let xs = request.x.check(&request.spec)?;
+        let xs = request.x.check(&request.spec, "x")?;
         let ys = request
             .y
             .as_ref()
-            .map(|y| y.check(&request.spec))
+            .map(|y| y.check(&request.spec, "y"))
             .transpose()?;
         if request.y.as_ref().is_some_and(|y| y.name == request.x.name) {
             return Err(ParamError::new(&request.x.name, "is on both axes"));
