@@ -953,4 +953,26 @@ mod browser {
             "{refused}"
         );
     }
+    #[wasm_bindgen_test]
+    fn a_load_that_keeps_nothing_says_why_in_the_cores_words() {
+        let text = include_bytes!("fixtures/ngsim/duplicate_rows.txt");
+        let load = |filter: &str| {
+            let options =
+                js_sys::JSON::parse(&format!(r#"{{"file_name":"d.txt","filter":{filter}}}"#))
+                    .unwrap();
+            let mut l = web::ngsim::NgsimLoad::new(options).unwrap();
+            l.feed(text).unwrap();
+            l.finish().unwrap()
+        };
+        let none = load(r#"{"lanes":[7]}"#)
+            .empty_filter()
+            .expect("lane 7 keeps nothing");
+        assert!(
+            none.starts_with(
+                "d.txt: no row on lane 7, so the filter keeps nothing; the lanes are: "
+            ),
+            "{none}"
+        );
+        assert_eq!(load("{}").empty_filter(), None);
+    }
 }

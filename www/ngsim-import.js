@@ -111,7 +111,7 @@ export async function keepSelection(entry, sel) {
   renderSummary();
   const periods = Object.keys(reply.keptLanes).map(Number);
   if (periods.length === 0) {
-    showError(`${entry.name}: the selection keeps no rows.`);
+    showError(reply.empty ?? `${entry.name}: the selection keeps no rows.`);
     renderLane();
     return;
   }

@@ -9,7 +9,7 @@
 //
 // Messages in (each with `id`; the reply has the same id):
 //   ngsim-load {file, fileId, options}        -> ngsim-progress {bytes, total, rowsKept, ms}...,
-//                                                ngsim-loaded {summary, keptLanes: {period: [lanes]},
+//                                                ngsim-loaded {summary, keptLanes: {period: [lanes]}, empty,
 //                                                timing: {totalMs, feedMs, finishMs}}
 //   ngsim-cancel {target}                     (the id of the load to stop; no reply)
 //   ngsim-forget {fileId}                     -> ngsim-done
@@ -91,6 +91,7 @@ async function load({ id, file, fileId, options, chunk = CHUNK, depth = READ_AHE
     const dataset = loader.finish();
     const finishMs = performance.now() - f0;
     const summary = dataset.summary();
+    const empty = dataset.emptyFilter() ?? null; // the core's words for a filter that kept nothing
     const keptLanes = {};
     summary.periods.forEach((_, p) => {
       const lanes = Array.from(dataset.keptLanes(p));
@@ -103,7 +104,7 @@ async function load({ id, file, fileId, options, chunk = CHUNK, depth = READ_AHE
       forget(fileId);
       files.set(fileId, { dataset, lane: null });
     }
-    reply(id, 'ngsim-loaded', { summary, keptLanes, timing: { totalMs: parseMs, feedMs, finishMs } });
+    reply(id, 'ngsim-loaded', { summary, keptLanes, empty, timing: { totalMs: parseMs, feedMs, finishMs } });
   } finally {
     cancelled.delete(id);
     if (!finished) loader.free();

@@ -126,6 +126,14 @@ impl NgsimDataset {
         to_js(&self.ds.summary)
     }
 
+    /// Why the filter kept nothing, naming what the file has (its locations, rows and lanes),
+    /// as the CLI says it ([`ngsim::Summary::empty_filter`]); `undefined` when it kept rows
+    /// (or was a summary pass).
+    #[wasm_bindgen(js_name = emptyFilter)]
+    pub fn empty_filter(&self) -> Option<String> {
+        self.ds.summary.empty_filter()
+    }
+
     /// The Lane_IDs with kept rows in period `period` (index into the summary's periods), in
     /// increasing order.
     #[wasm_bindgen(js_name = keptLanes)]
