@@ -294,7 +294,7 @@ test('NGSIM section: a file over the byte cap is named once; a binary experiment
   // line, what) before any column name is shown.
   const binary = Buffer.concat([Buffer.from('time,v1\n'), Buffer.from([0x00, 0xff, 0x13, 0x37, 0x01, 0x2c, 0xfe, 0x0a])]);
   const msg = await refused('#ngsim .exp-only input', { name: 'garbage.csv', mimeType: 'text/csv', buffer: binary });
-  assert.match(msg, /^garbage\.csv:2: binary data \(a NUL byte\); an experiment file is CSV text/);
+  assert.match(msg, /^garbage\.csv:2: binary data \(a NUL byte\); a CSV file is text/);
   assert.equal(await page.locator('#ngsim .ngsim-experiment .exp-role').count(), 0, 'no column picker');
   const png = await refused('#ngsim .exp-only input', { name: 'image.csv', mimeType: 'text/csv', buffer: Buffer.from([0x89, 0x50, 0x4e, 0x47, 0x0d, 0x0a, 0x1a, 0x0a]) });
   assert.match(png, /^image\.csv:2: binary data \(control byte 0x1a\)/);

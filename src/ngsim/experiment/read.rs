@@ -52,7 +52,7 @@ pub fn check_text_start(head: &[u8], file_name: &str) -> Result<(), Problem> {
             ProblemKind::NotText,
             line_of(pos),
             0,
-            &format!("binary data ({what}); an experiment file is CSV text"),
+            &format!("binary data ({what}); a CSV file is text"),
         ));
     }
     if let Err(e) = std::str::from_utf8(head) {
@@ -61,7 +61,7 @@ pub fn check_text_start(head: &[u8], file_name: &str) -> Result<(), Problem> {
                 ProblemKind::NotText,
                 line_of(e.valid_up_to()),
                 0,
-                "not UTF-8 text; an experiment file is CSV text",
+                "not UTF-8 text; a CSV file is text",
             ));
         }
     }
@@ -134,10 +134,7 @@ mod tests {
         assert!(check_text_start("t,v\n1,é".as_bytes(), "f.csv").is_ok());
         assert!(check_text_start(&"t,v\n1,é".as_bytes()[..8], "f.csv").is_ok());
         let e = check_text_start(b"t,v\n\xc3(", "f.csv").unwrap_err();
-        assert_eq!(
-            e.message,
-            "f.csv:2: not UTF-8 text; an experiment file is CSV text"
-        );
+        assert_eq!(e.message, "f.csv:2: not UTF-8 text; a CSV file is text");
         let e = check_text_start(b"t\tv\r\n1\x1b", "f.csv").unwrap_err();
         assert_eq!(e.kind, ProblemKind::NotText);
         assert!(
