@@ -308,6 +308,34 @@ test('the problem list says which kinds a summary cannot know, and shows them on
   await context.close();
 });
 
+test('a selection that keeps nothing says why in the core\'s words (issue 12 item 8)', async () => {
+  const { page, context, errors } = await lab.open('', VIEW);
+  await ready(page);
+  // Car 1 on lane 1 in the first period, car 2 on lane 2 five minutes later (a second period).
+  const lines = [];
+  for (const [id, first, lane] of [[1, 100, 1], [2, 3100, 2]]) {
+    for (let f = 0; f < 50; f += 1) {
+      const frame = first + f;
+      lines.push([id, frame, 50, 1118846980000 + frame * 100, 6, ((f * 1.0) / 0.3048).toFixed(3), 0, 0, 15, 6, 2, (10 / 0.3048).toFixed(2), 0, lane, 0, 0, 0, 0].join(' '));
+    }
+  }
+  await page.setInputFiles('#ngsim input.ngsim-input', { name: 'two-periods.txt', mimeType: 'text/plain', buffer: Buffer.from(`${lines.join('\n')}\n`) });
+  await page.waitForFunction(() => window.platoonLab.ngsim.files().length === 1);
+  await idle(page);
+  const [f] = await files(page);
+  assert.equal(f.summary.periods.length, 2);
+  // The first period, on the lane only the second period's car drove.
+  await page.selectOption('#ngsim .keep-period', '0');
+  await page.selectOption('#ngsim .keep-lane', '2');
+  await page.click('#ngsim button.keep');
+  const error = page.locator('#ngsim .ngsim-error .text');
+  await error.waitFor();
+  assert.equal(await error.innerText(),
+    "two-periods.txt: the filter kept none of the file's 100 rows (no row of the chosen location and lanes is inside the time range)");
+  assert.deepEqual(errors, []);
+  await context.close();
+});
+
 test('bad files show their file:line:column message and the previous results stay', async () => {
   const { page, context, errors } = await lab.open('', VIEW);
   await ready(page);
