@@ -111,41 +111,44 @@ impl TwoDIdm {
     }
 
     /// Steps until the next redraw, G ~ Geometric(p) on {1, 2, ...}: G = ⌊ln U / ln(1 − p)⌋ + 1
-    /// with U uniform in (0, 1]; infinite when p = 0. `COUNT` as in [`Self::wait_for`].
+    /// with U uniform in (0, 1], as a step count ([`steps`]); never (`u64::MAX`) when p = 0.
+    /// `COUNT` as in [`Self::wait_for`].
     #[inline(always)]
-    fn draw_wait<const COUNT: bool>(&self, rng: &mut EngineRng) -> f64 {
+    fn draw_wait<const COUNT: bool>(&self, rng: &mut EngineRng) -> u64 {
         let p = self.params.p;
         if p <= 0.0 {
-            return f64::INFINITY;
+            return steps(f64::INFINITY);
         }
         if p >= 1.0 {
-            return 1.0;
+            return 1;
         }
         self.wait_for::<COUNT>(1.0 - rng.random::<f64>())
     }
 
-    /// The wait for the uniform draw `u` ∈ (0, 1], 0 < p < 1, bit for bit ⌊ln u / ln(1 − p)⌋ + 1.
+    /// The wait for the uniform draw `u` ∈ (0, 1], 0 < p < 1: exactly the step count of
+    /// ⌊ln u / ln(1 − p)⌋ + 1 ([`steps`]; a wait read from the table is that whole number
+    /// itself, with no round trip through f64).
     /// Since ln u / ln(1 − p) < m exactly when u > (1 − p)^m, a short wait is read from the
     /// table; only a draw within `WAIT_MARGIN` of a threshold, or a wait longer than the table,
     /// takes the logarithm (at p = 0.9, 2× faster runs). With `COUNT` the table is read
     /// without a branch, for mid p; without, by a search that stops at the first threshold the
     /// draw passes, for large p (see [`COUNT_BELOW`]).
     #[inline(always)]
-    fn wait_for<const COUNT: bool>(&self, u: f64) -> f64 {
+    fn wait_for<const COUNT: bool>(&self, u: f64) -> u64 {
         if COUNT {
             // The thresholds decrease (not strictly for p below 1e-16), so the draw is below
             // the first `c` of `below` and no other: the quotient is surely ≥ c, and < c + 1
             // when u is above above[c].
             let c: usize = self.below.iter().map(|&b| usize::from(u < b)).sum();
             if c < WAIT_TABLE && u > self.above[c] {
-                return (c + 1) as f64;
+                return c as u64 + 1;
             }
         } else {
             // Invariant at m: u < below[m − 1], so the quotient is surely ≥ m (trivially for
             // m = 0).
             for m in 0..WAIT_TABLE {
                 if u > self.above[m] {
-                    return (m + 1) as f64;
+                    return m as u64 + 1;
                 }
                 if u >= self.below[m] {
                     break;
@@ -160,7 +163,7 @@ impl TwoDIdm {
         } else {
             x
         };
-        whole + 1.0
+        steps(whole + 1.0)
     }
 }
 
@@ -169,7 +172,7 @@ impl TwoDIdm {
     #[inline(always)]
     fn redraw<const COUNT: bool>(&self, tgap: &mut f64, wait: &mut u64, rng: &mut EngineRng) {
         *tgap = self.draw_t(rng);
-        *wait = steps(self.draw_wait::<COUNT>(rng));
+        *wait = self.draw_wait::<COUNT>(rng);
     }
 
     /// The redraws of the drivers `1..` whose wait ran out, from the back, in blocks: first
@@ -237,7 +240,7 @@ impl CarFollowing for TwoDIdm {
         let d = &mut p.drivers;
         for (t, wait) in d.time_gap.iter_mut().zip(d.wait.iter_mut()) {
             *t = self.draw_t(rng);
-            *wait = steps(self.draw_wait::<true>(rng));
+            *wait = self.draw_wait::<true>(rng);
         }
     }
     /// One step: accelerations from T(t) and the moves ([`move_platoon`]), then T(t+Δt) by
@@ -316,18 +319,10 @@ mod tests {
             let mut b = EngineRng::seed_from_u64(7);
             for _ in 0..20_000 {
                 let u = 1.0 - b.random::<f64>();
-                let want = (libm::log(u) / libm::log1p(-p)).floor() + 1.0;
+                let want = steps((libm::log(u) / libm::log1p(-p)).floor() + 1.0);
                 let mut c = a.clone();
-                assert_eq!(
-                    m.draw_wait::<true>(&mut a).to_bits(),
-                    want.to_bits(),
-                    "p = {p}"
-                );
-                assert_eq!(
-                    m.draw_wait::<false>(&mut c).to_bits(),
-                    want.to_bits(),
-                    "p = {p}"
-                );
+                assert_eq!(m.draw_wait::<true>(&mut a), want, "p = {p}");
+                assert_eq!(m.draw_wait::<false>(&mut c), want, "p = {p}");
             }
         }
     }
@@ -367,17 +362,17 @@ mod tests {
                         if u <= 0.0 || u.is_nan() {
                             continue;
                         }
-                        let want = (libm::log(u) / libm::log1p(-p)).floor() + 1.0;
+                        let want = steps((libm::log(u) / libm::log1p(-p)).floor() + 1.0);
                         for got in [m.wait_for::<true>(u), m.wait_for::<false>(u)] {
-                            assert_eq!(got.to_bits(), want.to_bits(), "p = {p}, u = {u:e}");
+                            assert_eq!(got, want, "p = {p}, u = {u:e}");
                         }
                     }
                 }
             }
             for u in [1.0, 1.0 - ulp / 2.0, f64::MIN_POSITIVE, 1e-300] {
-                let want = (libm::log(u) / libm::log1p(-p)).floor() + 1.0;
+                let want = steps((libm::log(u) / libm::log1p(-p)).floor() + 1.0);
                 for got in [m.wait_for::<true>(u), m.wait_for::<false>(u)] {
-                    assert_eq!(got.to_bits(), want.to_bits(), "p = {p}, u = {u:e}");
+                    assert_eq!(got, want, "p = {p}, u = {u:e}");
                 }
             }
         }
