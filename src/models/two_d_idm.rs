@@ -117,7 +117,7 @@ impl TwoDIdm {
     fn draw_wait<const COUNT: bool>(&self, rng: &mut EngineRng) -> u64 {
         let p = self.params.p;
         if p <= 0.0 {
-            return steps(f64::INFINITY);
+            return u64::MAX;
         }
         if p >= 1.0 {
             return 1;
