@@ -55,9 +55,9 @@ const GOLDEN_SEED: u64 = 20240607;
 const GOLDEN: [(&str, u64); 8] = [
     ("ovm", 0x4bd3befbbb47dbdc),
     ("fvdm", 0x650329ae1fa91278),
-    ("idm", 0x4847c36803a93446),
+    ("idm", 0x85f4fa577015f3f9),
     ("newell", 0x992f5f8d1f9908ca),
-    ("2d-idm", 0xeb09da46efe89a33),
+    ("2d-idm", 0xf1708e31342f3117),
     ("sdam", 0x99c37e08b543f3ba),
     ("kkw", 0x3676ebb94375e1b0),
     ("insensitive", 0x3613c3bef378dc28),

@@ -7,7 +7,6 @@
 
 use super::isa::{self, Instructions, Kernel};
 use super::scenario::{LeaderDriver, Scenario, Start};
-use crate::models::math::min_to;
 use crate::models::with_model;
 use crate::models::{CarFollowing, EngineRng, ModelSpec, ParamError, PlatoonState};
 use rand::SeedableRng;
@@ -126,6 +125,13 @@ struct WindowStats {
     count: usize,
 }
 
+/// The bits of x − x: 0 (+0.0) for a finite x, a NaN's (never 0) for an infinite or NaN one.
+#[inline(always)]
+#[allow(clippy::eq_op)] // x − x is the test
+fn zero_if_finite(x: f64) -> u64 {
+    (x - x).to_bits()
+}
+
 struct Recorder {
     unit: f64,
     length: f64,
@@ -135,6 +141,8 @@ struct Recorder {
     /// would chain every car's comparison to the previous one's).
     min_spacing: Vec<f64>,
     overlapping: Vec<bool>,
+    /// How many followers overlapped their leader after the previous step.
+    overlaps: usize,
     collisions: usize,
     first_collision: Option<Collision>,
     non_finite: Option<NonFinite>,
@@ -161,6 +169,7 @@ impl Recorder {
             },
             min_spacing: vec![f64::INFINITY; n],
             overlapping: vec![false; n],
+            overlaps: 0,
             collisions: 0,
             first_collision: None,
             non_finite: None,
@@ -195,11 +204,13 @@ impl Recorder {
         let n = p.x.len();
         let (x, v) = (&p.x[..n], &p.v[..n]);
         let u = self.unit;
-        // Finiteness first (an AND over cars, no chained floating-point operation).
-        let finite = x
-            .iter()
-            .zip(v)
-            .fold(true, |ok, (xi, vi)| ok & xi.is_finite() & vi.is_finite());
+        // Finiteness first: x − x is +0 for a finite x and NaN otherwise, so the OR of the
+        // differences' bits is 0 exactly when every position and speed is finite (an integer
+        // OR over cars, which vectorises; no chained floating-point operation).
+        let bits = x.iter().zip(v).fold(0u64, |bits, (&xi, &vi)| {
+            bits | zero_if_finite(xi) | zero_if_finite(vi)
+        });
+        let finite = bits == 0;
         if !finite {
             let car = (0..n)
                 .find(|&k| !(x[k].is_finite() && v[k].is_finite()))
@@ -210,23 +221,27 @@ impl Recorder {
             });
             return false;
         }
-        // Spacing, and whether any follower started or stopped overlapping its leader, in one
-        // pass without branches (it vectorizes); the collision bookkeeping below runs only
-        // after such a change, recomputing the same spacings.
-        // A nanometre of slack: a car stopped exactly at the jam spacing is no collision.
+        // Spacing, its running minimum per car, and whether any follower overlaps its leader,
+        // in one pass without branches (it vectorises). Overlaps are rare: only when a follower
+        // overlaps now, or did after the previous step, does the collision bookkeeping below
+        // run, recomputing the same spacings. A nanometre of slack: a car stopped exactly at
+        // the jam spacing is no collision.
         let limit = self.length - 1e-9;
         let min_spacing = &mut self.min_spacing[..n];
-        let overlapping = &self.overlapping[..n];
-        let mut changed = 0u8;
+        let mut overlap = false;
         for k in 1..n {
             let s = (x[k - 1] - x[k]) * u;
-            min_spacing[k] = min_to(min_spacing[k], s);
-            changed |= u8::from(s < limit) ^ u8::from(overlapping[k]);
+            // `f64::min` (which skips a NaN spacing, as the minimum must) rather than a
+            // comparison: the store is then unconditional, not a masked one.
+            min_spacing[k] = min_spacing[k].min(s);
+            overlap |= s < limit;
         }
-        if changed != 0 {
+        if overlap || self.overlaps > 0 {
+            self.overlaps = 0;
             for k in 1..n {
                 let s = (x[k - 1] - x[k]) * u;
                 let overlap = s < limit;
+                self.overlaps += usize::from(overlap);
                 if overlap != self.overlapping[k] {
                     self.overlapping[k] = overlap;
                     if overlap {
@@ -539,4 +554,61 @@ impl Simulation {
 /// ```
 pub fn run(spec: &ModelSpec, scenario: &Scenario, seed: u64) -> Result<RunResult, ParamError> {
     Ok(Simulation::new(spec, scenario, seed)?.finish())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The recorder fed by hand: four cars of length 5 m (spacings 10 m), then overlaps that
+    /// start, persist and end, then an infinite position.
+    #[test]
+    fn the_recorder_counts_each_new_overlap_once_and_stops_at_a_non_finite_state() {
+        let scenario = Scenario {
+            n_vehicles: 4,
+            duration: 10.0,
+            window: (0.0, 10.0),
+            trajectory_interval: 0.0,
+            ..Scenario::default()
+        };
+        let mut r = Recorder::new(&scenario, 1.0, 1.0, 5.0);
+        let mut p = PlatoonState::<()>::at_rest(4, 10.0);
+        let mut observe = |r: &mut Recorder, step: usize, x: [f64; 4]| {
+            p.x.copy_from_slice(&x);
+            r.observe(step, step as f64, &p)
+        };
+        assert!(observe(&mut r, 0, [0.0, -10.0, -20.0, -30.0]));
+        // Car 3 overlaps car 2 (spacing 4 m): the first collision, gap −1 m.
+        assert!(observe(&mut r, 1, [0.0, -10.0, -14.0, -30.0]));
+        // Still overlapping: no new collision.
+        assert!(observe(&mut r, 2, [0.0, -10.0, -13.0, -30.0]));
+        // Car 4 overlaps too while car 3 still does: one more.
+        assert!(observe(&mut r, 3, [0.0, -10.0, -13.0, -16.0]));
+        // Both clear, then car 3 overlaps again: a third.
+        assert!(observe(&mut r, 4, [0.0, -10.0, -20.0, -30.0]));
+        assert!(observe(&mut r, 5, [0.0, -10.0, -12.0, -30.0]));
+        assert_eq!(r.collisions, 3);
+        assert_eq!(
+            r.first_collision,
+            Some(Collision {
+                time: 1.0,
+                car: 3,
+                gap: -1.0
+            })
+        );
+        // An infinite position stops the run; its spacing (−∞) is not taken as the minimum.
+        assert!(!observe(&mut r, 6, [0.0, -10.0, f64::INFINITY, -30.0]));
+        assert_eq!(r.non_finite, Some(NonFinite { time: 6.0, car: 3 }));
+        let smallest = r.min_spacing[1..]
+            .iter()
+            .cloned()
+            .fold(f64::INFINITY, f64::min);
+        assert_eq!(smallest, 2.0, "car 3's 2 m spacing at step 5");
+        // A NaN speed is not finite either.
+        let mut r = Recorder::new(&scenario, 1.0, 1.0, 5.0);
+        p.x.copy_from_slice(&[0.0, -10.0, -20.0, -30.0]);
+        p.v[1] = f64::NAN;
+        assert!(!r.observe(0, 0.0, &p));
+        assert_eq!(r.non_finite, Some(NonFinite { time: 0.0, car: 2 }));
+    }
 }
