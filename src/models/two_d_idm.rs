@@ -278,7 +278,6 @@ impl CarFollowing for TwoDIdm {
                 v[k],
                 v[k - 1] - v[k],
             );
-            wait[k] -= 1; // ≥ 1 before the step
         }
         let free = idm_free_acceleration(p.v_max, p.a_max, v[0]);
         move_platoon(x, v, acc, p.dt, free, leader);
@@ -286,15 +285,57 @@ impl CarFollowing for TwoDIdm {
         // acts from the next step on, so the moves do not depend on them and vectorise (with
         // the copy above, 2D-IDM runs about 2× faster natively, the same bits).
         if p.p < 0.25 {
-            for k in (1..n).rev() {
-                if wait[k] == 0 {
-                    model.redraw::<true>(&mut tgap[k], &mut wait[k], rng);
+            model.count_down_and_redraw(tgap, wait, rng);
+        } else {
+            for w in &mut wait[1..] {
+                *w -= 1; // ≥ 1 before the step
+            }
+            if p.p < COUNT_BELOW {
+                model.redraw_due::<true>(tgap, wait, rng);
+            } else {
+                model.redraw_due::<false>(tgap, wait, rng);
+            }
+        }
+    }
+}
+
+/// Drivers per block of [`TwoDIdm::count_down_and_redraw`].
+const SCAN_BLOCK: usize = 8;
+
+impl TwoDIdm {
+    /// Counts the waits of the drivers `1..` down by one step and redraws those that run out,
+    /// from the back, for small p: in blocks of [`SCAN_BLOCK`] drivers, each counted down and
+    /// tested without a branch, so that a block where no wait runs out (most of them: about
+    /// 1.4 redraws per step at the preset's p) costs no per-driver branch.
+    #[inline(always)]
+    fn count_down_and_redraw(&self, tgap: &mut [f64], wait: &mut [u64], rng: &mut EngineRng) {
+        let n = wait.len().min(tgap.len());
+        if n < 2 {
+            return;
+        }
+        let (tgap, wait) = (&mut tgap[1..n], &mut wait[1..n]);
+        let mut tgaps = tgap.rchunks_exact_mut(SCAN_BLOCK);
+        let mut waits = wait.rchunks_exact_mut(SCAN_BLOCK);
+        for (tg, wt) in (&mut tgaps).zip(&mut waits) {
+            let mut due = false;
+            for w in wt.iter_mut() {
+                *w -= 1; // ≥ 1 before the step
+                due |= *w == 0;
+            }
+            if due {
+                for j in (0..SCAN_BLOCK).rev() {
+                    if wt[j] == 0 {
+                        self.redraw::<true>(&mut tg[j], &mut wt[j], rng);
+                    }
                 }
             }
-        } else if p.p < COUNT_BELOW {
-            model.redraw_due::<true>(tgap, wait, rng);
-        } else {
-            model.redraw_due::<false>(tgap, wait, rng);
+        }
+        let (tg, wt) = (tgaps.into_remainder(), waits.into_remainder());
+        for j in (0..wt.len().min(tg.len())).rev() {
+            wt[j] -= 1;
+            if wt[j] == 0 {
+                self.redraw::<true>(&mut tg[j], &mut wt[j], rng);
+            }
         }
     }
 }
