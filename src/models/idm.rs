@@ -34,28 +34,39 @@ model_params! {
     }
 }
 
-/// Eq. (11) for one car: `gap` bumper to bumper, `dv` = v_ahead − v, `t` the time gap.
-/// v/v_max and v·Δv/(2√(a_max·b)) are taken as products with the reciprocals 1/v_max and
-/// 1/(2√(a_max·b)), which the run loops compute once per step: one division per car (by the
-/// gap) instead of three, the run loop's bottleneck (the IDM runs 1.17× faster; the numbers
-/// differ from the quotients' in the last bits, on every target alike).
-#[inline(always)]
-#[allow(clippy::too_many_arguments)] // eq. (11)'s symbols, in the paper's order
-pub fn idm_acceleration(
-    v_max: f64,
+/// Eq. (11)'s constants for one parameter set. v/v_max and v·Δv/(2√(a_max·b)) are taken as
+/// products with the reciprocals 1/v_max and 1/(2√(a_max·b)), computed here once: one division
+/// per car (by the gap) instead of three, the run loop's bottleneck (the IDM runs 1.17× faster;
+/// the numbers differ from the quotients' in the last bits, on every target alike).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Eq11 {
     a_max: f64,
-    b: f64,
     d0: f64,
-    t: f64,
-    gap: f64,
-    v: f64,
-    dv: f64,
-) -> f64 {
-    let r = v * (1.0 / v_max);
-    let r2 = r * r;
-    let s_star = d0 + v * t - v * dv * (0.5 / (a_max * b).sqrt());
-    let q = s_star / max_to(gap, MIN_GAP);
-    a_max * (1.0 - r2 * r2 - q * q)
+    inv_v_max: f64,
+    inv_2_sqrt_ab: f64,
+}
+
+impl Eq11 {
+    /// The constants of v_max, a_max, b and d0.
+    pub fn new(v_max: f64, a_max: f64, b: f64, d0: f64) -> Self {
+        Eq11 {
+            a_max,
+            d0,
+            inv_v_max: 1.0 / v_max,
+            inv_2_sqrt_ab: 0.5 / (a_max * b).sqrt(),
+        }
+    }
+
+    /// Eq. (11) for one car: `t` the desired time gap, `gap` bumper to bumper, `dv` =
+    /// v_ahead − v.
+    #[inline(always)]
+    pub fn acceleration(&self, t: f64, gap: f64, v: f64, dv: f64) -> f64 {
+        let r = v * self.inv_v_max;
+        let r2 = r * r;
+        let s_star = self.d0 + v * t - v * dv * self.inv_2_sqrt_ab;
+        let q = s_star / max_to(gap, MIN_GAP);
+        self.a_max * (1.0 - r2 * r2 - q * q)
+    }
 }
 
 /// Eq. (11) on an empty road, a_max·(1 − (v/v_max)⁴): the leader's free-road rule of the IDM
@@ -66,17 +77,24 @@ pub fn idm_free_acceleration(v_max: f64, a_max: f64, v: f64) -> f64 {
     a_max * (1.0 - r * r * r * r)
 }
 
-/// IDM with its parameters.
+/// IDM with its parameters (read with [`Idm::params`]: they are fixed with the model, so the
+/// constants derived from them cannot go stale).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Idm {
-    /// The parameters.
-    pub params: IdmParams,
+    params: IdmParams,
+    eq11: Eq11,
 }
 
 impl Idm {
     /// The model with these parameters.
     pub fn new(params: IdmParams) -> Self {
-        Idm { params }
+        let eq11 = Eq11::new(params.v_max, params.a_max, params.b, params.d0);
+        Idm { params, eq11 }
+    }
+
+    /// The parameters.
+    pub fn params(&self) -> &IdmParams {
+        &self.params
     }
 
     /// Closed-form equilibrium gap: s_e(v) = (d0 + v·T) / √(1 − (v/v_max)⁴).
@@ -90,16 +108,8 @@ impl AccelerationModel for Idm {
     #[inline(always)]
     fn acceleration(&self, spacing: f64, v: f64, v_ahead: f64) -> f64 {
         let p = &self.params;
-        idm_acceleration(
-            p.v_max,
-            p.a_max,
-            p.b,
-            p.d0,
-            p.t,
-            spacing - p.l_veh,
-            v,
-            v_ahead - v,
-        )
+        self.eq11
+            .acceleration(p.t, spacing - p.l_veh, v, v_ahead - v)
     }
     #[inline(always)]
     fn free_acceleration(&self, v: f64) -> f64 {

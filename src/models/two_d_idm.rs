@@ -7,7 +7,7 @@
 //! ([`TwoDIdmDrivers::wait`] counts it down): the same Bernoulli process, with ~1/p fewer
 //! draws.
 
-use super::idm::{idm_acceleration, idm_free_acceleration};
+use super::idm::{idm_free_acceleration, Eq11};
 use super::params::model_params;
 use super::{move_platoon, CarFollowing, DriverState, EngineRng, LeaderCommand, PlatoonState};
 use rand::RngExt;
@@ -73,6 +73,8 @@ impl DriverState for TwoDIdmDrivers {
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct TwoDIdm {
     params: TwoDIdmParams,
+    /// Eq. (11)'s constants.
+    eq11: Eq11,
     /// ln(1 − p), the denominator of every geometric wait (computed once, not per redraw).
     ln_keep: f64,
     /// (1 − p)^m·(1 + margin) and (1 − p)^m·(1 − margin) for m = 1..=WAIT_TABLE: the draws
@@ -94,6 +96,7 @@ impl TwoDIdm {
         }
         TwoDIdm {
             params,
+            eq11: Eq11::new(params.v_max, params.a_max, params.b, params.d0),
             ln_keep: libm::log1p(-params.p),
             above,
             below,
@@ -268,16 +271,10 @@ impl CarFollowing for TwoDIdm {
         // Accelerations and moves in two passes, as the IDM's: the moves then skip
         // `ballistic`'s stopping division in a step where no car stops.
         for k in 1..n {
-            acc[k] = idm_acceleration(
-                p.v_max,
-                p.a_max,
-                p.b,
-                p.d0,
-                tgap[k],
-                x[k - 1] - x[k] - p.l_veh,
-                v[k],
-                v[k - 1] - v[k],
-            );
+            acc[k] =
+                model
+                    .eq11
+                    .acceleration(tgap[k], x[k - 1] - x[k] - p.l_veh, v[k], v[k - 1] - v[k]);
         }
         let free = idm_free_acceleration(p.v_max, p.a_max, v[0]);
         move_platoon(x, v, acc, p.dt, free, leader);
