@@ -7,6 +7,7 @@
 
 use super::isa::{self, Instructions, Kernel};
 use super::scenario::{LeaderDriver, Scenario, Start};
+use crate::models::math::running_min;
 use crate::models::with_model;
 use crate::models::{CarFollowing, EngineRng, ModelSpec, ParamError, PlatoonState};
 use rand::SeedableRng;
@@ -231,9 +232,7 @@ impl Recorder {
         let mut overlap = false;
         for k in 1..n {
             let s = (x[k - 1] - x[k]) * u;
-            // `f64::min` (which skips a NaN spacing, as the minimum must) rather than a
-            // comparison: the store is then unconditional, not a masked one.
-            min_spacing[k] = min_spacing[k].min(s);
+            min_spacing[k] = running_min(min_spacing[k], s);
             overlap |= s < limit;
         }
         if overlap || self.overlaps > 0 {
