@@ -257,8 +257,8 @@ impl CarFollowing for TwoDIdm {
         rng: &mut EngineRng,
     ) {
         // A copy, not a borrow: the compiler then knows the platoon's stores cannot change the
-        // parameters, and keeps them (and eq. 11's 2√(a_max·b)) in registers through the loop
-        // instead of reloading them and taking the square root per car.
+        // parameters, and keeps them (and eq. 11's constants) in registers through the loop
+        // instead of reloading them per car.
         let model = *self;
         let p = &model.params;
         let n = pl.x.len();
