@@ -197,6 +197,16 @@ impl Recorder {
         }
     }
 
+    /// The smallest spacing of any follower so far (NaN for a platoon of one car).
+    fn smallest_spacing(&self) -> f64 {
+        match self.min_spacing.get(1..) {
+            Some(followers) if !followers.is_empty() => {
+                followers.iter().cloned().fold(f64::INFINITY, f64::min)
+            }
+            _ => f64::NAN,
+        }
+    }
+
     /// Observes the state after step `step` (time `t`). Returns `false` when the state is not
     /// finite and the run must stop. (Always inlined: it is part of the run loop that
     /// [`isa::run`] compiles for each instruction set.)
@@ -441,14 +451,7 @@ impl<M: CarFollowing> Stepper for Runner<M> {
                 st.shift[k] + m
             });
         }
-        let min_spacing = if n > 1 {
-            r.min_spacing[1..]
-                .iter()
-                .cloned()
-                .fold(f64::INFINITY, f64::min)
-        } else {
-            f64::NAN
-        };
+        let min_spacing = r.smallest_spacing();
         RunResult {
             model: self.model_id,
             seed: self.seed,
@@ -598,11 +601,7 @@ mod tests {
         // An infinite position stops the run; its spacing (−∞) is not taken as the minimum.
         assert!(!observe(&mut r, 6, [0.0, -10.0, f64::INFINITY, -30.0]));
         assert_eq!(r.non_finite, Some(NonFinite { time: 6.0, car: 3 }));
-        let smallest = r.min_spacing[1..]
-            .iter()
-            .cloned()
-            .fold(f64::INFINITY, f64::min);
-        assert_eq!(smallest, 2.0, "car 3's 2 m spacing at step 5");
+        assert_eq!(r.smallest_spacing(), 2.0, "car 3's 2 m spacing at step 5");
         // A NaN speed is not finite either.
         let mut r = Recorder::new(&scenario, 1.0, 1.0, 5.0);
         p.x.copy_from_slice(&[0.0, -10.0, -20.0, -30.0]);
