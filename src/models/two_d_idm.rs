@@ -178,8 +178,8 @@ impl TwoDIdm {
         *wait = self.draw_wait::<COUNT>(rng);
     }
 
-    /// The redraws of the drivers `1..` whose wait ran out, from the back, in blocks: first
-    /// the drivers due, listed without a branch (which would be mispredicted every other car
+    /// Counts the waits of the drivers `1..` down by one step and redraws those that run out,
+    /// from the back, in blocks: first the drivers due, counted down and listed without a branch (which would be mispredicted every other car
     /// at large p), then their redraws. Measured: 1.15× faster at p = 0.5, but 1.05–1.1×
     /// slower at p ≤ 0.1.
     #[inline(always)]
@@ -197,6 +197,7 @@ impl TwoDIdm {
             let start = end.saturating_sub(64).max(1);
             let mut count = 0;
             for k in (start..end).rev() {
+                wait[k] -= 1; // ≥ 1 before the step
                 due[count] = k as u32;
                 count += usize::from(wait[k] == 0);
             }
@@ -283,15 +284,10 @@ impl CarFollowing for TwoDIdm {
         // the copy above, 2D-IDM runs about 2× faster natively, the same bits).
         if p.p < 0.25 {
             model.count_down_and_redraw(tgap, wait, rng);
+        } else if p.p < COUNT_BELOW {
+            model.redraw_due::<true>(tgap, wait, rng);
         } else {
-            for w in &mut wait[1..] {
-                *w -= 1; // ≥ 1 before the step
-            }
-            if p.p < COUNT_BELOW {
-                model.redraw_due::<true>(tgap, wait, rng);
-            } else {
-                model.redraw_due::<false>(tgap, wait, rng);
-            }
+            model.redraw_due::<false>(tgap, wait, rng);
         }
     }
 }
