@@ -171,6 +171,8 @@ fn bench_names_the_instructions_and_the_environment_forces_the_baseline() {
         let out = c.output().expect("the binary runs");
         assert!(out.status.success());
         let v: Value = serde_json::from_slice(&out.stdout).unwrap();
+        // The IDM's step is one vectorised pass: it takes the widest copy, as the header says.
+        assert_eq!(v["results"][0]["instructions"], v["instructions"]);
         v["instructions"].as_str().unwrap().to_string()
     };
     assert_eq!(bench(false), Instructions::detected().name());

@@ -1,6 +1,7 @@
-//! The run loop compiled for x86-64-v3 (AVX2, FMA, ...) gives the baseline build's bits: every
-//! model, on the paper's scenario, with leader noise, pulses, collisions and a spread of
-//! parameter values, compared number by number (`sim::isa` explains why they must agree).
+//! The run loop compiled for x86-64-v3 (AVX2, FMA, ...) and for x86-64-v4 (AVX-512) gives the
+//! baseline build's bits: every model, on the paper's scenario, with leader noise, pulses,
+//! collisions and a spread of parameter values, compared number by number (`sim::isa` explains
+//! why they must agree).
 
 use platoon_lab::models::{ModelSpec, MODELS};
 use platoon_lab::sim::{paper, Instructions, Perturbation, RunResult, Scenario, Simulation, Start};
@@ -32,26 +33,43 @@ fn run_with(spec: &ModelSpec, scenario: &Scenario, seed: u64, i: Instructions) -
         .finish()
 }
 
-/// Runs `spec` through both copies of the run loop; panics with the first difference.
+/// Runs `spec` through every copy of the run loop this CPU has; panics with the first number
+/// a copy gives differently from the baseline.
 fn assert_same_bits(spec: &ModelSpec, scenario: &Scenario, seed: u64, what: &str) -> RunResult {
     let base = run_with(spec, scenario, seed, Instructions::Baseline);
-    let fast = run_with(spec, scenario, seed, Instructions::X86_64V3);
-    let (a, b) = (fingerprint(&base), fingerprint(&fast));
-    assert_eq!(a.1, b.1, "{} {what}: steps/collisions differ", spec.id());
-    assert_eq!(a.0.len(), b.0.len(), "{} {what}: lengths differ", spec.id());
-    if let Some(i) = (0..a.0.len()).find(|&i| a.0[i] != b.0[i]) {
-        panic!(
-            "{} {what}: number {i} differs: baseline {:e}, x86-64-v3 {:e}",
-            spec.id(),
-            f64::from_bits(a.0[i]),
-            f64::from_bits(b.0[i])
+    let a = fingerprint(&base);
+    for &i in Instructions::ALL.iter().filter(|i| i.available()) {
+        let b = fingerprint(&run_with(spec, scenario, seed, i));
+        let copy = i.name();
+        assert_eq!(
+            a.1,
+            b.1,
+            "{} {what}: steps/collisions differ in {copy}",
+            spec.id()
         );
+        assert_eq!(
+            a.0.len(),
+            b.0.len(),
+            "{} {what}: lengths differ in {copy}",
+            spec.id()
+        );
+        if let Some(k) = (0..a.0.len()).find(|&k| a.0[k] != b.0[k]) {
+            panic!(
+                "{} {what}: number {k} differs: baseline {:e}, {copy} {:e}",
+                spec.id(),
+                f64::from_bits(a.0[k]),
+                f64::from_bits(b.0[k])
+            );
+        }
     }
     base
 }
 
 /// `None` (with a message) on a CPU without x86-64-v3, where only the refusal can be tested.
 fn v3_or_skip() -> Option<()> {
+    if !Instructions::X86_64V4.available() {
+        eprintln!("note: this CPU has no x86-64-v4 (AVX-512): that copy is not compared");
+    }
     if Instructions::X86_64V3.available() {
         return Some(());
     }
@@ -177,14 +195,29 @@ fn every_parameter_across_its_range_gives_the_same_bits() {
 }
 
 #[test]
-fn the_default_choice_is_the_best_the_cpu_has_unless_the_environment_says_baseline() {
-    let forced = std::env::var(platoon_lab::sim::INSTRUCTIONS_ENV).as_deref() == Ok("baseline");
-    let want = if forced {
-        Instructions::Baseline
-    } else {
-        Instructions::detected()
-    };
-    assert_eq!(Instructions::for_runs(), want);
+fn the_default_choice_is_the_widest_copy_that_pays_unless_the_environment_names_one() {
+    let named = std::env::var(platoon_lab::sim::INSTRUCTIONS_ENV).ok();
+    if let Some(forced) = Instructions::forced() {
+        assert_eq!(Some(forced.name()), named.as_deref());
+    }
+    let best = Instructions::detected();
+    for m in MODELS {
+        let spec = ModelSpec::preset(m.id).unwrap();
+        let chosen = Simulation::instructions_for(&spec);
+        assert!(chosen.available());
+        let want = match Instructions::forced() {
+            Some(i) => i,
+            // AVX-512 only for the models whose step is one vectorised pass.
+            None if best == Instructions::X86_64V4 && !["ovm", "fvdm", "idm"].contains(&m.id) => {
+                Instructions::X86_64V3
+            }
+            None => best,
+        };
+        assert_eq!(chosen, want, "{}", m.id);
+    }
     assert!(Instructions::Baseline.available());
-    assert!(Instructions::for_runs().available());
+    // The widest copy includes the narrower ones' instructions.
+    if Instructions::X86_64V4.available() {
+        assert!(Instructions::X86_64V3.available());
+    }
 }

@@ -68,6 +68,7 @@ impl AccelerationModel for Fvdm {
 
 impl CarFollowing for Fvdm {
     type Drivers = StepAccelerations;
+    const WIDE_VECTORS: bool = true;
     fn dt(&self) -> f64 {
         self.params.dt
     }

@@ -122,6 +122,7 @@ impl AccelerationModel for Idm {
 
 impl CarFollowing for Idm {
     type Drivers = StepAccelerations;
+    const WIDE_VECTORS: bool = true;
     fn dt(&self) -> f64 {
         self.params.dt
     }

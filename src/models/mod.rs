@@ -125,6 +125,12 @@ pub struct LeaderCommand {
 pub trait CarFollowing: Clone {
     /// What each driver remembers between steps (`()` for nothing).
     type Drivers: DriverState;
+    /// Whether the step is one vectorised pass over the cars (the [`AccelerationModel`]s), so
+    /// that AVX-512's wider vectors pay for the lower clock they run at: on an AVX-512 CPU the
+    /// run loop then takes its x86-64-v4 copy, else x86-64-v3 (`sim::isa`). Measured on a
+    /// Skylake-SP: the OVM and FVDM 1.45× and the IDM 1.07× faster with v4, SDAM, KKW and the
+    /// Insensitive model 15–45 % and the 2D-IDM 4 % slower.
+    const WIDE_VECTORS: bool = false;
     /// Time step in seconds (0.1 s for the continuous models, τ for SDAM/Newell, 1 s for KKW).
     fn dt(&self) -> f64;
     /// Metres per model length unit (1 for SI models, L_cell for KKW).

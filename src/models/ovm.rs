@@ -101,6 +101,7 @@ impl AccelerationModel for Ovm {
 
 impl CarFollowing for Ovm {
     type Drivers = StepAccelerations;
+    const WIDE_VECTORS: bool = true;
     fn dt(&self) -> f64 {
         self.params.dt
     }

@@ -476,9 +476,18 @@ impl<M: CarFollowing> Stepper for Runner<M> {
 impl Simulation {
     /// Validates the model and scenario and sets the platoon up as `scenario.start` says (the
     /// leader at x = 0). Errors name the parameter and its allowed range. The run loop uses
-    /// [`Instructions::for_runs`].
+    /// [`Simulation::instructions_for`].
     pub fn new(spec: &ModelSpec, scenario: &Scenario, seed: u64) -> Result<Self, ParamError> {
-        Self::with_instructions(spec, scenario, seed, Instructions::for_runs())
+        Self::with_instructions(spec, scenario, seed, Self::instructions_for(spec))
+    }
+
+    /// The copy of the run loop [`Simulation::new`] runs `spec` with:
+    /// [`Instructions::for_model`] with the model's [`CarFollowing::WIDE_VECTORS`].
+    pub fn instructions_for(spec: &ModelSpec) -> Instructions {
+        fn wide<M: CarFollowing>(_: &M) -> bool {
+            M::WIDE_VECTORS
+        }
+        Instructions::for_model(with_model!(spec, m => wide(&m)))
     }
 
     /// [`Simulation::new`] with the run loop compiled for `instructions` (the same bits with

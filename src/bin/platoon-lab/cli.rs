@@ -536,10 +536,11 @@ fn ensemble_seeds(k: usize, base: u64) -> Result<Vec<u64>, CliError> {
 /// the core do not count against the engine (the median is reported too).
 fn bench(seconds: f64, only: &[String]) -> Outcome {
     let mut results = Vec::new();
-    // The run loop's copy: x86-64-v3 where the CPU has it, unless PLATOON_LAB_INSTRUCTIONS=baseline.
-    let instructions = sim::Instructions::for_runs().name();
+    // The run loop's copy: the widest the CPU has (x86-64-v3 rather than v4 for a model whose
+    // step is not one vectorised pass), unless PLATOON_LAB_INSTRUCTIONS names one.
+    let widest = sim::Instructions::for_model(true).name();
     let mut text = format!(
-        "model        vehicle-updates/s, best (median) of repeated runs: 95 cars, 1500 s, std recorder on, {instructions} instructions\n",
+        "model        vehicle-updates/s, best (median) of repeated runs: 95 cars, 1500 s, std recorder on; instructions (widest: {widest})\n",
     );
     if !(seconds.is_finite() && seconds > 0.0 && seconds <= 3600.0) {
         return Err(CliError(format!(
@@ -555,6 +556,7 @@ fn bench(seconds: f64, only: &[String]) -> Outcome {
         .filter(|m| only.is_empty() || only.iter().any(|id| id == m.id))
     {
         let spec = ModelSpec::preset(m.id)?;
+        let instructions = sim::Simulation::instructions_for(&spec).name();
         let scenario = sim::bench_scenario();
         let mut rates = Vec::new();
         let t0 = Instant::now();
@@ -569,16 +571,16 @@ fn bench(seconds: f64, only: &[String]) -> Outcome {
         let best = rates[rates.len() - 1];
         let median = rates[rates.len() / 2];
         text += &format!(
-            "{:<12} {:>8.1} M ({:.1} M, {} runs)\n",
+            "{:<12} {:>8.1} M ({:.1} M, {} runs)  {instructions}\n",
             m.id,
             best / 1e6,
             median / 1e6,
             rates.len()
         );
-        results.push(json!({"model": m.id, "vehicle_updates_per_s": best, "median_vehicle_updates_per_s": median, "runs": rates.len()}));
+        results.push(json!({"model": m.id, "vehicle_updates_per_s": best, "median_vehicle_updates_per_s": median, "runs": rates.len(), "instructions": instructions}));
     }
     Ok((
-        json!({ "instructions": instructions, "results": results }),
+        json!({ "instructions": widest, "results": results }),
         text.trim_end().to_string(),
     ))
 }
