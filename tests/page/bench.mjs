@@ -9,8 +9,8 @@
 // native run in a fast phase against a browser run in a slow one would otherwise make the
 // ratio. Natively both copies of the run loop are measured (src/sim/isa.rs): the baseline
 // (PLATOON_LAB_INSTRUCTIONS=baseline), which the browser's ratio is taken against — the same
-// instructions wasm's simd128 has — and the one the CLI dispatches to (x86-64-v3 on a CPU with
-// AVX2).
+// instructions wasm's simd128 has — and the one the CLI dispatches to for the model (x86-64-v3
+// on a CPU with AVX2; x86-64-v4 on one with AVX-512 for the IDM, OVM and FVDM).
 import { execFileSync } from 'node:child_process';
 import { readFileSync, statSync, writeFileSync } from 'node:fs';
 import { gzipSync } from 'node:zlib';
@@ -28,7 +28,7 @@ const nativeBench = (model, baseline) => {
   if (baseline) env.PLATOON_LAB_INSTRUCTIONS = 'baseline';
   else delete env.PLATOON_LAB_INSTRUCTIONS;
   const out = JSON.parse(execFileSync(nativeBinary, ['bench', '--json', '--seconds', String(seconds), '--models', model], { env }));
-  return { ...out.results[0], instructions: out.instructions };
+  return out.results[0];
 };
 
 const lab = await startLab();
@@ -125,10 +125,10 @@ async function pageTimings(lab, report) {
 }
 
 const m = (v) => (v === null ? '   –   ' : `${(v / 1e6).toFixed(1).padStart(7)}`);
-const dispatched = report.engine.find((r) => r.native_dispatched_instructions)?.native_dispatched_instructions ?? 'dispatched';
-console.log(`model        native baseline M/s   native ${dispatched} M/s   wasm M/s   wasm/native baseline   (fastest of ${rounds} alternating rounds of ${seconds} s each)`);
+console.log(`model        native baseline M/s   native dispatched M/s (copy)   wasm M/s   wasm/native baseline   (fastest of ${rounds} alternating rounds of ${seconds} s each)`);
 for (const r of report.engine) {
-  console.log(`${r.model.padEnd(12)} ${m(r.native_per_s)}               ${m(r.native_dispatched_per_s)}               ${m(r.wasm_per_s)}    ${r.ratio === null ? '–' : r.ratio.toFixed(2)}`);
+  const copy = (r.native_dispatched_instructions ?? '–').padEnd(10);
+  console.log(`${r.model.padEnd(12)} ${m(r.native_per_s)}               ${m(r.native_dispatched_per_s)} ${copy}          ${m(r.wasm_per_s)}    ${r.ratio === null ? '–' : r.ratio.toFixed(2)}`);
 }
 console.log();
 if (!engineOnly) {
