@@ -179,9 +179,9 @@ impl TwoDIdm {
     }
 
     /// Counts the waits of the drivers `1..` down by one step and redraws those that run out,
-    /// from the back, in blocks: first the drivers due, counted down and listed without a branch (which would be mispredicted every other car
-    /// at large p), then their redraws. Measured: 1.15× faster at p = 0.5, but 1.05–1.1×
-    /// slower at p ≤ 0.1.
+    /// from the back, in blocks: first the drivers due, counted down and listed without a
+    /// branch (which would be mispredicted every other car at large p), then their redraws.
+    /// Measured: 1.15× faster at p = 0.5, but 1.05–1.1× slower at p ≤ 0.1.
     #[inline(always)]
     fn redraw_due<const COUNT: bool>(
         &self,

@@ -7,7 +7,7 @@
 // Native and browser measurements alternate, model by model, for ROUNDS rounds, and each side
 // keeps its fastest: on a shared machine whose speed changes from one second to the next, a
 // native run in a fast phase against a browser run in a slow one would otherwise make the
-// ratio. Natively both copies of the run loop are measured (src/sim/isa.rs): the baseline
+// ratio. Natively two copies of the run loop are measured (src/sim/isa.rs): the baseline
 // (PLATOON_LAB_INSTRUCTIONS=baseline), which the browser's ratio is taken against — the same
 // instructions wasm's simd128 has — and the one the CLI dispatches to for the model (x86-64-v3
 // on a CPU with AVX2; x86-64-v4 on one with AVX-512 for the IDM, OVM and FVDM).
