@@ -69,6 +69,7 @@ impl AccelerationModel for Fvdm {
 impl CarFollowing for Fvdm {
     type Drivers = StepAccelerations;
     const WIDE_VECTORS: bool = true;
+    const FOLLOWER_BLOCK: usize = 16;
     fn dt(&self) -> f64 {
         self.params.dt
     }

@@ -123,6 +123,7 @@ impl AccelerationModel for Idm {
 impl CarFollowing for Idm {
     type Drivers = StepAccelerations;
     const WIDE_VECTORS: bool = true;
+    const FOLLOWER_BLOCK: usize = 16;
     fn dt(&self) -> f64 {
         self.params.dt
     }

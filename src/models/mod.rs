@@ -131,6 +131,14 @@ pub trait CarFollowing: Clone {
     /// Skylake-SP: the OVM and FVDM 1.45× and the IDM 1.07× faster with v4, SDAM, KKW and the
     /// Insensitive model 15–45 % and the 2D-IDM 4 % slower.
     const WIDE_VECTORS: bool = false;
+    /// The number of followers a run may pad its platoon to a multiple of, with ghost cars
+    /// behind the last: simulated like the others and never recorded (1, the default: no
+    /// ghosts). A model may set it only if cars added behind leave every car ahead of them
+    /// unchanged, bit for bit: a car's step reads only the cars ahead and draws no random
+    /// numbers (the drivers' stream is consumed from the back). The IDM, OVM and FVDM take 16,
+    /// the cars per iteration of their loops on x86-64-v3 and v4 (`sim::isa`), so that no loop
+    /// has a leftover part: a 95-car run then has 2 ghosts.
+    const FOLLOWER_BLOCK: usize = 1;
     /// Time step in seconds (0.1 s for the continuous models, τ for SDAM/Newell, 1 s for KKW).
     fn dt(&self) -> f64;
     /// Metres per model length unit (1 for SI models, L_cell for KKW).

@@ -102,6 +102,7 @@ impl AccelerationModel for Ovm {
 impl CarFollowing for Ovm {
     type Drivers = StepAccelerations;
     const WIDE_VECTORS: bool = true;
+    const FOLLOWER_BLOCK: usize = 16;
     fn dt(&self) -> f64 {
         self.params.dt
     }

@@ -92,6 +92,14 @@ impl Instructions {
         None
     }
 
+    /// Whether runs with this copy pad their platoons with ghost cars
+    /// ([`crate::models::CarFollowing::FOLLOWER_BLOCK`]): the wide copies, whose loops take 16
+    /// cars per iteration; not the baseline, whose two-lane leftovers cost less than the
+    /// ghosts would.
+    pub fn pads_platoons(self) -> bool {
+        self != Instructions::Baseline
+    }
+
     /// What [`crate::sim::run`] and [`crate::sim::Simulation::new`] use for a model: the copy
     /// [`INSTRUCTIONS_ENV`] names, else the widest the CPU has — x86-64-v3 rather than v4
     /// unless the model's step is one vectorised pass (`wide_vectors`, the model's

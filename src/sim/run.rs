@@ -134,6 +134,9 @@ fn zero_if_finite(x: f64) -> u64 {
 }
 
 struct Recorder {
+    /// The cars recorded: the platoon's first `cars` (any after them are ghosts, see
+    /// [`ghost_cars`]).
+    cars: usize,
     unit: f64,
     length: f64,
     window: (f64, f64),
@@ -153,22 +156,25 @@ struct Recorder {
 }
 
 impl Recorder {
-    fn new(scenario: &Scenario, dt: f64, unit: f64, length: f64) -> Self {
+    /// The recorder of `scenario`'s cars in a platoon of `lanes` ≥ `scenario.n_vehicles`
+    /// cars (the ghosts' lanes of the per-car sums are kept and never read).
+    fn new(scenario: &Scenario, lanes: usize, dt: f64, unit: f64, length: f64) -> Self {
         let n = scenario.n_vehicles;
         let stride = scenario.trajectory_stride(dt);
         let samples = scenario.trajectory_samples(dt);
         let steps = scenario.steps(dt);
         Recorder {
+            cars: n,
             unit,
             length,
             window: scenario.window,
             stats: WindowStats {
-                shift: vec![0.0; n],
-                s1: vec![0.0; n],
-                s2: vec![0.0; n],
+                shift: vec![0.0; lanes],
+                s1: vec![0.0; lanes],
+                s2: vec![0.0; lanes],
                 count: 0,
             },
-            min_spacing: vec![f64::INFINITY; n],
+            min_spacing: vec![f64::INFINITY; lanes],
             overlapping: vec![false; n],
             overlaps: 0,
             collisions: 0,
@@ -199,7 +205,7 @@ impl Recorder {
 
     /// The smallest spacing of any follower so far (NaN for a platoon of one car).
     fn smallest_spacing(&self) -> f64 {
-        match self.min_spacing.get(1..) {
+        match self.min_spacing.get(1..self.cars) {
             Some(followers) if !followers.is_empty() => {
                 followers.iter().cloned().fold(f64::INFINITY, f64::min)
             }
@@ -209,28 +215,30 @@ impl Recorder {
 
     /// Observes the state after step `step` (time `t`). Returns `false` when the state is not
     /// finite and the run must stop. (Always inlined: it is part of the run loop that
-    /// [`isa::run`] compiles for each instruction set.)
+    /// [`isa::run`] compiles for each instruction set.) The passes over the cars run over
+    /// every lane, ghosts included, so that they have no leftover part; what the ghosts give
+    /// is never read.
     #[inline(always)]
     fn observe<D>(&mut self, step: usize, t: f64, p: &PlatoonState<D>) -> bool {
-        let n = p.x.len();
-        let (x, v) = (&p.x[..n], &p.v[..n]);
+        let lanes = p.x.len().min(self.stats.shift.len());
+        let n = self.cars.min(lanes);
+        let (x, v) = (&p.x[..lanes], &p.v[..lanes]);
         let u = self.unit;
         // Finiteness first: x − x is +0 for a finite x and NaN otherwise, so the OR of the
         // differences' bits is 0 exactly when every position and speed is finite (an integer
-        // OR over cars, which vectorises; no chained floating-point operation).
+        // OR over cars, which vectorises; no chained floating-point operation). A ghost that
+        // is not finite stops nothing.
         let bits = x.iter().zip(v).fold(0u64, |bits, (&xi, &vi)| {
             bits | zero_if_finite(xi) | zero_if_finite(vi)
         });
-        let finite = bits == 0;
-        if !finite {
-            let car = (0..n)
-                .find(|&k| !(x[k].is_finite() && v[k].is_finite()))
-                .unwrap_or(0);
-            self.non_finite = Some(NonFinite {
-                time: t,
-                car: car + 1,
-            });
-            return false;
+        if bits != 0 {
+            if let Some(car) = (0..n).find(|&k| !(x[k].is_finite() && v[k].is_finite())) {
+                self.non_finite = Some(NonFinite {
+                    time: t,
+                    car: car + 1,
+                });
+                return false;
+            }
         }
         // Spacing, its running minimum per car, and whether any follower overlaps its leader,
         // in one pass without branches (it vectorises). Overlaps are rare: only when a follower
@@ -238,9 +246,9 @@ impl Recorder {
         // run, recomputing the same spacings. A nanometre of slack: a car stopped exactly at
         // the jam spacing is no collision.
         let limit = self.length - 1e-9;
-        let min_spacing = &mut self.min_spacing[..n];
+        let min_spacing = &mut self.min_spacing[..lanes];
         let mut overlap = false;
-        for k in 1..n {
+        for k in 1..lanes {
             let s = (x[k - 1] - x[k]) * u;
             min_spacing[k] = running_min(min_spacing[k], s);
             overlap |= s < limit;
@@ -275,8 +283,8 @@ impl Recorder {
                     *s = vk * u;
                 }
             }
-            let (shift, s1, s2) = (&st.shift[..n], &mut st.s1[..n], &mut st.s2[..n]);
-            for k in 0..n {
+            let (shift, s1, s2) = (&st.shift[..lanes], &mut st.s1[..lanes], &mut st.s2[..lanes]);
+            for k in 0..lanes {
                 let d = v[k] * u - shift[k];
                 s1[k] += d;
                 s2[k] += d * d;
@@ -286,8 +294,8 @@ impl Recorder {
         if self.stride > 0 && step % self.stride == 0 {
             let tr = &mut self.traj;
             tr.t.push(t);
-            tr.x.extend(x.iter().map(|xi| xi * u));
-            tr.v.extend(v.iter().map(|vi| vi * u));
+            tr.x.extend(x[..n].iter().map(|xi| xi * u));
+            tr.v.extend(v[..n].iter().map(|vi| vi * u));
             tr.spacing.push(f64::NAN);
             tr.spacing.extend((1..n).map(|k| (x[k - 1] - x[k]) * u));
         }
@@ -305,6 +313,18 @@ impl Recorder {
         }
         true
     }
+}
+
+/// How many ghost cars a run of `cars` cars of model `M` with `instructions` is padded with:
+/// cars behind the last, simulated and never recorded, so that the followers fill whole blocks
+/// of [`CarFollowing::FOLLOWER_BLOCK`] cars — only in the copies whose vector loops they spare
+/// a leftover part ([`Instructions::pads_platoons`]).
+fn ghost_cars<M: CarFollowing>(cars: usize, instructions: Instructions) -> usize {
+    let block = M::FOLLOWER_BLOCK.max(1);
+    if !instructions.pads_platoons() || cars < 2 {
+        return 0;
+    }
+    (block - (cars - 1) % block) % block
 }
 
 /// A run in progress, advanced in slices so that a caller (the page's worker) can report
@@ -344,21 +364,35 @@ impl<M: CarFollowing + 'static> Runner<M> {
         seed: u64,
         instructions: Instructions,
     ) -> Self {
+        let ghosts = ghost_cars::<M>(scenario.n_vehicles, instructions);
+        Self::with_ghosts(model, model_id, scenario, seed, instructions, ghosts)
+    }
+
+    /// [`Runner::new`] with `ghosts` ghost cars (any number gives the same result when
+    /// [`CarFollowing::FOLLOWER_BLOCK`] allows ghosts).
+    fn with_ghosts(
+        model: M,
+        model_id: &'static str,
+        scenario: &Scenario,
+        seed: u64,
+        instructions: Instructions,
+        ghosts: usize,
+    ) -> Self {
         let dt = model.dt();
         let unit = model.length_unit();
+        let lanes = scenario.n_vehicles + ghosts;
         let mut platoon = match scenario.start {
-            Start::Standstill => {
-                PlatoonState::at_rest(scenario.n_vehicles, model.standing_spacing())
-            }
+            Start::Standstill => PlatoonState::at_rest(lanes, model.standing_spacing()),
             Start::Moving { speed, spacing } => {
-                let mut p = PlatoonState::at_rest(scenario.n_vehicles, spacing / unit);
+                let mut p = PlatoonState::at_rest(lanes, spacing / unit);
                 p.v.fill(speed / unit);
                 p
             }
         };
         let mut rng = EngineRng::seed_from_u64(seed);
         model.init(&mut platoon, &mut rng);
-        let mut recorder = Recorder::new(scenario, dt, unit, model.vehicle_length() * unit);
+        let length = model.vehicle_length() * unit;
+        let mut recorder = Recorder::new(scenario, lanes, dt, unit, length);
         let stopped = !recorder.observe(0, 0.0, &platoon);
         Runner {
             leader: LeaderDriver::new(scenario, dt, unit, seed),
@@ -435,7 +469,7 @@ impl<M: CarFollowing> Stepper for Runner<M> {
     fn finish(self: Box<Self>) -> RunResult {
         let r = self.recorder;
         let st = &r.stats;
-        let n = st.shift.len();
+        let n = r.cars;
         let c = st.count.max(1) as f64;
         let (mut std_speed, mut mean_speed) = (Vec::with_capacity(n), Vec::with_capacity(n));
         for k in 0..n {
@@ -570,6 +604,93 @@ pub fn run(spec: &ModelSpec, scenario: &Scenario, seed: u64) -> Result<RunResult
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::models::{Fvdm, Idm, Ovm};
+    use crate::sim::{paper, Perturbation};
+
+    /// A run of `model` with `ghosts` ghost cars, as text (Debug prints every float so that
+    /// it reads back to the same bits).
+    fn padded<M: CarFollowing + 'static>(m: M, s: &Scenario, ghosts: usize) -> String {
+        let mut r = Runner::with_ghosts(m, "m", s, 4, Instructions::Baseline, ghosts);
+        r.advance(usize::MAX);
+        format!("{:?}", Box::new(r).finish())
+    }
+
+    #[test]
+    fn ghost_cars_change_nothing_the_run_reports() {
+        // The paper's scenario, shortened, every car's trajectory and two cars' every step;
+        // Figure 7's noisy leader, where the OVM collides; cars stopping behind a pulse.
+        let mut short = Scenario {
+            n_vehicles: 30,
+            duration: 200.0,
+            window: (50.0, 200.0),
+            trajectory_interval: 1.0,
+            trace_cars: vec![1, 30],
+            ..Scenario::default()
+        };
+        let mut noisy = paper::figure7_scenario();
+        noisy.duration = 300.0;
+        noisy.window = (100.0, 300.0);
+        let pulse = Scenario {
+            perturbation: Perturbation::Pulse {
+                start: 60.0,
+                depth: 10.0,
+                duration: 20.0,
+            },
+            ..short.clone()
+        };
+        let ovm = |s: &Scenario, g| padded(Ovm::new(Default::default()), s, g);
+        assert!(
+            !ovm(&noisy, 3).contains("collisions: 0,"),
+            "figure 7's OVM collides"
+        );
+        for s in [&short, &noisy, &pulse] {
+            for ghosts in [1, 2, 15, 16] {
+                assert_eq!(
+                    padded(Idm::new(Default::default()), s, 0),
+                    padded(Idm::new(Default::default()), s, ghosts)
+                );
+                assert_eq!(ovm(s, 0), ovm(s, ghosts));
+                assert_eq!(
+                    padded(Fvdm::new(Default::default()), s, 0),
+                    padded(Fvdm::new(Default::default()), s, ghosts)
+                );
+            }
+        }
+        // The ghosts start where cars would: moving at the platoon's speed.
+        short.start = Start::Moving {
+            speed: 10.0,
+            spacing: 30.0,
+        };
+        assert_eq!(
+            padded(Idm::new(Default::default()), &short, 0),
+            padded(Idm::new(Default::default()), &short, 5)
+        );
+    }
+
+    #[test]
+    fn a_ghost_that_is_not_finite_stops_nothing() {
+        let scenario = Scenario {
+            n_vehicles: 3,
+            duration: 10.0,
+            window: (0.0, 10.0),
+            trajectory_interval: 1.0,
+            ..Scenario::default()
+        };
+        // Three cars and two ghosts, the second of which is infinite, then overlaps its leader.
+        let mut r = Recorder::new(&scenario, 5, 1.0, 1.0, 5.0);
+        let mut p = PlatoonState::<()>::at_rest(5, 10.0);
+        p.x[4] = f64::INFINITY;
+        assert!(r.observe(0, 0.0, &p));
+        p.x[4] = p.x[3] + 1.0;
+        assert!(r.observe(1, 1.0, &p));
+        assert_eq!((r.collisions, r.non_finite), (0, None));
+        assert_eq!(r.smallest_spacing(), 10.0);
+        assert_eq!(r.traj.x.len(), 2 * 3, "the cars' positions only");
+        // A car that is not finite still stops the run.
+        p.v[2] = f64::NAN;
+        assert!(!r.observe(2, 2.0, &p));
+        assert_eq!(r.non_finite, Some(NonFinite { time: 2.0, car: 3 }));
+    }
 
     /// The recorder fed by hand: four cars of length 5 m (spacings 10 m), then overlaps that
     /// start, persist and end, then an infinite position.
@@ -582,7 +703,7 @@ mod tests {
             trajectory_interval: 0.0,
             ..Scenario::default()
         };
-        let mut r = Recorder::new(&scenario, 1.0, 1.0, 5.0);
+        let mut r = Recorder::new(&scenario, 4, 1.0, 1.0, 5.0);
         let mut p = PlatoonState::<()>::at_rest(4, 10.0);
         let mut observe = |r: &mut Recorder, step: usize, x: [f64; 4]| {
             p.x.copy_from_slice(&x);
@@ -612,7 +733,7 @@ mod tests {
         assert_eq!(r.non_finite, Some(NonFinite { time: 6.0, car: 3 }));
         assert_eq!(r.smallest_spacing(), 2.0, "car 3's 2 m spacing at step 5");
         // A NaN speed is not finite either.
-        let mut r = Recorder::new(&scenario, 1.0, 1.0, 5.0);
+        let mut r = Recorder::new(&scenario, 4, 1.0, 1.0, 5.0);
         p.x.copy_from_slice(&[0.0, -10.0, -20.0, -30.0]);
         p.v[1] = f64::NAN;
         assert!(!r.observe(0, 0.0, &p));
