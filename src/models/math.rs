@@ -21,23 +21,6 @@ pub fn min_to(x: f64, limit: f64) -> f64 {
     }
 }
 
-/// min(m, s) for a running minimum `m` (never NaN) and a new sample `s`, skipping a NaN `s`.
-/// Natively `f64::min` (`minpd` with its NaN fix-up): a comparison's choice of `m` itself would
-/// become a masked store (only where `s` is smaller), slower than storing every lane. In wasm
-/// [`min_to`] (`f64x2.lt` and a bitselect when vectorised), where `f64::min` has no
-/// instruction.
-#[inline(always)]
-pub fn running_min(m: f64, s: f64) -> f64 {
-    #[cfg(target_arch = "wasm32")]
-    {
-        min_to(m, s)
-    }
-    #[cfg(not(target_arch = "wasm32"))]
-    {
-        m.min(s)
-    }
-}
-
 /// max(x, floor) for the hot loops; a NaN `x` is kept.
 #[inline(always)]
 pub fn max_to(x: f64, floor: f64) -> f64 {
