@@ -260,6 +260,34 @@ fn export_ngsim_then_ngsim_finds_the_platoon() {
     }
     let best = &v["platoons"][0]["candidates"][0];
     assert_eq!(best["std"].as_array().unwrap().len(), 92);
+    assert!(v["platoons"][0]["shortfall"].is_null());
+    // Lane 2 holds only the three lane changers: no candidate, and the shortfall counts them,
+    // in the JSON and in the text.
+    let v = json(&["ngsim", f, "--platoons", "--lane", "2", "--json"]);
+    let lane2 = &v["platoons"][0];
+    assert_eq!(lane2["lane"], 2);
+    assert_eq!(lane2["candidates"], serde_json::json!([]));
+    let why = &lane2["shortfall"];
+    assert_eq!(
+        (why["vehicles"].as_u64(), why["lane_changers"].as_u64()),
+        (Some(3), Some(3))
+    );
+    assert_eq!(
+        (why["short_stays"].as_u64(), why["too_short"].as_u64()),
+        (Some(0), Some(0))
+    );
+    let message = why["message"].as_str().unwrap();
+    assert!(
+        message.contains("of its 3 vehicles, 3 change lanes"),
+        "{message}"
+    );
+    let (code, stdout, _) = cli(&["ngsim", f, "--platoons", "--lane", "2"]);
+    assert_eq!(code, 0);
+    assert!(
+        stdout.contains("lane 2: 0 candidate platoon(s)"),
+        "{stdout}"
+    );
+    assert!(stdout.contains(message), "{stdout}");
     // A damaged copy: a text field in a number column is named by file, line and column.
     let text = std::fs::read_to_string(&file).unwrap();
     let mut lines: Vec<String> = text.lines().map(String::from).collect();
