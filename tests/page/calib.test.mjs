@@ -59,6 +59,24 @@ async function ink(page, selector) {
   });
 }
 
+/** Clicks a plot's SVG button (by its name) and parses the download in the browser:
+ *  `{name, error, root, texts}` (error null when the SVG is well-formed). */
+async function svgDownload(page, button) {
+  const [download] = await Promise.all([page.waitForEvent('download'), page.getByRole('button', { name: button, exact: true }).click()]);
+  const chunks = [];
+  for await (const c of await download.createReadStream()) chunks.push(c);
+  const text = Buffer.concat(chunks).toString('utf8');
+  const doc = await page.evaluate((t) => {
+    const d = new DOMParser().parseFromString(t, 'image/svg+xml');
+    return {
+      error: d.querySelector('parsererror')?.textContent ?? null,
+      root: d.documentElement.nodeName,
+      texts: [...d.querySelectorAll('text')].map((e) => e.textContent.trim()),
+    };
+  }, text);
+  return { name: download.suggestedFilename(), ...doc };
+}
+
 function hashState(url) {
   return JSON.parse(decodeURIComponent(new URL(url).hash.replace(/^#lab=/, '')));
 }
@@ -89,6 +107,12 @@ test('a small calibration runs to the end with progress, convergence plot and re
     const f = await ink(page, `${panel(1)} canvas[data-plot="${plot}"]`);
     assert.ok(f > 0.02 && f < 0.9, `${plot} ink ${f}`);
   }
+  // the convergence plot saves as SVG, its axes titled
+  const conv = await svgDownload(page, 'SVG of the convergence plot of panel #1');
+  assert.equal(conv.name, 'platoon-lab-1-2d-idm-conv.svg');
+  assert.equal(conv.error, null);
+  assert.equal(conv.root, 'svg');
+  assert.ok(conv.texts.some((t) => /evaluations/i.test(t)), conv.texts.join(' | '));
   const saved = hashState(page.url()).panels[0].calib.result;
   assert.deepEqual(saved.best, r.best);
   assert.equal(saved.history.length, r.history.length);
@@ -174,6 +198,12 @@ test('a 3 × 3 map draws its heatmap cell by cell, hover reads a cell, and the m
   const box = await page.locator(canvas).boundingBox();
   await page.mouse.move(box.x + box.width * 0.45, box.y + box.height * 0.5);
   assert.match(await page.locator(`${panel(1)} .plot-map .readout`).innerText(), /t1 = [\d.]+ s, t2 = [\d.]+ s: RMSE [\d.]+ ± [\d.]+ m\/s/);
+  // the heatmap saves as SVG with both parameters' axes and its colour bar's title
+  const svg = await svgDownload(page, 'SVG of the parameter map plot of panel #1');
+  assert.equal(svg.name, 'platoon-lab-1-2d-idm-map.svg');
+  assert.equal(svg.error, null);
+  assert.equal(svg.root, 'svg');
+  for (const want of [/^t1\b/, /^t2\b/, /RMSE/]) assert.ok(svg.texts.some((t) => want.test(t)), `${want} in ${svg.texts.join(' | ')}`);
   const saved = hashState(page.url()).panels[0].calib.map;
   assert.equal(saved.cells.length, 9);
   assert.equal(saved.cells[4].rmse, m.cells[4].rmse);
