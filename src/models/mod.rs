@@ -128,8 +128,9 @@ pub trait CarFollowing: Clone {
     /// Whether the step is one vectorised pass over the cars (the [`AccelerationModel`]s), so
     /// that AVX-512's wider vectors pay for the lower clock they run at: on an AVX-512 CPU the
     /// run loop then takes its x86-64-v4 copy, else x86-64-v3 (`sim::isa`). Measured on a
-    /// Skylake-SP: the OVM and FVDM 1.45× and the IDM 1.07× faster with v4, SDAM, KKW and the
-    /// Insensitive model 15–45 % and the 2D-IDM 4 % slower.
+    /// Skylake-SP: the OVM and FVDM 1.45× and the IDM 1.07× faster with v4 (the IDM 1.3× since
+    /// its ghost cars, [`CarFollowing::FOLLOWER_BLOCK`]), SDAM, KKW and the Insensitive model
+    /// 15–45 % and the 2D-IDM 4 % slower.
     const WIDE_VECTORS: bool = false;
     /// The number of followers a run may pad its platoon to a multiple of, with ghost cars
     /// behind the last: simulated like the others and never recorded (1, the default: no
