@@ -663,22 +663,20 @@ mod tests {
             },
             ..short.clone()
         };
+        let idm = |s: &Scenario, g| padded(Idm::new(Default::default()), s, g);
         let ovm = |s: &Scenario, g| padded(Ovm::new(Default::default()), s, g);
+        let fvdm = |s: &Scenario, g| padded(Fvdm::new(Default::default()), s, g);
         assert!(
             !ovm(&noisy, 3).contains("collisions: 0,"),
             "figure 7's OVM collides"
         );
+        let models: [fn(&Scenario, usize) -> String; 3] = [idm, ovm, fvdm];
         for s in [&short, &noisy, &pulse] {
-            for ghosts in [1, 2, 15, 16] {
-                assert_eq!(
-                    padded(Idm::new(Default::default()), s, 0),
-                    padded(Idm::new(Default::default()), s, ghosts)
-                );
-                assert_eq!(ovm(s, 0), ovm(s, ghosts));
-                assert_eq!(
-                    padded(Fvdm::new(Default::default()), s, 0),
-                    padded(Fvdm::new(Default::default()), s, ghosts)
-                );
+            for run in models {
+                let alone = run(s, 0);
+                for ghosts in [1, 2, 15, 16] {
+                    assert_eq!(alone, run(s, ghosts), "{ghosts} ghosts");
+                }
             }
         }
         // The ghosts start where cars would: moving at the platoon's speed.
@@ -686,10 +684,7 @@ mod tests {
             speed: 10.0,
             spacing: 30.0,
         };
-        assert_eq!(
-            padded(Idm::new(Default::default()), &short, 0),
-            padded(Idm::new(Default::default()), &short, 5)
-        );
+        assert_eq!(idm(&short, 0), idm(&short, 5));
     }
 
     #[test]
