@@ -46,7 +46,7 @@ export const PALETTE_SIZE = 10;
 export const PLOTS = [
   { key: 'traj', name: 'trajectories', caption: 'Time–space trajectories, coloured by speed' },
   { key: 'std', name: 'std', caption: 'Std of speed vs car number' },
-  { key: 'ss', name: 'speed-spacing', caption: 'Speed–spacing plane of the traced cars' },
+  { key: 'ss', name: 'speed-spacing', caption: 'Speed–spacing plane of the traced cars over the analysis window (Figure 8c/d)' },
   { key: 'st', name: 'speed-time', caption: 'Speed vs time of the first traced car and the car ahead (Figure 8a/b)' },
   { key: 'gap', name: 'gap-time', caption: 'Gap (bumper to bumper) vs time of the traced cars (Figure 8a/b)' },
   { key: 'gain', name: 'gain', caption: '|H(jω)| of the linearised model (Section 3)' },

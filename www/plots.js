@@ -45,7 +45,7 @@ export function sharedRanges() {
     std = extent(up, std);
     std = extent(r.std.reference, std);
     for (const tr of r.traces) {
-      spacing = extent(tr.spacing, spacing);
+      spacing = extent(tr.spacing.subarray(tr.windowStart), spacing);
       if (tr.car > 1) gap = extent(tr.spacing.map((d) => d - r.summary.vehicle_length), gap);
       vTrace = extent(tr.v, vTrace);
       vTrace = extent(tr.vAhead, vTrace);
@@ -119,7 +119,11 @@ export function drawPlot(p, key, ranges) {
   } else if (key === 'std') {
     chart = safe((w) => w.drawStd(target, [stdSeries(p)], { ...opts, ...referenceOpts(), title: `${name}: std of speed` }));
   } else if (key === 'ss') {
-    const series = r.traces.map((tr, i) => ({ label: `car ${tr.car}`, spacing: tr.spacing, v: tr.v, colour: i }));
+    // The window's states only (Figure 8 c/d): the start-up from standstill is not a state of
+    // the plane, and would draw Newell's single point as a line from the origin.
+    const series = r.traces.map((tr, i) => ({
+      label: `car ${tr.car}`, spacing: tr.spacing.subarray(tr.windowStart), v: tr.v.subarray(tr.windowStart), colour: i,
+    }));
     const usable = series.filter((s) => s.spacing.every(Number.isFinite));
     if (usable.length === 0) return;
     chart = safe((w) => w.drawSpeedSpacing(target, usable, { ...opts, title: `${name}: speed–spacing` }));

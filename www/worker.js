@@ -69,6 +69,8 @@ const scope = /** @type {any} */ (self);
  * @property {Float64Array} v
  * @property {Float64Array} vAhead the speed of the car ahead
  * @property {Float64Array} spacing
+ * @property {number} windowStart the first sample inside the run's window (the speed–spacing
+ *   plane starts there: the samples before it are the start-up)
  */
 
 /**

@@ -282,7 +282,8 @@ pub fn follower_phase(
     };
     let mut r = super::run::run(spec, &scenario, seed)?;
     let mut trace = r.traces.remove(0);
-    let skip = trace.t.iter().position(|t| *t >= from - 1e-9).unwrap_or(0);
+    let skip = trace.window_start;
+    trace.window_start = 0;
     trace.t.drain(..skip);
     trace.v.drain(..skip);
     trace.v_ahead.drain(..skip);

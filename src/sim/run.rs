@@ -71,7 +71,14 @@ pub struct Trace {
     pub v_ahead: Vec<f64>,
     /// Spacing to the car ahead, m (NaN for the leader).
     pub spacing: Vec<f64>,
+    /// Index of the first sample inside the run's window (the samples before it are the
+    /// start-up): Figure 8 c/d draw the speed–spacing states from here on.
+    pub window_start: usize,
 }
+
+/// How far outside the window (s) a sample time may fall and still count as inside: a step
+/// time accumulated in floating point lands within this of the window's edges.
+const WINDOW_EPS: f64 = 1e-9;
 
 /// What a run reports.
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -200,6 +207,7 @@ impl Recorder {
                     v: Vec::with_capacity(steps + 1),
                     v_ahead: Vec::with_capacity(steps + 1),
                     spacing: Vec::with_capacity(steps + 1),
+                    window_start: 0,
                 })
                 .collect(),
         }
@@ -301,8 +309,7 @@ impl Recorder {
             }
         }
         // Window statistics at full resolution.
-        let eps = 1e-9;
-        if t >= self.window.0 - eps && t <= self.window.1 + eps {
+        if t >= self.window.0 - WINDOW_EPS && t <= self.window.1 + WINDOW_EPS {
             let st = &mut self.stats;
             if st.count == 0 {
                 for (s, vk) in st.shift.iter_mut().zip(v) {
@@ -492,7 +499,11 @@ impl<M: CarFollowing> Stepper for Runner<M> {
         self.stopped || self.step >= self.steps
     }
     fn finish(self: Box<Self>) -> RunResult {
-        let r = self.recorder;
+        let mut r = self.recorder;
+        let from = r.window.0 - WINDOW_EPS;
+        for tr in &mut r.traces {
+            tr.window_start = tr.t.partition_point(|&t| t < from);
+        }
         let st = &r.stats;
         let n = r.cars;
         let c = st.count.max(1) as f64;
@@ -638,6 +649,45 @@ mod tests {
         let mut r = Runner::with_ghosts(m, "m", s, 4, Instructions::Baseline, ghosts);
         r.advance(usize::MAX);
         format!("{:?}", Box::new(r).finish())
+    }
+
+    /// A trace's `window_start` is its first sample inside the window, the one the window's
+    /// statistics start with: the std over the trace's samples from there on is the run's.
+    #[test]
+    fn a_trace_marks_where_the_window_starts() {
+        let s = Scenario {
+            n_vehicles: 5,
+            duration: 120.0,
+            window: (40.0, 120.0),
+            trajectory_interval: 0.0,
+            trace_cars: vec![1, 4],
+            ..Scenario::default()
+        };
+        let r = run(&ModelSpec::preset("2d-idm").unwrap(), &s, 3).unwrap();
+        for tr in &r.traces {
+            let k = tr.window_start;
+            assert!(tr.t[k] >= 40.0 - WINDOW_EPS && tr.t[k - 1] < 40.0 - WINDOW_EPS);
+            assert_eq!(tr.t.len() - k, r.window_samples, "car {}", tr.car);
+            let v = &tr.v[k..];
+            let mean = v.iter().sum::<f64>() / v.len() as f64;
+            let sd = (v.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / v.len() as f64).sqrt();
+            let want = r.std_speed[tr.car - 1];
+            assert!(
+                (sd - want).abs() < 1e-9 * want.max(1.0),
+                "car {}: {sd} {want}",
+                tr.car
+            );
+        }
+        // A window from 0: every sample is inside.
+        let all = run(
+            &ModelSpec::preset("idm").unwrap(),
+            &Scenario {
+                window: (0.0, 120.0),
+                ..s
+            },
+            3,
+        );
+        assert!(all.unwrap().traces.iter().all(|tr| tr.window_start == 0));
     }
 
     #[test]

@@ -184,6 +184,7 @@ impl PanelRun {
             set(&o, "v", f64s(&t.v))?;
             set(&o, "vAhead", f64s(&t.v_ahead))?;
             set(&o, "spacing", f64s(&t.spacing))?;
+            set(&o, "windowStart", (t.window_start as f64).into())?;
             traces.push(&o);
         }
         set(&out, "traces", traces.into())?;

@@ -200,6 +200,17 @@ test('the Figure 8 button: Newell\'s follower keeps one state, SDAM\'s wanders; 
   for (const key of ['st', 'gap', 'ss']) {
     assert.equal(await page.locator(`${panel(2)} figure[data-plot="${key}"]`).isVisible(), true, key);
   }
+  // The speed–spacing plane holds the window's states only, not the start-up from standstill:
+  // on its own axes Newell's follower is one point, at the leader's 38 km/h and Newell's
+  // spacing δ + v·τ ≈ 14 m (with the start-up, both axes would run from 0).
+  if (await page.isChecked('#shared-axes')) {
+    const draws = await page.evaluate(() => document.querySelector('#panels .panel').dataset.draws);
+    await page.uncheck('#shared-axes');
+    await page.waitForFunction((d) => document.querySelector('#panels .panel').dataset.draws !== d, draws);
+  }
+  const plane = await page.evaluate(() => window.platoonLab.axes(0, 'ss'));
+  assert.ok(plane.y[0] > 30 && plane.y[1] < 46, `Newell's speed axis ${JSON.stringify(plane)}`);
+  assert.ok(plane.x[0] > 10 && plane.x[1] < 20, `Newell's spacing axis ${JSON.stringify(plane)}`);
   await page.locator(`${panel(2)} figure[data-plot="ss"]`).screenshot({ path: screenshotPath('figure8-sdam-speed-spacing') });
   await page.goBack();
   await page.waitForFunction(() => window.platoonLab.panels().length === 1);
