@@ -18,7 +18,8 @@ pub fn models(py: Python<'_>) -> PyResult<Bound<'_, PyAny>> {
 /// One platoon run (the CLI's `simulate`). Returns the run summary (steps, minimum spacing and
 /// gap, collisions, `std_speed`, `mean_speed`, ...) with the trajectories sampled every
 /// `interval` s as numpy arrays: `t` [time], `x`, `v`, `spacing` [time, car] (car 0 is the
-/// leader, whose spacing is NaN), and `traces` for `scenario["trace_cars"]`.
+/// leader, whose spacing is NaN), and `traces` for `scenario["trace_cars"]` (each car's every
+/// step: `t`, `v`, `v_ahead`, `spacing`, and `window_start`, the first sample in the window).
 #[pyfunction]
 #[pyo3(signature = (model, params=None, scenario=None, seed=1, interval=1.0))]
 pub fn simulate<'py>(
@@ -56,6 +57,7 @@ pub fn simulate<'py>(
         d.set_item("v", vector(py, tc.v))?;
         d.set_item("v_ahead", vector(py, tc.v_ahead))?;
         d.set_item("spacing", vector(py, tc.spacing))?;
+        d.set_item("window_start", tc.window_start)?;
         list.append(d)?;
     }
     out.set_item("traces", list)?;

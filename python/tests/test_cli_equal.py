@@ -43,6 +43,15 @@ def test_simulate_equals_cli_summary_and_trajectories(cli, tmp_path):
         assert math.isnan(r["spacing"][i, k]) if s == "" else r["spacing"][i, k] == float(s)
 
 
+def test_a_trace_starts_its_window_where_the_std_does():
+    r = pl.simulate("2d-idm", scenario={**SMALL_SCENARIO, "trace_cars": [1, 12]}, seed=4)
+    for tr in r["traces"]:
+        k = tr["window_start"]
+        assert tr["t"][k - 1] < 200.0 <= tr["t"][k] + 1e-9
+        assert len(tr["t"]) - k == r["window_samples"]
+        assert np.std(tr["v"][k:]) == pytest.approx(r["std_speed"][tr["car"] - 1], rel=1e-9)
+
+
 def test_simulate_with_leader_noise_equals_cli(cli):
     c = cli("simulate", "--model", "ovm", "--seed", "3", "--leader-noise", "0.1,10", *SMALL)
     r = pl.simulate("ovm", scenario={**SMALL_SCENARIO, "perturbation": {
