@@ -6,11 +6,12 @@ use plotters::coord::combinators::IntoLogRange;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
-use super::common::{
-    builder, check_area, check_range, clip_polyline, decade_range, draw_legend, draw_mesh, extent,
-    frame, input_err, legend_line, linear_chart, log_tick_format, nice_range, pick_corner,
-    tick_format, ChartMapping, LegendCorner, PlotError, PlotStyle,
+use super::common::{check_area, check_range, input_err, LegendCorner, PlotError, PlotStyle};
+use super::frame::{
+    builder, draw_legend, draw_mesh, frame, legend_line, linear_chart, log_tick_format,
+    pick_corner, tick_format,
 };
+use super::mapping::{clip_polyline, decade_range, extent, nice_range, ChartMapping};
 use super::sweep::short;
 
 const PLOT: &str = "convergence plot";

@@ -7,10 +7,12 @@ use plotters::element::DashedPathElement;
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
 
-use super::common::{
-    builder, check_area, check_range, clip_polyline, decade_range, draw_legend, draw_mesh, extent,
-    frame, input_err, legend_line, log_tick_format, merge, nice_range, pick_corner, thin_to_pixels,
-    tick_format, ChartMapping, LegendCorner, PlotError, PlotStyle, Ranges,
+use super::common::{check_area, check_range, input_err, LegendCorner, PlotError, PlotStyle};
+use super::frame::{
+    builder, draw_legend, draw_mesh, frame, legend_line, log_tick_format, pick_corner, tick_format,
+};
+use super::mapping::{
+    clip_polyline, decade_range, extent, merge, nice_range, thin_to_pixels, ChartMapping, Ranges,
 };
 
 const PLOT: &str = "gain plot";

@@ -13,9 +13,10 @@ use plotters::style::text_anchor::{HPos, Pos, VPos};
 use serde::Serialize;
 
 use super::common::{
-    builder, check_area, check_finite, check_len, check_range, draw_mesh, frame, input_err,
-    log_tick_format, tick_format, ChartMapping, Metrics, PlotError, PlotStyle,
+    check_area, check_finite, check_len, check_range, input_err, Metrics, PlotError, PlotStyle,
 };
+use super::frame::{builder, draw_mesh, frame, log_tick_format, tick_format};
+use super::mapping::ChartMapping;
 
 const PLOT: &str = "map plot";
 
@@ -508,7 +509,7 @@ fn colour_bar<DB: DrawingBackend>(
         format!("{} ({})", plot.quantity, plot.unit)
     };
     let mut b = ChartBuilder::on(area);
-    // the same top and bottom as the cells' chart (common::builder), so the bar spans it
+    // the same top and bottom as the cells' chart (frame::builder), so the bar spans it
     b.margin_top((m.font * 0.8) as u32)
         .margin_bottom((m.font * 0.4) as u32)
         .margin_left((m.font * 0.5) as u32)

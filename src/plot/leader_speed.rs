@@ -8,10 +8,10 @@ use plotters::element::DashedPathElement;
 use plotters::prelude::*;
 
 use super::common::{
-    check_area, check_finite, check_len, clip_polyline, draw_legend, frame, input_err, legend_line,
-    linear_axes, nice_range, pick_corner, thin_to_pixels, ChartMapping, LegendCorner, PlotError,
-    PlotStyle,
+    check_area, check_finite, check_len, input_err, LegendCorner, PlotError, PlotStyle,
 };
+use super::frame::{draw_legend, frame, legend_line, linear_axes, pick_corner};
+use super::mapping::{clip_polyline, nice_range, thin_to_pixels, ChartMapping};
 
 const PLOT: &str = "leader speed plot";
 

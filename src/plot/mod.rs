@@ -29,19 +29,18 @@
 
 mod common;
 mod convergence;
+mod frame;
 mod gain;
 mod gap_fit;
 mod heatmap;
 mod leader_speed;
+mod mapping;
 mod std_curve;
 mod sweep;
 mod trajectories;
 mod xy;
 
-pub use common::{
-    nice_range, speed_colour, union_ranges, AxisMap, ChartMapping, LegendCorner, PlotError,
-    PlotStyle, Ranges, PALETTE,
-};
+pub use common::{speed_colour, LegendCorner, PlotError, PlotStyle, PALETTE};
 pub use convergence::{
     draw_convergence, draw_traces, ConvergencePlot, GenerationSpread, ParamTrace, TracesPlot,
 };
@@ -52,6 +51,7 @@ pub use heatmap::{
     MAX_MAP_CELLS, NO_VALUE_COLOUR,
 };
 pub use leader_speed::{draw_leader_speed, LeaderSpeedPlot};
+pub use mapping::{nice_range, union_ranges, AxisMap, ChartMapping, Ranges};
 pub use std_curve::{draw_std_curves, StdPlot, StdReference, StdSeries, REFERENCE_SQUEEZE};
 pub use sweep::{draw_sweep, SweepPlot};
 pub use trajectories::{

@@ -7,11 +7,12 @@ use plotters::coord::Shift;
 use plotters::element::DashedPathElement;
 use plotters::prelude::*;
 
-use super::common::clip_polyline;
 use super::common::{
-    check_area, check_finite, check_len, check_range, draw_legend, extent, frame, input_err,
-    legend_line, linear_axes, merge, nice_range, pick_corner, thin_to_pixels, visible_points,
-    ChartMapping, LegendCorner, PlotError, PlotStyle, Ranges,
+    check_area, check_finite, check_len, check_range, input_err, LegendCorner, PlotError, PlotStyle,
+};
+use super::frame::{draw_legend, frame, legend_line, linear_axes, pick_corner};
+use super::mapping::{
+    clip_polyline, extent, merge, nice_range, thin_to_pixels, visible_points, ChartMapping, Ranges,
 };
 
 const PLOT: &str = "std plot";

@@ -7,10 +7,11 @@ use plotters::element::DashedPathElement;
 use plotters::prelude::*;
 
 use super::common::{
-    check_area, check_finite, check_len, check_range, draw_legend, frame, input_err, legend_line,
-    linear_axes, nice_range, pick_corner, ChartMapping, LegendCorner, PlotError, PlotStyle,
+    check_area, check_finite, check_len, check_range, input_err, LegendCorner, PlotError, PlotStyle,
 };
+use super::frame::{draw_legend, frame, legend_line, linear_axes, pick_corner};
 use super::heatmap::{cross, GridAxis, MapGrid, COLLISION_COLOUR, MAX_MAP_CELLS};
+use super::mapping::{nice_range, ChartMapping};
 
 const PLOT: &str = "sweep plot";
 

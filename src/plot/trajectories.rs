@@ -6,10 +6,14 @@ use plotters::prelude::*;
 use serde::Serialize;
 
 use super::common::{
-    builder, check_area, check_finite, check_len, check_range, clip_polyline, clip_segment,
-    draw_legend, extent, frame, input_err, legend_line, linear_axes, merge, nice_range,
-    pick_corner, speed_colour, tick_format, ChartMapping, LegendCorner, PlotError, PlotStyle,
-    Ranges,
+    check_area, check_finite, check_len, check_range, input_err, speed_colour, LegendCorner,
+    PlotError, PlotStyle,
+};
+use super::frame::{
+    builder, draw_legend, frame, legend_line, linear_axes, pick_corner, tick_format,
+};
+use super::mapping::{
+    clip_polyline, clip_segment, extent, merge, nice_range, ChartMapping, Ranges,
 };
 
 const PLOT: &str = "trajectory plot";
@@ -464,7 +468,7 @@ pub fn draw_trajectories<DB: DrawingBackend>(
         });
         for piece in clip_polyline(pts, r.x, r.y) {
             area.draw(&PathElement::new(
-                super::common::thin_to_pixels(piece, &map),
+                super::mapping::thin_to_pixels(piece, &map),
                 flag_style,
             ))?;
         }
@@ -479,7 +483,7 @@ pub fn draw_trajectories<DB: DrawingBackend>(
             (t, x * k)
         });
         for piece in clip_polyline(pts, r.x, r.y) {
-            let piece = super::common::thin_to_pixels(piece, &map);
+            let piece = super::mapping::thin_to_pixels(piece, &map);
             area.draw(&PathElement::new(piece.clone(), casing))?;
             area.draw(&PathElement::new(piece, st))?;
         }
