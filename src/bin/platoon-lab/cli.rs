@@ -1,11 +1,10 @@
-//! Argument parsing (clap) and the commands. Each command returns a JSON value (printed with
-//! `--json`) and a human-readable text.
+//! Argument parsing (clap), `main` and the run commands (`paper.rs`, `import.rs` and `calib.rs`
+//! hold the others). Each command returns a JSON value (printed with `--json`) and a
+//! human-readable text.
 
 use clap::{Args, Parser, Subcommand};
-use platoon_lab::analysis;
 use platoon_lab::budget::{readable_number, Cost, Limit, Limits};
 use platoon_lab::models::{ModelSpec, MODELS};
-use platoon_lab::ngsim;
 use platoon_lab::sim::{self, paper, Perturbation, Scenario};
 use serde_json::{json, Value};
 use std::io::Write;
@@ -323,7 +322,10 @@ pub fn main() -> ExitCode {
             base_seed,
             out,
             json,
-        } => (json, reproduce(seeds, base_seed, out.as_deref())),
+        } => (
+            json,
+            crate::paper::reproduce(seeds, base_seed, out.as_deref()),
+        ),
         Command::Bench {
             seconds,
             models,
@@ -334,21 +336,21 @@ pub fn main() -> ExitCode {
             v0_kmh,
             set,
             json,
-        } => (json, stability(&model, v0_kmh, &set)),
+        } => (json, crate::paper::stability(&model, v0_kmh, &set)),
         Command::ExportNgsim {
             model,
             seed,
             set,
             out,
             json,
-        } => (json, export_ngsim(&model, seed, &set, &out)),
+        } => (json, crate::import::export_ngsim(&model, seed, &set, &out)),
         Command::Ngsim {
             file,
             location,
             lane,
             platoons,
             json,
-        } => (json, ngsim(&file, location, lane, platoons)),
+        } => (json, crate::import::ngsim(&file, location, lane, platoons)),
         Command::Platoon {
             files,
             time_col,
@@ -358,7 +360,7 @@ pub fn main() -> ExitCode {
             json,
         } => (
             json,
-            experiment_platoon(
+            crate::import::experiment_platoon(
                 &files,
                 time_col.as_deref(),
                 speed_cols.as_deref(),
@@ -478,7 +480,7 @@ fn write_trajectories_csv(path: &str, tr: &sim::Trajectories) -> Result<(), CliE
     w.flush().map_err(io)
 }
 
-fn short_curve(c: &[f64]) -> String {
+pub(crate) fn short_curve(c: &[f64]) -> String {
     let pick: Vec<String> = c
         .iter()
         .enumerate()
@@ -518,7 +520,7 @@ fn std_curve(args: &RunArgs, k: usize, base: u64) -> Outcome {
 
 /// The seeds BASE..BASE+K−1 of `--seeds K --seed BASE`, refused before they are allocated
 /// when K is 0 or above the seeds limit, or when they would pass 2^64 − 1.
-fn ensemble_seeds(k: usize, base: u64) -> Result<Vec<u64>, CliError> {
+pub(crate) fn ensemble_seeds(k: usize, base: u64) -> Result<Vec<u64>, CliError> {
     let limits = Limits::current();
     if k == 0 {
         return Err(CliError(format!(
@@ -598,274 +600,4 @@ fn models() -> Outcome {
         }
     }
     Ok((json!({ "models": list }), text.trim_end().to_string()))
-}
-
-fn stability(model: &str, v0_kmh: f64, set: &[String]) -> Outcome {
-    let spec = model_spec(model, set)?;
-    let m = spec.acceleration_model().ok_or_else(|| {
-        CliError(format!(
-            "stability needs a model written as dv/dt = f(spacing, v, v_ahead): ovm, fvdm or idm, not {}",
-            spec.id()
-        ))
-    })?;
-    let v0 = v0_kmh / 3.6;
-    let s = analysis::stability(m.as_ref(), v0)?;
-    let value = json!({
-        "model": spec.id(),
-        "v0": v0,
-        "equilibrium_spacing": s.equilibrium_spacing,
-        "equilibrium_gap": s.equilibrium_gap,
-        "fd": s.fd,
-        "fv": s.fv,
-        "fl": s.fl,
-        "hinf": s.hinf,
-        "omega": s.omega,
-        "string_stable": s.string_stable,
-        "amplitude_ratio_94_cars": s.amplitude_ratio(94.0),
-        "grid": s.grid,
-    });
-    let text = format!(
-        "{} at v0 = {:.2} km/h ({:.4} m/s)\nequilibrium spacing {:.4} m, gap {:.4} m\nf^d = {:.6} 1/s², f^v = {:.6} 1/s, f^v+1 = {:.6} 1/s\n‖H‖∞ = {:.6} at ω = {:.5} rad/s: {}; predicted amplitude ratio over 94 followers {:.4e}",
-        spec.id(),
-        v0_kmh,
-        v0,
-        s.equilibrium_spacing,
-        s.equilibrium_gap,
-        s.fd,
-        s.fv,
-        s.fl,
-        s.hinf,
-        s.omega,
-        if s.string_stable { "string stable" } else { "string unstable: small disturbances grow convexly at first (Section 3)" },
-        s.amplitude_ratio(94.0)
-    );
-    Ok((value, text))
-}
-
-fn reproduce(k: usize, base: u64, out: Option<&str>) -> Outcome {
-    let seeds = ensemble_seeds(k, base)?;
-    let experiments = paper::experiments();
-    let mut cost = Cost::default();
-    for (model, scenario) in &experiments {
-        cost = cost + Cost::of_runs(&ModelSpec::preset(model)?, scenario, k as u64);
-    }
-    Limits::current().check("reproduce", &cost)?;
-    let t0 = Instant::now();
-    // One thread per experiment; each run is single-threaded and deterministic.
-    let rows: Vec<Result<paper::Table1Row, CliError>> = std::thread::scope(|scope| {
-        let handles: Vec<_> = experiments
-            .iter()
-            .map(|(model, scenario)| {
-                let seeds = &seeds;
-                scope.spawn(move || {
-                    paper::table1_row(model, scenario, seeds).map_err(CliError::from)
-                })
-            })
-            .collect();
-        handles
-            .into_iter()
-            .map(|h| {
-                h.join()
-                    .unwrap_or_else(|_| Err(CliError("a worker thread panicked".into())))
-            })
-            .collect()
-    });
-    let rows = rows.into_iter().collect::<Result<Vec<_>, _>>()?;
-    let elapsed = t0.elapsed().as_secs_f64();
-    let window = Scenario::default().window;
-    if let Some(dir) = out {
-        write_reproduction(dir, &rows)?;
-    }
-    let value = json!({
-        "seeds": k,
-        "window": [window.0, window.1],
-        "reference": format!("{} at cars 1..N", sim::table1::paper_reference_text()),
-        "ranking_note": sim::ranking_note(&rows.iter().map(sim::Table1Line::of_row).collect::<Vec<_>>()),
-        "models": rows,
-        "timing": { "elapsed_s": elapsed },
-    });
-    let mut text = format!(
-        "Table 1 over {k} seeds (window {}-{} s; reference: the paper's fit at cars 1..95); {elapsed:.2} s\n",
-        window.0, window.1
-    );
-    text += "model        RMSE   RMSPE  RMSPE(2..N)  per-seed RMSE  paper RMSE/RMSPE  collisions  front (cars 1–40)\n";
-    for r in &rows {
-        let paper = match (r.paper_rmse, r.paper_rmspe) {
-            (Some(a), Some(b)) => format!("{a:.2}/{b:.2}"),
-            _ => "-".into(),
-        };
-        text += &format!(
-            "{:<12} {:>5.2}  {:>5.2}  {:>10.2}   {:.2} ± {:.2}  {:>16}  {:>10}  {}\n",
-            r.model,
-            r.rmse,
-            r.rmspe,
-            r.rmspe_cars_2_n,
-            r.rmse_per_seed_mean,
-            r.rmse_per_seed_sd,
-            paper,
-            r.collisions,
-            r.concavity.describe()
-        );
-    }
-    let lines: Vec<sim::Table1Line> = rows.iter().map(sim::Table1Line::of_row).collect();
-    if let Some(note) = sim::ranking_note(&lines) {
-        text += &format!("{note}\n");
-    }
-    text += "(OVM, FVDM and IDM run with leader OU noise s.d. 0.1 m/s, 10 s, as Figure 7 needs.)";
-    if let Some(dir) = out {
-        text += &format!("\ncurves written to {dir}/std_curves.csv and {dir}/table1.csv");
-    }
-    Ok((value, text))
-}
-
-fn write_reproduction(dir: &str, rows: &[paper::Table1Row]) -> Result<(), CliError> {
-    std::fs::create_dir_all(dir).map_err(|e| CliError(format!("{dir}: {e}")))?;
-    let n = rows.first().map_or(0, |r| r.mean.len());
-    let reference = analysis::paper_reference(n);
-    let mut csv = String::from("car,paper_fit");
-    for r in rows {
-        csv += &format!(",{0}_mean,{0}_sd", r.model);
-    }
-    csv.push('\n');
-    for (k, reference) in reference.iter().enumerate() {
-        csv += &format!("{},{reference}", k + 1);
-        for r in rows {
-            csv += &format!(",{},{}", r.mean[k], r.sd[k]);
-        }
-        csv.push('\n');
-    }
-    let path = format!("{dir}/std_curves.csv");
-    std::fs::write(&path, csv).map_err(|e| CliError(format!("{path}: {e}")))?;
-    let lines: Vec<sim::Table1Line> = rows.iter().map(sim::Table1Line::of_row).collect();
-    let t = sim::table1_csv(&lines);
-    let path = format!("{dir}/table1.csv");
-    std::fs::write(&path, t).map_err(|e| CliError(format!("{path}: {e}")))
-}
-
-fn export_ngsim(model: &str, seed: u64, set: &[String], out: &str) -> Outcome {
-    let spec = model_spec(model, set)?;
-    let sample = sim::ngsim_sample(&spec, seed)?;
-    std::fs::write(out, &sample.text).map_err(|e| CliError(format!("{out}: {e}")))?;
-    let text = format!(
-        "{} seed {}: {} rows, {} vehicles, {} bytes written to {out}\nsection {:.1}-{:.1} m; lane changers (cars): {:?}",
-        sample.model,
-        seed,
-        sample.stats.rows,
-        sample.stats.vehicles,
-        sample.stats.bytes,
-        sample.section.0,
-        sample.section.1,
-        sample.lane_changers
-    );
-    let mut value = serde_json::to_value(&sample)?;
-    value["out"] = json!(out);
-    Ok((value, text))
-}
-
-fn ngsim(path: &str, location: Option<String>, lane: Option<u8>, platoons: bool) -> Outcome {
-    let ds = ngsim::parse_file(
-        std::path::Path::new(path),
-        ngsim::ParseOptions {
-            filter: ngsim::Filter {
-                location,
-                lanes: lane.into_iter().collect(),
-                summary_only: !platoons,
-                ..ngsim::Filter::default()
-            },
-            ..ngsim::ParseOptions::default()
-        },
-    )?;
-    if let Some(m) = ds.summary.empty_filter() {
-        return Err(CliError(m));
-    }
-    let mut value = serde_json::to_value(&ds.summary)?;
-    let mut text = ds.summary.to_string();
-    if platoons {
-        let found =
-            ngsim::platoon::candidates_by_period(&ds, lane, &ngsim::PlatoonOptions::default());
-        for p in &found {
-            // Periods numbered from 1 within their location, as every table shows them.
-            text += &format!(
-                "\n{} period {} lane {}: {} candidate platoon(s)",
-                p.location_name,
-                ds.periods[p.period].index_in_location + 1,
-                p.lane,
-                p.candidates.len()
-            );
-            if let Some(why) = &p.shortfall {
-                text += &format!("\n  {}", why.message);
-            }
-            for (i, c) in p.candidates.iter().enumerate() {
-                let leader = c.chain.first().map_or(0, |l| l.vehicle_id);
-                text += &format!(
-                    "\n  #{} leader {} ({} cars): leader std {:.2} m/s, growth {:.2} m/s, std: {}",
-                    i + 1,
-                    leader,
-                    c.std.len(),
-                    c.leader_std,
-                    c.growth,
-                    short_curve(&c.std)
-                );
-            }
-        }
-        value["platoons"] = serde_json::to_value(&found)?;
-    }
-    Ok((value, text))
-}
-
-/// Bytes of a file's beginning the columns are detected from (as the page does).
-fn experiment_platoon(
-    paths: &[String],
-    time_col: Option<&str>,
-    speed_cols: Option<&str>,
-    unit: &str,
-    window: Option<&str>,
-) -> Outcome {
-    let limits = Limits::current();
-    let names: Vec<String> = paths
-        .iter()
-        .map(|p| ngsim::file_name(std::path::Path::new(p)))
-        .collect();
-    // Bounded before any is read: the count and, for regular files, the sizes together.
-    let sizes: Vec<u64> = paths
-        .iter()
-        .map(|p| std::fs::metadata(p).map_or(0, |m| if m.is_file() { m.len() } else { 0 }))
-        .collect();
-    ngsim::check_files(&names, &sizes, &limits)?;
-    let unit = ngsim::SpeedUnit::parse_or_explain(unit).map_err(|e| format!("--unit {e}"))?;
-    let window = match window {
-        Some(w) => platoon_lab::calib::parse_window("--window", w)?,
-        None => None,
-    };
-    let mut bytes = Vec::new();
-    for p in paths {
-        bytes.push(ngsim::read_capped_file(std::path::Path::new(p), &limits)?);
-    }
-    let slices: Vec<&[u8]> = bytes.iter().map(Vec::as_slice).collect();
-    let speed_cols = speed_cols.map(ngsim::SpeedColumns::parse);
-    let opts =
-        ngsim::experiment_options(&names, &slices, time_col, speed_cols.as_ref(), unit, window)?;
-    let imp = ngsim::import_experiment(&slices, &opts, &limits)?;
-    let (a, b) = imp.window;
-    let whence = match imp.window_source {
-        ngsim::WindowSource::Given => "--window",
-        ngsim::WindowSource::Steady => "the longest steady part of the leader's speed",
-        ngsim::WindowSource::Whole => "the whole record",
-    };
-    let mut text = format!(
-        "{} cars ({}), window {a}–{b} s ({whence}), std of speed (m/s): {}",
-        imp.curve.cars,
-        imp.curve.columns.join(", "),
-        short_curve(&imp.curve.std)
-    );
-    for n in &imp.notes {
-        text += &format!("\n{n}");
-    }
-    let mut value = serde_json::to_value(&imp.curve)?;
-    value["window_source"] = serde_json::to_value(imp.window_source)?;
-    value["steady"] = serde_json::to_value(imp.steady)?;
-    value["step"] = json!(imp.step);
-    value["resampled"] = json!(imp.resampled);
-    value["notes"] = json!(imp.notes);
-    Ok((value, text))
 }
