@@ -4,10 +4,9 @@
 //! d is the gap in cells, D = L_veh + v·h, so "d > D − L_veh" reads "d > v·h"; the safe speed is
 //! v_s = d (SPEC.md).
 
-#[cfg(not(target_arch = "wasm32"))]
 use super::math::{max_to, min_to};
 use super::params::model_params;
-use super::{CarFollowing, EngineRng, LeaderCommand, PlatoonState};
+use super::{CarFollowing, DriverState, EngineRng, LeaderCommand, PlatoonState};
 use rand::RngExt;
 
 model_params! {
@@ -36,6 +35,21 @@ model_params! {
     }
 }
 
+/// The uniform numbers of eq. (17) for one step, per car (the step's scratch; the leader's
+/// entry is unused): drawn first, from the back as the update runs, so that the update itself
+/// is a pass with no random draw in it.
+#[derive(Debug, Clone, PartialEq)]
+pub struct KkwDraws {
+    /// r per car.
+    pub r: Vec<f64>,
+}
+
+impl DriverState for KkwDraws {
+    fn for_cars(n: usize) -> Self {
+        KkwDraws { r: vec![0.0; n] }
+    }
+}
+
 /// KKW with its parameters.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Kkw {
@@ -50,9 +64,10 @@ impl Kkw {
     }
 
     /// The speed of one follower after Steps 1–2, from its speed `v`, its gap `d` (cells) and
-    /// the speed of the car ahead, with the uniform number `r` of eq. (17).
-    /// Native form: floats with single-instruction min/max.
-    #[cfg(not(target_arch = "wasm32"))]
+    /// the speed of the car ahead, with the uniform number `r` of eq. (17): floats with
+    /// single-instruction min/max and selects. In wasm they stay branch-free because the pass
+    /// they run in ([`CarFollowing::step`]) is vectorised (`f64x2` compares, `v128.bitselect`);
+    /// a scalar float select there would be a branch, which the random η mispredicts.
     #[inline(always)]
     pub fn follower_speed(&self, v: f64, d: f64, v_ahead: f64, r: f64) -> f64 {
         // Written with selects and 0/1 factors rather than branches: the random η would make
@@ -72,31 +87,10 @@ impl Kkw {
         let v_hat = min_to(min_to(v + p.a, p.v_max), v_s);
         max_to(min_to(v_tilde + p.a * eta, v_hat), 0.0)
     }
-
-    /// WebAssembly form: the same rules on whole cells in integer arithmetic. Browsers' wasm
-    /// compilers turn float selects into branches, which the random η makes unpredictable
-    /// (2.4× slower); integer selects stay branch-free. Both forms give the same bits (the
-    /// golden test in tests/web.rs runs both).
-    #[cfg(target_arch = "wasm32")]
-    #[inline(always)]
-    pub fn follower_speed(&self, v: f64, d: f64, v_ahead: f64, r: f64) -> f64 {
-        let p = &self.params;
-        let (vi, v_s) = (v as i64, d as i64);
-        let (a, v_max, v_p) = (p.a as i64, p.v_max as i64, p.v_p as i64);
-        let dv = v_ahead as i64 - vi;
-        let sgn = i64::from(dv > 0) - i64::from(dv < 0);
-        let adapt = if d > v * p.h { 1 } else { sgn };
-        let v_tilde = (vi + a * adapt).min(v_s).min(v_max).max(0);
-        let p1 = if vi == 0 { p.p0 } else { p.pd };
-        let p2 = if vi < v_p { p.pa } else { p.pc };
-        let eta = i64::from(r < p1 + p2) - 2 * i64::from(r < p1);
-        let v_hat = (vi + a).min(v_max).min(v_s);
-        (v_tilde + a * eta).min(v_hat).max(0) as f64
-    }
 }
 
 impl CarFollowing for Kkw {
-    type Drivers = ();
+    type Drivers = KkwDraws;
     fn dt(&self) -> f64 {
         1.0
     }
@@ -119,14 +113,21 @@ impl CarFollowing for Kkw {
     /// accelerates by a per step up to ⌊target⌋ cells/s (38 km/h → 21 cells/s), or drives at
     /// the nearest whole speed to an exact (replayed) target.
     #[inline(always)]
-    fn step(&self, pl: &mut PlatoonState, leader: LeaderCommand, rng: &mut EngineRng) {
+    fn step(&self, pl: &mut PlatoonState<KkwDraws>, leader: LeaderCommand, rng: &mut EngineRng) {
         let p = &self.params;
         let n = pl.x.len();
-        let (x, v) = (&mut pl.x[..n], &mut pl.v[..n]);
+        let (x, v, r) = (&mut pl.x[..n], &mut pl.v[..n], &mut pl.drivers.r[..n]);
+        // Every follower's r first, from the back (the order the update runs in), so that the
+        // update is a pass with no draw in it, which the compiler vectorises: x86-64-v3 1.27×
+        // and Chromium 1.07× faster than drawing each car's r as it is updated, the x86-64
+        // baseline (SSE2, no blend for the selects) 1.07× slower. The same bits.
+        for rk in r[1..].iter_mut().rev() {
+            *rk = rng.random::<f64>();
+        }
+        // From the back: car k reads only cars k − 1 and k, which have not moved yet.
         for k in (1..n).rev() {
             let d = x[k - 1] - x[k] - p.l_veh;
-            let r = rng.random::<f64>();
-            v[k] = self.follower_speed(v[k], d, v[k - 1], r);
+            v[k] = self.follower_speed(v[k], d, v[k - 1], r[k]);
             x[k] += v[k];
         }
         if n > 0 {
