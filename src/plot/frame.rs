@@ -54,17 +54,28 @@ pub(crate) fn frame<DB: DrawingBackend>(
     Ok((inner, m))
 }
 
+/// A chart builder on `area` with every chart's margins and label areas.
 pub(crate) fn builder<'a, 'b, DB: DrawingBackend>(
+    area: &'a DrawingArea<DB, Shift>,
+    m: &Metrics,
+) -> ChartBuilder<'a, 'b, DB> {
+    let mut b = rows_builder(area, m);
+    b.margin_right((m.font * 1.2) as u32)
+        .margin_left((m.font * 0.4) as u32)
+        .y_label_area_size((m.font * 4.3) as u32);
+    b
+}
+
+/// A chart builder on `area` with only [`builder`]'s top and bottom margins and x label area:
+/// a chart beside another (the heatmap's colour bar) then spans the same rows.
+pub(crate) fn rows_builder<'a, 'b, DB: DrawingBackend>(
     area: &'a DrawingArea<DB, Shift>,
     m: &Metrics,
 ) -> ChartBuilder<'a, 'b, DB> {
     let mut b = ChartBuilder::on(area);
     b.margin_top((m.font * 0.8) as u32)
-        .margin_right((m.font * 1.2) as u32)
-        .margin_left((m.font * 0.4) as u32)
         .margin_bottom((m.font * 0.4) as u32)
-        .x_label_area_size((m.font * 2.9) as u32)
-        .y_label_area_size((m.font * 4.3) as u32);
+        .x_label_area_size((m.font * 2.9) as u32);
     b
 }
 

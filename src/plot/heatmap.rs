@@ -15,7 +15,7 @@ use serde::Serialize;
 use super::common::{
     check_area, check_finite, check_len, check_range, input_err, Metrics, PlotError, PlotStyle,
 };
-use super::frame::{builder, draw_mesh, frame, log_tick_format, tick_format};
+use super::frame::{builder, draw_mesh, frame, log_tick_format, rows_builder, tick_format};
 use super::mapping::ChartMapping;
 
 const PLOT: &str = "map plot";
@@ -508,13 +508,9 @@ fn colour_bar<DB: DrawingBackend>(
     } else {
         format!("{} ({})", plot.quantity, plot.unit)
     };
-    let mut b = ChartBuilder::on(area);
-    // the same top and bottom as the cells' chart (frame::builder), so the bar spans it
-    b.margin_top((m.font * 0.8) as u32)
-        .margin_bottom((m.font * 0.4) as u32)
-        .margin_left((m.font * 0.5) as u32)
+    let mut b = rows_builder(area, m);
+    b.margin_left((m.font * 0.5) as u32)
         .margin_right((m.font * 0.2) as u32)
-        .x_label_area_size((m.font * 2.9) as u32)
         .right_y_label_area_size((m.font * 5.0) as u32);
     let (lo, hi) = (scale.min, scale.max);
     if scale.log {
