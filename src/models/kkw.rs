@@ -118,9 +118,9 @@ impl CarFollowing for Kkw {
         let n = pl.x.len();
         let (x, v, r) = (&mut pl.x[..n], &mut pl.v[..n], &mut pl.drivers.r[..n]);
         // Every follower's r first, from the back (the order the update runs in), so that the
-        // update is a pass with no draw in it, which the compiler vectorises: x86-64-v3 1.27×
-        // and Chromium 1.07× faster than drawing each car's r as it is updated, the x86-64
-        // baseline (SSE2, no blend for the selects) 1.07× slower. The same bits.
+        // update is a pass with no draw in it, which the compiler vectorises. Against drawing
+        // each car's r as it is updated: x86-64-v3 0.79–0.82× the time, Chromium 1.09× faster,
+        // the x86-64 baseline (SSE2, no blend for the selects) 1.07× the time. The same bits.
         for rk in r[1..].iter_mut().rev() {
             *rk = rng.random::<f64>();
         }
