@@ -91,7 +91,7 @@ fn a_std_curve_of_the_model_itself_is_calibrated_back() {
     assert_eq!(direct, best.value);
     // The objective's seed-mean curve is the ensemble's bit for bit (one way to run K seeds).
     let x: Vec<f64> = best.params.iter().map(|p| p.1).collect();
-    let eval = c.problem.evaluate(&x, Threads(2));
+    let eval = c.problem.evaluate(&x, Threads::new(2).unwrap());
     let e = sim::run_ensemble(&spec, &small(), &sim::seeds(1, 4)).unwrap();
     let std = eval.std.expect("a std-curve score");
     assert_eq!(std.mean, e.mean);
@@ -113,7 +113,7 @@ fn same_seed_same_result_for_any_thread_count_and_stopping_keeps_the_best() {
         serde_json::to_value(c.report(threads).unwrap()).unwrap()
     };
     let a = run(5, Threads::ONE);
-    assert_eq!(run(5, Threads(2)), a);
+    assert_eq!(run(5, Threads::new(2).unwrap()), a);
     assert_eq!(run(5, Threads::ALL), a);
     assert_ne!(run(6, Threads::ONE)["history"], a["history"]);
     assert_eq!(a["evaluations"], 40);
@@ -162,6 +162,7 @@ fn platoon_record(specs: &[ModelSpec], seed: u64) -> PlatoonRecord {
         speeds: vec![ahead.clone()],
         gaps: Vec::new(),
         columns: vec!["v1".into()],
+        source: None,
     };
     for (k, spec) in specs.iter().enumerate() {
         let scenario = Scenario {
@@ -389,7 +390,7 @@ fn per_follower_closed_loop_follows_the_fitted_car_ahead_and_threads_do_not_matt
         serde_json::to_value(c.report(threads).unwrap()).unwrap()
     };
     let open = run(Loop::Open, Threads::ONE);
-    let closed = run(Loop::Closed, Threads(2));
+    let closed = run(Loop::Closed, Threads::new(2).unwrap());
     assert_eq!(
         closed,
         run(Loop::Closed, Threads::ONE),
@@ -446,7 +447,7 @@ fn sweep_cells_equal_standalone_runs_for_any_thread_count() {
     let sweep = Sweep::new(req).unwrap();
     assert_eq!(sweep.cells(), 6);
     let all = sweep.run(Threads::ONE).unwrap();
-    assert_eq!(sweep.run(Threads(2)).unwrap(), all);
+    assert_eq!(sweep.run(Threads::new(2).unwrap()).unwrap(), all);
     let reference = analysis::paper_reference(20);
     for (i, cell) in all.cells.iter().enumerate() {
         assert_eq!(&sweep.run_cell(i, Threads::ONE).unwrap(), cell);
@@ -758,7 +759,7 @@ fn cli_bad_input_is_named_and_nothing_runs() {
                 "--free",
                 "p",
             ],
-            &["short.csv", "at least 3"],
+            &["short.csv", "it needs 3 to"],
         ),
         (plat(&["--speed-cols", "v1,v2"]), &["gap columns"]),
         (

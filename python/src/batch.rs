@@ -11,9 +11,10 @@ use platoon_lab::sim::{self, Scenario, Threads};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyMapping};
 
-/// `threads=None` (or 0) is every core, `n` a pool of `n` threads.
-fn threads(n: Option<usize>) -> Threads {
-    Threads(n.unwrap_or(0))
+/// `threads=None` (or 0) is every core, `n` a pool of `n` threads (the core refuses more
+/// than the machine runs at once, or a pool it cannot build).
+fn threads(n: Option<usize>) -> PyResult<Threads> {
+    Threads::new(n.unwrap_or(0)).map_err(value_error)
 }
 
 /// The parameter sets of `params`: a list of dicts NAME -> number, or a numpy structured array
@@ -101,7 +102,7 @@ pub fn run_batch<'py>(
         .map(|s| Cost::of_runs(s, &scenario, seeds.len() as u64))
         .sum();
     limits.check("run_batch", &cost).map_err(value_error)?;
-    let threads = self::threads(threads);
+    let threads = self::threads(threads)?;
     let b = py
         .detach(|| sim::std_curves(&specs, &scenario, &seeds, threads))
         .map_err(value_error)?;
@@ -250,7 +251,7 @@ pub fn calibrate<'py>(
     let req: CalibrationRequest =
         pythonize::depythonize(dict.as_any()).map_err(|e| value_error(format!("request: {e}")))?;
     // Calibration::new checks the budget, seeds and work against the limits.
-    let threads = self::threads(threads);
+    let threads = self::threads(threads)?;
     let mut cal = Calibration::new(req).map_err(value_error)?;
     let t0 = std::time::Instant::now();
     loop {
@@ -291,7 +292,7 @@ pub fn sweep<'py>(
         pythonize::depythonize(dict.as_any()).map_err(|e| value_error(format!("request: {e}")))?;
     // Sweep::new checks cells, seeds and work against the limits.
     let s = Sweep::new(req).map_err(value_error)?;
-    let threads = self::threads(threads);
+    let threads = self::threads(threads)?;
     let r = py.detach(|| s.run(threads)).map_err(value_error)?;
     to_py(py, &r)
 }

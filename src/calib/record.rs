@@ -20,7 +20,34 @@ pub struct PlatoonRecord {
     /// Column names, speed columns then gap (or position) columns, for messages.
     #[serde(default)]
     pub columns: Vec<String>,
+    /// Where each sample stands in the file it was read from, for `file:line:column`
+    /// messages; not saved (a record from JSON names samples by number).
+    #[serde(skip)]
+    pub source: Option<Box<RecordSource>>,
 }
+
+/// The file, lines and fields a [`PlatoonRecord`] was read from.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct RecordSource {
+    /// The file's name.
+    pub file: String,
+    /// The file's line of each sample.
+    pub lines: Vec<u64>,
+    /// Per series (speeds, then gaps): the 1-based field it was read from (a gap from
+    /// positions: the follower's position column).
+    pub fields: Vec<u32>,
+    /// The gaps were computed from positions (the car ahead's minus one's own).
+    pub from_positions: bool,
+}
+
+/// Lowest speed a measured car may have, m/s: standstill less the jitter of speed sensors at
+/// standstill (GPS and radar speeds of a stopped car read a few tenths of a m/s either side
+/// of 0).
+pub const MIN_SPEED: f64 = -0.5;
+/// Highest speed a measured car may have, m/s (360 km/h).
+pub const MAX_SPEED: f64 = 100.0;
+/// Longest gap a follower may have, m: farther than this no car follows another.
+pub const MAX_GAP: f64 = 1000.0;
 
 /// How to read a platoon file.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -137,7 +164,13 @@ pub fn parse_platoon_record(
 ) -> Result<PlatoonRecord, ParamError> {
     let err = |m: String| ParamError::new("platoon", m);
     let (role, cols) = match (&opts.gap_columns, &opts.position_columns) {
-        (Some(g), _) => ("gap", g),
+        (Some(_), Some(_)) => {
+            return Err(err(format!(
+                "{}: gap columns (--gap-cols) and position columns (--position-cols) both given; the gaps come from one or the other, so give one",
+                opts.file_name
+            )))
+        }
+        (Some(g), None) => ("gap", g),
         (None, Some(p)) => ("position", p),
         (None, None) => {
             return Err(err(format!(
@@ -194,6 +227,15 @@ pub fn parse_platoon_record(
             })
             .collect()
     };
+    let fields = speed_cols
+        .iter()
+        .map(|c| c.field)
+        .chain(if role == "gap" {
+            other.iter().map(|c| c.field).collect::<Vec<_>>()
+        } else {
+            other[1..].iter().map(|c| c.field).collect()
+        })
+        .collect();
     Ok(PlatoonRecord {
         time: t.time,
         speeds,
@@ -203,6 +245,12 @@ pub fn parse_platoon_record(
             .chain(other.iter())
             .map(|c| c.name.clone())
             .collect(),
+        source: Some(Box::new(RecordSource {
+            file: opts.file_name.clone(),
+            lines: t.lines,
+            fields,
+            from_positions: role == "position",
+        })),
     })
 }
 
@@ -283,6 +331,7 @@ pub(crate) fn window_data(
             ));
         }
     }
+    check_ranges(rec, lo..hi, what, (a, b))?;
     let resample = |y: &[f64]| {
         let mut i = lo;
         (0..steps)
@@ -308,6 +357,67 @@ pub(crate) fn window_data(
         gap,
         dist,
     })
+}
+
+/// Every speed within [`MIN_SPEED`]..=[`MAX_SPEED`] m/s and every gap above 0 and at most
+/// [`MAX_GAP`] m over the samples `range` (a window's), refused at `file:line:column` when
+/// the record says where it was read from, else by sample number.
+fn check_ranges(
+    rec: &PlatoonRecord,
+    range: std::ops::Range<usize>,
+    what: &str,
+    (a, b): (f64, f64),
+) -> Result<(), ParamError> {
+    let cars = rec.speeds.len();
+    for (c, s) in rec.speeds.iter().chain(&rec.gaps).enumerate() {
+        let speed = c < cars;
+        let ok = |v: f64| {
+            if speed {
+                (MIN_SPEED..=MAX_SPEED).contains(&v)
+            } else {
+                v > 0.0 && v <= MAX_GAP
+            }
+        };
+        let Some(j) = range.clone().find(|&j| !ok(s[j])) else {
+            continue;
+        };
+        let v = crate::budget::readable_number(s[j]);
+        let src = rec.source.as_ref();
+        let name = |i: usize| {
+            rec.columns
+                .get(i)
+                .map_or_else(|| format!("series {}", i + 1), |n| format!("'{n}'"))
+        };
+        let rule = if speed {
+            format!(
+                "speed {v} m/s of column {} is outside {MIN_SPEED} to {MAX_SPEED} m/s (a car's speed; {MIN_SPEED} allows for sensor jitter at standstill)",
+                name(c)
+            )
+        } else if src.is_some_and(|s| s.from_positions) {
+            let f = c - cars + 1;
+            format!(
+                "gap {v} m between positions {} and {} is not between 0 and {MAX_GAP} m: positions must be in metres along the road, the car ahead's larger",
+                name(cars + f - 1),
+                name(cars + f)
+            )
+        } else {
+            format!(
+                "gap {v} m of column {} is not between 0 and {MAX_GAP} m (bumper to bumper: 0 or less is a collision or a wrong column)",
+                name(c)
+            )
+        };
+        let at = match src {
+            Some(src) if src.lines.len() == rec.time.len() && c < src.fields.len() => {
+                format!("{}:{}:{}: ", src.file, src.lines[j], src.fields[c])
+            }
+            _ => format!("sample {} (t = {} s): ", j + 1, rec.time[j]),
+        };
+        return Err(ParamError::new(
+            what,
+            format!("{at}{rule}; inside the window {a}:{b} s"),
+        ));
+    }
+    Ok(())
 }
 
 /// Checks the record's shape: at least two cars, one gap series per follower, equal lengths.

@@ -7,8 +7,7 @@ use crate::lab_state;
 use crate::models::ParamError;
 use serde::{Deserialize, Serialize};
 
-/// Fewest cars a reference curve must have.
-pub const MIN_REFERENCE_CARS: usize = 3;
+pub use crate::lab_state::MIN_REFERENCE_CARS;
 
 /// A field std-of-speed curve (m/s, car 1 first). JSON: `"paper"` or `{"curve": [..]}`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
@@ -43,47 +42,26 @@ impl Reference {
     }
 }
 
-/// A reference needs at least [`MIN_REFERENCE_CARS`] cars, each a finite std ≥ 0.
+/// A reference curve by the one rule of every field curve
+/// ([`lab_state::check_reference_curve`]), against the process's limits. The error names the
+/// field `reference`.
 pub fn check_reference(curve: &[f64]) -> Result<(), ParamError> {
-    if curve.len() < MIN_REFERENCE_CARS {
-        return Err(ParamError::new(
-            "reference",
-            format!(
-                "{} points; a reference curve needs at least {MIN_REFERENCE_CARS} cars",
-                curve.len()
-            ),
-        ));
-    }
-    if let Some((i, v)) = curve
-        .iter()
-        .enumerate()
-        .find(|(_, v)| !(v.is_finite() && **v >= 0.0))
-    {
-        return Err(ParamError::new(
-            "reference",
-            format!(
-                "car {} has std {v}; a reference must be finite and not negative",
-                i + 1
-            ),
-        ));
-    }
-    Ok(())
+    lab_state::check_reference_curve(curve, &Limits::current())
+        .map_err(|(_, m)| ParamError::new("reference", m))
 }
 
 /// Reads a field std curve from the bytes of a CSV file: the page's "Load CSV" format
 /// ([`crate::lab_state::reference_csv::read_reference_csv`]: `car,std` rows or one std per line, binary data
-/// and too many cars refused with `file:line:column`), then at least [`MIN_REFERENCE_CARS`]
-/// cars. The error names the field `reference`.
+/// and too many cars refused with `file:line:column`; the curve by [`check_reference`]'s
+/// rule). The error names the field `reference`.
 pub fn read_reference_csv(
     bytes: &[u8],
     file_name: &str,
     limits: &Limits,
 ) -> Result<Vec<f64>, ParamError> {
-    let r = lab_state::reference_csv::read_reference_csv(bytes, file_name, limits)
-        .map_err(|m| ParamError::new("reference", m))?;
-    check_reference(&r.std)
-        .map_err(|e| ParamError::new("reference", format!("{file_name}: {}", e.message)))?;
-    Ok(r.std)
+    lab_state::reference_csv::read_reference_csv(bytes, file_name, limits)
+        .map(|r| r.std)
+        .map_err(|m| ParamError::new("reference", m))
 }
 
 #[cfg(test)]
@@ -108,8 +86,20 @@ mod tests {
             e.message.contains("f.csv:3:3") && e.message.contains("NaN"),
             "{e}"
         );
-        let e = read("1,0.2\n2,0.3\n").unwrap_err();
-        assert!(e.message.contains("at least 3"), "{e}");
+        // One rule and one message for every too-short curve.
+        for short in ["1,0.2\n", "1,0.2\n2,0.3\n"] {
+            let e = read(short).unwrap_err();
+            let n = short.lines().count();
+            assert_eq!(
+                e.message,
+                format!("f.csv: a field std curve of {n} cars; it needs 3 to 100000 cars")
+            );
+        }
+        let e = Reference::Curve(vec![0.1, 0.2]).curve(2).unwrap_err();
+        assert_eq!(
+            e.message,
+            "a field std curve of 2 cars; it needs 3 to 100000 cars"
+        );
         let e = read("1,0.2\n3,0.3\n").unwrap_err();
         assert!(
             e.message.contains("f.csv:2:1") && e.message.contains("expected car 2"),

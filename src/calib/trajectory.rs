@@ -136,6 +136,7 @@ impl TrajectoryObjective {
                 speeds: Vec::new(),
                 gaps: Vec::new(),
                 columns: Vec::new(),
+                source: None,
             },
             metric: TrajectoryMetric::default(),
             fit_window: None,

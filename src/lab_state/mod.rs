@@ -441,34 +441,53 @@ pub fn prefixed(prefix: &str, e: StateError) -> StateError {
     }
 }
 
-/// Checks a field reference: at least 2 cars, each std finite and ≥ 0 m/s, at most
-/// [`Limits::cars`] cars; a fit with finite a, y0 and a finite x0 ≠ 0.
-pub fn check_reference(r: FieldReference, limits: &Limits) -> Result<FieldReference, StateError> {
-    let n = r.std.len();
-    if n < 2 || n as u64 > limits.cars {
-        return Err(refuse(
-            "std",
+/// Fewest cars a field std curve has: the leader and two followers, the fewest that show how
+/// the std grows along a platoon. One rule for every reference (a loaded CSV, a saved state,
+/// a calibration's objective, a map).
+pub const MIN_REFERENCE_CARS: usize = 3;
+
+/// Largest std of speed a field curve may hold, m/s (360 km/h: no road's speeds vary by that
+/// much; larger numbers are typing or unit slips, and would overflow the scores).
+pub const MAX_REFERENCE_STD: f64 = 100.0;
+
+/// One car's std of speed in a field curve: finite, 0 to [`MAX_REFERENCE_STD`] m/s.
+pub fn check_std_value(v: f64) -> Result<(), String> {
+    if v.is_finite() && (0.0..=MAX_REFERENCE_STD).contains(&v) {
+        Ok(())
+    } else {
+        Err(format!(
+            "{} is not a std of speed in m/s (finite, 0 to {MAX_REFERENCE_STD})",
+            show(v)
+        ))
+    }
+}
+
+/// A field std curve: [`MIN_REFERENCE_CARS`] to [`Limits::cars`] cars, each by
+/// [`check_std_value`]. The error names the car's index where one is refused.
+pub fn check_reference_curve(std: &[f64], limits: &Limits) -> Result<(), (Option<usize>, String)> {
+    let n = std.len();
+    if n < MIN_REFERENCE_CARS || n as u64 > limits.cars {
+        return Err((
+            None,
             format!(
-                "a field std curve of {n} cars; it needs 2 to {} cars",
+                "a field std curve of {n} cars; it needs {MIN_REFERENCE_CARS} to {} cars",
                 limits.cars
             ),
         ));
     }
-    if let Some((i, v)) = r
-        .std
-        .iter()
-        .enumerate()
-        .find(|(_, v)| !(v.is_finite() && **v >= 0.0))
-    {
-        return Err(refuse(
-            format!("std[{i}]"),
-            format!(
-                "{} is not a std of speed in m/s (car {}; finite, ≥ 0)",
-                show(*v),
-                i + 1
-            ),
-        ));
+    for (i, &v) in std.iter().enumerate() {
+        check_std_value(v).map_err(|m| (Some(i), format!("{m}: car {}", i + 1)))?;
     }
+    Ok(())
+}
+
+/// Checks a field reference: its std by [`check_reference_curve`]; a fit with finite a, y0
+/// and a finite x0 ≠ 0.
+pub fn check_reference(r: FieldReference, limits: &Limits) -> Result<FieldReference, StateError> {
+    check_reference_curve(&r.std, limits).map_err(|(i, m)| match i {
+        Some(i) => refuse(format!("std[{i}]"), m),
+        None => refuse("std", m),
+    })?;
     if let Some(c) = &r.curve {
         for (name, v) in [("a", c.a), ("x0", c.x0), ("y0", c.y0)] {
             if !v.is_finite() || (name == "x0" && v == 0.0) {

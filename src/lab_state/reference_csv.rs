@@ -42,6 +42,9 @@ pub fn read_reference_csv(
     }
     let mut std: Vec<f64> = Vec::new();
     let mut first = true;
+    // Fields per row, from the header or the first row; the line that fixed them.
+    let mut fields: Option<usize> = None;
+    let mut fixed_by = String::new();
     for (i, raw) in bytes.split(|&b| b == b'\n').enumerate() {
         let line_no = i + 1;
         let raw = raw.strip_suffix(b"\r").unwrap_or(raw);
@@ -65,32 +68,56 @@ pub fn read_reference_csv(
                 "not UTF-8 text; expected car,std rows (m/s)",
             )
         })?;
-        let cells: Vec<(usize, &str)> = cells(line).collect();
-        if cells.is_empty() {
+        let cells = cells(line);
+        if cells.iter().all(|(_, c)| c.is_empty()) {
             continue;
         }
-        let mut nums = Vec::with_capacity(2);
-        let mut bad = None;
-        for &(col, c) in cells.iter().take(2) {
-            match c.parse::<f64>() {
-                Ok(v) => nums.push(v),
-                Err(_) => {
-                    bad = Some((col, c));
-                    break;
-                }
-            }
-        }
         let header = std::mem::replace(&mut first, false);
-        if let Some((col, c)) = bad {
-            if header {
-                continue;
-            }
-            let shown: String = c.chars().take(40).collect();
+        let numbers = cells
+            .iter()
+            .map(|(_, c)| c.parse::<f64>())
+            .collect::<Vec<_>>();
+        if header && numbers.iter().any(|n| n.is_err()) {
+            // The header fixes the row's fields (`car,std`, or one `std` column).
+            fields = Some(cells.len());
+            fixed_by = format!("the header (line {line_no})");
+            continue;
+        }
+        let want = *fields.get_or_insert_with(|| {
+            fixed_by = format!("the first row (line {line_no})");
+            cells.len()
+        });
+        if cells.len() != want {
+            let col = cells.get(want).map_or(line.len() + 1, |c| c.0);
             return Err(at(
                 line_no,
                 col,
-                &format!("\"{shown}\" is not a number; expected car,std rows (m/s)"),
+                &format!(
+                    "{} fields where {fixed_by} has {want}; expected car,std rows (m/s)",
+                    cells.len()
+                ),
             ));
+        }
+        // car and std must be numbers; further columns (the page's own std export) numbers
+        // or empty.
+        for (k, (&(col, c), n)) in cells.iter().zip(&numbers).enumerate() {
+            let must = k < want.min(2);
+            if n.is_err() && (must || !c.is_empty()) {
+                let shown: String = c.chars().take(40).collect();
+                let what = if c.is_empty() {
+                    format!(
+                        "an empty {}",
+                        if k == 0 && want >= 2 { "car" } else { "std" }
+                    )
+                } else {
+                    format!("\"{shown}\"")
+                };
+                return Err(at(
+                    line_no,
+                    col,
+                    &format!("{what} is not a number; expected car,std rows (m/s)"),
+                ));
+            }
         }
         if std.len() as u64 == limits.cars {
             return Err(at(
@@ -102,32 +129,25 @@ pub fn read_reference_csv(
                 ),
             ));
         }
-        let value = if nums.len() >= 2 {
-            let want = std.len() + 1;
-            if nums[0] != want as f64 {
+        let (value, col) = if want >= 2 {
+            let car = numbers[0].clone().unwrap_or(f64::NAN);
+            let next = std.len() + 1;
+            if car != next as f64 {
                 return Err(at(
                     line_no,
                     cells[0].0,
                     &format!(
-                        "car {}, expected car {want} (cars must run 1, 2, 3, … in order)",
-                        super::show(nums[0])
+                        "car {}, expected car {next} (cars must run 1, 2, 3, … in order)",
+                        super::show(car)
                     ),
                 ));
             }
-            nums[1]
+            (numbers[1].clone().unwrap_or(f64::NAN), cells[1].0)
         } else {
-            nums[0]
+            (numbers[0].clone().unwrap_or(f64::NAN), cells[0].0)
         };
-        if !(value.is_finite() && value >= 0.0) {
-            let col = cells[cells.len().min(2) - 1].0;
-            return Err(at(
-                line_no,
-                col,
-                &format!(
-                    "{} is not a std of speed in m/s (finite, ≥ 0)",
-                    super::show(value)
-                ),
-            ));
+        if let Err(m) = super::check_std_value(value) {
+            return Err(at(line_no, col, &m));
         }
         std.push(value);
     }
@@ -142,21 +162,32 @@ pub fn read_reference_csv(
     .map_err(|e| format!("{file_name}: {}", e.message))
 }
 
-/// The cells of a line with their 1-based byte columns.
-fn cells(line: &str) -> impl Iterator<Item = (usize, &str)> {
-    let sep = |c: char| matches!(c, ',' | ';' | '\t' | ' ');
-    let mut rest = line;
-    let mut offset = 0;
-    std::iter::from_fn(move || {
-        let start = rest.find(|c: char| !sep(c))?;
-        let tail = &rest[start..];
-        let len = tail.find(sep).unwrap_or(tail.len());
-        let cell = &tail[..len];
-        let col = offset + start + 1;
-        offset += start + len;
-        rest = &tail[len..];
-        Some((col, cell))
-    })
+/// The cells of a line with their 1-based byte columns: split at every comma (or, in a line
+/// with none, every semicolon, then every tab) so that an empty field stays a field, each cell
+/// trimmed of spaces; a line with none of these splits at runs of spaces.
+fn cells(line: &str) -> Vec<(usize, &str)> {
+    let cut = [',', ';', '\t'].into_iter().find(|&d| line.contains(d));
+    let mut out = Vec::new();
+    match cut {
+        Some(d) => {
+            let mut offset = 0;
+            for part in line.split(d) {
+                let lead = part.len() - part.trim_start().len();
+                out.push((offset + lead + 1, part.trim()));
+                offset += part.len() + 1;
+            }
+        }
+        None => {
+            let mut offset = 0;
+            for part in line.split(' ') {
+                if !part.is_empty() {
+                    out.push((offset + 1, part));
+                }
+                offset += part.len() + 1;
+            }
+        }
+    }
+    out
 }
 
 #[cfg(test)]
@@ -174,14 +205,31 @@ mod tests {
             vec![0.1, 0.5, 0.9]
         );
         assert_eq!(
-            read(b"\xEF\xBB\xBF0.2\r\n0.4\r\n\r\n").unwrap(),
-            vec![0.2, 0.4]
+            read(b"\xEF\xBB\xBF0.2\r\n0.4\r\n\r\n0.5\r\n").unwrap(),
+            vec![0.2, 0.4, 0.5]
         );
         // The page's own std export: extra columns after car and std.
         let export = b"car,std_mean_m_s,std_sd_m_s,reference_m_s\n1,0,0,0.16\n2,0.3,0.1,0.4\n";
-        assert_eq!(read(export).unwrap(), vec![0.0, 0.3]);
-        assert_eq!(read(b"1;0.5\n2\t0.7\n").unwrap(), vec![0.5, 0.7]);
-        let r = read_reference_csv(b"1\n2\n", "i-80 merged.csv", &Limits::default()).unwrap();
+        assert_eq!(
+            read(
+                b"car,std_mean_m_s,std_sd_m_s,reference_m_s\n1,0,0,0.16\n2,0.3,0.1,0.4\n3,0.5,,\n"
+            )
+            .unwrap(),
+            vec![0.0, 0.3, 0.5]
+        );
+        assert_eq!(
+            read(export).unwrap_err(),
+            "ref.csv: a field std curve of 2 cars; it needs 3 to 100000 cars"
+        );
+        assert_eq!(
+            read(b"1;0.5\n2\t0.7\n3 0.9\n").unwrap(),
+            vec![0.5, 0.7, 0.9]
+        );
+        assert_eq!(
+            read(b"1, 0.5\n 2 ,0.7\n3,0.9").unwrap(),
+            vec![0.5, 0.7, 0.9]
+        );
+        let r = read_reference_csv(b"1\n2\n3\n", "i-80 merged.csv", &Limits::default()).unwrap();
         assert_eq!(r.label, "i-80 merged");
     }
 
@@ -211,13 +259,58 @@ mod tests {
         let e = read(b"\x89PNG\r\n\x1a\n\x00\x00").unwrap_err();
         assert!(e.starts_with("ref.csv:1:1: not UTF-8"), "{e}");
         // Only the first line may be a header.
-        let e = read(b"name\nother words\n1\n2\n").unwrap_err();
+        let e = read(b"name\nother\n1\n2\n").unwrap_err();
         assert!(
             e.starts_with("ref.csv:2:1: \"other\" is not a number"),
             "{e}"
         );
+        let e = read(b"name\nother words\n1\n2\n").unwrap_err();
+        assert!(
+            e.starts_with("ref.csv:2:7: 2 fields where the header (line 1) has 1"),
+            "{e}"
+        );
         let e = read(b"car,std\n1,\xff\xfe\n").unwrap_err();
         assert!(e.starts_with("ref.csv:2:3: not UTF-8"), "{e}");
+    }
+
+    /// A missing field is never filled from its neighbour: every row has the header's (or the
+    /// first row's) fields, car and std are numbers, extra columns numbers or empty, and a std
+    /// past [`super::super::MAX_REFERENCE_STD`] is refused where it stands.
+    #[test]
+    fn a_row_short_or_long_of_fields_is_refused_where_it_differs() {
+        let e = read(b"car,std\n1,0.1\n2,\n3,0.3\n").unwrap_err();
+        assert_eq!(
+            e,
+            "ref.csv:3:3: an empty std is not a number; expected car,std rows (m/s)"
+        );
+        let e = read(b"car,std\n1,0.1\n3\n4,0.3\n").unwrap_err();
+        assert_eq!(
+            e,
+            "ref.csv:3:2: 1 fields where the header (line 1) has 2; expected car,std rows (m/s)"
+        );
+        let e = read(b"1,0.1\n2,0.2,zz\n3,0.3\n").unwrap_err();
+        assert_eq!(
+            e,
+            "ref.csv:2:7: 3 fields where the first row (line 1) has 2; expected car,std rows (m/s)"
+        );
+        let e = read(b"car,std,sd\n1,0.1,0\n2,0.2,zz\n3,0.3,0\n").unwrap_err();
+        assert_eq!(
+            e,
+            "ref.csv:3:7: \"zz\" is not a number; expected car,std rows (m/s)"
+        );
+        let e = read(b"car,std\n,0.1\n").unwrap_err();
+        assert!(
+            e.starts_with("ref.csv:2:1: an empty car is not a number"),
+            "{e}"
+        );
+        let e = read(b"car,std\n1,0.1\n2,1e308\n3,0.3\n").unwrap_err();
+        assert_eq!(
+            e,
+            "ref.csv:3:3: 1e308 is not a std of speed in m/s (finite, 0 to 100)"
+        );
+        assert!(read(b"1,0.1\n2,100\n3,0.3\n").is_ok());
+        let e = read(b"0.1\n0.2\n100.5\n").unwrap_err();
+        assert!(e.starts_with("ref.csv:3:1: 100.5 is not a std"), "{e}");
     }
 
     #[test]

@@ -207,16 +207,22 @@ fn scenario_and_seeds_are_checked_by_the_core() {
 fn field_references_are_checked() {
     let (f, m) = refused(r#"{"reference":{"std":[1]},"panels":[]}"#);
     assert_eq!(f, "reference.std");
-    assert!(m.contains("1 cars") && m.contains("2 to 100000"), "{m}");
-    let (f, m) = refused(r#"{"reference":{"std":[1,-2]},"panels":[]}"#);
+    assert_eq!(m, "a field std curve of 1 cars; it needs 3 to 100000 cars");
+    let (f, m) = refused(r#"{"reference":{"std":[1,-2,1]},"panels":[]}"#);
     assert_eq!(f, "reference.std[1]");
     assert!(m.contains("-2") && m.contains("car 2"), "{m}");
-    let (f, _) = refused(r#"{"reference":{"std":[1,"x"]},"panels":[]}"#);
+    let (f, m) = refused(r#"{"reference":{"std":[1,2,1e300]},"panels":[]}"#);
+    assert_eq!(f, "reference.std[2]");
+    assert_eq!(
+        m,
+        "1e300 is not a std of speed in m/s (finite, 0 to 100): car 3"
+    );
+    let (f, _) = refused(r#"{"reference":{"std":[1,"x",3]},"panels":[]}"#);
     assert_eq!(f, "reference.std[1]");
     let (f, _) =
-        refused(r#"{"reference":{"std":[1,2],"curve":{"a":1,"x0":0,"y0":1}},"panels":[]}"#);
+        refused(r#"{"reference":{"std":[1,2,3],"curve":{"a":1,"x0":0,"y0":1}},"panels":[]}"#);
     assert_eq!(f, "reference.curve.x0");
-    let s = parse(r#"{"reference":{"std":[1,2]},"panels":[]}"#, &caps()).unwrap();
+    let s = parse(r#"{"reference":{"std":[1,2,3]},"panels":[]}"#, &caps()).unwrap();
     assert_eq!(s.reference.unwrap().label, "field data");
 }
 
@@ -302,7 +308,7 @@ fn deep_nesting_long_strings_and_long_numbers_are_refused() {
     assert!(m.contains("1000 characters"), "{m}");
     // Escaped quotes do not end a string early.
     let s = parse(
-        r#"{"reference":{"label":"a \"quoted\" [name]","std":[1,2]},"panels":[]}"#,
+        r#"{"reference":{"label":"a \"quoted\" [name]","std":[1,2,3]},"panels":[]}"#,
         &caps(),
     )
     .unwrap();

@@ -9,18 +9,86 @@ use super::ensemble::{curves_only, SeedCurves};
 use super::run::run;
 use super::scenario::Scenario;
 use crate::models::{ModelSpec, ParamError};
-use serde::{Deserialize, Serialize};
+use serde::Serialize;
 
-/// How many threads a batch may use: `0` = every core (rayon's global pool), `n` = a pool of
-/// `n` threads. Ignored on wasm32, where batches run on the calling thread.
-#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
-pub struct Threads(pub usize);
+/// How many threads a batch may use: [`Threads::ONE`] the calling thread, [`Threads::ALL`]
+/// rayon's global pool, or a pool of `n` threads from [`Threads::new`], which checks `n`
+/// against the machine and builds the pool once (every later batch with the same `n` reuses
+/// it). Ignored on wasm32, where batches run on the calling thread.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct Threads(Pool);
+
+#[derive(Debug, Clone, Copy, Default)]
+enum Pool {
+    One,
+    #[default]
+    Global,
+    #[cfg(not(target_arch = "wasm32"))]
+    Sized(&'static rayon::ThreadPool),
+}
+
+impl PartialEq for Pool {
+    fn eq(&self, other: &Self) -> bool {
+        match (self, other) {
+            #[cfg(not(target_arch = "wasm32"))]
+            (Pool::Sized(a), Pool::Sized(b)) => std::ptr::eq(*a, *b),
+            (a, b) => std::mem::discriminant(a) == std::mem::discriminant(b),
+        }
+    }
+}
+impl Eq for Pool {}
+
+/// The threads this machine runs at once (1 where it cannot tell, and on wasm32).
+pub fn available_threads() -> usize {
+    std::thread::available_parallelism().map_or(1, |n| n.get())
+}
 
 impl Threads {
-    /// Every core.
-    pub const ALL: Threads = Threads(0);
+    /// rayon's global pool (every core).
+    pub const ALL: Threads = Threads(Pool::Global);
     /// The calling thread only.
-    pub const ONE: Threads = Threads(1);
+    pub const ONE: Threads = Threads(Pool::One);
+
+    /// `n` threads, `0` for every core: refused past [`available_threads`] (more threads than
+    /// cores only slow a batch down), and refused when the pool cannot be built (the system's
+    /// thread or memory limit), never quietly run on fewer. The pool is built here, once per
+    /// `n` for the process.
+    pub fn new(n: usize) -> Result<Threads, ParamError> {
+        let most = available_threads();
+        if n > most {
+            return Err(ParamError::new(
+                "threads",
+                format!(
+                    "{n} is more than the {most} this machine runs at once; give 1 to {most}, or 0 for every core"
+                ),
+            ));
+        }
+        let n = if n == 0 { most } else { n };
+        if n == 1 {
+            return Ok(Threads::ONE);
+        }
+        #[cfg(not(target_arch = "wasm32"))]
+        {
+            sized_pool(n).map(|p| Threads(Pool::Sized(p)))
+        }
+        #[cfg(target_arch = "wasm32")]
+        {
+            Ok(Threads::ONE)
+        }
+    }
+
+    /// How many threads a batch runs on (the global pool's size for [`Threads::ALL`]).
+    pub fn count(self) -> usize {
+        match self.0 {
+            Pool::One => 1,
+            #[cfg(not(target_arch = "wasm32"))]
+            Pool::Global => rayon::current_num_threads(),
+            #[cfg(target_arch = "wasm32")]
+            Pool::Global => 1,
+            #[cfg(not(target_arch = "wasm32"))]
+            Pool::Sized(p) => p.current_num_threads(),
+        }
+    }
 
     /// `f(0), f(1), …, f(n − 1)` in index order, computed on up to `self` threads.
     pub fn map<T, F>(self, n: usize, f: F) -> Vec<T>
@@ -31,17 +99,12 @@ impl Threads {
         #[cfg(not(target_arch = "wasm32"))]
         {
             use rayon::prelude::*;
-            if n <= 1 || self.0 == 1 {
-                return (0..n).map(f).collect();
-            }
             let go = || (0..n).into_par_iter().map(&f).collect::<Vec<T>>();
-            if self.0 == 0 {
-                return go();
-            }
-            match rayon::ThreadPoolBuilder::new().num_threads(self.0).build() {
-                Ok(pool) => pool.install(go),
-                // No threads to be had: the same results, on this thread.
-                Err(_) => (0..n).map(f).collect(),
+            match self.0 {
+                _ if n <= 1 => (0..n).map(f).collect(),
+                Pool::One => (0..n).map(f).collect(),
+                Pool::Global => go(),
+                Pool::Sized(pool) => pool.install(go),
             }
         }
         #[cfg(target_arch = "wasm32")]
@@ -49,6 +112,30 @@ impl Threads {
             (0..n).map(f).collect()
         }
     }
+}
+
+/// The process's pool of `n` threads, built on first use and kept (at most one per `n` up to
+/// [`available_threads`], so the pools kept are bounded).
+#[cfg(not(target_arch = "wasm32"))]
+fn sized_pool(n: usize) -> Result<&'static rayon::ThreadPool, ParamError> {
+    use std::sync::Mutex;
+    static POOLS: Mutex<Vec<(usize, &'static rayon::ThreadPool)>> = Mutex::new(Vec::new());
+    let mut pools = POOLS.lock().unwrap_or_else(|e| e.into_inner());
+    if let Some(&(_, p)) = pools.iter().find(|(k, _)| *k == n) {
+        return Ok(p);
+    }
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(n)
+        .build()
+        .map_err(|e| {
+            ParamError::new(
+                "threads",
+                format!("could not start a pool of {n} threads ({e}); give fewer, or 1"),
+            )
+        })?;
+    let pool: &'static rayon::ThreadPool = Box::leak(Box::new(pool));
+    pools.push((n, pool));
+    Ok(pool)
 }
 
 /// Std curves of several parameter sets over the same seeds (common random numbers): one
@@ -121,7 +208,7 @@ mod tests {
         let specs = vec![ModelSpec::preset("2d-idm").unwrap(), b];
         let seeds = [3, 4, 5];
         let one = std_curves(&specs, &small(), &seeds, Threads::ONE).unwrap();
-        for t in [Threads(2), Threads(3), Threads::ALL] {
+        for t in [Threads::new(2).unwrap(), Threads::ALL] {
             assert_eq!(std_curves(&specs, &small(), &seeds, t).unwrap(), one);
         }
         for (i, spec) in specs.iter().enumerate() {
@@ -148,7 +235,7 @@ mod tests {
             trace_cars: vec![3],
             ..small()
         };
-        let batch = std_curves(&specs, &full, &seeds, Threads(2)).unwrap();
+        let batch = std_curves(&specs, &full, &seeds, Threads::new(2).unwrap()).unwrap();
         for (spec, runs) in specs.iter().zip(&batch.runs) {
             let e = super::super::run_ensemble(spec, &full, &seeds).unwrap();
             assert!(!e.first.trajectories.t.is_empty() && e.first.traces.len() == 1);
@@ -156,6 +243,35 @@ mod tests {
             assert_eq!(format!("{runs:?}"), format!("{:?}", e.runs));
             assert_eq!(runs.mean_and_sd(), (e.mean.clone(), e.sd.clone()));
             assert_eq!(runs.vehicle_updates, 3 * 8 * e.first.steps as u64);
+        }
+    }
+
+    /// More threads than cores are refused by name with the limit; a pool is built once per
+    /// count and kept, so a loop of batches starts no new threads.
+    #[test]
+    fn thread_counts_are_bounded_and_each_pool_is_built_once() {
+        let most = available_threads();
+        for n in [most + 1, 10_000, usize::MAX] {
+            let e = Threads::new(n).unwrap_err();
+            assert_eq!(e.parameter, "threads");
+            assert!(
+                e.message
+                    .starts_with(&format!("{n} is more than the {most} this machine")),
+                "{}",
+                e.message
+            );
+        }
+        assert_eq!(Threads::new(1).unwrap(), Threads::ONE);
+        let every = Threads::new(0).unwrap();
+        assert_eq!(every.count(), most);
+        assert_eq!(Threads::new(0).unwrap(), every, "a second pool was built");
+        assert_eq!(Threads::new(most).unwrap(), every);
+        if most >= 2 {
+            let two = Threads::new(2).unwrap();
+            assert_eq!(two.count(), 2);
+            assert_ne!(two, Threads::ONE);
+            let ids = two.map(64, |_| std::thread::current().id());
+            assert!(!ids.contains(&std::thread::current().id()));
         }
     }
 

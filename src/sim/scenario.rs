@@ -348,7 +348,7 @@ impl Scenario {
     pub fn trajectory_samples(&self, dt: f64) -> usize {
         match self.trajectory_stride(dt) {
             0 => 0,
-            s => self.steps(dt) / s + 1,
+            s => (self.steps(dt) / s).saturating_add(1),
         }
     }
 }

@@ -77,7 +77,7 @@ pub struct CalibrateArgs {
     /// Fresh seeds of the re-check (std curve).
     #[arg(long = "recheck-seeds", default_value_t = calib::DEFAULT_RECHECK_SEEDS)]
     recheck_seeds: usize,
-    /// Threads (0 = every core).
+    /// Threads: 0 = every core, or 1 up to the machine's count (more are refused).
     #[arg(long, default_value_t = 0)]
     threads: usize,
     #[arg(long)]
@@ -105,6 +105,7 @@ pub struct SweepArgs {
     /// Fixed parameter values, NAME=VALUE (repeatable).
     #[arg(long = "set")]
     set: Vec<String>,
+    /// Threads: 0 = every core, or 1 up to the machine's count (more are refused).
     #[arg(long, default_value_t = 0)]
     threads: usize,
     /// Write the cells as CSV.
@@ -234,7 +235,7 @@ fn calibrate_request(a: &CalibrateArgs) -> Result<CalibrationRequest, CliError> 
 
 pub fn calibrate(a: &CalibrateArgs) -> Outcome {
     let request = calibrate_request(a)?;
-    let threads = Threads(a.threads);
+    let threads = Threads::new(a.threads)?;
     let mut c = Calibration::new(request)?;
     let t0 = Instant::now();
     let mut err = std::io::stderr().lock();
@@ -325,7 +326,7 @@ pub fn sweep(a: &SweepArgs) -> Outcome {
     };
     let sweep = Sweep::new(request)?;
     let t0 = Instant::now();
-    let r = sweep.run(Threads(a.threads))?;
+    let r = sweep.run(Threads::new(a.threads)?)?;
     let seconds = t0.elapsed().as_secs_f64();
     let opt = |v: Option<f64>| v.map_or(String::new(), |v| v.to_string());
     let verdict = |c: &calib::Cell| {

@@ -315,6 +315,20 @@ pub fn import_experiment(
             format!("{} files named for {} read", opts.files.len(), bytes.len()),
         ));
     }
+    for (j, b) in bytes.iter().enumerate() {
+        if let Some(i) = (0..j).find(|&i| bytes[i] == *b) {
+            return Err(ImportError::Invalid(
+                "files".into(),
+                format!(
+                    "{} has the same contents as {} (file {} of {}): a file given twice would count its cars twice",
+                    opts.files[j].file_name,
+                    opts.files[i].file_name,
+                    i + 1,
+                    bytes.len()
+                ),
+            ));
+        }
+    }
     if opts.cars.is_empty() {
         return Err(ImportError::Invalid(
             "speed columns".into(),

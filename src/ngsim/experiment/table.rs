@@ -187,6 +187,8 @@ pub fn read_columns(
         }
         picked.push((role, idx));
     }
+    check_picks(&names, time_idx, &picked, groups)
+        .map_err(|m| log.make(ProblemKind::MissingColumn, first_no, 0, &m))?;
     let mut time = Vec::new();
     let mut line_nos = Vec::new();
     let mut values: Vec<Vec<Vec<f64>>> = picked
@@ -278,6 +280,68 @@ pub fn read_columns(
         lines: line_nos,
         groups,
     })
+}
+
+/// Refuses a selection that would read one column twice: a name the header holds more than
+/// once (which of them?), the time column picked again, or one column picked twice (in one
+/// group or across groups). The message names the columns and their fields.
+fn check_picks(
+    names: &[String],
+    time_idx: usize,
+    picked: &[(&str, Vec<usize>)],
+    groups: &[(&str, &SpeedColumns)],
+) -> Result<(), String> {
+    let fields_named = |i: usize| -> Vec<usize> {
+        (0..names.len())
+            .filter(|&k| names[k].eq_ignore_ascii_case(&names[i]))
+            .collect()
+    };
+    let listed = |f: &[usize]| {
+        f.iter()
+            .map(|k| (k + 1).to_string())
+            .collect::<Vec<_>>()
+            .join(", ")
+    };
+    let mut chosen: Vec<(usize, String)> = vec![(time_idx, "time".to_string())];
+    for ((role, idx), (_, cols)) in picked.iter().zip(groups) {
+        let named = matches!(cols, SpeedColumns::Names(_));
+        for (n, &i) in idx.iter().enumerate() {
+            let what = if idx.len() > 1 {
+                format!("{role} {}", n + 1)
+            } else {
+                role.to_string()
+            };
+            if named {
+                let same = fields_named(i);
+                if same.len() > 1 {
+                    return Err(format!(
+                        "the header has {} columns named '{}' (fields {}): rename them so each is picked once",
+                        same.len(),
+                        names[i],
+                        listed(&same)
+                    ));
+                }
+            }
+            if let Some((_, before)) = chosen.iter().find(|(k, _)| *k == i) {
+                return Err(format!(
+                    "column '{}' (field {}) is picked as {before} and again as {what}: each column is one car's series",
+                    names[i],
+                    i + 1
+                ));
+            }
+            chosen.push((i, what));
+        }
+    }
+    let same = fields_named(time_idx);
+    if same.len() > 1 {
+        return Err(format!(
+            "the header has {} columns named '{}' (fields {}): rename them so the time column is one",
+            same.len(),
+            names[time_idx],
+            listed(&same)
+        ));
+    }
+    Ok(())
 }
 
 /// The first line's [`Header`] and the values of up to `max_rows` data lines of `head` (a
