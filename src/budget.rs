@@ -391,10 +391,19 @@ impl BudgetError {
         if size == max {
             size = self.size.to_string();
         }
+        // The reason is the default's: a limit set to another number says so instead.
+        let default = DEFAULT_LIMITS.get(self.limit);
+        let why = match self.max.cmp(&default) {
+            std::cmp::Ordering::Equal => self.limit.why().to_string(),
+            o => format!(
+                "{} from the default of {}",
+                if o.is_lt() { "lowered" } else { "raised" },
+                readable_count(default as u128)
+            ),
+        };
         format!(
-            "{size} {unit}{} is more than the limit of {max} {unit} ({})",
-            self.detail,
-            self.limit.why()
+            "{size} {unit}{} is more than the limit of {max} {unit} ({why})",
+            self.detail
         )
     }
 }

@@ -422,7 +422,7 @@ fn platoon_detects_the_speed_columns_and_takes_the_steady_window() {
     let (code, _, stderr) = cli(&["platoon", f, "--window", "60:30"]);
     assert_eq!(code, 2);
     assert!(
-        stderr.contains("window: 60:30: the start must be before the end"),
+        stderr.contains("window: 60:30 s must lie inside the record"),
         "{stderr}"
     );
     let (code, _, stderr) = cli(&["platoon", f, "--window", "abc"]);

@@ -375,3 +375,159 @@ fn one_file_given_twice_is_not_two_cars() {
         &["car_b.csv has the same contents as car_a.csv (file 1 of 2)"],
     );
 }
+
+#[test]
+fn bounds_are_printed_readably_and_subnormal_ones_refused() {
+    let e = refused(
+        &[
+            "calibrate",
+            "--model",
+            "idm",
+            "--reference",
+            "paper",
+            "--free",
+            "t=1e308:1e309",
+        ],
+        &["parameter `t`: lower bound 1e308 s is outside the allowed range 0 to 10 s"],
+    );
+    assert!(!e.contains("00000000000000000000"), "{e}");
+    let e = refused(
+        &[
+            "calibrate",
+            "--model",
+            "idm",
+            "--reference",
+            "paper",
+            "--free",
+            "t=1e300:2e300",
+        ],
+        &["lower bound 1e300 s is outside"],
+    );
+    assert!(e.len() < 200, "{e}");
+    refused(
+        &[
+            "calibrate",
+            "--model",
+            "idm",
+            "--reference",
+            "paper",
+            "--free",
+            "t=1e-320:2e-320",
+        ],
+        &["parameter `t`: lower bound 1e-320 s is a subnormal number"],
+    );
+}
+
+/// A lowered limit does not give the default's reason ("… after 5000 evaluations will not").
+#[test]
+fn a_limit_set_by_the_user_says_so_instead_of_the_default_s_reason() {
+    let e = refused(
+        &[
+            "calibrate", "--model", "idm", "--reference", "paper", "--free", "t", "--budget", "5",
+            "--limit", "evaluations=3",
+        ],
+        &["5 evaluations is more than the limit of 3 evaluations (lowered from the default of 5000)"],
+    );
+    assert!(!e.contains("will not"), "{e}");
+}
+
+#[test]
+fn windows_past_the_record_or_given_empty_are_refused_alike_by_platoon_and_calibrate() {
+    let path = file("w.csv", &platoon(|_, _| {}));
+    let whole = "must lie inside the record 0:19.9 s with start before end";
+    refused(
+        &[
+            "platoon",
+            &path,
+            "--time-col",
+            "t",
+            "--speed-cols",
+            "v_leader,v_follower",
+            "--window",
+            "0:1e6",
+        ],
+        &["window: 0:1000000 s", whole],
+    );
+    let cols = ["--speed-cols", "v_leader,v_follower", "--gap-cols", "gap"];
+    let mut a = calibrate_platoon(&path, &cols);
+    a.extend(["--fit-window".into(), "0:1e6".into()]);
+    refused(
+        &a.iter().map(String::as_str).collect::<Vec<_>>(),
+        &["`fit_window`: 0:1000000 s", whole],
+    );
+    refused(
+        &[
+            "platoon",
+            &path,
+            "--time-col",
+            "t",
+            "--speed-cols",
+            "v_leader",
+            "--window",
+            "",
+        ],
+        &["--window", "is empty: give A:B in seconds"],
+    );
+    let mut a = calibrate_platoon(&path, &cols);
+    a.extend(["--check-window".into(), " ".into()]);
+    refused(
+        &a.iter().map(String::as_str).collect::<Vec<_>>(),
+        &["--check-window", "is empty"],
+    );
+}
+
+#[test]
+fn a_check_window_that_overlaps_the_fit_window_is_not_held_out() {
+    let path = file("o.csv", &platoon(|_, _| {}));
+    let cols = ["--speed-cols", "v_leader,v_follower", "--gap-cols", "gap"];
+    for (fit, check, want) in [
+        (
+            Some("0:10"),
+            "0:10",
+            "`check_window`: 0:10 s overlaps the fit window 0:10 s:",
+        ),
+        (
+            Some("0:10"),
+            "9:15",
+            "`check_window`: 9:15 s overlaps the fit window 0:10 s:",
+        ),
+        (
+            None,
+            "10:19",
+            "overlaps the fit window 0:19.9 s (the whole record, as none was given)",
+        ),
+    ] {
+        let mut a = calibrate_platoon(&path, &cols);
+        if let Some(f) = fit {
+            a.extend(["--fit-window".into(), f.into()]);
+        }
+        a.extend(["--check-window".into(), check.into()]);
+        refused(&a.iter().map(String::as_str).collect::<Vec<_>>(), &[want]);
+    }
+    let mut a = calibrate_platoon(&path, &cols);
+    a.extend(["--fit-window", "0:10", "--check-window", "10:19"].map(String::from));
+    let (code, _, stderr) = cli(&a.iter().map(String::as_str).collect::<Vec<_>>());
+    assert_eq!(code, 0, "{stderr}");
+}
+
+/// The re-check's fresh seeds follow the fit's: a first seed near 2^64 would wrap them to 0, 1, ….
+#[test]
+fn seeds_that_would_wrap_past_2_to_the_64_are_refused() {
+    let max = u64::MAX.to_string();
+    refused(
+        &[
+            "calibrate", "--model", "2d-idm", "--reference", "paper", "--free", "p", "--seed", &max,
+            "--seeds", "1",
+        ],
+        &["parameter `seed`: 18446744073709551615 with 1 fit seeds and 20 fresh seeds of the re-check would pass the largest seed", "may be at most 18446744073709551595"],
+    );
+    refused(
+        &[
+            "sweep", "--model", "idm", "--x", "t=1:2:2", "--seeds", "2", "--seed", &max,
+        ],
+        &[
+            "parameter `seed`",
+            "the first seed may be at most 18446744073709551614",
+        ],
+    );
+}

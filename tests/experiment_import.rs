@@ -130,7 +130,7 @@ fn openacc_roles_car_order_and_steady_window() {
     // Over the whole record (standstill and speed changes) the leader's std is far larger.
     let whole = import_experiment(
         &[text.as_bytes()],
-        &one_file("platoon9.csv", "Time", &g.speed_columns, Some((0.0, 1e9))),
+        &one_file("platoon9.csv", "Time", &g.speed_columns, Some((1.0, 906.4))),
         &Limits::default(),
     )
     .unwrap();
@@ -290,9 +290,18 @@ fn unknown_columns_stay_out_and_limits_are_stated() {
     let e = import_experiment(&[text.as_bytes()], &opts, &Limits::default()).unwrap_err();
     assert_eq!(
         e.to_string(),
-        "window: 5:4: the start must be before the end (the record runs 0:19.9 s)"
+        "window: 5:4 s must lie inside the record 0:19.9 s with start before end"
     );
-    let opts = one_file("u.csv", "time", &g.speed_columns, Some((50.0, 60.0)));
+    // The same rule as a trajectory fit's windows: past the record's end is refused, not
+    // clipped.
+    let opts = one_file("u.csv", "time", &g.speed_columns, Some((0.0, 1e6)));
+    let e = import_experiment(&[text.as_bytes()], &opts, &Limits::default()).unwrap_err();
+    assert_eq!(
+        e.to_string(),
+        "window: 0:1000000 s must lie inside the record 0:19.9 s with start before end"
+    );
+    // Inside the record, but between two samples.
+    let opts = one_file("u.csv", "time", &g.speed_columns, Some((5.01, 5.02)));
     let e = import_experiment(&[text.as_bytes()], &opts, &Limits::default()).unwrap_err();
     assert!(e.to_string().contains("holds 0 sample(s)"), "{e}");
 

@@ -499,6 +499,22 @@ impl Calibration {
             ));
         }
         limits.check_count(Limit::Seeds, "recheck_seeds", request.recheck_seeds as u128)?;
+        if let Kind::Std(p) = &problem.kind {
+            // The fresh seeds follow the fit's: all of them must stay below 2^64.
+            let (first, fit) = (p.objective.seed, p.objective.seeds as u64);
+            let all = fit.saturating_add(request.recheck_seeds as u64);
+            sim::checked_seeds(first, all).map_err(|_| {
+                ParamError::new(
+                    "seed",
+                    format!(
+                        "{first} with {fit} fit seeds and {} fresh seeds of the re-check would pass the largest seed {} (2^64 − 1); the first seed may be at most {}",
+                        request.recheck_seeds,
+                        u64::MAX,
+                        u64::MAX - (all - 1)
+                    ),
+                )
+            })?;
+        }
         limits.check(
             "calibrate",
             &problem.cost(request.budget, request.recheck_seeds),
@@ -696,7 +712,7 @@ impl Calibration {
     pub fn recheck_seeds(&self) -> Vec<u64> {
         match &self.problem.kind {
             Kind::Std(p) => sim::seeds(
-                p.objective.seed.wrapping_add(p.objective.seeds as u64),
+                p.objective.seed + p.objective.seeds as u64,
                 self.request.recheck_seeds,
             ),
             Kind::Trajectory(_) => Vec::new(),

@@ -223,7 +223,7 @@ impl StdProblem {
         }
         Ok(StdProblem {
             reference,
-            seeds: crate::sim::seeds(o.seed, o.seeds),
+            seeds: crate::sim::checked_seeds(o.seed, o.seeds as u64)?,
             objective: o.clone(),
         })
     }

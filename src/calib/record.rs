@@ -148,6 +148,17 @@ pub fn parse_window(field: &str, text: &str) -> Result<Option<(f64, f64)>, Param
     }
 }
 
+/// A window given as an option (`--window A:B`): as [`parse_window`], but an empty text is
+/// refused, since an option given empty is a slip, not a wish for the default.
+pub fn parse_window_option(field: &str, text: &str) -> Result<(f64, f64), ParamError> {
+    parse_window(field, text)?.ok_or_else(|| {
+        ParamError::new(
+            field,
+            "is empty: give A:B in seconds (e.g. 10:1300), or leave the option out for the default",
+        )
+    })
+}
+
 /// The time column a platoon file most likely has: the first one whose name says time to the
 /// experiment import's column detection ([`crate::ngsim::names_time`]: `t`, `time (s)`, …).
 pub fn guess_time_column(columns: &[String]) -> Option<&str> {
@@ -295,12 +306,7 @@ pub(crate) fn window_data(
 ) -> Result<WindowData, ParamError> {
     let (t0, t1) = (rec.time[0], rec.time[rec.time.len() - 1]);
     let (a, b) = window.unwrap_or((t0, t1));
-    if !(a.is_finite() && b.is_finite() && a >= t0 && b <= t1 && a < b) {
-        return Err(ParamError::new(
-            what,
-            format!("{a}:{b} s must lie inside the record {t0}:{t1} s with start before end"),
-        ));
-    }
+    crate::ngsim::window_inside((a, b), (t0, t1)).map_err(|m| ParamError::new(what, m))?;
     let steps = ((b - a) / dt + 1e-9).floor() as usize + 1;
     if steps < 3 {
         return Err(ParamError::new(

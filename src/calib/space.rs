@@ -105,13 +105,30 @@ impl Space {
                 return Err(ParamError::new(p.name, "named twice as a free parameter"));
             }
             let (lo, hi) = (f.lo.unwrap_or(p.min), f.hi.unwrap_or(p.max));
+            let show = crate::budget::readable_number;
             for (what, v) in [("lower", lo), ("upper", hi)] {
                 if !v.is_finite() || v < p.min || v > p.max {
                     return Err(ParamError::new(
                         p.name,
                         format!(
-                            "{what} bound {v} {} is outside the allowed range {} to {} {}",
-                            p.unit, p.min, p.max, p.unit
+                            "{what} bound {} {} is outside the allowed range {} to {} {}",
+                            show(v),
+                            p.unit,
+                            show(p.min),
+                            show(p.max),
+                            p.unit
+                        ),
+                    ));
+                }
+                if v != 0.0 && !v.is_normal() {
+                    return Err(ParamError::new(
+                        p.name,
+                        format!(
+                            "{what} bound {} {} is a subnormal number (below {}): too small to search; use 0 or a number of at least {}",
+                            show(v),
+                            p.unit,
+                            show(f64::MIN_POSITIVE),
+                            show(f64::MIN_POSITIVE)
                         ),
                     ));
                 }
@@ -119,7 +136,11 @@ impl Space {
             if lo >= hi {
                 return Err(ParamError::new(
                     p.name,
-                    format!("bounds {lo}:{hi} are reversed or empty: LO must be below HI"),
+                    format!(
+                        "bounds {}:{} are reversed or empty: LO must be below HI",
+                        show(lo),
+                        show(hi)
+                    ),
                 ));
             }
             space.params.push(p);

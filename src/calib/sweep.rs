@@ -252,7 +252,7 @@ impl Sweep {
         request.scenario.validate(&request.spec)?;
         let reference = request.reference.curve(request.scenario.n_vehicles)?;
         Ok(Sweep {
-            seeds: sim::seeds(request.seed, request.seeds),
+            seeds: sim::checked_seeds(request.seed, request.seeds as u64)?,
             xs,
             ys,
             reference,

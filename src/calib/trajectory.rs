@@ -365,6 +365,7 @@ impl TrajectoryProblem {
             return Err(ParamError::new("seeds", "at least one seed is needed"));
         }
         Limits::current().check_count(Limit::Seeds, "seeds", o.seeds as u128)?;
+        crate::sim::checked_seeds(o.seed, o.seeds as u64)?;
         if o.sets == Sets::PerFollower && o.record.gaps.len() < 2 {
             return Err(ParamError::new(
                 "sets",
@@ -372,12 +373,32 @@ impl TrajectoryProblem {
             ));
         }
         let dt = spec.dt();
+        let fit = window_data(&o.record, o.fit_window, "fit_window", dt)?;
+        let check = o
+            .check_window
+            .map(|w| window_data(&o.record, Some(w), "check_window", dt))
+            .transpose()?;
+        if let Some((a, b)) = o.check_window {
+            let (t0, t1) = (o.record.time[0], o.record.time[o.record.time.len() - 1]);
+            let (fa, fb) = o.fit_window.unwrap_or((t0, t1));
+            if a < fb && fa < b {
+                let show = crate::budget::readable_number;
+                return Err(ParamError::new(
+                    "check_window",
+                    format!(
+                        "{}:{} s overlaps the fit window {}:{} s{}: a held-out check shares no sample with the fit",
+                        show(a),
+                        show(b),
+                        show(fa),
+                        show(fb),
+                        if o.fit_window.is_none() { " (the whole record, as none was given)" } else { "" }
+                    ),
+                ));
+            }
+        }
         Ok(TrajectoryProblem {
-            fit: window_data(&o.record, o.fit_window, "fit_window", dt)?,
-            check: o
-                .check_window
-                .map(|w| window_data(&o.record, Some(w), "check_window", dt))
-                .transpose()?,
+            fit,
+            check,
             objective: o.clone(),
             stage: None,
         })

@@ -65,10 +65,10 @@ pub use dataset::{Dataset, LaneSet, LocationSummary, Period, Rows, Summary, Vehi
 pub use experiment::{
     car_number, car_order, check_files, check_text_start, detect_columns, experiment_options,
     file_order, glob_match, import_experiment, names_time, parse_platoon_csv, platoon_csv_columns,
-    read_capped, read_capped_file, read_columns, steady_window, CarColumn, ColumnGuess, ColumnRole,
-    ColumnTable, DetectedColumn, ExperimentFile, ExperimentImport, ExperimentOptions, ImportError,
-    PlatoonCsv, PlatoonCsvOptions, ReadError, SpeedColumns, SpeedUnit, StdCurve, TableColumn,
-    WindowSource, READ_CHUNK,
+    read_capped, read_capped_file, read_columns, steady_window, window_inside, CarColumn,
+    ColumnGuess, ColumnRole, ColumnTable, DetectedColumn, ExperimentFile, ExperimentImport,
+    ExperimentOptions, ImportError, PlatoonCsv, PlatoonCsvOptions, ReadError, SpeedColumns,
+    SpeedUnit, StdCurve, TableColumn, WindowSource, READ_CHUNK,
 };
 pub use export::{
     export_ngsim_text, write_ngsim_text, ExportError, ExportInput, ExportOptions, ExportStats,

@@ -215,7 +215,7 @@ test('an import error stays visible until the user acts, and nothing else replac
   await page.fill('#ngsim .exp-window', '500:600');
   await page.locator('#ngsim .exp-window').blur();
   await idle(page);
-  assert.match(await text(), /^window: 500:600 s holds 0 sample\(s\); the record runs 0:129\.9 s/);
+  assert.match(await text(), /^window: 500:600 s must lie inside the record 0:129\.9 s with start before end/);
   assert.deepEqual(errors, []);
   await context.close();
 });

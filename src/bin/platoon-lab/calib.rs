@@ -121,7 +121,7 @@ fn columns(list: &str) -> SpeedColumns {
 
 fn window(option: &str, w: &Option<String>) -> Result<Option<(f64, f64)>, CliError> {
     match w {
-        Some(w) => Ok(calib::parse_window(option, w)?),
+        Some(w) => Ok(Some(calib::record::parse_window_option(option, w)?)),
         None => Ok(None),
     }
 }

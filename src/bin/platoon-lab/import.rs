@@ -106,7 +106,9 @@ pub(crate) fn experiment_platoon(
     ngsim::check_files(&names, &sizes, &limits)?;
     let unit = ngsim::SpeedUnit::parse_or_explain(unit).map_err(|e| format!("--unit {e}"))?;
     let window = match window {
-        Some(w) => platoon_lab::calib::parse_window("--window", w)?,
+        Some(w) => Some(platoon_lab::calib::record::parse_window_option(
+            "--window", w,
+        )?),
         None => None,
     };
     let mut bytes = Vec::new();

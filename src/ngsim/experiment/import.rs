@@ -462,15 +462,27 @@ pub fn import_experiment(
 }
 
 /// A typed window inside the record: start before end, at least two samples inside.
+/// The one rule for a window over a record (an experiment's std window, a trajectory fit's
+/// fit and check windows): finite, start before end, inside the record `t0:t1` s. The error
+/// is the sentence a front end shows after the field's name.
+pub fn window_inside((a, b): (f64, f64), (t0, t1): (f64, f64)) -> Result<(), String> {
+    if a.is_finite() && b.is_finite() && a < b && a >= t0 && b <= t1 {
+        return Ok(());
+    }
+    let show = crate::budget::readable_number;
+    Err(format!(
+        "{}:{} s must lie inside the record {}:{} s with start before end",
+        show(a),
+        show(b),
+        show(t0),
+        show(t1)
+    ))
+}
+
 fn check_window(w: (f64, f64), time: &[f64]) -> Result<(f64, f64), ImportError> {
     let bad = |m: String| ImportError::Invalid("window".into(), m);
     let (t0, t1) = (time[0], time[time.len() - 1]);
-    if w.0 >= w.1 || w.0.is_nan() || w.1.is_nan() {
-        return Err(bad(format!(
-            "{}:{}: the start must be before the end (the record runs {t0}:{t1} s)",
-            w.0, w.1
-        )));
-    }
+    window_inside(w, (t0, t1)).map_err(bad)?;
     let inside = time.iter().filter(|&&t| t >= w.0 && t <= w.1).count();
     if inside < 2 {
         return Err(bad(format!(

@@ -17,9 +17,9 @@ mod roles;
 mod table;
 
 pub use import::{
-    check_files, import_experiment, steady_window, CarColumn, ExperimentFile, ExperimentImport,
-    ExperimentOptions, ImportError, WindowSource, MAX_BRIDGED_STEPS, STANDSTILL_MPS,
-    STEADY_BAND_MPS,
+    check_files, import_experiment, steady_window, window_inside, CarColumn, ExperimentFile,
+    ExperimentImport, ExperimentOptions, ImportError, WindowSource, MAX_BRIDGED_STEPS,
+    STANDSTILL_MPS, STEADY_BAND_MPS,
 };
 pub use options::{experiment_options, DETECT_BYTES};
 pub use read::{check_text_start, read_capped, read_capped_file, ReadError, READ_CHUNK};

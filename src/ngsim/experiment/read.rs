@@ -155,10 +155,7 @@ mod tests {
         let e = read_capped(&b"0123456789a"[..], "f.csv", &limits).unwrap_err();
         assert_eq!(
             e.to_string(),
-            format!(
-                "f.csv: 11 bytes read so far is more than the limit of 10 bytes ({}); to raise it: --limit bytes=N",
-                Limit::Bytes.why()
-            )
+            "f.csv: 11 bytes read so far is more than the limit of 10 bytes (lowered from the default of 67108864); to raise it: --limit bytes=N"
         );
     }
 }
