@@ -472,6 +472,25 @@ pub fn readable_count(n: u128) -> String {
     readable_number(n as f64)
 }
 
+/// A number as files and text print it: Rust's shortest round-trip form (or the precision
+/// asked for, `{:.3}`), but never "-0": a zero, or a negative number that rounds to zero at
+/// that precision, is written without its sign (`-0` → `0`, `-0.0001` at 3 decimals → `0.000`).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Plain(pub f64);
+
+impl std::fmt::Display for Plain {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let s = match f.precision() {
+            Some(p) => format!("{:.*}", p, self.0),
+            None => format!("{}", self.0),
+        };
+        let zero = s
+            .strip_prefix('-')
+            .filter(|rest| rest.bytes().all(|b| b == b'0' || b == b'.'));
+        f.write_str(zero.unwrap_or(&s))
+    }
+}
+
 /// A number for a message, readably: plain between 10^-4 and 10^7 (shortest round trip), else
 /// in scientific notation with at most three significant digits (`1e308`, not 309 digits).
 pub fn readable_number(v: f64) -> String {
@@ -510,6 +529,18 @@ fn readable_seconds(s: f64) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn plain_numbers_never_print_minus_zero() {
+        assert_eq!(Plain(-0.0).to_string(), "0");
+        assert_eq!(format!("{:.3}", Plain(-0.0)), "0.000");
+        assert_eq!(format!("{:.3}", Plain(-0.0001)), "0.000");
+        assert_eq!(format!("{:.3}", Plain(-0.002)), "-0.002");
+        assert_eq!(Plain(-1.5).to_string(), "-1.5");
+        assert_eq!(Plain(0.1 + 0.2).to_string(), "0.30000000000000004");
+        assert_eq!(Plain(f64::NAN).to_string(), "NaN");
+        assert_eq!(Plain(f64::NEG_INFINITY).to_string(), "-inf");
+    }
 
     fn idm() -> ModelSpec {
         ModelSpec::preset("idm").unwrap()

@@ -323,6 +323,25 @@ impl Sweep {
 
     /// Every cell.
     pub fn run(&self, threads: Threads) -> Result<SweepResult, ParamError> {
+        self.run_reporting(threads, &mut |_, _| {})
+    }
+
+    /// Every cell, in about 50 parts, calling `progress(cells done, cells)` after each: the
+    /// same cells as [`Sweep::run`] (each cell is its own runs), for a front end that shows
+    /// progress.
+    pub fn run_reporting(
+        &self,
+        threads: Threads,
+        progress: &mut dyn FnMut(usize, usize),
+    ) -> Result<SweepResult, ParamError> {
+        let n = self.cells();
+        let part = n.div_ceil(50).max(threads.count());
+        let mut cells = Vec::with_capacity(n);
+        while cells.len() < n {
+            let start = cells.len();
+            cells.extend(self.run_cells(start..(start + part).min(n), threads)?);
+            progress(cells.len(), n);
+        }
         Ok(SweepResult {
             model: self.request.spec.id(),
             x: AxisValues {
@@ -339,7 +358,7 @@ impl Sweep {
                     values: v.clone(),
                 }),
             seeds: self.seeds.clone(),
-            cells: self.run_cells(0..self.cells(), threads)?,
+            cells,
         })
     }
 }

@@ -6,6 +6,7 @@
 
 use super::ngsim::{CurveKind, NgsimState};
 use crate::analysis::ExpCurve;
+use crate::budget::Plain;
 use std::fmt::Write as _;
 
 /// Header of [`measured_curves_csv`]: curve number (1 = first in the table), its label, its
@@ -51,10 +52,11 @@ pub fn measured_curves_csv(s: &NgsimState) -> String {
                 .map_or(String::new(), i64::to_string);
             let _ = writeln!(
                 out,
-                "{},{},{kind},{file},{period},{lane},{leader},{},{vehicle},{v}",
+                "{},{},{kind},{file},{period},{lane},{leader},{},{vehicle},{}",
                 i + 1,
                 text(&c.label),
-                k + 1
+                k + 1,
+                Plain(*v)
             );
         }
     }
@@ -77,11 +79,14 @@ pub fn collapse_csv(s: &NgsimState) -> Option<String> {
             let x = (k + 1) as f64 + shift;
             let _ = writeln!(
                 out,
-                "{},{},{},{shift},{x},{v},{}",
+                "{},{},{},{},{},{},{}",
                 i + 1,
                 text(&c.label),
                 k + 1,
-                fit.eval(x)
+                Plain(*shift),
+                Plain(x),
+                Plain(*v),
+                Plain(fit.eval(x))
             );
         }
     }

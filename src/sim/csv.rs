@@ -2,6 +2,7 @@
 //! numbers in Rust's shortest round-trip form, an empty field where a value does not exist.
 
 use super::run::Trajectories;
+use crate::budget::Plain;
 use std::io::{self, Write};
 
 /// Header of [`write_trajectories_csv`]: time (s), car (1 = leader), front position (m),
@@ -15,8 +16,9 @@ pub fn write_trajectories_csv<W: Write>(w: &mut W, tr: &Trajectories) -> io::Res
         for car in 0..tr.cars {
             let i = s * tr.cars + car;
             let (x, v, sp) = (tr.x[i], tr.v[i], tr.spacing[i]);
+            let (t, x, v) = (Plain(*t), Plain(x), Plain(v));
             if sp.is_finite() {
-                writeln!(w, "{t},{},{x},{v},{sp}", car + 1)?;
+                writeln!(w, "{t},{},{x},{v},{}", car + 1, Plain(sp))?;
             } else {
                 writeln!(w, "{t},{},{x},{v},", car + 1)?;
             }
@@ -55,13 +57,13 @@ pub fn write_std_curves_csv<W: Write>(w: &mut W, c: &StdCurves) -> io::Result<()
     }
     writeln!(w)?;
     let n = c.mean.len();
-    let opt = |v: Option<&f64>| v.map_or(String::new(), f64::to_string);
+    let opt = |v: Option<&f64>| v.map_or(String::new(), |v| Plain(*v).to_string());
     for i in 0..n {
         write!(
             w,
             "{},{},{},{},{}",
             i + 1,
-            c.mean[i],
+            Plain(c.mean[i]),
             opt(c.sd.get(i)),
             opt(c.reference.get(i)),
             opt(c.mean_speed.get(i))

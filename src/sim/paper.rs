@@ -31,6 +31,13 @@ pub const PAPER_TABLE1: [(&str, f64, f64); 4] = [
     ("insensitive", 0.67, 0.26),
 ];
 
+/// The std window of a run of `duration` s when none is given: the paper's 300 s to the end
+/// of its 1500 s run (Section 5), so the start-up is left out; a shorter run keeps the same
+/// share (its last four fifths: 80:400 s for 400 s), a longer one measures to its end.
+pub fn default_window(duration: f64) -> (f64, f64) {
+    (300f64.min(duration / 5.0), duration)
+}
+
 /// Figure 7's leader disturbance: Ornstein–Uhlenbeck noise of s.d. 0.1 m/s and correlation
 /// time 10 s (SPEC.md "Figure 7 needs a disturbance").
 pub fn figure7_noise() -> Perturbation {

@@ -6,6 +6,7 @@
 
 use super::paper::{Table1Row, PAPER_TABLE1};
 use crate::analysis::{ConcavityReport, CurveScores, ExpCurve, MeanSd, PAPER_FIT};
+use crate::budget::Plain;
 use crate::text::{count, fixed, number};
 use serde::{Deserialize, Serialize};
 
@@ -163,7 +164,7 @@ pub fn table1_csv(lines: &[Table1Line]) -> String {
          rmspe_cars_2_n_per_seed_sd,verdict,curvature,curvature_se,fit_a,fit_x0,fit_y0,\
          paper_rmse,paper_rmspe,collisions\n",
     );
-    let opt = |v: Option<f64>| v.map_or(String::new(), |v| v.to_string());
+    let opt = |v: Option<f64>| v.map_or(String::new(), |v| Plain(v).to_string());
     let quote = |s: &str| {
         if s.contains([',', '"', '\n']) {
             format!("\"{}\"", s.replace('"', "\"\""))
@@ -178,15 +179,15 @@ pub fn table1_csv(lines: &[Table1Line]) -> String {
             quote(&l.label),
             quote(&l.model),
             l.seeds,
-            l.mean_curve.rmse,
-            l.mean_curve.rmspe,
-            l.mean_curve.rmspe_from_car_2,
-            l.rmse_per_seed.mean,
-            l.rmse_per_seed.sd,
-            l.rmspe_per_seed.mean,
-            l.rmspe_per_seed.sd,
-            l.rmspe_cars_2_n_per_seed.mean,
-            l.rmspe_cars_2_n_per_seed.sd,
+            Plain(l.mean_curve.rmse),
+            Plain(l.mean_curve.rmspe),
+            Plain(l.mean_curve.rmspe_from_car_2),
+            Plain(l.rmse_per_seed.mean),
+            Plain(l.rmse_per_seed.sd),
+            Plain(l.rmspe_per_seed.mean),
+            Plain(l.rmspe_per_seed.sd),
+            Plain(l.rmspe_cars_2_n_per_seed.mean),
+            Plain(l.rmspe_cars_2_n_per_seed.sd),
             quote(l.concavity.verdict.label()),
             opt(q.map(|q| q.0)),
             opt(q.map(|q| q.1)),

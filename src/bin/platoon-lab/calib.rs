@@ -2,8 +2,9 @@
 //! same request JSON the page and Python send.
 
 use crate::cli::{model_spec, CliError, Outcome};
+use crate::progress::Progress;
 use clap::Args;
-use platoon_lab::budget::Limits;
+use platoon_lab::budget::{Limits, Plain};
 use platoon_lab::calib::{
     self, Axis, Calibration, CalibrationRequest, FreeParam, Loop, Objective, PlatoonFileOptions,
     Sets, StdMetric, StdObjective, Sweep, SweepRequest, TrajectoryMetric, TrajectoryObjective,
@@ -26,6 +27,7 @@ pub struct CalibrateArgs {
     /// Trajectory objective: a platoon CSV (time, one speed column per car leader first, gaps).
     #[arg(long)]
     platoon: Option<String>,
+    /// Trajectories: the time column's name (s).
     #[arg(long = "time-col")]
     time_col: Option<String>,
     /// Speed columns, leader first: a comma-separated list or a glob.
@@ -80,6 +82,7 @@ pub struct CalibrateArgs {
     /// Threads: 0 = every core, or 1 up to the machine's count (more are refused).
     #[arg(long, default_value_t = 0)]
     threads: usize,
+    /// Print the result as one JSON document on stdout instead of text.
     #[arg(long)]
     pub json: bool,
 }
@@ -87,11 +90,13 @@ pub struct CalibrateArgs {
 /// A 1D or 2D map of the std-curve scores over model parameters.
 #[derive(Args)]
 pub struct SweepArgs {
+    /// Model id.
     #[arg(long)]
     model: String,
     /// NAME=LO:HI:N, N values from LO to HI inclusive.
     #[arg(long)]
     x: String,
+    /// A second axis, NAME=LO:HI:N, for a 2D map.
     #[arg(long)]
     y: Option<String>,
     #[arg(long, default_value_t = 10)]
@@ -111,6 +116,7 @@ pub struct SweepArgs {
     /// Write the cells as CSV.
     #[arg(long)]
     out: Option<String>,
+    /// Print the result as one JSON document on stdout instead of text.
     #[arg(long)]
     pub json: bool,
 }
@@ -326,9 +332,13 @@ pub fn sweep(a: &SweepArgs) -> Outcome {
     };
     let sweep = Sweep::new(request)?;
     let t0 = Instant::now();
-    let r = sweep.run(Threads::new(a.threads)?)?;
+    let mut p = Progress::new("sweep", "cells");
+    let r = sweep.run_reporting(Threads::new(a.threads)?, &mut |done, n| {
+        p.tick(done as u64, n as u64)
+    })?;
+    p.done(r.cells.len() as u64, r.cells.len() as u64);
     let seconds = t0.elapsed().as_secs_f64();
-    let opt = |v: Option<f64>| v.map_or(String::new(), |v| v.to_string());
+    let opt = |v: Option<f64>| v.map_or(String::new(), |v| Plain(v).to_string());
     let verdict = |c: &calib::Cell| {
         c.verdict
             .map_or(String::new(), |v| format!("{v:?}").to_lowercase())
@@ -341,11 +351,11 @@ pub fn sweep(a: &SweepArgs) -> Outcome {
     for c in &r.cells {
         csv += &format!(
             "{},{},{},{},{},{},{},{}\n",
-            c.x,
+            Plain(c.x),
             opt(c.y),
-            c.rmse,
-            c.rmspe,
-            c.rmse_sd,
+            Plain(c.rmse),
+            Plain(c.rmspe),
+            Plain(c.rmse_sd),
             opt(c.q),
             verdict(c),
             c.collisions

@@ -3,13 +3,15 @@
 //! human-readable text.
 
 use clap::{Args, Parser, Subcommand};
-use platoon_lab::budget::{readable_number, Cost, Limit, Limits};
+use platoon_lab::budget::{readable_number, Cost, Limit, Limits, Plain};
 use platoon_lab::models::{ModelSpec, MODELS};
 use platoon_lab::sim::{self, paper, Perturbation, Scenario};
 use serde_json::{json, Value};
 use std::io::Write;
 use std::process::ExitCode;
 use std::time::Instant;
+
+use crate::progress::Progress;
 
 #[derive(Parser)]
 #[command(
@@ -41,6 +43,7 @@ enum Command {
         /// CSV file to write.
         #[arg(long)]
         out: Option<String>,
+        /// Print the result as one JSON document on stdout instead of text.
         #[arg(long)]
         json: bool,
     },
@@ -54,6 +57,7 @@ enum Command {
         /// First seed (the seeds are BASE, BASE+1, ...).
         #[arg(long = "seed", default_value_t = 1)]
         base_seed: u64,
+        /// Print the result as one JSON document on stdout instead of text.
         #[arg(long)]
         json: bool,
     },
@@ -68,6 +72,7 @@ enum Command {
         /// Directory for the per-car curves (std_curves.csv) and table1.csv.
         #[arg(long)]
         out: Option<String>,
+        /// Print the result as one JSON document on stdout instead of text.
         #[arg(long)]
         json: bool,
     },
@@ -79,11 +84,13 @@ enum Command {
         /// Only these models (comma-separated ids); all by default.
         #[arg(long, value_delimiter = ',')]
         models: Vec<String>,
+        /// Print the result as one JSON document on stdout instead of text.
         #[arg(long)]
         json: bool,
     },
     /// Section 3 linear stability of a deterministic model (ovm, fvdm, idm) at speed v0.
     Stability {
+        /// Model id: ovm, fvdm or idm (the deterministic models with a linear transfer function).
         #[arg(long)]
         model: String,
         /// Equilibrium speed v0, km/h.
@@ -92,6 +99,7 @@ enum Command {
         /// Set a model parameter, NAME=VALUE (repeatable).
         #[arg(long = "set")]
         set: Vec<String>,
+        /// Print the result as one JSON document on stdout instead of text.
         #[arg(long)]
         json: bool,
     },
@@ -109,6 +117,7 @@ enum Command {
         /// The file to write.
         #[arg(long)]
         out: String,
+        /// Print the result as one JSON document on stdout instead of text.
         #[arg(long)]
         json: bool,
     },
@@ -126,6 +135,7 @@ enum Command {
         /// Propose oscillation platoons (Section 2.1) with their per-vehicle std curves.
         #[arg(long)]
         platoons: bool,
+        /// Print the result as one JSON document on stdout instead of text.
         #[arg(long)]
         json: bool,
     },
@@ -150,6 +160,7 @@ enum Command {
         /// Std window A:B, s (default: the longest steady part of the leader's speed).
         #[arg(long)]
         window: Option<String>,
+        /// Print the result as one JSON document on stdout instead of text.
         #[arg(long)]
         json: bool,
     },
@@ -160,6 +171,7 @@ enum Command {
     Sweep(crate::calib::SweepArgs),
     /// List the models and their parameters (with units and allowed ranges).
     Models {
+        /// Print the result as one JSON document on stdout instead of text.
         #[arg(long)]
         json: bool,
     },
@@ -180,9 +192,10 @@ struct RunArgs {
     /// Run length, s.
     #[arg(long, default_value_t = 1500.0)]
     duration: f64,
-    /// Std window START:END, s.
-    #[arg(long, default_value = "300:1500")]
-    window: String,
+    /// Std window START:END, s (default: from 300 s, or a fifth of a shorter run, to the end
+    /// of the run: 300:1500 for the paper's 1500 s, 80:400 for 400 s).
+    #[arg(long)]
+    window: Option<String>,
     /// Set a model parameter, NAME=VALUE (repeatable; see `platoon-lab models`).
     #[arg(long = "set")]
     set: Vec<String>,
@@ -257,7 +270,13 @@ impl RunArgs {
     }
 
     fn scenario(&self) -> Result<Scenario, CliError> {
-        let w = numbers("window", &self.window, ':', 2)?;
+        let w = match &self.window {
+            Some(text) => numbers("window", text, ':', 2)?,
+            None => {
+                let (a, b) = paper::default_window(self.duration);
+                vec![a, b]
+            }
+        };
         let perturbation = match (&self.leader_noise, &self.pulse) {
             (Some(_), Some(_)) => {
                 return Err(CliError(
@@ -398,6 +417,15 @@ pub fn main() -> ExitCode {
 
 pub(crate) type Outcome = Result<(Value, String), CliError>;
 
+/// Vehicle-updates between two looks at the clock for a progress report (well under 0.1 s of
+/// work at the engine's rates).
+const UPDATES_PER_REPORT: usize = 10_000_000;
+
+/// Model steps of a platoon of `cars` between two looks at the clock.
+fn steps_per_report(cars: usize) -> usize {
+    (UPDATES_PER_REPORT / cars.max(1)).max(1)
+}
+
 fn fmt_opt_f64(v: f64) -> Value {
     if v.is_finite() {
         json!(v)
@@ -419,7 +447,14 @@ fn simulate(args: &RunArgs, seed: u64, interval: f64, out: Option<&str>) -> Outc
         ..args.scenario()?
     };
     let t0 = Instant::now();
-    let r = sim::run(&spec, &scenario, seed)?;
+    let mut sim = sim::Simulation::new(&spec, &scenario, seed)?;
+    let mut p = Progress::new("simulate", "");
+    while !sim.is_finished() {
+        sim.advance(steps_per_report(scenario.n_vehicles));
+        p.tick_fraction(sim.progress());
+    }
+    p.done_fraction();
+    let r = sim.finish();
     let elapsed = t0.elapsed().as_secs_f64();
     if let Some(path) = out {
         write_trajectories_csv(path, &r.trajectories)?;
@@ -444,7 +479,15 @@ fn simulate(args: &RunArgs, seed: u64, interval: f64, out: Option<&str>) -> Outc
     });
     let mut text = format!(
         "{} seed {}: {} cars, {} steps of {} s in {:.3} s\nmin spacing {:.3} m, min gap {:.3} m, collisions {}\n",
-        r.model, r.seed, r.cars, r.steps, r.dt, elapsed, r.min_spacing, r.min_gap, r.collisions
+        r.model,
+        r.seed,
+        r.cars,
+        r.steps,
+        r.dt,
+        elapsed,
+        Plain(r.min_spacing),
+        Plain(r.min_gap),
+        r.collisions
     );
     if let Some(c) = r.first_collision {
         text += &format!(
@@ -480,14 +523,26 @@ fn write_trajectories_csv(path: &str, tr: &sim::Trajectories) -> Result<(), CliE
     w.flush().map_err(io)
 }
 
+/// A std curve as text, `car:std` (m/s): every car of a platoon of up to 30, else car 1, every
+/// tenth and the last.
 pub(crate) fn short_curve(c: &[f64]) -> String {
+    let all = c.len() <= 30;
     let pick: Vec<String> = c
         .iter()
         .enumerate()
-        .filter(|(i, _)| *i == 0 || (i + 1) % 10 == 0 || *i + 1 == c.len())
-        .map(|(i, v)| format!("{}:{:.3}", i + 1, v))
+        .filter(|(i, _)| all || *i == 0 || (i + 1) % 10 == 0 || *i + 1 == c.len())
+        .map(|(i, v)| format!("{}:{:.3}", i + 1, Plain(*v)))
         .collect();
     pick.join(" ")
+}
+
+/// A std curve as text, every car (`car:std`, m/s).
+pub(crate) fn every_car(c: &[f64]) -> String {
+    c.iter()
+        .enumerate()
+        .map(|(i, v)| format!("{}:{:.3}", i + 1, Plain(*v)))
+        .collect::<Vec<_>>()
+        .join(" ")
 }
 
 fn std_curve(args: &RunArgs, k: usize, base: u64) -> Outcome {
@@ -496,7 +551,14 @@ fn std_curve(args: &RunArgs, k: usize, base: u64) -> Outcome {
     scenario.validate(&spec)?;
     let seeds = ensemble_seeds(k, base)?;
     Limits::current().check("std", &Cost::of_runs(&spec, &scenario, k as u64))?;
-    let e = sim::run_ensemble(&spec, &scenario, &seeds)?;
+    let mut run = sim::EnsembleRun::new(&spec, &scenario, &seeds)?;
+    let mut p = Progress::new("std", "");
+    while !run.is_finished() {
+        run.advance(steps_per_report(scenario.n_vehicles))?;
+        p.tick_fraction(run.progress());
+    }
+    p.done_fraction();
+    let e = run.finish()?;
     let cars: Vec<usize> = (1..=e.mean.len()).collect();
     let value = json!({
         "model": e.model,

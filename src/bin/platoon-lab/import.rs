@@ -1,7 +1,7 @@
 //! `export-ngsim`, `ngsim` and `platoon`: NGSIM files and experiment platoons from the command
 //! line, over the same readers as the page.
 
-use crate::cli::{model_spec, short_curve, CliError, Outcome};
+use crate::cli::{every_car, model_spec, short_curve, CliError, Outcome};
 use platoon_lab::budget::Limits;
 use platoon_lab::ngsim;
 use platoon_lab::sim;
@@ -130,7 +130,7 @@ pub(crate) fn experiment_platoon(
         "{} cars ({}), window {a}–{b} s ({whence}), std of speed (m/s): {}",
         imp.curve.cars,
         imp.curve.columns.join(", "),
-        short_curve(&imp.curve.std)
+        every_car(&imp.curve.std)
     );
     for n in &imp.notes {
         text += &format!("\n{n}");

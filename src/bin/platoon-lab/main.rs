@@ -10,6 +10,8 @@ mod cli;
 mod import;
 #[cfg(not(target_arch = "wasm32"))]
 mod paper;
+#[cfg(not(target_arch = "wasm32"))]
+mod progress;
 
 #[cfg(not(target_arch = "wasm32"))]
 fn main() -> std::process::ExitCode {

@@ -8,6 +8,8 @@ use platoon_lab::sim::{self, paper, Scenario};
 use serde_json::json;
 use std::time::Instant;
 
+use crate::progress::Progress;
+
 /// `stability`: the linear stability of a model at a speed (Section 3).
 pub(crate) fn stability(model: &str, v0_kmh: f64, set: &[String]) -> Outcome {
     let spec = model_spec(model, set)?;
@@ -72,6 +74,17 @@ pub(crate) fn reproduce(k: usize, base: u64, out: Option<&str>) -> Outcome {
                 })
             })
             .collect();
+        let mut p = Progress::new("reproduce", "experiments");
+        let total = handles.len() as u64;
+        loop {
+            let done = handles.iter().filter(|h| h.is_finished()).count() as u64;
+            if done == total {
+                p.done(done, total);
+                break;
+            }
+            p.tick(done, total);
+            std::thread::sleep(std::time::Duration::from_millis(50));
+        }
         handles
             .into_iter()
             .map(|h| {
