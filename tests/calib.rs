@@ -637,14 +637,17 @@ fn cli_calibrate_per_follower_gives_each_follower_its_set_and_errors() {
     assert_eq!(v, w, "--threads 1 and 2 differ");
 }
 
-const PAIR: &str = "../shared/data/openacc-pair-050719-platoon1-f3.csv";
+const PAIR: &str = concat!(
+    env!("CARGO_MANIFEST_DIR"),
+    "/tests/data/openacc-pair-050719-platoon1-f3.csv"
+);
 
 #[test]
 fn cli_calibrate_a_real_follower() {
-    if !std::path::Path::new(PAIR).exists() {
-        eprintln!("skipped: {PAIR} is absent");
-        return;
-    }
+    assert!(
+        std::path::Path::new(PAIR).exists(),
+        "{PAIR} is missing (tests/data is part of the repository)"
+    );
     let v = json(&[
         "calibrate",
         "--model",

@@ -559,12 +559,12 @@ fn a_summary_says_which_problems_it_cannot_know_yet() {
 fn the_real_peachtree_sample_lists_its_locations_and_lanes() {
     let path = concat!(
         env!("CARGO_MANIFEST_DIR"),
-        "/../shared/data/ngsim-portal-peachtree-sample.csv"
+        "/tests/data/ngsim-portal-peachtree-sample.csv"
     );
-    if !std::path::Path::new(path).exists() {
-        eprintln!("skipping: {path} is absent (the shared data is not next to the crate)");
-        return;
-    }
+    assert!(
+        std::path::Path::new(path).exists(),
+        "{path} is missing (tests/data is part of the repository)"
+    );
     refused(
         &["ngsim", path, "--location", "i-80", "--platoons"],
         &[

@@ -1,7 +1,7 @@
 //! Experiment import (issue 9 item 1): column roles detected from names and values, the steady
 //! window of the leader's speed, several per-vehicle files merged on a common time base, and
-//! the limits that bound an import. On the real OpenACC AstaZero platoon 9 file when
-//! `../shared/data` is there, and on generated files.
+//! the limits that bound an import. On the real OpenACC AstaZero platoon 9 file
+//! (`tests/data`) and on generated files.
 
 use platoon_lab::budget::Limits;
 use platoon_lab::ngsim::experiment::{STANDSTILL_MPS, STEADY_BAND_MPS};
@@ -10,16 +10,14 @@ use platoon_lab::ngsim::{
     ExperimentFile, ExperimentOptions, ImportError, SpeedUnit, WindowSource,
 };
 
-const OPENACC: &str = "../shared/data/openacc-astazero-040719-platoon9.csv";
+const OPENACC: &str = concat!(
+    env!("CARGO_MANIFEST_DIR"),
+    "/tests/data/openacc-astazero-040719-platoon9.csv"
+);
 
-fn openacc() -> Option<String> {
-    match std::fs::read_to_string(OPENACC) {
-        Ok(s) => Some(s),
-        Err(e) => {
-            eprintln!("skipped: {OPENACC} is not there ({e}); the test needs ../shared beside the checkout");
-            None
-        }
-    }
+fn openacc() -> String {
+    std::fs::read_to_string(OPENACC)
+        .unwrap_or_else(|e| panic!("{OPENACC}: {e} (tests/data is part of the repository)"))
 }
 
 fn one_file(
@@ -73,7 +71,7 @@ fn brute_steady(t: &[f64], v: &[f64]) -> Option<(f64, f64)> {
 
 #[test]
 fn openacc_roles_car_order_and_steady_window() {
-    let Some(text) = openacc() else { return };
+    let text = openacc();
     let head = &text[..64 * 1024];
     let g = detect_columns(head, "platoon9.csv");
     assert!(!g.headerless);
@@ -381,7 +379,7 @@ mod plot_common;
 #[test]
 fn figure_5b_of_the_openacc_leader_shades_the_window() {
     use platoon_lab::plot::{draw_leader_speed, LeaderSpeedPlot, PlotStyle};
-    let Some(text) = openacc() else { return };
+    let text = openacc();
     let g = detect_columns(&text[..64 * 1024], "platoon9.csv");
     let imp = import_experiment(
         &[text.as_bytes()],

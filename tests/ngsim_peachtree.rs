@@ -1,4 +1,4 @@
-//! The real portal sample (../shared/data): header, quirks, reuse of Vehicle_IDs. The expected
+//! The real portal sample (tests/data): header, quirks, reuse of Vehicle_IDs. The expected
 //! values are computed here from the raw CSV with a naive reader, not copied from the parser.
 
 use platoon_lab::ngsim::{parse_bytes, ClockMode, Format, ParseOptions, ProblemKind, FT};
@@ -6,22 +6,17 @@ use std::collections::{HashMap, HashSet};
 
 const SAMPLE: &str = concat!(
     env!("CARGO_MANIFEST_DIR"),
-    "/../shared/data/ngsim-portal-peachtree-sample.csv"
+    "/tests/data/ngsim-portal-peachtree-sample.csv"
 );
 
-fn sample() -> Option<Vec<u8>> {
-    match std::fs::read(SAMPLE) {
-        Ok(b) => Some(b),
-        Err(_) => {
-            println!("skipped: {SAMPLE} is absent");
-            None
-        }
-    }
+fn sample() -> Vec<u8> {
+    std::fs::read(SAMPLE)
+        .unwrap_or_else(|e| panic!("{SAMPLE}: {e} (tests/data is part of the repository)"))
 }
 
 #[test]
 fn peachtree_sample_loads_with_its_quirks_reported() {
-    let Some(bytes) = sample() else { return };
+    let bytes = sample();
     let text = std::str::from_utf8(&bytes).unwrap();
     let header: Vec<&str> = text.lines().next().unwrap().split(',').collect();
     let col = |name: &str| {
@@ -159,7 +154,7 @@ fn peachtree_sample_loads_with_its_quirks_reported() {
 
 #[test]
 fn peachtree_sample_chunked_equals_whole() {
-    let Some(bytes) = sample() else { return };
+    let bytes = sample();
     let whole = parse_bytes(&bytes, ParseOptions::default()).unwrap();
     for size in [1usize, 3, 64, 4093, 65_536] {
         let mut p = platoon_lab::ngsim::Parser::new(ParseOptions::default());
@@ -173,7 +168,7 @@ fn peachtree_sample_chunked_equals_whole() {
 #[test]
 fn peachtree_lane_1_says_why_no_platoon_qualifies_with_counts() {
     use platoon_lab::ngsim::{candidate_shortfall, propose_platoons, LaneDiagram, PlatoonOptions};
-    let Some(bytes) = sample() else { return };
+    let bytes = sample();
     let ds = parse_bytes(
         &bytes,
         ParseOptions {

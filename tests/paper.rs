@@ -158,20 +158,12 @@ fn fvdm_with_leader_noise_does_not_grow() {
 
 #[test]
 fn paper_table1_is_the_papers() {
-    // The paper's text (../shared/paper, outside the repository) holds Table 1 as a markdown
-    // table: | 2D-IDM | 0.35 | 0.21 | ...; the core's values must be those.
-    let Ok(dir) = std::fs::read_dir("../shared/paper") else {
-        eprintln!("skipped: ../shared/paper is absent");
-        return;
-    };
-    let text = dir
-        .filter_map(|e| std::fs::read_to_string(e.ok()?.path()).ok())
-        .find(|t| t.contains("**Table 1.**"));
-    let Some(text) = text else {
-        eprintln!("skipped: no paper text with Table 1 in ../shared/paper");
-        return;
-    };
-    let table = &text[text.find("**Table 1.**").unwrap()..];
+    // The paper's Table 1 as it prints it (tests/data/paper-table1.md, a markdown table:
+    // | 2D-IDM | 0.35 | 0.21 | ...); the core's values must be those.
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/data/paper-table1.md");
+    let text = std::fs::read_to_string(path)
+        .unwrap_or_else(|e| panic!("{path}: {e} (tests/data is part of the repository)"));
+    let table = &text[text.find("**Table 1.**").expect("the table's caption")..];
     let ids = [
         ("2D-IDM", "2d-idm"),
         ("SDAM", "sdam"),

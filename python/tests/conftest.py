@@ -42,10 +42,10 @@ def cli():
 
 @pytest.fixture(scope="session")
 def data_dir():
-    """The real data files (../shared/data beside the checkout, or $PLATOON_LAB_DATA)."""
-    d = pathlib.Path(os.environ.get("PLATOON_LAB_DATA", ROOT.parent / "shared" / "data"))
+    """The real data files of the repository (tests/data, or $PLATOON_LAB_DATA)."""
+    d = pathlib.Path(os.environ.get("PLATOON_LAB_DATA", ROOT / "tests" / "data"))
     if not d.is_dir():
-        pytest.skip(f"real data folder {d} is absent (tests of real files need ../shared/data)")
+        pytest.fail(f"real data folder {d} is missing (tests/data is part of the repository)")
     return d
 
 

@@ -5,7 +5,7 @@
 // Screenshots go to artifacts/experiment-*.png (look at them).
 import { test, before, after } from 'node:test';
 import assert from 'node:assert/strict';
-import { existsSync, readFileSync } from 'node:fs';
+import { readFileSync } from 'node:fs';
 import { startLab, screenshotPath } from './harness.mjs';
 
 let lab;
@@ -17,7 +17,7 @@ after(async () => {
 });
 
 const VIEW = { viewport: { width: 1366, height: 900 } };
-const OPENACC = new URL('../../../shared/data/openacc-astazero-040719-platoon9.csv', import.meta.url);
+const OPENACC = new URL('../data/openacc-astazero-040719-platoon9.csv', import.meta.url);
 
 async function ready(page) {
   await page.waitForFunction(() => window.platoonLab?.ngsim && document.getElementById('status')?.dataset.state !== 'loading',
@@ -134,7 +134,7 @@ test('an OpenACC-style file imports with only its speed columns as speeds and th
   await context.close();
 });
 
-test('the real OpenACC AstaZero platoon 9 file: five speed columns, the steady part of the leader', { skip: !existsSync(OPENACC) && 'needs ../shared/data beside the checkout' }, async () => {
+test('the real OpenACC AstaZero platoon 9 file: five speed columns, the steady part of the leader', async () => {
   const { page, context, errors } = await lab.open('', VIEW);
   await ready(page);
   await pick(page, { name: 'openacc-astazero-040719-platoon9.csv', mimeType: 'text/csv', buffer: readFileSync(OPENACC) });

@@ -7,7 +7,7 @@
 //! a column of a headerless file, a column whose name says nothing, and whether a distance
 //! between cars is a gap or a spacing. In the paper's words, and this crate's: the **gap** is
 //! bumper to bumper, the **spacing** front to front (gap + the length of the car ahead). The
-//! OpenACC files call their bumper-to-bumper gap `Spacing` (`../shared/data/SOURCES.md`); where
+//! OpenACC files call their bumper-to-bumper gap `Spacing` (`tests/data/README.md`); where
 //! a file has the cars' positions the values settle it: `Spacing2` of the AstaZero platoon 9 is
 //! `X1 − X2` minus about 5 m (the car ahead's length), so it is detected as a **gap**.
 
