@@ -7,7 +7,7 @@
 //! R: v ≤ 1.2(d − 6), v ≥ min(max(0.3(d − 6.8), 0.57(d − 9)), 0.35d + 3.3), 0 ≤ v ≤ v_max.
 
 use super::math::{max_to_branchless, min_to_branchless, pick_branchless};
-use super::params::{model_params, ParamError};
+use super::params::{model_params, try_filled, ParamError};
 use super::{
     ballistic, leader_speed, CarFollowing, DriverState, EngineRng, LeaderCommand, PlatoonState,
 };
@@ -84,10 +84,10 @@ pub struct InsensitiveDrivers {
 }
 
 impl DriverState for InsensitiveDrivers {
-    fn for_cars(n: usize) -> Self {
-        InsensitiveDrivers {
-            last_a: vec![0.0; n],
-        }
+    fn for_cars(n: usize) -> Result<Self, ParamError> {
+        Ok(InsensitiveDrivers {
+            last_a: try_filled(n, 0.0, "the drivers' last accelerations")?,
+        })
     }
 }
 

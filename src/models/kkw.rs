@@ -5,7 +5,7 @@
 //! v_s = d (SPEC.md).
 
 use super::math::{max_to, min_to};
-use super::params::model_params;
+use super::params::{model_params, try_filled, ParamError};
 use super::{CarFollowing, DriverState, EngineRng, LeaderCommand, PlatoonState};
 use rand::RngExt;
 
@@ -45,8 +45,10 @@ pub struct KkwDraws {
 }
 
 impl DriverState for KkwDraws {
-    fn for_cars(n: usize) -> Self {
-        KkwDraws { r: vec![0.0; n] }
+    fn for_cars(n: usize) -> Result<Self, ParamError> {
+        Ok(KkwDraws {
+            r: try_filled(n, 0.0, "the drivers' random numbers")?,
+        })
     }
 }
 

@@ -41,7 +41,7 @@ pub use idm::{Idm, IdmParams};
 pub use insensitive::{Insensitive, InsensitiveDrivers, InsensitiveParams};
 pub use kkw::{Kkw, KkwParams};
 pub use ovm::{OptimalVelocity, Ovm, OvmParams};
-pub use params::{ParamError, ParamInfo, Params};
+pub use params::{try_filled, try_with_capacity, ParamError, ParamInfo, Params};
 pub use sdam::{Sdam, SdamParams};
 pub use two_d_idm::{TwoDIdm, TwoDIdmDrivers, TwoDIdmParams};
 
@@ -53,12 +53,15 @@ pub type EngineRng = rand::rngs::Xoshiro256PlusPlus;
 /// Per-driver state a model keeps beside positions and speeds ([`CarFollowing::Drivers`]):
 /// named struct-of-arrays fields, one entry per car, index 0 the leader. `()` for none.
 pub trait DriverState: std::fmt::Debug + Clone + PartialEq {
-    /// The state of `n` drivers before [`CarFollowing::init`] sets it.
-    fn for_cars(n: usize) -> Self;
+    /// The state of `n` drivers before [`CarFollowing::init`] sets it, allocated fallibly
+    /// ([`try_filled`]).
+    fn for_cars(n: usize) -> Result<Self, ParamError>;
 }
 
 impl DriverState for () {
-    fn for_cars(_: usize) -> Self {}
+    fn for_cars(_: usize) -> Result<Self, ParamError> {
+        Ok(())
+    }
 }
 
 /// The acceleration of each car in the current step, from the state at its start: the
@@ -70,8 +73,10 @@ pub struct StepAccelerations {
 }
 
 impl DriverState for StepAccelerations {
-    fn for_cars(n: usize) -> Self {
-        StepAccelerations { a: vec![0.0; n] }
+    fn for_cars(n: usize) -> Result<Self, ParamError> {
+        Ok(StepAccelerations {
+            a: try_filled(n, 0.0, "the cars' accelerations")?,
+        })
     }
 }
 
@@ -89,12 +94,21 @@ pub struct PlatoonState<D = ()> {
 
 impl<D: DriverState> PlatoonState<D> {
     /// `n` cars at rest, `spacing` apart (front to front), the leader at position 0.
+    /// Panics where [`PlatoonState::try_at_rest`] fails.
     pub fn at_rest(n: usize, spacing: f64) -> Self {
-        PlatoonState {
-            x: (0..n).map(|k| -(k as f64) * spacing).collect(),
-            v: vec![0.0; n],
-            drivers: D::for_cars(n),
-        }
+        Self::try_at_rest(n, spacing).unwrap_or_else(|e| panic!("{e}"))
+    }
+
+    /// [`PlatoonState::at_rest`] allocated fallibly: `Err` ([`ParamError::out_of_memory`])
+    /// when the platoon's state does not fit in memory.
+    pub fn try_at_rest(n: usize, spacing: f64) -> Result<Self, ParamError> {
+        let mut x = try_with_capacity(n, "the cars' positions")?;
+        x.extend((0..n).map(|k| -(k as f64) * spacing));
+        Ok(PlatoonState {
+            x,
+            v: try_filled(n, 0.0, "the cars' speeds")?,
+            drivers: D::for_cars(n)?,
+        })
     }
 }
 

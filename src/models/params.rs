@@ -38,6 +38,56 @@ impl ParamError {
             message: message.into(),
         }
     }
+
+    /// The name [`ParamError::out_of_memory`] gives: the request asked for more memory than
+    /// could be allocated (the Python binding raises `MemoryError` for it).
+    pub const MEMORY: &'static str = "memory";
+    /// The name [`ParamError::stopped`] gives: the work was stopped before its end.
+    pub const STOPPED: &'static str = "stopped";
+
+    /// `bytes` of memory for `what` could not be allocated (a fallible allocation failed,
+    /// where an infallible one would abort the process).
+    pub fn out_of_memory(what: &str, bytes: u128) -> Self {
+        ParamError::new(
+            Self::MEMORY,
+            format!(
+                "could not allocate {} bytes for {what}; ask for less (fewer cars in scenario.n_vehicles, a longer scenario.trajectory_interval or fewer scenario.trace_cars)",
+                crate::budget::readable_count(bytes)
+            ),
+        )
+    }
+
+    /// The work was stopped before its end (a stop flag was set between two slices of runs).
+    pub fn stopped() -> Self {
+        ParamError::new(Self::STOPPED, "the runs were stopped before their end")
+    }
+
+    /// True for [`ParamError::out_of_memory`].
+    pub fn is_out_of_memory(&self) -> bool {
+        self.parameter == Self::MEMORY
+    }
+
+    /// True for [`ParamError::stopped`].
+    pub fn is_stopped(&self) -> bool {
+        self.parameter == Self::STOPPED
+    }
+}
+
+/// A vector of `n` copies of `value`, allocated fallibly: `Err`
+/// ([`ParamError::out_of_memory`] naming `what`) where `vec![value; n]` would abort.
+pub fn try_filled<T: Clone>(n: usize, value: T, what: &str) -> Result<Vec<T>, ParamError> {
+    let mut v = try_with_capacity(n, what)?;
+    v.resize(n, value);
+    Ok(v)
+}
+
+/// An empty vector with room for `n` items, allocated fallibly ([`try_filled`]).
+pub fn try_with_capacity<T>(n: usize, what: &str) -> Result<Vec<T>, ParamError> {
+    let mut v = Vec::new();
+    v.try_reserve_exact(n).map_err(|_| {
+        ParamError::out_of_memory(what, n as u128 * std::mem::size_of::<T>() as u128)
+    })?;
+    Ok(v)
 }
 
 impl fmt::Display for ParamError {

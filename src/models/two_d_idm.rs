@@ -8,7 +8,7 @@
 //! draws.
 
 use super::idm::{idm_free_acceleration, Eq11};
-use super::params::model_params;
+use super::params::{model_params, try_filled, ParamError};
 use super::{move_platoon, CarFollowing, DriverState, EngineRng, LeaderCommand, PlatoonState};
 use rand::RngExt;
 
@@ -59,12 +59,12 @@ pub struct TwoDIdmDrivers {
 }
 
 impl DriverState for TwoDIdmDrivers {
-    fn for_cars(n: usize) -> Self {
-        TwoDIdmDrivers {
-            time_gap: vec![0.0; n],
-            wait: vec![1; n],
-            a: vec![0.0; n],
-        }
+    fn for_cars(n: usize) -> Result<Self, ParamError> {
+        Ok(TwoDIdmDrivers {
+            time_gap: try_filled(n, 0.0, "the drivers' time gaps")?,
+            wait: try_filled(n, 1, "the drivers' waiting times")?,
+            a: try_filled(n, 0.0, "the cars' accelerations")?,
+        })
     }
 }
 

@@ -4,12 +4,20 @@
 //! Each (spec, seed) run is a pure function ([`super::run`]), kept in a [`SeedCurves`] per spec
 //! in index order, so a batch gives the same bits for any number of threads, and each spec's
 //! runs are those of an [`super::EnsembleRun`] with the same seeds.
+//!
+//! A batch can be stopped: each run advances in slices ([`Simulation::finish_until`]) and
+//! asks a stop hook between them ([`std_curves_until`]); [`std_curves`] asks the calling
+//! thread's [`StopFlag`], if one is set ([`StopFlag::scope`]), so that work built on it (the
+//! calibration, sweeps) stops too.
 
 use super::ensemble::{curves_only, SeedCurves};
-use super::run::run;
+use super::run::Simulation;
 use super::scenario::Scenario;
 use crate::models::{ModelSpec, ParamError};
 use serde::Serialize;
+use std::cell::RefCell;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Arc;
 
 /// How many threads a batch may use: [`Threads::ONE`] the calling thread, [`Threads::ALL`]
 /// rayon's global pool, or a pool of `n` threads from [`Threads::new`], which checks `n`
@@ -153,13 +161,29 @@ pub struct StdBatch {
 /// Runs every spec on `scenario` with every seed (the [`curves_only`] scenario, as an
 /// ensemble's other seeds) and keeps each spec's runs. The (spec, seed) runs share out over
 /// `threads` and are kept in index order. Every spec and the scenario are validated first;
-/// nothing runs if one is refused.
+/// nothing runs if one is refused. Stopped by the calling thread's [`StopFlag`] (none is set
+/// unless a caller set one with [`StopFlag::scope`]): then `Err` ([`ParamError::stopped`]).
 pub fn std_curves(
     specs: &[ModelSpec],
     scenario: &Scenario,
     seeds: &[u64],
     threads: Threads,
 ) -> Result<StdBatch, ParamError> {
+    let flag = StopFlag::current();
+    let stop = || flag.as_ref().is_some_and(StopFlag::is_set);
+    std_curves_until(specs, scenario, seeds, threads, &stop)?.ok_or_else(ParamError::stopped)
+}
+
+/// [`std_curves`] that asks `stop` between slices of every run (a few milliseconds apart on
+/// each thread): `Ok(None)` once it said stop, the runs made so far dropped. A batch that
+/// is not stopped gives the same bits as [`std_curves`].
+pub fn std_curves_until(
+    specs: &[ModelSpec],
+    scenario: &Scenario,
+    seeds: &[u64],
+    threads: Threads,
+    stop: &(dyn Fn() -> bool + Sync),
+) -> Result<Option<StdBatch>, ParamError> {
     if seeds.is_empty() {
         return Err(ParamError::new("seeds", "at least one seed is needed"));
     }
@@ -170,21 +194,76 @@ pub fn std_curves(
     }
     let k = seeds.len();
     let mut done = threads
-        .map(specs.len() * k, |j| run(&specs[j / k], &lean, seeds[j % k]))
+        .map(specs.len() * k, |j| {
+            if stop() {
+                return Ok(None);
+            }
+            Simulation::new(&specs[j / k], &lean, seeds[j % k]).map(|s| s.finish_until(stop))
+        })
         .into_iter();
     let mut runs = Vec::with_capacity(specs.len());
     for _ in specs {
         let mut kept = SeedCurves::new(seeds);
         for r in done.by_ref().take(k) {
-            kept.push(&r?);
+            match r? {
+                Some(r) => kept.push(&r),
+                None => return Ok(None),
+            }
         }
         runs.push(kept);
     }
-    Ok(StdBatch {
+    Ok(Some(StdBatch {
         cars: lean.n_vehicles,
         seeds: seeds.to_vec(),
         runs,
-    })
+    }))
+}
+
+/// A request to stop, set from one thread and seen by batches on others between slices of
+/// their runs: the Python binding sets one on Ctrl-C while a helper thread runs the work.
+#[derive(Debug, Clone, Default)]
+pub struct StopFlag(Arc<AtomicBool>);
+
+thread_local! {
+    /// The flag [`std_curves`] asks on this thread ([`StopFlag::scope`]).
+    static CURRENT: RefCell<Option<StopFlag>> = const { RefCell::new(None) };
+}
+
+impl StopFlag {
+    /// A flag not set.
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    /// Asks every batch watching this flag to stop.
+    pub fn stop(&self) {
+        self.0.store(true, Ordering::Relaxed);
+    }
+
+    /// True once [`StopFlag::stop`] was called.
+    pub fn is_set(&self) -> bool {
+        self.0.load(Ordering::Relaxed)
+    }
+
+    /// Runs `f` with this flag as the one every [`std_curves`] called on this thread asks
+    /// (the previous one is put back after, also when `f` panics).
+    pub fn scope<R>(&self, f: impl FnOnce() -> R) -> R {
+        struct Restore(Option<StopFlag>);
+        impl Drop for Restore {
+            fn drop(&mut self) {
+                let previous = self.0.take();
+                CURRENT.with(|c| *c.borrow_mut() = previous);
+            }
+        }
+        let previous = CURRENT.with(|c| c.borrow_mut().replace(self.clone()));
+        let _restore = Restore(previous);
+        f()
+    }
+
+    /// The flag of the innermost [`StopFlag::scope`] on this thread, if any.
+    fn current() -> Option<StopFlag> {
+        CURRENT.with(|c| c.borrow().clone())
+    }
 }
 
 #[cfg(test)]
@@ -213,7 +292,7 @@ mod tests {
         }
         for (i, spec) in specs.iter().enumerate() {
             for (s, &seed) in seeds.iter().enumerate() {
-                let r = run(spec, &small(), seed).unwrap();
+                let r = super::super::run(spec, &small(), seed).unwrap();
                 assert_eq!(one.runs[i].curves[s], r.std_speed);
             }
         }
@@ -272,6 +351,100 @@ mod tests {
             assert_ne!(two, Threads::ONE);
             let ids = two.map(64, |_| std::thread::current().id());
             assert!(!ids.contains(&std::thread::current().id()));
+        }
+    }
+
+    /// A stop hook that says stop returns at once with `None`; one that says stop after a few
+    /// slices ends the batch early; one that never does gives [`std_curves`]' bits. A flag set
+    /// in a [`StopFlag::scope`] stops [`std_curves`] with [`ParamError::stopped`].
+    #[test]
+    fn a_stop_hook_ends_a_batch_early() {
+        use std::sync::atomic::AtomicUsize;
+        let specs = vec![ModelSpec::preset("idm").unwrap(); 4];
+        // 600 cars for 1500 s: each run 15000 steps in slices of 1747 steps.
+        let long = Scenario {
+            n_vehicles: 600,
+            duration: 1500.0,
+            window: (300.0, 1500.0),
+            trajectory_interval: 0.0,
+            ..Scenario::default()
+        };
+        let seeds = [1, 2, 3];
+        let t = Threads::new(2).unwrap_or(Threads::ONE);
+        let asked = AtomicUsize::new(0);
+        let yes = || {
+            asked.fetch_add(1, Ordering::Relaxed);
+            true
+        };
+        assert_eq!(
+            std_curves_until(&specs, &long, &seeds, t, &yes).unwrap(),
+            None
+        );
+        assert!(
+            asked.load(Ordering::Relaxed) <= 12,
+            "each run asked once at most"
+        );
+        // Stopped after five slices in all: 12 runs of 9 slices were not made.
+        let asked = AtomicUsize::new(0);
+        let later = || asked.fetch_add(1, Ordering::Relaxed) >= 5;
+        let t0 = std::time::Instant::now();
+        assert_eq!(
+            std_curves_until(&specs, &long, &seeds, t, &later).unwrap(),
+            None
+        );
+        assert!(asked.load(Ordering::Relaxed) < 5 + 12 + 2);
+        let stopped_in = t0.elapsed();
+        // A flag in scope stops std_curves; outside the scope it is not asked.
+        let flag = StopFlag::new();
+        flag.stop();
+        let e = flag
+            .scope(|| std_curves(&specs, &long, &seeds, t))
+            .unwrap_err();
+        assert!(e.is_stopped(), "{e}");
+        assert!(StopFlag::current().is_none());
+        let never = || false;
+        let small_specs = &specs[..2];
+        let whole = std_curves(small_specs, &small(), &seeds, t).unwrap();
+        let until = std_curves_until(small_specs, &small(), &seeds, t, &never).unwrap();
+        assert_eq!(until.as_ref(), Some(&whole));
+        // The stopped batch took a fraction of the whole one (36 slices of 600 cars on 2
+        // threads against about 6).
+        assert!(
+            stopped_in < std::time::Duration::from_secs(2),
+            "{stopped_in:?}"
+        );
+    }
+
+    /// Runs made in slices of any size are the runs made whole, bit for bit (compared by
+    /// their Debug text, NaN included): every model, with ghosts, trajectories and traces.
+    #[test]
+    fn sliced_runs_are_the_whole_runs() {
+        let s = Scenario {
+            n_vehicles: 19,
+            duration: 150.0,
+            window: (40.0, 150.0),
+            trajectory_interval: 1.0,
+            trace_cars: vec![1, 19],
+            ..Scenario::default()
+        };
+        for m in crate::models::MODELS {
+            let spec = ModelSpec::preset(m.id).unwrap();
+            let whole = format!("{:?}", super::super::run(&spec, &s, 8).unwrap());
+            for slice in [1, 3, 64, 1499, 1501] {
+                let mut sim = Simulation::new(&spec, &s, 8).unwrap();
+                while !sim.is_finished() {
+                    sim.advance(slice);
+                }
+                assert_eq!(
+                    format!("{:?}", sim.finish()),
+                    whole,
+                    "{} slice {slice}",
+                    m.id
+                );
+            }
+            let sim = Simulation::new(&spec, &s, 8).unwrap();
+            let r = sim.finish_until(&|| false).unwrap();
+            assert_eq!(format!("{r:?}"), whole, "{}", m.id);
         }
     }
 

@@ -5,7 +5,9 @@
 //! K seeds are run one way: each seed a [`Simulation`] kept in a [`SeedCurves`] (`ensemble`),
 //! driven seed after seed in slices by [`EnsembleRun`] (CLI, Python, the page's panels) or in
 //! parallel over (parameter set, seed) by [`std_curves`] (`batch`: the calibration's
-//! objectives, maps and re-checks, Python's `run_batch`).
+//! objectives, maps and re-checks, Python's `run_batch`). Every run can be advanced in
+//! slices of about [`SLICE_UPDATES`] vehicle-updates, so that a caller can stop it between
+//! them ([`Simulation::finish_until`], [`std_curves_until`], [`StopFlag`]).
 
 pub mod batch;
 pub mod csv;
@@ -17,14 +19,17 @@ pub mod run;
 pub mod scenario;
 pub mod table1;
 
-pub use batch::{std_curves, StdBatch, Threads};
+pub use batch::{std_curves, std_curves_until, StdBatch, StopFlag, Threads};
 pub use csv::{trajectories_csv, write_trajectories_csv};
 pub use ensemble::{
     checked_seeds, mean_and_sd, run_ensemble, seeds, Ensemble, EnsembleRun, SeedCurves,
 };
 pub use isa::{Instructions, INSTRUCTIONS_ENV};
 pub use ngsim_sample::{ngsim_sample, NgsimSample};
-pub use run::{run, Collision, NonFinite, RunResult, Simulation, Trace, Trajectories};
+pub use run::{
+    run, slice_steps, Collision, NonFinite, RunResult, Simulation, Trace, Trajectories,
+    SLICE_UPDATES,
+};
 pub use scenario::{Perturbation, Scenario, Start};
 pub use table1::{ranking_note, table1_csv, Table1Line};
 

@@ -9,7 +9,9 @@ use super::isa::{self, Instructions, Kernel};
 use super::scenario::{LeaderDriver, Scenario, Start};
 use crate::models::math::min_to;
 use crate::models::with_model;
-use crate::models::{CarFollowing, EngineRng, ModelSpec, ParamError, PlatoonState};
+use crate::models::{
+    try_filled, try_with_capacity, CarFollowing, EngineRng, ModelSpec, ParamError, PlatoonState,
+};
 use rand::SeedableRng;
 use serde::Serialize;
 
@@ -162,29 +164,62 @@ struct Recorder {
     stride: usize,
     traj: Trajectories,
     traces: Vec<Trace>,
+    /// Room for the result's per-car std and mean speed, made with the other buffers.
+    std_speed: Vec<f64>,
+    mean_speed: Vec<f64>,
 }
 
 impl Recorder {
     /// The recorder of `scenario`'s cars in a platoon of `lanes` ≥ `scenario.n_vehicles`
-    /// cars (the ghosts' lanes of the per-car sums are kept and never read).
-    fn new(scenario: &Scenario, lanes: usize, dt: f64, unit: f64, length: f64) -> Self {
+    /// cars (the ghosts' lanes of the per-car sums are kept and never read). Every buffer of
+    /// the run is allocated here, fallibly: `Err` ([`ParamError::out_of_memory`]) where an
+    /// allocation fails, never an abort.
+    fn new(
+        scenario: &Scenario,
+        lanes: usize,
+        dt: f64,
+        unit: f64,
+        length: f64,
+    ) -> Result<Self, ParamError> {
         let n = scenario.n_vehicles;
         let stride = scenario.trajectory_stride(dt);
         let samples = scenario.trajectory_samples(dt);
         let steps = scenario.steps(dt);
-        Recorder {
+        let cells = samples.checked_mul(n).ok_or_else(|| {
+            ParamError::out_of_memory(
+                "the trajectories",
+                samples as u128 * n as u128 * std::mem::size_of::<f64>() as u128,
+            )
+        })?;
+        let per_car = |what: &str| try_filled(lanes, 0.0, what);
+        let per_step = |what: &str| try_with_capacity(steps.saturating_add(1), what);
+        let traces = scenario
+            .trace_cars
+            .iter()
+            .map(|&car| {
+                Ok(Trace {
+                    car,
+                    t: per_step("a trace's times")?,
+                    v: per_step("a trace's speeds")?,
+                    v_ahead: per_step("a trace's speeds ahead")?,
+                    spacing: per_step("a trace's spacings")?,
+                    window_start: 0,
+                })
+            })
+            .collect::<Result<Vec<_>, ParamError>>()?;
+        Ok(Recorder {
             cars: n,
             unit,
             length,
             window: scenario.window,
             stats: WindowStats {
-                shift: vec![0.0; lanes],
-                s1: vec![0.0; lanes],
-                s2: vec![0.0; lanes],
+                shift: per_car("the per-car speed sums")?,
+                s1: per_car("the per-car speed sums")?,
+                s2: per_car("the per-car speed sums")?,
                 count: 0,
             },
-            min_spacing: vec![f64::INFINITY; lanes],
-            overlapping: vec![false; n],
+            min_spacing: try_filled(lanes, f64::INFINITY, "the per-car smallest spacings")?,
+            overlapping: try_filled(n, false, "the per-car overlaps")?,
             overlaps: 0,
             collisions: 0,
             first_collision: None,
@@ -193,24 +228,15 @@ impl Recorder {
             traj: Trajectories {
                 interval: stride as f64 * dt,
                 cars: n,
-                t: Vec::with_capacity(samples),
-                x: Vec::with_capacity(samples * n),
-                v: Vec::with_capacity(samples * n),
-                spacing: Vec::with_capacity(samples * n),
+                t: try_with_capacity(samples, "the trajectories' times")?,
+                x: try_with_capacity(cells, "the trajectories' positions")?,
+                v: try_with_capacity(cells, "the trajectories' speeds")?,
+                spacing: try_with_capacity(cells, "the trajectories' spacings")?,
             },
-            traces: scenario
-                .trace_cars
-                .iter()
-                .map(|&car| Trace {
-                    car,
-                    t: Vec::with_capacity(steps + 1),
-                    v: Vec::with_capacity(steps + 1),
-                    v_ahead: Vec::with_capacity(steps + 1),
-                    spacing: Vec::with_capacity(steps + 1),
-                    window_start: 0,
-                })
-                .collect(),
-        }
+            traces,
+            std_speed: try_with_capacity(n, "the std of speed per car")?,
+            mean_speed: try_with_capacity(n, "the mean speed per car")?,
+        })
     }
 
     /// The smallest spacing of any follower so far (NaN for a platoon of one car).
@@ -365,10 +391,14 @@ pub struct Simulation {
     inner: Box<dyn Stepper>,
 }
 
-trait Stepper {
+/// A run's state may move to another thread between slices (Python runs each slice with the
+/// GIL released, a batch each run on a pool thread).
+trait Stepper: Send {
     fn advance(&mut self, max_steps: usize) -> usize;
     fn step_index(&self) -> usize;
     fn total_steps(&self) -> usize;
+    /// Cars simulated, ghosts included.
+    fn cars(&self) -> usize;
     fn finished(&self) -> bool;
     fn finish(self: Box<Self>) -> RunResult;
 }
@@ -395,7 +425,7 @@ impl<M: CarFollowing + 'static> Runner<M> {
         scenario: &Scenario,
         seed: u64,
         instructions: Instructions,
-    ) -> Self {
+    ) -> Result<Self, ParamError> {
         let ghosts = ghost_cars::<M>(scenario.n_vehicles, instructions);
         Self::with_ghosts(model, model_id, scenario, seed, instructions, ghosts)
     }
@@ -409,14 +439,14 @@ impl<M: CarFollowing + 'static> Runner<M> {
         seed: u64,
         instructions: Instructions,
         ghosts: usize,
-    ) -> Self {
+    ) -> Result<Self, ParamError> {
         let dt = model.dt();
         let unit = model.length_unit();
-        let lanes = scenario.n_vehicles + ghosts;
+        let lanes = scenario.n_vehicles.saturating_add(ghosts);
         let mut platoon = match scenario.start {
-            Start::Standstill => PlatoonState::at_rest(lanes, model.standing_spacing()),
+            Start::Standstill => PlatoonState::try_at_rest(lanes, model.standing_spacing())?,
             Start::Moving { speed, spacing } => {
-                let mut p = PlatoonState::at_rest(lanes, spacing / unit);
+                let mut p = PlatoonState::try_at_rest(lanes, spacing / unit)?;
                 p.v.fill(speed / unit);
                 p
             }
@@ -424,9 +454,9 @@ impl<M: CarFollowing + 'static> Runner<M> {
         let mut rng = EngineRng::seed_from_u64(seed);
         model.init(&mut platoon, &mut rng);
         let length = model.vehicle_length() * unit;
-        let mut recorder = Recorder::new(scenario, lanes, dt, unit, length);
+        let mut recorder = Recorder::new(scenario, lanes, dt, unit, length)?;
         let stopped = !recorder.observe(0, 0.0, &platoon);
-        Runner {
+        Ok(Runner {
             leader: LeaderDriver::new(scenario, dt, unit, seed),
             model,
             model_id,
@@ -439,7 +469,7 @@ impl<M: CarFollowing + 'static> Runner<M> {
             steps: scenario.steps(dt),
             stopped,
             instructions,
-        }
+        })
     }
 }
 
@@ -481,7 +511,10 @@ impl<M: CarFollowing> Kernel for Slice<'_, M> {
     }
 }
 
-impl<M: CarFollowing> Stepper for Runner<M> {
+impl<M: CarFollowing + Send> Stepper for Runner<M>
+where
+    M::Drivers: Send,
+{
     fn advance(&mut self, max_steps: usize) -> usize {
         let end = self.steps.min(self.step.saturating_add(max_steps));
         let start = self.step;
@@ -495,6 +528,9 @@ impl<M: CarFollowing> Stepper for Runner<M> {
     fn total_steps(&self) -> usize {
         self.steps
     }
+    fn cars(&self) -> usize {
+        self.platoon.len()
+    }
     fn finished(&self) -> bool {
         self.stopped || self.step >= self.steps
     }
@@ -507,7 +543,10 @@ impl<M: CarFollowing> Stepper for Runner<M> {
         let st = &r.stats;
         let n = r.cars;
         let c = st.count.max(1) as f64;
-        let (mut std_speed, mut mean_speed) = (Vec::with_capacity(n), Vec::with_capacity(n));
+        let (mut std_speed, mut mean_speed) = (
+            std::mem::take(&mut r.std_speed),
+            std::mem::take(&mut r.mean_speed),
+        );
         for k in 0..n {
             let m = st.s1[k] / c;
             std_speed.push(if st.count == 0 {
@@ -588,7 +627,7 @@ impl Simulation {
         let id = spec.id();
         let inner: Box<dyn Stepper> = with_model!(
             spec,
-            m => Box::new(Runner::new(m, id, scenario, seed, instructions))
+            m => Box::new(Runner::new(m, id, scenario, seed, instructions)?)
         );
         Ok(Simulation { inner })
     }
@@ -620,6 +659,36 @@ impl Simulation {
         }
         self.inner.finish()
     }
+
+    /// The steps of one slice of this run: about [`SLICE_UPDATES`] vehicle-updates (at least
+    /// one step), so that a slice of any platoon takes milliseconds.
+    pub fn slice_steps(&self) -> usize {
+        slice_steps(self.inner.cars())
+    }
+
+    /// [`Simulation::finish`] in slices of [`Simulation::slice_steps`], asking `stop` before
+    /// each: `None` once it says stop (the run is dropped), else the result — the same bits
+    /// as [`Simulation::finish`].
+    pub fn finish_until(mut self, stop: &dyn Fn() -> bool) -> Option<RunResult> {
+        let slice = self.slice_steps();
+        while !self.inner.finished() {
+            if stop() {
+                return None;
+            }
+            self.inner.advance(slice);
+        }
+        Some(self.inner.finish())
+    }
+}
+
+/// Vehicle-updates of one slice of a sliced run ([`Simulation::slice_steps`]): a few
+/// milliseconds of work, so that a stop request is seen well within 0.1 s.
+pub const SLICE_UPDATES: usize = 1 << 20;
+
+/// The steps of a slice of [`SLICE_UPDATES`] vehicle-updates for a platoon of `cars` cars
+/// (at least one).
+pub fn slice_steps(cars: usize) -> usize {
+    (SLICE_UPDATES / cars.max(1)).max(1)
 }
 
 /// Runs one platoon to the end: a pure function of (model spec, scenario, seed).
@@ -645,8 +714,11 @@ mod tests {
 
     /// A run of `model` with `ghosts` ghost cars, as text (Debug prints every float so that
     /// it reads back to the same bits).
-    fn padded<M: CarFollowing + 'static>(m: M, s: &Scenario, ghosts: usize) -> String {
-        let mut r = Runner::with_ghosts(m, "m", s, 4, Instructions::Baseline, ghosts);
+    fn padded<M: CarFollowing + Send + 'static>(m: M, s: &Scenario, ghosts: usize) -> String
+    where
+        M::Drivers: Send,
+    {
+        let mut r = Runner::with_ghosts(m, "m", s, 4, Instructions::Baseline, ghosts).unwrap();
         r.advance(usize::MAX);
         format!("{:?}", Box::new(r).finish())
     }
@@ -737,6 +809,49 @@ mod tests {
         assert_eq!(idm(&short, 0), idm(&short, 5));
     }
 
+    /// A platoon too large for memory, under limits raised to the largest, is an `Err` naming
+    /// the memory, not an abort of the process: 2^44 cars (1.4e14 bytes a vector, past any
+    /// address space), and 2^40 (8.8e12 bytes, past this machine's memory) where the system
+    /// refuses what it cannot back (overcommit mode 1 would hand it out and kill the process
+    /// when the vector is filled).
+    #[test]
+    fn a_run_too_large_for_memory_is_an_error() {
+        use crate::budget::Limits;
+        let mut limits = Limits::current();
+        for change in ["updates", "samples", "cars"] {
+            limits
+                .apply(&format!("{change}={}", u64::MAX))
+                .unwrap_or_else(|e| panic!("{}", e.message));
+        }
+        let always = std::fs::read_to_string("/proc/sys/vm/overcommit_memory")
+            .is_ok_and(|m| m.trim() == "1");
+        let cars: &[(u32, &str)] = if always {
+            &[(44, "1.41e14")]
+        } else {
+            &[(44, "1.41e14"), (40, "8.8e12")]
+        };
+        for &(bits, bytes) in cars {
+            let huge = Scenario {
+                n_vehicles: 1 << bits,
+                duration: 10.0,
+                window: (0.0, 10.0),
+                ..Scenario::default()
+            };
+            for id in ["idm", "2d-idm", "kkw", "sdam", "insensitive"] {
+                let spec = ModelSpec::preset(id).unwrap();
+                huge.validate_within(&spec, &limits).unwrap();
+                let e = with_model!(
+                    &spec,
+                    m => Runner::new(m, "m", &huge, 1, Instructions::Baseline).err()
+                )
+                .unwrap();
+                assert!(e.is_out_of_memory(), "{id}: {e}");
+                let want = format!("could not allocate {bytes} bytes for the cars' positions");
+                assert!(e.message.starts_with(&want), "{id}: {e}");
+            }
+        }
+    }
+
     #[test]
     fn a_ghost_that_is_not_finite_stops_nothing() {
         let scenario = Scenario {
@@ -747,7 +862,7 @@ mod tests {
             ..Scenario::default()
         };
         // Three cars and two ghosts, the second of which is infinite, then overlaps its leader.
-        let mut r = Recorder::new(&scenario, 5, 1.0, 1.0, 5.0);
+        let mut r = Recorder::new(&scenario, 5, 1.0, 1.0, 5.0).unwrap();
         let mut p = PlatoonState::<()>::at_rest(5, 10.0);
         p.x[4] = f64::INFINITY;
         assert!(r.observe(0, 0.0, &p));
@@ -773,7 +888,7 @@ mod tests {
             trajectory_interval: 0.0,
             ..Scenario::default()
         };
-        let mut r = Recorder::new(&scenario, 4, 1.0, 1.0, 5.0);
+        let mut r = Recorder::new(&scenario, 4, 1.0, 1.0, 5.0).unwrap();
         let mut p = PlatoonState::<()>::at_rest(4, 10.0);
         let mut observe = |r: &mut Recorder, step: usize, x: [f64; 4]| {
             p.x.copy_from_slice(&x);
@@ -803,7 +918,7 @@ mod tests {
         assert_eq!(r.non_finite, Some(NonFinite { time: 6.0, car: 3 }));
         assert_eq!(r.smallest_spacing(), 2.0, "car 3's 2 m spacing at step 5");
         // A NaN speed is not finite either.
-        let mut r = Recorder::new(&scenario, 4, 1.0, 1.0, 5.0);
+        let mut r = Recorder::new(&scenario, 4, 1.0, 1.0, 5.0).unwrap();
         p.x.copy_from_slice(&[0.0, -10.0, -20.0, -30.0]);
         p.v[1] = f64::NAN;
         assert!(!r.observe(0, 0.0, &p));

@@ -335,7 +335,45 @@ impl Scenario {
         self.perturbation.validate(self.duration, limits)
     }
 
-    /// Steps between two trajectory samples (0 = none).
+    /// Refuses a trajectory interval that is not a whole number of model steps `dt`, which
+    /// [`Scenario::trajectory_stride`] would round to the nearest (0.05 s to 0.1 s, 1.05 s to
+    /// 1.1 s). Not part of [`Scenario::validate`]: the default interval of 1 s is taken as the
+    /// nearest whole number of steps for a model whose step does not divide it (SDAM's τ of
+    /// 1.2 s samples every 1.2 s); an interval someone asked for is checked here.
+    pub fn check_trajectory_interval(&self, dt: f64) -> Result<(), ParamError> {
+        let interval = self.trajectory_interval;
+        if !(interval.is_finite() && interval > 0.0 && dt.is_finite() && dt > 0.0) {
+            return Ok(());
+        }
+        let steps = interval / dt;
+        let whole = steps.round();
+        if whole >= 1.0 && (steps - whole).abs() <= 1e-9 * whole {
+            return Ok(());
+        }
+        // Multiples printed without the floating-point noise of k·dt (0.30000000000000004).
+        let at = |k: f64| readable_number((k * dt * 1e9).round() / 1e9);
+        let (below, above) = (steps.floor(), steps.floor() + 1.0);
+        let nearest = if below >= 1.0 {
+            format!("{} s or {} s", at(below), at(above))
+        } else {
+            format!("{} s", at(above))
+        };
+        Err(bad(
+            "trajectory_interval",
+            format!(
+                "{} s is not a multiple of the model's step {} s; use {}, {}, {} s, … (the nearest: {nearest}), or 0 for no trajectories",
+                readable_number(interval),
+                readable_number(dt),
+                at(1.0),
+                at(2.0),
+                at(3.0)
+            ),
+        ))
+    }
+
+    /// Steps between two trajectory samples (0 = none): the interval in model steps, rounded
+    /// to the nearest whole number (at least 1; [`Scenario::check_trajectory_interval`]
+    /// refuses an interval that needs rounding).
     pub fn trajectory_stride(&self, dt: f64) -> usize {
         if self.trajectory_interval <= 0.0 {
             0
@@ -519,6 +557,39 @@ mod tests {
         assert_eq!(e.parameter, "scenario.perturbation.speeds");
         assert!(resample_speeds(&[0.0, 1.0], &[1.0], 0.1, 100).is_err());
         assert!(resample_speeds(&[0.0, f64::NAN], &[1.0, 1.0], 0.1, 100).is_err());
+    }
+
+    /// An interval that is a whole number of steps passes (floating-point noise included); one
+    /// that is not is refused naming the step and the nearest intervals that are.
+    #[test]
+    fn a_trajectory_interval_must_be_whole_model_steps() {
+        let at = |interval: f64| Scenario {
+            trajectory_interval: interval,
+            ..Scenario::default()
+        };
+        for (interval, dt) in [(0.1, 0.1), (0.3, 0.1), (1.0, 0.1), (0.0, 0.1), (7.0, 1.0)] {
+            at(interval).check_trajectory_interval(dt).unwrap();
+            assert_eq!(
+                at(interval).trajectory_stride(dt),
+                (interval / dt).round() as usize
+            );
+        }
+        at(2.4).check_trajectory_interval(1.2).unwrap();
+        let e = at(0.05).check_trajectory_interval(0.1).unwrap_err();
+        assert_eq!(e.parameter, "scenario.trajectory_interval");
+        assert_eq!(
+            e.message,
+            "0.05 s is not a multiple of the model's step 0.1 s; use 0.1, 0.2, 0.3 s, … (the nearest: 0.1 s), or 0 for no trajectories"
+        );
+        let e = at(1.05).check_trajectory_interval(0.1).unwrap_err();
+        assert!(
+            e.message.contains("(the nearest: 1 s or 1.1 s)"),
+            "{}",
+            e.message
+        );
+        // SDAM's τ of 1.2 s does not divide the default 1 s: refused when asked for.
+        assert!(at(1.0).check_trajectory_interval(1.2).is_err());
+        assert_eq!(at(1.0).trajectory_stride(1.2), 1);
     }
 
     #[test]
