@@ -2,7 +2,9 @@
 
 Every function releases the GIL while the engine works; results are bit-identical to
 ``platoon-lab ... --json``. Bad input raises ``ValueError`` with the engine's message (the
-parameter, the scenario field, or file:line:column).
+parameter, the scenario field, or file:line:column); a run whose memory cannot be allocated
+raises ``MemoryError``. Ctrl-C raises ``KeyboardInterrupt`` during every long call: the engine
+looks for signals between slices of its work.
 """
 
 import os as _os

@@ -1,6 +1,9 @@
 //! Batches of runs on every core: `run_batch`, and the calibration and sweep requests.
 
-use crate::convert::{matrix, model_spec, overrides, scenario, to_py, type_name, value_error};
+use crate::convert::{
+    core_error, matrix, model_spec, overrides, scenario, to_py, type_name, value_error,
+};
+use crate::interrupt::interruptible;
 use numpy::{PyArray1, PyArrayMethods};
 use platoon_lab::budget::{Cost, Limit, Limits};
 use platoon_lab::calib::{
@@ -24,6 +27,19 @@ fn param_sets(model: &str, params: &Bound<'_, PyAny>) -> PyResult<Vec<ModelSpec>
     if let Ok(names) = params.getattr("dtype").and_then(|d| d.getattr("names")) {
         if !names.is_none() {
             let names: Vec<String> = names.extract()?;
+            // A bool field's values would pass as 0 and 1 (`True` is an int to Python).
+            for n in &names {
+                let kind: String = params
+                    .get_item(n)?
+                    .getattr("dtype")?
+                    .getattr("kind")?
+                    .extract()?;
+                if kind == "b" {
+                    return Err(value_error(format!(
+                        "params: structured array field {n:?} is bool; parameter values are numbers"
+                    )));
+                }
+            }
             let columns = names
                 .iter()
                 .map(|n| {
@@ -75,7 +91,8 @@ fn param_sets(model: &str, params: &Bound<'_, PyAny>) -> PyResult<Vec<ModelSpec>
 /// [n_params, n_seeds, n_cars] (m/s), each curve bit-identical to `std_curve`'s and the CLI's.
 /// `params` is a list of dicts (each overrides the preset) or a numpy structured array. With
 /// `full=True`, a dict with the `curves` and per-run `collisions`, `non_finite`, `min_spacing`
-/// [n_params, n_seeds]. The request is checked against the core's limits before it runs.
+/// [n_params, n_seeds]. The request is checked against the core's limits before it runs;
+/// Ctrl-C stops it within a slice of every run and raises `KeyboardInterrupt`.
 #[pyfunction]
 #[pyo3(signature = (model, params, seeds, scenario=None, threads=None, full=false))]
 pub fn run_batch<'py>(
@@ -103,9 +120,8 @@ pub fn run_batch<'py>(
         .sum();
     limits.check("run_batch", &cost).map_err(value_error)?;
     let threads = self::threads(threads)?;
-    let b = py
-        .detach(|| sim::std_curves(&specs, &scenario, &seeds, threads))
-        .map_err(value_error)?;
+    let b = interruptible(py, || sim::std_curves(&specs, &scenario, &seeds, threads))?
+        .map_err(core_error)?;
     let (p, k, cars) = (b.runs.len(), b.seeds.len(), b.cars);
     let curves: Vec<f64> = b
         .runs
@@ -236,7 +252,8 @@ fn request<'py>(
 /// `calibrate(model="2d-idm", free=[{"name": "t1"}, {"name": "p", "lo": 0, "hi": 0.05}],
 /// objective={"kind": "std-curve", "seeds": 10}, budget=200)`. Runs generation by generation
 /// with the GIL released; `progress(evaluations, best_value)` is called after each, and
-/// returning False stops the search (the best so far is reported); Ctrl-C interrupts.
+/// returning False stops the search (the best so far is reported); Ctrl-C raises
+/// `KeyboardInterrupt` within a slice of the runs, also in the final report and re-check.
 /// Returns the report: best parameters and value, scores, the re-check on fresh seeds, history.
 #[pyfunction]
 #[pyo3(signature = (request=None, *, threads=None, progress=None, **fields))]
@@ -256,7 +273,7 @@ pub fn calibrate<'py>(
     let t0 = std::time::Instant::now();
     loop {
         py.check_signals()?;
-        let done = py.detach(|| cal.step(threads));
+        let done = interruptible(py, || cal.step(threads))?;
         if done == 0 {
             break;
         }
@@ -268,8 +285,7 @@ pub fn calibrate<'py>(
             }
         }
     }
-    let mut report = py
-        .detach(|| cal.report(threads))
+    let mut report = interruptible(py, || cal.report(threads))?
         .ok_or_else(|| value_error("calibrate: no candidate was evaluated"))?;
     report.seconds = t0.elapsed().as_secs_f64();
     to_py(py, &report)
@@ -278,7 +294,8 @@ pub fn calibrate<'py>(
 /// A 1D or 2D map of std-curve scores over model parameters (the CLI's `sweep`): the core's
 /// `SweepRequest` as a dict or keyword fields, e.g. `sweep(model="2d-idm", x={"name": "t1",
 /// "lo": 0.3, "hi": 1.2, "n": 10}, seeds=10)`. Each cell has the same numbers as a standalone
-/// `std` run with its values and seeds. GIL released, every core (`threads=`).
+/// `std` run with its values and seeds. GIL released, every core (`threads=`); Ctrl-C raises
+/// `KeyboardInterrupt` within a slice of the runs.
 #[pyfunction]
 #[pyo3(signature = (request=None, *, threads=None, **fields))]
 pub fn sweep<'py>(
@@ -293,6 +310,6 @@ pub fn sweep<'py>(
     // Sweep::new checks cells, seeds and work against the limits.
     let s = Sweep::new(req).map_err(value_error)?;
     let threads = self::threads(threads)?;
-    let r = py.detach(|| s.run(threads)).map_err(value_error)?;
+    let r = interruptible(py, || s.run(threads))?.map_err(core_error)?;
     to_py(py, &r)
 }

@@ -2,11 +2,11 @@
 
 use numpy::{PyArray1, PyArrayMethods};
 use platoon_lab::budget;
-use platoon_lab::models::ModelSpec;
+use platoon_lab::models::{ModelSpec, ParamError};
 use platoon_lab::sim::Scenario;
-use pyo3::exceptions::PyValueError;
+use pyo3::exceptions::{PyKeyboardInterrupt, PyMemoryError, PyValueError};
 use pyo3::prelude::*;
-use pyo3::types::{PyDict, PyList, PyTuple};
+use pyo3::types::{PyBool, PyDict, PyInt, PyList, PyTuple};
 use serde::Serialize;
 use std::fmt::Display;
 
@@ -14,6 +14,44 @@ use std::fmt::Display;
 /// (`platoon_lab.set_limits(seeds=N)`, not the CLI's `--limit seeds=N`).
 pub fn value_error(e: impl Display) -> PyErr {
     PyValueError::new_err(budget::python_raise_hint(&e.to_string()))
+}
+
+/// A core error as Python's: `MemoryError` for memory that could not be allocated,
+/// `KeyboardInterrupt` for work stopped before its end, else [`value_error`].
+pub fn core_error(e: ParamError) -> PyErr {
+    if e.is_out_of_memory() {
+        PyMemoryError::new_err(budget::python_raise_hint(&e.message))
+    } else if e.is_stopped() {
+        PyKeyboardInterrupt::new_err(e.message)
+    } else {
+        value_error(e)
+    }
+}
+
+/// A Python number as a float, refused (naming it `what`) when it is a bool (`True` is an
+/// int to Python, never a parameter value), an int too large for a float, or not a number.
+pub fn number(v: &Bound<'_, PyAny>, what: &str) -> PyResult<f64> {
+    if v.is_instance_of::<PyBool>() {
+        return Err(value_error(format!(
+            "{what}: expected a number, got bool ({})",
+            if v.is_truthy()? { "True" } else { "False" }
+        )));
+    }
+    v.extract::<f64>().map_err(|_| {
+        if v.is_instance_of::<PyInt>() {
+            // Digits from the bit length: str() of a huge int may itself be refused.
+            let bits: u64 = v
+                .call_method0("bit_length")
+                .and_then(|b| b.extract())
+                .unwrap_or(0);
+            value_error(format!(
+                "{what}: the int of about 10^{} is too large for a float (at most about 1.8e308)",
+                (bits as f64 * std::f64::consts::LOG10_2).floor()
+            ))
+        } else {
+            value_error(format!("{what}: expected a number, got {}", type_name(v)))
+        }
+    })
 }
 
 /// The preset of `model` with `params` (a mapping NAME -> number) applied in order; the core
@@ -41,12 +79,7 @@ pub fn overrides(params: &Bound<'_, PyAny>, what: &str) -> PyResult<Vec<(String,
             let name: String = k
                 .extract()
                 .map_err(|_| value_error(format!("{what}: parameter names must be strings")))?;
-            let value: f64 = v.extract().map_err(|_| {
-                value_error(format!(
-                    "{what}[{name:?}]: expected a number, got {}",
-                    type_name(&v)
-                ))
-            })?;
+            let value = number(&v, &format!("{what}[{name:?}]"))?;
             Ok((name, value))
         })
         .collect()

@@ -1,10 +1,13 @@
 //! `platoon_lab._native`: the Python binding of the Platoon Lab engine. Conversions only —
 //! every run, score, limit and message comes from the `platoon-lab` crate; this layer turns
 //! Python values into its request types, releases the GIL while it works, and returns numpy
-//! arrays and plain Python values. Errors raise `ValueError` with the core's message.
+//! arrays and plain Python values. Errors raise `ValueError` with the core's message
+//! (`MemoryError` where a run's memory could not be allocated); Ctrl-C raises
+//! `KeyboardInterrupt` during every long call (`interrupt`).
 
 mod batch;
 mod convert;
+mod interrupt;
 mod ngsim;
 mod runs;
 
@@ -12,6 +15,10 @@ use pyo3::prelude::*;
 
 #[pymodule]
 fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    // NumPy's C API, imported now: imported at the first array instead, a pending Ctrl-C
+    // would fail the import inside it, which the numpy crate turns into a panic.
+    m.py().import("numpy")?;
+    numpy::PyArray1::<f64>::zeros(m.py(), [0], false);
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     m.add_function(wrap_pyfunction!(runs::models, m)?)?;
     m.add_function(wrap_pyfunction!(runs::simulate, m)?)?;

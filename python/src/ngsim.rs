@@ -3,11 +3,19 @@
 use crate::convert::{matrix, to_py, type_name, value_error, vector};
 use platoon_lab::budget::Limits;
 use platoon_lab::calib::{self, PlatoonFileOptions};
-use platoon_lab::ngsim::{self, Dataset, Filter, ParseOptions};
+use platoon_lab::ngsim::{self, Dataset, FileError, Filter, ParseOptions, Parser};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
+use std::io::Read;
 use std::path::PathBuf;
 
+/// Bytes read and fed between two looks for signals: a few tens of milliseconds of parsing
+/// (the parser streams, so any chunking gives the same dataset).
+const SLICE_BYTES: usize = 1 << 20;
+
+/// `ngsim::parse_file` with a look for signals between its chunks ([`SLICE_BYTES`]), each
+/// read and fed with the GIL released: Ctrl-C raises `KeyboardInterrupt` while a large file
+/// streams in. The same errors as `parse_file`.
 fn parse(
     py: Python<'_>,
     path: PathBuf,
@@ -24,8 +32,29 @@ fn parse(
         },
         ..ParseOptions::default()
     };
-    py.detach(|| ngsim::parse_file(&path, opts))
-        .map_err(value_error)
+    let io = |e: std::io::Error| value_error(FileError::Io(format!("{}: {e}", path.display())));
+    let mut file = std::fs::File::open(&path).map_err(io)?;
+    let mut parser = Parser::new(ParseOptions {
+        file_name: ngsim::file_name(&path),
+        ..opts
+    });
+    let mut chunk = vec![0u8; SLICE_BYTES];
+    loop {
+        py.check_signals()?;
+        let fed = py.detach(|| match file.read(&mut chunk) {
+            Ok(0) => Ok(false),
+            Ok(k) => parser
+                .feed(&chunk[..k])
+                .map(|()| true)
+                .map_err(|e| value_error(FileError::Load(e))),
+            Err(e) => Err(io(e)),
+        })?;
+        if !fed {
+            break;
+        }
+    }
+    py.detach(|| parser.finish())
+        .map_err(|e| value_error(FileError::Load(e)))
 }
 
 /// Loads an NGSIM file (original text or data-portal CSV, streamed; the CLI's `ngsim`),

@@ -1,9 +1,10 @@
 //! Models, single runs and seed ensembles.
 
-use crate::convert::{matrix, model_spec, scenario, to_py, value_error, vector};
+use crate::convert::{core_error, matrix, model_spec, scenario, to_py, value_error, vector};
+use crate::interrupt::{finish_ensemble, finish_run};
 use platoon_lab::analysis;
 use platoon_lab::budget::{Cost, Limit, Limits};
-use platoon_lab::sim::{self, paper, Scenario};
+use platoon_lab::sim::{self, paper, EnsembleRun, Scenario, Simulation};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
 
@@ -20,24 +21,38 @@ pub fn models(py: Python<'_>) -> PyResult<Bound<'_, PyAny>> {
 /// `interval` s as numpy arrays: `t` [time], `x`, `v`, `spacing` [time, car] (car 0 is the
 /// leader, whose spacing is NaN), and `traces` for `scenario["trace_cars"]` (each car's every
 /// step: `t`, `v`, `v_ahead`, `spacing`, and `window_start`, the first sample in the window).
+/// `interval` (or the scenario's `trajectory_interval`) must be a whole number of the model's
+/// steps, or 0 for no trajectories; without either, 1 s, taken as the nearest whole number of
+/// steps (SDAM's τ = 1.2 s: every 1.2 s), the result's `interval` says which. Runs in slices
+/// with the GIL released; Ctrl-C raises `KeyboardInterrupt` within one.
 #[pyfunction]
-#[pyo3(signature = (model, params=None, scenario=None, seed=1, interval=1.0))]
+#[pyo3(signature = (model, params=None, scenario=None, seed=1, interval=None))]
 pub fn simulate<'py>(
     py: Python<'py>,
     model: &str,
     params: Option<&Bound<'py, PyAny>>,
     scenario: Option<&Bound<'py, PyAny>>,
     seed: u64,
-    interval: f64,
+    interval: Option<&Bound<'py, PyAny>>,
 ) -> PyResult<Bound<'py, PyDict>> {
     let spec = model_spec(model, params)?;
-    let scenario = Scenario {
-        trajectory_interval: interval,
-        ..self::scenario(scenario)?
-    };
-    let mut r = py
-        .detach(|| sim::run(&spec, &scenario, seed))
-        .map_err(value_error)?;
+    let given = scenario
+        .and_then(|s| s.cast::<PyDict>().ok())
+        .is_some_and(|d| d.contains("trajectory_interval").unwrap_or(false));
+    let mut scenario = self::scenario(scenario)?;
+    let interval = interval.filter(|i| !i.is_none());
+    if let Some(i) = interval {
+        scenario.trajectory_interval = crate::convert::number(i, "interval")?;
+    }
+    if interval.is_some() || given {
+        scenario
+            .check_trajectory_interval(spec.dt())
+            .map_err(value_error)?;
+    }
+    let run = py
+        .detach(|| Simulation::new(&spec, &scenario, seed))
+        .map_err(core_error)?;
+    let mut r = finish_run(py, run)?;
     let tr = std::mem::take(&mut r.trajectories);
     let traces = std::mem::take(&mut r.traces);
     let out = to_py(py, &r)?.cast_into::<PyDict>()?;
@@ -95,14 +110,16 @@ pub fn std_curve<'py>(
     limits
         .check("std_curve", &Cost::of_runs(&spec, &scenario, seeds as u64))
         .map_err(value_error)?;
-    let reference = reference.unwrap_or_else(|| analysis::paper_reference(scenario.n_vehicles));
     let seed_list = sim::seeds(seed, seeds);
-    let (e, row) = py.detach(|| {
-        let e = sim::run_ensemble(&spec, &scenario, &seed_list).map_err(value_error)?;
-        let row =
-            paper::score(&e, &reference).map_err(|err| value_error(format!("reference: {err}")))?;
-        Ok::<_, PyErr>((e, row))
-    })?;
+    let run = py
+        .detach(|| EnsembleRun::new(&spec, &scenario, &seed_list))
+        .map_err(core_error)?;
+    let e = finish_ensemble(py, run)?;
+    // Made once the runs have their memory: a curve of N cars is no larger than a run's.
+    let reference = reference.unwrap_or_else(|| analysis::paper_reference(scenario.n_vehicles));
+    let row = py
+        .detach(|| paper::score(&e, &reference))
+        .map_err(|err| value_error(format!("reference: {err}")))?;
     let out = PyDict::new(py);
     out.set_item("model", e.model)?;
     out.set_item("seeds", e.runs.seeds.clone())?;
@@ -136,14 +153,30 @@ pub fn paper_experiments(py: Python<'_>) -> PyResult<Bound<'_, PyAny>> {
 
 /// Table 1's errors of per-seed std curves `per_seed` [seed, car] (m/s) against `reference`
 /// (default the paper's fit at cars 1..N): RMSE (eq. 23) and RMSPE (eq. 24) per seed and of
-/// the seed-mean curve, and the concavity verdict of the seed-mean curve's front.
+/// the seed-mean curve, and the concavity verdict of the seed-mean curve's front. The seeds
+/// and cars are checked against the limits (`limits()["seeds"]`, `["cars"]`) first.
 #[pyfunction]
 #[pyo3(signature = (per_seed, reference=None))]
 pub fn score<'py>(
     py: Python<'py>,
-    per_seed: Vec<Vec<f64>>,
+    per_seed: &Bound<'py, PyAny>,
     reference: Option<Vec<f64>>,
 ) -> PyResult<Bound<'py, PyDict>> {
+    // Counted before the curves are copied out of Python: a sequence of rows, each of cars.
+    let limits = Limits::current();
+    if let Ok(rows) = per_seed.len() {
+        limits
+            .check_count(Limit::Seeds, "per_seed", rows as u128)
+            .map_err(value_error)?;
+        for row in per_seed.try_iter()? {
+            if let Ok(cars) = row?.len() {
+                limits
+                    .check_count(Limit::Cars, "per_seed", cars as u128)
+                    .map_err(value_error)?;
+            }
+        }
+    }
+    let per_seed: Vec<Vec<f64>> = per_seed.extract()?;
     let cars = per_seed.first().map_or(0, |c| c.len());
     let reference = reference.unwrap_or_else(|| analysis::paper_reference(cars));
     let s = analysis::score_seeds(&per_seed, &reference).map_err(value_error)?;

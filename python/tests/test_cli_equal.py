@@ -90,8 +90,8 @@ def test_std_curve_table1_equals_reproduce(cli):
         (["--model", "gipps"], lambda: pl.std_curve("gipps")),
         (["--model", "idm", "--set", "speed=3"], lambda: pl.std_curve("idm", {"speed": 3.0})),
         (["--model", "idm", "--n", "0"], lambda: pl.std_curve("idm", scenario={"n_vehicles": 0})),
-        (["--model", "kkw", "--duration", "100"],
-         lambda: pl.std_curve("kkw", scenario={"duration": 100.0})),
+        (["--model", "kkw", "--window", "0:2000"],
+         lambda: pl.std_curve("kkw", scenario={"window": [0.0, 2000.0]})),
     ],
 )
 def test_errors_are_the_cli_messages(cli, cli_args, call):
