@@ -9,7 +9,10 @@
 //! - [`collapse`](mod@collapse): the horizontal shifts of Figure 4 / Appendix B that put several datasets
 //!   on one curve;
 //! - [`stability`](mod@stability): the linear string stability of Section 3 for any deterministic model:
-//!   equilibrium spacing, partial derivatives, |H(jω)| of eq. (10) and ‖H‖∞.
+//!   equilibrium spacing, partial derivatives, |H(jω)| of eq. (10) and ‖H‖∞;
+//! - [`growth`](mod@growth): the per-link amplification Γᵢ = σᵢ/σᵢ₋₁ along a platoon;
+//! - [`spectral`](mod@spectral): the empirical transfer function between consecutive cars
+//!   (Welch's cross-spectral estimate: gain, phase, coherence), measured where eq. (10) predicts.
 //!
 //! Curves are indexed by car: element 0 is car 1, the platoon leader (SPEC.md). Standard
 //! deviations of speed are in m/s. Every function checks its input and returns an
@@ -18,15 +21,19 @@
 pub mod collapse;
 pub mod concavity;
 pub mod fit;
+pub mod growth;
 pub mod scores;
+pub mod spectral;
 pub mod stability;
 
 pub use collapse::{collapse, collapse_with_shifts, Collapse};
 pub use concavity::{concavity, ConcavityReport, Verdict, DEFAULT_FRONT};
 pub use fit::{fit_exponential, ExpCurve, ExpFit, FitError, PAPER_FIT};
+pub use growth::{amplification, amplification_over_seeds, AmplificationSummary};
 pub use scores::{
     curve_scores, paper_reference, rmse, rmspe, score_seeds, CurveScores, MeanSd, SeedScore,
 };
+pub use spectral::{welch_transfer, TransferEstimate};
 pub use stability::{
     equilibrium_spacing, partial_derivatives, stability, stability_on, transfer_magnitude,
     FrequencyGrid, Stability,

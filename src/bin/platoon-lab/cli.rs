@@ -3,6 +3,7 @@
 //! human-readable text.
 
 use clap::{Args, Parser, Subcommand};
+use platoon_lab::analysis;
 use platoon_lab::budget::{readable_number, Cost, Limit, Limits, Plain};
 use platoon_lab::models::{ModelSpec, MODELS};
 use platoon_lab::sim::{self, paper, Perturbation, Scenario};
@@ -169,6 +170,9 @@ enum Command {
     Calibrate(Box<crate::calib::CalibrateArgs>),
     /// A 1D or 2D map over model parameters: each cell's RMSE, RMSPE, seed s.d., q, verdict.
     Sweep(crate::calib::SweepArgs),
+    /// The empirical transfer function from car K − 1 to car K (Welch: gain, phase, coherence)
+    /// of a simulated run or a measured platoon, beside the linear |H(jω)| where there is one.
+    Transfer(Box<crate::growth::TransferArgs>),
     /// List the models and their parameters (with units and allowed ranges).
     Models {
         /// Print the result as one JSON document on stdout instead of text.
@@ -389,6 +393,7 @@ pub fn main() -> ExitCode {
         ),
         Command::Calibrate(a) => (a.json, crate::calib::calibrate(&a)),
         Command::Sweep(a) => (a.json, crate::calib::sweep(&a)),
+        Command::Transfer(a) => (a.json, crate::growth::transfer(&a)),
         Command::Models { json } => (json, models()),
     };
     match result {
@@ -559,6 +564,8 @@ fn std_curve(args: &RunArgs, k: usize, base: u64) -> Outcome {
     }
     p.done_fraction();
     let e = run.finish()?;
+    // Γ for cars 2..N: each seed's ratios, their mean and s.d. over the seeds.
+    let (gamma, gamma_sd) = analysis::amplification_over_seeds(&e.runs.curves);
     let cars: Vec<usize> = (1..=e.mean.len()).collect();
     let value = json!({
         "model": e.model,
@@ -569,6 +576,9 @@ fn std_curve(args: &RunArgs, k: usize, base: u64) -> Outcome {
         "sd": e.sd,
         "collisions": e.runs.collisions,
         "min_spacing": fmt_opt_f64(e.runs.smallest_spacing()),
+        "amplification": gamma,
+        "amplification_sd": gamma_sd,
+        "amplification_summary": analysis::growth::summarize(&gamma),
     });
     let mut text = format!(
         "{} over {} seeds; car, mean std (m/s), sd over seeds\n",

@@ -136,6 +136,10 @@ pub(crate) fn experiment_platoon(
         text += &format!("\n{n}");
     }
     let mut value = serde_json::to_value(&imp.curve)?;
+    let gamma = platoon_lab::analysis::amplification(&imp.curve.std);
+    value["amplification_summary"] =
+        serde_json::to_value(platoon_lab::analysis::growth::summarize(&gamma))?;
+    value["amplification"] = serde_json::to_value(gamma)?;
     value["window_source"] = serde_json::to_value(imp.window_source)?;
     value["steady"] = serde_json::to_value(imp.steady)?;
     value["step"] = json!(imp.step);
