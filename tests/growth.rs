@@ -123,8 +123,8 @@ fn gamma_of_a_deterministic_platoon_is_its_std_ratio() {
     let r = run(&spec, &s, 2).unwrap();
     let g = amplification(&r.std_speed);
     assert_eq!(g.len(), 9);
-    for i in 0..9 {
-        assert_eq!(g[i], r.std_speed[i + 1] / r.std_speed[i]);
+    for (i, gi) in g.iter().enumerate() {
+        assert_eq!(*gi, r.std_speed[i + 1] / r.std_speed[i]);
     }
 }
 
