@@ -198,3 +198,42 @@ fn platoon_text_lists_every_car() {
         assert!(out.contains(&format!(" {car}:0.")), "car {car}: {out}");
     }
 }
+
+/// An interval the user types is kept or refused, never rounded without a word.
+#[test]
+fn an_interval_the_model_step_does_not_divide_is_refused() {
+    let (code, _, err) = cli(&[
+        "simulate",
+        "--model",
+        "idm",
+        "--n",
+        "3",
+        "--interval",
+        "0.05",
+    ]);
+    assert_eq!(code, 2);
+    assert!(
+        err.contains(
+            "--interval 0.05 s is not a multiple of the model's step 0.1 s; use 0.1, 0.2, 0.3 s"
+        ),
+        "{err}"
+    );
+    // SDAM steps by τ = 1.2 s: its default interval is 1.2 s, as before.
+    let v = json(&[
+        "simulate",
+        "--model",
+        "sdam",
+        "--n",
+        "3",
+        "--duration",
+        "120",
+        "--json",
+    ]);
+    assert_eq!(v["dt"], 1.2);
+    let (code, _, err) = cli(&["simulate", "--model", "sdam", "--n", "3", "--interval", "1"]);
+    assert_eq!(code, 2, "{err}");
+    assert!(
+        err.contains("not a multiple of the model's step 1.2 s"),
+        "{err}"
+    );
+}

@@ -98,7 +98,14 @@ pub fn scenario(obj: Option<&Bound<'_, PyAny>>) -> PyResult<Scenario> {
     match obj.filter(|o| !o.is_none()) {
         None => Ok(Scenario::default()),
         Some(o) => {
-            pythonize::depythonize::<Scenario>(o).map_err(|e| value_error(format!("scenario: {e}")))
+            let mut s = pythonize::depythonize::<Scenario>(o)
+                .map_err(|e| value_error(format!("scenario: {e}")))?;
+            // Without a window, the std window follows the duration, as the CLI's does.
+            let has = |key: &str| o.get_item(key).is_ok_and(|v| !v.is_none());
+            if has("duration") && !has("window") {
+                s.window = platoon_lab::sim::paper::default_window(s.duration);
+            }
+            Ok(s)
         }
     }
 }

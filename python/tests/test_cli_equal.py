@@ -125,3 +125,21 @@ def test_requests_are_bounded_before_they_run():
                                          r"limit of 2e10 vehicle-updates"):
         pl.std_curve("idm", scenario={"n_vehicles": 20000, "duration": 1.0e5,
                                       "window": [0.0, 1.0e5]}, seeds=1000)
+
+
+def test_the_default_window_follows_the_duration_as_in_the_cli(cli):
+    """Without a window the std window is 300 s (or a fifth of a shorter run) to the end."""
+    c = cli("std", "--model", "idm", "--n", "8", "--duration", "400", "--seeds", "2")
+    r = pl.std_curve("idm", scenario={"n_vehicles": 8, "duration": 400.0}, seeds=2)
+    assert c["window"] == [80.0, 400.0]
+    assert list(r["mean"]) == c["mean"]
+
+
+def test_an_interval_the_step_does_not_divide_is_refused_alike(cli):
+    msg = cli("simulate", "--model", "idm", "--n", "3", "--duration", "20", "--window",
+              "10:20", "--interval", "0.05", fail=True)
+    with pytest.raises(ValueError) as e:
+        pl.simulate("idm", scenario={"n_vehicles": 3, "duration": 20.0, "window": [10.0, 20.0]},
+                    interval=0.05)
+    assert "0.05 s is not a multiple of the model's step 0.1 s" in msg
+    assert "0.05 s is not a multiple of the model's step 0.1 s" in str(e.value)

@@ -38,9 +38,10 @@ enum Command {
         /// Seed of the run.
         #[arg(long, default_value_t = 1)]
         seed: u64,
-        /// Trajectory sampling interval, s.
-        #[arg(long, default_value_t = 1.0)]
-        interval: f64,
+        /// Trajectory sampling interval, s: a whole number of the model's steps (default: 1 s,
+        /// rounded to whole steps, e.g. 1.2 s for SDAM's τ of 1.2 s).
+        #[arg(long)]
+        interval: Option<f64>,
         /// CSV file to write.
         #[arg(long)]
         out: Option<String>,
@@ -439,7 +440,8 @@ fn fmt_opt_f64(v: f64) -> Value {
     }
 }
 
-fn simulate(args: &RunArgs, seed: u64, interval: f64, out: Option<&str>) -> Outcome {
+fn simulate(args: &RunArgs, seed: u64, given: Option<f64>, out: Option<&str>) -> Outcome {
+    let interval = given.unwrap_or(1.0);
     if out.is_some() && !(interval.is_finite() && interval > 0.0) {
         return Err(CliError(format!(
             "--interval {}: --out writes trajectory samples taken every --interval seconds, so the interval must be a number of seconds above 0 (e.g. 1)",
@@ -451,6 +453,16 @@ fn simulate(args: &RunArgs, seed: u64, interval: f64, out: Option<&str>) -> Outc
         trajectory_interval: if out.is_some() { interval } else { 0.0 },
         ..args.scenario()?
     };
+    // An interval the user typed is refused when the model's step does not divide it.
+    if given.is_some() {
+        let asked = Scenario {
+            trajectory_interval: interval,
+            ..scenario.clone()
+        };
+        asked
+            .check_trajectory_interval(spec.dt())
+            .map_err(|e| CliError(format!("--interval {}", e.message)))?;
+    }
     let t0 = Instant::now();
     let mut sim = sim::Simulation::new(&spec, &scenario, seed)?;
     let mut p = Progress::new("simulate", "");
