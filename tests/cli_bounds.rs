@@ -5,7 +5,7 @@
 
 mod cli_common;
 
-use cli_common::{run, run_cmd, BIN};
+use cli_common::{refused, refused_with, run, run_cmd, BIN};
 use serde_json::Value;
 use std::process::Command;
 
@@ -23,28 +23,6 @@ fn run_limited(args: &[&str]) -> (i32, String, String) {
     let mut cmd = Command::new("prlimit");
     cmd.arg("--as=1000000000").arg(BIN);
     run_cmd(cmd, args, None)
-}
-
-/// A refusal: exit 2, one error line naming every word of `words`, no panic.
-fn refused(args: &[&str], words: &[&str]) -> String {
-    refused_with(run(args, None), args, words)
-}
-
-fn refused_with(out: (i32, String, String), args: &[&str], words: &[&str]) -> String {
-    let (code, stdout, stderr) = out;
-    assert_eq!(
-        code, 2,
-        "{args:?}: exit {code}\nstdout {stdout}\nstderr {stderr}"
-    );
-    assert!(!stderr.contains("panicked"), "{args:?}: {stderr}");
-    assert!(
-        stderr.starts_with("platoon-lab: error: "),
-        "{args:?}: {stderr}"
-    );
-    for w in words {
-        assert!(stderr.contains(w), "{args:?}: no `{w}` in {stderr}");
-    }
-    stderr
 }
 
 fn temp(name: &str) -> std::path::PathBuf {

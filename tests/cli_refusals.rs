@@ -4,27 +4,9 @@
 
 mod cli_common;
 
-use cli_common::{cli, run_cmd, BIN};
+use cli_common::{cli, refused, run_cmd, BIN};
 use std::path::PathBuf;
 use std::process::Command;
-
-/// A refusal: exit 2, one error line holding every one of `words`, no panic.
-fn refused(args: &[&str], words: &[&str]) -> String {
-    let (code, stdout, stderr) = cli(args);
-    assert_eq!(
-        code, 2,
-        "{args:?}: exit {code}\nstdout {stdout}\nstderr {stderr}"
-    );
-    assert!(!stderr.contains("panicked"), "{args:?}: {stderr}");
-    assert!(
-        stderr.starts_with("platoon-lab: error: "),
-        "{args:?}: {stderr}"
-    );
-    for w in words {
-        assert!(stderr.contains(w), "{args:?}: no `{w}` in {stderr}");
-    }
-    stderr
-}
 
 /// A file `name` with `text` in this test process's temporary folder.
 fn file(name: &str, text: &str) -> String {

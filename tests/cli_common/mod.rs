@@ -48,3 +48,26 @@ pub fn json(args: &[&str]) -> Value {
     serde_json::from_str(&stdout)
         .unwrap_or_else(|e| panic!("{args:?}: not one JSON document ({e}): {stdout}"))
 }
+
+/// A refusal: exit 2, one error line naming every word of `words`, no panic; the stderr.
+pub fn refused(args: &[&str], words: &[&str]) -> String {
+    refused_with(cli(args), args, words)
+}
+
+/// [`refused`] on the outcome of a run made otherwise (under `prlimit`, with variables).
+pub fn refused_with(out: (i32, String, String), args: &[&str], words: &[&str]) -> String {
+    let (code, stdout, stderr) = out;
+    assert_eq!(
+        code, 2,
+        "{args:?}: exit {code}\nstdout {stdout}\nstderr {stderr}"
+    );
+    assert!(!stderr.contains("panicked"), "{args:?}: {stderr}");
+    assert!(
+        stderr.starts_with("platoon-lab: error: "),
+        "{args:?}: {stderr}"
+    );
+    for w in words {
+        assert!(stderr.contains(w), "{args:?}: no `{w}` in {stderr}");
+    }
+    stderr
+}

@@ -302,6 +302,19 @@ fn check_picks(
             .collect::<Vec<_>>()
             .join(", ")
     };
+    // A name picked must stand once in the header.
+    let one_named = |i: usize, so: &str| {
+        let same = fields_named(i);
+        if same.len() > 1 {
+            return Err(format!(
+                "the header has {} columns named '{}' (fields {}): rename them so {so}",
+                same.len(),
+                names[i],
+                listed(&same)
+            ));
+        }
+        Ok(())
+    };
     let mut chosen: Vec<(usize, String)> = vec![(time_idx, "time".to_string())];
     for ((role, idx), (_, cols)) in picked.iter().zip(groups) {
         let named = matches!(cols, SpeedColumns::Names(_));
@@ -312,15 +325,7 @@ fn check_picks(
                 role.to_string()
             };
             if named {
-                let same = fields_named(i);
-                if same.len() > 1 {
-                    return Err(format!(
-                        "the header has {} columns named '{}' (fields {}): rename them so each is picked once",
-                        same.len(),
-                        names[i],
-                        listed(&same)
-                    ));
-                }
+                one_named(i, "each is picked once")?;
             }
             if let Some((_, before)) = chosen.iter().find(|(k, _)| *k == i) {
                 return Err(format!(
@@ -332,16 +337,7 @@ fn check_picks(
             chosen.push((i, what));
         }
     }
-    let same = fields_named(time_idx);
-    if same.len() > 1 {
-        return Err(format!(
-            "the header has {} columns named '{}' (fields {}): rename them so the time column is one",
-            same.len(),
-            names[time_idx],
-            listed(&same)
-        ));
-    }
-    Ok(())
+    one_named(time_idx, "the time column is one")
 }
 
 /// The first line's [`Header`] and the values of up to `max_rows` data lines of `head` (a
