@@ -93,6 +93,9 @@ impl<'a> SweepPlot<'a> {
         }
         check_range(PLOT, "y_range", self.y_range, false)?;
         let marks: Vec<f64> = self.preset.into_iter().chain(self.calibrated).collect();
+        if marks.is_empty() {
+            return Ok(());
+        }
         check_finite(PLOT, "preset/calibrated value", &marks)
     }
 
@@ -167,16 +170,36 @@ pub fn draw_sweep<DB: DrawingBackend>(
             _ => {}
         }
     }
+    // more values than pixel columns: the band, line and crosses at the plot's resolution, and
+    // no dots (they would merge into the line)
+    let dense = runs.iter().map(Vec::len).sum::<usize>() > plot_width(&map);
+    let columns: Vec<Vec<Column>> = runs
+        .iter()
+        .map(|r| {
+            if dense {
+                pixel_columns(r, plot, &map)
+            } else {
+                r.iter().map(|&i| Column::one(i, plot)).collect()
+            }
+        })
+        .collect();
+    if dense {
+        runs = columns
+            .iter()
+            .map(|c| c.iter().flat_map(|c| c.line.iter().copied()).collect())
+            .collect();
+    }
     if plot.sd.is_some() {
-        for r in &runs {
-            let mut poly: Vec<(f64, f64)> = r
-                .iter()
-                .map(|&i| (xs[i], plot.values[i] + plot.sd_at(i)))
-                .collect();
+        for c in &columns {
+            // a column's edge from its first x to its last (one point for one value)
+            let edge = |(a, b): (f64, f64), y: f64| {
+                std::iter::once((a, y)).chain((b != a).then_some((b, y)))
+            };
+            let mut poly: Vec<(f64, f64)> = c.iter().flat_map(|c| edge(c.x, c.upper)).collect();
             poly.extend(
-                r.iter()
+                c.iter()
                     .rev()
-                    .map(|&i| (xs[i], (plot.values[i] - plot.sd_at(i)).max(yr.0))),
+                    .flat_map(|c| edge((c.x.1, c.x.0), c.lower.max(yr.0))),
             );
             chart.draw_series(std::iter::once(Polygon::new(
                 poly,
@@ -206,15 +229,22 @@ pub fn draw_sweep<DB: DrawingBackend>(
         .label(line_label.clone())
         .legend(move |c| legend_line(c, len, st));
     labels.push(line_label);
-    chart.draw_series(
-        runs.iter()
-            .flatten()
-            .map(|&i| Circle::new((xs[i], plot.values[i]), m.marker + 1, colour.filled())),
-    )?;
+    if !dense {
+        chart.draw_series(
+            runs.iter()
+                .flatten()
+                .map(|&i| Circle::new((xs[i], plot.values[i]), m.marker + 1, colour.filled())),
+        )?;
+    }
     if let Some(col) = plot.collided {
         let cs = ShapeStyle::from(&COLLISION_COLOUR).stroke_width(m.line + 1);
         let r = (m.font * 0.45) as i32;
-        let hit: Vec<usize> = (0..n).filter(|&i| col[i] && plot.shown(i)).collect();
+        let mut hit: Vec<usize> = (0..n).filter(|&i| col[i] && plot.shown(i)).collect();
+        if dense {
+            // one cross per pixel column
+            let mut seen = std::collections::HashSet::new();
+            hit.retain(|&i| seen.insert(map.x.to_pixel(xs[i])));
+        }
         if !hit.is_empty() {
             chart
                 .draw_series(hit.iter().map(|&i| cross!((xs[i], plot.values[i]), r, cs)))?
@@ -276,6 +306,69 @@ pub fn draw_sweep<DB: DrawingBackend>(
     Ok((map, grid))
 }
 
+/// Pixel columns of the plotting area.
+fn plot_width(map: &ChartMapping) -> usize {
+    (map.x.pixel_end - map.x.pixel_start).unsigned_abs() as usize + 1
+}
+
+/// The values of one pixel column of a run: its first and last x, the band's top and bottom
+/// over them, and the values the line goes through (the first, lowest, highest and last, in
+/// order).
+#[derive(Debug, Clone, PartialEq)]
+struct Column {
+    x: (f64, f64),
+    upper: f64,
+    lower: f64,
+    line: Vec<usize>,
+}
+
+impl Column {
+    fn one(i: usize, plot: &SweepPlot<'_>) -> Column {
+        let (v, sd) = (plot.values[i], plot.sd_at(i));
+        Column {
+            x: (plot.x.values[i], plot.x.values[i]),
+            upper: v + sd,
+            lower: v - sd,
+            line: vec![i],
+        }
+    }
+}
+
+/// Run `run` (indices of consecutive shown values) as pixel columns.
+fn pixel_columns(run: &[usize], plot: &SweepPlot<'_>, map: &ChartMapping) -> Vec<Column> {
+    let xs = plot.x.values;
+    let v = plot.values;
+    let mut out: Vec<Column> = Vec::new();
+    let mut last_px = None;
+    for &i in run {
+        let px = map.x.to_pixel(xs[i]);
+        let one = Column::one(i, plot);
+        match out.last_mut() {
+            Some(c) if last_px == Some(px) => {
+                c.x.1 = xs[i];
+                c.upper = c.upper.max(one.upper);
+                c.lower = c.lower.min(one.lower);
+                c.line.push(i);
+            }
+            _ => out.push(one),
+        }
+        last_px = Some(px);
+    }
+    for c in &mut out {
+        let (first, last) = (c.line[0], c.line[c.line.len() - 1]);
+        let by = |a: &&usize, b: &&usize| v[**a].total_cmp(&v[**b]);
+        let (lo, hi) = (
+            *c.line.iter().min_by(by).unwrap_or(&first),
+            *c.line.iter().max_by(by).unwrap_or(&first),
+        );
+        let mut keep = vec![first, lo, hi, last];
+        keep.sort_unstable();
+        keep.dedup();
+        c.line = keep;
+    }
+    out
+}
+
 /// A value with 4 significant digits, for legend texts.
 pub(crate) fn short(v: f64) -> String {
     if v == 0.0 || !v.is_finite() {
@@ -287,5 +380,110 @@ pub(crate) fn short(v: f64) -> String {
         s.trim_end_matches('0').trim_end_matches('.').to_string()
     } else {
         s
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Draws `values` over as many x values into an SVG of 700 × 400 px.
+    fn svg(values: &[f64], collided: &[bool]) -> (String, ChartMapping) {
+        crate::plot::register_bundled_font().expect("font");
+        let n = values.len();
+        let xs: Vec<f64> = (0..n)
+            .map(|i| 0.2 + 1.8 * i as f64 / (n - 1) as f64)
+            .collect();
+        let sd = vec![0.02; n];
+        let mut p = SweepPlot::new(
+            GridAxis {
+                name: "t1",
+                unit: "s",
+                values: &xs,
+            },
+            values,
+        );
+        p.sd = Some(&sd);
+        p.collided = Some(collided);
+        let mut text = String::new();
+        let map;
+        {
+            let root = SVGBackend::with_string(&mut text, (700, 400)).into_drawing_area();
+            map = draw_sweep(&root, &p, &PlotStyle::default())
+                .expect("drawn")
+                .0;
+            root.present().expect("present");
+        }
+        (text, map)
+    }
+
+    /// The points of the polylines of `svg` in the line's colour, but for the legend's (two
+    /// points).
+    fn line_points(svg: &str) -> Vec<(i32, i32)> {
+        let (r, g, b) = PlotStyle::default().series_colour(0).rgb();
+        let stroke = format!("stroke=\"#{r:02X}{g:02X}{b:02X}\"");
+        let mut out = Vec::new();
+        for l in svg.lines() {
+            if !(l.starts_with("<polyline") && l.contains(&stroke)) {
+                continue;
+            }
+            let pts = l.split("points=\"").nth(1).unwrap_or("");
+            let pts: Vec<(i32, i32)> = pts
+                .split('"')
+                .next()
+                .unwrap_or("")
+                .split_whitespace()
+                .filter_map(|p| p.split_once(','))
+                .map(|(x, y)| (x.parse().unwrap(), y.parse().unwrap()))
+                .collect();
+            if pts.len() > 2 {
+                out.extend(pts);
+            }
+        }
+        out
+    }
+
+    #[test]
+    fn a_sweep_of_more_values_than_pixels_draws_at_the_plots_resolution() {
+        let v = |n: usize| -> Vec<f64> {
+            (0..n)
+                .map(|i| 0.5 + 0.3 * (i as f64 / 40.0).sin() + 0.01 * (i % 7) as f64)
+                .collect()
+        };
+        // 30 values: a dot each, the line through all of them
+        let (sparse, _) = svg(&v(30), &[false; 30]);
+        assert_eq!(sparse.matches("<circle").count(), 30);
+        assert_eq!(line_points(&sparse).len(), 30);
+        // 10^4 values on a 700-px chart: no dots, at most 4 points per pixel column, and the line
+        // still reaches the lowest and the highest value
+        let n = 10_000;
+        let values = v(n);
+        let mut collided = vec![false; n];
+        for i in (0..n).step_by(10) {
+            collided[i] = true;
+        }
+        let (dense, map) = svg(&values, &collided);
+        assert_eq!(dense.matches("<circle").count(), 0);
+        let pts = line_points(&dense);
+        let columns = (map.x.pixel_end - map.x.pixel_start + 1) as usize;
+        assert!(
+            pts.len() <= 4 * columns,
+            "{} points for {columns} columns",
+            pts.len()
+        );
+        let (lo, hi) = values
+            .iter()
+            .fold((f64::MAX, f64::MIN), |(a, b), &x| (a.min(x), b.max(x)));
+        let ys: Vec<i32> = pts.iter().map(|p| p.1).collect();
+        assert_eq!(ys.iter().max(), Some(&map.y.to_pixel(lo)));
+        assert_eq!(ys.iter().min(), Some(&map.y.to_pixel(hi)));
+        // one collision cross per pixel column at most (a cross is two short lines; one more
+        // in the legend)
+        let red = format!(
+            "stroke=\"#{:02X}{:02X}{:02X}\"",
+            COLLISION_COLOUR.0, COLLISION_COLOUR.1, COLLISION_COLOUR.2
+        );
+        let crosses = dense.lines().filter(|l| l.contains(&red)).count() / 2;
+        assert!(crosses > 50 && crosses <= columns + 1, "{crosses} crosses");
     }
 }

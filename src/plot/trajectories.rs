@@ -369,6 +369,27 @@ fn widen((a, b): (f64, f64)) -> (f64, f64) {
     }
 }
 
+/// Pixel columns of a chart's plotting area.
+fn plot_columns(map: &ChartMapping) -> usize {
+    (map.x.pixel_end - map.x.pixel_start).unsigned_abs() as usize + 1
+}
+
+/// Every how many samples vehicle `car` is drawn: 1 while it has fewer than two samples per pixel
+/// column (`px_s` seconds) on average, else as many as one column holds.
+fn sample_step(data: &TrajectoryData<'_>, car: usize, px_s: f64) -> usize {
+    let n = data.samples(car);
+    if n < 3 {
+        return 1;
+    }
+    let dt = (data.at(car, n - 1).0 - data.at(car, 0).0) / (n - 1) as f64;
+    let k = px_s / dt;
+    if k.is_finite() && k >= 2.0 {
+        k.floor() as usize
+    } else {
+        1
+    }
+}
+
 /// Draws the time–space diagram: x = time (s), y = position (m or km), one line per vehicle with
 /// each piece coloured by its speed on a red (slow) → green (fast) scale, shown as a colour bar in
 /// km/h at the right; flagged vehicles in blue on top, highlighted ones thick in their colours
@@ -411,10 +432,15 @@ pub fn draw_trajectories<DB: DrawingBackend>(
     for &f in plot.flagged {
         is_flagged[f] = true;
     }
+    // seconds per pixel column: where a vehicle has several samples per column, the samples
+    // between the column's first ones are stepped over (their pieces would stay in the column)
+    let px_s = (r.x.1 - r.x.0) / plot_columns(&map) as f64;
     for car in (0..n).step_by(plot.car_stride) {
         if is_flagged[car] {
             continue;
         }
+        let samples = plot.data.samples(car);
+        let step = sample_step(&plot.data, car, px_s);
         // runs of one colour bin, each drawn as one path
         let mut run: Vec<(f64, f64)> = Vec::new();
         let mut run_bin = usize::MAX;
@@ -428,7 +454,11 @@ pub fn draw_trajectories<DB: DrawingBackend>(
         };
         let mut prev = plot.data.at(car, 0);
         let mut last_px = (i32::MIN, i32::MIN);
-        for i in 1..plot.data.samples(car) {
+        let last = samples.saturating_sub(1);
+        for i in (step..samples)
+            .step_by(step)
+            .chain((last % step != 0).then_some(last))
+        {
             let cur = plot.data.at(car, i);
             let seg = clip_segment((prev.0, prev.1 * k), (cur.0, cur.1 * k), r.x, r.y);
             let bin = bin_of(0.5 * (prev.2 + cur.2));
@@ -568,4 +598,71 @@ pub fn draw_trajectories<DB: DrawingBackend>(
         RGBColor(60, 60, 60).stroke_width(1),
     )))?;
     Ok(map)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// `cars` cars at 0.1 s over 0–600 s, 3 m/s before 300 s and 15 m/s after, 20 m apart.
+    fn slow_then_fast(cars: usize) -> (Vec<f64>, Vec<f64>, Vec<f64>) {
+        let t: Vec<f64> = (0..=6000).map(|i| i as f64 / 10.0).collect();
+        let (mut x, mut v) = (Vec::new(), Vec::new());
+        for &ti in &t {
+            for car in 0..cars {
+                let p = if ti < 300.0 {
+                    3.0 * ti
+                } else {
+                    900.0 + 15.0 * (ti - 300.0)
+                };
+                x.push(p - 20.0 * car as f64);
+                v.push(if ti < 300.0 { 3.0 } else { 15.0 });
+            }
+        }
+        (t, x, v)
+    }
+
+    #[test]
+    fn many_samples_per_pixel_column_are_stepped_over_and_the_colours_stay() {
+        crate::plot::register_bundled_font().expect("font");
+        let (t, x, v) = slow_then_fast(3);
+        let plot = TrajectoryPlot::new(TrajectoryData::Platoon {
+            t: &t,
+            x: &x,
+            v: &v,
+            cars: 3,
+        });
+        let mut svg = String::new();
+        let map;
+        {
+            let root = SVGBackend::with_string(&mut svg, (500, 350)).into_drawing_area();
+            map = draw_trajectories(&root, &plot, &PlotStyle::default()).expect("drawn");
+            root.present().expect("present");
+        }
+        // 6000 samples per car on some 400 columns: every ~15th is drawn
+        let px_s = 600.0 / plot_columns(&map) as f64;
+        let step = sample_step(&plot.data, 0, px_s);
+        assert!(step >= 10 && step as f64 <= px_s * 10.0, "step {step}");
+        let points: usize = svg
+            .lines()
+            .filter(|l| l.starts_with("<polyline"))
+            .map(|l| l.matches(',').count())
+            .sum();
+        assert!(points < 3 * 2 * plot_columns(&map), "{points} points");
+        // the slow part in the colour of 10.8 km/h, the fast in that of 54 km/h
+        let hex = |c: RGBColor| format!("stroke=\"#{:02X}{:02X}{:02X}\"", c.0, c.1, c.2);
+        let s = plot.speed_scale_kmh().expect("scale");
+        let bin = |kmh: f64| {
+            let b =
+                (((kmh - s.0) / (s.1 - s.0) * BINS as f64).floor()).clamp(0.0, BINS as f64 - 1.0);
+            speed_colour((b + 0.5) / BINS as f64)
+        };
+        assert!(svg.contains(&hex(bin(3.0 * 3.6))), "the slow part's colour");
+        assert!(
+            svg.contains(&hex(bin(15.0 * 3.6))),
+            "the fast part's colour"
+        );
+        // fewer than two samples per pixel column: every one is drawn
+        assert_eq!(sample_step(&plot.data, 0, 0.15), 1);
+    }
 }
