@@ -7,6 +7,7 @@ import { CancelledError } from './engine.js';
 import {
   ctx, defaults, drawInto, exportFile, figure, leanScenario, num, numberOf, referenceField, sectionError, select, setRunning, value,
 } from './calib-form.js';
+import { queueDraw } from './draws.js';
 
 /** The Map section of panel `p` for the model's defaults `d` (wire it with wireMap). */
 export function mapSection(p, d) {
@@ -113,12 +114,7 @@ async function runMap(p) {
     m.busy.samples += 1;
     m.busy.busy += engine.running / engine.size;
   }, 50);
-  let drawQueued = false;
-  const redrawSoon = () => {
-    if (drawQueued) return;
-    drawQueued = true;
-    requestAnimationFrame(() => { drawQueued = false; drawMapPlot(p); });
-  };
+  const redrawSoon = () => queueDraw(`${p.uid}:map`, () => drawMapPlot(p));
   try {
     await Promise.all(m.cells.map((_, i) => engine.sweepCell(c.mapOwner, request, i).then((cell) => {
       m.cells[i] = cell;

@@ -15,19 +15,24 @@ import {
   ctx, defaults, drawInto, exportFile, field, figure, leanScenario, num, numberOf, referenceField, sectionError, select, setHooks, setRunning, value,
 } from './calib-form.js';
 import { drawMapPlot, mapSection, restoreMap, savedMap, wireMap } from './calib-map.js';
+import { queueDraw } from './draws.js';
 
 export function initCalib(hooks) {
   setHooks(hooks);
-  return { attach, state, cancel, redraw, restore };
+  return { attach, state, sized, sizes, cancel, discard, redraw, restore };
 }
 
 // ------------------------------------------------------------------------------------------
 // The panel's sections
 
 /** Adds the Calibrate and Map sections to panel `p` (restoring `saved`, the panel's saved
- *  `calib` state, when given). */
+ *  `calib` state, when given). Without a saved state their contents are built when one of them
+ *  is first opened: they hold two thirds of a panel's form controls, and the browser's form
+ *  autofill walks every control of the page after each change (80 ms for the 520 of a paper
+ *  comparison's four panels). */
 function attach(p, saved) {
   p.cal = {
+    model: p.spec.model,
     owner: { kind: 'calibrate', panel: p },
     mapOwner: { kind: 'map', panel: p },
     result: null,
@@ -41,12 +46,40 @@ function attach(p, saved) {
   const box = h('div', { class: 'calib-sections' });
   p.el.querySelector('.facts').before(box);
   p.cal.box = box;
-  build(p);
-  if (saved) restore(p, saved);
+  if (saved) {
+    build(p);
+    restore(p, saved);
+  } else {
+    unbuilt(p);
+  }
 }
 
-/** Rebuilds both sections for the panel's model (after a model change). */
+/** The two sections closed and empty until one is opened; then built, those opened open (and
+ *  a summary that had the focus has it again). */
+function unbuilt(p) {
+  p.cal.built = false;
+  const shell = (section, title) => {
+    const d = h('details', { class: `settings ${section === 'calibrate' ? 'calib' : 'map'}`, dataset: { section } }, h('summary', {}, title));
+    d.addEventListener('toggle', () => {
+      if (!d.open || p.cal.built) return;
+      const shells = [...p.cal.box.children];
+      const open = shells.filter((e) => e.open).map((e) => e.dataset.section);
+      const focused = shells.find((e) => e.contains(document.activeElement))?.dataset.section;
+      build(p);
+      for (const fresh of p.cal.box.children) {
+        fresh.open = open.includes(fresh.dataset.section);
+        if (fresh.dataset.section === focused) fresh.querySelector('summary').focus();
+      }
+      redraw(p);
+    });
+    return d;
+  };
+  p.cal.box.replaceChildren(shell('calibrate', 'Calibrate'), shell('map', 'Map'));
+}
+
+/** Builds both sections for the panel's model (again after a model change). */
 function build(p) {
+  p.cal.built = true;
   const d = defaults(p.spec.model);
   p.cal.model = p.spec.model;
   const kinds = d.objectives.map((o) => [o.id, o.label]);
@@ -287,7 +320,7 @@ async function calibrate(p) {
       job = submit();
       progress(p, live, live.budget);
       if (!job || performance.now() - drawnAt >= DRAW_EVERY_MS) {
-        drawCalib(p);
+        queueDraw(`${p.uid}:calib`, () => drawCalib(p));
         drawnAt = performance.now();
       }
     }
@@ -427,11 +460,12 @@ function drawCalib(p) {
 }
 
 
+/** Queues the sections' plots (www/draws.js). */
 function redraw(p) {
-  if (!p.cal) return;
+  if (!p.cal?.built) return;
   showReference(p);
-  drawCalib(p);
-  drawMapPlot(p);
+  queueDraw(`${p.uid}:calib`, () => drawCalib(p));
+  queueDraw(`${p.uid}:map`, () => drawMapPlot(p));
 }
 
 // ------------------------------------------------------------------------------------------
@@ -469,6 +503,28 @@ function state(p) {
   return Object.keys(out).length ? out : undefined;
 }
 
+/** Characters of each part of the panel's `calib` state in a link (URI-encoded JSON), worked
+ *  out once per result or map: a finished one does not change. @type {WeakMap<object, number>} */
+const linkChars = new WeakMap();
+
+/** Whether the link length of every part `state(p)` holds is known. */
+function sized(p) {
+  const c = p.cal;
+  return [c?.result, c?.map].every((live) => !live || live.status === 'running' || linkChars.has(live));
+}
+
+/** `{result?, map?}`: the link length of each part `state(p)` holds. */
+function sizes(p) {
+  const c = p.cal;
+  const out = {};
+  for (const [key, live, saved] of [['result', c?.result, savedCalib], ['map', c?.map, savedMap]]) {
+    if (!live || live.status === 'running') continue;
+    if (!linkChars.has(live)) linkChars.set(live, encodeURIComponent(JSON.stringify(saved(live))).length);
+    out[key] = linkChars.get(live);
+  }
+  return out;
+}
+
 /** Shows a saved `calib` state (from Save JSON or a link); a part that does not fit the panel's
  *  model is dropped with a message. */
 function restore(p, saved) {
@@ -483,10 +539,20 @@ function restore(p, saved) {
     $('.calib-apply', c.box).disabled = false;
   }
   restoreMap(p, saved);
-  requestAnimationFrame(() => redraw(p));
+  redraw(p);
 }
 
-/** Stops the panel's calibration and map (the panel goes away or changes model). */
+/** Stops the panel's calibration and map and frees their charts (the panel goes away). */
+function discard(p) {
+  if (!p.cal) return;
+  const engine = ctx.engine();
+  engine.cancel(p.cal.owner);
+  engine.cancel(p.cal.mapOwner);
+  for (const ch of Object.values(p.cal.charts)) ch?.free?.();
+  p.cal.charts = {};
+}
+
+/** Stops the panel's calibration and map (the panel changes model). */
 function cancel(p) {
   if (!p.cal) return;
   const engine = ctx.engine();
@@ -497,6 +563,7 @@ function cancel(p) {
     p.cal.charts = {};
     p.cal.result = null;
     p.cal.map = null;
-    build(p);
+    p.cal.model = p.spec.model;
+    if (p.cal.built) build(p);
   }
 }

@@ -96,6 +96,7 @@ export function safe(f) {
 /**
  * A panel of the lab: its settings (as the core checked them), its last result and its DOM.
  * @typedef {object} Panel
+ * @property {number} uid unique on the page (a number is used again when the panels are replaced)
  * @property {number} number shown as #n
  * @property {number} colour the palette index of its swatch and curves
  * @property {{model: string, params: Record<string, number>}} spec
@@ -181,15 +182,76 @@ function table1State() {
 /** Links longer than this (characters) are read in an engine worker, not on the main thread. */
 export const LINK_IN_WORKER = 64 * 1024;
 
+let saveQueued = false;
+
+/** Writes the lab into the URL hash once the code running now is done (a microtask): many
+ *  changes in a row write it once. */
 export function saveState() {
-  ctx.shownHash = `#lab=${encodeURIComponent(JSON.stringify(labState()))}`;
-  if (location.hash !== ctx.shownHash) history.replaceState(null, '', ctx.shownHash);
+  if (saveQueued) return;
+  saveQueued = true;
+  queueMicrotask(writeState);
+}
+
+/** The longest lab state the page writes into the address bar, characters. Writing a URL is the
+ *  browser's work on this thread, and it grows with the URL: here a 1.9 MB link took 1.6–3.4 s,
+ *  1 MB about 1 s, 100 KB 20–90 ms, 10 KB about 1 ms (a loaded 2-core machine). */
+export const LINK_MAX = 64 * 1024;
+
+/** The parts left out of the address bar that the user was told of (results and maps). */
+const untold = new WeakSet();
+
+/** The address bar's state: the lab's, without the largest calibration results and parameter
+ *  maps while it is longer than LINK_MAX (Save JSON keeps them; the user is told once). */
+function linkState() {
+  const state = labState();
+  const parts = [];
+  lab.panels.forEach((p, i) => {
+    for (const [key, chars] of Object.entries(ctx.calib?.sizes(p) ?? {})) parts.push({ p, i, key, chars });
+  });
+  let chars = encodeURIComponent(JSON.stringify({ ...state, panels: state.panels.map(({ calib: _, ...rest }) => rest) })).length
+    + parts.reduce((n, q) => n + q.chars, 0);
+  parts.sort((a, b) => b.chars - a.chars);
+  for (const q of parts) {
+    if (chars <= LINK_MAX) break;
+    const calib = state.panels[q.i].calib;
+    delete calib[q.key];
+    if (Object.keys(calib).length === 0) delete state.panels[q.i].calib;
+    chars -= q.chars;
+    const what = q.key === 'map' ? q.p.cal.map : q.p.cal.result;
+    if (!untold.has(what)) {
+      untold.add(what);
+      message(`The address bar holds this lab without the ${q.key === 'map' ? 'parameter map' : 'calibration result'} of panel ${panelName(q.p)} `
+        + `(${fmt(q.chars / 1e6, 2)} MB of link: the browser's writing of a link stops the page about a second per MB, at every change); Save JSON keeps it.`, 'info');
+    }
+  }
+  return state;
+}
+
+/** Whether the address bar is about to be written. */
+export function savePending() {
+  return saveQueued;
+}
+
+/** Writes the address bar (at once when `now`; else the link length of a new result or map,
+ *  a stringify of it all, is found in this task and the address written in the next). */
+function writeState(now = false) {
+  saveQueued = false;
+  if (!now && lab.panels.some((p) => ctx.calib && !ctx.calib.sized(p))) {
+    for (const p of lab.panels) ctx.calib.sizes(p);
+    saveQueued = true;
+    setTimeout(() => writeState(), 0);
+    return;
+  }
+  const hash = `#lab=${encodeURIComponent(JSON.stringify(linkState()))}`;
+  if (hash === ctx.shownHash && location.hash === hash) return;
+  ctx.shownHash = hash;
+  history.replaceState(null, '', hash);
 }
 
 /** Keeps the lab shown as a history entry of its own before it is replaced (Paper comparison,
  *  Figure 7, Open JSON): Back brings it back (the `hashchange` handler reopens it). */
 export function keepInHistory() {
-  saveState();
+  writeState(true);
   history.pushState(null, '', ctx.shownHash);
 }
 

@@ -5,30 +5,48 @@
 // simulations. Nothing is fetched from another origin; the lab's state lives in the URL hash.
 //
 // The page by feature: lab.js (state, the core's instance, budget), panels.js, plots.js,
-// overlay.js (overlay and Table 1), exports.js, state.js (saved labs, links, references, the
-// paper's experiments), ngsim*.js (the NGSIM section), calib.js (Calibrate and Map); this file
-// starts them and wires the header's controls.
+// overlay.js (overlay and Table 1), draws.js (drawing spread over tasks), exports.js, state.js
+// (saved labs, links, references, the paper's experiments), ngsim*.js (the NGSIM section),
+// calib.js (Calibrate and Map); this file starts them and wires the header's controls.
 import * as glue from './pkg/platoon_lab.js';
 import { $, filePicker } from './dom.js';
 import { Engine } from './engine.js';
 import { initNgsim } from './ngsim.js';
 import { initCalib } from './calib.js';
-import { ctx, lab, labState, message, newPanel, panelName, panelsEl, safe, saveState, statusEl, timings } from './lab.js';
+import { ctx, lab, labState, message, newPanel, panelName, panelsEl, safe, savePending, saveState, statusEl, timings } from './lab.js';
 import { hover } from './plots.js';
 import { redrawAll } from './overlay.js';
 import { curvesCsv, exportPng, exportState, exportSvg, trajectoriesCsv } from './exports.js';
-import { addPanel, addPanelClicked, applyParams, runPanel, updateStatus } from './panels.js';
+import { addPanel, addPanelClicked, applyParams, isBuilding, runPanel, updateStatus } from './panels.js';
+import { drawsPending } from './draws.js';
 import { importState, loadReference, paperExperiment, replayLeader, restoreFromHash, setFieldReference, showReference } from './state.js';
 
 // plotters measures text (axis labels, legends) by appending a <span> whose size and font are
-// set with setAttribute('style', …). The page's Content-Security-Policy forbids style
-// attributes, but not the CSS object model, so that one call is routed through `style.cssText`
-// (same effect, allowed by CSP) instead of being blocked and mis-measured.
+// set with setAttribute('style', …), then reading its offsetHeight and offsetWidth. The page's
+// Content-Security-Policy forbids style attributes, but not the CSS object model, so that one
+// call is routed through `style.cssText` (same effect, allowed by CSP) instead of being blocked
+// and mis-measured. Each reading forces the page's layout, and every drawing measures the same
+// tick labels and axis names again: the sizes are kept per text and style (the page loads no
+// fonts, so they do not change), and a span measured before answers from them.
 {
   const setAttribute = Element.prototype.setAttribute;
+  const width = Object.getOwnPropertyDescriptor(HTMLElement.prototype, 'offsetWidth').get;
+  const height = Object.getOwnPropertyDescriptor(HTMLElement.prototype, 'offsetHeight').get;
+  /** @type {Map<string, [number, number]>} */
+  const sizes = new Map();
   Element.prototype.setAttribute = function setAttributeCspSafe(name, value) {
     if (name === 'style' && this instanceof HTMLSpanElement && !this.isConnected) {
       this.style.cssText = value;
+      const key = `${value}\n${this.textContent}`;
+      const size = () => {
+        if (!sizes.has(key)) {
+          if (sizes.size > 10000) sizes.clear();
+          sizes.set(key, [width.call(this), height.call(this)]);
+        }
+        return sizes.get(key);
+      };
+      Object.defineProperty(this, 'offsetWidth', { get: () => size()[0] });
+      Object.defineProperty(this, 'offsetHeight', { get: () => size()[1] });
       return undefined;
     }
     return setAttribute.call(this, name, value);
@@ -50,10 +68,12 @@ async function compile() {
 // ------------------------------------------------------------------------------------------
 // Start
 
-/** Resolves once no run is queued, running or about to start (a debounced edit). */
+/** Resolves once no run is queued, running or about to start (a debounced edit), no panel is
+ *  being built, no drawing is queued and the address bar is written. */
 function whenIdle() {
   return new Promise((resolve) => {
-    const check = () => (ctx.engine.busy === 0 && !lab.panels.some((p) => p.pending) ? resolve() : setTimeout(check, 20));
+    const idle = () => ctx.engine.busy === 0 && !lab.panels.some((p) => p.pending) && !isBuilding() && !drawsPending() && !savePending();
+    const check = () => (idle() ? resolve() : setTimeout(check, 20));
     setTimeout(check, 0);
   });
 }

@@ -1,26 +1,28 @@
 // The overlay of every panel's std curve and Table 1's error tests, and the redraw of the whole
 // lab when the shared axis ranges move.
 import { $, download, drawTarget, h, sizeCanvas } from './dom.js';
-import { ctx, lab, message, panelName, safe, timings } from './lab.js';
-import { drawPanel, referenceOpts, sharedRanges, stdSeries } from './plots.js';
+import { ctx, lab, message, panelName, safe } from './lab.js';
+import { queueDraw } from './draws.js';
+import { queuePanel, referenceOpts, sharedRanges, stdSeries } from './plots.js';
 
 let lastRangesKey = '';
-/** Redraws `changedPanel`, and every other panel when the shared ranges moved. */
+/** The shared ranges of the last redraw (queued drawings take them when they run). */
+let ranges = {};
+const currentRanges = () => ranges;
+
+/** Redraws `changedPanel`, and every other panel when the shared ranges moved: each plot is
+ *  queued (www/draws.js), so the page answers between them; Table 1 (a few milliseconds) is
+ *  laid out at once. */
 export function redrawAll(changedPanel) {
-  const ranges = sharedRanges();
+  ranges = sharedRanges();
   const key = JSON.stringify(ranges);
   const all = key !== lastRangesKey || !changedPanel;
   lastRangesKey = key;
-  for (const p of lab.panels) if (all || p === changedPanel) drawPanel(p, ranges);
+  for (const p of lab.panels) if (all || p === changedPanel) queuePanel(p, currentRanges);
   if (all) for (const p of lab.panels) ctx.calib.redraw(p);
-  drawOverlay(ranges);
+  queueDraw('overlay', () => drawOverlay(ranges));
   updateTable();
-  if (timings.firstPlots === null && lab.panels.some((p) => p.result)) {
-    timings.firstPlots = performance.now();
-    performance.mark('first-plots');
-  }
 }
-
 
 export function drawOverlay(ranges) {
   const canvas = $('#overlay');

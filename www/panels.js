@@ -6,6 +6,7 @@ import { CancelledError } from './engine.js';
 import { approve, ctx, KMH, lab, message, newPanel, PALETTE_SIZE, panelConfig, panelMessage, panelName, panelsEl, PLOTS, safe, saveState, statusEl, timings } from './lab.js';
 import { hover } from './plots.js';
 import { redrawAll } from './overlay.js';
+import { dropDraws } from './draws.js';
 import { exportCurves, exportPng, exportSvg, exportTrajectories } from './exports.js';
 
 /** @typedef {import('./lab.js').Panel} Panel */
@@ -16,9 +17,14 @@ export function nextColour() {
   return lab.panels.length % PALETTE_SIZE;
 }
 
-/** Adds a panel from a complete config the core has checked (parseState, newPanel). */
-export function addPanel(config, { run = true } = {}) {
+/** Panels made on this page (each panel's `uid`). */
+let made = 0;
+
+/** Adds a panel from a complete config the core has checked (parseState, newPanel); `save`:
+ *  write the lab into the URL now (a replacement writes it once, at its end). */
+export function addPanel(config, { run = true, save = true } = {}) {
   const p = {
+    uid: ++made,
     number: lab.nextNumber++,
     colour: nextColour(),
     spec: config.spec,
@@ -34,7 +40,7 @@ export function addPanel(config, { run = true } = {}) {
   lab.panels.push(p);
   buildPanel(p);
   updateAddButton();
-  saveState();
+  if (save) saveState();
   if (run) runPanel(p);
   return p;
 }
@@ -59,29 +65,69 @@ export function updateAddButton() {
   button.title = full ? `A lab holds at most ${ctx.limits.panels} panels; remove one first` : 'Add a comparison panel';
 }
 
+/** Stops what panel `p` runs and lets go of what it holds, now rather than at the page's next
+ *  garbage collection: its charts (in the core's memory), its canvases' bitmaps, its queued
+ *  drawings and its element.
+ *  @param {Panel} p */
+function discardPanel(p) {
+  clearTimeout(p.timer);
+  p.running = false;
+  p.runToken += 1;
+  ctx.engine.cancel(p);
+  ctx.calib.discard(p);
+  for (const c of Object.values(p.charts)) c?.free?.();
+  p.charts = {};
+  dropDraws(`${p.uid}:`);
+  for (const canvas of p.el.querySelectorAll('canvas')) {
+    canvas.width = 0;
+    canvas.height = 0;
+  }
+  p.el.remove();
+}
+
 /** @param {Panel} p */
 export function removePanel(p) {
-  p.running = false;
-  ctx.engine.cancel(p);
-  ctx.calib.cancel(p);
-  for (const c of Object.values(p.charts)) c?.free?.();
-  p.el.remove();
+  discardPanel(p);
   lab.panels = lab.panels.filter((q) => q !== p);
   updateAddButton();
   saveState();
   redrawAll();
 }
 
-export function replacePanels(configs) {
-  for (const p of [...lab.panels]) {
-    ctx.engine.cancel(p);
-    ctx.calib.cancel(p);
-    p.el.remove();
-  }
+/** Replacements of the panels begun (a newer one stops an older one still building). */
+let replacing = 0;
+/** A replacement is building its panels. */
+let building = false;
+
+/** Whether panels are being built (www/main.js: the page is not idle meanwhile). */
+export function isBuilding() {
+  return building;
+}
+
+/** Replaces the panels with `configs`, each panel built in a task of its own (a panel's forms
+ *  and sections are tens of milliseconds of work: four at once kept the page from answering);
+ *  each starts its run as soon as it is built. Resolves once all are there, or once a newer
+ *  replacement took over. */
+export async function replacePanels(configs) {
+  const token = ++replacing;
+  for (const p of lab.panels) discardPanel(p);
   lab.panels = [];
   lab.nextNumber = 1;
   lab.cancelled = false;
-  for (const c of configs) addPanel(c);
+  building = true;
+  const nextTask = () => new Promise((resolve) => { setTimeout(resolve, 0); });
+  try {
+    for (const c of configs) {
+      await nextTask();
+      if (token !== replacing) return;
+      addPanel(c, { save: false });
+    }
+    // the address bar in a task of its own too (a long link takes long to replace)
+    await nextTask();
+    if (token !== replacing) return;
+  } finally {
+    if (token === replacing) building = false;
+  }
   updateAddButton();
   saveState();
   redrawAll();
@@ -471,12 +517,10 @@ export async function runPanel(p) {
     p.result = result;
     p.shown = structuredClone({ spec: config.spec, scenario: config.scenario, seed: config.seed, seeds: config.seeds });
     p.el.dataset.runs = String(Number(p.el.dataset.runs) + 1);
-    const d0 = performance.now();
     redrawAll(p);
     timings.lastRunMs = result.timing?.runMs ?? null;
     // The engine rate for the next estimates, from runs long enough to time.
     if (timings.lastRunMs > 200) timings.rate = result.summary.vehicle_updates / (timings.lastRunMs / 1000);
-    timings.lastDrawMs = performance.now() - d0;
   } catch (e) {
     if (token !== p.runToken || e instanceof CancelledError) return;
     const reason = e.panic ? e.message : `Run failed: ${e.message}`;

@@ -2,56 +2,33 @@
 // std of speed, speed–spacing, speed–time and |H(jω)|, on axis ranges shared by every panel;
 // the facts line under the title; the hover read-outs.
 import { $, drawTarget, fmt, h, sizeCanvas } from './dom.js';
+import { queueDraw } from './draws.js';
+import { extent, extentsOf } from './extents.js';
 import { ctx, KMH, lab, modelLabel, panelMessage, panelName, PLOTS, safe, timings } from './lab.js';
 
 /** @typedef {import('./lab.js').Panel} Panel */
-
-export function extent(values, init = [Infinity, -Infinity]) {
-  let [lo, hi] = init;
-  for (const v of values) {
-    if (Number.isFinite(v)) {
-      if (v < lo) lo = v;
-      if (v > hi) hi = v;
-    }
-  }
-  return [lo, hi];
-}
 
 export function nice(lo, hi) {
   if (!(Number.isFinite(lo) && Number.isFinite(hi))) return undefined;
   return Array.from(safe((w) => w.niceRange(lo, hi)));
 }
 
-/** Axis ranges shared by every panel with results, so the panels compare by eye. */
+/** Axis ranges shared by every panel with results, so the panels compare by eye (from each
+ *  run's extents, found by the worker). */
 export function sharedRanges() {
   const done = lab.panels.filter((p) => p.result);
   if (!lab.sharedAxes || done.length === 0) return {};
-  let t = [0, -Infinity];
-  let x = [Infinity, -Infinity];
-  let v = [0, -Infinity];
+  /** @type {Record<string, [number, number]>} */
+  const at = { t: [0, -Infinity], x: [Infinity, -Infinity], v: [0, -Infinity], std: [0, -Infinity], spacing: [0, -Infinity], gap: [0, -Infinity], vTrace: [0, -Infinity], gain: [0, 1] };
   let cars = 1;
-  let std = [0, -Infinity];
-  let spacing = [0, -Infinity];
-  let gap = [0, -Infinity];
-  let vTrace = [0, -Infinity];
-  let gain = [0, 1];
   for (const p of done) {
     const r = p.result;
-    t = extent([0, r.scenario.duration], t);
-    x = extent(r.trajectories.x, x);
-    v = extent(r.trajectories.v, v);
+    r.extents ??= extentsOf(r);
+    at.t = extent([0, r.scenario.duration], at.t);
     cars = Math.max(cars, r.std.mean.length);
-    const up = r.std.mean.map((m, i) => m + r.std.sd[i]);
-    std = extent(up, std);
-    std = extent(r.std.reference, std);
-    for (const tr of r.traces) {
-      spacing = extent(tr.spacing.subarray(tr.windowStart), spacing);
-      if (tr.car > 1) gap = extent(tr.spacing.map((d) => d - r.summary.vehicle_length), gap);
-      vTrace = extent(tr.v, vTrace);
-      vTrace = extent(tr.vAhead, vTrace);
-    }
-    if (r.gain) gain = extent(r.gain.gain, gain);
+    for (const k of ['x', 'v', 'std', 'spacing', 'gap', 'vTrace', 'gain']) if (r.extents[k]) at[k] = extent(r.extents[k], at[k]);
   }
+  const { t, x, v, std, spacing, gap, vTrace, gain } = at;
   return {
     traj: {
       xRange: nice(t[0], t[1]) && [t[0], t[1]],
@@ -146,21 +123,40 @@ export function drawPlot(p, key, ranges) {
   p.charts[key] = chart;
 }
 
-/** @param {Panel} p */
-export function drawPanel(p, ranges) {
+/** Draw time of each panel's plots since its last facts line, ms. @type {WeakMap<Panel, number>} */
+const drawMs = new WeakMap();
+
+/** Queues panel `p`'s plots, each drawn in a task of its own on the ranges `ranges()` gives
+ *  then, and after them its facts line (the panel's `data-draws` counts these).
+ *  @param {Panel} p @param {() => any} ranges */
+export function queuePanel(p, ranges) {
   if (!p.result) return;
-  timings.plotMs = {};
+  const shown = () => p.result && p.el.isConnected;
   for (const { key } of PLOTS) {
-    try {
+    queueDraw(`${p.uid}:plot:${key}`, () => {
+      if (!shown()) return;
       const t0 = performance.now();
-      drawPlot(p, key, ranges);
-      timings.plotMs[key] = performance.now() - t0;
-    } catch (e) {
-      panelMessage(p, `Could not draw the ${key} plot: ${e.message}`);
-    }
+      try {
+        drawPlot(p, key, ranges());
+      } catch (e) {
+        panelMessage(p, `Could not draw the ${key} plot: ${e.message}`);
+      }
+      const ms = performance.now() - t0;
+      (timings.plotMs ??= {})[key] = ms;
+      drawMs.set(p, (drawMs.get(p) ?? 0) + ms);
+    });
   }
-  showFacts(p);
-  p.el.dataset.draws = String(Number(p.el.dataset.draws) + 1);
+  queueDraw(`${p.uid}:facts`, () => {
+    if (!shown()) return;
+    showFacts(p);
+    timings.lastDrawMs = drawMs.get(p) ?? 0;
+    drawMs.delete(p);
+    p.el.dataset.draws = String(Number(p.el.dataset.draws) + 1);
+    if (timings.firstPlots === null) {
+      timings.firstPlots = performance.now();
+      performance.mark('first-plots');
+    }
+  });
 }
 
 /** @param {Panel} p */

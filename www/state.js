@@ -53,7 +53,8 @@ export async function importState(file) {
  *  (and the user agreed to long work); `push`: keep the lab shown as a history entry first.
  *  Resolves false when nothing changed. */
 export async function applyState(state, what, { push = false } = {}) {
-  const configs = state.panels.map((c) => (state.reference ? { ...c, reference: state.reference.std } : c));
+  // (the budget is the runs': a panel's saved calibration and map are left out of the check)
+  const configs = state.panels.map(({ calib: _, ...c }) => (state.reference ? { ...c, reference: state.reference.std } : c));
   if (!(await approve(what, configs, []))) return false;
   // Opening a file keeps the lab it replaces in the history (Back brings it back).
   if (push) keepInHistory();
@@ -61,7 +62,7 @@ export async function applyState(state, what, { push = false } = {}) {
   $('#shared-axes').checked = lab.sharedAxes;
   lab.reference = state.reference;
   showReference();
-  replacePanels(state.panels);
+  await replacePanels(state.panels);
   // The NGSIM section's work, when the state holds some (after showReference, which tells the
   // section its fit is no longer the reference: the saved section says whether it is).
   if (state.ngsim) await ctx.ngsimHooks?.restore(state.ngsim);
@@ -100,7 +101,7 @@ export async function loadPanels(what, partials) {
     const withRef = configs.map((c) => (lab.reference ? { ...c, reference: lab.reference.std } : c));
     if (!(await approve(what, withRef, []))) return;
     keepInHistory();
-    replacePanels(configs);
+    await replacePanels(configs);
   } catch (e) {
     message(`${what}: ${e.message}`);
   }

@@ -19,6 +19,7 @@ import init, {
   init as installPanicHook,
 } from './pkg/platoon_lab.js';
 import { ngsimMessage } from './ngsim-worker.js'; // every ngsim-* message (www/ngsim.js)
+import { extentsOf } from './extents.js';
 
 /** The worker's global scope (the page's type check knows the DOM's Window only). */
 const scope = /** @type {any} */ (self);
@@ -50,6 +51,7 @@ const scope = /** @type {any} */ (self);
  * @property {{omega: Float64Array, gain: Float64Array} | undefined} gain |H(jω)| on a grid
  *   (rad/s), for the models with a linearisation
  * @property {{runMs: number}} [timing] the run's wall time in the worker, ms
+ * @property {import('./extents.js').Extents} [extents] the data ranges of the shared axes
  */
 
 /**
@@ -172,6 +174,7 @@ function run({ id, config }) {
     const result = job.finish();
     finished = true;
     result.timing = { runMs: performance.now() - t0 };
+    result.extents = extentsOf(result);
     scope.postMessage({ type: 'result', id, result }, buffers(result));
   } finally {
     if (!finished) job.free();

@@ -2,7 +2,8 @@
 // playwright-core, with the flags this machine needs, recording console errors and every
 // request that leaves the page's origin.
 import { chromium } from 'playwright-core';
-import { mkdirSync } from 'node:fs';
+import { mkdirSync, readFileSync, readdirSync } from 'node:fs';
+import { setPriority } from 'node:os';
 import { dirname, join, resolve } from 'node:path';
 import { fileURLToPath } from 'node:url';
 import { startServer } from './server.mjs';
@@ -34,8 +35,10 @@ export async function startLab({ extraArgs = [] } = {}) {
   return {
     server,
     browser,
-    async open(hash = '', { viewport = { width: 1600, height: 1000 } } = {}) {
+    /** `init`: a script run in the page before its own (page.addInitScript). */
+    async open(hash = '', { viewport = { width: 1600, height: 1000 }, init } = {}) {
       const context = await browser.newContext({ viewport, acceptDownloads: true });
+      if (init) await context.addInitScript(init);
       const page = await context.newPage();
       const errors = [];
       const foreign = [];
@@ -62,4 +65,114 @@ export async function startLab({ extraArgs = [] } = {}) {
 
 export function screenshotPath(name) {
   return join(ARTIFACTS, `${name}.png`);
+}
+
+/**
+ * An init script (see `open`) recording the main thread's responsiveness from the page's
+ * start: a setTimeout ping every 50 ms and how late each fires, and every long task (over
+ * 50 ms, the Long Tasks API). `window.__probe.read()` gives `{maxLate, late, tasks}` since
+ * the last `reset()`: `late` the pings over 100 ms late and `tasks` the long tasks, each
+ * `[start, ms]`.
+ */
+export function mainThreadProbe() {
+  const PERIOD = 50;
+  let since = 0;
+  let maxLate = 0;
+  let late = [];
+  let tasks = [];
+  let due = performance.now() + PERIOD;
+  const tick = () => {
+    const now = performance.now();
+    maxLate = Math.max(maxLate, now - due);
+    if (now - due > 100) late.push([Math.round(due), Math.round(now - due)]);
+    due = now + PERIOD;
+    setTimeout(tick, PERIOD);
+  };
+  setTimeout(tick, PERIOD);
+  new PerformanceObserver((list) => {
+    for (const e of list.getEntries()) if (e.startTime >= since) tasks.push([Math.round(e.startTime), Math.round(e.duration)]);
+  }).observe({ type: 'longtask', buffered: true });
+  /** @type {any} */ (window).__probe = {
+    reset() {
+      since = performance.now();
+      // (a ping due before the reset counts from it)
+      due = Math.max(due, since);
+      maxLate = 0;
+      late = [];
+      tasks = [];
+    },
+    read: () => ({ maxLate, late, tasks }),
+  };
+}
+
+/** The processes under this one (the browser the tests launched and its children), by pid. */
+function descendants() {
+  const parent = new Map();
+  for (const name of readdirSync('/proc')) {
+    if (!/^\d+$/.test(name)) continue;
+    try {
+      // "pid (comm) state ppid …": comm may hold spaces and parentheses
+      const stat = readFileSync(`/proc/${name}/stat`, 'utf8');
+      parent.set(Number(name), Number(stat.slice(stat.lastIndexOf(')') + 2).split(' ')[1]));
+    } catch {
+      // the process ended meanwhile
+    }
+  }
+  const out = [];
+  const walk = (pid) => {
+    for (const [child, ppid] of parent) {
+      if (ppid === pid) {
+        out.push(child);
+        walk(child);
+      }
+    }
+  };
+  walk(process.pid);
+  return out;
+}
+
+/**
+ * The browser's memory: the proportional set size (PSS: shared pages split among the
+ * processes sharing them) summed over every process it runs (browser, renderers with their
+ * Web Workers, GPU, utilities), MB, in all and by Chromium's process type.
+ * @returns {{total: number, byType: Record<string, number>}}
+ */
+export function browserMemory() {
+  const byType = {};
+  let total = 0;
+  for (const pid of descendants()) {
+    try {
+      const cmd = readFileSync(`/proc/${pid}/cmdline`, 'utf8');
+      if (!/chrom/.test(cmd)) continue;
+      const pss = Number(/^Pss:\s+(\d+) kB/m.exec(readFileSync(`/proc/${pid}/smaps_rollup`, 'utf8'))?.[1] ?? 0) / 1024;
+      const type = /--type=([\w-]+)/.exec(cmd)?.[1] ?? 'browser';
+      byType[type] = (byType[type] ?? 0) + pss;
+      total += pss;
+    } catch {
+      // the process ended meanwhile
+    }
+  }
+  return { total, byType };
+}
+
+/**
+ * Raises the scheduling priority (nice `priority`) of each renderer's main thread (on Linux the
+ * main thread's id is its process's) over the machine's other threads: the builds that share a
+ * small machine with the tests, and the browser's own (its Web Workers, and the software raster
+ * and compositing that stand in for a GPU here). What the page does on its main thread is then
+ * what decides how late it answers. Needs the right to raise priorities (root); returns the
+ * threads raised.
+ */
+export function favourMainThreads(priority = -10) {
+  const raised = [];
+  for (const pid of descendants()) {
+    try {
+      if (!/--type=renderer/.test(readFileSync(`/proc/${pid}/cmdline`, 'utf8'))) continue;
+      setPriority(pid, priority);
+      raised.push(pid);
+    } catch {
+      // not allowed, or gone
+    }
+  }
+  return raised;
 }
