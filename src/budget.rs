@@ -480,10 +480,16 @@ pub struct Plain(pub f64);
 
 impl std::fmt::Display for Plain {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        let s = match f.precision() {
-            Some(p) => format!("{:.*}", p, self.0),
-            None => format!("{}", self.0),
+        let Some(p) = f.precision() else {
+            // Shortest round trip: only a zero prints as "-0". No allocation (CSV writers call
+            // this for every field).
+            return if self.0 == 0.0 {
+                f.write_str("0")
+            } else {
+                write!(f, "{}", self.0)
+            };
         };
+        let s = format!("{:.*}", p, self.0);
         let zero = s
             .strip_prefix('-')
             .filter(|rest| rest.bytes().all(|b| b == b'0' || b == b'.'));

@@ -42,15 +42,13 @@ pub fn segment_samples(seconds: f64, dt: f64) -> usize {
     if !(n.is_finite() && n >= 1.0) {
         return 0;
     }
-    let n = n.min((usize::MAX / 2) as f64) as usize;
-    1 << (usize::BITS - 1 - n.leading_zeros())
+    1 << (n.min((usize::MAX / 2) as f64) as usize).ilog2()
 }
 
 /// The default segment for `samples` samples: the largest power of two that gives at least 7
 /// half-overlapping segments (a quarter of the series), for a smooth estimate.
 pub fn default_segment_samples(samples: usize) -> usize {
-    let quarter = (samples / 4).max(1);
-    1 << (usize::BITS - 1 - quarter.leading_zeros())
+    1 << (samples / 4).max(1).ilog2()
 }
 
 /// Welch's estimate of the transfer from `x` (car k − 1) to `y` (car k), both sampled every

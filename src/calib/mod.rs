@@ -503,8 +503,8 @@ impl Calibration {
             // The fresh seeds follow the fit's: all of them must stay below 2^64.
             let (first, fit) = (p.objective.seed, p.objective.seeds as u64);
             let all = fit.saturating_add(request.recheck_seeds as u64);
-            sim::checked_seeds(first, all).map_err(|_| {
-                ParamError::new(
+            if first.checked_add(all - 1).is_none() {
+                return Err(ParamError::new(
                     "seed",
                     format!(
                         "{first} with {fit} fit seeds and {} fresh seeds of the re-check would pass the largest seed {} (2^64 − 1); the first seed may be at most {}",
@@ -512,8 +512,8 @@ impl Calibration {
                         u64::MAX,
                         u64::MAX - (all - 1)
                     ),
-                )
-            })?;
+                ));
+            }
         }
         limits.check(
             "calibrate",

@@ -253,6 +253,15 @@ pub(crate) fn numbers(
         .collect()
 }
 
+/// `--leader-noise SD,CORRELATION_TIME`: Ornstein-Uhlenbeck noise on the leader's target speed.
+pub(crate) fn leader_noise(text: &str) -> Result<Perturbation, CliError> {
+    let v = numbers("leader-noise", text, ',', 2)?;
+    Ok(Perturbation::OrnsteinUhlenbeck {
+        sd: v[0],
+        correlation_time: v[1],
+    })
+}
+
 /// The preset of `model` with the `--set NAME=VALUE` changes applied.
 pub(crate) fn model_spec(model: &str, set: &[String]) -> Result<ModelSpec, CliError> {
     let mut spec = ModelSpec::preset(model)?;
@@ -288,13 +297,7 @@ impl RunArgs {
                     "--leader-noise and --pulse cannot be combined".into(),
                 ))
             }
-            (Some(s), None) => {
-                let v = numbers("leader-noise", s, ',', 2)?;
-                Perturbation::OrnsteinUhlenbeck {
-                    sd: v[0],
-                    correlation_time: v[1],
-                }
-            }
+            (Some(s), None) => leader_noise(s)?,
             (None, Some(s)) => {
                 let v = numbers("pulse", s, ',', 3)?;
                 Perturbation::Pulse {

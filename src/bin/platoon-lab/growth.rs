@@ -1,12 +1,12 @@
 //! `transfer`: the empirical transfer function from car K − 1 to car K, of a simulated run or
 //! a measured platoon (`platoon_lab::growth`), beside the linear theory where the model has one.
 
-use crate::cli::{model_spec, numbers, CliError, Outcome};
+use crate::cli::{leader_noise, model_spec, CliError, Outcome};
 use clap::Args;
 use platoon_lab::budget::{Limits, Plain};
 use platoon_lab::growth::{self, Transfer};
 use platoon_lab::ngsim::{self, SpeedColumns, SpeedUnit};
-use platoon_lab::sim::{paper, Perturbation, Scenario};
+use platoon_lab::sim::{paper, Scenario};
 
 /// The transfer from car K − 1 to car K: Welch's gain, phase and coherence of their speeds.
 #[derive(Args)]
@@ -77,13 +77,7 @@ pub fn transfer(a: &TransferArgs) -> Outcome {
         (None, Some(model)) => {
             let spec = model_spec(model, &a.set)?;
             let perturbation = match &a.leader_noise {
-                Some(s) => {
-                    let v = numbers("leader-noise", s, ',', 2)?;
-                    Perturbation::OrnsteinUhlenbeck {
-                        sd: v[0],
-                        correlation_time: v[1],
-                    }
-                }
+                Some(s) => leader_noise(s)?,
                 None => paper::figure7_noise(),
             };
             let scenario = Scenario {
