@@ -895,7 +895,9 @@ mod browser {
             .finish()
             .unwrap();
         let mut want = typedef_properties("PanelResult");
-        // The worker adds its own wall time; the core does not know it.
+        // The worker adds its own wall time and the shared axes' extents (www/extents.js);
+        // the core does not know them.
+        assert_eq!(want.pop().as_deref(), Some("extents"));
         assert_eq!(want.pop().as_deref(), Some("timing"));
         assert_eq!(keys(&out), want);
         assert_eq!(
