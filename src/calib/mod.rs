@@ -11,13 +11,17 @@
 //! - [`Calibration`]: a request turned into a search that steps one generation at a time
 //!   (progress between steps, cancel = stop stepping, the best is kept), then [`Calibration::recheck`]
 //!   on fresh seeds;
+//! - [`compare`]: runs scored on common seeds, every pair with a paired bootstrap interval
+//!   ([`bootstrap`]) of its RMSE difference and a verdict;
 //! - [`sweep`]: 1D/2D grids over any parameters, each cell the same numbers as a standalone
 //!   `std` run with those values and seeds.
 //!
 //! Every request type is serde (`deny_unknown_fields`), so the page, Python and the CLI send the
 //! same JSON.
 
+pub mod bootstrap;
 pub mod choices;
+pub mod compare;
 mod files;
 pub mod objective;
 pub mod optim;
@@ -28,6 +32,7 @@ pub mod space;
 pub mod sweep;
 pub mod trajectory;
 
+pub use compare::{CompareReport, CompareRequest, CompareRun, Comparison, PairVerdict};
 pub use files::{platoon_file, reference_file};
 pub use objective::{
     Evaluation, Objective, StdMetric, StdObjective, StdScore, FAILED_RUN_PENALTY, REFUSED_VALUE,
