@@ -6,13 +6,15 @@ mod cli_common;
 
 use cli_common::{cli, json};
 use platoon_lab::analysis;
-use platoon_lab::calib::{Axis, Problem};
+use platoon_lab::budget::Limits;
+use platoon_lab::calib::{self, Axis, PlatoonFileOptions, Problem};
 use platoon_lab::calib::{
     Calibration, CalibrationRequest, FreeParam, Loop, Objective, PlatoonRecord, Reference, Sets,
     StdMetric, StdObjective, Sweep, SweepRequest, TrajectoryMetric, TrajectoryObjective,
 };
 use platoon_lab::models::normal::standard_normal;
 use platoon_lab::models::{EngineRng, ModelSpec};
+use platoon_lab::ngsim::{SpeedColumns, SpeedUnit};
 use platoon_lab::sim::{self, Perturbation, Scenario, Start, Threads};
 use rand::SeedableRng;
 use serde_json::Value;
@@ -97,10 +99,34 @@ fn a_std_curve_of_the_model_itself_is_calibrated_back() {
     assert_eq!(std.mean, e.mean);
     assert_eq!(std.collisions, e.runs.total_collisions());
     assert_eq!(eval.value, best.value);
-    // Fresh seeds: 5..=8, disjoint from the fit seeds 1..=4.
+    // Fresh seeds: 5..=8, disjoint from the fit seeds 1..=4. The re-check is an ensemble of
+    // the best set on those seeds scored against the same reference, computed here by hand:
+    // RMSE of the seed-mean curve (eq. 23), each seed's own RMSE with their mean and sample s.d.
     let r = c.recheck(Threads::ALL).unwrap();
     assert_eq!((r.seeds, r.first_seed), (4, 5));
-    assert!(r.rmse_mean.is_finite() && r.rmse_sd >= 0.0);
+    assert_eq!(c.recheck_seeds(), vec![5, 6, 7, 8]);
+    let fresh = sim::run_ensemble(&spec, &small(), &sim::seeds(5, 4)).unwrap();
+    let rmse = |x: &[f64]| {
+        let s: f64 = x.iter().zip(&reference).map(|(a, b)| (a - b).powi(2)).sum();
+        (s / reference.len() as f64).sqrt()
+    };
+    let close = |a: f64, b: f64| (a - b).abs() <= 1e-12 * b.abs().max(1.0);
+    assert!(close(r.rmse_mean, rmse(&fresh.mean)), "{r:?}");
+    let per_seed: Vec<f64> = fresh.runs.curves.iter().map(|c| rmse(c)).collect();
+    let m = per_seed.iter().sum::<f64>() / 4.0;
+    let sd = (per_seed.iter().map(|x| (x - m).powi(2)).sum::<f64>() / 3.0).sqrt();
+    assert!(
+        close(r.rmse_per_seed_mean, m) && close(r.rmse_sd, sd),
+        "{r:?} vs {per_seed:?}"
+    );
+    assert_eq!(r.collisions, fresh.runs.total_collisions());
+    // The leader's reference std is 0, so RMSPE (which divides by it) is undefined.
+    assert_eq!(reference[0], 0.0);
+    assert!(r.rmspe.is_nan());
+    // Fresh seeds differ from the fit seeds: the re-check is not the fit's value again (it is
+    // above it here: the fit seeds reproduce the reference exactly at the truth).
+    assert_ne!(r.rmse_mean, best.value);
+    assert!(r.rmse_mean > best.value && r.rmse_mean < 0.2, "{r:?}");
 }
 
 #[test]
@@ -678,8 +704,65 @@ fn cli_calibrate_a_real_follower() {
             assert!(v["best"][w][key].as_f64().unwrap() >= 0.0, "{w}.{key}");
         }
     }
-    // The real pair is followed within a few metres (the preset IDM is already close).
-    assert!(v["best"]["fit"]["gap_rmse"].as_f64().unwrap() < 5.0, "{v}");
+    // The calibrated set's printed scores are what the library gives for its printed
+    // parameters on the same file and windows. The preset IDM (scored the same way) is about
+    // 11.5 m off this pair's gap over the fit window; the fit must bring that down to within a
+    // few metres (measured: 2.5 m), and do as well on the check window it never saw (measured:
+    // 2.0 m, the preset 13.0 m).
+    let names = ["a_max", "b", "d0", "t"];
+    let score = |x: &[f64], window: (f64, f64)| {
+        let record = calib::platoon_file(
+            std::path::Path::new(PAIR),
+            PlatoonFileOptions {
+                file_name: String::new(),
+                time_column: "t".into(),
+                speed_columns: SpeedColumns::parse("v_leader,v_follower"),
+                gap_columns: Some(SpeedColumns::parse("spacing")),
+                position_columns: None,
+                unit: SpeedUnit::MetresPerSecond,
+            },
+            &Limits::current(),
+        )
+        .unwrap();
+        let objective = Objective::Trajectory(TrajectoryObjective {
+            record,
+            metric: TrajectoryMetric::GapRmse,
+            fit_window: Some(window),
+            check_window: None,
+            loop_mode: Loop::Open,
+            sets: Sets::Shared,
+            seeds: 1,
+            seed: 1,
+        });
+        let free = FreeParam::parse_list(&names.join(",")).unwrap();
+        let problem = Problem::new(&ModelSpec::preset("idm").unwrap(), &free, &objective).unwrap();
+        problem.evaluate(x, Threads::ONE).value
+    };
+    let preset = ModelSpec::preset("idm").unwrap();
+    let start: Vec<f64> = names.iter().map(|n| preset.get(n).unwrap()).collect();
+    let fitted: Vec<f64> = names
+        .iter()
+        .map(|n| v["best"]["params"][n].as_f64().unwrap())
+        .collect();
+    let (fit, check) = (
+        v["best"]["fit"]["gap_rmse"].as_f64().unwrap(),
+        v["best"]["check"]["gap_rmse"].as_f64().unwrap(),
+    );
+    let close = |a: f64, b: f64| (a - b).abs() <= 1e-9 * b.max(1.0);
+    assert!(close(score(&fitted, (100.0, 1000.0)), fit), "{v}");
+    assert!(close(score(&fitted, (1000.0, 1500.0)), check), "{v}");
+    let (preset_fit, preset_check) = (
+        score(&start, (100.0, 1000.0)),
+        score(&start, (1000.0, 1500.0)),
+    );
+    assert!(
+        fit < 5.0 && fit < 0.5 * preset_fit,
+        "fit gap RMSE {fit} m, the preset's {preset_fit} m"
+    );
+    assert!(
+        check < 5.0 && check < 0.5 * preset_check,
+        "check gap RMSE {check} m, the preset's {preset_check} m"
+    );
 }
 
 #[test]

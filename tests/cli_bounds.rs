@@ -209,7 +209,6 @@ fn the_limit_option_names_the_limits() {
 
 #[test]
 fn platoon_refuses_binary_streams_quickly_and_files_above_the_byte_limit() {
-    let t0 = std::time::Instant::now();
     let args = [
         "platoon",
         "/dev/urandom",
@@ -226,14 +225,11 @@ fn platoon_refuses_binary_streams_quickly_and_files_above_the_byte_limit() {
         .and_then(|r| r.split(':').next())
         .and_then(|n| n.parse().ok())
         .unwrap_or_else(|| panic!("no line number in {e}"));
+    // "Quickly" is measured in what was read, not in seconds (a loaded machine is slow): the
+    // refusal comes within the first lines of an endless stream.
     assert!(
         line <= 64,
         "a random stream read {line} lines before refusing: {e}"
-    );
-    assert!(
-        t0.elapsed().as_secs_f64() < 5.0,
-        "took {:?}: {e}",
-        t0.elapsed()
     );
 
     let mut csv = String::from("t,v1,v2\n");
@@ -422,13 +418,18 @@ fn timing_is_kept_outside_the_results() {
 }
 
 /// The generated sample file (`export-ngsim`): one location named after the file, lanes 1-2.
+/// Written once per test process, whichever test asks first; the others wait for it (tests run
+/// on several threads, and a file seen while it is being written is half a file).
 fn sample_file() -> std::path::PathBuf {
-    let path = temp("sample.txt");
-    if !path.exists() {
-        let (code, _, stderr) = run(&["export-ngsim", "--out", path.to_str().unwrap()], None);
-        assert_eq!(code, 0, "{stderr}");
-    }
-    path
+    static SAMPLE: std::sync::OnceLock<std::path::PathBuf> = std::sync::OnceLock::new();
+    SAMPLE
+        .get_or_init(|| {
+            let path = temp("sample.txt");
+            let (code, _, stderr) = run(&["export-ngsim", "--out", path.to_str().unwrap()], None);
+            assert_eq!(code, 0, "{stderr}");
+            path
+        })
+        .clone()
 }
 
 #[test]

@@ -114,6 +114,62 @@ fn steady_platoons_stay_steady_without_noise() {
     }
 }
 
+/// The follower's last spacing and the largest change of its speed over one sample.
+fn follower_end(s: &ModelSpec, speed: f64, spacing: f64) -> (f64, f64) {
+    let scenario = Scenario {
+        n_vehicles: 2,
+        start: Start::Moving { speed, spacing },
+        leader_speed: speed,
+        duration: 600.0,
+        window: (0.0, 600.0),
+        trajectory_interval: s.dt(),
+        ..Scenario::default()
+    };
+    let tr = run(s, &scenario, 1).unwrap().trajectories;
+    let last = tr.spacing[(tr.samples() - 1) * 2 + 1];
+    let jump = (1..tr.samples())
+        .map(|i| (tr.v[i * 2 + 1] - tr.v[(i - 1) * 2 + 1]).abs())
+        .fold(0.0, f64::max);
+    (last, jump)
+}
+
+#[test]
+fn a_follower_started_off_its_steady_spacing_returns_to_it() {
+    // The other half of "steady stays steady": a model whose acceleration is always 0 keeps any
+    // platoon steady, so the follower of a 2-car platoon started 4 m (or 8 m) from its
+    // equilibrium spacing must come back to it, behind a leader at constant speed.
+    let v = 38.0 / 3.6;
+    for id in ["ovm", "fvdm", "idm"] {
+        let s = spec(id);
+        let g = analysis::equilibrium_spacing(s.acceleration_model().unwrap().as_ref(), v).unwrap();
+        for off in [4.0, -4.0, 8.0] {
+            let (last, jump) = follower_end(&s, v, g + off);
+            assert!(jump > 1e-3, "{id}: the follower never changed speed");
+            assert!(
+                (last - g).abs() < 0.05,
+                "{id} started {off} m off: spacing {last} m after 600 s, equilibrium {g} m"
+            );
+        }
+    }
+    // Newell: from a longer spacing the follower accelerates freely (eq. 15 with σ = 0) until
+    // eq. (13)'s min binds, then holds δ + v·τ exactly.
+    let (last, _) = follower_end(&spec("newell"), v, 1.5 + v * 1.2 + 20.0);
+    assert!((last - (1.5 + v * 1.2)).abs() < 1e-9, "newell: {last}");
+    // KKW without random steps: a gap above v·h cells (75 − 15 = 60 > 21·2.55 = 53.55) makes
+    // the follower accelerate (Step 1, d > v·h), until it is back in the synchronised band
+    // v ≤ d ≤ v·h (21 to 53.55 cells: 18 to 34.3 m front to front).
+    let mut s = spec("kkw");
+    for p in ["p0", "pa", "pc", "pd"] {
+        s.set(p, 0.0).unwrap();
+    }
+    let (last, jump) = follower_end(&s, 10.5, 75.0 * 0.5);
+    assert!(jump >= 2.5, "kkw: largest speed change {jump} m/s");
+    assert!(
+        ((15.0 + 21.0) * 0.5..=(15.0 + 53.55) * 0.5).contains(&last),
+        "kkw: spacing {last} m"
+    );
+}
+
 #[test]
 fn idm_equilibrium_gap_is_its_closed_form() {
     let idm = Idm::new(IdmParams::default());
@@ -148,10 +204,50 @@ fn idm_equilibrium_gap_is_its_closed_form() {
 }
 
 #[test]
-fn kkw_positions_are_whole_cells() {
+fn kkw_positions_are_whole_cells_and_follow_steps_1_to_3() {
     let s = spec("kkw");
     let r = run(&s, &Scenario::default(), 4).unwrap();
     let cell = 0.5;
+    // Trajectories every 1 s step. Between two samples each follower obeys the rule's bounds
+    // (cells, a = 5 cells/s², L_veh = 15 cells): Step 3 moves it by its new speed; Step 2 caps
+    // the new speed at v + a and at the gap d it had (v_s = d); Steps 1–2 lower it by at most
+    // 2a below the smaller of v and d. A rule that breaks any of these (or whole cells) fails here.
+    let tr = &r.trajectories;
+    assert_eq!(tr.interval, 1.0);
+    let (n, a) = (tr.cars, 5.0);
+    for i in 1..tr.samples() {
+        for k in 1..n {
+            let (now, before) = (i * n + k, (i - 1) * n + k);
+            let (v, v_before) = (tr.v[now] / cell, tr.v[before] / cell);
+            let gap = tr.spacing[before] / cell - 15.0;
+            let moved = (tr.x[now] - tr.x[before]) / cell;
+            let at = format!("car {} at t = {}", k + 1, tr.t[i]);
+            assert_eq!(moved, v, "{at}: moved {moved} cells at {v} cells/s");
+            let floor = (v_before.min(gap) - 2.0 * a).max(0.0);
+            assert!(v <= v_before + a && v >= floor, "{at}: {v_before} → {v}");
+            assert!(
+                v <= gap,
+                "{at}: speed {v} cells/s with a gap of {gap} cells"
+            );
+        }
+    }
+    // Each follower keeps the leader's 21 cells/s on average over the window (its gap can
+    // change by tens of metres over 1200 s, which moves the mean by a few cm/s), and the
+    // random steps of eq. (17) make its speed vary.
+    for k in 1..n {
+        assert!(
+            (r.mean_speed[k] - 10.5).abs() < 0.1,
+            "car {}: mean speed {}",
+            k + 1,
+            r.mean_speed[k]
+        );
+        assert!(
+            r.std_speed[k] > 0.1,
+            "car {}: std {}",
+            k + 1,
+            r.std_speed[k]
+        );
+    }
     for x in &r.trajectories.x {
         let cells = x / cell;
         assert_eq!(
@@ -203,6 +299,21 @@ fn sdam_speeds_do_not_depend_on_delta() {
             worst < 1e-7,
             "seed {seed}: speeds differ by up to {worst} m/s"
         );
+        // ...and δ does shift them: car k stands (k − 1)·δ behind the leader at the start and
+        // stays (k − 1)·(7 − 1.5) m further back with δ = 7 than with δ = 1.5 (a δ the model
+        // ignored would leave them equal), and no spacing ever goes below δ.
+        let tr = (&ra.trajectories, &rb.trajectories);
+        let cars = tr.0.cars;
+        for (i, (xa, xb)) in tr.0.x.iter().zip(&tr.1.x).enumerate() {
+            let k = (i % cars) as f64;
+            assert!(
+                (xa - xb - k * 5.5).abs() < 1e-6,
+                "seed {seed} car {} at t = {}: positions {xa} and {xb}",
+                k + 1.0,
+                tr.0.t[i / cars]
+            );
+        }
+        assert!((ra.min_spacing - 1.5).abs() < 1e-9 && (rb.min_spacing - 7.0).abs() < 1e-9);
     }
 }
 
@@ -294,18 +405,58 @@ fn leader_perturbations_move_the_leader_as_specified() {
         at(210.0)
     );
     assert!((at(150.0) - 38.0 / 3.6).abs() < 1e-12);
-    // OU noise: the leader's window s.d. is near the stationary 0.1 m/s over a long run.
+    // OU noise (s.d. 0.1 m/s, θ = 10 s): over a window of T = 19 900 s one seed's s.d. has a
+    // relative standard error of √(θ/2T) ≈ 1.6 % and its lag-θ autocorrelation (e^−1) one of
+    // about √(θ/T) ≈ 2.2 %. Over 8 seeds the means must be within 3.5 standard errors of the
+    // seeds' own spread (and that spread near the theory's), which a wrong s.d. or θ of 10 %
+    // fails.
     let scenario = Scenario {
         n_vehicles: 1,
         duration: 20_000.0,
         window: (100.0, 20_000.0),
+        trace_cars: vec![1],
+        trajectory_interval: 0.0,
         ..paper::figure7_scenario()
     };
-    let r = run(&s, &scenario, 2).unwrap();
+    let (mut sds, mut rhos) = (Vec::new(), Vec::new());
+    for seed in 2..10 {
+        let r = run(&s, &scenario, seed).unwrap();
+        let tr = &r.traces[0];
+        let v = &tr.v[tr.window_start..];
+        let n = v.len() as f64;
+        let m = v.iter().sum::<f64>() / n;
+        let var = v.iter().map(|x| (x - m).powi(2)).sum::<f64>() / n;
+        let lag = 100; // θ = 10 s in steps of 0.1 s
+        let cov = v
+            .iter()
+            .zip(&v[lag..])
+            .map(|(a, b)| (a - m) * (b - m))
+            .sum::<f64>()
+            / (n - lag as f64);
+        assert!(
+            (r.std_speed[0] - var.sqrt()).abs() < 1e-6,
+            "{}",
+            r.std_speed[0]
+        );
+        sds.push(r.std_speed[0]);
+        rhos.push(cov / var);
+    }
+    let mean_se = |x: &[f64]| {
+        let n = x.len() as f64;
+        let m = x.iter().sum::<f64>() / n;
+        let sd = (x.iter().map(|a| (a - m).powi(2)).sum::<f64>() / (n - 1.0)).sqrt();
+        (m, sd, sd / n.sqrt())
+    };
+    let (sd_mean, sd_spread, sd_se) = mean_se(&sds);
+    let (rho_mean, rho_spread, rho_se) = mean_se(&rhos);
     assert!(
-        (r.std_speed[0] - 0.1).abs() < 0.015,
-        "leader s.d. {}",
-        r.std_speed[0]
+        (sd_mean - 0.1).abs() < 3.5 * sd_se && sd_spread < 2.0 * 0.0016,
+        "leader s.d. {sd_mean} ± {sd_se} (per seed {sds:?})"
+    );
+    let e = (-1.0f64).exp();
+    assert!(
+        (rho_mean - e).abs() < 3.5 * rho_se && rho_spread < 2.0 * 0.022,
+        "lag-θ autocorrelation {rho_mean} ± {rho_se} (per seed {rhos:?}), e^-1 = {e}"
     );
     // Replay: the leader drives the given series exactly from `start`.
     let series: Vec<f64> = (0..100).map(|i| 8.0 + (i as f64 * 0.1).sin()).collect();

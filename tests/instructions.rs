@@ -65,33 +65,43 @@ fn assert_same_bits(spec: &ModelSpec, scenario: &Scenario, seed: u64, what: &str
     base
 }
 
-/// `None` (with a message) on a CPU without x86-64-v3, where only the refusal can be tested.
-fn v3_or_skip() -> Option<()> {
-    if !Instructions::X86_64V4.available() {
-        eprintln!("note: this CPU has no x86-64-v4 (AVX-512): that copy is not compared");
+/// What this CPU leaves uncompared, said on stderr (`cargo test -- --nocapture` shows it):
+/// each copy it cannot run is named, and checked to be refused as a request for it must be.
+/// `PLATOON_LAB_REQUIRE_COPIES=all` (a machine that has them all) makes a missing copy fail.
+fn report_uncovered_copies(test: &str) {
+    let missing: Vec<Instructions> = Instructions::ALL
+        .iter()
+        .copied()
+        .filter(|i| !i.available())
+        .collect();
+    for &i in &missing {
+        eprintln!(
+            "NOT COVERED by {test}: this CPU cannot run the {} copy, so it is not compared with the baseline",
+            i.name()
+        );
+        let e = Simulation::with_instructions(
+            &ModelSpec::preset("idm").unwrap(),
+            &Scenario::default(),
+            1,
+            i,
+        )
+        .err()
+        .expect("an unavailable instruction set is refused");
+        assert_eq!(e.parameter, "instructions");
+        assert!(e.message.contains(i.name()), "{e}");
     }
-    if Instructions::X86_64V3.available() {
-        return Some(());
+    if std::env::var("PLATOON_LAB_REQUIRE_COPIES").is_ok_and(|v| v == "all") {
+        let names: Vec<&str> = missing.iter().map(|i| i.name()).collect();
+        assert!(
+            missing.is_empty(),
+            "PLATOON_LAB_REQUIRE_COPIES=all, but this CPU lacks {names:?}"
+        );
     }
-    eprintln!("skipped: this CPU has no x86-64-v3 (AVX2/FMA) instructions to compare");
-    let e = Simulation::with_instructions(
-        &ModelSpec::preset("idm").unwrap(),
-        &Scenario::default(),
-        1,
-        Instructions::X86_64V3,
-    )
-    .err()
-    .expect("an unavailable instruction set is refused");
-    assert_eq!(e.parameter, "instructions");
-    assert!(e.message.contains("x86-64-v3"), "{e}");
-    None
 }
 
 #[test]
 fn every_model_gives_the_same_bits_on_the_paper_scenarios() {
-    if v3_or_skip().is_none() {
-        return;
-    }
+    report_uncovered_copies("every_model_gives_the_same_bits_on_the_paper_scenarios");
     // The paper's 95-car scenario (as benchmarked) with 1 s trajectories; Figure 7's noisy
     // leader (the OVM collides there); a pulse into a moving platoon with every state recorded.
     let scenarios = [
@@ -146,9 +156,7 @@ fn every_model_gives_the_same_bits_on_the_paper_scenarios() {
 
 #[test]
 fn every_parameter_across_its_range_gives_the_same_bits() {
-    if v3_or_skip().is_none() {
-        return;
-    }
+    report_uncovered_copies("every_parameter_across_its_range_gives_the_same_bits");
     // Each parameter in turn at 5 %, 50 % and 95 % of its allowed range (whole numbers for
     // KKW's cell quantities), the others at the paper's values: stopping cars, saturated
     // tanh/exp, redraws in every step, short and long time steps.
