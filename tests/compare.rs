@@ -37,6 +37,8 @@ fn a_run_against_itself_differs_by_nothing_and_ties() {
     let p = &out.pairs[0];
     assert_eq!((p.a, p.b, p.diff_mean, p.ci95), (0, 1, 0.0, [0.0, 0.0]));
     assert_eq!(p.verdict, PairVerdict::Tie);
+    assert_eq!((p.table1.diff, p.table1.ci95), (0.0, [0.0, 0.0]));
+    assert_eq!(p.table1.verdict, PairVerdict::Tie);
 }
 
 #[test]
@@ -90,6 +92,11 @@ fn each_runs_scores_are_an_independent_ensembles_on_the_same_seeds() {
         .fold((f64::MAX, f64::MIN), |(a, b), &x| (a.min(x), b.max(x)));
     // A bootstrap mean lies between the smallest and the largest difference.
     assert!(min <= lo && lo <= hi && hi <= max, "{min} {lo} {hi} {max}");
+    // Table 1's measure: the difference of the two seed-mean curves' RMSEs (computed above
+    // from independent ensembles), with an interval over resampled seeds.
+    let t = &out.pairs[0].table1;
+    assert_eq!(t.diff, out.runs[0].rmse - out.runs[1].rmse);
+    assert!(t.ci95[0] <= t.ci95[1], "{t:?}");
 }
 
 #[test]
@@ -111,6 +118,9 @@ fn the_calibrated_2d_idm_beats_the_preset_with_an_interval_excluding_zero() {
         let p = &out.pairs[0];
         assert_eq!(p.verdict, PairVerdict::BBetter, "seeds from {first}: {p:?}");
         assert!(p.ci95[0] > 0.0 && p.diff_mean > 0.2, "{p:?}");
+        // On Table 1's measure too: 0.48 against 0.06 m/s.
+        assert_eq!(p.table1.verdict, PairVerdict::BBetter, "{p:?}");
+        assert!(p.table1.ci95[0] > 0.2, "{p:?}");
         assert!(out.runs[1].rmse < out.runs[0].rmse);
     }
 }

@@ -9,7 +9,10 @@
 //! seeds ([`super::bootstrap`]), the same resampled seeds for both runs (paired). Verdict: `a
 //! better` when the interval lies below 0, `b better` above 0, `tie` when it holds 0.
 //!
-//! Each run also reports Table 1's measures: the RMSE and RMSPE (eq. 24) of its seed-mean curve.
+//! Each run also reports Table 1's measures: the RMSE and RMSPE (eq. 24) of its seed-mean curve;
+//! each pair's `table1` compares those RMSEs the same way (each resample averages both runs'
+//! curves over the same resampled seeds). The two can disagree: a model whose single runs
+//! scatter more has the larger per-seed RMSE at an equal seed-mean RMSE.
 
 use super::bootstrap::{self, Method};
 use super::reference::Reference;
@@ -101,6 +104,9 @@ pub struct RunScore {
     pub rmspe: f64,
     /// RMSE of each seed's curve, in seed order.
     pub rmse_per_seed: Vec<f64>,
+    /// Mean and sample s.d. of [`RunScore::rmse_per_seed`] (a seed's own RMSE, larger than the
+    /// seed-mean curve's [`RunScore::rmse`]: one seed's curve is noisier than their mean).
+    pub rmse_per_seed_summary: analysis::MeanSd,
     /// Collisions summed over the seeds.
     pub collisions: usize,
 }
@@ -150,6 +156,21 @@ pub struct Pair {
     pub b: usize,
     /// Mean over the seeds of RMSE_a(k) − RMSE_b(k), m/s.
     pub diff_mean: f64,
+    /// Its 95 % paired bootstrap interval, m/s.
+    pub ci95: [f64; 2],
+    /// `a better`, `b better` or `tie`.
+    pub verdict: PairVerdict,
+    /// The same comparison on Table 1's measure, the RMSE of the seed-mean curve.
+    pub table1: SeedMeanDiff,
+}
+
+/// RMSE(a) − RMSE(b) of the two seed-mean curves (Table 1's measure, eq. 23) and its 95 %
+/// paired bootstrap interval: each resample of the common seeds averages both runs' curves over
+/// the same resampled seeds.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct SeedMeanDiff {
+    /// RMSE of a's seed-mean curve − RMSE of b's, m/s.
+    pub diff: f64,
     /// Its 95 % paired bootstrap interval, m/s.
     pub ci95: [f64; 2],
     /// `a better`, `b better` or `tie`.
@@ -256,7 +277,7 @@ impl Comparison {
         let mut pairs = Vec::new();
         for a in 0..runs.len() {
             for b in a + 1..runs.len() {
-                pairs.push(self.pair(&runs, a, b));
+                pairs.push(self.pair(&runs, [&batch.runs[a], &batch.runs[b]], a, b));
             }
         }
         Ok(CompareReport {
@@ -312,12 +333,13 @@ impl Comparison {
                 .collect(),
             rmse: analysis::rmse(scored, reference).map_err(|_| unscored(0))?,
             rmspe: analysis::rmspe(scored, reference).unwrap_or(f64::NAN),
+            rmse_per_seed_summary: analysis::MeanSd::of(&rmse_per_seed),
             rmse_per_seed,
             collisions: c.total_collisions(),
         })
     }
 
-    fn pair(&self, runs: &[RunScore], a: usize, b: usize) -> Pair {
+    fn pair(&self, runs: &[RunScore], curves: [&SeedCurves; 2], a: usize, b: usize) -> Pair {
         let d: Vec<f64> = runs[a]
             .rmse_per_seed
             .iter()
@@ -328,10 +350,40 @@ impl Comparison {
         let ci95 = bootstrap::interval(d.len(), r.resamples, r.bootstrap_seed, |idx| {
             bootstrap::mean_at(&d, idx)
         });
+        let table1 = self.seed_mean_diff(runs[a].rmse - runs[b].rmse, curves);
         Pair {
             a,
             b,
             diff_mean: d.iter().sum::<f64>() / d.len() as f64,
+            ci95,
+            verdict: PairVerdict::of(ci95),
+            table1,
+        }
+    }
+
+    /// [`SeedMeanDiff`] of two runs' per-seed curves (`diff` the full sample's).
+    fn seed_mean_diff(&self, diff: f64, curves: [&SeedCurves; 2]) -> SeedMeanDiff {
+        let r = &self.request;
+        let start = r.from_car - 1;
+        let n = curves[0].curves[0].len().min(self.reference.len());
+        let reference = &self.reference[start..n];
+        let mut mean = vec![0.0; n - start];
+        let mut rmse_at = |c: &SeedCurves, idx: &[usize]| {
+            mean.iter_mut().for_each(|m| *m = 0.0);
+            for &k in idx {
+                for (m, v) in mean.iter_mut().zip(&c.curves[k][start..n]) {
+                    *m += v;
+                }
+            }
+            let k = idx.len() as f64;
+            mean.iter_mut().for_each(|m| *m /= k);
+            analysis::rmse(&mean, reference).unwrap_or(f64::NAN)
+        };
+        let ci95 = bootstrap::interval(self.seeds.len(), r.resamples, r.bootstrap_seed, |idx| {
+            rmse_at(curves[0], idx) - rmse_at(curves[1], idx)
+        });
+        SeedMeanDiff {
+            diff,
             ci95,
             verdict: PairVerdict::of(ci95),
         }
