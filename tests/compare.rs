@@ -142,6 +142,11 @@ fn the_report_is_identical_on_rerun_and_for_any_thread_count() {
         .unwrap();
     assert_eq!(one, c.run(Threads::ONE).unwrap());
     assert_eq!(one, two);
+    // Run by run, as the page's workers do, then reported: the same report.
+    let parts: Vec<_> = (0..3).map(|i| c.run_curves(i).unwrap()).collect();
+    assert_eq!(c.report(&parts).unwrap(), one);
+    assert_eq!(c.run_curves(3).unwrap_err().parameter, "run");
+    assert_eq!(c.report(&parts[..2]).unwrap_err().parameter, "curves");
     // Every pair, a < b, in order.
     let pairs: Vec<(usize, usize)> = one.pairs.iter().map(|p| (p.a, p.b)).collect();
     assert_eq!(pairs, [(0, 1), (0, 2), (1, 2)]);

@@ -186,6 +186,8 @@ pub struct CompareReport {
     pub reference: String,
     /// The first car scored.
     pub from_car: usize,
+    /// The last car scored: the platoon's last, or the reference's when it is shorter.
+    pub to_car: usize,
     /// How the intervals were found.
     pub interval: Method,
     /// Each run's scores, in the request's order.
@@ -264,20 +266,61 @@ impl Comparison {
     /// Runs every run on the common seeds (in parallel on `threads`) and compares every pair.
     /// A run that stops on a non-finite state cannot be scored and is an error naming it.
     pub fn run(&self, threads: Threads) -> Result<CompareReport, ParamError> {
+        let specs: Vec<ModelSpec> = self
+            .request
+            .runs
+            .iter()
+            .map(|run| run.spec.clone())
+            .collect();
+        let batch = std_curves(&specs, &self.request.scenario, &self.seeds, threads)?;
+        self.report(&batch.runs)
+    }
+
+    /// Run `i` alone on the common seeds, on one thread (the page hands one run to each of its
+    /// workers, then [`Comparison::report`]); the same curves as [`Comparison::run`]'s.
+    pub fn run_curves(&self, i: usize) -> Result<SeedCurves, ParamError> {
+        let run = self.request.runs.get(i).ok_or_else(|| {
+            ParamError::new(
+                "run",
+                format!("run {i}: the comparison has {}", self.request.runs.len()),
+            )
+        })?;
+        let batch = std_curves(
+            std::slice::from_ref(&run.spec),
+            &self.request.scenario,
+            &self.seeds,
+            Threads::ONE,
+        )?;
+        Ok(batch.runs.into_iter().next().expect("one spec, one run"))
+    }
+
+    /// The report from every run's curves on the common seeds, in the request's order (from
+    /// [`Comparison::run_curves`]); curves of other seeds or another count are refused.
+    pub fn report(&self, curves: &[SeedCurves]) -> Result<CompareReport, ParamError> {
         let r = &self.request;
-        let specs: Vec<ModelSpec> = r.runs.iter().map(|run| run.spec.clone()).collect();
-        let batch = std_curves(&specs, &r.scenario, &self.seeds, threads)?;
+        if curves.len() != r.runs.len() || curves.iter().any(|c| c.seeds != self.seeds) {
+            return Err(ParamError::new(
+                "curves",
+                format!(
+                    "{} runs' curves: the comparison needs its {} runs on seeds {}..={}",
+                    curves.len(),
+                    r.runs.len(),
+                    r.seed,
+                    r.seed + r.seeds as u64 - 1
+                ),
+            ));
+        }
         let runs = r
             .runs
             .iter()
-            .zip(&batch.runs)
+            .zip(curves)
             .enumerate()
-            .map(|(i, (run, curves))| self.score(i, run, curves))
+            .map(|(i, (run, c))| self.score(i, run, c))
             .collect::<Result<Vec<_>, _>>()?;
         let mut pairs = Vec::new();
         for a in 0..runs.len() {
             for b in a + 1..runs.len() {
-                pairs.push(self.pair(&runs, [&batch.runs[a], &batch.runs[b]], a, b));
+                pairs.push(self.pair(&runs, [&curves[a], &curves[b]], a, b));
             }
         }
         Ok(CompareReport {
@@ -287,6 +330,7 @@ impl Comparison {
             },
             reference: r.reference.label(),
             from_car: r.from_car,
+            to_car: r.scenario.n_vehicles.min(self.reference.len()),
             interval: Method {
                 kind: "paired percentile bootstrap".into(),
                 resamples: r.resamples,
