@@ -5,12 +5,17 @@
 # classical models with leader noise), each over 20 seeds, scored against the paper's merged
 # field fit, then the std-of-speed curves plotted with matplotlib. The same numbers as
 # `platoon-lab reproduce --seeds 20`. Run as a script (`python table1.py [OUT.png]`) or cell
-# by cell in Jupyter / VS Code.
+# by cell in Jupyter / VS Code. Needs matplotlib, the package's `plot` extra:
+# `pip install "./python[plot]"` from the repository's root.
 
 # %%
 import sys
 
-import matplotlib
+try:
+    import matplotlib
+except ImportError:
+    sys.exit('table1.py draws with matplotlib, which is not installed: '
+             'pip install "./python[plot]" (or pip install matplotlib)')
 
 if __name__ == "__main__" and "ipykernel" not in sys.modules:
     matplotlib.use("Agg")

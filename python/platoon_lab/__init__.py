@@ -4,15 +4,15 @@ Every function releases the GIL while the engine works; results are bit-identica
 ``platoon-lab ... --json``. Bad input raises ``ValueError`` with the engine's message (the
 parameter, the scenario field, or file:line:column); a run whose memory cannot be allocated
 raises ``MemoryError``. Ctrl-C raises ``KeyboardInterrupt`` during every long call: the engine
-looks for signals between slices of its work.
+looks for signals between slices of its work. Results are dicts of numpy arrays;
+``as_frame=True`` gives pandas DataFrames where the result is a table (pandas is optional:
+``pip install "./python[pandas]"``).
 """
 
-import os as _os
-
-from ._native import (
-    __version__,
+from ._api import (
     calibrate,
     limits,
+    load_ngsim,
     load_platoon_csv,
     load_platoon_record,
     models,
@@ -24,8 +24,9 @@ from ._native import (
     simulate,
     std_curve,
     sweep,
+    transfer,
 )
-from ._native import load_ngsim as _load_ngsim
+from ._native import __version__
 
 __all__ = [
     "__version__",
@@ -43,20 +44,5 @@ __all__ = [
     "simulate",
     "std_curve",
     "sweep",
+    "transfer",
 ]
-
-
-def load_ngsim(path, location=None, lane=None):
-    """Loads an NGSIM file (original text or data-portal CSV), keeping ``location`` and ``lane``
-    when given. Returns a dict with ``rows`` (one row per kept sample, SI units) and ``vehicles``
-    (one row per vehicle) as pandas DataFrames when pandas is installed, else as dicts of numpy
-    columns, plus the load ``summary`` and its ``problems`` (kind, action, count, first lines,
-    first message)."""
-    out = _load_ngsim(_os.fspath(path), location, lane)
-    try:
-        import pandas
-    except ImportError:
-        return out
-    out["rows"] = pandas.DataFrame(out["rows"])
-    out["vehicles"] = pandas.DataFrame(out["vehicles"])
-    return out

@@ -3,7 +3,8 @@
 //! signals between them (`py.check_signals()`), so that a signal raises its exception
 //! (`KeyboardInterrupt`) within a slice: a run or ensemble is advanced slice by slice here
 //! ([`finish_run`], [`finish_ensemble`]); a parallel batch runs on a helper thread with a
-//! [`StopFlag`] in scope, which the core's batches ask between slices ([`interruptible`]).
+//! [`StopFlag`] in scope, which the core's batches ask between slices ([`interruptible`]);
+//! work without a stop hook runs on a thread the call stops waiting for ([`detached`]).
 
 use crate::convert::core_error;
 use platoon_lab::sim::{self, Ensemble, EnsembleRun, RunResult, Simulation, StopFlag};
@@ -85,4 +86,39 @@ pub fn finish_ensemble(py: Python<'_>, mut e: EnsembleRun) -> PyResult<Ensemble>
     }
     py.check_signals()?;
     py.detach(move || e.finish()).map_err(core_error)
+}
+
+/// Runs `work` (core work that has no stop hook) on a thread of its own while this thread
+/// waits with the GIL released, looking for signals every [`POLL`]. On a signal its exception
+/// is returned at once and the thread is left to end on its own (its result dropped): the
+/// call returns within [`POLL`] of Ctrl-C, the work's remaining time (bounded by the limits
+/// it was checked against) spent in the background.
+pub fn detached<T, F>(py: Python<'_>, work: F) -> PyResult<T>
+where
+    T: Send + 'static,
+    F: FnOnce() -> T + Send + 'static,
+{
+    let (tx, mut rx) = mpsc::channel();
+    let helper = std::thread::spawn(move || {
+        let _ = tx.send(work());
+    });
+    loop {
+        let (back, got) = py.detach(move || {
+            let got = rx.recv_timeout(POLL);
+            (rx, got)
+        });
+        rx = back;
+        match got {
+            Ok(r) => {
+                let _ = py.detach(move || helper.join());
+                py.check_signals()?;
+                return Ok(r);
+            }
+            Err(RecvTimeoutError::Timeout) => py.check_signals()?,
+            Err(RecvTimeoutError::Disconnected) => match py.detach(move || helper.join()) {
+                Err(panic) => std::panic::resume_unwind(panic),
+                Ok(()) => unreachable!("the helper sends its result before it ends"),
+            },
+        }
+    }
 }

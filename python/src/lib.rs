@@ -7,6 +7,7 @@
 
 mod batch;
 mod convert;
+mod growth;
 mod interrupt;
 mod ngsim;
 mod runs;
@@ -34,5 +35,6 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(batch::sweep, m)?)?;
     m.add_function(wrap_pyfunction!(batch::limits, m)?)?;
     m.add_function(wrap_pyfunction!(batch::set_limits, m)?)?;
+    m.add_function(wrap_pyfunction!(growth::transfer, m)?)?;
     Ok(())
 }

@@ -199,6 +199,13 @@ pub fn load_platoon_csv<'py>(
     let out = to_py(py, &imp.curve)?.cast_into::<PyDict>()?;
     let samples = imp.time.len();
     let cars = imp.speeds.len();
+    // Γ for cars 2..N of the curve, as the CLI's `platoon --json`.
+    let gamma = platoon_lab::analysis::amplification(&imp.curve.std);
+    out.set_item(
+        "amplification_summary",
+        to_py(py, &platoon_lab::analysis::growth::summarize(&gamma))?,
+    )?;
+    out.set_item("amplification", to_py(py, &gamma)?)?;
     out.set_item("time_column", time_col)?;
     out.set_item("window_source", to_py(py, &imp.window_source)?)?;
     out.set_item("steady", imp.steady)?;
@@ -217,7 +224,7 @@ pub fn load_platoon_csv<'py>(
 
 /// Columns named by a glob (`"v*"`), a comma-separated string or a list of names; `what`
 /// names the argument in errors.
-fn columns(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<ngsim::SpeedColumns> {
+pub fn columns(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<ngsim::SpeedColumns> {
     if let Ok(text) = obj.extract::<String>() {
         Ok(ngsim::SpeedColumns::parse(&text))
     } else if let Ok(names) = obj.extract::<Vec<String>>() {

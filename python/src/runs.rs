@@ -82,7 +82,9 @@ pub fn simulate<'py>(
 /// The per-car std-of-speed curve over `seeds` seeds `seed, seed+1, ...` (the CLI's `std`):
 /// numpy `mean`, `sd` [car] and `per_seed` [seed, car] (m/s), collisions per seed, and the
 /// Table 1 scores (`table1`: RMSE, RMSPE, per-seed RMSE, concavity verdict) against
-/// `reference` (m/s per car; default the paper's merged fit at cars 1..N).
+/// `reference` (m/s per car; default the paper's merged fit at cars 1..N), and the per-link
+/// amplification Γᵢ = σᵢ/σᵢ₋₁ of cars 2..N over the seeds (`amplification`, its s.d.
+/// `amplification_sd`, `amplification_summary`), as the CLI's `std --json`.
 #[pyfunction]
 #[pyo3(signature = (model, params=None, scenario=None, seeds=5, seed=1, reference=None))]
 pub fn std_curve<'py>(
@@ -128,6 +130,7 @@ pub fn std_curve<'py>(
     out.set_item("mean", vector(py, e.mean))?;
     out.set_item("sd", vector(py, e.sd))?;
     let min_spacing = e.runs.smallest_spacing();
+    let (gamma, gamma_sd) = analysis::amplification_over_seeds(&e.runs.curves);
     let k = e.runs.curves.len();
     out.set_item(
         "per_seed",
@@ -135,6 +138,13 @@ pub fn std_curve<'py>(
     )?;
     out.set_item("collisions", e.runs.collisions)?;
     out.set_item("min_spacing", min_spacing)?;
+    // Γ for cars 2..N (eq. of the per-link amplification): each seed's, their mean and s.d.
+    out.set_item("amplification", vector(py, gamma.clone()))?;
+    out.set_item("amplification_sd", vector(py, gamma_sd))?;
+    out.set_item(
+        "amplification_summary",
+        to_py(py, &analysis::growth::summarize(&gamma))?,
+    )?;
     out.set_item("reference", vector(py, reference))?;
     let table1 = to_py(py, &row)?.cast_into::<PyDict>()?;
     table1.del_item("mean")?;

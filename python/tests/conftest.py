@@ -1,5 +1,7 @@
-"""Shared fixtures: the CLI binary the results are compared with, and the real data folder."""
+"""Shared fixtures: the CLI binary the results are compared with, the real data folder, and
+the optional packages the tests need."""
 
+import importlib
 import json
 import math
 import os
@@ -9,6 +11,27 @@ import subprocess
 import pytest
 
 ROOT = pathlib.Path(__file__).resolve().parents[2]
+
+# Optional packages that `./lab test` installs into its venv (ensure_python_venv), module ->
+# what to pip install. Under CI (CI set, as .ci/run and GitHub set it) a test that needs one
+# fails when it is missing, so that no test is skipped unseen because an install broke;
+# elsewhere it is skipped, saying what to install.
+CI_INSTALLS = {"pandas": "pandas", "dask.distributed": "dask[distributed]"}
+
+
+def need(module, why=""):
+    """The optional ``module``, imported; if it is not installed, a skip naming what to
+    install, or under CI for a package CI installs, a failure."""
+    try:
+        return importlib.import_module(module)
+    except ImportError:
+        pass
+    what = CI_INSTALLS.get(module, module)
+    message = f"{module} is not installed{why}: pip install {what!r}"
+    if module in CI_INSTALLS and os.environ.get("CI", "").lower() not in ("", "0", "false"):
+        pytest.fail(f"{message} (CI installs it for these tests: ./lab test's python step)",
+                    pytrace=False)
+    pytest.skip(message)
 
 
 def _cli_path():

@@ -1,14 +1,15 @@
 """run_batch: shape, the same bits as std_curve and the CLI, any number of threads, the GIL
-released, the same numbers from a Dask cluster, limits checked before anything runs."""
+released (another thread runs during a call), the same numbers from a Dask cluster, limits
+checked before anything runs."""
 
 import os
 import threading
-import time
 
 import numpy as np
 import pytest
 
 import platoon_lab as pl
+from conftest import need
 
 SCENARIO = {"n_vehicles": 30, "duration": 600.0, "window": [200.0, 600.0]}
 PARAMS = [{"t1": 0.4, "p": 0.01}, {}, {"t1": 0.8, "p": 0.03}]
@@ -64,11 +65,9 @@ def test_bad_requests_raise_value_error_before_running():
     with pytest.raises(ValueError, match=r"seeds"):
         pl.run_batch("2d-idm", [{}], [], SCENARIO)
     # 10^4 sets x 1000 seeds of the paper's scenario would be 1.4e13 vehicle-updates (a day):
-    # refused at once, with the limit in the message.
-    t0 = time.perf_counter()
+    # an error instead of a result means it was refused before it ran, the limit named.
     with pytest.raises(ValueError) as e:
         pl.run_batch("2d-idm", [{}] * 10_000, list(range(1000)))
-    assert time.perf_counter() - t0 < 5
     # 10^7 runs x 95 cars x 15000 steps = 1.425e13, printed to three digits.
     assert str(e.value).startswith("run_batch: 1.42e13 vehicle-updates (10000000 runs")
     assert "is more than the limit of 2e10 vehicle-updates" in str(e.value)
@@ -95,54 +94,43 @@ def test_limits_can_be_read_and_raised():
     assert pl.limits() == before
 
 
-# About 0.5 s of engine work per call on a free core (30 runs of 95 cars x 1500 s).
-GIL_WORK = dict(model="2d-idm", params=[{}] * 3, seeds=list(range(10)), threads=1)
+# Seconds of engine work (30 runs of 95 cars x 1500 s on one thread), and a call of
+# microseconds (one run of 2 cars x 1 s).
+LONG = dict(model="2d-idm", params=[{}] * 3, seeds=list(range(10)), threads=1)
+SHORT = dict(model="idm", params=[{}], seeds=[1], threads=1,
+             scenario={"n_vehicles": 2, "duration": 1.0, "window": [0.0, 1.0]})
 
 
-def _two_threads():
-    spans = {}
+def test_the_gil_is_released_during_a_call():
+    # While one thread is inside a long run_batch, another thread's Python code runs and its
+    # own run_batch calls come back. With the GIL held for the call, the second thread could
+    # not run a line until the long call returned: it would finish no call inside it. (How
+    # much two calls overlap, and CPU time above wall time, are measured by
+    # python/bench/gil.py, not asserted.)
+    entering, done = threading.Event(), threading.Event()
+    inside = []
 
-    def call(name):
-        t0, c0 = time.perf_counter(), time.thread_time()
-        pl.run_batch(**GIL_WORK)
-        spans[name] = (t0, time.perf_counter(), time.thread_time() - c0)
+    def short_calls():
+        entering.wait()
+        while not done.is_set():
+            out = pl.run_batch(**SHORT)
+            if not done.is_set():
+                inside.append(out.shape)
 
-    wall0, cpu0 = time.perf_counter(), time.process_time()
-    threads = [threading.Thread(target=call, args=(n,)) for n in "ab"]
-    for t in threads:
-        t.start()
-    for t in threads:
-        t.join()
-    return spans, time.perf_counter() - wall0, time.process_time() - cpu0
-
-
-def test_gil_released_calls_overlap():
-    # With the GIL held for the call, the second thread could not even enter run_batch until
-    # the first returned: the two calls' wall intervals would overlap by microseconds. Released,
-    # they overlap for all but the start-up skew of the threads (milliseconds). Half the
-    # shorter call is a margin that is independent of how busy the machine is.
-    spans, _, _ = _two_threads()
-    (a0, a1, _), (b0, b1, _) = spans["a"], spans["b"]
-    overlap = min(a1, b1) - max(a0, b0)
-    assert overlap > 0.5 * min(a1 - a0, b1 - b0), spans
-
-
-def test_gil_released_cpu_time_exceeds_wall_time():
-    cores = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count()
-    if cores < 2:
-        pytest.skip("one core: two threads cannot run at once here")
-    if os.getloadavg()[0] > cores - 1:
-        pytest.skip(f"load average {os.getloadavg()[0]:.1f} on {cores} cores: no free core to "
-                    "show CPU time above wall time (the overlap test still runs)")
-    # Held, the process's CPU time could not exceed its wall time (one thread computes at a
-    # time); released, on two free cores it approaches twice the wall time. 1.3 leaves room
-    # for thread start-up and a little load from others.
-    _, wall, cpu = _two_threads()
-    assert cpu > 1.3 * wall, (cpu, wall)
+    other = threading.Thread(target=short_calls)
+    other.start()
+    try:
+        entering.set()
+        long = pl.run_batch(**LONG)
+    finally:
+        done.set()
+        other.join()
+    assert long.shape == (3, 10, 95)
+    assert len(inside) >= 3 and inside[0] == (1, 1, 2), len(inside)
 
 
 def test_dask_cluster_gives_the_same_numbers():
-    distributed = pytest.importorskip("dask.distributed", reason="dask[distributed] is not installed")
+    distributed = need("dask.distributed")
     import sys
 
     sys.path.insert(0, os.path.join(os.path.dirname(__file__), "..", "examples"))

@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 import platoon_lab as pl
-from conftest import json_form
+from conftest import json_form, need
 
 
 @pytest.fixture(scope="module")
@@ -29,8 +29,10 @@ def test_load_ngsim_summary_equals_cli(cli, sample):
 
 
 def test_load_ngsim_gives_dataframes_with_pandas(sample):
-    pd = pytest.importorskip("pandas", reason="pandas is not installed")
-    d = pl.load_ngsim(sample)
+    pd = need("pandas")
+    # Dicts of numpy columns by default, with or without pandas; DataFrames when asked.
+    assert isinstance(pl.load_ngsim(sample)["rows"], dict)
+    d = pl.load_ngsim(sample, as_frame=True)
     assert isinstance(d["rows"], pd.DataFrame) and isinstance(d["vehicles"], pd.DataFrame)
     assert list(d["rows"].columns[:3]) == ["vehicle", "vehicle_id", "line"]
     # Every row's vehicle_id is its vehicle's.
@@ -42,6 +44,13 @@ def test_load_ngsim_gives_dataframes_with_pandas(sample):
 def test_platoons_equal_cli(cli, sample):
     c = cli("ngsim", sample, "--platoons")["platoons"]
     p = pl.platoons(sample)
+    # The CLI adds each candidate's growth along the chain (Γ of its std curve, the ratio of
+    # its cars' peak-to-peak speeds) where it has them; platoons() has the core's platoons
+    # only (pl.load_platoon_csv and pl.std_curve give Γ). Everything else is the same.
+    for period in c:
+        for cand in period["candidates"]:
+            for key in [k for k in cand if k.startswith(("amplification", "amplitude_ratio"))]:
+                del cand[key]
     assert json_form(p) == c
     assert len(p) >= 1 and p[0]["candidates"], "the sample has an oscillation platoon"
     assert len(p[0]["candidates"][0]["std"]) >= 10

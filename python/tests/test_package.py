@@ -17,6 +17,6 @@ def test_wheel_is_abi3_for_cpython_39_and_up():
 def test_public_functions():
     for name in ["models", "simulate", "std_curve", "load_ngsim", "platoons",
                  "load_platoon_csv", "load_platoon_record", "score", "paper_experiments",
-                 "run_batch", "calibrate", "sweep", "limits", "set_limits"]:
+                 "run_batch", "calibrate", "sweep", "limits", "set_limits", "transfer"]:
         assert callable(getattr(pl, name)), name
         assert getattr(pl, name).__doc__, name

@@ -1,0 +1,123 @@
+"""pandas DataFrames of the engine's arrays (``as_frame=True``): tidy tables, one row per
+observation, the column names the CLI's CSVs use. pandas is optional: it is imported only
+when a frame is asked for."""
+
+import numpy as np
+
+
+def pandas():
+    """The pandas module, or an ImportError saying that ``as_frame=True`` needs it."""
+    try:
+        import pandas as pd
+    except ImportError as e:
+        raise ImportError(
+            "as_frame=True needs pandas, which is not installed: pip install pandas "
+            "(or pip install \"./python[pandas]\" from the repository); "
+            "without it, call with as_frame=False for dicts of numpy arrays"
+        ) from e
+    return pd
+
+
+def columns(table):
+    """A DataFrame of a dict of equal-length columns."""
+    return pandas().DataFrame(table)
+
+
+def simulate(out):
+    """``t``, ``x``, ``v``, ``spacing`` [time, car] as ``trajectories`` (t, car, x, v, spacing:
+    the rows of the CLI's ``simulate --out`` CSV, car 1 the leader) and the traces as one
+    ``traces`` table (car, t, v, v_ahead, spacing, in_window)."""
+    pd = pandas()
+    t = out.pop("t")
+    x, v, spacing = out.pop("x"), out.pop("v"), out.pop("spacing")
+    samples, cars = x.shape
+    out["trajectories"] = pd.DataFrame({
+        "t": np.repeat(t, cars),
+        "car": np.tile(np.arange(1, cars + 1), samples),
+        "x": x.ravel(),
+        "v": v.ravel(),
+        "spacing": spacing.ravel(),
+    })
+    parts = []
+    for tr in out["traces"]:
+        n = len(tr["t"])
+        parts.append(pd.DataFrame({
+            "car": np.full(n, tr["car"]),
+            "t": tr["t"],
+            "v": tr["v"],
+            "v_ahead": tr["v_ahead"],
+            "spacing": tr["spacing"],
+            "in_window": np.arange(n) >= tr["window_start"],
+        }))
+    out["traces"] = (pd.concat(parts, ignore_index=True) if parts else pd.DataFrame(
+        {"car": [], "t": [], "v": [], "v_ahead": [], "spacing": [], "in_window": []}))
+    return out
+
+
+def std_curve(out):
+    """The per-car arrays as one ``curve`` table (car, mean, sd, reference, amplification,
+    amplification_sd; Γ is NaN at car 1, which has no car ahead) and ``per_seed`` as a long
+    table (seed, car, std)."""
+    pd = pandas()
+    mean = out.pop("mean")
+    cars = mean.size
+    gap = np.full(min(cars, 1), np.nan)
+    out["curve"] = pd.DataFrame({
+        "car": np.arange(1, cars + 1),
+        "mean": mean,
+        "sd": out.pop("sd"),
+        "reference": out.pop("reference"),
+        "amplification": np.concatenate([gap, out.pop("amplification")]),
+        "amplification_sd": np.concatenate([gap, out.pop("amplification_sd")]),
+    })
+    out["per_seed"] = long_curves(out["per_seed"][np.newaxis], [0], out["seeds"]).drop(
+        columns="set")
+    return out
+
+
+def long_curves(curves, sets, seeds):
+    """Curves [set, seed, car] as a long table (set, seed, car, std)."""
+    p, k, cars = curves.shape
+    return pandas().DataFrame({
+        "set": np.repeat(np.asarray(sets), k * cars),
+        "seed": np.tile(np.repeat(np.asarray(seeds, dtype=np.uint64), cars), p),
+        "car": np.tile(np.arange(1, cars + 1), p * k),
+        "std": curves.ravel(),
+    })
+
+
+def run_batch(out, full, seeds):
+    """A batch's curves as a long table; with ``full``, also its per-run ``runs`` table (set,
+    seed, collisions, non_finite, min_spacing)."""
+    if not full:
+        return long_curves(out, range(out.shape[0]), seeds)
+    p, k, _ = out["curves"].shape
+    seeds = out["seeds"]
+    out["curves"] = long_curves(out["curves"], range(p), seeds)
+    out["runs"] = pandas().DataFrame({
+        "set": np.repeat(np.arange(p), k),
+        "seed": np.tile(np.asarray(seeds, dtype=np.uint64), p),
+        "collisions": out.pop("collisions").ravel(),
+        "non_finite": out.pop("non_finite").ravel(),
+        "min_spacing": out.pop("min_spacing").ravel(),
+    })
+    return out
+
+
+def platoon_csv(out):
+    """``time`` and ``speeds`` [car, sample] as one ``speeds`` table: the time column, then
+    one column per car named as in the file (m/s)."""
+    table = {out["time_column"]: out.pop("time")}
+    for name, v in zip(out["columns"], out.pop("speeds")):
+        table[name] = v
+    out["speeds"] = columns(table)
+    return out
+
+
+def transfer(out):
+    """The estimate's series as one ``spectrum`` table (omega, gain, phase, coherence, and
+    theory_gain where the model has a linear theory)."""
+    table = {k: out.pop(k) for k in ["omega", "gain", "phase", "coherence", "theory_gain"]
+             if k in out}
+    out["spectrum"] = columns(table)
+    return out
