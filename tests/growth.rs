@@ -197,15 +197,15 @@ fn cli_transfer_refusals_name_the_flag() {
     };
     refused(
         &["transfer", "--model", "idm", "--n", "5", "--car", "6"],
-        "parameter `car`: car 6",
+        "--car: car 6",
     );
     refused(
         &["transfer", "--model", "idm", "--segment", "1000"],
-        "parameter `segment`",
+        "--segment:",
     );
     refused(
         &["transfer", "--model", "idm", "--window", "1499:1500"],
-        "parameter `window`",
+        "--window:",
     );
     refused(&["transfer"], "give --platoon FILE");
     refused(
@@ -227,4 +227,168 @@ fn cli_std_reports_the_amplification_per_link() {
     assert!(g[1].as_f64().unwrap() > 0.0 && mean[2].as_f64().unwrap() > 0.0);
     assert_eq!(v["amplification_sd"].as_array().unwrap().len(), 5);
     assert_eq!(v["amplification_summary"]["links"], 4);
+}
+
+/// The recorder's peak-to-peak amplitude is each car's highest minus lowest speed over the
+/// window, as the every-step trajectories show it.
+#[test]
+fn the_recorded_amplitude_is_the_range_of_the_window_s_speeds() {
+    let spec = ModelSpec::preset("idm").unwrap();
+    let s = Scenario {
+        n_vehicles: 6,
+        duration: 400.0,
+        window: (80.0, 400.0),
+        perturbation: paper::figure7_noise(),
+        trajectory_interval: 0.1,
+        ..Scenario::default()
+    };
+    let r = run(&spec, &s, 4).unwrap();
+    let tr = &r.trajectories;
+    assert_eq!(r.peak_to_peak_speed.len(), 6);
+    for car in 0..6 {
+        let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+        for (j, &t) in tr.t.iter().enumerate() {
+            if (80.0 - 1e-9..=400.0 + 1e-9).contains(&t) {
+                let v = tr.v[j * tr.cars + car];
+                lo = lo.min(v);
+                hi = hi.max(v);
+            }
+        }
+        let a = r.peak_to_peak_speed[car];
+        assert!(hi - lo > 0.01, "car {}: the noise moves every car", car + 1);
+        assert!(
+            (a - (hi - lo)).abs() < 1e-12,
+            "car {}: {a} against {}",
+            car + 1,
+            hi - lo
+        );
+    }
+}
+
+/// `std --json` of a deterministic platoon (a leader's pulse: every seed the same run): Γ is
+/// the ratio of the std curve and the amplitude ratio that of the runs' amplitudes, s.d. 0.
+#[test]
+fn cli_std_of_a_deterministic_platoon_gives_its_ratios() {
+    let v = json(&[
+        "std",
+        "--model",
+        "idm",
+        "--n",
+        "8",
+        "--duration",
+        "400",
+        "--pulse",
+        "100,3,5",
+        "--seeds",
+        "2",
+        "--json",
+    ]);
+    let mean: Vec<f64> = serde_json::from_value(v["mean"].clone()).unwrap();
+    let gamma: Vec<f64> = serde_json::from_value(v["amplification"].clone()).unwrap();
+    for i in 0..7 {
+        assert_eq!(gamma[i], mean[i + 1] / mean[i], "car {}", i + 2);
+        assert_eq!(v["amplification_sd"][i], 0.0);
+        assert_eq!(v["amplitude_ratio_sd"][i], 0.0);
+    }
+    let spec = ModelSpec::preset("idm").unwrap();
+    let s = Scenario {
+        n_vehicles: 8,
+        duration: 400.0,
+        window: paper::default_window(400.0),
+        perturbation: platoon_lab::sim::Perturbation::Pulse {
+            start: 100.0,
+            depth: 3.0,
+            duration: 5.0,
+        },
+        trajectory_interval: 0.0,
+        ..Scenario::default()
+    };
+    let a = run(&spec, &s, 1).unwrap().peak_to_peak_speed;
+    let ratio: Vec<f64> = serde_json::from_value(v["amplitude_ratio"].clone()).unwrap();
+    for i in 0..7 {
+        assert_eq!(ratio[i], a[i + 1] / a[i], "car {}", i + 2);
+    }
+    let above = ratio.iter().filter(|&&g| g > 1.0).count() as f64 / 7.0;
+    assert_eq!(v["amplitude_ratio_summary"]["links"], 7);
+    assert_eq!(v["amplitude_ratio_summary"]["share_above_one"], above);
+}
+
+/// A platoon of sinusoids v_k = 10 + A_k sin(2π t / 20 s), sampled at 0.1 s so that every
+/// crest and trough is a sample: its amplitude ratio is A_k / A_(k−1), and its Γ the same
+/// (the s.d. of a sinusoid over whole periods is A/√2).
+#[test]
+fn cli_platoon_amplitude_ratio_of_sinusoids() {
+    let amps = [1.0, 1.5, 0.75, 2.0];
+    let dir = std::env::temp_dir().join(format!("platoon-lab-ampl-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let f = dir.join("sines.csv");
+    let mut text = String::from("t,v1,v2,v3,v4\n");
+    for i in 0..=2000 {
+        let t = i as f64 / 10.0;
+        text += &format!("{t}");
+        for (k, a) in amps.iter().enumerate() {
+            let phase = 0.3 * k as f64;
+            text += &format!(
+                ",{}",
+                10.0 + a * libm::sin(std::f64::consts::PI * (t - phase) / 10.0)
+            );
+        }
+        text += "\n";
+    }
+    std::fs::write(&f, text).unwrap();
+    let v = json(&[
+        "platoon",
+        f.to_str().unwrap(),
+        "--time-col",
+        "t",
+        "--speed-cols",
+        "v1,v2,v3,v4",
+        "--window",
+        "0:200",
+        "--json",
+    ]);
+    let ratio: Vec<f64> = serde_json::from_value(v["amplitude_ratio"].clone()).unwrap();
+    let gamma: Vec<f64> = serde_json::from_value(v["amplification"].clone()).unwrap();
+    for k in 1..4 {
+        let want = amps[k] / amps[k - 1];
+        assert!(
+            (ratio[k - 1] - want).abs() < 1e-9,
+            "car {}: {}",
+            k + 1,
+            ratio[k - 1]
+        );
+        assert!(
+            (gamma[k - 1] - want).abs() < 1e-3,
+            "car {}: {}",
+            k + 1,
+            gamma[k - 1]
+        );
+    }
+    let s = &v["amplitude_ratio_summary"];
+    assert_eq!(s["links"], 3);
+    assert!((s["mean"].as_f64().unwrap() - (1.5 + 0.5 + 2.0 / 0.75) / 3.0).abs() < 1e-9);
+    assert!((s["share_above_one"].as_f64().unwrap() - 2.0 / 3.0).abs() < 1e-15);
+}
+
+/// The NGSIM platoons' JSON carries Γ (the ratio of each candidate's std curve) and the
+/// amplitude ratio, one per link.
+#[test]
+fn cli_ngsim_platoons_carry_both_ratios() {
+    let dir = std::env::temp_dir().join(format!("platoon-lab-ngsim-g-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let file = dir.join("sample.txt");
+    let f = file.to_str().unwrap();
+    json(&["export-ngsim", "--model", "2d-idm", "--out", f, "--json"]);
+    let v = json(&["ngsim", f, "--platoons", "--json"]);
+    let best = &v["platoons"][0]["candidates"][0];
+    let std: Vec<f64> = serde_json::from_value(best["std"].clone()).unwrap();
+    let gamma: Vec<f64> = serde_json::from_value(best["amplification"].clone()).unwrap();
+    assert_eq!(gamma.len(), std.len() - 1);
+    for i in 0..gamma.len() {
+        assert_eq!(gamma[i], std[i + 1] / std[i]);
+    }
+    let ratio: Vec<f64> = serde_json::from_value(best["amplitude_ratio"].clone()).unwrap();
+    assert_eq!(ratio.len(), std.len() - 1);
+    assert!(ratio.iter().all(|r| r.is_finite() && *r > 0.0), "{ratio:?}");
+    assert_eq!(best["amplitude_ratio_summary"]["links"], ratio.len());
 }

@@ -1,6 +1,7 @@
 //! Growth along the platoon, link by link: the per-link amplification Γᵢ = σᵢ / σᵢ₋₁ of the
 //! std of speed from car i − 1 to car i (cars 2..N), the measure recent calibration studies of
-//! string stability report on real platoons, and its summary.
+//! string stability report on real platoons, the same ratio Aᵢ / Aᵢ₋₁ of the peak-to-peak
+//! speed amplitudes, and their summary.
 
 use super::MeanSd;
 use serde::Serialize;
@@ -19,7 +20,30 @@ pub fn amplification(std: &[f64]) -> Vec<f64> {
         .collect()
 }
 
-/// Per-link amplification over several seeds' std curves: each link's mean and sample s.d.
+/// The peak-to-peak amplitude of a speed series, A = max v − min v over its finite values
+/// (NaN when it has none).
+pub fn peak_to_peak(values: impl IntoIterator<Item = f64>) -> f64 {
+    let (lo, hi) = values
+        .into_iter()
+        .filter(|v| v.is_finite())
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| {
+            (lo.min(v), hi.max(v))
+        });
+    if lo <= hi {
+        hi - lo
+    } else {
+        f64::NAN
+    }
+}
+
+/// The amplitude ratio Aᵢ / Aᵢ₋₁ for cars 2..=N of one curve of peak-to-peak amplitudes
+/// (index 0 is car 2): the ratio of [`amplification`], NaN where Aᵢ₋₁ is 0.
+pub fn amplitude_ratio(amplitudes: &[f64]) -> Vec<f64> {
+    amplification(amplitudes)
+}
+
+/// Per-link amplification over several seeds' std curves (or, the same ratio, the amplitude
+/// ratio over several seeds' amplitude curves): each link's mean and sample s.d.
 /// over the seeds where it exists (NaN where it exists in none; s.d. 0 for one seed).
 pub fn amplification_over_seeds(curves: &[Vec<f64>]) -> (Vec<f64>, Vec<f64>) {
     let per_seed: Vec<Vec<f64>> = curves.iter().map(|c| amplification(c)).collect();
@@ -81,6 +105,14 @@ mod tests {
         assert!((s.mean - (2.0 + 1.2 + 1.0) / 3.0).abs() < 1e-15);
         assert!((s.share_above_one - 2.0 / 3.0).abs() < 1e-15);
         assert_eq!(summarize(&[f64::NAN]).links, 0);
+    }
+
+    #[test]
+    fn peak_to_peak_is_the_range_of_the_finite_values() {
+        assert_eq!(peak_to_peak([3.0, f64::NAN, -1.5, 2.0]), 4.5);
+        assert_eq!(peak_to_peak([7.0]), 0.0);
+        assert!(peak_to_peak([f64::NAN]).is_nan());
+        assert_eq!(amplitude_ratio(&[0.5, 1.0, 1.5]), vec![2.0, 1.5]);
     }
 
     #[test]

@@ -11,6 +11,8 @@
 //! - [`stability`](mod@stability): the linear string stability of Section 3 for any deterministic model:
 //!   equilibrium spacing, partial derivatives, |H(jω)| of eq. (10) and ‖H‖∞;
 //! - [`growth`](mod@growth): the per-link amplification Γᵢ = σᵢ/σᵢ₋₁ along a platoon;
+//! - [`occupancy`](mod@occupancy): the region of the speed–spacing plane a follower covers (a 2D
+//!   histogram) and the overlap distance between two such regions;
 //! - [`spectral`](mod@spectral): the empirical transfer function between consecutive cars
 //!   (Welch's cross-spectral estimate: gain, phase, coherence), measured where eq. (10) predicts.
 //!
@@ -22,6 +24,7 @@ pub mod collapse;
 pub mod concavity;
 pub mod fit;
 pub mod growth;
+pub mod occupancy;
 pub mod scores;
 pub mod spectral;
 pub mod stability;
@@ -29,7 +32,9 @@ pub mod stability;
 pub use collapse::{collapse, collapse_with_shifts, Collapse};
 pub use concavity::{concavity, ConcavityReport, Verdict, DEFAULT_FRONT};
 pub use fit::{fit_exponential, ExpCurve, ExpFit, FitError, PAPER_FIT};
-pub use growth::{amplification, amplification_over_seeds, AmplificationSummary};
+pub use growth::{
+    amplification, amplification_over_seeds, amplitude_ratio, peak_to_peak, AmplificationSummary,
+};
 pub use scores::{
     curve_scores, paper_reference, rmse, rmspe, score_seeds, CurveScores, MeanSd, SeedScore,
 };

@@ -61,6 +61,9 @@ pub struct SeedCurves {
     pub seeds: Vec<u64>,
     /// One std-of-speed curve per seed run (m/s, car 1 first; NaN after a non-finite state).
     pub curves: Vec<Vec<f64>>,
+    /// One peak-to-peak speed amplitude curve per seed run (m/s, car 1 first).
+    #[serde(default)]
+    pub peak_to_peak: Vec<Vec<f64>>,
     /// Collisions per seed.
     pub collisions: Vec<usize>,
     /// Per seed: the run stopped on a non-finite state.
@@ -78,6 +81,7 @@ impl SeedCurves {
         SeedCurves {
             seeds: seeds.to_vec(),
             curves: Vec::with_capacity(k),
+            peak_to_peak: Vec::with_capacity(k),
             collisions: Vec::with_capacity(k),
             non_finite: Vec::with_capacity(k),
             min_spacing: Vec::with_capacity(k),
@@ -94,6 +98,7 @@ impl SeedCurves {
         );
         self.vehicle_updates += r.vehicle_updates();
         self.curves.push(r.std_speed.clone());
+        self.peak_to_peak.push(r.peak_to_peak_speed.clone());
         self.collisions.push(r.collisions);
         self.non_finite.push(r.non_finite.is_some());
         self.min_spacing.push(r.min_spacing);
@@ -129,6 +134,7 @@ impl SeedCurves {
             ));
         }
         self.curves.extend(part.curves.iter().cloned());
+        self.peak_to_peak.extend(part.peak_to_peak.iter().cloned());
         self.collisions.extend(&part.collisions);
         self.non_finite.extend(&part.non_finite);
         self.min_spacing.extend(&part.min_spacing);

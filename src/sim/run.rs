@@ -7,7 +7,7 @@
 
 use super::isa::{self, Instructions, Kernel};
 use super::scenario::{LeaderDriver, Scenario, Start};
-use crate::models::math::min_to;
+use crate::models::math::{max_to, min_to};
 use crate::models::with_model;
 use crate::models::{
     try_filled, try_with_capacity, CarFollowing, EngineRng, ModelSpec, ParamError, PlatoonState,
@@ -103,6 +103,8 @@ pub struct RunResult {
     pub std_speed: Vec<f64>,
     /// Mean speed of each car over the window, m/s.
     pub mean_speed: Vec<f64>,
+    /// Peak-to-peak amplitude of each car's speed over the window (highest − lowest), m/s.
+    pub peak_to_peak_speed: Vec<f64>,
     /// Smallest front-to-front spacing of any follower during the run, m.
     pub min_spacing: f64,
     /// Smallest gap (spacing − vehicle length) of any follower during the run, m.
@@ -132,6 +134,9 @@ struct WindowStats {
     shift: Vec<f64>,
     s1: Vec<f64>,
     s2: Vec<f64>,
+    /// The lowest and highest shifted speed, per car (the peak-to-peak amplitude).
+    lo: Vec<f64>,
+    hi: Vec<f64>,
     count: usize,
 }
 
@@ -167,6 +172,7 @@ struct Recorder {
     /// Room for the result's per-car std and mean speed, made with the other buffers.
     std_speed: Vec<f64>,
     mean_speed: Vec<f64>,
+    peak_to_peak_speed: Vec<f64>,
 }
 
 impl Recorder {
@@ -216,6 +222,8 @@ impl Recorder {
                 shift: per_car("the per-car speed sums")?,
                 s1: per_car("the per-car speed sums")?,
                 s2: per_car("the per-car speed sums")?,
+                lo: try_filled(lanes, f64::INFINITY, "the per-car speed extremes")?,
+                hi: try_filled(lanes, f64::NEG_INFINITY, "the per-car speed extremes")?,
                 count: 0,
             },
             min_spacing: try_filled(lanes, f64::INFINITY, "the per-car smallest spacings")?,
@@ -236,6 +244,7 @@ impl Recorder {
             traces,
             std_speed: try_with_capacity(n, "the std of speed per car")?,
             mean_speed: try_with_capacity(n, "the mean speed per car")?,
+            peak_to_peak_speed: try_with_capacity(n, "the speed amplitude per car")?,
         })
     }
 
@@ -343,10 +352,13 @@ impl Recorder {
                 }
             }
             let (shift, s1, s2) = (&st.shift[..lanes], &mut st.s1[..lanes], &mut st.s2[..lanes]);
+            let (lo, hi) = (&mut st.lo[..lanes], &mut st.hi[..lanes]);
             for k in 0..lanes {
                 let d = metres(v[k]) - shift[k];
                 s1[k] += d;
                 s2[k] += d * d;
+                lo[k] = min_to(lo[k], d);
+                hi[k] = max_to(hi[k], d);
             }
             st.count += 1;
         }
@@ -543,9 +555,10 @@ where
         let st = &r.stats;
         let n = r.cars;
         let c = st.count.max(1) as f64;
-        let (mut std_speed, mut mean_speed) = (
+        let (mut std_speed, mut mean_speed, mut peak_to_peak_speed) = (
             std::mem::take(&mut r.std_speed),
             std::mem::take(&mut r.mean_speed),
+            std::mem::take(&mut r.peak_to_peak_speed),
         );
         for k in 0..n {
             let m = st.s1[k] / c;
@@ -559,6 +572,11 @@ where
             } else {
                 st.shift[k] + m
             });
+            peak_to_peak_speed.push(if st.count == 0 {
+                f64::NAN
+            } else {
+                st.hi[k] - st.lo[k]
+            });
         }
         let min_spacing = r.smallest_spacing();
         RunResult {
@@ -571,6 +589,7 @@ where
             window_samples: st.count,
             std_speed,
             mean_speed,
+            peak_to_peak_speed,
             min_spacing,
             min_gap: min_spacing - r.length,
             collisions: r.collisions,

@@ -171,9 +171,15 @@ enum Command {
     Calibrate(Box<crate::calib::CalibrateArgs>),
     /// A 1D or 2D map over model parameters: each cell's RMSE, RMSPE, seed s.d., q, verdict.
     Sweep(crate::calib::SweepArgs),
+    /// Runs compared on common seeds against one reference: each run's RMSE and RMSPE, and
+    /// every pair's paired per-seed difference with a bootstrap 95 % interval and a verdict.
+    Compare(Box<crate::compare::CompareArgs>),
     /// The empirical transfer function from car K − 1 to car K (Welch: gain, phase, coherence)
     /// of a simulated run or a measured platoon, beside the linear |H(jω)| where there is one.
     Transfer(Box<crate::growth::TransferArgs>),
+    /// The region of the speed–spacing plane a follower covers over the window (a 2D
+    /// histogram) of a simulated run or a measured platoon, and its distance to another's.
+    Occupancy(Box<crate::growth::OccupancyArgs>),
     /// List the models and their parameters (with units and allowed ranges).
     Models {
         /// Print the result as one JSON document on stdout instead of text.
@@ -182,34 +188,43 @@ enum Command {
     },
 }
 
-/// The model and scenario options shared by the run commands.
+/// The model and scenario options of the run commands.
 #[derive(Args, Clone)]
 struct RunArgs {
     /// Model id: ovm, fvdm, idm, newell, 2d-idm, sdam, kkw, insensitive.
     #[arg(long)]
     model: String,
+    #[command(flatten)]
+    scenario: ScenarioArgs,
+}
+
+/// The scenario options shared by every command that simulates a platoon (simulate, std,
+/// transfer, occupancy).
+#[derive(Args, Clone)]
+pub(crate) struct ScenarioArgs {
     /// Number of cars, leader included.
     #[arg(long, default_value_t = 95)]
-    n: usize,
+    pub(crate) n: usize,
     /// Leader cruise speed v_l, km/h.
     #[arg(long = "vl-kmh", default_value_t = 38.0)]
-    vl_kmh: f64,
+    pub(crate) vl_kmh: f64,
     /// Run length, s.
     #[arg(long, default_value_t = 1500.0)]
-    duration: f64,
-    /// Std window START:END, s (default: from 300 s, or a fifth of a shorter run, to the end
-    /// of the run: 300:1500 for the paper's 1500 s, 80:400 for 400 s).
+    pub(crate) duration: f64,
+    /// Window START:END, s, the std is taken over (transfer, occupancy: the analysis window;
+    /// a measured platoon's default is its whole record); default: from 300 s, or a fifth of a
+    /// shorter run, to the end of the run: 300:1500 for the paper's 1500 s, 80:400 for 400 s.
     #[arg(long)]
-    window: Option<String>,
+    pub(crate) window: Option<String>,
     /// Set a model parameter, NAME=VALUE (repeatable; see `platoon-lab models`).
     #[arg(long = "set")]
-    set: Vec<String>,
+    pub(crate) set: Vec<String>,
     /// Ornstein-Uhlenbeck noise on the leader's target speed: SD (m/s),CORRELATION_TIME (s).
     #[arg(long = "leader-noise")]
-    leader_noise: Option<String>,
+    pub(crate) leader_noise: Option<String>,
     /// One deceleration pulse of the leader: START (s),DEPTH (m/s),DURATION (s).
     #[arg(long)]
-    pulse: Option<String>,
+    pub(crate) pulse: Option<String>,
 }
 
 /// A failed command: the message for stderr.
@@ -280,10 +295,40 @@ pub(crate) fn model_spec(model: &str, set: &[String]) -> Result<ModelSpec, CliEr
 
 impl RunArgs {
     fn spec(&self) -> Result<ModelSpec, CliError> {
-        model_spec(&self.model, &self.set)
+        model_spec(&self.model, &self.scenario.set)
     }
 
     fn scenario(&self) -> Result<Scenario, CliError> {
+        self.scenario.scenario()
+    }
+}
+
+impl ScenarioArgs {
+    /// The leader's perturbation the flags ask for (`None` when neither --leader-noise nor
+    /// --pulse is given).
+    pub(crate) fn perturbation(&self) -> Result<Option<Perturbation>, CliError> {
+        Ok(match (&self.leader_noise, &self.pulse) {
+            (Some(_), Some(_)) => {
+                return Err(CliError(
+                    "--leader-noise and --pulse cannot be combined".into(),
+                ))
+            }
+            (Some(s), None) => Some(leader_noise(s)?),
+            (None, Some(s)) => {
+                let v = numbers("pulse", s, ',', 3)?;
+                Some(Perturbation::Pulse {
+                    start: v[0],
+                    depth: v[1],
+                    duration: v[2],
+                })
+            }
+            (None, None) => None,
+        })
+    }
+
+    /// The scenario of the flags: the window as typed or the default one of the duration, no
+    /// perturbation unless one is asked for.
+    pub(crate) fn scenario(&self) -> Result<Scenario, CliError> {
         let w = match &self.window {
             Some(text) => numbers("window", text, ':', 2)?,
             None => {
@@ -291,29 +336,12 @@ impl RunArgs {
                 vec![a, b]
             }
         };
-        let perturbation = match (&self.leader_noise, &self.pulse) {
-            (Some(_), Some(_)) => {
-                return Err(CliError(
-                    "--leader-noise and --pulse cannot be combined".into(),
-                ))
-            }
-            (Some(s), None) => leader_noise(s)?,
-            (None, Some(s)) => {
-                let v = numbers("pulse", s, ',', 3)?;
-                Perturbation::Pulse {
-                    start: v[0],
-                    depth: v[1],
-                    duration: v[2],
-                }
-            }
-            (None, None) => Perturbation::None,
-        };
         Ok(Scenario {
             n_vehicles: self.n,
             leader_speed: self.vl_kmh / 3.6,
             duration: self.duration,
             window: (w[0], w[1]),
-            perturbation,
+            perturbation: self.perturbation()?.unwrap_or(Perturbation::None),
             trajectory_interval: 0.0,
             ..Scenario::default()
         })
@@ -397,7 +425,9 @@ pub fn main() -> ExitCode {
         ),
         Command::Calibrate(a) => (a.json, crate::calib::calibrate(&a)),
         Command::Sweep(a) => (a.json, crate::calib::sweep(&a)),
+        Command::Compare(a) => (a.json, crate::compare::compare(&a)),
         Command::Transfer(a) => (a.json, crate::growth::transfer(&a)),
+        Command::Occupancy(a) => (a.json, crate::growth::occupancy(&a)),
         Command::Models { json } => (json, models()),
     };
     match result {
@@ -581,6 +611,8 @@ fn std_curve(args: &RunArgs, k: usize, base: u64) -> Outcome {
     let e = run.finish()?;
     // Γ for cars 2..N: each seed's ratios, their mean and s.d. over the seeds.
     let (gamma, gamma_sd) = analysis::amplification_over_seeds(&e.runs.curves);
+    // The same ratio of the peak-to-peak speed amplitudes in the window.
+    let (ratio, ratio_sd) = analysis::amplification_over_seeds(&e.runs.peak_to_peak);
     let cars: Vec<usize> = (1..=e.mean.len()).collect();
     let value = json!({
         "model": e.model,
@@ -594,6 +626,9 @@ fn std_curve(args: &RunArgs, k: usize, base: u64) -> Outcome {
         "amplification": gamma,
         "amplification_sd": gamma_sd,
         "amplification_summary": analysis::growth::summarize(&gamma),
+        "amplitude_ratio": ratio,
+        "amplitude_ratio_sd": ratio_sd,
+        "amplitude_ratio_summary": analysis::growth::summarize(&ratio),
     });
     let mut text = format!(
         "{} over {} seeds; car, mean std (m/s), sd over seeds\n",

@@ -2,6 +2,7 @@
 //! line, over the same readers as the page.
 
 use crate::cli::{every_car, model_spec, short_curve, CliError, Outcome};
+use platoon_lab::analysis;
 use platoon_lab::budget::Limits;
 use platoon_lab::ngsim;
 use platoon_lab::sim;
@@ -81,8 +82,50 @@ pub(crate) fn ngsim(
             }
         }
         value["platoons"] = serde_json::to_value(&found)?;
+        for (i, p) in found.iter().enumerate() {
+            let opts = ngsim::PlatoonOptions::default();
+            let Ok(d) = ngsim::platoon::LaneDiagram::new(&ds, p.period, p.lane, &opts) else {
+                continue;
+            };
+            let amplitude = lane_amplitudes(&d);
+            for (j, c) in p.candidates.iter().enumerate() {
+                let gamma = analysis::amplification(&c.std);
+                let amplitudes: Vec<f64> = c
+                    .chain
+                    .iter()
+                    .filter(|car| car.car.is_some())
+                    .map(|car| amplitude[car.lane_vehicle])
+                    .collect();
+                let ratio = analysis::amplitude_ratio(&amplitudes);
+                let out = &mut value["platoons"][i]["candidates"][j];
+                out["amplification_summary"] =
+                    serde_json::to_value(analysis::growth::summarize(&gamma))?;
+                out["amplification"] = serde_json::to_value(gamma)?;
+                out["amplitude_ratio_summary"] =
+                    serde_json::to_value(analysis::growth::summarize(&ratio))?;
+                out["amplitude_ratio"] = serde_json::to_value(ratio)?;
+            }
+        }
     }
     Ok((value, text))
+}
+
+/// Each lane vehicle's peak-to-peak speed amplitude over its time on the lane (the samples its
+/// std of speed is taken over), m/s.
+fn lane_amplitudes(d: &ngsim::platoon::LaneDiagram) -> Vec<f64> {
+    let mut lo = vec![f64::INFINITY; d.vehicles.len()];
+    let mut hi = vec![f64::NEG_INFINITY; d.vehicles.len()];
+    for tr in &d.trajectories {
+        for &v in &d.v[tr.start..tr.end] {
+            let v = f64::from(v);
+            lo[tr.lane_vehicle] = lo[tr.lane_vehicle].min(v);
+            hi[tr.lane_vehicle] = hi[tr.lane_vehicle].max(v);
+        }
+    }
+    lo.iter()
+        .zip(&hi)
+        .map(|(l, h)| if l <= h { h - l } else { f64::NAN })
+        .collect()
 }
 
 /// `platoon`: an experiment platoon's std curve from its files (the page's experiment import).
@@ -136,10 +179,26 @@ pub(crate) fn experiment_platoon(
         text += &format!("\n{n}");
     }
     let mut value = serde_json::to_value(&imp.curve)?;
-    let gamma = platoon_lab::analysis::amplification(&imp.curve.std);
-    value["amplification_summary"] =
-        serde_json::to_value(platoon_lab::analysis::growth::summarize(&gamma))?;
+    let gamma = analysis::amplification(&imp.curve.std);
+    value["amplification_summary"] = serde_json::to_value(analysis::growth::summarize(&gamma))?;
     value["amplification"] = serde_json::to_value(gamma)?;
+    // Aᵢ / Aᵢ₋₁ of the peak-to-peak speed amplitudes over the same window.
+    let amplitudes: Vec<f64> = imp
+        .speeds
+        .iter()
+        .map(|v| {
+            analysis::peak_to_peak(
+                imp.time
+                    .iter()
+                    .zip(v)
+                    .filter(|(t, _)| **t >= a && **t <= b)
+                    .map(|(_, v)| *v),
+            )
+        })
+        .collect();
+    let ratio = analysis::amplitude_ratio(&amplitudes);
+    value["amplitude_ratio_summary"] = serde_json::to_value(analysis::growth::summarize(&ratio))?;
+    value["amplitude_ratio"] = serde_json::to_value(ratio)?;
     value["window_source"] = serde_json::to_value(imp.window_source)?;
     value["steady"] = serde_json::to_value(imp.steady)?;
     value["step"] = json!(imp.step);

@@ -7,6 +7,8 @@ mod calib;
 #[cfg(not(target_arch = "wasm32"))]
 mod cli;
 #[cfg(not(target_arch = "wasm32"))]
+mod compare;
+#[cfg(not(target_arch = "wasm32"))]
 mod growth;
 #[cfg(not(target_arch = "wasm32"))]
 mod import;
