@@ -11,6 +11,7 @@ looks for signals between slices of its work. Results are dicts of numpy arrays;
 
 from ._api import (
     calibrate,
+    compare,
     limits,
     load_ngsim,
     load_platoon_csv,
@@ -31,6 +32,7 @@ from ._native import __version__
 __all__ = [
     "__version__",
     "calibrate",
+    "compare",
     "limits",
     "load_ngsim",
     "load_platoon_csv",

@@ -70,8 +70,9 @@ def models():
     Returns
     -------
     dict
-        The run summary (``steps``, ``std_speed``, ``mean_speed``, ``min_spacing``,
-        ``min_gap``, ``collisions``, ``first_collision``, ``window``, ...) with numpy
+        The run summary (``steps``, ``std_speed``, ``mean_speed``, ``peak_to_peak_speed``
+        (m/s per car in the window), ``min_spacing``, ``min_gap``, ``collisions``,
+        ``first_collision``, ``window``, ...) with numpy
         ``t`` [time] (s) and ``x`` (m), ``v`` (m/s), ``spacing`` (m, NaN for the leader)
         [time, car], and ``traces``: for each of ``scenario["trace_cars"]`` every
         step's ``t``, ``v``, ``v_ahead``, ``spacing`` and ``window_start`` (the first sample
@@ -116,9 +117,12 @@ def simulate(model, params=None, scenario=None, seed=1, interval=None, *, as_fra
         [seed, car] (m/s); ``collisions`` per seed, ``min_spacing``, ``reference``;
         ``amplification`` and ``amplification_sd`` [car 2..N], the per-link Γᵢ = σᵢ/σᵢ₋₁
         over the seeds, with its ``amplification_summary`` (links, mean, share above 1);
+        ``amplitude_ratio``, ``amplitude_ratio_sd`` and ``amplitude_ratio_summary``, the same
+        of the cars' peak-to-peak speeds in the window (Aᵢ/Aᵢ₋₁);
         ``table1``, the paper's Table 1 scores (RMSE eq. 23, RMSPE eq. 24, per-seed RMSE,
         concavity verdict). With ``as_frame=True``: ``curve``, a DataFrame (car, mean, sd,
-        reference, amplification, amplification_sd) in place of those arrays, and
+        reference, amplification, amplification_sd, amplitude_ratio, amplitude_ratio_sd) in
+        place of those arrays, and
         ``per_seed`` a DataFrame (seed, car, std).
 
     Raises
@@ -510,3 +514,63 @@ def transfer(model=None, params=None, scenario=None, seed=1, *, car=2, window=No
                            segment=segment, platoon=platoon, time_col=time_col,
                            speed_cols=speed_cols, unit=unit, time=time, speeds=speeds)
     return _frames.transfer(out) if as_frame else out
+
+
+@_doc("""Runs compared on common seeds against one reference (the CLI's ``compare``).
+
+    Every run uses the same seeds (``first_seed``, ``first_seed + 1``, ...), so two runs differ
+    per seed only by their parameters. Each pair of runs gets the mean per-seed RMSE
+    difference (a − b) with a seeded paired bootstrap 95 % interval and a verdict
+    (``a better``, ``b better``, ``tie`` when the interval holds 0), and the same on Table 1's
+    measure (the RMSE of the seed-mean curves) under ``table1``.
+
+    Parameters
+    ----------
+    runs : list of dict
+        At least two runs, each ``{"model": id, "params": {name: value}, "label": text}``
+        (``params`` and ``label`` optional; the label defaults to the CLI's
+        ``MODEL:NAME=VALUE,...``).
+    reference : str, os.PathLike or sequence of float, optional
+        ``"paper"`` (default: the paper's merged fit), the path of a ``car,std`` CSV, or a
+        curve in m/s, car 1 first.
+    seeds : int, optional
+        The common seeds (default 40).
+    first_seed : int, optional
+        The first common seed (default 1).
+    scenario : dict, optional
+        The platoon set-up, as in ``std_curve`` (default the paper's).
+    from_car : int, optional
+        1 scores cars 1..N (Table 1, the default); 2 scores cars 2..N.
+    resamples : int, optional
+        Bootstrap resamples of the seeds (default 2000).
+    bootstrap_seed : int, optional
+        Seed of the bootstrap's resampling (default 1).
+    threads : int, optional
+        Threads to run on; default every core.
+    as_frame : bool, default False
+        Return ``runs`` and ``pairs`` as pandas DataFrames (one row per run, per pair).
+
+    Returns
+    -------
+    dict
+        The CLI's ``compare --json`` document: ``seeds`` (``first``, ``count``),
+        ``reference``, ``runs`` (``label``, ``model``, ``params``, ``rmse``, ``rmspe``,
+        ``rmse_per_seed``, ...) and ``pairs`` (``a``, ``b`` run positions, ``diff_mean``,
+        ``ci95``, ``verdict``, ``table1``).
+
+    Raises
+    ------
+    {raises_run}{raises_frame}
+    """)
+def compare(runs, reference=None, *, seeds=None, first_seed=None, scenario=None, from_car=None,
+            resamples=None, bootstrap_seed=None, threads=None, as_frame=False):
+    if as_frame:
+        _frames.pandas()
+    if isinstance(reference, os.PathLike):
+        reference = os.fspath(reference)
+    elif reference is not None and not isinstance(reference, str):
+        reference = [float(v) for v in reference]
+    out = _native.compare(list(runs), reference, seeds=seeds, first_seed=first_seed,
+                          scenario=scenario, from_car=from_car, resamples=resamples,
+                          bootstrap_seed=bootstrap_seed, threads=threads)
+    return _frames.compare(out) if as_frame else out

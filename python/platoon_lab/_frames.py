@@ -56,7 +56,8 @@ def simulate(out):
 
 def std_curve(out):
     """The per-car arrays as one ``curve`` table (car, mean, sd, reference, amplification,
-    amplification_sd; Γ is NaN at car 1, which has no car ahead) and ``per_seed`` as a long
+    amplification_sd, amplitude_ratio, amplitude_ratio_sd; the ratios are NaN at car 1,
+    which has no car ahead) and ``per_seed`` as a long
     table (seed, car, std)."""
     pd = pandas()
     mean = out.pop("mean")
@@ -69,6 +70,8 @@ def std_curve(out):
         "reference": out.pop("reference"),
         "amplification": np.concatenate([gap, out.pop("amplification")]),
         "amplification_sd": np.concatenate([gap, out.pop("amplification_sd")]),
+        "amplitude_ratio": np.concatenate([gap, out.pop("amplitude_ratio")]),
+        "amplitude_ratio_sd": np.concatenate([gap, out.pop("amplitude_ratio_sd")]),
     })
     out["per_seed"] = long_curves(out["per_seed"][np.newaxis], [0], out["seeds"]).drop(
         columns="set")
@@ -120,4 +123,38 @@ def transfer(out):
     table = {k: out.pop(k) for k in ["omega", "gain", "phase", "coherence", "theory_gain"]
              if k in out}
     out["spectrum"] = columns(table)
+    return out
+
+
+def compare(out):
+    """``runs`` as a table (label, model, rmse, rmspe, the per-seed RMSE's mean and s.d.,
+    collisions) and ``pairs`` as a table (a, b and their labels, diff_mean, ci95_lo, ci95_hi,
+    verdict, and Table 1's measure: table1_diff, table1_ci95_lo, table1_ci95_hi,
+    table1_verdict)."""
+    pd = pandas()
+    runs = out["runs"]
+    out["runs"] = pd.DataFrame({
+        "label": [r["label"] for r in runs],
+        "model": [r["model"] for r in runs],
+        "rmse": [r["rmse"] for r in runs],
+        "rmspe": [r["rmspe"] for r in runs],
+        "rmse_per_seed_mean": [r["rmse_per_seed_summary"]["mean"] for r in runs],
+        "rmse_per_seed_sd": [r["rmse_per_seed_summary"]["sd"] for r in runs],
+        "collisions": [r["collisions"] for r in runs],
+    })
+    pairs = out["pairs"]
+    out["pairs"] = pd.DataFrame({
+        "a": [p["a"] for p in pairs],
+        "b": [p["b"] for p in pairs],
+        "a_label": [runs[p["a"]]["label"] for p in pairs],
+        "b_label": [runs[p["b"]]["label"] for p in pairs],
+        "diff_mean": [p["diff_mean"] for p in pairs],
+        "ci95_lo": [p["ci95"][0] for p in pairs],
+        "ci95_hi": [p["ci95"][1] for p in pairs],
+        "verdict": [p["verdict"] for p in pairs],
+        "table1_diff": [p["table1"]["diff"] for p in pairs],
+        "table1_ci95_lo": [p["table1"]["ci95"][0] for p in pairs],
+        "table1_ci95_hi": [p["table1"]["ci95"][1] for p in pairs],
+        "table1_verdict": [p["table1"]["verdict"] for p in pairs],
+    })
     return out

@@ -6,6 +6,7 @@
 //! `KeyboardInterrupt` during every long call (`interrupt`).
 
 mod batch;
+mod compare;
 mod convert;
 mod growth;
 mod interrupt;
@@ -36,5 +37,6 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(batch::limits, m)?)?;
     m.add_function(wrap_pyfunction!(batch::set_limits, m)?)?;
     m.add_function(wrap_pyfunction!(growth::transfer, m)?)?;
+    m.add_function(wrap_pyfunction!(compare::compare, m)?)?;
     Ok(())
 }

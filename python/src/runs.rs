@@ -84,7 +84,8 @@ pub fn simulate<'py>(
 /// Table 1 scores (`table1`: RMSE, RMSPE, per-seed RMSE, concavity verdict) against
 /// `reference` (m/s per car; default the paper's merged fit at cars 1..N), and the per-link
 /// amplification Γᵢ = σᵢ/σᵢ₋₁ of cars 2..N over the seeds (`amplification`, its s.d.
-/// `amplification_sd`, `amplification_summary`), as the CLI's `std --json`.
+/// `amplification_sd`, `amplification_summary`) and the same ratio of the peak-to-peak
+/// speeds (`amplitude_ratio`, ...), as the CLI's `std --json`.
 #[pyfunction]
 #[pyo3(signature = (model, params=None, scenario=None, seeds=5, seed=1, reference=None))]
 pub fn std_curve<'py>(
@@ -131,6 +132,8 @@ pub fn std_curve<'py>(
     out.set_item("sd", vector(py, e.sd))?;
     let min_spacing = e.runs.smallest_spacing();
     let (gamma, gamma_sd) = analysis::amplification_over_seeds(&e.runs.curves);
+    // The same ratio of the cars' peak-to-peak speeds in the window, Aᵢ/Aᵢ₋₁.
+    let (ratio, ratio_sd) = analysis::amplification_over_seeds(&e.runs.peak_to_peak);
     let k = e.runs.curves.len();
     out.set_item(
         "per_seed",
@@ -145,6 +148,12 @@ pub fn std_curve<'py>(
         "amplification_summary",
         to_py(py, &analysis::growth::summarize(&gamma))?,
     )?;
+    out.set_item(
+        "amplitude_ratio_summary",
+        to_py(py, &analysis::growth::summarize(&ratio))?,
+    )?;
+    out.set_item("amplitude_ratio", vector(py, ratio))?;
+    out.set_item("amplitude_ratio_sd", vector(py, ratio_sd))?;
     out.set_item("reference", vector(py, reference))?;
     let table1 = to_py(py, &row)?.cast_into::<PyDict>()?;
     table1.del_item("mean")?;

@@ -45,7 +45,7 @@ def test_std_curve_frame_is_the_arrays(pd):
     f = pl.std_curve("sdam", scenario=SMALL, seeds=3, seed=2, as_frame=True)
     c = f["curve"]
     assert list(c.columns) == ["car", "mean", "sd", "reference", "amplification",
-                               "amplification_sd"]
+                               "amplification_sd", "amplitude_ratio", "amplitude_ratio_sd"]
     assert c["car"].tolist() == list(range(1, 7))
     assert c["mean"].tolist() == a["mean"].tolist() and c["sd"].tolist() == a["sd"].tolist()
     # Car 1 has no car ahead; SDAM's leader drives at a constant speed here (σ₁ = 0), so Γ₂ is
@@ -54,6 +54,8 @@ def test_std_curve_frame_is_the_arrays(pd):
     np.testing.assert_array_equal(c["amplification"].iloc[1:], a["amplification"])
     np.testing.assert_array_equal(c["amplification_sd"].iloc[1:], a["amplification_sd"])
     assert np.isfinite(a["amplification"][1:]).all()
+    np.testing.assert_array_equal(c["amplitude_ratio"].iloc[1:], a["amplitude_ratio"])
+    np.testing.assert_array_equal(c["amplitude_ratio_sd"].iloc[1:], a["amplitude_ratio_sd"])
     p = f["per_seed"]
     assert list(p.columns) == ["seed", "car", "std"] and len(p) == 18
     assert p[(p["seed"] == 3) & (p["car"] == 5)]["std"].item() == a["per_seed"][1, 4]

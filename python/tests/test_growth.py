@@ -136,6 +136,16 @@ def test_std_curve_amplification_equals_cli(cli):
     assert json_form(s["amplification"].tolist()) == c["amplification"]
     assert json_form(s["amplification_sd"].tolist()) == c["amplification_sd"]
     assert json_form(s["amplification_summary"]) == c["amplification_summary"]
+    for key in ["amplitude_ratio", "amplitude_ratio_sd"]:
+        assert json_form(s[key].tolist()) == c[key], key
+    assert json_form(s["amplitude_ratio_summary"]) == c["amplitude_ratio_summary"]
+    # The amplitude ratio of each seed is the ratio of its cars' peak-to-peak speeds, the
+    # runs' own (simulate's peak_to_peak_speed, seed by seed).
+    amp = np.array([pl.simulate("2d-idm", scenario=scenario, seed=k, interval=0)
+                    ["peak_to_peak_speed"] for k in (2, 3, 4)])
+    assert (amp > 0).all() and amp.shape == (3, 12)
+    np.testing.assert_allclose(s["amplitude_ratio"], (amp[:, 1:] / amp[:, :-1]).mean(axis=0),
+                               rtol=1e-12)
     # Γ of each seed is the ratio of its own curve; the result is their mean over the seeds.
     ratios = s["per_seed"][:, 1:] / s["per_seed"][:, :-1]
     assert s["amplification"].shape == (11,)
