@@ -6,6 +6,7 @@ use crate::convert::{
 use crate::interrupt::interruptible;
 use numpy::{PyArray1, PyArrayMethods};
 use platoon_lab::budget::{Cost, Limit, Limits};
+use platoon_lab::calib::profile::{ProfileMode, ProfileOptions, ProfiledReport, Profiler};
 use platoon_lab::calib::{
     self, Axis, Calibration, CalibrationRequest, FreeParam, Sweep, SweepRequest,
 };
@@ -247,14 +248,54 @@ fn request<'py>(
     Ok(out)
 }
 
+/// The profile options among the request's fields (`profile=`, `profile_mode=`,
+/// `tolerance=`, `profile_budget=`), taken out of `dict` (the rest is the core's request).
+fn profile_options(dict: &Bound<'_, PyDict>) -> PyResult<ProfileOptions> {
+    let mut o = ProfileOptions::default();
+    let take = |key: &str| -> PyResult<Option<Bound<'_, PyAny>>> {
+        let v = dict.get_item(key)?;
+        if v.is_some() {
+            dict.del_item(key)?;
+        }
+        Ok(v.filter(|v| !v.is_none()))
+    };
+    if let Some(v) = take("profile")? {
+        o.points = v
+            .extract()
+            .map_err(|_| value_error("profile: expected a number of points (0 = off)"))?;
+    }
+    if let Some(v) = take("profile_mode")? {
+        let s: String = v
+            .extract()
+            .map_err(|_| value_error("profile_mode: expected \"profile\" or \"slice\""))?;
+        o.mode = ProfileMode::parse(&s)
+            .ok_or_else(|| value_error(format!("profile_mode: {s:?}: \"profile\" or \"slice\"")))?;
+    }
+    if let Some(v) = take("tolerance")? {
+        o.tolerance = v
+            .extract()
+            .map_err(|_| value_error("tolerance: expected a fraction such as 0.05"))?;
+    }
+    if let Some(v) = take("profile_budget")? {
+        o.budget = Some(
+            v.extract()
+                .map_err(|_| value_error("profile_budget: expected a number of evaluations"))?,
+        );
+    }
+    Ok(o)
+}
+
 /// Fits free parameters to a std curve or to measured trajectories (the CLI's `calibrate`):
 /// the request is the core's `CalibrationRequest` as a dict (or keyword fields), e.g.
 /// `calibrate(model="2d-idm", free=[{"name": "t1"}, {"name": "p", "lo": 0, "hi": 0.05}],
 /// objective={"kind": "std-curve", "seeds": 10}, budget=200)`. Runs generation by generation
 /// with the GIL released; `progress(evaluations, best_value)` is called after each, and
 /// returning False stops the search (the best so far is reported); Ctrl-C raises
-/// `KeyboardInterrupt` within a slice of the runs, also in the final report and re-check.
-/// Returns the report: best parameters and value, scores, the re-check on fresh seeds, history.
+/// `KeyboardInterrupt` within a slice of the runs, also in the final report, re-check and
+/// profiles. Returns the report: best parameters and value, scores, the re-check on fresh
+/// seeds, history, and (unless `profile=0`) the identifiability of each free parameter as
+/// the CLI's `calibrate --json` gives it (`profile=N` points, `profile_mode="profile"|"slice"`,
+/// `tolerance=`, `profile_budget=`).
 #[pyfunction]
 #[pyo3(signature = (request=None, *, threads=None, progress=None, **fields))]
 pub fn calibrate<'py>(
@@ -265,11 +306,14 @@ pub fn calibrate<'py>(
     fields: Option<&Bound<'py, PyDict>>,
 ) -> PyResult<Bound<'py, PyAny>> {
     let dict = self::request(py, request, fields)?;
+    let options = profile_options(&dict)?;
     let req: CalibrationRequest =
         pythonize::depythonize(dict.as_any()).map_err(|e| value_error(format!("request: {e}")))?;
-    // Calibration::new checks the budget, seeds and work against the limits.
+    // Calibration::new checks the budget, seeds and work against the limits, and
+    // Profiler::check the profiles', before anything runs.
     let threads = self::threads(threads)?;
     let mut cal = Calibration::new(req).map_err(value_error)?;
+    Profiler::check(&cal, &options).map_err(value_error)?;
     let t0 = std::time::Instant::now();
     loop {
         py.check_signals()?;
@@ -288,7 +332,20 @@ pub fn calibrate<'py>(
     let mut report = interruptible(py, || cal.report(threads))?
         .ok_or_else(|| value_error("calibrate: no candidate was evaluated"))?;
     report.seconds = t0.elapsed().as_secs_f64();
-    to_py(py, &report)
+    let profile =
+        match interruptible(py, || Profiler::new(&cal, &options, threads))?.map_err(value_error)? {
+            None => None,
+            Some(mut p) => {
+                loop {
+                    py.check_signals()?;
+                    if interruptible(py, || p.step(threads))? == 0 {
+                        break;
+                    }
+                }
+                Some(p.report())
+            }
+        };
+    to_py(py, &ProfiledReport { report, profile })
 }
 
 /// A 1D or 2D map of std-curve scores over model parameters (the CLI's `sweep`): the core's

@@ -25,6 +25,7 @@ pub mod compare;
 mod files;
 pub mod objective;
 pub mod optim;
+pub mod profile;
 pub mod record;
 pub mod reference;
 mod report;

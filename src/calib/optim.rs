@@ -61,6 +61,8 @@ pub struct HistoryPoint {
 enum NmWait {
     /// The simplex's other vertices.
     Init,
+    /// Every vertex of the simplex (a search that starts with Nelder–Mead, its start unscored).
+    Start,
     Reflect,
     Expand {
         xr: Vec<f64>,
@@ -139,6 +141,43 @@ impl Optimizer {
             best: None,
             history: Vec::new(),
             opts,
+        }
+    }
+
+    /// Nelder–Mead alone, without the global phase: the simplex `start` and `start ± step·e_j`
+    /// (+ unless that leaves the cube), every vertex asked in the first generation, then the
+    /// polish's steps until `budget` evaluations are told or it converges. The short local
+    /// search of a profile point ([`super::profile`]); no random draws.
+    pub fn nelder_mead(start: &[f64], step: f64, budget: usize) -> Optimizer {
+        let d = start.len();
+        let x0: Vec<f64> = start.iter().map(|v| v.clamp(0.0, 1.0)).collect();
+        let mut x = vec![x0.clone()];
+        for j in 0..d {
+            let mut v = x0.clone();
+            v[j] = if x0[j] + step <= 1.0 {
+                x0[j] + step
+            } else {
+                x0[j] - step
+            };
+            x.push(v);
+        }
+        Optimizer {
+            d,
+            rng: EngineRng::seed_from_u64(0),
+            phase: Phase::Polish(NelderMead {
+                x,
+                f: vec![f64::NAN; d + 1],
+                wait: NmWait::Start,
+            }),
+            pending: Vec::new(),
+            start: None,
+            evaluations: 0,
+            best: None,
+            history: Vec::new(),
+            opts: OptimOptions {
+                budget,
+                ..OptimOptions::default()
+            },
         }
     }
 
@@ -253,6 +292,7 @@ impl Optimizer {
             }
             Phase::Polish(nm) => match &nm.wait {
                 NmWait::Init | NmWait::Shrink => nm.x[1..].to_vec(),
+                NmWait::Start => nm.x.clone(),
                 NmWait::Reflect => vec![nm_point(nm, 1.0)],
                 NmWait::Expand { .. } => vec![nm_point(nm, 1.0 + 2.0 / d as f64)],
                 NmWait::Contract { outside, .. } => {
@@ -369,6 +409,13 @@ impl Optimizer {
         let second = worst.saturating_sub(1);
         let wait = std::mem::replace(&mut nm.wait, NmWait::Reflect);
         match wait {
+            NmWait::Start => {
+                if pts.len() < nm.x.len() {
+                    return Phase::Done; // the budget ended inside the step
+                }
+                nm.x = pts.to_vec();
+                nm.f = values.to_vec();
+            }
             NmWait::Init | NmWait::Shrink => {
                 if pts.len() < nm.x.len() - 1 {
                     return Phase::Done; // the budget ended inside the step

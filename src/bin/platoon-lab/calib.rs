@@ -5,10 +5,14 @@ use crate::cli::{model_spec, CliError, Outcome};
 use crate::progress::Progress;
 use clap::Args;
 use platoon_lab::budget::{Limits, Plain};
+use platoon_lab::calib::profile::{
+    self, Bound, Identifiability, ProfileMode, ProfileOptions, ProfiledReport, Profiler, Verdict,
+};
 use platoon_lab::calib::{
     self, Axis, Calibration, CalibrationRequest, FreeParam, Loop, Objective, PlatoonFileOptions,
     Sets, StdMetric, StdObjective, Sweep, SweepRequest, TrajectoryMetric, TrajectoryObjective,
 };
+use platoon_lab::models::ModelSpec;
 use platoon_lab::ngsim::{SpeedColumns, SpeedUnit};
 use platoon_lab::sim::{Scenario, Threads};
 use serde_json::json;
@@ -82,6 +86,18 @@ pub struct CalibrateArgs {
     /// Threads: 0 = every core, or 1 up to the machine's count (more are refused).
     #[arg(long, default_value_t = 0)]
     threads: usize,
+    /// Profile each free parameter at N values across its bounds (0 = off).
+    #[arg(long, value_name = "N", default_value_t = profile::DEFAULT_POINTS)]
+    profile: usize,
+    /// profile (others re-optimised) or slice (others at the best).
+    #[arg(long = "profile-mode", value_name = "MODE", default_value = "profile")]
+    profile_mode: String,
+    /// Evaluations per profile point (default 1 + 5 per other parameter).
+    #[arg(long = "profile-budget", value_name = "N")]
+    profile_budget: Option<usize>,
+    /// Profile threshold of trajectory fits, relative to the best.
+    #[arg(long, value_name = "FRACTION", default_value_t = profile::DEFAULT_TOLERANCE)]
+    tolerance: f64,
     /// Print the result as one JSON document on stdout instead of text.
     #[arg(long)]
     pub json: bool,
@@ -239,10 +255,43 @@ fn calibrate_request(a: &CalibrateArgs) -> Result<CalibrationRequest, CliError> 
     })
 }
 
+/// The profile options the flags describe.
+fn profile_options(a: &CalibrateArgs) -> Result<ProfileOptions, CliError> {
+    let mode = ProfileMode::parse(&a.profile_mode).ok_or_else(|| {
+        CliError(format!(
+            "--profile-mode {}: profile or slice",
+            a.profile_mode
+        ))
+    })?;
+    Ok(ProfileOptions {
+        points: a.profile,
+        mode,
+        tolerance: a.tolerance,
+        budget: a.profile_budget,
+    })
+}
+
+/// A core refusal of the profile options, named by the flag that set it.
+fn profile_refusal(a: &CalibrateArgs, e: platoon_lab::models::ParamError) -> CliError {
+    let flag = match e.parameter.as_str() {
+        "profile" => format!("--profile {}", a.profile),
+        "tolerance" => format!("--tolerance {}", a.tolerance),
+        "profile_budget" => format!(
+            "--profile-budget {}",
+            a.profile_budget.map_or(String::new(), |b| b.to_string())
+        ),
+        _ => return CliError(e.to_string()),
+    };
+    CliError(format!("{flag}: {}", e.message))
+}
+
 pub fn calibrate(a: &CalibrateArgs) -> Outcome {
     let request = calibrate_request(a)?;
+    let options = profile_options(a)?;
     let threads = Threads::new(a.threads)?;
     let mut c = Calibration::new(request)?;
+    // The profiles' work is bounded before the calibration runs: a refusal costs nothing.
+    Profiler::check(&c, &options).map_err(|e| profile_refusal(a, e))?;
     let t0 = Instant::now();
     let mut err = std::io::stderr().lock();
     while c.step(threads) > 0 {
@@ -265,10 +314,27 @@ pub fn calibrate(a: &CalibrateArgs) -> Outcome {
     if !a.json {
         let _ = writeln!(err);
     }
+    drop(err);
     let mut report = c
         .report(threads)
         .ok_or_else(|| CliError("no candidate was evaluated".into()))?;
     report.seconds = t0.elapsed().as_secs_f64();
+    let t1 = Instant::now();
+    let profile = match Profiler::new(&c, &options, threads).map_err(|e| profile_refusal(a, e))? {
+        None => None,
+        Some(mut p) => {
+            let mut progress = Progress::new("profile", "evaluations");
+            while p.step(threads) > 0 {
+                let (done, total) = p.progress();
+                progress.tick(done as u64, total as u64);
+            }
+            let (done, total) = p.progress();
+            progress.done(done as u64, total as u64);
+            Some(p.report())
+        }
+    };
+    let profile_seconds = t1.elapsed().as_secs_f64();
+    let spec = model_spec(&a.model, &a.set)?;
     let mut text = format!(
         "{} {}: best {:.5} after {} evaluations in {:.2} s\n",
         report.model, report.objective, report.best.value, report.evaluations, report.seconds
@@ -300,6 +366,7 @@ pub fn calibrate(a: &CalibrateArgs) -> Outcome {
             }
         }
     };
+    let follower_profiles = profile.as_ref().and_then(|p| p.follower_profiles.as_ref());
     for f in report.followers.iter().flatten() {
         text += &format!(
             "follower {} (car {}), {} evaluations:\n",
@@ -309,12 +376,115 @@ pub fn calibrate(a: &CalibrateArgs) -> Outcome {
             text += &format!("  {n} = {v}\n");
         }
         windows(&mut text, &f.fit, &f.check, "  ");
+        if let Some(fp) =
+            follower_profiles.and_then(|l| l.iter().find(|p| p.follower == f.follower))
+        {
+            text += &identifiability_text(&fp.identifiability, "  ", &spec);
+        }
     }
     if report.followers.is_some() {
         text += "whole platoon, each follower with its own set:\n";
     }
     windows(&mut text, &report.best.fit, &report.best.check, "");
-    Ok((serde_json::to_value(&report)?, text.trim_end().to_string()))
+    if let Some(p) = &profile {
+        text += &format!(
+            "profiles: {} evaluations in {profile_seconds:.2} s, {}\n",
+            p.profile_evaluations,
+            if p.profile_budget > 1 {
+                format!(
+                    "each point's other parameters re-optimised by Nelder–Mead from the best set ({} evaluations per point)",
+                    p.profile_budget
+                )
+            } else {
+                "each point a slice through the best set".to_string()
+            }
+        );
+        if let Some(s) = &p.shared {
+            text += &identifiability_text(s, "", &spec);
+        }
+    }
+    let value = serde_json::to_value(ProfiledReport { report, profile })?;
+    Ok((value, text.trim_end().to_string()))
+}
+
+/// A number as the identifiability lines print it: 4 significant digits.
+fn sig(v: f64) -> String {
+    if v == 0.0 || !v.is_finite() {
+        return format!("{v}");
+    }
+    let digits = (3 - v.abs().log10().floor() as i32).max(0) as usize;
+    format!("{v:.digits$}")
+}
+
+/// One line per parameter: its interval and verdict, and for `at bound` what to do.
+fn identifiability_text(s: &Identifiability, indent: &str, spec: &ModelSpec) -> String {
+    let t = &s.threshold;
+    let mut text = format!(
+        "{indent}identifiability (threshold {}: {}; level {}):\n",
+        sig(t.value),
+        t.what,
+        sig(t.level)
+    );
+    if s.best_improved {
+        text += &format!(
+            "{indent}  the profiles found {} below the best {}: the search had not converged (a larger --budget)\n",
+            sig(t.lowest),
+            sig(t.best)
+        );
+    }
+    for (id, p) in s.identifiability.iter().zip(&s.profile) {
+        let mut line = format!(
+            "{indent}  {} = {}: interval {} to {} of bounds {}:{}, {}",
+            id.name,
+            sig(id.best),
+            sig(id.interval[0]),
+            sig(id.interval[1]),
+            sig(p.lo),
+            sig(p.hi),
+            id.verdict.name()
+        );
+        match (id.verdict, id.at_bound) {
+            (Verdict::AtBound, Some(b)) => {
+                let info = spec.param_info().iter().find(|i| i.name == id.name);
+                // A bound that is the allowed limit cannot be widened.
+                let (low, high) = (
+                    info.is_none_or(|i| p.lo > i.min),
+                    info.is_none_or(|i| p.hi < i.max),
+                );
+                let widen = match b {
+                    Bound::Lower if low => Some(format!("the lower bound below {}", sig(p.lo))),
+                    Bound::Upper if high => Some(format!("the upper bound past {}", sig(p.hi))),
+                    Bound::Both if low || high => Some("the bounds".to_string()),
+                    _ => None,
+                };
+                let side = match b {
+                    Bound::Lower => "lower",
+                    Bound::Upper => "upper",
+                    Bound::Both => "both",
+                };
+                line += &match widen {
+                    Some(w) => format!(
+                        " ({side}): widen {w} (--free {}=LO:HI) or fix it (--set {}=VALUE)",
+                        id.name, id.name
+                    ),
+                    None => format!(
+                        " ({side}, the allowed limit): fix it (--set {}=VALUE) or fit data that moves it off the bound",
+                        id.name
+                    ),
+                };
+            }
+            (Verdict::Unidentified, _) => {
+                line += &format!(
+                    ": the objective stays within the threshold over the whole range; fix it (--set {}=VALUE) or fit data that excites it",
+                    id.name
+                );
+            }
+            _ => {}
+        }
+        text += &line;
+        text += "\n";
+    }
+    text
 }
 
 pub fn sweep(a: &SweepArgs) -> Outcome {
