@@ -2,7 +2,7 @@
 // page's hooks, the core's defaults per model, form fields, figures with their hover read-out
 // and PNG button, drawing into a figure, errors and the run/cancel state of a section, and
 // the request fields both send. Imports nothing of the sections.
-import { $, download, drawTarget, exportCanvasSvg, fmt, h, sizeCanvas, svgButton } from './dom.js';
+import { $, download, drawTarget, exportCanvasPng, exportCanvasSvg, fmt, h, pngButton, sizeCanvas, svgButton } from './dom.js';
 
 /** The page's hooks: {engine(), draw(f), reference(), apply(p, params), saved(), panelName(p)}. */
 export let ctx = null;
@@ -54,7 +54,7 @@ export function figure(p, key, caption, readoutAt = xyReadout) {
   canvas.addEventListener('mouseleave', () => { readout.textContent = ''; });
   return h('figure', { class: `plot plot-${key}`, dataset: { plot: key } }, canvas,
     h('figcaption', {}, h('span', { class: 'caption' }, caption), readout,
-      h('button', { class: 'png', type: 'button', title: 'Save this plot as PNG', onclick: () => exportPng(p, key) }, 'PNG'),
+      pngButton(`the ${PLOT_NAMES[key]} plot of panel #${p.number}`, () => exportPng(p, key)),
       svgButton(`the ${PLOT_NAMES[key]} plot of panel #${p.number}`, () => exportSvg(p, key))));
 }
 
@@ -121,9 +121,11 @@ function stem(p, what) {
   return `platoon-lab-${p.number}-${p.spec.model}-${what}`;
 }
 
+/** A plot as PNG at 3× its size on screen or the chosen export size (drawn again by the core
+ *  through the section's `p.cal.redrawPlot(key)`, see www/dom.js). */
 function exportPng(p, key) {
   const canvas = $(`canvas[data-plot="${key}"]`, p.cal.box);
-  canvas.toBlob((blob) => blob && download(blob, `${stem(p, key)}.png`), 'image/png');
+  exportCanvasPng(canvas, `${stem(p, key)}.png`, () => p.cal.redrawPlot(key));
 }
 
 /** A plot as SVG at its size on screen (drawn again by the core through the section's

@@ -60,11 +60,56 @@ export function fmt(v, digits = 3) {
   return Number(v.toPrecision(digits)).toString();
 }
 
-/** Pixels per CSS pixel of an exported PNG (issue 9: a figure for a paper, not the screen's
- *  662 × 240): at least this, or the screen's own ratio when it is higher. */
+/** Pixels per CSS pixel of an exported PNG at the screen's aspect (a figure for a paper, not
+ *  the screen's 662 × 240): at least this, or the screen's own ratio when it is higher. */
 export const PNG_SCALE = 3;
-/** The canvas being drawn for an export: `{canvas, scale}` for a PNG (see exportCanvasPng),
- *  `{canvas, svg}` for an SVG (see exportCanvasSvg). */
+
+/** The export sizes beside the screen's aspect (`#export-size`'s options, index.html), in
+ *  pixels of the PNG and the SVG: "WxH". */
+const SIZE_KEY = 'platoon-lab:export-size';
+/** A chosen size is drawn on a layout about this many CSS px wide (the text and lines scaled
+ *  up to the size), so that its labels read as on a plot of that width. */
+const LAYOUT_PX = 600;
+
+/** The export size chosen in `#export-size`: `null` for the screen's aspect, else
+ *  `{width, height}` in px. */
+export function exportSize() {
+  const m = /^(\d{2,5})x(\d{2,5})$/.exec(/** @type {HTMLSelectElement | null} */ (document.getElementById('export-size'))?.value ?? '');
+  return m ? { width: Number(m[1]), height: Number(m[2]) } : null;
+}
+
+/** Wires `#export-size`: the choice is remembered in this browser (localStorage). */
+export function initExportSize() {
+  const select = /** @type {HTMLSelectElement | null} */ (document.getElementById('export-size'));
+  if (!select) return;
+  try {
+    const saved = localStorage.getItem(SIZE_KEY);
+    if (saved && [...select.options].some((o) => o.value === saved)) select.value = saved;
+  } catch { /* storage refused (a private window): the screen's aspect */ }
+  select.addEventListener('change', () => {
+    try {
+      localStorage.setItem(SIZE_KEY, select.value);
+    } catch { /* not remembered */ }
+  });
+}
+
+/** How an export is drawn: the bitmap or SVG size in px and the scale of its text and lines.
+ *  At the screen's aspect a PNG is PNG_SCALE × the canvas' CSS box (or the screen's ratio when
+ *  higher) and an SVG the CSS box at scale 1; at a chosen size both are that size, their text
+ *  scaled to a layout LAYOUT_PX wide (or 1.5 × its height when that is less).
+ *  @param {HTMLCanvasElement} canvas @param {boolean} svg */
+function exportLayout(canvas, svg) {
+  const size = exportSize();
+  if (size) {
+    const scale = Math.max(1, Math.min(size.width, 1.5 * size.height) / LAYOUT_PX);
+    return { size: [size.width, size.height], scale };
+  }
+  const scale = svg ? 1 : Math.max(PNG_SCALE, window.devicePixelRatio || 1);
+  return { size: bitmapSize(canvas, scale), scale };
+}
+
+/** The canvas being drawn for an export: `{canvas, scale, size}` for a PNG (see
+ *  exportCanvasPng), `{canvas, scale, svg}` for an SVG (see exportCanvasSvg). */
 let exporting = null;
 
 /** The bitmap size of `canvas` at `scale` pixels per CSS pixel: its CSS box (at least
@@ -73,13 +118,14 @@ function bitmapSize(canvas, scale) {
   return [Math.max(200, Math.round(canvas.clientWidth * scale)), Math.max(140, Math.round(canvas.clientHeight * scale))];
 }
 
-/** Sizes `canvas`'s bitmap to its CSS box × the device pixel ratio (× PNG_SCALE while it is
- *  drawn for a PNG export); returns the scale, which the core's drawing takes as `scale`.
- *  While the plot is drawn as SVG the canvas is left as it is and the scale is 1 (CSS px). */
+/** Sizes `canvas`'s bitmap to its CSS box × the device pixel ratio (to the export's size
+ *  while it is drawn for a PNG export); returns the scale, which the core's drawing takes as
+ *  `scale`. While the plot is drawn as SVG the canvas is left as it is and the scale is the
+ *  SVG's. */
 export function sizeCanvas(canvas) {
-  if (exporting?.canvas === canvas && exporting.svg) return 1;
+  if (exporting?.canvas === canvas && exporting.svg) return exporting.scale;
   const dpr = exporting?.canvas === canvas ? exporting.scale : window.devicePixelRatio || 1;
-  const [w, hgt] = bitmapSize(canvas, dpr);
+  const [w, hgt] = exporting?.canvas === canvas ? exporting.size : bitmapSize(canvas, dpr);
   if (canvas.width !== w) canvas.width = w;
   if (canvas.height !== hgt) canvas.height = hgt;
   return dpr;
@@ -92,11 +138,11 @@ export function drawTarget(canvas) {
   return exporting?.canvas === canvas && exporting.svg ? exporting.svg : canvas;
 }
 
-/** Saves the plot on `canvas` as the PNG file `name`, drawn again by `redraw()` at
- *  PNG_SCALE pixels per CSS pixel (or the screen's ratio when higher: the text, lines and
- *  markers scale with it), then drawn again for the screen. */
+/** Saves the plot on `canvas` as the PNG file `name`, drawn again by `redraw()` at the
+ *  export's size (see exportLayout: the text, lines and markers scale with it), then drawn
+ *  again for the screen. */
 export function exportCanvasPng(canvas, name, redraw) {
-  exporting = { canvas, scale: Math.max(PNG_SCALE, window.devicePixelRatio || 1) };
+  exporting = { canvas, ...exportLayout(canvas, false) };
   try {
     redraw();
     // toBlob copies the bitmap now; the screen's drawing comes back right after.
@@ -108,16 +154,16 @@ export function exportCanvasPng(canvas, name, redraw) {
 }
 
 /** Saves the plot on `canvas` as the SVG file `name` (image/svg+xml): `redraw()` draws it once
- *  more, by the core, into an SVG document of the canvas' size on screen (its CSS box; text
- *  in sans-serif at the screen's size, on white) while the canvas keeps its drawing; then the
- *  screen's chart is drawn again (its hover read-out). Throws when the plot could not be drawn
- *  (the caller shows why); the plots on screen stay. */
+ *  more, by the core, into an SVG document of the export's size (see exportLayout: at the
+ *  screen's aspect its CSS box, text in sans-serif at the screen's size, on white) while the
+ *  canvas keeps its drawing; then the screen's chart is drawn again (its hover read-out).
+ *  Throws when the plot could not be drawn (the caller shows why); the plots on screen stay. */
 export function exportCanvasSvg(canvas, name, redraw) {
-  const [width, height] = bitmapSize(canvas, 1);
+  const { size: [width, height], scale } = exportLayout(canvas, true);
   /** @type {{width: number, height: number, svg?: string}} */
   const target = { width, height };
   let failure = null;
-  exporting = { canvas, svg: target };
+  exporting = { canvas, scale, svg: target };
   try {
     redraw();
   } catch (e) {
@@ -133,12 +179,12 @@ export function exportCanvasSvg(canvas, name, redraw) {
 
 /** A plot's PNG button; `what` names the plot ("PNG of the std plot of panel #1"). */
 export function pngButton(what, onclick) {
-  return h('button', { class: 'png', type: 'button', title: `Save this plot as PNG (${PNG_SCALE}× its size on screen)`, 'aria-label': `PNG of ${what}`, onclick }, 'PNG');
+  return h('button', { class: 'png', type: 'button', title: `Save this plot as PNG (${PNG_SCALE}× its size on screen, or the export size chosen at the top)`, 'aria-label': `PNG of ${what}`, onclick }, 'PNG');
 }
 
 /** A plot's SVG button, beside its PNG button ("SVG of the std plot of panel #1"). */
 export function svgButton(what, onclick) {
-  return h('button', { class: 'svg', type: 'button', title: 'Save this plot as SVG (vector graphics, its size on screen)', 'aria-label': `SVG of ${what}`, onclick }, 'SVG');
+  return h('button', { class: 'svg', type: 'button', title: 'Save this plot as SVG (vector graphics, its size on screen or the export size chosen at the top)', 'aria-label': `SVG of ${what}`, onclick }, 'SVG');
 }
 
 /** Saves `blob` as the file `name` (a local object URL; nothing leaves the page). */

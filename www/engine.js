@@ -3,6 +3,7 @@
 // and starts a fresh one (a synchronous wasm loop cannot be interrupted any other way); a wasm
 // panic does the same, so a crash costs one job, never the page.
 import { AbortError, WorkerClient } from './worker-client.js';
+import * as status from './status.js';
 
 /** The abort error of a cancelled job (www/calib.js and www/calib-map.js check for it under this name). */
 export { AbortError as CancelledError };
@@ -43,6 +44,13 @@ export class Engine {
         job: null,
       });
     }
+    // The status pill counts the queued jobs here, and the running ones at their workers.
+    status.watch(this);
+  }
+
+  /** The types of the jobs queued and not yet handed to a worker (for the status pill). */
+  activity() {
+    return this.queue.map((j) => j.msg.type);
   }
 
   /** When no worker could start, the queued jobs fail with the reason (a worker is started
@@ -51,6 +59,7 @@ export class Engine {
     if (!this.slots.every((s) => s.client.state === 'failed')) return;
     const err = this.slots[0].client.startError(reason);
     for (const job of this.queue.splice(0)) job.reject(err);
+    status.changed();
   }
 
   /** Runs `config` (a PanelConfig) for `owner`; resolves to the result object.
@@ -122,6 +131,7 @@ export class Engine {
       const job = { owner, msg, onProgress, resolve, reject, abort: new AbortController() };
       if (first) this.queue.unshift(job);
       else this.queue.push(job);
+      status.changed();
       this.pump();
     });
   }
@@ -131,6 +141,7 @@ export class Engine {
   cancel(owner) {
     for (const job of this.queue.filter((j) => j.owner === owner)) job.reject(new AbortError());
     this.queue = this.queue.filter((j) => j.owner !== owner);
+    status.changed();
     for (const slot of this.slots) if (slot.job?.owner === owner) slot.job.abort.abort();
     this.pump();
   }

@@ -9,7 +9,7 @@
 // (saved labs, links, references, the paper's experiments), ngsim*.js (the NGSIM section),
 // calib.js (Calibrate and Map); this file starts them and wires the header's controls.
 import * as glue from './pkg/platoon_lab.js';
-import { $, filePicker } from './dom.js';
+import { $, filePicker, initExportSize } from './dom.js';
 import { Engine } from './engine.js';
 import { initNgsim } from './ngsim.js';
 import { initCalib } from './calib.js';
@@ -19,6 +19,7 @@ import { redrawAll } from './overlay.js';
 import { curvesCsv, exportPng, exportState, exportSvg, trajectoriesCsv } from './exports.js';
 import { addPanel, addPanelClicked, applyParams, isBuilding, runPanel, updateStatus } from './panels.js';
 import { drawsPending } from './draws.js';
+import * as status from './status.js';
 import { importState, loadReference, paperExperiment, replayLeader, restoreFromHash, setFieldReference, showReference } from './state.js';
 
 // plotters measures text (axis labels, legends) by appending a <span> whose size and font are
@@ -68,11 +69,13 @@ async function compile() {
 // ------------------------------------------------------------------------------------------
 // Start
 
-/** Resolves once no run is queued, running or about to start (a debounced edit), no panel is
- *  being built, no drawing is queued and the address bar is written. */
+/** Resolves once no run is queued, running or about to start (a debounced edit), no worker
+ *  has work (the status pill is not busy), no panel is being built, no drawing is queued and
+ *  the address bar is written. */
 function whenIdle() {
   return new Promise((resolve) => {
-    const idle = () => ctx.engine.busy === 0 && !lab.panels.some((p) => p.pending) && !isBuilding() && !drawsPending() && !savePending();
+    const idle = () => ctx.engine.busy === 0 && !status.busy() && !lab.panels.some((p) => p.pending) && !isBuilding()
+      && !drawsPending() && !savePending();
     const check = () => (idle() ? resolve() : setTimeout(check, 20));
     setTimeout(check, 0);
   });
@@ -133,6 +136,7 @@ async function start() {
   ctx.leaderChoices = glue.leaderChoices();
   ctx.limits = glue.limits();
   ctx.onRestart = () => redrawAll();
+  status.setCancelled(() => lab.cancelled);
   const size = Math.max(1, Math.min(4, navigator.hardwareConcurrency || 2));
   ctx.engine = new Engine(ctx.wasmModule, size, { onCrash: (text) => message(`${text}; the engine was restarted.`) });
   ctx.calib = initCalib({
@@ -150,6 +154,29 @@ async function start() {
   if (!(await restoreFromHash({ atStart: true }))) addPanel(newPanel({}));
   updateStatus();
 }
+
+/** The introduction (index.html's #intro): shown until its button hides it, which this browser
+ *  remembers (localStorage; where storage is refused it is hidden for this visit only). */
+const INTRO_KEY = 'platoon-lab:intro-hidden';
+function initIntro() {
+  const intro = $('#intro');
+  if (!intro) return;
+  let hidden = false;
+  try {
+    hidden = localStorage.getItem(INTRO_KEY) === '1';
+  } catch { /* storage refused: shown */ }
+  intro.hidden = hidden;
+  $('#intro-close').addEventListener('click', () => {
+    intro.hidden = true;
+    try {
+      localStorage.setItem(INTRO_KEY, '1');
+    } catch { /* not remembered */ }
+    // The focus goes on to the first of the header's controls, not back to the page's top.
+    $('#add-panel').focus();
+  });
+}
+initIntro();
+initExportSize();
 
 window.addEventListener('error', (e) => message(`Unexpected error: ${e.message}`));
 window.addEventListener('unhandledrejection', (e) => message(`Unexpected error: ${e.reason?.message ?? e.reason}`));

@@ -114,7 +114,7 @@ export function laneHover(e) {
   const f = activeFile();
   if (!f?.view || st.nearPending) return;
   st.nearPending = true;
-  st.worker.request('ngsim-near', { fileId: f.id, at }).then(({ vehicle: v }) => {
+  st.worker.request('ngsim-near', { fileId: f.id, at }, { quiet: true }).then(({ vehicle: v }) => {
     if (!v || !readout.textContent.startsWith(where)) return;
     const flag = v.changes_lane ? ', changes lanes' : v.short ? ', short stay' : '';
     readout.textContent = `${where}: vehicle ${v.vehicle_id}${v.part ? ` (part ${v.part + 1})` : ''}, mean ${fmt(v.mean_speed * KMH)} km/h, s.d. ${fmt(v.std_speed)} m/s${flag}`;

@@ -3,6 +3,7 @@
 import { $, download, drawTarget, h, sizeCanvas } from './dom.js';
 import { ctx, lab, message, panelName, safe } from './lab.js';
 import { queueDraw } from './draws.js';
+import { initCompare } from './compare.js';
 import { queuePanel, referenceOpts, sharedRanges, stdSeries } from './plots.js';
 
 let lastRangesKey = '';
@@ -65,6 +66,7 @@ export function updateTable() {
     return;
   }
   lastTable = view;
+  initCompare();
   $('#table1 thead').replaceChildren(h('tr', {}, view.columns.map(([head, title], j) => h('th', { title, class: `c${j}` }, head))));
   const rows = view.rows.map((row, i) => {
     const p = done[i];

@@ -3,10 +3,11 @@
 // cancel, and its buttons.
 import { $, fmt, h, pngButton, svgButton } from './dom.js';
 import { CancelledError } from './engine.js';
-import { approve, ctx, KMH, lab, message, newPanel, PALETTE_SIZE, panelConfig, panelMessage, panelName, panelsEl, PLOTS, safe, saveState, statusEl, timings } from './lab.js';
+import { approve, ctx, KMH, lab, message, newPanel, PALETTE_SIZE, panelConfig, panelMessage, panelName, panelsEl, PLOTS, safe, saveState, timings } from './lab.js';
 import { hover } from './plots.js';
 import { redrawAll } from './overlay.js';
 import { dropDraws } from './draws.js';
+import { show as showStatus } from './status.js';
 import { exportCurves, exportPng, exportSvg, exportTrajectories } from './exports.js';
 
 /** @typedef {import('./lab.js').Panel} Panel */
@@ -536,12 +537,8 @@ export async function runPanel(p) {
   }
 }
 
-/** The status pill: running (how many panels), cancelled (a run was stopped; the plots show
- *  the last finished runs) or ready. */
+/** The status pill, shown now (www/status.js: running while any worker has work, cancelled
+ *  after a cancelled run, else ready). */
 export function updateStatus() {
-  const running = lab.panels.filter((p) => p.running).length;
-  const state = running ? 'running' : lab.cancelled ? 'cancelled' : 'ready';
-  statusEl.textContent = running ? `running ${running} panel${running > 1 ? 's' : ''}…`
-    : state === 'cancelled' ? 'cancelled: the plots show the last finished runs' : 'ready';
-  statusEl.dataset.state = state;
+  showStatus();
 }

@@ -4,6 +4,8 @@
 // again), restarts a worker that crashed, passes progress on, and cancels a request through an
 // AbortSignal, always with the one AbortError. The engine pool (www/engine.js) keeps several
 // clients, one request each; the NGSIM section (www/ngsim.js) one, with many requests in flight.
+// Every client is watched by the status pill (www/status.js): its unanswered requests are work.
+import * as status from './status.js';
 
 /** The error of every cancelled request (the engine's, a calibration's, an NGSIM load's). */
 export class AbortError extends Error {
@@ -25,6 +27,8 @@ export class AbortError extends Error {
  * @property {(reply: any) => void} resolve
  * @property {(error: Error) => void} reject
  * @property {((reply: any) => void) | undefined} onProgress
+ * @property {string} type the request's type (the status pill names its kind)
+ * @property {boolean} quiet not shown by the status pill (a look-up under the pointer)
  */
 
 /**
@@ -61,6 +65,12 @@ export class WorkerClient {
     /** @type {Promise<void>} */
     this.ready = Promise.resolve();
     this.start();
+    status.watch(this);
+  }
+
+  /** The types of the requests sent and not yet answered (for the status pill). */
+  activity() {
+    return [...this.pending.values()].filter((p) => !p.quiet).map((p) => p.type);
   }
 
   /** Starts a worker unless one is starting or running. */
@@ -111,16 +121,18 @@ export class WorkerClient {
    * with a WorkerError or, when `signal` aborts first, the AbortError.
    * @param {string} type
    * @param {object} [body]
-   * @param {{signal?: AbortSignal, onProgress?: (reply: any) => void, transfer?: Transferable[]}} [options]
+   * `quiet`: a look-up answered at once (a hover read-out), which the status pill does not show.
+   * @param {{signal?: AbortSignal, onProgress?: (reply: any) => void, transfer?: Transferable[], quiet?: boolean}} [options]
    * @returns {Promise<any>}
    */
-  request(type, body = {}, { signal, onProgress, transfer = [] } = {}) {
+  request(type, body = {}, { signal, onProgress, transfer = [], quiet = false } = {}) {
     if (signal?.aborted) return Promise.reject(new AbortError());
     this.start();
     const id = this.nextId++;
     const promise = new Promise((resolve, reject) => {
-      this.pending.set(id, { resolve, reject, onProgress });
+      this.pending.set(id, { resolve, reject, onProgress, type, quiet });
     });
+    if (!quiet) status.changed();
     const worker = this.worker;
     this.ready.then(() => {
       if (this.pending.has(id) && worker === this.worker) worker?.postMessage({ type, id, ...body }, transfer);
@@ -137,11 +149,13 @@ export class WorkerClient {
       this.pending.delete(id);
       job.reject(new AbortError());
       this.restart(() => new AbortError());
+      status.changed();
     } else if (this.state === 'ready') {
       this.worker?.postMessage(this.stop(id));
     } else {
       this.pending.delete(id);
       job.reject(new AbortError());
+      status.changed();
     }
   }
 
@@ -163,6 +177,7 @@ export class WorkerClient {
       return;
     }
     this.pending.delete(data.id);
+    status.changed();
     if (data.type !== 'error') {
       job.resolve(data);
       return;
@@ -197,6 +212,7 @@ export class WorkerClient {
   rejectAll(error) {
     const jobs = [...this.pending.values()];
     this.pending.clear();
+    if (jobs.length) status.changed();
     for (const job of jobs) job.reject(error());
   }
 }

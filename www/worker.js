@@ -15,7 +15,7 @@
 //               | {type: 'error', id, error: {message, parameter, panic}}
 // A run's `result` is a PanelResult (below).
 import init, {
-  PanelRun, benchRun, checkBytes, crashTest, evaluateCandidates, parseLabState, readPlatoonRecord, readReferenceCsv, runCandidateSeeds, sweepCell,
+  PanelRun, benchRun, checkBytes, compareRun, crashTest, evaluateCandidates, parseLabState, readPlatoonRecord, readReferenceCsv, runCandidateSeeds, sweepCell,
   init as installPanicHook,
 } from './pkg/platoon_lab.js';
 import { ngsimMessage } from './ngsim-worker.js'; // every ngsim-* message (www/ngsim.js)
@@ -231,6 +231,9 @@ scope.onmessage = async (event) => {
     } else if (msg.type === 'calib-seeds') {
       // a share of one std-curve candidate's seeds (www/calib.js scores the shares together)
       scope.postMessage({ type: 'result', id: msg.id, result: runCandidateSeeds(msg.problem, msg.candidate, msg.from, msg.to) });
+    } else if (msg.type === 'compare-run') {
+      // one panel of a paired comparison on its common seeds (www/compare.js reports them together)
+      scope.postMessage({ type: 'result', id: msg.id, result: compareRun(msg.request, msg.index) });
     } else if (msg.type === 'sweep-cell') {
       scope.postMessage({ type: 'result', id: msg.id, result: sweepCell(msg.request, msg.index) });
     }

@@ -17,6 +17,7 @@
 //!              "scenario": {"n_vehicles": 30}, "seed": 1, "seeds": 5}]}
 //! ```
 
+pub mod calib;
 pub mod curves_csv;
 pub mod ngsim;
 pub mod reference_csv;
@@ -103,11 +104,10 @@ pub struct PanelState {
     /// Number of seeds.
     pub seeds: usize,
     /// The panel's calibration result and parameter map as the page saved them (www/calib.js),
-    /// passed through: bounded here like every list of the state (depth, strings, numbers,
-    /// [`Limits::evaluations`] / [`Limits::cells`] entries), checked by the page against the
-    /// panel's model when it restores them.
+    /// bounded like every list of the state ([`Limits::evaluations`] / [`Limits::cells`]
+    /// entries) and checked against the panel's model ([`calib::check`]).
     #[serde(skip_serializing_if = "Option::is_none")]
-    pub calib: Option<serde_json::Value>,
+    pub calib: Option<calib::SavedCalib>,
 }
 
 /// A refused state: `field` is the JSON path of what was refused (empty for the whole text).
@@ -186,8 +186,8 @@ struct PanelIn {
     seed: Option<f64>,
     #[serde(default, deserialize_with = "present")]
     seeds: Option<f64>,
-    #[serde(default)]
-    calib: Option<serde_json::Value>,
+    #[serde(default, deserialize_with = "present")]
+    calib: Option<calib::SavedCalib>,
 }
 
 /// [`Scenario`]'s fields, each optional: an absent field takes the paper's value, absent
@@ -217,11 +217,15 @@ impl ScenarioIn {
     fn complete(self) -> Scenario {
         let d = Scenario::default();
         let n_vehicles = self.n_vehicles.unwrap_or(d.n_vehicles);
+        let duration = self.duration.unwrap_or(d.duration);
         Scenario {
             n_vehicles,
             leader_speed: self.leader_speed.unwrap_or(d.leader_speed),
-            duration: self.duration.unwrap_or(d.duration),
-            window: self.window.unwrap_or(d.window),
+            duration,
+            // Without a window, the std window follows the duration, as the CLI's does.
+            window: self
+                .window
+                .unwrap_or_else(|| crate::sim::paper::default_window(duration)),
             start: self.start.unwrap_or(d.start),
             perturbation: self.perturbation.unwrap_or(d.perturbation),
             trajectory_interval: self.trajectory_interval.unwrap_or(d.trajectory_interval),
@@ -543,12 +547,16 @@ fn complete_panel(p: PanelIn, limits: &Limits) -> Result<PanelState, StateError>
             ),
         ));
     }
+    let mut saved = p.calib;
+    if let Some(c) = &mut saved {
+        calib::check(c, &spec, limits).map_err(|e| prefixed("calib", e))?;
+    }
     let panel = PanelState {
         spec,
         scenario,
         seed: seed as u64,
         seeds: seeds as usize,
-        calib: p.calib,
+        calib: saved,
     };
     limits.check("", &panel.cost()).map_err(budget_refusal)?;
     Ok(panel)

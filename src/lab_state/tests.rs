@@ -83,6 +83,18 @@ fn absent_fields_take_the_documented_defaults() {
 }
 
 #[test]
+fn the_std_window_follows_a_saved_duration_unless_saved_itself() {
+    let s = parse(
+        r#"{"panels":[{"scenario":{"duration":400}},{"scenario":{"duration":400,"window":[100,400]}}]}"#,
+        &caps(),
+    )
+    .unwrap();
+    // A fifth of a shorter run, to its end (the CLI's and Python's default window).
+    assert_eq!(s.panels[0].scenario.window, (80.0, 400.0));
+    assert_eq!(s.panels[1].scenario.window, (100.0, 400.0));
+}
+
+#[test]
 fn traced_cars_follow_the_platoon_size() {
     // The default follows N both ways: the paper's 95 cars to Figure 8's two and back.
     assert_eq!(trace_cars_for(95, 2, &[10, 50, 95]), vec![2]);
@@ -392,22 +404,8 @@ fn the_budget_bounds_each_panel_and_the_whole_lab() {
 }
 
 #[test]
-fn a_panels_saved_calibration_and_map_reopen_and_stay_bounded() {
-    // The shape www/calib.js saves: a result with its history and a map with one entry per cell.
-    let cells: Vec<String> = (0..400)
-        .map(|i| format!(r#"{{"x":{i},"rmse":0.5,"collisions":0}}"#))
-        .collect();
-    let text = format!(
-        r#"{{"panels":[{{"spec":{{"model":"idm","params":{{}}}},"calib":{{"result":{{"model":"idm","best":[["t",1.2]],"history":[{{"evaluations":10,"best":0.4}}]}},"map":{{"model":"idm","cells":[{}]}}}}}}]}}"#,
-        cells.join(",")
-    );
-    let s = parse(&text, &caps()).unwrap();
-    let calib = s.panels[0].calib.as_ref().expect("the calibration is kept");
-    assert_eq!(calib["map"]["cells"].as_array().unwrap().len(), 400);
-    assert_eq!(calib["result"]["best"][0][1], 1.2);
-    // Saved again, it reads back the same (the lab's own link reopens).
-    let again = serde_json::to_string(&s).unwrap();
-    assert_eq!(parse(&again, &caps()).unwrap(), s);
+fn a_panels_saved_calibration_stays_bounded() {
+    // (the page's shapes and a tampered corpus: calib_tests.rs)
     // A list inside it longer than any calibration or map could make is refused by its size.
     let n = caps().evaluations.max(caps().cells) as usize + 1;
     let text = format!(

@@ -92,6 +92,7 @@ pub fn check_spec(spec: JsValue) -> Result<JsValue, JsValue> {
 mod backends;
 pub mod calib;
 pub mod calib_draw;
+pub mod compare;
 pub mod draw;
 pub mod experiment;
 pub mod ngsim;

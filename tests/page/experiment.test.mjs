@@ -200,12 +200,27 @@ test('an import error stays visible until the user acts, and nothing else replac
   const text = () => page.textContent('#ngsim .exp-error .text');
   const first = await text();
   assert.match(first, /^acc\.csv:\d+:8: negative speed -0\.\d+ in column 'Accel1'/);
-  await page.waitForTimeout(1500);
+  // Every change to the two message boxes is recorded from here until the user acts: no
+  // fixed wait, the record covers the whole time between (the checks, the screenshot, and
+  // the page's own idle state twice over).
+  await page.evaluate(() => {
+    const seen = [];
+    Object.assign(window, { messageChanges: seen });
+    const watch = new MutationObserver((records) => {
+      for (const r of records) seen.push(`${r.type} in ${/** @type {Element} */ (r.target).className || r.target.nodeName}`);
+    });
+    for (const sel of ['#ngsim .exp-error', '#ngsim .ngsim-error']) {
+      watch.observe(document.querySelector(sel), { attributes: true, childList: true, subtree: true, characterData: true });
+    }
+  });
+  await idle(page);
   assert.equal(await text(), first, 'still there, unchanged');
   assert.ok(await page.locator('#ngsim .exp-error:not([hidden])').count());
   assert.equal(await page.locator('#ngsim .ngsim-error:not([hidden])').count(), 0, 'no other message over it');
   assert.ok(await page.locator('#ngsim .exp-add[disabled]').count(), 'nothing to add');
   await shot(page, '#ngsim .ngsim-experiment', 'experiment-error');
+  await idle(page);
+  assert.deepEqual(await page.evaluate(() => window.messageChanges), [], 'nothing touched the messages before the user acted');
   // The user acts: Accel1 back to acceleration, and the error goes.
   await page.selectOption('#ngsim .exp-role[data-column="Accel1"]', 'acceleration');
   await idle(page);

@@ -245,3 +245,90 @@ test('parameters in the paper\'s units: the IDM\'s v_max reads 120 km/h, is set 
   assert.deepEqual(errors, []);
   await context.close();
 });
+
+/** The width and height of a PNG file (its IHDR chunk). @param {Buffer} bytes */
+function pngSize(bytes) {
+  assert.equal(bytes.subarray(1, 4).toString('latin1'), 'PNG');
+  return [bytes.readUInt32BE(16), bytes.readUInt32BE(20)];
+}
+
+/** Clicks `button` and gives the download's bytes. */
+async function downloaded(page, button) {
+  const [dl] = await Promise.all([page.waitForEvent('download'), page.click(button)]);
+  return { name: dl.suggestedFilename(), bytes: readFileSync(await dl.path()) };
+}
+
+/** The `width` and `height` of an SVG file's root, and its text elements' font sizes (px). */
+async function svgSize(page, bytes) {
+  return page.evaluate((t) => {
+    const d = new DOMParser().parseFromString(t, 'image/svg+xml');
+    const fonts = [...d.querySelectorAll('text')].map((e) => parseFloat(e.getAttribute('font-size') ?? 'NaN')).filter(Number.isFinite);
+    return { width: Number(d.documentElement.getAttribute('width')), height: Number(d.documentElement.getAttribute('height')), fonts };
+  }, bytes.toString('utf8'));
+}
+
+test('exports: a PNG at 3× its size on screen, or at the chosen export size (its text scaled, not stretched); SVG too; the choice is remembered', async () => {
+  const { page, context, errors } = await lab.open('', { viewport: { width: 1366, height: 900 } });
+  await ready(page);
+  const std = `${panel(1)} figure[data-plot="std"]`;
+  const box = await page.$eval(`${std} canvas`, (c) => [c.clientWidth, c.clientHeight]);
+  // at the screen's aspect: 3 × the CSS box (this browser's devicePixelRatio is 1)
+  assert.deepEqual(pngSize((await downloaded(page, `${std} button.png`)).bytes), [box[0] * 3, box[1] * 3]);
+  const screenSvg = await svgSize(page, (await downloaded(page, `${std} button.svg`)).bytes);
+  assert.deepEqual([screenSvg.width, screenSvg.height], box);
+  // the overlay's too
+  const ov = await page.$eval('#overlay', (c) => [c.clientWidth, c.clientHeight]);
+  assert.deepEqual(pngSize((await downloaded(page, '#overlay-png')).bytes), [ov[0] * 3, ov[1] * 3]);
+  // a chosen size, by keyboard: 1200 × 800 whatever the screen's box
+  await page.focus('#export-size');
+  await page.selectOption('#export-size', '1200x800');
+  const png = await downloaded(page, `${std} button.png`);
+  assert.equal(png.name, 'platoon-lab-1-2d-idm-std.png');
+  assert.deepEqual(pngSize(png.bytes), [1200, 800]);
+  assert.deepEqual(pngSize((await downloaded(page, '#overlay-png')).bytes), [1200, 800]);
+  const chosen = await svgSize(page, (await downloaded(page, `${std} button.svg`)).bytes);
+  assert.deepEqual([chosen.width, chosen.height], [1200, 800]);
+  // drawn again at that size by the core, its text scaled with it (1200 px on a 600 px layout:
+  // twice the screen's font), not a stretched bitmap of the screen's chart
+  const big = Math.max(...chosen.fonts);
+  const small = Math.max(...screenSvg.fonts);
+  assert.ok(Math.abs(big / small - 2) < 0.01, `fonts ${small} px on screen, ${big} px at 1200 × 800`);
+  // the screen's chart is back at the screen's size
+  assert.deepEqual(await page.$eval(`${std} canvas`, (c) => [c.width, c.height]), box);
+  // remembered in this browser
+  await page.reload();
+  await ready(page);
+  assert.equal(await page.inputValue('#export-size'), '1200x800');
+  assert.deepEqual(pngSize((await downloaded(page, `${std} button.png`)).bytes), [1200, 800]);
+  await page.selectOption('#export-size', 'screen');
+  assert.deepEqual(pngSize((await downloaded(page, `${std} button.png`)).bytes), [box[0] * 3, box[1] * 3]);
+  assert.deepEqual(errors, []);
+  await context.close();
+});
+
+test('the parameter map\'s PNG is 3× its size on screen as every plot\'s, its buttons named for it', async () => {
+  const state = {
+    version: 1, sharedAxes: true, reference: null,
+    panels: [{ spec: { model: '2d-idm', params: {} }, scenario: { n_vehicles: 20, duration: 300, window: [100, 300], trace_cars: [20] }, seed: 1, seeds: 2 }],
+  };
+  const { page, context, errors } = await lab.open(`#lab=${encodeURIComponent(JSON.stringify(state))}`, { viewport: { width: 1366, height: 900 } });
+  await ready(page);
+  const d = page.locator(`${panel(1)} details[data-section="map"]`);
+  await d.locator('summary').click();
+  await page.locator(`${panel(1)} select[data-key="map_x"]`).selectOption('t1');
+  await page.locator(`${panel(1)} select[data-key="map_y"]`).selectOption('t2');
+  for (const [k, v] of [['map_x_lo', 0.3], ['map_x_hi', 0.9], ['map_x_n', 2], ['map_y_lo', 1], ['map_y_hi', 2], ['map_y_n', 2], ['map_seeds', 1]]) {
+    await page.fill(`${panel(1)} [data-key="${k}"]`, String(v));
+  }
+  await page.locator(`${panel(1)} button.map-run`).click();
+  await page.waitForFunction(() => window.platoonLab.calib(0)?.map?.status === 'done', null, { timeout: 60000 });
+  await ready(page);
+  const fig = `${panel(1)} figure[data-plot="map"]`;
+  const box = await page.$eval(`${fig} canvas`, (c) => [c.clientWidth, c.clientHeight]);
+  const png = page.getByRole('button', { name: 'PNG of the parameter map plot of panel #1', exact: true });
+  const [dl] = await Promise.all([page.waitForEvent('download'), png.click()]);
+  assert.deepEqual(pngSize(readFileSync(await dl.path())), [box[0] * 3, box[1] * 3]);
+  assert.equal(await page.getByRole('button', { name: 'SVG of the parameter map plot of panel #1', exact: true }).count(), 1);
+  assert.deepEqual(errors, []);
+  await context.close();
+});

@@ -183,18 +183,23 @@ test('over the cycles the memory stays bounded and the workers stay the page\'s'
   for (const [k, n] of workers.entries()) assert.ok(n <= pool, `${n} workers after cycle ${k}, the page keeps ${pool}`);
 });
 
-/** A lab of one small 2D-IDM panel holding a finished 1D map of `n` cells over T1 (values
- *  rounded to 4 digits, so that the link stays under a browser's 2 MB). */
-function bigMapState(n = 10000) {
+/** A lab of one small 2D-IDM panel holding a finished 2D map of 100 × 100 cells over T1 and
+ *  T2 (an axis has at most 1000 values; rounded to 4 digits, so that the link stays under a
+ *  browser's 2 MB). The cells are row by row, x fastest, as the core's sweep orders them. */
+function bigMapState(nx = 100, ny = 100) {
   const r4 = (v) => Math.round(v * 1e4) / 1e4;
   const scenario = { n_vehicles: 20, duration: 300, window: [100, 300], trace_cars: [20] };
-  const xs = Array.from({ length: n }, (_, i) => r4(0.2 + (1.8 * i) / (n - 1)));
-  const cells = xs.map((x, i) => ({
-    x, y: null, rmse: r4(0.3 + 0.2 * Math.sin(i / 300) + (0.05 * ((i * 7919) % 13)) / 13), rmspe: 0.2, rmse_sd: 0.03, q: 0.5, verdict: 'concave',
+  const axis = (lo, hi, n) => Array.from({ length: n }, (_, i) => r4(lo + ((hi - lo) * i) / (n - 1)));
+  const xs = axis(0.2, 2, nx);
+  const ys = axis(0.5, 3, ny);
+  const cells = Array.from({ length: nx * ny }, (_, i) => ({
+    x: xs[i % nx], y: ys[Math.floor(i / nx)],
+    rmse: r4(0.3 + 0.2 * Math.sin(i / 300) + (0.05 * ((i * 7919) % 13)) / 13), rmspe: 0.2, rmse_sd: 0.03, q: 0.5, verdict: 'concave',
     collisions: i % 997 === 0 ? 1 : 0,
   }));
   const request = {
-    spec: { model: '2d-idm', params: {} }, x: { name: 't1', lo: 0.2, hi: 2, n }, y: null, seeds: 2, seed: 1, reference: 'paper',
+    spec: { model: '2d-idm', params: {} }, x: { name: 't1', lo: 0.2, hi: 2, n: nx }, y: { name: 't2', lo: 0.5, hi: 3, n: ny },
+    seeds: 2, seed: 1, reference: 'paper',
     scenario: { ...scenario, trajectory_interval: 0, trace_cars: [] },
   };
   return {
@@ -203,7 +208,7 @@ function bigMapState(n = 10000) {
     reference: null,
     panels: [{
       spec: { model: '2d-idm', params: {} }, scenario, seed: 1, seeds: 2,
-      calib: { map: { model: '2d-idm', request, x: { name: 't1', values: xs }, y: null, done: n, seconds: 100, status: 'done', cells } },
+      calib: { map: { model: '2d-idm', request, x: { name: 't1', values: xs }, y: { name: 't2', values: ys }, done: nx * ny, seconds: 100, status: 'done', cells } },
     }],
   };
 }

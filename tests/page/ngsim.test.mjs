@@ -404,7 +404,15 @@ test('a long load shows progress and can be cancelled; what was loaded stays', a
   }, null, { timeout: 30000 });
   assert.match(await page.textContent('#ngsim .ngsim-progress .progress-text'), /big\.txt \(summary pass\): [\d.]+ MB of 64\d(\.\d)? MB · [\d.]+ MB\/s/);
   await shot(page, '#ngsim', 'ngsim-progress');
-  await page.click('#ngsim .ngsim-cancel');
+  // Cancel in the same task that sees the load still going (a click from here could land
+  // after it had finished, and then there is nothing to cancel).
+  const cancelled = await page.evaluate(() => {
+    const p = document.querySelector('#ngsim .ngsim-progress');
+    if (/** @type {HTMLElement} */ (p).hidden) return 'not running';
+    /** @type {HTMLButtonElement} */ (document.querySelector('#ngsim .ngsim-cancel')).click();
+    return 'cancelled while running';
+  });
+  assert.equal(cancelled, 'cancelled while running');
   await idle(page);
   assert.match(await page.textContent('#ngsim .ngsim-note'), /big\.txt was cancelled; nothing was changed/);
   assert.equal(await page.locator('#ngsim .ngsim-progress').isHidden(), true);
@@ -511,13 +519,29 @@ test('an NGSIM worker that cannot load says why, is not restarted in a loop, and
   // From now on the worker script does not load (as if the page had gone offline before it had).
   let fetches = 0;
   await context.route('**/www/worker.js*', (route) => { fetches += 1; return route.abort(); });
+  // Count the workers the page makes and their error events from now on; the counter's
+  // listener runs before the page's own onerror, in the same dispatch.
+  await page.evaluate(() => {
+    const Native = window.Worker;
+    const count = { made: 0, errors: 0 };
+    Object.assign(window, { workerCount: count });
+    window.Worker = class extends Native {
+      constructor(url, options) {
+        super(url, options);
+        count.made += 1;
+        this.addEventListener('error', () => { count.errors += 1; });
+      }
+    };
+  });
   const reply = await page.evaluate(() => window.platoonLab.ngsim.crashTest('on purpose'));
   assert.match(reply, /NGSIM worker crashed/);
-  await page.waitForTimeout(1500);
-  assert.equal(fetches, 1, 'one restart attempt, not a loop');
+  // The replacement failed and the page has handled it (an event, not a wait).
+  await page.waitForFunction(() => window.workerCount.errors >= 1);
+  assert.deepEqual(await page.evaluate(() => window.workerCount), { made: 1, errors: 1 }, 'one restart attempt, not a loop');
   await page.click('#ngsim .try-sample');
   await page.waitForFunction(() => /could not start/.test(document.querySelector('#ngsim .ngsim-error .text')?.textContent ?? ''));
-  assert.equal(fetches, 2, 'the request tried to start it once');
+  assert.deepEqual(await page.evaluate(() => window.workerCount), { made: 2, errors: 2 }, 'the request tried to start it once');
+  assert.equal(fetches, 2);
   assert.equal((await files(page)).length, 0);
   // Back online: the next request starts the worker and works.
   await context.unroute('**/www/worker.js*');

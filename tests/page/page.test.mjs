@@ -37,6 +37,23 @@ async function ink(page, selector) {
   });
 }
 
+/** Counts, from now on, the workers the page makes and their error events
+ *  (`window.workerCount`): the counter's listener runs before the page's own `onerror`. */
+async function countWorkers(page) {
+  await page.evaluate(() => {
+    const Native = window.Worker;
+    const count = { made: 0, errors: 0 };
+    Object.assign(window, { workerCount: count });
+    window.Worker = class extends Native {
+      constructor(url, options) {
+        super(url, options);
+        count.made += 1;
+        this.addEventListener('error', () => { count.errors += 1; });
+      }
+    };
+  });
+}
+
 /** Opens a panel's parameter or scenario section. */
 async function openSettings(page, n, which) {
   const details = page.locator(`${panel(n)} details.settings`).nth(which === 'scenario' ? 1 : 0);
@@ -217,7 +234,15 @@ test('a URL with lab state restores its panels and parameters; a saved JSON file
   });
   await fresh.waitForFunction(() => window.platoonLab.panels().length === 2);
   await ready(fresh);
-  assert.deepEqual((await fresh.evaluate(() => window.platoonLab.panels())).map((p) => p.model), ['sdam', 'idm']);
+  // Everything the file holds comes back, not only the models: the whole state, the runs it
+  // asks for (seeds, cars, the parameter), and the same results as the link's page gave.
+  assert.deepEqual(await fresh.evaluate(() => window.platoonLab.state()), restored);
+  const again = await fresh.evaluate(() => window.platoonLab.panels());
+  assert.deepEqual(again.map((p) => p.model), ['sdam', 'idm']);
+  assert.deepEqual(again.map((p) => [p.summary.seeds, p.summary.cars]), [[[7, 8, 9], 40], [[1], 30]]);
+  assert.deepEqual(again.map((p) => p.std), panels.map((p) => p.std), 'the same std curves');
+  await openSettings(fresh, 1, 'params');
+  assert.equal(await fresh.inputValue(`${panel(1)} .field[data-param="sigma"] input`), '0.5');
   await fresh.setInputFiles('#import-state', { name: 'broken.json', mimeType: 'application/json', buffer: Buffer.from('{"panels": 3') });
   const broken = fresh.locator('#messages .message', { hasText: 'broken.json' });
   await broken.waitFor();
@@ -273,7 +298,16 @@ test('long runs show progress and can be cancelled, keeping the previous results
   if (await page.locator('dialog.ask').count()) await page.click('dialog.ask .ask-yes');
   await page.locator(`${panel(1)} .progress`).waitFor({ state: 'visible' });
   await page.waitForFunction((sel) => Number(document.querySelector(`${sel} progress`).value) > 0, panel(1));
-  await page.click(`${panel(1)} button.cancel`);
+  // Cancel in the same task that sees the run still going (a click from here could land
+  // after the run had finished, and then there is nothing to cancel).
+  const cancelled = await page.evaluate((sel) => {
+    const bar = document.querySelector(`${sel} .progress`);
+    const fraction = Number(bar.querySelector('progress').value);
+    if (bar.hidden || fraction >= 1) return `not running (progress ${fraction})`;
+    /** @type {HTMLButtonElement} */ (document.querySelector(`${sel} button.cancel`)).click();
+    return 'cancelled while running';
+  }, panel(1));
+  assert.equal(cancelled, 'cancelled while running');
   assert.equal(await page.locator(`${panel(1)} .progress`).isHidden(), true);
   assert.match(await page.locator(`${panel(1)} .panel-msg`).innerText(), /cancelled; the previous results are kept/);
   assert.equal((await ink(page, `${panel(1)} canvas[data-plot="std"]`)).hash, plot.hash);
@@ -304,15 +338,22 @@ test('an engine worker that cannot load is not restarted in a loop, and runs go 
   // From now on the worker script does not load (as if the page had gone offline).
   let fetches = 0;
   await context.route('**/www/worker.js*', (route) => { fetches += 1; return route.abort(); });
+  await countWorkers(page);
   const reply = await page.evaluate(() => window.platoonLab.crashTest('on purpose'));
   assert.match(reply, /crashed: crash test: on purpose/);
-  await page.waitForTimeout(1500);
-  assert.equal(fetches, 1, 'one replacement attempt, not a loop');
-  // A run still goes through (on the worker that is left, or a fresh one).
+  // The replacement's error event (the page has handled the failure once it is counted: the
+  // counter listens before the page's own handler, which runs in the same dispatch).
+  await page.waitForFunction(() => window.workerCount.errors >= 1);
+  assert.deepEqual(await page.evaluate(() => window.workerCount), { made: 1, errors: 1 }, 'one replacement attempt, not a loop');
+  // A run still goes through (on the worker that is left, or a fresh one). Each job starts a
+  // worker that failed once more, no more: by the end of the run (hundreds of ms of the page's
+  // event loop), a restart loop would have made many.
   await openSettings(page, 1, 'scenario');
   await setField(page, 1, 'seed', 21);
   await ready(page);
   assert.deepEqual((await page.evaluate(() => window.platoonLab.panels()))[0].summary.seeds, [21, 22, 23, 24, 25]);
+  const count = await page.evaluate(() => window.workerCount);
+  assert.ok(count.made <= 2 && count.made === count.errors && fetches === count.made, `${JSON.stringify(count)}, ${fetches} fetches`);
   await context.unroute('**/www/worker.js*');
   await setField(page, 1, 'seed', 31);
   await ready(page);
@@ -390,12 +431,28 @@ test('the random seed button draws a new seed and re-runs', async () => {
   const { page, context, errors } = await lab.open();
   await ready(page);
   await openSettings(page, 1, 'scenario');
-  await page.click(`${panel(1)} button.random-seed`);
-  await ready(page);
-  const seeds = (await page.evaluate(() => window.platoonLab.panels()))[0].summary.seeds;
-  const seed = Number(await page.inputValue(`${panel(1)} .field[data-param="seed"] input`));
-  assert.equal(seeds[0], seed);
-  assert.ok(Number.isInteger(seed) && seed >= 0 && seed < 2 ** 32);
+  const seedInput = `${panel(1)} .field[data-param="seed"] input`;
+  const drawn = [Number(await page.inputValue(seedInput))];
+  const runs = [Number(await page.getAttribute(panel(1), 'data-runs'))];
+  const std = [(await page.evaluate(() => window.platoonLab.panels()))[0].std];
+  // Two presses: each draws a new seed (a repeat among 2^32 has odds ~1e-9), re-runs the
+  // panel with it (seeds seed..seed+4, a new curve) and saves it in the lab state.
+  for (let i = 1; i <= 2; i += 1) {
+    await page.click(`${panel(1)} button.random-seed`);
+    await page.waitForFunction(([sel, n]) => Number(document.querySelector(sel).getAttribute('data-runs')) > n, [panel(1), runs[i - 1]]);
+    await ready(page);
+    const [p] = await page.evaluate(() => window.platoonLab.panels());
+    const seed = Number(await page.inputValue(seedInput));
+    assert.ok(Number.isInteger(seed) && seed >= 0 && seed < 2 ** 32, `${seed}`);
+    assert.ok(!drawn.includes(seed), `seed ${seed} after ${drawn}`);
+    assert.deepEqual(p.summary.seeds, [0, 1, 2, 3, 4].map((k) => seed + k));
+    assert.notDeepEqual(p.std, std[i - 1], 'a new run');
+    assert.equal((await page.evaluate(() => window.platoonLab.state())).panels[0].seed, seed);
+    runs.push(Number(await page.getAttribute(panel(1), 'data-runs')));
+    assert.equal(runs[i], runs[i - 1] + 1, 'one run per press');
+    drawn.push(seed);
+    std.push(p.std);
+  }
   assert.deepEqual(errors, []);
   await context.close();
 });

@@ -110,11 +110,19 @@ test('the status pill says running, then cancelled; after Cancel the form, the U
     await page.locator(`${panel(1)} .progress:not([hidden])`).waitFor();
   }
   await page.waitForFunction((sel) => Number(document.querySelector(`${sel} progress`).value) > 0, panel(1));
-  // While the 1000 seeds run, the pill says so (it said "ready" before issue 9).
-  assert.equal(await page.getAttribute('#status', 'data-state'), 'running');
-  assert.match(await page.locator('#status').innerText(), /running 1 panel/);
-  assert.equal((await page.evaluate(() => window.platoonLab.state())).panels[0].seeds, 1000);
-  await page.click(`${panel(1)} button.cancel`);
+  // While the 1000 seeds run, the pill says so; Cancel is pressed in the same task that reads
+  // it (a click from here could land after the run had finished).
+  const seen = await page.evaluate((sel) => {
+    const pill = document.getElementById('status');
+    const bar = document.querySelector(`${sel} .progress`);
+    const now = { state: pill.dataset.state, text: pill.innerText, running: !bar.hidden && Number(bar.querySelector('progress').value) < 1, seeds: window.platoonLab.state().panels[0].seeds };
+    if (now.running) /** @type {HTMLButtonElement} */ (document.querySelector(`${sel} button.cancel`)).click();
+    return now;
+  }, panel(1));
+  assert.ok(seen.running, 'the run was still going at Cancel');
+  assert.equal(seen.state, 'running');
+  assert.match(seen.text, /running 1 panel/);
+  assert.equal(seen.seeds, 1000);
   assert.equal(await page.getAttribute('#status', 'data-state'), 'cancelled');
   // The plots show 5 seeds: so do the form, the state (Save JSON's content) and the link.
   assert.equal((await page.evaluate(() => window.platoonLab.panels()))[0].summary.seeds.length, 5);
@@ -180,8 +188,14 @@ test('Paper comparison and Figure 7 push a history entry: Back restores the prev
   await page.waitForFunction(() => window.platoonLab.panels().length === 3 || document.querySelector('dialog.ask'));
   if (await page.locator('dialog.ask').count()) await page.click('dialog.ask .ask-yes');
   await page.waitForFunction(() => window.platoonLab.panels().length === 3);
-  // Back while Figure 7 still runs: its runs are dropped, the previous lab comes back.
-  await page.goBack();
+  // Back while Figure 7 still runs (checked in the same task that goes back, not assumed):
+  // its runs are dropped, the previous lab comes back.
+  const running = await page.evaluate(() => {
+    const going = document.getElementById('status').dataset.state === 'running';
+    history.back();
+    return going;
+  });
+  assert.ok(running, 'Figure 7 was still running at Back');
   await page.waitForFunction(() => window.platoonLab.panels().length === 1);
   await page.evaluate(() => window.platoonLab.idle());
   assert.deepEqual(await page.evaluate(() => window.platoonLab.state().panels.map((p) => [p.spec.model, p.seeds])), mine);
