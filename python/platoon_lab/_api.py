@@ -229,13 +229,23 @@ def run_batch(model, params, seeds, scenario=None, threads=None, full=False, *, 
         or the CLI's ``"t1,p=0:0.05"``), ``objective=`` (``{"kind": "std-curve", "seeds":
         10}``, or ``{"kind": "trajectory", "record": load_platoon_record(...)}``, a
         ``reference`` as ``"paper"`` or the path of a ``car,std`` CSV), ``budget=``,
-        ``recheck_seeds=``, ...
+        ``recheck_seeds=``, ...; and the identifiability profiles' options, as the CLI's
+        flags: ``profile=`` (points per parameter across its bounds, default 15, 0 off),
+        ``profile_mode=`` (``"profile"``: the other parameters re-optimised at each point
+        from the best set; ``"slice"``: fixed at it), ``tolerance=`` (the threshold of
+        trajectory fits relative to the best, default 0.05), ``profile_budget=``
+        (evaluations per point, default 1 + 5 per other parameter).
 
     Returns
     -------
     dict
         The CLI's ``calibrate --json`` report: best parameters and value, scores, the re-check
-        on fresh seeds, the history.
+        on fresh seeds, the history; unless ``profile=0``, ``identifiability`` (per parameter
+        ``name``, ``best``, ``interval``, ``verdict`` -- ``determined``, ``weak``,
+        ``unidentified`` or ``at bound`` -- and ``at_bound``), ``profile`` (``values``,
+        ``objective``, ``mode``), ``threshold``, ``profile_budget`` and
+        ``profile_evaluations``; per-follower fits ``follower_profiles`` instead, one block
+        per follower.
 
     Raises
     ------
