@@ -111,12 +111,12 @@ fn a_std_curve_of_the_model_itself_is_calibrated_back() {
         (s / reference.len() as f64).sqrt()
     };
     let close = |a: f64, b: f64| (a - b).abs() <= 1e-12 * b.abs().max(1.0);
-    assert!(close(r.rmse_mean, rmse(&fresh.mean)), "{r:?}");
+    assert!(close(r.rmse, rmse(&fresh.mean)), "{r:?}");
     let per_seed: Vec<f64> = fresh.runs.curves.iter().map(|c| rmse(c)).collect();
     let m = per_seed.iter().sum::<f64>() / 4.0;
     let sd = (per_seed.iter().map(|x| (x - m).powi(2)).sum::<f64>() / 3.0).sqrt();
     assert!(
-        close(r.rmse_per_seed_mean, m) && close(r.rmse_sd, sd),
+        close(r.rmse_per_seed.mean, m) && close(r.rmse_per_seed.sd, sd),
         "{r:?} vs {per_seed:?}"
     );
     assert_eq!(r.collisions, fresh.runs.total_collisions());
@@ -125,8 +125,41 @@ fn a_std_curve_of_the_model_itself_is_calibrated_back() {
     assert!(r.rmspe.is_nan());
     // Fresh seeds differ from the fit seeds: the re-check is not the fit's value again (it is
     // above it here: the fit seeds reproduce the reference exactly at the truth).
-    assert_ne!(r.rmse_mean, best.value);
-    assert!(r.rmse_mean > best.value && r.rmse_mean < 0.2, "{r:?}");
+    assert_ne!(r.rmse, best.value);
+    assert!(r.rmse > best.value && r.rmse < 0.2, "{r:?}");
+    // The interval of the seed-mean RMSE: the seeded percentile bootstrap over the 4 fresh
+    // seeds, each resample's mean curve averaged here by hand and scored by `rmse`.
+    let want = calib::bootstrap::interval(4, 2000, 1, |idx| {
+        let mean: Vec<f64> = (0..reference.len())
+            .map(|car| idx.iter().map(|&k| fresh.runs.curves[k][car]).sum::<f64>() / 4.0)
+            .collect();
+        rmse(&mean)
+    });
+    assert!(close(r.rmse_ci95[0], want[0]) && close(r.rmse_ci95[1], want[1]), "{r:?} vs {want:?}");
+    assert!(r.rmse_ci95[0] < r.rmse && r.rmse < r.rmse_ci95[1], "{r:?}");
+    assert_eq!((r.interval.resamples, r.interval.seed), (2000, 1));
+    // The page's path: the fresh seeds run in two shares elsewhere, re-checked from the parts.
+    let rc = Problem::new(
+        &c.request.spec,
+        &c.request.free,
+        &match &c.request.objective {
+            Objective::StdCurve(o) => Objective::StdCurve(StdObjective {
+                seed: 5,
+                seeds: 4,
+                ..o.clone()
+            }),
+            _ => unreachable!(),
+        },
+    )
+    .unwrap();
+    let parts: Vec<_> = [(0, 2), (2, 4)]
+        .iter()
+        .map(|&(a, b)| rc.run_part(&x, a..b).unwrap())
+        .collect();
+    // (compared as printed: RMSPE is NaN here, and NaN != NaN)
+    let page = rc.recheck_parts(&parts).unwrap().unwrap();
+    assert_eq!(format!("{page:?}"), format!("{r:?}"));
+    assert!(rc.recheck_parts(&parts[1..]).is_err(), "a share missing");
 }
 
 #[test]
@@ -586,7 +619,8 @@ fn cli_calibrate_prints_every_field() {
     assert!(v["best"]["rmse"].as_f64().unwrap() > 0.0);
     assert!(v["best"]["rmspe"].as_f64().is_some());
     assert_eq!(v["recheck"]["seeds"], 1);
-    assert!(v["recheck"]["rmse_mean"].as_f64().is_some() && v["recheck"]["rmse_sd"].is_number());
+    assert!(v["recheck"]["rmse"].as_f64().is_some() && v["recheck"]["rmse_per_seed"]["sd"].is_number());
+    assert!(v["recheck"]["rmse_ci95"].as_array().is_some_and(|a| a.len() == 2));
     let h = v["history"].as_array().unwrap();
     assert!(h[0]["evaluations"].is_number() && h[0]["best"].is_number());
 }

@@ -90,6 +90,30 @@ pub fn mean_at(values: &[f64], idx: &[usize]) -> f64 {
     idx.iter().map(|&i| values[i]).sum::<f64>() / idx.len() as f64
 }
 
+/// The RMSE (eq. 23) against `reference` of the mean of `curves` at `idx` (a resample of the
+/// seeds), over cars `start + 1 ..= start + reference.len()`; `mean` is scratch of the
+/// reference's length. NaN when a curve holds NaN there.
+pub fn seed_mean_rmse_at(
+    curves: &[Vec<f64>],
+    idx: &[usize],
+    start: usize,
+    reference: &[f64],
+    mean: &mut [f64],
+) -> f64 {
+    mean.iter_mut().for_each(|m| *m = 0.0);
+    for &k in idx {
+        for (m, v) in mean
+            .iter_mut()
+            .zip(&curves[k][start..start + reference.len()])
+        {
+            *m += v;
+        }
+    }
+    let k = idx.len() as f64;
+    mean.iter_mut().for_each(|m| *m /= k);
+    crate::analysis::rmse(mean, reference).unwrap_or(f64::NAN)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -413,15 +413,7 @@ impl Comparison {
         let reference = &self.reference[start..n];
         let mut mean = vec![0.0; n - start];
         let mut rmse_at = |c: &SeedCurves, idx: &[usize]| {
-            mean.iter_mut().for_each(|m| *m = 0.0);
-            for &k in idx {
-                for (m, v) in mean.iter_mut().zip(&c.curves[k][start..n]) {
-                    *m += v;
-                }
-            }
-            let k = idx.len() as f64;
-            mean.iter_mut().for_each(|m| *m /= k);
-            analysis::rmse(&mean, reference).unwrap_or(f64::NAN)
+            bootstrap::seed_mean_rmse_at(&c.curves, idx, start, reference, &mut mean)
         };
         let ci95 = bootstrap::interval(self.seeds.len(), r.resamples, r.bootstrap_seed, |idx| {
             rmse_at(curves[0], idx) - rmse_at(curves[1], idx)

@@ -26,6 +26,7 @@ mod files;
 pub mod objective;
 pub mod optim;
 pub mod profile;
+pub mod recheck;
 pub mod record;
 pub mod reference;
 mod report;
@@ -39,6 +40,7 @@ pub use objective::{
     Evaluation, Objective, StdMetric, StdObjective, StdScore, FAILED_RUN_PENALTY, REFUSED_VALUE,
 };
 pub use optim::{HistoryPoint, OptimOptions, Optimizer};
+pub use recheck::Recheck;
 pub use reference::{check_reference, read_reference_csv, Reference, MIN_REFERENCE_CARS};
 pub use space::{FreeParam, Space};
 pub use sweep::{Axis, AxisValues, Cell, Sweep, SweepRequest, SweepResult};
@@ -51,7 +53,7 @@ pub use trajectory::{
 use crate::budget::{Cost, Limit, Limits};
 use crate::models::{ModelSpec, ParamError};
 use crate::sim::{self, std_curves, SeedCurves, Threads};
-use objective::{std_score, StdProblem};
+use objective::StdProblem;
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 use std::ops::Range;
@@ -259,6 +261,29 @@ impl Problem {
         }
     }
 
+    /// Std-curve objective: the re-check ([`recheck::recheck`]) of one set from its curves on
+    /// this problem's seeds, run elsewhere in shares (the page's workers; [`Problem::run_part`],
+    /// in seed order). `None` when a share is not the seed due or a run stopped early.
+    pub fn recheck_parts(&self, parts: &[SeedCurves]) -> Result<Option<Recheck>, ParamError> {
+        let Kind::Std(p) = &self.kind else {
+            return Err(ParamError::new(
+                "objective",
+                "only the std-curve objective is re-checked on fresh seeds",
+            ));
+        };
+        let mut all = SeedCurves::new(self.seeds());
+        for part in parts {
+            all.append(part)?;
+        }
+        if !all.is_complete() {
+            return Err(ParamError::new(
+                "parts",
+                format!("{} of {} seeds given", all.curves.len(), all.seeds.len()),
+            ));
+        }
+        Ok(recheck::recheck(&all, &p.reference))
+    }
+
     /// Runs candidates (all their seeds in one parallel batch), results in order.
     pub fn evaluate_many(&self, candidates: &[Vec<f64>], threads: Threads) -> Vec<Evaluation> {
         let specs: Vec<Result<ModelSpec, ParamError>> =
@@ -364,26 +389,6 @@ impl Best {
         }
         s
     }
-}
-
-/// Re-check of the best set on fresh seeds (std-curve objective): the same measures as a sweep
-/// cell, over seeds disjoint from the fit seeds.
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct Recheck {
-    /// Number of fresh seeds and the first one (they are first, first+1, ...).
-    pub seeds: usize,
-    /// The first fresh seed.
-    pub first_seed: u64,
-    /// RMSE of the fresh seeds' mean curve over cars 1..N (Table 1's measure).
-    pub rmse_mean: f64,
-    /// Sample s.d. over the fresh seeds of the per-seed RMSE.
-    pub rmse_sd: f64,
-    /// Mean over the fresh seeds of the per-seed RMSE.
-    pub rmse_per_seed_mean: f64,
-    /// RMSPE of the fresh seeds' mean curve over cars 1..N.
-    pub rmspe: f64,
-    /// Collisions summed over the fresh seeds.
-    pub collisions: usize,
 }
 
 /// What a calibration reports (the CLI's `--json`): see the field list.
@@ -734,15 +739,6 @@ impl Calibration {
         let spec = best.spec(&self.request.spec);
         let seeds = self.recheck_seeds();
         let b = std_curves(&[spec], &p.objective.scenario, &seeds, threads).ok()?;
-        let s = std_score(&b.runs[0], &p.reference)?;
-        Some(Recheck {
-            seeds: seeds.len(),
-            first_seed: seeds[0],
-            rmse_mean: s.rmse,
-            rmse_sd: s.rmse_sd,
-            rmse_per_seed_mean: s.rmse_per_seed_mean,
-            rmspe: s.rmspe,
-            collisions: s.collisions,
-        })
+        recheck::recheck(&b.runs[0], &p.reference)
     }
 }

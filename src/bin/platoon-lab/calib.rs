@@ -346,12 +346,19 @@ pub fn calibrate(a: &CalibrateArgs) -> Outcome {
         text += &format!("fit seeds: RMSE {r:.4} m/s, RMSPE {p:.4}\n");
     }
     if let Some(r) = &report.recheck {
+        let last = r.first_seed + (r.seeds as u64 - 1);
         text += &format!(
-            "re-check on {} fresh seeds ({}..): RMSE {:.4} m/s, per-seed RMSE s.d. {:.4}, collisions {}\n",
+            "re-check on {} fresh seeds ({}..={last}): the seed-mean curve's RMSE {:.4} m/s \
+             (95 % bootstrap interval {:.4} to {:.4}), RMSPE {:.4}; each seed's own RMSE: \
+             mean {:.4}, s.d. {:.4} m/s; collisions {}\n",
             r.seeds,
             r.first_seed,
-            r.rmse_mean,
-            r.rmse_sd,
+            r.rmse,
+            r.rmse_ci95[0],
+            r.rmse_ci95[1],
+            r.rmspe,
+            r.rmse_per_seed.mean,
+            r.rmse_per_seed.sd,
             r.collisions
         );
     }
