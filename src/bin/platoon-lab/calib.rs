@@ -1,7 +1,7 @@
 //! `calibrate` and `sweep`: the command-line front end of `platoon_lab::calib`. Flags build the
 //! same request JSON the page and Python send.
 
-use crate::cli::{model_spec, CliError, Outcome};
+use crate::args::{model_spec, CliError, Outcome};
 use crate::progress::Progress;
 use clap::Args;
 use platoon_lab::budget::{Limits, Plain};

@@ -1,7 +1,7 @@
 //! `compare`: the command-line front end of `platoon_lab::calib::compare`. Flags build the
 //! same request JSON the page and Python send.
 
-use crate::cli::{model_spec, CliError, Outcome, ScenarioArgs};
+use crate::args::{model_spec, CliError, Outcome, ScenarioArgs};
 use clap::Args;
 use platoon_lab::budget::Limits;
 use platoon_lab::calib::{self, CompareRequest, CompareRun, Comparison, PairVerdict};

@@ -3,7 +3,7 @@
 //! `occupancy`: the region of the speed–spacing plane a follower covers, and its distance to
 //! another input's.
 
-use crate::cli::{model_spec, CliError, Outcome, ScenarioArgs};
+use crate::args::{model_spec, CliError, Outcome, ScenarioArgs};
 use clap::Args;
 use platoon_lab::analysis::occupancy::{self, Axis, Occupancy, RangeSource};
 use platoon_lab::budget::{Limits, Plain};
@@ -243,7 +243,7 @@ pub struct OccupancyArgs {
 
 /// Two numbers `A:B` of `--flag`.
 fn pair(flag: &str, text: &str) -> Result<(f64, f64), CliError> {
-    let v = crate::cli::numbers(flag, text, ':', 2)?;
+    let v = crate::args::numbers(flag, text, ':', 2)?;
     Ok((v[0], v[1]))
 }
 

@@ -1,7 +1,7 @@
 //! `export-ngsim`, `ngsim` and `platoon`: NGSIM files and experiment platoons from the command
 //! line, over the same readers as the page.
 
-use crate::cli::{every_car, model_spec, short_curve, CliError, Outcome};
+use crate::args::{every_car, model_spec, short_curve, CliError, Outcome};
 use platoon_lab::analysis;
 use platoon_lab::budget::Limits;
 use platoon_lab::ngsim;

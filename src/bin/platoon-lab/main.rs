@@ -3,6 +3,8 @@
 //! one JSON document on stdout; errors go to stderr with a non-zero exit status.
 
 #[cfg(not(target_arch = "wasm32"))]
+mod args;
+#[cfg(not(target_arch = "wasm32"))]
 mod calib;
 #[cfg(not(target_arch = "wasm32"))]
 mod cli;

@@ -1,6 +1,6 @@
 //! `reproduce` and `stability`: the paper's Table 1 and Section 3 from the command line.
 
-use crate::cli::{ensemble_seeds, model_spec, CliError, Outcome};
+use crate::args::{ensemble_seeds, model_spec, CliError, Outcome};
 use platoon_lab::analysis;
 use platoon_lab::budget::{Cost, Limits};
 use platoon_lab::models::ModelSpec;
