@@ -9,6 +9,7 @@ import { redrawAll } from './overlay.js';
 import { dropDraws } from './draws.js';
 import { show as showStatus } from './status.js';
 import { exportCurves, exportPng, exportSvg, exportTrajectories } from './exports.js';
+import { attachGrowth, discardGrowth, refreshGrowth } from './growth.js';
 
 /** @typedef {import('./lab.js').Panel} Panel */
 
@@ -76,6 +77,7 @@ function discardPanel(p) {
   p.runToken += 1;
   ctx.engine.cancel(p);
   ctx.calib.discard(p);
+  discardGrowth(p);
   for (const c of Object.values(p.charts)) c?.free?.();
   p.charts = {};
   dropDraws(`${p.uid}:`);
@@ -411,6 +413,7 @@ export function buildPanel(p) {
   buildScenarioForm(p);
   panelsEl.append(p.el);
   ctx.calib.attach(p, p.savedCalib);
+  attachGrowth(p);
 }
 
 /** Sets the panel's parameters to `params` ([[name, value], …], a calibration's best set) and
@@ -519,6 +522,7 @@ export async function runPanel(p) {
     p.shown = structuredClone({ spec: config.spec, scenario: config.scenario, seed: config.seed, seeds: config.seeds });
     p.el.dataset.runs = String(Number(p.el.dataset.runs) + 1);
     redrawAll(p);
+    refreshGrowth(p);
     timings.lastRunMs = result.timing?.runMs ?? null;
     // The engine rate for the next estimates, from runs long enough to time.
     if (timings.lastRunMs > 200) timings.rate = result.summary.vehicle_updates / (timings.lastRunMs / 1000);

@@ -8,6 +8,7 @@
 //               | {type: 'crash-test', id, message} | {type: 'calib-eval', id, problem, candidates}
 //               | {type: 'calib-seeds', id, problem, candidate, from, to}
 //               | {type: 'sweep-cell', id, request, index}
+//               | {type: 'growth-transfer', id, config, car, segment} | {type: 'growth-occupancy', id, config, car, against}
 //               | {type: 'parse-state', id, source: File | string, encoded} | {type: 'read-reference', id, file}
 //               | every ngsim-* message of www/ngsim-worker.js
 //               | {type: 'read-platoon', id, file, form} (a calibration's platoon file, www/calib-traj.js)
@@ -15,7 +16,7 @@
 //               | {type: 'error', id, error: {message, parameter, panic}}
 // A run's `result` is a PanelResult (below).
 import init, {
-  PanelRun, benchRun, checkBytes, compareRun, crashTest, evaluateCandidates, parseLabState, readPlatoonRecord, readReferenceCsv, runCandidateSeeds, sweepCell,
+  PanelRun, benchRun, checkBytes, compareRun, crashTest, evaluateCandidates, growthOccupancy, growthTransfer, parseLabState, readPlatoonRecord, readReferenceCsv, runCandidateSeeds, sweepCell,
   init as installPanicHook,
 } from './pkg/platoon_lab.js';
 import { ngsimMessage } from './ngsim-worker.js'; // every ngsim-* message (www/ngsim.js)
@@ -234,6 +235,11 @@ scope.onmessage = async (event) => {
     } else if (msg.type === 'compare-run') {
       // one panel of a paired comparison on its common seeds (www/compare.js reports them together)
       scope.postMessage({ type: 'result', id: msg.id, result: compareRun(msg.request, msg.index) });
+    } else if (msg.type === 'growth-transfer') {
+      // a panel's transfer from car K − 1 to K (www/growth.js): its first seed run again
+      scope.postMessage({ type: 'result', id: msg.id, result: growthTransfer(msg.config, msg.car, msg.segment ?? undefined) });
+    } else if (msg.type === 'growth-occupancy') {
+      scope.postMessage({ type: 'result', id: msg.id, result: growthOccupancy(msg.config, msg.car, msg.against ?? undefined) });
     } else if (msg.type === 'sweep-cell') {
       scope.postMessage({ type: 'result', id: msg.id, result: sweepCell(msg.request, msg.index) });
     }

@@ -32,6 +32,7 @@ mod convergence;
 mod frame;
 mod gain;
 mod gap_fit;
+pub mod growth;
 mod heatmap;
 mod leader_speed;
 mod mapping;

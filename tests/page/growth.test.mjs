@@ -1,0 +1,146 @@
+// A panel's Growth section (www/growth.js over src/web/growth.rs, issue 26), by keyboard: Γ per
+// link equals the ratios of the panel's own std curves (each seed's, then their mean and s.d.
+// over seeds, as `std --json`), the IDM's Welch estimate matches its linear |H(jω)| within 3 %
+// where the coherence is at least 0.99 (tests/growth.rs's tolerance), a refusal is shown at
+// its field in the core's words and keeps the previous plot, and the occupancy's overlap
+// distance is 0 against an identical panel and positive against another model.
+import { test, before, after } from 'node:test';
+import assert from 'node:assert/strict';
+import { readFileSync } from 'node:fs';
+import { startLab, screenshotPath } from './harness.mjs';
+
+let lab;
+before(async () => {
+  lab = await startLab();
+});
+after(async () => {
+  await lab?.close();
+});
+
+/** The issue's scenario: 12 cars, 4000 s, window 300–4000 s, OU leader noise 0.1 m/s, 10 s. */
+const scenario = {
+  n_vehicles: 12,
+  duration: 4000,
+  window: [300, 4000],
+  perturbation: { kind: 'ornstein-uhlenbeck', sd: 0.1, correlation_time: 10 },
+};
+function link() {
+  const state = {
+    version: 1,
+    sharedAxes: true,
+    reference: null,
+    panels: [
+      { spec: { model: 'idm', params: {} }, scenario, seed: 1, seeds: 3 },
+      { spec: { model: 'idm', params: {} }, scenario, seed: 1, seeds: 3 },
+      { spec: { model: 'ovm', params: {} }, scenario, seed: 1, seeds: 1 },
+    ],
+  };
+  return `#lab=${encodeURIComponent(JSON.stringify(state))}`;
+}
+
+async function ready(page) {
+  await page.waitForFunction(() => window.platoonLab && document.getElementById('status')?.dataset.state === 'ready',
+    null, { timeout: 120000 });
+  await page.evaluate(() => window.platoonLab.idle());
+}
+
+/** Rows of a CSV text as arrays of numbers (empty cells NaN), header apart. */
+function parse(text) {
+  const [head, ...rows] = text.trim().split('\n');
+  return { head: head.split(','), rows: rows.map((r) => r.split(',').map((c) => (c === '' ? NaN : Number(c)))) };
+}
+
+/** The CSV the button `sel` saves. */
+async function csv(page, sel) {
+  const [dl] = await Promise.all([page.waitForEvent('download'), page.click(sel)]);
+  return parse(readFileSync(await dl.path(), 'utf8'));
+}
+
+const P1 = '.panel[data-panel="1"] details.growth';
+const transferDone = (page) => page.waitForFunction((s) => {
+  const d = document.querySelector(s);
+  return d && !d.classList.contains('busy') && d.querySelector('.growth-transfer-text')?.textContent;
+}, P1, { timeout: 60000 });
+
+test('Growth by keyboard: Γ from the std curves, the IDM transfer on its theory, refusals at the field, the overlap distance', async () => {
+  const { page, context, errors, foreign } = await lab.open(link());
+  await ready(page);
+  await page.focus(`${P1} summary`);
+  await page.keyboard.press('Enter');
+  await transferDone(page);
+
+  // Γ: each seed's σᵢ/σᵢ₋₁ from the panel's own std curves CSV, their mean and s.d.
+  const std = parse(await page.evaluate(() => window.platoonLab.curvesCsv(0)));
+  const seedCols = std.head.map((h, j) => [h, j]).filter(([h]) => /seed/.test(h)).map(([, j]) => j);
+  assert.equal(seedCols.length, 3, std.head.join(','));
+  const gamma = await csv(page, `${P1} figure.plot-amplification button.csv`);
+  assert.deepEqual(gamma.head, ['car', 'gamma_mean', 'gamma_sd', 'gamma_seed_1', 'gamma_seed_2', 'gamma_seed_3']);
+  assert.equal(gamma.rows.length, 11);
+  for (const [j, row] of gamma.rows.entries()) {
+    assert.equal(row[0], j + 2);
+    const ratios = seedCols.map((c) => std.rows[j + 1][c] / std.rows[j][c]);
+    ratios.forEach((r, k) => assert.ok(Math.abs(row[3 + k] - r) <= 1e-12 * r, `car ${j + 2} seed ${k + 1}: ${row[3 + k]} vs ${r}`));
+    const mean = ratios.reduce((a, b) => a + b) / 3;
+    const sd = Math.sqrt(ratios.reduce((a, r) => a + (r - mean) ** 2, 0) / 2);
+    assert.ok(Math.abs(row[1] - mean) <= 1e-12 && Math.abs(row[2] - sd) <= 1e-12, `car ${j + 2}: ${row} vs ${mean} ± ${sd}`);
+  }
+  const summary = await page.textContent(`${P1} .growth-summary`);
+  const share = gamma.rows.filter((r) => r[1] > 1).length / 11;
+  assert.match(summary, new RegExp(`mean Γ over 11 links ${(gamma.rows.reduce((a, r) => a + r[1], 0) / 11).toFixed(4)}; ${Math.round(100 * share)} % of the links above 1`));
+
+  // The transfer from car 1 to car 2 with 409.6 s segments, typed into the fields.
+  await page.focus(`${P1} input[data-growth="car"]`);
+  await page.keyboard.press('Control+A');
+  await page.keyboard.type('2');
+  await page.keyboard.press('Tab');
+  await page.keyboard.type('409.6');
+  await page.keyboard.press('Enter');
+  await transferDone(page);
+  assert.match(await page.textContent(`${P1} .growth-transfer-text`), /17 half-overlapping segments of 409\.6 s \(4096 samples of 0\.1 s\)/);
+  const tr = await csv(page, `${P1} figure.plot-transfer button.csv`);
+  assert.deepEqual(tr.head, ['omega_rad_s', 'gain', 'phase_rad', 'coherence', 'theory_gain']);
+  let checked = 0;
+  for (const [w, gain, , coh, th] of tr.rows) {
+    if (w >= 0.08 && w <= 0.5 && coh >= 0.99) {
+      assert.ok(Math.abs(gain - th) / th < 0.03, `ω ${w}: ${gain} vs ${th}`);
+      checked += 1;
+    }
+  }
+  assert.ok(checked >= 20, `${checked} coherent frequencies`);
+  const drawn = await page.$eval(`${P1} figure.plot-transfer canvas`, (c) => c.toDataURL());
+
+  // Refusals at their field, in the core's words; the plot and its series stay.
+  await page.fill(`${P1} input[data-growth="car"]`, '13');
+  await page.press(`${P1} input[data-growth="car"]`, 'Enter');
+  await page.waitForSelector(`${P1} .field[data-growth="car"] .field-error:not([hidden])`);
+  assert.equal(await page.textContent(`${P1} .field[data-growth="car"] .field-error`), 'car 13: the transfer is to a follower, car 2 to 12');
+  await page.fill(`${P1} input[data-growth="car"]`, '2');
+  await page.fill(`${P1} input[data-growth="segment"]`, '3300');
+  await page.press(`${P1} input[data-growth="segment"]`, 'Enter');
+  await page.waitForSelector(`${P1} .field[data-growth="segment"] .field-error:not([hidden])`);
+  assert.match(await page.textContent(`${P1} .field[data-growth="segment"] .field-error`), /segment/);
+  assert.equal(await page.$eval(`${P1} figure.plot-transfer canvas`, (c) => c.toDataURL()), drawn);
+  assert.deepEqual((await csv(page, `${P1} figure.plot-transfer button.csv`)).rows, tr.rows);
+
+  // The occupancy of car 3: against the identical panel #2, distance 0; against the OVM, > 0.
+  const distance = async (against) => {
+    await page.selectOption(`${P1} select.growth-against`, { label: against });
+    await page.fill(`${P1} input[data-growth="occupancy-car"]`, '3');
+    await page.press(`${P1} input[data-growth="occupancy-car"]`, 'Enter');
+    await page.waitForFunction(([s, a]) => (document.querySelector(s)?.textContent ?? '').includes(`to ${a} =`), [`${P1} .growth-distance`, against], { timeout: 60000 });
+    return page.textContent(`${P1} .growth-distance`);
+  };
+  const same = await distance('#2 IDM');
+  assert.match(same, /overlap distance to #2 IDM = 0\.0000 \(overlap distance 1 − Σ min\(p, q\)/);
+  const other = await distance('#3 OVM');
+  const d = Number(other.match(/= ([\d.]+)/)[1]);
+  assert.ok(d > 0 && d <= 1, other);
+  const occ = await csv(page, `${P1} figure.plot-occupancy button.csv`);
+  assert.deepEqual(occ.head, ['spacing_lo_m', 'spacing_hi_m', 'speed_lo_m_s', 'speed_hi_m_s', 'count', 'against_count']);
+  assert.equal(occ.rows.length, 40 * 40);
+
+  await page.locator(P1).screenshot({ path: screenshotPath('growth') });
+  assert.deepEqual(errors, []);
+  assert.deepEqual(foreign, []);
+  await context.close();
+});

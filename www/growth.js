@@ -1,0 +1,255 @@
+// A panel's Growth section (issue 26): the per-link amplification Γᵢ = σᵢ/σᵢ₋₁ of its std
+// curves with the seed band and Γ = 1; the empirical transfer from car K − 1 to car K of its
+// first seed (Welch's estimate, run on an engine worker) beside the model's linear |H(jω)|,
+// with its coherence; the occupancy of a follower's speed–spacing plane and its overlap
+// distance to another panel's same follower. Every number, label, default and refusal is the
+// core's (src/web/growth.rs); the section is built when first opened.
+import { $, download, drawTarget, exportCanvasPng, exportCanvasSvg, h, pngButton, sizeCanvas, svgButton } from './dom.js';
+import { CancelledError } from './engine.js';
+import { ctx, lab, panelName, safe } from './lab.js';
+import { fileStem } from './exports.js';
+
+/** @typedef {import('./lab.js').Panel} Panel */
+
+/** The settings a panel's shown result was computed from (a PanelConfig), or null. */
+function shownConfig(p) {
+  return p.shown && p.result ? structuredClone(p.shown) : null;
+}
+
+/** Adds the (closed, empty) Growth section to panel `p`.
+ *  @param {Panel} p */
+export function attachGrowth(p) {
+  const g = {
+    built: false,
+    owner: { kind: 'growth', panel: p },
+    occOwner: { kind: 'growth-occupancy', panel: p },
+    gamma: null,
+    transfer: null,
+    occupancy: null,
+    charts: {},
+    shownRun: null,
+    el: h('details', { class: 'settings growth', dataset: { section: 'growth' } }, h('summary', {}, 'Growth')),
+  };
+  /** @type {any} */ (p).growth = g;
+  g.el.addEventListener('toggle', () => {
+    if (!g.el.open) return;
+    if (!g.built) build(p);
+    refreshGrowth(p);
+  });
+  p.el.querySelector('.facts').before(g.el);
+}
+
+/** A number field of the section: `{row, input, error}`.
+ *  @param {string} key @param {string} label @param {string} unit
+ *  @param {{value?: any, min?: any, max?: any, placeholder?: string, title?: string}} o */
+function field(key, label, unit, { value = '', min, max, placeholder, title }) {
+  const input = h('input', { type: 'number', step: '1', value: String(value), min, max, placeholder, title, 'aria-label': label, dataset: { growth: key } });
+  const error = h('small', { class: 'field-error', role: 'alert', hidden: true });
+  const row = h('label', { class: 'field growth-field', dataset: { growth: key } },
+    h('span', { class: 'name', title }, label), input, h('span', { class: 'unit' }, unit), error);
+  return { row, input, error };
+}
+
+function figure(p, key, caption, redraw, csv) {
+  const canvas = h('canvas', { dataset: { plot: key }, 'aria-label': caption });
+  const what = `the ${key} plot of panel #${p.number}`;
+  const name = `${fileStem(p)}-${key}`;
+  const exportSvg = () => {
+    try {
+      exportCanvasSvg(canvas, `${name}.svg`, redraw);
+    } catch (e) {
+      say(p, `Could not save ${what} as SVG: ${e.message}`);
+    }
+  };
+  const fig = h('figure', { class: `plot growth-plot plot-${key}`, dataset: { plot: key } }, canvas,
+    h('figcaption', {}, h('span', { class: 'caption' }, caption),
+      pngButton(what, () => exportCanvasPng(canvas, `${name}.png`, redraw)),
+      svgButton(what, exportSvg),
+      h('button', { type: 'button', class: 'csv', 'aria-label': `CSV of ${what}`, title: 'The plotted series as CSV', onclick: () => {
+        const text = csv();
+        if (text) download(new Blob([text], { type: 'text/csv' }), `${name}.csv`);
+      } }, 'CSV')));
+  return { fig, canvas };
+}
+
+/** A message in the section (not at a field). */
+function say(p, text) {
+  const m = $('.growth-msg', p.growth.el);
+  m.textContent = text ?? '';
+  m.hidden = !text;
+}
+
+function setError(f, text) {
+  f.error.textContent = text ?? '';
+  f.error.hidden = !text;
+  f.input.setAttribute('aria-invalid', text ? 'true' : 'false');
+  f.row.classList.toggle('invalid', !!text);
+}
+
+/** Builds the section for panel `p` (its fields from the core's growthFields). */
+function build(p) {
+  const g = p.growth;
+  g.built = true;
+  const config = shownConfig(p) ?? { spec: p.spec, scenario: p.scenario, seed: p.seed, seeds: p.seeds };
+  const d = safe((w) => w.growthFields(config));
+  g.fields = d;
+  g.gammaFig = figure(p, 'amplification', 'Per-link amplification Γᵢ = σᵢ/σᵢ₋₁ of the std of speed, mean ± s.d. over the seeds', () => drawGamma(p), () => g.gamma && safe((w) => w.amplificationCsv(g.gamma)));
+  g.transferFig = figure(p, 'transfer', 'Empirical transfer from car K − 1 to car K (Welch), beside the linear |H(jω)|; coherence below', () => drawTransfer(p), () => g.transfer && safe((w) => w.transferCsv(g.transfer)));
+  g.occFig = figure(p, 'occupancy', 'Occupancy of the follower’s speed–spacing plane over the window (first seed)', () => drawOcc(p, 'first'), () => g.occupancy && safe((w) => w.occupancyCsv(g.occupancy)));
+  g.occOtherFig = figure(p, 'occupancy-other', 'The other panel’s same follower, on the same cells', () => drawOcc(p, 'against'), () => g.occupancy && safe((w) => w.occupancyCsv(g.occupancy)));
+  g.occOtherFig.fig.hidden = true;
+  g.car = field('car', d.car.label, '', { value: d.car.default, min: d.car.min, max: d.car.max, title: 'The transfer is from car K − 1 to car K (2 = the first follower)' });
+  g.segment = field('segment', d.segment.label, d.segment.unit, { placeholder: String(d.segment.default_s), title: d.segment.hint });
+  g.segment.input.step = 'any';
+  g.occCar = field('occupancy-car', d.occupancy_car.label, '', { value: d.occupancy_car.default, min: d.occupancy_car.min, max: d.occupancy_car.max, title: 'The car whose speed–spacing states are binned (2 = the first follower)' });
+  g.against = h('select', { class: 'growth-against', 'aria-label': 'against panel', title: 'Another panel, its same follower binned on the same cells' });
+  g.against.addEventListener('focus', () => fillAgainst(p));
+  const transferForm = h('form', { class: 'growth-form', novalidate: true, onsubmit: (e) => { e.preventDefault(); estimate(p); } },
+    g.car.row, g.segment.row,
+    h('button', { type: 'submit', class: 'growth-estimate' }, 'Estimate'),
+    h('small', { class: 'note growth-hint' }, d.segment.hint));
+  const occForm = h('form', { class: 'growth-form', novalidate: true, onsubmit: (e) => { e.preventDefault(); occupancy(p); } },
+    g.occCar.row, h('label', { class: 'field' }, h('span', { class: 'name' }, 'against'), g.against),
+    h('button', { type: 'submit', class: 'growth-occupancy' }, 'Occupancy'));
+  g.el.append(
+    h('div', { class: 'growth-msg', role: 'alert', hidden: true }),
+    h('p', { class: 'growth-summary', 'aria-live': 'polite' }),
+    h('div', { class: 'plots growth-plots' }, g.gammaFig.fig, g.transferFig.fig),
+    transferForm,
+    h('p', { class: 'note growth-transfer-text', 'aria-live': 'polite' }),
+    occForm,
+    h('p', { class: 'growth-distance', 'aria-live': 'polite' }),
+    h('div', { class: 'plots growth-plots' }, g.occFig.fig, g.occOtherFig.fig));
+  fillAgainst(p);
+}
+
+/** The other panels with results, as the select's options ("none" first). */
+function fillAgainst(p) {
+  const g = p.growth;
+  const was = g.against.value;
+  const options = [h('option', { value: '' }, 'no other panel')];
+  for (const q of lab.panels) if (q !== p && q.result) options.push(h('option', { value: String(q.uid) }, panelName(q)));
+  g.against.replaceChildren(...options);
+  if ([...g.against.options].some((o) => o.value === was)) g.against.value = was;
+}
+
+/** After a run of the panel, or when the section is opened: Γ from the new result, and the
+ *  transfer estimated again when the result is new.
+ *  @param {Panel} p */
+export function refreshGrowth(p) {
+  const g = /** @type {any} */ (p).growth;
+  if (!g?.built || !g.el.open || !p.result) return;
+  if (g.shownRun === p.result) return;
+  g.shownRun = p.result;
+  g.gamma = safe((w) => w.growthAmplification(p.result));
+  g.gamma.colour = p.colour;
+  $('.growth-summary', g.el).textContent = `Γ: ${g.gamma.text}.`;
+  drawGamma(p);
+  fillAgainst(p);
+  estimate(p);
+}
+
+function drawChart(p, key, canvas, draw) {
+  const g = p.growth;
+  g.charts[key]?.free();
+  g.charts[key] = null;
+  const scale = sizeCanvas(canvas);
+  g.charts[key] = safe((w) => draw(w, drawTarget(canvas), { scale }));
+}
+
+function drawGamma(p) {
+  const g = p.growth;
+  if (!g.gamma) return;
+  drawChart(p, 'amplification', g.gammaFig.canvas, (w, t, o) => w.drawAmplification(t, g.gamma, { ...o, title: `${panelName(p)}: amplification per link` }));
+}
+
+function drawTransfer(p) {
+  const g = p.growth;
+  if (!g.transfer) return;
+  drawChart(p, 'transfer', g.transferFig.canvas, (w, t, o) => w.drawTransfer(t, g.transfer, { ...o, title: `${panelName(p)}: transfer to car ${g.transfer.car}` }));
+}
+
+function drawOcc(p, which) {
+  const g = p.growth;
+  if (!g.occupancy || (which === 'against' && !g.occupancy.against)) return;
+  const fig = which === 'against' ? g.occOtherFig : g.occFig;
+  const title = which === 'against' ? `${g.occAgainstName}: car ${g.occupancy.car}` : `${panelName(p)}: car ${g.occupancy.car}`;
+  drawChart(p, `occupancy-${which}`, fig.canvas, (w, t, o) => w.drawOccupancy(t, g.occupancy, which, { ...o, title }));
+}
+
+/** A whole number from a field, or NaN (the core refuses it at the field). */
+function value(input) {
+  return input.value.trim() === '' ? undefined : Number(input.value);
+}
+
+/** The transfer from the fields, on an engine worker; a refusal is shown at its field and the
+ *  previous plot stays. */
+async function estimate(p) {
+  const g = p.growth;
+  const config = shownConfig(p);
+  if (!config) return say(p, 'The panel has not run yet.');
+  setError(g.car, null);
+  setError(g.segment, null);
+  say(p, null);
+  const car = value(g.car.input) ?? g.fields.car.default;
+  const segment = value(g.segment.input);
+  const token = (g.transferToken = (g.transferToken ?? 0) + 1);
+  ctx.engine.cancel(g.owner);
+  g.el.classList.add('busy');
+  try {
+    const t = await ctx.engine.submit({ type: 'growth-transfer', config, car, segment: segment ?? null }, g.owner);
+    if (token !== g.transferToken) return;
+    t.colour = p.colour;
+    g.transfer = t;
+    $('.growth-transfer-text', g.el).textContent = `Transfer from car ${t.car - 1} to car ${t.car}: ${t.text}.${t.theory_label ? '' : ` ${t.model} has no linear |H(jω)|: the estimate alone.`}`;
+    drawTransfer(p);
+  } catch (e) {
+    if (e instanceof CancelledError || token !== g.transferToken) return;
+    const at = e.parameter === 'car' ? g.car : e.parameter === 'segment' || e.parameter === 'window' ? g.segment : null;
+    if (at) setError(at, e.message);
+    else say(p, `No transfer: ${e.message}`);
+  } finally {
+    if (token === g.transferToken) g.el.classList.remove('busy');
+  }
+}
+
+/** The occupancy of the chosen follower (and the other panel's), on an engine worker. */
+async function occupancy(p) {
+  const g = p.growth;
+  const config = shownConfig(p);
+  if (!config) return say(p, 'The panel has not run yet.');
+  setError(g.occCar, null);
+  say(p, null);
+  const other = lab.panels.find((q) => String(q.uid) === g.against.value);
+  const against = other ? shownConfig(other) : null;
+  const car = value(g.occCar.input) ?? g.fields.occupancy_car.default;
+  const token = (g.occToken = (g.occToken ?? 0) + 1);
+  ctx.engine.cancel(g.occOwner);
+  try {
+    const o = await ctx.engine.submit({ type: 'growth-occupancy', config, car, against }, g.occOwner);
+    if (token !== g.occToken) return;
+    g.occupancy = o;
+    g.occAgainstName = other ? panelName(other) : '';
+    g.occOtherFig.fig.hidden = !o.against;
+    $('.growth-distance', g.el).textContent = o.distance
+      ? `Car ${o.car}: ${o.distance.kind} distance to ${g.occAgainstName} = ${o.distance.value.toFixed(4)} (${o.definition}); ${o.samples} and ${o.against.samples} samples.`
+      : `Car ${o.car}: ${o.samples} samples over ${o.window[0]}–${o.window[1]} s (pick another panel for the ${o.definition}).`;
+    drawOcc(p, 'first');
+    drawOcc(p, 'against');
+  } catch (e) {
+    if (e instanceof CancelledError || token !== g.occToken) return;
+    if (e.parameter === 'car') setError(g.occCar, e.message);
+    else say(p, `No occupancy: ${e.message}`);
+  }
+}
+
+/** Frees the section's charts and stops its jobs (the panel is removed).
+ *  @param {Panel} p */
+export function discardGrowth(p) {
+  const g = /** @type {any} */ (p).growth;
+  if (!g) return;
+  ctx.engine.cancel(g.owner);
+  ctx.engine.cancel(g.occOwner);
+  for (const c of Object.values(g.charts)) c?.free();
+  g.charts = {};
+}
