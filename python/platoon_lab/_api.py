@@ -526,6 +526,95 @@ def transfer(model=None, params=None, scenario=None, seed=1, *, car=2, window=No
     return _frames.transfer(out) if as_frame else out
 
 
+@_doc("""The occupancy of a follower's speed–spacing plane (the CLI's ``occupancy``).
+
+    A 2D histogram of the follower's (spacing, speed) samples over the window — the region of
+    the plane it wanders over — and, with ``against``, the same of another input on the same
+    edges with their overlap distance ``1 − Σ min(p, q)`` (p, q each histogram's share of its
+    samples: 0 for the same shares, 1 for disjoint regions). Give exactly one source:
+    ``model`` (a simulated run) or ``platoon`` (a CSV file).
+
+    Parameters
+    ----------
+    model : str, optional
+        A simulated platoon: the model id (``models()``).
+    params : dict, optional
+        Simulated: parameter overrides.
+    scenario : dict, optional
+        Simulated: the scenario (see ``simulate``; no leader perturbation unless it says).
+    seed : int, default 1
+        Simulated: the run's seed.
+    car : int, default 2
+        The follower (2 = the first follower).
+    window : (float, float), optional
+        The window, s; default a simulated run's std window, a record's whole length.
+    bins : (int, int), optional
+        Spacing bins and speed bins (default 40 × 40; each 1 to 1000, at most 250000 cells).
+    spacing_range : (float, float), optional
+        The spacing axis, m; default the joint range of the inputs' samples.
+    speed_range : (float, float), optional
+        The speed axis, m/s; default the joint range of the inputs' samples.
+    min_cell : (float, float), optional
+        The smallest spacing (m) and speed (m/s) bin of a range taken from the data
+        (default 0.5 m, 0.1 m/s): narrower data are padded around.
+    platoon : str or os.PathLike, optional
+        A measured platoon: a CSV with a time column, speed columns and gap or position
+        columns.
+    time_col : str, optional
+        The platoon file's time column (s).
+    speed_cols : str or list of str, optional
+        The platoon file's speed columns, leader first.
+    gap_cols : str or list of str, optional
+        The platoon file's gap columns (bumper to bumper, m), one per follower.
+    position_cols : str or list of str, optional
+        Instead of ``gap_cols``: the cars' positions, leader first.
+    unit : str, default "m/s"
+        The platoon file's speed unit.
+    vehicle_length : float, default 5.0
+        A record's car length, m: spacing = gap + the car ahead's length.
+    against : str or os.PathLike, optional
+        A model id (run on the same scenario) or another platoon file (read with the same
+        columns) to compare with.
+    against_params : dict, optional
+        ``against`` a model: its parameter overrides.
+    against_seed : int, optional
+        ``against`` a model: its seed (default ``seed``).
+
+    Returns
+    -------
+    dict
+        The CLI's ``occupancy --json`` bit for bit: ``car``, ``window`` (s), ``dt`` (s),
+        numpy ``spacing_edges`` (m) and ``speed_edges`` (m/s), ``spacing_axis`` and
+        ``speed_axis`` (``cell``, ``range``: given, data or padded, ``min_cell``,
+        ``data_range``), ``counts`` (a numpy array [spacing bin, speed bin]), ``samples``,
+        ``outside``; with ``against`` also ``against`` (``window``, ``dt``, ``counts``,
+        ``samples``, ``outside``) and ``distance`` (``kind`` "overlap", ``value``).
+
+    Raises
+    ------
+    {raises_value}
+        The core names ``car`` (out of range), ``bins``, ``spacing_range``, ``speed_range``,
+        ``min_cell``, ``window`` or ``vehicle_length``; ``against: ...`` for the other input.
+    """)
+def occupancy(model=None, params=None, scenario=None, seed=1, *, car=2, window=None, bins=None,
+              spacing_range=None, speed_range=None, min_cell=None, platoon=None, time_col=None,
+              speed_cols=None, gap_cols=None, position_cols=None, unit="m/s",
+              vehicle_length=5.0, against=None, against_params=None, against_seed=None):
+    if platoon is not None:
+        platoon = os.fspath(platoon)
+    if against is not None:
+        against = os.fspath(against)
+    window = None if window is None else tuple(window)
+    bins = None if bins is None else tuple(bins)
+    return _native.occupancy(model, params, scenario, seed, car=car, window=window, bins=bins,
+                             spacing_range=spacing_range, speed_range=speed_range,
+                             min_cell=min_cell, platoon=platoon, time_col=time_col,
+                             speed_cols=speed_cols, gap_cols=gap_cols,
+                             position_cols=position_cols, unit=unit,
+                             vehicle_length=vehicle_length, against=against,
+                             against_params=against_params, against_seed=against_seed)
+
+
 @_doc("""Runs compared on common seeds against one reference (the CLI's ``compare``).
 
     Every run uses the same seeds (``first_seed``, ``first_seed + 1``, ...), so two runs differ

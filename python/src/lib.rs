@@ -37,6 +37,7 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(batch::limits, m)?)?;
     m.add_function(wrap_pyfunction!(batch::set_limits, m)?)?;
     m.add_function(wrap_pyfunction!(growth::transfer, m)?)?;
+    m.add_function(wrap_pyfunction!(growth::occupancy, m)?)?;
     m.add_function(wrap_pyfunction!(compare::compare, m)?)?;
     Ok(())
 }

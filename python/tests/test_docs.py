@@ -74,8 +74,8 @@ def sections(doc):
 
 def test_every_public_function_is_listed():
     names = [n for n, _ in public_functions()]
-    assert names == sorted(names) and len(names) == 16, names
-    assert "transfer" in names and "compare" in names
+    assert names == sorted(names) and len(names) == 17, names
+    assert "transfer" in names and "compare" in names and "occupancy" in names
 
 
 @pytest.mark.parametrize("name, f", public_functions())

@@ -207,3 +207,58 @@ def test_a_long_transfer_is_interrupted_and_the_next_is_the_same():
     after = pl.transfer("idm", scenario={"n_vehicles": 5})
     for key in SERIES + ["theory_gain"]:
         assert after[key].tobytes() == before[key].tobytes(), key
+
+
+def assert_occupancy_is_cli(o, c):
+    """An occupancy result against the CLI's document, value for value."""
+    assert set(o) == set(c), (set(o) ^ set(c))
+    for key in ["spacing_edges", "speed_edges", "counts"]:
+        assert json_form(o[key].tolist()) == c[key], key
+    for key in ["car", "dt", "samples", "outside", "spacing_axis", "speed_axis", "distance"]:
+        if key in c:
+            assert json_form(o[key]) == c[key], key
+    assert list(o["window"]) == c["window"]
+    if "against" in c:
+        a, b = o["against"], c["against"]
+        assert json_form(a["counts"].tolist()) == b["counts"]
+        assert [a["samples"], a["outside"], a["dt"], list(a["window"])] == \
+            [b["samples"], b["outside"], b["dt"], b["window"]]
+
+
+def test_simulated_occupancy_against_a_model_equals_cli(cli):
+    c = cli("occupancy", "--model", "idm", "--n", "8", "--car", "3", "--leader-noise", "0.1,10",
+            "--against", "ovm", "--against-seed", "2", "--bins", "30:20")
+    o = pl.occupancy("idm", scenario={"n_vehicles": 8, "perturbation": {
+        "kind": "ornstein-uhlenbeck", "sd": 0.1, "correlation_time": 10}}, car=3,
+        against="ovm", against_seed=2, bins=(30, 20))
+    assert_occupancy_is_cli(o, c)
+    assert o["counts"].shape == (30, 20) and o["counts"].sum() == o["samples"]
+    assert o["distance"]["kind"] == "overlap" and 0 < o["distance"]["value"] <= 1
+
+
+def test_measured_occupancy_against_itself_is_at_distance_zero(cli, data_dir):
+    path = data_dir / ACC
+    cols = ["--time-col", "Time", "--speed-cols", "SpeedDoppler*", "--gap-cols", "Spacing*"]
+    c = cli("occupancy", "--platoon", path, *cols, "--car", "4", "--window", "100:800",
+            "--against", path)
+    o = pl.occupancy(platoon=path, time_col="Time", speed_cols="SpeedDoppler*",
+                     gap_cols="Spacing*", car=4, window=(100.0, 800.0), against=path)
+    assert_occupancy_is_cli(o, c)
+    assert o["distance"] == {"kind": "overlap", "value": 0.0}
+
+
+@pytest.mark.parametrize("cli_args, kwargs", [
+    (["--car", "9"], dict(car=9)),
+    (["--bins", "0:10"], dict(bins=(0, 10))),
+    (["--spacing-range", "5:1"], dict(spacing_range=(5.0, 1.0))),
+])
+def test_occupancy_refusals_are_the_cli_messages(cli, cli_args, kwargs):
+    message = cli("occupancy", "--model", "idm", "--n", "8", *cli_args, fail=True)
+    with pytest.raises(ValueError) as e:
+        pl.occupancy("idm", scenario={"n_vehicles": 8}, **kwargs)
+    # The CLI's flag (`--car: ...`, `--bins ...`), Python's keyword (`parameter `car`: ...`,
+    # `bins: ...`): the same words after it.
+    tail = re.sub(r"^--[a-z-]+( \d+:\d+)?: ", "", message)
+    assert str(e.value).endswith(tail), (str(e.value), message)
+    with pytest.raises(ValueError, match=r"^occupancy: give model= .* exactly one"):
+        pl.occupancy()
