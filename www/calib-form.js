@@ -75,9 +75,28 @@ export function value(p, key) {
   return $(`[data-key="${key}"]`, p.cal.box).value;
 }
 
-export function numberOf(p, key) {
-  const v = value(p, key).trim();
+/** A number input's value: NaN when empty; text the browser cannot read as a number ("1e",
+ *  "-": `validity.badInput`, whose value reads as empty) refused naming the field. */
+export function readNumber(input, name = input.getAttribute('aria-label') ?? input.dataset.key) {
+  if (input.validity?.badInput) throw Object.assign(new Error(`${name}: not a number (the field's text cannot be read as one)`), { parameter: name });
+  const v = input.value.trim();
   return v === '' ? NaN : Number(v);
+}
+
+export function numberOf(p, key) {
+  return readNumber($(`[data-key="${key}"]`, p.cal.box));
+}
+
+/** A parameter's value in the unit the page shows it in (v_max in km/h), by the core's one
+ *  conversion (toShown; the map's axes and hover, the result, the bounds). */
+export function shownValue(model, name, stored) {
+  return ctx.draw((w) => w.toShown(model, name, stored));
+}
+
+/** `name = value unit` for each `[name, stored value]`, in the shown units, 4 digits. */
+export function paramText(model, params) {
+  const units = new Map(defaults(model).free.map((f) => [f.name, f.unit]));
+  return params.map(([n, v]) => `${n} = ${fmt(shownValue(model, n, v), 4)}${units.get(n) ? ` ${units.get(n)}` : ''}`).join(', ');
 }
 
 export function sectionError(p, which, text) {

@@ -5,7 +5,7 @@
 import { $, fmt, h } from './dom.js';
 import { CancelledError } from './engine.js';
 import {
-  ctx, defaults, drawInto, exportFile, figure, leanScenario, num, numberOf, referenceField, sectionError, select, setRunning, value,
+  ctx, defaults, drawInto, exportFile, figure, leanScenario, num, numberOf, referenceField, sectionError, select, setRunning, shownValue, value,
 } from './calib-form.js';
 import { queueDraw } from './draws.js';
 
@@ -63,8 +63,15 @@ function axisDefaults(p, axis) {
   $(`input[data-key="map_${axis}_hi"]`, p.cal.box).value = String(info.default_hi);
 }
 
+/** The map's request as the core reads it: the axes typed in the shown units (v_max in km/h)
+ *  sent in the model's (the core's toModel); a field the browser cannot read refused by name. */
 function sweepRequest(p) {
-  const axis = (a) => ({ name: value(p, `map_${a}`), lo: numberOf(p, `map_${a}_lo`), hi: numberOf(p, `map_${a}_hi`), n: numberOf(p, `map_${a}_n`) });
+  const model = p.spec.model;
+  const axis = (a) => {
+    const name = value(p, `map_${a}`);
+    const typed = (k) => ctx.draw((w) => w.toModel(model, name, numberOf(p, `map_${a}_${k}`)));
+    return { name, lo: typed('lo'), hi: typed('hi'), n: numberOf(p, `map_${a}_n`) };
+  };
   return {
     spec: structuredClone(p.spec),
     x: axis('x'),
@@ -83,9 +90,10 @@ async function runMap(p) {
   const c = p.cal;
   if (c.mapping) return;
   sectionError(p, 'map', null);
-  const request = sweepRequest(p);
+  let request;
   let plan;
   try {
+    request = sweepRequest(p);
     plan = ctx.draw((w) => new w.SweepPlan(request));
   } catch (e) {
     sectionError(p, 'map', e.message);
@@ -200,8 +208,9 @@ function cellText(p, m, i) {
   const units = new Map(defaults(m.model).free.map((f) => [f.name, f.unit]));
   const ix = i % m.x.values.length;
   const iy = Math.floor(i / m.x.values.length);
-  const where = [`${m.x.name} = ${fmt(m.x.values[ix], 4)} ${units.get(m.x.name) ?? ''}`.trim()];
-  if (m.y) where.push(`${m.y.name} = ${fmt(m.y.values[iy], 4)} ${units.get(m.y.name) ?? ''}`.trim());
+  const at = (axis, k) => `${axis.name} = ${fmt(shownValue(m.model, axis.name, axis.values[k]), 4)} ${units.get(axis.name) ?? ''}`.trim();
+  const where = [at(m.x, ix)];
+  if (m.y) where.push(at(m.y, iy));
   const c = m.cells[i];
   if (!c) return `${where.join(', ')}: not computed yet`;
   const q = c.q === null || c.q === undefined ? 'q n/a' : `q ${fmt(c.q, 3)}${c.verdict ? ` (${c.verdict})` : ''}`;
@@ -211,8 +220,10 @@ function cellText(p, m, i) {
 // ------------------------------------------------------------------------------------------
 // Export and saved state
 
+/** The cells as the CLI's `sweep --out` writes them: the axes' parameter names in the header
+ *  (`t1,t2,rmse,…`; `y` for a 1D sweep) and their values in the model's units. */
 function mapCsv(m) {
-  const lines = ['x,y,rmse,rmspe,rmse_sd,q,verdict,collisions'];
+  const lines = [`${m.x.name},${m.y?.name ?? 'y'},rmse,rmspe,rmse_sd,q,verdict,collisions`];
   for (const c of m.cells) {
     if (!c) continue;
     lines.push([c.x, c.y ?? '', c.rmse ?? '', c.rmspe ?? '', c.rmse_sd ?? '', c.q ?? '', c.verdict ?? '', c.collisions].join(','));
@@ -236,6 +247,27 @@ export function savedMap(m) {
 export function restoreMap(p, saved) {
   if (saved.map?.model === p.spec.model && Array.isArray(saved.map.cells) && saved.map.x) {
     p.cal.map = { ...saved.map, busy: { samples: 0, busy: 0 } };
+    restoreAxes(p, saved.map.request);
     mapStatus(p);
   }
+}
+
+/** Puts a saved map request's axes (the model's units, shown in the form's) and seeds back
+ *  into the Map section. */
+function restoreAxes(p, request) {
+  if (!request?.x) return;
+  const box = p.cal.box;
+  const set = (key, v) => {
+    const el = $(`[data-key="${key}"]`, box);
+    if (el && v !== undefined && v !== null) el.value = String(v);
+  };
+  for (const [a, axis] of [['x', request.x], ['y', request.y]]) {
+    set(`map_${a}`, axis?.name ?? '');
+    axisDefaults(p, a);
+    if (!axis) continue;
+    set(`map_${a}_lo`, shownValue(p.spec.model, axis.name, axis.lo));
+    set(`map_${a}_hi`, shownValue(p.spec.model, axis.name, axis.hi));
+    set(`map_${a}_n`, axis.n);
+  }
+  set('map_seeds', request.seeds);
 }

@@ -39,12 +39,19 @@ async function pickFile(p, ctx, file) {
   try {
     ctx.draw((w) => w.checkBytes(file.name, file.size));
     const head = new Uint8Array(await file.slice(0, 64 * 1024).arrayBuffer());
-    const columns = ctx.draw((w) => w.experimentColumns(head, file.name));
+    // every column's role by the experiment import's detector (the core's platoonRoles)
+    const roles = ctx.draw((w) => w.platoonRoles(head, file.name));
+    const { columns } = roles;
     p.cal.platoon = { file, columns, record: null, form: null };
     const time = $('select[data-key="traj_time"]', p.cal.box);
-    const guess = ctx.draw((w) => w.platoonTimeColumn(columns)) ?? columns[0];
+    const guess = roles.time ?? columns[0];
     time.replaceChildren(...columns.map((c) => h('option', { value: c, selected: c === guess }, c)));
-    note.textContent = `${file.name}: ${columns.length} columns (${columns.join(', ')}). Name the speed columns (leader first) and the gap columns.`;
+    const set = (key, list) => { $(`[data-key="${key}"]`, p.cal.box).value = list.join(','); };
+    set('traj_speeds', roles.speeds);
+    set('traj_gaps', roles.gaps);
+    set('traj_positions', roles.positions);
+    const found = [`time ${guess}`, `speeds ${roles.speeds.join(', ') || 'none'}`, roles.gaps.length ? `gaps ${roles.gaps.join(', ')}` : `positions ${roles.positions.join(', ') || 'none'}`];
+    note.textContent = `${file.name}: ${columns.length} columns; detected ${found.join('; ')} (leader first). Check them before calibrating.`;
   } catch (e) {
     note.textContent = e.problem?.message ?? e.message;
     ctx.error(p, e.problem?.message ?? e.message);

@@ -12,7 +12,7 @@ import {
   applicableSets, leanRequest, restoreForm, trajectoryForm, trajectoryObjective, trajectoryResult,
 } from './calib-traj.js';
 import {
-  ctx, defaults, drawInto, exportFile, field, figure, leanScenario, num, numberOf, referenceField, sectionError, select, setHooks, setRunning, value,
+  ctx, defaults, drawInto, exportFile, field, figure, leanScenario, num, numberOf, paramText, readNumber, referenceField, sectionError, select, setHooks, setRunning, value,
 } from './calib-form.js';
 import { drawMapPlot, mapSection, restoreMap, savedMap, wireMap } from './calib-map.js';
 import { queueDraw } from './draws.js';
@@ -111,6 +111,9 @@ function build(p) {
       h('span', { class: 'calib-status', role: 'status' })),
     h('div', { class: 'calib-error', role: 'alert', hidden: true }),
     h('div', { class: 'calib-result' }),
+    h('div', { class: 'calib-opts calib-view', hidden: true },
+      select(p, 'conv_scale', 'objective axis', [['auto', 'automatic'], ['linear', 'linear'], ['log', 'log']], 'auto',
+        'The convergence plot’s objective axis: linear, log, or (automatic) log when the best values span more than a decade')),
     h('div', { class: 'plots calib-plots', hidden: true },
       figure(p, 'conv', 'Convergence: best value and each generation’s spread'),
       figure(p, 'traces', 'The best set’s parameters between their bounds'),
@@ -121,7 +124,11 @@ function build(p) {
       h('button', { type: 'button', onclick: () => exportCalib(p, 'json') }, 'JSON: result')));
   const map = mapSection(p, d);
   p.cal.box.replaceChildren(calib, map);
-  $('select[data-key="calib_kind"]', calib).addEventListener('change', () => showKind(p));
+  $('select[data-key="calib_kind"]', calib).addEventListener('change', () => {
+    freeDefaults(p);
+    showKind(p);
+  });
+  $('select[data-key="conv_scale"]', calib).addEventListener('change', () => drawCalib(p));
   showKind(p);
   wireMap(p, map);
   showReference(p);
@@ -134,6 +141,14 @@ function showKind(p) {
   $('.calib-std', p.cal.box).hidden = traj;
   $('.calib-traj', p.cal.box).hidden = !traj;
   $('.calib-about', p.cal.box).textContent = traj ? d.trajectory.about_search : d.about;
+}
+
+/** The parameters free by default for the objective picked: a trajectory fit frees the
+ *  model's behavioural ones (the core's trajectory_free), the std curve the core's default_free. */
+function freeDefaults(p) {
+  const d = defaults(p.spec.model);
+  const free = value(p, 'calib_kind') === 'trajectory' ? d.trajectory_free : d.default_free;
+  for (const row of p.cal.box.querySelectorAll('table.free tbody tr')) $('.free-on', row).checked = free.includes(row.dataset.param);
 }
 
 function freeTable(p, d) {
@@ -158,13 +173,17 @@ function showReference(p) {
 // The request: the panel's spec and scenario with the section's settings, as the core reads them
 
 async function calibRequest(p) {
-  const free = [];
+  const typed = [];
   for (const row of p.cal.box.querySelectorAll('table.free tbody tr')) {
     if (!$('.free-on', row).checked) continue;
-    const lo = $('.free-lo', row).value.trim();
-    const hi = $('.free-hi', row).value.trim();
-    free.push({ name: row.dataset.param, lo: lo === '' ? null : Number(lo), hi: hi === '' ? null : Number(hi) });
+    const bound = (cls) => {
+      const v = readNumber($(cls, row));
+      return Number.isNaN(v) ? null : v;
+    };
+    typed.push({ name: row.dataset.param, lo: bound('.free-lo'), hi: bound('.free-hi') });
   }
+  // typed in the shown units (v_max in km/h), sent in the model's: the CLI's --free
+  const free = ctx.draw((w) => w.freeToModel(p.spec.model, typed));
   if (value(p, 'calib_kind') === 'trajectory') {
     return {
       spec: structuredClone(p.spec),
@@ -362,11 +381,6 @@ async function calibrate(p) {
   }
 }
 
-function paramText(model, params) {
-  const units = new Map(defaults(model).free.map((f) => [f.name, f.unit]));
-  return params.map(([n, v]) => `${n} = ${fmt(v, 4)}${units.get(n) ? ` ${units.get(n)}` : ''}`).join(', ');
-}
-
 function metricOf(r) {
   const d = defaults(r.model);
   const list = r.request.objective.kind === 'trajectory' ? d.trajectory.metrics : d.metrics;
@@ -429,12 +443,14 @@ function drawCalib(p) {
   const r = p.cal.result;
   const box = p.cal.box;
   $('.calib-plots', box).hidden = !r?.best;
+  $('.calib-view', box).hidden = !r?.best;
   $('.calib-export', box).hidden = !r?.best;
   if (!r?.best) return;
   const m = metricOf(r);
   const budget = r.budget ?? r.request.budget;
   drawInto(p, 'conv', (w, canvas, scale) => w.drawConvergence(canvas, {
     measure: m.id,
+    scale: value(p, 'conv_scale'),
     best: r.history.map((q) => [q.evaluations, q.best]),
     generations: r.history.map((q) => ({ evaluations: q.evaluations, min: q.generation_min, max: q.generation_max })),
   }, { scale, xRange: [0, budget], title: `${ctx.panelName(p)}: calibration` }));
@@ -533,6 +549,7 @@ function restore(p, saved) {
   const model = p.spec.model;
   if (saved.result?.model === model && saved.result.best && Array.isArray(saved.result.history)) {
     c.result = saved.result;
+    restoreSettings(p, c.result.request);
     restoreForm(p, c.result.request);
     showKind(p);
     progress(p, c.result, c.result.budget ?? c.result.request.budget);
@@ -540,6 +557,37 @@ function restore(p, saved) {
   }
   restoreMap(p, saved);
   redraw(p);
+}
+
+/** Puts a saved request's settings back into the Calibrate section: which parameters are free
+ *  and their bounds (saved in the model's units, shown in the form's: the core's freeToShown),
+ *  the objective, K, evaluations, the search seed and the re-check seeds. */
+function restoreSettings(p, request) {
+  if (!request) return;
+  const box = p.cal.box;
+  const set = (key, v) => {
+    const el = $(`[data-key="${key}"]`, box);
+    if (el && v !== undefined && v !== null) el.value = String(v);
+  };
+  const o = request.objective ?? {};
+  set('calib_kind', o.kind === 'trajectory' ? 'trajectory' : 'std-curve');
+  const shown = new Map(ctx.draw((w) => w.freeToShown(p.spec.model, request.free ?? [])).map((f) => [f.name, f]));
+  for (const f of defaults(p.spec.model).free) {
+    const row = box.querySelector(`table.free tr[data-param="${f.name}"]`);
+    if (!row) continue;
+    const saved = shown.get(f.name);
+    $('.free-on', row).checked = Boolean(saved);
+    $('.free-lo', row).value = String(saved?.lo ?? f.min);
+    $('.free-hi', row).value = String(saved?.hi ?? f.max);
+  }
+  set('seeds', o.seeds);
+  set('budget', request.budget);
+  set('search_seed', request.seed);
+  if (o.kind !== 'trajectory') {
+    set('objective', o.metric);
+    set('from_car', o.from_car);
+    set('recheck_seeds', request.recheck_seeds);
+  }
 }
 
 /** Stops the panel's calibration and map and frees their charts (the panel goes away). */

@@ -15,6 +15,7 @@ use crate::calib::{
 };
 use crate::models::ModelSpec;
 use crate::sim::Threads;
+use crate::text::round_digits;
 use serde::{Deserialize, Serialize};
 use std::cell::RefCell;
 use std::sync::atomic::{AtomicU64, Ordering};
@@ -308,7 +309,7 @@ pub fn score_seed_parts(problem: JsValue, parts: JsValue) -> Result<JsValue, JsV
 
 /// The problem `problem` (a [`ProblemRequest`]) names: this thread's last one when the key is
 /// the same, else built now (and kept, when it has a key).
-fn problem_of(problem: JsValue) -> Result<Problem, JsValue> {
+pub(super) fn problem_of(problem: JsValue) -> Result<Problem, JsValue> {
     let key = js_sys::Reflect::get(&problem, &"key".into())?.as_string();
     let cached = PROBLEM.with_borrow(|c| match (c, &key) {
         (Some((k, p)), Some(key)) if k == key => Some(p.clone()),
@@ -411,5 +412,90 @@ pub fn sweep_cell(request: JsValue, index: usize) -> Result<JsValue, JsValue> {
 #[wasm_bindgen(js_name = calibDefaults)]
 pub fn calib_defaults(id: &str) -> Result<JsValue, JsValue> {
     let spec = ModelSpec::preset(id).map_err(|e| param_error(&e))?;
-    to_js(&choices::page_defaults(&spec))
+    let mut d = serde_json::to_value(choices::page_defaults(&spec))
+        .map_err(|e| input_error("defaults", e))?;
+    // Every bound and map range in the unit the paper writes (km/h for v_max): the allowed
+    // range to 12 digits, the map's default range to 4 (60–240 km/h, not 16.666666666666668).
+    if let Some(free) = d.get_mut("free").and_then(|f| f.as_array_mut()) {
+        for f in free {
+            let Some(info) = f
+                .get("name")
+                .and_then(|n| n.as_str())
+                .and_then(|n| spec.param_info().iter().find(|p| p.name == n))
+            else {
+                continue;
+            };
+            let (shown, k) = crate::text::shown_param(id, info);
+            let range = |key: &str| f.get(key).and_then(|v| v.as_f64()).unwrap_or(f64::NAN);
+            let lo = round_digits(crate::text::to_shown(range("default_lo"), k), 4);
+            let hi = round_digits(crate::text::to_shown(range("default_hi"), k), 4);
+            f["unit"] = shown.unit.into();
+            f["factor"] = k.into();
+            f["min"] = shown.min.into();
+            f["max"] = shown.max.into();
+            f["default_lo"] = lo.clamp(shown.min, shown.max).into();
+            f["default_hi"] = hi.clamp(shown.min, shown.max).into();
+        }
+    }
+    d["trajectory_free"] = trajectory_free(&spec).into();
+    to_js(&d)
+}
+
+/// The parameters a trajectory fit frees by default: the model's behavioural ones, every
+/// parameter but the time step `dt`, the vehicle and cell lengths (`l_veh`, `l_c`, `l_cell`:
+/// measured, not fitted) and the cellular automaton's integer ones (the IDM's v_max, a_max,
+/// b, d0 and T, as `calibrate --objective trajectory` is run on the OpenACC pair).
+fn trajectory_free(spec: &ModelSpec) -> Vec<&'static str> {
+    spec.param_info()
+        .iter()
+        .filter(|p| !p.integer && !matches!(p.name, "dt" | "l_veh" | "l_c" | "l_cell"))
+        .map(|p| p.name)
+        .collect()
+}
+
+/// The roles of a platoon file's columns from its beginning `head`, by the experiment import's
+/// own detector ([`crate::ngsim::detect_columns`], one detector for both): `{columns, time,
+/// speeds, gaps, positions}`, the speeds, gaps and positions in car order (leader first), the
+/// positions only when there are no gaps. A beginning that is not text is refused naming the
+/// file and line.
+#[wasm_bindgen(js_name = platoonRoles)]
+pub fn platoon_roles(head: &[u8], file_name: &str) -> Result<JsValue, JsValue> {
+    use crate::ngsim::{self, ColumnRole};
+    super::init();
+    ngsim::check_text_start(head, file_name).map_err(|p| super::ngsim::problem_error(&p))?;
+    let g = ngsim::detect_columns(&String::from_utf8_lossy(head), file_name);
+    let by_car = |role: ColumnRole| {
+        let mut cols: Vec<(u32, usize, &str)> = g
+            .columns
+            .iter()
+            .enumerate()
+            .filter(|(_, c)| c.role == role)
+            .map(|(i, c)| (c.car.unwrap_or(u32::MAX), i, c.name.as_str()))
+            .collect();
+        cols.sort();
+        cols.into_iter()
+            .map(|c| c.2.to_string())
+            .collect::<Vec<_>>()
+    };
+    let gaps = by_car(ColumnRole::Gap);
+    let positions = if gaps.is_empty() {
+        by_car(ColumnRole::Position)
+    } else {
+        Vec::new()
+    };
+    #[derive(Serialize)]
+    struct Roles {
+        columns: Vec<String>,
+        time: Option<String>,
+        speeds: Vec<String>,
+        gaps: Vec<String>,
+        positions: Vec<String>,
+    }
+    to_js(&Roles {
+        columns: g.columns.iter().map(|c| c.name.clone()).collect(),
+        time: g.time_column.clone(),
+        speeds: g.speed_columns.clone(),
+        gaps,
+        positions,
+    })
 }

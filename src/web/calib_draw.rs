@@ -11,16 +11,22 @@ use crate::plot::{
     ConvergencePlot, GapFitPlot, GapFitWindow, GapTrace, GenerationSpread, GridAxis, HeatmapPlot,
     ParamTrace, SweepPlot, TracesPlot,
 };
+use crate::text::{shown_param, to_shown};
 use js_sys::Reflect;
 use wasm_bindgen::prelude::*;
 
-/// The unit of parameter `name` of `model` (an error naming it when the model has none).
-fn param_unit(model: &str, name: &str) -> Result<&'static str, JsValue> {
+/// The shown unit of parameter `name` of `model` and its factor (shown per stored value, 3.6
+/// for a v_max in km/h: [`crate::text::shown_param`]); an error naming it when the model has
+/// none. Axes, bounds and traces are given in the model's units and drawn in the shown ones.
+fn param_unit(model: &str, name: &str) -> Result<(&'static str, f64), JsValue> {
     let spec = ModelSpec::preset(model).map_err(|e| param_error(&e))?;
     spec.param_info()
         .iter()
         .find(|p| p.name == name)
-        .map(|p| choices::shown_unit(p.unit))
+        .map(|p| {
+            let (shown, k) = shown_param(model, p);
+            (choices::shown_unit(shown.unit), k)
+        })
         .ok_or_else(|| input_error(name, format!("{model} has no parameter '{name}'")))
 }
 
@@ -28,6 +34,8 @@ fn param_unit(model: &str, name: &str) -> Result<&'static str, JsValue> {
 struct OwnedAxis {
     name: String,
     unit: &'static str,
+    /// Shown per stored value.
+    factor: f64,
     values: Vec<f64>,
 }
 
@@ -38,9 +46,15 @@ impl OwnedAxis {
             return Ok(None);
         }
         let name = string(&a, "name").ok_or_else(|| input_error(key, "the axis has no name"))?;
-        let unit = param_unit(model, &name)?;
+        let (unit, factor) = param_unit(model, &name)?;
         let values = floats(&a, "values")?.ok_or_else(|| input_error(key, "no values"))?;
-        Ok(Some(OwnedAxis { name, unit, values }))
+        let values = values.into_iter().map(|v| to_shown(v, factor)).collect();
+        Ok(Some(OwnedAxis {
+            name,
+            unit,
+            factor,
+            values,
+        }))
     }
 
     fn axis(&self) -> GridAxis<'_> {
@@ -99,7 +113,7 @@ fn measure_of(data: &JsValue) -> Result<(&'static str, &'static str), JsValue> {
 /// A parameter map (2D) or sweep (1D) of model `data.model`:
 /// `{model, x: {name, values}, y?: {name, values}, values, sd?, pending?, collided?, measure?,
 /// preset?: [x, y?], calibrated?: [x, y?]}` (values row by row, `values[iy * nx + ix]`; NaN: no
-/// value). Options: `title`, `scale`, `yRange` (sweep), `colourRange` as `xRange` (map).
+/// value; axes and points in the model's units, drawn in the shown ones: v_max in km/h). Options: `title`, `scale`, `yRange` (sweep), `colourRange` as `xRange` (map).
 /// The returned chart's `cellAt(px, py)` gives `[ix, iy]` under the mouse.
 #[wasm_bindgen(js_name = drawMap)]
 pub fn draw_map(target: JsValue, data: JsValue, options: JsValue) -> Result<Chart, JsValue> {
@@ -113,8 +127,24 @@ pub fn draw_map(target: JsValue, data: JsValue, options: JsValue) -> Result<Char
     let pending = flags(&data, "pending")?;
     let collided = flags(&data, "collided")?;
     let (quantity, unit) = measure_of(&data)?;
-    let preset = point(&data, "preset")?;
-    let calibrated = point(&data, "calibrated")?;
+    // the marked points in the axes' shown units
+    let shown = |v: Option<Vec<f64>>| {
+        v.map(|v| {
+            v.iter()
+                .enumerate()
+                .map(|(i, &a)| {
+                    let k = if i == 0 {
+                        x.factor
+                    } else {
+                        y.as_ref().map_or(1.0, |y| y.factor)
+                    };
+                    to_shown(a, k)
+                })
+                .collect::<Vec<f64>>()
+        })
+    };
+    let preset = shown(point(&data, "preset")?);
+    let calibrated = shown(point(&data, "calibrated")?);
     match &y {
         Some(y) => {
             let mut p = HeatmapPlot::new(x.axis(), y.axis(), &values);
@@ -148,8 +178,9 @@ pub fn draw_map(target: JsValue, data: JsValue, options: JsValue) -> Result<Char
     }
 }
 
-/// A calibration's convergence: `{measure?, best: [[evaluations, value], …], generations:
-/// [{evaluations, min, max}, …]}`. Options: `title`, `scale`, `xRange` (evaluations, e.g.
+/// A calibration's convergence: `{measure?, scale?: "log" | "linear", best: [[evaluations,
+/// value], …], generations: [{evaluations, min, max}, …]}` (without `scale`, log when the
+/// values span more than a decade). Options: `title`, `scale`, `xRange` (evaluations, e.g.
 /// `[0, budget]`).
 #[wasm_bindgen(js_name = drawConvergence)]
 pub fn draw_convergence(
@@ -192,11 +223,17 @@ pub fn draw_convergence(
     p.quantity = quantity;
     p.unit = unit;
     p.x_range = o.x_range;
+    // the objective axis: "log", "linear" or automatic (log when the values span a decade)
+    p.log_y = match string(&data, "scale").as_deref() {
+        Some("log") => Some(true),
+        Some("linear") => Some(false),
+        _ => None,
+    };
     draw_on(target, &p, &st)
 }
 
 /// The best set's parameters against evaluations: `{model, evaluations: [...], params:
-/// [{name, bounds: [lo, hi], values: [...]}, …]}`. Options: `title`, `scale`, `xRange`.
+/// [{name, bounds: [lo, hi], values: [...]}, …]}` (the model's units, drawn in the shown ones). Options: `title`, `scale`, `xRange`.
 #[wasm_bindgen(js_name = drawTraces)]
 pub fn draw_traces(target: JsValue, data: JsValue, options: JsValue) -> Result<Chart, JsValue> {
     let o = ChartOpts::from_js(options)?;
@@ -218,11 +255,13 @@ pub fn draw_traces(target: JsValue, data: JsValue, options: JsValue) -> Result<C
             Some([lo, hi]) => (*lo, *hi),
             _ => return Err(input_error(&name, "bounds are [lo, hi]")),
         };
+        let (unit, k) = param_unit(&model, &name)?;
+        let values = floats(&p, "values")?.ok_or_else(|| input_error(&name, "no values"))?;
         owned.push(Owned {
-            unit: param_unit(&model, &name)?,
-            values: floats(&p, "values")?.ok_or_else(|| input_error(&name, "no values"))?,
+            unit,
+            values: values.into_iter().map(|v| to_shown(v, k)).collect(),
             name,
-            bounds,
+            bounds: (to_shown(bounds.0, k), to_shown(bounds.1, k)),
         });
     }
     let params: Vec<ParamTrace> = owned

@@ -2,8 +2,9 @@
 //! form shows 120 km/h where the model stores 33.333… m/s, and a refusal names the shown unit.
 
 use super::{param_error, spec_from_js, to_js};
+use crate::calib::FreeParam;
 use crate::models::ParamError;
-use crate::text::{round_shown, shown_param};
+use crate::text::{self, round_shown, shown_param};
 use serde::Serialize;
 use wasm_bindgen::prelude::*;
 
@@ -67,7 +68,55 @@ pub fn set_shown_param(spec: JsValue, name: &str, value: f64) -> Result<JsValue,
     let (shown, factor) = shown_param(spec.id(), &info);
     shown.check(value).map_err(|e| param_error(&e))?;
     // The shown range is the stored one rounded: keep the stored value inside its own range.
-    let stored = (value / factor).clamp(info.min, info.max);
+    let stored = text::to_model(value, factor).clamp(info.min, info.max);
     spec.set(name, stored).map_err(|e| param_error(&e))?;
     to_js(&spec)
+}
+
+/// Parameter `name` of `model` from its stored value to the one shown ([`text::to_shown`]):
+/// the map's axes, hover read-out and the calibration's result show v_max in km/h.
+#[wasm_bindgen(js_name = toShown)]
+pub fn to_shown(model: &str, name: &str, stored: f64) -> f64 {
+    text::to_shown(stored, text::shown_factor(model, name))
+}
+
+/// Parameter `name` of `model` from a value typed in its shown unit to the model's unit
+/// ([`text::to_model`], the one conversion): 36 km/h is 10 m/s exactly.
+#[wasm_bindgen(js_name = toModel)]
+pub fn to_model(model: &str, name: &str, shown: f64) -> f64 {
+    text::to_model(shown, text::shown_factor(model, name))
+}
+
+/// The unit parameter `name` of `model` is shown in ("km/h", "m/s", "" dimensionless).
+#[wasm_bindgen(js_name = shownUnit)]
+pub fn shown_unit(model: &str, name: &str) -> String {
+    crate::models::ModelSpec::preset(model)
+        .ok()
+        .and_then(|spec| {
+            spec.param_info()
+                .iter()
+                .find(|p| p.name == name)
+                .map(|info| shown_param(model, info).0.unit.to_string())
+        })
+        .unwrap_or_default()
+}
+
+/// A calibration's free parameters `[{name, lo, hi}]` as typed in the bounds table (shown
+/// units) in the model's units, as the core and the CLI's `--free` read them
+/// ([`text::free_to_model`]).
+#[wasm_bindgen(js_name = freeToModel)]
+pub fn free_to_model(model: &str, free: JsValue) -> Result<JsValue, JsValue> {
+    let mut free: Vec<FreeParam> =
+        serde_wasm_bindgen::from_value(free).map_err(|e| super::input_error("free", e))?;
+    text::free_to_model(model, &mut free);
+    to_js(&free)
+}
+
+/// The inverse of [`free_to_model`]: a saved request's bounds as the bounds table shows them.
+#[wasm_bindgen(js_name = freeToShown)]
+pub fn free_to_shown(model: &str, free: JsValue) -> Result<JsValue, JsValue> {
+    let mut free: Vec<FreeParam> =
+        serde_wasm_bindgen::from_value(free).map_err(|e| super::input_error("free", e))?;
+    text::free_to_shown(model, &mut free);
+    to_js(&free)
 }

@@ -37,6 +37,36 @@ function clipped(page, sel) {
     .map((e) => `${e.textContent.trim()}: ${e.scrollWidth}x${e.scrollHeight} > ${e.clientWidth}x${e.clientHeight}`));
 }
 
+/** Visible selects under `sel` whose chosen option's text is wider than the room the select
+ *  gives it (its content box less the drop-down arrow, 20 px), as `"text: needed > room"`: a
+ *  select clips its text without scrolling, so its own scrollWidth cannot tell. */
+function cutSelects(page, sel = 'select') {
+  return page.$$eval(sel, (els) => {
+    const g = document.createElement('canvas').getContext('2d');
+    return els
+      .filter((e) => e.getClientRects().length > 0 && e.closest('[hidden]') === null && e.selectedOptions.length)
+      .map((e) => {
+        const cs = getComputedStyle(e);
+        g.font = `${cs.fontStyle} ${cs.fontWeight} ${cs.fontSize} ${cs.fontFamily}`;
+        const text = e.selectedOptions[0].textContent.trim();
+        const room = e.clientWidth - parseFloat(cs.paddingLeft) - parseFloat(cs.paddingRight) - 20;
+        return { text, need: Math.ceil(g.measureText(text).width), room: Math.floor(room) };
+      })
+      .filter((x) => x.need > x.room)
+      .map((x) => `${x.text}: ${x.need} > ${x.room}`);
+  });
+}
+
+/** Opens panel `n`'s Calibrate and Map sections (built when first opened) and shows the
+ *  trajectory settings too, so that every select of the sections is laid out. */
+async function openCalib(page, n = 1) {
+  for (const section of ['calibrate', 'map']) {
+    const d = page.locator(`${panel(n)} details[data-section="${section}"]`);
+    if (!(await d.evaluate((e) => e.open))) await d.locator('summary').click();
+  }
+  await page.locator(`${panel(n)} details[data-section="calibrate"] .calib-traj`).evaluate((e) => { e.hidden = false; });
+}
+
 /** Visible buttons whose label runs over two lines or out of the button. */
 function wrappedButtons(page) {
   return page.$$eval('button', (bs) => bs
@@ -80,6 +110,11 @@ test('at 1920 px the plots stand side by side and the inputs are not stretched',
   assert.ok(inputs.length > 5 && Math.max(...inputs) < 300, `inputs ${Math.max(...inputs)} px wide`);
   assert.deepEqual(await clipped(page, 'figcaption .caption, .field .name'), []);
   assert.deepEqual(await wrappedButtons(page), []);
+  // the Calibrate and Map sections' selects ("fit to", "objective", "loop" …) show their
+  // chosen text whole
+  await openCalib(page);
+  assert.deepEqual(await cutSelects(page, `${panel(1)} .calib-sections select`), []);
+  assert.deepEqual(await clipped(page, `${panel(1)} .calib-sections .field .name, ${panel(1)} .calib-sections caption`), []);
   await page.evaluate(() => window.scrollTo(0, 0));
   await page.screenshot({ path: screenshotPath('layout-1920') });
   assert.deepEqual(errors, []);
@@ -98,6 +133,11 @@ test('at 1366 px with the paper comparison\'s four panels no caption, label or b
   assert.equal(new Set(tops).size, 1, `panels at ${tops}`);
   assert.deepEqual(await clipped(page, 'figcaption .caption, .field .name, .panel-title, .facts > *, header.top nav label'), []);
   assert.deepEqual(await wrappedButtons(page), []);
+  // the Calibrate and Map sections' selects show their chosen text whole in every panel
+  for (const n of [1, 2, 3, 4]) await openCalib(page, n);
+  assert.deepEqual(await cutSelects(page, '.calib-sections select'), []);
+  assert.deepEqual(await clipped(page, '.calib-sections .field .name, .calib-sections caption'), []);
+  assert.deepEqual(await wrappedButtons(page), []);
   assert.deepEqual(await offScreen(page, 1366), []);
   assert.ok(await page.evaluate(() => document.documentElement.scrollWidth) <= 1366);
   await page.evaluate(() => window.scrollTo(0, 0));
@@ -115,6 +155,11 @@ test('at 390 px nothing runs off the screen, the introduction included', async (
   assert.deepEqual(await offScreen(page, 390), []);
   assert.deepEqual(await clipped(page, 'figcaption .caption, .field .name'), []);
   assert.deepEqual(await wrappedButtons(page), []);
+  // the Calibrate and Map sections' selects ("fit to", "objective", "loop" …) show their
+  // chosen text whole
+  await openCalib(page);
+  assert.deepEqual(await cutSelects(page, `${panel(1)} .calib-sections select`), []);
+  assert.deepEqual(await clipped(page, `${panel(1)} .calib-sections .field .name, ${panel(1)} .calib-sections caption`), []);
   await page.screenshot({ path: screenshotPath('layout-390'), fullPage: true });
   assert.deepEqual(errors, []);
   await context.close();
