@@ -253,3 +253,48 @@ export function discardGrowth(p) {
   for (const c of Object.values(g.charts)) c?.free();
   g.charts = {};
 }
+
+/** The NGSIM section's Γ plot (www/ngsim-views.js): the per-link amplification of one
+ *  measured curve (an NGSIM platoon or an imported experiment) chosen in a select, with Γ = 1
+ *  and the summary, exported like the other plots. */
+const ngsim = { fig: null, canvas: null, select: null, text: null, data: null, chart: null };
+
+function drawNgsimGamma() {
+  if (!ngsim.data) return;
+  ngsim.chart?.free();
+  ngsim.chart = null;
+  const scale = sizeCanvas(ngsim.canvas);
+  ngsim.chart = safe((w) => w.drawAmplification(drawTarget(ngsim.canvas), ngsim.data, { scale, title: 'Amplification per link of a measured platoon' }));
+}
+
+/** Builds (once) and draws the NGSIM Γ plot in the curves `box` for `curves` (each `{id,
+ *  label, short?, std, colour}`).
+ *  @param {HTMLElement} box @param {any[]} curves */
+export function ngsimGrowth(box, curves) {
+  if (!ngsim.fig || !box.contains(ngsim.fig)) {
+    ngsim.canvas = h('canvas', { class: 'ngsim-gamma', 'aria-label': 'Per-link amplification of a measured curve' });
+    ngsim.select = h('select', { class: 'ngsim-gamma-curve', 'aria-label': 'curve whose amplification is drawn' });
+    ngsim.select.addEventListener('change', () => ngsimGrowth(box, ngsim.curves));
+    ngsim.text = h('span', { class: 'ngsim-gamma-text', 'aria-live': 'polite' });
+    const what = 'the measured amplification plot';
+    ngsim.fig = h('figure', { class: 'plot growth-plot plot-ngsim-amplification' }, ngsim.canvas,
+      h('figcaption', {}, h('span', { class: 'caption' }, 'Per-link amplification Γᵢ = σᵢ/σᵢ₋₁ of ', ngsim.select, ': ', ngsim.text),
+        pngButton(what, () => exportCanvasPng(ngsim.canvas, 'platoon-lab-ngsim-amplification.png', drawNgsimGamma)),
+        svgButton(what, () => exportCanvasSvg(ngsim.canvas, 'platoon-lab-ngsim-amplification.svg', drawNgsimGamma)),
+        h('button', { type: 'button', class: 'csv', 'aria-label': `CSV of ${what}`, title: 'The plotted series as CSV', onclick: () => {
+          if (ngsim.data) download(new Blob([safe((w) => w.amplificationCsv(ngsim.data))], { type: 'text/csv' }), 'platoon-lab-ngsim-amplification.csv');
+        } }, 'CSV')));
+    (box.querySelector('.curve-plots') ?? box).append(ngsim.fig);
+  }
+  ngsim.curves = curves;
+  ngsim.fig.hidden = curves.length === 0;
+  if (!curves.length) return;
+  const was = ngsim.select.value;
+  ngsim.select.replaceChildren(...curves.map((c) => h('option', { value: String(c.id) }, c.short ?? c.label)));
+  if (curves.some((c) => String(c.id) === was)) ngsim.select.value = was;
+  const c = curves.find((x) => String(x.id) === ngsim.select.value) ?? curves[0];
+  ngsim.data = safe((w) => w.curveAmplification(Float64Array.from(c.std), c.short ?? c.label));
+  ngsim.data.colour = c.colour;
+  ngsim.text.textContent = `${ngsim.data.text}.`;
+  drawNgsimGamma();
+}

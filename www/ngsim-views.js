@@ -3,6 +3,7 @@
 // fit (Figures 3 and 4), that fit as the panels' field reference, and a measured leader
 // replayed in a panel.
 import { $, drawTarget, fmt, h, sizeCanvas } from './dom.js';
+import { ngsimGrowth } from './growth.js';
 import { activeFile, busy, canvasPoint, clearError, draw, int, KMH, option, periodInFile, periodLabel, shorten, showError, showNote, st, table } from './ngsim-state.js';
 
 export async function openLane(entry, period, lane) {
@@ -304,6 +305,7 @@ export function drawCurves() {
     } else {
       cv4.getContext('2d').clearRect(0, 0, cv4.width, cv4.height);
     }
+    ngsimGrowth(box, st.curves);
     box.dataset.draws = String(Number(box.dataset.draws ?? 0) + 1);
   } catch (e) {
     showError(`Could not draw the std curves: ${e.message}`);

@@ -124,16 +124,7 @@ pub fn growth_amplification(result: JsValue) -> Result<JsValue, JsValue> {
     let s = analysis::growth::summarize(&gamma);
     let model = string(&summary, "model").unwrap_or_default();
     let seeds = per_seed.len();
-    let text = if s.links == 0 {
-        "no link has a Γ: the car ahead's std of speed is 0 everywhere".to_string()
-    } else {
-        format!(
-            "mean Γ over {} links {:.4}; {:.0} % of the links above 1 (the disturbance grew)",
-            s.links,
-            s.mean,
-            100.0 * s.share_above_one
-        )
-    };
+    let text = summary_text(&s);
     to_js(&json!({
         "cars": (2..=n).collect::<Vec<_>>(),
         "gamma": gamma,
@@ -145,6 +136,46 @@ pub fn growth_amplification(result: JsValue) -> Result<JsValue, JsValue> {
         "label": format!("{}: Γ, mean over {seeds} seed{}", model_label(&model), if seeds == 1 { "" } else { "s" }),
     }))
     .and_then(|v| keep_nan(v, &gamma, &sd))
+}
+
+/// The per-link amplification of one measured std curve (`std`, m/s, car 1 first: an NGSIM
+/// platoon or an imported experiment, as `platoon --json`'s `amplification`), labelled
+/// `label`: [`growth_amplification`]'s shape with no s.d. and one curve.
+#[wasm_bindgen(js_name = curveAmplification)]
+pub fn curve_amplification(std: Vec<f64>, label: &str) -> Result<JsValue, JsValue> {
+    if std.is_empty() {
+        return Err(input_error("std", "an empty std curve"));
+    }
+    let gamma = analysis::amplification(&std);
+    let s = analysis::growth::summarize(&gamma);
+    let v = to_js(&json!({
+        "cars": (2..=std.len()).collect::<Vec<_>>(),
+        "per_seed": [gamma.clone()],
+        "seeds": 1,
+        "summary": s,
+        "text": summary_text(&s),
+        "label": format!("{label}: Γ"),
+    }))?;
+    Reflect::set(
+        &v,
+        &"gamma".into(),
+        &js_sys::Float64Array::from(&gamma[..]).into(),
+    )?;
+    Ok(v)
+}
+
+/// The summary in words: mean Γ and the share of links above 1.
+fn summary_text(s: &analysis::AmplificationSummary) -> String {
+    if s.links == 0 {
+        "no link has a Γ: the car ahead's std of speed is 0 everywhere".to_string()
+    } else {
+        format!(
+            "mean Γ over {} links {:.4}; {:.0} % of the links above 1 (the disturbance grew)",
+            s.links,
+            s.mean,
+            100.0 * s.share_above_one
+        )
+    }
 }
 
 /// serde_json has no NaN (a link without Γ becomes null): put the numbers back as JS numbers.
@@ -433,13 +464,13 @@ pub fn draw_occupancy(
     draw_on(target, &p, &st)
 }
 
-/// CSV of the amplification: `car,gamma_mean,gamma_sd` and Γ of each seed (`gamma_seed_k`,
+/// CSV of the amplification: `car,gamma_mean,gamma_sd` (empty for one measured curve) and Γ of each seed (`gamma_seed_k`,
 /// k from 1), empty where a link has no Γ.
 #[wasm_bindgen(js_name = amplificationCsv)]
 pub fn amplification_csv(data: JsValue) -> Result<String, JsValue> {
     let cars = floats(&data, "cars")?.ok_or_else(|| input_error("cars", "missing"))?;
     let gamma = floats(&data, "gamma")?.ok_or_else(|| input_error("gamma", "missing"))?;
-    let sd = floats(&data, "sd")?.ok_or_else(|| input_error("sd", "missing"))?;
+    let sd = floats(&data, "sd")?.unwrap_or_else(|| vec![f64::NAN; gamma.len()]);
     let per_seed: Vec<Vec<Option<f64>>> =
         serde_wasm_bindgen::from_value(Reflect::get(&data, &"per_seed".into())?)
             .map_err(|e| input_error("per_seed", e))?;

@@ -3,7 +3,8 @@
 // over seeds, as `std --json`), the IDM's Welch estimate matches its linear |H(jω)| within 3 %
 // where the coherence is at least 0.99 (tests/growth.rs's tolerance), a refusal is shown at
 // its field in the core's words and keeps the previous plot, and the occupancy's overlap
-// distance is 0 against an identical panel and positive against another model.
+// distance is 0 against an identical panel and positive against another model; an imported
+// experiment's Γ (the NGSIM section) is its std curve's ratios.
 import { test, before, after } from 'node:test';
 import assert from 'node:assert/strict';
 import { readFileSync } from 'node:fs';
@@ -142,5 +143,32 @@ test('Growth by keyboard: Γ from the std curves, the IDM transfer on its theory
   await page.locator(P1).screenshot({ path: screenshotPath('growth') });
   assert.deepEqual(errors, []);
   assert.deepEqual(foreign, []);
+  await context.close();
+});
+
+test('an imported experiment: Γ per link is its std curve\'s ratios, exported as CSV', async () => {
+  const { page, context, errors } = await lab.open('', { viewport: { width: 1600, height: 1000 } });
+  await page.waitForFunction(() => window.platoonLab?.ngsim && document.getElementById('status')?.dataset.state !== 'loading', null, { timeout: 20000 });
+  await page.evaluate(() => window.platoonLab.ngsim.workerReady());
+  const file = new URL('../data/openacc-astazero-040719-platoon9.csv', import.meta.url);
+  await page.setInputFiles('#ngsim .exp-only input', { name: 'openacc-astazero-040719-platoon9.csv', mimeType: 'text/csv', buffer: readFileSync(file) });
+  await page.waitForSelector('#ngsim .ngsim-experiment:not([hidden]) .exp-role');
+  await page.evaluate(() => window.platoonLab.ngsim.idle());
+  await page.click('#ngsim .exp-add');
+  await page.evaluate(() => window.platoonLab.ngsim.idle());
+  await page.waitForSelector('#ngsim figure.plot-ngsim-amplification:not([hidden])');
+  const std = (await page.evaluate(() => window.platoonLab.ngsim.curves()))[0].std;
+  assert.equal(std.length, 5);
+  const g = await csv(page, '#ngsim figure.plot-ngsim-amplification button.csv');
+  assert.deepEqual(g.head, ['car', 'gamma_mean', 'gamma_sd', 'gamma_seed_1']);
+  assert.deepEqual(g.rows.map((r) => r[0]), [2, 3, 4, 5]);
+  g.rows.forEach((r, j) => {
+    assert.equal(r[1], std[j + 1] / std[j]);
+    assert.ok(Number.isNaN(r[2]), 'one curve: no s.d.');
+  });
+  const share = g.rows.filter((r) => r[1] > 1).length / 4;
+  assert.match(await page.textContent('#ngsim .ngsim-gamma-text'), new RegExp(`over 4 links .*; ${Math.round(100 * share)} % of the links above 1`));
+  await page.locator('#ngsim figure.plot-ngsim-amplification').screenshot({ path: screenshotPath('growth-ngsim') });
+  assert.deepEqual(errors, []);
   await context.close();
 });
