@@ -5,11 +5,11 @@
 //! the fit seeds; the same profiles on rerun and for any thread count; work bounded first.
 
 use platoon_lab::calib::profile::{
-    Bound, ProfileMode, ProfileOptions, ProfileReport, Profiler, ThresholdKind, Verdict,
+    BestSet, Bound, ProfileMode, ProfileOptions, ProfileReport, Profiler, ThresholdKind, Verdict,
 };
 use platoon_lab::calib::{
-    Calibration, CalibrationRequest, FreeParam, Loop, Objective, PlatoonRecord, Reference, Sets,
-    StdMetric, StdObjective, TrajectoryMetric, TrajectoryObjective,
+    Calibration, CalibrationRequest, FreeParam, Loop, Objective, PlatoonRecord, Problem, Reference,
+    Sets, StdMetric, StdObjective, TrajectoryMetric, TrajectoryObjective,
 };
 use platoon_lab::models::normal::standard_normal;
 use platoon_lab::models::{EngineRng, ModelSpec};
@@ -372,4 +372,74 @@ fn the_profiles_work_is_bounded_before_it_runs() {
         .unwrap(),
         None
     );
+}
+
+#[test]
+fn the_pages_profile_from_the_best_set_in_small_batches_is_the_clis() {
+    // The page rebuilds the profiler from the request and the best set (Profiler::from_best)
+    // and asks a few points at a time, scoring them elsewhere: the same report in the end,
+    // and before the end each profile the finished prefix of the whole one.
+    let record = follower_record(&idm(&TRUTH), 0.2, 7);
+    let req = trajectory_request(record, "b=0.5:5,t=0.5:3", 80);
+    let c = calibrated(req.clone());
+    let opts = ProfileOptions {
+        points: 5,
+        ..ProfileOptions::default()
+    };
+    let cli = profiled(&c, &opts, Threads::ONE);
+    let b = c.best().unwrap();
+    let sets = [BestSet {
+        values: b.params.iter().map(|p| p.1).collect(),
+        value: b.value,
+        rmse_sd: None,
+        rmse_per_seed_mean: None,
+    }];
+    let mut page = Profiler::from_best(&req, &sets, &opts, Threads::ONE)
+        .unwrap()
+        .unwrap();
+    assert_eq!(page.progress(), (0, 2 * 5 * 6));
+    let problem = Problem::new(&req.spec, &req.free, &req.objective).unwrap();
+    let whole = cli.shared.as_ref().unwrap();
+    let mut partial_seen = false;
+    loop {
+        let batches = page.ask_points(3);
+        if batches.is_empty() {
+            break;
+        }
+        assert!(batches
+            .iter()
+            .all(|bt| bt.stage == 0 && page.stage(0).is_none()));
+        let values: Vec<Vec<f64>> = batches
+            .iter()
+            .map(|bt| {
+                problem
+                    .evaluate_many(&bt.candidates, Threads::ONE)
+                    .into_iter()
+                    .map(|e| e.value)
+                    .collect()
+            })
+            .collect();
+        page.tell(&values);
+        let now = page.report();
+        let s = now.shared.as_ref().unwrap();
+        for (p, w) in s.profile.iter().zip(&whole.profile) {
+            let n = p.values.len();
+            assert_eq!(p.values[..], w.values[..n]);
+            assert_eq!(p.objective[..], w.objective[..n]);
+            partial_seen |= n > 0 && n < w.values.len();
+        }
+    }
+    assert!(partial_seen, "points finished group by group");
+    assert!(page.is_done());
+    assert_eq!(page.report(), cli);
+    // a wrong best set is refused by its field
+    let bad = [BestSet {
+        values: vec![1.0],
+        ..sets[0].clone()
+    }];
+    let e = Profiler::from_best(&req, &bad, &opts, Threads::ONE).unwrap_err();
+    assert_eq!(e.parameter, "sets[0].values", "{e}");
+    let two = [sets[0].clone(), sets[0].clone()];
+    let e = Profiler::from_best(&req, &two, &opts, Threads::ONE).unwrap_err();
+    assert_eq!(e.parameter, "sets", "{e}");
 }

@@ -27,10 +27,11 @@
 //! reaching a bound); `weak` (interval wider than half the range); `determined` (otherwise: an
 //! interval at most half the range, clear of both bounds).
 
-use super::{Calibration, FollowerStage, Kind, Problem};
+use super::trajectory::Sets;
+use super::{Calibration, CalibrationRequest, FollowerStage, Kind, Problem};
 use super::{CalibrationReport, Optimizer, StdMetric};
 use crate::budget::{Limit, Limits};
-use crate::models::ParamError;
+use crate::models::{ModelSpec, ParamError};
 use crate::sim::Threads;
 use serde::{Deserialize, Serialize};
 
@@ -287,6 +288,44 @@ pub fn identify(
     }
 }
 
+/// What to do about a parameter its profile did not pin down, in words (`None` for
+/// `determined` and `weak`): `at bound`, widen the bound it is at (not past the model's allowed
+/// range, `spec`'s limits) or fix the parameter; `unidentified`, fix it or fit data that
+/// moves it. The CLI says the same with its flags.
+pub fn advice(spec: &ModelSpec, id: &ParamIdentifiability, p: &ParamProfile) -> Option<String> {
+    let name = id.name;
+    match (id.verdict, id.at_bound) {
+        (Verdict::AtBound, Some(b)) => {
+            let info = spec.param_info().iter().find(|i| i.name == name);
+            let (low, high) = (
+                info.is_none_or(|i| p.lo > i.min),
+                info.is_none_or(|i| p.hi < i.max),
+            );
+            let widen = match b {
+                Bound::Lower if low => Some(format!("the lower bound below {}", short(p.lo))),
+                Bound::Upper if high => Some(format!("the upper bound past {}", short(p.hi))),
+                Bound::Both if low || high => Some("the bounds".to_string()),
+                _ => None,
+            };
+            let side = match b {
+                Bound::Lower => "the lower bound",
+                Bound::Upper => "the upper bound",
+                Bound::Both => "both bounds",
+            };
+            Some(match widen {
+                Some(w) => format!("at {side}: widen {w} or fix {name}"),
+                None => format!(
+                    "at {side}, the allowed limit: fix {name} or fit data that moves it off the bound"
+                ),
+            })
+        }
+        (Verdict::Unidentified, _) => Some(format!(
+            "flat over the range: fix {name} or fit data that moves it"
+        )),
+        _ => None,
+    }
+}
+
 /// The profiles of one search (the shared set, or one follower's) and what they give.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Identifiability {
@@ -346,6 +385,8 @@ pub struct ProfiledReport {
 struct Stage {
     problem: Problem,
     follower: Option<usize>,
+    /// Per follower: the stage the problem was made for (what a worker rebuilds it from).
+    stage: Option<FollowerStage>,
     best: Vec<f64>,
     best_value: f64,
     threshold: (ThresholdKind, f64, String),
@@ -372,7 +413,47 @@ pub struct Profiler {
     points: Vec<Point>,
     evaluations: usize,
     total: usize,
+    /// Per batch of the last [`Profiler::ask`]: (point, number of candidates), in order.
+    pending: Vec<Vec<(usize, usize)>>,
 }
+
+/// One search's candidates of a [`Profiler::ask`]: every unfinished point's next ones, to be
+/// scored by the search's problem ([`Profiler::stage`]) in order.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct ProfileBatch {
+    /// The search (0: the shared set or the first follower).
+    pub stage: usize,
+    /// The candidates: every free parameter's value, in the request's order.
+    pub candidates: Vec<Vec<f64>>,
+}
+
+/// A best set a profile starts from, as the page keeps it: one per search (per follower, the
+/// first follower first). JSON: `{"values":[1.2,0.4],"value":0.05,"rmse_sd":0.1,
+/// "rmse_per_seed_mean":0.2}`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct BestSet {
+    /// The free parameters' values, in the request's order.
+    pub values: Vec<f64>,
+    /// Its objective value.
+    pub value: f64,
+    /// Std curve: the sample s.d. over the fit seeds of its per-seed RMSE (the threshold's
+    /// spread), when known; otherwise the best set is evaluated once for it.
+    #[serde(default)]
+    pub rmse_sd: Option<f64>,
+    /// Std curve: the mean over the fit seeds of its per-seed RMSE.
+    #[serde(default)]
+    pub rmse_per_seed_mean: Option<f64>,
+}
+
+/// What a search's threshold is made from: its problem, stage, best set and seed spread.
+type StageSeed = (
+    Problem,
+    Option<FollowerStage>,
+    Vec<f64>,
+    f64,
+    Option<(f64, f64)>,
+);
 
 fn refuse(what: &str, message: String) -> ParamError {
     ParamError::new(what, message)
@@ -393,6 +474,16 @@ impl Profiler {
     /// before anything runs: a calibration's request can be refused before it is searched.
     /// The budget per point, or `None` when `points` is 0.
     pub fn check(cal: &Calibration, options: &ProfileOptions) -> Result<Option<usize>, ParamError> {
+        let searches = cal.per_follower.as_ref().map_or(1, |pf| pf.followers);
+        Self::plan(&cal.problem, searches, options)
+    }
+
+    /// [`Profiler::check`] of `searches` searches of `problem`'s space and cost.
+    fn plan(
+        problem: &Problem,
+        searches: usize,
+        options: &ProfileOptions,
+    ) -> Result<Option<usize>, ParamError> {
         if options.points == 0 {
             return Ok(None);
         }
@@ -417,13 +508,12 @@ impl Profiler {
                 "0 evaluations per point: at least 1".into(),
             ));
         }
-        let dim = cal.problem.space.dim();
+        let dim = problem.space.dim();
         let budget = if options.mode == ProfileMode::Slice || dim == 1 {
             1
         } else {
             options.budget.unwrap_or(default_point_budget(dim))
         };
-        let searches = cal.per_follower.as_ref().map_or(1, |pf| pf.followers);
         let per_search = (options.points as u128) * (dim as u128) * (budget as u128);
         let total = per_search.saturating_mul(searches as u128);
         let limits = Limits::current();
@@ -445,7 +535,7 @@ impl Profiler {
                 )
             })?;
         limits
-            .check("profile", &cal.problem.cost(per_search as usize, 0))
+            .check("profile", &problem.cost(per_search as usize, 0))
             .map_err(ParamError::from)?;
         Ok(Some(budget))
     }
@@ -461,21 +551,107 @@ impl Profiler {
         let Some(budget) = Self::check(cal, options)? else {
             return Ok(None);
         };
-        let dim = cal.problem.space.dim();
-        let mut stages = Vec::new();
+        let spread = |e: &Option<super::Evaluation>| {
+            e.as_ref()
+                .and_then(|e| e.std.as_ref())
+                .map(|s| (s.rmse_sd, s.rmse_per_seed_mean))
+        };
+        let mut stages: Vec<StageSeed> = Vec::new();
         if let Some(pf) = &cal.per_follower {
             for (i, f) in pf.done.iter().enumerate() {
-                let problem = pf.base.at_stage(&FollowerStage {
+                let stage = FollowerStage {
                     follower: i + 1,
                     ahead: pf.done[..i].iter().map(|d| d.values.clone()).collect(),
-                })?;
-                stages.push((problem, f.values.clone(), f.value, f.evaluation.clone()));
+                };
+                let problem = pf.base.at_stage(&stage)?;
+                stages.push((
+                    problem,
+                    Some(stage),
+                    f.values.clone(),
+                    f.value,
+                    spread(&f.evaluation),
+                ));
             }
         }
         if let Some(b) = cal.best() {
             let values = b.params.iter().map(|p| p.1).collect();
-            stages.push((cal.problem.clone(), values, b.value, b.evaluation));
+            stages.push((
+                cal.problem.clone(),
+                cal.stage(),
+                values,
+                b.value,
+                spread(&b.evaluation),
+            ));
         }
+        Self::build(stages, budget, options, threads).map(Some)
+    }
+
+    /// The profiles of a finished calibration of `request` from its best set(s) `sets` (one
+    /// per search; per follower, the first follower first), checked as [`Profiler::check`]
+    /// does (`sets` named for a wrong count or length); `None` when `points` is 0. Bit for
+    /// bit [`Profiler::new`]'s for the same calibration.
+    pub fn from_best(
+        request: &CalibrationRequest,
+        sets: &[BestSet],
+        options: &ProfileOptions,
+        threads: Threads,
+    ) -> Result<Option<Profiler>, ParamError> {
+        let base = Problem::new(&request.spec, &request.free, &request.objective)?;
+        let followers = match base.sets() {
+            Some((Sets::PerFollower, n)) => Some(n),
+            _ => None,
+        };
+        let searches = followers.unwrap_or(1);
+        let Some(budget) = Self::plan(&base, searches, options)? else {
+            return Ok(None);
+        };
+        if sets.is_empty() || sets.len() > searches {
+            return Err(refuse(
+                "sets",
+                format!(
+                    "{} best sets: the calibration has {searches} search{}",
+                    sets.len(),
+                    if searches == 1 { "" } else { "es" }
+                ),
+            ));
+        }
+        let dim = base.space.dim();
+        for (i, b) in sets.iter().enumerate() {
+            if b.values.len() != dim || !b.values.iter().all(|v| v.is_finite()) {
+                return Err(refuse(
+                    &format!("sets[{i}].values"),
+                    format!(
+                        "{} values for {dim} free parameters (finite)",
+                        b.values.len()
+                    ),
+                ));
+            }
+        }
+        let mut stages: Vec<StageSeed> = Vec::new();
+        for (i, b) in sets.iter().enumerate() {
+            let spread = b.rmse_sd.zip(b.rmse_per_seed_mean);
+            let (problem, stage) = match followers {
+                Some(_) => {
+                    let stage = FollowerStage {
+                        follower: i + 1,
+                        ahead: sets[..i].iter().map(|d| d.values.clone()).collect(),
+                    };
+                    (base.at_stage(&stage)?, Some(stage))
+                }
+                None => (base.clone(), None),
+            };
+            stages.push((problem, stage, b.values.clone(), b.value, spread));
+        }
+        Self::build(stages, budget, options, threads).map(Some)
+    }
+
+    /// The points of every search, each starting from its best set.
+    fn build(
+        stages: Vec<StageSeed>,
+        budget: usize,
+        options: &ProfileOptions,
+        threads: Threads,
+    ) -> Result<Profiler, ParamError> {
         if stages.is_empty() {
             return Err(refuse(
                 "profile",
@@ -484,10 +660,11 @@ impl Profiler {
         }
         let stages = stages
             .into_iter()
-            .map(|(problem, best, value, eval)| {
-                let threshold = threshold(&problem, &best, value, eval, options, threads);
+            .map(|(problem, stage, best, value, spread)| {
+                let threshold = threshold(&problem, &best, value, spread, options, threads);
                 Stage {
                     follower: problem.follower(),
+                    stage,
                     problem,
                     best,
                     best_value: value,
@@ -498,7 +675,7 @@ impl Profiler {
         let mut points = Vec::new();
         for (s, st) in stages.iter().enumerate() {
             let space = &st.problem.space;
-            for i in 0..dim {
+            for i in 0..space.dim() {
                 for value in grid(
                     space.lo[i],
                     space.hi[i],
@@ -521,14 +698,15 @@ impl Profiler {
             }
         }
         let total = points.len() * budget;
-        Ok(Some(Profiler {
+        Ok(Profiler {
             options: *options,
             budget,
             stages,
             points,
             evaluations: 0,
             total,
-        }))
+            pending: Vec::new(),
+        })
     }
 
     /// Evaluations done so far and the most the profiles can take.
@@ -556,19 +734,31 @@ impl Profiler {
         values
     }
 
-    /// One batch: the next candidates of every unfinished point, each search's in one
-    /// [`Problem::evaluate_many`] on `threads`. Returns the evaluations done (0 = done).
-    pub fn step(&mut self, threads: Threads) -> usize {
-        let mut done = 0;
+    /// The next candidates of every unfinished point, one batch per search with points left
+    /// (empty when every point is scored); score each batch with its search's problem and
+    /// [`Profiler::tell`] the values. Asking again before telling gives the same candidates.
+    pub fn ask(&mut self) -> Vec<ProfileBatch> {
+        self.ask_points(usize::MAX)
+    }
+
+    /// [`Profiler::ask`] of the first `most` unfinished points only (at least one), so that
+    /// points finish one group after another and a stop keeps the finished ones; the same
+    /// values in the end as [`Profiler::ask`] (each point's search is its own).
+    pub fn ask_points(&mut self, most: usize) -> Vec<ProfileBatch> {
+        let mut out = Vec::new();
+        self.pending.clear();
+        let mut left = most.max(1);
         for s in 0..self.stages.len() {
-            // (point, number of candidates) in the order their candidates are batched.
             let mut asked: Vec<(usize, usize)> = Vec::new();
             let mut batch: Vec<Vec<f64>> = Vec::new();
             for k in 0..self.points.len() {
                 if self.points[k].stage != s || self.points[k].result.is_some() {
                     continue;
                 }
-                // Asking again before telling gives the same points.
+                if left == 0 {
+                    break;
+                }
+                left -= 1;
                 let asked_u = self.points[k].search.as_mut().map(|o| o.ask());
                 let p = &self.points[k];
                 let cands: Vec<Vec<f64>> = match asked_u {
@@ -581,17 +771,32 @@ impl Profiler {
             if batch.is_empty() {
                 continue;
             }
-            let evals = self.stages[s].problem.evaluate_many(&batch, threads);
-            done += evals.len();
+            out.push(ProfileBatch {
+                stage: s,
+                candidates: batch,
+            });
+            self.pending.push(asked);
+        }
+        out
+    }
+
+    /// The objective values of the last [`Profiler::ask`]'s batches, one list per batch in
+    /// order (a shorter list leaves the rest of its points to be asked again).
+    pub fn tell(&mut self, values: &[Vec<f64>]) {
+        let pending = std::mem::take(&mut self.pending);
+        for (asked, values) in pending.iter().zip(values) {
             let mut at = 0;
-            for (k, n) in asked {
-                let values: Vec<f64> = evals[at..at + n].iter().map(|e| e.value).collect();
+            for &(k, n) in asked {
+                let Some(v) = values.get(at..at + n) else {
+                    break;
+                };
                 at += n;
+                self.evaluations += n;
                 let p = &mut self.points[k];
                 match &mut p.search {
-                    None => p.result = values.first().copied(),
+                    None => p.result = v.first().copied(),
                     Some(o) => {
-                        o.tell(&values);
+                        o.tell(v);
                         if o.is_done() || o.ask().is_empty() {
                             p.result = Some(o.best().map_or(f64::NAN, |b| b.1));
                         }
@@ -599,8 +804,31 @@ impl Profiler {
                 }
             }
         }
-        self.evaluations += done;
-        done
+    }
+
+    /// The follower stage search `s` scores (per follower), for a worker to rebuild its problem.
+    pub fn stage(&self, s: usize) -> Option<&FollowerStage> {
+        self.stages.get(s).and_then(|st| st.stage.as_ref())
+    }
+
+    /// One batch per search: [`Profiler::ask`], each batch scored by [`Problem::evaluate_many`]
+    /// on `threads`, [`Profiler::tell`]. Returns the evaluations done (0 = done).
+    pub fn step(&mut self, threads: Threads) -> usize {
+        let batches = self.ask();
+        let values: Vec<Vec<f64>> = batches
+            .iter()
+            .map(|b| {
+                self.stages[b.stage]
+                    .problem
+                    .evaluate_many(&b.candidates, threads)
+                    .into_iter()
+                    .map(|e| e.value)
+                    .collect()
+            })
+            .collect();
+        let before = self.evaluations;
+        self.tell(&values);
+        self.evaluations - before
     }
 
     /// Steps until every point is scored.
@@ -716,7 +944,7 @@ fn threshold(
     problem: &Problem,
     best: &[f64],
     best_value: f64,
-    eval: Option<super::Evaluation>,
+    spread: Option<(f64, f64)>,
     options: &ProfileOptions,
     threads: Threads,
 ) -> (ThresholdKind, f64, String) {
@@ -739,24 +967,25 @@ fn threshold(
     if k < 2 {
         return relative(" (one fit seed gives no standard error)");
     }
-    let eval = eval
-        .filter(|e| e.std.is_some())
-        .unwrap_or_else(|| problem.evaluate(best, threads));
-    let Some(score) = eval.std else {
+    let spread = spread.or_else(|| {
+        let e = problem.evaluate(best, threads);
+        e.std.map(|s| (s.rmse_sd, s.rmse_per_seed_mean))
+    });
+    let Some((rmse_sd, rmse_per_seed_mean)) = spread else {
         return relative(" (the best set's seeds could not be scored)");
     };
-    let se = score.rmse_sd / (k as f64).sqrt();
+    let se = rmse_sd / (k as f64).sqrt();
     if !(se.is_finite() && se > 0.0) {
         return relative(" (the per-seed RMSEs have no spread)");
     }
     let words = format!(
         "standard error of the RMSE over the {k} fit seeds: per-seed RMSE s.d. {} m/s / √{k}",
-        short(score.rmse_sd)
+        short(rmse_sd)
     );
     if p.objective.metric == StdMetric::Rmse && p.objective.from_car == 1 {
         return (ThresholdKind::StandardError, se, words);
     }
-    let rel = se / score.rmse_per_seed_mean;
+    let rel = se / rmse_per_seed_mean;
     if !rel.is_finite() {
         return relative(" (the per-seed RMSE has mean 0)");
     }
@@ -767,7 +996,7 @@ fn threshold(
             "{words} = {} m/s, {} % of the mean per-seed RMSE {} m/s, times the best value {}",
             short(se),
             short(100.0 * rel),
-            short(score.rmse_per_seed_mean),
+            short(rmse_per_seed_mean),
             short(best_value)
         ),
     )

@@ -18,6 +18,7 @@
 //! ```
 
 pub mod calib;
+pub mod calib_profile;
 pub mod curves_csv;
 pub mod ngsim;
 pub mod reference_csv;

@@ -15,6 +15,7 @@
 //! | [`draw_convergence`] | issue 8 | a calibration's best value and generation spread against evaluations |
 //! | [`draw_traces`] | issue 8 | the best parameters' positions between their bounds against evaluations |
 //! | [`draw_gap_fit`] | issue 8 | a trajectory calibration: measured and simulated gap against time, fit and check windows |
+//! | [`draw_profile`] | issue 23 | one parameter's profile: objective against it, the interval shaded, the threshold level and the bounds drawn |
 //! | [`draw_leader_speed`] | Figure 5b | an experiment leader's speed against time, the std window shaded, its mean, the steady part |
 //!
 //! Every function validates its whole input before it touches the drawing area, so bad input
@@ -36,6 +37,7 @@ pub mod growth;
 mod heatmap;
 mod leader_speed;
 mod mapping;
+mod profile;
 mod std_curve;
 mod sweep;
 mod trajectories;
@@ -53,6 +55,7 @@ pub use heatmap::{
 };
 pub use leader_speed::{draw_leader_speed, LeaderSpeedPlot};
 pub use mapping::{nice_range, union_ranges, AxisMap, ChartMapping, Ranges};
+pub use profile::{draw_profile, ProfilePlot};
 pub use std_curve::{draw_std_curves, StdPlot, StdReference, StdSeries, REFERENCE_SQUEEZE};
 pub use sweep::{draw_sweep, SweepPlot};
 pub use trajectories::{
