@@ -155,15 +155,27 @@ function mapStatus(p) {
   const m = p.cal.map;
   const busy = m.busy.samples ? ` · workers busy ${Math.round((100 * m.busy.busy) / m.busy.samples)} %` : '';
   const state = m.status === 'running' ? '' : ` (${m.status})`;
+  if (!m.cells.length) {
+    const n = m.x.values.length * (m.y?.values.length ?? 1);
+    const best = m.best ? `; lowest RMSE ${fmt(m.best.rmse, 4)} m/s at ${[[m.x, m.best.x], [m.y, m.best.y]].filter(([a]) => a).map(([a, v]) => `${a.name} = ${fmt(shownValue(m.model, a.name, v), 4)}${unitOf(m.model, a.name)}`).join(', ')}` : '';
+    $('.map-status', p.cal.box).textContent = `${m.done} / ${n} cells${state}${best} (the link keeps the settings and the best cell; Save JSON keeps every cell: Map again to see them)`;
+    return;
+  }
   $('.map-status', p.cal.box).textContent = `${m.done} / ${m.cells.length} cells, ${fmt(m.seconds, 3)} s${busy}${state}`;
+}
+
+/** ` unit` of parameter `name` as shown (" km/h"), or "". */
+function unitOf(model, name) {
+  const u = defaults(model).free.find((f) => f.name === name)?.unit;
+  return u ? ` ${u}` : '';
 }
 
 export function drawMapPlot(p) {
   const m = p.cal.map;
   const box = p.cal.box;
-  $('.map-plots', box).hidden = !m;
-  $('.map-export', box).hidden = !m || m.done === 0;
-  if (!m) return;
+  $('.map-plots', box).hidden = !m?.cells.length;
+  $('.map-export', box).hidden = !m?.cells.length || m.done === 0;
+  if (!m?.cells.length) return;
   const measure = value(p, 'map_measure');
   const pick = (cell) => {
     if (!cell) return NaN;
@@ -239,14 +251,17 @@ function exportMap(p, kind) {
 
 /** A map as saved: the cells without their mean curves (the URL stays short). */
 export function savedMap(m) {
-  const { model, request, x, y, done, seconds, status } = m;
+  const { model, request, x, y, done, seconds, status, best } = m;
+  // a map reopened from a link has its best cell only
+  if (!m.cells.length) return { model, request, x, y, done, seconds, status, ...(best ? { best } : {}) };
   return { model, request, x, y, done, seconds, status, cells: m.cells.map((c) => (c ? { ...c, mean: undefined } : null)) };
 }
 
 /** Shows a saved map (`saved.map` of the panel's `calib` state) when it fits the panel's model. */
 export function restoreMap(p, saved) {
-  if (saved.map?.model === p.spec.model && Array.isArray(saved.map.cells) && saved.map.x) {
-    p.cal.map = { ...saved.map, busy: { samples: 0, busy: 0 } };
+  if (saved.map?.model === p.spec.model && saved.map.x) {
+    // a link's map has no cells (Save JSON's has): its settings and best cell are shown
+    p.cal.map = { ...saved.map, cells: Array.isArray(saved.map.cells) ? saved.map.cells : [], busy: { samples: 0, busy: 0 } };
     restoreAxes(p, saved.map.request);
     mapStatus(p);
   }

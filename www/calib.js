@@ -19,7 +19,7 @@ import { queueDraw } from './draws.js';
 
 export function initCalib(hooks) {
   setHooks(hooks);
-  return { attach, state, sized, sizes, cancel, discard, redraw, restore };
+  return { attach, state, linkState, sized, sizes, cancel, discard, redraw, restore };
 }
 
 // ------------------------------------------------------------------------------------------
@@ -446,6 +446,11 @@ function drawCalib(p) {
   $('.calib-view', box).hidden = !r?.best;
   $('.calib-export', box).hidden = !r?.best;
   if (!r?.best) return;
+  // a link's result has no history: its numbers are shown, its plots are Save JSON's
+  const plotted = Array.isArray(r.history) && r.traces;
+  $('.calib-plots', box).hidden = !plotted;
+  $('.calib-view', box).hidden = !plotted;
+  if (!plotted) return;
   const m = metricOf(r);
   const budget = r.budget ?? r.request.budget;
   drawInto(p, 'conv', (w, canvas, scale) => w.drawConvergence(canvas, {
@@ -490,7 +495,7 @@ function redraw(p) {
 function historyCsv(r) {
   const names = r.space.map((s) => s.name);
   const lines = [['evaluations', 'best', 'generation_min', 'generation_max', 'phase', ...names.map((n) => `best_${n}`)].join(',')];
-  r.history.forEach((q, k) => {
+  (r.history ?? []).forEach((q, k) => {
     lines.push([q.evaluations, q.best, q.generation_min, q.generation_max, q.phase, ...names.map((_, j) => r.traces.values[j][k] ?? '')].join(','));
   });
   return `${lines.join('\n')}\n`;
@@ -519,6 +524,33 @@ function state(p) {
   return Object.keys(out).length ? out : undefined;
 }
 
+/** A result as a link holds it: the settings and the summary, without the history and the
+ *  traces (Save JSON keeps them; the core reads a result without them, src/lab_state). */
+function linkCalib(r) {
+  const { history, traces, ...rest } = savedCalib(r);
+  return rest;
+}
+
+/** A map as a link holds it: the settings and the best cell (lowest RMSE, without its mean
+ *  curve), without the cells (Save JSON keeps them). */
+function linkMap(m) {
+  const { cells, ...rest } = savedMap(m);
+  let best = m.best ?? null;
+  for (const c of cells ?? []) if (c && Number.isFinite(c.rmse) && (!best || c.rmse < best.rmse)) best = c;
+  return best ? { ...rest, best } : rest;
+}
+
+/** The panel's `calib` state for the address bar (settings and summaries only: a link stays
+ *  under 8 kB whatever was run), or undefined when it has none. */
+function linkState(p) {
+  const c = p.cal;
+  if (!c || (!c.result && !c.map)) return undefined;
+  const out = {};
+  if (c.result && c.result.status !== 'running') out.result = linkCalib(c.result);
+  if (c.map && c.map.status !== 'running') out.map = linkMap(c.map);
+  return Object.keys(out).length ? out : undefined;
+}
+
 /** Characters of each part of the panel's `calib` state in a link (URI-encoded JSON), worked
  *  out once per result or map: a finished one does not change. @type {WeakMap<object, number>} */
 const linkChars = new WeakMap();
@@ -529,11 +561,11 @@ function sized(p) {
   return [c?.result, c?.map].every((live) => !live || live.status === 'running' || linkChars.has(live));
 }
 
-/** `{result?, map?}`: the link length of each part `state(p)` holds. */
+/** `{result?, map?}`: the link length of each part `linkState(p)` holds. */
 function sizes(p) {
   const c = p.cal;
   const out = {};
-  for (const [key, live, saved] of [['result', c?.result, savedCalib], ['map', c?.map, savedMap]]) {
+  for (const [key, live, saved] of [['result', c?.result, linkCalib], ['map', c?.map, linkMap]]) {
     if (!live || live.status === 'running') continue;
     if (!linkChars.has(live)) linkChars.set(live, encodeURIComponent(JSON.stringify(saved(live))).length);
     out[key] = linkChars.get(live);
@@ -547,7 +579,7 @@ function restore(p, saved) {
   if (!saved || typeof saved !== 'object') return;
   const c = p.cal;
   const model = p.spec.model;
-  if (saved.result?.model === model && saved.result.best && Array.isArray(saved.result.history)) {
+  if (saved.result?.model === model && saved.result.best) {
     c.result = saved.result;
     restoreSettings(p, c.result.request);
     restoreForm(p, c.result.request);

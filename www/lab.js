@@ -204,6 +204,10 @@ const untold = new WeakSet();
  *  maps while it is longer than LINK_MAX (Save JSON keeps them; the user is told once). */
 function linkState() {
   const state = labState();
+  // a panel's calibration and map as settings and summaries only (www/calib.js linkState)
+  state.panels.forEach((c, i) => {
+    c.calib = ctx.calib?.linkState(lab.panels[i]);
+  });
   const parts = [];
   lab.panels.forEach((p, i) => {
     for (const [key, chars] of Object.entries(ctx.calib?.sizes(p) ?? {})) parts.push({ p, i, key, chars });

@@ -115,7 +115,9 @@ test('a small calibration runs to the end with progress, convergence plot and re
   assert.ok(conv.texts.some((t) => /evaluations/i.test(t)), conv.texts.join(' | '));
   const saved = hashState(page.url()).panels[0].calib.result;
   assert.deepEqual(saved.best, r.best);
-  assert.equal(saved.history.length, r.history.length);
+  // the link holds the result's summary, not its history (Save JSON does: units.test.mjs)
+  assert.equal(saved.history, undefined);
+  assert.equal(r.history.length >= 2, true);
   // a link with the result shows it again
   const again = await lab.open(new URL(page.url()).hash);
   await ready(again.page);
@@ -204,9 +206,11 @@ test('a 3 × 3 map draws its heatmap cell by cell, hover reads a cell, and the m
   assert.equal(svg.error, null);
   assert.equal(svg.root, 'svg');
   for (const want of [/^t1\b/, /^t2\b/, /RMSE/]) assert.ok(svg.texts.some((t) => want.test(t)), `${want} in ${svg.texts.join(' | ')}`);
+  // the link holds the map's settings and its best cell, not the cells (Save JSON does)
   const saved = hashState(page.url()).panels[0].calib.map;
-  assert.equal(saved.cells.length, 9);
-  assert.equal(saved.cells[4].rmse, m.cells[4].rmse);
+  assert.equal(saved.cells, undefined);
+  assert.equal(saved.best.rmse, Math.min(...m.cells.map((c) => c.rmse)));
+  assert.equal((await page.evaluate(() => window.platoonLab.state())).panels[0].calib.map.cells[4].rmse, m.cells[4].rmse);
   await page.locator(`${panel(1)}`).screenshot({ path: screenshotPath('calib-map') });
   assert.deepEqual(errors, []);
   await context.close();

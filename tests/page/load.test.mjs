@@ -213,7 +213,7 @@ function bigMapState(nx = 100, ny = 100) {
   };
 }
 
-test('a link holding a map of 10^4 cells opens and its map draws while the page keeps answering; the address bar keeps the lab without it', async () => {
+test('a link holding a map of 10^4 cells opens and its map draws while the page keeps answering; the address bar keeps its settings and best cell', async () => {
   const { page, context, errors } = await openProbed();
   const text = encodeURIComponent(JSON.stringify(bigMapState()));
   assert.ok(text.length < 2e6, `a link of ${text.length} characters`);
@@ -241,12 +241,13 @@ test('a link holding a map of 10^4 cells opens and its map draws while the page 
   console.log(`the 10^4-cell link: ping ${r.late} ms late, longest task ${r.longest} ms (long tasks: ${r.tasks.join(', ') || 'none'})`);
   assert.match(await page.locator(`${panel(1)} .map-status`).innerText(), /^10000 \/ 10000 cells/);
   assert.equal((await page.evaluate(() => window.platoonLab.state())).panels[0].calib.map.cells.length, 10000, 'Save JSON keeps the map');
-  // writing a 1.9 MB address takes the browser 1.6–3.4 s of this thread: it holds the lab
-  // without the map, and says so
+  // writing a 1.9 MB address takes the browser 1.6–3.4 s of this thread: the address holds the
+  // map's settings and best cell only (www/calib.js linkState), Save JSON every cell
   const hash = await page.evaluate(() => location.hash);
-  assert.ok(hash.length < 64 * 1024, `an address of ${hash.length} characters`);
-  assert.equal(JSON.parse(decodeURIComponent(hash.replace(/^#lab=/, ''))).panels[0].calib, undefined);
-  assert.match(await page.locator('#messages').innerText(), /address bar holds this lab without the parameter map of panel #1.*Save JSON keeps it/);
+  assert.ok(hash.length < 8 * 1024, `an address of ${hash.length} characters`);
+  const inLink = JSON.parse(decodeURIComponent(hash.replace(/^#lab=/, ''))).panels[0].calib.map;
+  assert.equal(inLink.cells, undefined);
+  assert.ok(Number.isFinite(inLink.best.rmse), JSON.stringify(inLink.best));
   assert.ok(r.late <= ANSWER_MS, `a ping was ${r.late} ms late`);
   assert.ok(r.longest <= ANSWER_MS, `a task of ${r.longest} ms`);
   assert.deepEqual(errors, []);

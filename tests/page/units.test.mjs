@@ -266,3 +266,54 @@ test('the trajectory fit detects every role with the experiment import\'s detect
   assert.deepEqual(errors, []);
   await context.close();
 });
+
+test('the link holds settings and summaries only (under 8 kB after a calibration and a map), Save JSON everything', async () => {
+  const { page, context, errors } = await lab.open(link('idm'));
+  await ready(page);
+  await open(page, 'calibrate');
+  await setFree(page, { v_max: [54, 126], a_max: null, b: null, d0: null, t: null });
+  await page.locator(key('seeds')).fill('1');
+  await page.locator(key('budget')).fill('150');
+  await page.locator(key('recheck_seeds')).fill('1');
+  await page.locator(page1('button.calibrate')).click();
+  await done(page, 'result', 'calib');
+  await open(page, 'map');
+  await page.locator(key('map_x')).selectOption('v_max');
+  await page.locator(key('map_y')).selectOption('a_max');
+  for (const [k, v] of [['map_x_lo', 54], ['map_x_hi', 126], ['map_x_n', 6], ['map_y_lo', 0.3], ['map_y_hi', 1.2], ['map_y_n', 6], ['map_seeds', 1]]) await page.locator(key(k)).fill(String(v));
+  await page.locator(page1('button.map-run')).click();
+  await done(page, 'map', 'map');
+  await page.evaluate(() => window.platoonLab.idle());
+  await page.waitForFunction(() => /"map"/.test(decodeURIComponent(location.hash)));
+  const hash = new URL(page.url()).hash;
+  const live = await page.evaluate(() => window.platoonLab.calib(0));
+  console.log(`link: ${hash.length} characters after ${live.result.evaluations} evaluations (${live.result.history.length} generations) and a ${live.map.cells.length}-cell map`);
+  const inLink = hashState(page.url()).panels[0].calib;
+  if (process.env.LINK_LOG) for (const part of ['result', 'map']) console.log(part, Object.entries(inLink[part]).map(([k, v]) => `${k} ${encodeURIComponent(JSON.stringify(v)).length}`).join(', '));
+  assert.ok(hash.length <= 8192, `the link is ${hash.length} characters`);
+  assert.equal(inLink.result.history, undefined);
+  assert.equal(inLink.result.traces, undefined);
+  assert.deepEqual(inLink.result.best, live.result.best);
+  assert.equal(inLink.map.cells, undefined);
+  const least = live.map.cells.reduce((a, c) => (c.rmse < a.rmse ? c : a));
+  assert.equal(inLink.map.best.rmse, least.rmse);
+  // Save JSON keeps the history, the traces and every cell
+  const [dl] = await Promise.all([page.waitForEvent('download'), page.click('#export-state')]);
+  const saved = JSON.parse(await readDownload(dl)).panels[0].calib;
+  assert.equal(saved.result.history.length, live.result.history.length);
+  assert.equal(saved.result.traces.evaluations.length, live.result.traces.evaluations.length);
+  assert.equal(saved.map.cells.length, 36);
+  // the link reopened: the result's numbers and the map's best cell, the forms as they ran
+  const again = await lab.open(hash);
+  await ready(again.page);
+  await open(again.page, 'calibrate');
+  assert.match(await again.page.locator(page1('.calib-result')).innerText(), /Best: v_max = [\d.]+ km\/h/);
+  await open(again.page, 'map');
+  assert.match(await again.page.locator(page1('.map-status')).innerText(), /lowest RMSE [\d.]+ m\/s at v_max = [\d.]+ km\/h, a_max = [\d.]+ m\/s²/);
+  assert.equal(await again.page.locator(key('map_x_n')).inputValue(), '6');
+  assert.equal(await again.page.locator(key('budget')).inputValue(), '150');
+  assert.deepEqual(again.errors, []);
+  await again.context.close();
+  assert.deepEqual(errors, []);
+  await context.close();
+});
