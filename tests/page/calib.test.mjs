@@ -314,7 +314,8 @@ test('trajectories: the platoon file is read in a worker, progress and the gap p
   // saved: the settings and the result, not the record
   await page.evaluate(() => window.platoonLab.idle());
   const hash = new URL(page.url()).hash;
-  assert.ok(hash.length < 60000, `the link is ${hash.length} characters`);
+  // (a trajectory calibration's link was 130 858 characters with its history and traces)
+  assert.ok(hash.length <= 8192, `the link is ${hash.length} characters`);
   const saved = hashState(page.url()).panels[0].calib.result;
   assert.equal(saved.request.objective.record, undefined);
   assert.equal(saved.request.objective.file.name, 'platoon.csv');
@@ -326,6 +327,13 @@ test('trajectories: the platoon file is read in a worker, progress and the gap p
   assert.match(await again.page.locator(`${panel(1)} .traj-file-note`).innerText(), /needs its file again to re-run: pick platoon\.csv/);
   assert.match(await again.page.locator(`${panel(1)} .calib-result`).innerText(), /fit window: gap RMSE/);
   assert.equal(await again.page.locator(`${panel(1)} [data-key="traj_fit"]`).inputValue(), '5:400');
+  // the form that ran: the columns' roles, the windows, the sets, evaluations and bounds
+  const form = await Promise.all(['calib_kind', 'traj_time', 'traj_speeds', 'traj_gaps', 'traj_check', 'traj_sets', 'budget']
+    .map((k) => again.page.locator(`${panel(1)} [data-key="${k}"]`).inputValue()));
+  assert.deepEqual(form, ['trajectory', 't', 'v1,v2,v3', 'gap2,gap3', '400:590', 'shared', '3000']);
+  const bounds = await again.page.$$eval(`${panel(1)} table.free tbody tr`, (rows) => rows.filter((row) => row.querySelector('.free-on').checked)
+    .map((row) => row.dataset.param));
+  assert.deepEqual(bounds, r.request.free.map((f) => f.name));
   await again.page.locator(`${panel(1)} button.calibrate`).click();
   assert.match(await again.page.locator(`${panel(1)} .calib-error`).innerText(), /needs its file again/);
   await again.context.close();
