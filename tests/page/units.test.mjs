@@ -117,6 +117,12 @@ test('a calibration from km/h bounds is the CLI\'s request in m/s; its result, t
   const text = await page.locator(page1('.calib-result')).innerText();
   const shown = Number((vmax * 3.6).toPrecision(4));
   assert.ok(text.includes(`v_max = ${shown} km/h`), `${text} (v_max ${vmax} m/s)`);
+  // the parameter traces in km/h too
+  const [tr] = await Promise.all([page.waitForEvent('download'),
+    page.getByRole('button', { name: 'SVG of the parameter traces plot of panel #1', exact: true }).click()]);
+  const traces = await readDownload(tr);
+  assert.match(traces, /km\/h/);
+  assert.doesNotMatch(traces, /v_max[^<]*m\/s/);
   // the best set applied to the panel: the form reads km/h
   await page.locator(page1('button.calib-apply')).click();
   await ready(page);
