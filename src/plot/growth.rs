@@ -11,8 +11,8 @@ use plotters::prelude::*;
 
 use super::common::{check_area, check_range, input_err, LegendCorner, PlotError, PlotStyle};
 use super::frame::{
-    builder, draw_legend, draw_mesh, frame, legend_line, linear_axes, log_tick_format, pick_corner,
-    tick_format,
+    builder, draw_legend, draw_mesh, frame, legend_line, linear_chart, log_tick_format,
+    pick_corner, tick_format,
 };
 use super::mapping::{clip_polyline, decade_range, nice_range, ChartMapping};
 
@@ -122,7 +122,25 @@ pub fn draw_amplification<DB: DrawingBackend>(
     let (x, y) = plot.ranges()?;
     let (inner, m) = frame(area, plot.title, style, dim)?;
     let desc = (AMPLIFICATION_X, AMPLIFICATION_Y);
-    let (mut chart, map) = linear_axes(&inner, &m, style, (x, y), desc, ("", ""), |_| Ok(()))?;
+    let mut chart = linear_chart(&inner, &m, x, y)?;
+    // Cars are whole: a tick between two cars has no label.
+    let car_fmt = |v: &f64| {
+        if (v - v.round()).abs() < 1e-9 {
+            format!("{v:.0}")
+        } else {
+            String::new()
+        }
+    };
+    draw_mesh(
+        &mut chart,
+        &m,
+        style,
+        desc.0,
+        desc.1,
+        &car_fmt,
+        &tick_format(y.1 - y.0),
+    )?;
+    let map = ChartMapping::of(&chart, (x.0, x.1, false), (y.0, y.1, false), ("", ""));
     let c = plot.colour.unwrap_or_else(|| style.series_colour(0));
     let len = (m.font * 1.6) as i32;
     let runs = finite_runs(plot.gamma);
