@@ -258,7 +258,7 @@ export function drawProfile(p, r, only) {
   if (shown !== keys.map((k) => k.key).join('|')) {
     for (const k of keys) p.cal.charts[k.key]?.free?.();
     plots.replaceChildren(...keys.map((k) => profileFigure(p, k.key, `${k.s.label ? `${k.s.label} ` : ''}${k.pr.name}`,
-      `Profile of ${k.pr.name}${k.s.label ? ` (${k.s.label})` : ''}: ${metricLabel(r)} against ${k.pr.name}, the interval shaded`)));
+      `Profile of ${k.pr.name}${k.s.label ? ` (${k.s.label})` : ''}: ${metricLabel(r)} against ${k.pr.name}; shaded the interval, dashed the threshold level, dotted the bounds, the large dot the best`)));
   }
   for (const k of keys) {
     if (only && only !== k.key) continue;

@@ -105,7 +105,8 @@ impl ProfilePlot<'_> {
 }
 
 /// Draws the profile: the interval shaded, the level dashed, the bounds dotted, the profile as a
-/// line with a dot per point and the best set as a larger dot; the legend in the emptiest corner.
+/// line with a dot per point and the best set as a larger dot; the legend in the emptiest corner
+/// when the chart is at least 32 characters wide.
 pub fn draw_profile<DB: DrawingBackend>(
     area: &DrawingArea<DB, Shift>,
     plot: &ProfilePlot<'_>,
@@ -239,7 +240,11 @@ pub fn draw_profile<DB: DrawingBackend>(
             LegendCorner::LowerLeft,
         ],
     );
-    draw_legend(&mut chart, &m, style, corner)?;
+    // a small multiple narrower than 32 characters has no room for the legend: the page's
+    // caption says what the marks are
+    if f64::from(dim.0) >= 32.0 * m.font {
+        draw_legend(&mut chart, &m, style, corner)?;
+    }
     Ok(map)
 }
 

@@ -133,8 +133,10 @@ test('a 2D-IDM fit is profiled on the workers: badges, one plot per parameter, t
   const chunks = [];
   for await (const c of await download.createReadStream()) chunks.push(c);
   const svg = Buffer.concat(chunks).toString('utf8');
-  for (const want of ['t1 (s)', 'threshold level', 'interval', 'bounds 0 and 10']) assert.ok(svg.includes(want), `${want} in the SVG`);
+  // (a small multiple's legend is left out: its caption says what the marks are)
+  for (const want of ['t1 (s)', `t1 (s): ${rep.identifiability[0].verdict}`]) assert.ok(svg.includes(want), `${want} in the SVG`);
   assert.match(svg, /RMSE[^<]*\(m\/s\)/);
+  assert.match(await page.locator(`${panel(1)} figure[data-plot="profile-s-t1"] .caption`).innerText(), /shaded the interval, dashed the threshold level, dotted the bounds/);
   const [png] = await Promise.all([page.waitForEvent('download'),
     page.getByRole('button', { name: 'PNG of the t2 profile plot of panel #1', exact: true }).click()]);
   assert.equal(png.suggestedFilename(), 'platoon-lab-1-2d-idm-profile-s-t2.png');
