@@ -240,6 +240,7 @@ fn platoon_record(specs: &[ModelSpec], seed: u64) -> PlatoonRecord {
             },
             trajectory_interval: dt,
             trace_cars: Vec::new(),
+            speed_amplitude: false,
         };
         let r = sim::run(spec, &scenario, 1).unwrap();
         assert_eq!(r.collisions, 0);

@@ -240,9 +240,21 @@ fn the_recorded_amplitude_is_the_range_of_the_window_s_speeds() {
         window: (80.0, 400.0),
         perturbation: paper::figure7_noise(),
         trajectory_interval: 0.1,
+        speed_amplitude: true,
         ..Scenario::default()
     };
     let r = run(&spec, &s, 4).unwrap();
+    // Asked for only: off, nothing is tracked.
+    let off = Scenario {
+        speed_amplitude: false,
+        ..s.clone()
+    };
+    let plain = run(&spec, &off, 4).unwrap();
+    assert!(plain.peak_to_peak_speed.is_empty());
+    assert_eq!(
+        plain.std_speed, r.std_speed,
+        "the std does not depend on it"
+    );
     let tr = &r.trajectories;
     assert_eq!(r.peak_to_peak_speed.len(), 6);
     for car in 0..6 {
@@ -301,6 +313,7 @@ fn cli_std_of_a_deterministic_platoon_gives_its_ratios() {
             duration: 5.0,
         },
         trajectory_interval: 0.0,
+        speed_amplitude: true,
         ..Scenario::default()
     };
     let a = run(&spec, &s, 1).unwrap().peak_to_peak_speed;

@@ -48,6 +48,7 @@ fn follower_record(spec: &ModelSpec, noise: f64, seed: u64) -> PlatoonRecord {
         },
         trajectory_interval: dt,
         trace_cars: Vec::new(),
+        speed_amplitude: false,
     };
     let r = sim::run(spec, &scenario, 1).unwrap();
     assert_eq!(r.collisions, 0);

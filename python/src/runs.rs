@@ -40,6 +40,8 @@ pub fn simulate<'py>(
         .and_then(|s| s.cast::<PyDict>().ok())
         .is_some_and(|d| d.contains("trajectory_interval").unwrap_or(false));
     let mut scenario = self::scenario(scenario)?;
+    // The summary reports each car's peak-to-peak speed (one run: its cost is small).
+    scenario.speed_amplitude = true;
     let interval = interval.filter(|i| !i.is_none());
     if let Some(i) = interval {
         scenario.trajectory_interval = crate::convert::number(i, "interval")?;
@@ -98,9 +100,11 @@ pub fn std_curve<'py>(
     reference: Option<Vec<f64>>,
 ) -> PyResult<Bound<'py, PyDict>> {
     let spec = model_spec(model, params)?;
+    // Each run's peak-to-peak speeds too, for the amplitude ratio per link (as `std`).
     let scenario = Scenario {
         trajectory_interval: 0.0,
         trace_cars: Vec::new(),
+        speed_amplitude: true,
         ..self::scenario(scenario)?
     };
     if seeds == 0 {

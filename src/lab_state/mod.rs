@@ -233,6 +233,8 @@ impl ScenarioIn {
             trace_cars: self
                 .trace_cars
                 .unwrap_or_else(|| default_trace_cars(n_vehicles)),
+            // The page's panels do not show it; a saved state cannot ask for it.
+            speed_amplitude: false,
         }
     }
 }

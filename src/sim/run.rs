@@ -103,7 +103,8 @@ pub struct RunResult {
     pub std_speed: Vec<f64>,
     /// Mean speed of each car over the window, m/s.
     pub mean_speed: Vec<f64>,
-    /// Peak-to-peak amplitude of each car's speed over the window (highest − lowest), m/s.
+    /// Peak-to-peak amplitude of each car's speed over the window (highest − lowest), m/s;
+    /// empty unless the scenario asks for it ([`Scenario::speed_amplitude`]).
     pub peak_to_peak_speed: Vec<f64>,
     /// Smallest front-to-front spacing of any follower during the run, m.
     pub min_spacing: f64,
@@ -134,7 +135,8 @@ struct WindowStats {
     shift: Vec<f64>,
     s1: Vec<f64>,
     s2: Vec<f64>,
-    /// The lowest and highest shifted speed, per car (the peak-to-peak amplitude).
+    /// The lowest and highest shifted speed, per car (the peak-to-peak amplitude), when the
+    /// scenario asks for it (else empty).
     lo: Vec<f64>,
     hi: Vec<f64>,
     count: usize,
@@ -198,6 +200,7 @@ impl Recorder {
             )
         })?;
         let per_car = |what: &str| try_filled(lanes, 0.0, what);
+        let extremes = if scenario.speed_amplitude { lanes } else { 0 };
         let per_step = |what: &str| try_with_capacity(steps.saturating_add(1), what);
         let traces = scenario
             .trace_cars
@@ -222,8 +225,8 @@ impl Recorder {
                 shift: per_car("the per-car speed sums")?,
                 s1: per_car("the per-car speed sums")?,
                 s2: per_car("the per-car speed sums")?,
-                lo: try_filled(lanes, f64::INFINITY, "the per-car speed extremes")?,
-                hi: try_filled(lanes, f64::NEG_INFINITY, "the per-car speed extremes")?,
+                lo: try_filled(extremes, f64::INFINITY, "the per-car speed extremes")?,
+                hi: try_filled(extremes, f64::NEG_INFINITY, "the per-car speed extremes")?,
                 count: 0,
             },
             min_spacing: try_filled(lanes, f64::INFINITY, "the per-car smallest spacings")?,
@@ -244,7 +247,10 @@ impl Recorder {
             traces,
             std_speed: try_with_capacity(n, "the std of speed per car")?,
             mean_speed: try_with_capacity(n, "the mean speed per car")?,
-            peak_to_peak_speed: try_with_capacity(n, "the speed amplitude per car")?,
+            peak_to_peak_speed: try_with_capacity(
+                if scenario.speed_amplitude { n } else { 0 },
+                "the speed amplitude per car",
+            )?,
         })
     }
 
@@ -352,13 +358,21 @@ impl Recorder {
                 }
             }
             let (shift, s1, s2) = (&st.shift[..lanes], &mut st.s1[..lanes], &mut st.s2[..lanes]);
-            let (lo, hi) = (&mut st.lo[..lanes], &mut st.hi[..lanes]);
-            for k in 0..lanes {
-                let d = metres(v[k]) - shift[k];
-                s1[k] += d;
-                s2[k] += d * d;
-                lo[k] = min_to(lo[k], d);
-                hi[k] = max_to(hi[k], d);
+            if st.lo.is_empty() {
+                for k in 0..lanes {
+                    let d = metres(v[k]) - shift[k];
+                    s1[k] += d;
+                    s2[k] += d * d;
+                }
+            } else {
+                let (lo, hi) = (&mut st.lo[..lanes], &mut st.hi[..lanes]);
+                for k in 0..lanes {
+                    let d = metres(v[k]) - shift[k];
+                    s1[k] += d;
+                    s2[k] += d * d;
+                    lo[k] = min_to(lo[k], d);
+                    hi[k] = max_to(hi[k], d);
+                }
             }
             st.count += 1;
         }
@@ -572,11 +586,13 @@ where
             } else {
                 st.shift[k] + m
             });
-            peak_to_peak_speed.push(if st.count == 0 {
-                f64::NAN
-            } else {
-                st.hi[k] - st.lo[k]
-            });
+            if !st.lo.is_empty() {
+                peak_to_peak_speed.push(if st.count == 0 {
+                    f64::NAN
+                } else {
+                    st.hi[k] - st.lo[k]
+                });
+            }
         }
         let min_spacing = r.smallest_spacing();
         RunResult {

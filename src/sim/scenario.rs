@@ -94,6 +94,11 @@ pub struct Scenario {
     pub trajectory_interval: f64,
     /// Cars (1-based) whose speed and spacing are recorded at every step (Figure 8).
     pub trace_cars: Vec<usize>,
+    /// Record each car's peak-to-peak speed amplitude over the window
+    /// ([`super::RunResult::peak_to_peak_speed`]; empty otherwise). Off by default: tracking
+    /// the extremes at every step costs a fast model about a fifth of its step.
+    #[serde(skip_serializing_if = "std::ops::Not::not")]
+    pub speed_amplitude: bool,
 }
 
 impl Default for Scenario {
@@ -107,6 +112,7 @@ impl Default for Scenario {
             perturbation: Perturbation::None,
             trajectory_interval: 1.0,
             trace_cars: Vec::new(),
+            speed_amplitude: false,
         }
     }
 }

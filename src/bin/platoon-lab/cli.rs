@@ -434,7 +434,11 @@ fn write_trajectories_csv(path: &str, tr: &sim::Trajectories) -> Result<(), CliE
 
 fn std_curve(args: &RunArgs, k: usize, base: u64) -> Outcome {
     let spec = args.spec()?;
-    let scenario = args.scenario()?;
+    // Each run's peak-to-peak speeds, for the amplitude ratio per link.
+    let scenario = Scenario {
+        speed_amplitude: true,
+        ..args.scenario()?
+    };
     scenario.validate(&spec)?;
     let seeds = ensemble_seeds(k, base)?;
     Limits::current().check("std", &Cost::of_runs(&spec, &scenario, k as u64))?;
