@@ -133,6 +133,8 @@ test('at 1366 px with the paper comparison\'s four panels no caption, label or b
   assert.equal(new Set(tops).size, 1, `panels at ${tops}`);
   assert.deepEqual(await clipped(page, 'figcaption .caption, .field .name, .panel-title, .facts > *, header.top nav label'), []);
   assert.deepEqual(await wrappedButtons(page), []);
+  // each panel's model picker shows its model's whole name
+  assert.deepEqual(await cutSelects(page, '.panel header select'), []);
   // the Calibrate and Map sections' selects show their chosen text whole in every panel
   for (const n of [1, 2, 3, 4]) await openCalib(page, n);
   assert.deepEqual(await cutSelects(page, '.calib-sections select'), []);
