@@ -79,7 +79,8 @@ pub fn welch_transfer(
         ));
     }
     if x.len() < 2 * segment {
-        let show = crate::budget::readable_number;
+        // Durations of whole samples, to the microsecond (0.1 · 37001 is 3700.1000000000004).
+        let show = |s: f64| crate::budget::readable_number((s * 1e6).round() / 1e6);
         return bad(format!(
             "the window holds {} samples ({} s), shorter than two segments of {segment} samples ({} s): shorten the segment or widen the window",
             x.len(),
@@ -266,6 +267,15 @@ mod tests {
         assert!(
             e.message()
                 .contains("shorter than two segments of 64 samples"),
+            "{e}"
+        );
+        // Durations without float noise: 37001 samples of 0.1 s are 3700.1 s, not
+        // 3700.1000000000004 s.
+        let long = vec![1.0; 37001];
+        let e = welch_transfer(&long, &long, 0.1, 32768).unwrap_err();
+        assert!(
+            e.message().contains("37001 samples (3700.1 s)")
+                && e.message().contains("32768 samples (3276.8 s)"),
             "{e}"
         );
         let e = welch_transfer(&x, &x, 0.1, 48).unwrap_err();
