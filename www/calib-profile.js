@@ -139,6 +139,16 @@ export async function profileCalibration(p, request, live, run) {
   }
 }
 
+/** A saved profile as a link holds it: the options, verdicts, intervals, thresholds and advice,
+ *  without the profiles' points (Save JSON keeps them; src/lab_state reads either). */
+export function linkProfile(profile) {
+  const { report, ...rest } = profile;
+  const { profile: _points, follower_profiles: followers, ...summary } = report;
+  const out = { ...summary };
+  if (followers) out.follower_profiles = followers.map(({ profile: _p, ...f }) => f);
+  return { ...rest, report: out };
+}
+
 // ------------------------------------------------------------------------------------------
 // Showing a profile: badges and plots
 
@@ -251,9 +261,11 @@ export function drawProfile(p, r, only) {
   const list = searches(prog.report);
   if (!only) table.replaceChildren(...badges(r));
   const keys = [];
+  // (a link's profile has no points: its verdicts are shown, its plots are Save JSON's)
   for (const s of list) {
-    s.id.profile.forEach((pr, i) => keys.push({ key: `profile-${s.key}-${pr.name}`, s, pr, q: s.id.identifiability[i] }));
+    (s.id.profile ?? []).forEach((pr, i) => keys.push({ key: `profile-${s.key}-${pr.name}`, s, pr, q: s.id.identifiability[i] }));
   }
+  plots.hidden = keys.length === 0;
   const shown = [...plots.children].map((f) => f.dataset.plot).join('|');
   if (shown !== keys.map((k) => k.key).join('|')) {
     for (const k of keys) p.cal.charts[k.key]?.free?.();

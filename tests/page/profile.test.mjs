@@ -77,6 +77,12 @@ async function ink(page, selector) {
   });
 }
 
+async function readDownload(download) {
+  const chunks = [];
+  for await (const c of await download.createReadStream()) chunks.push(c);
+  return Buffer.concat(chunks).toString('utf8');
+}
+
 function hashState(url) {
   return JSON.parse(decodeURIComponent(new URL(url).hash.replace(/^#lab=/, '')));
 }
@@ -144,19 +150,32 @@ test('a 2D-IDM fit is profiled on the workers: badges, one plot per parameter, t
   const badge = page.locator(`${panel(1)} .calib-profile .verdict-badge`).first();
   await badge.focus();
   assert.ok((await badge.getAttribute('title')).length > 10);
-  // the profile is part of the saved result, and a link reopens with the badges
+  // the profile is part of the saved result: Save JSON keeps its points, the link its verdicts
   const saved = hashState(page.url()).panels[0].calib.result;
   assert.deepEqual(saved.profile.report.identifiability, rep.identifiability);
+  assert.deepEqual(saved.profile.report.threshold, rep.threshold);
+  assert.equal(saved.profile.report.profile, undefined);
+  const [dl] = await Promise.all([page.waitForEvent('download'), page.click('#export-state')]);
+  const file = await readDownload(dl);
+  assert.deepEqual(JSON.parse(file).panels[0].calib.result.profile.report.profile, rep.profile);
   await page.locator(`${panel(1)} details[data-section="calibrate"]`).screenshot({ path: screenshotPath('calib-profile') });
+  // the link reopens with the badges; the saved file with the badges and the plots
   const again = await lab.open(new URL(page.url()).hash);
   await ready(again.page);
   await openCalibrate(again.page);
-  const badges = await again.page.$$eval(`${panel(1)} .calib-profile .verdict-badge`, (b) => b.map((e) => e.textContent));
-  assert.deepEqual(badges, rep.identifiability.map((q) => q.verdict));
+  const badgesOf = (pg) => pg.$$eval(`${panel(1)} .calib-profile .verdict-badge`, (b) => b.map((e) => e.textContent));
+  assert.deepEqual(await badgesOf(again.page), rep.identifiability.map((q) => q.verdict));
   assert.equal(await again.page.locator(`${panel(1)} [data-key="profile_points"]`).inputValue(), '4');
-  assert.ok(await ink(again.page, `${panel(1)} canvas[data-plot="profile-s-t2"]`) > 0.02);
+  assert.equal(await again.page.locator(`${panel(1)} .calib-profile-plots`).isHidden(), true);
   assert.deepEqual(again.errors, []);
   await again.context.close();
+  const fromFile = await lab.open(`#lab=${encodeURIComponent(file)}`);
+  await ready(fromFile.page);
+  await openCalibrate(fromFile.page);
+  assert.deepEqual(await badgesOf(fromFile.page), rep.identifiability.map((q) => q.verdict));
+  assert.ok(await ink(fromFile.page, `${panel(1)} canvas[data-plot="profile-s-t2"]`) > 0.02);
+  assert.deepEqual(fromFile.errors, []);
+  await fromFile.context.close();
   assert.deepEqual(errors, []);
   assert.deepEqual(foreign, []);
   await context.close();
@@ -183,8 +202,9 @@ test('Cancel during the profile keeps the points finished; the calibration stays
   assert.ok(r.profile.report.profile_evaluations < r.profile.report.evaluations_total);
   assert.match(await page.locator(`${panel(1)} .calib-profile`).innerText(), /cancelled: the points finished are kept/);
   assert.equal((await page.locator(`${panel(1)} .calib-profile .verdict-badge`).count()), 2);
-  // saved with the points kept
-  const saved = hashState(page.url()).panels[0].calib.result.profile;
+  // saved with the points kept (Save JSON)
+  const [dl] = await Promise.all([page.waitForEvent('download'), page.click('#export-state')]);
+  const saved = JSON.parse(await readDownload(dl)).panels[0].calib.result.profile;
   assert.equal(saved.status, 'cancelled');
   assert.deepEqual(saved.report.profile.map((p) => p.values.length), kept);
   assert.deepEqual(errors, []);
