@@ -264,3 +264,26 @@ fn the_well_formedness_check_refuses_broken_documents() {
         assert!(parse_xml(bad).is_err(), "{bad} passed");
     }
 }
+
+/// A heatmap names its empty cells as its caller calls them: a map's "no value" (its runs
+/// failed), a histogram's "no sample" (nothing fell in the cell).
+#[test]
+fn a_heatmap_legend_names_empty_cells_by_what_they_are() {
+    let values = [0.5, f64::NAN, 0.2, 0.1];
+    let axis = |name| GridAxis {
+        name,
+        unit: "m",
+        values: &[1.0, 2.0],
+    };
+    for (label, want) in [(None, "no value"), (Some("no sample"), "no sample")] {
+        let svg = svg_of("heatmap-empty.svg", (480, 360), |root| {
+            let mut p = HeatmapPlot::new(axis("x"), axis("y"), &values);
+            if let Some(l) = label {
+                p.empty_label = l;
+            }
+            draw_heatmap(root, &p, &PlotStyle::default()).map(|_| ())
+        });
+        assert!(svg.contains(want), "{want} missing");
+        assert_eq!(svg.contains("no value"), want == "no value");
+    }
+}

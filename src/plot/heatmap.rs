@@ -277,6 +277,9 @@ pub struct HeatmapPlot<'a> {
     pub preset: Option<(f64, f64)>,
     /// The calibrated point, marked with a star.
     pub calibrated: Option<(f64, f64)>,
+    /// What an empty (NaN) cell is called in the legend: "no value" (a map's cell whose runs
+    /// all failed), "no sample" (a histogram's cell nothing fell in).
+    pub empty_label: &'static str,
 }
 
 impl<'a> HeatmapPlot<'a> {
@@ -295,6 +298,7 @@ impl<'a> HeatmapPlot<'a> {
             log_colour: None,
             preset: None,
             calibrated: None,
+            empty_label: "no value",
         }
     }
 
@@ -430,7 +434,7 @@ pub(crate) enum LegendEntry {
     Preset,
     Calibrated,
     Collision,
-    NoValue,
+    NoValue(&'static str),
 }
 
 impl LegendEntry {
@@ -439,7 +443,7 @@ impl LegendEntry {
             LegendEntry::Preset => "paper preset",
             LegendEntry::Calibrated => "calibrated",
             LegendEntry::Collision => "collision in a run",
-            LegendEntry::NoValue => "no value",
+            LegendEntry::NoValue(label) => label,
         }
     }
 }
@@ -473,7 +477,7 @@ pub(crate) fn legend_row<DB: DrawingBackend>(
                 let st = ShapeStyle::from(&COLLISION_COLOUR).stroke_width(m.line + 1);
                 area.draw(&cross!(c, size, st))?
             }
-            LegendEntry::NoValue => {
+            LegendEntry::NoValue(_) => {
                 area.draw(&Rectangle::new(
                     [(c.0 - size, c.1 - size), (c.0 + size, c.1 + size)],
                     NO_VALUE_COLOUR.filled(),
@@ -597,7 +601,7 @@ pub fn draw_heatmap<DB: DrawingBackend>(
         entries.push(LegendEntry::Collision);
     }
     if any_nan {
-        entries.push(LegendEntry::NoValue);
+        entries.push(LegendEntry::NoValue(plot.empty_label));
     }
     let (w, h) = inner.dim_in_pixel();
     let legend_h = if entries.is_empty() {

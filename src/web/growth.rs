@@ -460,6 +460,7 @@ pub fn draw_occupancy(
     p.title = o.title.as_deref();
     p.quantity = "Share of the samples";
     p.unit = "%";
+    p.empty_label = "no sample";
     p.log_colour = Some(false);
     draw_on(target, &p, &st)
 }
