@@ -15,6 +15,7 @@ import {
   ctx, defaults, drawInto, exportFile, field, figure, leanScenario, num, numberOf, paramText, readNumber, referenceField, sectionError, select, setHooks, setRunning, value,
 } from './calib-form.js';
 import { drawMapPlot, mapSection, restoreMap, savedMap, wireMap } from './calib-map.js';
+import { drawProfile, linkProfile, profileCalibration } from './calib-profile.js';
 import { queueDraw } from './draws.js';
 
 export function initCalib(hooks) {
@@ -237,18 +238,45 @@ async function evaluateGeneration(engine, owner, problem, candidates, trajectory
   return list.map((_, i) => done[i % jobs][Math.floor(i / jobs)]);
 }
 
+/** Candidate `x` run on `problem`'s K seeds in at most `shares` jobs, each a contiguous share
+ *  of the seeds in a worker (the core's runCandidateSeeds), in seed order. */
+function runShares(engine, owner, problem, x, shares) {
+  const k = problem.objective.seeds;
+  const n = Math.max(1, Math.min(shares, k));
+  const bounds = Array.from({ length: n + 1 }, (_, i) => Math.round((i * k) / n));
+  return Promise.all(bounds.slice(1).map((to, i) => engine.runSeeds(owner, problem, x, bounds[i], to)));
+}
+
 /** A std-curve candidate `x` scored from at most `shares` jobs, each running a contiguous
  *  share of the objective's K seeds in a worker (the core's runCandidateSeeds); the shares are
  *  scored together on this thread (scoreSeedParts), bit for bit the evaluation one worker
  *  would give (tests/calib.rs). A candidate refused before it runs is its refusal. */
 async function scoreSeeds(engine, owner, problem, x, shares) {
-  const k = problem.objective.seeds;
-  const n = Math.max(1, Math.min(shares, k));
-  const bounds = Array.from({ length: n + 1 }, (_, i) => Math.round((i * k) / n));
-  const done = await Promise.all(bounds.slice(1).map((to, i) => engine.runSeeds(owner, problem, x, bounds[i], to)));
+  const done = await runShares(engine, owner, problem, x, shares);
   const refused = done.find((d) => d.evaluation);
   if (refused) return refused.evaluation;
   return ctx.draw((w) => w.scoreSeedParts(problem, done.map((d) => d.part)));
+}
+
+/** The re-check as the section words it: no number reads as the "±" of another. */
+function recheckText(rc) {
+  const last = rc.first_seed + rc.seeds - 1;
+  const ci = rc.rmse_ci95 ? ` (95 % bootstrap interval ${fmt(rc.rmse_ci95[0], 4)} to ${fmt(rc.rmse_ci95[1], 4)})` : '';
+  const rmspe = rc.rmspe != null ? `, RMSPE ${fmt(rc.rmspe, 4)}` : '';
+  const perSeed = rc.rmse_per_seed
+    ? `; each seed’s own RMSE: mean ${fmt(rc.rmse_per_seed.mean, 4)}, s.d. ${fmt(rc.rmse_per_seed.sd, 3)} m/s`
+    : rc.rmse_sd != null ? `; s.d. of each seed’s own RMSE ${fmt(rc.rmse_sd, 3)} m/s` : '';
+  return `Re-checked on ${rc.seeds} fresh seeds (${rc.first_seed}–${last}): the seed-mean curve’s RMSE `
+    + `${fmt(rc.rmse, 4)} m/s${ci}${rmspe}${perSeed}${rc.collisions ? `; ${rc.collisions} collisions` : ''}`;
+}
+
+/** The re-check of candidate `x` on `problem`'s fresh seeds, run in shares on the workers and
+ *  scored by the core (the seed-mean curve's RMSE with its bootstrap interval, each seed's
+ *  RMSE's mean and s.d.); undefined when a run stopped early. */
+async function recheckSeeds(engine, owner, problem, x, shares) {
+  const done = await runShares(engine, owner, problem, x, shares);
+  if (done.some((d) => d.evaluation)) return undefined;
+  return ctx.draw((w) => w.recheckSeedParts(problem, done.map((d) => d.part)));
 }
 
 /** A refusal as the section shows it: the core's message, after the request field it names
@@ -347,10 +375,10 @@ async function calibrate(p) {
       $('.calib-status', c.box).textContent = `re-checking on ${request.recheck_seeds} fresh seeds…`;
       const rc = run.recheckProblem();
       if (rc) {
-        const e = await scoreSeeds(engine, c.owner, rc.problem, rc.candidate, engine.size);
-        live.recheck = { seeds: rc.seeds, first_seed: rc.first_seed, rmse_mean: e.std?.rmse ?? NaN, rmse_sd: e.std?.rmse_sd ?? NaN, collisions: e.std?.collisions ?? 0 };
+        live.recheck = await recheckSeeds(engine, c.owner, rc.problem, rc.candidate, engine.size) ?? null;
       }
     }
+    await profileCalibration(p, request, live, run);
     live.status = 'done';
   } catch (e) {
     if (e instanceof CancelledError) live.status = 'cancelled';
@@ -408,7 +436,7 @@ function progress(p, r, budget) {
   }
   const parts = [h('div', {}, h('b', {}, 'Best: '), paramText(r.model, r.best.params))];
   if (r.bestScore) parts.push(h('div', {}, `RMSE ${fmt(r.bestScore.rmse, 4)} m/s, RMSPE ${fmt(r.bestScore.rmspe, 4)} on the ${r.request.objective.seeds} fit seeds`));
-  if (r.recheck) parts.push(h('div', { class: 'recheck' }, `Re-checked on ${r.recheck.seeds} fresh seeds: RMSE ${fmt(r.recheck.rmse_mean, 4)} ± ${fmt(r.recheck.rmse_sd, 3)} m/s (s.d. over seeds)${r.recheck.collisions ? `, ${r.recheck.collisions} collisions` : ''}`));
+  if (r.recheck) parts.push(h('div', { class: 'recheck' }, recheckText(r.recheck)));
   result.replaceChildren(...parts);
 }
 
@@ -442,6 +470,7 @@ function apply(p) {
 function drawCalib(p) {
   const r = p.cal.result;
   const box = p.cal.box;
+  drawProfile(p, r);
   $('.calib-plots', box).hidden = !r?.best;
   $('.calib-view', box).hidden = !r?.best;
   $('.calib-export', box).hidden = !r?.best;
@@ -510,8 +539,8 @@ function exportCalib(p, kind) {
 /** A result as saved: without the trajectory's gap series and record (a saved state never
  *  holds the platoon file; reopened, the numbers are shown and the file is asked for again). */
 function savedCalib(r) {
-  const { model, request, space, history, traces, best, bestScore, bestFit, report, recheck, evaluations, budget, seconds, status } = r;
-  return { model, request, space, history, traces, best, bestScore, bestFit, report, recheck, evaluations, budget, seconds, status };
+  const { model, request, space, history, traces, best, bestScore, bestFit, report, recheck, evaluations, budget, seconds, status, profile } = r;
+  return { model, request, space, history, traces, best, bestScore, bestFit, report, recheck, evaluations, budget, seconds, status, ...(profile ? { profile } : {}) };
 }
 
 /** The panel's `calib` state for Save JSON and the URL, or undefined when it has none. */
@@ -527,8 +556,8 @@ function state(p) {
 /** A result as a link holds it: the settings and the summary, without the history and the
  *  traces (Save JSON keeps them; the core reads a result without them, src/lab_state). */
 function linkCalib(r) {
-  const { history, traces, ...rest } = savedCalib(r);
-  return rest;
+  const { history, traces, profile, ...rest } = savedCalib(r);
+  return profile ? { ...rest, profile: linkProfile(profile) } : rest;
 }
 
 /** A map as a link holds it: the settings and the best cell (lowest RMSE, without its mean

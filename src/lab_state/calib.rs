@@ -85,6 +85,9 @@ pub struct SavedResult {
     pub seconds: f64,
     /// How it ended.
     pub status: Status,
+    /// The fit's identifiability: each free parameter's profile, interval and verdict.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub profile: Option<super::calib_profile::SavedProfile>,
 }
 
 /// A calibration request as saved: the core's [`CalibrationRequest`], the trajectory objective
@@ -216,7 +219,10 @@ pub struct BestIn {
     pub value: Option<f64>,
 }
 
-/// The re-check of the best set on fresh seeds, as the page keeps it.
+/// The re-check of the best set on fresh seeds, as the page keeps it (the core's
+/// [`crate::calib::Recheck`]; a number the page could not compute is null). A lab saved before
+/// the fields were named for what they are has `rmse_mean` (read as `rmse`) and `rmse_sd` (the
+/// per-seed RMSE's s.d.).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct RecheckIn {
@@ -225,11 +231,35 @@ pub struct RecheckIn {
     /// The first of them.
     pub first_seed: f64,
     /// RMSE of their mean curve, m/s.
-    pub rmse_mean: Option<f64>,
-    /// s.d. over seeds of the per-seed RMSE, m/s.
+    #[serde(alias = "rmse_mean")]
+    pub rmse: Option<f64>,
+    /// 95 % bootstrap interval of `rmse`, m/s.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub rmse_ci95: Option<[Option<f64>; 2]>,
+    /// RMSPE of their mean curve.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub rmspe: Option<f64>,
+    /// Mean and s.d. over the seeds of each seed's own RMSE, m/s.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub rmse_per_seed: Option<PerSeedIn>,
+    /// An older lab's s.d. over seeds of the per-seed RMSE, m/s.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub rmse_sd: Option<f64>,
+    /// How the interval was found.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub interval: Option<crate::calib::bootstrap::Method>,
     /// Collisions over the seeds.
     pub collisions: f64,
+}
+
+/// The per-seed RMSE's mean and s.d., as saved.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PerSeedIn {
+    /// Mean, m/s.
+    pub mean: Option<f64>,
+    /// Sample s.d., m/s.
+    pub sd: Option<f64>,
 }
 
 /// The trajectory report as saved (without its history).
@@ -496,6 +526,10 @@ fn check_result(r: &SavedResult, spec: &ModelSpec, limits: &Limits) -> Result<()
         budget * followers,
     )?;
     seconds(r.seconds)?;
+    if let Some(p) = &r.profile {
+        super::calib_profile::check(p, &r.space, followers, limits)
+            .map_err(|e| super::prefixed("profile", e))?;
+    }
     // The space: the request's free parameters, in order, with finite bounds lo ≤ hi.
     if r.space.len() != q.free.len() {
         return Err(refuse(
@@ -581,6 +615,10 @@ fn check_result(r: &SavedResult, spec: &ModelSpec, limits: &Limits) -> Result<()
             1.0,
             limits.seeds as f64,
         )?;
+        if let Some(m) = &rc.interval {
+            crate::calib::bootstrap::check_resamples("recheck.interval.resamples", m.resamples)
+                .map_err(|e| refuse(&e.parameter, e.message))?;
+        }
         whole(
             "recheck.collisions",
             "the collisions",

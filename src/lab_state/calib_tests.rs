@@ -15,7 +15,7 @@ const RESULT: &str = r#"{"model":"idm","request":{"spec":{"model":"idm","params"
   {"evaluations":20,"best":0.3,"generation_min":0.3,"generation_max":null,"phase":"polish"}],
  "traces":{"evaluations":[10,20],"values":[[1.2,1.1],[1.0,1.1]]},
  "best":{"params":[["t",1.1],["a_max",1.1]],"value":0.3},"bestScore":{"rmse":0.3,"rmspe":0.1},"bestFit":null,
- "report":null,"recheck":{"seeds":3,"first_seed":3,"rmse_mean":0.5,"rmse_sd":0.1,"collisions":0},
+ "report":null,"recheck":{"seeds":3,"first_seed":3,"rmse":0.5,"rmse_ci95":[0.4,0.7],"rmspe":0.2,"rmse_per_seed":{"mean":0.6,"sd":0.1},"interval":{"kind":"percentile bootstrap","resamples":2000,"seed":1,"level":0.95},"collisions":0},
  "evaluations":20,"budget":20,"seconds":1.5,"status":"done"}"#;
 
 /// A 3 × 2 map as www/calib-map.js saves it.
@@ -126,6 +126,34 @@ fn a_tampered_result_is_refused_by_its_path_and_rule() {
     assert_eq!(f, "panels[0].calib.result.best.params[1]");
     let (f, _) = bad(r#"[[1.2,1.1],[1.0,1.1]]"#, r#"[[1.2,1.1],[1.0]]"#);
     assert_eq!(f, "panels[0].calib.result.traces.values[1]");
+    // The re-check: its resamples bounded, an unknown field named.
+    let (f, m) = bad(r#""resamples":2000"#, r#""resamples":5"#);
+    assert_eq!(
+        f, "panels[0].calib.result.recheck.interval.resamples",
+        "{m}"
+    );
+    let (f, m) = bad(
+        r#""rmspe":0.2,"rmse_per_seed""#,
+        r#""rmspe":0.2,"zz":1,"rmse_per_seed""#,
+    );
+    assert_eq!(f, "panels[0].calib.result.recheck.zz", "{m}");
+    assert!(m.contains("zz"), "{m}");
+}
+
+#[test]
+fn an_older_labs_recheck_reads_with_its_old_names() {
+    let old = tamper(
+        RESULT,
+        r#""rmse":0.5,"rmse_ci95":[0.4,0.7],"rmspe":0.2,"rmse_per_seed":{"mean":0.6,"sd":0.1},"interval":{"kind":"percentile bootstrap","resamples":2000,"seed":1,"level":0.95},"#,
+        r#""rmse_mean":0.5,"rmse_sd":0.1,"#,
+    );
+    let s = open(&lab(&old, MAP)).unwrap();
+    let rc = s.panels[0].calib.as_ref().unwrap().result.as_ref().unwrap();
+    let rc = rc.recheck.as_ref().unwrap();
+    assert_eq!(
+        (rc.rmse, rc.rmse_sd, rc.rmse_ci95),
+        (Some(0.5), Some(0.1), None)
+    );
 }
 
 #[test]

@@ -97,6 +97,8 @@ pub mod draw;
 pub mod experiment;
 pub mod growth;
 pub mod ngsim;
+pub mod profile;
+pub mod recheck;
 pub mod run;
 pub mod state;
 pub mod table1;

@@ -100,9 +100,18 @@ test('a small calibration runs to the end with progress, convergence plot and re
   // the best so far never rises, and it is the least value told
   for (let i = 1; i < r.history.length; i += 1) assert.ok(r.history[i].best <= r.history[i - 1].best);
   assert.equal(r.best.value, r.history.at(-1).best);
-  assert.ok(r.recheck && r.recheck.seeds === 3 && Number.isFinite(r.recheck.rmse_mean), JSON.stringify(r.recheck));
+  assert.ok(r.recheck && r.recheck.seeds === 3 && Number.isFinite(r.recheck.rmse), JSON.stringify(r.recheck));
+  // Named for what they are: the seed-mean curve's RMSE with its bootstrap interval, each
+  // seed's own RMSE's mean (at least the seed-mean curve's: the mean of RMSEs bounds the RMSE
+  // of the mean, by the triangle inequality) and s.d.; worded without a "±".
+  const rc = r.recheck;
+  assert.ok(rc.rmse_ci95[0] > 0 && rc.rmse_ci95[0] <= rc.rmse_ci95[1], JSON.stringify(rc));
+  assert.ok(rc.rmse_per_seed.mean >= rc.rmse - 1e-12 && rc.rmse_per_seed.sd >= 0, JSON.stringify(rc));
+  const line = await page.textContent(`${panel(1)} .recheck`);
+  assert.match(line, /^Re-checked on 3 fresh seeds \(\d+–\d+\): the seed-mean curve’s RMSE [\d.]+ m\/s \(95 % bootstrap interval [\d.]+ to [\d.]+\).*each seed’s own RMSE: mean [\d.]+, s\.d\. [\d.]+ m\/s/, line);
+  assert.ok(!line.includes('±'), line);
   assert.match(await page.locator(`${panel(1)} .calib-status`).innerText(), /30 evaluations|\d+ \/ 30 evaluations.*done/);
-  assert.match(await page.locator(`${panel(1)} .calib-result`).innerText(), /Re-checked on 3 fresh seeds: RMSE [\d.]+ ± [\d.]+ m\/s/);
+  assert.match(await page.locator(`${panel(1)} .calib-result`).innerText(), /Re-checked on 3 fresh seeds \(/);
   for (const plot of ['conv', 'traces', 'best']) {
     const f = await ink(page, `${panel(1)} canvas[data-plot="${plot}"]`);
     assert.ok(f > 0.02 && f < 0.9, `${plot} ink ${f}`);
