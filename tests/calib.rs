@@ -135,7 +135,10 @@ fn a_std_curve_of_the_model_itself_is_calibrated_back() {
             .collect();
         rmse(&mean)
     });
-    assert!(close(r.rmse_ci95[0], want[0]) && close(r.rmse_ci95[1], want[1]), "{r:?} vs {want:?}");
+    assert!(
+        close(r.rmse_ci95[0], want[0]) && close(r.rmse_ci95[1], want[1]),
+        "{r:?} vs {want:?}"
+    );
     assert!(r.rmse_ci95[0] < r.rmse && r.rmse < r.rmse_ci95[1], "{r:?}");
     assert_eq!((r.interval.resamples, r.interval.seed), (2000, 1));
     // The page's path: the fresh seeds run in two shares elsewhere, re-checked from the parts.
@@ -620,8 +623,12 @@ fn cli_calibrate_prints_every_field() {
     assert!(v["best"]["rmse"].as_f64().unwrap() > 0.0);
     assert!(v["best"]["rmspe"].as_f64().is_some());
     assert_eq!(v["recheck"]["seeds"], 1);
-    assert!(v["recheck"]["rmse"].as_f64().is_some() && v["recheck"]["rmse_per_seed"]["sd"].is_number());
-    assert!(v["recheck"]["rmse_ci95"].as_array().is_some_and(|a| a.len() == 2));
+    assert!(
+        v["recheck"]["rmse"].as_f64().is_some() && v["recheck"]["rmse_per_seed"]["sd"].is_number()
+    );
+    assert!(v["recheck"]["rmse_ci95"]
+        .as_array()
+        .is_some_and(|a| a.len() == 2));
     let h = v["history"].as_array().unwrap();
     assert!(h[0]["evaluations"].is_number() && h[0]["best"].is_number());
 }
