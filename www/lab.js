@@ -208,6 +208,11 @@ function linkState() {
   state.panels.forEach((c, i) => {
     c.calib = ctx.calib?.linkState(lab.panels[i]);
   });
+  // the NGSIM curves without their leaders' measured speed series (what "Drive leader"
+  // replays: thousands of samples each); Save JSON keeps them
+  if (state.ngsim?.curves?.some((c) => c.leaderTrace)) {
+    state.ngsim = { ...state.ngsim, curves: state.ngsim.curves.map(({ leaderTrace: _, ...c }) => c) };
+  }
   const parts = [];
   lab.panels.forEach((p, i) => {
     for (const [key, chars] of Object.entries(ctx.calib?.sizes(p) ?? {})) parts.push({ p, i, key, chars });

@@ -363,6 +363,21 @@ test('trajectories: one set per follower gives each car its own set, and Apply t
   // T of the second car (1.8 s in the file) is above the first one's (1.2 s)
   assert.ok(r.report.followers[1].params.t > r.report.followers[0].params.t, JSON.stringify(r.report.followers.map((f) => f.params)));
   assert.match(await page.locator(`${panel(1)} .calib-result`).innerText(), /Car 2: .*\n.*fit: gap RMSE.*Car 3: /s);
+  // identifiability of a trajectory fit, one set per follower: each car's search profiled on
+  // the workers (the core's default 15 points), a threshold from the relative tolerance and a
+  // verdict per free parameter, a badge for each in the page
+  assert.equal(r.profile?.status, 'done', JSON.stringify(r.profile?.status));
+  const fp = r.profile.report.follower_profiles;
+  assert.deepEqual(fp.map((f) => f.car), [2, 3]);
+  const free = Object.keys(r.report.followers[0].params).sort();
+  for (const f of fp) {
+    assert.deepEqual(f.identifiability.map((q) => q.name).sort(), free, JSON.stringify(f.identifiability));
+    assert.ok(f.threshold.value > 0 && /tolerance/.test(f.threshold.what), JSON.stringify(f.threshold));
+    for (const q of f.identifiability) assert.ok(q.interval[0] <= q.best && q.best <= q.interval[1], JSON.stringify(q));
+    for (const pr of f.profile) assert.equal(pr.values.length, 15);
+  }
+  const shown = await page.$$eval(`${panel(1)} .calib-profile .verdict-badge`, (bs) => bs.map((b) => b.textContent));
+  assert.deepEqual(shown, fp.flatMap((f) => f.identifiability.map((q) => q.verdict)));
   await page.locator(`${panel(1)} details[data-section="calibrate"]`).screenshot({ path: screenshotPath('calib-traj-form') });
   const choice = page.locator(`${panel(1)} select.calib-apply-set`);
   assert.equal(await choice.isVisible(), true);

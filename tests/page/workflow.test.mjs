@@ -290,8 +290,11 @@ test('Save JSON holds the NGSIM work (platoons, shifts, merged fit, experiment c
   assert.match(await again.page.locator('#ngsim .ngsim-note').innerText(), new RegExp(`Restored ${taken + 1} curves.*need the file again: load ${file.name.replace(/[.]/g, '\\.')}`));
   await again.page.locator('#ngsim .fig4').scrollIntoViewIfNeeded();
   await again.page.screenshot({ path: screenshotPath('workflow-restored'), fullPage: true });
-  // The link holds it too: the reopened address shows the same curves.
+  // The link holds it too: the reopened address shows the same curves; it holds them without
+  // the leaders' speed series (Save JSON's), within 8 kB (it was 33 kB with two curves).
   const hash = await again.page.evaluate(() => location.hash);
+  assert.ok(hash.length <= 8192, `the link is ${hash.length} characters`);
+  assert.ok(!hash.includes('leaderTrace'), 'no leader series in the link');
   const third = await lab.open(hash, { viewport: { width: 1500, height: 1000 } });
   await ready(third.page);
   await third.page.waitForFunction((k) => window.platoonLab.ngsim.curves().length === k, taken + 1, { timeout: 30000 });
