@@ -411,3 +411,52 @@ test('trajectories: a bad window is refused naming the field, and nothing runs',
   assert.deepEqual(errors, []);
   await context.close();
 });
+
+test('a reopened link re-runs its calibration and its map to the same numbers, bit for bit', async () => {
+  const small = { n_vehicles: 20, duration: 300, window: [100, 300], trace_cars: [20] };
+  const { page, context, errors } = await lab.open(link(small));
+  await ready(page);
+  await open(page, 'calibrate');
+  await fill(page, 'budget', 20);
+  await fill(page, 'recheck_seeds', 2);
+  await fill(page, 'profile_points', 0);
+  await page.locator(`${panel(1)} button.calibrate`).click();
+  await page.waitForFunction(() => window.platoonLab.calib(0)?.result?.status === 'done', null, { timeout: 60000 });
+  await open(page, 'map');
+  await page.locator(`${panel(1)} select[data-key="map_x"]`).selectOption('t1');
+  await page.locator(`${panel(1)} select[data-key="map_y"]`).selectOption('p');
+  await fill(page, 'map_x_lo', 0.4);
+  await fill(page, 'map_x_hi', 0.8);
+  await fill(page, 'map_x_n', 2);
+  await fill(page, 'map_y_lo', 0.01);
+  await fill(page, 'map_y_hi', 0.03);
+  await fill(page, 'map_y_n', 2);
+  await fill(page, 'map_seeds', 2);
+  await page.locator(`${panel(1)} button.map-run`).click();
+  await page.waitForFunction(() => window.platoonLab.calib(0)?.map?.status === 'done', null, { timeout: 60000 });
+  await page.evaluate(() => window.platoonLab.idle());
+  const first = await page.evaluate(() => window.platoonLab.calib(0));
+  const hash = new URL(page.url()).hash;
+  await context.close();
+
+  // A fresh page from the link: the forms as they were; Calibrate and Map run again.
+  const again = await lab.open(hash);
+  await ready(again.page);
+  await open(again.page, 'calibrate');
+  assert.equal(await again.page.locator(`${panel(1)} [data-key="budget"]`).inputValue(), '20');
+  await again.page.locator(`${panel(1)} button.calibrate`).click();
+  await again.page.waitForFunction((n) => window.platoonLab.calib(0)?.result?.status === 'done'
+    && window.platoonLab.calib(0).result.evaluations === n && window.platoonLab.calib(0).result.history, first.result.evaluations, { timeout: 60000 });
+  await open(again.page, 'map');
+  await again.page.locator(`${panel(1)} button.map-run`).click();
+  await again.page.waitForFunction(() => window.platoonLab.calib(0)?.map?.status === 'done' && window.platoonLab.calib(0).map.cells, null, { timeout: 60000 });
+  const second = await again.page.evaluate(() => window.platoonLab.calib(0));
+  assert.deepEqual(second.result.best, first.result.best);
+  assert.deepEqual(second.result.history, first.result.history);
+  assert.deepEqual(second.result.recheck, first.result.recheck);
+  assert.deepEqual(second.map.cells, first.map.cells);
+  assert.deepEqual([second.map.x, second.map.y], [first.map.x, first.map.y]);
+  assert.deepEqual(errors, []);
+  assert.deepEqual(again.errors, []);
+  await again.context.close();
+});
