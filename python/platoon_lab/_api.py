@@ -579,6 +579,10 @@ def transfer(model=None, params=None, scenario=None, seed=1, *, car=2, window=No
         ``against`` a model: its parameter overrides.
     against_seed : int, optional
         ``against`` a model: its seed (default ``seed``).
+    as_frame : bool, default False
+        Also give ``cells``, a pandas DataFrame with one row per cell: ``spacing_lo``,
+        ``spacing_hi`` (m), ``speed_lo``, ``speed_hi`` (m/s), ``count`` and ``share`` (of the
+        samples), and with ``against`` its ``against_count`` and ``against_share``.
 
     Returns
     -------
@@ -594,25 +598,29 @@ def transfer(model=None, params=None, scenario=None, seed=1, *, car=2, window=No
     ------
     {raises_value}
         The core names ``car`` (out of range), ``bins``, ``spacing_range``, ``speed_range``,
-        ``min_cell``, ``window`` or ``vehicle_length``; ``against: ...`` for the other input.
+        ``min_cell``, ``window`` or ``vehicle_length``; ``against: ...`` for the other input.{raises_frame}
     """)
 def occupancy(model=None, params=None, scenario=None, seed=1, *, car=2, window=None, bins=None,
               spacing_range=None, speed_range=None, min_cell=None, platoon=None, time_col=None,
               speed_cols=None, gap_cols=None, position_cols=None, unit="m/s",
-              vehicle_length=5.0, against=None, against_params=None, against_seed=None):
+              vehicle_length=5.0, against=None, against_params=None, against_seed=None,
+              as_frame=False):
+    if as_frame:
+        _frames.pandas()
     if platoon is not None:
         platoon = os.fspath(platoon)
     if against is not None:
         against = os.fspath(against)
     window = None if window is None else tuple(window)
     bins = None if bins is None else tuple(bins)
-    return _native.occupancy(model, params, scenario, seed, car=car, window=window, bins=bins,
-                             spacing_range=spacing_range, speed_range=speed_range,
-                             min_cell=min_cell, platoon=platoon, time_col=time_col,
-                             speed_cols=speed_cols, gap_cols=gap_cols,
-                             position_cols=position_cols, unit=unit,
-                             vehicle_length=vehicle_length, against=against,
-                             against_params=against_params, against_seed=against_seed)
+    out = _native.occupancy(model, params, scenario, seed, car=car, window=window, bins=bins,
+                            spacing_range=spacing_range, speed_range=speed_range,
+                            min_cell=min_cell, platoon=platoon, time_col=time_col,
+                            speed_cols=speed_cols, gap_cols=gap_cols,
+                            position_cols=position_cols, unit=unit,
+                            vehicle_length=vehicle_length, against=against,
+                            against_params=against_params, against_seed=against_seed)
+    return _frames.occupancy(out) if as_frame else out
 
 
 @_doc("""Runs compared on common seeds against one reference (the CLI's ``compare``).

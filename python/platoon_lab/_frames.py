@@ -158,3 +158,27 @@ def compare(out):
         "table1_verdict": [p["table1"]["verdict"] for p in pairs],
     })
     return out
+
+
+def occupancy(out):
+    """Adds ``cells``: one row per cell (spacing bin outer, speed bin inner, as ``counts``
+    [spacing bin, speed bin]) with its edges, its count and its share of the samples, and the
+    ``against`` input's on the same cells."""
+    pd = pandas()
+    se, ve = np.asarray(out["spacing_edges"]), np.asarray(out["speed_edges"])
+    counts = np.asarray(out["counts"])
+    ns, nv = counts.shape
+    table = {
+        "spacing_lo": np.repeat(se[:-1], nv),
+        "spacing_hi": np.repeat(se[1:], nv),
+        "speed_lo": np.tile(ve[:-1], ns),
+        "speed_hi": np.tile(ve[1:], ns),
+        "count": counts.ravel(),
+        "share": counts.ravel() / max(int(out["samples"]), 1),
+    }
+    if "against" in out:
+        other = np.asarray(out["against"]["counts"])
+        table["against_count"] = other.ravel()
+        table["against_share"] = other.ravel() / max(int(out["against"]["samples"]), 1)
+    out["cells"] = pd.DataFrame(table)
+    return out

@@ -14,7 +14,7 @@ import numpy as np
 import pytest
 
 import platoon_lab as pl
-from conftest import json_form
+from conftest import json_form, need
 
 SERIES = ["omega", "gain", "phase", "coherence"]
 ACC = "openacc-astazero-040719-platoon9.csv"
@@ -234,6 +234,21 @@ def test_simulated_occupancy_against_a_model_equals_cli(cli):
     assert_occupancy_is_cli(o, c)
     assert o["counts"].shape == (30, 20) and o["counts"].sum() == o["samples"]
     assert o["distance"]["kind"] == "overlap" and 0 < o["distance"]["value"] <= 1
+
+
+def test_occupancy_as_frame_has_one_row_per_cell():
+    need("pandas")
+    kw = dict(scenario={"n_vehicles": 6, "duration": 400, "perturbation": {
+        "kind": "ornstein-uhlenbeck", "sd": 0.1, "correlation_time": 10}}, car=3,
+        against="ovm", bins=(4, 3))
+    o = pl.occupancy("idm", **kw)
+    f = pl.occupancy("idm", as_frame=True, **kw)["cells"]
+    assert len(f) == 12
+    # spacing bin outer, speed bin inner, as counts[spacing bin][speed bin]
+    assert list(f["count"]) == o["counts"].ravel().tolist()
+    assert list(f["against_count"]) == np.asarray(o["against"]["counts"]).ravel().tolist()
+    assert f["spacing_lo"].iloc[3] == o["spacing_edges"][1] and f["speed_hi"].iloc[3] == o["speed_edges"][1]
+    assert abs(f["share"].sum() - (o["samples"] - o["outside"]) / o["samples"]) < 1e-12
 
 
 def test_measured_occupancy_against_itself_is_at_distance_zero(cli, data_dir):
