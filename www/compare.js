@@ -4,6 +4,7 @@
 // with a paired bootstrap interval and a verdict. Shown under Table 1; the previous result
 // stays when a request is refused or cancelled.
 import { $, fmt, h } from './dom.js';
+import { readNumber } from './calib-form.js';
 import { CancelledError } from './engine.js';
 import { ctx, lab, panelName, safe } from './lab.js';
 
@@ -42,11 +43,11 @@ export function initCompare() {
   };
 }
 
-/** A whole number typed in `input`, or a refusal naming the field. */
+/** A whole number typed in `input`, or a refusal naming the field (text the browser cannot
+ *  read as a number, "1e" or "-", by readNumber). */
 function whole(input, name) {
-  const text = input.value.trim();
-  const v = Number(text);
-  if (text === '' || !Number.isInteger(v) || v < 0) throw new Error(`${name}: “${input.value}” is not a whole number`);
+  const v = readNumber(input, name);
+  if (!Number.isInteger(v) || v < 0) throw new Error(`${name}: “${input.value}” is not a whole number`);
   return v;
 }
 

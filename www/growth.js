@@ -6,6 +6,7 @@
 // core's (src/web/growth.rs); the section is built when first opened.
 import { $, download, drawTarget, exportCanvasPng, exportCanvasSvg, h, pngButton, sizeCanvas, svgButton } from './dom.js';
 import { CancelledError } from './engine.js';
+import { readNumber } from './calib-form.js';
 import { ctx, lab, panelName, safe } from './lab.js';
 import { fileStem } from './exports.js';
 
@@ -178,8 +179,16 @@ function drawOcc(p, which) {
 }
 
 /** A whole number from a field, or NaN (the core refuses it at the field). */
-function value(input) {
-  return input.value.trim() === '' ? undefined : Number(input.value);
+/** A field's number, undefined when empty (the core's default); text the browser cannot read
+ *  as a number ("1e", "-") is refused at the field (readNumber) and gives null. */
+function value(f) {
+  try {
+    const v = readNumber(f.input);
+    return Number.isNaN(v) ? undefined : v;
+  } catch (e) {
+    setError(f, e.message);
+    return null;
+  }
 }
 
 /** The transfer from the fields, on an engine worker; a refusal is shown at its field and the
@@ -191,8 +200,9 @@ async function estimate(p) {
   setError(g.car, null);
   setError(g.segment, null);
   say(p, null);
-  const car = value(g.car.input) ?? g.fields.car.default;
-  const segment = value(g.segment.input);
+  const [carTyped, segment] = [value(g.car), value(g.segment)];
+  if (carTyped === null || segment === null) return;
+  const car = carTyped ?? g.fields.car.default;
   const token = (g.transferToken = (g.transferToken ?? 0) + 1);
   ctx.engine.cancel(g.owner);
   g.el.classList.add('busy');
@@ -222,7 +232,9 @@ async function occupancy(p) {
   say(p, null);
   const other = lab.panels.find((q) => String(q.uid) === g.against.value);
   const against = other ? shownConfig(other) : null;
-  const car = value(g.occCar.input) ?? g.fields.occupancy_car.default;
+  const carTyped = value(g.occCar);
+  if (carTyped === null) return;
+  const car = carTyped ?? g.fields.occupancy_car.default;
   const token = (g.occToken = (g.occToken ?? 0) + 1);
   ctx.engine.cancel(g.occOwner);
   try {

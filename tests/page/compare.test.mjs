@@ -81,6 +81,13 @@ test('by keyboard: each panel scored as Table 1 scores it, the calibrated set be
   assert.equal(await state(page), 'error');
   assert.match(await page.textContent('#compare-status'), /seeds.*at least 2/);
   assert.deepEqual(await rows(page, 'compare-pairs'), pairs);
+  // Text the browser cannot read as a number ("1e") is refused by name, not read as empty.
+  await page.fill('#compare-seeds', '');
+  await page.locator('#compare-seeds').pressSequentially('1e');
+  await page.click('#compare-run');
+  assert.equal(await state(page), 'error');
+  assert.match(await page.textContent('#compare-status'), /common seeds: not a number/);
+  assert.deepEqual(await rows(page, 'compare-pairs'), pairs);
 
   // Cancel stops the workers; the last comparison stays.
   await page.fill('#compare-seeds', '400');

@@ -122,6 +122,13 @@ test('Growth by keyboard: Γ from the std curves, the IDM transfer on its theory
   assert.match(await page.textContent(`${P1} .field[data-growth="segment"] .field-error`), /segment/);
   assert.equal(await page.$eval(`${P1} figure.plot-transfer canvas`, (c) => c.toDataURL()), drawn);
   assert.deepEqual((await csv(page, `${P1} figure.plot-transfer button.csv`)).rows, tr.rows);
+  // Text the browser cannot read as a number is refused at its field, not run as the default.
+  await page.fill(`${P1} input[data-growth="segment"]`, '');
+  await page.locator(`${P1} input[data-growth="segment"]`).pressSequentially('1e');
+  await page.press(`${P1} input[data-growth="segment"]`, 'Enter');
+  await page.waitForFunction((s) => /not a number/.test(document.querySelector(s)?.textContent ?? ''),
+    `${P1} .field[data-growth="segment"] .field-error`);
+  assert.equal(await page.$eval(`${P1} figure.plot-transfer canvas`, (c) => c.toDataURL()), drawn);
 
   // The occupancy of car 3: against the identical panel #2, distance 0; against the OVM, > 0.
   const distance = async (against) => {
