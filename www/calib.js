@@ -56,22 +56,33 @@ function attach(p, saved) {
 }
 
 /** The two sections closed and empty until one is opened; then built, those opened open (and
- *  a summary that had the focus has it again). */
+ *  a summary that had the focus has it again). A click on a summary (the mouse, Enter or
+ *  Space) builds them at once, before the click returns, so what is typed next lands in the
+ *  built fields; the `toggle` event, which the browser sends later, builds them when a script
+ *  opens a section. */
 function unbuilt(p) {
   p.cal.built = false;
+  const buildNow = (opening) => {
+    const shells = [...p.cal.box.children];
+    const open = shells.filter((e) => e.open || e.dataset.section === opening).map((e) => e.dataset.section);
+    const focused = opening ?? shells.find((e) => e.contains(document.activeElement))?.dataset.section;
+    build(p);
+    for (const fresh of p.cal.box.children) {
+      fresh.open = open.includes(fresh.dataset.section);
+      if (fresh.dataset.section === focused) fresh.querySelector('summary').focus();
+    }
+    redraw(p);
+  };
   const shell = (section, title) => {
-    const d = h('details', { class: `settings ${section === 'calibrate' ? 'calib' : 'map'}`, dataset: { section } }, h('summary', {}, title));
+    const summary = h('summary', {}, title);
+    const d = h('details', { class: `settings ${section === 'calibrate' ? 'calib' : 'map'}`, dataset: { section } }, summary);
+    summary.addEventListener('click', (e) => {
+      if (p.cal.built || d.open) return;
+      e.preventDefault();
+      buildNow(section);
+    });
     d.addEventListener('toggle', () => {
-      if (!d.open || p.cal.built) return;
-      const shells = [...p.cal.box.children];
-      const open = shells.filter((e) => e.open).map((e) => e.dataset.section);
-      const focused = shells.find((e) => e.contains(document.activeElement))?.dataset.section;
-      build(p);
-      for (const fresh of p.cal.box.children) {
-        fresh.open = open.includes(fresh.dataset.section);
-        if (fresh.dataset.section === focused) fresh.querySelector('summary').focus();
-      }
-      redraw(p);
+      if (d.open && !p.cal.built) buildNow(null);
     });
     return d;
   };

@@ -32,6 +32,12 @@ export function attachGrowth(p) {
     el: h('details', { class: 'settings growth', dataset: { section: 'growth' } }, h('summary', {}, 'Growth')),
   };
   /** @type {any} */ (p).growth = g;
+  // A click on the summary (the mouse, Enter or Space) builds the section at once, before the
+  // click returns, so what is typed next lands in its fields; the `toggle` event, which the
+  // browser sends later, refreshes it (and builds it when a script opened it).
+  g.el.querySelector('summary').addEventListener('click', () => {
+    if (!g.built && !g.el.open) build(p);
+  });
   g.el.addEventListener('toggle', () => {
     if (!g.el.open) return;
     if (!g.built) build(p);

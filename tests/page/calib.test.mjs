@@ -81,6 +81,27 @@ function hashState(url) {
   return JSON.parse(decodeURIComponent(new URL(url).hash.replace(/^#lab=/, '')));
 }
 
+test('a click on a closed section builds its fields before it returns, so typing next cannot be lost (Calibrate, Map, Growth)', async () => {
+  // The browser sends `toggle` after the click; a section built only then had no fields when a
+  // fast user (or a test) typed into it, and the calibration ran the default bounds.
+  const { page, context, errors } = await lab.open(link({ cars: 8, duration: 120, window: [20, 120] }));
+  await ready(page);
+  const counts = await page.evaluate((sel) => ['calibrate', 'map', 'growth'].map((section) => {
+    const d = document.querySelector(`${sel} details[data-section="${section}"]`);
+    d.querySelector('summary').click();
+    const now = document.querySelector(`${sel} details[data-section="${section}"]`);
+    return [section, [now.open, now.querySelectorAll('input').length > 0]];
+  }), panel(1));
+  assert.deepEqual(counts, [['calibrate', [true, true]], ['map', [true, true]], ['growth', [true, true]]]);
+  // the fields typed at once are the request's
+  const row = page.locator(`${panel(1)} table.free tbody tr[data-param="v_max"]`);
+  await row.locator('.free-on').setChecked(true);
+  await row.locator('.free-lo').fill('40');
+  assert.equal(await row.locator('.free-lo').inputValue(), '40');
+  assert.deepEqual(errors, []);
+  await context.close();
+});
+
 test('a small calibration runs to the end with progress, convergence plot and re-check, and is saved in the URL', async () => {
   const small = { n_vehicles: 20, duration: 300, window: [100, 300], trace_cars: [20] };
   const { page, context, errors, foreign } = await lab.open(link(small));
