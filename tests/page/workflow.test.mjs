@@ -299,6 +299,20 @@ test('Save JSON holds the NGSIM work (platoons, shifts, merged fit, experiment c
   await ready(third.page);
   await third.page.waitForFunction((k) => window.platoonLab.ngsim.curves().length === k, taken + 1, { timeout: 30000 });
   assert.deepEqual(await third.page.evaluate(() => window.platoonLab.ngsim.curves().map((c) => c.std)), back.map((c) => c.std));
+  // Re-running the saved selection: with the file loaded again, the saved thresholds and each
+  // curve's file, period, lane and leader give the same vehicles and the same curve, bit for bit.
+  await again.page.click('#ngsim .try-sample');
+  await again.page.waitForFunction(() => window.platoonLab.ngsim.files()[0]?.view, null, { timeout: 60000 });
+  await ngsimIdle(again.page);
+  const reloaded = (await again.page.evaluate(() => window.platoonLab.ngsim.files()))[0];
+  assert.equal(reloaded.name, file.name);
+  for (const c of n.curves.filter((x) => x.platoon)) {
+    assert.equal(reloaded.view.lane, c.platoon.lane, 'the sample opens at the saved lane');
+    await again.page.evaluate((id) => window.platoonLab.ngsim.addLeader(id), c.platoon.leader);
+    await ngsimIdle(again.page);
+    const rerun = (await again.page.evaluate(() => window.platoonLab.ngsim.curves())).at(-1);
+    assert.deepEqual([rerun.std, rerun.platoon.vehicles, rerun.platoon.periodNumber], [c.std, c.platoon.vehicles, c.platoon.period]);
+  }
   assert.deepEqual(errors, []);
   assert.deepEqual(again.errors, []);
   await third.context.close();
