@@ -36,8 +36,44 @@ export async function pickExperiment(fileList) {
   const order = Array.from(draw((w) => w.experimentFileOrder(picked.map((p) => p.file.name))));
   st.experiment = { files: picked, order: [], unit: 'm/s', windowText: '', result: null, error: null };
   st.experiment.order = order.flatMap((i) => carColumns(picked[i]).map((column) => ({ file: i, column })));
+  const reused = reuseSaved(st.experiment);
   renderExperiment();
   await busy(refresh);
+  if (reused) showNote(`The settings of the saved curve “${reused}” (time columns, car order, unit and window) are applied to these files: its curve again, bit for bit.`);
+}
+
+/** The files of a saved experiment curve picked again (the same names): its time columns, car
+ *  order, unit and window are applied, so the import re-runs to the saved curve. Returns the
+ *  curve's label, or null when no saved curve has these files or its settings do not fit them
+ *  (a column gone): then the detected settings stay. */
+function reuseSaved(x) {
+  const names = x.files.map((f) => f.file.name);
+  const same = (a) => Array.isArray(a) && a.length === names.length && [...a].sort().join('\n') === [...names].sort().join('\n');
+  const saved = [...st.curves].reverse().find((c) => c.kind === 'experiment' && same(c.source?.files) && Array.isArray(c.source?.cars));
+  if (!saved) return null;
+  const src = saved.source;
+  const fileOf = (name) => names.indexOf(name);
+  const has = (fi, column) => fi >= 0 && x.files[fi].columns.some((c) => c.name === column);
+  const times = src.time_columns ?? [];
+  if (!src.cars.every(([file, column]) => has(fileOf(file), column))
+    || !times.every(([file, column]) => column === '' || has(fileOf(file), column))
+    || !UNITS.includes(src.unit) || !Array.isArray(src.window)) return null;
+  for (const [file, column] of times) {
+    const f = x.files[fileOf(file)];
+    for (const c of f.columns) {
+      if (c.name === column) [c.role, c.why] = ['time', 'as saved'];
+      else if (c.role === 'time') [c.role, c.why] = ['unknown', 'as saved'];
+    }
+  }
+  for (const [file, column] of src.cars) {
+    const c = x.files[fileOf(file)].columns.find((k) => k.name === column);
+    if (c.role !== 'speed') [c.role, c.why] = ['speed', 'as saved'];
+  }
+  x.order = src.cars.map(([file, column]) => ({ file: fileOf(file), column }));
+  x.unit = src.unit;
+  // String(number) is the shortest text that reads back as the same number: the same window
+  x.windowText = `${String(src.window[0])}:${String(src.window[1])}`;
+  return saved.label;
 }
 
 /** A file's speed columns in car order, as the core orders them. */
@@ -257,7 +293,17 @@ export async function addExperiment(x) {
     label,
     short: `${shorten(names.length > 1 ? `${names[0]} +${names.length - 1}` : names[0], 24)} (experiment)`,
     std: r.curve.std,
-    source: { files: names, columns: r.curve.columns, unit: r.curve.unit, window: r.window, window_source: r.window_source },
+    // what re-runs it on the same files (reuseSaved): each car's file and column, each file's
+    // time column, the unit and the window
+    source: {
+      files: names,
+      columns: r.curve.columns,
+      cars: x.order.map((c) => [names[c.file], c.column]),
+      time_columns: x.files.map((f) => [f.file.name, f.columns.find((c) => c.role === 'time')?.name ?? '']),
+      unit: r.curve.unit,
+      window: r.window,
+      window_source: r.window_source,
+    },
   });
   showNote(`Added the experiment ${label}: std over ${fmt(r.window[0], 5)}–${fmt(r.window[1], 5)} s of ${r.curve.columns.join(', ')}.`);
 }

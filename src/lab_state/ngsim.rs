@@ -13,7 +13,10 @@
 //!                          "leader": 1043, "vehicles": [1043, 1050, 1061]}},
 //!             {"kind": "experiment", "label": "run.csv (5 cars, m/s)", "std": [0.1, 0.2],
 //!              "shift": 3.2, "fixed": false, "include": true, "colour": 1,
-//!              "source": {"files": ["run.csv"], "columns": ["v1", "v2"], "unit": "m/s"}}],
+//!              "source": {"files": ["run.csv"], "columns": ["v1", "v2"],
+//!                         "cars": [["run.csv", "v1"], ["run.csv", "v2"]],
+//!                         "time_columns": [["run.csv", "t"]], "unit": "m/s",
+//!                         "window": [10, 240]}}],
 //!  "collapse": {"shifts": [0, 3.2], "fit": {"a": -1.2, "x0": 40, "y0": 1.4}},
 //!  "reference": false}
 //! ```
@@ -92,8 +95,9 @@ pub struct SavedCurve {
     /// Where a platoon curve comes from.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub platoon: Option<SavedPlatoon>,
-    /// Where an experiment curve comes from (the import's `{files, columns, unit, window}`),
-    /// kept as written: bounded like every list of the state.
+    /// Where an experiment curve comes from (the import's `{files, columns, cars,
+    /// time_columns, unit, window}`: what re-runs it when its files are picked again, in
+    /// www/ngsim-experiment.js), kept as written: bounded like every list of the state.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub source: Option<serde_json::Value>,
     /// The measured leader's speed (a platoon's), for "Drive leader".

@@ -234,3 +234,52 @@ test('an import error stays visible until the user acts, and nothing else replac
   assert.deepEqual(errors, []);
   await context.close();
 });
+
+test('a reopened experiment curve re-runs on its files picked again: the saved roles, car order, unit and window, the same curve bit for bit', async () => {
+  const files = [
+    { name: 'car1.csv', mimeType: 'text/csv', buffer: vehicleFile(1, 30, 0) },
+    { name: 'car2.csv', mimeType: 'text/csv', buffer: vehicleFile(2, 10, 0.1) },
+    { name: 'car3.csv', mimeType: 'text/csv', buffer: vehicleFile(3, 25, 0.2) },
+  ];
+  const { page, context, errors } = await lab.open('', VIEW);
+  await ready(page);
+  await pick(page, files);
+  // settings away from the detected ones: car 3 second, km/h, a typed window
+  await page.focus('#ngsim .exp-car:nth-child(3) .exp-up');
+  await page.keyboard.press('Enter');
+  await idle(page);
+  await page.selectOption('#ngsim .exp-unit', 'km/h');
+  await idle(page);
+  await page.fill('#ngsim .exp-window', '10.25:57.125');
+  await page.locator('#ngsim .exp-window').blur();
+  await idle(page);
+  await page.click('#ngsim .exp-add');
+  await idle(page);
+  const [saved] = await curves(page);
+  assert.deepEqual(saved.source.cars, [['car1.csv', '3'], ['car3.csv', '3'], ['car2.csv', '3']]);
+  assert.equal(saved.source.unit, 'km/h');
+  await page.waitForFunction(() => location.hash.includes('exp') || location.hash.length > 10);
+  const hash = await page.evaluate(() => location.hash);
+
+  // a fresh page from the link, the files picked again in another order
+  const again = await lab.open(hash, VIEW);
+  await ready(again.page);
+  await again.page.waitForFunction(() => window.platoonLab.ngsim.curves().length === 1, null, { timeout: 20000 });
+  await pick(again.page, [files[2], files[0], files[1]]);
+  const x = await experiment(again.page);
+  assert.deepEqual(x.order.map((c) => [x.files[c.file].name, c.column]), saved.source.cars);
+  assert.equal(await again.page.inputValue('#ngsim .exp-unit'), 'km/h');
+  assert.equal(await again.page.inputValue('#ngsim .exp-window'), '10.25:57.125');
+  assert.deepEqual(x.result.window, saved.source.window);
+  assert.deepEqual(x.result.curve.std, saved.std);
+  assert.match(await again.page.textContent('#ngsim .ngsim-note'), /settings of the saved curve/);
+  // other files keep the detected settings
+  await pick(again.page, [files[0], files[1]]);
+  const other = await experiment(again.page);
+  assert.deepEqual(other.order.map((c) => other.files[c.file].name), ['car1.csv', 'car2.csv']);
+  assert.equal(await again.page.inputValue('#ngsim .exp-window'), '');
+  assert.deepEqual(errors, []);
+  assert.deepEqual(again.errors, []);
+  await again.context.close();
+  await context.close();
+});
