@@ -7,7 +7,7 @@
 import { $, download, drawTarget, exportCanvasPng, exportCanvasSvg, h, pngButton, sizeCanvas, svgButton } from './dom.js';
 import { CancelledError } from './engine.js';
 import { readNumber } from './calib-form.js';
-import { ctx, lab, panelName, safe } from './lab.js';
+import { ctx, lab, panelName, safe, saveState } from './lab.js';
 import { fileStem } from './exports.js';
 
 /** @typedef {import('./lab.js').Panel} Panel */
@@ -17,9 +17,11 @@ function shownConfig(p) {
   return p.shown && p.result ? structuredClone(p.shown) : null;
 }
 
-/** Adds the (closed, empty) Growth section to panel `p`.
- *  @param {Panel} p */
-export function attachGrowth(p) {
+/** Adds the Growth section to panel `p`: closed and empty, or as `saved` (the panel's saved
+ *  `growth`, checked by the core: src/lab_state/growth.rs) — its fields as typed, open when it
+ *  was, the occupancy binned again once the panels it needs have run.
+ *  @param {Panel} p @param {any} [saved] */
+export function attachGrowth(p, saved) {
   const g = {
     built: false,
     owner: { kind: 'growth', panel: p },
@@ -39,11 +41,56 @@ export function attachGrowth(p) {
     if (!g.built && !g.el.open) build(p);
   });
   g.el.addEventListener('toggle', () => {
+    saveState();
     if (!g.el.open) return;
     if (!g.built) build(p);
     refreshGrowth(p);
   });
   p.el.querySelector('.facts').before(g.el);
+  if (saved) {
+    build(p);
+    const set = (f, v) => { if (v !== undefined && v !== null) f.input.value = String(v); };
+    set(g.car, saved.car);
+    set(g.segment, saved.segment);
+    set(g.occCar, saved.occupancy_car);
+    g.savedAgainst = saved.against ?? null;
+    g.pendingOccupancy = !!saved.occupancy;
+    g.el.open = !!saved.open;
+  }
+}
+
+/** The section as saved (the fields as typed, empty ones left out; the other panel by its
+ *  number), or undefined when it holds nothing to keep.
+ *  @param {Panel} p */
+export function growthState(p) {
+  const g = /** @type {any} */ (p).growth;
+  if (!g?.built) return undefined;
+  const typed = (f) => {
+    const v = f.input.value.trim() === '' ? NaN : Number(f.input.value);
+    return Number.isFinite(v) ? v : undefined;
+  };
+  const at = lab.panels.findIndex((q) => String(q.uid) === g.against.value);
+  const state = {
+    open: g.el.open,
+    car: typed(g.car),
+    segment: typed(g.segment),
+    occupancy_car: typed(g.occCar),
+    against: at >= 0 ? at + 1 : (g.savedAgainst ?? undefined),
+    occupancy: !!g.occupancy || !!g.pendingOccupancy,
+  };
+  const kept = Object.fromEntries(Object.entries(state).filter(([, v]) => v !== undefined));
+  return kept.open || Object.keys(kept).some((k) => !['open', 'occupancy'].includes(k)) || kept.occupancy ? kept : undefined;
+}
+
+/** A saved occupancy binned again once this panel and the panel it is against have run. */
+function runPending(p) {
+  const g = /** @type {any} */ (p).growth;
+  if (!g?.pendingOccupancy || !g.built || !p.result) return;
+  const other = g.savedAgainst ? lab.panels[g.savedAgainst - 1] : null;
+  if (other && !other.result) return;
+  fillAgainst(p);
+  g.pendingOccupancy = false;
+  occupancy(p);
 }
 
 /** A number field of the section: `{row, input, error}`.
@@ -111,6 +158,8 @@ function build(p) {
   g.occCar = field('occupancy-car', d.occupancy_car.label, '', { value: d.occupancy_car.default, min: d.occupancy_car.min, max: d.occupancy_car.max, title: 'The car whose speed–spacing states are binned (2 = the first follower)' });
   g.against = h('select', { class: 'growth-against', 'aria-label': 'against panel', title: 'Another panel, its same follower binned on the same cells' });
   g.against.addEventListener('focus', () => fillAgainst(p));
+  // what is typed or picked is the saved section's (the link and Save JSON)
+  for (const el of [g.car.input, g.segment.input, g.occCar.input, g.against]) el.addEventListener('change', () => saveState());
   const transferForm = h('form', { class: 'growth-form', novalidate: true, onsubmit: (e) => { e.preventDefault(); estimate(p); } },
     g.car.row, g.segment.row,
     h('button', { type: 'submit', class: 'growth-estimate' }, 'Estimate'),
@@ -133,17 +182,22 @@ function build(p) {
 /** The other panels with results, as the select's options ("none" first). */
 function fillAgainst(p) {
   const g = p.growth;
-  const was = g.against.value;
+  const saved = g.savedAgainst ? lab.panels[g.savedAgainst - 1] : null;
+  const was = saved ? String(saved.uid) : g.against.value;
   const options = [h('option', { value: '' }, 'no other panel')];
   for (const q of lab.panels) if (q !== p && q.result) options.push(h('option', { value: String(q.uid) }, panelName(q)));
   g.against.replaceChildren(...options);
-  if ([...g.against.options].some((o) => o.value === was)) g.against.value = was;
+  if ([...g.against.options].some((o) => o.value === was)) {
+    g.against.value = was;
+    g.savedAgainst = null;
+  }
 }
 
 /** After a run of the panel, or when the section is opened: Γ from the new result, and the
  *  transfer estimated again when the result is new.
  *  @param {Panel} p */
 export function refreshGrowth(p) {
+  for (const q of lab.panels) runPending(q);
   const g = /** @type {any} */ (p).growth;
   if (!g?.built || !g.el.open || !p.result) return;
   if (g.shownRun === p.result) return;
@@ -247,6 +301,7 @@ async function occupancy(p) {
     const o = await ctx.engine.submit({ type: 'growth-occupancy', config, car, against }, g.occOwner);
     if (token !== g.occToken) return;
     g.occupancy = o;
+    saveState();
     g.occAgainstName = other ? panelName(other) : '';
     g.occOtherFig.fig.hidden = !o.against;
     $('.growth-distance', g.el).textContent = o.distance

@@ -30,6 +30,8 @@ import { $, ask, fmt, h } from './dom.js';
 export const ctx = {
   engine: /** @type {any} */ (null),
   calib: null,
+  /** @type {any} the panels' Growth sections (www/growth.js): `{state(p)}` */
+  growth: null,
   ngsimHooks: null,
   limits: null,
   models: [],
@@ -144,7 +146,7 @@ export function panelConfig(p) {
 /** The panel's own settings, as saved (the reference belongs to the lab).
  *  @param {Panel} p */
 export function panelState(p) {
-  return { spec: p.spec, scenario: p.scenario, seed: p.seed, seeds: p.seeds, calib: ctx.calib?.state(p) };
+  return { spec: p.spec, scenario: p.scenario, seed: p.seed, seeds: p.seeds, calib: ctx.calib?.state(p), growth: ctx.growth?.state(p) };
 }
 
 /** Everything the lab holds, as the URL keeps it and Save JSON writes it (read back by the

@@ -13,6 +13,7 @@ import { $, filePicker, initExportSize } from './dom.js';
 import { Engine } from './engine.js';
 import { initNgsim } from './ngsim.js';
 import { initCalib } from './calib.js';
+import { growthState } from './growth.js';
 import { ctx, lab, labState, message, newPanel, panelName, panelsEl, safe, savePending, saveState, statusEl, timings } from './lab.js';
 import { hover } from './plots.js';
 import { redrawAll } from './overlay.js';
@@ -142,6 +143,7 @@ async function start() {
   ctx.calib = initCalib({
     engine: () => ctx.engine, draw: safe, reference: () => lab.reference, apply: applyParams, saved: saveState, panelName,
   });
+  ctx.growth = { state: growthState };
   wireControls();
   ctx.ngsimHooks = initNgsim({
     module: ctx.wasmModule,

@@ -38,6 +38,7 @@ export function addPanel(config, { run = true, save = true } = {}) {
     runToken: 0,
     timer: null,
     savedCalib: config.calib,
+    savedGrowth: config.growth,
   };
   lab.panels.push(p);
   buildPanel(p);
@@ -413,7 +414,7 @@ export function buildPanel(p) {
   buildScenarioForm(p);
   panelsEl.append(p.el);
   ctx.calib.attach(p, p.savedCalib);
-  attachGrowth(p);
+  attachGrowth(p, p.savedGrowth);
 }
 
 /** Sets the panel's parameters to `params` ([[name, value], …], a calibration's best set) and

@@ -53,8 +53,9 @@ export async function importState(file) {
  *  (and the user agreed to long work); `push`: keep the lab shown as a history entry first.
  *  Resolves false when nothing changed. */
 export async function applyState(state, what, { push = false } = {}) {
-  // (the budget is the runs': a panel's saved calibration and map are left out of the check)
-  const configs = state.panels.map(({ calib: _, ...c }) => (state.reference ? { ...c, reference: state.reference.std } : c));
+  // (the budget is the runs': a panel's saved sections — calibration, map, growth, view — are
+  // left out of the check)
+  const configs = state.panels.map(({ spec, scenario, seed, seeds }) => ({ spec, scenario, seed, seeds, ...(state.reference ? { reference: state.reference.std } : {}) }));
   if (!(await approve(what, configs, []))) return false;
   // Opening a file keeps the lab it replaces in the history (Back brings it back).
   if (push) keepInHistory();

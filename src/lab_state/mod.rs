@@ -20,6 +20,7 @@
 pub mod calib;
 pub mod calib_profile;
 pub mod curves_csv;
+pub mod growth;
 pub mod ngsim;
 pub mod reference_csv;
 pub mod scan;
@@ -109,6 +110,10 @@ pub struct PanelState {
     /// entries) and checked against the panel's model ([`calib::check`]).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub calib: Option<calib::SavedCalib>,
+    /// The panel's Growth section as the page saved it (www/growth.js): open or not, its
+    /// fields, checked against the panel's platoon and the lab's panels ([`growth::check`]).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub growth: Option<growth::SavedGrowth>,
 }
 
 /// A refused state: `field` is the JSON path of what was refused (empty for the whole text).
@@ -189,6 +194,8 @@ struct PanelIn {
     seeds: Option<f64>,
     #[serde(default, deserialize_with = "present")]
     calib: Option<calib::SavedCalib>,
+    #[serde(default, deserialize_with = "present")]
+    growth: Option<growth::SavedGrowth>,
 }
 
 /// [`Scenario`]'s fields, each optional: an absent field takes the paper's value, absent
@@ -339,6 +346,12 @@ pub fn parse(text: &str, limits: &Limits) -> Result<LabState, StateError> {
         .enumerate()
         .map(|(i, p)| complete_panel(p, limits).map_err(|e| prefixed(&format!("panels[{i}]"), e)))
         .collect::<Result<_, _>>()?;
+    for (i, p) in panels.iter().enumerate() {
+        if let Some(g) = &p.growth {
+            growth::check_against(g, i + 1, panels.len())
+                .map_err(|e| prefixed(&format!("panels[{i}].growth"), e))?;
+        }
+    }
     // Opening the lab runs every panel and keeps every panel's results: one request.
     let cost: Cost = panels.iter().map(PanelState::cost).sum();
     limits.check("panels", &cost).map_err(budget_refusal)?;
@@ -550,6 +563,9 @@ fn complete_panel(p: PanelIn, limits: &Limits) -> Result<PanelState, StateError>
             ),
         ));
     }
+    if let Some(g) = &p.growth {
+        growth::check(g, &scenario).map_err(|e| prefixed("growth", e))?;
+    }
     let mut saved = p.calib;
     if let Some(c) = &mut saved {
         calib::check(c, &spec, limits).map_err(|e| prefixed("calib", e))?;
@@ -560,6 +576,7 @@ fn complete_panel(p: PanelIn, limits: &Limits) -> Result<PanelState, StateError>
         seed: seed as u64,
         seeds: seeds as usize,
         calib: saved,
+        growth: p.growth,
     };
     limits.check("", &panel.cost()).map_err(budget_refusal)?;
     Ok(panel)

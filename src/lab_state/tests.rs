@@ -41,6 +41,7 @@ fn a_saved_state_round_trips_exactly() {
             seed: 7,
             seeds: 3,
             calib: None,
+            growth: None,
         }],
         ngsim: None,
         table1: None,

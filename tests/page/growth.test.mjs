@@ -179,3 +179,63 @@ test('an imported experiment: Γ per link is its std curve\'s ratios, exported a
   assert.deepEqual(errors, []);
   await context.close();
 });
+
+test('the Growth section is saved: a link reopens it open, with its fields, and estimates and bins the same numbers; a bad saved field is refused by name', async () => {
+  const small = { n_vehicles: 6, duration: 900, window: [100, 900], perturbation: { kind: 'ornstein-uhlenbeck', sd: 0.1, correlation_time: 10 } };
+  const state = (growth) => ({
+    version: 1,
+    sharedAxes: true,
+    reference: null,
+    panels: [
+      { spec: { model: 'idm', params: {} }, scenario: small, seed: 1, seeds: 2, ...(growth ? { growth } : {}) },
+      { spec: { model: 'ovm', params: {} }, scenario: small, seed: 1, seeds: 1 },
+    ],
+  });
+  const { page, context, errors } = await lab.open(`#lab=${encodeURIComponent(JSON.stringify(state()))}`);
+  await ready(page);
+  await page.click(`${P1} summary`);
+  await transferDone(page);
+  await page.fill(`${P1} input[data-growth="car"]`, '3');
+  await page.fill(`${P1} input[data-growth="segment"]`, '204.8');
+  await page.press(`${P1} input[data-growth="segment"]`, 'Enter');
+  await page.waitForFunction((s) => /to car 3:/.test(document.querySelector(s)?.textContent ?? ''), `${P1} .growth-transfer-text`);
+  await transferDone(page);
+  await page.selectOption(`${P1} select.growth-against`, { label: '#2 OVM' });
+  await page.fill(`${P1} input[data-growth="occupancy-car"]`, '4');
+  await page.press(`${P1} input[data-growth="occupancy-car"]`, 'Enter');
+  await page.waitForFunction((s) => /to #2 OVM =/.test(document.querySelector(s)?.textContent ?? ''), `${P1} .growth-distance`, { timeout: 60000 });
+  const transfer = await csv(page, `${P1} figure.plot-transfer button.csv`);
+  const occ = await csv(page, `${P1} figure.plot-occupancy button.csv`);
+  const distance = await page.textContent(`${P1} .growth-distance`);
+  await page.waitForFunction(() => !window.platoonLab.savePending?.() && location.hash.includes('growth'));
+  const hash = await page.evaluate(() => location.hash);
+  const saved = JSON.parse(decodeURIComponent(hash.slice('#lab='.length)));
+  assert.deepEqual(saved.panels[0].growth, { open: true, car: 3, segment: 204.8, occupancy_car: 4, against: 2, occupancy: true });
+  assert.equal(saved.panels[1].growth, undefined, 'an untouched section is not saved');
+
+  // The link reopens the section open, its fields as typed, and the same numbers.
+  const again = await lab.open(hash);
+  await ready(again.page);
+  await again.page.waitForFunction((s) => /to #2 OVM =/.test(document.querySelector(s)?.textContent ?? ''), `${P1} .growth-distance`, { timeout: 60000 });
+  await transferDone(again.page);
+  assert.equal(await again.page.$eval(P1, (d) => d.open), true);
+  assert.equal(await again.page.inputValue(`${P1} input[data-growth="car"]`), '3');
+  assert.equal(await again.page.inputValue(`${P1} input[data-growth="segment"]`), '204.8');
+  assert.equal(await again.page.inputValue(`${P1} input[data-growth="occupancy-car"]`), '4');
+  assert.deepEqual((await csv(again.page, `${P1} figure.plot-transfer button.csv`)).rows, transfer.rows);
+  assert.deepEqual((await csv(again.page, `${P1} figure.plot-occupancy button.csv`)).rows, occ.rows);
+  assert.equal(await again.page.textContent(`${P1} .growth-distance`), distance);
+  assert.deepEqual(again.errors, []);
+  await again.context.close();
+
+  // A saved car outside the platoon, or the panel against itself: refused by JSON path.
+  for (const [growth, path] of [[{ car: 7 }, 'panels[0].growth.car'], [{ against: 1 }, 'panels[0].growth.against']]) {
+    const bad = await lab.open(`#lab=${encodeURIComponent(JSON.stringify(state(growth)))}`);
+    await bad.page.waitForSelector('#messages .message', { timeout: 20000 });
+    const text = await bad.page.locator('#messages .message').first().innerText();
+    assert.ok(text.includes(path), `${path}: ${text}`);
+    await bad.context.close();
+  }
+  assert.deepEqual(errors, []);
+  await context.close();
+});
