@@ -10,6 +10,7 @@ import { $, ask, fmt, h } from './dom.js';
  * @type {{
  *   engine: import('./engine.js').Engine,
  *   calib: any,
+ *   growth: any,
  *   ngsimHooks: {referenceReplaced(): void, state(): any, restore(saved: any): Promise<void>} | null,
  *   limits: any,
  *   models: {id: string, label: string, name: string, source: string, stochastic: boolean}[],
@@ -113,6 +114,7 @@ export function safe(f) {
  * @property {boolean} [asking] a question about this panel is open
  * @property {boolean} [pending] a re-run is about to start
  * @property {any} [savedCalib] the saved Calibrate and Map state, until www/calib.js takes it
+ * @property {any} [savedGrowth] the saved Growth section (www/growth.js attachGrowth)
  * @property {any} [cal] www/calib.js's state of the panel
  * @property {boolean} [running] a run of the panel is queued or running
  * @property {{spec: any, scenario: any, seed: number, seeds: number} | null} [shown] the

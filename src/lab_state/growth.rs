@@ -95,10 +95,11 @@ mod tests {
     use super::*;
 
     fn scenario() -> Scenario {
-        let mut s = Scenario::default();
-        s.n_vehicles = 10;
-        s.window = (300.0, 1500.0);
-        s
+        Scenario {
+            n_vehicles: 10,
+            window: (300.0, 1500.0),
+            ..Scenario::default()
+        }
     }
 
     fn growth(text: &str) -> SavedGrowth {
