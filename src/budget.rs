@@ -41,6 +41,8 @@ enum_with_all! {
         Cells,
         /// Objective evaluations of one calibration.
         Evaluations,
+        /// Cells of one speed field (time cells × space cells, `analysis::field`).
+        FieldCells,
         /// Files of one experiment import (one per vehicle).
         Files,
     }
@@ -59,6 +61,7 @@ impl Limit {
             Limit::Panels => "panels",
             Limit::Cells => "cells",
             Limit::Evaluations => "evaluations",
+            Limit::FieldCells => "field-cells",
             Limit::Files => "files",
         }
     }
@@ -75,6 +78,7 @@ impl Limit {
             Limit::Panels => "panels",
             Limit::Cells => "sweep cells",
             Limit::Evaluations => "evaluations",
+            Limit::FieldCells => "speed-field cells",
             Limit::Files => "files",
         }
     }
@@ -94,6 +98,9 @@ impl Limit {
             Limit::Cells => "a sweep's table of 10^4 cells is still readable",
             Limit::Evaluations => {
                 "a calibration that has not converged after 5000 evaluations will not"
+            }
+            Limit::FieldCells => {
+                "a 1000 × 1000 grid is finer than any plot of it; its three quantities are 48 MB"
             }
             Limit::Files => {
                 "one file per car: 100 files are four times the paper's 25-car experiment"
@@ -135,6 +142,8 @@ pub struct Limits {
     pub cells: u64,
     /// Evaluations per calibration: 5000.
     pub evaluations: u64,
+    /// Cells per speed field (time cells × space cells): 10^6.
+    pub field_cells: u64,
     /// Files per experiment import: 100.
     pub files: u64,
 }
@@ -150,6 +159,7 @@ pub const DEFAULT_LIMITS: Limits = Limits {
     panels: 12,
     cells: 10_000,
     evaluations: 5000,
+    field_cells: 1_000_000,
     files: 100,
 };
 
@@ -187,6 +197,7 @@ impl Limits {
             Limit::Panels => self.panels,
             Limit::Cells => self.cells,
             Limit::Evaluations => self.evaluations,
+            Limit::FieldCells => self.field_cells,
             Limit::Files => self.files,
         }
     }
@@ -203,6 +214,7 @@ impl Limits {
             Limit::Panels => &mut self.panels,
             Limit::Cells => &mut self.cells,
             Limit::Evaluations => &mut self.evaluations,
+            Limit::FieldCells => &mut self.field_cells,
             Limit::Files => &mut self.files,
         };
         *slot = value;

@@ -32,6 +32,7 @@ macro_rules! enum_with_all {
 pub mod analysis;
 pub mod budget;
 pub mod calib;
+pub mod field;
 pub mod growth;
 pub mod lab_state;
 pub mod models;

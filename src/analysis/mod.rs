@@ -14,7 +14,9 @@
 //! - [`occupancy`](mod@occupancy): the region of the speed–spacing plane a follower covers (a 2D
 //!   histogram) and the overlap distance between two such regions;
 //! - [`spectral`](mod@spectral): the empirical transfer function between consecutive cars
-//!   (Welch's cross-spectral estimate: gain, phase, coherence), measured where eq. (10) predicts.
+//!   (Welch's cross-spectral estimate: gain, phase, coherence), measured where eq. (10) predicts;
+//! - [`field`](mod@field): the speed, flow and density of a time–space diagram on a grid of
+//!   cells, Edie's (1963) generalized definitions, from the vehicles' paths.
 //!
 //! Curves are indexed by car: element 0 is car 1, the platoon leader (SPEC.md). Standard
 //! deviations of speed are in m/s. Every function checks its input and returns an
@@ -22,6 +24,7 @@
 
 pub mod collapse;
 pub mod concavity;
+pub mod field;
 pub mod fit;
 pub mod growth;
 pub mod occupancy;

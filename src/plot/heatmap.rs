@@ -512,6 +512,17 @@ fn colour_bar<DB: DrawingBackend>(
     } else {
         format!("{} ({})", plot.quantity, plot.unit)
     };
+    titled_colour_bar(area, m, style, scale, &desc)
+}
+
+/// The colour bar of `scale` titled `desc` (the speed field's too).
+pub(crate) fn titled_colour_bar<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    m: &Metrics,
+    style: &PlotStyle,
+    scale: &ColourScale,
+    desc: &str,
+) -> Result<ChartMapping, PlotError> {
     let mut b = rows_builder(area, m);
     b.margin_left((m.font * 0.5) as u32)
         .margin_right((m.font * 0.2) as u32)
@@ -519,11 +530,11 @@ fn colour_bar<DB: DrawingBackend>(
     let (lo, hi) = (scale.min, scale.max);
     if scale.log {
         let mut chart = b.build_cartesian_2d(0.0..1.0, (lo..hi).log_scale())?;
-        fill_bar(&mut chart, m, style, scale, &desc, &log_tick_format)
+        fill_bar(&mut chart, m, style, scale, desc, &log_tick_format)
     } else {
         let mut chart = b.build_cartesian_2d(0.0..1.0, lo..hi)?;
         let f = tick_format(hi - lo);
-        fill_bar(&mut chart, m, style, scale, &desc, &f)
+        fill_bar(&mut chart, m, style, scale, desc, &f)
     }
 }
 

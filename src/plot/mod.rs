@@ -17,6 +17,7 @@
 //! | [`draw_gap_fit`] | issue 8 | a trajectory calibration: measured and simulated gap against time, fit and check windows |
 //! | [`draw_profile`] | issue 23 | one parameter's profile: objective against it, the interval shaded, the threshold level and the bounds drawn |
 //! | [`draw_leader_speed`] | Figure 5b | an experiment leader's speed against time, the std window shaded, its mean, the steady part |
+//! | [`draw_field`] | issue 24 | the speed field: Edie's speed, flow or density per time × space cell, colour bar |
 //!
 //! Every function validates its whole input before it touches the drawing area, so bad input
 //! (empty, mismatched lengths, NaN, a window with no data) gives a [`PlotError`] and a blank-free
@@ -30,6 +31,7 @@
 
 mod common;
 mod convergence;
+mod field;
 mod frame;
 mod gain;
 mod gap_fit;
@@ -47,6 +49,7 @@ pub use common::{speed_colour, LegendCorner, PlotError, PlotStyle, PALETTE};
 pub use convergence::{
     draw_convergence, draw_traces, ConvergencePlot, GenerationSpread, ParamTrace, TracesPlot,
 };
+pub use field::{draw_field, FieldPlot, MAX_FIELD_CELLS};
 pub use gain::{draw_gain, GainPlot, GainSeries};
 pub use gap_fit::{draw_gap_fit, GapFitPlot, GapFitWindow, GapTrace};
 pub use heatmap::{

@@ -24,7 +24,8 @@ pub(crate) struct ScenarioArgs {
     pub(crate) duration: f64,
     /// Window START:END, s, the std is taken over (transfer, occupancy: the analysis window;
     /// a measured platoon's default is its whole record); default: from 300 s, or a fifth of a
-    /// shorter run, to the end of the run: 300:1500 for the paper's 1500 s, 80:400 for 400 s.
+    /// shorter run, to the end of the run: 300:1500 for the paper's 1500 s, 80:400 for 400 s
+    /// (field: the grid's time window, default the whole run).
     #[arg(long)]
     pub(crate) window: Option<String>,
     /// Set a model parameter, NAME=VALUE (repeatable; see `platoon-lab models`).

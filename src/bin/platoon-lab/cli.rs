@@ -25,7 +25,8 @@ struct Cli {
     #[command(subcommand)]
     command: Command,
     /// Change a limit of the work and memory budget, NAME=N (repeatable): updates, samples,
-    /// bytes, seeds, cars, trace-cars, panels, cells, evaluations, files (README "Limits").
+    /// bytes, seeds, cars, trace-cars, panels, cells, evaluations, field-cells, files (README
+    /// "Limits").
     #[arg(long = "limit", global = true, value_name = "NAME=N")]
     limit: Vec<String>,
 }
@@ -181,6 +182,9 @@ enum Command {
     /// The region of the speed–spacing plane a follower covers over the window (a 2D
     /// histogram) of a simulated run or a measured platoon, and its distance to another's.
     Occupancy(Box<crate::growth::OccupancyArgs>),
+    /// The speed field of a simulated run or an NGSIM lane: Edie's speed, flow and density in
+    /// each cell of a time × space grid, as JSON, CSV (--out) or an SVG heatmap (--svg).
+    Field(Box<crate::field::FieldArgs>),
     /// List the models and their parameters (with units and allowed ranges).
     Models {
         /// Print the result as one JSON document on stdout instead of text.
@@ -289,6 +293,7 @@ pub fn main() -> ExitCode {
         Command::Compare(a) => (a.json, crate::compare::compare(&a)),
         Command::Transfer(a) => (a.json, crate::growth::transfer(&a)),
         Command::Occupancy(a) => (a.json, crate::growth::occupancy(&a)),
+        Command::Field(a) => (a.json, crate::field::field(&a)),
         Command::Models { json } => (json, models()),
     };
     match result {

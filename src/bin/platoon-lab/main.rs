@@ -11,6 +11,8 @@ mod cli;
 #[cfg(not(target_arch = "wasm32"))]
 mod compare;
 #[cfg(not(target_arch = "wasm32"))]
+mod field;
+#[cfg(not(target_arch = "wasm32"))]
 mod growth;
 #[cfg(not(target_arch = "wasm32"))]
 mod import;

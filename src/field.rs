@@ -1,0 +1,178 @@
+//! The speed field ([`analysis::field`], Edie 1963) of a simulated run and of an NGSIM lane:
+//! the one place the CLI, the page and Python get it from.
+//!
+//! A simulated run is recorded at the model's step unless an interval is asked for, so that
+//! its piecewise-linear paths are the engine's own (the position moves at a constant speed
+//! over each step) and the field is exact. An NGSIM lane's paths are its vehicles' stays on
+//! the lane ([`LaneDiagram`]), each piece between two samples less than 0.15 s apart.
+
+use crate::analysis::field::{self as edie, FieldRequest, Paths, SpeedField, Track};
+use crate::budget::{readable_number, Limits};
+use crate::models::{ModelSpec, ParamError};
+use crate::ngsim::{Dataset, LaneDiagram, PlatoonOptions};
+use crate::sim::Scenario;
+use serde::Serialize;
+
+/// Where a field's paths come from.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+#[serde(tag = "kind", rename_all = "snake_case")]
+pub enum FieldSource {
+    /// A simulated run.
+    Simulated {
+        /// Model id.
+        model: &'static str,
+        /// Seed of the run.
+        seed: u64,
+        /// Cars, leader included.
+        cars: usize,
+        /// The model's step, s.
+        dt: f64,
+        /// The interval the paths were recorded at, s (the model's step unless asked).
+        interval: f64,
+    },
+    /// One lane of an NGSIM file.
+    Ngsim {
+        /// Location, lower case.
+        location: String,
+        /// Period, numbered from 1 within its location.
+        period: usize,
+        /// Lane_ID.
+        lane: u8,
+        /// Vehicles on the lane.
+        vehicles: usize,
+        /// Their stays on the lane (paths).
+        paths: usize,
+    },
+}
+
+/// A field and where it comes from.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct FieldResult {
+    /// The field.
+    #[serde(flatten)]
+    pub field: SpeedField,
+    /// Its source.
+    pub source: FieldSource,
+}
+
+/// The speed field of the run of `spec` on `scenario` with `seed`, its trajectories recorded
+/// every `interval` s (`None`: the model's step; otherwise a whole number of steps). The
+/// request and the time cells are checked before the run, the whole grid before it is
+/// allocated; errors name `cell`, `window`, `space`, `interval` or the scenario's setting.
+pub fn simulated_field(
+    spec: &ModelSpec,
+    scenario: &Scenario,
+    seed: u64,
+    interval: Option<f64>,
+    request: &FieldRequest,
+) -> Result<FieldResult, ParamError> {
+    request.check()?;
+    let limits = Limits::current();
+    let dt = spec.dt();
+    let every = interval.unwrap_or(dt);
+    if !(every.is_finite() && every > 0.0) {
+        return Err(ParamError::new(
+            "interval",
+            format!(
+                "{} s: the paths are recorded every INTERVAL s, a whole number of the model's steps ({dt} s)",
+                readable_number(every)
+            ),
+        ));
+    }
+    let scenario = Scenario {
+        trajectory_interval: every,
+        ..scenario.clone()
+    };
+    scenario.check_trajectory_interval(dt).map_err(|e| {
+        let m = e.message.replace(", or 0 for no trajectories", "");
+        ParamError::new("interval", m)
+    })?;
+    if let Some((a, b)) = request.window {
+        if !(a >= 0.0 && b <= scenario.duration) {
+            return Err(ParamError::new(
+                "window",
+                format!(
+                    "{}:{} s must lie inside the run 0:{} s",
+                    readable_number(a),
+                    readable_number(b),
+                    readable_number(scenario.duration)
+                ),
+            ));
+        }
+    }
+    request.check_time_cells((0.0, scenario.duration), &limits)?;
+    scenario.validate(spec)?;
+    let r = crate::sim::run(spec, &scenario, seed)?;
+    let tr = &r.trajectories;
+    let paths = Paths::Platoon {
+        t: &tr.t,
+        x: &tr.x,
+        cars: tr.cars,
+    };
+    let field = edie::speed_field(paths, request, &limits)?;
+    Ok(FieldResult {
+        field,
+        source: FieldSource::Simulated {
+            model: r.model,
+            seed,
+            cars: r.cars,
+            dt,
+            interval: tr.interval,
+        },
+    })
+}
+
+/// The speed field of lane `lane` in period `period` (an index into [`Dataset::periods`])
+/// of a loaded NGSIM file: every vehicle stay on the lane is a path.
+pub fn lane_field(
+    ds: &Dataset,
+    period: usize,
+    lane: u8,
+    request: &FieldRequest,
+) -> Result<FieldResult, ParamError> {
+    request.check()?;
+    let d = LaneDiagram::new(ds, period, lane, &PlatoonOptions::default())
+        .map_err(|e| ParamError::new("lane", e.0))?;
+    let p = &ds.periods[period];
+    let tracks: Vec<Track> = d
+        .trajectories
+        .iter()
+        .filter(|tr| tr.end - tr.start >= 2)
+        .map(|tr| Track {
+            t: d.t[tr.start..tr.end]
+                .iter()
+                .map(|&v| f64::from(v))
+                .collect(),
+            x: d.y[tr.start..tr.end]
+                .iter()
+                .map(|&v| f64::from(v))
+                .collect(),
+        })
+        .collect();
+    let place = format!(
+        "{} period {} lane {lane}",
+        p.location_name,
+        p.index_in_location + 1
+    );
+    if tracks.is_empty() {
+        return Err(ParamError::new(
+            "lane",
+            format!(
+                "{place}: none of its {} vehicles has two samples less than 0.15 s apart on the lane, so there is no path to measure (is the file sparse?)",
+                d.vehicles.len()
+            ),
+        ));
+    }
+    let field = edie::speed_field(Paths::Tracks(&tracks), request, &Limits::current())
+        .map_err(|e| ParamError::new(e.parameter, format!("{place}: {}", e.message)))?;
+    Ok(FieldResult {
+        field,
+        source: FieldSource::Ngsim {
+            location: p.location_name.clone(),
+            period: p.index_in_location + 1,
+            lane,
+            vehicles: d.vehicles.len(),
+            paths: tracks.len(),
+        },
+    })
+}
