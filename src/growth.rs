@@ -11,6 +11,14 @@ use crate::models::{ModelSpec, ParamError};
 use crate::sim::{Scenario, Simulation};
 use serde::Serialize;
 
+/// What a per-link amplification is taken of, `(id, label)`, the first the default: the std
+/// of speed over the window (Γᵢ = σᵢ/σᵢ₋₁) or the peak-to-peak speed amplitude in it
+/// (Aᵢ/Aᵢ₋₁), as `std --json`'s `amplification` and `amplitude_ratio`.
+pub const AMPLIFICATION_MEASURES: [(&str, &str); 2] = [
+    ("std", "std of speed, σᵢ/σᵢ₋₁"),
+    ("amplitude", "peak-to-peak speed in the window, Aᵢ/Aᵢ₋₁"),
+];
+
 /// The transfer from car `car − 1` to car `car`.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Transfer {

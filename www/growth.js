@@ -26,6 +26,7 @@ export function attachGrowth(p, saved) {
     built: false,
     owner: { kind: 'growth', panel: p },
     occOwner: { kind: 'growth-occupancy', panel: p },
+    ampOwner: { kind: 'growth-amplitude', panel: p },
     gamma: null,
     transfer: null,
     occupancy: null,
@@ -53,6 +54,7 @@ export function attachGrowth(p, saved) {
     set(g.car, saved.car);
     set(g.segment, saved.segment);
     set(g.occCar, saved.occupancy_car);
+    if (saved.measure) g.measure.value = saved.measure;
     g.savedAgainst = saved.against ?? null;
     g.pendingOccupancy = !!saved.occupancy;
     g.el.open = !!saved.open;
@@ -75,6 +77,7 @@ export function growthState(p) {
     car: typed(g.car),
     segment: typed(g.segment),
     occupancy_car: typed(g.occCar),
+    measure: g.measure.value === g.fields.measures[0].id ? undefined : g.measure.value,
     against: at >= 0 ? at + 1 : (g.savedAgainst ?? undefined),
     occupancy: !!g.occupancy || !!g.pendingOccupancy,
   };
@@ -147,7 +150,7 @@ function build(p) {
   const config = shownConfig(p) ?? { spec: p.spec, scenario: p.scenario, seed: p.seed, seeds: p.seeds };
   const d = safe((w) => w.growthFields(config));
   g.fields = d;
-  g.gammaFig = figure(p, 'amplification', 'Per-link amplification Γᵢ = σᵢ/σᵢ₋₁ of the std of speed, mean ± s.d. over the seeds', () => drawGamma(p), () => g.gamma && safe((w) => w.amplificationCsv(g.gamma)));
+  g.gammaFig = figure(p, 'amplification', GAMMA_CAPTIONS.std, () => drawGamma(p), () => g.gamma && safe((w) => w.amplificationCsv(g.gamma)));
   g.transferFig = figure(p, 'transfer', 'Empirical transfer from car K − 1 to car K (Welch), beside the linear |H(jω)|; coherence below', () => drawTransfer(p), () => g.transfer && safe((w) => w.transferCsv(g.transfer)));
   g.occFig = figure(p, 'occupancy', 'Occupancy of the follower’s speed–spacing plane over the window (first seed)', () => drawOcc(p, 'first'), () => g.occupancy && safe((w) => w.occupancyCsv(g.occupancy)));
   g.occOtherFig = figure(p, 'occupancy-other', 'The other panel’s same follower, on the same cells', () => drawOcc(p, 'against'), () => g.occupancy && safe((w) => w.occupancyCsv(g.occupancy)));
@@ -156,6 +159,13 @@ function build(p) {
   g.segment = field('segment', d.segment.label, d.segment.unit, { placeholder: String(d.segment.default_s), title: d.segment.hint });
   g.segment.input.step = 'any';
   g.occCar = field('occupancy-car', d.occupancy_car.label, '', { value: d.occupancy_car.default, min: d.occupancy_car.min, max: d.occupancy_car.max, title: 'The car whose speed–spacing states are binned (2 = the first follower)' });
+  g.measure = h('select', { class: 'growth-measure', 'aria-label': 'amplification of', title: 'What the ratio per link is taken of: the std of speed over the window, or the peak-to-peak speed amplitude in it (the panel\'s seeds run again)' },
+    ...d.measures.map((m) => h('option', { value: m.id }, m.label)));
+  g.measure.addEventListener('change', () => {
+    saveState();
+    g.shownRun = null;
+    refreshGrowth(p);
+  });
   g.against = h('select', { class: 'growth-against', 'aria-label': 'against panel', title: 'Another panel, its same follower binned on the same cells' });
   g.against.addEventListener('focus', () => fillAgainst(p));
   // what is typed or picked is the saved section's (the link and Save JSON)
@@ -169,6 +179,7 @@ function build(p) {
     h('button', { type: 'submit', class: 'growth-occupancy' }, 'Occupancy'));
   g.el.append(
     h('div', { class: 'growth-msg', role: 'alert', hidden: true }),
+    h('div', { class: 'growth-form' }, h('label', { class: 'field' }, h('span', { class: 'name' }, 'amplification of'), g.measure)),
     h('p', { class: 'growth-summary', 'aria-live': 'polite' }),
     h('div', { class: 'plots growth-plots' }, g.gammaFig.fig, g.transferFig.fig),
     transferForm,
@@ -202,12 +213,46 @@ export function refreshGrowth(p) {
   if (!g?.built || !g.el.open || !p.result) return;
   if (g.shownRun === p.result) return;
   g.shownRun = p.result;
-  g.gamma = safe((w) => w.growthAmplification(p.result));
-  g.gamma.colour = p.colour;
-  $('.growth-summary', g.el).textContent = `Γ: ${g.gamma.text}.`;
-  drawGamma(p);
+  if (g.measure.value === 'amplitude') amplitude(p);
+  else showGamma(p, safe((w) => w.growthAmplification(p.result)));
   fillAgainst(p);
   estimate(p);
+}
+
+function showGamma(p, gamma) {
+  const g = p.growth;
+  g.gamma = gamma;
+  g.gamma.colour = p.colour;
+  const amp = g.measure.value === 'amplitude';
+  $('.growth-summary', g.el).textContent = `${amp ? 'Aᵢ/Aᵢ₋₁' : 'Γ'}: ${g.gamma.text}.`;
+  const caption = amp ? GAMMA_CAPTIONS.amplitude : GAMMA_CAPTIONS.std;
+  $('.caption', g.gammaFig.fig).textContent = caption;
+  g.gammaFig.canvas.setAttribute('aria-label', caption);
+  drawGamma(p);
+}
+
+const GAMMA_CAPTIONS = {
+  std: 'Per-link amplification Γᵢ = σᵢ/σᵢ₋₁ of the std of speed, mean ± s.d. over the seeds',
+  amplitude: 'Per-link ratio Aᵢ/Aᵢ₋₁ of the peak-to-peak speed in the window, mean ± s.d. over the seeds',
+};
+
+/** The amplitude ratio per link: the panel's seeds run again on an engine worker with the
+ *  peak-to-peak speeds recorded; the Γ plot shows it once it is back. */
+async function amplitude(p) {
+  const g = p.growth;
+  const config = shownConfig(p);
+  if (!config) return;
+  const token = (g.ampToken = (g.ampToken ?? 0) + 1);
+  ctx.engine.cancel(g.ampOwner);
+  $('.growth-summary', g.el).textContent = 'Aᵢ/Aᵢ₋₁: running the seeds again with their peak-to-peak speeds…';
+  try {
+    const a = await ctx.engine.submit({ type: 'growth-amplitude', config }, g.ampOwner);
+    if (token !== g.ampToken || g.measure.value !== 'amplitude') return;
+    showGamma(p, a);
+  } catch (e) {
+    if (e instanceof CancelledError || token !== g.ampToken) return;
+    say(p, `No amplitude ratio: ${e.message}`);
+  }
 }
 
 function drawChart(p, key, canvas, draw) {
@@ -323,6 +368,7 @@ export function discardGrowth(p) {
   if (!g) return;
   ctx.engine.cancel(g.owner);
   ctx.engine.cancel(g.occOwner);
+  ctx.engine.cancel(g.ampOwner);
   for (const c of Object.values(g.charts)) c?.free();
   g.charts = {};
 }

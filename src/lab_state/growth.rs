@@ -6,10 +6,12 @@
 //! applies it; a refusal names the JSON path and the rule.
 //!
 //! ```json
-//! {"open": true, "car": 5, "segment": 204.8, "occupancy_car": 3, "against": 2, "occupancy": true}
+//! {"open": true, "car": 5, "segment": 204.8, "occupancy_car": 3, "against": 2, "occupancy": true,
+//!  "measure": "amplitude"}
 //! ```
 
 use super::{refuse, show, StateError};
+use crate::growth::AMPLIFICATION_MEASURES;
 use crate::sim::Scenario;
 use serde::{Deserialize, Serialize};
 
@@ -35,6 +37,9 @@ pub struct SavedGrowth {
     /// The occupancy was shown.
     #[serde(default)]
     pub occupancy: bool,
+    /// What Γ is taken of, an id of [`AMPLIFICATION_MEASURES`] (absent: the std of speed).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub measure: Option<String>,
 }
 
 fn car(field: &str, v: Option<f64>, cars: usize) -> Result<(), StateError> {
@@ -55,6 +60,18 @@ fn car(field: &str, v: Option<f64>, cars: usize) -> Result<(), StateError> {
 pub fn check(g: &SavedGrowth, scenario: &Scenario) -> Result<(), StateError> {
     car("car", g.car, scenario.n_vehicles)?;
     car("occupancy_car", g.occupancy_car, scenario.n_vehicles)?;
+    if let Some(m) = &g.measure {
+        if !AMPLIFICATION_MEASURES.iter().any(|(id, _)| id == m) {
+            let ids: Vec<&str> = AMPLIFICATION_MEASURES.iter().map(|(id, _)| *id).collect();
+            return Err(refuse(
+                "measure",
+                format!(
+                    "`{m}` is not a measure of the amplification: use {}",
+                    ids.join(" or ")
+                ),
+            ));
+        }
+    }
     let (a, b) = scenario.window;
     if let Some(s) = g.segment {
         if !(s.is_finite() && s > 0.0 && s <= b - a) {
@@ -109,7 +126,7 @@ mod tests {
     #[test]
     fn a_saved_section_inside_its_platoon_and_lab_is_kept() {
         let g = growth(
-            r#"{"open": true, "car": 10, "segment": 1200, "occupancy_car": 2, "against": 1, "occupancy": true}"#,
+            r#"{"open": true, "car": 10, "segment": 1200, "occupancy_car": 2, "against": 1, "occupancy": true, "measure": "amplitude"}"#,
         );
         assert_eq!(check(&g, &scenario()), Ok(()));
         assert_eq!(check_against(&g, 2, 2), Ok(()));
@@ -128,6 +145,7 @@ mod tests {
             (r#"{"against": 2}"#, "against", "2 is not another panel of this lab: a panel number from 1 to 3, not 2 (this panel)"),
             (r#"{"against": 4}"#, "against", "4 is not another panel"),
             (r#"{"against": 0}"#, "against", "0 is not another panel"),
+            (r#"{"measure": "rms"}"#, "measure", "`rms` is not a measure of the amplification: use std or amplitude"),
         ];
         for (text, field, want) in cases {
             let g = growth(text);

@@ -26,6 +26,8 @@ const TRANSFER_PLOT: &str = "transfer plot";
 pub const AMPLIFICATION_X: &str = "Car number i (the link from car i − 1 to car i)";
 /// The y axis of the amplification plot.
 pub const AMPLIFICATION_Y: &str = "Amplification Γᵢ = σᵢ / σᵢ₋₁";
+/// The y axis of the amplification plot of the peak-to-peak speed amplitudes.
+pub const AMPLITUDE_RATIO_Y: &str = "Peak-to-peak ratio Aᵢ / Aᵢ₋₁";
 /// The x axis of the transfer plot.
 pub const TRANSFER_X: &str = "Angular frequency ω (rad/s)";
 /// The y axis of the transfer plot's gain.
@@ -48,6 +50,8 @@ pub struct AmplificationPlot<'a> {
     pub sd: Option<&'a [f64]>,
     /// `None`: the palette's first colour.
     pub colour: Option<RGBColor>,
+    /// The y axis: [`AMPLIFICATION_Y`] (the std of speed) or [`AMPLITUDE_RATIO_Y`].
+    pub y_axis: &'a str,
 }
 
 impl AmplificationPlot<'_> {
@@ -121,7 +125,7 @@ pub fn draw_amplification<DB: DrawingBackend>(
     let dim = check_area(GAMMA_PLOT, area)?;
     let (x, y) = plot.ranges()?;
     let (inner, m) = frame(area, plot.title, style, dim)?;
-    let desc = (AMPLIFICATION_X, AMPLIFICATION_Y);
+    let desc = (AMPLIFICATION_X, plot.y_axis);
     let mut chart = linear_chart(&inner, &m, x, y)?;
     // Cars are whole: a tick between two cars has no label.
     let car_fmt = |v: &f64| {
@@ -395,6 +399,7 @@ mod tests {
             gamma: &[f64::NAN, 1.4, 0.9],
             sd: Some(&[f64::NAN, 0.2, 0.1]),
             colour: None,
+            y_axis: AMPLIFICATION_Y,
         };
         let (x, y) = p.ranges().unwrap();
         assert_eq!(x, (1.5, 4.5));
@@ -444,6 +449,7 @@ mod tests {
                 gamma: &[1.1, 1.2, 0.9],
                 sd: Some(&[0.1, 0.1, 0.1]),
                 colour: None,
+                y_axis: AMPLIFICATION_Y,
             };
             let map = draw_amplification(&area, &p, &PlotStyle::default()).unwrap();
             let (px, py) = map.to_pixel((3.0, 1.2));

@@ -99,6 +99,7 @@ pub fn growth_fields(config: JsValue) -> Result<JsValue, JsValue> {
             "max": c.scenario.n_vehicles,
         },
         "overlap_definition": OVERLAP_DEFINITION,
+        "measures": growth::AMPLIFICATION_MEASURES.iter().map(|(id, label)| json!({"id": id, "label": label})).collect::<Vec<_>>(),
     }))
 }
 
@@ -120,9 +121,19 @@ pub fn growth_amplification(result: JsValue) -> Result<JsValue, JsValue> {
     }
     let n = cars as usize;
     let per_seed: Vec<Vec<f64>> = curves.chunks(n).map(|c| c.to_vec()).collect();
-    let (gamma, sd) = analysis::amplification_over_seeds(&per_seed);
-    let s = analysis::growth::summarize(&gamma);
     let model = string(&summary, "model").unwrap_or_default();
+    amplification_js(&per_seed, model_label(&model), "std")
+}
+
+/// [`growth_amplification`]'s shape for one quantity per car and seed (`per_seed[k][i]`):
+/// Γᵢ = qᵢ/qᵢ₋₁ per seed, their mean and s.d. over the seeds, the summary and its text;
+/// `measure` is one of [`growth::AMPLIFICATION_MEASURES`] (`std`: Γ of the std of speed; `amplitude`: the ratio of
+/// the peak-to-peak speeds).
+fn amplification_js(per_seed: &[Vec<f64>], model: &str, measure: &str) -> Result<JsValue, JsValue> {
+    let symbol = if measure == "amplitude" { "A" } else { "Γ" };
+    let n = per_seed.first().map_or(0, Vec::len);
+    let (gamma, sd) = analysis::amplification_over_seeds(per_seed);
+    let s = analysis::growth::summarize(&gamma);
     let seeds = per_seed.len();
     let text = summary_text(&s);
     to_js(&json!({
@@ -133,9 +144,31 @@ pub fn growth_amplification(result: JsValue) -> Result<JsValue, JsValue> {
         "seeds": seeds,
         "summary": s,
         "text": text,
-        "label": format!("{}: Γ, mean over {seeds} seed{}", model_label(&model), if seeds == 1 { "" } else { "s" }),
+        "measure": measure,
+        "label": format!("{model}: {symbol}, mean over {seeds} seed{}", if seeds == 1 { "" } else { "s" }),
     }))
     .and_then(|v| keep_nan(v, &gamma, &sd))
+}
+
+/// The amplitude ratio Aᵢ/Aᵢ₋₁ of panel `config`'s runs: every seed run again with the
+/// peak-to-peak speed of each car over the window recorded ([`Scenario::speed_amplitude`],
+/// off in a panel's own run: it costs a fast model a fifth of its step), the ratio per link
+/// per seed with their mean and s.d. — [`growth_amplification`]'s shape, as `std --json`'s
+/// `amplitude_ratio` and `amplitude_ratio_sd`. An engine worker's job.
+///
+/// [`Scenario::speed_amplitude`]: crate::sim::Scenario::speed_amplitude
+#[wasm_bindgen(js_name = growthAmplitude)]
+pub fn growth_amplitude(config: JsValue) -> Result<JsValue, JsValue> {
+    super::init();
+    let (c, seeds) = panel_config(config)?;
+    let scenario = crate::sim::Scenario {
+        speed_amplitude: true,
+        trajectory_interval: 0.0,
+        trace_cars: Vec::new(),
+        ..c.scenario
+    };
+    let e = crate::sim::run_ensemble(&c.spec, &scenario, &seeds).map_err(|e| param_error(&e))?;
+    amplification_js(&e.runs.peak_to_peak, model_label(c.spec.id()), "amplitude")
 }
 
 /// The per-link amplification of one measured std curve (`std`, m/s, car 1 first: an NGSIM
@@ -373,6 +406,12 @@ impl Figure for TransferFigure<'_> {
     }
 }
 
+/// Whether amplification `data` is of the peak-to-peak amplitudes ([`growth_amplitude`]'s,
+/// `measure: "amplitude"`) rather than of the std of speed.
+fn is_amplitude(data: &JsValue) -> bool {
+    string(data, "measure").as_deref() == Some("amplitude")
+}
+
 fn colour_of(data: &JsValue, st: &PlotStyle) -> Option<RGBColor> {
     number(data, "colour").map(|i| st.series_colour(i.max(0.0) as usize))
 }
@@ -398,6 +437,11 @@ pub fn draw_amplification_chart(
         gamma: &gamma,
         sd: sd.as_deref(),
         colour: colour_of(&data, &st),
+        y_axis: if is_amplitude(&data) {
+            crate::plot::growth::AMPLITUDE_RATIO_Y
+        } else {
+            crate::plot::growth::AMPLIFICATION_Y
+        },
     };
     draw_on(target, &AmplificationFigure(plot), &st)
 }
@@ -482,9 +526,15 @@ pub fn amplification_csv(data: JsValue) -> Result<String, JsValue> {
             String::new()
         }
     };
-    let mut s = String::from("car,gamma_mean,gamma_sd");
+    // the std's Γ as `gamma`, the peak-to-peak's as `amplitude_ratio` (`std --json`'s names)
+    let name = if is_amplitude(&data) {
+        "amplitude_ratio"
+    } else {
+        "gamma"
+    };
+    let mut s = format!("car,{name}_mean,{name}_sd");
     for k in 1..=per_seed.len() {
-        s += &format!(",gamma_seed_{k}");
+        s += &format!(",{name}_seed_{k}");
     }
     s += "\n";
     for (j, car) in cars.iter().enumerate() {

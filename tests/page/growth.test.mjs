@@ -8,7 +8,8 @@
 import { test, before, after } from 'node:test';
 import assert from 'node:assert/strict';
 import { readFileSync } from 'node:fs';
-import { startLab, screenshotPath } from './harness.mjs';
+import { execFileSync } from 'node:child_process';
+import { nativeCli, startLab, screenshotPath } from './harness.mjs';
 
 let lab;
 before(async () => {
@@ -236,6 +237,35 @@ test('the Growth section is saved: a link reopens it open, with its fields, and 
     assert.ok(text.includes(path), `${path}: ${text}`);
     await bad.context.close();
   }
+  assert.deepEqual(errors, []);
+  await context.close();
+});
+
+test('Γ of the peak-to-peak speed: the panel\'s seeds run again on a worker, the CLI\'s `std --json` amplitude_ratio bit for bit, its axis and CSV named for it, and saved', async () => {
+  const small = { n_vehicles: 6, duration: 900, window: [100, 900], perturbation: { kind: 'ornstein-uhlenbeck', sd: 0.1, correlation_time: 10 } };
+  const state = { version: 1, sharedAxes: true, reference: null, panels: [{ spec: { model: 'idm', params: {} }, scenario: small, seed: 1, seeds: 3 }] };
+  const { page, context, errors } = await lab.open(`#lab=${encodeURIComponent(JSON.stringify(state))}`);
+  await ready(page);
+  await page.focus(`${P1} summary`);
+  await page.keyboard.press('Enter');
+  await transferDone(page);
+  const stdGamma = await csv(page, `${P1} figure.plot-amplification button.csv`);
+  await page.selectOption(`${P1} select.growth-measure`, 'amplitude');
+  await page.waitForFunction((s) => /^Aᵢ\/Aᵢ₋₁: mean/.test(document.querySelector(s)?.textContent ?? ''), `${P1} .growth-summary`, { timeout: 60000 });
+  const amp = await csv(page, `${P1} figure.plot-amplification button.csv`);
+  assert.deepEqual(amp.head, ['car', 'amplitude_ratio_mean', 'amplitude_ratio_sd', 'amplitude_ratio_seed_1', 'amplitude_ratio_seed_2', 'amplitude_ratio_seed_3']);
+  const out = JSON.parse(execFileSync(nativeCli(), ['std', '--model', 'idm', '--n', '6', '--duration', '900', '--window', '100:900',
+    '--leader-noise', '0.1,10', '--seeds', '3', '--seed', '1', '--json'], { encoding: 'utf8' }));
+  assert.deepEqual(amp.rows.map((r) => r[1]), out.amplitude_ratio);
+  assert.deepEqual(amp.rows.map((r) => r[2]), out.amplitude_ratio_sd);
+  // and the std's Γ is the CLI's `amplification`, a different series
+  assert.deepEqual(stdGamma.rows.map((r) => r[1]), out.amplification);
+  assert.notDeepEqual(out.amplitude_ratio, out.amplification);
+  assert.match(await page.textContent(`${P1} figure.plot-amplification .caption`), /peak-to-peak/);
+  await page.locator(`${P1} figure.plot-amplification`).screenshot({ path: screenshotPath('growth-amplitude') });
+  await page.waitForFunction(() => location.hash.includes('measure'));
+  const saved = JSON.parse(decodeURIComponent((await page.evaluate(() => location.hash)).slice('#lab='.length)));
+  assert.equal(saved.panels[0].growth.measure, 'amplitude');
   assert.deepEqual(errors, []);
   await context.close();
 });

@@ -2,7 +2,7 @@
 // playwright-core, with the flags this machine needs, recording console errors and every
 // request that leaves the page's origin.
 import { chromium } from 'playwright-core';
-import { mkdirSync, readFileSync, readdirSync } from 'node:fs';
+import { existsSync, mkdirSync, readFileSync, readdirSync } from 'node:fs';
 import { setPriority } from 'node:os';
 import { dirname, join, resolve } from 'node:path';
 import { fileURLToPath } from 'node:url';
@@ -10,6 +10,18 @@ import { startServer } from './server.mjs';
 
 export const ROOT = resolve(dirname(fileURLToPath(import.meta.url)), '../..');
 export const ARTIFACTS = join(ROOT, 'artifacts');
+
+/** The native CLI, for tests that check the page's numbers against it bit for bit:
+ *  PLATOON_LAB_BIN, else the first built one of the usual target dirs (`cargo build --bin
+ *  platoon-lab`; `./lab test` builds it first); none found is an error naming the paths. */
+export function nativeCli() {
+  const target = process.env.CARGO_TARGET_DIR;
+  const dirs = [process.env.PLATOON_LAB_BIN, target && join(target, 'ci/platoon-lab'), target && join(target, 'release/platoon-lab'),
+    join(ROOT, 'target/ci/platoon-lab'), join(ROOT, 'target/release/platoon-lab')].filter(Boolean);
+  const found = dirs.find((d) => existsSync(d));
+  if (!found) throw new Error(`no native CLI in ${dirs.join(', ')}`);
+  return found;
+}
 
 export const CHROMIUM_ARGS = [
   '--no-sandbox',

@@ -8,9 +8,7 @@
 import { test, before, after } from 'node:test';
 import assert from 'node:assert/strict';
 import { execFileSync } from 'node:child_process';
-import { existsSync } from 'node:fs';
-import { join } from 'node:path';
-import { ROOT, startLab, screenshotPath } from './harness.mjs';
+import { nativeCli, startLab, screenshotPath } from './harness.mjs';
 
 let lab;
 before(async () => {
@@ -21,16 +19,6 @@ after(async () => {
 });
 
 const panel = (n) => `.panel[data-panel="${n}"]`;
-
-/** The native CLI: PLATOON_LAB_BIN, else the first built one of the usual target dirs. */
-function cli() {
-  const dirs = [process.env.PLATOON_LAB_BIN, process.env.CARGO_TARGET_DIR && join(process.env.CARGO_TARGET_DIR, 'ci/platoon-lab'),
-    process.env.CARGO_TARGET_DIR && join(process.env.CARGO_TARGET_DIR, 'release/platoon-lab'),
-    join(ROOT, 'target/ci/platoon-lab'), join(ROOT, 'target/release/platoon-lab')].filter(Boolean);
-  const found = dirs.find((d) => existsSync(d));
-  assert.ok(found, `no native CLI in ${dirs.join(', ')}`);
-  return found;
-}
 
 /** A lab link with one 2D-IDM panel on the paper's scenario (the CLI's calibrate runs it). */
 function link(seeds = 2) {
@@ -108,7 +96,7 @@ test('a 2D-IDM fit is profiled on the workers: badges, one plot per parameter, t
   assert.deepEqual(rep.identifiability.map((q) => q.name), ['t1', 't2']);
   for (const pr of rep.profile) assert.equal(pr.values.length, 4);
   // the CLI on the same request: the same calibration and the same profiles, bit for bit
-  const out = JSON.parse(execFileSync(cli(), ['calibrate', '--model', '2d-idm', '--reference', 'paper', '--free', 't1,t2',
+  const out = JSON.parse(execFileSync(nativeCli(), ['calibrate', '--model', '2d-idm', '--reference', 'paper', '--free', 't1,t2',
     '--seeds', '2', '--budget', '12', '--seed', '1', '--recheck-seeds', '2', '--profile', '4', '--profile-mode', 'profile', '--json'],
   { maxBuffer: 1 << 26 }).toString());
   assert.deepEqual(r.best.params.map(([n, v]) => [n, v]), Object.entries(out.best.params));
