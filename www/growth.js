@@ -4,7 +4,7 @@
 // with its coherence; the occupancy of a follower's speed–spacing plane and its overlap
 // distance to another panel's same follower. Every number, label, default and refusal is the
 // core's (src/web/growth.rs); the section is built when first opened.
-import { $, download, drawTarget, exportCanvasPng, exportCanvasSvg, h, pngButton, sizeCanvas, svgButton } from './dom.js';
+import { $, download, drawTarget, exportCanvasPng, exportCanvasSvg, fmt, h, pngButton, sizeCanvas, svgButton } from './dom.js';
 import { CancelledError } from './engine.js';
 import { readNumber } from './calib-form.js';
 import { ctx, lab, panelName, safe, saveState } from './lab.js';
@@ -118,8 +118,16 @@ function figure(p, key, caption, redraw, csv) {
       say(p, `Could not save ${what} as SVG: ${e.message}`);
     }
   };
+  const readout = h('span', { class: 'readout', 'aria-live': 'polite' }, '');
+  canvas.addEventListener('mousemove', (e) => {
+    // the occupancy's charts are kept by which histogram they draw (drawOcc)
+    const chart = p.growth.charts[{ occupancy: 'occupancy-first', 'occupancy-other': 'occupancy-against' }[key] ?? key];
+    const dpr = canvas.width / canvas.clientWidth;
+    readout.textContent = chart ? readoutAt(p, key, chart, e.offsetX * dpr, e.offsetY * dpr) : '';
+  });
+  canvas.addEventListener('mouseleave', () => { readout.textContent = ''; });
   const fig = h('figure', { class: `plot growth-plot plot-${key}`, dataset: { plot: key } }, canvas,
-    h('figcaption', {}, h('span', { class: 'caption' }, caption),
+    h('figcaption', {}, h('span', { class: 'caption' }, caption), readout,
       pngButton(what, () => exportCanvasPng(canvas, `${name}.png`, redraw)),
       svgButton(what, exportSvg),
       h('button', { type: 'button', class: 'csv', 'aria-label': `CSV of ${what}`, title: 'The plotted series as CSV', onclick: () => {
@@ -188,6 +196,41 @@ function build(p) {
     h('p', { class: 'growth-distance', 'aria-live': 'polite' }),
     h('div', { class: 'plots growth-plots' }, g.occFig.fig, g.occOtherFig.fig));
   fillAgainst(p);
+}
+
+/** The hover read-out of plot `key` at canvas pixel (px, py): the link under the cursor and
+ *  its ratio (mean ± s.d.), the estimate at the nearest frequency, or the occupancy's cell. */
+function readoutAt(p, key, chart, px, py) {
+  const g = p.growth;
+  const at = chart.at(px, py);
+  if (!at) return '';
+  const [x] = at;
+  if (key === 'amplification' && g.gamma) {
+    const i = g.gamma.cars.indexOf(Math.round(x));
+    if (i < 0) return '';
+    const sym = g.gamma.measure === 'amplitude' ? 'Aᵢ/Aᵢ₋₁' : 'Γ';
+    const sd = g.gamma.sd?.[i];
+    return `car ${g.gamma.cars[i]}: ${sym} ${fmt(g.gamma.gamma[i], 4)}${g.gamma.seeds > 1 && Number.isFinite(sd) ? ` ± ${fmt(sd, 2)}` : ''}`;
+  }
+  if (key === 'transfer' && g.transfer) {
+    const { omega, gain, coherence, theory_gain: theory } = g.transfer;
+    if (!omega?.length || !(x > 0)) return '';
+    let best = 0;
+    for (let i = 1; i < omega.length; i += 1) if (Math.abs(Math.log(omega[i] / x)) < Math.abs(Math.log(omega[best] / x))) best = i;
+    const th = theory?.[best];
+    return `ω ${fmt(omega[best], 4)} rad/s: gain ${fmt(gain[best], 4)}, coherence ${fmt(coherence[best], 3)}${th !== undefined ? `, linear |H| ${fmt(th, 4)}` : ''}`;
+  }
+  if (key.startsWith('occupancy') && g.occupancy) {
+    const cell = chart.cellAt(px, py);
+    if (!cell) return '';
+    const [ix, iy] = cell;
+    const o = key === 'occupancy-other' ? g.occupancy.against : g.occupancy;
+    const { spacing_edges: se, speed_edges: ve } = g.occupancy;
+    const n = o?.counts?.[ix]?.[iy];
+    if (n === undefined) return '';
+    return `spacing ${fmt(se[ix], 4)}–${fmt(se[ix + 1], 4)} m, speed ${fmt(ve[iy], 3)}–${fmt(ve[iy + 1], 3)} m/s: ${n} sample${n === 1 ? '' : 's'} (${fmt((100 * n) / o.samples, 3)} %)`;
+  }
+  return '';
 }
 
 /** The other panels with results, as the select's options ("none" first). */

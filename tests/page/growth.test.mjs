@@ -208,6 +208,10 @@ test('the Growth section is saved: a link reopens it open, with its fields, and 
   const transfer = await csv(page, `${P1} figure.plot-transfer button.csv`);
   const occ = await csv(page, `${P1} figure.plot-occupancy button.csv`);
   const distance = await page.textContent(`${P1} .growth-distance`);
+  // the occupancy's hover reads the cell under the cursor: its edges and samples
+  const occBox = await page.locator(`${P1} figure.plot-occupancy canvas`).boundingBox();
+  await page.mouse.move(occBox.x + occBox.width * 0.5, occBox.y + occBox.height * 0.5);
+  assert.match(await page.textContent(`${P1} figure.plot-occupancy .readout`), /^spacing [\d.]+–[\d.]+ m, speed [\d.]+–[\d.]+ m\/s: \d+ samples? \([\d.e-]+ %\)$/);
   await page.waitForFunction(() => !window.platoonLab.savePending?.() && location.hash.includes('growth'));
   const hash = await page.evaluate(() => location.hash);
   const saved = JSON.parse(decodeURIComponent(hash.slice('#lab='.length)));
@@ -262,6 +266,19 @@ test('Γ of the peak-to-peak speed: the panel\'s seeds run again on a worker, th
   assert.deepEqual(stdGamma.rows.map((r) => r[1]), out.amplification);
   assert.notDeepEqual(out.amplitude_ratio, out.amplification);
   assert.match(await page.textContent(`${P1} figure.plot-amplification .caption`), /peak-to-peak/);
+  // hovering the plot reads the link under the cursor: its ratio as the CSV has it, ± its s.d.
+  const hoverText = async (fig) => {
+    const box = await page.locator(`${P1} figure.${fig} canvas`).boundingBox();
+    await page.mouse.move(box.x + box.width * 0.55, box.y + box.height * 0.5);
+    return page.textContent(`${P1} figure.${fig} .readout`);
+  };
+  const read = await hoverText('plot-amplification');
+  const m = read.match(/^car (\d+): Aᵢ\/Aᵢ₋₁ ([\d.]+) ± ([\d.]+)$/);
+  assert.ok(m, read);
+  const row = amp.rows.find((r) => r[0] === Number(m[1]));
+  assert.equal(Number(m[2]), Number(row[1].toPrecision(4)), read);
+  assert.equal(Number(m[3]), Number(row[2].toPrecision(2)), read);
+  assert.match(await hoverText('plot-transfer'), /^ω [\d.]+ rad\/s: gain [\d.]+, coherence [\d.]+, linear \|H\| [\d.]+$/);
   await page.locator(`${P1} figure.plot-amplification`).screenshot({ path: screenshotPath('growth-amplitude') });
   await page.waitForFunction(() => location.hash.includes('measure'));
   const saved = JSON.parse(decodeURIComponent((await page.evaluate(() => location.hash)).slice('#lab='.length)));
