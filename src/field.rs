@@ -10,7 +10,7 @@ use crate::analysis::field::{self as edie, FieldRequest, Paths, SpeedField, Trac
 use crate::budget::{readable_number, Limits};
 use crate::models::{ModelSpec, ParamError};
 use crate::ngsim::{Dataset, LaneDiagram, PlatoonOptions};
-use crate::sim::Scenario;
+use crate::sim::{RunResult, Scenario};
 use serde::Serialize;
 
 /// Where a field's paths come from.
@@ -59,6 +59,7 @@ pub struct FieldResult {
 /// every `interval` s (`None`: the model's step; otherwise a whole number of steps). The
 /// request and the time cells are checked before the run, the whole grid before it is
 /// allocated; errors name `cell`, `window`, `space`, `interval` or the scenario's setting.
+/// [`field_run`] then [`run_field`], the two stages a front end may time apart.
 pub fn simulated_field(
     spec: &ModelSpec,
     scenario: &Scenario,
@@ -66,6 +67,21 @@ pub fn simulated_field(
     interval: Option<f64>,
     request: &FieldRequest,
 ) -> Result<FieldResult, ParamError> {
+    run_field(
+        &field_run(spec, scenario, seed, interval, request)?,
+        request,
+    )
+}
+
+/// The run a field of `request` is computed from: `scenario` with its trajectories recorded
+/// every `interval` s (`None`: the model's step), after every check that needs no run.
+pub fn field_run(
+    spec: &ModelSpec,
+    scenario: &Scenario,
+    seed: u64,
+    interval: Option<f64>,
+    request: &FieldRequest,
+) -> Result<RunResult, ParamError> {
     request.check()?;
     let limits = Limits::current();
     let dt = spec.dt();
@@ -102,21 +118,31 @@ pub fn simulated_field(
     }
     request.check_time_cells((0.0, scenario.duration), &limits)?;
     scenario.validate(spec)?;
-    let r = crate::sim::run(spec, &scenario, seed)?;
+    crate::sim::run(spec, &scenario, seed)
+}
+
+/// The field of `request` from a run's recorded trajectories ([`field_run`]).
+pub fn run_field(r: &RunResult, request: &FieldRequest) -> Result<FieldResult, ParamError> {
     let tr = &r.trajectories;
+    if tr.samples() < 2 {
+        return Err(ParamError::new(
+            "interval",
+            "the run recorded fewer than two trajectory samples: no path to measure",
+        ));
+    }
     let paths = Paths::Platoon {
         t: &tr.t,
         x: &tr.x,
         cars: tr.cars,
     };
-    let field = edie::speed_field(paths, request, &limits)?;
+    let field = edie::speed_field(paths, request, &Limits::current())?;
     Ok(FieldResult {
         field,
         source: FieldSource::Simulated {
             model: r.model,
-            seed,
+            seed: r.seed,
             cars: r.cars,
-            dt,
+            dt: r.dt,
             interval: tr.interval,
         },
     })

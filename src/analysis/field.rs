@@ -404,9 +404,15 @@ impl Paths<'_> {
             if tb <= a || ta >= b {
                 return;
             }
-            let v = (xb - xa) / (tb - ta);
-            let s = if ta < a { xa + v * (a - ta) } else { xa };
-            let e = if tb > b { xa + v * (b - ta) } else { xb };
+            let (s, e) = if ta >= a && tb <= b {
+                (xa, xb)
+            } else {
+                let v = (xb - xa) / (tb - ta);
+                (
+                    if ta < a { xa + v * (a - ta) } else { xa },
+                    if tb > b { xa + v * (b - ta) } else { xb },
+                )
+            };
             lo = lo.min(s.min(e));
             hi = hi.max(s.max(e));
         });
@@ -425,8 +431,9 @@ fn edges(start: f64, end: f64, cell: f64, n: usize) -> Vec<f64> {
 struct Grid {
     te: Vec<f64>,
     xe: Vec<f64>,
-    dt: f64,
-    dx: f64,
+    /// 1 / DT and 1 / DX: a cell's index is found by a product (the edges then decide).
+    inv_dt: f64,
+    inv_dx: f64,
     nt: usize,
     nx: usize,
     distance: Vec<f64>,
@@ -436,12 +443,57 @@ struct Grid {
 }
 
 impl Grid {
+    // `as usize` truncates a non-negative number (its floor) and saturates: no libm `floor`
+    // call on the hot path; below the first edge is cell 0, past the last the last cell.
     fn ti(&self, t: f64) -> usize {
-        (((t - self.te[0]) / self.dt).floor().max(0.0) as usize).min(self.nt - 1)
+        (((t - self.te[0]) * self.inv_dt).max(0.0) as usize).min(self.nt - 1)
     }
 
     fn xj(&self, x: f64) -> usize {
-        (((x - self.xe[0]) / self.dx).floor().max(0.0) as usize).min(self.nx - 1)
+        (((x - self.xe[0]) * self.inv_dx).max(0.0) as usize).min(self.nx - 1)
+    }
+
+    /// The time cell that holds all of [ta, tb], if one does.
+    fn time_cell(&self, ta: f64, tb: f64) -> Option<usize> {
+        let i = self.ti(0.5 * (ta + tb));
+        (self.te[i] <= ta && tb <= self.te[i + 1]).then_some(i)
+    }
+
+    /// Adds the segment from (ta, xa) to (tb, xb), whose times lie in time cell `whole` when
+    /// it is given (one test for a platoon's whole row of segments).
+    fn segment_in(&mut self, whole: Option<usize>, ta: f64, xa: f64, tb: f64, xb: f64) {
+        if let Some(i) = whole {
+            let (lo, hi) = if xa <= xb { (xa, xb) } else { (xb, xa) };
+            let j = self.xj(0.5 * (xa + xb));
+            if self.xe[j] <= lo && hi <= self.xe[j + 1] {
+                self.add(i, j, tb - ta, xb - xa);
+                return;
+            }
+        }
+        self.segment(ta, xa, tb, xb);
+    }
+
+    /// Adds every segment of `paths`.
+    fn paths(&mut self, paths: &Paths<'_>) {
+        match *paths {
+            Paths::Platoon { t, x, cars } => {
+                for k in 1..t.len() {
+                    let (ta, tb) = (t[k - 1], t[k]);
+                    if tb <= self.te[0] || ta >= self.te[self.nt] {
+                        continue;
+                    }
+                    let whole = self.time_cell(ta, tb);
+                    let (a, b) = (&x[(k - 1) * cars..k * cars], &x[k * cars..(k + 1) * cars]);
+                    for (&xa, &xb) in a.iter().zip(b) {
+                        self.segment_in(whole, ta, xa, tb, xb);
+                    }
+                }
+            }
+            Paths::Tracks(_) => paths.segments(|ta, xa, tb, xb| {
+                let whole = self.time_cell(ta, tb);
+                self.segment_in(whole, ta, xa, tb, xb)
+            }),
+        }
     }
 
     fn add(&mut self, i: usize, j: usize, time: f64, distance: f64) {
@@ -450,7 +502,9 @@ impl Grid {
         self.distance[c] += distance;
     }
 
-    /// Adds the segment from (ta, xa) to (tb, xb), tb > ta, clipped to every cell it crosses.
+    /// Adds the segment from (ta, xa) to (tb, xb), tb > ta, clipped to every cell it crosses
+    /// (the whole segment in one cell, the common case of a record at the model's step, is
+    /// [`Grid::segment_in`]'s).
     fn segment(&mut self, ta: f64, xa: f64, tb: f64, xb: f64) {
         let (t0, t1) = (self.te[0], self.te[self.nt]);
         let (x0, x1) = (self.xe[0], self.xe[self.nx]);
@@ -459,13 +513,7 @@ impl Grid {
             return;
         }
         let v = (xb - xa) / (tb - ta);
-        // The whole segment inside one cell: the common case of a record at the model's step.
-        let (i, j) = (self.ti(0.5 * (ta + tb)), self.xj(0.5 * (xa + xb)));
-        if self.te[i] <= ta && tb <= self.te[i + 1] && self.xe[j] <= lo && hi <= self.xe[j + 1] {
-            self.add(i, j, tb - ta, xb - xa);
-            return;
-        }
-        // Otherwise: cut at every edge the segment crosses; each piece lies in one cell.
+        // Cut at every edge the segment crosses; each piece lies in one cell.
         let (s, e) = (ta.max(t0), tb.min(t1));
         let mut cuts = std::mem::take(&mut self.cuts);
         cuts.clear();
@@ -560,15 +608,15 @@ pub fn speed_field(
     let mut g = Grid {
         te: edges(a, b, dt, nt),
         xe: edges(x0, x1, dx, nx),
-        dt,
-        dx,
+        inv_dt: 1.0 / dt,
+        inv_dx: 1.0 / dx,
         nt,
         nx,
         distance: vec![0.0; nt * nx],
         time: vec![0.0; nt * nx],
         cuts: Vec::new(),
     };
-    paths.segments(|ta, xa, tb, xb| g.segment(ta, xa, tb, xb));
+    g.paths(&paths);
     let mut field = SpeedField {
         speed: Vec::with_capacity(nt),
         flow: Vec::with_capacity(nt),

@@ -107,11 +107,25 @@ impl FieldArgs {
         Ok(r)
     }
 
-    fn simulated(&self, model: &str, request: &FieldRequest) -> Result<FieldResult, CliError> {
+    /// The simulated field, and the seconds of the run and of the field apart.
+    fn simulated(
+        &self,
+        model: &str,
+        request: &FieldRequest,
+    ) -> Result<(FieldResult, String), CliError> {
         let spec = model_spec(model, &self.run.set)?;
         let scenario = self.run.scenario()?;
-        field::simulated_field(&spec, &scenario, self.seed, self.interval, request)
-            .map_err(flag_error)
+        let t0 = Instant::now();
+        let run = field::field_run(&spec, &scenario, self.seed, self.interval, request)
+            .map_err(flag_error)?;
+        let t1 = Instant::now();
+        let r = field::run_field(&run, request).map_err(flag_error)?;
+        let times = format!(
+            "run {:.4} s, field {:.4} s",
+            (t1 - t0).as_secs_f64(),
+            t1.elapsed().as_secs_f64()
+        );
+        Ok((r, times))
     }
 
     fn measured(&self, path: &str, request: &FieldRequest) -> Result<FieldResult, CliError> {
@@ -195,16 +209,21 @@ pub fn field(a: &FieldArgs) -> Outcome {
     let quantity = Quantity::parse(&a.quantity).map_err(flag_error)?;
     let request = a.request()?;
     let t0 = Instant::now();
-    let r = match (&a.model, &a.ngsim) {
+    let (r, times) = match (&a.model, &a.ngsim) {
         (Some(_), Some(_)) | (None, None) => {
             return Err(CliError(
                 "give --model M (a simulated run) or --ngsim FILE (a measured lane)".into(),
             ))
         }
         (Some(m), None) => a.simulated(m, &request)?,
-        (None, Some(path)) => a.measured(path, &request)?,
+        (None, Some(path)) => {
+            let r = a.measured(path, &request)?;
+            (
+                r,
+                format!("file and field {:.4} s", t0.elapsed().as_secs_f64()),
+            )
+        }
     };
-    let seconds = t0.elapsed().as_secs_f64();
     if let Some(path) = &a.out {
         std::fs::write(path, field_csv(&r.field)).map_err(|e| CliError(format!("{path}: {e}")))?;
     }
@@ -212,7 +231,7 @@ pub fn field(a: &FieldArgs) -> Outcome {
         write_svg(path, &r, quantity)?;
     }
     let value = serde_json::to_value(&r)?;
-    let mut text = summary(&r, quantity, seconds);
+    let mut text = summary(&r, quantity, &times);
     for (flag, path) in [("cells", &a.out), ("heatmap", &a.svg)] {
         if let Some(p) = path {
             text += &format!("\n{flag} written to {p}");
@@ -248,7 +267,7 @@ fn write_svg(path: &str, r: &FieldResult, quantity: Quantity) -> Result<(), CliE
 }
 
 /// What the field covers, in words, and a map of the quantity (time across, position up).
-fn summary(r: &FieldResult, quantity: Quantity, seconds: f64) -> String {
+fn summary(r: &FieldResult, quantity: Quantity, times: &str) -> String {
     let f = &r.field;
     let (nt, nx) = (f.t_edges.len() - 1, f.x_edges.len() - 1);
     let source = match &r.source {
@@ -285,7 +304,7 @@ fn summary(r: &FieldResult, quantity: Quantity, seconds: f64) -> String {
         Quantity::Density => f.units.density,
     };
     let mut t = format!(
-        "{source}\ngrid {}:{} s × {}:{} m in {nt} × {nx} cells of {} s × {} m; {} occupied; {} from {:.4} to {:.4} {unit}; {:.3} s",
+        "{source}\ngrid {}:{} s × {}:{} m in {nt} × {nx} cells of {} s × {} m; {} occupied; {} from {:.4} to {:.4} {unit}; {times}",
         Plain(f.t_edges[0]),
         Plain(f.t_edges[nt]),
         Plain(f.x_edges[0]),
@@ -296,7 +315,6 @@ fn summary(r: &FieldResult, quantity: Quantity, seconds: f64) -> String {
         quantity.name(),
         Plain(lo),
         Plain(hi),
-        seconds
     );
     if nt > 100 || nx > 60 {
         return t + "\n(map shown for at most 100 x 60 cells; --json or --out has every cell)";
