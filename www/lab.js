@@ -119,6 +119,10 @@ export function safe(f) {
  * @property {boolean} [running] a run of the panel is queued or running
  * @property {{spec: any, scenario: any, seed: number, seeds: number} | null} [shown] the
  *   settings of the result shown (what Cancel goes back to)
+ * @property {{t: [number, number], x: [number, number]}} [view] the trajectories' zoom (s, m;
+ *   www/zoom.js); `follow` the followed car (0 = the leader); `detail` a fine zoom's re-run
+ * @property {number} [follow]
+ * @property {any} [detail]
  */
 
 /**
@@ -148,7 +152,7 @@ export function panelConfig(p) {
 /** The panel's own settings, as saved (the reference belongs to the lab).
  *  @param {Panel} p */
 export function panelState(p) {
-  return { spec: p.spec, scenario: p.scenario, seed: p.seed, seeds: p.seeds, calib: ctx.calib?.state(p), growth: ctx.growth?.state(p) };
+  return { spec: p.spec, scenario: p.scenario, seed: p.seed, seeds: p.seeds, calib: ctx.calib?.state(p), growth: ctx.growth?.state(p), view: p.view };
 }
 
 /** Everything the lab holds, as the URL keeps it and Save JSON writes it (read back by the

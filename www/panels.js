@@ -39,6 +39,7 @@ export function addPanel(config, { run = true, save = true } = {}) {
     timer: null,
     savedCalib: config.calib,
     savedGrowth: config.growth,
+    view: config.view,
   };
   lab.panels.push(p);
   buildPanel(p);

@@ -5,6 +5,8 @@ import { $, drawTarget, fmt, h, sizeCanvas } from './dom.js';
 import { queueDraw } from './draws.js';
 import { extent, extentsOf } from './extents.js';
 import { ctx, KMH, lab, modelLabel, panelMessage, panelName, PLOTS, safe, timings } from './lab.js';
+import { attachZoom, showFollow, trajectoryDraw } from './zoom.js';
+import { markStd } from './follow.js';
 
 /** @typedef {import('./lab.js').Panel} Panel */
 
@@ -90,11 +92,15 @@ export function drawPlot(p, key, ranges) {
   let chart;
   if (key === 'traj') {
     const n = r.trajectories.cars;
-    chart = safe((w) => w.drawTrajectories(target, r.trajectories, {
-      ...opts, title: `${name}: trajectories (seed ${r.summary.seeds[0]})`, carStride: Math.max(1, Math.ceil(n / 100)),
+    // the view, the fine re-run where it covers the view, the followed car (www/zoom.js)
+    const z = trajectoryDraw(p, ranges);
+    chart = safe((w) => w.drawTrajectories(target, z.data, {
+      ...opts, ...z.opts, title: `${name}: trajectories (seed ${r.summary.seeds[0]})`, carStride: Math.max(1, Math.ceil(n / 100)),
     }));
+    attachZoom(p, canvas, fig);
   } else if (key === 'std') {
     chart = safe((w) => w.drawStd(target, [stdSeries(p)], { ...opts, ...referenceOpts(), title: `${name}: std of speed` }));
+    markStd(p, canvas, chart);
   } else if (key === 'ss') {
     // The window's states only (Figure 8 c/d): the start-up from standstill is not a state of
     // the plane, and would draw Newell's single point as a line from the origin.
@@ -149,6 +155,7 @@ export function queuePanel(p, ranges) {
   queueDraw(`${p.uid}:facts`, () => {
     if (!shown()) return;
     showFacts(p);
+    showFollow(p);
     timings.lastDrawMs = drawMs.get(p) ?? 0;
     drawMs.delete(p);
     p.el.dataset.draws = String(Number(p.el.dataset.draws) + 1);

@@ -7,7 +7,7 @@
 // Messages in:  {type: 'init', module} | {type: 'run', id, config} | {type: 'bench', id, models, seconds}
 //               | {type: 'crash-test', id, message} | {type: 'calib-eval', id, problem, candidates}
 //               | {type: 'calib-seeds', id, problem, candidate, from, to}
-//               | {type: 'sweep-cell', id, request, index}
+//               | {type: 'sweep-cell', id, request, index} | {type: 'traj-window', id, config, window, interval}
 //               | {type: 'growth-transfer', id, config, car, segment} | {type: 'growth-occupancy', id, config, car, against}
 //               | {type: 'growth-amplitude', id, config}
 //               | {type: 'parse-state', id, source: File | string, encoded} | {type: 'read-reference', id, file}
@@ -17,7 +17,7 @@
 //               | {type: 'error', id, error: {message, parameter, panic}}
 // A run's `result` is a PanelResult (below).
 import init, {
-  PanelRun, benchRun, checkBytes, compareRun, crashTest, evaluateCandidates, growthAmplitude, growthOccupancy, growthTransfer, parseLabState, readPlatoonRecord, readReferenceCsv, runCandidateSeeds, sweepCell,
+  PanelRun, benchRun, checkBytes, compareRun, crashTest, evaluateCandidates, growthAmplitude, growthOccupancy, growthTransfer, parseLabState, readPlatoonRecord, readReferenceCsv, runCandidateSeeds, sweepCell, trajectoryWindow,
   init as installPanicHook,
 } from './pkg/platoon_lab.js';
 import { ngsimMessage } from './ngsim-worker.js'; // every ngsim-* message (www/ngsim.js)
@@ -246,6 +246,11 @@ scope.onmessage = async (event) => {
       scope.postMessage({ type: 'result', id: msg.id, result: growthOccupancy(msg.config, msg.car, msg.against ?? undefined) });
     } else if (msg.type === 'sweep-cell') {
       scope.postMessage({ type: 'result', id: msg.id, result: sweepCell(msg.request, msg.index) });
+    }
+    else if (msg.type === 'traj-window') {
+      // a zoomed diagram's detail: the panel's first seed recorded again inside the window (www/zoom.js)
+      const result = trajectoryWindow(msg.config, msg.window, msg.interval);
+      scope.postMessage({ type: 'result', id: msg.id, result }, buffers(result));
     }
     else if (msg.type === 'parse-state') scope.postMessage({ type: 'result', id: msg.id, result: await parseState(msg) });
     else if (msg.type === 'read-reference') scope.postMessage({ type: 'result', id: msg.id, result: await readReference(msg) });

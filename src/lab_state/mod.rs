@@ -24,6 +24,7 @@ pub mod growth;
 pub mod ngsim;
 pub mod reference_csv;
 pub mod scan;
+pub mod view;
 
 pub use crate::budget::readable_number as show;
 use crate::budget::{Cost, Limit, Limits};
@@ -114,6 +115,9 @@ pub struct PanelState {
     /// fields, checked against the panel's platoon and the lab's panels ([`growth::check`]).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub growth: Option<growth::SavedGrowth>,
+    /// The time–space diagram's zoom ([`view::PanelView`]); `None`: the whole run.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub view: Option<view::PanelView>,
 }
 
 /// A refused state: `field` is the JSON path of what was refused (empty for the whole text).
@@ -196,6 +200,8 @@ struct PanelIn {
     calib: Option<calib::SavedCalib>,
     #[serde(default, deserialize_with = "present")]
     growth: Option<growth::SavedGrowth>,
+    #[serde(default, deserialize_with = "present")]
+    view: Option<view::PanelView>,
 }
 
 /// [`Scenario`]'s fields, each optional: an absent field takes the paper's value, absent
@@ -570,6 +576,9 @@ fn complete_panel(p: PanelIn, limits: &Limits) -> Result<PanelState, StateError>
     if let Some(c) = &mut saved {
         calib::check(c, &spec, limits).map_err(|e| prefixed("calib", e))?;
     }
+    if let Some(v) = &p.view {
+        view::check(v, &scenario, spec.dt())?;
+    }
     let panel = PanelState {
         spec,
         scenario,
@@ -577,6 +586,7 @@ fn complete_panel(p: PanelIn, limits: &Limits) -> Result<PanelState, StateError>
         seeds: seeds as usize,
         calib: saved,
         growth: p.growth,
+        view: p.view,
     };
     limits.check("", &panel.cost()).map_err(budget_refusal)?;
     Ok(panel)

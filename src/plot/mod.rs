@@ -5,6 +5,7 @@
 //! | function | paper | what it shows |
 //! |---|---|---|
 //! | [`draw_trajectories`] | Figures 9a–12a, A1 | time–space diagram coloured by speed |
+//! | [`draw_follow`] | issue 24 | one followed car: speed (and its leader's), gap and acceleration against time |
 //! | [`draw_std_curves`] | Figures 4b, 7, 9b–12b | std of speed vs car number, seed band, field reference, fit |
 //! | [`draw_speed_spacing`] | Figure 8 c/d | speed–spacing plane of chosen followers |
 //! | [`draw_speed_time`] | Figure 8 a/b | speed vs time of a follower and its leader |
@@ -32,6 +33,7 @@
 mod common;
 mod convergence;
 mod field;
+mod follow;
 mod frame;
 mod gain;
 mod gap_fit;
@@ -50,6 +52,7 @@ pub use convergence::{
     draw_convergence, draw_traces, ConvergencePlot, GenerationSpread, ParamTrace, TracesPlot,
 };
 pub use field::{draw_field, FieldPlot, MAX_FIELD_CELLS};
+pub use follow::{draw_follow, follow_series, FollowPlot, FollowSeries};
 pub use gain::{draw_gain, GainPlot, GainSeries};
 pub use gap_fit::{draw_gap_fit, GapFitPlot, GapFitWindow, GapTrace};
 pub use heatmap::{

@@ -76,6 +76,28 @@ impl TrajectoryData<'_> {
         }
     }
 
+    /// The samples `[lo, hi)` of vehicle `car` that draw the time window `(t0, t1)`: from the
+    /// last sample at or before t0 to the first at or after t1 (the pieces crossing the
+    /// window's edges), so that a zoomed view costs only the samples it shows.
+    fn window(&self, car: usize, (t0, t1): (f64, f64)) -> (usize, usize) {
+        let n = self.samples(car);
+        let first_at_or_after = |t: f64| {
+            let (mut lo, mut hi) = (0, n);
+            while lo < hi {
+                let mid = (lo + hi) / 2;
+                if self.at(car, mid).0 < t {
+                    lo = mid + 1;
+                } else {
+                    hi = mid;
+                }
+            }
+            lo
+        };
+        let lo = first_at_or_after(t0).min(n).saturating_sub(1);
+        let hi = (first_at_or_after(t1) + 1).min(n);
+        (lo, hi.max(lo))
+    }
+
     fn validate(&self) -> Result<(), PlotError> {
         match *self {
             TrajectoryData::Platoon { t, x, v, cars } => {
@@ -439,8 +461,14 @@ pub fn draw_trajectories<DB: DrawingBackend>(
         if is_flagged[car] {
             continue;
         }
-        let samples = plot.data.samples(car);
         let step = sample_step(&plot.data, car, px_s);
+        // the samples of the time window only, from a multiple of the step (the samples drawn
+        // stay the same ones as the view pans)
+        let (lo, hi) = plot.data.window(car, r.x);
+        if hi < lo + 2 {
+            continue;
+        }
+        let lo = lo / step * step;
         // runs of one colour bin, each drawn as one path
         let mut run: Vec<(f64, f64)> = Vec::new();
         let mut run_bin = usize::MAX;
@@ -452,12 +480,12 @@ pub fn draw_trajectories<DB: DrawingBackend>(
             run.clear();
             Ok(())
         };
-        let mut prev = plot.data.at(car, 0);
+        let mut prev = plot.data.at(car, lo);
         let mut last_px = (i32::MIN, i32::MIN);
-        let last = samples.saturating_sub(1);
-        for i in (step..samples)
+        let last = hi - 1;
+        for i in (lo + step..hi)
             .step_by(step)
-            .chain((last % step != 0).then_some(last))
+            .chain(((last - lo) % step != 0).then_some(last))
         {
             let cur = plot.data.at(car, i);
             let seg = clip_segment((prev.0, prev.1 * k), (cur.0, cur.1 * k), r.x, r.y);
@@ -492,7 +520,8 @@ pub fn draw_trajectories<DB: DrawingBackend>(
     // flagged vehicles, blue, on top
     let flag_style = ShapeStyle::from(&FLAG_BLUE).stroke_width(lw + 1);
     for &car in plot.flagged {
-        let pts = (0..plot.data.samples(car)).map(|i| {
+        let (lo, hi) = plot.data.window(car, r.x);
+        let pts = (lo..hi).map(|i| {
             let (t, x, _) = plot.data.at(car, i);
             (t, x * k)
         });
@@ -508,7 +537,8 @@ pub fn draw_trajectories<DB: DrawingBackend>(
     let casing = ShapeStyle::from(&WHITE).stroke_width(lw + 4);
     for h in plot.highlighted {
         let st = ShapeStyle::from(&h.colour).stroke_width(lw + 2);
-        let pts = (0..plot.data.samples(h.vehicle)).map(|i| {
+        let (lo, hi) = plot.data.window(h.vehicle, r.x);
+        let pts = (lo..hi).map(|i| {
             let (t, x, _) = plot.data.at(h.vehicle, i);
             (t, x * k)
         });

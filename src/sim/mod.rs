@@ -18,6 +18,7 @@ pub mod paper;
 pub mod run;
 pub mod scenario;
 pub mod table1;
+pub mod window;
 
 pub use batch::{std_curves, std_curves_until, StdBatch, StopFlag, Threads};
 pub use csv::{trajectories_csv, write_trajectories_csv};
@@ -32,6 +33,7 @@ pub use run::{
 };
 pub use scenario::{Perturbation, Scenario, Start};
 pub use table1::{ranking_note, table1_csv, Table1Line};
+pub use window::record_window;
 
 /// The benchmark workload: the paper's 95-car, 1500 s scenario with the std recorder on and no
 /// trajectories. The CLI's `bench` and the page's benchmark time runs of it.

@@ -280,7 +280,9 @@ pub(crate) fn plot_error(e: PlotError) -> JsValue {
 
 /// Time–space diagram coloured by speed (Figures 9a–12a). `data`: `{t, x, v, cars}` as the
 /// worker's `trajectories` (row-major `[sample * cars + car]`, metres, m/s). Options: `xRange`
-/// (s), `yRange` (km), `speedRangeKmh`, `carStride`.
+/// (s), `yRange` (km), `speedRangeKmh`, `carStride`, `highlight` (`[{vehicle, colour, label}]`:
+/// cars (0 = the leader) drawn thick in palette colours with a legend entry each: the followed
+/// car and its leader).
 #[wasm_bindgen(js_name = drawTrajectories)]
 pub fn draw_trajectories(
     target: JsValue,
@@ -298,8 +300,18 @@ pub fn draw_trajectories(
         v: &v,
         cars,
     });
+    let highlighted: Vec<plot::Highlight> = o
+        .highlight
+        .iter()
+        .map(|h| plot::Highlight {
+            vehicle: h.vehicle,
+            colour: st.series_colour(h.colour),
+            label: &h.label,
+        })
+        .collect();
     p.title = o.title.as_deref();
     p.car_stride = car_stride;
+    p.highlighted = &highlighted;
     p.time_range = o.x_range;
     p.position_range = o.y_range;
     p.speed_range_kmh = o.speed_range_kmh;
@@ -539,4 +551,131 @@ pub fn draw_gain(target: JsValue, series: JsValue, options: JsValue) -> Result<C
 pub fn nice_range(min: f64, max: f64) -> Vec<f64> {
     let (a, b) = plot::nice_range((min, max));
     vec![a, b]
+}
+
+/// One step of a time–space diagram's zoom ([`crate::lab_state::view`]): `op` is `{zoom: f,
+/// at: [t s, x m]}` (f < 1 zooms in about the point), `{pan: [Δt s, Δx m]}` or `{to: {t, x}}`
+/// (a box, or a saved view, kept inside the run); `full` the whole run's `{t, x}` (s, m),
+/// `view` the shown one (absent: `full`), `dt` the model's step (s). Returns `{view, note}`:
+/// the new view, and why a zoom stopped (`null` when it went as asked).
+#[wasm_bindgen(js_name = trajectoryView)]
+pub fn trajectory_view(
+    full: JsValue,
+    view: JsValue,
+    op: JsValue,
+    dt: f64,
+) -> Result<JsValue, JsValue> {
+    use crate::lab_state::view::PanelView;
+    #[derive(Deserialize)]
+    #[serde(untagged)]
+    enum Op {
+        Zoom { zoom: f64, at: (f64, f64) },
+        Pan { pan: (f64, f64) },
+        To { to: PanelView },
+    }
+    #[derive(serde::Serialize)]
+    struct Out {
+        view: PanelView,
+        note: Option<String>,
+        whole: bool,
+    }
+    let read = |v: JsValue, what: &str| -> Result<PanelView, JsValue> {
+        serde_wasm_bindgen::from_value(v).map_err(|e| input_error(what, e))
+    };
+    let full = read(full, "full")?;
+    let view = if view.is_undefined() || view.is_null() {
+        full
+    } else {
+        read(view, "view")?
+    };
+    let op: Op = serde_wasm_bindgen::from_value(op).map_err(|e| input_error("op", e))?;
+    let (view, note) = match op {
+        Op::Zoom { zoom, at } => view.zoomed(zoom, at, full, dt),
+        Op::Pan { pan } => (view.panned(pan, full, dt), None),
+        Op::To { to } => to.clamped(full, dt),
+    };
+    super::to_js(&Out {
+        whole: view.covers(&full),
+        view,
+        note,
+    })
+}
+
+/// The trajectories of a panel's first seed recorded again inside `window` = `[a, b]` s every
+/// `interval` s (0: the model's step), for a zoom finer than the panel's record
+/// ([`crate::sim::record_window`]: the same bits where the times coincide). `config`: the
+/// panel's `{spec, scenario, seed, seeds}`. Returns `{interval, cars, t, x, v, spacing}` as the
+/// run's `trajectories` (Float64Arrays, metres, m/s) and `dt`, the model's step; refusals name
+/// `window`, `interval` or the panel's setting.
+#[wasm_bindgen(js_name = trajectoryWindow)]
+pub fn trajectory_window(
+    config: JsValue,
+    window: Vec<f64>,
+    interval: f64,
+) -> Result<JsValue, JsValue> {
+    super::init();
+    let c: super::PanelConfig =
+        serde_wasm_bindgen::from_value(config).map_err(|e| input_error("panel", e))?;
+    let seeds = c.validate().map_err(|e| super::param_error(&e))?;
+    let &[a, b] = window.as_slice() else {
+        return Err(input_error("window", "expected [start, end] in s"));
+    };
+    let tr = crate::sim::record_window(
+        &c.spec,
+        &c.scenario,
+        seeds[0],
+        (a, b),
+        interval,
+        &crate::budget::Limits::current(),
+    )
+    .map_err(|e| super::param_error(&e))?;
+    let out = js_sys::Object::new();
+    let put = |k: &str, v: JsValue| Reflect::set(&out, &k.into(), &v).map(|_| ());
+    let arr = |v: &[f64]| -> JsValue { Float64Array::from(v).into() };
+    put("interval", tr.interval.into())?;
+    put("cars", (tr.cars as f64).into())?;
+    put("dt", c.spec.dt().into())?;
+    put("t", arr(&tr.t))?;
+    put("x", arr(&tr.x))?;
+    put("v", arr(&tr.v))?;
+    put("spacing", arr(&tr.spacing))?;
+    Ok(out.into())
+}
+
+impl super::target::Figure for plot::FollowPlot<'_> {
+    fn draw<DB: DrawingBackend>(
+        &self,
+        area: &DrawingArea<DB, plotters::coord::Shift>,
+        style: &PlotStyle,
+    ) -> Result<Drawn, PlotError> {
+        plot::draw_follow(area, self, style).map(Drawn::from)
+    }
+}
+
+/// The followed car of a time–space diagram: its speed and its leader's, its gap and its
+/// acceleration against time ([`plot::follow_series`], [`plot::draw_follow`]). `data`: the
+/// trajectories drawn (`{t, x, v, cars}`, metres, m/s), `car` 0 = the leader, `length` the
+/// vehicle length (m). Options: `title`, `scale`, `xRange` (s: the diagram's view).
+#[wasm_bindgen(js_name = drawFollow)]
+pub fn draw_follow(
+    target: JsValue,
+    data: JsValue,
+    car: usize,
+    length: f64,
+    options: JsValue,
+) -> Result<Chart, JsValue> {
+    let o = ChartOpts::from_js(options)?;
+    let (t, x, v) = (need(&data, "t")?, need(&data, "x")?, need(&data, "v")?);
+    let cars = number(&data, "cars").unwrap_or(0.0) as usize;
+    let s = plot::follow_series((&t, &x, &v, cars), car, length, o.x_range).map_err(plot_error)?;
+    let label = format!("car {}", car + 1);
+    let leader = format!("car {}, its leader", car);
+    let p = plot::FollowPlot {
+        title: o.title.as_deref(),
+        label: &label,
+        leader_label: &leader,
+        series: &s,
+        time_range: o.x_range,
+    };
+    draw_on(target, &p, &o.style())
 }

@@ -1,0 +1,54 @@
+// Following one car of a panel's time–space diagram (issue 24, www/zoom.js): its read-out, its
+// small plot of speed, gap and acceleration against time (the core's drawFollow, over the
+// diagram's view, from the data the diagram draws: the fine re-run where there is one), and
+// its point on the panel's std curve.
+import { drawTarget, fmt, sizeCanvas } from './dom.js';
+import { modelLabel, safe } from './lab.js';
+import { sharedRanges } from './plots.js';
+import { trajectoryDraw } from './zoom.js';
+
+/** @typedef {import('./lab.js').Panel} Panel */
+
+/** The followed car's read-out. @param {Panel} p */
+export function followReadout(p) {
+  const car = /** @type {number} */ (p.follow);
+  const std = p.result.std.mean[car];
+  const who = car > 0 ? ` (its leader: car ${car})` : ' (the platoon leader)';
+  return `Following car ${car + 1}${who}: std of speed ${fmt(std)} m/s over the analysis window, ringed on the std plot.`;
+}
+
+/** Draws the followed car's plot on `canvas` (the core's drawFollow). @param {Panel} p
+ *  @param {HTMLCanvasElement} canvas */
+export function drawFollow(p, canvas) {
+  const r = p.result;
+  const car = /** @type {number} */ (p.follow);
+  const z = trajectoryDraw(p, sharedRanges());
+  const scale = sizeCanvas(canvas);
+  const chart = safe((w) => w.drawFollow(drawTarget(canvas), z.data, car, r.summary.vehicle_length, {
+    scale, xRange: z.opts.xRange, title: `${modelLabel(r.spec.model)}: car ${car + 1}, seed ${r.summary.seeds[0]}`,
+  }));
+  p.charts.follow?.free();
+  p.charts.follow = chart;
+}
+
+/** Rings the followed car's point on the std plot just drawn (`chart` its core Chart). The
+ *  core maps the point; this only strokes the ring. @param {Panel} p */
+export function markStd(p, canvas, chart) {
+  const car = p.follow;
+  if (car === undefined || !chart) return;
+  const y = p.result.std.mean[car];
+  if (!Number.isFinite(y)) return;
+  const [px, py] = chart.toPixel(car + 1, y);
+  const g = canvas.getContext('2d');
+  const dpr = canvas.width / Math.max(1, canvas.clientWidth);
+  g.save();
+  g.lineWidth = 2.5 * dpr;
+  g.strokeStyle = '#000';
+  g.beginPath();
+  g.arc(px, py, 7 * dpr, 0, 2 * Math.PI);
+  g.stroke();
+  g.font = `${12 * dpr}px sans-serif`;
+  g.fillStyle = '#000';
+  g.fillText(`car ${car + 1}`, px + 9 * dpr, py - 9 * dpr);
+  g.restore();
+}

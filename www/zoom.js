@@ -1,0 +1,361 @@
+// The time–space diagram as an instrument (issue 24): zoom and pan on each panel's trajectories
+// by mouse and keyboard, the view saved with the panel (src/lab_state/view.rs), "link views",
+// the detail of a fine zoom re-run by the engine (src/sim/window.rs), and following one car.
+// The core does the view arithmetic (trajectoryView: zoom about a point, pan, box, kept inside
+// the run and no finer than ten model steps) and draws; this file only wires events to it.
+import { $, fmt, h } from './dom.js';
+import { ctx, lab, panelName, safe, saveState, timings } from './lab.js';
+import { drawPlot, sharedRanges } from './plots.js';
+import { drawFollow, followReadout } from './follow.js';
+
+/** @typedef {import('./lab.js').Panel} Panel */
+/** @typedef {{t: [number, number], x: [number, number]}} View */
+
+/** Wheel zoom per 100 px of wheel travel; the keyboard's + and − zoom by KEY_ZOOM. */
+const WHEEL_ZOOM = 1.25;
+const KEY_ZOOM = 0.8;
+/** Arrow keys pan by this fraction of the view. */
+const KEY_PAN = 0.1;
+/** A drag shorter than this (CSS px) is a click (it picks a car). */
+const CLICK_PX = 4;
+/** The re-run of a fine zoom waits this long after the last change of the view, ms. */
+const DETAIL_DELAY = 150;
+/** A view with fewer coarse samples than this fraction of its pixel columns is re-run finer. */
+const DETAIL_BELOW = 0.5;
+/** Samples × cars a detail re-run asks for at most (the core's limit bounds it too). */
+const DETAIL_CELLS = 2e6;
+
+export const zoom = { linked: false };
+
+/** For the page tests (tests/page/zoom.test.mjs): panel `i`'s coarse record and its detail
+ *  re-run, as plain arrays. */
+function probe(i) {
+  const p = lab.panels[i];
+  const plain = (/** @type {any} */ d) => d && { interval: d.interval, cars: d.cars, t: Array.from(d.t), x: Array.from(d.x), v: Array.from(d.v), spacing: Array.from(d.spacing) };
+  return p?.result ? { coarse: plain(p.result.trajectories), detail: p.detail ? { window: p.detail.window, ms: p.detail.ms, ...plain(p.detail.data) } : null } : null;
+}
+
+/** The whole run's view (s, m) as the diagram shows it unzoomed: the shared axes' ranges, else
+ *  the run's own extent. @param {Panel} p @returns {View} */
+export function fullView(p, ranges) {
+  const r = p.result;
+  const tr = ranges.traj ?? {};
+  const t = r.trajectories.t;
+  const x = r.extents?.x;
+  return {
+    t: tr.xRange ?? [t[0], t[t.length - 1]],
+    x: tr.yRange ? [tr.yRange[0] * 1000, tr.yRange[1] * 1000] : [x[0], x[1]],
+  };
+}
+
+/** What drawPlot draws for the panel's trajectories: the data (the fine re-run where it covers
+ *  the view), the ranges of the view and the followed car's highlights. @param {Panel} p */
+export function trajectoryDraw(p, ranges) {
+  const r = p.result;
+  const base = ranges.traj ?? {};
+  let data = r.trajectories;
+  let opts = {};
+  if (p.view) {
+    const full = fullView(p, ranges);
+    const { view } = safe((w) => w.trajectoryView(full, null, { to: p.view }, r.summary.dt));
+    opts = { xRange: view.t, yRange: [view.x[0] / 1000, view.x[1] / 1000] };
+    const fine = p.detail;
+    if (fine && fine.result === r && fine.window[0] <= view.t[0] && fine.window[1] >= view.t[1]) data = fine.data;
+  }
+  if (p.view) scheduleDetail(p);
+  const car = p.follow;
+  const highlight = car === undefined || car >= r.trajectories.cars ? [] : [
+    { vehicle: car, colour: 0, label: `car ${car + 1} (followed)` },
+    ...(car > 0 ? [{ vehicle: car - 1, colour: 1, label: `car ${car}, its leader` }] : []),
+  ];
+  return { data, opts: { ...base, ...opts, highlight } };
+}
+
+/** Sets panel `p`'s view (undefined: the whole run) and redraws; with "link views", every
+ *  panel's. `note`: why the zoom stopped. @param {Panel} p @param {View | undefined} view */
+function setView(p, view, note = null) {
+  const targets = zoom.linked ? lab.panels.filter((q) => q.result) : [p];
+  for (const q of targets) {
+    q.view = view && { t: [view.t[0], view.t[1]], x: [view.x[0], view.x[1]] };
+    redraw(q);
+    const el = q.el && $('.zoom-note', q.el);
+    if (el) el.textContent = note ?? '';
+  }
+  saveState();
+}
+
+/** @type {Set<Panel>} */
+const pending = new Set();
+let frame = 0;
+
+/** Redraws the panel's trajectories at the next animation frame (a burst of wheel events
+ *  draws once), and asks for the detail of a fine view. @param {Panel} p */
+function redraw(p) {
+  pending.add(p);
+  if (!frame) frame = requestAnimationFrame(drawPending);
+  scheduleDetail(p);
+}
+
+function drawPending() {
+  frame = 0;
+  const ranges = sharedRanges();
+  for (const p of [...pending]) {
+    pending.delete(p);
+    if (!p.result || !p.el?.isConnected) continue;
+    const t0 = performance.now();
+    try {
+      drawPlot(p, 'traj', ranges);
+    } catch (e) {
+      const el = $('.zoom-note', p.el);
+      if (el) el.textContent = `Could not draw the zoomed trajectories: ${e.message}`;
+    }
+    const ms = performance.now() - t0;
+    (timings.zoomMs ??= []).push(ms);
+    if (timings.zoomMs.length > 200) timings.zoomMs.shift();
+  }
+}
+
+/** The canvas pixel (backend pixels) of a mouse event. */
+function pixel(canvas, e) {
+  const dpr = canvas.width / canvas.clientWidth;
+  return [e.offsetX * dpr, e.offsetY * dpr];
+}
+
+/** The current view of panel `p` (its saved one, or the whole run). @param {Panel} p */
+function current(p) {
+  const full = fullView(p, sharedRanges());
+  const view = p.view ? safe((w) => w.trajectoryView(full, null, { to: p.view }, p.result.summary.dt)).view : full;
+  return { full, view };
+}
+
+/** Applies one core view step to panel `p`. @param {Panel} p */
+function step(p, op) {
+  if (!p.result) return;
+  const { full, view } = current(p);
+  const out = safe((w) => w.trajectoryView(full, view, op, p.result.summary.dt));
+  setView(p, out.whole ? undefined : out.view, out.note ?? null);
+}
+
+/** Zooms by `factor` about the centre of the view (keyboard). @param {Panel} p */
+function zoomCentre(p, factor) {
+  const { view } = current(p);
+  step(p, { zoom: factor, at: [(view.t[0] + view.t[1]) / 2, (view.x[0] + view.x[1]) / 2] });
+}
+
+/** Makes the panel's trajectory canvas an instrument: focusable and named, wheel, drag,
+ *  shift-drag, double-click, the keys; a click follows a car. Once per canvas.
+ *  @param {Panel} p @param {HTMLCanvasElement} canvas @param {HTMLElement} fig */
+export function attachZoom(p, canvas, fig) {
+  if (canvas.dataset.zoom) return;
+  canvas.dataset.zoom = 'on';
+  const api = /** @type {any} */ (window).platoonLab;
+  if (api && !api.zoom) {
+    api.zoom = probe;
+    api.zoomRect = (/** @type {number} */ i) => Array.from(lab.panels[i]?.charts.traj?.plotRect ?? []);
+    /** the detail re-run of `window` at the model's step (tests/page/zoom-bench.mjs) */
+    api.zoomRerun = (/** @type {any} */ config, /** @type {number[]} */ window) => ctx.engine.submit({ type: 'traj-window', config, window, interval: 0 }, 'zoom-bench');
+  }
+  canvas.tabIndex = 0;
+  canvas.setAttribute('aria-label', `Time–space trajectories of panel ${panelName(p)}, coloured by speed. `
+    + 'Zoom: mouse wheel or + and −; pan: drag or the arrow keys; shift-drag zooms to a box; '
+    + 'double-click, Escape or 0 shows the whole run. Click a trajectory, or type a car number in the field below, to follow that car.');
+  linkViewsBox();
+  const box = h('div', { class: 'zoom-box', hidden: true });
+  Object.assign(box.style, { position: 'absolute', border: '1px dashed #222', background: 'rgba(0,90,255,0.08)', pointerEvents: 'none' });
+  fig.style.position = 'relative';
+  fig.append(box);
+  const note = h('p', { class: 'zoom-note note', role: 'status' }, '');
+  const field = h('input', {
+    type: 'number', min: '1', step: '1', class: 'follow-car', 'aria-label': `Follow car number (panel ${panelName(p)})`,
+    title: 'The car to follow (1 = the platoon leader); empty: none',
+  });
+  field.addEventListener('change', () => {
+    const v = field.value.trim();
+    if (v === '') follow(p, undefined);
+    else follow(p, Number(v) - 1);
+  });
+  const followBox = h('div', { class: 'follow', hidden: true },
+    h('p', { class: 'follow-readout', role: 'status', 'aria-live': 'polite' }, ''),
+    h('canvas', { class: 'follow-plot', 'aria-label': 'Speed, gap and acceleration of the followed car against time' }));
+  Object.assign(/** @type {HTMLElement} */ ($('canvas', followBox)).style, { width: '100%', height: '380px', display: 'block' });
+  fig.append(h('div', { class: 'zoom-bar' },
+    h('label', {}, 'follow car ', field),
+    h('button', { type: 'button', class: 'zoom-reset', 'aria-label': `Show the whole run (panel ${panelName(p)})`, onclick: () => setView(p, undefined) }, 'whole run'),
+    note), followBox);
+
+  canvas.addEventListener('wheel', (e) => {
+    const chart = p.charts.traj;
+    const at = chart?.at(...pixel(canvas, e));
+    if (!at) return; // off the plotting area the page scrolls
+    e.preventDefault();
+    const lines = e.deltaMode === 1 ? 16 : e.deltaMode === 2 ? 400 : 1;
+    step(p, { zoom: WHEEL_ZOOM ** ((e.deltaY * lines) / 100), at: [at[0], at[1] * 1000] });
+  }, { passive: false });
+
+  /** @type {{x: number, y: number, shift: boolean, view: View, full: View, moved: boolean, rect: number[]} | null} */
+  let drag = null;
+  canvas.addEventListener('mousedown', (e) => {
+    if (e.button !== 0 || !p.charts.traj) return;
+    const { full, view } = current(p);
+    drag = { x: e.offsetX, y: e.offsetY, shift: e.shiftKey, view, full, moved: false, rect: Array.from(p.charts.traj.plotRect) };
+    e.preventDefault();
+    canvas.focus();
+  });
+  canvas.addEventListener('mousemove', (e) => {
+    if (!drag) return;
+    const dx = e.offsetX - drag.x;
+    const dy = e.offsetY - drag.y;
+    if (Math.hypot(dx, dy) >= CLICK_PX) drag.moved = true;
+    if (!drag.moved) return;
+    if (drag.shift) {
+      Object.assign(box.style, {
+        left: `${canvas.offsetLeft + Math.min(drag.x, e.offsetX)}px`, top: `${canvas.offsetTop + Math.min(drag.y, e.offsetY)}px`,
+        width: `${Math.abs(dx)}px`, height: `${Math.abs(dy)}px`,
+      });
+      box.hidden = false;
+      return;
+    }
+    const dpr = canvas.width / canvas.clientWidth;
+    const [l, t, r, b] = drag.rect;
+    const per = [(drag.view.t[1] - drag.view.t[0]) / (r - l), (drag.view.x[1] - drag.view.x[0]) / (b - t)];
+    const out = safe((w) => w.trajectoryView(drag.full, drag.view, { pan: [-dx * dpr * per[0], dy * dpr * per[1]] }, p.result.summary.dt));
+    setView(p, out.whole ? undefined : out.view);
+  });
+  const end = (e) => {
+    if (!drag) return;
+    const d = drag;
+    drag = null;
+    box.hidden = true;
+    if (!d.moved) {
+      pick(p, canvas, e);
+      return;
+    }
+    if (!d.shift) return;
+    const chart = p.charts.traj;
+    const dpr = canvas.width / canvas.clientWidth;
+    const [l, t, r, b] = d.rect;
+    const clampPx = (/** @type {number} */ v, /** @type {number} */ lo, /** @type {number} */ hi) => Math.min(hi - 1, Math.max(lo + 1, v));
+    const a = chart.at(clampPx(d.x * dpr, l, r), clampPx(d.y * dpr, t, b));
+    const z = chart.at(clampPx(e.offsetX * dpr, l, r), clampPx(e.offsetY * dpr, t, b));
+    if (!a || !z) return;
+    const to = { t: [Math.min(a[0], z[0]), Math.max(a[0], z[0])], x: [Math.min(a[1], z[1]) * 1000, Math.max(a[1], z[1]) * 1000] };
+    const out = safe((w) => w.trajectoryView(d.full, d.view, { to }, p.result.summary.dt));
+    setView(p, out.whole ? undefined : out.view, out.note ?? null);
+  };
+  canvas.addEventListener('mouseup', end);
+  canvas.addEventListener('mouseleave', () => {
+    drag = null;
+    box.hidden = true;
+  });
+  canvas.addEventListener('dblclick', () => setView(p, undefined));
+  canvas.addEventListener('keydown', (e) => {
+    if (!p.result || e.ctrlKey || e.metaKey || e.altKey) return;
+    const { view } = current(p);
+    const span = [view.t[1] - view.t[0], view.x[1] - view.x[0]];
+    const pans = { ArrowLeft: [-1, 0], ArrowRight: [1, 0], ArrowUp: [0, 1], ArrowDown: [0, -1] };
+    if (e.key === '+' || e.key === '=') zoomCentre(p, KEY_ZOOM);
+    else if (e.key === '-' || e.key === '_' || e.key === '−') zoomCentre(p, 1 / KEY_ZOOM);
+    else if (e.key in pans) step(p, { pan: [pans[e.key][0] * span[0] * KEY_PAN, pans[e.key][1] * span[1] * KEY_PAN] });
+    else if (e.key === '0' || e.key === 'Escape') setView(p, undefined);
+    else return;
+    e.preventDefault();
+  });
+}
+
+/** The "link views" box beside "shared axes" (once). */
+function linkViewsBox() {
+  if (document.getElementById('link-views')) return;
+  const input = h('input', { type: 'checkbox', id: 'link-views' });
+  input.addEventListener('change', () => {
+    zoom.linked = input.checked;
+    const from = lab.panels.find((q) => q.result && q.view) ?? lab.panels.find((q) => q.result);
+    if (zoom.linked && from) setView(from, from.view);
+  });
+  const label = h('label', { class: 'check', title: 'Zoom and pan every panel\'s time–space diagram together, to compare them over the same window' }, input, ' link views');
+  $('#shared-axes').closest('label')?.after(label);
+}
+
+/** Follows car `car` (0 = the leader; undefined: none) of panel `p`: the diagram highlights it
+ *  and its leader, the read-out and the small plot show it. @param {Panel} p */
+export function follow(p, car) {
+  const n = p.result?.trajectories.cars ?? 0;
+  const field = /** @type {HTMLInputElement | null} */ ($('.follow-car', p.el));
+  const out = $('.follow-readout', p.el);
+  if (car !== undefined && !(Number.isInteger(car) && car >= 0 && car < n)) {
+    if (out) out.textContent = `There is no car ${car + 1}: the platoon has cars 1 to ${n}.`;
+    $('.follow', p.el).hidden = false;
+    return;
+  }
+  p.follow = car;
+  if (field) field.value = car === undefined ? '' : String(car + 1);
+  redraw(p);
+  showFollow(p);
+  drawPlot(p, 'std', sharedRanges());
+}
+
+/** The followed car's read-out and plot (or nothing). @param {Panel} p */
+export function showFollow(p) {
+  const boxEl = p.el && $('.follow', p.el);
+  if (!boxEl) return;
+  if (p.follow === undefined || !p.result) {
+    boxEl.hidden = true;
+    return;
+  }
+  boxEl.hidden = false;
+  $('.follow-readout', p.el).textContent = followReadout(p);
+  drawFollow(p, /** @type {HTMLCanvasElement} */ ($('.follow-plot', p.el)));
+}
+
+/** A click on the diagram: the car whose trajectory is nearest follows. @param {Panel} p */
+function pick(p, canvas, e) {
+  const chart = p.charts.traj;
+  const at = chart?.at(...pixel(canvas, e));
+  if (!at) return;
+  const hit = chart.nearestVehicle(at[0], at[1]);
+  if (hit) follow(p, hit.vehicle);
+}
+
+/** @type {WeakMap<Panel, any>} */
+const detailTimers = new WeakMap();
+
+/** After the view settles: when it holds fewer coarse samples than DETAIL_BELOW of its pixel
+ *  columns, the engine re-runs the panel's first seed recording the view (and half a view on
+ *  either side) at the model's step. @param {Panel} p */
+function scheduleDetail(p) {
+  clearTimeout(detailTimers.get(p));
+  detailTimers.set(p, setTimeout(() => detail(p), DETAIL_DELAY));
+}
+
+/** @param {Panel} p */
+async function detail(p) {
+  const r = p.result;
+  const chart = p.charts.traj;
+  if (!r || !p.view || !chart || !ctx.engine) return;
+  const { view } = current(p);
+  const span = view.t[1] - view.t[0];
+  const [l, , right] = chart.plotRect;
+  const columns = right - l;
+  const interval = r.trajectories.interval;
+  if (span / interval >= columns * DETAIL_BELOW) return;
+  const have = p.detail;
+  if (have && have.result === r && have.window[0] <= view.t[0] && have.window[1] >= view.t[1]) return;
+  const window = [Math.max(0, view.t[0] - span / 2), Math.min(r.scenario.duration, view.t[1] + span / 2)];
+  const dt = r.summary.dt;
+  const cells = ((window[1] - window[0]) / dt) * r.trajectories.cars;
+  const every = cells > DETAIL_CELLS ? ((window[1] - window[0]) * r.trajectories.cars) / DETAIL_CELLS : 0;
+  const config = { spec: r.spec, scenario: r.scenario, seed: r.summary.seeds[0], seeds: 1 };
+  const t0 = performance.now();
+  try {
+    const data = await ctx.engine.submit({ type: 'traj-window', config, window, interval: every }, `zoom:${p.uid}`, undefined, true);
+    if (p.result !== r) return;
+    p.detail = { result: r, window, data, ms: performance.now() - t0 };
+    timings.detailMs = p.detail.ms;
+    redraw(p);
+    showFollow(p);
+    const el = $('.zoom-note', p.el);
+    if (el && !el.textContent) el.textContent = `Detail: re-run ${fmt(window[0], 5)}–${fmt(window[1], 5)} s every ${fmt(data.interval, 3)} s (the record keeps every ${fmt(interval, 3)} s).`;
+  } catch (e) {
+    const el = $('.zoom-note', p.el);
+    if (el) el.textContent = `The detail of this zoom could not be re-run: ${e.message}`;
+  }
+}
