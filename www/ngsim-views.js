@@ -5,6 +5,47 @@
 import { $, drawTarget, fmt, h, sizeCanvas } from './dom.js';
 import { ngsimGrowth } from './growth.js';
 import { activeFile, busy, canvasPoint, clearError, draw, int, KMH, option, periodInFile, periodLabel, shorten, showError, showNote, st, table } from './ngsim-state.js';
+import { extent } from './extents.js';
+import { instrument } from './instrument.js';
+
+/** NGSIM's sampling interval, s (the lane diagram zooms no finer than ten of them). */
+const NGSIM_DT = 0.1;
+
+/** The lane's whole extent (s, m) as the diagram shows it unzoomed: its data's. */
+function laneFull(v) {
+  v.full ??= { t: extent(v.data.t), x: extent(v.data.y) };
+  return v.full;
+}
+
+/** Makes the lane canvas an instrument (www/instrument.js): wheel, drag, shift-drag,
+ *  double-click and the keys zoom and pan it; a click still takes a leader. Once. */
+function laneInstrument(canvas) {
+  if (canvas.dataset.zoom) return;
+  const api = /** @type {any} */ (window).platoonLab;
+  /** for the page tests (tests/page/zoom.test.mjs): the lane diagram's view, and its whole extent */
+  if (api) api.laneZoom = () => { const v = activeFile()?.view; return v ? { view: v.zoom ?? null, full: laneFull(v) } : null; };
+  const note = h('p', { class: 'lane-zoom-note note', role: 'status' }, '');
+  canvas.after(note);
+  instrument(canvas, {
+    chart: () => st.charts.lane,
+    full: () => laneFull(activeFile().view),
+    saved: () => activeFile()?.view?.zoom,
+    dt: () => NGSIM_DT,
+    yScale: 1,
+    set: (view, text) => {
+      const v = activeFile()?.view;
+      if (!v) return;
+      v.zoom = view;
+      note.textContent = text ?? '';
+      drawLane();
+    },
+    core: (view, full, op, dt) => draw((w) => w.trajectoryView(full, view, op, dt)),
+    click: null,
+    frame: /** @type {HTMLElement} */ (canvas.parentElement),
+  });
+  canvas.setAttribute('aria-label', 'Time–space diagram of the lane, coloured by speed. Zoom: mouse wheel or + and −; pan: drag or the arrow keys; '
+    + 'shift-drag zooms to a box; double-click, Escape or 0 shows the whole lane. Click a trajectory to take that vehicle as a platoon leader.');
+}
 
 export async function openLane(entry, period, lane) {
   if (lane === undefined || lane === null) return;
@@ -80,8 +121,10 @@ export function drawLane() {
   const scale = sizeCanvas(canvas);
   try {
     const t0 = performance.now();
+    const zoomed = v.zoom ? { xRange: v.zoom.t, yRange: v.zoom.x } : {};
     const chart = draw((w) => w.drawLaneDiagram(drawTarget(canvas), v.data, {
       scale,
+      ...zoomed,
       title: `${f.name}: ${periodInFile(f, v.period)}, lane ${v.lane}`,
       flaggedLabel: 'lane changers, short stays',
       highlight: laneHighlights(f, v),
@@ -90,6 +133,7 @@ export function drawLane() {
     st.charts.lane?.free();
     st.charts.lane = chart;
     canvas.dataset.draws = String(Number(canvas.dataset.draws ?? 0) + 1);
+    laneInstrument(canvas);
   } catch (e) {
     showError(`Could not draw the lane diagram: ${e.message}`);
   }

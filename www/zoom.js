@@ -7,17 +7,11 @@ import { $, fmt, h } from './dom.js';
 import { ctx, lab, panelName, safe, saveState, timings } from './lab.js';
 import { drawPlot, sharedRanges } from './plots.js';
 import { drawFollow, followReadout } from './follow.js';
+import { instrument, viewNow } from './instrument.js';
 
 /** @typedef {import('./lab.js').Panel} Panel */
 /** @typedef {{t: [number, number], x: [number, number]}} View */
 
-/** Wheel zoom per 100 px of wheel travel; the keyboard's + and − zoom by KEY_ZOOM. */
-const WHEEL_ZOOM = 1.25;
-const KEY_ZOOM = 0.8;
-/** Arrow keys pan by this fraction of the view. */
-const KEY_PAN = 0.1;
-/** A drag shorter than this (CSS px) is a click (it picks a car). */
-const CLICK_PX = 4;
 /** The re-run of a fine zoom waits this long after the last change of the view, ms. */
 const DETAIL_DELAY = 150;
 /** A view with fewer coarse samples than this fraction of its pixel columns is re-run finer. */
@@ -115,39 +109,32 @@ function drawPending() {
   }
 }
 
-/** The canvas pixel (backend pixels) of a mouse event. */
-function pixel(canvas, e) {
-  const dpr = canvas.width / canvas.clientWidth;
-  return [e.offsetX * dpr, e.offsetY * dpr];
-}
-
 /** The current view of panel `p` (its saved one, or the whole run). @param {Panel} p */
 function current(p) {
-  const full = fullView(p, sharedRanges());
-  const view = p.view ? safe((w) => w.trajectoryView(full, null, { to: p.view }, p.result.summary.dt)).view : full;
-  return { full, view };
+  return viewNow(diagram(p));
 }
 
-/** Applies one core view step to panel `p`. @param {Panel} p */
-function step(p, op) {
-  if (!p.result) return;
-  const { full, view } = current(p);
-  const out = safe((w) => w.trajectoryView(full, view, op, p.result.summary.dt));
-  setView(p, out.whole ? undefined : out.view, out.note ?? null);
+/** Panel `p`'s diagram for the instrument (www/instrument.js). @param {Panel} p */
+function diagram(p, canvas = null, fig = null) {
+  return {
+    chart: () => p.charts.traj,
+    full: () => fullView(p, sharedRanges()),
+    saved: () => p.view,
+    dt: () => p.result.summary.dt,
+    yScale: 1000,
+    set: (view, note) => setView(p, view, note),
+    core: (view, full, op, dt) => safe((w) => w.trajectoryView(full, view, op, dt)),
+    click: canvas ? (e) => pick(p, canvas, e) : null,
+    frame: fig,
+  };
 }
 
-/** Zooms by `factor` about the centre of the view (keyboard). @param {Panel} p */
-function zoomCentre(p, factor) {
-  const { view } = current(p);
-  step(p, { zoom: factor, at: [(view.t[0] + view.t[1]) / 2, (view.x[0] + view.x[1]) / 2] });
-}
-
-/** Makes the panel's trajectory canvas an instrument: focusable and named, wheel, drag,
- *  shift-drag, double-click, the keys; a click follows a car. Once per canvas.
+/** Makes the panel's trajectory canvas an instrument (www/instrument.js: wheel, drag,
+ *  shift-drag, double-click, the keys), named for screen readers; a click follows a car; the
+ *  follow field, the whole-run button and the note under it. Once per canvas.
  *  @param {Panel} p @param {HTMLCanvasElement} canvas @param {HTMLElement} fig */
 export function attachZoom(p, canvas, fig) {
   if (canvas.dataset.zoom) return;
-  canvas.dataset.zoom = 'on';
   const api = /** @type {any} */ (window).platoonLab;
   if (api && !api.zoom) {
     api.zoom = probe;
@@ -155,15 +142,11 @@ export function attachZoom(p, canvas, fig) {
     /** the detail re-run of `window` at the model's step (tests/page/zoom-bench.mjs) */
     api.zoomRerun = (/** @type {any} */ config, /** @type {number[]} */ window) => ctx.engine.submit({ type: 'traj-window', config, window, interval: 0 }, 'zoom-bench');
   }
-  canvas.tabIndex = 0;
+  instrument(canvas, diagram(p, canvas, fig));
   canvas.setAttribute('aria-label', `Time–space trajectories of panel ${panelName(p)}, coloured by speed. `
     + 'Zoom: mouse wheel or + and −; pan: drag or the arrow keys; shift-drag zooms to a box; '
     + 'double-click, Escape or 0 shows the whole run. Click a trajectory, or type a car number in the field below, to follow that car.');
   linkViewsBox();
-  const box = h('div', { class: 'zoom-box', hidden: true });
-  Object.assign(box.style, { position: 'absolute', border: '1px dashed #222', background: 'rgba(0,90,255,0.08)', pointerEvents: 'none' });
-  fig.style.position = 'relative';
-  fig.append(box);
   const note = h('p', { class: 'zoom-note note', role: 'status' }, '');
   const field = h('input', {
     type: 'number', min: '1', step: '1', class: 'follow-car', 'aria-label': `Follow car number (panel ${panelName(p)})`,
@@ -182,84 +165,6 @@ export function attachZoom(p, canvas, fig) {
     h('label', {}, 'follow car ', field),
     h('button', { type: 'button', class: 'zoom-reset', 'aria-label': `Show the whole run (panel ${panelName(p)})`, onclick: () => setView(p, undefined) }, 'whole run'),
     note), followBox);
-
-  canvas.addEventListener('wheel', (e) => {
-    const chart = p.charts.traj;
-    const at = chart?.at(...pixel(canvas, e));
-    if (!at) return; // off the plotting area the page scrolls
-    e.preventDefault();
-    const lines = e.deltaMode === 1 ? 16 : e.deltaMode === 2 ? 400 : 1;
-    step(p, { zoom: WHEEL_ZOOM ** ((e.deltaY * lines) / 100), at: [at[0], at[1] * 1000] });
-  }, { passive: false });
-
-  /** @type {{x: number, y: number, shift: boolean, view: View, full: View, moved: boolean, rect: number[]} | null} */
-  let drag = null;
-  canvas.addEventListener('mousedown', (e) => {
-    if (e.button !== 0 || !p.charts.traj) return;
-    const { full, view } = current(p);
-    drag = { x: e.offsetX, y: e.offsetY, shift: e.shiftKey, view, full, moved: false, rect: Array.from(p.charts.traj.plotRect) };
-    e.preventDefault();
-    canvas.focus();
-  });
-  canvas.addEventListener('mousemove', (e) => {
-    if (!drag) return;
-    const dx = e.offsetX - drag.x;
-    const dy = e.offsetY - drag.y;
-    if (Math.hypot(dx, dy) >= CLICK_PX) drag.moved = true;
-    if (!drag.moved) return;
-    if (drag.shift) {
-      Object.assign(box.style, {
-        left: `${canvas.offsetLeft + Math.min(drag.x, e.offsetX)}px`, top: `${canvas.offsetTop + Math.min(drag.y, e.offsetY)}px`,
-        width: `${Math.abs(dx)}px`, height: `${Math.abs(dy)}px`,
-      });
-      box.hidden = false;
-      return;
-    }
-    const dpr = canvas.width / canvas.clientWidth;
-    const [l, t, r, b] = drag.rect;
-    const per = [(drag.view.t[1] - drag.view.t[0]) / (r - l), (drag.view.x[1] - drag.view.x[0]) / (b - t)];
-    const out = safe((w) => w.trajectoryView(drag.full, drag.view, { pan: [-dx * dpr * per[0], dy * dpr * per[1]] }, p.result.summary.dt));
-    setView(p, out.whole ? undefined : out.view);
-  });
-  const end = (e) => {
-    if (!drag) return;
-    const d = drag;
-    drag = null;
-    box.hidden = true;
-    if (!d.moved) {
-      pick(p, canvas, e);
-      return;
-    }
-    if (!d.shift) return;
-    const chart = p.charts.traj;
-    const dpr = canvas.width / canvas.clientWidth;
-    const [l, t, r, b] = d.rect;
-    const clampPx = (/** @type {number} */ v, /** @type {number} */ lo, /** @type {number} */ hi) => Math.min(hi - 1, Math.max(lo + 1, v));
-    const a = chart.at(clampPx(d.x * dpr, l, r), clampPx(d.y * dpr, t, b));
-    const z = chart.at(clampPx(e.offsetX * dpr, l, r), clampPx(e.offsetY * dpr, t, b));
-    if (!a || !z) return;
-    const to = { t: [Math.min(a[0], z[0]), Math.max(a[0], z[0])], x: [Math.min(a[1], z[1]) * 1000, Math.max(a[1], z[1]) * 1000] };
-    const out = safe((w) => w.trajectoryView(d.full, d.view, { to }, p.result.summary.dt));
-    setView(p, out.whole ? undefined : out.view, out.note ?? null);
-  };
-  canvas.addEventListener('mouseup', end);
-  canvas.addEventListener('mouseleave', () => {
-    drag = null;
-    box.hidden = true;
-  });
-  canvas.addEventListener('dblclick', () => setView(p, undefined));
-  canvas.addEventListener('keydown', (e) => {
-    if (!p.result || e.ctrlKey || e.metaKey || e.altKey) return;
-    const { view } = current(p);
-    const span = [view.t[1] - view.t[0], view.x[1] - view.x[0]];
-    const pans = { ArrowLeft: [-1, 0], ArrowRight: [1, 0], ArrowUp: [0, 1], ArrowDown: [0, -1] };
-    if (e.key === '+' || e.key === '=') zoomCentre(p, KEY_ZOOM);
-    else if (e.key === '-' || e.key === '_' || e.key === '−') zoomCentre(p, 1 / KEY_ZOOM);
-    else if (e.key in pans) step(p, { pan: [pans[e.key][0] * span[0] * KEY_PAN, pans[e.key][1] * span[1] * KEY_PAN] });
-    else if (e.key === '0' || e.key === 'Escape') setView(p, undefined);
-    else return;
-    e.preventDefault();
-  });
 }
 
 /** The "link views" box beside "shared axes" (once). */
@@ -309,7 +214,8 @@ export function showFollow(p) {
 /** A click on the diagram: the car whose trajectory is nearest follows. @param {Panel} p */
 function pick(p, canvas, e) {
   const chart = p.charts.traj;
-  const at = chart?.at(...pixel(canvas, e));
+  const dpr = canvas.width / canvas.clientWidth;
+  const at = chart?.at(e.offsetX * dpr, e.offsetY * dpr);
   if (!at) return;
   const hit = chart.nearestVehicle(at[0], at[1]);
   if (hit) follow(p, hit.vehicle);

@@ -265,3 +265,53 @@ test('a zoom finer than the record re-runs its window: the samples equal the coa
   assert.deepEqual(errors, []);
   await page.context().close();
 });
+
+test('the NGSIM lane diagram zooms and pans too; a drag takes no leader, a click still does', async () => {
+  const { page, errors } = await lab.open('', { viewport: { width: 1500, height: 1000 } });
+  await page.waitForFunction(() => window.platoonLab?.ngsim && document.getElementById('status')?.dataset.state !== 'loading', null, { timeout: 20000 });
+  await page.evaluate(() => window.platoonLab.idle());
+  await page.click('#ngsim .try-sample');
+  await page.waitForFunction(() => window.platoonLab.ngsim.files()[0]?.view, null, { timeout: 60000 });
+  await page.evaluate(() => window.platoonLab.ngsim.idle());
+  const canvas = page.locator('#ngsim .lane-canvas');
+  await page.waitForFunction(() => window.platoonLab.laneZoom);
+  assert.match(await canvas.getAttribute('aria-label'), /\+ and −.*arrow keys.*Escape or 0/);
+  const { full } = await page.evaluate(() => window.platoonLab.laneZoom());
+  // the plot's left edge: where the whole lane's first time is drawn
+  const [left] = await page.evaluate(([t]) => window.platoonLab.ngsim.laneChartPixel(t, 100), [full.t[0]]);
+  await canvas.focus();
+  await page.keyboard.press('+');
+  let z = await page.evaluate(() => window.platoonLab.laneZoom().view);
+  close(z.t[1] - z.t[0], 0.8 * (full.t[1] - full.t[0]), 1e-6, 'lane + zooms to 0.8');
+  await page.keyboard.press('ArrowRight');
+  const right = await page.evaluate(() => window.platoonLab.laneZoom().view);
+  close(right.t[0], z.t[0] + 0.1 * (z.t[1] - z.t[0]), 1e-6, '→ pans a tenth later');
+  // the diagram is drawn on the view: a data point's pixel moves with it
+  await page.waitForFunction(([t, l]) => Math.abs(window.platoonLab.ngsim.laneChartPixel(t, 100)[0] - l) <= 1, [right.t[0], left]);
+  // a drag pans and adds no platoon; the wheel zooms; Escape resets
+  await canvas.scrollIntoViewIfNeeded();
+  const box = await canvas.boundingBox();
+  const cx = box.x + box.width / 2;
+  const cy = box.y + box.height / 2;
+  await page.mouse.move(cx, cy);
+  await page.mouse.down();
+  await page.mouse.move(cx - 60, cy, { steps: 4 });
+  await page.mouse.up();
+  z = await page.evaluate(() => window.platoonLab.laneZoom().view);
+  assert.ok(z.t[0] > right.t[0], 'dragged left: later');
+  await page.evaluate(() => window.platoonLab.ngsim.idle());
+  assert.equal((await page.evaluate(() => window.platoonLab.ngsim.curves())).length, 0, 'a drag takes no leader');
+  const scrolled = await page.evaluate(() => window.scrollY);
+  await page.mouse.wheel(0, -100);
+  const w = await page.evaluate(() => window.platoonLab.laneZoom().view);
+  close(w.t[1] - w.t[0], (z.t[1] - z.t[0]) / 1.25, 1e-6, 'the wheel zooms');
+  assert.equal(await page.evaluate(() => window.scrollY), scrolled);
+  await page.locator('#ngsim .lane-canvas').screenshot({ path: screenshotPath('zoom-ngsim-lane') });
+  await canvas.focus();
+  await page.keyboard.press('Escape');
+  assert.equal(await page.evaluate(() => window.platoonLab.laneZoom().view), null);
+  await page.mouse.click(cx, cy);
+  await page.waitForFunction(() => window.platoonLab.ngsim.curves().length === 1, null, { timeout: 30000 });
+  assert.deepEqual(errors, []);
+  await page.context().close();
+});
