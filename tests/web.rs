@@ -977,4 +977,43 @@ mod browser {
         );
         assert_eq!(load("{}").empty_filter(), None);
     }
+    #[wasm_bindgen_test]
+    fn a_speed_field_is_the_cores_and_draws_with_its_colour_bar() {
+        let req = js_sys::JSON::parse(
+            r#"{"scenario":{"n_vehicles":10,"duration":120,"window":[20,120]},"seed":2,"cell":[10,100]}"#,
+        )
+        .unwrap();
+        let spec = web::preset("idm").unwrap();
+        js_sys::Reflect::set(&req, &"spec".into(), &spec).unwrap();
+        let f = web::field::speed_field(req).unwrap();
+        let core = platoon_lab::field::simulated_field(
+            &ModelSpec::preset("idm").unwrap(),
+            &Scenario {
+                n_vehicles: 10,
+                duration: 120.0,
+                window: (20.0, 120.0),
+                ..Scenario::default()
+            },
+            2,
+            None,
+            &platoon_lab::analysis::field::FieldRequest {
+                cell: Some((10.0, 100.0)),
+                ..Default::default()
+            },
+        )
+        .unwrap();
+        // The same document, every number the same (both written by JSON.stringify).
+        let text = |v: &JsValue| js_sys::JSON::stringify(v).unwrap().as_string().unwrap();
+        let native = js_sys::JSON::parse(&serde_json::to_string(&core).unwrap()).unwrap();
+        assert_eq!(text(&f), text(&native), "the CLI's document");
+        let target = svg_target(600.0, 400.0);
+        let opts = js_sys::JSON::parse(r#"{"quantity":"flow","scale":1}"#).unwrap();
+        web::field::draw_field(target.clone(), f, opts).unwrap();
+        let svg = get(&target, "svg").as_string().unwrap();
+        assert!(svg.contains("flow (veh/h)") && svg.contains("position (km)"));
+        let bad = js_sys::JSON::parse(r#"{"cell":[0,100]}"#).unwrap();
+        js_sys::Reflect::set(&bad, &"spec".into(), &spec).unwrap();
+        let e = web::field::speed_field(bad).unwrap_err();
+        assert_eq!(get(&e, "parameter").as_string().as_deref(), Some("cell"));
+    }
 }

@@ -95,6 +95,7 @@ pub mod calib_draw;
 pub mod compare;
 pub mod draw;
 pub mod experiment;
+pub mod field;
 pub mod growth;
 pub mod ngsim;
 pub mod profile;

@@ -116,7 +116,7 @@ impl NgsimLoad {
 /// A loaded file (the rows its filter kept).
 #[wasm_bindgen]
 pub struct NgsimDataset {
-    ds: Dataset,
+    pub(crate) ds: Dataset,
 }
 
 #[wasm_bindgen]

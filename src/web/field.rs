@@ -1,0 +1,192 @@
+//! The speed field on the page (issue 24 item 4): `speedField(request)` runs a panel's seed and
+//! returns Edie's speed, flow and density per time × space cell (`platoon_lab::field`), the
+//! CLI's `field --json` document; `NgsimDataset.speedField(period, lane, request)` the same of
+//! a loaded lane; `drawField(target, field, options)` draws one quantity as a heatmap with its
+//! colour bar (`plot::draw_field`). Conversions only: numbers, defaults and refusals are the
+//! core's.
+
+use super::draw::{plot_error, string, Chart, ChartOpts};
+use super::ngsim::NgsimDataset;
+use super::target::{draw_on, Drawn, Figure};
+use super::{input_error, param_error, to_js};
+use crate::analysis::field::{field_units, FieldRequest, Quantity, SpeedField};
+use crate::models::{ModelSpec, ParamError};
+use crate::plot::{self, FieldPlot, PlotError, PlotStyle, MAX_FIELD_CELLS};
+use crate::sim::Scenario;
+use js_sys::Reflect;
+use plotters::coord::Shift;
+use plotters::prelude::*;
+use serde::Deserialize;
+use wasm_bindgen::prelude::*;
+
+/// A simulated field's request: `{spec, scenario?, seed?, interval?, cell?: [DT, DX],
+/// window?: [A, B], space?: [X0, X1]}` (the CLI's `--model … --seed --interval --cell --window
+/// --space`).
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct SimulatedRequest {
+    spec: ModelSpec,
+    #[serde(default)]
+    scenario: Scenario,
+    #[serde(default = "first_seed")]
+    seed: f64,
+    #[serde(default)]
+    interval: Option<f64>,
+    #[serde(default)]
+    cell: Option<(f64, f64)>,
+    #[serde(default)]
+    window: Option<(f64, f64)>,
+    #[serde(default)]
+    space: Option<(f64, f64)>,
+}
+
+fn first_seed() -> f64 {
+    1.0
+}
+
+/// The speed field of one run: `{t_edges, x_edges, cell, speed, flow, density, occupied,
+/// units, source}`, `speed[time cell][space cell]` (m/s; flow veh/s, density veh/m; an empty
+/// cell `null`) — exactly `platoon-lab field --json`. Errors name the refused field (`cell`,
+/// `window`, `space`, `interval`, `seed`, `scenario.*`).
+#[wasm_bindgen(js_name = speedField)]
+pub fn speed_field(request: JsValue) -> Result<JsValue, JsValue> {
+    super::init();
+    let r: SimulatedRequest =
+        serde_wasm_bindgen::from_value(request).map_err(|e| input_error("field request", e))?;
+    r.spec.validate().map_err(|e| param_error(&e))?;
+    let seed = r.seed;
+    if !(seed.is_finite() && seed.fract() == 0.0 && (0.0..=super::run::MAX_SEED).contains(&seed)) {
+        return Err(param_error(&ParamError::new(
+            "seed",
+            format!(
+                "{seed} is not allowed: a seed is a whole number from 0 to {}",
+                super::run::MAX_SEED
+            ),
+        )));
+    }
+    let field = FieldRequest {
+        cell: r.cell,
+        window: r.window,
+        space: r.space,
+    };
+    let out = crate::field::simulated_field(&r.spec, &r.scenario, seed as u64, r.interval, &field)
+        .map_err(|e| param_error(&e))?;
+    to_js(&out)
+}
+
+#[wasm_bindgen]
+impl NgsimDataset {
+    /// The speed field of `lane` in period `period` (an index into the summary's periods):
+    /// `request` is `{cell?, window?, space?}`; the document is [`speed_field`]'s, its
+    /// `source` the lane's.
+    #[wasm_bindgen(js_name = speedField)]
+    pub fn speed_field(
+        &self,
+        period: usize,
+        lane: u8,
+        request: JsValue,
+    ) -> Result<JsValue, JsValue> {
+        let field: FieldRequest = if request.is_undefined() || request.is_null() {
+            FieldRequest::default()
+        } else {
+            serde_wasm_bindgen::from_value(request).map_err(|e| input_error("field request", e))?
+        };
+        if period >= self.ds.periods.len() {
+            return Err(param_error(&ParamError::new(
+                "period",
+                format!(
+                    "period {period} does not exist (the file has {})",
+                    self.ds.periods.len()
+                ),
+            )));
+        }
+        let out = crate::field::lane_field(&self.ds, period, lane, &field)
+            .map_err(|e| param_error(&e))?;
+        to_js(&out)
+    }
+}
+
+/// The field as the page passes it back: edges, the cell and one quantity's values.
+#[derive(Deserialize)]
+struct Values(Vec<Vec<Option<f64>>>);
+
+/// Reads `key` of `obj` as `T`, naming it in the error.
+fn read<T: serde::de::DeserializeOwned>(obj: &JsValue, key: &str) -> Result<T, JsValue> {
+    let v = Reflect::get(obj, &key.into())?;
+    serde_wasm_bindgen::from_value(v).map_err(|e| input_error(key, e))
+}
+
+impl Figure for FieldPlot<'_> {
+    fn draw<DB: DrawingBackend>(
+        &self,
+        area: &DrawingArea<DB, Shift>,
+        style: &PlotStyle,
+    ) -> Result<Drawn, PlotError> {
+        let drawn = plot::draw_field(area, self, style)?;
+        Ok(Drawn {
+            mapping: drawn.mapping,
+            grid: Some(drawn.grid),
+        })
+    }
+}
+
+/// Draws one quantity of a field ([`speed_field`]'s document) as a heatmap over time (s) ×
+/// position (km), its colour bar titled with the quantity and its display unit. Options: the
+/// charts' (`title`, `scale`), `quantity` ("speed", "flow", "density"; default speed) and
+/// `colourRange: [lo, hi]` in the display unit (km/h, veh/h, veh/km). A grid of more than
+/// [`MAX_FIELD_CELLS`] cells is refused before its values are read. The returned chart's
+/// `cellAt(px, py)` gives `[time cell, space cell]`.
+#[wasm_bindgen(js_name = drawField)]
+pub fn draw_field(target: JsValue, field: JsValue, options: JsValue) -> Result<Chart, JsValue> {
+    let o = ChartOpts::from_js(options.clone())?;
+    let st = o.style();
+    let quantity = match (!options.is_undefined() && !options.is_null())
+        .then(|| string(&options, "quantity"))
+        .flatten()
+    {
+        Some(q) => Quantity::parse(&q).map_err(|e| param_error(&e))?,
+        None => Quantity::Speed,
+    };
+    let colour_range: Option<(f64, f64)> = if options.is_undefined() || options.is_null() {
+        None
+    } else {
+        read(&options, "colourRange")?
+    };
+    let t_edges: Vec<f64> = read(&field, "t_edges")?;
+    let x_edges: Vec<f64> = read(&field, "x_edges")?;
+    let cells = t_edges
+        .len()
+        .saturating_sub(1)
+        .saturating_mul(x_edges.len().saturating_sub(1));
+    if cells > MAX_FIELD_CELLS {
+        return Err(plot_error(PlotError::Input {
+            plot: "speed field plot",
+            reason: format!("{cells} cells; a field plot draws at most {MAX_FIELD_CELLS}"),
+        }));
+    }
+    let Values(values) = read(&field, quantity.name())?;
+    let cell: (f64, f64) = read(&field, "cell")?;
+    let occupied = values.iter().flatten().filter(|v| v.is_some()).count();
+    // Only the quantity drawn is read; the plot reads no other.
+    let mut f = SpeedField {
+        speed: Vec::new(),
+        flow: Vec::new(),
+        density: Vec::new(),
+        t_edges,
+        x_edges,
+        cell,
+        occupied,
+        units: field_units(),
+    };
+    *match quantity {
+        Quantity::Speed => &mut f.speed,
+        Quantity::Flow => &mut f.flow,
+        Quantity::Density => &mut f.density,
+    } = values;
+    let p = FieldPlot {
+        title: o.title.as_deref(),
+        colour_range,
+        ..FieldPlot::new(&f, quantity)
+    };
+    draw_on(target, &p, &st)
+}
