@@ -17,6 +17,74 @@ function laneFull(v) {
   return v.full;
 }
 
+/** Follows lane vehicle `k` (its index on the lane; undefined: none): highlighted with the
+ *  vehicle ahead of it, named by Vehicle_ID, its speed, spacing and acceleration plotted. */
+function laneFollow(f, k) {
+  const v = f.view;
+  v.follow = k;
+  try {
+    v.followLeader = k === undefined ? undefined : draw((w) => w.laneLeader(v.data, k));
+  } catch (e) {
+    v.followLeader = undefined;
+    showError(`Could not find the vehicle ahead: ${e.message}`);
+  }
+  drawLane();
+}
+
+/** The lane vehicle's name: its Vehicle_ID (and part of a reused ID). */
+function vehicleName(v, k) {
+  const x = v.vehicles[k];
+  return `vehicle ${x.vehicle_id}${x.part ? ` (part ${x.part + 1})` : ''}`;
+}
+
+/** The followed vehicle and its leader drawn thick on the lane diagram. */
+function followHighlights(v) {
+  if (v.follow === undefined) return [];
+  const out = [{ vehicle: v.follow, colour: 2, label: `${vehicleName(v, v.follow)} (followed)` }];
+  if (v.followLeader !== undefined) out.push({ vehicle: v.followLeader, colour: 3, label: `${vehicleName(v, v.followLeader)}, ahead of it` });
+  return out;
+}
+
+/** The followed vehicle's read-out and plot (the core's drawLaneFollow over the view). */
+function drawLaneFollow(f, v) {
+  const readout = $('.lane-follow-readout', st.el);
+  const box = $('.lane-follow-box', st.el);
+  const field = /** @type {HTMLInputElement | null} */ ($('.lane-follow-id', st.el));
+  if (!readout || !box) return;
+  if (v.follow === undefined) {
+    readout.textContent = '';
+    box.hidden = true;
+    if (field) field.value = '';
+    return;
+  }
+  const me = v.vehicles[v.follow];
+  if (field) field.value = String(me.vehicle_id);
+  const ahead = v.followLeader === undefined ? 'no vehicle ahead of it on the lane' : `its leader: ${vehicleName(v, v.followLeader)}`;
+  readout.textContent = `Following ${vehicleName(v, v.follow)} (${ahead}): mean ${fmt(me.mean_speed * KMH)} km/h, s.d. ${fmt(me.std_speed)} m/s on the lane.`;
+  box.hidden = false;
+  const canvas = /** @type {HTMLCanvasElement} */ ($('canvas', box));
+  const scale = sizeCanvas(canvas);
+  const label = vehicleName(v, v.follow);
+  const leader = v.followLeader === undefined ? '' : `${vehicleName(v, v.followLeader)}, ahead`;
+  const title = `${f.name}: ${label}`;
+  const plot = (/** @type {any} */ opts) => draw((w) => w.drawLaneFollow(drawTarget(canvas), v.data, v.follow, label, leader, { scale, title, ...opts }));
+  let chart;
+  try {
+    try {
+      chart = plot({ xRange: v.zoom?.t });
+    } catch {
+      // (fewer than two of its samples in the zoomed window: its whole stay)
+      chart = plot({});
+    }
+  } catch (e) {
+    readout.textContent += ` Its plot could not be drawn: ${e.message}`;
+    box.hidden = true;
+    return;
+  }
+  st.charts.laneFollow?.free();
+  st.charts.laneFollow = chart;
+}
+
 /** Makes the lane canvas an instrument (www/instrument.js): wheel, drag, shift-drag,
  *  double-click and the keys zoom and pan it; a click still takes a leader. Once. */
 function laneInstrument(canvas) {
@@ -40,9 +108,34 @@ function laneInstrument(canvas) {
       drawLane();
     },
     core: (view, full, op, dt) => draw((w) => w.trajectoryView(full, view, op, dt)),
-    click: null,
+    // a click follows the vehicle (and ngsim.js's own listener takes it as a platoon leader)
+    click: (e) => {
+      const f = activeFile();
+      const at = canvasPoint(st.charts.lane, canvas, e);
+      if (!f?.view || !at) return;
+      st.worker.request('ngsim-near', { fileId: f.id, at }, { quiet: true }).then(({ vehicle }) => {
+        if (vehicle) laneFollow(f, f.view.vehicles.findIndex((x) => x.vehicle_id === vehicle.vehicle_id && x.part === vehicle.part));
+      }, () => {});
+    },
     frame: /** @type {HTMLElement} */ (canvas.parentElement),
   });
+  const field = h('input', { type: 'number', min: '0', step: '1', class: 'lane-follow-id', 'aria-label': 'Follow the vehicle with this Vehicle_ID', title: 'Vehicle_ID to follow; empty: none' });
+  field.addEventListener('change', () => {
+    const f = activeFile();
+    if (!f?.view) return;
+    const id = field.value.trim();
+    if (id === '') return laneFollow(f, undefined);
+    const k = f.view.vehicles.findIndex((x) => x.vehicle_id === Number(id));
+    if (k < 0) {
+      $('.lane-follow-readout', st.el).textContent = `No vehicle ${id} on this lane.`;
+      return undefined;
+    }
+    return laneFollow(f, k);
+  });
+  const plot = h('canvas', { class: 'lane-follow-plot', 'aria-label': 'Speed, spacing and acceleration of the followed vehicle against time' });
+  Object.assign(plot.style, { width: '100%', height: '380px', display: 'block' });
+  note.after(h('div', { class: 'lane-follow' }, h('label', {}, 'follow Vehicle_ID ', field),
+    h('p', { class: 'lane-follow-readout', role: 'status', 'aria-live': 'polite' }, ''), h('div', { class: 'lane-follow-box', hidden: true }, plot)));
   canvas.setAttribute('aria-label', 'Time–space diagram of the lane, coloured by speed. Zoom: mouse wheel or + and −; pan: drag or the arrow keys; '
     + 'shift-drag zooms to a box; double-click, Escape or 0 shows the whole lane. Click a trajectory to take that vehicle as a platoon leader.');
 }
@@ -127,13 +220,14 @@ export function drawLane() {
       ...zoomed,
       title: `${f.name}: ${periodInFile(f, v.period)}, lane ${v.lane}`,
       flaggedLabel: 'lane changers, short stays',
-      highlight: laneHighlights(f, v),
+      highlight: [...laneHighlights(f, v), ...followHighlights(v)],
     }));
     st.timings.laneDrawMs = performance.now() - t0;
     st.charts.lane?.free();
     st.charts.lane = chart;
     canvas.dataset.draws = String(Number(canvas.dataset.draws ?? 0) + 1);
     laneInstrument(canvas);
+    drawLaneFollow(f, v);
   } catch (e) {
     showError(`Could not draw the lane diagram: ${e.message}`);
   }

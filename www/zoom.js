@@ -202,13 +202,20 @@ export function follow(p, car) {
 export function showFollow(p) {
   const boxEl = p.el && $('.follow', p.el);
   if (!boxEl) return;
+  // a re-run with fewer cars drops a followed car it no longer has
+  if (p.follow !== undefined && p.result && p.follow >= p.result.trajectories.cars) p.follow = undefined;
   if (p.follow === undefined || !p.result) {
     boxEl.hidden = true;
     return;
   }
   boxEl.hidden = false;
-  $('.follow-readout', p.el).textContent = followReadout(p);
-  drawFollow(p, /** @type {HTMLCanvasElement} */ ($('.follow-plot', p.el)));
+  const out = $('.follow-readout', p.el);
+  out.textContent = followReadout(p);
+  try {
+    drawFollow(p, /** @type {HTMLCanvasElement} */ ($('.follow-plot', p.el)));
+  } catch (e) {
+    out.textContent += ` Its plot could not be drawn: ${e.message}`;
+  }
 }
 
 /** A click on the diagram: the car whose trajectory is nearest follows. @param {Panel} p */

@@ -24,10 +24,16 @@ pub struct FollowSeries {
     pub t: Vec<f64>,
     /// Its speed, m/s.
     pub v: Vec<f64>,
+    /// The times of the leader's series, s: `t` for a platoon, where the leader's samples
+    /// coincide with the car's for NGSIM tracks.
+    pub t_leader: Vec<f64>,
     /// Its leader's speed, m/s (empty for the platoon leader).
     pub v_leader: Vec<f64>,
-    /// Gap to its leader, bumper to bumper, m (empty for the platoon leader).
+    /// Gap to its leader, bumper to bumper, m (empty for the platoon leader); with
+    /// `spacing`, front to front (NGSIM gives no lengths here).
     pub gap: Vec<f64>,
+    /// `gap` is the spacing, front to front.
+    pub spacing: bool,
     /// Acceleration, m/s² (central differences of `v`).
     pub accel: Vec<f64>,
     /// The samples' interval, s (the acceleration's difference step).
@@ -77,11 +83,18 @@ pub fn follow_series(
         ..FollowSeries::default()
     };
     if car > 0 {
+        s.t_leader = s.t.clone();
         s.v_leader = (lo..hi).map(|i| at(car - 1, i, v)).collect();
         s.gap = (lo..hi)
             .map(|i| at(car - 1, i, x) - at(car, i, x) - length)
             .collect();
     }
+    with_acceleration(&mut s);
+    Ok(s)
+}
+
+/// Sets `accel` (central differences of `v`) and `interval` from `t` and `v` (≥ 2 samples).
+fn with_acceleration(s: &mut FollowSeries) {
     let n = s.t.len();
     s.accel = (0..n)
         .map(|i| {
@@ -90,7 +103,83 @@ pub fn follow_series(
         })
         .collect();
     s.interval = (s.t[n - 1] - s.t[0]) / (n - 1) as f64;
-    Ok(s)
+}
+
+/// Two sample times are the same frame when closer than this, s (NGSIM's frames are 0.1 s).
+const SAME_FRAME_S: f64 = 1e-6;
+
+/// The series of track `k` of a lane (NGSIM: each vehicle its own times) inside `window` (s;
+/// `None`: all), and its leader: the track ahead of it on the lane at the middle of its stay
+/// (the least Local_Y above its own at the sample nearest that time), or `None`. The leader's
+/// speed and the spacing (front to front, Local_Y being the front bumper's) are taken at the
+/// car's times where the leader has a sample of the same frame. Refused: a track that does not
+/// exist, fewer than two samples in the window.
+pub fn follow_track(
+    tracks: &[super::Track<'_>],
+    k: usize,
+    window: Option<(f64, f64)>,
+) -> Result<(FollowSeries, Option<usize>), PlotError> {
+    let Some(me) = tracks.get(k) else {
+        return Err(input_err(
+            PLOT,
+            format!(
+                "there is no vehicle {k} on the lane (it has {})",
+                tracks.len()
+            ),
+        ));
+    };
+    let (a, b) = window.unwrap_or((f64::NEG_INFINITY, f64::INFINITY));
+    let lo = me.t.partition_point(|&s| s < a);
+    let hi = me.t.partition_point(|&s| s <= b);
+    if hi < lo + 2 {
+        return Err(input_err(
+            PLOT,
+            format!("fewer than two samples of the vehicle in the window {a}–{b} s"),
+        ));
+    }
+    // the sample of `tr` nearest time `t`, if `t` lies within its stay
+    let nearest = |tr: &super::Track<'_>, t: f64| -> Option<usize> {
+        let (first, last) = (*tr.t.first()?, *tr.t.last()?);
+        if t < first - SAME_FRAME_S || t > last + SAME_FRAME_S {
+            return None;
+        }
+        let i = tr.t.partition_point(|&s| s < t).min(tr.t.len() - 1);
+        Some(if i > 0 && t - tr.t[i - 1] < tr.t[i] - t {
+            i - 1
+        } else {
+            i
+        })
+    };
+    let mid = me.t.len() / 2;
+    let (tm, ym) = (me.t[mid], me.x[mid]);
+    let leader = tracks
+        .iter()
+        .enumerate()
+        .filter(|&(j, _)| j != k)
+        .filter_map(|(j, tr)| nearest(tr, tm).map(|i| (j, tr.x[i] - ym)))
+        .filter(|&(_, d)| d > 0.0)
+        .min_by(|p, q| p.1.total_cmp(&q.1))
+        .map(|(j, _)| j);
+    let mut s = FollowSeries {
+        t: me.t[lo..hi].to_vec(),
+        v: me.v[lo..hi].to_vec(),
+        spacing: true,
+        ..FollowSeries::default()
+    };
+    if let Some(j) = leader {
+        let ahead = &tracks[j];
+        for i in lo..hi {
+            if let Some(q) =
+                nearest(ahead, me.t[i]).filter(|&q| (ahead.t[q] - me.t[i]).abs() < SAME_FRAME_S)
+            {
+                s.t_leader.push(me.t[i]);
+                s.v_leader.push(ahead.v[q]);
+                s.gap.push(ahead.x[q] - me.x[i]);
+            }
+        }
+    }
+    with_acceleration(&mut s);
+    Ok((s, leader))
 }
 
 /// Input of [`draw_follow`].
@@ -126,38 +215,47 @@ pub fn draw_follow<DB: DrawingBackend>(
     let rows = inner.split_evenly((parts, 1));
     let kmh: Vec<f64> = s.v.iter().map(|v| v * 3.6).collect();
     let kmh_leader: Vec<f64> = s.v_leader.iter().map(|v| v * 3.6).collect();
+    // (to the microsecond: NGSIM's times come as f32, 0.2 s reads 0.20000000477583382)
     let accel_label = if s.interval > 0.0 {
         format!(
             "{} (over {} s)",
             plot.label,
-            crate::budget::readable_number(2.0 * s.interval)
+            crate::budget::readable_number((2e6 * s.interval).round() / 1e6)
         )
     } else {
         plot.label.to_string()
     };
-    let mut speed: Vec<(&str, &[f64], usize)> = vec![(plot.label, &kmh, 0)];
+    // (label, times, values, palette colour)
+    let mut speed: Vec<(&str, &[f64], &[f64], usize)> = vec![(plot.label, &s.t, &kmh, 0)];
     if !kmh_leader.is_empty() {
-        speed.push((plot.leader_label, &kmh_leader, 1));
+        speed.push((plot.leader_label, &s.t_leader, &kmh_leader, 1));
     }
+    let gap_desc = if s.spacing { "Spacing (m)" } else { "Gap (m)" };
     // (label, unit, lines, from zero, the narrowest axis: a steady car's flat line at
     // readable ticks, not float noise blown up to the chart's height)
-    type Lines<'b> = Vec<(&'b str, &'b [f64], usize)>;
+    type Lines<'b> = Vec<(&'b str, &'b [f64], &'b [f64], usize)>;
     let mut charts: Vec<(&str, &'static str, Lines, bool, f64)> =
         vec![("Speed (km/h)", "km/h", speed, true, 1.0)];
     if !s.gap.is_empty() {
-        charts.push(("Gap (m)", "m", vec![(plot.label, &s.gap, 0)], true, 1.0));
+        charts.push((
+            gap_desc,
+            "m",
+            vec![(plot.label, &s.t_leader, &s.gap, 0)],
+            true,
+            1.0,
+        ));
     }
     charts.push((
         "Accel. (m/s²)",
         "m/s²",
-        vec![(accel_label.as_str(), &s.accel, 0)],
+        vec![(accel_label.as_str(), &s.t, &s.accel, 0)],
         false,
         0.2,
     ));
     let mut top = None;
     for (row, (desc, unit, lines, from_zero, narrowest)) in rows.iter().zip(charts) {
         let mut ys = None;
-        for &(_, y, _) in &lines {
+        for &(_, _, y, _) in &lines {
             ys = merge(ys, extent(y.iter()));
         }
         let (y0, y1) = ys.unwrap_or((0.0, 1.0));
@@ -187,9 +285,9 @@ pub fn draw_follow<DB: DrawingBackend>(
             |_| Ok(()),
         )?;
         let len = (m.font * 1.6) as i32;
-        for (label, y, colour) in lines {
+        for (label, ts, y, colour) in lines {
             let st = ShapeStyle::from(&style.series_colour(colour)).stroke_width(m.line + 1);
-            let pts = s.t.iter().zip(y).map(|(&t, &y)| (t, y));
+            let pts = ts.iter().zip(y).map(|(&t, &y)| (t, y));
             let pieces = clip_polyline(pts, tr, yr);
             chart
                 .draw_series(
@@ -238,6 +336,40 @@ mod tests {
                 .contains("there is no car 3 (the platoon has 2)"),
             "{e}"
         );
+    }
+
+    #[test]
+    fn an_ngsim_track_follows_the_vehicle_ahead_at_the_middle_of_its_stay() {
+        use crate::plot::Track;
+        // three vehicles on a lane: 0 ahead at 10 m/s from 0 s, 1 behind it from 1 s, 2
+        // behind 1 from 2 s; frames every 0.1 s
+        let t: Vec<Vec<f64>> = (0..3)
+            .map(|k| (0..100).map(|i| k as f64 + i as f64 / 10.0).collect())
+            .collect();
+        let x: Vec<Vec<f64>> = (0..3)
+            .map(|k| t[k].iter().map(|&s| 10.0 * s - 20.0 * k as f64).collect())
+            .collect();
+        let v: Vec<Vec<f64>> = (0..3).map(|k| vec![10.0; t[k].len()]).collect();
+        let tracks: Vec<Track> = (0..3)
+            .map(|k| Track {
+                t: &t[k],
+                x: &x[k],
+                v: &v[k],
+            })
+            .collect();
+        let (s, leader) = follow_track(&tracks, 2, None).unwrap();
+        assert_eq!(leader, Some(1));
+        // vehicle 1's frames of vehicle 2's stay: 2.0 to 10.9 s
+        assert_eq!(s.t_leader.len(), 90);
+        assert!(
+            s.gap.iter().all(|&g| (g - 20.0).abs() < 1e-9),
+            "{:?}",
+            &s.gap[..3]
+        );
+        assert!(s.spacing);
+        let (_, none) = follow_track(&tracks, 0, None).unwrap();
+        assert_eq!(none, None, "nothing ahead of the first vehicle");
+        assert!(follow_track(&tracks, 3, None).is_err());
     }
 
     #[test]

@@ -52,7 +52,7 @@ pub use convergence::{
     draw_convergence, draw_traces, ConvergencePlot, GenerationSpread, ParamTrace, TracesPlot,
 };
 pub use field::{draw_field, FieldPlot, MAX_FIELD_CELLS};
-pub use follow::{draw_follow, follow_series, FollowPlot, FollowSeries};
+pub use follow::{draw_follow, follow_series, follow_track, FollowPlot, FollowSeries};
 pub use gain::{draw_gain, GainPlot, GainSeries};
 pub use gap_fit::{draw_gap_fit, GapFitPlot, GapFitWindow, GapTrace};
 pub use heatmap::{

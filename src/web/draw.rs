@@ -679,3 +679,95 @@ pub fn draw_follow(
     };
     draw_on(target, &p, &o.style())
 }
+
+/// A lane diagram's data as [`super::ngsim`] gives it (`{t, y, v, start, end}`): every track's
+/// samples `start[k]..end[k]`, checked.
+struct LaneTracks {
+    t: Vec<f64>,
+    y: Vec<f64>,
+    v: Vec<f64>,
+    spans: Vec<(usize, usize)>,
+}
+
+impl LaneTracks {
+    fn from_js(data: &JsValue) -> Result<LaneTracks, JsValue> {
+        let index = |key: &str| -> Result<Vec<usize>, JsValue> {
+            let v = Reflect::get(data, &key.into())?;
+            if let Some(a) = v.dyn_ref::<js_sys::Uint32Array>() {
+                return Ok(a.to_vec().into_iter().map(|i| i as usize).collect());
+            }
+            Ok(need(data, key)?
+                .into_iter()
+                .map(|i| i.max(0.0) as usize)
+                .collect())
+        };
+        // (the lane's samples come as Float32Arrays from the NGSIM worker)
+        let values = |key: &str| -> Result<Vec<f64>, JsValue> {
+            let v = Reflect::get(data, &key.into())?;
+            if let Some(a) = v.dyn_ref::<js_sys::Float32Array>() {
+                return Ok(a.to_vec().into_iter().map(f64::from).collect());
+            }
+            need(data, key)
+        };
+        let (t, y, v) = (values("t")?, values("y")?, values("v")?);
+        let n = t.len().min(y.len()).min(v.len());
+        let spans: Vec<(usize, usize)> = index("start")?.into_iter().zip(index("end")?).collect();
+        if let Some((i, &(a, b))) = spans
+            .iter()
+            .enumerate()
+            .find(|(_, &(a, b))| a >= b || b > n)
+        {
+            return Err(input_error(
+                "lane diagram",
+                format!("trajectory {i} spans samples {a}..{b} of {n}"),
+            ));
+        }
+        Ok(LaneTracks { t, y, v, spans })
+    }
+
+    fn tracks(&self) -> Vec<plot::Track<'_>> {
+        self.spans
+            .iter()
+            .map(|&(a, b)| plot::Track {
+                t: &self.t[a..b],
+                x: &self.y[a..b],
+                v: &self.v[a..b],
+            })
+            .collect()
+    }
+}
+
+/// The vehicle ahead of lane vehicle `vehicle` (its index on the lane) at the middle of its
+/// stay ([`plot::follow_track`]), or `undefined`.
+#[wasm_bindgen(js_name = laneLeader)]
+pub fn lane_leader(data: JsValue, vehicle: usize) -> Result<Option<usize>, JsValue> {
+    let lane = LaneTracks::from_js(&data)?;
+    let (_, leader) = plot::follow_track(&lane.tracks(), vehicle, None).map_err(plot_error)?;
+    Ok(leader)
+}
+
+/// A followed NGSIM vehicle: its speed and its leader's, the spacing to it (front to front) and
+/// its acceleration against time ([`plot::follow_track`]). `data`: the lane diagram's data;
+/// `vehicle` its index on the lane; `label`/`leaderLabel` name them (their Vehicle_IDs).
+/// Options: `title`, `scale`, `xRange` (s).
+#[wasm_bindgen(js_name = drawLaneFollow)]
+pub fn draw_lane_follow(
+    target: JsValue,
+    data: JsValue,
+    vehicle: usize,
+    label: String,
+    leader_label: String,
+    options: JsValue,
+) -> Result<Chart, JsValue> {
+    let o = ChartOpts::from_js(options)?;
+    let lane = LaneTracks::from_js(&data)?;
+    let (s, _) = plot::follow_track(&lane.tracks(), vehicle, o.x_range).map_err(plot_error)?;
+    let p = plot::FollowPlot {
+        title: o.title.as_deref(),
+        label: &label,
+        leader_label: &leader_label,
+        series: &s,
+        time_range: o.x_range,
+    };
+    draw_on(target, &p, &o.style())
+}

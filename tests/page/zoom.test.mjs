@@ -52,6 +52,14 @@ async function plotArea(page, n) {
   return { x: box.x + (l + rr) / 2, y: box.y + (t + b) / 2, w: rr - l, h: b - t, left: box.x + l, top: box.y + t };
 }
 
+/** A hash of a canvas' pixels. */
+const pixelHash = (page, selector) => page.$eval(selector, (c) => {
+  const d = c.getContext('2d').getImageData(0, 0, c.width, c.height).data;
+  let h = 2166136261;
+  for (let i = 0; i < d.length; i += 4) h = Math.imul(h ^ d[i] ^ (d[i + 1] << 8) ^ (d[i + 2] << 16), 16777619);
+  return h >>> 0;
+});
+
 const close = (a, b, tol, what) => assert.ok(Math.abs(a - b) <= tol, `${what}: ${a} vs ${b} (±${tol})`);
 
 test('the wheel zooms at the cursor, a drag pans, shift-drag zooms to a box, double-click resets: each in the saved view', async () => {
@@ -205,6 +213,7 @@ test('a click on a trajectory follows that car, and so does its number typed in 
   const { page, errors } = await lab.open(link([idm()]));
   await ready(page);
   const a = await plotArea(page, 1);
+  const stdBefore = await pixelHash(page, `${panel(1)} canvas[data-plot="std"]`);
   await page.mouse.click(a.x, a.y);
   await page.waitForFunction(() => /Following car \d+/.test(document.querySelector('.follow-readout')?.textContent ?? ''));
   const text = await page.locator(`${panel(1)} .follow-readout`).textContent();
@@ -215,6 +224,16 @@ test('a click on a trajectory follows that car, and so does its number typed in 
   const hover = await page.locator(`${panel(1)} figure[data-plot="traj"] .readout`).textContent();
   assert.match(hover, new RegExp(`^car ${car} at`), hover);
   assert.equal(await page.locator(`${panel(1)} .follow-car`).inputValue(), String(car));
+  // its point is ringed on the std plot (drawn again), and the follow plot has ink
+  assert.notEqual(await pixelHash(page, `${panel(1)} canvas[data-plot="std"]`), stdBefore);
+  assert.ok(await page.locator(`${panel(1)} .follow`).isVisible());
+  const ink = await page.$eval(`${panel(1)} canvas.follow-plot`, (c) => {
+    const d = c.getContext('2d').getImageData(0, 0, c.width, c.height).data;
+    let n = 0;
+    for (let i = 0; i < d.length; i += 4) if (d[i] < 200 || d[i + 1] < 200 || d[i + 2] < 200) n += 1;
+    return n / (c.width * c.height);
+  });
+  assert.ok(ink > 0.01 && ink < 0.5, `the follow plot's ink ${ink}`);
   // by keyboard: the car number
   await page.locator(`${panel(1)} .follow-car`).fill('7');
   await page.locator(`${panel(1)} .follow-car`).press('Enter');
@@ -310,8 +329,27 @@ test('the NGSIM lane diagram zooms and pans too; a drag takes no leader, a click
   await canvas.focus();
   await page.keyboard.press('Escape');
   assert.equal(await page.evaluate(() => window.platoonLab.laneZoom().view), null);
+  // the click takes the vehicle as a leader and follows it, named by its Vehicle_ID as the
+  // hover read-out names it
+  await page.mouse.move(cx + 1, cy);
+  await page.mouse.move(cx, cy);
+  await page.waitForFunction(() => /vehicle \d+/.test(document.querySelector('#ngsim .lane-readout').textContent));
+  const hovered = (await page.textContent('#ngsim .lane-readout')).match(/vehicle (\d+)/)[1];
   await page.mouse.click(cx, cy);
   await page.waitForFunction(() => window.platoonLab.ngsim.curves().length === 1, null, { timeout: 30000 });
+  await page.waitForFunction((id) => new RegExp(`^Following vehicle ${id} \\(its leader: vehicle \\d+\\)`).test(document.querySelector('#ngsim .lane-follow-readout').textContent), hovered);
+  assert.equal(await page.locator('#ngsim .lane-follow-id').inputValue(), hovered);
+  // by keyboard: a Vehicle_ID typed in the field
+  await page.locator('#ngsim .lane-follow-id').fill('30');
+  await page.locator('#ngsim .lane-follow-id').press('Enter');
+  await page.waitForFunction(() => /^Following vehicle 30 \(its leader: vehicle 29\)/.test(document.querySelector('#ngsim .lane-follow-readout').textContent));
+  await page.locator('#ngsim .lane-follow-id').fill('99999');
+  await page.locator('#ngsim .lane-follow-id').press('Enter');
+  await page.waitForFunction(() => /No vehicle 99999 on this lane/.test(document.querySelector('#ngsim .lane-follow-readout').textContent));
+  await page.locator('#ngsim .lane-follow-id').fill('30');
+  await page.locator('#ngsim .lane-follow-id').press('Enter');
+  await page.evaluate(() => new Promise((r) => { requestAnimationFrame(() => requestAnimationFrame(r)); }));
+  await page.locator('#ngsim .lane-follow').screenshot({ path: screenshotPath('zoom-ngsim-follow') });
   assert.deepEqual(errors, []);
   await page.context().close();
 });
