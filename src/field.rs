@@ -202,3 +202,48 @@ pub fn lane_field(
         },
     })
 }
+
+/// The field of one lane of a loaded NGSIM file chosen as a user names it: `location`
+/// (needed when the file holds several), `period` numbered from 1 within the location, and
+/// `lane` (default the period's leftmost). Errors name `location`, `period` or `lane`.
+pub fn chosen_lane_field(
+    ds: &Dataset,
+    location: Option<&str>,
+    period: usize,
+    lane: Option<u8>,
+    request: &FieldRequest,
+) -> Result<FieldResult, ParamError> {
+    let mut names: Vec<&str> = ds
+        .periods
+        .iter()
+        .filter(|p| p.rows > 0)
+        .map(|p| p.location_name.as_str())
+        .collect();
+    names.dedup();
+    if location.is_none() && names.len() > 1 {
+        return Err(ParamError::new(
+            "location",
+            format!("the file holds {}: name one", names.join(", ")),
+        ));
+    }
+    let periods: Vec<usize> = (0..ds.periods.len())
+        .filter(|&i| {
+            location.is_none_or(|l| ds.periods[i].location_name.eq_ignore_ascii_case(l.trim()))
+        })
+        .collect();
+    let Some(&index) = periods
+        .iter()
+        .find(|&&i| ds.periods[i].index_in_location + 1 == period)
+    else {
+        return Err(ParamError::new(
+            "period",
+            format!("{period}: the location has periods 1 to {}", periods.len()),
+        ));
+    };
+    let lane = match lane {
+        Some(l) => l,
+        None => crate::ngsim::leftmost_lane(ds, index)
+            .ok_or_else(|| ParamError::new("lane", "the period has no kept rows"))?,
+    };
+    lane_field(ds, index, lane, request)
+}

@@ -244,7 +244,7 @@ fn an_ngsim_lane_gives_its_field_and_bad_lanes_and_periods_are_refused() {
     );
     refused(
         &["field", "--ngsim", path, "--period", "2"],
-        &["--period 2", "periods 1 to 1"],
+        &["--period: 2: the location has periods 1 to 1"],
     );
     refused(
         &["field", "--ngsim", path, "--location", "i-80"],

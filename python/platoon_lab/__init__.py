@@ -12,6 +12,7 @@ looks for signals between slices of its work. Results are dicts of numpy arrays;
 from ._api import (
     calibrate,
     compare,
+    field,
     limits,
     load_ngsim,
     load_platoon_csv,
@@ -34,6 +35,7 @@ __all__ = [
     "__version__",
     "calibrate",
     "compare",
+    "field",
     "limits",
     "load_ngsim",
     "load_platoon_csv",

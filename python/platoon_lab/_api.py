@@ -681,3 +681,76 @@ def compare(runs, reference=None, *, seeds=None, first_seed=None, scenario=None,
                           scenario=scenario, from_car=from_car, resamples=resamples,
                           bootstrap_seed=bootstrap_seed, threads=threads)
     return _frames.compare(out) if as_frame else out
+
+
+@_doc("""The speed field of a simulated run or an NGSIM lane (the CLI's ``field``).
+
+    Edie's (1963) generalized definitions on a time × space grid: in each cell the distance
+    the vehicles travel inside it over the time they spend in it (speed, m/s), the distance
+    over the cell's area (flow, veh/s) and the time over the area (density, veh/m), so that
+    flow = density × speed in every cell. Each vehicle's path is piecewise linear between its
+    samples (a simulated run's at the model's step) and clipped exactly to each cell.
+
+    Parameters
+    ----------
+    model : str, optional
+        A simulated run: the model id (``models()``).
+    params : dict, optional
+        Simulated: parameter overrides.
+    scenario : dict, optional
+        Simulated: the scenario (see ``simulate``).
+    seed : int, default 1
+        Simulated: the run's seed.
+    interval : float, optional
+        Simulated: record the paths every ``interval`` s, a whole number of the model's steps
+        (default the model's step, which makes the field exact).
+    cell : (float, float), optional
+        The cell (DT s, DX m), each above 0; default 10 s × 100 m, widened in 1-2-5 steps to
+        at most 200 cells along an axis.
+    window : (float, float), optional
+        The grid's time window, s; default the whole run or the lane's period.
+    space : (float, float), optional
+        The grid's space window, m; default the positions the paths take in the time window,
+        widened to whole cells.
+    ngsim : str or os.PathLike, optional
+        Instead of ``model``: an NGSIM file (original text or data-portal CSV).
+    location : str, optional
+        NGSIM: the location, needed when the file holds several.
+    lane : int, optional
+        NGSIM: the lane (Lane_ID); default the period's leftmost.
+    period : int, default 1
+        NGSIM: the period, numbered from 1 within the location.
+    as_frame : bool, default False
+        Also give ``cells``, a pandas DataFrame with one row per cell (time cell outer):
+        ``t_start``, ``t_end`` (s), ``x_start``, ``x_end`` (m), ``speed``, ``flow``,
+        ``density`` (NaN where no vehicle was), as the CLI's ``--out`` CSV.
+
+    Returns
+    -------
+    dict
+        The CLI's ``field --json`` bit for bit: numpy ``t_edges`` (s) and ``x_edges`` (m),
+        ``cell``, numpy ``speed`` (m/s), ``flow`` (veh/s) and ``density`` (veh/m) arrays
+        [time cell, space cell] with NaN for the JSON's null (no vehicle), ``occupied``,
+        ``units`` (with ``display`` factors to km/h, veh/h, veh/km) and ``source``.
+
+    Raises
+    ------
+    {raises_run}
+        The core names ``cell``, ``window``, ``space``, ``interval``, ``location``,
+        ``period`` or ``lane``; a grid past the cells limit says so
+        (``platoon_lab.set_limits({"field-cells": N})``).{raises_frame}
+    """)
+def field(model=None, params=None, scenario=None, seed=1, *, interval=None, cell=None,
+          window=None, space=None, ngsim=None, location=None, lane=None, period=1,
+          as_frame=False):
+    if as_frame:
+        _frames.pandas()
+    if ngsim is not None:
+        ngsim = os.fspath(ngsim)
+    cell = None if cell is None else tuple(cell)
+    window = None if window is None else tuple(window)
+    space = None if space is None else tuple(space)
+    out = _native.field(model, params, scenario, seed, interval=interval, cell=cell,
+                        window=window, space=space, ngsim=ngsim, location=location, lane=lane,
+                        period=period)
+    return _frames.field(out) if as_frame else out

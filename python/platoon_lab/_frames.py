@@ -182,3 +182,22 @@ def occupancy(out):
         table["against_share"] = other.ravel() / max(int(out["against"]["samples"]), 1)
     out["cells"] = pd.DataFrame(table)
     return out
+
+
+def field(out):
+    """Adds ``cells``: one row per cell (time cell outer, space cell inner, as ``speed``
+    [time cell, space cell]) with its edges and its speed, flow and density (NaN: no
+    vehicle), the CLI's ``field --out`` CSV."""
+    pd = pandas()
+    te, xe = np.asarray(out["t_edges"]), np.asarray(out["x_edges"])
+    nt, nx = len(te) - 1, len(xe) - 1
+    out["cells"] = pd.DataFrame({
+        "t_start": np.repeat(te[:-1], nx),
+        "t_end": np.repeat(te[1:], nx),
+        "x_start": np.tile(xe[:-1], nt),
+        "x_end": np.tile(xe[1:], nt),
+        "speed": out["speed"].ravel(),
+        "flow": out["flow"].ravel(),
+        "density": out["density"].ravel(),
+    })
+    return out

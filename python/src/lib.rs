@@ -8,6 +8,7 @@
 mod batch;
 mod compare;
 mod convert;
+mod field;
 mod growth;
 mod interrupt;
 mod ngsim;
@@ -39,5 +40,6 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(growth::transfer, m)?)?;
     m.add_function(wrap_pyfunction!(growth::occupancy, m)?)?;
     m.add_function(wrap_pyfunction!(compare::compare, m)?)?;
+    m.add_function(wrap_pyfunction!(field::field, m)?)?;
     Ok(())
 }

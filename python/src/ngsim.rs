@@ -16,7 +16,7 @@ const SLICE_BYTES: usize = 1 << 20;
 /// `ngsim::parse_file` with a look for signals between its chunks ([`SLICE_BYTES`]), each
 /// read and fed with the GIL released: Ctrl-C raises `KeyboardInterrupt` while a large file
 /// streams in. The same errors as `parse_file`.
-fn parse(
+pub(crate) fn parse(
     py: Python<'_>,
     path: PathBuf,
     location: Option<String>,

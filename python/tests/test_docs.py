@@ -74,7 +74,7 @@ def sections(doc):
 
 def test_every_public_function_is_listed():
     names = [n for n, _ in public_functions()]
-    assert names == sorted(names) and len(names) == 17, names
+    assert names == sorted(names) and len(names) == 18, names
     assert "transfer" in names and "compare" in names and "occupancy" in names
 
 

@@ -67,7 +67,7 @@ pub struct FieldArgs {
 /// A core refusal with its field as the flag the user typed.
 fn flag_error(e: ParamError) -> CliError {
     let flag = match e.parameter.as_str() {
-        "cell" | "window" | "space" | "interval" | "lane" | "quantity" | "period" => {
+        "cell" | "window" | "space" | "interval" | "lane" | "quantity" | "period" | "location" => {
             e.parameter.clone()
         }
         "scenario.window" => "window".into(),
@@ -143,44 +143,14 @@ impl FieldArgs {
         if let Some(m) = ds.summary.empty_filter() {
             return Err(CliError(m));
         }
-        let located: Vec<&str> = ds
-            .periods
-            .iter()
-            .filter(|p| p.rows > 0)
-            .map(|p| p.location_name.as_str())
-            .collect();
-        let mut names = located.clone();
-        names.dedup();
-        if self.location.is_none() && names.len() > 1 {
-            return Err(CliError(format!(
-                "--location: {path} holds {}: name one",
-                names.join(", ")
-            )));
-        }
-        let periods: Vec<usize> = (0..ds.periods.len())
-            .filter(|&i| {
-                let p = &ds.periods[i];
-                self.location
-                    .as_deref()
-                    .is_none_or(|l| p.location_name.eq_ignore_ascii_case(l.trim()))
-            })
-            .collect();
-        let Some(&period) = periods
-            .iter()
-            .find(|&&i| ds.periods[i].index_in_location + 1 == self.period)
-        else {
-            return Err(CliError(format!(
-                "--period {}: the location has periods 1 to {}",
-                self.period,
-                periods.len()
-            )));
-        };
-        let lane = match self.lane {
-            Some(l) => l,
-            None => ngsim::leftmost_lane(&ds, period)
-                .ok_or_else(|| CliError("--lane: the period has no kept rows".into()))?,
-        };
-        field::lane_field(&ds, period, lane, request).map_err(flag_error)
+        field::chosen_lane_field(
+            &ds,
+            self.location.as_deref(),
+            self.period,
+            self.lane,
+            request,
+        )
+        .map_err(flag_error)
     }
 }
 
