@@ -19,6 +19,10 @@ pub const AMPLIFICATION_MEASURES: [(&str, &str); 2] = [
     ("amplitude", "peak-to-peak speed in the window, Aᵢ/Aᵢ₋₁"),
 ];
 
+/// The length of the car ahead that a measured gap (bumper to bumper) is lengthened by to give
+/// the spacing of the occupancy, m, when none is given (the CLI's `--vehicle-length`).
+pub const DEFAULT_VEHICLE_LENGTH: f64 = 5.0;
+
 /// The transfer from car `car − 1` to car `car`.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Transfer {

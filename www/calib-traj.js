@@ -4,6 +4,7 @@
 // the best set's gaps drawn by the core (drawGapFit). Labels and choices come from the core's
 // calibDefaults(model).trajectory; this file only wires them to the DOM.
 import { $, filePicker, fmt, h } from './dom.js';
+import { detectPlatoon, readPlatoon, recordNote } from './platoon-file.js';
 
 /** The trajectory settings of the Calibrate section (hidden until "trajectories" is picked). */
 export function trajectoryForm(p, d, ctx, { select, num, field }) {
@@ -37,21 +38,16 @@ async function pickFile(p, ctx, file) {
   p.cal.platoon = null;
   if (!file) return;
   try {
-    ctx.draw((w) => w.checkBytes(file.name, file.size));
-    const head = new Uint8Array(await file.slice(0, 64 * 1024).arrayBuffer());
     // every column's role by the experiment import's detector (the core's platoonRoles)
-    const roles = ctx.draw((w) => w.platoonRoles(head, file.name));
-    const { columns } = roles;
-    p.cal.platoon = { file, columns, record: null, form: null };
+    const roles = await detectPlatoon(ctx.draw, file);
+    p.cal.platoon = { file, columns: roles.columns, record: null, form: null };
     const time = $('select[data-key="traj_time"]', p.cal.box);
-    const guess = roles.time ?? columns[0];
-    time.replaceChildren(...columns.map((c) => h('option', { value: c, selected: c === guess }, c)));
+    time.replaceChildren(...roles.columns.map((c) => h('option', { value: c, selected: c === roles.time }, c)));
     const set = (key, list) => { $(`[data-key="${key}"]`, p.cal.box).value = list.join(','); };
     set('traj_speeds', roles.speeds);
     set('traj_gaps', roles.gaps);
     set('traj_positions', roles.positions);
-    const found = [`time ${guess}`, `speeds ${roles.speeds.join(', ') || 'none'}`, roles.gaps.length ? `gaps ${roles.gaps.join(', ')}` : `positions ${roles.positions.join(', ') || 'none'}`];
-    note.textContent = `${file.name}: ${columns.length} columns; detected ${found.join('; ')} (leader first). Check them before calibrating.`;
+    note.textContent = `${roles.note}. Check them before calibrating.`;
   } catch (e) {
     note.textContent = e.problem?.message ?? e.message;
     ctx.error(p, e.problem?.message ?? e.message);
@@ -86,10 +82,10 @@ async function record(p, ctx) {
   const form = fileForm(p);
   const key = JSON.stringify(form);
   if (pl.record && pl.form === key) return pl.record;
-  const r = await ctx.engine().submit({ type: 'read-platoon', file: pl.file, form }, 'parse', undefined, true);
+  const r = await readPlatoon(ctx.engine(), pl.file, form);
   pl.record = r;
   pl.form = key;
-  $('.traj-file-note', p.cal.box).textContent = `${pl.file.name}: ${r.speeds.length} cars, ${r.time.length} samples over ${fmt(r.time[0], 5)}–${fmt(r.time[r.time.length - 1], 5)} s (columns ${r.columns.join(', ')}).`;
+  $('.traj-file-note', p.cal.box).textContent = recordNote(pl.file.name, r);
   return r;
 }
 

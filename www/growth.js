@@ -9,6 +9,7 @@ import { CancelledError } from './engine.js';
 import { readNumber } from './calib-form.js';
 import { ctx, lab, panelName, safe, saveState } from './lab.js';
 import { fileStem } from './exports.js';
+import { measuredForm, measuredName, measuredRecord } from './growth-measured.js';
 
 /** @typedef {import('./lab.js').Panel} Panel */
 
@@ -160,8 +161,10 @@ function build(p) {
   g.fields = d;
   g.gammaFig = figure(p, 'amplification', GAMMA_CAPTIONS.std, () => drawGamma(p), () => g.gamma && safe((w) => w.amplificationCsv(g.gamma)));
   g.transferFig = figure(p, 'transfer', 'Empirical transfer from car K − 1 to car K (Welch), beside the linear |H(jω)|; coherence below', () => drawTransfer(p), () => g.transfer && safe((w) => w.transferCsv(g.transfer)));
+  g.measuredFig = figure(p, 'transfer-measured', 'The measured platoon’s transfer from car K − 1 to car K (Welch, its whole record); coherence below', () => drawMeasuredTransfer(p), () => g.measuredTransfer && safe((w) => w.transferCsv(g.measuredTransfer)));
+  g.measuredFig.fig.hidden = true;
   g.occFig = figure(p, 'occupancy', 'Occupancy of the follower’s speed–spacing plane over the window (first seed)', () => drawOcc(p, 'first'), () => g.occupancy && safe((w) => w.occupancyCsv(g.occupancy)));
-  g.occOtherFig = figure(p, 'occupancy-other', 'The other panel’s same follower, on the same cells', () => drawOcc(p, 'against'), () => g.occupancy && safe((w) => w.occupancyCsv(g.occupancy)));
+  g.occOtherFig = figure(p, 'occupancy-other', 'The same follower of the other panel or the measured platoon, on the same cells', () => drawOcc(p, 'against'), () => g.occupancy && safe((w) => w.occupancyCsv(g.occupancy)));
   g.occOtherFig.fig.hidden = true;
   g.car = field('car', d.car.label, '', { value: d.car.default, min: d.car.min, max: d.car.max, title: 'The transfer is from car K − 1 to car K (2 = the first follower)' });
   g.segment = field('segment', d.segment.label, d.segment.unit, { placeholder: String(d.segment.default_s), title: d.segment.hint });
@@ -192,6 +195,9 @@ function build(p) {
     h('div', { class: 'plots growth-plots' }, g.gammaFig.fig, g.transferFig.fig),
     transferForm,
     h('p', { class: 'note growth-transfer-text', 'aria-live': 'polite' }),
+    measuredForm(p, d.measured, () => { fillAgainst(p); estimateMeasured(p); }),
+    h('p', { class: 'note growth-measured-text', 'aria-live': 'polite' }),
+    h('div', { class: 'plots growth-plots' }, g.measuredFig.fig),
     occForm,
     h('p', { class: 'growth-distance', 'aria-live': 'polite' }),
     h('div', { class: 'plots growth-plots' }, g.occFig.fig, g.occOtherFig.fig));
@@ -212,8 +218,9 @@ function readoutAt(p, key, chart, px, py) {
     const sd = g.gamma.sd?.[i];
     return `car ${g.gamma.cars[i]}: ${sym} ${fmt(g.gamma.gamma[i], 4)}${g.gamma.seeds > 1 && Number.isFinite(sd) ? ` ± ${fmt(sd, 2)}` : ''}`;
   }
-  if (key === 'transfer' && g.transfer) {
-    const { omega, gain, coherence, theory_gain: theory } = g.transfer;
+  const tr = key === 'transfer-measured' ? g.measuredTransfer : g.transfer;
+  if (key.startsWith('transfer') && tr) {
+    const { omega, gain, coherence, theory_gain: theory } = tr;
     if (!omega?.length || !(x > 0)) return '';
     let best = 0;
     for (let i = 1; i < omega.length; i += 1) if (Math.abs(Math.log(omega[i] / x)) < Math.abs(Math.log(omega[best] / x))) best = i;
@@ -240,6 +247,8 @@ function fillAgainst(p) {
   const was = saved ? String(saved.uid) : g.against.value;
   const options = [h('option', { value: '' }, 'no other panel')];
   for (const q of lab.panels) if (q !== p && q.result) options.push(h('option', { value: String(q.uid) }, panelName(q)));
+  const measured = measuredName(p);
+  if (measured) options.push(h('option', { value: 'measured' }, `measured: ${measured}`));
   g.against.replaceChildren(...options);
   if ([...g.against.options].some((o) => o.value === was)) {
     g.against.value = was;
@@ -361,6 +370,7 @@ async function estimate(p) {
     g.transfer = t;
     $('.growth-transfer-text', g.el).textContent = `Transfer from car ${t.car - 1} to car ${t.car}: ${t.text}.${t.theory_label ? '' : ` ${t.model} has no linear |H(jω)|: the estimate alone.`}`;
     drawTransfer(p);
+    await estimateMeasured(p);
   } catch (e) {
     if (e instanceof CancelledError || token !== g.transferToken) return;
     const at = e.parameter === 'car' ? g.car : e.parameter === 'segment' || e.parameter === 'window' ? g.segment : null;
@@ -369,6 +379,34 @@ async function estimate(p) {
   } finally {
     if (token === g.transferToken) g.el.classList.remove('busy');
   }
+}
+
+/** The measured platoon's transfer to the same car with the same segment (main thread: a
+ *  Welch estimate of a record takes milliseconds); its refusal is said under its plot. */
+async function estimateMeasured(p) {
+  const g = p.growth;
+  const note = $('.growth-measured-text', g.el);
+  if (!measuredName(p)) return;
+  const [carTyped, segment] = [value(g.car), value(g.segment)];
+  if (carTyped === null || segment === null) return;
+  const car = carTyped ?? g.fields.car.default;
+  try {
+    const record = await measuredRecord(p);
+    const t = safe((w) => w.measuredTransfer(record, measuredName(p), car, segment ?? undefined));
+    t.colour = p.colour + 1;
+    g.measuredTransfer = t;
+    g.measuredFig.fig.hidden = false;
+    note.textContent = `Measured transfer from car ${t.car - 1} to car ${t.car}: ${t.text}.`;
+    drawMeasuredTransfer(p);
+  } catch (e) {
+    note.textContent = `No measured transfer: ${e.problem?.message ?? e.message}`;
+  }
+}
+
+function drawMeasuredTransfer(p) {
+  const g = p.growth;
+  if (!g.measuredTransfer || g.measuredFig.fig.hidden) return;
+  drawChart(p, 'transfer-measured', g.measuredFig.canvas, (w, t, o) => w.drawTransfer(t, g.measuredTransfer, { ...o, title: `measured: transfer to car ${g.measuredTransfer.car}` }));
 }
 
 /** The occupancy of the chosen follower (and the other panel's), on an engine worker. */
@@ -386,11 +424,14 @@ async function occupancy(p) {
   const token = (g.occToken = (g.occToken ?? 0) + 1);
   ctx.engine.cancel(g.occOwner);
   try {
-    const o = await ctx.engine.submit({ type: 'growth-occupancy', config, car, against }, g.occOwner);
+    const measured = g.against.value === 'measured' ? await measuredRecord(p) : null;
+    const o = measured
+      ? await ctx.engine.submit({ type: 'growth-occupancy-measured', config, car, record: measured }, g.occOwner)
+      : await ctx.engine.submit({ type: 'growth-occupancy', config, car, against }, g.occOwner);
     if (token !== g.occToken) return;
     g.occupancy = o;
     saveState();
-    g.occAgainstName = other ? panelName(other) : '';
+    g.occAgainstName = measured ? `measured: ${measuredName(p)}` : other ? panelName(other) : '';
     g.occOtherFig.fig.hidden = !o.against;
     $('.growth-distance', g.el).textContent = o.distance
       ? `Car ${o.car}: ${o.distance.kind} distance to ${g.occAgainstName} = ${o.distance.value.toFixed(4)} (${o.definition}); ${o.samples} and ${o.against.samples} samples.`

@@ -9,7 +9,7 @@
 //               | {type: 'calib-seeds', id, problem, candidate, from, to}
 //               | {type: 'sweep-cell', id, request, index} | {type: 'traj-window', id, config, window, interval}
 //               | {type: 'growth-transfer', id, config, car, segment} | {type: 'growth-occupancy', id, config, car, against}
-//               | {type: 'growth-amplitude', id, config}
+//               | {type: 'growth-amplitude', id, config} | {type: 'growth-occupancy-measured', id, config, car, record}
 //               | {type: 'parse-state', id, source: File | string, encoded} | {type: 'read-reference', id, file}
 //               | every ngsim-* message of www/ngsim-worker.js
 //               | {type: 'read-platoon', id, file, form} (a calibration's platoon file, www/calib-traj.js)
@@ -17,7 +17,7 @@
 //               | {type: 'error', id, error: {message, parameter, panic}}
 // A run's `result` is a PanelResult (below).
 import init, {
-  PanelRun, benchRun, checkBytes, compareRun, crashTest, evaluateCandidates, growthAmplitude, growthOccupancy, growthTransfer, parseLabState, readPlatoonRecord, readReferenceCsv, runCandidateSeeds, sweepCell, trajectoryWindow,
+  PanelRun, benchRun, checkBytes, compareRun, crashTest, evaluateCandidates, growthAmplitude, growthOccupancy, growthOccupancyMeasured, growthTransfer, parseLabState, readPlatoonRecord, readReferenceCsv, runCandidateSeeds, sweepCell, trajectoryWindow,
   init as installPanicHook,
 } from './pkg/platoon_lab.js';
 import { ngsimMessage } from './ngsim-worker.js'; // every ngsim-* message (www/ngsim.js)
@@ -242,6 +242,9 @@ scope.onmessage = async (event) => {
     } else if (msg.type === 'growth-amplitude') {
       // a panel's peak-to-peak amplitude ratio per link (www/growth.js): its seeds run again
       scope.postMessage({ type: 'result', id: msg.id, result: growthAmplitude(msg.config) });
+    } else if (msg.type === 'growth-occupancy-measured') {
+      // a panel's follower against a measured platoon's (www/growth-measured.js)
+      scope.postMessage({ type: 'result', id: msg.id, result: growthOccupancyMeasured(msg.config, msg.car, msg.record) });
     } else if (msg.type === 'growth-occupancy') {
       scope.postMessage({ type: 'result', id: msg.id, result: growthOccupancy(msg.config, msg.car, msg.against ?? undefined) });
     } else if (msg.type === 'sweep-cell') {

@@ -11,6 +11,7 @@ use super::target::{draw_on, Drawn, Figure};
 use super::{input_error, param_error, to_js};
 use crate::analysis::occupancy::{self, Occupancy};
 use crate::analysis::{self, spectral};
+use crate::calib::PlatoonRecord;
 use crate::growth::{self, Binning, FollowerStates, Transfer};
 use crate::models::{ParamError, MODELS};
 use crate::plot::growth::{draw_amplification, draw_transfer, AmplificationPlot, TransferPlot};
@@ -99,6 +100,13 @@ pub fn growth_fields(config: JsValue) -> Result<JsValue, JsValue> {
             "max": c.scenario.n_vehicles,
         },
         "overlap_definition": OVERLAP_DEFINITION,
+        "measured": {
+            "label": "measured platoon",
+            "hint": format!(
+                "an experiment CSV (time, a speed column per car, leader first, and a gap or position column per follower), over its whole record: its transfer beside the panel's, its follower's occupancy against the panel's (spacing = gap + {} m)",
+                crate::budget::readable_number(growth::DEFAULT_VEHICLE_LENGTH)
+            ),
+        },
         "measures": growth::AMPLIFICATION_MEASURES.iter().map(|(id, label)| json!({"id": id, "label": label})).collect::<Vec<_>>(),
     }))
 }
@@ -247,16 +255,7 @@ pub fn growth_transfer(
     let t = growth::simulated_transfer(&c.spec, &c.scenario, seed, car, segment)
         .map_err(|e| param_error(&e))?;
     let label = model_label(c.spec.id());
-    let e = &t.estimate;
-    let text = format!(
-        "seed {seed}, window {}–{} s: {} half-overlapping segments of {} s ({} samples of {} s), Hann window",
-        crate::budget::readable_number(t.window.0),
-        crate::budget::readable_number(t.window.1),
-        e.segments,
-        crate::budget::readable_number(e.segment_s),
-        e.segment_samples,
-        crate::budget::readable_number(t.dt),
-    );
+    let text = transfer_text(&format!("seed {seed}, window"), &t);
     let out = PageTransfer {
         label: format!(
             "Welch estimate, car {} → {car} ({label}, seed {seed})",
@@ -291,15 +290,56 @@ pub fn growth_occupancy(config: JsValue, car: f64, against: JsValue) -> Result<J
     let other = if against.is_undefined() || against.is_null() {
         None
     } else {
-        Some(states(against).map_err(|e| {
-            let m = Reflect::get(&e, &"message".into())
-                .ok()
-                .and_then(|m| m.as_string())
-                .unwrap_or_default();
-            param_error(&ParamError::new("against", format!("the other panel: {m}")))
-        })?)
+        Some(states(against).map_err(|e| against_error("the other panel", &e))?)
     };
-    let inputs: Vec<&FollowerStates> = std::iter::once(&first).chain(other.as_ref()).collect();
+    occupancy_value(car, &first, other.as_ref())
+}
+
+/// [`growth_occupancy`] against the same follower of a measured platoon (`record`, the page's
+/// platoon file read by `readPlatoonRecord`: its whole record, the spacing its gap plus
+/// [`growth::DEFAULT_VEHICLE_LENGTH`]), binned on the same cells: the simulated and the
+/// measured region of the speed–spacing plane side by side, with their overlap distance.
+#[wasm_bindgen(js_name = growthOccupancyMeasured)]
+pub fn growth_occupancy_measured(
+    config: JsValue,
+    car: f64,
+    record: JsValue,
+) -> Result<JsValue, JsValue> {
+    super::init();
+    let car = car_of(car)?;
+    let (c, seeds) = panel_config(config)?;
+    let first = growth::simulated_states(&c.spec, &c.scenario, seeds[0], car)
+        .map_err(|e| param_error(&e))?;
+    let rec: PlatoonRecord =
+        serde_wasm_bindgen::from_value(record).map_err(|e| input_error("platoon", e))?;
+    let measured = growth::measured_states(
+        &rec.time,
+        &rec.speeds,
+        &rec.gaps,
+        growth::DEFAULT_VEHICLE_LENGTH,
+        car,
+        None,
+    )
+    .map_err(|e| param_error(&e))?;
+    occupancy_value(car, &first, Some(&measured))
+}
+
+/// A refusal of the other input, named `against`, in its own words after `what`.
+fn against_error(what: &str, e: &JsValue) -> JsValue {
+    let m = Reflect::get(e, &"message".into())
+        .ok()
+        .and_then(|m| m.as_string())
+        .unwrap_or_default();
+    param_error(&ParamError::new("against", format!("{what}: {m}")))
+}
+
+/// The occupancy JSON of `first` (and `other` on the same cells, with their distance).
+fn occupancy_value(
+    car: usize,
+    first: &FollowerStates,
+    other: Option<&FollowerStates>,
+) -> Result<JsValue, JsValue> {
+    let inputs: Vec<&FollowerStates> = std::iter::once(first).chain(other).collect();
     let binned = growth::occupancies(&inputs, &Binning::default()).map_err(|e| param_error(&e))?;
     let occ = &binned.occupancies;
     let mut value = json!({
@@ -313,7 +353,7 @@ pub fn growth_occupancy(config: JsValue, car: f64, against: JsValue) -> Result<J
         "outside": occ[0].outside,
         "definition": OVERLAP_DEFINITION,
     });
-    if let (Some(s), Some(q)) = (&other, occ.get(1)) {
+    if let (Some(s), Some(q)) = (other, occ.get(1)) {
         let d = occupancy::overlap_distance(&occ[0], q)
             .map_err(|e| param_error(&ParamError::new("against", e.message())))?;
         value["against"] = json!({
@@ -326,6 +366,52 @@ pub fn growth_occupancy(config: JsValue, car: f64, against: JsValue) -> Result<J
         value["distance"] = json!(d);
     }
     to_js(&value)
+}
+
+/// What a transfer estimate was taken over, after `what`: its window, segments and step, each
+/// to 6 significant digits (a measured record's step is its mean one, 0.09999999999999999 s
+/// to the last bit).
+fn transfer_text(what: &str, t: &Transfer) -> String {
+    let e = &t.estimate;
+    let n = |v: f64| crate::text::number(v, 6);
+    format!(
+        "{what} {}–{} s: {} half-overlapping segments of {} s ({} samples of {} s), Hann window",
+        n(t.window.0),
+        n(t.window.1),
+        e.segments,
+        n(e.segment_s),
+        e.segment_samples,
+        n(t.dt),
+    )
+}
+
+/// The transfer from car `car − 1` to car `car` of a measured platoon (`record`, as
+/// [`growth_occupancy_measured`]'s; `name` its file, for the label) over its whole record, with
+/// segments of `segment` s (`null`: the core's default): [`growth_transfer`]'s shape without a
+/// linear theory (a measured platoon has no model). Refusals name `car`, `segment` or
+/// `platoon` (samples not equally spaced).
+#[wasm_bindgen(js_name = measuredTransfer)]
+pub fn measured_transfer(
+    record: JsValue,
+    name: &str,
+    car: f64,
+    segment: Option<f64>,
+) -> Result<JsValue, JsValue> {
+    let car = car_of(car)?;
+    let rec: PlatoonRecord =
+        serde_wasm_bindgen::from_value(record).map_err(|e| input_error("platoon", e))?;
+    let t = growth::measured_transfer(&rec.time, &rec.speeds, car, None, segment)
+        .map_err(|e| param_error(&e))?;
+    let text = transfer_text(name, &t);
+    let out = PageTransfer {
+        label: format!("Welch estimate, car {} → {car} (measured)", car - 1),
+        theory_label: None,
+        model: String::new(),
+        seed: 0,
+        text,
+        transfer: t,
+    };
+    to_js(&out)
 }
 
 /// Reads `{spacing_edges, speed_edges, counts}` (or `against.counts` with `which` "against").

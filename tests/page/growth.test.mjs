@@ -286,3 +286,40 @@ test('Γ of the peak-to-peak speed: the panel\'s seeds run again on a worker, th
   assert.deepEqual(errors, []);
   await context.close();
 });
+
+test('a measured platoon in the Growth section: its transfer beside the panel\'s (the CLI\'s transfer --platoon bit for bit), its follower\'s occupancy against the panel\'s', async () => {
+  const small = { n_vehicles: 6, duration: 900, window: [100, 900], perturbation: { kind: 'ornstein-uhlenbeck', sd: 0.1, correlation_time: 10 } };
+  const state = { version: 1, sharedAxes: true, reference: null, panels: [{ spec: { model: 'idm', params: {} }, scenario: small, seed: 1, seeds: 1 }] };
+  const { page, context, errors } = await lab.open(`#lab=${encodeURIComponent(JSON.stringify(state))}`);
+  await ready(page);
+  await page.click(`${P1} summary`);
+  await transferDone(page);
+  const file = new URL('../data/openacc-astazero-040719-platoon9.csv', import.meta.url);
+  await page.setInputFiles(`${P1} input.growth-file`, file.pathname);
+  await page.waitForFunction((s) => /^Measured transfer from car 1 to car 2/.test(document.querySelector(s)?.textContent ?? ''), `${P1} .growth-measured-text`, { timeout: 60000 });
+  assert.match(await page.textContent(`${P1} .growth-measured-note`), /openacc-astazero-040719-platoon9\.csv: 5 cars, 9055 samples/);
+  const measured = await csv(page, `${P1} figure.plot-transfer-measured button.csv`);
+  assert.deepEqual(measured.head, ['omega_rad_s', 'gain', 'phase_rad', 'coherence']);
+  const out = JSON.parse(execFileSync(nativeCli(), ['transfer', '--platoon', file.pathname, '--time-col', 'Time',
+    '--speed-cols', 'SpeedDoppler1,SpeedDoppler2,SpeedDoppler3,SpeedDoppler4,SpeedDoppler5', '--car', '2', '--json'], { encoding: 'utf8' }));
+  assert.deepEqual(measured.rows.map((r) => r[0]), out.omega);
+  assert.deepEqual(measured.rows.map((r) => r[1]), out.gain);
+  assert.deepEqual(measured.rows.map((r) => r[3]), out.coherence);
+  // the same car typed for the panel is the measured one's too
+  await page.fill(`${P1} input[data-growth="car"]`, '3');
+  await page.press(`${P1} input[data-growth="car"]`, 'Enter');
+  await page.waitForFunction((s) => /^Measured transfer from car 2 to car 3/.test(document.querySelector(s)?.textContent ?? ''), `${P1} .growth-measured-text`, { timeout: 60000 });
+  // the occupancy of car 3 against the measured car 3, on the same cells
+  await page.selectOption(`${P1} select.growth-against`, { label: 'measured: openacc-astazero-040719-platoon9.csv' });
+  await page.fill(`${P1} input[data-growth="occupancy-car"]`, '3');
+  await page.press(`${P1} input[data-growth="occupancy-car"]`, 'Enter');
+  await page.waitForFunction((s) => /to measured: openacc/.test(document.querySelector(s)?.textContent ?? ''), `${P1} .growth-distance`, { timeout: 60000 });
+  const text = await page.textContent(`${P1} .growth-distance`);
+  const d = Number(text.match(/= ([\d.]+)/)[1]);
+  assert.ok(d > 0 && d <= 1, text);
+  assert.match(text, /; \d+ and 9055 samples\./);
+  assert.equal(await page.locator(`${P1} figure.plot-occupancy-other`).isVisible(), true);
+  await page.locator(P1).screenshot({ path: screenshotPath('growth-measured') });
+  assert.deepEqual(errors, []);
+  await context.close();
+});

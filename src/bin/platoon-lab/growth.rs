@@ -197,7 +197,7 @@ pub struct OccupancyArgs {
     position_cols: Option<String>,
     /// The car ahead's length, m, added to a measured gap to give the spacing (front to
     /// front, as the simulated spacing is).
-    #[arg(long = "vehicle-length", default_value_t = 5.0)]
+    #[arg(long = "vehicle-length", default_value_t = growth::DEFAULT_VEHICLE_LENGTH)]
     vehicle_length: f64,
     /// A simulated platoon instead: the model id (ovm, fvdm, idm, newell, 2d-idm, sdam, kkw,
     /// insensitive), run on the scenario flags.
