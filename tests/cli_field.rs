@@ -268,3 +268,34 @@ fn an_ngsim_lane_gives_its_field_and_bad_lanes_and_periods_are_refused() {
     assert_eq!(v["source"]["location"], "peachtree");
     assert!(v["occupied"].as_u64().unwrap() > 0);
 }
+
+/// `help field` lists each option with its text (as tests/cli_output.rs checks the others).
+#[test]
+fn every_flag_of_field_has_help() {
+    let (code, out, err) = cli(&["help", "field"]);
+    assert_eq!(code, 0, "{err}");
+    let flags: Vec<&str> = out
+        .lines()
+        .filter(|l| l.trim_start().starts_with('-'))
+        .collect();
+    for flag in [
+        "--model", "--ngsim", "--lane", "--cell", "--window", "--space", "--out", "--svg",
+    ] {
+        assert!(flags.iter().any(|l| l.contains(flag)), "{flag}: {out}");
+    }
+    for l in flags {
+        let parts: Vec<&str> = l
+            .trim()
+            .split("  ")
+            .filter(|p| !p.trim().is_empty())
+            .collect();
+        assert!(parts.len() >= 2, "`{l}` has no help text");
+    }
+    // The text names the grid and the two stages' times.
+    let (code, text, err) = cli(&["field", "--model", "idm", "--n", "5", "--duration", "100"]);
+    assert_eq!(code, 0, "{err}");
+    assert!(
+        text.contains("grid 0:100 s × ") && text.contains("; run ") && text.contains(" s, field "),
+        "{text}"
+    );
+}
