@@ -22,6 +22,9 @@ function laneFull(v) {
 function laneFollow(f, k) {
   const v = f.view;
   v.follow = k;
+  // (the field is set here, not at each redraw: a redraw while the user types would undo it)
+  const field = /** @type {HTMLInputElement | null} */ ($('.lane-follow-id', st.el));
+  if (field) field.value = k === undefined ? '' : String(v.vehicles[k].vehicle_id);
   try {
     v.followLeader = k === undefined ? undefined : draw((w) => w.laneLeader(v.data, k));
   } catch (e) {
@@ -49,16 +52,13 @@ function followHighlights(v) {
 function drawLaneFollow(f, v) {
   const readout = $('.lane-follow-readout', st.el);
   const box = $('.lane-follow-box', st.el);
-  const field = /** @type {HTMLInputElement | null} */ ($('.lane-follow-id', st.el));
   if (!readout || !box) return;
   if (v.follow === undefined) {
     readout.textContent = '';
     box.hidden = true;
-    if (field) field.value = '';
     return;
   }
   const me = v.vehicles[v.follow];
-  if (field) field.value = String(me.vehicle_id);
   const ahead = v.followLeader === undefined ? 'no vehicle ahead of it on the lane' : `its leader: ${vehicleName(v, v.followLeader)}`;
   readout.textContent = `Following ${vehicleName(v, v.follow)} (${ahead}): mean ${fmt(me.mean_speed * KMH)} km/h, s.d. ${fmt(me.std_speed)} m/s on the lane.`;
   box.hidden = false;

@@ -70,7 +70,15 @@ export function trajectoryDraw(p, ranges) {
 function setView(p, view, note = null) {
   const targets = zoom.linked ? lab.panels.filter((q) => q.result) : [p];
   for (const q of targets) {
-    q.view = view && { t: [view.t[0], view.t[1]], x: [view.x[0], view.x[1]] };
+    if (view && q !== p) {
+      // another panel keeps the window inside its own run (its saved view must be one the
+      // core reads back: a shorter run's view starts before its end)
+      const d = diagram(q);
+      const out = d.core(null, d.full(), { to: view }, d.dt());
+      q.view = out.whole ? undefined : out.view;
+    } else {
+      q.view = view && { t: [view.t[0], view.t[1]], x: [view.x[0], view.x[1]] };
+    }
     redraw(q);
     const el = q.el && $('.zoom-note', q.el);
     if (el) el.textContent = note ?? '';

@@ -577,7 +577,7 @@ fn complete_panel(p: PanelIn, limits: &Limits) -> Result<PanelState, StateError>
         calib::check(c, &spec, limits).map_err(|e| prefixed("calib", e))?;
     }
     if let Some(v) = &p.view {
-        view::check(v, &scenario, spec.dt())?;
+        view::check(v, spec.dt())?;
     }
     let panel = PanelState {
         spec,

@@ -7,7 +7,7 @@
 //! and no finer than [`MIN_VIEW_STEPS`] model steps.
 
 use super::{refuse, show, StateError};
-use crate::sim::Scenario;
+use crate::sim::scenario::MAX_DURATION;
 use serde::{Deserialize, Serialize};
 
 /// The narrowest time window, in model steps: at the model's step the re-run draws one sample
@@ -29,11 +29,11 @@ pub struct PanelView {
     pub x: (f64, f64),
 }
 
-/// Checks a saved view of a panel running `scenario` at model step `dt` (s): both windows
-/// finite and increasing, the time window starting inside the run, at least
+/// Checks a saved view of a panel at model step `dt` (s): both windows finite and increasing,
+/// the time window within 0 to the longest run's [`MAX_DURATION`], at least
 /// [`MIN_VIEW_STEPS`] steps long, the position window at least [`MIN_VIEW_METRES`] wide and
 /// within ±[`MAX_VIEW_POSITION`]. Errors name `view.t` or `view.x`.
-pub fn check(v: &PanelView, scenario: &Scenario, dt: f64) -> Result<(), StateError> {
+pub fn check(v: &PanelView, dt: f64) -> Result<(), StateError> {
     let (a, b) = v.t;
     let pair = |(a, b): (f64, f64)| format!("[{}, {}]", show(a), show(b));
     if !(a.is_finite() && b.is_finite() && a < b) {
@@ -45,13 +45,15 @@ pub fn check(v: &PanelView, scenario: &Scenario, dt: f64) -> Result<(), StateErr
             ),
         ));
     }
-    if !(a >= 0.0 && a < scenario.duration) {
+    // (inside any run, not only this one's: with shared axes a shorter run's view may reach
+    // the longest panel's end, as its unzoomed axis does)
+    if !(a >= 0.0 && b <= MAX_DURATION) {
         return Err(refuse(
             "view.t",
             format!(
-                "{} starts outside the run (0 to {} s)",
+                "{} is outside the times of a run (0 to {} s)",
                 pair(v.t),
-                show(scenario.duration)
+                show(MAX_DURATION)
             ),
         ));
     }
@@ -237,7 +239,10 @@ mod tests {
         let v = s.panels[0].view.expect("the view");
         assert_eq!((v.t, v.x), ((100.0, 160.0), (400.0, 1400.0)));
         let again = serde_json::to_string(&s).unwrap();
-        assert!(again.contains(r#""view":{"t":[100.0,160.0],"x":[400.0,1400.0]}"#), "{again}");
+        assert!(
+            again.contains(r#""view":{"t":[100.0,160.0],"x":[400.0,1400.0]}"#),
+            "{again}"
+        );
         let bad = text.replace("[100,160]", "[100,100.5]");
         let e = super::super::parse(&bad, &limits).unwrap_err();
         assert_eq!(e.field, "panels[0].view.t");
@@ -248,69 +253,31 @@ mod tests {
 
     #[test]
     fn a_bad_saved_view_is_refused_by_its_field() {
-        let s = Scenario::default();
         let ok = PanelView {
             t: (100.0, 200.0),
             x: (0.0, 500.0),
         };
-        assert!(check(&ok, &s, 0.1).is_ok());
-        let e = check(
-            &PanelView {
-                t: (200.0, 100.0),
-                ..ok
-            },
-            &s,
-            0.1,
-        )
-        .unwrap_err();
+        assert!(check(&ok, 0.1).is_ok());
+        let refused = |t: (f64, f64), x: (f64, f64)| check(&PanelView { t, x }, 0.1).unwrap_err();
+        let e = refused((200.0, 100.0), ok.x);
         assert_eq!(e.field, "view.t");
-        let e = check(
-            &PanelView {
-                t: (100.0, 100.5),
-                ..ok
-            },
-            &s,
-            0.1,
-        )
-        .unwrap_err();
+        let e = refused((100.0, 100.5), ok.x);
         assert!(
             e.message.contains("narrowest view is 10 model steps (1 s"),
             "{e}"
         );
-        let e = check(
-            &PanelView {
-                t: (1600.0, 1700.0),
-                ..ok
-            },
-            &s,
-            0.1,
-        )
-        .unwrap_err();
+        let e = refused((-10.0, 100.0), ok.x);
         assert!(
-            e.message.contains("starts outside the run (0 to 1500 s)"),
+            e.message
+                .contains("outside the times of a run (0 to 1000000 s)"),
             "{e}"
         );
-        let e = check(
-            &PanelView {
-                x: (0.0, f64::NAN),
-                ..ok
-            },
-            &s,
-            0.1,
-        )
-        .unwrap_err();
+        let e = refused(ok.t, (0.0, f64::NAN));
         assert_eq!(e.field, "view.x");
-        let e = check(
-            &PanelView {
-                x: (0.0, 2e9),
-                ..ok
-            },
-            &s,
-            0.1,
-        )
-        .unwrap_err();
+        let e = refused(ok.t, (0.0, 2e9));
         assert!(
-            e.message.contains("±1000000000 m") || e.message.contains("±1e9"),
+            e.message
+                .contains("past the largest position a view names (±1e9 m)"),
             "{e}"
         );
     }

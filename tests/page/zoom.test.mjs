@@ -194,8 +194,8 @@ test('"link views" zooms every panel together', async () => {
   await page.keyboard.press('+');
   await page.keyboard.press('ArrowRight');
   const [a, b] = [await viewOf(page, 0), await viewOf(page, 1)];
-  assert.ok(a);
-  assert.deepEqual(b, a, 'the second panel shows the first one\'s window');
+  assert.ok(a && b);
+  for (const k of ['t', 'x']) for (const i of [0, 1]) close(b[k][i], a[k][i], 1e-9 * Math.abs(a[k][i]) + 1e-9, `the second panel's ${k}[${i}]`);
   await page.waitForFunction(() => {
     const [p, q] = [window.platoonLab.axes(0, 'traj'), window.platoonLab.axes(1, 'traj')];
     return Math.abs(p.x[0] - q.x[0]) < 1e-6 && Math.abs(p.y[1] - q.y[1]) < 1e-9;
@@ -205,6 +205,26 @@ test('"link views" zooms every panel together', async () => {
   await page.keyboard.press('0');
   assert.equal(await viewOf(page, 1), null);
   assert.deepEqual(await viewOf(page, 0), a, 'unlinked, the first keeps its view');
+  assert.deepEqual(errors, []);
+  await page.context().close();
+});
+
+test('linked views of runs of different lengths save views the core reads back', async () => {
+  const short = { ...small, duration: 300, window: [100, 300] };
+  const { page, errors } = await lab.open(link([idm(), idm({ scenario: short })]));
+  await ready(page, 2);
+  await page.locator('#link-views').check();
+  await page.locator(traj(1)).focus();
+  for (let i = 0; i < 4; i += 1) await page.keyboard.press('+');
+  for (let i = 0; i < 12; i += 1) await page.keyboard.press('ArrowRight');
+  const [a, b] = [await viewOf(page, 0), await viewOf(page, 1)];
+  assert.ok(a.t[0] > 300, `the first panel's view is past the second's run: ${a.t}`);
+  // shared axes: the shorter run's diagram spans the longer one's time, and so may its view
+  close(b.t[0], a.t[0], 1e-6, 'the same window');
+  const text = await page.evaluate(() => JSON.stringify(window.platoonLab.state()));
+  assert.equal(await page.evaluate((t) => window.platoonLab.openLink(encodeURIComponent(t)), text), true, 'the link reopens');
+  await ready(page, 2);
+  close((await viewOf(page, 1)).t[0], b.t[0], 1e-9, 'the second panel reopens at its view');
   assert.deepEqual(errors, []);
   await page.context().close();
 });
@@ -342,7 +362,8 @@ test('the NGSIM lane diagram zooms and pans too; a drag takes no leader, a click
   // by keyboard: a Vehicle_ID typed in the field
   await page.locator('#ngsim .lane-follow-id').fill('30');
   await page.locator('#ngsim .lane-follow-id').press('Enter');
-  await page.waitForFunction(() => /^Following vehicle 30 \(its leader: vehicle 29\)/.test(document.querySelector('#ngsim .lane-follow-readout').textContent));
+  await page.waitForFunction(() => /^Following vehicle 30 \(its leader: vehicle 29\)/.test(document.querySelector('#ngsim .lane-follow-readout').textContent), null, { timeout: 10000 })
+    .catch(async (e) => { throw new Error(`${e.message}: the read-out says "${await page.textContent('#ngsim .lane-follow-readout')}"`); });
   await page.locator('#ngsim .lane-follow-id').fill('99999');
   await page.locator('#ngsim .lane-follow-id').press('Enter');
   await page.waitForFunction(() => /No vehicle 99999 on this lane/.test(document.querySelector('#ngsim .lane-follow-readout').textContent));
