@@ -7,8 +7,6 @@
 //! Sizes are computed in `u128` with saturating arithmetic, so no request (2^63 seeds of
 //! 10^5 cars) can overflow the estimate itself.
 
-use crate::models::{ModelSpec, ParamError};
-use crate::sim::Scenario;
 use serde::Serialize;
 use std::fmt;
 use std::sync::Mutex;
@@ -173,7 +171,7 @@ impl Default for Limits {
 static CURRENT: Mutex<Limits> = Mutex::new(DEFAULT_LIMITS);
 
 impl Limits {
-    /// The limits the core's own checks ([`crate::sim::Scenario::validate`], and so every run)
+    /// The limits the core's own checks (`Scenario::validate`, and so every run)
     /// apply in this process: [`DEFAULT_LIMITS`] unless [`Limits::set_current`] changed them.
     pub fn current() -> Limits {
         *CURRENT.lock().unwrap_or_else(|e| e.into_inner())
@@ -222,8 +220,11 @@ impl Limits {
 
     /// Applies one `NAME=N` override (the CLI's `--limit`); `N` is a whole number, written
     /// plainly or as `2e10`. The error names the option and lists the limits.
-    pub fn apply(&mut self, text: &str) -> Result<(), ParamError> {
-        let bad = |m: String| ParamError::new(format!("--limit {text}"), m);
+    pub fn apply(&mut self, text: &str) -> Result<(), OverrideError> {
+        let bad = |message: String| OverrideError {
+            parameter: format!("--limit {text}"),
+            message,
+        };
         let (name, value) = text.split_once('=').ok_or_else(|| {
             bad(format!(
                 "expected NAME=N with NAME one of {}",
@@ -311,28 +312,6 @@ pub struct Cost {
 }
 
 impl Cost {
-    /// `runs` runs of `scenario` as [`crate::sim::run_ensemble`] does them: every run costs
-    /// cars × steps and keeps its std curve; the first also records the scenario's trajectories
-    /// and traces. Computed from the scenario's numbers only, valid or not.
-    pub fn of_runs(spec: &ModelSpec, scenario: &Scenario, runs: u64) -> Cost {
-        let dt = spec.dt();
-        let runs = runs as u128;
-        let cars = scenario.n_vehicles as u128;
-        let steps = scenario.steps(dt) as u128;
-        let recorded = if runs == 0 {
-            0
-        } else {
-            (scenario.trajectory_samples(dt) as u128)
-                .saturating_mul(cars)
-                .saturating_add((scenario.trace_cars.len() as u128).saturating_mul(steps + 1))
-        };
-        Cost {
-            runs,
-            vehicle_updates: runs.saturating_mul(cars).saturating_mul(steps),
-            samples: recorded.saturating_add(runs.saturating_mul(cars)),
-        }
-    }
-
     /// The cost of `k` requests like this one.
     pub fn times(self, k: u64) -> Cost {
         let k = k as u128;
@@ -365,6 +344,23 @@ impl std::iter::Sum for Cost {
         iter.fold(Cost::default(), |a, b| a + b)
     }
 }
+
+/// A `--limit NAME=N` that cannot be applied: the option as typed and why.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct OverrideError {
+    /// The option, `--limit NAME=N` as typed.
+    pub parameter: String,
+    /// Why it is refused, with the limits' names.
+    pub message: String,
+}
+
+impl fmt::Display for OverrideError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "{}: {}", self.parameter, self.message)
+    }
+}
+
+impl std::error::Error for OverrideError {}
 
 /// A request refused by the budget: what was asked, its size, the limit and the way to raise it.
 #[derive(Debug, Clone, PartialEq, Eq, Serialize)]
@@ -469,12 +465,6 @@ impl fmt::Display for BudgetError {
 
 impl std::error::Error for BudgetError {}
 
-impl From<BudgetError> for ParamError {
-    fn from(e: BudgetError) -> Self {
-        ParamError::new(e.what.clone(), e.message())
-    }
-}
-
 /// A count for a message: exact below 10^9, else three significant digits (`1.31e25`,
 /// `2e10`).
 pub fn readable_count(n: u128) -> String {
@@ -560,86 +550,6 @@ mod tests {
         assert_eq!(Plain(f64::NEG_INFINITY).to_string(), "-inf");
     }
 
-    fn idm() -> ModelSpec {
-        ModelSpec::preset("idm").unwrap()
-    }
-
-    #[test]
-    fn cost_counts_runs_cars_steps_and_recorded_samples() {
-        // The paper's scenario: 95 cars, 1500 s at dt 0.1 = 15000 steps, trajectories every
-        // 1 s = 1501 samples, one traced car recording 15001 samples.
-        let s = Scenario {
-            trajectory_interval: 1.0,
-            trace_cars: vec![2],
-            ..Scenario::default()
-        };
-        let c = Cost::of_runs(&idm(), &s, 20);
-        assert_eq!(c.runs, 20);
-        assert_eq!(c.vehicle_updates, 20 * 95 * 15_000);
-        assert_eq!(c.samples, 1501 * 95 + 15_001 + 20 * 95);
-        assert_eq!(Cost::of_runs(&idm(), &s, 0), Cost::default());
-        assert_eq!((c + c).vehicle_updates, 2 * c.vehicle_updates);
-        assert_eq!(c.times(3), c + c + c);
-        assert_eq!([c, c].into_iter().sum::<Cost>(), c + c);
-        assert!((c.seconds(1.5e8) - 0.19).abs() < 1e-9);
-    }
-
-    #[test]
-    fn huge_requests_saturate_instead_of_overflowing() {
-        let s = Scenario {
-            n_vehicles: usize::MAX,
-            duration: f64::INFINITY,
-            trajectory_interval: 1e-9,
-            ..Scenario::default()
-        };
-        let c = Cost::of_runs(&idm(), &s, u64::MAX).times(u64::MAX);
-        assert_eq!(c.vehicle_updates, u128::MAX);
-        assert!(Limits::default().check("std", &c).is_err());
-        let c = Cost::of_runs(&idm(), &Scenario::default(), 9_223_372_036_854_775_808);
-        assert_eq!(
-            c.vehicle_updates,
-            9_223_372_036_854_775_808u128 * 95 * 15_000
-        );
-    }
-
-    #[test]
-    fn check_refuses_above_each_limit_and_names_size_limit_and_flag() {
-        let l = Limits::default();
-        // 100 000 cars × 2 steps × 100 000 seeds = 2·10^10 updates: at the limit, accepted by
-        // the work check; its 10^10 per-seed std values are refused by the samples limit.
-        let s = Scenario {
-            n_vehicles: 100_000,
-            duration: 0.2,
-            window: (0.0, 0.2),
-            trajectory_interval: 0.0,
-            ..Scenario::default()
-        };
-        let c = Cost::of_runs(&idm(), &s, 100_000);
-        assert_eq!(c.vehicle_updates, 20_000_000_000);
-        let e = l.check("std", &c).unwrap_err();
-        assert_eq!(e.limit, Limit::Samples);
-        let m = e.to_string();
-        assert!(m.starts_with("std: 1e10 recorded samples"), "{m}");
-        assert!(m.contains("limit of 10000000 recorded samples"), "{m}");
-        assert!(m.contains("--limit samples=N"), "{m}");
-        // One more seed is over the work limit too, which is checked first.
-        let e = l
-            .check("std", &Cost::of_runs(&idm(), &s, 100_001))
-            .unwrap_err();
-        assert_eq!(e.limit, Limit::Updates);
-        assert!(
-            e.to_string().contains(
-                "std: 20000200000 vehicle-updates (100001 runs; about 2 min on one core) is more \
-                 than the limit of 2e10 vehicle-updates"
-            ),
-            "{e}"
-        );
-        let mut raised = l;
-        raised.apply("updates=1e11").unwrap();
-        raised.apply("samples=20000000000").unwrap();
-        assert!(raised.check("std", &c).is_ok());
-    }
-
     #[test]
     fn the_page_wording_leaves_out_every_raise_hint_and_nothing_else() {
         let l = Limits::default();
@@ -678,9 +588,6 @@ mod tests {
                 .starts_with("f.csv: 67108865 bytes is more than the limit of 67108864 bytes"),
             "{e}"
         );
-        let p: ParamError = e.into();
-        assert_eq!(p.parameter, "f.csv");
-        assert!(p.message.starts_with("67108865 bytes"), "{p}");
     }
 
     #[test]

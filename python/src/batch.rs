@@ -117,7 +117,7 @@ pub fn run_batch<'py>(
         .map_err(value_error)?;
     let cost: Cost = specs
         .iter()
-        .map(|s| Cost::of_runs(s, &scenario, seeds.len() as u64))
+        .map(|s| scenario.cost(s, seeds.len() as u64))
         .sum();
     limits.check("run_batch", &cost).map_err(value_error)?;
     let threads = self::threads(threads)?;

@@ -3,7 +3,7 @@
 use crate::convert::{core_error, matrix, model_spec, scenario, to_py, value_error, vector};
 use crate::interrupt::{finish_ensemble, finish_run};
 use platoon_lab::analysis;
-use platoon_lab::budget::{Cost, Limit, Limits};
+use platoon_lab::budget::{Limit, Limits};
 use platoon_lab::sim::{self, paper, EnsembleRun, Scenario, Simulation};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
@@ -115,7 +115,7 @@ pub fn std_curve<'py>(
         .check_count(Limit::Seeds, "seeds", seeds as u128)
         .map_err(value_error)?;
     limits
-        .check("std_curve", &Cost::of_runs(&spec, &scenario, seeds as u64))
+        .check("std_curve", &scenario.cost(&spec, seeds as u64))
         .map_err(value_error)?;
     let seed_list = sim::seeds(seed, seeds);
     let run = py

@@ -253,7 +253,7 @@ impl Comparison {
         let cost: Cost = r
             .runs
             .iter()
-            .map(|run| Cost::of_runs(&run.spec, &r.scenario, r.seeds as u64))
+            .map(|run| r.scenario.cost(&run.spec, r.seeds as u64))
             .sum();
         limits.check("compare", &cost)?;
         Ok(Comparison {

@@ -325,7 +325,7 @@ impl Problem {
                 let runs = (evaluations as u64)
                     .saturating_mul(p.seeds.len() as u64)
                     .saturating_add(recheck as u64);
-                Cost::of_runs(&self.spec, &p.objective.scenario, runs)
+                p.objective.scenario.cost(&self.spec, runs)
             }
             Kind::Trajectory(p) => {
                 let seeds = if self.spec.is_stochastic() {

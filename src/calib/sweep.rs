@@ -13,7 +13,7 @@
 use super::objective::{std_score, StdScore};
 use super::reference::Reference;
 use crate::analysis::Verdict;
-use crate::budget::{Cost, Limit, Limits};
+use crate::budget::{Limit, Limits};
 use crate::models::{ModelSpec, ParamError};
 use crate::sim::{self, std_curves, Scenario, Threads};
 use serde::{Deserialize, Serialize};
@@ -245,10 +245,7 @@ impl Sweep {
         limits.check_count(Limit::Cells, "cells", cells)?;
         limits.check_count(Limit::Seeds, "seeds", request.seeds as u128)?;
         let runs = (cells as u64).saturating_mul(request.seeds as u64);
-        limits.check(
-            "sweep",
-            &Cost::of_runs(&request.spec, &request.scenario, runs),
-        )?;
+        limits.check("sweep", &request.scenario.cost(&request.spec, runs))?;
         request.scenario.validate(&request.spec)?;
         let reference = request.reference.curve(request.scenario.n_vehicles)?;
         Ok(Sweep {

@@ -409,9 +409,9 @@ fn budget_refusal(e: crate::budget::BudgetError) -> StateError {
 }
 
 impl PanelState {
-    /// The work and recorded samples of this panel's runs ([`Cost::of_runs`]).
+    /// The work and recorded samples of this panel's runs ([`Scenario::cost`]).
     pub fn cost(&self) -> Cost {
-        Cost::of_runs(&self.spec, &self.scenario, self.seeds as u64)
+        self.scenario.cost(&self.spec, self.seeds as u64)
     }
 }
 

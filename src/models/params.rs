@@ -98,6 +98,14 @@ impl fmt::Display for ParamError {
 
 impl std::error::Error for ParamError {}
 
+/// A budget refusal as a parameter's: the thing refused (a flag, a JSON field, a file) and the
+/// sentence with its size, limit and the way to raise it.
+impl From<crate::budget::BudgetError> for ParamError {
+    fn from(e: crate::budget::BudgetError) -> Self {
+        ParamError::new(e.what.clone(), e.message())
+    }
+}
+
 impl ParamInfo {
     /// Checks one value against this description.
     pub fn check(&self, value: f64) -> Result<(), ParamError> {
@@ -243,3 +251,19 @@ macro_rules! model_params {
 }
 
 pub(crate) use model_params;
+
+#[cfg(test)]
+mod budget_tests {
+    use super::ParamError;
+    use crate::budget::Limits;
+
+    #[test]
+    fn a_budget_refusal_is_the_parameter_s_named_by_the_thing_refused() {
+        let e = Limits::default()
+            .check_bytes("f.csv", (64 << 20) + 1)
+            .unwrap_err();
+        let p: ParamError = e.into();
+        assert_eq!(p.parameter, "f.csv");
+        assert!(p.message.starts_with("67108865 bytes"), "{p}");
+    }
+}

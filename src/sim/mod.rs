@@ -10,6 +10,7 @@
 //! them ([`Simulation::finish_until`], [`std_curves_until`], [`StopFlag`]).
 
 pub mod batch;
+mod cost;
 pub mod csv;
 pub mod ensemble;
 pub mod isa;

@@ -1,6 +1,6 @@
 //! The paper's platoon set-up (Section 5) and the leader perturbations SPEC.md adds for Figure 7.
 
-use crate::budget::{readable_number, Cost, Limit, Limits, DEFAULT_LIMITS};
+use crate::budget::{readable_number, Limit, Limits, DEFAULT_LIMITS};
 use crate::models::normal::standard_normal;
 use crate::models::EngineRng;
 use crate::models::{LeaderCommand, ModelSpec, ParamError};
@@ -236,7 +236,7 @@ impl Scenario {
     }
 
     /// [`Scenario::validate`] against given limits: cars, traced cars, and one run's
-    /// vehicle-updates and recorded samples ([`Cost::of_runs`] of one run).
+    /// vehicle-updates and recorded samples ([`Scenario::cost`] of one run).
     pub fn validate_within(&self, spec: &ModelSpec, limits: &Limits) -> Result<(), ParamError> {
         let dt = spec.dt();
         let n = self.n_vehicles;
@@ -316,7 +316,7 @@ impl Scenario {
             }
         }
         let steps = self.steps(dt);
-        let cost = Cost::of_runs(spec, self, 1);
+        let cost = self.cost(spec, 1);
         limits
             .check_count(Limit::Updates, "scenario.duration", cost.vehicle_updates)
             .map_err(|e| {

@@ -8,7 +8,7 @@
 
 use super::{input_error, param_error, to_js};
 use crate::analysis::{self, SeedScore};
-use crate::budget::{Cost, Limits};
+use crate::budget::Limits;
 use crate::models::{ModelSpec, ParamError};
 use crate::sim::{self, Ensemble, EnsembleRun, RunResult, Scenario};
 use js_sys::{Array, Float64Array, Object, Reflect};
@@ -77,7 +77,7 @@ impl PanelConfig {
         limits
             .check(
                 "the panel",
-                &Cost::of_runs(&self.spec, &self.scenario, self.seeds as u64),
+                &self.scenario.cost(&self.spec, self.seeds as u64),
             )
             .map_err(ParamError::from)?;
         if let Some(r) = &self.reference {

@@ -170,7 +170,7 @@ pub fn check_request(what: &str, run: JsValue, kept: JsValue) -> Result<JsValue,
     limits
         .check_count(Limit::Panels, what, (run.len() + kept.len()) as u128)
         .map_err(err)?;
-    let cost = |c: &PanelConfig| Cost::of_runs(&c.spec, &c.scenario, c.seeds.max(0.0) as u64);
+    let cost = |c: &PanelConfig| c.scenario.cost(&c.spec, c.seeds.max(0.0) as u64);
     let running: Cost = run.iter().map(cost).sum();
     let held: Cost = running + kept.iter().map(cost).sum();
     limits.check(what, &running).map_err(err)?;

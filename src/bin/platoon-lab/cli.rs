@@ -4,7 +4,7 @@
 
 use clap::{Args, Parser, Subcommand};
 use platoon_lab::analysis;
-use platoon_lab::budget::{readable_number, Cost, Limits, Plain};
+use platoon_lab::budget::{readable_number, Limits, Plain};
 use platoon_lab::models::{ModelSpec, MODELS};
 use platoon_lab::sim::{self, paper, Scenario};
 use serde_json::{json, Value};
@@ -446,7 +446,7 @@ fn std_curve(args: &RunArgs, k: usize, base: u64) -> Outcome {
     };
     scenario.validate(&spec)?;
     let seeds = ensemble_seeds(k, base)?;
-    Limits::current().check("std", &Cost::of_runs(&spec, &scenario, k as u64))?;
+    Limits::current().check("std", &scenario.cost(&spec, k as u64))?;
     let mut run = sim::EnsembleRun::new(&spec, &scenario, &seeds)?;
     let mut p = Progress::new("std", "");
     while !run.is_finished() {

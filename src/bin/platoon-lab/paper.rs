@@ -59,7 +59,7 @@ pub(crate) fn reproduce(k: usize, base: u64, out: Option<&str>) -> Outcome {
     let experiments = paper::experiments();
     let mut cost = Cost::default();
     for (model, scenario) in &experiments {
-        cost = cost + Cost::of_runs(&ModelSpec::preset(model)?, scenario, k as u64);
+        cost = cost + scenario.cost(&ModelSpec::preset(model)?, k as u64);
     }
     Limits::current().check("reproduce", &cost)?;
     let t0 = Instant::now();
