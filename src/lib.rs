@@ -33,12 +33,13 @@ pub mod analysis;
 pub mod budget;
 pub mod calib;
 pub mod field;
+pub mod format;
 pub mod growth;
 pub mod lab_state;
 pub mod models;
 pub mod ngsim;
 pub mod plot;
+pub mod shown;
 pub mod sim;
-pub mod text;
 #[cfg(target_arch = "wasm32")]
 pub mod web;

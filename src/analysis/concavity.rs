@@ -275,14 +275,14 @@ impl ConcavityReport {
             Some((q, se)) => format!(
                 "{} (q {} ± {})",
                 self.verdict.label(),
-                crate::text::signed(q, 2),
-                crate::text::fixed(se, 2)
+                crate::format::signed(q, 2),
+                crate::format::fixed(se, 2)
             ),
             None if self.mean > 0.0 => format!(
                 "{} ({}{} % of its level)",
                 self.verdict.label(),
                 if self.growth >= 0.0 { "+" } else { "−" },
-                crate::text::fixed((100.0 * self.growth / self.mean).abs(), 0)
+                crate::format::fixed((100.0 * self.growth / self.mean).abs(), 0)
             ),
             None => self.verdict.label().to_string(),
         }

@@ -284,6 +284,22 @@ pub fn fit_exponential(x: &[f64], y: &[f64]) -> Result<ExpFit, FitError> {
     })
 }
 
+impl ExpCurve {
+    /// y = a·exp(−x/x0) + y0 written for reading (signs folded: never `2.33·exp(−x/-143) + -2.23`), each number to `digits` significant digits,
+    /// the signs folded: the paper's fit is "−10.4·exp(−x/94.29) + 10.56" (4 digits), a convex
+    /// fit with x0 < 0 "2.33·exp(x/143) − 2.23".
+    pub fn formula(&self, digits: usize) -> String {
+        let exponent = if self.x0 < 0.0 { "x" } else { "−x" };
+        let tail = if self.y0 < 0.0 { '−' } else { '+' };
+        format!(
+            "{}·exp({exponent}/{}) {tail} {}",
+            crate::format::number(self.a, digits),
+            crate::format::number(self.x0.abs(), digits),
+            crate::format::number(self.y0.abs(), digits)
+        )
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -403,5 +419,25 @@ mod tests {
         let y: Vec<f64> = x.iter().map(|&k| if k < 2.0 { 0.0 } else { 1.0 }).collect();
         let e = fit_exponential(&x, &y).unwrap_err();
         assert!(e.message().contains("step"), "{e}");
+    }
+
+    #[test]
+    fn formulas_fold_their_signs() {
+        // The example: a = 2.33, x0 = −143, y0 = −2.23 once printed as
+        // "2.33·exp(−x/-143) + -2.23".
+        let convex = ExpCurve {
+            a: 2.3312,
+            x0: -143.21,
+            y0: -2.2298,
+        };
+        assert_eq!(convex.formula(3), "2.33·exp(x/143) − 2.23");
+        assert_eq!(
+            crate::analysis::PAPER_FIT.formula(4),
+            "−10.4·exp(−x/94.29) + 10.56"
+        );
+        // The formula evaluates as the curve does: exp(x/143) = exp(−x/(−143)).
+        let x: f64 = 50.0;
+        let printed = 2.3312 * (x / 143.21).exp() - 2.2298;
+        assert!((convex.eval(x) - printed).abs() < 1e-12);
     }
 }

@@ -7,7 +7,7 @@
 use super::paper::{Table1Row, PAPER_TABLE1};
 use crate::analysis::{ConcavityReport, CurveScores, ExpCurve, MeanSd, PAPER_FIT};
 use crate::budget::Plain;
-use crate::text::{count, fixed, number};
+use crate::format::{count, fixed, number};
 use serde::{Deserialize, Serialize};
 
 /// The field reference the paper's Table 1 is scored against, as a sentence: its Figure 4b fit.

@@ -14,8 +14,8 @@ use crate::calib::{
     PlatoonFileForm, PlatoonFileOptions, Problem, Sweep, SweepRequest,
 };
 use crate::models::ModelSpec;
+use crate::shown::round_digits;
 use crate::sim::Threads;
-use crate::text::round_digits;
 use serde::{Deserialize, Serialize};
 use std::cell::RefCell;
 use std::sync::atomic::{AtomicU64, Ordering};
@@ -425,10 +425,10 @@ pub fn calib_defaults(id: &str) -> Result<JsValue, JsValue> {
             else {
                 continue;
             };
-            let (shown, k) = crate::text::shown_param(id, info);
+            let (shown, k) = crate::shown::shown_param(id, info);
             let range = |key: &str| f.get(key).and_then(|v| v.as_f64()).unwrap_or(f64::NAN);
-            let lo = round_digits(crate::text::to_shown(range("default_lo"), k), 4);
-            let hi = round_digits(crate::text::to_shown(range("default_hi"), k), 4);
+            let lo = round_digits(crate::shown::to_shown(range("default_lo"), k), 4);
+            let hi = round_digits(crate::shown::to_shown(range("default_hi"), k), 4);
             f["unit"] = shown.unit.into();
             f["factor"] = k.into();
             f["min"] = shown.min.into();

@@ -11,12 +11,12 @@ use crate::plot::{
     ConvergencePlot, GapFitPlot, GapFitWindow, GapTrace, GenerationSpread, GridAxis, HeatmapPlot,
     ParamTrace, SweepPlot, TracesPlot,
 };
-use crate::text::{shown_param, to_shown};
+use crate::shown::{shown_param, to_shown};
 use js_sys::Reflect;
 use wasm_bindgen::prelude::*;
 
 /// The shown unit of parameter `name` of `model` and its factor (shown per stored value, 3.6
-/// for a v_max in km/h: [`crate::text::shown_param`]); an error naming it when the model has
+/// for a v_max in km/h: [`crate::shown::shown_param`]); an error naming it when the model has
 /// none. Axes, bounds and traces are given in the model's units and drawn in the shown ones.
 fn param_unit(model: &str, name: &str) -> Result<(&'static str, f64), JsValue> {
     let spec = ModelSpec::preset(model).map_err(|e| param_error(&e))?;

@@ -373,7 +373,7 @@ fn occupancy_value(
 /// to the last bit).
 fn transfer_text(what: &str, t: &Transfer) -> String {
     let e = &t.estimate;
-    let n = |v: f64| crate::text::number(v, 6);
+    let n = |v: f64| crate::format::number(v, 6);
     format!(
         "{what} {}–{} s: {} half-overlapping segments of {} s ({} samples of {} s), Hann window",
         n(t.window.0),

@@ -147,8 +147,8 @@ pub fn verdict_text(report: JsValue) -> Result<String, JsValue> {
     Ok(r.describe())
 }
 
-/// "1 car", "2 cars" ([`crate::text::count`]).
+/// "1 car", "2 cars" ([`crate::format::count`]).
 #[wasm_bindgen(js_name = countText)]
 pub fn count_text(n: f64, noun: &str) -> String {
-    crate::text::count(n.max(0.0) as usize, noun)
+    crate::format::count(n.max(0.0) as usize, noun)
 }

@@ -1,10 +1,10 @@
-//! A panel's parameters in the units the paper writes them ([`crate::text::shown_param`]): the
+//! A panel's parameters in the units the paper writes them ([`crate::shown::shown_param`]): the
 //! form shows 120 km/h where the model stores 33.333… m/s, and a refusal names the shown unit.
 
 use super::{param_error, spec_from_js, to_js};
 use crate::calib::FreeParam;
 use crate::models::ParamError;
-use crate::text::{self, round_shown, shown_param};
+use crate::shown::{self, round_shown, shown_param};
 use serde::Serialize;
 use wasm_bindgen::prelude::*;
 
@@ -68,23 +68,23 @@ pub fn set_shown_param(spec: JsValue, name: &str, value: f64) -> Result<JsValue,
     let (shown, factor) = shown_param(spec.id(), &info);
     shown.check(value).map_err(|e| param_error(&e))?;
     // The shown range is the stored one rounded: keep the stored value inside its own range.
-    let stored = text::to_model(value, factor).clamp(info.min, info.max);
+    let stored = shown::to_model(value, factor).clamp(info.min, info.max);
     spec.set(name, stored).map_err(|e| param_error(&e))?;
     to_js(&spec)
 }
 
-/// Parameter `name` of `model` from its stored value to the one shown ([`text::to_shown`]):
+/// Parameter `name` of `model` from its stored value to the one shown ([`shown::to_shown`]):
 /// the map's axes, hover read-out and the calibration's result show v_max in km/h.
 #[wasm_bindgen(js_name = toShown)]
 pub fn to_shown(model: &str, name: &str, stored: f64) -> f64 {
-    text::to_shown(stored, text::shown_factor(model, name))
+    shown::to_shown(stored, shown::shown_factor(model, name))
 }
 
 /// Parameter `name` of `model` from a value typed in its shown unit to the model's unit
-/// ([`text::to_model`], the one conversion): 36 km/h is 10 m/s exactly.
+/// ([`shown::to_model`], the one conversion): 36 km/h is 10 m/s exactly.
 #[wasm_bindgen(js_name = toModel)]
 pub fn to_model(model: &str, name: &str, shown: f64) -> f64 {
-    text::to_model(shown, text::shown_factor(model, name))
+    shown::to_model(shown, shown::shown_factor(model, name))
 }
 
 /// The unit parameter `name` of `model` is shown in ("km/h", "m/s", "" dimensionless).
@@ -103,12 +103,12 @@ pub fn shown_unit(model: &str, name: &str) -> String {
 
 /// A calibration's free parameters `[{name, lo, hi}]` as typed in the bounds table (shown
 /// units) in the model's units, as the core and the CLI's `--free` read them
-/// ([`text::free_to_model`]).
+/// ([`shown::free_to_model`]).
 #[wasm_bindgen(js_name = freeToModel)]
 pub fn free_to_model(model: &str, free: JsValue) -> Result<JsValue, JsValue> {
     let mut free: Vec<FreeParam> =
         serde_wasm_bindgen::from_value(free).map_err(|e| super::input_error("free", e))?;
-    text::free_to_model(model, &mut free);
+    shown::free_to_model(model, &mut free);
     to_js(&free)
 }
 
@@ -117,6 +117,6 @@ pub fn free_to_model(model: &str, free: JsValue) -> Result<JsValue, JsValue> {
 pub fn free_to_shown(model: &str, free: JsValue) -> Result<JsValue, JsValue> {
     let mut free: Vec<FreeParam> =
         serde_wasm_bindgen::from_value(free).map_err(|e| super::input_error("free", e))?;
-    text::free_to_shown(model, &mut free);
+    shown::free_to_shown(model, &mut free);
     to_js(&free)
 }
