@@ -105,7 +105,7 @@ test('a calibration from km/h bounds is the CLI\'s request in m/s; its result, t
   await page.locator(page1('button.calibrate')).click();
   await done(page, 'result', 'calib');
   const r = await page.evaluate(() => window.platoonLab.calib(0).result);
-  // `--free v_max=10:30,a_max=0.01:10` as the CLI's FreeParam::parse_list reads it (src/text.rs
+  // `--free v_max=10:30,a_max=0.01:10` as the CLI's FreeParam::parse_list reads it (src/shown.rs
   // tests the same conversion against parse_list bit for bit); a_max's bounds its allowed range
   assert.deepEqual(r.request.free, [{ name: 'v_max', lo: 10, hi: 30 }, { name: 'a_max', lo: 0.01, hi: 10 }]);
   assert.deepEqual(r.space.map((s) => [s.name, s.lo, s.hi]).slice(0, 1), [['v_max', 10, 30]]);
