@@ -7,7 +7,7 @@
 //! the lane ([`LaneDiagram`]), each piece between two samples less than 0.15 s apart.
 
 use crate::analysis::field::{self as edie, FieldRequest, Paths, SpeedField, Track};
-use crate::budget::{readable_number, Limits};
+use crate::budget::{readable_number, Limits, Plain};
 use crate::models::{ModelSpec, ParamError};
 use crate::ngsim::{Dataset, LaneDiagram, PlatoonOptions};
 use crate::sim::{RunResult, Scenario};
@@ -246,4 +246,27 @@ pub fn chosen_lane_field(
             .ok_or_else(|| ParamError::new("lane", "the period has no kept rows"))?,
     };
     lane_field(ds, index, lane, request)
+}
+
+/// The CSV of a field (the CLI's `field --out`, the page's CSV export): one row per cell,
+/// time-major, `t_start,t_end,x_start,x_end,speed,flow,density` in s, m, m/s, veh/s, veh/m;
+/// empty values where no vehicle was.
+pub fn field_csv(f: &SpeedField) -> String {
+    let opt = |v: Option<f64>| v.map_or(String::new(), |v| Plain(v).to_string());
+    let mut csv = String::from("t_start,t_end,x_start,x_end,speed,flow,density\n");
+    for i in 0..f.speed.len() {
+        for j in 0..f.speed[i].len() {
+            csv += &format!(
+                "{},{},{},{},{},{},{}\n",
+                Plain(f.t_edges[i]),
+                Plain(f.t_edges[i + 1]),
+                Plain(f.x_edges[j]),
+                Plain(f.x_edges[j + 1]),
+                opt(f.speed[i][j]),
+                opt(f.flow[i][j]),
+                opt(f.density[i][j])
+            );
+        }
+    }
+    csv
 }

@@ -11,6 +11,7 @@ import { $, ask, fmt, h } from './dom.js';
  *   engine: import('./engine.js').Engine,
  *   calib: any,
  *   growth: any,
+ *   field: any,
  *   ngsimHooks: {referenceReplaced(): void, state(): any, restore(saved: any): Promise<void>} | null,
  *   limits: any,
  *   models: {id: string, label: string, name: string, source: string, stochastic: boolean}[],
@@ -33,6 +34,8 @@ export const ctx = {
   calib: null,
   /** @type {any} the panels' Growth sections (www/growth.js): `{state(p)}` */
   growth: null,
+  /** @type {any} the panels' Speed field sections (www/field.js): `{state(p)}` */
+  field: null,
   ngsimHooks: null,
   limits: null,
   models: [],
@@ -115,6 +118,7 @@ export function safe(f) {
  * @property {boolean} [pending] a re-run is about to start
  * @property {any} [savedCalib] the saved Calibrate and Map state, until www/calib.js takes it
  * @property {any} [savedGrowth] the saved Growth section (www/growth.js attachGrowth)
+ * @property {any} [savedField] the saved Speed field section (www/field.js attachField)
  * @property {any} [cal] www/calib.js's state of the panel
  * @property {boolean} [running] a run of the panel is queued or running
  * @property {{spec: any, scenario: any, seed: number, seeds: number} | null} [shown] the
@@ -152,7 +156,7 @@ export function panelConfig(p) {
 /** The panel's own settings, as saved (the reference belongs to the lab).
  *  @param {Panel} p */
 export function panelState(p) {
-  return { spec: p.spec, scenario: p.scenario, seed: p.seed, seeds: p.seeds, calib: ctx.calib?.state(p), growth: ctx.growth?.state(p), view: p.view };
+  return { spec: p.spec, scenario: p.scenario, seed: p.seed, seeds: p.seeds, calib: ctx.calib?.state(p), growth: ctx.growth?.state(p), field: ctx.field?.state(p), view: p.view };
 }
 
 /** Everything the lab holds, as the URL keeps it and Save JSON writes it (read back by the

@@ -14,6 +14,7 @@ import { Engine } from './engine.js';
 import { initNgsim } from './ngsim.js';
 import { initCalib } from './calib.js';
 import { growthState } from './growth.js';
+import { fieldState } from './field.js';
 import { ctx, lab, labState, message, newPanel, panelName, panelsEl, safe, savePending, saveState, statusEl, timings } from './lab.js';
 import { hover } from './plots.js';
 import { redrawAll } from './overlay.js';
@@ -144,6 +145,7 @@ async function start() {
     engine: () => ctx.engine, draw: safe, reference: () => lab.reference, apply: applyParams, saved: saveState, panelName,
   });
   ctx.growth = { state: growthState };
+  ctx.field = { state: fieldState };
   wireControls();
   ctx.ngsimHooks = initNgsim({
     module: ctx.wasmModule,

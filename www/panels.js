@@ -10,6 +10,7 @@ import { dropDraws } from './draws.js';
 import { show as showStatus } from './status.js';
 import { exportCurves, exportPng, exportSvg, exportTrajectories } from './exports.js';
 import { attachGrowth, discardGrowth, refreshGrowth } from './growth.js';
+import { attachField, discardField, refreshField } from './field.js';
 
 /** @typedef {import('./lab.js').Panel} Panel */
 
@@ -39,6 +40,7 @@ export function addPanel(config, { run = true, save = true } = {}) {
     timer: null,
     savedCalib: config.calib,
     savedGrowth: config.growth,
+    savedField: config.field,
     view: config.view,
   };
   lab.panels.push(p);
@@ -80,6 +82,7 @@ function discardPanel(p) {
   ctx.engine.cancel(p);
   ctx.calib.discard(p);
   discardGrowth(p);
+  discardField(p);
   for (const c of Object.values(p.charts)) c?.free?.();
   p.charts = {};
   dropDraws(`${p.uid}:`);
@@ -416,6 +419,7 @@ export function buildPanel(p) {
   panelsEl.append(p.el);
   ctx.calib.attach(p, p.savedCalib);
   attachGrowth(p, p.savedGrowth);
+  attachField(p, p.savedField);
 }
 
 /** Sets the panel's parameters to `params` ([[name, value], …], a calibration's best set) and
@@ -525,6 +529,7 @@ export async function runPanel(p) {
     p.el.dataset.runs = String(Number(p.el.dataset.runs) + 1);
     redrawAll(p);
     refreshGrowth(p);
+    refreshField(p);
     timings.lastRunMs = result.timing?.runMs ?? null;
     // The engine rate for the next estimates, from runs long enough to time.
     if (timings.lastRunMs > 200) timings.rate = result.summary.vehicle_updates / (timings.lastRunMs / 1000);

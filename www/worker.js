@@ -10,6 +10,7 @@
 //               | {type: 'sweep-cell', id, request, index} | {type: 'traj-window', id, config, window, interval}
 //               | {type: 'growth-transfer', id, config, car, segment} | {type: 'growth-occupancy', id, config, car, against}
 //               | {type: 'growth-amplitude', id, config} | {type: 'growth-occupancy-measured', id, config, car, record}
+//               | {type: 'speed-field', id, request} (www/field.js: {field, ms})
 //               | {type: 'parse-state', id, source: File | string, encoded} | {type: 'read-reference', id, file}
 //               | every ngsim-* message of www/ngsim-worker.js
 //               | {type: 'read-platoon', id, file, form} (a calibration's platoon file, www/calib-traj.js)
@@ -17,7 +18,7 @@
 //               | {type: 'error', id, error: {message, parameter, panic}}
 // A run's `result` is a PanelResult (below).
 import init, {
-  PanelRun, benchRun, checkBytes, compareRun, crashTest, evaluateCandidates, growthAmplitude, growthOccupancy, growthOccupancyMeasured, growthTransfer, parseLabState, readPlatoonRecord, readReferenceCsv, runCandidateSeeds, sweepCell, trajectoryWindow,
+  PanelRun, benchRun, checkBytes, compareRun, crashTest, evaluateCandidates, growthAmplitude, growthOccupancy, growthOccupancyMeasured, growthTransfer, parseLabState, readPlatoonRecord, readReferenceCsv, runCandidateSeeds, speedField, sweepCell, trajectoryWindow,
   init as installPanicHook,
 } from './pkg/platoon_lab.js';
 import { ngsimMessage } from './ngsim-worker.js'; // every ngsim-* message (www/ngsim.js)
@@ -247,6 +248,11 @@ scope.onmessage = async (event) => {
       scope.postMessage({ type: 'result', id: msg.id, result: growthOccupancyMeasured(msg.config, msg.car, msg.record) });
     } else if (msg.type === 'growth-occupancy') {
       scope.postMessage({ type: 'result', id: msg.id, result: growthOccupancy(msg.config, msg.car, msg.against ?? undefined) });
+    } else if (msg.type === 'speed-field') {
+      // a panel's speed field (www/field.js): its first seed run again at the model's step, timed
+      const t0 = performance.now();
+      const field = speedField(msg.request);
+      scope.postMessage({ type: 'result', id: msg.id, result: { field, ms: performance.now() - t0 } });
     } else if (msg.type === 'sweep-cell') {
       scope.postMessage({ type: 'result', id: msg.id, result: sweepCell(msg.request, msg.index) });
     }

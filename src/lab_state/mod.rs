@@ -20,6 +20,7 @@
 pub mod calib;
 pub mod calib_profile;
 pub mod curves_csv;
+pub mod field;
 pub mod growth;
 pub mod ngsim;
 pub mod reference_csv;
@@ -115,6 +116,10 @@ pub struct PanelState {
     /// fields, checked against the panel's platoon and the lab's panels ([`growth::check`]).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub growth: Option<growth::SavedGrowth>,
+    /// The panel's Speed field section (www/field.js): open or not, its quantity, cell and
+    /// window, checked against the panel's run ([`field::check`]).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub field: Option<field::SavedField>,
     /// The time–space diagram's zoom ([`view::PanelView`]); `None`: the whole run.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub view: Option<view::PanelView>,
@@ -200,6 +205,8 @@ struct PanelIn {
     calib: Option<calib::SavedCalib>,
     #[serde(default, deserialize_with = "present")]
     growth: Option<growth::SavedGrowth>,
+    #[serde(default, deserialize_with = "present")]
+    field: Option<field::SavedField>,
     #[serde(default, deserialize_with = "present")]
     view: Option<view::PanelView>,
 }
@@ -572,6 +579,9 @@ fn complete_panel(p: PanelIn, limits: &Limits) -> Result<PanelState, StateError>
     if let Some(g) = &p.growth {
         growth::check(g, &scenario).map_err(|e| prefixed("growth", e))?;
     }
+    if let Some(f) = &p.field {
+        field::check(f, &scenario, limits).map_err(|e| prefixed("field", e))?;
+    }
     let mut saved = p.calib;
     if let Some(c) = &mut saved {
         calib::check(c, &spec, limits).map_err(|e| prefixed("calib", e))?;
@@ -586,6 +596,7 @@ fn complete_panel(p: PanelIn, limits: &Limits) -> Result<PanelState, StateError>
         seeds: seeds as usize,
         calib: saved,
         growth: p.growth,
+        field: p.field,
         view: p.view,
     };
     limits.check("", &panel.cost()).map_err(budget_refusal)?;

@@ -42,6 +42,7 @@ fn a_saved_state_round_trips_exactly() {
             seeds: 3,
             calib: None,
             growth: None,
+            field: None,
             view: None,
         }],
         ngsim: None,

@@ -2,21 +2,24 @@
 //! returns Edie's speed, flow and density per time × space cell (`platoon_lab::field`), the
 //! CLI's `field --json` document; `NgsimDataset.speedField(period, lane, request)` the same of
 //! a loaded lane; `drawField(target, field, options)` draws one quantity as a heatmap with its
-//! colour bar (`plot::draw_field`). Conversions only: numbers, defaults and refusals are the
-//! core's.
+//! colour bar (`plot::draw_field`); `fieldFields()` the quantities' labels and units, the
+//! default cell and the cells limit the page's Speed field section shows; `fieldCsv(field)`
+//! the CLI's `field --out` CSV of a field. Conversions only: numbers, defaults and refusals
+//! are the core's.
 
 use super::draw::{plot_error, string, Chart, ChartOpts};
 use super::ngsim::NgsimDataset;
 use super::target::{draw_on, Drawn, Figure};
 use super::{input_error, param_error, to_js};
-use crate::analysis::field::{field_units, FieldRequest, Quantity, SpeedField};
+use crate::analysis::field::{field_units, FieldRequest, Quantity, SpeedField, DEFAULT_CELL};
+use crate::budget::{Limit, Limits};
 use crate::models::{ModelSpec, ParamError};
 use crate::plot::{self, FieldPlot, PlotError, PlotStyle, MAX_FIELD_CELLS};
 use crate::sim::Scenario;
 use js_sys::Reflect;
 use plotters::coord::Shift;
 use plotters::prelude::*;
-use serde::Deserialize;
+use serde::{Deserialize, Serialize};
 use wasm_bindgen::prelude::*;
 
 /// A simulated field's request: `{spec, scenario?, seed?, interval?, cell?: [DT, DX],
@@ -189,4 +192,108 @@ pub fn draw_field(target: JsValue, field: JsValue, options: JsValue) -> Result<C
         ..FieldPlot::new(&f, quantity)
     };
     draw_on(target, &p, &st)
+}
+
+/// The quantities of a field as a select offers them: Edie's definitions (Edie 1963) for a
+/// cell A of area |A| = |T|·|X| with total distance d(A) and total time t(A).
+const QUANTITY_LABELS: [(Quantity, &str); 3] = [
+    (Quantity::Speed, "speed v = d(A)/t(A)"),
+    (Quantity::Flow, "flow q = d(A)/|A|"),
+    (Quantity::Density, "density k = t(A)/|A|"),
+];
+
+/// One quantity of [`field_fields`].
+#[derive(Serialize)]
+struct QuantityField {
+    id: &'static str,
+    label: &'static str,
+    /// The field's SI unit (m/s, veh/s, veh/m).
+    unit: &'static str,
+    /// The unit the plot and the read-out show, and its factor from the SI unit.
+    display_unit: &'static str,
+    factor: f64,
+}
+
+/// What the Speed field section shows.
+#[derive(Serialize)]
+struct FieldFields {
+    quantities: Vec<QuantityField>,
+    /// The default cell (DT s, DX m), widened in 1–2–5 steps on a long run.
+    default_cell: (f64, f64),
+    /// Most cells a field may have (the `field-cells` limit).
+    max_cells: u64,
+    /// The limit's name and its reason.
+    limit: &'static str,
+    why: &'static str,
+}
+
+/// The section's labels, units and defaults: `{quantities: [{id, label, unit, display_unit,
+/// factor}], default_cell: [DT, DX], max_cells, limit, why}`.
+#[wasm_bindgen(js_name = fieldFields)]
+pub fn field_fields() -> Result<JsValue, JsValue> {
+    let u = field_units();
+    let quantities = QUANTITY_LABELS
+        .iter()
+        .map(|&(q, label)| {
+            let (unit, (display_unit, factor)) = match q {
+                Quantity::Speed => (u.speed, u.display.speed),
+                Quantity::Flow => (u.flow, u.display.flow),
+                Quantity::Density => (u.density, u.display.density),
+            };
+            QuantityField {
+                id: q.name(),
+                label,
+                unit,
+                display_unit,
+                factor,
+            }
+        })
+        .collect();
+    to_js(&FieldFields {
+        quantities,
+        default_cell: DEFAULT_CELL,
+        max_cells: Limits::current().get(Limit::FieldCells),
+        limit: Limit::FieldCells.name(),
+        why: Limit::FieldCells.why(),
+    })
+}
+
+/// The CSV of a field ([`speed_field`]'s document): the CLI's `field --out`, one row per
+/// cell (`crate::field::field_csv`).
+#[wasm_bindgen(js_name = fieldCsv)]
+pub fn field_csv(field: JsValue) -> Result<String, JsValue> {
+    let t_edges: Vec<f64> = read(&field, "t_edges")?;
+    let x_edges: Vec<f64> = read(&field, "x_edges")?;
+    let cells = t_edges
+        .len()
+        .saturating_sub(1)
+        .saturating_mul(x_edges.len().saturating_sub(1));
+    let most = Limits::current().get(Limit::FieldCells);
+    if cells as u64 > most {
+        return Err(plot_error(PlotError::Input {
+            plot: "speed field CSV",
+            reason: format!("{cells} cells; a field has at most {most}"),
+        }));
+    }
+    let grid = |key: &str| -> Result<Vec<Vec<Option<f64>>>, JsValue> {
+        let Values(v) = read(&field, key)?;
+        if v.len() + 1 != t_edges.len() || v.iter().any(|row| row.len() + 1 != x_edges.len()) {
+            return Err(input_error(
+                key,
+                "the values are not a row per time cell of a value per space cell",
+            ));
+        }
+        Ok(v)
+    };
+    let f = SpeedField {
+        speed: grid("speed")?,
+        flow: grid("flow")?,
+        density: grid("density")?,
+        cell: read(&field, "cell")?,
+        occupied: 0,
+        units: field_units(),
+        t_edges,
+        x_edges,
+    };
+    Ok(crate::field::field_csv(&f))
 }

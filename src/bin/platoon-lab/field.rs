@@ -4,7 +4,7 @@
 
 use crate::args::{model_spec, numbers, CliError, Outcome, ScenarioArgs};
 use clap::Args;
-use platoon_lab::analysis::field::{FieldRequest, Quantity, SpeedField};
+use platoon_lab::analysis::field::{FieldRequest, Quantity};
 use platoon_lab::budget::Plain;
 use platoon_lab::field::{self, FieldResult, FieldSource};
 use platoon_lab::models::ParamError;
@@ -154,27 +154,6 @@ impl FieldArgs {
     }
 }
 
-/// The CSV of a field: one row per cell, time-major; empty values where no vehicle was.
-pub fn field_csv(f: &SpeedField) -> String {
-    let opt = |v: Option<f64>| v.map_or(String::new(), |v| Plain(v).to_string());
-    let mut csv = String::from("t_start,t_end,x_start,x_end,speed,flow,density\n");
-    for i in 0..f.speed.len() {
-        for j in 0..f.speed[i].len() {
-            csv += &format!(
-                "{},{},{},{},{},{},{}\n",
-                Plain(f.t_edges[i]),
-                Plain(f.t_edges[i + 1]),
-                Plain(f.x_edges[j]),
-                Plain(f.x_edges[j + 1]),
-                opt(f.speed[i][j]),
-                opt(f.flow[i][j]),
-                opt(f.density[i][j])
-            );
-        }
-    }
-    csv
-}
-
 pub fn field(a: &FieldArgs) -> Outcome {
     let quantity = Quantity::parse(&a.quantity).map_err(flag_error)?;
     let request = a.request()?;
@@ -195,7 +174,8 @@ pub fn field(a: &FieldArgs) -> Outcome {
         }
     };
     if let Some(path) = &a.out {
-        std::fs::write(path, field_csv(&r.field)).map_err(|e| CliError(format!("{path}: {e}")))?;
+        std::fs::write(path, field::field_csv(&r.field))
+            .map_err(|e| CliError(format!("{path}: {e}")))?;
     }
     if let Some(path) = &a.svg {
         write_svg(path, &r, quantity)?;
