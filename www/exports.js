@@ -2,7 +2,8 @@
 // src/sim/csv.rs), the lab as JSON. Everything is saved locally; nothing leaves the page.
 import { $, download, exportCanvasPng, exportCanvasSvg } from './dom.js';
 import { labState, message, panelMessage, PLOTS, safe } from './lab.js';
-import { drawPlot, sharedRanges } from './plots.js';
+import { drawPlot } from './plots.js';
+import { sharedRanges } from './ranges.js';
 import { drawOverlay } from './overlay.js';
 
 /** @typedef {import('./lab.js').Panel} Panel */

@@ -4,8 +4,6 @@
 // its point on the panel's std curve.
 import { drawTarget, fmt, sizeCanvas } from './dom.js';
 import { modelLabel, safe } from './lab.js';
-import { sharedRanges } from './plots.js';
-import { trajectoryDraw } from './zoom.js';
 
 /** @typedef {import('./lab.js').Panel} Panel */
 
@@ -17,12 +15,12 @@ export function followReadout(p) {
   return `Following car ${car + 1}${who}: std of speed ${fmt(std)} m/s over the analysis window, ringed on the std plot.`;
 }
 
-/** Draws the followed car's plot on `canvas` (the core's drawFollow). @param {Panel} p
- *  @param {HTMLCanvasElement} canvas */
-export function drawFollow(p, canvas) {
+/** Draws the followed car's plot on `canvas` (the core's drawFollow) from `z`, what the
+ *  diagram draws (www/zoom.js trajectoryDraw: its data and view). @param {Panel} p
+ *  @param {HTMLCanvasElement} canvas @param {{data: any, opts: any}} z */
+export function drawFollow(p, canvas, z) {
   const r = p.result;
   const car = /** @type {number} */ (p.follow);
-  const z = trajectoryDraw(p, sharedRanges());
   const scale = sizeCanvas(canvas);
   const chart = safe((w) => w.drawFollow(drawTarget(canvas), z.data, car, r.summary.vehicle_length, {
     scale, xRange: z.opts.xRange, title: `${modelLabel(r.spec.model)}: car ${car + 1}, seed ${r.summary.seeds[0]}`,

@@ -4,7 +4,8 @@ import { $, download, drawTarget, h, sizeCanvas } from './dom.js';
 import { ctx, lab, message, panelName, safe } from './lab.js';
 import { queueDraw } from './draws.js';
 import { initCompare } from './compare.js';
-import { queuePanel, referenceOpts, sharedRanges, stdSeries } from './plots.js';
+import { queuePanel, referenceOpts, stdSeries } from './plots.js';
+import { sharedRanges } from './ranges.js';
 
 let lastRangesKey = '';
 /** The shared ranges of the last redraw (queued drawings take them when they run). */

@@ -5,7 +5,7 @@
 // the run and no finer than ten model steps) and draws; this file only wires events to it.
 import { $, fmt, h } from './dom.js';
 import { ctx, lab, panelName, safe, saveState, timings } from './lab.js';
-import { drawPlot, sharedRanges } from './plots.js';
+import { sharedRanges } from './ranges.js';
 import { drawFollow, followReadout } from './follow.js';
 import { instrument, viewNow } from './instrument.js';
 
@@ -20,6 +20,15 @@ const DETAIL_BELOW = 0.5;
 const DETAIL_CELLS = 2e6;
 
 export const zoom = { linked: false };
+
+/** Draws plot `key` of panel `p` again: set by www/plots.js (which imports this file, so this
+ *  file does not import it). @type {(p: Panel, key: string) => void} */
+let redrawPlot = () => {};
+
+/** @param {(p: Panel, key: string) => void} f */
+export function setRedraw(f) {
+  redrawPlot = f;
+}
 
 /** For the page tests (tests/page/zoom.test.mjs): panel `i`'s coarse record and its detail
  *  re-run, as plain arrays. */
@@ -100,13 +109,12 @@ function redraw(p) {
 
 function drawPending() {
   frame = 0;
-  const ranges = sharedRanges();
   for (const p of [...pending]) {
     pending.delete(p);
     if (!p.result || !p.el?.isConnected) continue;
     const t0 = performance.now();
     try {
-      drawPlot(p, 'traj', ranges);
+      redrawPlot(p, 'traj');
     } catch (e) {
       const el = $('.zoom-note', p.el);
       if (el) el.textContent = `Could not draw the zoomed trajectories: ${e.message}`;
@@ -203,7 +211,7 @@ export function follow(p, car) {
   if (field) field.value = car === undefined ? '' : String(car + 1);
   redraw(p);
   showFollow(p);
-  drawPlot(p, 'std', sharedRanges());
+  redrawPlot(p, 'std');
 }
 
 /** The followed car's read-out and plot (or nothing). @param {Panel} p */
@@ -220,7 +228,7 @@ export function showFollow(p) {
   const out = $('.follow-readout', p.el);
   out.textContent = followReadout(p);
   try {
-    drawFollow(p, /** @type {HTMLCanvasElement} */ ($('.follow-plot', p.el)));
+    drawFollow(p, /** @type {HTMLCanvasElement} */ ($('.follow-plot', p.el)), trajectoryDraw(p, sharedRanges()));
   } catch (e) {
     out.textContent += ` Its plot could not be drawn: ${e.message}`;
   }
