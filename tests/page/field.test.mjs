@@ -198,3 +198,16 @@ test('the Speed field section is saved: a link reopens it with the same field; a
   assert.deepEqual(errors, []);
   await context.close();
 });
+
+test('at 390 px the open Speed field section runs off nothing: its fields wrap, the plot fits', async () => {
+  const { page, context, errors } = await lab.open(link({ open: true }), { viewport: { width: 390, height: 800 } });
+  await ready(page);
+  await drawn(page);
+  const over = await page.evaluate(() => document.documentElement.scrollWidth - document.documentElement.clientWidth);
+  assert.ok(over <= 0, `${over} px of horizontal overflow`);
+  const box = await page.locator(`${F} figure.plot-field canvas`).boundingBox();
+  assert.ok(box.x >= 0 && box.x + box.width <= 390, JSON.stringify(box));
+  await page.locator(F).screenshot({ path: screenshotPath('field-390') });
+  assert.deepEqual(errors, []);
+  await context.close();
+});
