@@ -155,6 +155,9 @@ def test_a_fresh_process_raises_keyboard_interrupt_not_a_panic():
     # be imported (it is, with the module), or its import fails inside the numpy crate.
     code = (
         "import os, signal, threading\n"
+        # Python's own SIGINT handler even when the launcher ignores SIGINT (a background job
+        # of a non-interactive shell inherits it ignored, and Python then keeps it ignored)
+        "signal.signal(signal.SIGINT, signal.default_int_handler)\n"
         "import platoon_lab as pl\n"
         "threading.Timer(0.5, lambda: os.kill(os.getpid(), signal.SIGINT)).start()\n"
         "pl.simulate('idm', scenario={'n_vehicles': 20000, 'duration': 6000.0,"
