@@ -7,6 +7,7 @@ import { ngsimGrowth } from './growth.js';
 import { activeFile, busy, canvasPoint, clearError, draw, int, KMH, option, periodInFile, periodLabel, shorten, showError, showNote, st, table } from './ngsim-state.js';
 import { extent } from './extents.js';
 import { instrument } from './instrument.js';
+import { laneFieldSection, refreshLaneField } from './ngsim-field.js';
 
 /** NGSIM's sampling interval, s (the lane diagram zooms no finer than ten of them). */
 const NGSIM_DT = 0.1;
@@ -180,6 +181,8 @@ export function renderLane() {
     h('span', { class: 'lane-facts' }, `${int(v.vehicles.length)} vehicles on the lane, ${changers} change lanes, ${short} stay only shortly; section ${fmt(v.data.section[0], 4)}–${fmt(v.data.section[1], 4)} m. Click a trajectory to take that vehicle as a platoon leader.`));
   drawLane();
   renderCandidates(f);
+  laneFieldSection(box);
+  refreshLaneField();
 }
 
 /** The selection thresholds (the paper's criteria as numbers); a change rebuilds the lane. */

@@ -20,6 +20,7 @@
 //   ngsim-experiment {files, options}         -> ngsim-experiment {result} (importExperiment's)
 //   ngsim-sample {model, seed}                -> ngsim-sample {file: File, info}
 //   ngsim-near {fileId, at: [t, y]}           -> ngsim-near {vehicle: LaneVehicle | null}
+//   ngsim-field {fileId, period, lane, request} -> ngsim-field {field} (the lane's speed field)
 //   ngsim-bench {megabytes, chunk}            -> ngsim-bench {result}
 // Errors: {type: 'error', id, error: {message, problem?, cancelled?}}; a wasm panic is rethrown
 // to worker.js, which reports it (the page then starts a fresh worker).
@@ -152,6 +153,13 @@ function platoon({ id, fileId, leader, at }) {
   reply(id, 'ngsim-platoon', { platoon: p }, [p.leaderTrace.t.buffer, p.leaderTrace.v.buffer]);
 }
 
+/** The speed field of a lane of a loaded file (the core's lane_field): the CLI's
+ *  `field --ngsim … --json` document. */
+function field({ id, fileId, period, lane, request }) {
+  const f = entry(fileId);
+  reply(id, 'ngsim-field', { field: f.dataset.speedField(period, lane, request ?? undefined) });
+}
+
 function near({ id, fileId, at }) {
   const f = files.get(fileId);
   const i = f?.lane?.vehicleNear(at[0], at[1]);
@@ -208,6 +216,7 @@ export async function ngsimMessage(msg) {
       case 'ngsim-lane': lane(msg); break;
       case 'ngsim-platoon': platoon(msg); break;
       case 'ngsim-near': near(msg); break;
+      case 'ngsim-field': field(msg); break;
       case 'ngsim-collapse':
         reply(msg.id, 'ngsim-collapse', { collapse: collapseCurves(msg.curves, msg.fixed, msg.shifts) });
         break;

@@ -211,3 +211,49 @@ test('at 390 px the open Speed field section runs off nothing: its fields wrap, 
   assert.deepEqual(errors, []);
   await context.close();
 });
+
+test('the NGSIM lane\'s speed field: a section under the lane diagram, the CLI\'s field --ngsim bit for bit, again for another lane', async () => {
+  const dir = mkdtempSync(join(tmpdir(), 'platoon-lane-field-'));
+  const file = join(dir, 'sample.txt');
+  execFileSync(nativeCli(), ['export-ngsim', '--out', file]);
+  const { page, context, errors } = await lab.open('', { viewport: { width: 1500, height: 1000 } });
+  await ready(page);
+  await page.setInputFiles('#ngsim input.ngsim-input', file);
+  await page.waitForFunction(() => window.platoonLab.ngsim.files()[0]?.view, null, { timeout: 60000 });
+  await page.evaluate(() => window.platoonLab.ngsim.idle());
+  const lane = async () => (await page.evaluate(() => window.platoonLab.ngsim.files()))[0].view.lane;
+  const S = '#ngsim details.lane-field';
+  await page.focus(`${S} summary`);
+  await page.keyboard.press('Enter');
+  const done = (l) => page.waitForFunction(([s, k]) => /cells of .* occupied/.test(document.querySelector(`${s} .lane-field-note`)?.textContent ?? '')
+    && document.querySelector('#ngsim .lane-lane')?.value === String(k), [S, l], { timeout: 60000 });
+  const check = async (l) => {
+    await done(l);
+    const csv = await saved(page, `${S} button.csv`);
+    const json = JSON.parse(execFileSync(nativeCli(), ['field', '--ngsim', file, '--lane', String(l), '--json'], { encoding: 'utf8', maxBuffer: 1 << 26 }));
+    const rows = csv.trim().split('\n').slice(1).map((r) => r.split(','));
+    assert.equal(rows.length, (json.t_edges.length - 1) * (json.x_edges.length - 1));
+    let occupied = 0;
+    for (const c of rows) {
+      const i = json.t_edges.indexOf(Number(c[0]));
+      const j = json.x_edges.indexOf(Number(c[2]));
+      ['speed', 'flow', 'density'].forEach((q, m) => assert.equal(c[4 + m] === '' ? null : Number(c[4 + m]), json[q][i][j], `lane ${l} ${q}[${i}][${j}]`));
+      if (c[4] !== '') occupied += 1;
+    }
+    assert.equal(occupied, json.occupied);
+    assert.ok(occupied > 10, `lane ${l}: ${occupied} occupied cells`);
+    assert.match(await page.textContent(`${S} .lane-field-note`), new RegExp(`; ${json.occupied} occupied`));
+  };
+  const first = await lane();
+  await check(first);
+  await page.locator(`${S} figure`).screenshot({ path: screenshotPath('ngsim-lane-field') });
+  // another lane: the open section follows it
+  const lanes = await page.$$eval('#ngsim .lane-lane option', (o) => o.map((x) => Number(x.value)));
+  const other = lanes.find((l) => l !== first);
+  assert.ok(other !== undefined, `lanes ${lanes}`);
+  await page.selectOption('#ngsim .lane-lane', String(other));
+  await page.waitForFunction((k) => window.platoonLab.ngsim.files()[0]?.view?.lane === k, other, { timeout: 60000 });
+  await check(other);
+  assert.deepEqual(errors, []);
+  await context.close();
+});
