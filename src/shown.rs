@@ -36,19 +36,19 @@ pub fn round_shown(v: f64) -> f64 {
     format!("{v:.11e}").parse().unwrap_or(v)
 }
 
+/// Parameter `name` of model `model` as it is shown ([`shown_param`]), or `None` for a model
+/// or parameter that does not exist.
+pub fn shown_param_of(model: &str, name: &str) -> Option<(crate::models::ParamInfo, f64)> {
+    let spec = crate::models::ModelSpec::preset(model).ok()?;
+    let info = spec.param_info().iter().find(|p| p.name == name)?;
+    Some(shown_param(model, info))
+}
+
 /// Shown value per stored value of parameter `name` of model `model`
 /// ([`shown_param`]'s factor: 3.6 for a `v_max` the paper writes in km/h, else 1; 1 for a
 /// model or parameter that does not exist, which the request's own check then refuses).
 pub fn shown_factor(model: &str, name: &str) -> f64 {
-    crate::models::ModelSpec::preset(model)
-        .ok()
-        .and_then(|spec| {
-            spec.param_info()
-                .iter()
-                .find(|p| p.name == name)
-                .map(|info| shown_param(model, info).1)
-        })
-        .unwrap_or(1.0)
+    shown_param_of(model, name).map(|(_, k)| k).unwrap_or(1.0)
 }
 
 /// A stored value as shown: `stored · factor` to 12 significant digits ([`round_shown`]);

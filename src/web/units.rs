@@ -90,14 +90,8 @@ pub fn to_model(model: &str, name: &str, shown: f64) -> f64 {
 /// The unit parameter `name` of `model` is shown in ("km/h", "m/s", "" dimensionless).
 #[wasm_bindgen(js_name = shownUnit)]
 pub fn shown_unit(model: &str, name: &str) -> String {
-    crate::models::ModelSpec::preset(model)
-        .ok()
-        .and_then(|spec| {
-            spec.param_info()
-                .iter()
-                .find(|p| p.name == name)
-                .map(|info| shown_param(model, info).0.unit.to_string())
-        })
+    shown::shown_param_of(model, name)
+        .map(|(info, _)| info.unit.to_string())
         .unwrap_or_default()
 }
 
