@@ -113,6 +113,29 @@ impl NgsimDataset {
 #[derive(Deserialize)]
 struct Values(Vec<Vec<Option<f64>>>);
 
+/// A field document's time and space edges, refused (as `plot`'s input) when their grid has
+/// more than `most` cells — `what` says what may hold that many — before its values are read.
+fn edges_within(
+    field: &JsValue,
+    most: u64,
+    plot: &'static str,
+    what: &str,
+) -> Result<(Vec<f64>, Vec<f64>), JsValue> {
+    let t_edges: Vec<f64> = read(field, "t_edges")?;
+    let x_edges: Vec<f64> = read(field, "x_edges")?;
+    let cells = t_edges
+        .len()
+        .saturating_sub(1)
+        .saturating_mul(x_edges.len().saturating_sub(1));
+    if cells as u64 > most {
+        return Err(plot_error(PlotError::Input {
+            plot,
+            reason: format!("{cells} cells; {what} {most}"),
+        }));
+    }
+    Ok((t_edges, x_edges))
+}
+
 /// Reads `key` of `obj` as `T`, naming it in the error.
 fn read<T: serde::de::DeserializeOwned>(obj: &JsValue, key: &str) -> Result<T, JsValue> {
     let v = Reflect::get(obj, &key.into())?;
@@ -155,18 +178,12 @@ pub fn draw_field(target: JsValue, field: JsValue, options: JsValue) -> Result<C
     } else {
         read(&options, "colourRange")?
     };
-    let t_edges: Vec<f64> = read(&field, "t_edges")?;
-    let x_edges: Vec<f64> = read(&field, "x_edges")?;
-    let cells = t_edges
-        .len()
-        .saturating_sub(1)
-        .saturating_mul(x_edges.len().saturating_sub(1));
-    if cells > MAX_FIELD_CELLS {
-        return Err(plot_error(PlotError::Input {
-            plot: "speed field plot",
-            reason: format!("{cells} cells; a field plot draws at most {MAX_FIELD_CELLS}"),
-        }));
-    }
+    let (t_edges, x_edges) = edges_within(
+        &field,
+        MAX_FIELD_CELLS as u64,
+        "speed field plot",
+        "a field plot draws at most",
+    )?;
     let Values(values) = read(&field, quantity.name())?;
     let cell: (f64, f64) = read(&field, "cell")?;
     let occupied = values.iter().flatten().filter(|v| v.is_some()).count();
@@ -262,19 +279,8 @@ pub fn field_fields() -> Result<JsValue, JsValue> {
 /// cell (`crate::field::field_csv`).
 #[wasm_bindgen(js_name = fieldCsv)]
 pub fn field_csv(field: JsValue) -> Result<String, JsValue> {
-    let t_edges: Vec<f64> = read(&field, "t_edges")?;
-    let x_edges: Vec<f64> = read(&field, "x_edges")?;
-    let cells = t_edges
-        .len()
-        .saturating_sub(1)
-        .saturating_mul(x_edges.len().saturating_sub(1));
     let most = Limits::current().get(Limit::FieldCells);
-    if cells as u64 > most {
-        return Err(plot_error(PlotError::Input {
-            plot: "speed field CSV",
-            reason: format!("{cells} cells; a field has at most {most}"),
-        }));
-    }
+    let (t_edges, x_edges) = edges_within(&field, most, "speed field CSV", "a field has at most")?;
     let grid = |key: &str| -> Result<Vec<Vec<Option<f64>>>, JsValue> {
         let Values(v) = read(&field, key)?;
         if v.len() + 1 != t_edges.len() || v.iter().any(|row| row.len() + 1 != x_edges.len()) {
