@@ -68,22 +68,44 @@ fn classical_models_are_string_unstable_at_38_kmh() {
     assert!((s.hinf - 1.005).abs() < 0.002, "fvdm ‖H‖∞ = {}", s.hinf);
 }
 
+/// The paper's Table 1 RMSE (m/s, eq. 23, against the field data) of each Section 5 model,
+/// and the s.d. of one run's RMSE in this engine: the per-seed RMSE of the presets over seeds
+/// 1..20 (README, "Table 1 over 20 seeds": 0.51 ± 0.08, 0.76 ± 0.13, 1.16 ± 0.27, 0.35 ± 0.13).
+const TABLE1: [(&str, f64, f64); 4] = [
+    ("2d-idm", 0.35, 0.08),
+    ("sdam", 0.47, 0.13),
+    ("kkw", 1.26, 0.27),
+    ("insensitive", 0.67, 0.13),
+];
+
 #[test]
-fn table1_errors_fall_in_their_ranges() {
-    // Over 10 seeds the seed-mean curve's RMSE moves by about (per-seed s.d. 0.08–0.27)/√10
-    // ≈ 0.03–0.09 m/s between seed sets; each band is at least ±3 such s.d. around what this
-    // engine gives (0.48, 0.71, 1.13, 0.27 with 20 seeds) and contains the paper's Table 1 value.
-    let bands = [
-        ("2d-idm", 0.25, 0.75),
-        ("sdam", 0.40, 1.00),
-        ("kkw", 0.80, 1.60),
-        ("insensitive", 0.15, 0.70),
-    ];
-    for (m, lo, hi) in bands {
-        let row = paper::table1_row(m, &Scenario::default(), &sim::seeds(101, 10)).unwrap();
-        assert!((lo..=hi).contains(&row.rmse), "{m}: RMSE {}", row.rmse);
-        let paper_rmse = row.paper_rmse.unwrap();
-        assert!((lo..=hi).contains(&paper_rmse));
+fn table1_errors_are_the_papers_within_the_scatter_of_one_run() {
+    // The paper scores one simulation per model (Figures 9b-12b each show one run), so its
+    // RMSE is one draw of a run's RMSE: it must lie within 3 s.d. of one run (TABLE1) of the
+    // lab's mean over 20 fresh seeds (whose own standard error, s.d./√20, is added in
+    // quadrature). On seeds 101..120 the lab's means are 0.53, 0.71, 1.10, 0.41: the paper is
+    // 2.2, 1.8, 0.6 and 2.0 s.d. away (README's ranking note). The measured scatter must be
+    // the stated one (within a factor of 2), so a noisier model cannot widen its own band.
+    let seeds = sim::seeds(101, 20);
+    let rows: Vec<_> = TABLE1
+        .iter()
+        .map(|(m, _, _)| paper::table1_row(m, &Scenario::default(), &seeds).unwrap())
+        .collect();
+    for (row, (m, paper_rmse, sd)) in rows.iter().zip(TABLE1) {
+        let tolerance = 3.0 * sd * (1.0 + 1.0 / seeds.len() as f64).sqrt();
+        assert!(
+            (row.rmse_per_seed_mean - paper_rmse).abs() <= tolerance,
+            "{m}: one run's RMSE {:.3} ± {:.3}, the paper's {paper_rmse} is {:.1} s.d. away",
+            row.rmse_per_seed_mean,
+            row.rmse_per_seed_sd,
+            (row.rmse_per_seed_mean - paper_rmse) / sd
+        );
+        assert!(
+            (0.5 * sd..=2.0 * sd).contains(&row.rmse_per_seed_sd),
+            "{m}: per-seed RMSE s.d. {} where one run scatters by {sd}",
+            row.rmse_per_seed_sd
+        );
+        assert_eq!(row.paper_rmse, Some(paper_rmse), "{m}");
         // The leader's simulated std is 0: its term alone adds about 1/√95 ≈ 0.10 to RMSPE.
         assert!(
             row.rmspe > row.rmspe_cars_2_n,
@@ -93,8 +115,33 @@ fn table1_errors_fall_in_their_ranges() {
         );
         assert!(row.rmspe >= (1.0f64 / 95.0).sqrt() - 1e-12);
         assert!(row.rmspe < 1.0 && row.collisions == 0, "{m}: {row:?}");
-        assert_eq!(row.seeds, 10);
+        assert_eq!(row.seeds, 20);
     }
+    // Table 1: KKW fits worst (1.26 against 0.35-0.67), here by more than 3 s.d. of a run.
+    let kkw = &rows[2];
+    for row in rows.iter().filter(|r| r.model != "kkw") {
+        assert!(
+            kkw.rmse_per_seed_mean - row.rmse_per_seed_mean > 3.0 * 0.27 / 20f64.sqrt(),
+            "kkw {} against {} {}",
+            kkw.rmse_per_seed_mean,
+            row.model,
+            row.rmse_per_seed_mean
+        );
+    }
+    // Section 5 on Figure 11(b): "the standard deviation of the second vehicle has reached
+    // about 1.5 m/s, much larger than that in the experimental data. However, later the
+    // growth rate ... becomes slower than the empirical one." The field curve is Figure 4(b)'s
+    // fit y = −10.4·exp(−x/94.29) + 10.56: 0.38 m/s at car 2, 6.76 at car 95. Car 2 here:
+    // 1.25 m/s (seed mean; one run scatters by 0.38, so 3 s.d. of it hold 1.5), car 95: 4.96.
+    let field = |car: f64| -10.4 * (-car / 94.29f64).exp() + 10.56;
+    assert!(
+        (kkw.mean[1] - 1.5).abs() < 3.0 * kkw.sd[1].max(0.1),
+        "kkw car 2: {} ± {}",
+        kkw.mean[1],
+        kkw.sd[1]
+    );
+    assert!(kkw.mean[1] > 2.0 * field(2.0), "kkw car 2: {}", kkw.mean[1]);
+    assert!(kkw.mean[94] < field(95.0), "kkw car 95: {}", kkw.mean[94]);
 }
 
 #[test]
@@ -147,11 +194,77 @@ fn figure8_newell_is_a_point_and_sdam_spans_a_2d_region() {
     }
 }
 
+/// |H(jω)|² of FVDM (Jiang, Wu & Zhu 2001) linearised at the steady speed `v`, written from the
+/// model's equation dv/dt = κ·(V(Δx) − v) + λ·Δv with the OVM's Helbing–Tilch function
+/// V(Δx) = V1 + V2·tanh(C1·(Δx − l_c) − C2), not from the code's derivatives: a small change u of
+/// a follower's speed answers a change w of its leader's by
+/// (p² + (κ+λ)·p + κV′)·U = (λ·p + κV′)·W, V′ = V2·C1·(1 − ((v − V1)/V2)²) the slope of V at
+/// the steady spacing. The parameters are the preset's (docs/MODELS.md).
+fn fvdm_gain_squared(v: f64, omega: f64) -> f64 {
+    let (kappa, lambda, v1, v2, c1) = (0.41, 0.5, 6.75, 7.91, 0.13);
+    let r = (v - v1) / v2;
+    let a = kappa * v2 * c1 * (1.0 - r * r);
+    let num = a * a + (lambda * omega).powi(2);
+    let den = (a - omega * omega).powi(2) + ((kappa + lambda) * omega).powi(2);
+    num / den
+}
+
+/// The s.d. of car n's speed over the leader's (car 1) when the leader's speed is
+/// Ornstein–Uhlenbeck noise of correlation time θ (spectrum ∝ 1/(1 + ω²θ²)) and each car
+/// passes it on by H: √(∫|H|^{2(n−1)} S dω / ∫S dω). With ω = tan(φ)/θ the weight S dω is
+/// uniform in φ ∈ [0, π/2), so the ratio is the mean of |H|^{2(n−1)} over φ (midpoint rule).
+fn fvdm_sd_ratio(v: f64, theta: f64, n: i32) -> f64 {
+    let m = 200_000;
+    let sum: f64 = (0..m)
+        .map(|i| {
+            let phi = (i as f64 + 0.5) / m as f64 * std::f64::consts::FRAC_PI_2;
+            fvdm_gain_squared(v, phi.tan() / theta).powi(n - 1)
+        })
+        .sum();
+    (sum / m as f64).sqrt()
+}
+
 #[test]
-fn fvdm_with_leader_noise_does_not_grow() {
-    // Figure 7's FVDM: ‖H‖∞ = 1.0054 amplifies the leader's 0.1 m/s by a few per cent over 40
-    // cars, far below the 20 % of its level the "no growth" rule allows, on every seed (its
-    // curvature statistic, large on so small a rise, is not read).
+fn fvdm_with_leader_noise_passes_it_on_as_its_transfer_says_and_does_not_grow() {
+    // Figure 7's FVDM: the leader's speed is OU noise of s.d. 0.1 m/s and θ = 10 s
+    // (paper::figure7_noise). FVDM damps its faster part and amplifies a narrow band by at
+    // most ‖H‖∞ = 1.0054, so the followers answer at a fraction of the leader's s.d. that the
+    // transfer gives: 0.954 at car 2, 0.930 at car 10, 0.970 at car 40. Measured on seeds
+    // 1..8: 0.954 ± 0.007, 0.927 ± 0.017, 0.955 ± 0.039 (seed mean ± s.d.). Each seed mean
+    // must be within 4 standard errors of the prediction (t with 7 degrees of freedom: p ≈
+    // 0.005), and every seed's car 2 within 0.05 of it: followers that ignored their leader
+    // (s.d. ≈ 0) or passed on more than it (a wrong λ or κ) fail here.
+    let v0 = 38.0 / 3.6;
+    let spec = ModelSpec::preset("fvdm").unwrap();
+    let curves: Vec<Vec<f64>> = SEEDS
+        .map(|seed| {
+            run(&spec, &paper::figure7_scenario(), seed)
+                .unwrap()
+                .std_speed
+        })
+        .collect();
+    assert!(curves.iter().all(|s| (s[0] - 0.1).abs() < 0.03), "leaders");
+    for n in [2usize, 10, 40] {
+        let want = fvdm_sd_ratio(v0, 10.0, n as i32);
+        let ratios: Vec<f64> = curves.iter().map(|s| s[n - 1] / s[0]).collect();
+        let k = ratios.len() as f64;
+        let mean = ratios.iter().sum::<f64>() / k;
+        let sd = (ratios.iter().map(|r| (r - mean).powi(2)).sum::<f64>() / (k - 1.0)).sqrt();
+        assert!(
+            (mean - want).abs() <= 4.0 * sd / k.sqrt(),
+            "car {n}: s.d. {mean:.4} ± {sd:.4} of the leader's, its transfer gives {want:.4}"
+        );
+        if n == 2 {
+            assert!((want - 0.954).abs() < 0.001, "{want}");
+            for (seed, r) in SEEDS.zip(&ratios) {
+                assert!((r - want).abs() < 0.05, "seed {seed}: car 2 at {r:.4}");
+            }
+        }
+    }
+    // Does not grow: car 40's s.d. is within 2 % of car 2's by the transfer (1.016 ×), and
+    // every seed is called "no growth" (its curvature statistic, large on so small a rise,
+    // is not read).
+    assert!(fvdm_sd_ratio(v0, 10.0, 40) / fvdm_sd_ratio(v0, 10.0, 2) < 1.02);
     let v = verdicts("fvdm", &paper::figure7_scenario());
     assert!(v.iter().all(|v| *v == Verdict::NoGrowth), "fvdm: {v:?}");
 }
