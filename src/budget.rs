@@ -11,8 +11,8 @@ use serde::Serialize;
 use std::fmt;
 use std::sync::Mutex;
 
-/// Vehicle-updates per second of one native core used to turn a cost into seconds: the engine
-/// runs 106–360 M/s per model (README "Performance"), 150 M/s is a typical model on a busy core.
+/// Vehicle-updates per second of one native core used to turn a cost into seconds: a typical
+/// model on a busy core (each model's own rate is in docs/BENCHMARKS.md).
 pub const NATIVE_UPDATES_PER_S: f64 = 1.5e8;
 
 enum_with_all! {

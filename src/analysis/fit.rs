@@ -41,7 +41,7 @@ impl ExpCurve {
 }
 
 /// The paper's merged fit of empirical and experimental std-of-speed data (Figure 4b):
-/// y = −10.4·exp(−x/94.29) + 10.56, x the car number, y in m/s (SPEC.md).
+/// y = −10.4·exp(−x/94.29) + 10.56, x the car number, y in m/s (docs/MODELS.md#fit).
 pub const PAPER_FIT: ExpCurve = ExpCurve {
     a: -10.4,
     x0: 94.29,

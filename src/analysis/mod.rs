@@ -18,9 +18,10 @@
 //! - [`field`](mod@field): the speed, flow and density of a time–space diagram on a grid of
 //!   cells, Edie's (1963) generalized definitions, from the vehicles' paths.
 //!
-//! Curves are indexed by car: element 0 is car 1, the platoon leader (SPEC.md). Standard
-//! deviations of speed are in m/s. Every function checks its input and returns an
-//! [`AnalysisError`] that says what is wrong and where, instead of panicking.
+//! Curves are indexed by car: element 0 is car 1, the platoon leader
+//! (docs/MODELS.md#conventions). Standard deviations of speed are in m/s. Every function checks
+//! its input and returns an [`AnalysisError`] that says what is wrong and where, instead of
+//! panicking.
 
 pub mod collapse;
 pub mod concavity;

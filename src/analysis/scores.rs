@@ -2,7 +2,8 @@
 //! curve x against field data y, over the cars both curves have (element 0 = car 1).
 //!
 //! The simulated leader's std is 0 when it drives at constant speed, which alone adds
-//! √(1/N) ≥ 0.1 to RMSPE over cars 1..95, so RMSPE is also reported over cars 2..N (SPEC.md).
+//! √(1/N) ≥ 0.1 to RMSPE over cars 1..95, so RMSPE is also reported over cars 2..N
+//! (docs/MODELS.md#errors).
 //! Stochastic models are scored over several seeds: the mean and sample s.d. (divisor n − 1)
 //! of the per-seed errors, and the errors of the seed-mean curve.
 

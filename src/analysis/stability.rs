@@ -407,7 +407,8 @@ mod tests {
             assert!(s.grid.iter().all(|&(_, m)| m <= s.hinf));
             assert_eq!(s.grid.len(), 300);
         }
-        // FVDM with the paper's parameters is only marginally unstable (SPEC.md: ≈ 1.005).
+        // FVDM with the paper's parameters is only marginally unstable (‖H‖∞ ≈ 1.005,
+        // docs/MODELS.md#stability).
         let fvdm = cases[1].1.hinf;
         assert!(fvdm > 1.0 && fvdm < 1.01, "fvdm {fvdm}");
     }

@@ -1,5 +1,6 @@
 //! Full velocity difference model (Jiang, Wu & Zhu 2001):
-//! dv/dt = κ·(V(Δx) − v) + λ·Δv, with the OVM's Helbing–Tilch function V (SPEC.md).
+//! dv/dt = κ·(V(Δx) − v) + λ·Δv, with the OVM's Helbing–Tilch function V
+//! (docs/MODELS.md#fvdm).
 
 use super::ovm::OptimalVelocity;
 use super::params::model_params;
@@ -9,7 +10,8 @@ use super::{
 };
 
 model_params! {
-    /// FVDM parameters; defaults from SPEC.md.
+    /// FVDM parameters; defaults of Helbing & Tilch (1998) for V, of Jiang, Wu & Zhu (2001) for κ
+    /// and λ.
     pub struct FvdmParams {
         /// V1, offset of the OV function
         v1: "m/s" = 6.75, [0.0, 60.0];

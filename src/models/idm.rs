@@ -15,7 +15,7 @@ use super::{
 pub const MIN_GAP: f64 = 1e-6;
 
 model_params! {
-    /// IDM parameters: the paper's 2D-IDM values with a constant T = 1.5 s (SPEC.md).
+    /// IDM parameters: the paper's 2D-IDM values with a constant T = 1.5 s (docs/MODELS.md#idm).
     pub struct IdmParams {
         /// v_max, desired (maximum) speed: 120 km/h
         v_max: "m/s" = 120.0 / 3.6, [0.5, 100.0];
@@ -36,8 +36,8 @@ model_params! {
 
 /// Eq. (11)'s constants for one parameter set. v/v_max and v·Δv/(2√(a_max·b)) are taken as
 /// products with the reciprocals 1/v_max and 1/(2√(a_max·b)), computed here once: one division
-/// per car (by the gap) instead of three, the run loop's bottleneck (the IDM runs 1.17× faster;
-/// the numbers differ from the quotients' in the last bits, on every target alike).
+/// per car (by the gap) instead of three, divisions being the run loop's bottleneck (the
+/// numbers differ from the quotients' in the last bits, on every target alike).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Eq11 {
     a_max: f64,

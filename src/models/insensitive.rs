@@ -14,7 +14,8 @@ use super::{
 use rand::RngExt;
 
 model_params! {
-    /// Insensitive-model parameters; defaults from the paper's Section 5.4 (SPEC.md).
+    /// Insensitive-model parameters; defaults from the paper's Section 5.4
+    /// (docs/MODELS.md#insensitive).
     pub struct InsensitiveParams {
         /// κ, FVDM sensitivity to the optimal velocity (outside R)
         kappa: "1/s" = 0.4, [0.01, 10.0];

@@ -2,7 +2,7 @@
 //! eq. (17)–(20), with a parallel update in steps of 1 s. Positions and speeds are whole numbers
 //! of cells (stored as exact integers in `f64`); [`CarFollowing::length_unit`] is L_cell.
 //! d is the gap in cells, D = L_veh + v·h, so "d > D − L_veh" reads "d > v·h"; the safe speed is
-//! v_s = d (SPEC.md).
+//! v_s = d (docs/MODELS.md#kkw).
 
 use super::math::{max_to, min_to};
 use super::params::{model_params, try_filled, ParamError};
@@ -120,9 +120,9 @@ impl CarFollowing for Kkw {
         let n = pl.x.len();
         let (x, v, r) = (&mut pl.x[..n], &mut pl.v[..n], &mut pl.drivers.r[..n]);
         // Every follower's r first, from the back (the order the update runs in), so that the
-        // update is a pass with no draw in it, which the compiler vectorises. Against drawing
-        // each car's r as it is updated: x86-64-v3 0.79–0.82× the time, Chromium 1.09× faster,
-        // the x86-64 baseline (SSE2, no blend for the selects) 1.07× the time. The same bits.
+        // update is a pass with no draw in it, which the compiler vectorises (faster on
+        // x86-64-v3 and in Chromium than drawing each car's r as it is updated; a little slower
+        // on the SSE2 baseline, which has no blend for the selects). The same bits.
         for rk in r[1..].iter_mut().rev() {
             *rk = rng.random::<f64>();
         }

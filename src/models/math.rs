@@ -1,10 +1,10 @@
 //! Portable transcendental functions for the hot loops.
 //!
-//! Runs must be bit-identical on native and wasm32 (DESIGN.md), so the engine cannot use the
-//! platform's `f64::exp`/`tanh`. The `libm` crate is portable but costs 30–45 ns per call here,
-//! which alone would cap the OVM and FVDM at ~30 M vehicle-updates/s; these versions use only
-//! IEEE-754 +, −, ×, ÷ and `floor` (exact on every target) and cost a few ns, with errors of a
-//! few ulp (tested against `libm`).
+//! Runs must be bit-identical on native and wasm32 (docs/ARCHITECTURE.md, "Invariants"), so the
+//! engine cannot use the platform's `f64::exp`/`tanh`. The `libm` crate is portable but several
+//! times slower per call, which alone would make it the OVM's and FVDM's bottleneck; these
+//! versions use only IEEE-754 +, −, ×, ÷ and `floor` (exact on every target) and are cheap, with
+//! errors of a few ulp (tested against `libm`).
 
 const LN2_HI: f64 = f64::from_bits(0x3FE6_2E42_FEE0_0000);
 const LN2_LO: f64 = f64::from_bits(0x3DEA_39EF_3579_3C76);

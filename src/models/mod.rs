@@ -1,10 +1,11 @@
 //! The paper's eight car-following models, one file each, behind one trait.
 //!
-//! Conventions (SPEC.md): car 1 is the platoon leader and car k+1 follows car k, so index 0 of
-//! every array is the leader. Δv = speed of the car ahead − own speed. *Spacing* is front-to-front
-//! distance (x_ahead − x); *gap* is bumper-to-bumper (spacing − vehicle length); *headway* is the
-//! OVM's name for spacing. Models work in their own length unit (metres, or cells for KKW) and
-//! in seconds; [`CarFollowing::length_unit`] converts to metres.
+//! Conventions (docs/MODELS.md#conventions): car 1 is the platoon leader and car k+1 follows
+//! car k, so index 0 of every array is the leader. Δv = speed of the car ahead − own speed.
+//! *Spacing* is front-to-front distance (x_ahead − x); *gap* is bumper-to-bumper (spacing −
+//! vehicle length); *headway* is the OVM's name for spacing. Models work in their own length
+//! unit (metres, or cells for KKW) and in seconds; [`CarFollowing::length_unit`] converts to
+//! metres.
 //!
 //! Every step is a *parallel* update: each car reacts to the state of the car ahead at the start
 //! of the step. The loops run from the back of the platoon to the front, so the car ahead is
@@ -23,7 +24,8 @@
 //!    preset, the id and the dispatch. The page, the CLI and Python list it from the registry.
 //! 3. Add its golden hash to `GOLDEN` in `tests/web.rs` (run the test; the message prints the
 //!    line to paste), natively and in the browser the same.
-//! 4. Add its row to the README's model table (equation, Δt, parameters, source).
+//! 4. Add its section to docs/MODELS.md (equations, parameters, decisions, a stable anchor) and
+//!    its row to the README's model table (equation, Δt, parameters, source).
 
 pub mod fvdm;
 pub mod idm;
@@ -141,10 +143,10 @@ pub trait CarFollowing: Clone {
     type Drivers: DriverState;
     /// Whether the step is one vectorised pass over the cars (the [`AccelerationModel`]s), so
     /// that AVX-512's wider vectors pay for the lower clock they run at: on an AVX-512 CPU the
-    /// run loop then takes its x86-64-v4 copy, else x86-64-v3 (`sim::isa`). Measured on a
-    /// Skylake-SP: the OVM and FVDM 1.45× and the IDM 1.07× faster with v4 (the IDM 1.3× since
-    /// its ghost cars, [`CarFollowing::FOLLOWER_BLOCK`]), SDAM, KKW and the Insensitive model
-    /// 15–45 % and the 2D-IDM 4 % slower.
+    /// run loop then takes its x86-64-v4 copy, else x86-64-v3 (`sim::isa`). Set for the OVM,
+    /// FVDM and IDM, which gain from v4; the models whose step has scalar parts (SDAM, KKW, the
+    /// Insensitive model, the 2D-IDM's redraws) run slower at AVX-512's clock and leave it
+    /// unset (docs/BENCHMARKS.md has the figures).
     const WIDE_VECTORS: bool = false;
     /// The number of followers a run may pad its platoon to a multiple of, with ghost cars
     /// behind the last: simulated like the others and never recorded (1, the default: no
@@ -202,7 +204,8 @@ pub trait AccelerationModel {
 }
 
 /// Ballistic update over one step with constant acceleration `a`, stopping inside the step
-/// instead of reversing: v ← max(v + a·dt, 0), x ← x + v·dt + ½a·dt² (SPEC.md).
+/// instead of reversing: v ← max(v + a·dt, 0), x ← x + v·dt + ½a·dt²
+/// (docs/MODELS.md#integration).
 #[inline(always)]
 pub fn ballistic(x: &mut f64, v: &mut f64, a: f64, dt: f64) {
     let v_new = *v + a * dt;

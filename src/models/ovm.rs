@@ -1,6 +1,7 @@
 //! Optimal velocity model (Bando et al. 1995): dv/dt = κ·(V(Δx) − v), with the optimal velocity
 //! function of Helbing & Tilch (1998) on the headway Δx (front-to-front spacing):
-//! V(Δx) = V1 + V2·tanh(C1·(Δx − l_c) − C2). Parameters as in Jiang et al. (2014) (SPEC.md).
+//! V(Δx) = V1 + V2·tanh(C1·(Δx − l_c) − C2). Parameters as in Jiang et al. (2014)
+//! (docs/MODELS.md#ovm).
 
 use super::math::tanh;
 use super::params::model_params;
@@ -10,7 +11,7 @@ use super::{
 };
 
 model_params! {
-    /// OVM parameters; defaults from SPEC.md (Helbing–Tilch OV function).
+    /// OVM parameters; defaults of Helbing & Tilch (1998), as in Jiang et al. (2014).
     pub struct OvmParams {
         /// V1, offset of the OV function
         v1: "m/s" = 6.75, [0.0, 60.0];

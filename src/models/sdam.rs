@@ -4,8 +4,9 @@
 //! v_n(t) = (x_n(t) − x_n(t−τ)) / τ                                       (14)
 //! ξ ~ Normal(E, V) with E = v_max·τ − (1 − e^{−βτ})(v_max − v_n(t−τ))/β  (15)
 //! and V = σ²/(2β³)·(e^{−βτ}(4 − e^{−βτ}) + 2βτ − 3)                     (16).
-//! δ is the position difference at jam (SPEC.md), so cars stand δ apart and the collision
-//! spacing is δ. With σ = 0 this is the deterministic Newell model. One ξ per vehicle per τ.
+//! δ is the position difference at jam (docs/MODELS.md#sdam), so cars stand δ apart and the
+//! collision spacing is δ. With σ = 0 this is the deterministic Newell model. One ξ per vehicle
+//! per τ.
 
 use super::math::{max_to, min_to, min_to_branchless};
 use super::normal::standard_normal;

@@ -133,7 +133,7 @@ impl TwoDIdm {
     /// itself, with no round trip through f64).
     /// Since ln u / ln(1 − p) < m exactly when u > (1 − p)^m, a short wait is read from the
     /// table; only a draw within `WAIT_MARGIN` of a threshold, or a wait longer than the table,
-    /// takes the logarithm (at p = 0.9, 2× faster runs). With `COUNT` the table is read
+    /// takes the logarithm (which matters most at large p). With `COUNT` the table is read
     /// without a branch, for mid p; without, by a search that stops at the first threshold the
     /// draw passes, for large p (see [`COUNT_BELOW`]).
     #[inline(always)]
@@ -181,7 +181,7 @@ impl TwoDIdm {
     /// Counts the waits of the drivers `1..` down by one step and redraws those that run out,
     /// from the back, in blocks: first the drivers due, counted down and listed without a
     /// branch (which would be mispredicted every other car at large p), then their redraws.
-    /// Measured: 1.15× faster at p = 0.5, but 1.05–1.1× slower at p ≤ 0.1.
+    /// It pays at mid and large p; at small p [`TwoDIdm::count_down_and_redraw`] is faster.
     #[inline(always)]
     fn redraw_due<const COUNT: bool>(
         &self,
@@ -211,8 +211,8 @@ impl TwoDIdm {
 }
 
 /// Below this p the table of waits is read by counting (a search branches on the wait itself,
-/// a coin toss at mid p: runs 1.15–1.3× faster at p = 0.1–0.5); above it, by a search that
-/// stops at once on the wait of 1 most draws give (the count made p = 0.9 1.2–1.5× slower).
+/// a coin toss at mid p); above it, by a search that stops at once on the wait of 1 most draws
+/// give (where counting the whole table is wasted work).
 const COUNT_BELOW: f64 = 0.65;
 
 /// A wait as a step count: exact below 2^53 (every wait a run can reach), `u64::MAX` for the
@@ -281,7 +281,7 @@ impl CarFollowing for TwoDIdm {
         move_platoon(x, v, acc, p.dt, free, leader);
         // The redraws of eq. (12), in the same order (from the back), after the moves: a new T
         // acts from the next step on, so the moves do not depend on them and vectorise (with
-        // the copy above, 2D-IDM runs about 2× faster natively, the same bits).
+        // the copy above; the same bits).
         if p.p < 0.25 {
             model.count_down_and_redraw(tgap, wait, rng);
         } else if p.p < COUNT_BELOW {

@@ -1,4 +1,4 @@
-//! A calibration's progress (issue 8): the objective's best value so far and each generation's
+//! A calibration's progress: the objective's best value so far and each generation's
 //! spread against the number of evaluations ([`draw_convergence`]), and the best parameter set's
 //! values over the same evaluations, each as its position between its bounds ([`draw_traces`]).
 

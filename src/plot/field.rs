@@ -1,4 +1,4 @@
-//! The speed field as a heatmap (issue 24): Edie's speed, flow or density of each time × space
+//! The speed field as a heatmap: Edie's speed, flow or density of each time × space
 //! cell ([`crate::analysis::field`]) over time (s) across and position (km) up, on a viridis
 //! scale with its colour bar titled by the quantity and its display unit (km/h, veh/h,
 //! veh/km, the factors the field's units give). Cells no vehicle was in are left blank.

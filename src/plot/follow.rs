@@ -1,4 +1,4 @@
-//! One followed car of a time–space diagram (issue 24): its speed (with its leader's), its gap
+//! One followed car of a time–space diagram: its speed (with its leader's), its gap
 //! to the leader and its acceleration against time, three charts stacked on one time axis.
 //!
 //! The series come from the recorded trajectories ([`follow_series`]): speed as recorded, gap

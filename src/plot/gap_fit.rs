@@ -1,4 +1,4 @@
-//! A trajectory calibration's fit (issue 8): each follower's measured and simulated
+//! A trajectory calibration's fit: each follower's measured and simulated
 //! bumper-to-bumper gap against time over the fit window and the held-out check window, the
 //! windows shaded and named ([`draw_gap_fit`]). Each window is simulated from its own start, as
 //! it is scored, so the two simulated pieces are not joined.

@@ -1,4 +1,4 @@
-//! Growth along the platoon, drawn (issue 26): the per-link amplification Γᵢ = σᵢ / σᵢ₋₁
+//! Growth along the platoon, drawn: the per-link amplification Γᵢ = σᵢ / σᵢ₋₁
 //! against car number with its seed band and the line Γ = 1 ([`draw_amplification`],
 //! `analysis::growth`), and Welch's empirical transfer from car K − 1 to car K, its gain
 //! against ω beside the model's linear |H(jω)| (eq. 10) and its coherence below

@@ -1,4 +1,4 @@
-//! Parameter maps (issue 8): a 2D grid over two parameters of a model, each cell coloured by a
+//! Parameter maps: a 2D grid over two parameters of a model, each cell coloured by a
 //! quantity (the RMSE of the std curve, …) on a viridis scale with its colour bar, the paper's
 //! preset and the calibrated point marked, cells with collisions crossed and cells without a
 //! value greyed. The 1D sweep is [`super::draw_sweep`].

@@ -2,23 +2,23 @@
 //! the functions a plotters-canvas `CanvasBackend`, or an `SVGBackend` for its SVG export
 //! (`src/web/target.rs`); native tests a `BitMapBackend` or `SVGBackend`.
 //!
-//! | function | paper | what it shows |
+//! | function | in the paper | what it shows |
 //! |---|---|---|
 //! | [`draw_trajectories`] | Figures 9a–12a, A1 | time–space diagram coloured by speed |
-//! | [`draw_follow`] | issue 24 | one followed car: speed (and its leader's), gap and acceleration against time |
+//! | [`draw_follow`] | — | one followed car: speed (and its leader's), gap and acceleration against time |
 //! | [`draw_std_curves`] | Figures 4b, 7, 9b–12b | std of speed vs car number, seed band, field reference, fit |
 //! | [`draw_speed_spacing`] | Figure 8 c/d | speed–spacing plane of chosen followers |
 //! | [`draw_speed_time`] | Figure 8 a/b | speed vs time of a follower and its leader |
 //! | [`draw_gap_time`] | Figure 8 a/b | gap (bumper to bumper) vs time of the traced followers |
 //! | [`draw_gain`] | Section 3 | \|H(jω)\| on a log ω axis with ‖H‖∞ |
-//! | [`draw_heatmap`] | issue 8 | a parameter map: cells coloured by RMSE, colour bar, preset and calibrated point |
-//! | [`draw_sweep`] | issue 8 | a 1D sweep: RMSE against one parameter with its seed band |
-//! | [`draw_convergence`] | issue 8 | a calibration's best value and generation spread against evaluations |
-//! | [`draw_traces`] | issue 8 | the best parameters' positions between their bounds against evaluations |
-//! | [`draw_gap_fit`] | issue 8 | a trajectory calibration: measured and simulated gap against time, fit and check windows |
-//! | [`draw_profile`] | issue 23 | one parameter's profile: objective against it, the interval shaded, the threshold level and the bounds drawn |
+//! | [`draw_heatmap`] | — | a parameter map: cells coloured by RMSE, colour bar, preset and calibrated point |
+//! | [`draw_sweep`] | — | a 1D sweep: RMSE against one parameter with its seed band |
+//! | [`draw_convergence`] | — | a calibration's best value and generation spread against evaluations |
+//! | [`draw_traces`] | — | the best parameters' positions between their bounds against evaluations |
+//! | [`draw_gap_fit`] | — | a trajectory calibration: measured and simulated gap against time, fit and check windows |
+//! | [`draw_profile`] | — | one parameter's profile: objective against it, the interval shaded, the threshold level and the bounds drawn |
 //! | [`draw_leader_speed`] | Figure 5b | an experiment leader's speed against time, the std window shaded, its mean, the steady part |
-//! | [`draw_field`] | issue 24 | the speed field: Edie's speed, flow or density per time × space cell, colour bar |
+//! | [`draw_field`] | — | the speed field: Edie's speed, flow or density per time × space cell, colour bar |
 //!
 //! Every function validates its whole input before it touches the drawing area, so bad input
 //! (empty, mismatched lengths, NaN, a window with no data) gives a [`PlotError`] and a blank-free

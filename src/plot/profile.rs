@@ -1,4 +1,4 @@
-//! One free parameter's profile (issue 23): the objective against the parameter across its
+//! One free parameter's profile: the objective against the parameter across its
 //! bounds ([`crate::calib::profile`]: each point the other parameters re-optimised, or a slice
 //! through the best set), the interval where the profile stays within the threshold shaded, the
 //! threshold's level (best + Δ) as a dashed line, the search bounds as dotted verticals and the

@@ -1,4 +1,4 @@
-//! A 1D parameter sweep (issue 8): a quantity (the RMSE of the std curve, …) against one
+//! A 1D parameter sweep: a quantity (the RMSE of the std curve, …) against one
 //! parameter, with its seed band (± the s.d. over seeds), the paper's preset and the calibrated
 //! value marked, runs with collisions crossed.
 

@@ -159,8 +159,8 @@ struct Recorder {
     stats: WindowStats,
     /// Smallest spacing seen so far, per car (reduced at the end: a running scalar minimum
     /// would chain every car's comparison to the previous one's). [`min_to`] keeps it, which
-    /// skips a NaN spacing; it becomes a masked store where vectorised (measured: no slower
-    /// than `f64::min`'s NaN fix-up on x86-64-v3, 3 % faster on v4).
+    /// skips a NaN spacing; it becomes a masked store where vectorised (no slower than
+    /// `f64::min`'s NaN fix-up).
     min_spacing: Vec<f64>,
     overlapping: Vec<bool>,
     /// How many followers overlapped their leader after the previous step.
@@ -508,8 +508,8 @@ impl<M: CarFollowing> Runner<M> {
         let dt = self.model.dt();
         // The generator as a local for the slice, written back after it: the compiler then
         // keeps its state in registers through the model's draws, where the field was stored
-        // and reloaded at every draw (the platoon's stores might have changed it). 2D-IDM at
-        // p = 0.5 runs 7 % faster, the same bits.
+        // and reloaded at every draw (the platoon's stores might have changed it). The same
+        // bits.
         let mut rng = self.rng.clone();
         while self.step < end && !self.stopped {
             let step = self.step + 1;

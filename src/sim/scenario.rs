@@ -1,4 +1,5 @@
-//! The paper's platoon set-up (Section 5) and the leader perturbations SPEC.md adds for Figure 7.
+//! The paper's platoon set-up (Section 5) and the leader perturbations the lab adds for Figure 7
+//! (docs/MODELS.md#scenario, docs/MODELS.md#perturbations).
 
 use crate::budget::{readable_number, Limit, Limits, DEFAULT_LIMITS};
 use crate::models::normal::standard_normal;
@@ -18,7 +19,7 @@ pub const MAX_VEHICLE_UPDATES: f64 = DEFAULT_LIMITS.updates as f64;
 /// ([`crate::budget::Limits::samples`]).
 pub const MAX_RECORDED_CELLS: f64 = DEFAULT_LIMITS.samples as f64;
 
-/// What disturbs the leader once it has started (off by default; SPEC.md "Figure 7").
+/// What disturbs the leader once it has started (off by default; docs/MODELS.md#perturbations).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
 #[serde(tag = "kind", rename_all = "kebab-case")]
 pub enum Perturbation {

@@ -1,4 +1,5 @@
-//! A run's trajectories recorded only inside a time window (issue 24: "detail at every zoom").
+//! A run's trajectories recorded only inside a time window: the detail of a zoomed time–space
+//! diagram.
 //! A run is a pure function of (model spec, scenario, seed) (see [`super::run`]), so running
 //! the seed again from t = 0 and keeping only the samples inside [start, end] at a finer
 //! interval gives the very states the coarse record holds where their times coincide, bit for
