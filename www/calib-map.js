@@ -1,4 +1,4 @@
-// A panel's Map section (issue 8): a 1D or 2D grid of the core's SweepPlan, one job per cell
+// A panel's Map section: a 1D or 2D grid of the core's SweepPlan, one job per cell
 // over the engine's workers, the heatmap filling in as cells arrive; its export and saved
 // state. Imported by www/calib.js (which adds the section to the panel); imports only the
 // shared parts (www/calib-form.js).

@@ -1,4 +1,4 @@
-// Identifiability of a finished calibration (issue 23) in a panel's Calibrate section: after
+// Identifiability of a finished calibration in a panel's Calibrate section: after
 // the fit (and its re-check), the core profiles each free parameter (src/calib/profile.rs
 // through src/web/profile.rs: a ProfileRun asks for batches of candidates and is told their
 // values); the candidates are scored on the engine's workers like a calibration's generations.

@@ -1,4 +1,4 @@
-// The trajectory objective of a panel's Calibrate (issue 8): a platoon file (an experiment CSV:
+// The trajectory objective of a panel's Calibrate: a platoon file (an experiment CSV:
 // time, speeds leader first, a gap per follower) read by the core in an engine worker
 // (readPlatoonRecord, size-checked first), the windows checked by the core (parseWindow), and
 // the best set's gaps drawn by the core (drawGapFit). Labels and choices come from the core's

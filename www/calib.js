@@ -1,4 +1,4 @@
-// Calibration and parameter maps in each panel (issue 8). The main thread's wasm instance holds
+// Calibration and parameter maps in each panel. The main thread's wasm instance holds
 // the core's search (src/calib through src/web/calib.rs: a CalibrationRun asks for a generation
 // of candidates and is told their values) and a map's plan (SweepPlan); the candidates and the
 // cells are spread over the engine's workers (www/engine.js), each evaluating with the core's
@@ -29,8 +29,8 @@ export function initCalib(hooks) {
 /** Adds the Calibrate and Map sections to panel `p` (restoring `saved`, the panel's saved
  *  `calib` state, when given). Without a saved state their contents are built when one of them
  *  is first opened: they hold two thirds of a panel's form controls, and the browser's form
- *  autofill walks every control of the page after each change (80 ms for the 520 of a paper
- *  comparison's four panels). */
+ *  autofill walks every control of the page after each change (a paper comparison's four
+ *  panels have 520). */
 function attach(p, saved) {
   p.cal = {
     model: p.spec.model,

@@ -6,8 +6,7 @@
 // queued, so a burst of results draws each plot once.
 
 /** Drawings run back to back in one task until they have taken this long, ms (at 20 the mixed
- *  load of tests/page/load.test.mjs had tasks of up to 93 ms and a ping 216 ms late; at 10, 64
- *  and 151). */
+ *  load of tests/page/load.test.mjs had long tasks and late timers; 10 shortens both). */
 const SLICE_MS = 10;
 
 /** @type {Map<string, () => void>} */
@@ -34,7 +33,7 @@ export function drawsPending() {
 }
 
 /** Runs the next slice in a task of its own: a timer's, so that the page's other timers take
- *  their turns between slices (a chain of message-port tasks held a 50 ms timer back 136 ms). */
+ *  their turns between slices (a chain of message-port tasks holds timers back). */
 function post() {
   if (posted || queue.size === 0) return;
   posted = true;

@@ -1,6 +1,6 @@
 // The data ranges of a panel's run that the lab's shared axes take (www/plots.js sharedRanges).
 // The engine worker finds them once, beside the run (www/worker.js): scanning every sample of
-// every panel on the page's main thread took 50–330 ms at each redraw of a paper comparison.
+// every panel on the page's main thread at each redraw was too slow for a paper comparison.
 
 /** `[lo, hi]` of the finite values of `values`, widening `init`.
  *  @param {ArrayLike<number>} values @param {[number, number]} [init] @returns {[number, number]} */

@@ -1,4 +1,4 @@
-// A panel's Speed field section (issue 24 item 4): Edie's speed, flow or density (Edie 1963:
+// A panel's Speed field section: Edie's speed, flow or density (Edie 1963:
 // distance travelled over time spent, distance over the cell's area, time over the area) of
 // the panel's shown run (its first seed, at the model's step) on a time × space grid, computed
 // on an engine worker by the core (src/web/field.rs speedField: the CLI's `field --json`) and

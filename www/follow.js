@@ -1,4 +1,4 @@
-// Following one car of a panel's time–space diagram (issue 24, www/zoom.js): its read-out, its
+// Following one car of a panel's time–space diagram (www/zoom.js): its read-out, its
 // small plot of speed, gap and acceleration against time (the core's drawFollow, over the
 // diagram's view, from the data the diagram draws: the fine re-run where there is one), and
 // its point on the panel's std curve.

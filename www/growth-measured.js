@@ -1,4 +1,4 @@
-// The Growth section's measured platoon (issue 26): an experiment CSV picked in the section
+// The Growth section's measured platoon: an experiment CSV picked in the section
 // (its roles detected and its record read by the core, www/platoon-file.js), whose transfer
 // from car K − 1 to car K is estimated beside the panel's (the core's measuredTransfer, over
 // its whole record) and whose follower's occupancy is binned against the panel's on the same

@@ -1,4 +1,4 @@
-// A panel's Growth section (issue 26): the per-link amplification Γᵢ = σᵢ/σᵢ₋₁ of its std
+// A panel's Growth section: the per-link amplification Γᵢ = σᵢ/σᵢ₋₁ of its std
 // curves with the seed band and Γ = 1; the empirical transfer from car K − 1 to car K of its
 // first seed (Welch's estimate, run on an engine worker) beside the model's linear |H(jω)|,
 // with its coherence; the occupancy of a follower's speed–spacing plane and its overlap

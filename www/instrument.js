@@ -1,4 +1,4 @@
-// Zoom and pan on a time–space diagram's canvas (issue 24), for the panels' trajectories
+// Zoom and pan on a time–space diagram's canvas, for the panels' trajectories
 // (www/zoom.js) and the NGSIM lane diagram (www/ngsim-views.js): the wheel zooms at the cursor
 // (the page does not scroll while the cursor is over the plotting area), a drag pans,
 // shift-drag zooms to a box, double-click resets; on the focused canvas + and − zoom, the

@@ -138,12 +138,12 @@ export function safe(f) {
 export const lab = { panels: [], sharedAxes: true, nextNumber: 1, reference: null, cancelled: false };
 export const timings = { firstPlots: null, lastRunMs: null, lastDrawMs: null };
 
-/** Work above this many seconds is asked for first (issue 12: "asks before anything that
- *  would take more than ~30 s"). */
+/** Work above this many seconds is asked for first: the page asks before anything that would
+ *  take more than about 30 s. */
 export const ASK_SECONDS = 30;
 /** Vehicle-updates per second of one engine worker until a run has been measured: below the
- *  slowest model's rate in Chromium (README "Performance": 70 M/s), so the first estimates
- *  err on the long side. */
+ *  slowest model's rate in Chromium (docs/BENCHMARKS.md), so the first estimates err on the
+ *  long side. */
 export const FALLBACK_RATE = 5e7;
 
 /** @param {Panel} p */
@@ -205,8 +205,8 @@ export function saveState() {
 }
 
 /** The longest lab state the page writes into the address bar, characters. Writing a URL is the
- *  browser's work on this thread, and it grows with the URL: here a 1.9 MB link took 1.6–3.4 s,
- *  1 MB about 1 s, 100 KB 20–90 ms, 10 KB about 1 ms (a loaded 2-core machine). */
+ *  browser's work on this thread, and it grows with the URL: a link of megabytes blocks the
+ *  page for seconds, one within this cap too briefly to notice. */
 export const LINK_MAX = 64 * 1024;
 
 /** The parts left out of the address bar that the user was told of (results and maps). */

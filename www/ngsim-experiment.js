@@ -1,4 +1,4 @@
-// Experiment import (issue 9 item 1): one CSV with a column per car, or several CSVs (one per
+// Experiment import: one CSV with a column per car, or several CSVs (one per
 // vehicle, with or without a header). The core detects each column's role from its names and
 // values (detectExperimentColumns), orders the cars (experimentCarOrder, experimentFileOrder),
 // reads and merges the files in the NGSIM worker (importExperiment) and draws the leader's

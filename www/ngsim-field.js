@@ -1,4 +1,4 @@
-// The speed field of the NGSIM lane shown (issue 24 item 4): Edie's generalized speed, flow
+// The speed field of the NGSIM lane shown: Edie's generalized speed, flow
 // and density on a time × space grid of the lane's vehicles (the core's lane_field, through
 // NgsimDataset.speedField in the NGSIM worker), drawn by the core with its colour bar
 // (drawField), as the panels' Speed field section draws a run's (www/field.js). A closed

@@ -348,7 +348,7 @@ export function buildScenarioForm(p) {
     const fresh = structuredClone(choices.find((c) => c.kind === select.value).preset);
     scenarioChange(p, 'scenario.perturbation', (c) => { c.scenario.perturbation = fresh; }).then(() => buildScenarioForm(p));
   });
-  box.append(h('label', { class: 'field' }, h('span', { class: 'name', title: 'What disturbs the leader after start-up (SPEC: Figure 7 needs a disturbance)' }, 'leader'), select, h('span'), h('small')));
+  box.append(h('label', { class: 'field' }, h('span', { class: 'name', title: 'What disturbs the leader after start-up (Figure 7 needs a disturbance the paper does not state)' }, 'leader'), select, h('span'), h('small')));
   const pf = (label, unit, key, title) => num(label, unit, pert[key], `scenario.perturbation.${key}`, (c, v) => { c.scenario.perturbation = { ...c.scenario.perturbation, [key]: v }; }, { title });
   if (pert.kind === 'ornstein-uhlenbeck') {
     box.append(pf('noise s.d.', 'm/s', 'sd', 'Stationary s.d. of the OU noise on the target speed'),

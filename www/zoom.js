@@ -1,4 +1,4 @@
-// The time–space diagram as an instrument (issue 24): zoom and pan on each panel's trajectories
+// The time–space diagram as an instrument: zoom and pan on each panel's trajectories
 // by mouse and keyboard, the view saved with the panel (src/lab_state/view.rs), "link views",
 // the detail of a fine zoom re-run by the engine (src/sim/window.rs), and following one car.
 // The core does the view arithmetic (trajectoryView: zoom about a point, pan, box, kept inside
