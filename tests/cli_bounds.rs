@@ -1,4 +1,4 @@
-//! The command line's limits (issue 12): every request is refused before it allocates, with
+//! The command line's limits: every request is refused before it allocates, with
 //! exit status 2, the request's size, the limit and the flag that raises it; no panic; memory
 //! bounded (the heavy cases run under a 1 GB address-space limit with `prlimit`); filters that
 //! keep nothing say so and list what the file has.

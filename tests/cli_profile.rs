@@ -1,4 +1,4 @@
-//! `calibrate`'s identifiability (issue 23 item 1) as a user runs it: profiles, intervals and
+//! `calibrate`'s identifiability as a user runs it: profiles, intervals and
 //! verdicts in `--json` and in the text, on the real OpenACC pair (b fitted to the upper bound
 //! it was given), per follower, the same on rerun and on 1 or 2 threads, and the refusals of
 //! `--profile`, `--profile-mode`, `--profile-budget` and `--tolerance` (exit 2, the flag named,
@@ -274,16 +274,17 @@ fn profile_flags_past_their_limits_are_refused_before_anything_runs() {
         a
     };
     // 1000 points × 3 parameters × 11 evaluations: 33000 > 5000. Refused at once: the
-    // calibration (400 evaluations of 10 seeds of the paper's platoon) never starts.
-    let t0 = std::time::Instant::now();
+    // calibration (400 evaluations of 10 seeds of the paper's platoon) never starts: without
+    // --json a run reports its progress on stderr ("N/400 evaluations, best ..."), and not one
+    // evaluation is reported.
+    let too_many = "--profile 1000: 1000 points × 3 free parameters × 11 evaluations per point: 33000 evaluations is more than the limit of 5000 evaluations";
     refused(
         &std(&["--profile", "1000", "--json"]),
-        &[
-            "--profile 1000: 1000 points × 3 free parameters × 11 evaluations per point: 33000 evaluations is more than the limit of 5000 evaluations",
-            "--limit evaluations=N",
-        ],
+        &[too_many, "--limit evaluations=N"],
     );
-    assert!(t0.elapsed().as_secs_f64() < 30.0);
+    let (code, _, err) = cli(&std(&["--profile", "1000"]));
+    assert!(code == 2 && err.contains(too_many), "{err}");
+    assert!(!err.contains("evaluations, best"), "{err}");
     refused(
         &std(&["--limit", "evaluations=400"]),
         &[

@@ -1,4 +1,4 @@
-//! Experiment import (issue 9 item 1): column roles detected from names and values, the steady
+//! Experiment import: column roles detected from names and values, the steady
 //! window of the leader's speed, several per-vehicle files merged on a common time base, and
 //! the limits that bound an import. On the real OpenACC AstaZero platoon 9 file
 //! (`tests/data`) and on generated files.

@@ -147,7 +147,8 @@ fn every_model_gives_the_same_bits_on_the_paper_scenarios() {
             }
         }
     }
-    // The collision path was compared too (SPEC.md: the OVM collides under Figure 7's noise).
+    // The collision path was compared too (the OVM collides under Figure 7's noise,
+    // docs/MODELS.md#perturbations).
     assert!(
         collided.iter().any(|c| c == "ovm figure 7"),
         "no run collided: {collided:?}"

@@ -1,5 +1,5 @@
 //! Every model's step against the paper's equations (Section 3 and Section 5), worked out in
-//! the test: the expected numbers come from the formulas written here (and SPEC.md's stated
+//! the test: the expected numbers come from the formulas written here (and docs/MODELS.md's
 //! decisions: ballistic moves, front-to-front headway for the OVM/FVDM, bumper gap for the IDM,
 //! KKW's "d > v·h", ...), never from the function under test or a recorded run. Randomness is
 //! either reproduced (the same seeded generator, drawn in the order the model documents: one
@@ -25,7 +25,7 @@ const V38: f64 = 38.0 / 3.6;
 // ---------------------------------------------------------------------------------------------
 // Presets
 
-/// Section 5 (and SPEC.md's table) parameter by parameter, for every parameter the registry
+/// Section 5 (and docs/MODELS.md's tables) parameter by parameter, for every parameter the registry
 /// lists: a preset that drifted from the paper fails here, naming the parameter.
 #[test]
 fn presets_carry_the_papers_parameters() {
@@ -226,7 +226,7 @@ fn check_against_hand_steps<M: CarFollowing<Drivers = StepAccelerations>>(
     stopped
 }
 
-/// Helbing–Tilch OV function on the headway (front to front), SPEC.md:
+/// Helbing–Tilch OV function on the headway (front to front), docs/MODELS.md#ovm:
 /// V(Δx) = V1 + V2·tanh(C1(Δx − l_c) − C2).
 fn ov(v1: f64, v2: f64, c1: f64, c2: f64, l_c: f64, headway: f64) -> f64 {
     v1 + v2 * (c1 * (headway - l_c) - c2).tanh()
@@ -238,7 +238,8 @@ const CRUISE_X: [f64; 6] = [0.0, -20.0, -30.0, -37.4, -45.0, -140.0];
 const CRUISE_V: [f64; 6] = [10.0, 9.0, 11.0, 3.0, 6.0, 12.0];
 
 /// OVM (Bando et al. 1995): dv/dt = κ(V(Δx) − v), the leader's free road κ(V1 + V2 − v);
-/// ballistic moves of every follower from the state at the start of the step (SPEC.md).
+/// ballistic moves of every follower from the state at the start of the step
+/// (docs/MODELS.md#integration).
 #[test]
 fn ovm_step_is_kappa_times_ov_minus_speed_with_ballistic_moves() {
     let other = OvmParams {
@@ -275,7 +276,7 @@ fn ovm_step_is_kappa_times_ov_minus_speed_with_ballistic_moves() {
     }
 }
 
-/// FVDM (Jiang, Wu & Zhu 2001): dv/dt = κ(V(Δx) − v) + λΔv, Δv = v_ahead − v (SPEC.md's sign),
+/// FVDM (Jiang, Wu & Zhu 2001): dv/dt = κ(V(Δx) − v) + λΔv, Δv = v_ahead − v (the lab's sign),
 /// the leader's free road κ(V1 + V2 − v).
 #[test]
 fn fvdm_step_adds_lambda_times_speed_difference() {
@@ -983,7 +984,8 @@ fn insensitive_region_r_has_the_papers_edges() {
         assert!(!m.in_region(d, outside), "{what} at d = {d}: one ulp out");
         assert!(in_r(d, v) && !in_r(d, outside), "the hand R: {what}");
     }
-    // Interior and exterior points of every side, and the OV curve inside R (SPEC.md).
+    // Interior and exterior points of every side, and the OV curve inside R
+    // (docs/MODELS.md#insensitive).
     for (d, v, inside) in [
         (20.0, 8.0, true),
         (20.0, 17.0, false),

@@ -227,8 +227,8 @@ fn transfer_magnitude_is_eq_10() {
 
 /// ‖H‖∞ and its ω against the stationary point of |H|², and the string-stable flag against
 /// the closed-form criterion. The FVDM with the paper's parameters is only marginally unstable
-/// at 38 km/h: V'(G) = 0.7903 > κ/2 + λ = 0.705, ‖H‖∞ = 1.0054 at ω = 0.183 rad/s (SPEC.md:
-/// ≈ 1.005).
+/// at 38 km/h: V'(G) = 0.7903 > κ/2 + λ = 0.705, ‖H‖∞ = 1.0054 at ω = 0.183 rad/s
+/// (docs/MODELS.md#stability).
 #[test]
 fn hinf_and_the_string_stability_criterion_are_the_closed_form() {
     let (mut worst_h, mut worst_w) = (0.0f64, 0.0f64);

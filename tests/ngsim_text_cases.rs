@@ -2,8 +2,8 @@
 //! frames, every column the lab reads, checked against values computed here from the file's
 //! numbers (feet and ft/s to metres and m/s: × 0.3048 exactly, then stored as f32; time from
 //! Global_Time in ms since the period's first row). Layout variants (spacing, tabs, CRLF, rows
-//! interleaved by frame), the real first row of US-101 07:50 quoted in SPEC.md, and the 24-column
-//! arterial layout.
+//! interleaved by frame), the real first row of US-101 07:50 quoted in docs/DATA.md, and the
+//! 24-column arterial layout.
 
 use platoon_lab::ngsim::platoon::{LaneDiagram, PlatoonOptions};
 use platoon_lab::ngsim::{parse_bytes, ClockMode, Dataset, Format, ParseOptions, ProblemKind};
@@ -340,7 +340,7 @@ fn rows_interleaved_by_frame_are_sorted_by_vehicle() {
     assert_eq!(ds.summary.problem_count(ProblemKind::FramesOutOfOrder), 0);
 }
 
-/// SPEC.md's real first row of US-101 07:50, column by column.
+/// The real first row of US-101 07:50 (docs/DATA.md#ngsim), column by column.
 #[test]
 fn the_first_row_of_us101_0750_reads_as_its_columns_say() {
     let row = "2 13 437 1118846980200 16.467 35.381 6451137.641 1873344.962 14.5 4.9 2 40.00 0.00 2 0 0 0.00 0.00\n";

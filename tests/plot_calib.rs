@@ -1,4 +1,4 @@
-//! The calibration charts (issue 8) drawn into RGB bitmaps and checked pixel by pixel: the
+//! The calibration charts drawn into RGB bitmaps and checked pixel by pixel: the
 //! parameter map and its colour bar, the 1D sweep, the convergence plot and the parameter
 //! traces. PNGs under `$CARGO_TARGET_TMPDIR/plot-artifacts/` for a look by eye.
 

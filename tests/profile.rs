@@ -1,4 +1,4 @@
-//! Identifiability of calibrations (issue 23 item 1): profiles, intervals and verdicts of real
+//! Identifiability of calibrations: profiles, intervals and verdicts of real
 //! fits — an IDM follower generated with known parameters is `determined` with each true value
 //! inside its interval; a desired speed the data never reaches is `unidentified`; a bound short
 //! of the truth is `at bound`; the std curve's threshold is the standard error of the RMSE over

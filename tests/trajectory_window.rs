@@ -1,4 +1,4 @@
-//! The re-run of a window (`sim::record_window`, issue 24 "detail at every zoom") against the
+//! The re-run of a window (`sim::record_window`, the detail of a zoomed diagram) against the
 //! coarse record of the same seed: where their sample times coincide, the states are the same
 //! bits; between them there are the model's other steps.
 

@@ -1,4 +1,4 @@
-//! The speed field's time in the browser (issue 24's target: ≤ 2× the native time): the
+//! The speed field's time in the browser (the target: at most 2× the native time): the
 //! paper's 95-car, 1500 s IDM run recorded at the model's step, then its field, each timed
 //! with the page's clock (`performance.now()`), median of 7. Run:
 //! `CHROMEDRIVER=/usr/bin/chromedriver cargo test --profile ci --target wasm32-unknown-unknown --test web_field_bench -- --nocapture`.

@@ -1,5 +1,5 @@
-//! Shared helpers of the model-equation tests: reference integration rules written from SPEC.md,
-//! tolerances, neighbouring floats and seeded generators.
+//! Shared helpers of the model-equation tests: reference integration rules written from
+//! docs/MODELS.md#integration, tolerances, neighbouring floats and seeded generators.
 #![allow(dead_code)]
 
 use platoon_lab::models::{EngineRng, LeaderCommand};
@@ -53,7 +53,7 @@ pub fn near_rel(got: f64, want: f64, tol: f64, what: &str) {
 /// two differ in the last bits; any wrong coefficient, sign or branch is many orders larger.
 pub const TOL: f64 = 1e-12;
 
-/// SPEC.md's integration rule for a follower with constant acceleration `a` over `dt`:
+/// The integration rule (docs/MODELS.md#integration) for a follower with constant acceleration `a` over `dt`:
 /// v ← max(v + a·dt, 0), x ← x + v·dt + ½a·dt², and a car that would reverse stops inside the
 /// step, after v/|a| seconds, having covered v²/(2|a|).
 pub fn ballistic_ref(x: f64, v: f64, a: f64, dt: f64) -> (f64, f64) {

@@ -1,4 +1,4 @@
-// Calibration in the page (issue 8): the 2D-IDM with T1, T2 and p free against the paper's fit,
+// Calibration in the page: the 2D-IDM with T1, T2 and p free against the paper's fit,
 // 10 seeds, 400 evaluations, the paper's scenario, timed from Calibrate to the re-check; then a
 // map (default 5 × 5, 10 seeds) with the share of time its workers were busy.
 //   node calib-bench.mjs [BUDGET] [MAP_N]      (after ./lab build)

@@ -1,4 +1,4 @@
-// The time–space diagram's zoom in headless Chromium (issue 24 targets): the redraw of a
+// The time–space diagram's zoom in headless Chromium: the redraw of a
 // 95-car, 1500 s panel (the paper's scenario, trajectories every 1 s) at each wheel step and
 // each drag step, and the detail re-run of a 300 s window at the model's step in the engine
 // worker (message round trip included).
