@@ -405,7 +405,10 @@ test('a long load shows progress and can be cancelled; what was loaded stays', a
   assert.match(await page.textContent('#ngsim .ngsim-progress .progress-text'), /big\.txt \(summary pass\): [\d.]+ MB of 64\d(\.\d)? MB · [\d.]+ MB\/s/);
   await shot(page, '#ngsim', 'ngsim-progress');
   // Cancel in the same task that sees the load still going (a click from here could land
-  // after it had finished, and then there is nothing to cancel).
+  // after it had finished, and then there is nothing to cancel). The load is long by a bound:
+  // 640 MB for its summary pass alone, at the MB/s the progress line reports: seconds; the
+  // read comes right after its first progress; a load that had ended is reported below, not
+  // passed.
   const cancelled = await page.evaluate(() => {
     const p = document.querySelector('#ngsim .ngsim-progress');
     if (/** @type {HTMLElement} */ (p).hidden) return 'not running';

@@ -299,7 +299,10 @@ test('long runs show progress and can be cancelled, keeping the previous results
   await page.locator(`${panel(1)} .progress`).waitFor({ state: 'visible' });
   await page.waitForFunction((sel) => Number(document.querySelector(`${sel} progress`).value) > 0, panel(1));
   // Cancel in the same task that sees the run still going (a click from here could land
-  // after the run had finished, and then there is nothing to cancel).
+  // after the run had finished, and then there is nothing to cancel). The run is long by a
+  // bound: 400 × 95 cars × 15000 steps = 5.7e8 vehicle-updates, seconds on the page's
+  // workers, and the read comes one poll (a frame) after its first progress; a run that had
+  // ended is reported below, not passed.
   const cancelled = await page.evaluate((sel) => {
     const bar = document.querySelector(`${sel} .progress`);
     const fraction = Number(bar.querySelector('progress').value);

@@ -111,7 +111,10 @@ test('the status pill says running, then cancelled; after Cancel the form, the U
   }
   await page.waitForFunction((sel) => Number(document.querySelector(`${sel} progress`).value) > 0, panel(1));
   // While the 1000 seeds run, the pill says so; Cancel is pressed in the same task that reads
-  // it (a click from here could land after the run had finished).
+  // it (a click from here could land after the run had finished). The run is long by a bound:
+  // 1000 × 95 cars × 15000 steps = 1.4e9 vehicle-updates, seconds on the page's workers, and
+  // the read comes one poll (a frame) after its first progress; a run that had ended is
+  // reported, not passed.
   const seen = await page.evaluate((sel) => {
     const pill = document.getElementById('status');
     const bar = document.querySelector(`${sel} .progress`);
@@ -176,7 +179,7 @@ test('an unknown model, an unknown field or a null in an opened JSON or link is 
   await context.close();
 });
 
-test('Paper comparison and Figure 7 push a history entry: Back restores the previous lab', async () => {
+test('Paper comparison and Figure 7 push a history entry: Back restores the previous lab', async (t) => {
   const { page, context, errors } = await lab.open();
   await ready(page);
   await setField(page, 1, 'seeds', 2);
@@ -188,16 +191,20 @@ test('Paper comparison and Figure 7 push a history entry: Back restores the prev
   await page.waitForFunction(() => window.platoonLab.panels().length === 3 || document.querySelector('dialog.ask'));
   if (await page.locator('dialog.ask').count()) await page.click('dialog.ask .ask-yes');
   await page.waitForFunction(() => window.platoonLab.panels().length === 3);
-  // Back while Figure 7 still runs (checked in the same task that goes back, not assumed):
-  // its runs are dropped, the previous lab comes back.
+  // Back, usually while Figure 7 still runs (read in the same task that goes back). Its 3 × 20
+  // short runs may also have ended first on a fast machine: both outcomes are accepted, and
+  // either way Back must bring the previous lab back with its own results, and runs still
+  // going are dropped (none of Figure 7's results lands in the restored lab once the page is
+  // idle: the checks below).
   const running = await page.evaluate(() => {
     const going = document.getElementById('status').dataset.state === 'running';
     history.back();
     return going;
   });
-  assert.ok(running, 'Figure 7 was still running at Back');
+  t.diagnostic(running ? 'Back while Figure 7 was running' : 'Back after Figure 7 had finished');
   await page.waitForFunction(() => window.platoonLab.panels().length === 1);
   await page.evaluate(() => window.platoonLab.idle());
+  assert.notEqual(await page.getAttribute('#status', 'data-state'), 'running');
   assert.deepEqual(await page.evaluate(() => window.platoonLab.state().panels.map((p) => [p.spec.model, p.seeds])), mine);
   assert.equal((await page.evaluate(() => window.platoonLab.panels()))[0].summary.seeds.length, 2);
   // Forward again: Figure 7's lab.
@@ -499,8 +506,20 @@ test('at 390 px nothing runs off the screen: no horizontal overflow, with NGSIM 
   await page.evaluate(() => window.platoonLab.ngsim.addCandidate(0));
   await ngsimIdle(page);
   await page.evaluate(() => window.platoonLab.idle());
+  // The plots redraw for a new layout 150 ms after the last resize of #panels or #ngsim
+  // (www/main.js, ngsim.js). No fixed wait: the test watches the same resizes and measures
+  // once that debounce has passed since the last one, then two frames for the redraw to land,
+  // and the page is idle.
+  await page.evaluate(() => {
+    const seen = { last: performance.now() };
+    const watch = new ResizeObserver(() => { seen.last = performance.now(); });
+    for (const id of ['panels', 'ngsim']) watch.observe(document.getElementById(id));
+    Object.assign(window, { resizes: seen });
+  });
   for (const d of await page.locator('details').all()) await d.evaluate((el) => { el.open = true; });
-  await page.evaluate(() => new Promise((r) => setTimeout(r, 400))); // the resize redraw
+  await page.waitForFunction(() => performance.now() - window.resizes.last > 150 + 50, null, { polling: 50, timeout: 30000 });
+  await page.evaluate(() => new Promise((r) => { requestAnimationFrame(() => requestAnimationFrame(r)); }));
+  await page.evaluate(() => window.platoonLab.idle());
   const over = await page.evaluate(() => {
     const w = document.documentElement.clientWidth;
     const wide = [...document.querySelectorAll('body *')].filter((el) => {
