@@ -40,30 +40,44 @@ async function startPing(page) {
   await page.evaluate(() => {
     if (window.__lag !== undefined) return;
     window.__lag = 0;
-    new PerformanceObserver((list) => {
+    const watch = new PerformanceObserver((list) => {
       for (const e of list.getEntries()) window.__lag = Math.max(window.__lag, e.duration);
-    }).observe({ type: 'longtask' });
+    });
+    watch.observe({ type: 'longtask' });
+    Object.assign(window, { lagObserver: watch });
   });
 }
 
-/** Lets the page settle (a resize redraw after the first plots) before measuring. */
+/** Lets the page settle before measuring: the plots redraw 150 ms after the last resize of
+ *  #panels (www/main.js); the test watches the same resizes and waits for that debounce to
+ *  pass since the last one (no fixed wait), then for the page to be idle. */
 async function settle(page) {
-  await page.waitForTimeout(600);
+  await page.evaluate(() => {
+    if (window.resizes) return;
+    const seen = { last: performance.now() };
+    new ResizeObserver(() => { seen.last = performance.now(); }).observe(document.getElementById('panels'));
+    Object.assign(window, { resizes: seen });
+  });
+  await page.waitForFunction(() => performance.now() - window.resizes.last > 150 + 50, null, { polling: 50, timeout: 30000 });
   await ready(page);
 }
 
-/** The longest main-thread task since the record was last reset. */
+/** The longest main-thread task since the record was last reset, once the page is idle (the
+ *  work the input started has ended). A long task's entry is queued for the observer when the
+ *  task ends, before this evaluation's task runs; takeRecords() hands over the entries not yet
+ *  delivered to its callback, so none is missed (no wait for the observer's turn). */
 async function lag(page) {
-  // Long-task entries are delivered after the task: give the observer a turn.
-  await page.waitForTimeout(50);
-  return page.evaluate(() => window.__lag);
+  await page.evaluate(() => window.platoonLab.idle());
+  return page.evaluate(() => {
+    for (const e of window.lagObserver.takeRecords()) window.__lag = Math.max(window.__lag, e.duration);
+    return window.__lag;
+  });
 }
 
-/** Starts the record afresh. */
+/** Starts the record afresh (the entries of earlier tasks taken and dropped). */
 async function measureIdle(page) {
   await startPing(page);
-  await page.waitForTimeout(200);
-  await page.evaluate(() => { window.__lag = 0; });
+  await page.evaluate(() => { window.lagObserver.takeRecords(); window.__lag = 0; });
 }
 
 /** The lab in the address bar, decoded. */
@@ -143,7 +157,7 @@ test('hostile links are refused naming the field; the lab shown and its address 
     await page.evaluate((h) => { location.hash = h; }, link);
     await check(await nextMessage(page, n), 'link');
     if (big) {
-      await page.evaluate(() => { window.__lag = 0; });
+      await page.evaluate(() => { window.lagObserver.takeRecords(); window.__lag = 0; });
       n = await messageCount(page);
       await page.evaluate((t) => window.platoonLab.openLink(encodeURIComponent(t)), text);
       await check(await nextMessage(page, n), 'openLink');
@@ -152,7 +166,7 @@ test('hostile links are refused naming the field; the lab shown and its address 
     // The texts of a megabyte and more too: long links are read in an engine worker (for the
     // big ones the record covers openLink only, without Chrome's own URL work).
     assert.ok(await lag(page) < PING_MS, `${name}: the page answered within ${PING_MS} ms (worst ${await lag(page)} ms)`);
-    await page.evaluate(() => { window.__lag = 0; });
+    await page.evaluate(() => { window.lagObserver.takeRecords(); window.__lag = 0; });
   }
   assert.equal(await page.evaluate(() => window.pwned), undefined);
   assert.equal(await page.evaluate(() => ({}).polluted), undefined);
@@ -187,7 +201,7 @@ test('hostile and oversized JSON files are refused before or while reading, and 
     if (process.env.LAG_LOG) console.log('file', name, await lag(page));
     // Every size: Open JSON reads and checks the file in an engine worker.
     assert.ok(await lag(page) < PING_MS, `${name}: worst ${await lag(page)} ms`);
-    await page.evaluate(() => { window.__lag = 0; });
+    await page.evaluate(() => { window.lagObserver.takeRecords(); window.__lag = 0; });
   }
   // Issue 12 item 1: traced cars 1, 2, …, 25 000 000: 214 MB of JSON. Refused by its size
   // before it is read.
@@ -246,7 +260,7 @@ test('reference CSVs: size, binary data and too many cars are refused with file:
     // The 10 MB many.csv too: Load CSV reads it in an engine worker.
     if (process.env.LAG_LOG) console.log('reference', name, await lag(page));
     assert.ok(await lag(page) < PING_MS, `${name}: worst ${await lag(page)} ms`);
-    await page.evaluate(() => { window.__lag = 0; });
+    await page.evaluate(() => { window.lagObserver.takeRecords(); window.__lag = 0; });
   }
   // 3·10^7 lines of 1.0 (120 MB): refused by size before reading; and a 2 GB file.
   for (const [name, size, shown] of [['lines-30M.csv', 120000000, '(120000000|1\\.2e8)'], ['huge.csv', 2 ** 31, '(2147483648|2\\.15e9)']]) {
