@@ -1,8 +1,9 @@
 // `./lab bench`: the engine benchmark in headless Chromium (same workload and loop as the
 // native `platoon-lab bench`, run in the page's worker), side by side with the native numbers,
-// then page timings and the size of the optimised .wasm.
+// then page timings, the size of the optimised .wasm and the peers (bench-peers.mjs).
 //
 //   node bench.mjs NATIVE_BINARY [ROUNDS] [SECONDS_PER_MODEL_AND_ROUND] [MODELS] [--engine-only]
+//        [--no-peers] [--peers-repeats N] [--write] [--command "WHAT WAS RUN"]
 //
 // Native and browser measurements alternate, model by model, for ROUNDS rounds, and each side
 // keeps its fastest: on a shared machine whose speed changes from one second to the next, a
@@ -11,17 +12,36 @@
 // (PLATOON_LAB_INSTRUCTIONS=baseline), which the browser's ratio is taken against — the same
 // instructions wasm's simd128 has — and the one the CLI dispatches to for the model (x86-64-v3
 // on a CPU with AVX2; x86-64-v4 on one with AVX-512 for the IDM, OVM and FVDM).
+//
+// The report (with the host's CPU, the date, the commit and the load average at the start and
+// the end) goes to artifacts/bench.json; with --write (what `./lab bench` passes) also into
+// docs/BENCHMARKS.md and the README's speed tables, between their markers (bench-report.mjs).
 import { execFileSync } from 'node:child_process';
 import { readFileSync, statSync, writeFileSync } from 'node:fs';
+import { cpus, loadavg } from 'node:os';
 import { gzipSync } from 'node:zlib';
 import { join } from 'node:path';
 import { ARTIFACTS, ROOT, startLab } from './harness.mjs';
+import { runPeers } from './bench-peers.mjs';
+import { writeBenchDocs } from './bench-report.mjs';
 
-const nativeBinary = process.argv[2];
-const rounds = Number(process.argv[3] ?? 6);
-const seconds = Number(process.argv[4] ?? 0.3);
-const MODELS = (process.argv[5] || 'ovm,fvdm,idm,newell,2d-idm,sdam,kkw,insensitive').split(',');
-const engineOnly = process.argv.includes('--engine-only');
+const positional = [];
+const flags = new Map();
+for (let i = 2; i < process.argv.length; i += 1) {
+  const a = process.argv[i];
+  if (['--peers-repeats', '--command'].includes(a)) flags.set(a, process.argv[(i += 1)]);
+  else if (a.startsWith('--')) flags.set(a, true);
+  else positional.push(a);
+}
+const nativeBinary = positional[0];
+const rounds = Number(positional[1] || 6);
+const seconds = Number(positional[2] || 0.3);
+const MODELS = (positional[3] || 'ovm,fvdm,idm,newell,2d-idm,sdam,kkw,insensitive').split(',');
+const engineOnly = flags.has('--engine-only');
+const peersRepeats = Number(flags.get('--peers-repeats') ?? 3);
+if (!(rounds >= 1 && seconds > 0 && peersRepeats >= 1)) {
+  throw new Error(`rounds ${positional[1]}, seconds ${positional[2]}, --peers-repeats ${peersRepeats}: each above 0 (rounds and repeats at least 1)`);
+}
 const median = (xs) => [...xs].sort((a, b) => a - b)[Math.floor(xs.length / 2)];
 const nativeBench = (model, baseline) => {
   const env = { ...process.env };
@@ -31,8 +51,39 @@ const nativeBench = (model, baseline) => {
   return out.results[0];
 };
 
+/** The host: the CPU's model name, its CPUs, and the run-loop copies the CLI runs on it (each
+ *  copy forced in turn: the CLI falls back to the widest when the CPU lacks the one named). */
+function host() {
+  const info = readFileSync('/proc/cpuinfo', 'utf8');
+  const cpu = /^model name\s*:\s*(.*)$/m.exec(info)?.[1]?.trim() || cpus()[0]?.model || 'unknown CPU';
+  const instructions = !nativeBinary ? ['– (no native binary)'] : ['baseline', 'x86-64-v3', 'x86-64-v4'].filter((name) => {
+    const out = JSON.parse(execFileSync(nativeBinary, ['bench', '--json', '--seconds', '0.001', '--models', 'newell'],
+      { env: { ...process.env, PLATOON_LAB_INSTRUCTIONS: name }, encoding: 'utf8' }));
+    return out.instructions === name;
+  });
+  return { cpu, cpus: cpus().length, instructions };
+}
+
+function commit() {
+  try {
+    const head = execFileSync('git', ['rev-parse', '--short', 'HEAD'], { cwd: ROOT, encoding: 'utf8' }).trim();
+    const dirty = execFileSync('git', ['status', '--porcelain'], { cwd: ROOT, encoding: 'utf8' }).trim();
+    return dirty ? `${head} + changes` : head;
+  } catch {
+    return 'unknown (not a git checkout)';
+  }
+}
+
+const startLoad = loadavg();
+const started = new Date();
 const lab = await startLab();
-const report = { engine: [], page: {}, wasm: {} };
+/** @type {import('./bench-report.mjs').Report} */
+const report = {
+  engine: [], page: {}, wasm: { bytes: 0, gzip_bytes: 0 }, host: host(),
+  date: `${started.toISOString().slice(0, 16).replace('T', ' ')} UTC`, commit: commit(),
+  load: { start: startLoad, end: startLoad }, command: String(flags.get('--command') ?? `node bench.mjs ${process.argv.slice(2).join(' ')}`),
+  rounds, seconds, peers: null,
+};
 try {
   // Engine: one worker, the page otherwise idle.
   {
@@ -137,5 +188,21 @@ if (!engineOnly) {
   console.log(`paper comparison, 4 models x 20 seeds, run + drawn: ${report.page.paper_comparison_20_seeds_ms.median.toFixed(0)} ms`);
 }
 console.log(`optimised .wasm: ${report.wasm.bytes} bytes, ${report.wasm.gzip_bytes} bytes gzipped`);
+
+if (flags.has('--no-peers') || engineOnly || !nativeBinary) {
+  report.peers_skipped = flags.has('--no-peers') ? 'BENCH_PEERS=0' : engineOnly ? '--engine-only' : 'no native binary';
+} else {
+  console.log(`\npeers, the paper's 95-car IDM platoon (${peersRepeats} run(s) each, medians):`);
+  report.peers = runPeers(nativeBinary, peersRepeats);
+  console.log(`platoon-lab ${(report.peers.lab.per_s / 1e6).toFixed(2)} M/s (${report.peers.lab.what})`);
+  for (const p of report.peers.rows) {
+    console.log(`${p.name.padEnd(60)} ${p.per_s === null ? p.status : `${(p.per_s / 1e6).toFixed(3)} M/s, platoon-lab ${(report.peers.lab.per_s / p.per_s).toFixed(1)}x`}`);
+  }
+}
+report.load.end = loadavg();
+console.log(`\n${report.host.cpu}, ${report.host.cpus} CPUs (${report.host.instructions.join(', ')}); ${report.date}; commit ${report.commit}; load average ${startLoad.map((x) => x.toFixed(2)).join(' ')} at the start, ${report.load.end.map((x) => x.toFixed(2)).join(' ')} at the end`);
 writeFileSync(join(ARTIFACTS, 'bench.json'), `${JSON.stringify(report, null, 2)}\n`);
 console.log(`(written to artifacts/bench.json)`);
+if (flags.has('--write')) {
+  for (const f of writeBenchDocs(report, ROOT)) console.log(`(written to ${f.slice(ROOT.length + 1)})`);
+}
