@@ -80,12 +80,14 @@ const TABLE1: [(&str, f64, f64); 4] = [
 
 #[test]
 fn table1_errors_are_the_papers_within_the_scatter_of_one_run() {
-    // The paper scores one simulation per model (Figures 9b-12b each show one run), so its
-    // RMSE is one draw of a run's RMSE: it must lie within 3 s.d. of one run (TABLE1) of the
-    // lab's mean over 20 fresh seeds (whose own standard error, s.d./√20, is added in
-    // quadrature). On seeds 101..120 the lab's means are 0.53, 0.71, 1.10, 0.41: the paper is
-    // 2.2, 1.8, 0.6 and 2.0 s.d. away (README's ranking note). The measured scatter must be
-    // the stated one (within a factor of 2), so a noisier model cannot widen its own band.
+    // Figures 9-12 each show one run's trajectories and "the corresponding" std curve, and the
+    // paper says nothing of averaging runs, so its RMSE is taken as one draw of a run's RMSE:
+    // it must lie within 3 s.d. of one run (TABLE1) of the lab's mean over 20 fresh seeds
+    // (whose own standard error, s.d./√20, is added in quadrature). On seeds 101..120 the
+    // lab's means are 0.53, 0.71, 1.10, 0.41: the paper is 2.2, 1.8, 0.6 and 2.0 s.d. away
+    // (the README's ranking note, on seeds 1..20: 2.1, 2.2, KKW 4th, 2.4). The measured
+    // scatter must be the stated one (within a factor of 2), so a noisier model cannot widen
+    // its own band.
     let seeds = sim::seeds(101, 20);
     let rows: Vec<_> = TABLE1
         .iter()
@@ -298,5 +300,5 @@ fn paper_table1_is_the_papers() {
             "{name}"
         );
     }
-    assert_eq!(paper::PAPER_TABLE1.len(), ids.len());
+    assert_eq!(sim::table1::PAPER_TABLE1.len(), ids.len());
 }
