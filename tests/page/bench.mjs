@@ -193,7 +193,14 @@ if (flags.has('--no-peers') || engineOnly || !nativeBinary) {
   report.peers_skipped = flags.has('--no-peers') ? 'BENCH_PEERS=0' : engineOnly ? '--engine-only' : 'no native binary';
 } else {
   console.log(`\npeers, the paper's 95-car IDM platoon (${peersRepeats} run(s) each, medians):`);
-  report.peers = runPeers(nativeBinary, peersRepeats);
+  try {
+    report.peers = runPeers(nativeBinary, peersRepeats);
+  } catch (e) { // the engine's and the page's figures are still written, with the reason
+    report.peers_skipped = `failed: ${String(e.message).slice(0, 200)}`;
+    console.log(`peers ${report.peers_skipped}`);
+  }
+}
+if (report.peers) {
   console.log(`platoon-lab ${(report.peers.lab.per_s / 1e6).toFixed(2)} M/s (${report.peers.lab.what})`);
   for (const p of report.peers.rows) {
     console.log(`${p.name.padEnd(60)} ${p.per_s === null ? p.status : `${(p.per_s / 1e6).toFixed(3)} M/s, platoon-lab ${(report.peers.lab.per_s / p.per_s).toFixed(1)}x`}`);
