@@ -25,6 +25,7 @@ pub mod compare;
 mod files;
 pub mod objective;
 pub mod optim;
+pub mod penalty;
 pub mod profile;
 pub mod recheck;
 pub mod record;
@@ -36,10 +37,9 @@ pub mod trajectory;
 
 pub use compare::{CompareReport, CompareRequest, CompareRun, Comparison, PairVerdict};
 pub use files::{platoon_file, reference_file};
-pub use objective::{
-    Evaluation, Objective, StdMetric, StdObjective, StdScore, FAILED_RUN_PENALTY, REFUSED_VALUE,
-};
+pub use objective::{Evaluation, Objective, StdMetric, StdObjective, StdScore};
 pub use optim::{HistoryPoint, OptimOptions, Optimizer};
+pub use penalty::{FAILED_RUN_PENALTY, REFUSED_VALUE};
 pub use recheck::Recheck;
 pub use reference::{check_reference, read_reference_csv, Reference, MIN_REFERENCE_CARS};
 pub use space::{FreeParam, Space};

@@ -6,11 +6,12 @@
 //! parameters and two candidates differ only by their parameters, not by their luck.
 //!
 //! *Collisions*: a candidate with any run that collided (or stopped on a non-finite state) scores
-//! [`FAILED_RUN_PENALTY`] per such run plus its error. A collision-free error is below the penalty
-//! (an RMSE in m/s is at most the largest speed; an RMSPE is below 10⁶ unless the reference has
-//! a std below 10⁻⁴ m/s), so it ranks before any candidate with a collision, and fewer failed
-//! runs rank before more.
+//! [`FAILED_RUN_PENALTY`] per such run plus its error ([`penalised`]). A collision-free error is
+//! below the penalty (an RMSE in m/s is at most the largest speed; an RMSPE is below 10⁶ unless
+//! the reference has a std below 10⁻⁴ m/s), so it ranks before any candidate with a collision,
+//! and fewer failed runs rank before more.
 
+use super::penalty::{penalised, FAILED_RUN_PENALTY, REFUSED_VALUE};
 use super::reference::Reference;
 use super::trajectory::{TrajectoryErrors, TrajectoryObjective};
 use crate::analysis::{self, Verdict};
@@ -19,12 +20,6 @@ use crate::models::{ModelSpec, ParamError};
 use crate::sim::{std_curves, Scenario, SeedCurves, Threads};
 use serde::{Deserialize, Serialize};
 use std::ops::Range;
-
-/// Added to a candidate's value for each run that collided or did not stay finite.
-pub const FAILED_RUN_PENALTY: f64 = 1.0e6;
-/// A candidate that could not run at all (parameters refused together, e.g. the Insensitive
-/// model's region) scores this.
-pub const REFUSED_VALUE: f64 = 1.0e12;
 
 /// Which error of the std curve is minimised.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
@@ -310,13 +305,8 @@ impl StdProblem {
                 (StdMetric::Rmspe, _) => s.rmspe_cars_2_n,
             }
         });
-        let raw = if raw.is_finite() {
-            raw.min(FAILED_RUN_PENALTY)
-        } else {
-            FAILED_RUN_PENALTY
-        };
         Evaluation {
-            value: raw + FAILED_RUN_PENALTY * failed as f64,
+            value: penalised(raw, failed),
             failed_runs: failed,
             std,
             fit: None,

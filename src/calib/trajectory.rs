@@ -20,9 +20,9 @@
 //! Punzo & Montanino, which stays finite at standstill gaps); `speed-rmse`; `theil-u` on gap,
 //! √mean(e²) / (√mean(g_sim²) + √mean(g_meas²)). Stochastic models: the mean of each measure over
 //! K seeds. A step at which a simulated gap turns negative is a collision (see
-//! [`super::objective::FAILED_RUN_PENALTY`]).
+//! [`super::penalty::FAILED_RUN_PENALTY`]).
 
-use super::objective::FAILED_RUN_PENALTY;
+use super::penalty::penalised;
 use crate::budget::{Limit, Limits};
 use crate::models::with_model;
 use crate::models::{CarFollowing, EngineRng, LeaderCommand, ModelSpec, ParamError, PlatoonState};
@@ -186,13 +186,7 @@ impl TrajectoryErrors {
 
     /// The minimised value: the metric plus the collision penalty.
     pub fn value(&self, m: TrajectoryMetric) -> f64 {
-        let raw = self.get(m);
-        let raw = if raw.is_finite() {
-            raw.min(FAILED_RUN_PENALTY)
-        } else {
-            FAILED_RUN_PENALTY
-        };
-        raw + FAILED_RUN_PENALTY * self.collided_seeds as f64
+        penalised(self.get(m), self.collided_seeds)
     }
 }
 

@@ -8,6 +8,7 @@
 //! The address bar holds the settings and summaries only: `history`, `traces` and a map's
 //! `cells` may be left out (Save JSON keeps them); whatever is there is checked.
 
+use super::saved_search::{SpaceParam, Status, MAX_SECONDS};
 use super::{refuse, show, StateError};
 use crate::budget::Limits;
 use crate::calib::trajectory::{Loop, Sets, TrajectoryMetric};
@@ -19,10 +20,6 @@ use crate::models::{ModelSpec, ParamError};
 use serde::{Deserialize, Serialize};
 use serde_json::{Map, Value};
 
-/// Longest a saved search or map may have taken, s (a year): a larger or negative time is not
-/// one the page measured.
-pub const MAX_SECONDS: f64 = 31_536_000.0;
-
 /// A panel's saved `calib`: the calibration result and the parameter map, each optional.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -33,18 +30,6 @@ pub struct SavedCalib {
     /// The last parameter map.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub map: Option<SavedMap>,
-}
-
-/// How a finished search or map ended.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "lowercase")]
-pub enum Status {
-    /// Ran to its budget.
-    Done,
-    /// Stopped by the user; the best so far is kept.
-    Cancelled,
-    /// Stopped by an error; the best so far is kept.
-    Failed,
 }
 
 /// A calibration result as the page saves it (www/calib.js `savedCalib`).
@@ -167,20 +152,6 @@ pub struct SavedFile {
     /// The columns' roles and unit as the form gave them.
     #[serde(default)]
     pub form: Option<PlatoonFileForm>,
-}
-
-/// A free parameter as the search used it.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct SpaceParam {
-    /// Parameter name.
-    pub name: String,
-    /// Its unit.
-    pub unit: String,
-    /// Lower bound.
-    pub lo: f64,
-    /// Upper bound.
-    pub hi: f64,
 }
 
 /// One generation of the convergence history (JSON writes a non-finite value as `null`).

@@ -1,4 +1,4 @@
-//! A saved calibration's identifiability (`result.profile`, issue 23; www/calib-profile.js):
+//! A saved calibration's identifiability (`result.profile`; www/calib-profile.js):
 //! the profile options, how the profiling ended, and the core's report
 //! ([`crate::calib::profile::ProfileReport`] with the page's advice), typed and checked before
 //! the page shows it: the options as the core checks them, the counters whole numbers inside
@@ -9,7 +9,7 @@
 //!
 //! A link may leave each search's `profile` (the points) out; Save JSON keeps them.
 
-use super::calib::{SpaceParam, Status, MAX_SECONDS};
+use super::saved_search::{SpaceParam, Status, MAX_SECONDS};
 use super::{refuse, show, StateError};
 use crate::budget::Limits;
 use crate::calib::profile::{ProfileMode, ProfileOptions};

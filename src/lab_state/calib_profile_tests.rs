@@ -3,7 +3,7 @@
 
 use super::{check, SavedProfile, VerdictIn};
 use crate::budget::Limits;
-use crate::lab_state::calib::SpaceParam;
+use crate::lab_state::saved_search::SpaceParam;
 
 /// A std-curve result's profile as www/calib-profile.js saves it (two free parameters, 3
 /// points each; cancelled, so a profile is short of its points).

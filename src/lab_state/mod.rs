@@ -12,7 +12,7 @@
 //!
 //! ```json
 //! {"version": 1, "sharedAxes": true,
-//!  "reference": {"label": "i-80", "std": [0.1, 0.4], "curve": {"a": -10.4, "x0": 94.29, "y0": 10.56}},
+//!  "reference": {"label": "i-80", "std": [0.1, 0.4, 0.9], "curve": {"a": -10.4, "x0": 94.29, "y0": 10.56}},
 //!  "panels": [{"spec": {"model": "idm", "params": {"t": 1.2}},
 //!              "scenario": {"n_vehicles": 30}, "seed": 1, "seeds": 5}]}
 //! ```
@@ -23,12 +23,13 @@ pub mod curves_csv;
 pub mod field;
 pub mod growth;
 pub mod ngsim;
-pub mod reference_csv;
+pub mod saved_search;
 pub mod scan;
 pub mod view;
 
 pub use crate::budget::readable_number as show;
 use crate::budget::{Cost, Limit, Limits};
+use crate::calib::reference::{check_field_reference, FieldReference};
 use crate::models::{ModelSpec, ParamError};
 use crate::sim::{Perturbation, Scenario, Start};
 use ngsim::NgsimState;
@@ -39,8 +40,6 @@ use serde::{Deserialize, Serialize};
 pub const VERSION: u32 = 1;
 /// Seeds of a panel whose state does not say (the page's default).
 pub const DEFAULT_SEEDS: usize = 5;
-/// Largest seed that survives the trip through a JS number exactly (2^53 − 1).
-pub const MAX_SEED: u64 = 9_007_199_254_740_991;
 
 /// A whole lab: shared axes on or off, the field reference (the paper's fit when `None`) and
 /// its panels.
@@ -63,37 +62,6 @@ pub struct LabState {
     /// never read back into the lab.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub table1: Option<serde_json::Value>,
-}
-
-/// A field std curve the panels are scored against: m/s per car, car 1 first, and optionally
-/// the exponential fit y = a·exp(−x/x0) + y0 drawn in its place.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct FieldReference {
-    /// Legend text (default "field data").
-    #[serde(default = "default_label")]
-    pub label: String,
-    /// s.d. of speed per car, m/s, car 1 first.
-    pub std: Vec<f64>,
-    /// A fit drawn in place of the points, if any.
-    #[serde(default)]
-    pub curve: Option<ReferenceCurve>,
-}
-
-/// The fit y = a·exp(−x/x0) + y0 of a field reference.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct ReferenceCurve {
-    /// Amplitude a, m/s.
-    pub a: f64,
-    /// Decay length x0, in cars.
-    pub x0: f64,
-    /// Asymptote y0, m/s.
-    pub y0: f64,
-}
-
-fn default_label() -> String {
-    "field data".into()
 }
 
 /// One panel as saved: complete (every parameter and scenario field present).
@@ -348,7 +316,10 @@ pub fn parse(text: &str, limits: &Limits) -> Result<LabState, StateError> {
     }
     let reference = raw
         .reference
-        .map(|r| check_reference(r, limits).map_err(|e| prefixed("reference", e)))
+        .map(|r| {
+            check_field_reference(r, limits)
+                .map_err(|e| prefixed("reference", refuse(e.parameter, e.message)))
+        })
         .transpose()?;
     if let Some(n) = &raw.ngsim {
         ngsim::check(n, limits).map_err(|e| prefixed("ngsim", e))?;
@@ -474,69 +445,6 @@ pub fn prefixed(prefix: &str, e: StateError) -> StateError {
     }
 }
 
-/// Fewest cars a field std curve has: the leader and two followers, the fewest that show how
-/// the std grows along a platoon. One rule for every reference (a loaded CSV, a saved state,
-/// a calibration's objective, a map).
-pub const MIN_REFERENCE_CARS: usize = 3;
-
-/// Largest std of speed a field curve may hold, m/s (360 km/h: no road's speeds vary by that
-/// much; larger numbers are typing or unit slips, and would overflow the scores).
-pub const MAX_REFERENCE_STD: f64 = 100.0;
-
-/// One car's std of speed in a field curve: finite, 0 to [`MAX_REFERENCE_STD`] m/s.
-pub fn check_std_value(v: f64) -> Result<(), String> {
-    if v.is_finite() && (0.0..=MAX_REFERENCE_STD).contains(&v) {
-        Ok(())
-    } else {
-        Err(format!(
-            "{} is not a std of speed in m/s (finite, 0 to {MAX_REFERENCE_STD})",
-            show(v)
-        ))
-    }
-}
-
-/// A field std curve: [`MIN_REFERENCE_CARS`] to [`Limits::cars`] cars, each by
-/// [`check_std_value`]. The error names the car's index where one is refused.
-pub fn check_reference_curve(std: &[f64], limits: &Limits) -> Result<(), (Option<usize>, String)> {
-    let n = std.len();
-    if n < MIN_REFERENCE_CARS || n as u64 > limits.cars {
-        return Err((
-            None,
-            format!(
-                "a field std curve of {n} cars; it needs {MIN_REFERENCE_CARS} to {} cars",
-                limits.cars
-            ),
-        ));
-    }
-    for (i, &v) in std.iter().enumerate() {
-        check_std_value(v).map_err(|m| (Some(i), format!("{m}: car {}", i + 1)))?;
-    }
-    Ok(())
-}
-
-/// Checks a field reference: its std by [`check_reference_curve`]; a fit with finite a, y0
-/// and a finite x0 ≠ 0.
-pub fn check_reference(r: FieldReference, limits: &Limits) -> Result<FieldReference, StateError> {
-    check_reference_curve(&r.std, limits).map_err(|(i, m)| match i {
-        Some(i) => refuse(format!("std[{i}]"), m),
-        None => refuse("std", m),
-    })?;
-    if let Some(c) = &r.curve {
-        for (name, v) in [("a", c.a), ("x0", c.x0), ("y0", c.y0)] {
-            if !v.is_finite() || (name == "x0" && v == 0.0) {
-                return Err(refuse(
-                    format!("curve.{name}"),
-                    format!(
-                        "{} is not allowed: the field curve needs finite a, y0 and x0 ≠ 0",
-                        show(v)
-                    ),
-                ));
-            }
-        }
-    }
-    Ok(r)
-}
-
 fn complete_panel(p: PanelIn, limits: &Limits) -> Result<PanelState, StateError> {
     let spec = match p.spec {
         Some(s) => s,
@@ -554,28 +462,11 @@ fn complete_panel(p: PanelIn, limits: &Limits) -> Result<PanelState, StateError>
     scenario
         .validate_within(&spec, limits)
         .map_err(|e| refuse(e.parameter, e.message))?;
+    // The core's rules for a first seed and a seed count (`sim::request`).
     let seed = p.seed.unwrap_or(1.0);
-    let whole = |v: f64| v.is_finite() && v.fract() == 0.0;
-    if !(whole(seed) && (0.0..=MAX_SEED as f64).contains(&seed)) {
-        return Err(refuse(
-            "seed",
-            format!(
-                "{} is not allowed: a seed is a whole number from 0 to {MAX_SEED}",
-                show(seed)
-            ),
-        ));
-    }
+    crate::sim::json_seed(seed).map_err(|e| refuse(e.parameter, e.message))?;
     let seeds = p.seeds.unwrap_or(DEFAULT_SEEDS as f64);
-    if !(whole(seeds) && seeds >= 1.0 && seeds <= limits.seeds as f64) {
-        return Err(refuse(
-            "seeds",
-            format!(
-                "{} is not allowed: the number of seeds is a whole number from 1 to {}",
-                show(seeds),
-                limits.seeds
-            ),
-        ));
-    }
+    crate::sim::seed_count(seeds, limits).map_err(|e| refuse(e.parameter, e.message))?;
     if let Some(g) = &p.growth {
         growth::check(g, &scenario).map_err(|e| prefixed("growth", e))?;
     }

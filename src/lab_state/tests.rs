@@ -2,6 +2,7 @@
 //! refused with the JSON path of the bad field and a message with its value and the limit.
 
 use super::*;
+use crate::calib::reference::ReferenceCurve;
 
 fn caps() -> Limits {
     Limits::default()
@@ -119,7 +120,7 @@ fn every_scenario_field_is_readable() {
 
 #[test]
 fn bad_parameters_are_refused_naming_the_field_value_and_range() {
-    // Issue 12 item 2: these used to reset the panel to the preset without a word.
+    // A bad value is refused, never replaced by the preset without a word.
     let (f, m) = refused(r#"{"panels":[{"spec":{"model":"idm","params":{"t":99}}}]}"#);
     assert_eq!(f, "panels[0].spec.params.t");
     assert!(m.contains("99 s") && m.contains("0 to 10 s"), "{m}");
@@ -244,7 +245,7 @@ fn field_references_are_checked() {
 #[test]
 fn oversized_lists_are_refused_with_their_size_before_serde_builds_them() {
     let many = |n: usize| vec!["1"; n].join(",");
-    // Issue 12 item 3: 13 panels.
+    // 13 panels.
     let text = format!(r#"{{"panels":[{}]}}"#, vec!["{}"; 13].join(","));
     let (f, m) = refused(&text);
     assert_eq!(f, "panels");
@@ -282,7 +283,7 @@ fn oversized_lists_are_refused_with_their_size_before_serde_builds_them() {
 
 #[test]
 fn the_text_is_measured_before_it_is_read() {
-    // Issue 12 item 1: 25 M traced cars are 50 MB of text, refused by its length alone.
+    // 25 M traced cars are 50 MB of text, refused by its length alone.
     let small = Limits {
         bytes: 1000,
         ..caps()
@@ -377,7 +378,7 @@ mod prop {
 
 #[test]
 fn the_budget_bounds_each_panel_and_the_whole_lab() {
-    // Issue 12 item 6: 12 panels of 100 000 cars × 1980 s with trajectories every 10 s (5.8 GB
+    // 12 panels of 100 000 cars × 1980 s with trajectories every 10 s (5.8 GB
     // in the page): each panel alone records 2·10^7 samples, over the limit of 10^7.
     let heavy = r#"{"scenario":{"n_vehicles":100000,"duration":1980,"window":[300,1980],"trajectory_interval":10,"trace_cars":[]}}"#;
     let (f, m) = refused(&format!(r#"{{"panels":[{}]}}"#, [heavy; 12].join(",")));

@@ -1,4 +1,4 @@
-//! A panel's view of its time–space diagram (issue 24): the time window `t` (s) and the
+//! A panel's view of its time–space diagram: the time window `t` (s) and the
 //! position window `x` (m) the diagram shows, saved with the panel (`"view": {"t": [a, b],
 //! "x": [a, b]}`) so that a link reopens at the same zoom; absent, the diagram shows the whole
 //! run. [`check`] refuses a view that shows nothing or is finer than the model can draw, naming

@@ -5,7 +5,8 @@
 use super::run::PanelConfig;
 use super::{input_error, param_error, to_js};
 use crate::budget::{Cost, Limit, Limits};
-use crate::lab_state::{self, reference_csv, FieldReference, StateError};
+use crate::calib::reference::{self, FieldReference};
+use crate::lab_state::{self, StateError};
 use crate::models::ParamError;
 use js_sys::JsString;
 use serde::Serialize;
@@ -71,18 +72,24 @@ pub fn parse_panel_state(text: JsString) -> Result<JsValue, JsValue> {
     to_js(&panel)
 }
 
-/// Checks a field reference `{label?, std, curve?}` (2 to `cars` values, finite, ≥ 0 m/s; a
-/// fit with finite a, y0 and x0 ≠ 0) and returns it.
+/// Checks a field reference `{label?, std, curve?}` by the core's one rule
+/// ([`reference::check_field_reference`]: 3 to `cars` values, each finite, 0 to 100 m/s; a fit
+/// with finite a, y0 and x0 ≠ 0) and returns it; the error's parameter is
+/// `reference.<field>`.
 #[wasm_bindgen(js_name = checkReference)]
 pub fn check_reference(reference: JsValue) -> Result<JsValue, JsValue> {
     let r: FieldReference =
         serde_wasm_bindgen::from_value(reference).map_err(|e| input_error("reference", e))?;
-    let r = lab_state::check_reference(r, &Limits::current())
-        .map_err(|e| state_error(lab_state::prefixed("reference", e)))?;
+    let r = reference::check_field_reference(r, &Limits::current()).map_err(|e| {
+        state_error(StateError {
+            field: format!("reference.{}", e.parameter),
+            message: e.message,
+        })
+    })?;
     to_js(&r)
 }
 
-/// Reads a field reference from a `car,std` CSV file's bytes ([`reference_csv`]); the error's
+/// Reads a field reference from a `car,std` CSV file's bytes ([`reference::csv`]); the error's
 /// message is `file:line:column: …`.
 #[wasm_bindgen(js_name = readReferenceCsv)]
 pub fn read_reference_csv(bytes: &[u8], file_name: &str) -> Result<JsValue, JsValue> {
@@ -90,7 +97,7 @@ pub fn read_reference_csv(bytes: &[u8], file_name: &str) -> Result<JsValue, JsVa
     limits
         .check_bytes(file_name, bytes.len() as u128)
         .map_err(budget_error)?;
-    let r = reference_csv::read_reference_csv(bytes, file_name, &limits)
+    let r = reference::csv::read_field_reference(bytes, file_name, &limits)
         .map_err(|m| param_error(&ParamError::new(file_name, m)))?;
     to_js(&r)
 }

@@ -7,8 +7,8 @@
 //! the first line that has it, and reading stops at the first car over the cap. Every refusal
 //! is `file:line:column: message`.
 
-use super::{check_reference, FieldReference};
-use crate::budget::Limits;
+use super::{check_field_reference, check_std_value, FieldReference};
+use crate::budget::{readable_number as show, Limits};
 
 /// Longest label taken from a file name (characters).
 pub const MAX_LABEL_CHARS: usize = 60;
@@ -23,8 +23,9 @@ pub fn label_from_file_name(file_name: &str) -> String {
     stem.chars().take(MAX_LABEL_CHARS).collect()
 }
 
-/// Reads a field reference curve from the bytes of a CSV file named `file_name`.
-pub fn read_reference_csv(
+/// Reads a field reference curve from the bytes of a CSV file named `file_name`: its label
+/// from the file name ([`label_from_file_name`]), its curve by [`super::check_reference_curve`].
+pub fn read_field_reference(
     bytes: &[u8],
     file_name: &str,
     limits: &Limits,
@@ -138,7 +139,7 @@ pub fn read_reference_csv(
                     cells[0].0,
                     &format!(
                         "car {}, expected car {next} (cars must run 1, 2, 3, … in order)",
-                        super::show(car)
+                        show(car)
                     ),
                 ));
             }
@@ -146,12 +147,12 @@ pub fn read_reference_csv(
         } else {
             (numbers[0].clone().unwrap_or(f64::NAN), cells[0].0)
         };
-        if let Err(m) = super::check_std_value(value) {
+        if let Err(m) = check_std_value(value) {
             return Err(at(line_no, col, &m));
         }
         std.push(value);
     }
-    check_reference(
+    check_field_reference(
         FieldReference {
             label: label_from_file_name(file_name),
             std,
@@ -195,7 +196,7 @@ mod tests {
     use super::*;
 
     fn read(text: &[u8]) -> Result<Vec<f64>, String> {
-        read_reference_csv(text, "ref.csv", &Limits::default()).map(|r| r.std)
+        read_field_reference(text, "ref.csv", &Limits::default()).map(|r| r.std)
     }
 
     #[test]
@@ -229,7 +230,7 @@ mod tests {
             read(b"1, 0.5\n 2 ,0.7\n3,0.9").unwrap(),
             vec![0.5, 0.7, 0.9]
         );
-        let r = read_reference_csv(b"1\n2\n3\n", "i-80 merged.csv", &Limits::default()).unwrap();
+        let r = read_field_reference(b"1\n2\n3\n", "i-80 merged.csv", &Limits::default()).unwrap();
         assert_eq!(r.label, "i-80 merged");
     }
 
@@ -315,13 +316,13 @@ mod tests {
 
     #[test]
     fn reading_stops_at_the_first_car_over_the_cap() {
-        // Issue 12 item 1: 3·10^7 lines of `1.0` were accepted as 30 000 000 cars.
+        // 3·10^7 lines of `1.0` must not be taken as 30 000 000 cars.
         let caps = Limits {
             cars: 1000,
             ..Limits::default()
         };
         let text = "1.0\n".repeat(30_000);
-        let e = read_reference_csv(text.as_bytes(), "big.csv", &caps).unwrap_err();
+        let e = read_field_reference(text.as_bytes(), "big.csv", &caps).unwrap_err();
         assert_eq!(
             e,
             "big.csv:1001: more than 1000 cars; a field reference has at most 1000 (one per line)"
