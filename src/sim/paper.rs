@@ -1,13 +1,16 @@
 //! The paper's experiments as data: Section 5's four stochastic models on the default scenario,
-//! Figure 7's three deterministic models with the leader noise SPEC.md adds, Figure 8's one
-//! follower of Newell and SDAM, and the scoring of Table 1 (RMSE, RMSPE against the field
-//! reference, concavity verdict). The CLI's `reproduce` runs the first two ([`experiments`]),
-//! the page's buttons all three ([`paper_experiments`], through the binding's
-//! `paperExperiments`).
+//! Figure 7's three deterministic models with a small leader noise (with the paper's stated
+//! set-up their only disturbance, the leader's start-up, has left the platoon before the std
+//! window opens, and their curves are ~1e-11 m/s there), Figure 8's one follower of Newell and
+//! SDAM, and the scoring of Table 1 (RMSE, RMSPE against the field reference, concavity
+//! verdict; the row and the paper's values are [`super::table1`]'s). The CLI's `reproduce` runs
+//! the first two ([`experiments`]), the page's buttons all three ([`paper_experiments`], through
+//! the binding's `paperExperiments`).
 
 use super::ensemble::{run_ensemble, Ensemble};
 use super::scenario::{Perturbation, Scenario};
-use crate::analysis::{self, Verdict};
+use super::table1::{paper_values, Table1Row};
+use crate::analysis;
 use crate::models::{ModelSpec, ParamError};
 use serde::Serialize;
 
@@ -23,14 +26,6 @@ pub const FIGURE8_MODELS: [&str; 2] = ["newell", "sdam"];
 /// comparison buttons.
 pub const SEEDS: usize = 20;
 
-/// Table 1 of the paper: (model, RMSE, RMSPE).
-pub const PAPER_TABLE1: [(&str, f64, f64); 4] = [
-    ("2d-idm", 0.35, 0.21),
-    ("sdam", 0.47, 0.39),
-    ("kkw", 1.26, 0.51),
-    ("insensitive", 0.67, 0.26),
-];
-
 /// The std window of a run of `duration` s when none is given: the paper's 300 s to the end
 /// of its 1500 s run (Section 5), so the start-up is left out; a shorter run keeps the same
 /// share (its last four fifths: 80:400 s for 400 s), a longer one measures to its end.
@@ -39,7 +34,8 @@ pub fn default_window(duration: f64) -> (f64, f64) {
 }
 
 /// Figure 7's leader disturbance: Ornstein–Uhlenbeck noise of s.d. 0.1 m/s and correlation
-/// time 10 s (SPEC.md "Figure 7 needs a disturbance").
+/// time 10 s. Figure 7 needs a disturbance the paper does not state: without one the
+/// deterministic models' std curves are ~1e-11 m/s in the window.
 pub fn figure7_noise() -> Perturbation {
     Perturbation::OrnsteinUhlenbeck {
         sd: 0.1,
@@ -180,56 +176,11 @@ pub fn leader_choices() -> Vec<LeaderChoice> {
     ]
 }
 
-/// One row of Table 1: a model's seed ensemble scored against the field reference.
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct Table1Row {
-    /// Model id.
-    pub model: &'static str,
-    /// Number of seeds.
-    pub seeds: usize,
-    /// RMSE (eq. 23) of the seed-mean curve over cars 1..N.
-    pub rmse: f64,
-    /// RMSPE (eq. 24) of the seed-mean curve over cars 1..N.
-    pub rmspe: f64,
-    /// RMSPE of the seed-mean curve over cars 2..N (the leader's std is 0 in a simulation).
-    pub rmspe_cars_2_n: f64,
-    /// Mean and s.d. over seeds of the per-seed RMSE.
-    pub rmse_per_seed_mean: f64,
-    /// Sample s.d. over seeds of the per-seed RMSE.
-    pub rmse_per_seed_sd: f64,
-    /// Mean and s.d. over seeds of the per-seed RMSPE over cars 1..N.
-    pub rmspe_per_seed_mean: f64,
-    /// Sample s.d. over seeds of the per-seed RMSPE.
-    pub rmspe_per_seed_sd: f64,
-    /// Mean and s.d. over seeds of the per-seed RMSPE over cars 2..N.
-    pub rmspe_cars_2_n_per_seed: analysis::MeanSd,
-    /// Concavity of the front of the seed-mean curve (cars 1..40).
-    pub verdict: Verdict,
-    /// The curvature statistic q the verdict rests on, with its standard error.
-    pub curvature: f64,
-    /// Standard error of q.
-    pub curvature_se: f64,
-    /// The verdict and the statistics it rests on (its text: [`analysis::ConcavityReport::describe`]).
-    pub concavity: analysis::ConcavityReport,
-    /// Exponential fit y = a·exp(−x/x0) + y0 of the seed-mean curve, when one exists.
-    pub fit: Option<analysis::ExpCurve>,
-    /// The paper's Table 1 values, where the paper reports the model.
-    pub paper_rmse: Option<f64>,
-    /// The paper's RMSPE.
-    pub paper_rmspe: Option<f64>,
-    /// Collisions summed over seeds.
-    pub collisions: usize,
-    /// Seed-mean std curve and its s.d. over seeds (m/s, car 1 first).
-    pub mean: Vec<f64>,
-    /// s.d. over seeds of each car's std, m/s.
-    pub sd: Vec<f64>,
-}
-
 /// Scores an ensemble against `reference` (m/s per car; see [`analysis::paper_reference`]).
 pub fn score(ensemble: &Ensemble, reference: &[f64]) -> Result<Table1Row, analysis::AnalysisError> {
     let s = analysis::score_seeds(&ensemble.runs.curves, reference)?;
     let c = analysis::concavity(&ensemble.mean, analysis::concavity::DEFAULT_FRONT)?;
-    let paper = super::table1::paper_values(ensemble.model);
+    let paper = paper_values(ensemble.model);
     let cars: Vec<f64> = (1..=ensemble.mean.len()).map(|k| k as f64).collect();
     let fit = analysis::fit_exponential(&cars, &ensemble.mean)
         .ok()

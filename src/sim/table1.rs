@@ -4,11 +4,18 @@
 //! seed-mean curve as a formula ([`ExpCurve::formula`]), one CSV writer ([`table1_csv`]), and the
 //! note that says where and why the lab's ranking differs from the paper's ([`ranking_note`]).
 
-use super::paper::{Table1Row, PAPER_TABLE1};
-use crate::analysis::{ConcavityReport, CurveScores, ExpCurve, MeanSd, PAPER_FIT};
+use crate::analysis::{ConcavityReport, CurveScores, ExpCurve, MeanSd, Verdict, PAPER_FIT};
 use crate::budget::Plain;
 use crate::format::{count, fixed, number};
 use serde::{Deserialize, Serialize};
+
+/// Table 1 of the paper: (model, RMSE, RMSPE).
+pub const PAPER_TABLE1: [(&str, f64, f64); 4] = [
+    ("2d-idm", 0.35, 0.21),
+    ("sdam", 0.47, 0.39),
+    ("kkw", 1.26, 0.51),
+    ("insensitive", 0.67, 0.26),
+];
 
 /// The field reference the paper's Table 1 is scored against, as a sentence: its Figure 4b fit.
 pub fn paper_reference_text() -> String {
@@ -25,6 +32,51 @@ pub fn paper_values(model: &str) -> Option<(f64, f64)> {
         .iter()
         .find(|(m, _, _)| *m == model)
         .map(|&(_, rmse, rmspe)| (rmse, rmspe))
+}
+
+/// One row of Table 1: a model's seed ensemble scored against the field reference.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Table1Row {
+    /// Model id.
+    pub model: &'static str,
+    /// Number of seeds.
+    pub seeds: usize,
+    /// RMSE (eq. 23) of the seed-mean curve over cars 1..N.
+    pub rmse: f64,
+    /// RMSPE (eq. 24) of the seed-mean curve over cars 1..N.
+    pub rmspe: f64,
+    /// RMSPE of the seed-mean curve over cars 2..N (the leader's std is 0 in a simulation).
+    pub rmspe_cars_2_n: f64,
+    /// Mean and s.d. over seeds of the per-seed RMSE.
+    pub rmse_per_seed_mean: f64,
+    /// Sample s.d. over seeds of the per-seed RMSE.
+    pub rmse_per_seed_sd: f64,
+    /// Mean and s.d. over seeds of the per-seed RMSPE over cars 1..N.
+    pub rmspe_per_seed_mean: f64,
+    /// Sample s.d. over seeds of the per-seed RMSPE.
+    pub rmspe_per_seed_sd: f64,
+    /// Mean and s.d. over seeds of the per-seed RMSPE over cars 2..N.
+    pub rmspe_cars_2_n_per_seed: MeanSd,
+    /// Concavity of the front of the seed-mean curve (cars 1..40).
+    pub verdict: Verdict,
+    /// The curvature statistic q the verdict rests on, with its standard error.
+    pub curvature: f64,
+    /// Standard error of q.
+    pub curvature_se: f64,
+    /// The verdict and the statistics it rests on (its text: [`ConcavityReport::describe`]).
+    pub concavity: ConcavityReport,
+    /// Exponential fit y = a·exp(−x/x0) + y0 of the seed-mean curve, when one exists.
+    pub fit: Option<ExpCurve>,
+    /// The paper's Table 1 values, where the paper reports the model.
+    pub paper_rmse: Option<f64>,
+    /// The paper's RMSPE.
+    pub paper_rmspe: Option<f64>,
+    /// Collisions summed over seeds.
+    pub collisions: usize,
+    /// Seed-mean std curve and its s.d. over seeds (m/s, car 1 first).
+    pub mean: Vec<f64>,
+    /// s.d. over seeds of each car's std, m/s.
+    pub sd: Vec<f64>,
 }
 
 /// A model's row of Table 1 without its curves: what the page's table, the CLI's table and the
@@ -92,7 +144,7 @@ pub const TABLE1_COLUMNS: [(&str, &str); 10] = [
 ];
 
 impl Table1Line {
-    /// The line of a CLI row (`paper::score`), labelled by its model id.
+    /// The line of a CLI row ([`super::paper::score`]), labelled by its model id.
     pub fn of_row(r: &Table1Row) -> Table1Line {
         Table1Line {
             label: r.model.to_string(),

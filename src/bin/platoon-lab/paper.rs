@@ -64,7 +64,7 @@ pub(crate) fn reproduce(k: usize, base: u64, out: Option<&str>) -> Outcome {
     Limits::current().check("reproduce", &cost)?;
     let t0 = Instant::now();
     // One thread per experiment; each run is single-threaded and deterministic.
-    let rows: Vec<Result<paper::Table1Row, CliError>> = std::thread::scope(|scope| {
+    let rows: Vec<Result<sim::table1::Table1Row, CliError>> = std::thread::scope(|scope| {
         let handles: Vec<_> = experiments
             .iter()
             .map(|(model, scenario)| {
@@ -141,7 +141,7 @@ pub(crate) fn reproduce(k: usize, base: u64, out: Option<&str>) -> Outcome {
     Ok((value, text))
 }
 
-fn write_reproduction(dir: &str, rows: &[paper::Table1Row]) -> Result<(), CliError> {
+fn write_reproduction(dir: &str, rows: &[sim::table1::Table1Row]) -> Result<(), CliError> {
     std::fs::create_dir_all(dir).map_err(|e| CliError(format!("{dir}: {e}")))?;
     let n = rows.first().map_or(0, |r| r.mean.len());
     let reference = analysis::paper_reference(n);
