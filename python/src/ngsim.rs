@@ -152,9 +152,8 @@ pub fn platoons<'py>(
     lane: Option<u8>,
 ) -> PyResult<Bound<'py, PyAny>> {
     let ds = parse(py, path, location, lane, false)?;
-    let found = py.detach(|| {
-        ngsim::platoon::candidates_by_period(&ds, lane, &ngsim::PlatoonOptions::default())
-    });
+    let found =
+        py.detach(|| ngsim::candidates_by_period(&ds, lane, &ngsim::PlatoonOptions::default()));
     to_py(py, &found)
 }
 

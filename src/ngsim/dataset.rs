@@ -503,7 +503,7 @@ mod tests {
 
     #[test]
     fn us101_start_is_14_49_39_7_utc() {
-        // SPEC: US-101 starts at 1118846979700 = 07:49:39.7 PDT, 15 June 2005.
+        // The US-101 data start at 1118846979700 = 07:49:39.7 PDT, 15 June 2005.
         assert_eq!(iso_utc(1_118_846_979_700), "2005-06-15T14:49:39.7Z");
         assert_eq!(civil_date(0), (1970, 1, 1));
         assert_eq!(civil_date(951_782_400_000), (2000, 2, 29));

@@ -44,6 +44,7 @@
 //! `options` (what it takes), with the helpers `columns`, `number` and `problem` beneath.
 
 pub mod bench;
+pub mod candidates;
 mod collect;
 mod columns;
 mod dataset;
@@ -60,6 +61,7 @@ mod problem;
 mod record;
 pub mod shortfall;
 
+pub use candidates::{candidates_by_period, leftmost_lane, PeriodPlatoons};
 pub use columns::Format;
 pub use dataset::{Dataset, LaneSet, LocationSummary, Period, Rows, Summary, Vehicle};
 pub use experiment::{
@@ -79,9 +81,8 @@ pub use lines::MAX_LINE;
 pub use options::{ClockMode, Filter, ParseOptions};
 pub use parser::{parse_bytes, Parser};
 pub use platoon::{
-    candidates_by_period, leftmost_lane, mean_std, platoon_from, propose_platoons, Exclusion,
-    LaneDiagram, LaneVehicle, PeriodPlatoons, Platoon, PlatoonCar, PlatoonError, PlatoonOptions,
-    ThresholdInfo, Trajectory,
+    mean_std, platoon_from, propose_platoons, Exclusion, LaneDiagram, LaneVehicle, Platoon,
+    PlatoonCar, PlatoonError, PlatoonOptions, ThresholdInfo, Trajectory,
 };
 pub use problem::{Action, LoadError, Problem, ProblemCount, ProblemKind, FIRST_LINES_KEPT};
 pub use record::FT;

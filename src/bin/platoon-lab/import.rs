@@ -54,8 +54,7 @@ pub(crate) fn ngsim(
     let mut value = serde_json::to_value(&ds.summary)?;
     let mut text = ds.summary.to_string();
     if platoons {
-        let found =
-            ngsim::platoon::candidates_by_period(&ds, lane, &ngsim::PlatoonOptions::default());
+        let found = ngsim::candidates_by_period(&ds, lane, &ngsim::PlatoonOptions::default());
         for p in &found {
             // Periods numbered from 1 within their location, as every table shows them.
             text += &format!(
