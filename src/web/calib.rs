@@ -1,4 +1,4 @@
-//! The calibration and parameter-map bindings (issue 8), conversions only:
+//! The calibration and parameter-map bindings, conversions only:
 //!
 //! - main thread: [`CalibrationRun`] holds the core's search ([`calib::Calibration`]): `ask()` a
 //!   generation of candidates, the page spreads them over its workers, `tell(values)`;

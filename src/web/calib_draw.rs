@@ -2,7 +2,9 @@
 //! `draw_sweep`, `draw_convergence`, `draw_traces`): conversions only. Parameter units come
 //! from the model's own parameter descriptions, the measures' labels and units from the core.
 
-use super::draw::{floats, list, number, string, Chart, ChartOpts};
+use super::chart::Chart;
+use super::draw::ChartOpts;
+use super::read::{floats, list, number, string};
 use super::target::draw_on;
 use super::{input_error, param_error};
 use crate::calib::choices::{self, measure};

@@ -13,116 +13,20 @@
 //! mouse to data values (the hover read-out). Canvas pixels are backend pixels: the page sizes
 //! the canvas by `devicePixelRatio` and passes `scale` so text and lines keep their size.
 
+use super::chart::{Chart, Drawn, OwnedTrajectories};
 use super::input_error;
-use super::target::{draw_batched_on, draw_on, Drawn, XyChart, XyFigure};
+use super::plot_error;
+use super::read::{floats, list, need, number, string};
+use super::target::{draw_batched_on, draw_on, XyChart, XyFigure};
 use crate::analysis::{ExpCurve, PAPER_FIT};
 use crate::plot::{
-    self, ChartMapping, GainPlot, GainSeries, PlotError, PlotStyle, PositionUnit, StdPlot,
-    StdReference, StdSeries, TrajectoryPlot, XyPlot, XySeries,
+    self, GainPlot, GainSeries, PlotError, PlotStyle, PositionUnit, StdPlot, StdReference,
+    StdSeries, TrajectoryPlot, XyPlot, XySeries,
 };
-use js_sys::{Array, Float64Array, Reflect};
+use js_sys::{Float64Array, Reflect};
 use plotters::prelude::*;
 use serde::Deserialize;
 use wasm_bindgen::prelude::*;
-
-/// A drawn chart: maps canvas pixels to data values for hover read-outs.
-#[wasm_bindgen]
-pub struct Chart {
-    mapping: ChartMapping,
-    /// The trajectory chart keeps its data for [`Chart::nearest_vehicle`].
-    traj: Option<OwnedTrajectories>,
-    /// Maps and sweeps keep their cells for [`Chart::cell_at`].
-    grid: Option<plot::MapGrid>,
-}
-
-impl Chart {
-    pub(crate) fn new(drawn: Drawn) -> Chart {
-        Chart {
-            mapping: drawn.mapping,
-            traj: None,
-            grid: drawn.grid,
-        }
-    }
-}
-
-struct OwnedTrajectories {
-    t: Vec<f64>,
-    x: Vec<f64>,
-    v: Vec<f64>,
-    cars: usize,
-    car_stride: usize,
-}
-
-#[wasm_bindgen]
-impl Chart {
-    /// `[x, y]` in data units under canvas pixel (px, py), or `undefined` outside the
-    /// plotting area.
-    pub fn at(&self, px: f64, py: f64) -> Option<Vec<f64>> {
-        let (x, y) = self
-            .mapping
-            .to_data((px.round() as i32, py.round() as i32))?;
-        Some(vec![x, y])
-    }
-
-    /// Trajectory chart: the drawn car nearest to position `position` (km) at time `t` (s),
-    /// `{vehicle, t, x, v}` (vehicle 0 = car 1, the leader; x in m, v in m/s) with its sample
-    /// nearest in time; `undefined` for other charts.
-    #[wasm_bindgen(js_name = nearestVehicle)]
-    pub fn nearest_vehicle(&self, t: f64, position: f64) -> Result<JsValue, JsValue> {
-        let Some(d) = &self.traj else {
-            return Ok(JsValue::UNDEFINED);
-        };
-        let mut p = TrajectoryPlot::new(plot::TrajectoryData::Platoon {
-            t: &d.t,
-            x: &d.x,
-            v: &d.v,
-            cars: d.cars,
-        });
-        p.car_stride = d.car_stride;
-        p.position_unit = PositionUnit::Kilometre;
-        match p.nearest_vehicle(t, position) {
-            Some(hit) => super::to_js(&hit),
-            None => Ok(JsValue::UNDEFINED),
-        }
-    }
-
-    /// Map or sweep: `[ix, iy]` of the cell under canvas pixel (px, py) (iy 0 for a sweep), or
-    /// `undefined` outside the cells and for other charts.
-    #[wasm_bindgen(js_name = cellAt)]
-    pub fn cell_at(&self, px: f64, py: f64) -> Option<Vec<u32>> {
-        let at = self
-            .mapping
-            .to_data((px.round() as i32, py.round() as i32))?;
-        let (ix, iy) = self.grid.as_ref()?.cell(at)?;
-        Some(vec![ix as u32, iy as u32])
-    }
-
-    /// Canvas pixel `[px, py]` of data point (x, y).
-    #[wasm_bindgen(js_name = toPixel)]
-    pub fn to_pixel(&self, x: f64, y: f64) -> Vec<f64> {
-        let (px, py) = self.mapping.to_pixel((x, y));
-        vec![px as f64, py as f64]
-    }
-
-    /// Unit of the x axis ("s", "m", "rad/s", "car").
-    #[wasm_bindgen(getter, js_name = xUnit)]
-    pub fn x_unit(&self) -> String {
-        self.mapping.x_unit.to_string()
-    }
-
-    /// Unit of the y axis ("m/s", "km", "1").
-    #[wasm_bindgen(getter, js_name = yUnit)]
-    pub fn y_unit(&self) -> String {
-        self.mapping.y_unit.to_string()
-    }
-
-    /// The plotting rectangle `[left, top, right, bottom]` in canvas pixels.
-    #[wasm_bindgen(getter, js_name = plotRect)]
-    pub fn plot_rect(&self) -> Vec<f64> {
-        let (l, t, r, b) = self.mapping.plot_rect();
-        vec![l as f64, t as f64, r as f64, b as f64]
-    }
-}
 
 /// Options of every chart, the lab's and the NGSIM section's. Ranges are `[min, max]` in the
 /// axis' units; absent means "from the data".
@@ -223,59 +127,9 @@ impl ChartOpts {
     }
 }
 
-pub(crate) fn floats(obj: &JsValue, key: &str) -> Result<Option<Vec<f64>>, JsValue> {
-    let v = Reflect::get(obj, &key.into())?;
-    if v.is_undefined() || v.is_null() {
-        return Ok(None);
-    }
-    if let Some(a) = v.dyn_ref::<Float64Array>() {
-        return Ok(Some(a.to_vec()));
-    }
-    if Array::is_array(&v) {
-        return Array::from(&v)
-            .iter()
-            .enumerate()
-            .map(|(i, x)| {
-                x.as_f64()
-                    .ok_or_else(|| input_error(key, format!("element {i} is not a number")))
-            })
-            .collect::<Result<Vec<_>, _>>()
-            .map(Some);
-    }
-    Err(input_error(
-        key,
-        "expected a Float64Array or an array of numbers",
-    ))
-}
-
-pub(crate) fn need(obj: &JsValue, key: &str) -> Result<Vec<f64>, JsValue> {
-    floats(obj, key)?.ok_or_else(|| input_error(key, "missing"))
-}
-
-pub(crate) fn string(obj: &JsValue, key: &str) -> Option<String> {
-    Reflect::get(obj, &key.into()).ok()?.as_string()
-}
-
-pub(crate) fn number(obj: &JsValue, key: &str) -> Option<f64> {
-    Reflect::get(obj, &key.into()).ok()?.as_f64()
-}
-
-pub(crate) fn list(v: &JsValue, what: &str) -> Result<Vec<JsValue>, JsValue> {
-    if !Array::is_array(v) {
-        return Err(input_error(what, "expected an array"));
-    }
-    Ok(Array::from(v).iter().collect())
-}
-
 /// The colour of series `i` of the palette (the page gives each panel one).
 fn colour(obj: &JsValue, style: &PlotStyle) -> Option<RGBColor> {
     number(obj, "colour").map(|i| style.series_colour(i.max(0.0) as usize))
-}
-
-pub(crate) fn plot_error(e: PlotError) -> JsValue {
-    let err = js_sys::Error::new(&e.to_string());
-    let _ = Reflect::set(&err, &"parameter".into(), &"plot".into());
-    err.into()
 }
 
 /// Time–space diagram coloured by speed (Figures 9a–12a). `data`: `{t, x, v, cars}` as the

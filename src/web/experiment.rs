@@ -5,8 +5,10 @@
 //! [`experiment_file_order`]), checks the picked files ([`check_experiment_files`]) and draws
 //! Figure 5b ([`draw_leader_speed`]); in the NGSIM worker [`import_experiment`] reads the files.
 
-use super::draw::{need, Chart, ChartOpts};
+use super::chart::Chart;
+use super::draw::ChartOpts;
 use super::ngsim::problem_error;
+use super::read::need;
 use super::state::budget_error;
 use super::target::draw_on;
 use super::{input_error, page_message, to_js};

@@ -1,4 +1,4 @@
-//! The speed field on the page (issue 24 item 4): `speedField(request)` runs a panel's seed and
+//! The speed field on the page: `speedField(request)` runs a panel's seed and
 //! returns Edie's speed, flow and density per time × space cell (`platoon_lab::field`), the
 //! CLI's `field --json` document; `NgsimDataset.speedField(period, lane, request)` the same of
 //! a loaded lane; `drawField(target, field, options)` draws one quantity as a heatmap with its
@@ -7,9 +7,12 @@
 //! the CLI's `field --out` CSV of a field. Conversions only: numbers, defaults and refusals
 //! are the core's.
 
-use super::draw::{plot_error, string, Chart, ChartOpts};
+use super::chart::{Chart, Drawn};
+use super::draw::ChartOpts;
 use super::ngsim::NgsimDataset;
-use super::target::{draw_on, Drawn, Figure};
+use super::plot_error;
+use super::read::string;
+use super::target::{draw_on, Figure};
 use super::{input_error, param_error, to_js};
 use crate::analysis::field::{field_units, FieldRequest, Quantity, SpeedField, DEFAULT_CELL};
 use crate::budget::{Limit, Limits};
@@ -57,22 +60,13 @@ pub fn speed_field(request: JsValue) -> Result<JsValue, JsValue> {
     let r: SimulatedRequest =
         serde_wasm_bindgen::from_value(request).map_err(|e| input_error("field request", e))?;
     r.spec.validate().map_err(|e| param_error(&e))?;
-    let seed = r.seed;
-    if !(seed.is_finite() && seed.fract() == 0.0 && (0.0..=super::run::MAX_SEED).contains(&seed)) {
-        return Err(param_error(&ParamError::new(
-            "seed",
-            format!(
-                "{seed} is not allowed: a seed is a whole number from 0 to {}",
-                super::run::MAX_SEED
-            ),
-        )));
-    }
+    let seed = crate::sim::json_seed(r.seed).map_err(|e| param_error(&e))?;
     let field = FieldRequest {
         cell: r.cell,
         window: r.window,
         space: r.space,
     };
-    let out = crate::field::simulated_field(&r.spec, &r.scenario, seed as u64, r.interval, &field)
+    let out = crate::field::simulated_field(&r.spec, &r.scenario, seed, r.interval, &field)
         .map_err(|e| param_error(&e))?;
     to_js(&out)
 }

@@ -1,13 +1,15 @@
-//! A panel's growth along the platoon on the page (issue 26): the per-link amplification Γᵢ of
+//! A panel's growth along the platoon on the page: the per-link amplification Γᵢ of
 //! its std curves over its seeds (`analysis::growth`), the transfer from car K − 1 to car K of
 //! its first seed (`growth::simulated_transfer`, run on an engine worker), the occupancy of a
 //! follower's speed–spacing plane against another panel's (`growth::occupancies`,
 //! `analysis::occupancy::overlap_distance`), and their charts and CSVs. Conversions only: the
 //! numbers, labels, defaults and refusals are the core's.
 
-use super::draw::{floats, number, string, Chart, ChartOpts};
+use super::chart::{Chart, Drawn};
+use super::draw::ChartOpts;
+use super::read::{floats, number, string};
 use super::run::PanelConfig;
-use super::target::{draw_on, Drawn, Figure};
+use super::target::{draw_on, Figure};
 use super::{input_error, param_error, to_js};
 use crate::analysis::occupancy::{self, Occupancy};
 use crate::analysis::{self, spectral};

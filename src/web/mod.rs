@@ -36,6 +36,13 @@ pub(crate) fn input_error(what: &str, e: impl std::fmt::Display) -> JsValue {
     param_error(&ParamError::new(what, format!("cannot read {what}: {e}")))
 }
 
+/// A JS `Error` for a chart the core could not draw; its `parameter` is `plot`.
+pub(crate) fn plot_error(e: crate::plot::PlotError) -> JsValue {
+    let err = js_sys::Error::new(&e.to_string());
+    let _ = js_sys::Reflect::set(&err, &"parameter".into(), &"plot".into());
+    err.into()
+}
+
 /// Serializes plain data as plain JS objects and arrays (never `Map`s).
 pub(crate) fn to_js<T: Serialize + ?Sized>(value: &T) -> Result<JsValue, JsValue> {
     value
@@ -92,6 +99,7 @@ pub fn check_spec(spec: JsValue) -> Result<JsValue, JsValue> {
 mod backends;
 pub mod calib;
 pub mod calib_draw;
+pub mod chart;
 pub mod compare;
 pub mod draw;
 pub mod experiment;
@@ -99,6 +107,7 @@ pub mod field;
 pub mod growth;
 pub mod ngsim;
 pub mod profile;
+mod read;
 pub mod recheck;
 pub mod run;
 pub mod state;
@@ -106,9 +115,10 @@ pub mod table1;
 pub mod tables;
 pub mod target;
 pub mod units;
+pub use chart::Chart;
 pub use draw::{
     draw_gain, draw_gap_time, draw_speed_spacing, draw_speed_time, draw_std, draw_trajectories,
-    nice_range, Chart,
+    nice_range,
 };
 pub use run::{bench_run, check_panel, PanelConfig, PanelRun};
 

@@ -13,7 +13,8 @@
 //! Errors are JS `Error`s; a refused file's error carries `problem` (`{kind, action, line,
 //! column, message}`, the message reading `file:line:column: text`).
 
-use super::draw::{Chart, ChartOpts};
+use super::chart::Chart;
+use super::draw::ChartOpts;
 use super::target::draw_on;
 use super::{init, input_error, page_message, to_js};
 use crate::analysis::{self, AnalysisError, Collapse};
@@ -345,14 +346,9 @@ pub fn experiment_columns(head: &[u8], file_name: &str) -> Result<Vec<String>, J
 #[wasm_bindgen(js_name = ngsimSample)]
 pub fn ngsim_sample(model: &str, seed: f64) -> Result<JsValue, JsValue> {
     init();
-    if !(seed.is_finite() && seed >= 0.0 && seed.fract() == 0.0 && seed <= super::run::MAX_SEED) {
-        return Err(input_error(
-            "seed",
-            format!("{seed} is not a whole number from 0 to 2^53 − 1"),
-        ));
-    }
+    let seed = crate::sim::json_seed(seed).map_err(|e| super::param_error(&e))?;
     let spec = ModelSpec::preset(model).map_err(|e| super::param_error(&e))?;
-    let s = crate::sim::ngsim_sample(&spec, seed as u64).map_err(|e| super::param_error(&e))?;
+    let s = crate::sim::ngsim_sample(&spec, seed).map_err(|e| super::param_error(&e))?;
     let out = to_js(&s)?;
     Reflect::set(&out, &"text".into(), &Uint8Array::from(&s.text[..]))?;
     Ok(out)

@@ -1,4 +1,4 @@
-//! The identifiability bindings (issue 23), conversions only: a finished calibration's
+//! The identifiability bindings, conversions only: a finished calibration's
 //! profiles ([`Profiler`]) on the page's main thread, their candidates scored on the workers
 //! like a calibration's generations, and one parameter's profile drawn ([`plot::draw_profile`]).
 //!
@@ -10,8 +10,10 @@
 //!   [`profile::advice`]);
 //! - [`profile_defaults`]: the core's points, mode and tolerance for the page's form.
 
-use super::draw::{floats, number, string, Chart, ChartOpts};
-use super::target::{draw_on, Drawn, Figure};
+use super::chart::{Chart, Drawn};
+use super::draw::ChartOpts;
+use super::read::{floats, number, string};
+use super::target::{draw_on, Figure};
 use super::{input_error, param_error, to_js};
 use crate::calib::choices::{self, measure};
 use crate::calib::profile::{

@@ -8,11 +8,12 @@
 //! backend, so the canvas and the SVG show the same chart.
 
 use super::backends::{BatchedCanvas, PageSvg};
-use super::draw::{number, plot_error, Chart};
-use super::input_error;
+use super::chart::{Chart, Drawn};
+use super::read::number;
+use super::{input_error, plot_error};
 use crate::plot::{
-    self, ChartMapping, ConvergencePlot, GainPlot, GapFitPlot, HeatmapPlot, LeaderSpeedPlot,
-    MapGrid, PlotError, PlotStyle, StdPlot, SweepPlot, TracesPlot, TrajectoryPlot, XyPlot,
+    self, ConvergencePlot, GainPlot, GapFitPlot, HeatmapPlot, LeaderSpeedPlot, PlotError,
+    PlotStyle, StdPlot, SweepPlot, TracesPlot, TrajectoryPlot, XyPlot,
 };
 use js_sys::Reflect;
 use plotters::coord::Shift;
@@ -23,21 +24,6 @@ use web_sys::HtmlCanvasElement;
 
 /// The largest side of an SVG the page may ask for, CSS px (a browser's largest canvas).
 pub const MAX_SVG_SIDE: f64 = 16384.0;
-
-/// What the core's drawing returns: the pixel mapping, and the cells of a map or sweep.
-pub(crate) struct Drawn {
-    pub mapping: ChartMapping,
-    pub grid: Option<MapGrid>,
-}
-
-impl From<ChartMapping> for Drawn {
-    fn from(mapping: ChartMapping) -> Self {
-        Drawn {
-            mapping,
-            grid: None,
-        }
-    }
-}
 
 /// A chart of the core, ready to draw on any backend.
 pub(crate) trait Figure {
