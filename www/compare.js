@@ -6,7 +6,7 @@
 import { $, fmt, h } from './dom.js';
 import { readNumber } from './calib-form.js';
 import { CancelledError } from './engine.js';
-import { ctx, lab, panelName, safe } from './lab.js';
+import { ctx, lab, panelName, safe } from './context.js';
 
 const OWNER = 'compare';
 /** @type {{box: HTMLElement, seeds: HTMLInputElement, seed: HTMLInputElement, run: HTMLButtonElement, cancel: HTMLButtonElement, status: HTMLElement, out: HTMLElement} | null} */

@@ -1,12 +1,12 @@
 // Exports: a plot as PNG or SVG, a panel's std curves and trajectories as CSV (the core's layouts,
 // src/sim/csv.rs), the lab as JSON. Everything is saved locally; nothing leaves the page.
 import { $, download, exportCanvasPng, exportCanvasSvg } from './dom.js';
-import { labState, message, panelMessage, PLOTS, safe } from './lab.js';
+import { labState, message, panelMessage, PLOTS, safe } from './context.js';
 import { drawPlot } from './plots.js';
 import { sharedRanges } from './ranges.js';
 import { drawOverlay } from './overlay.js';
 
-/** @typedef {import('./lab.js').Panel} Panel */
+/** @typedef {import('./context.js').Panel} Panel */
 
 /** @param {Panel} p */
 export function fileStem(p) {

@@ -8,10 +8,10 @@
 import { $, download, drawTarget, exportCanvasPng, exportCanvasSvg, fmt, h, pngButton, sizeCanvas, svgButton } from './dom.js';
 import { CancelledError } from './engine.js';
 import { readNumber } from './calib-form.js';
-import { ctx, panelName, safe, saveState } from './lab.js';
+import { ctx, panelName, safe, saveState } from './context.js';
 import { fileStem } from './exports.js';
 
-/** @typedef {import('./lab.js').Panel} Panel */
+/** @typedef {import('./context.js').Panel} Panel */
 
 /** The section of panel `p` (its `fieldSection`). @param {Panel} p @returns {any} */
 const sectionOf = (p) => /** @type {any} */ (p).fieldSection;

@@ -3,9 +3,9 @@
 // diagram's view, from the data the diagram draws: the fine re-run where there is one), and
 // its point on the panel's std curve.
 import { drawTarget, fmt, sizeCanvas } from './dom.js';
-import { modelLabel, safe } from './lab.js';
+import { modelLabel, safe } from './context.js';
 
-/** @typedef {import('./lab.js').Panel} Panel */
+/** @typedef {import('./context.js').Panel} Panel */
 
 /** The followed car's read-out. @param {Panel} p */
 export function followReadout(p) {

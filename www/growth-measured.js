@@ -6,7 +6,7 @@
 // the core's; www/growth.js calls this file's functions.
 import { $, filePicker, h } from './dom.js';
 import { defaults } from './calib-form.js';
-import { ctx, safe } from './lab.js';
+import { ctx, safe } from './context.js';
 import { detectPlatoon, readPlatoon, recordNote } from './platoon-file.js';
 
 /** The measured platoon's form: the file picker, what was detected, the columns and unit.

@@ -7,11 +7,11 @@
 import { $, download, drawTarget, exportCanvasPng, exportCanvasSvg, fmt, h, pngButton, sizeCanvas, svgButton } from './dom.js';
 import { CancelledError } from './engine.js';
 import { readNumber } from './calib-form.js';
-import { ctx, lab, panelName, safe, saveState } from './lab.js';
+import { ctx, lab, panelName, safe, saveState } from './context.js';
 import { fileStem } from './exports.js';
 import { measuredForm, measuredName, measuredRecord } from './growth-measured.js';
 
-/** @typedef {import('./lab.js').Panel} Panel */
+/** @typedef {import('./context.js').Panel} Panel */
 
 /** The settings a panel's shown result was computed from (a PanelConfig), or null. */
 function shownConfig(p) {

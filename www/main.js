@@ -4,7 +4,7 @@
 // compiled module to a pool of module workers (www/engine.js, www/worker.js) that run the
 // simulations. Nothing is fetched from another origin; the lab's state lives in the URL hash.
 //
-// The page by feature: lab.js (state, the core's instance, budget), panels.js, plots.js,
+// The page by feature: context.js (state, the core's instance, budget), panels.js, plots.js,
 // overlay.js (overlay and Table 1), draws.js (drawing spread over tasks), exports.js, state.js
 // (saved labs, links, references, the paper's experiments), ngsim*.js (the NGSIM section),
 // calib.js (Calibrate and Map); this file starts them and wires the header's controls.
@@ -15,7 +15,7 @@ import { initNgsim } from './ngsim.js';
 import { initCalib } from './calib.js';
 import { growthState } from './growth.js';
 import { fieldState } from './field.js';
-import { ctx, lab, labState, message, newPanel, panelName, panelsEl, safe, savePending, saveState, statusEl, timings } from './lab.js';
+import { ctx, lab, labState, message, newPanel, panelName, panelsEl, safe, savePending, saveState, statusEl, timings } from './context.js';
 import { hover } from './plots.js';
 import { redrawAll } from './overlay.js';
 import { curvesCsv, exportPng, exportState, exportSvg, trajectoriesCsv } from './exports.js';

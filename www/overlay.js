@@ -1,7 +1,7 @@
 // The overlay of every panel's std curve and Table 1's error tests, and the redraw of the whole
 // lab when the shared axis ranges move.
 import { $, download, drawTarget, h, sizeCanvas } from './dom.js';
-import { ctx, lab, message, panelName, safe } from './lab.js';
+import { ctx, lab, message, panelName, safe } from './context.js';
 import { queueDraw } from './draws.js';
 import { initCompare } from './compare.js';
 import { queuePanel, referenceOpts, stdSeries } from './plots.js';

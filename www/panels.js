@@ -3,7 +3,7 @@
 // cancel, and its buttons.
 import { $, fmt, h, pngButton, svgButton } from './dom.js';
 import { CancelledError } from './engine.js';
-import { approve, ctx, KMH, lab, message, newPanel, PALETTE_SIZE, panelConfig, panelMessage, panelName, panelsEl, PLOTS, safe, saveState, timings } from './lab.js';
+import { approve, ctx, KMH, lab, message, newPanel, PALETTE_SIZE, panelConfig, panelMessage, panelName, panelsEl, PLOTS, safe, saveState, timings } from './context.js';
 import { hover } from './plots.js';
 import { redrawAll } from './overlay.js';
 import { dropDraws } from './draws.js';
@@ -12,7 +12,7 @@ import { exportCurves, exportPng, exportSvg, exportTrajectories } from './export
 import { attachGrowth, discardGrowth, refreshGrowth } from './growth.js';
 import { attachField, discardField, refreshField } from './field.js';
 
-/** @typedef {import('./lab.js').Panel} Panel */
+/** @typedef {import('./context.js').Panel} Panel */
 
 export function nextColour() {
   const used = new Set(lab.panels.map((p) => p.colour));

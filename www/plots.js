@@ -3,12 +3,12 @@
 // the facts line under the title; the hover read-outs.
 import { $, drawTarget, fmt, h, sizeCanvas } from './dom.js';
 import { queueDraw } from './draws.js';
-import { ctx, KMH, lab, modelLabel, panelMessage, panelName, PLOTS, safe, timings } from './lab.js';
+import { ctx, KMH, lab, modelLabel, panelMessage, panelName, PLOTS, safe, timings } from './context.js';
 import { attachZoom, setRedraw, showFollow, trajectoryDraw } from './zoom.js';
 import { sharedRanges } from './ranges.js';
 import { markStd } from './follow.js';
 
-/** @typedef {import('./lab.js').Panel} Panel */
+/** @typedef {import('./context.js').Panel} Panel */
 
 // what the time–space instrument redraws after a zoom or a follow (it does not import this file)
 setRedraw((p, key) => drawPlot(p, key, sharedRanges()));

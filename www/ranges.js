@@ -2,7 +2,7 @@
 // by the worker, www/extents.js) and the core's nice ranges. Used by the panels' plots
 // (www/plots.js), the time–space instrument (www/zoom.js), the overlay and the exports.
 import { extent, extentsOf } from './extents.js';
-import { KMH, lab, safe } from './lab.js';
+import { KMH, lab, safe } from './context.js';
 
 export function nice(lo, hi) {
   if (!(Number.isFinite(lo) && Number.isFinite(hi))) return undefined;

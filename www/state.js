@@ -2,7 +2,7 @@
 // in a worker), the paper's experiments (src/sim/paper.rs), a field reference from a CSV file
 // or from the NGSIM section, and a measured leader replayed in a panel.
 import { $ } from './dom.js';
-import { approve, ctx, keepInHistory, lab, LINK_IN_WORKER, message, newPanel, panelConfig, parseState, safe, saveState } from './lab.js';
+import { approve, ctx, keepInHistory, lab, LINK_IN_WORKER, message, newPanel, panelConfig, parseState, safe, saveState } from './context.js';
 import { buildScenarioForm, changed, replacePanels, runPanel } from './panels.js';
 
 /** Makes `ref` ({std: m/s per car, car 1 first; curve?: {a, x0, y0}; label}) the field

@@ -4,12 +4,12 @@
 // The core does the view arithmetic (trajectoryView: zoom about a point, pan, box, kept inside
 // the run and no finer than ten model steps) and draws; this file only wires events to it.
 import { $, fmt, h } from './dom.js';
-import { ctx, lab, panelName, safe, saveState, timings } from './lab.js';
+import { ctx, lab, panelName, safe, saveState, timings } from './context.js';
 import { sharedRanges } from './ranges.js';
 import { drawFollow, followReadout } from './follow.js';
 import { instrument, viewNow } from './instrument.js';
 
-/** @typedef {import('./lab.js').Panel} Panel */
+/** @typedef {import('./context.js').Panel} Panel */
 /** @typedef {{t: [number, number], x: [number, number]}} View */
 
 /** The re-run of a fine zoom waits this long after the last change of the view, ms. */
