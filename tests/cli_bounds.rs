@@ -48,7 +48,10 @@ fn seed_counts_are_bounded_without_a_panic() {
             ],
         );
         let args: Vec<&str> = cmd.iter().copied().chain(["--seeds", "0"]).collect();
-        refused(&args, &["--seeds 0", "1 to 1000"]);
+        refused(
+            &args,
+            &["--seeds: 0 is not allowed", "a whole number from 1 to 1000"],
+        );
     }
     // Seeds BASE..BASE+K-1 must not wrap past 2^64 - 1.
     refused(
@@ -62,7 +65,7 @@ fn seed_counts_are_bounded_without_a_panic() {
             "18446744073709551614",
         ],
         &[
-            "--seed 18446744073709551614",
+            "--seed: 18446744073709551614 with 3 seeds would pass",
             "at most 18446744073709551613",
         ],
     );

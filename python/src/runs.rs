@@ -4,7 +4,7 @@ use crate::convert::{core_error, matrix, model_spec, scenario, to_py, value_erro
 use crate::interrupt::{finish_ensemble, finish_run};
 use platoon_lab::analysis;
 use platoon_lab::budget::{Limit, Limits};
-use platoon_lab::sim::{self, paper, EnsembleRun, Scenario, Simulation};
+use platoon_lab::sim::{paper, EnsembleRequest, EnsembleRun, Scenario, Simulation};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
 
@@ -107,17 +107,16 @@ pub fn std_curve<'py>(
         speed_amplitude: true,
         ..self::scenario(scenario)?
     };
-    if seeds == 0 {
-        return Err(value_error("seeds: at least one seed is needed"));
+    // The core's one check of an ensemble (seed count, seeds past 2^64 − 1, the work), each
+    // refusal as `field: message`.
+    let seed_list = EnsembleRequest {
+        spec: &spec,
+        scenario: &scenario,
+        first_seed: seed,
+        seeds: seeds as u64,
     }
-    let limits = Limits::current();
-    limits
-        .check_count(Limit::Seeds, "seeds", seeds as u128)
-        .map_err(value_error)?;
-    limits
-        .check("std_curve", &scenario.cost(&spec, seeds as u64))
-        .map_err(value_error)?;
-    let seed_list = sim::seeds(seed, seeds);
+    .check(&Limits::current(), "std_curve")
+    .map_err(|e| value_error(format!("{}: {}", e.parameter, e.message)))?;
     let run = py
         .detach(|| EnsembleRun::new(&spec, &scenario, &seed_list))
         .map_err(core_error)?;

@@ -111,15 +111,21 @@ def test_bad_python_values_raise_value_error_naming_them():
         pl.simulate("idm", {"t": "slow"})
     with pytest.raises(ValueError, match=r"params: expected a dict"):
         pl.simulate("idm", [1.0])
-    with pytest.raises(ValueError, match=r"seeds: at least one seed"):
+    with pytest.raises(ValueError, match=r"^seeds: 0 is not allowed: the number of seeds is a "
+                                         r"whole number from 1 to 1000$"):
         pl.std_curve("idm", seeds=0)
+    # The seeds would wrap past 2^64 - 1 to 0, 1, ...: refused, naming the first seed.
+    with pytest.raises(ValueError, match=r"^seed: 18446744073709551615 with 2 seeds would pass "
+                                         r"the largest seed .* at most 18446744073709551614$"):
+        pl.std_curve("idm", seeds=2, seed=2**64 - 1, scenario=SMALL_SCENARIO)
     with pytest.raises(ValueError, match=r"reference: seed curve 1: field std at car 1 is NaN"):
         pl.std_curve("idm", seeds=1, scenario=SMALL_SCENARIO, reference=[float("nan")] * 30)
 
 
 def test_requests_are_bounded_before_they_run():
     # 10^6 seeds would be 1.4e12 vehicle-updates: refused at once, the limit in the message.
-    with pytest.raises(ValueError, match=r"^seeds: 1000000 seeds is more than the limit of 1000"):
+    with pytest.raises(ValueError, match=r"^seeds: 1000000 seeds is more than the limit of 1000 "
+                                         r".*; to raise it: platoon_lab\.set_limits\(seeds=N\)$"):
         pl.std_curve("idm", seeds=1_000_000)
     with pytest.raises(ValueError, match=r"^std_curve: .* vehicle-updates .* is more than the "
                                          r"limit of 2e10 vehicle-updates"):

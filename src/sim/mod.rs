@@ -16,6 +16,7 @@ pub mod ensemble;
 pub mod isa;
 pub mod ngsim_sample;
 pub mod paper;
+pub mod request;
 pub mod run;
 pub mod scenario;
 pub mod table1;
@@ -28,6 +29,7 @@ pub use ensemble::{
 };
 pub use isa::{Instructions, INSTRUCTIONS_ENV};
 pub use ngsim_sample::{ngsim_sample, NgsimSample};
+pub use request::{json_seed, seed_count, EnsembleRequest, MAX_JSON_SEED};
 pub use run::{
     run, slice_steps, Collision, NonFinite, RunResult, Simulation, Trace, Trajectories,
     SLICE_UPDATES,

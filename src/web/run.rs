@@ -10,13 +10,10 @@ use super::{input_error, param_error, to_js};
 use crate::analysis::{self, SeedScore};
 use crate::budget::Limits;
 use crate::models::{ModelSpec, ParamError};
-use crate::sim::{self, Ensemble, EnsembleRun, RunResult, Scenario};
+use crate::sim::{self, Ensemble, EnsembleRequest, EnsembleRun, RunResult, Scenario};
 use js_sys::{Array, Float64Array, Object, Reflect};
 use serde::{Deserialize, Serialize};
 use wasm_bindgen::prelude::*;
-
-/// Largest seed that survives the trip through a JS number exactly (2^53 − 1).
-pub const MAX_SEED: f64 = crate::lab_state::MAX_SEED as f64;
 
 /// What a panel asks the worker to run. Seeds are `seed, seed+1, ..., seed+seeds−1`
 /// ([`crate::sim::seeds`]); `reference` is the field std curve (m/s, car 1 first) the Table 1
@@ -52,34 +49,13 @@ impl PanelConfig {
     /// names the setting.
     pub fn validate(&self) -> Result<Vec<u64>, ParamError> {
         let limits = Limits::current();
-        self.spec.validate()?;
-        self.scenario.validate_within(&self.spec, &limits)?;
-        let whole = |v: f64| v.is_finite() && v.fract() == 0.0;
-        if !(whole(self.seed) && (0.0..=MAX_SEED).contains(&self.seed)) {
-            return Err(ParamError::new(
-                "seed",
-                format!(
-                    "{} is not allowed: a seed is a whole number from 0 to {MAX_SEED}",
-                    self.seed
-                ),
-            ));
+        let seeds = EnsembleRequest {
+            spec: &self.spec,
+            scenario: &self.scenario,
+            first_seed: sim::json_seed(self.seed)?,
+            seeds: sim::seed_count(self.seeds, &limits)?,
         }
-        if !(whole(self.seeds) && self.seeds >= 1.0 && self.seeds <= limits.seeds as f64) {
-            return Err(ParamError::new(
-                "seeds",
-                format!(
-                    "{} is not allowed: the number of seeds is a whole number from 1 to {}",
-                    crate::budget::readable_number(self.seeds),
-                    limits.seeds
-                ),
-            ));
-        }
-        limits
-            .check(
-                "the panel",
-                &self.scenario.cost(&self.spec, self.seeds as u64),
-            )
-            .map_err(ParamError::from)?;
+        .check(&limits, "the panel")?;
         if let Some(r) = &self.reference {
             if let Some((i, v)) = r
                 .iter()
@@ -95,7 +71,7 @@ impl PanelConfig {
                 ));
             }
         }
-        Ok(sim::seeds(self.seed as u64, self.seeds as usize))
+        Ok(seeds)
     }
 }
 

@@ -111,7 +111,7 @@ const STATES = [
   ['deep nesting', `{"panels":${'['.repeat(50000)}${']'.repeat(50000)}}`, `panels${'[0]'.repeat(15)}`, /nested deeper than 16 levels/],
   ['100 000 traced cars', `{"panels":[{"scenario":{"trace_cars":[${many(100000)}]}}]}`, 'panels[0].scenario.trace_cars', /a list of 100000 entries; at most 100 allowed here/],
   ['200 000 reference values', `{"reference":{"std":[${many(200000, '0.5')}]},"panels":[]}`, 'reference.std', /a list of 200000 entries; at most 100000 allowed here/],
-  ['1001 seeds', '{"panels":[{"seeds":1001}]}', 'panels[0].seeds', /1001 is not allowed: the number of seeds is a whole number from 1 to 1000/],
+  ['1001 seeds', '{"panels":[{"seeds":1001}]}', 'panels[0].seeds', /1001 seeds is more than the limit of 1000 seeds/],
   ['a heavy lab (issue item 6)', `{"panels":[${many(12, '{"scenario":{"n_vehicles":100000,"duration":1980,"window":[300,1980],"trajectory_interval":10,"trace_cars":[]}}')}]}`, 'panels[0].scenario.trajectory_interval', /recorded samples \(trajectories of 100000 cars every 10 s.* is more than the limit of 10000000 recorded samples/],
 ];
 

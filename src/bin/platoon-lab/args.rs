@@ -4,8 +4,8 @@
 //! nothing here imports them.
 
 use clap::Args;
-use platoon_lab::budget::{Limit, Limits, Plain};
-use platoon_lab::models::ModelSpec;
+use platoon_lab::budget::{Limits, Plain};
+use platoon_lab::models::{ModelSpec, ParamError};
 use platoon_lab::sim::{self, paper, Perturbation, Scenario};
 use serde_json::Value;
 
@@ -175,17 +175,18 @@ pub(crate) fn every_car(c: &[f64]) -> String {
         .join(" ")
 }
 
-/// The seeds BASE..BASE+K−1 of `--seeds K --seed BASE`, refused before they are allocated
-/// when K is 0 or above the seeds limit, or when they would pass 2^64 − 1.
-pub(crate) fn ensemble_seeds(k: usize, base: u64) -> Result<Vec<u64>, CliError> {
-    let limits = Limits::current();
-    if k == 0 {
-        return Err(CliError(format!(
-            "--seeds 0: the number of seeds is a whole number from 1 to {}",
-            limits.seeds
-        )));
+/// The core's refusal of a request, worded for the command line: a seed setting by its flag
+/// (`--seeds: 0 is not allowed: …`, `--seed: …`), anything else as the core says it.
+pub(crate) fn request_error(e: ParamError) -> CliError {
+    match e.parameter.as_str() {
+        "seeds" | "seed" => CliError(format!("--{}: {}", e.parameter, e.message)),
+        _ => CliError::from(e),
     }
-    limits.check_count(Limit::Seeds, "--seeds", k as u128)?;
-    sim::checked_seeds(base, k as u64)
-        .map_err(|e| CliError(format!("--seed {base}: {}", e.message)))
+}
+
+/// The seeds BASE..BASE+K−1 of `--seeds K --seed BASE`, by the core's rule for an ensemble's
+/// seeds ([`sim::seed_count`], [`sim::checked_seeds`]), refused before they are allocated.
+pub(crate) fn ensemble_seeds(k: usize, base: u64) -> Result<Vec<u64>, CliError> {
+    sim::seed_count(k as f64, &Limits::current()).map_err(request_error)?;
+    sim::checked_seeds(base, k as u64).map_err(request_error)
 }

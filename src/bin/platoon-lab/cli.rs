@@ -6,13 +6,13 @@ use clap::{Args, Parser, Subcommand};
 use platoon_lab::analysis;
 use platoon_lab::budget::{readable_number, Limits, Plain};
 use platoon_lab::models::{ModelSpec, MODELS};
-use platoon_lab::sim::{self, paper, Scenario};
+use platoon_lab::sim::{self, paper, EnsembleRequest, Scenario};
 use serde_json::{json, Value};
 use std::io::Write;
 use std::process::ExitCode;
 use std::time::Instant;
 
-use crate::args::{ensemble_seeds, model_spec, short_curve, CliError, Outcome, ScenarioArgs};
+use crate::args::{model_spec, request_error, short_curve, CliError, Outcome, ScenarioArgs};
 use crate::progress::Progress;
 
 #[derive(Parser)]
@@ -444,9 +444,14 @@ fn std_curve(args: &RunArgs, k: usize, base: u64) -> Outcome {
         speed_amplitude: true,
         ..args.scenario()?
     };
-    scenario.validate(&spec)?;
-    let seeds = ensemble_seeds(k, base)?;
-    Limits::current().check("std", &scenario.cost(&spec, k as u64))?;
+    let seeds = EnsembleRequest {
+        spec: &spec,
+        scenario: &scenario,
+        first_seed: base,
+        seeds: k as u64,
+    }
+    .check(&Limits::current(), "std")
+    .map_err(request_error)?;
     let mut run = sim::EnsembleRun::new(&spec, &scenario, &seeds)?;
     let mut p = Progress::new("std", "");
     while !run.is_finished() {
