@@ -175,11 +175,14 @@ pub(crate) fn every_car(c: &[f64]) -> String {
         .join(" ")
 }
 
-/// The core's refusal of a request, worded for the command line: a seed setting by its flag
-/// (`--seeds: 0 is not allowed: …`, `--seed: …`), anything else as the core says it.
-pub(crate) fn request_error(e: ParamError) -> CliError {
-    match e.parameter.as_str() {
+/// The core's refusal of the request `what` (`std`), worded for the command line: a seed
+/// setting by its flag (`--seeds: 0 is not allowed: …`, `--seed: …`), the budget's refusal of
+/// the whole request by its name (`std: 1e10 recorded samples is more than …`), anything else
+/// as the core says it.
+pub(crate) fn request_error(what: &str) -> impl Fn(ParamError) -> CliError + '_ {
+    move |e| match e.parameter.as_str() {
         "seeds" | "seed" => CliError(format!("--{}: {}", e.parameter, e.message)),
+        p if p == what => CliError(format!("{what}: {}", e.message)),
         _ => CliError::from(e),
     }
 }
@@ -187,6 +190,6 @@ pub(crate) fn request_error(e: ParamError) -> CliError {
 /// The seeds BASE..BASE+K−1 of `--seeds K --seed BASE`, by the core's rule for an ensemble's
 /// seeds ([`sim::seed_count`], [`sim::checked_seeds`]), refused before they are allocated.
 pub(crate) fn ensemble_seeds(k: usize, base: u64) -> Result<Vec<u64>, CliError> {
-    sim::seed_count(k as f64, &Limits::current()).map_err(request_error)?;
-    sim::checked_seeds(base, k as u64).map_err(request_error)
+    sim::seed_count(k as f64, &Limits::current()).map_err(request_error(""))?;
+    sim::checked_seeds(base, k as u64).map_err(request_error(""))
 }

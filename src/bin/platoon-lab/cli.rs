@@ -451,7 +451,7 @@ fn std_curve(args: &RunArgs, k: usize, base: u64) -> Outcome {
         seeds: k as u64,
     }
     .check(&Limits::current(), "std")
-    .map_err(request_error)?;
+    .map_err(request_error("std"))?;
     let mut run = sim::EnsembleRun::new(&spec, &scenario, &seeds)?;
     let mut p = Progress::new("std", "");
     while !run.is_finished() {
