@@ -56,20 +56,9 @@ impl PanelConfig {
             seeds: sim::seed_count(self.seeds, &limits)?,
         }
         .check(&limits, "the panel")?;
+        // The one rule of a field curve (3 cars to the cars limit, each std 0 to 100 m/s).
         if let Some(r) = &self.reference {
-            if let Some((i, v)) = r
-                .iter()
-                .enumerate()
-                .find(|(_, v)| !(v.is_finite() && **v >= 0.0))
-            {
-                return Err(ParamError::new(
-                    "reference",
-                    format!(
-                        "car {}: {v} m/s is not a valid std of speed (finite, ≥ 0)",
-                        i + 1
-                    ),
-                ));
-            }
+            crate::calib::reference::check_reference(r)?;
         }
         Ok(seeds)
     }
