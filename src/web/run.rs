@@ -199,24 +199,11 @@ impl<T, E: std::fmt::Display> From<Result<T, E>> for Outcome<T> {
     }
 }
 
-#[derive(Serialize)]
-struct StabilitySummary {
-    v0: f64,
-    equilibrium_spacing: f64,
-    equilibrium_gap: f64,
-    fd: f64,
-    fv: f64,
-    fl: f64,
-    hinf: f64,
-    omega: f64,
-    string_stable: bool,
-}
-
 struct Analysed {
     fit: Outcome<analysis::ExpFit>,
     concavity: Outcome<analysis::ConcavityReport>,
     score: Outcome<SeedScoreSummary>,
-    stability: Option<Outcome<StabilitySummary>>,
+    stability: Option<Outcome<analysis::Stability>>,
 }
 
 /// Table 1's numbers for one panel (the per-seed list and mean curve stay out: the page has
@@ -259,16 +246,11 @@ fn analyse(config: &PanelConfig, first: &RunResult, curves: &[Vec<f64>], mean: &
             .map(SeedScoreSummary::from)
             .into(),
         stability: stability(config).map(|r| {
-            r.map(|s| StabilitySummary {
-                v0: s.v0,
-                equilibrium_spacing: s.equilibrium_spacing,
-                equilibrium_gap: s.equilibrium_gap,
-                fd: s.fd,
-                fv: s.fv,
-                fl: s.fl,
-                hinf: s.hinf,
-                omega: s.omega,
-                string_stable: s.string_stable,
+            // The core's result as it is, without its frequency grid (which the result's `gain`
+            // carries as typed arrays).
+            r.map(|s| analysis::Stability {
+                grid: Vec::new(),
+                ..s
             })
             .into()
         }),
@@ -295,7 +277,7 @@ struct Summary<'a> {
     fit: Outcome<analysis::ExpFit>,
     concavity: Outcome<analysis::ConcavityReport>,
     score: Outcome<SeedScoreSummary>,
-    stability: Option<Outcome<StabilitySummary>>,
+    stability: Option<Outcome<analysis::Stability>>,
 }
 
 fn summary(e: &Ensemble, a: Analysed) -> Summary<'_> {
