@@ -143,6 +143,19 @@ fn golden_runs_match_the_literal_natively() {
     assert!(bad.is_empty(), "golden hashes differ:\n{}", bad.join("\n"));
 }
 
+/// Every model of the registry has its golden row, in the registry's order: a model added
+/// without one fails here instead of going untested by the hashes.
+#[cfg(not(target_arch = "wasm32"))]
+#[test]
+fn every_model_has_a_golden_row() {
+    let golden: Vec<&str> = GOLDEN.iter().map(|(m, _)| *m).collect();
+    let models: Vec<&str> = platoon_lab::models::MODELS.iter().map(|m| m.id).collect();
+    assert_eq!(
+        golden, models,
+        "GOLDEN needs one row per model of models::MODELS"
+    );
+}
+
 #[cfg(target_arch = "wasm32")]
 mod browser {
     use super::*;

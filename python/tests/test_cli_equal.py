@@ -16,8 +16,9 @@ SMALL_SCENARIO = {"n_vehicles": 30, "duration": 600.0, "window": [200.0, 600.0]}
 
 def test_models_are_the_cli_registry(cli):
     assert pl.models() == cli("models")["models"]
+    # The ids come from the core's one declaration (models::MODELS): no list to keep here.
     ids = [m["id"] for m in pl.models()]
-    assert ids == ["ovm", "fvdm", "idm", "newell", "2d-idm", "sdam", "kkw", "insensitive"]
+    assert len(ids) == len(set(ids)) >= 8, ids
 
 
 def test_simulate_equals_cli_summary_and_trajectories(cli, tmp_path):
