@@ -9,7 +9,7 @@
 //! EXPECTED_ROWS is `ParseOptions::expected_rows` (the page passes its summary's count). Both modes also print the
 //! bytes per kept row: (peak resident memory − resident memory before the load) / rows kept.
 
-use platoon_lab::ngsim::bench::{
+use platoon_lab::ngsim::throughput::{
     generate_text, parse_throughput, peak_rss_bytes, rss_bytes, PortalStream,
 };
 use platoon_lab::ngsim::{Filter, ParseOptions, Parser};

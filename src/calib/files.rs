@@ -2,7 +2,7 @@
 //! `--reference FILE.csv` and `--platoon FILE`, the Python package's paths): each read bounded
 //! by the limits ([`crate::ngsim::read_capped_file`]), then parsed by the core's reader.
 
-use super::record::{parse_platoon_record, PlatoonFileOptions, PlatoonRecord};
+use super::platoon_record::{parse_platoon_record, PlatoonFileOptions, PlatoonRecord};
 use super::reference::{read_reference_csv, Reference};
 use crate::budget::Limits;
 use crate::models::ParamError;

@@ -29,8 +29,8 @@ use crate::models::{CarFollowing, EngineRng, LeaderCommand, ModelSpec, ParamErro
 use rand::SeedableRng;
 use serde::{Deserialize, Serialize};
 
-use super::record::{check_record, window_data, WindowData};
-pub use super::record::{
+use super::platoon_record::{check_record, window_data, WindowData};
+pub use super::platoon_record::{
     guess_time_column, parse_platoon_record, parse_window, PlatoonFileForm, PlatoonFileOptions,
     PlatoonRecord,
 };

@@ -9,7 +9,7 @@ use super::columns::{Col, Format};
 use super::dataset::{civil_date, LaneSet};
 use super::options::{ClockMode, ParseOptions};
 use super::problem::{LoadError, ProblemKind};
-use super::record::{LoadLog, RecordReader, Row};
+use super::row::{LoadLog, RecordReader, Row};
 use std::collections::HashMap;
 use std::hash::{BuildHasherDefault, Hasher};
 

@@ -10,7 +10,7 @@
 //! So a parse of the output returns positions within 0.0005 ft (0.15 mm) and speeds within
 //! 0.005 ft/s (1.5 mm/s) of the input (plus the store's f32 rounding).
 
-use super::record::FT;
+use super::row::FT;
 use crate::models::normal::standard_normal;
 use rand::rngs::Xoshiro256PlusPlus;
 use rand::SeedableRng;

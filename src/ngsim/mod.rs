@@ -38,12 +38,11 @@
 //! # The reader's layers
 //! One-way, each file importing only the ones below it (checked by a test here):
 //! `parser` ([`Parser`]: feed, finish) → `finish` (the dataset built in named steps) →
-//! `collect` (locations, clocks, vehicle spans, the row store) → `record` (format detection,
-//! header map, row parse, the messages about a line) → `lines` (line framing: chunk carry,
+//! `collect` (locations, clocks, vehicle spans, the row store) → `row` (format detection,
+//! header map, a line parsed into a row, the messages about a line) → `lines` (line framing: chunk carry,
 //! BOM, line limit, binary check; nothing of NGSIM) → `dataset` (what a load produces) →
 //! `options` (what it takes), with the helpers `columns`, `number` and `problem` beneath.
 
-pub mod bench;
 pub mod candidates;
 mod collect;
 mod columns;
@@ -58,8 +57,9 @@ mod options;
 mod parser;
 pub mod platoon;
 mod problem;
-mod record;
+mod row;
 pub mod shortfall;
+pub mod throughput;
 
 pub use candidates::{candidates_by_period, leftmost_lane, PeriodPlatoons};
 pub use columns::Format;
@@ -85,7 +85,7 @@ pub use platoon::{
     PlatoonCar, PlatoonError, PlatoonOptions, ThresholdInfo, Trajectory,
 };
 pub use problem::{Action, LoadError, Problem, ProblemCount, ProblemKind, FIRST_LINES_KEPT};
-pub use record::FT;
+pub use row::FT;
 pub use shortfall::{candidate_shortfall, CandidateShortfall};
 
 #[cfg(test)]
@@ -95,7 +95,7 @@ mod layering {
         ("options", include_str!("options.rs")),
         ("dataset", include_str!("dataset.rs")),
         ("lines", include_str!("lines.rs")),
-        ("record", include_str!("record.rs")),
+        ("row", include_str!("row.rs")),
         ("collect", include_str!("collect.rs")),
         ("finish", include_str!("finish.rs")),
         ("parser", include_str!("parser.rs")),

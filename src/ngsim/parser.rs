@@ -16,7 +16,7 @@ use super::finish::{self, LoadCounts};
 use super::lines::{LineFramer, LineSink, Stop};
 use super::options::ParseOptions;
 use super::problem::{LoadError, ProblemKind};
-use super::record::{LoadLog, RecordReader};
+use super::row::{LoadLog, RecordReader};
 
 /// The layers below the framer: what each line goes to.
 struct Reader {

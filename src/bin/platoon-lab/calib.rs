@@ -143,7 +143,7 @@ fn columns(list: &str) -> SpeedColumns {
 
 fn window(option: &str, w: &Option<String>) -> Result<Option<(f64, f64)>, CliError> {
     match w {
-        Some(w) => Ok(Some(calib::record::parse_window_option(option, w)?)),
+        Some(w) => Ok(Some(calib::platoon_record::parse_window_option(option, w)?)),
         None => Ok(None),
     }
 }

@@ -95,7 +95,7 @@ fn flag_error(e: ParamError) -> CliError {
 /// `--window A:B` for a measured platoon (`None`: the whole record).
 fn record_window(run: &ScenarioArgs) -> Result<Option<(f64, f64)>, CliError> {
     Ok(match &run.window {
-        Some(w) => Some(platoon_lab::calib::record::parse_window_option(
+        Some(w) => Some(platoon_lab::calib::platoon_record::parse_window_option(
             "--window", w,
         )?),
         None => None,

@@ -148,7 +148,7 @@ pub(crate) fn experiment_platoon(
     ngsim::check_files(&names, &sizes, &limits)?;
     let unit = ngsim::SpeedUnit::parse_or_explain(unit).map_err(|e| format!("--unit {e}"))?;
     let window = match window {
-        Some(w) => Some(platoon_lab::calib::record::parse_window_option(
+        Some(w) => Some(platoon_lab::calib::platoon_record::parse_window_option(
             "--window", w,
         )?),
         None => None,

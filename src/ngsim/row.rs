@@ -1,4 +1,4 @@
-//! Record parsing, the second layer of the reader: one line in, one [`Row`] (SI units) or a
+//! Row parsing, the second layer of the reader: one line in, one [`Row`] (SI units) or a
 //! recorded problem out.
 //!
 //! The first non-blank line decides the format: a header line (the portal CSV) is mapped to
