@@ -743,7 +743,7 @@ mod browser {
 
     #[wasm_bindgen_test]
     fn the_bindings_paper_experiments_are_sim_papers() {
-        let js = web::tables::paper_experiments().unwrap();
+        let js = web::scenarios::paper_experiments().unwrap();
         assert_eq!(get(&js, "seeds").as_f64(), Some(sim::paper::SEEDS as f64));
         let list: js_sys::Array = get(&js, "experiments").dyn_into().unwrap();
         let core = sim::paper::paper_experiments();
@@ -767,7 +767,10 @@ mod browser {
 
     #[wasm_bindgen_test]
     fn leader_choices_carry_the_cores_presets() {
-        let list: js_sys::Array = web::tables::leader_choices().unwrap().dyn_into().unwrap();
+        let list: js_sys::Array = web::scenarios::leader_choices()
+            .unwrap()
+            .dyn_into()
+            .unwrap();
         let core = sim::paper::leader_choices();
         assert_eq!(list.length() as usize, core.len());
         for (c, want) in list.iter().zip(&core) {
@@ -782,7 +785,7 @@ mod browser {
     #[wasm_bindgen_test]
     fn ngsim_labels_name_every_problem_kind_action_and_format() {
         use platoon_lab::ngsim::{Action, Format, ProblemKind};
-        let js = web::tables::ngsim_labels().unwrap();
+        let js = web::ngsim::ngsim_labels().unwrap();
         let map = |key: &str| -> std::collections::BTreeMap<String, String> {
             serde_wasm_bindgen::from_value(get(&js, key)).unwrap()
         };
@@ -809,15 +812,16 @@ mod browser {
         let t = [10.0, 10.25, 10.5, 11.0];
         let v = [8.0, 9.0, 9.5, 7.0];
         let base = Scenario::default();
-        let js = web::tables::replay_scenario(serde_wasm_bindgen::to_value(&base).unwrap(), &t, &v)
-            .unwrap();
+        let js =
+            web::scenarios::replay_scenario(serde_wasm_bindgen::to_value(&base).unwrap(), &t, &v)
+                .unwrap();
         let got: Scenario = serde_wasm_bindgen::from_value(js).unwrap();
-        let speeds = sim::scenario::resample_speeds(&t, &v, web::tables::FRAME_S, 1000).unwrap();
+        let speeds = sim::scenario::resample_speeds(&t, &v, web::scenarios::FRAME_S, 1000).unwrap();
         assert_eq!(speeds.len(), 11);
-        assert_eq!(got, base.replaying_leader(web::tables::FRAME_S, speeds));
+        assert_eq!(got, base.replaying_leader(web::scenarios::FRAME_S, speeds));
         // An empty series is refused with the parameter named, not a panic.
         let err =
-            web::tables::replay_scenario(serde_wasm_bindgen::to_value(&base).unwrap(), &[], &[])
+            web::scenarios::replay_scenario(serde_wasm_bindgen::to_value(&base).unwrap(), &[], &[])
                 .unwrap_err();
         assert_eq!(
             get(&err, "parameter").as_string().as_deref(),
@@ -851,7 +855,7 @@ mod browser {
         ] {
             set(k, js_sys::Float64Array::from(&xs[..]).into());
         }
-        let csv = web::tables::trajectories_csv(obj.into()).unwrap();
+        let csv = web::csv::trajectories_csv(obj.into()).unwrap();
         assert_eq!(csv, sim::trajectories_csv(tr));
         assert!(csv.starts_with("t,car,x,v,spacing\n0,1,"));
         assert_eq!(csv.lines().count(), 1 + tr.t.len() * 5);

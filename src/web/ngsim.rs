@@ -6,7 +6,8 @@
 //! object; [`NgsimDataset::lane`] builds one lane's time–space diagram ([`NgsimLane`]) whose
 //! samples come out as `Float32Array`s, and whose platoons and ranked candidates come out as
 //! plain objects. [`collapse_curves`] runs the horizontal shift collapse (Figure 4, Appendix B),
-//! [`ngsim_sample`] writes the sample file (experiment files: [`super::experiment`]).
+//! [`ngsim_sample`] writes the sample file (experiment files: [`super::experiment`]);
+//! [`ngsim_labels`] gives the reader's labels (problems, actions, formats, thresholds).
 //! On the main thread: [`draw_lane_diagram`] draws on the page's canvas (the std curves go
 //! through [`super::draw::draw_std`]).
 //!
@@ -20,11 +21,13 @@ use super::{init, input_error, page_message, to_js};
 use crate::analysis::{self, AnalysisError, Collapse};
 use crate::models::ModelSpec;
 use crate::ngsim::{
-    self, bench, Dataset, LaneDiagram, LoadError, ParseOptions, Parser, PlatoonOptions, Problem,
+    self, throughput, Action, Dataset, Format, LaneDiagram, LoadError, ParseOptions, Parser,
+    PlatoonOptions, Problem, ProblemKind, ThresholdInfo,
 };
 use crate::plot::{self, Highlight, PositionUnit, Track, TrajectoryPlot};
 use js_sys::{Float32Array, Float64Array, Object, Reflect, Uint32Array, Uint8Array};
 use serde::{Deserialize, Serialize};
+use std::collections::BTreeMap;
 use wasm_bindgen::prelude::*;
 
 fn set(obj: &Object, key: &str, value: impl Into<JsValue>) -> Result<(), JsValue> {
@@ -354,10 +357,10 @@ pub fn ngsim_sample(model: &str, seed: f64) -> Result<JsValue, JsValue> {
     Ok(out)
 }
 
-/// The parser benchmark's text file ([`bench::generate_text`]) of about `bytes` bytes.
+/// The parser benchmark's text file ([`throughput::generate_text`]) of about `bytes` bytes.
 #[wasm_bindgen(js_name = ngsimBenchText)]
 pub fn ngsim_bench_text(bytes: f64) -> Vec<u8> {
-    bench::generate_text(bytes.clamp(0.0, 2e9) as usize)
+    throughput::generate_text(bytes.clamp(0.0, 2e9) as usize)
 }
 
 /// The size of this instance's wasm memory, bytes (it grows and never shrinks: the peak).
@@ -469,4 +472,42 @@ pub fn draw_lane_diagram(
     p.speed_range_kmh = o.speed_range_kmh;
     p.position_unit = PositionUnit::Metre;
     draw_on(target, &p, &st)
+}
+
+#[derive(Serialize)]
+struct NgsimLabels {
+    kinds: BTreeMap<String, &'static str>,
+    actions: BTreeMap<String, &'static str>,
+    formats: BTreeMap<String, &'static str>,
+    thresholds: &'static [ThresholdInfo],
+}
+
+/// The JSON name serde gives a unit variant.
+fn json_name<T: Serialize>(v: T) -> String {
+    match serde_json::to_value(v) {
+        Ok(serde_json::Value::String(s)) => s,
+        _ => String::new(),
+    }
+}
+
+/// The NGSIM reader's labels keyed by their JSON names: `{kinds: {bad_number: "not a number",
+/// …}, actions: {…}, formats: {…}, thresholds: [{key, label, unit, title, whole}]}`
+/// ([`ProblemKind::label`], [`Action::label`], [`Format::label`], [`PlatoonOptions::FIELDS`]).
+#[wasm_bindgen(js_name = ngsimLabels)]
+pub fn ngsim_labels() -> Result<JsValue, JsValue> {
+    to_js(&NgsimLabels {
+        kinds: ProblemKind::ALL
+            .iter()
+            .map(|k| (json_name(k), k.label()))
+            .collect(),
+        actions: Action::ALL
+            .iter()
+            .map(|a| (json_name(a), a.label()))
+            .collect(),
+        formats: Format::ALL
+            .iter()
+            .map(|f| (json_name(f), f.label()))
+            .collect(),
+        thresholds: &PlatoonOptions::FIELDS,
+    })
 }
