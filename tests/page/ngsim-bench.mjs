@@ -8,7 +8,7 @@
 //   node ngsim-bench.mjs [MB]                      text-format throughput on MB megabytes (200)
 //   node ngsim-bench.mjs --file PATH [LOCATION]    stream PATH in the page keeping LOCATION
 //                                                  (default i-80; e.g. a 1.5 GB portal CSV from
-//                                                  bench::PortalStream)
+//                                                  throughput::PortalStream)
 import { readFileSync, readdirSync, statSync, writeFileSync } from 'node:fs';
 import { basename, join } from 'node:path';
 import { ARTIFACTS, startLab } from './harness.mjs';
@@ -63,7 +63,7 @@ try {
   await page.evaluate(() => window.platoonLab.idle());
   if (!fileArg) {
     const r = await page.evaluate((m) => window.platoonLab.ngsim.bench(m), megabytes);
-    report.text_format = { ...r, what: `bench::generate_text(${megabytes} MB), fed from JS in ${r.chunk} B chunks, best of ${r.runs_ms.length}` };
+    report.text_format = { ...r, what: `throughput::generate_text(${megabytes} MB), fed from JS in ${r.chunk} B chunks, best of ${r.runs_ms.length}` };
     console.log(`text format in Chromium: ${r.mb_per_s.toFixed(0)} MB/s (best of ${r.runs_ms.map((x) => x.toFixed(0)).join(', ')} ms for ${(r.bytes / 1e6).toFixed(0)} MB, ${r.rows} rows); worker wasm memory ${(r.wasm_memory_bytes / 1e6).toFixed(0)} MB`);
     // Drawing a lane: the sample's lane 1, and a crowded one (the bench text's lane 1).
     await page.click('#ngsim .try-sample');
