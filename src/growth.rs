@@ -191,7 +191,7 @@ pub fn measured_transfer(
     }
     let (t0, t1) = (time[0], time[time.len() - 1]);
     let (a, b) = window.unwrap_or((t0, t1));
-    crate::ngsim::window_inside((a, b), (t0, t1)).map_err(|m| ParamError::new("window", m))?;
+    crate::experiment::window_inside((a, b), (t0, t1)).map_err(|m| ParamError::new("window", m))?;
     let dt = (t1 - t0) / (time.len() - 1) as f64;
     // Welch's estimate needs equal steps: every step within 1 % of the mean one.
     if let Some(j) = time
@@ -299,7 +299,7 @@ pub fn measured_states(
     }
     let (t0, t1) = (time[0], time[time.len() - 1]);
     let (a, b) = window.unwrap_or((t0, t1));
-    crate::ngsim::window_inside((a, b), (t0, t1)).map_err(|m| ParamError::new("window", m))?;
+    crate::experiment::window_inside((a, b), (t0, t1)).map_err(|m| ParamError::new("window", m))?;
     let dt = (t1 - t0) / (time.len() - 1) as f64;
     let inside: Vec<usize> = (0..time.len())
         .filter(|&j| time[j] >= a && time[j] <= b)

@@ -1,9 +1,9 @@
 //! Platoon Lab: the car-following models of Tian, Jiang, Jia, Gao & Ma, "Empirical analysis and
 //! simulation of the concave growth pattern of traffic oscillations", run on a platoon, with the
 //! paper's analysis (std-of-speed curves, exponential fit, concavity, RMSE/RMSPE, linear
-//! stability) and NGSIM import.
+//! stability), NGSIM import and the import of experiment platoon files.
 //!
-//! The core (`models`, `sim`, `analysis`, `ngsim`, `plot`) has no web dependency; `web` is the
+//! The core (`models`, `sim`, `analysis`, `ngsim`, `experiment`, `plot`) has no web dependency; `web` is the
 //! thin wasm-bindgen layer, compiled only for wasm32.
 
 #![warn(missing_docs)]
@@ -32,6 +32,7 @@ macro_rules! enum_with_all {
 pub mod analysis;
 pub mod budget;
 pub mod calib;
+pub mod experiment;
 pub mod field;
 pub mod format;
 pub mod growth;

@@ -12,9 +12,9 @@ use platoon_lab::calib::{
     Calibration, CalibrationRequest, FreeParam, Loop, Objective, PlatoonRecord, Reference, Sets,
     StdMetric, StdObjective, Sweep, SweepRequest, TrajectoryMetric, TrajectoryObjective,
 };
+use platoon_lab::experiment::{SpeedColumns, SpeedUnit};
 use platoon_lab::models::normal::standard_normal;
 use platoon_lab::models::{EngineRng, ModelSpec};
-use platoon_lab::ngsim::{SpeedColumns, SpeedUnit};
 use platoon_lab::sim::{self, Perturbation, Scenario, Start, Threads};
 use rand::SeedableRng;
 use serde_json::Value;

@@ -4,11 +4,12 @@
 //! (`tests/data`) and on generated files.
 
 use platoon_lab::budget::Limits;
-use platoon_lab::ngsim::experiment::{STANDSTILL_MPS, STEADY_BAND_MPS};
-use platoon_lab::ngsim::{
-    detect_columns, file_order, import_experiment, mean_std, steady_window, CarColumn, ColumnRole,
-    ExperimentFile, ExperimentOptions, ImportError, SpeedUnit, WindowSource,
+use platoon_lab::experiment::{
+    detect_columns, file_order, import_experiment, steady_window, CarColumn, ColumnRole,
+    ExperimentFile, ExperimentOptions, ImportError, SpeedUnit, WindowSource, STANDSTILL_MPS,
+    STEADY_BAND_MPS,
 };
+use platoon_lab::ngsim::mean_std;
 
 const OPENACC: &str = concat!(
     env!("CARGO_MANIFEST_DIR"),

@@ -1,8 +1,9 @@
 //! Generic experiment platoon CSV: column choice, units, window, missing values, errors.
 
-use platoon_lab::ngsim::{
-    mean_std, parse_platoon_csv, platoon_csv_columns, PlatoonCsvOptions, ProblemKind, SpeedColumns,
-    SpeedUnit,
+use platoon_lab::ngsim::{mean_std, ProblemKind};
+
+use platoon_lab::experiment::{
+    parse_platoon_csv, platoon_csv_columns, PlatoonCsvOptions, SpeedColumns, SpeedUnit,
 };
 
 /// Car k's speed (km/h) at sample s: 40 + (1 + k)·sin(s/7): the s.d. grows with k.

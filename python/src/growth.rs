@@ -5,8 +5,9 @@
 use crate::convert::{matrix, model_spec, number, scenario, to_py, value_error, vector};
 use crate::interrupt::detached;
 use platoon_lab::budget::Limits;
+use platoon_lab::experiment::{self, SpeedUnit};
 use platoon_lab::growth::{self, Transfer};
-use platoon_lab::ngsim::{self, SpeedUnit};
+use platoon_lab::ngsim;
 use platoon_lab::sim::paper;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
@@ -103,9 +104,9 @@ fn read_platoon(
     let unit = SpeedUnit::parse_or_explain(unit).map_err(|e| value_error(format!("unit: {e}")))?;
     let limits = Limits::current();
     py.detach(|| -> Result<_, String> {
-        let bytes = ngsim::read_capped_file(&path, &limits).map_err(|e| e.to_string())?;
+        let bytes = experiment::read_capped_file(&path, &limits).map_err(|e| e.to_string())?;
         let name = ngsim::file_name(&path);
-        let table = ngsim::read_columns(&bytes, &name, &time_col, &[("speed", &cols)])
+        let table = experiment::read_columns(&bytes, &name, &time_col, &[("speed", &cols)])
             .map_err(|e| e.message)?;
         let k = unit.to_mps();
         let speeds = table.groups[0]

@@ -3,6 +3,7 @@
 use crate::convert::{matrix, to_py, type_name, value_error, vector};
 use platoon_lab::budget::Limits;
 use platoon_lab::calib::{self, PlatoonFileOptions};
+use platoon_lab::experiment;
 use platoon_lab::ngsim::{self, Dataset, FileError, Filter, ParseOptions, Parser};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
@@ -174,17 +175,17 @@ pub fn load_platoon_csv<'py>(
     window: Option<(f64, f64)>,
 ) -> PyResult<Bound<'py, PyDict>> {
     let speed_columns = columns(speed_cols, "speed_cols")?;
-    let unit =
-        ngsim::SpeedUnit::parse_or_explain(unit).map_err(|e| value_error(format!("unit: {e}")))?;
+    let unit = experiment::SpeedUnit::parse_or_explain(unit)
+        .map_err(|e| value_error(format!("unit: {e}")))?;
     let limits = Limits::current();
     let imp = py
         .detach(|| {
             // Read in chunks and refused above the bytes limit, then imported as the CLI's
             // `platoon` imports (the same options, the same default window).
-            let bytes = ngsim::read_capped_file(&path, &limits).map_err(|e| e.to_string())?;
+            let bytes = experiment::read_capped_file(&path, &limits).map_err(|e| e.to_string())?;
             let names = [ngsim::file_name(&path)];
             let slices = [bytes.as_slice()];
-            let opts = ngsim::experiment_options(
+            let opts = experiment::experiment_options(
                 &names,
                 &slices,
                 Some(&time_col),
@@ -192,7 +193,7 @@ pub fn load_platoon_csv<'py>(
                 unit,
                 window,
             )?;
-            ngsim::import_experiment(&slices, &opts, &limits).map_err(|e| e.to_string())
+            experiment::import_experiment(&slices, &opts, &limits).map_err(|e| e.to_string())
         })
         .map_err(value_error)?;
     let out = to_py(py, &imp.curve)?.cast_into::<PyDict>()?;
@@ -223,11 +224,11 @@ pub fn load_platoon_csv<'py>(
 
 /// Columns named by a glob (`"v*"`), a comma-separated string or a list of names; `what`
 /// names the argument in errors.
-pub fn columns(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<ngsim::SpeedColumns> {
+pub fn columns(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<experiment::SpeedColumns> {
     if let Ok(text) = obj.extract::<String>() {
-        Ok(ngsim::SpeedColumns::parse(&text))
+        Ok(experiment::SpeedColumns::parse(&text))
     } else if let Ok(names) = obj.extract::<Vec<String>>() {
-        Ok(ngsim::SpeedColumns::Names(names))
+        Ok(experiment::SpeedColumns::Names(names))
     } else {
         Err(value_error(format!(
             "{what}: expected a glob, a comma-separated string or a list of names, got {}",
@@ -261,7 +262,7 @@ pub fn load_platoon_record<'py>(
         position_columns: position_cols
             .map(|c| columns(c, "position_cols"))
             .transpose()?,
-        unit: ngsim::SpeedUnit::parse_or_explain(unit)
+        unit: experiment::SpeedUnit::parse_or_explain(unit)
             .map_err(|e| value_error(format!("unit: {e}")))?,
     };
     let limits = Limits::current();

@@ -127,7 +127,7 @@ pub struct TrajectoryDefaults {
     pub sets: [Choice; 2],
     /// The default sets' id.
     pub sets_default: &'static str,
-    /// Speed units of a platoon file ([`crate::ngsim::SpeedUnit`]'s names).
+    /// Speed units of a platoon file ([`crate::experiment::SpeedUnit`]'s names).
     pub units: [&'static str; 4],
 }
 
@@ -406,7 +406,7 @@ mod tests {
             ("gap-rmse", "open", "shared")
         );
         for u in t.units {
-            assert!(crate::ngsim::SpeedUnit::parse(u).is_some(), "{u}");
+            assert!(crate::experiment::SpeedUnit::parse(u).is_some(), "{u}");
         }
         let spec = ModelSpec::preset("2d-idm").unwrap();
         let d = page_defaults(&spec);

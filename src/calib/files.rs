@@ -1,12 +1,13 @@
 //! Calibration inputs from files, for the front ends that have a file system (the CLI's
 //! `--reference FILE.csv` and `--platoon FILE`, the Python package's paths): each read bounded
-//! by the limits ([`crate::ngsim::read_capped_file`]), then parsed by the core's reader.
+//! by the limits ([`crate::experiment::read_capped_file`]), then parsed by the core's reader.
 
 use super::platoon_record::{parse_platoon_record, PlatoonFileOptions, PlatoonRecord};
 use super::reference::{read_reference_csv, Reference};
 use crate::budget::Limits;
+use crate::experiment::read_capped_file;
 use crate::models::ParamError;
-use crate::ngsim::{file_name, read_capped_file};
+use crate::ngsim::file_name;
 use std::path::Path;
 
 /// `paper`, or the `car,std` CSV file at `path` ([`read_reference_csv`]). Errors name the

@@ -1,9 +1,9 @@
 //! A measured platoon: the [`PlatoonRecord`] a trajectory objective replays, read from a file
-//! by the core's column reader (`ngsim::read_columns`, the same detection as the NGSIM and
+//! by the core's column reader (`experiment::read_columns`, the same detection as the NGSIM and
 //! experiment importers), checked, and resampled at a model's step over a window.
 
+use crate::experiment::{read_columns, SpeedColumns, SpeedUnit};
 use crate::models::ParamError;
-use crate::ngsim::{read_columns, SpeedColumns, SpeedUnit};
 use serde::{Deserialize, Serialize};
 
 /// A measured platoon in SI units. Index 0 of `speeds` is the leader; `gaps[k]` is the gap of
@@ -160,11 +160,11 @@ pub fn parse_window_option(field: &str, text: &str) -> Result<(f64, f64), ParamE
 }
 
 /// The time column a platoon file most likely has: the first one whose name says time to the
-/// experiment import's column detection ([`crate::ngsim::names_time`]: `t`, `time (s)`, …).
+/// experiment import's column detection ([`crate::experiment::names_time`]: `t`, `time (s)`, …).
 pub fn guess_time_column(columns: &[String]) -> Option<&str> {
     columns
         .iter()
-        .find(|c| crate::ngsim::names_time(c))
+        .find(|c| crate::experiment::names_time(c))
         .map(String::as_str)
 }
 
@@ -306,7 +306,7 @@ pub(crate) fn window_data(
 ) -> Result<WindowData, ParamError> {
     let (t0, t1) = (rec.time[0], rec.time[rec.time.len() - 1]);
     let (a, b) = window.unwrap_or((t0, t1));
-    crate::ngsim::window_inside((a, b), (t0, t1)).map_err(|m| ParamError::new(what, m))?;
+    crate::experiment::window_inside((a, b), (t0, t1)).map_err(|m| ParamError::new(what, m))?;
     let steps = ((b - a) / dt + 1e-9).floor() as usize + 1;
     if steps < 3 {
         return Err(ParamError::new(

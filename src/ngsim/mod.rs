@@ -1,6 +1,6 @@
 //! NGSIM trajectory import: a streaming parser for the original 18-column text files and the
 //! data-portal CSV, the per-lane time–space view, the paper's oscillation platoons (Section 2.1),
-//! generic experiment platoon CSVs, and an exporter back to the text format.
+//! and an exporter back to the text format (experiment platoon CSVs: [`crate::experiment`]).
 //!
 //! # Loading
 //! ```
@@ -47,16 +47,15 @@ pub mod candidates;
 mod collect;
 mod columns;
 mod dataset;
-pub mod experiment;
 pub mod export;
 mod file;
 mod finish;
 mod lines;
-mod number;
+pub(crate) mod number;
 mod options;
 mod parser;
 pub mod platoon;
-mod problem;
+pub(crate) mod problem;
 mod row;
 pub mod shortfall;
 pub mod throughput;
@@ -64,14 +63,6 @@ pub mod throughput;
 pub use candidates::{candidates_by_period, leftmost_lane, PeriodPlatoons};
 pub use columns::Format;
 pub use dataset::{Dataset, LaneSet, LocationSummary, Period, Rows, Summary, Vehicle};
-pub use experiment::{
-    car_number, car_order, check_files, check_text_start, detect_columns, experiment_options,
-    file_order, glob_match, import_experiment, names_time, parse_platoon_csv, platoon_csv_columns,
-    read_capped, read_capped_file, read_columns, steady_window, window_inside, CarColumn,
-    ColumnGuess, ColumnRole, ColumnTable, DetectedColumn, ExperimentFile, ExperimentImport,
-    ExperimentOptions, ImportError, PlatoonCsv, PlatoonCsvOptions, ReadError, SpeedColumns,
-    SpeedUnit, StdCurve, TableColumn, WindowSource, READ_CHUNK,
-};
 pub use export::{
     export_ngsim_text, write_ngsim_text, ExportError, ExportInput, ExportOptions, ExportStats,
     LaneChange, Noise,

@@ -454,16 +454,16 @@ fn trajectory_free(spec: &ModelSpec) -> Vec<&'static str> {
 }
 
 /// The roles of a platoon file's columns from its beginning `head`, by the experiment import's
-/// own detector ([`crate::ngsim::detect_columns`], one detector for both): `{columns, time,
+/// own detector ([`crate::experiment::detect_columns`], one detector for both): `{columns, time,
 /// speeds, gaps, positions}`, the speeds, gaps and positions in car order (leader first), the
 /// positions only when there are no gaps. A beginning that is not text is refused naming the
 /// file and line.
 #[wasm_bindgen(js_name = platoonRoles)]
 pub fn platoon_roles(head: &[u8], file_name: &str) -> Result<JsValue, JsValue> {
-    use crate::ngsim::{self, ColumnRole};
+    use crate::experiment::{self, ColumnRole};
     super::init();
-    ngsim::check_text_start(head, file_name).map_err(|p| super::ngsim::problem_error(&p))?;
-    let g = ngsim::detect_columns(&String::from_utf8_lossy(head), file_name);
+    experiment::check_text_start(head, file_name).map_err(|p| super::ngsim::problem_error(&p))?;
+    let g = experiment::detect_columns(&String::from_utf8_lossy(head), file_name);
     let by_car = |role: ColumnRole| {
         let mut cols: Vec<(u32, usize, &str)> = g
             .columns

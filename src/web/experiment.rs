@@ -1,5 +1,5 @@
 //! The experiment import of the page (`www/ngsim-experiment.js`): conversions over
-//! [`crate::ngsim::experiment`], no logic of their own. On the main thread the page asks for the
+//! [`crate::experiment`], no logic of their own. On the main thread the page asks for the
 //! roles ([`experiment_roles`]), a file's detected columns from its beginning
 //! ([`detect_experiment_columns`]), the car order after an edit ([`experiment_car_order`],
 //! [`experiment_file_order`]), checks the picked files ([`check_experiment_files`]) and draws
@@ -13,7 +13,7 @@ use super::state::budget_error;
 use super::target::draw_on;
 use super::{input_error, page_message, to_js};
 use crate::budget::Limits;
-use crate::ngsim::{self, ColumnRole, DetectedColumn, ExperimentOptions, ImportError};
+use crate::experiment::{self, ColumnRole, DetectedColumn, ExperimentOptions, ImportError};
 use crate::plot::LeaderSpeedPlot;
 use js_sys::{Array, Float64Array, Reflect, Uint8Array};
 use serde::{Deserialize, Serialize};
@@ -58,42 +58,42 @@ pub fn experiment_roles() -> Result<JsValue, JsValue> {
 }
 
 /// The detected columns of a file from its beginning (`head`, e.g. its first 64 KiB):
-/// [`ngsim::ColumnGuess`] `{file_name, headerless, columns: [{name, role, car, why}],
+/// [`experiment::ColumnGuess`] `{file_name, headerless, columns: [{name, role, car, why}],
 /// time_column, speed_columns, rows_seen}`. A beginning that is not text is refused first
 /// (an Error whose `problem` names the file and line).
 #[wasm_bindgen(js_name = detectExperimentColumns)]
 pub fn detect_experiment_columns(head: &[u8], file_name: &str) -> Result<JsValue, JsValue> {
     super::init();
-    ngsim::check_text_start(head, file_name).map_err(|p| problem_error(&p))?;
-    to_js(&ngsim::detect_columns(
+    experiment::check_text_start(head, file_name).map_err(|p| problem_error(&p))?;
+    to_js(&experiment::detect_columns(
         &String::from_utf8_lossy(head),
         file_name,
     ))
 }
 
-/// The speed columns' names in car order ([`ngsim::car_order`]) of `columns`
+/// The speed columns' names in car order ([`experiment::car_order`]) of `columns`
 /// (`[{name, role, car, why}]`, as detected and edited).
 #[wasm_bindgen(js_name = experimentCarOrder)]
 pub fn experiment_car_order(columns: JsValue) -> Result<Vec<String>, JsValue> {
     let cols: Vec<DetectedColumn> =
         serde_wasm_bindgen::from_value(columns).map_err(|e| input_error("columns", e))?;
-    Ok(ngsim::car_order(&cols)
+    Ok(experiment::car_order(&cols)
         .into_iter()
         .map(|i| cols[i].name.clone())
         .collect())
 }
 
-/// The order of per-vehicle files (indices into `names`), car 1 first ([`ngsim::file_order`]).
+/// The order of per-vehicle files (indices into `names`), car 1 first ([`experiment::file_order`]).
 #[wasm_bindgen(js_name = experimentFileOrder)]
 pub fn experiment_file_order(names: Vec<String>) -> Vec<u32> {
-    ngsim::file_order(&names)
+    experiment::file_order(&names)
         .into_iter()
         .map(|i| i as u32)
         .collect()
 }
 
 /// Refuses picked files above the limits before any is read: more files than the files limit,
-/// more bytes together than the bytes limit ([`ngsim::check_files`]).
+/// more bytes together than the bytes limit ([`experiment::check_files`]).
 #[wasm_bindgen(js_name = checkExperimentFiles)]
 pub fn check_experiment_files(names: Vec<String>, sizes: Vec<f64>) -> Result<(), JsValue> {
     let sizes: Vec<u64> = sizes
@@ -106,10 +106,10 @@ pub fn check_experiment_files(names: Vec<String>, sizes: Vec<f64>) -> Result<(),
             }
         })
         .collect();
-    ngsim::check_files(&names, &sizes, &Limits::current()).map_err(import_error)
+    experiment::check_files(&names, &sizes, &Limits::current()).map_err(import_error)
 }
 
-/// Imports an experiment ([`ngsim::import_experiment`]): `files` an array of `Uint8Array`s
+/// Imports an experiment ([`experiment::import_experiment`]): `files` an array of `Uint8Array`s
 /// (in `options.files`' order), `options` an [`ExperimentOptions`] `{files: [{file_name,
 /// time_column}], cars: [{file, column}] (car 1 first), unit, window: [A, B] | null}`. Returns
 /// `{time: Float64Array, leader: Float64Array (m/s), step, resampled, notes, steady, window,
@@ -125,7 +125,7 @@ pub fn import_experiment(files: Array, options: JsValue) -> Result<JsValue, JsVa
         .map(|f| f.dyn_ref::<Uint8Array>().map_or(0, |a| a.length() as u64))
         .collect();
     // Bounded before the bytes are copied into wasm memory.
-    ngsim::check_files(&names, &sizes, &Limits::current()).map_err(import_error)?;
+    experiment::check_files(&names, &sizes, &Limits::current()).map_err(import_error)?;
     let bytes: Vec<Vec<u8>> = files
         .iter()
         .enumerate()
@@ -136,7 +136,8 @@ pub fn import_experiment(files: Array, options: JsValue) -> Result<JsValue, JsVa
         })
         .collect::<Result<_, _>>()?;
     let slices: Vec<&[u8]> = bytes.iter().map(Vec::as_slice).collect();
-    let imp = ngsim::import_experiment(&slices, &opts, &Limits::current()).map_err(import_error)?;
+    let imp =
+        experiment::import_experiment(&slices, &opts, &Limits::current()).map_err(import_error)?;
     #[derive(Serialize)]
     struct Out<'a> {
         step: f64,
@@ -144,8 +145,8 @@ pub fn import_experiment(files: Array, options: JsValue) -> Result<JsValue, JsVa
         notes: &'a [String],
         steady: Option<(f64, f64)>,
         window: (f64, f64),
-        window_source: ngsim::WindowSource,
-        curve: &'a ngsim::StdCurve,
+        window_source: experiment::WindowSource,
+        curve: &'a experiment::StdCurve,
     }
     let out = to_js(&Out {
         step: imp.step,

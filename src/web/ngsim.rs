@@ -19,6 +19,7 @@ use super::draw::ChartOpts;
 use super::target::draw_on;
 use super::{init, input_error, page_message, to_js};
 use crate::analysis::{self, AnalysisError, Collapse};
+use crate::experiment;
 use crate::models::ModelSpec;
 use crate::ngsim::{
     self, throughput, Action, Dataset, Format, LaneDiagram, LoadError, ParseOptions, Parser,
@@ -334,13 +335,15 @@ pub fn collapse_curves(
 }
 
 /// The column names of an experiment CSV from its beginning (`head`, its first bytes), as
-/// the column reader reads them ([`ngsim::platoon_csv_columns`]), for the column
-/// pickers; a beginning that is not text is refused first ([`ngsim::check_text_start`]: an
+/// the column reader reads them ([`experiment::platoon_csv_columns`]), for the column
+/// pickers; a beginning that is not text is refused first ([`experiment::check_text_start`]: an
 /// Error whose `problem` names the file and line), so no binary is shown as a name.
 #[wasm_bindgen(js_name = experimentColumns)]
 pub fn experiment_columns(head: &[u8], file_name: &str) -> Result<Vec<String>, JsValue> {
-    ngsim::check_text_start(head, file_name).map_err(|p| problem_error(&p))?;
-    Ok(ngsim::platoon_csv_columns(&String::from_utf8_lossy(head)))
+    experiment::check_text_start(head, file_name).map_err(|p| problem_error(&p))?;
+    Ok(experiment::platoon_csv_columns(&String::from_utf8_lossy(
+        head,
+    )))
 }
 
 /// The sample file that ships with the page ([`crate::sim::ngsim_sample`]): model `model`

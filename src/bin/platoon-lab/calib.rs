@@ -12,8 +12,8 @@ use platoon_lab::calib::{
     self, Axis, Calibration, CalibrationRequest, FreeParam, Loop, Objective, PlatoonFileOptions,
     Sets, StdMetric, StdObjective, Sweep, SweepRequest, TrajectoryMetric, TrajectoryObjective,
 };
+use platoon_lab::experiment::{SpeedColumns, SpeedUnit};
 use platoon_lab::models::ModelSpec;
-use platoon_lab::ngsim::{SpeedColumns, SpeedUnit};
 use platoon_lab::sim::{Scenario, Threads};
 use serde_json::json;
 use std::io::Write;

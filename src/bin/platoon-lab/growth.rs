@@ -8,9 +8,10 @@ use clap::Args;
 use platoon_lab::analysis::occupancy::{self, Axis, Occupancy, RangeSource};
 use platoon_lab::budget::{Limits, Plain};
 use platoon_lab::calib::{self, PlatoonFileOptions};
+use platoon_lab::experiment::{self, SpeedColumns, SpeedUnit};
 use platoon_lab::growth::{self, Binning, FollowerStates, Transfer};
 use platoon_lab::models::{ParamError, MODELS};
-use platoon_lab::ngsim::{self, SpeedColumns, SpeedUnit};
+use platoon_lab::ngsim;
 use platoon_lab::sim::{paper, Scenario};
 use serde_json::json;
 
@@ -131,9 +132,9 @@ pub fn transfer(a: &TransferArgs) -> Outcome {
             let p = &a.platoon;
             let unit = p.unit()?;
             let file = std::path::Path::new(path);
-            let bytes = ngsim::read_capped_file(file, &Limits::current())?;
+            let bytes = experiment::read_capped_file(file, &Limits::current())?;
             let cols = SpeedColumns::parse(&p.need(&p.speed_cols, "--speed-cols")?);
-            let table = ngsim::read_columns(
+            let table = experiment::read_columns(
                 &bytes,
                 &ngsim::file_name(file),
                 &p.need(&p.time_col, "--time-col")?,

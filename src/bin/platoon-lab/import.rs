@@ -4,6 +4,7 @@
 use crate::args::{every_car, model_spec, short_curve, CliError, Outcome};
 use platoon_lab::analysis;
 use platoon_lab::budget::Limits;
+use platoon_lab::experiment;
 use platoon_lab::ngsim;
 use platoon_lab::sim;
 use serde_json::json;
@@ -145,8 +146,8 @@ pub(crate) fn experiment_platoon(
         .iter()
         .map(|p| std::fs::metadata(p).map_or(0, |m| if m.is_file() { m.len() } else { 0 }))
         .collect();
-    ngsim::check_files(&names, &sizes, &limits)?;
-    let unit = ngsim::SpeedUnit::parse_or_explain(unit).map_err(|e| format!("--unit {e}"))?;
+    experiment::check_files(&names, &sizes, &limits)?;
+    let unit = experiment::SpeedUnit::parse_or_explain(unit).map_err(|e| format!("--unit {e}"))?;
     let window = match window {
         Some(w) => Some(platoon_lab::calib::platoon_record::parse_window_option(
             "--window", w,
@@ -155,18 +156,27 @@ pub(crate) fn experiment_platoon(
     };
     let mut bytes = Vec::new();
     for p in paths {
-        bytes.push(ngsim::read_capped_file(std::path::Path::new(p), &limits)?);
+        bytes.push(experiment::read_capped_file(
+            std::path::Path::new(p),
+            &limits,
+        )?);
     }
     let slices: Vec<&[u8]> = bytes.iter().map(Vec::as_slice).collect();
-    let speed_cols = speed_cols.map(ngsim::SpeedColumns::parse);
-    let opts =
-        ngsim::experiment_options(&names, &slices, time_col, speed_cols.as_ref(), unit, window)?;
-    let imp = ngsim::import_experiment(&slices, &opts, &limits)?;
+    let speed_cols = speed_cols.map(experiment::SpeedColumns::parse);
+    let opts = experiment::experiment_options(
+        &names,
+        &slices,
+        time_col,
+        speed_cols.as_ref(),
+        unit,
+        window,
+    )?;
+    let imp = experiment::import_experiment(&slices, &opts, &limits)?;
     let (a, b) = imp.window;
     let whence = match imp.window_source {
-        ngsim::WindowSource::Given => "--window",
-        ngsim::WindowSource::Steady => "the longest steady part of the leader's speed",
-        ngsim::WindowSource::Whole => "the whole record",
+        experiment::WindowSource::Given => "--window",
+        experiment::WindowSource::Steady => "the longest steady part of the leader's speed",
+        experiment::WindowSource::Whole => "the whole record",
     };
     let mut text = format!(
         "{} cars ({}), window {a}–{b} s ({whence}), std of speed (m/s): {}",

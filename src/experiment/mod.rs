@@ -1,7 +1,7 @@
 //! Generic experiment platoon CSV (Section 2.2): a time column and one speed column per car, in
 //! platoon order (car 1 = leader first). The caller names the time column, picks the speed
 //! columns by a list of names or a glob pattern, and gives the unit; the result is each car's
-//! population s.d. of speed in m/s (the same measure as [`super::platoon`]).
+//! population s.d. of speed in m/s (the same measure as [`crate::ngsim::platoon`]).
 //!
 //! The delimiter is read from the first line (`,`, else `;`, else tab, else whitespace). A first
 //! line whose fields are all numbers is data, and the columns are then named `1`, `2`, …
@@ -29,8 +29,8 @@ pub use roles::{
 };
 pub use table::{platoon_csv_columns, read_columns, ColumnTable, TableColumn};
 
-use super::platoon::mean_std;
-use super::problem::{Problem, ProblemKind, ProblemLog};
+use crate::ngsim::mean_std;
+use crate::ngsim::problem::{Problem, ProblemKind, ProblemLog};
 use serde::{Deserialize, Serialize};
 
 /// Unit of the speed columns.

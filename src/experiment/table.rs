@@ -1,9 +1,9 @@
 //! The column reader of experiment CSVs: the header (or its absence), the delimiter, and the
 //! columns asked for, each value checked with its line and column.
 
-use super::super::number::{self, Fields};
-use super::super::problem::{Problem, ProblemKind, ProblemLog};
 use super::{glob_match, SpeedColumns};
+use crate::ngsim::number::{self, Fields};
+use crate::ngsim::problem::{Problem, ProblemKind, ProblemLog};
 
 fn split(line: &[u8], delim: Option<u8>, f: &mut Fields) {
     match delim {

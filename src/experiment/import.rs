@@ -3,11 +3,11 @@
 //! over a time window — by default the longest steady part of the leader's speed
 //! ([`steady_window`], the part of Figure 5b the paper's Figure 6 is taken over).
 
-use super::super::platoon::mean_std;
-use super::super::problem::{Problem, ProblemKind, ProblemLog};
 use super::roles::median;
 use super::{read_columns, SpeedColumns, SpeedUnit, StdCurve};
 use crate::budget::{BudgetError, Limit, Limits};
+use crate::ngsim::mean_std;
+use crate::ngsim::problem::{Problem, ProblemKind, ProblemLog};
 use serde::{Deserialize, Serialize};
 use std::collections::VecDeque;
 use std::fmt;

@@ -1,9 +1,9 @@
 //! Reading an experiment file whole, bounded: binary data refused on the first chunk, a file
 //! above the budget's bytes limit refused before it is held.
 
-use super::super::file::file_name;
-use super::super::problem::{Problem, ProblemKind, ProblemLog};
 use crate::budget::{BudgetError, Limit, Limits};
+use crate::ngsim::file_name;
+use crate::ngsim::problem::{Problem, ProblemKind, ProblemLog};
 use std::fmt;
 use std::io::Read;
 
