@@ -209,7 +209,10 @@ fn scenario_and_seeds_are_checked_by_the_core() {
     assert!(m.contains("car 6"), "{m}");
     let (f, m) = refused(r#"{"panels":[{"seeds":1001}]}"#);
     assert_eq!(f, "panels[0].seeds");
-    assert!(m.contains("1001") && m.contains("1 to 1000"), "{m}");
+    assert!(
+        m.contains("1001 seeds is more than the limit of 1000 seeds"),
+        "{m}"
+    );
     let (f, _) = refused(r#"{"panels":[{"seeds":2.5}]}"#);
     assert_eq!(f, "panels[0].seeds");
     let (f, _) = refused(r#"{"panels":[{"seed":-1}]}"#);

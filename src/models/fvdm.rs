@@ -4,10 +4,7 @@
 
 use super::ovm::OptimalVelocity;
 use super::params::model_params;
-use super::{
-    step_acceleration_model, AccelerationModel, CarFollowing, EngineRng, LeaderCommand,
-    PlatoonState, StepAccelerations,
-};
+use super::{AccelerationModel, AccelerationStep, StepBasics};
 
 model_params! {
     /// FVDM parameters; defaults of Helbing & Tilch (1998) for V, of Jiang, Wu & Zhu (2001) for κ
@@ -68,35 +65,13 @@ impl AccelerationModel for Fvdm {
     }
 }
 
-impl CarFollowing for Fvdm {
-    type Drivers = StepAccelerations;
-    const WIDE_VECTORS: bool = true;
-    const FOLLOWER_BLOCK: usize = 16;
-    fn dt(&self) -> f64 {
-        self.params.dt
-    }
-    fn standing_spacing(&self) -> f64 {
-        self.ov.standing_headway()
-    }
-    fn vehicle_length(&self) -> f64 {
-        self.params.l_c
-    }
-    fn max_speed(&self) -> f64 {
-        self.ov.max_speed()
-    }
-    fn is_stochastic(&self) -> bool {
-        false
-    }
-    fn acceleration_model(&self) -> Option<Box<dyn AccelerationModel>> {
-        Some(Box::new(*self))
-    }
+impl AccelerationStep for Fvdm {
     #[inline(always)]
-    fn step(
-        &self,
-        p: &mut PlatoonState<StepAccelerations>,
-        leader: LeaderCommand,
-        _rng: &mut EngineRng,
-    ) {
-        step_acceleration_model(self, self.params.dt, p, leader);
+    fn basics(&self) -> StepBasics {
+        StepBasics {
+            dt: self.params.dt,
+            standing_spacing: self.ov.standing_headway(),
+            max_speed: self.ov.max_speed(),
+        }
     }
 }

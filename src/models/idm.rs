@@ -5,10 +5,7 @@
 
 use super::math::max_to;
 use super::params::model_params;
-use super::{
-    step_acceleration_model, AccelerationModel, CarFollowing, EngineRng, LeaderCommand,
-    PlatoonState, StepAccelerations,
-};
+use super::{AccelerationModel, AccelerationStep, StepBasics};
 
 /// Smallest gap the IDM formula is evaluated at, so that an overlap (a reported collision)
 /// gives a large finite braking instead of a division by zero.
@@ -120,35 +117,13 @@ impl AccelerationModel for Idm {
     }
 }
 
-impl CarFollowing for Idm {
-    type Drivers = StepAccelerations;
-    const WIDE_VECTORS: bool = true;
-    const FOLLOWER_BLOCK: usize = 16;
-    fn dt(&self) -> f64 {
-        self.params.dt
-    }
-    fn standing_spacing(&self) -> f64 {
-        self.params.l_veh + self.params.d0
-    }
-    fn vehicle_length(&self) -> f64 {
-        self.params.l_veh
-    }
-    fn max_speed(&self) -> f64 {
-        self.params.v_max
-    }
-    fn is_stochastic(&self) -> bool {
-        false
-    }
-    fn acceleration_model(&self) -> Option<Box<dyn AccelerationModel>> {
-        Some(Box::new(*self))
-    }
+impl AccelerationStep for Idm {
     #[inline(always)]
-    fn step(
-        &self,
-        p: &mut PlatoonState<StepAccelerations>,
-        leader: LeaderCommand,
-        _rng: &mut EngineRng,
-    ) {
-        step_acceleration_model(self, self.params.dt, p, leader);
+    fn basics(&self) -> StepBasics {
+        StepBasics {
+            dt: self.params.dt,
+            standing_spacing: self.params.l_veh + self.params.d0,
+            max_speed: self.params.v_max,
+        }
     }
 }

@@ -17,13 +17,17 @@
 //!    `new(params)`, and its [`CarFollowing`] impl (`step` from the equations, `is_stochastic`,
 //!    and `check` / `acceleration_model` / `init` when it has them). What each driver
 //!    remembers between steps is the model's own `Drivers` type ([`DriverState`]: named
-//!    struct-of-arrays fields, `()` for nothing).
+//!    struct-of-arrays fields, `()` for nothing). A deterministic dv/dt = f(s, v, v_ahead)
+//!    model implements [`AccelerationModel`] and [`AccelerationStep`] instead: its
+//!    [`CarFollowing`] is then the one impl they share.
 //! 2. Add `pub mod <name>;` and its `pub use` below, and its one entry in the `models!` list
 //!    (variant, params type, preset, model type, id, label, name, source, stochastic): that
 //!    gives the [`ModelSpec`] variant and its serde name, the [`MODELS`] registry entry, the
 //!    preset, the id and the dispatch. The page, the CLI and Python list it from the registry.
 //! 3. Add its golden hash to `GOLDEN` in `tests/web.rs` (run the test; the message prints the
-//!    line to paste), natively and in the browser the same.
+//!    line to paste), natively and in the browser the same; a model without one fails
+//!    `every_model_has_a_golden_row`. Its step's test against its equations goes in
+//!    `tests/models_equations.rs`.
 //! 4. Add its section to docs/MODELS.md (equations, parameters, decisions, a stable anchor) and
 //!    its row to the README's model table (equation, Δt, parameters, source).
 
@@ -225,6 +229,59 @@ pub fn leader_speed(v_free: f64, cmd: LeaderCommand) -> f64 {
         cmd.target.max(0.0)
     } else {
         v_free.min(cmd.target).max(0.0)
+    }
+}
+
+/// What an [`AccelerationStep`] model states of its run: the step, s; the front-to-front
+/// spacing at standstill, m; the top speed, m/s.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct StepBasics {
+    /// Time step, s.
+    pub dt: f64,
+    /// Front-to-front spacing at standstill, m.
+    pub standing_spacing: f64,
+    /// Top speed, m/s.
+    pub max_speed: f64,
+}
+
+/// A deterministic [`AccelerationModel`] run by [`step_acceleration_model`] at a fixed step:
+/// the OVM, FVDM and IDM. Its [`CarFollowing`] is the one impl below (one vectorised pass per
+/// step, no driver memory, no randomness); a model states only its [`StepBasics`].
+pub trait AccelerationStep: AccelerationModel + Copy + 'static {
+    /// The model's step, standing spacing and top speed.
+    fn basics(&self) -> StepBasics;
+}
+
+impl<M: AccelerationStep> CarFollowing for M {
+    type Drivers = StepAccelerations;
+    const WIDE_VECTORS: bool = true;
+    const FOLLOWER_BLOCK: usize = 16;
+    fn dt(&self) -> f64 {
+        self.basics().dt
+    }
+    fn standing_spacing(&self) -> f64 {
+        self.basics().standing_spacing
+    }
+    fn vehicle_length(&self) -> f64 {
+        self.length()
+    }
+    fn max_speed(&self) -> f64 {
+        self.basics().max_speed
+    }
+    fn is_stochastic(&self) -> bool {
+        false
+    }
+    fn acceleration_model(&self) -> Option<Box<dyn AccelerationModel>> {
+        Some(Box::new(*self))
+    }
+    #[inline(always)]
+    fn step(
+        &self,
+        p: &mut PlatoonState<StepAccelerations>,
+        leader: LeaderCommand,
+        _rng: &mut EngineRng,
+    ) {
+        step_acceleration_model(self, self.basics().dt, p, leader);
     }
 }
 

@@ -5,10 +5,7 @@
 
 use super::math::tanh;
 use super::params::model_params;
-use super::{
-    step_acceleration_model, AccelerationModel, CarFollowing, EngineRng, LeaderCommand,
-    PlatoonState, StepAccelerations,
-};
+use super::{AccelerationModel, AccelerationStep, StepBasics};
 
 model_params! {
     /// OVM parameters; defaults of Helbing & Tilch (1998), as in Jiang et al. (2014).
@@ -100,42 +97,21 @@ impl AccelerationModel for Ovm {
     }
 }
 
-impl CarFollowing for Ovm {
-    type Drivers = StepAccelerations;
-    const WIDE_VECTORS: bool = true;
-    const FOLLOWER_BLOCK: usize = 16;
-    fn dt(&self) -> f64 {
-        self.params.dt
-    }
-    fn standing_spacing(&self) -> f64 {
-        self.ov.standing_headway()
-    }
-    fn vehicle_length(&self) -> f64 {
-        self.params.l_c
-    }
-    fn max_speed(&self) -> f64 {
-        self.ov.max_speed()
-    }
-    fn is_stochastic(&self) -> bool {
-        false
-    }
-    fn acceleration_model(&self) -> Option<Box<dyn AccelerationModel>> {
-        Some(Box::new(*self))
-    }
+impl AccelerationStep for Ovm {
     #[inline(always)]
-    fn step(
-        &self,
-        p: &mut PlatoonState<StepAccelerations>,
-        leader: LeaderCommand,
-        _rng: &mut EngineRng,
-    ) {
-        step_acceleration_model(self, self.params.dt, p, leader);
+    fn basics(&self) -> StepBasics {
+        StepBasics {
+            dt: self.params.dt,
+            standing_spacing: self.ov.standing_headway(),
+            max_speed: self.ov.max_speed(),
+        }
     }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::models::CarFollowing;
 
     #[test]
     fn standing_headway_is_where_v_vanishes() {
