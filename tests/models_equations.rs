@@ -1591,3 +1591,63 @@ fn a_run_is_the_hand_steps_from_its_start() {
         }
     }
 }
+
+// ---------------------------------------------------------------------------------------------
+// Vehicle lengths
+
+/// Gap = spacing − vehicle length (docs/MODELS.md#conventions): a run's smallest gap is its
+/// smallest spacing less the model's length parameter (l_c for the OVM and FVDM, l_veh for the
+/// IDM), and the linear analysis's equilibrium gap is its equilibrium spacing less the same
+/// length. Lengths away from the presets, so a length taken from anywhere else shows.
+#[test]
+fn the_deterministic_models_gap_is_the_spacing_less_their_length_parameter() {
+    let scenario = Scenario {
+        n_vehicles: 6,
+        duration: 60.0,
+        window: (10.0, 60.0),
+        ..Scenario::default()
+    };
+    let cases = [
+        (
+            ModelSpec::Ovm(OvmParams {
+                l_c: 4.25,
+                ..OvmParams::default()
+            }),
+            4.25,
+        ),
+        (
+            ModelSpec::Fvdm(FvdmParams {
+                l_c: 3.75,
+                ..FvdmParams::default()
+            }),
+            3.75,
+        ),
+        (
+            ModelSpec::Idm(IdmParams {
+                l_veh: 4.5,
+                ..IdmParams::default()
+            }),
+            4.5,
+        ),
+    ];
+    for (spec, length) in cases {
+        let r = run(&spec, &scenario, 1).expect("run");
+        assert!(
+            (r.min_spacing - r.min_gap - length).abs() < 1e-9,
+            "{}: smallest spacing {} and gap {}: length {} where the parameter is {length}",
+            spec.id(),
+            r.min_spacing,
+            r.min_gap,
+            r.min_spacing - r.min_gap
+        );
+        let model = spec.acceleration_model().expect("a deterministic model");
+        let s = platoon_lab::analysis::stability(model.as_ref(), V38).expect("stability");
+        assert!(
+            (s.equilibrium_spacing - s.equilibrium_gap - length).abs() < 1e-9,
+            "{}: equilibrium spacing {} and gap {}",
+            spec.id(),
+            s.equilibrium_spacing,
+            s.equilibrium_gap
+        );
+    }
+}
