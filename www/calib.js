@@ -261,7 +261,7 @@ function runShares(engine, owner, problem, x, shares) {
 /** A std-curve candidate `x` scored from at most `shares` jobs, each running a contiguous
  *  share of the objective's K seeds in a worker (the core's runCandidateSeeds); the shares are
  *  scored together on this thread (scoreSeedParts), bit for bit the evaluation one worker
- *  would give (tests/calib.rs). A candidate refused before it runs is its refusal. */
+ *  would give (tests/calib_std.rs). A candidate refused before it runs is its refusal. */
 async function scoreSeeds(engine, owner, problem, x, shares) {
   const done = await runShares(engine, owner, problem, x, shares);
   const refused = done.find((d) => d.evaluation);

@@ -4,7 +4,7 @@
 
 use std::path::PathBuf;
 
-use platoon_lab::plot::{register_bundled_font, PlotError};
+use platoon_lab::plot::{register_bundled_font, PlotError, TrajectoryData, TrajectoryPlot};
 use plotters::prelude::*;
 
 pub type Rgb = (u8, u8, u8);
@@ -90,4 +90,14 @@ pub fn near(c: Rgb, d: Rgb, tol: i32) -> bool {
     (c.0 as i32 - d.0 as i32).abs() <= tol
         && (c.1 as i32 - d.1 as i32).abs() <= tol
         && (c.2 as i32 - d.2 as i32).abs() <= tol
+}
+
+/// A trajectory plot of a whole platoon: `x[s·cars + k]`, `v[s·cars + k]` is car k at `t[s]`.
+pub fn platoon_plot<'a>(
+    t: &'a [f64],
+    x: &'a [f64],
+    v: &'a [f64],
+    cars: usize,
+) -> TrajectoryPlot<'a> {
+    TrajectoryPlot::new(TrajectoryData::Platoon { t, x, v, cars })
 }
