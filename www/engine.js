@@ -9,11 +9,12 @@ import * as status from './status.js';
 export { AbortError as CancelledError };
 
 /** @typedef {import('./worker.js').PanelResult} PanelResult */
+/** @typedef {import('./worker-client.js').Request} Request a request of www/worker.js's METHODS */
 
 /**
  * @typedef {object} Job
  * @property {any} owner whose job it is (a panel, a calibration), for `cancel(owner)`
- * @property {{type: string} & Record<string, any>} msg the request (www/worker.js)
+ * @property {Request} msg the request (www/worker.js's METHODS)
  * @property {(reply: any) => void} onProgress
  * @property {(value: any) => void} resolve
  * @property {(error: Error) => void} reject
@@ -122,8 +123,14 @@ export class Engine {
     return this.submit({ type: 'crash-test', message }, 'crash-test');
   }
 
-  /** Queues `msg` for `owner` (ahead of the queue when `first`); resolves to the reply's
-   *  `result`. */
+  /** Queues `msg` for `owner` (ahead of the queue when `first`); resolves to the result of
+   *  its method.
+   *  @template {Request} R
+   *  @param {R} msg
+   *  @param {any} owner
+   *  @param {(reply: any) => void} [onProgress]
+   *  @param {boolean} [first]
+   *  @returns {Promise<import('./worker-client.js').Result<R['type']>>} */
   submit(msg, owner, onProgress = () => {}, first = false) {
     for (const s of this.slots) if (s.client.state === 'failed') s.client.start();
     return new Promise((resolve, reject) => {
@@ -167,8 +174,8 @@ export class Engine {
         tell();
         this.pump();
       };
-      slot.client.request(type, body, { signal: job.abort.signal, onProgress: job.onProgress }).then(
-        (reply) => settle(() => job.resolve(reply.result)),
+      slot.client.request(type, /** @type {any} */ (body), { signal: job.abort.signal, onProgress: job.onProgress }).then(
+        (result) => settle(() => job.resolve(result)),
         (err) => settle(() => job.reject(err)),
       );
     }

@@ -20,6 +20,8 @@ export function duration(s) {
 
 export const st = {
   api: null,
+  /** the NGSIM worker's client (www/ngsim.js); its requests are www/ngsim-worker.js's METHODS
+   *  @type {import('./worker-client.js').WorkerClient} */
   worker: null,
   el: null,
   files: [], // {id, name, size, file, summary, kept: {summary, keptLanes, filter} | null, view}

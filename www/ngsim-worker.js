@@ -1,32 +1,20 @@
-// The NGSIM half of the worker (imported by www/worker.js, which routes every `ngsim-*` message
-// here). The page starts one worker just for NGSIM (www/ngsim.js) so the loaded files stay in
-// its wasm memory between messages; only what each file's filter kept is held.
+// The NGSIM half of the worker: its METHODS table, merged into www/worker.js's (one dispatch,
+// www/worker-bridge.js). The page starts one worker just for NGSIM (www/ngsim.js) so the
+// loaded files stay in its wasm memory between messages; only what each file's filter kept
+// is held.
 //
 // A file is streamed from `File.slice()` reads (the next chunk is read while the current one
 // is parsed) into an NgsimLoad, so a 1.5 GB file never sits in memory. A load yields between
 // chunks, so an `ngsim-cancel` message is seen and the load stops there; what was loaded
 // before stays.
 //
-// Messages in (each with `id`; the reply has the same id):
-//   ngsim-load {file, fileId, options}        -> ngsim-progress {bytes, total, rowsKept, ms}...,
-//                                                ngsim-loaded {summary, keptLanes: {period: [lanes]}, empty,
-//                                                timing: {totalMs, feedMs, finishMs}}
-//   ngsim-cancel {target}                     (the id of the load to stop; no reply)
-//   ngsim-forget {fileId}                     -> ngsim-done
-//   ngsim-lane {fileId, period, lane, options} -> ngsim-lane {data (typed arrays, transferred),
-//                                                vehicles, candidates}
-//   ngsim-platoon {fileId, leader | at: [t, y]} -> ngsim-platoon {platoon}
-//   ngsim-collapse {curves, fixed?, shifts?}  -> ngsim-collapse {collapse}
-//   ngsim-experiment {files, options}         -> ngsim-experiment {result} (importExperiment's)
-//   ngsim-sample {model, seed}                -> ngsim-sample {file: File, info}
-//   ngsim-near {fileId, at: [t, y]}           -> ngsim-near {vehicle: LaneVehicle | null}
-//   ngsim-field {fileId, period, lane, request} -> ngsim-field {field} (the lane's speed field)
-//   ngsim-bench {megabytes, chunk}            -> ngsim-bench {result}
-// Errors: {type: 'error', id, error: {message, problem?, cancelled?}}; a wasm panic is rethrown
-// to worker.js, which reports it (the page then starts a fresh worker).
+// The requests and results are METHODS's (below); a load posts `ngsim-progress {id, bytes,
+// total, rowsKept, ms}` between chunks. Errors: {type: 'error', id, error: {message, problem,
+// cancelled, panic}} (www/worker.js's words; a wasm panic makes the page start a fresh worker).
 import {
   NgsimLoad, checkExperimentFiles, collapseCurves, importExperiment, ngsimBenchText, ngsimSample, wasmMemoryBytes,
 } from './pkg/platoon_lab.js';
+import { transfer } from './worker-bridge.js';
 
 /** The worker's global scope (the page's type check knows the DOM's Window only). */
 const scope = /** @type {any} */ (self);
@@ -48,9 +36,7 @@ class Cancelled extends Error {
   }
 }
 
-function reply(id, type, body, transfer = []) {
-  scope.postMessage({ type, id, ...body }, transfer);
-}
+/** @typedef {[number, number]} At a point of the lane diagram: time s, position m */
 
 async function load({ id, file, fileId, options, chunk = CHUNK, depth = READ_AHEAD }) {
   const total = file.size;
@@ -80,7 +66,7 @@ async function load({ id, file, fileId, options, chunk = CHUNK, depth = READ_AHE
       const now = performance.now();
       feedMs += now - f0;
       if (now - lastPost > PROGRESS_MS) {
-        reply(id, 'ngsim-progress', { bytes: offset, total, rowsKept: loader.rowsKept, ms: now - t0 });
+        scope.postMessage({ type: 'ngsim-progress', id, bytes: offset, total, rowsKept: loader.rowsKept, ms: now - t0 });
         lastPost = now;
       }
     }
@@ -93,6 +79,7 @@ async function load({ id, file, fileId, options, chunk = CHUNK, depth = READ_AHE
     const finishMs = performance.now() - f0;
     const summary = dataset.summary();
     const empty = dataset.emptyFilter() ?? null; // the core's words for a filter that kept nothing
+    /** @type {Record<number, number[]>} */
     const keptLanes = {};
     summary.periods.forEach((_, p) => {
       const lanes = Array.from(dataset.keptLanes(p));
@@ -105,7 +92,7 @@ async function load({ id, file, fileId, options, chunk = CHUNK, depth = READ_AHE
       forget(fileId);
       files.set(fileId, { dataset, lane: null });
     }
-    reply(id, 'ngsim-loaded', { summary, keptLanes, empty, timing: { totalMs: parseMs, feedMs, finishMs } });
+    return { summary, keptLanes, empty, timing: { totalMs: parseMs, feedMs, finishMs } };
   } finally {
     cancelled.delete(id);
     if (!finished) loader.free();
@@ -126,7 +113,7 @@ function entry(fileId) {
   return f;
 }
 
-function lane({ id, fileId, period, lane: laneId, options }) {
+function lane({ fileId, period, lane: laneId, options }) {
   const f = entry(fileId);
   const next = f.dataset.lane(period, laneId, options);
   f.lane?.free();
@@ -137,11 +124,12 @@ function lane({ id, fileId, period, lane: laneId, options }) {
   const candidates = next.candidates();
   // Why none qualifies, with the core's counts (src/ngsim/platoon.rs candidate_shortfall).
   const shortfall = candidates.length === 0 ? next.noCandidates() : null;
-  reply(id, 'ngsim-lane', { data, vehicles, candidates, shortfall },
+  return transfer({ data, vehicles, candidates, shortfall },
     [data.t, data.y, data.v, data.start, data.end, data.flags, data.vehicleId, data.laneVehicle].map((a) => a.buffer));
 }
 
-function platoon({ id, fileId, leader, at }) {
+/** @param {{fileId: number, leader?: number, at?: At}} msg */
+function platoon({ fileId, leader, at }) {
   const f = entry(fileId);
   if (!f.lane) throw new Error('no lane diagram is open for this file');
   let i = leader;
@@ -150,41 +138,41 @@ function platoon({ id, fileId, leader, at }) {
     if (i === undefined) throw new Error(`no vehicle on the lane within 0.5 s of t = ${at[0].toFixed(1)} s`);
   }
   const p = f.lane.platoon(i);
-  reply(id, 'ngsim-platoon', { platoon: p }, [p.leaderTrace.t.buffer, p.leaderTrace.v.buffer]);
+  return transfer({ platoon: p }, [p.leaderTrace.t.buffer, p.leaderTrace.v.buffer]);
 }
 
 /** The speed field of a lane of a loaded file (the core's lane_field): the CLI's
  *  `field --ngsim … --json` document. */
-function field({ id, fileId, period, lane, request }) {
+function field({ fileId, period, lane, request }) {
   const f = entry(fileId);
-  reply(id, 'ngsim-field', { field: f.dataset.speedField(period, lane, request ?? undefined) });
+  return { field: f.dataset.speedField(period, lane, request ?? undefined) };
 }
 
-function near({ id, fileId, at }) {
+function near({ fileId, at }) {
   const f = files.get(fileId);
   const i = f?.lane?.vehicleNear(at[0], at[1]);
-  reply(id, 'ngsim-near', { vehicle: i === undefined ? null : f.laneVehicles[i] });
+  return { vehicle: i === undefined ? null : f.laneVehicles[i] };
 }
 
-async function experiment({ id, files, options }) {
+async function experiment({ files, options }) {
   // Experiment files are read whole: their count and sizes are checked by the core first.
   checkExperimentFiles(files.map((f) => f.name), files.map((f) => f.size));
   const bytes = [];
   for (const f of files) bytes.push(new Uint8Array(await f.arrayBuffer()));
   const result = importExperiment(bytes, options);
-  reply(id, 'ngsim-experiment', { result }, [result.time.buffer, result.leader.buffer]);
+  return transfer({ result }, [result.time.buffer, result.leader.buffer]);
 }
 
-function sample({ id, model, seed }) {
+function sample({ model, seed }) {
   const s = ngsimSample(model, seed);
   const { text, ...info } = s;
   const file = new File([text], `ngsim-sample-${model}-seed-${seed}.txt`, { type: 'text/plain' });
-  reply(id, 'ngsim-sample', { file, info });
+  return { file, info };
 }
 
 /** Parser throughput on the benchmark's text file, fed from JS in `chunk`-byte pieces as a
  *  load is (the copy into wasm memory included): best of `runs`. */
-function bench({ id, megabytes, chunk = CHUNK, runs = 3 }) {
+function bench({ megabytes, chunk = CHUNK, runs = 3 }) {
   const text = ngsimBenchText(megabytes * 1e6);
   const times = [];
   let rows = 0;
@@ -198,38 +186,52 @@ function bench({ id, megabytes, chunk = CHUNK, runs = 3 }) {
     ds.free();
   }
   const best = Math.min(...times);
-  reply(id, 'ngsim-bench', {
+  return {
     result: {
       bytes: text.length, rows, chunk, runs_ms: times, best_ms: best, mb_per_s: text.length / 1e6 / (best / 1000),
       wasm_memory_bytes: wasmMemoryBytes(),
     },
-  });
+  };
 }
 
-/** Handles one `ngsim-*` message. */
-export async function ngsimMessage(msg) {
-  try {
-    switch (msg.type) {
-      case 'ngsim-load': await load(msg); break;
-      case 'ngsim-cancel': cancelled.add(msg.target); break;
-      case 'ngsim-forget': forget(msg.fileId); reply(msg.id, 'ngsim-done', {}); break;
-      case 'ngsim-lane': lane(msg); break;
-      case 'ngsim-platoon': platoon(msg); break;
-      case 'ngsim-near': near(msg); break;
-      case 'ngsim-field': field(msg); break;
-      case 'ngsim-collapse':
-        reply(msg.id, 'ngsim-collapse', { collapse: collapseCurves(msg.curves, msg.fixed, msg.shifts) });
-        break;
-      case 'ngsim-experiment': await experiment(msg); break;
-      case 'ngsim-sample': sample(msg); break;
-      case 'ngsim-bench': bench(msg); break;
-      case 'ngsim-memory': reply(msg.id, 'ngsim-memory', { bytes: wasmMemoryBytes() }); break;
-      default: throw new Error(`unknown message type ${msg.type}`);
-    }
-  } catch (e) {
-    if (e instanceof WebAssembly.RuntimeError) throw e;
-    reply(msg.id, 'error', {
-      error: { message: e?.message ?? String(e), problem: e?.problem ?? null, cancelled: !!e?.cancelled, panic: false },
-    });
-  }
-}
+/**
+ * The NGSIM worker's methods, by request type: each takes the request (`id` and the fields
+ * named) and returns the result the page receives.
+ */
+export const METHODS = {
+  /** A file streamed into the worker's memory (the page's filter applied); progress between chunks.
+   *  @param {{id: number, file: File, fileId: number, options: any, chunk?: number, depth?: number}} msg
+   *  @returns {Promise<{summary: any, keptLanes: Record<number, number[]>, empty: any, timing: {totalMs: number, feedMs: number, finishMs: number}}>} */
+  'ngsim-load': (msg) => load(msg),
+  /** Stops load `target` at its next chunk (a message without `id`: no reply).
+   *  @param {{target: number}} msg */
+  'ngsim-cancel': (msg) => { cancelled.add(msg.target); },
+  /** Frees a loaded file. @param {{fileId: number}} msg @returns {{}} */
+  'ngsim-forget': (msg) => { forget(msg.fileId); return {}; },
+  /** A lane's diagram: typed arrays (transferred), its vehicles and platoon candidates.
+   *  @param {{fileId: number, period: number, lane: number, options: any}} msg
+   *  @returns {{data: any, vehicles: any[], candidates: any[], shortfall: any}} */
+  'ngsim-lane': (msg) => lane(msg),
+  /** The platoon led by vehicle `leader`, or by the vehicle nearest `at`, of the open lane.
+   *  @param {{fileId: number, leader?: number, at?: At}} msg @returns {{platoon: any}} */
+  'ngsim-platoon': (msg) => platoon(msg),
+  /** The open lane's vehicle near `at`, or null (a hover read-out).
+   *  @param {{fileId: number, at: At}} msg @returns {{vehicle: any}} */
+  'ngsim-near': (msg) => near(msg),
+  /** A lane's speed field (the CLI's `field --ngsim … --json` document).
+   *  @param {{fileId: number, period: number, lane: number, request: any}} msg @returns {{field: any}} */
+  'ngsim-field': (msg) => field(msg),
+  /** Platoon curves collapsed onto one (the core's collapseCurves).
+   *  @param {{curves: any, fixed?: (number | null)[], shifts?: any}} msg @returns {{collapse: any}} */
+  'ngsim-collapse': (msg) => ({ collapse: collapseCurves(msg.curves, msg.fixed, msg.shifts) }),
+  /** An experiment's platoon files read by the core (importExperiment).
+   *  @param {{files: File[], options: any}} msg @returns {Promise<{result: any}>} */
+  'ngsim-experiment': (msg) => experiment(msg),
+  /** A simulated NGSIM-format file of `model` (the sample), with what it holds.
+   *  @param {{model: string, seed: number}} msg @returns {{file: File, info: any}} */
+  'ngsim-sample': (msg) => sample(msg),
+  /** The parser's throughput. @param {{megabytes: number, chunk?: number, runs?: number}} msg @returns {{result: any}} */
+  'ngsim-bench': (msg) => bench(msg),
+  /** The worker's wasm memory, bytes. @param {object} [_msg] @returns {{bytes: number}} */
+  'ngsim-memory': (_msg) => ({ bytes: wasmMemoryBytes() }),
+};

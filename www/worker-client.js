@@ -1,9 +1,11 @@
-// One client for the page's module workers (www/worker.js, which speaks the protocol described
-// there): it spawns a worker with the compiled wasm module, waits for it to be ready, reports a
-// worker that could not start without restarting it in a loop (the next request starts it
-// again), restarts a worker that crashed, passes progress on, and cancels a request through an
-// AbortSignal, always with the one AbortError. The engine pool (www/engine.js) keeps several
-// clients, one request each; the NGSIM section (www/ngsim.js) one, with many requests in flight.
+// One client for the page's module workers (www/worker.js, whose METHODS table declares every
+// request: `request(type, body)` takes a method's name and resolves to what it returned,
+// typed from that table, www/worker-bridge.js): it spawns a worker with the compiled wasm
+// module, waits for it to be ready, reports a worker that could not start without restarting
+// it in a loop (the next request starts it again), restarts a worker that crashed, passes
+// progress on, and cancels a request through an AbortSignal, always with the one AbortError.
+// The engine pool (www/engine.js) keeps several clients, one request each; the NGSIM section
+// (www/ngsim.js) one, with many requests in flight.
 // Every client is watched by the status pill (www/status.js): its unanswered requests are work.
 import * as status from './status.js';
 
@@ -21,6 +23,20 @@ export class AbortError extends Error {
  * the refused file's problem (src/ngsim), `panic` marks a crash.
  * @typedef {Error & {parameter?: string | null, problem?: {message: string} | null, panic?: boolean}} WorkerError
  */
+
+/** @typedef {import('./worker.js').Methods} Methods every request, by type */
+/**
+ * A request's fields (its method's `msg` but the `id` the client adds).
+ * @template {keyof Methods} K
+ * @typedef {Omit<Parameters<Methods[K]>[0], 'id'>} Body
+ */
+/**
+ * What a request resolves to: its method's result.
+ * @template {keyof Methods} K
+ * @typedef {Awaited<ReturnType<Methods[K]>>} Result
+ */
+/** A request as one object, `{type, ...body}` (the engine's queue holds them).
+ *  @typedef {{[K in keyof Methods]: {type: K} & Body<K>}[keyof Methods]} Request */
 
 /**
  * @typedef {object} Pending
@@ -117,15 +133,16 @@ export class WorkerClient {
   }
 
   /**
-   * Sends `{type, id, ...body}` once the worker is ready; resolves with its reply, rejects
-   * with a WorkerError or, when `signal` aborts first, the AbortError.
-   * @param {string} type
-   * @param {object} [body]
+   * Sends `{type, id, ...body}` once the worker is ready; resolves with the result of method
+   * `type`, rejects with a WorkerError or, when `signal` aborts first, the AbortError.
+   * @template {keyof Methods} K
+   * @param {K} type
+   * @param {Body<K>} [body]
    * `quiet`: a look-up answered at once (a hover read-out), which the status pill does not show.
    * @param {{signal?: AbortSignal, onProgress?: (reply: any) => void, transfer?: Transferable[], quiet?: boolean}} [options]
-   * @returns {Promise<any>}
+   * @returns {Promise<Result<K>>}
    */
-  request(type, body = {}, { signal, onProgress, transfer = [], quiet = false } = {}) {
+  request(type, body = /** @type {Body<K>} */ ({}), { signal, onProgress, transfer = [], quiet = false } = {}) {
     if (signal?.aborted) return Promise.reject(new AbortError());
     this.start();
     const id = this.nextId++;
@@ -179,7 +196,7 @@ export class WorkerClient {
     this.pending.delete(data.id);
     status.changed();
     if (data.type !== 'error') {
-      job.resolve(data);
+      job.resolve(data.result);
       return;
     }
     /** @type {WorkerError} */

@@ -4,24 +4,17 @@
 // buffers transferred (no copy). Cancelling a job is terminating this worker; the page starts
 // a new one. The page talks to it through www/worker-client.js.
 //
-// Messages in:  {type: 'init', module} | {type: 'run', id, config} | {type: 'bench', id, models, seconds}
-//               | {type: 'crash-test', id, message} | {type: 'calib-eval', id, problem, candidates}
-//               | {type: 'calib-seeds', id, problem, candidate, from, to}
-//               | {type: 'sweep-cell', id, request, index} | {type: 'traj-window', id, config, window, interval}
-//               | {type: 'growth-transfer', id, config, car, segment} | {type: 'growth-occupancy', id, config, car, against}
-//               | {type: 'growth-amplitude', id, config} | {type: 'growth-occupancy-measured', id, config, car, record}
-//               | {type: 'speed-field', id, request} (www/field.js: {field, ms})
-//               | {type: 'parse-state', id, source: File | string, encoded} | {type: 'read-reference', id, file}
-//               | every ngsim-* message of www/ngsim-worker.js
-//               | {type: 'read-platoon', id, file, form} (a calibration's platoon file, www/calib-traj.js)
-// Messages out: {type: 'ready'} | {type: 'progress', id, fraction} | {type: 'result', id, result}
-//               | {type: 'error', id, error: {message, parameter, panic}}
-// A run's `result` is a PanelResult (below).
+// Its requests are METHODS's (below, with www/ngsim-worker.js's), one dispatch
+// (www/worker-bridge.js): `{type: 'init', module}` first, answered `{type: 'ready'}`; then
+// `{type, id, ...request}` answered `{type: 'result', id, result}`, `{type: 'progress', id,
+// fraction}` while a run runs, or `{type: 'error', id, error: {message, parameter, problem,
+// cancelled, panic}}`.
 import init, {
   PanelRun, benchRun, checkBytes, compareRun, crashTest, evaluateCandidates, growthAmplitude, growthOccupancy, growthOccupancyMeasured, growthTransfer, parseLabState, readPlatoonRecord, readReferenceCsv, runCandidateSeeds, speedField, sweepCell, trajectoryWindow,
   init as installPanicHook,
 } from './pkg/platoon_lab.js';
-import { ngsimMessage } from './ngsim-worker.js'; // every ngsim-* message (www/ngsim.js)
+import { METHODS as NGSIM_METHODS } from './ngsim-worker.js'; // every ngsim-* request (www/ngsim.js)
+import { serve, transfer } from './worker-bridge.js';
 import { extentsOf } from './extents.js';
 
 /** The worker's global scope (the page's type check knows the DOM's Window only). */
@@ -123,7 +116,7 @@ function describe(e) {
     // "panicked at src/…rs:L:C:\n<message>\n\nStack: …"
     message = lastConsoleError.replace(/^panicked at [^\n]*:\d+:\d+:\s*/, '').split('\n')[0] || message;
   }
-  return { message, parameter: e?.parameter ?? null, panic };
+  return { message, parameter: e?.parameter ?? null, problem: e?.problem ?? null, cancelled: !!e?.cancelled, panic };
 }
 
 /** A saved lab state read and checked by the core (parseLabState), here rather than on the
@@ -154,6 +147,7 @@ function buffers(value, out = []) {
   return out;
 }
 
+/** @param {{id: number, config: object}} msg @returns {PanelResult} */
 function run({ id, config }) {
   const t0 = performance.now();
   const job = new PanelRun(config);
@@ -178,7 +172,7 @@ function run({ id, config }) {
     finished = true;
     result.timing = { runMs: performance.now() - t0 };
     result.extents = extentsOf(result);
-    scope.postMessage({ type: 'result', id, result }, buffers(result));
+    return transfer(result, buffers(result));
   } finally {
     if (!finished) job.free();
   }
@@ -187,7 +181,7 @@ function run({ id, config }) {
 /** The native `platoon-lab bench` workload and loop, except that runs are timed in batches of
  *  at least 25 ms: a worker's clock ticks in 0.1 ms steps, coarser than one SDAM or KKW run.
  *  At least three batches, then until `seconds` are used; the best and median rates. */
-function bench({ id, models, seconds }) {
+function bench({ models, seconds }) {
   const results = [];
   for (const model of models) {
     const rates = [];
@@ -212,8 +206,72 @@ function bench({ id, models, seconds }) {
       runs: seed - 1,
     });
   }
-  scope.postMessage({ type: 'result', id, result: results });
+  return results;
 }
+
+/**
+ * The engine worker's methods, by request type (and the NGSIM worker's): each takes the
+ * request (`id` and the fields named) and returns the `result` the page receives.
+ */
+const METHODS = {
+  /** A panel run, in slices with progress between them. @param {{id: number, config: object}} msg */
+  run: (msg) => run(msg),
+  /** The engine benchmark. @param {{models: string[], seconds: number}} msg
+   *  @returns {{model: string, vehicle_updates_per_s: number, median_vehicle_updates_per_s: number, runs: number}[]} */
+  bench: (msg) => bench(msg),
+  /** A panic on purpose (the crash self-test). @param {{message?: string}} msg @returns {void} */
+  'crash-test': (msg) => crashTest(msg.message ?? 'requested'),
+  /** A calibration's candidates, scored by the core's objective (src/calib).
+   *  @param {{problem: any, candidates: number[][]}} msg @returns {any[]} */
+  'calib-eval': (msg) => evaluateCandidates(msg.problem, msg.candidates),
+  /** A share of one std-curve candidate's seeds (www/calib.js scores the shares together).
+   *  @param {{problem: any, candidate: number[], from: number, to: number}} msg @returns {any} */
+  'calib-seeds': (msg) => runCandidateSeeds(msg.problem, msg.candidate, msg.from, msg.to),
+  /** One panel of a paired comparison on its common seeds (www/compare.js reports them together).
+   *  @param {{request: any, index: number}} msg @returns {any} */
+  'compare-run': (msg) => compareRun(msg.request, msg.index),
+  /** A panel's transfer from car K − 1 to K (www/growth.js): its first seed run again.
+   *  @param {{config: any, car: number, segment?: any}} msg @returns {any} */
+  'growth-transfer': (msg) => growthTransfer(msg.config, msg.car, msg.segment ?? undefined),
+  /** A panel's peak-to-peak amplitude ratio per link (www/growth.js): its seeds run again.
+   *  @param {{config: any}} msg @returns {any} */
+  'growth-amplitude': (msg) => growthAmplitude(msg.config),
+  /** A panel's follower against a measured platoon's (www/growth-measured.js).
+   *  @param {{config: any, car: number, record: any}} msg @returns {any} */
+  'growth-occupancy-measured': (msg) => growthOccupancyMeasured(msg.config, msg.car, msg.record),
+  /** A panel's occupancy of car `car` (against another panel's, when given).
+   *  @param {{config: any, car: number, against?: any}} msg @returns {any} */
+  'growth-occupancy': (msg) => growthOccupancy(msg.config, msg.car, msg.against ?? undefined),
+  /** A panel's speed field (www/field.js): its first seed run again at the model's step, timed.
+   *  @param {{request: any}} msg @returns {{field: any, ms: number}} */
+  'speed-field': (msg) => {
+    const t0 = performance.now();
+    const field = speedField(msg.request);
+    return { field, ms: performance.now() - t0 };
+  },
+  /** Cell `index` of a parameter map. @param {{request: any, index: number}} msg @returns {any} */
+  'sweep-cell': (msg) => sweepCell(msg.request, msg.index),
+  /** A zoomed diagram's detail: the panel's first seed recorded again inside the window (www/zoom.js).
+   *  @param {{config: any, window: number[], interval: number}} msg @returns {any} */
+  'traj-window': (msg) => {
+    const result = trajectoryWindow(msg.config, msg.window, msg.interval);
+    return transfer(result, buffers(result));
+  },
+  /** A saved lab state, checked by the core. @param {{source: File | string, encoded: boolean}} msg @returns {Promise<any>} */
+  'parse-state': (msg) => parseState(msg),
+  /** A field reference CSV. @param {{file: File}} msg @returns {Promise<any>} */
+  'read-reference': (msg) => readReference(msg),
+  /** A trajectory calibration's platoon file (www/calib-traj.js), refused by its size before it is read.
+   *  @param {{file: File, form: any}} msg @returns {Promise<any>} */
+  'read-platoon': async (msg) => {
+    checkBytes(msg.file.name, msg.file.size);
+    const bytes = new Uint8Array(await msg.file.arrayBuffer());
+    return readPlatoonRecord(bytes, msg.file.name, msg.form);
+  },
+  ...NGSIM_METHODS,
+};
+
+/** @typedef {typeof METHODS} Methods every request the page can send, by type */
 
 scope.onmessage = async (event) => {
   const msg = event.data;
@@ -225,52 +283,7 @@ scope.onmessage = async (event) => {
       return;
     }
     await ready;
-    if (msg.type === 'run') run(msg);
-    else if (msg.type === 'bench') bench(msg);
-    else if (msg.type === 'crash-test') crashTest(msg.message ?? 'requested');
-    else if (msg.type === 'calib-eval') {
-      // a calibration's candidates, scored by the core's objective (src/calib)
-      scope.postMessage({ type: 'result', id: msg.id, result: evaluateCandidates(msg.problem, msg.candidates) });
-    } else if (msg.type === 'calib-seeds') {
-      // a share of one std-curve candidate's seeds (www/calib.js scores the shares together)
-      scope.postMessage({ type: 'result', id: msg.id, result: runCandidateSeeds(msg.problem, msg.candidate, msg.from, msg.to) });
-    } else if (msg.type === 'compare-run') {
-      // one panel of a paired comparison on its common seeds (www/compare.js reports them together)
-      scope.postMessage({ type: 'result', id: msg.id, result: compareRun(msg.request, msg.index) });
-    } else if (msg.type === 'growth-transfer') {
-      // a panel's transfer from car K − 1 to K (www/growth.js): its first seed run again
-      scope.postMessage({ type: 'result', id: msg.id, result: growthTransfer(msg.config, msg.car, msg.segment ?? undefined) });
-    } else if (msg.type === 'growth-amplitude') {
-      // a panel's peak-to-peak amplitude ratio per link (www/growth.js): its seeds run again
-      scope.postMessage({ type: 'result', id: msg.id, result: growthAmplitude(msg.config) });
-    } else if (msg.type === 'growth-occupancy-measured') {
-      // a panel's follower against a measured platoon's (www/growth-measured.js)
-      scope.postMessage({ type: 'result', id: msg.id, result: growthOccupancyMeasured(msg.config, msg.car, msg.record) });
-    } else if (msg.type === 'growth-occupancy') {
-      scope.postMessage({ type: 'result', id: msg.id, result: growthOccupancy(msg.config, msg.car, msg.against ?? undefined) });
-    } else if (msg.type === 'speed-field') {
-      // a panel's speed field (www/field.js): its first seed run again at the model's step, timed
-      const t0 = performance.now();
-      const field = speedField(msg.request);
-      scope.postMessage({ type: 'result', id: msg.id, result: { field, ms: performance.now() - t0 } });
-    } else if (msg.type === 'sweep-cell') {
-      scope.postMessage({ type: 'result', id: msg.id, result: sweepCell(msg.request, msg.index) });
-    }
-    else if (msg.type === 'traj-window') {
-      // a zoomed diagram's detail: the panel's first seed recorded again inside the window (www/zoom.js)
-      const result = trajectoryWindow(msg.config, msg.window, msg.interval);
-      scope.postMessage({ type: 'result', id: msg.id, result }, buffers(result));
-    }
-    else if (msg.type === 'parse-state') scope.postMessage({ type: 'result', id: msg.id, result: await parseState(msg) });
-    else if (msg.type === 'read-reference') scope.postMessage({ type: 'result', id: msg.id, result: await readReference(msg) });
-    else if (msg.type === 'read-platoon') {
-      // a trajectory calibration's platoon file, refused by its size before it is read
-      checkBytes(msg.file.name, msg.file.size);
-      const bytes = new Uint8Array(await msg.file.arrayBuffer());
-      scope.postMessage({ type: 'result', id: msg.id, result: readPlatoonRecord(bytes, msg.file.name, msg.form) });
-    }
-    else if (msg.type.startsWith('ngsim-')) await ngsimMessage(msg);
-    else throw new Error(`unknown message type ${msg.type}`);
+    await serve(scope, METHODS, msg);
   } catch (e) {
     scope.postMessage({ type: 'error', id: msg.id, error: describe(e) });
   }
