@@ -59,7 +59,8 @@ fn no_collision_and_speeds_within_limits_with_the_paper_parameters() {
 
 #[test]
 fn ovm_with_leader_noise_reports_its_collisions() {
-    // SPEC.md: OVM with leader noise brings headways below a car length; the run must say so.
+    // OVM with leader noise brings headways below a car length (docs/MODELS.md#perturbations);
+    // the run must say so.
     let r = run(&spec("ovm"), &paper::figure7_scenario(), 1).unwrap();
     assert!(r.min_gap < 0.0, "min gap {}", r.min_gap);
     assert!(r.collisions > 0);
@@ -268,7 +269,7 @@ fn kkw_positions_are_whole_cells_and_follow_steps_1_to_3() {
 
 #[test]
 fn sdam_speeds_do_not_depend_on_delta() {
-    // SPEC.md: with every car starting δ apart, δ only shifts positions.
+    // With every car starting δ apart, δ only shifts positions (docs/MODELS.md#sdam).
     let mut a = spec("sdam");
     let mut b = spec("sdam");
     a.set("delta", 1.5).unwrap();

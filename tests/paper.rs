@@ -62,7 +62,8 @@ fn classical_models_are_string_unstable_at_38_kmh() {
         assert!(s.hinf > 1.0 && !s.string_stable, "{m}: ‖H‖∞ = {}", s.hinf);
         assert!(s.omega > 0.0);
     }
-    // FVDM with SPEC.md's parameters is only marginally unstable (‖H‖∞ ≈ 1.005).
+    // FVDM with the paper's parameters is only marginally unstable (‖H‖∞ ≈ 1.005,
+    // docs/MODELS.md#stability).
     let spec = ModelSpec::preset("fvdm").unwrap();
     let s = analysis::stability(spec.acceleration_model().unwrap().as_ref(), v0).unwrap();
     assert!((s.hinf - 1.005).abs() < 0.002, "fvdm ‖H‖∞ = {}", s.hinf);

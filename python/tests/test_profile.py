@@ -1,4 +1,4 @@
-"""Identifiability of a calibration (issue 23 item 1): calibrate(...) returns the CLI's
+"""Identifiability of a calibration: calibrate(...) returns the CLI's
 ``identifiability``, ``profile``, ``threshold`` and ``profile_budget``; ``profile=0`` turns them
 off; ``profile_mode="slice"`` slices through the best set; bad options and profiles past the
 evaluations limit raise ValueError with the core's message before anything runs."""

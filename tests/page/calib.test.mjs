@@ -1,4 +1,4 @@
-// Page tests of the panels' Calibrate and Map sections (issue 8): small scenarios and budgets
+// Page tests of the panels' Calibrate and Map sections: small scenarios and budgets
 // so the whole file takes seconds. Screenshots go to artifacts/ (look at them).
 import { test, before, after } from 'node:test';
 import assert from 'node:assert/strict';

@@ -1,4 +1,4 @@
-// Page tests of the experiment import (issue 9 item 1, www/ngsim-experiment.js): an
+// Page tests of the experiment import (www/ngsim-experiment.js): an
 // OpenACC-style file imports with only its speed columns as speeds and a window (the steady
 // default, typed, dragged on Figure 5b), several per-vehicle files (headerless, different
 // rates) merge on a common time base, and an import error stays visible until the user acts.

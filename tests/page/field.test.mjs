@@ -1,4 +1,4 @@
-// A panel's Speed field section (www/field.js over src/web/field.rs, issue 24 item 4), by
+// A panel's Speed field section (www/field.js over src/web/field.rs), by
 // keyboard: opened, the field of the panel's first seed is computed on an engine worker and
 // drawn; its CSV is the CLI's `field --out` text and its cells the CLI's `field --json`
 // numbers, bit for bit, for the paper's 95-car, 1500 s IDM run; the page's time for it is

@@ -1,4 +1,4 @@
-// Page tests of the figures and Table 1 as the paper shows them (issue 9, item 4): Table 1 at
+// Page tests of the figures and Table 1 as the paper shows them: Table 1 at
 // 1366 px with the paper's column, the fit formula, the ranking note and its CSV; the verdict
 // words; unshared axes fitted to each panel; speed axes from 0; Figure 8's speed and gap plots
 // in a 2-car set-up with the traced cars following N. Screenshots go to artifacts/.

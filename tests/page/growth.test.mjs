@@ -1,4 +1,4 @@
-// A panel's Growth section (www/growth.js over src/web/growth.rs, issue 26), by keyboard: Γ per
+// A panel's Growth section (www/growth.js over src/web/growth.rs), by keyboard: Γ per
 // link equals the ratios of the panel's own std curves (each seed's, then their mean and s.d.
 // over seeds, as `std --json`), the IDM's Welch estimate matches its linear |H(jω)| within 3 %
 // where the coherence is at least 0.99 (tests/growth.rs's tolerance), a refusal is shown at

@@ -1,4 +1,4 @@
-// Hostile and oversized input for the page (issue 12): links, saved JSON files, reference and
+// Hostile and oversized input for the page: links, saved JSON files, reference and
 // experiment CSVs. For each, the page stays responsive (a setTimeout ping measured in the page
 // stays under 200 ms throughout), shows a refusal naming the field, keeps the lab it showed,
 // and its address bar holds the state actually shown. Also: the security headers of the
@@ -24,9 +24,9 @@ after(async () => {
 const panel = (n) => `.panel[data-panel="${n}"]`;
 /** No task of the page's main thread may run longer than this (ms) while it refuses input:
  *  the page would not answer a ping for that long. Measured with the Long Tasks API (every
- *  main-thread task over 50 ms, with its duration) rather than a timer's lateness, which on
- *  this shared 2-core machine is up to ~450 ms with the page idle while other builds run: the
- *  operating system's scheduling, not the page. */
+ *  main-thread task over 50 ms, with its duration) rather than a timer's lateness, which on a
+ *  busy shared machine can reach hundreds of milliseconds with the page idle: the operating
+ *  system's scheduling, not the page. */
 const PING_MS = 200;
 
 async function ready(page) {
@@ -112,7 +112,7 @@ const STATES = [
   ['100 000 traced cars', `{"panels":[{"scenario":{"trace_cars":[${many(100000)}]}}]}`, 'panels[0].scenario.trace_cars', /a list of 100000 entries; at most 100 allowed here/],
   ['200 000 reference values', `{"reference":{"std":[${many(200000, '0.5')}]},"panels":[]}`, 'reference.std', /a list of 200000 entries; at most 100000 allowed here/],
   ['1001 seeds', '{"panels":[{"seeds":1001}]}', 'panels[0].seeds', /1001 seeds is more than the limit of 1000 seeds/],
-  ['a heavy lab (issue item 6)', `{"panels":[${many(12, '{"scenario":{"n_vehicles":100000,"duration":1980,"window":[300,1980],"trajectory_interval":10,"trace_cars":[]}}')}]}`, 'panels[0].scenario.trajectory_interval', /recorded samples \(trajectories of 100000 cars every 10 s.* is more than the limit of 10000000 recorded samples/],
+  ['a heavy lab', `{"panels":[${many(12, '{"scenario":{"n_vehicles":100000,"duration":1980,"window":[300,1980],"trajectory_interval":10,"trace_cars":[]}}')}]}`, 'panels[0].scenario.trajectory_interval', /recorded samples \(trajectories of 100000 cars every 10 s.* is more than the limit of 10000000 recorded samples/],
 ];
 
 async function openWithLab(viewport) {
@@ -203,7 +203,7 @@ test('hostile and oversized JSON files are refused before or while reading, and 
     assert.ok(await lag(page) < PING_MS, `${name}: worst ${await lag(page)} ms`);
     await page.evaluate(() => { window.lagObserver.takeRecords(); window.__lag = 0; });
   }
-  // Issue 12 item 1: traced cars 1, 2, …, 25 000 000: 214 MB of JSON. Refused by its size
+  // Traced cars 1, 2, …, 25 000 000: 214 MB of JSON. Refused by its size
   // before it is read.
   const big = join(TMP, 'trace-cars-25M.json');
   const fd = openSync(big, 'w');
@@ -318,7 +318,7 @@ test('NGSIM section: a file over the byte cap is named once; a binary experiment
 });
 
 test('a bad link at start-up is refused by name and the default shown, with its own address; + Panel stops at the limit and the lab reopens', async () => {
-  // Issue 12 item 2's repro: t = 99 used to become the preset without a word.
+  // t = 99 is refused with its field, never replaced by the preset without a word.
   const bad = `#lab=${encodeURIComponent('{"panels":[{"spec":{"model":"idm","params":{"t":99}}}]}')}`;
   const { page, context, errors } = await lab.open(bad);
   await ready(page);
@@ -327,7 +327,7 @@ test('a bad link at start-up is refused by name and the default shown, with its 
   const state = await page.evaluate(() => window.platoonLab.state());
   assert.deepEqual(state.panels.map((p) => p.spec.model), ['2d-idm']);
   assert.deepEqual(await hashState(page), JSON.parse(JSON.stringify(state))); // as JSON: no undefined fields
-  // + Panel up to the core's 12, then off (issue 12 item 3: a 13-panel lab could not reopen).
+  // + Panel up to the core's 12, then off (a lab of more panels than the limit could not be reopened).
   const limit = await page.evaluate(() => window.platoonLab.limits().panels);
   assert.equal(limit, 12);
   for (let i = 1; i < limit; i += 1) await page.click('#add-panel');
@@ -392,7 +392,7 @@ test('heavy requests: above the budget refused with size and limit; long ones as
   assert.match(await page.locator(`${panel(1)} .panel-msg`).innerText(), /1\.5e12 vehicle-updates .* is more than the limit of 2e10 vehicle-updates/);
   assert.doesNotMatch(await page.locator('body').innerText(), /--limit/, 'no page message tells of the CLI\'s --limit');
   assert.equal((await page.evaluate(() => window.platoonLab.state())).panels[0].seeds, 5);
-  // Cancelled, the panel's settings are those of its plots again (issue 9): 95 cars, not the
+  // Cancelled, the panel's settings are those of its plots again: 95 cars, not the
   // 100 000 that never ran.
   await page.click(`${panel(1)} button.cancel`);
   assert.equal((await page.evaluate(() => window.platoonLab.state())).panels[0].scenario.n_vehicles, 95);

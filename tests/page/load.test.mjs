@@ -7,10 +7,8 @@
 //
 // Before the page drew in chunks (www/draws.js), took the shared axes' ranges from the worker,
 // built a lab's panels one per task (their Calibrate and Map sections once opened) and kept
-// long labs out of the address bar, the mixed load's cycles here had tasks of 281–443 ms and
-// pings 316–537 ms late, and the 10^4-cell link a task of 371 ms and a ping 553 ms late (with
-// the main thread favoured as below; on the machine as it was, with builds beside the tests,
-// tasks of 1.1–2 s and pings 1.8–2.6 s late, and 4.7 s and 11 s for the link).
+// long labs out of the address bar, the mixed load's cycles and the 10^4-cell link held the
+// main thread for longer than ANSWER_MS (the page's timings are in docs/BENCHMARKS.md).
 import { test, before, after } from 'node:test';
 import assert from 'node:assert/strict';
 import { browserMemory, favourMainThreads, mainThreadProbe, startLab } from './harness.mjs';
@@ -26,9 +24,7 @@ after(async () => {
 const panel = (n) => `.panel[data-panel="${n}"]`;
 
 /** The longest the main thread may keep the page from answering, ms: no task longer, and no
- *  50 ms ping later than this. Measured since the fixes (five runs): the cycles' tasks at most
- *  57–66 ms and pings at most 98–169 ms late (the first cycle after the warm-up the latest);
- *  the link's tasks at most 68–85 ms and pings 111–158 ms. */
+ *  50 ms ping later than this; the page now stays well inside it (docs/BENCHMARKS.md). */
 const ANSWER_MS = 200;
 
 async function ready(page) {
@@ -38,10 +34,9 @@ async function ready(page) {
 }
 
 /** Opens the page with the probe and its main thread favoured (harness.mjs favourMainThreads):
- *  on this 2-core machine, shared with builds and with the page's own two engine workers and
- *  the browser's software raster, the operating system kept the main thread waiting between
- *  and within tasks (a task's wall time 3–4× its thread time in a trace; with nothing to do
- *  but its workers busy, a ping 188 ms late), and the test measured the machine, not the page. */
+ *  on a small machine shared with builds, with the page's own engine workers and the browser's
+ *  software raster, the operating system can keep the main thread waiting between and within
+ *  tasks, and the test would measure the machine, not the page. */
 async function openProbed() {
   const opened = await lab.open('', { init: mainThreadProbe });
   await ready(opened.page);

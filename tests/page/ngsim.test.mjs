@@ -265,7 +265,7 @@ test('dropped files: a portal CSV with two locations, names shown as text; the u
   await context.close();
 });
 
-test('the problem list says which kinds a summary cannot know, and shows them once rows are kept (issue 12 item 8)', async () => {
+test('the problem list says which kinds a summary cannot know, and shows them once rows are kept', async () => {
   const { page, context, errors } = await lab.open('', VIEW);
   await ready(page);
   const header = 'Vehicle_ID,Frame_ID,Total_Frames,Global_Time,Local_X,Local_Y,Global_X,Global_Y,v_length,v_Width,v_Class,v_Vel,v_Acc,Lane_ID,Preceding,Following,Space_Headway,Time_Headway,Location';
@@ -308,7 +308,7 @@ test('the problem list says which kinds a summary cannot know, and shows them on
   await context.close();
 });
 
-test('a selection that keeps nothing says why in the core\'s words (issue 12 item 8)', async () => {
+test('a selection that keeps nothing says why in the core\'s words', async () => {
   const { page, context, errors } = await lab.open('', VIEW);
   await ready(page);
   // Car 1 on lane 1 in the first period, car 2 on lane 2 five minutes later (a second period).

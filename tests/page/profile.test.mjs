@@ -1,4 +1,4 @@
-// Page tests of a calibration's identifiability (issue 23): after a small 2D-IDM calibration the
+// Page tests of a calibration's identifiability: after a small 2D-IDM calibration the
 // page profiles the fitted parameters on its workers; the verdicts, intervals and profiles are
 // the CLI's `calibrate --json` for the same request bit for bit (the same core), each
 // parameter has a badge and a profile plot, Cancel keeps the finished points, the saved lab

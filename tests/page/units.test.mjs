@@ -1,4 +1,4 @@
-// Page tests of one unit per quantity (issue 21 item 7): v_max of the IDM family is typed and
+// Page tests of one unit per quantity: v_max of the IDM family is typed and
 // read in km/h (the paper's unit) in the parameter form, the calibration's bounds and result,
 // and the map's axes, hover read-out and axis titles, while every request the core gets is in
 // the model's m/s, converted by the core's one function (text::to_model): bounds typed as

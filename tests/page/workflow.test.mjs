@@ -1,4 +1,4 @@
-// Page tests of issue 9's workflow: files opened by keyboard alone, the saved state holding the
+// Page tests of the workflow by keyboard: files opened by keyboard alone, the saved state holding the
 // NGSIM and experiment work, the state after Cancel, refusals of unknown models and fields,
 // history entries, an axe-core accessibility check and the 390 px layout. Screenshots go to
 // artifacts/workflow-*.png (look at them).

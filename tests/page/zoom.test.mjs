@@ -1,4 +1,4 @@
-// Page tests of the time–space diagram as an instrument (issue 24): zoom, pan and reset by
+// Page tests of the time–space diagram as an instrument: zoom, pan and reset by
 // mouse and by keyboard, each read back from the view in the saved state; a link with a view
 // reopens at it, a bad one is refused by its field; "link views"; following a car by click and
 // by its number; the detail re-run of a fine zoom equals the coarse record bit for bit where
