@@ -1,4 +1,4 @@
-// The worker protocol's one dispatch (www/worker-bridge.js, issue 22 item 4): a request is sent
+// The worker protocol's one dispatch (www/worker-bridge.js): a request is sent
 // by its method's name and resolves to what the method returned; a type no METHODS table has
 // is answered with an error naming it; an error keeps its cancelled and problem fields.
 import { test, before, after } from 'node:test';
