@@ -2,7 +2,7 @@
 // so the whole file takes seconds. Screenshots go to artifacts/ (look at them).
 import { test, before, after } from 'node:test';
 import assert from 'node:assert/strict';
-import { startLab, screenshotPath } from './harness.mjs';
+import { ready, screenshotPath, startLab } from './harness.mjs';
 
 /** The form shows a parameter as the core's shownParams does: in the paper's unit (v_max of
  *  the IDM family in km/h) to 12 significant digits; the panel keeps the exact value. */
@@ -31,12 +31,6 @@ function link(scenario = {}, seeds = 2) {
     panels: [{ spec: { model: '2d-idm', params: {} }, scenario, seed: 1, seeds }],
   };
   return `#lab=${encodeURIComponent(JSON.stringify(state))}`;
-}
-
-async function ready(page) {
-  await page.waitForFunction(() => window.platoonLab && document.getElementById('status')?.dataset.state !== 'loading',
-    null, { timeout: 15000 });
-  await page.evaluate(() => window.platoonLab.idle());
 }
 
 async function open(page, section) {

@@ -4,7 +4,7 @@
 // preset on both measures, a refusal and a cancel keep the last comparison.
 import { test, before, after } from 'node:test';
 import assert from 'node:assert/strict';
-import { startLab, screenshotPath } from './harness.mjs';
+import { ready, screenshotPath, startLab } from './harness.mjs';
 
 let lab;
 before(async () => {
@@ -26,12 +26,6 @@ function link() {
   return `#lab=${encodeURIComponent(JSON.stringify(state))}`;
 }
 
-async function ready(page) {
-  await page.waitForFunction(() => window.platoonLab && document.getElementById('status')?.dataset.state === 'ready',
-    null, { timeout: 60000 });
-  await page.evaluate(() => window.platoonLab.idle());
-}
-
 const state = (page) => page.$eval('#compare-status', (e) => e.dataset.state);
 async function finished(page) {
   await page.waitForFunction(() => ['done', 'error', 'cancelled'].includes(document.getElementById('compare-status')?.dataset.state ?? ''),
@@ -41,7 +35,7 @@ const rows = (page, table) => page.$$eval(`#compare .${table} tbody tr`, (rs) =>
 
 test('by keyboard: each panel scored as Table 1 scores it, the calibrated set better on both measures', async () => {
   const { page, context, errors, foreign } = await lab.open(link());
-  await ready(page);
+  await ready(page, { status: 'ready' });
   await page.focus('#compare-seeds');
   await page.keyboard.press('Control+A');
   await page.keyboard.type('6');
@@ -113,7 +107,7 @@ test('panels of different scenarios are refused by name', async () => {
     ],
   };
   const { page, context, errors } = await lab.open(`#lab=${encodeURIComponent(JSON.stringify(state0))}`);
-  await ready(page);
+  await ready(page, { status: 'ready' });
   await page.click('#compare-run');
   assert.equal(await state(page), 'error');
   assert.match(await page.textContent('#compare-status'), /#2 IDM’s scenario differs from #1 IDM’s/);

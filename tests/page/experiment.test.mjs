@@ -6,7 +6,7 @@
 import { test, before, after } from 'node:test';
 import assert from 'node:assert/strict';
 import { readFileSync } from 'node:fs';
-import { startLab, screenshotPath } from './harness.mjs';
+import { ready, screenshotPath, startLab } from './harness.mjs';
 
 let lab;
 before(async () => {
@@ -18,13 +18,6 @@ after(async () => {
 
 const VIEW = { viewport: { width: 1366, height: 900 } };
 const OPENACC = new URL('../data/openacc-astazero-040719-platoon9.csv', import.meta.url);
-
-async function ready(page) {
-  await page.waitForFunction(() => window.platoonLab?.ngsim && document.getElementById('status')?.dataset.state !== 'loading',
-    null, { timeout: 20000 });
-  await page.evaluate(() => window.platoonLab.idle());
-  await page.evaluate(() => window.platoonLab.ngsim.workerReady());
-}
 
 async function shot(page, selector, name) {
   const box = await page.locator(selector).evaluate((el) => {
@@ -74,7 +67,7 @@ async function pick(page, files) {
 
 test('an OpenACC-style file imports with only its speed columns as speeds and the steady window; a typed or dragged window is used', async () => {
   const { page, context, errors } = await lab.open('', VIEW);
-  await ready(page);
+  await ready(page, { ngsim: true });
   await pick(page, { name: 'acc.csv', mimeType: 'text/csv', buffer: openaccStyle() });
   let x = await experiment(page);
   const roles = Object.fromEntries(x.files[0].columns.map((c) => [c.name, c.role]));
@@ -136,7 +129,7 @@ test('an OpenACC-style file imports with only its speed columns as speeds and th
 
 test('the real OpenACC AstaZero platoon 9 file: five speed columns, the steady part of the leader', async () => {
   const { page, context, errors } = await lab.open('', VIEW);
-  await ready(page);
+  await ready(page, { ngsim: true });
   await pick(page, { name: 'openacc-astazero-040719-platoon9.csv', mimeType: 'text/csv', buffer: readFileSync(OPENACC) });
   const x = await experiment(page);
   assert.deepEqual(x.order.map((c) => c.column), [1, 2, 3, 4, 5].map((k) => `SpeedDoppler${k}`));
@@ -151,7 +144,7 @@ test('the real OpenACC AstaZero platoon 9 file: five speed columns, the steady p
 
 test('several per-vehicle files (headerless, 30, 10 and 25 Hz) merge on a common time base, car order from the names and editable', async () => {
   const { page, context, errors } = await lab.open('', VIEW);
-  await ready(page);
+  await ready(page, { ngsim: true });
   await pick(page, [
     { name: 'car1.csv', mimeType: 'text/csv', buffer: vehicleFile(1, 30, 0) },
     { name: 'car3.csv', mimeType: 'text/csv', buffer: vehicleFile(3, 25, 0.2) },
@@ -192,7 +185,7 @@ test('several per-vehicle files (headerless, 30, 10 and 25 Hz) merge on a common
 
 test('an import error stays visible until the user acts, and nothing else replaces it', async () => {
   const { page, context, errors } = await lab.open('', VIEW);
-  await ready(page);
+  await ready(page, { ngsim: true });
   await pick(page, { name: 'acc.csv', mimeType: 'text/csv', buffer: openaccStyle() });
   // Accel1 taken as a speed: refused with its line and column.
   await page.selectOption('#ngsim .exp-role[data-column="Accel1"]', 'speed');
@@ -242,7 +235,7 @@ test('a reopened experiment curve re-runs on its files picked again: the saved r
     { name: 'car3.csv', mimeType: 'text/csv', buffer: vehicleFile(3, 25, 0.2) },
   ];
   const { page, context, errors } = await lab.open('', VIEW);
-  await ready(page);
+  await ready(page, { ngsim: true });
   await pick(page, files);
   // settings away from the detected ones: car 3 second, km/h, a typed window
   await page.focus('#ngsim .exp-car:nth-child(3) .exp-up');
@@ -263,7 +256,7 @@ test('a reopened experiment curve re-runs on its files picked again: the saved r
 
   // a fresh page from the link, the files picked again in another order
   const again = await lab.open(hash, VIEW);
-  await ready(again.page);
+  await ready(again.page, { ngsim: true });
   await again.page.waitForFunction(() => window.platoonLab.ngsim.curves().length === 1, null, { timeout: 20000 });
   await pick(again.page, [files[2], files[0], files[1]]);
   const x = await experiment(again.page);

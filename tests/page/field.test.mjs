@@ -12,7 +12,7 @@ import { mkdtempSync, readFileSync } from 'node:fs';
 import { execFileSync } from 'node:child_process';
 import { tmpdir } from 'node:os';
 import { join } from 'node:path';
-import { nativeCli, startLab, screenshotPath } from './harness.mjs';
+import { nativeCli, ready, screenshotPath, startLab } from './harness.mjs';
 
 let lab;
 before(async () => {
@@ -30,12 +30,6 @@ const state = (field) => ({
   panels: [{ spec: { model: 'idm', params: {} }, scenario: {}, seed: 1, seeds: 1, ...(field ? { field } : {}) }],
 });
 const link = (field) => `#lab=${encodeURIComponent(JSON.stringify(state(field)))}`;
-
-async function ready(page) {
-  await page.waitForFunction(() => window.platoonLab && document.getElementById('status')?.dataset.state === 'ready',
-    null, { timeout: 120000 });
-  await page.evaluate(() => window.platoonLab.idle());
-}
 
 const F = '.panel[data-panel="1"] details.speed-field';
 /** Waits until the section shows a field (not busy) whose summary matches `re`. */
@@ -55,7 +49,7 @@ const median = (v) => [...v].sort((a, b) => a - b)[Math.floor(v.length / 2)];
 
 test('Speed field by keyboard: the CLI\'s field bit for bit, timed, the cell read out, refusals at the field', async () => {
   const { page, context, errors, foreign } = await lab.open(link());
-  await ready(page);
+  await ready(page, { status: 'ready' });
   await page.focus(`${F} summary`);
   await page.keyboard.press('Enter');
   await drawn(page);
@@ -155,7 +149,7 @@ test('Speed field by keyboard: the CLI\'s field bit for bit, timed, the cell rea
 
 test('the Speed field section is saved: a link reopens it with the same field; a tampered saved field is refused by name', async () => {
   const { page, context, errors } = await lab.open(link());
-  await ready(page);
+  await ready(page, { status: 'ready' });
   await page.click(`${F} summary`);
   await drawn(page);
   await page.fill(`${F} input[data-field="dt"]`, '20');
@@ -174,7 +168,7 @@ test('the Speed field section is saved: a link reopens it with the same field; a
   assert.deepEqual(s.panels[0].field, { open: true, quantity: 'density', cell: [20, 250], window: [300, 1500] });
 
   const again = await lab.open(hash);
-  await ready(again.page);
+  await ready(again.page, { status: 'ready' });
   await drawn(again.page, /cells of 20 s × 250 m over 300–1500 s/);
   assert.equal(await again.page.$eval(F, (d) => d.open), true);
   assert.equal(await again.page.inputValue(`${F} input[data-field="dt"]`), '20');
@@ -201,7 +195,7 @@ test('the Speed field section is saved: a link reopens it with the same field; a
 
 test('at 390 px the open Speed field section runs off nothing: its fields wrap, the plot fits', async () => {
   const { page, context, errors } = await lab.open(link({ open: true }), { viewport: { width: 390, height: 800 } });
-  await ready(page);
+  await ready(page, { status: 'ready' });
   await drawn(page);
   const over = await page.evaluate(() => document.documentElement.scrollWidth - document.documentElement.clientWidth);
   assert.ok(over <= 0, `${over} px of horizontal overflow`);
@@ -217,7 +211,7 @@ test('the NGSIM lane\'s speed field: a section under the lane diagram, the CLI\'
   const file = join(dir, 'sample.txt');
   execFileSync(nativeCli(), ['export-ngsim', '--out', file]);
   const { page, context, errors } = await lab.open('', { viewport: { width: 1500, height: 1000 } });
-  await ready(page);
+  await ready(page, { status: 'ready' });
   await page.setInputFiles('#ngsim input.ngsim-input', file);
   await page.waitForFunction(() => window.platoonLab.ngsim.files()[0]?.view, null, { timeout: 60000 });
   await page.evaluate(() => window.platoonLab.ngsim.idle());

@@ -5,7 +5,7 @@
 import { test, before, after } from 'node:test';
 import assert from 'node:assert/strict';
 import { readFileSync } from 'node:fs';
-import { startLab, screenshotPath } from './harness.mjs';
+import { ready, screenshotPath, startLab } from './harness.mjs';
 
 let lab;
 before(async () => {
@@ -16,12 +16,6 @@ after(async () => {
 });
 
 const panel = (n) => `.panel[data-panel="${n}"]`;
-
-async function ready(page) {
-  await page.waitForFunction(() => window.platoonLab && document.getElementById('status')?.dataset.state !== 'loading',
-    null, { timeout: 30000 });
-  await page.evaluate(() => window.platoonLab.idle());
-}
 
 /** Table 1's cells by row, as the page shows them. */
 async function table(page) {

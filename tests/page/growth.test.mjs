@@ -9,7 +9,7 @@ import { test, before, after } from 'node:test';
 import assert from 'node:assert/strict';
 import { readFileSync } from 'node:fs';
 import { execFileSync } from 'node:child_process';
-import { nativeCli, startLab, screenshotPath } from './harness.mjs';
+import { nativeCli, ready, screenshotPath, startLab } from './harness.mjs';
 
 let lab;
 before(async () => {
@@ -40,12 +40,6 @@ function link() {
   return `#lab=${encodeURIComponent(JSON.stringify(state))}`;
 }
 
-async function ready(page) {
-  await page.waitForFunction(() => window.platoonLab && document.getElementById('status')?.dataset.state === 'ready',
-    null, { timeout: 120000 });
-  await page.evaluate(() => window.platoonLab.idle());
-}
-
 /** Rows of a CSV text as arrays of numbers (empty cells NaN), header apart. */
 function parse(text) {
   const [head, ...rows] = text.trim().split('\n');
@@ -66,7 +60,7 @@ const transferDone = (page) => page.waitForFunction((s) => {
 
 test('Growth by keyboard: Γ from the std curves, the IDM transfer on its theory, refusals at the field, the overlap distance', async () => {
   const { page, context, errors, foreign } = await lab.open(link());
-  await ready(page);
+  await ready(page, { status: 'ready' });
   await page.focus(`${P1} summary`);
   await page.keyboard.press('Enter');
   await transferDone(page);
@@ -193,7 +187,7 @@ test('the Growth section is saved: a link reopens it open, with its fields, and 
     ],
   });
   const { page, context, errors } = await lab.open(`#lab=${encodeURIComponent(JSON.stringify(state()))}`);
-  await ready(page);
+  await ready(page, { status: 'ready' });
   await page.click(`${P1} summary`);
   await transferDone(page);
   await page.fill(`${P1} input[data-growth="car"]`, '3');
@@ -220,7 +214,7 @@ test('the Growth section is saved: a link reopens it open, with its fields, and 
 
   // The link reopens the section open, its fields as typed, and the same numbers.
   const again = await lab.open(hash);
-  await ready(again.page);
+  await ready(again.page, { status: 'ready' });
   await again.page.waitForFunction((s) => /to #2 OVM =/.test(document.querySelector(s)?.textContent ?? ''), `${P1} .growth-distance`, { timeout: 60000 });
   await transferDone(again.page);
   assert.equal(await again.page.$eval(P1, (d) => d.open), true);
@@ -249,7 +243,7 @@ test('Γ of the peak-to-peak speed: the panel\'s seeds run again on a worker, th
   const small = { n_vehicles: 6, duration: 900, window: [100, 900], perturbation: { kind: 'ornstein-uhlenbeck', sd: 0.1, correlation_time: 10 } };
   const state = { version: 1, sharedAxes: true, reference: null, panels: [{ spec: { model: 'idm', params: {} }, scenario: small, seed: 1, seeds: 3 }] };
   const { page, context, errors } = await lab.open(`#lab=${encodeURIComponent(JSON.stringify(state))}`);
-  await ready(page);
+  await ready(page, { status: 'ready' });
   await page.focus(`${P1} summary`);
   await page.keyboard.press('Enter');
   await transferDone(page);
@@ -291,7 +285,7 @@ test('a measured platoon in the Growth section: its transfer beside the panel\'s
   const small = { n_vehicles: 6, duration: 900, window: [100, 900], perturbation: { kind: 'ornstein-uhlenbeck', sd: 0.1, correlation_time: 10 } };
   const state = { version: 1, sharedAxes: true, reference: null, panels: [{ spec: { model: 'idm', params: {} }, scenario: small, seed: 1, seeds: 1 }] };
   const { page, context, errors } = await lab.open(`#lab=${encodeURIComponent(JSON.stringify(state))}`);
-  await ready(page);
+  await ready(page, { status: 'ready' });
   await page.click(`${P1} summary`);
   await transferDone(page);
   const file = new URL('../data/openacc-astazero-040719-platoon9.csv', import.meta.url);

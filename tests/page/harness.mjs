@@ -34,6 +34,27 @@ export const CHROMIUM_ARGS = [
   '--disable-dev-shm-usage',
 ];
 
+/** How long ready() waits for the page to load: the wasm, the first panel's runs and (with
+ *  `ngsim`) the NGSIM section's worker on this loaded 2-core machine, the longest a page test
+ *  needed (field and growth: 120 s). One value for every page test. */
+export const READY_TIMEOUT_MS = 120000;
+
+/** Waits until the page has loaded and is idle: `#status` has left 'loading' (with
+ *  `{ status: 'ready' }`: says 'ready'), then `platoonLab.idle()`; with `{ ngsim: true }` the
+ *  NGSIM section is there too and its worker loaded (only then may a test take the page
+ *  offline).
+ *  @param {import('playwright-core').Page} page
+ *  @param {{status?: 'loaded' | 'ready', ngsim?: boolean}} [options] */
+export async function ready(page, { status = 'loaded', ngsim = false } = {}) {
+  await page.waitForFunction(({ wantReady, wantNgsim }) => {
+    const state = document.getElementById('status')?.dataset.state;
+    return window.platoonLab && (!wantNgsim || window.platoonLab.ngsim)
+      && (wantReady ? state === 'ready' : state !== 'loading');
+  }, { wantReady: status === 'ready', wantNgsim: ngsim }, { timeout: READY_TIMEOUT_MS });
+  await page.evaluate(() => window.platoonLab.idle());
+  if (ngsim) await page.evaluate(() => window.platoonLab.ngsim.workerReady());
+}
+
 /** Starts the server and a browser. `lab.open(hash)` gives a fresh page with its records. */
 export async function startLab({ extraArgs = [] } = {}) {
   const server = await startServer(ROOT, 0);

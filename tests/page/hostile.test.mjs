@@ -7,7 +7,7 @@ import { test, before, after } from 'node:test';
 import assert from 'node:assert/strict';
 import { closeSync, ftruncateSync, mkdirSync, openSync, readFileSync, rmSync, writeFileSync, writeSync } from 'node:fs';
 import { join } from 'node:path';
-import { ARTIFACTS, ROOT, startLab, screenshotPath } from './harness.mjs';
+import { ARTIFACTS, ROOT, ready, screenshotPath, startLab } from './harness.mjs';
 import { CSP, SECURITY_HEADERS } from './server.mjs';
 
 let lab;
@@ -28,12 +28,6 @@ const panel = (n) => `.panel[data-panel="${n}"]`;
  *  busy shared machine can reach hundreds of milliseconds with the page idle: the operating
  *  system's scheduling, not the page. */
 const PING_MS = 200;
-
-async function ready(page) {
-  await page.waitForFunction(() => window.platoonLab && document.getElementById('status')?.dataset.state !== 'loading',
-    null, { timeout: 15000 });
-  await page.evaluate(() => window.platoonLab.idle());
-}
 
 /** Starts recording the page's long tasks: `window.__lag` is the longest so far (ms). */
 async function startPing(page) {

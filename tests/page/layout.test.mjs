@@ -5,7 +5,7 @@
 // artifacts/layout-*.png (look at them).
 import { test, before, after } from 'node:test';
 import assert from 'node:assert/strict';
-import { startLab, screenshotPath } from './harness.mjs';
+import { ready, screenshotPath, startLab } from './harness.mjs';
 
 let lab;
 before(async () => {
@@ -16,12 +16,6 @@ after(async () => {
 });
 
 const panel = (n) => `.panel[data-panel="${n}"]`;
-
-async function ready(page) {
-  await page.waitForFunction(() => window.platoonLab && document.getElementById('status')?.dataset.state !== 'loading',
-    null, { timeout: 30000 });
-  await page.evaluate(() => window.platoonLab.idle());
-}
 
 /** Opens every panel's Parameters and Scenario sections (their fields are laid out only then). */
 async function openSettings(page) {

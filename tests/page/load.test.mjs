@@ -11,7 +11,7 @@
 // main thread for longer than ANSWER_MS (the page's timings are in docs/BENCHMARKS.md).
 import { test, before, after } from 'node:test';
 import assert from 'node:assert/strict';
-import { browserMemory, favourMainThreads, mainThreadProbe, startLab } from './harness.mjs';
+import { browserMemory, favourMainThreads, mainThreadProbe, ready, startLab } from './harness.mjs';
 
 let lab;
 before(async () => {
@@ -26,12 +26,6 @@ const panel = (n) => `.panel[data-panel="${n}"]`;
 /** The longest the main thread may keep the page from answering, ms: no task longer, and no
  *  50 ms ping later than this; the page now stays well inside it (docs/BENCHMARKS.md). */
 const ANSWER_MS = 200;
-
-async function ready(page) {
-  await page.waitForFunction(() => window.platoonLab && document.getElementById('status')?.dataset.state !== 'loading',
-    null, { timeout: 30000 });
-  await page.evaluate(() => window.platoonLab.idle());
-}
 
 /** Opens the page with the probe and its main thread favoured (harness.mjs favourMainThreads):
  *  on a small machine shared with builds, with the page's own engine workers and the browser's

@@ -6,7 +6,7 @@
 import { test, before, after } from 'node:test';
 import assert from 'node:assert/strict';
 import { readFileSync } from 'node:fs';
-import { startLab, screenshotPath } from './harness.mjs';
+import { ready, screenshotPath, startLab } from './harness.mjs';
 
 let lab;
 before(async () => {
@@ -17,14 +17,6 @@ after(async () => {
 });
 
 const VIEW = { viewport: { width: 1500, height: 1000 } };
-
-async function ready(page) {
-  await page.waitForFunction(() => window.platoonLab?.ngsim && document.getElementById('status')?.dataset.state !== 'loading',
-    null, { timeout: 20000 });
-  await page.evaluate(() => window.platoonLab.idle());
-  // Both workers loaded: only then may a test take the page offline.
-  await page.evaluate(() => window.platoonLab.ngsim.workerReady());
-}
 
 /** A screenshot of one element of the full page (not covered by the sticky header). */
 async function shot(page, selector, name) {
@@ -110,7 +102,7 @@ function tinyText(cars = 4, frames = 50) {
 
 test('the sample file: summary from its content, lane diagram with the lane changers in blue, candidates, std plot', async (t) => {
   const { page, context, errors, foreign } = await lab.open('', VIEW);
-  await ready(page);
+  await ready(page, { ngsim: true });
   const bytes = await loadSample(page);
   const text = bytes.toString('utf8');
   const lines = text.split('\n').filter((l) => l.trim());
@@ -173,7 +165,7 @@ test('the sample file: summary from its content, lane diagram with the lane chan
 
 test('hovering the diagram names the vehicle; clicking takes it as leader; the thresholds rebuild the lane', async () => {
   const { page, context, errors } = await lab.open('', VIEW);
-  await ready(page);
+  await ready(page, { ngsim: true });
   await loadSample(page);
   // Vehicle 30's position at t = 150 s: read it from the lane's data, find its pixel.
   const target = await page.evaluate(() => {
@@ -217,7 +209,7 @@ test('hovering the diagram names the vehicle; clicking takes it as leader; the t
 
 test('dropped files: a portal CSV with two locations, names shown as text; the user keeps one location', async () => {
   const { page, context, errors } = await lab.open('', VIEW);
-  await ready(page);
+  await ready(page, { ngsim: true });
   const header = 'Vehicle_ID,Frame_ID,Total_Frames,Global_Time,Local_X,Local_Y,Global_X,Global_Y,v_length,v_Width,v_Class,v_Vel,v_Acc,Lane_ID,Preceding,Following,Space_Headway,Time_Headway,Location';
   const rows = [];
   const evil = '<img src=x onerror="window.pwned=1">';
@@ -267,7 +259,7 @@ test('dropped files: a portal CSV with two locations, names shown as text; the u
 
 test('the problem list says which kinds a summary cannot know, and shows them once rows are kept', async () => {
   const { page, context, errors } = await lab.open('', VIEW);
-  await ready(page);
+  await ready(page, { ngsim: true });
   const header = 'Vehicle_ID,Frame_ID,Total_Frames,Global_Time,Local_X,Local_Y,Global_X,Global_Y,v_length,v_Width,v_Class,v_Vel,v_Acc,Lane_ID,Preceding,Following,Space_Headway,Time_Headway,Location';
   const rows = [];
   for (const [loc, lane] of [['us-101', 2], ['i-80', 1]]) {
@@ -310,7 +302,7 @@ test('the problem list says which kinds a summary cannot know, and shows them on
 
 test('a selection that keeps nothing says why in the core\'s words', async () => {
   const { page, context, errors } = await lab.open('', VIEW);
-  await ready(page);
+  await ready(page, { ngsim: true });
   // Car 1 on lane 1 in the first period, car 2 on lane 2 five minutes later (a second period).
   const lines = [];
   for (const [id, first, lane] of [[1, 100, 1], [2, 3100, 2]]) {
@@ -338,7 +330,7 @@ test('a selection that keeps nothing says why in the core\'s words', async () =>
 
 test('bad files show their file:line:column message and the previous results stay', async () => {
   const { page, context, errors } = await lab.open('', VIEW);
-  await ready(page);
+  await ready(page, { ngsim: true });
   await loadSample(page);
   const before = await files(page);
   const laneInk = await ink(page, '#ngsim .lane-canvas');
@@ -387,7 +379,7 @@ test('bad files show their file:line:column message and the previous results sta
 
 test('a long load shows progress and can be cancelled; what was loaded stays', async () => {
   const { page, context, errors } = await lab.open('', VIEW);
-  await ready(page);
+  await ready(page, { ngsim: true });
   await loadSample(page);
   // A 640 MB file made in the page from the sample repeated (a Blob of references, no copy).
   await page.evaluate(() => {
@@ -428,7 +420,7 @@ test('a long load shows progress and can be cancelled; what was loaded stays', a
 
 test('two platoons collapse onto one curve with the shift shown and editable; field reference and leader replay (offline)', async () => {
   const { page, context, errors, foreign } = await lab.open('', VIEW);
-  await ready(page);
+  await ready(page, { ngsim: true });
   await context.setOffline(true);
   await loadSample(page);
   // The chosen leaders are drawn on the lane diagram in their curves' colours (palette 0 is
@@ -498,7 +490,7 @@ test('two platoons collapse onto one curve with the shift shown and editable; fi
 
 test('a panic in the NGSIM worker is reported, the worker restarted, and the file can be kept again', async () => {
   const { page, context } = await lab.open('', VIEW);
-  await ready(page);
+  await ready(page, { ngsim: true });
   await loadSample(page);
   const reply = await page.evaluate(() => window.platoonLab.ngsim.crashTest('on purpose'));
   assert.match(reply, /NGSIM worker crashed: crash test: on purpose/);
@@ -518,7 +510,7 @@ test('a panic in the NGSIM worker is reported, the worker restarted, and the fil
 
 test('an NGSIM worker that cannot load says why, is not restarted in a loop, and starts at the next request', async () => {
   const { page, context } = await lab.open('', VIEW);
-  await ready(page);
+  await ready(page, { ngsim: true });
   // From now on the worker script does not load (as if the page had gone offline before it had).
   let fetches = 0;
   await context.route('**/www/worker.js*', (route) => { fetches += 1; return route.abort(); });
@@ -556,7 +548,7 @@ test('an NGSIM worker that cannot load says why, is not restarted in a loop, and
 
 test('an experiment CSV gives its std curve (roles detected, unit picked by the user) and merges', async () => {
   const { page, context, errors } = await lab.open('', VIEW);
-  await ready(page);
+  await ready(page, { ngsim: true });
   // Car k's speed 36 + k·sin(t) km/h over whole periods: its std is k/√2 km/h.
   const rows = ['time,lead,c2,c3,c4,c5,note'];
   const n = 2000;

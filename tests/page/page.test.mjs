@@ -3,7 +3,7 @@
 import { test, before, after } from 'node:test';
 import assert from 'node:assert/strict';
 import { readFileSync } from 'node:fs';
-import { startLab, screenshotPath } from './harness.mjs';
+import { ready as pageReady, screenshotPath, startLab } from './harness.mjs';
 
 let lab;
 before(async () => {
@@ -15,11 +15,10 @@ after(async () => {
 
 const panel = (n) => `.panel[data-panel="${n}"]`;
 
+/** The harness's ready(), then the NGSIM section's worker too if the section is there: only
+ *  then may a test take the page offline. */
 async function ready(page) {
-  await page.waitForFunction(() => window.platoonLab && document.getElementById('status')?.dataset.state !== 'loading',
-    null, { timeout: 15000 });
-  await page.evaluate(() => window.platoonLab.idle());
-  // The NGSIM section's worker too: only then may a test take the page offline.
+  await pageReady(page);
   await page.evaluate(() => window.platoonLab.ngsim?.workerReady());
 }
 

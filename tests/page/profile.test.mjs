@@ -8,7 +8,7 @@
 import { test, before, after } from 'node:test';
 import assert from 'node:assert/strict';
 import { execFileSync } from 'node:child_process';
-import { nativeCli, startLab, screenshotPath } from './harness.mjs';
+import { nativeCli, ready, screenshotPath, startLab } from './harness.mjs';
 
 let lab;
 before(async () => {
@@ -24,11 +24,6 @@ const panel = (n) => `.panel[data-panel="${n}"]`;
 function link(seeds = 2) {
   const state = { version: 1, sharedAxes: true, reference: null, panels: [{ spec: { model: '2d-idm', params: {} }, scenario: {}, seed: 1, seeds }] };
   return `#lab=${encodeURIComponent(JSON.stringify(state))}`;
-}
-
-async function ready(page) {
-  await page.waitForFunction(() => window.platoonLab && document.getElementById('status')?.dataset.state !== 'loading', null, { timeout: 15000 });
-  await page.evaluate(() => window.platoonLab.idle());
 }
 
 async function openCalibrate(page) {

@@ -5,7 +5,7 @@ import { test, before, after } from 'node:test';
 import assert from 'node:assert/strict';
 import { readFileSync, readdirSync } from 'node:fs';
 import { join } from 'node:path';
-import { ROOT, startLab } from './harness.mjs';
+import { ROOT, ready, startLab } from './harness.mjs';
 
 let lab;
 before(async () => {
@@ -24,17 +24,11 @@ async function coreTables(page) {
   });
 }
 
-async function ready(page) {
-  await page.waitForFunction(() => window.platoonLab && document.getElementById('status')?.dataset.state === 'ready',
-    null, { timeout: 30000 });
-  await page.evaluate(() => window.platoonLab.idle());
-}
-
 const options = (page, selector) => page.$$eval(`${selector} option`, (os) => os.map((o) => [o.value, o.textContent]));
 
 test('the model pickers list exactly the core registry, in its order', async () => {
   const { page, context, errors } = await lab.open();
-  await ready(page);
+  await ready(page, { status: 'ready' });
   const core = await coreTables(page);
   assert.ok(core.models.length >= 8);
   assert.deepEqual(await options(page, '.panel[data-panel="1"] select.model'), core.models.map((m) => [m.id, `${m.label} — ${m.name}`]));
@@ -52,11 +46,11 @@ test('the model pickers list exactly the core registry, in its order', async () 
 
 test('the Figure 7 button runs the core\'s Figure 7 experiment', async () => {
   const { page, context, errors } = await lab.open();
-  await ready(page);
+  await ready(page, { status: 'ready' });
   const core = await coreTables(page);
   const fig7 = core.paper.experiments.find((e) => e.id === 'figure7');
   await page.click('#figure7');
-  await ready(page);
+  await ready(page, { status: 'ready' });
   const state = await page.evaluate(() => window.platoonLab.state());
   assert.deepEqual(state.panels.map((p) => p.spec.model), fig7.models);
   for (const p of state.panels) {
@@ -69,7 +63,7 @@ test('the Figure 7 button runs the core\'s Figure 7 experiment', async () => {
 
 test('no script of the page spells a model id, label or name (the core owns them)', async () => {
   const { page, context } = await lab.open();
-  await ready(page);
+  await ready(page, { status: 'ready' });
   const { models } = await coreTables(page);
   await context.close();
   const dir = join(ROOT, 'www');

@@ -7,7 +7,7 @@
 // convergence plot's log axis and the map CSV's header.
 import { test, before, after } from 'node:test';
 import assert from 'node:assert/strict';
-import { startLab } from './harness.mjs';
+import { ready, startLab } from './harness.mjs';
 
 let lab;
 before(async () => {
@@ -27,12 +27,6 @@ function link(model = 'idm') {
 
 function hashState(url) {
   return JSON.parse(decodeURIComponent(new URL(url).hash.replace(/^#lab=/, '')));
-}
-
-async function ready(page) {
-  await page.waitForFunction(() => window.platoonLab && document.getElementById('status')?.dataset.state !== 'loading',
-    null, { timeout: 15000 });
-  await page.evaluate(() => window.platoonLab.idle());
 }
 
 async function open(page, section) {

@@ -6,7 +6,7 @@ import { test, before, after } from 'node:test';
 import assert from 'node:assert/strict';
 import { readFileSync } from 'node:fs';
 import { createRequire } from 'node:module';
-import { startLab, screenshotPath } from './harness.mjs';
+import { ready, screenshotPath, startLab } from './harness.mjs';
 
 /** axe-core's browser build (tests/page/package.json), evaluated in the page. */
 const AXE = readFileSync(createRequire(import.meta.url).resolve('axe-core/axe.min.js'), 'utf8');
@@ -18,13 +18,6 @@ before(async () => {
 after(async () => {
   await lab?.close();
 });
-
-async function ready(page) {
-  await page.waitForFunction(() => window.platoonLab?.ngsim && document.getElementById('status')?.dataset.state !== 'loading',
-    null, { timeout: 20000 });
-  await page.evaluate(() => window.platoonLab.idle());
-  await page.evaluate(() => window.platoonLab.ngsim.workerReady());
-}
 
 /** Presses Tab (from the focus where it is) until `selector` has the focus; fails after `max`
  *  presses, so a control Tab skips is caught. Returns the number of presses. */
@@ -57,7 +50,7 @@ test('keyboard only: Open JSON, Load CSV and the NGSIM drop zone open the file c
   // key press could beat it (the drop zone's, about one run in two). One listener for the whole
   // test keeps it on.
   page.on('filechooser', () => {});
-  await ready(page);
+  await ready(page, { ngsim: true });
   // Open JSON: Tab to its button, Enter opens the chooser.
   await tabTo(page, 'button[aria-label^="Open JSON"]');
   const [json] = await Promise.all([page.waitForEvent('filechooser'), page.keyboard.press('Enter')]);
@@ -99,7 +92,7 @@ async function setField(page, n, param, value) {
 
 test('the status pill says running, then cancelled; after Cancel the form, the URL and Save JSON are the plots\' settings again', async () => {
   const { page, context, errors } = await lab.open();
-  await ready(page);
+  await ready(page, { ngsim: true });
   assert.equal(await page.getAttribute('#status', 'data-state'), 'ready');
   await setField(page, 1, 'seeds', 1000);
   await page.locator(`${panel(1)} .progress:not([hidden]), dialog.ask`).first().waitFor();
@@ -154,7 +147,7 @@ async function streamText(stream) {
 
 test('an unknown model, an unknown field or a null in an opened JSON or link is refused by name; the lab shown stays', async () => {
   const { page, context } = await lab.open();
-  await ready(page);
+  await ready(page, { ngsim: true });
   const before = await page.evaluate(() => JSON.stringify(window.platoonLab.state()));
   const cases = [
     ['{"panels":[{"spec":{"model":"gipps","params":{}}}]}', /panels\[0\]\.spec\.model.*unknown variant `gipps`/],
@@ -181,7 +174,7 @@ test('an unknown model, an unknown field or a null in an opened JSON or link is 
 
 test('Paper comparison and Figure 7 push a history entry: Back restores the previous lab', async (t) => {
   const { page, context, errors } = await lab.open();
-  await ready(page);
+  await ready(page, { ngsim: true });
   await setField(page, 1, 'seeds', 2);
   await page.evaluate(() => window.platoonLab.idle());
   const mine = await page.evaluate(() => window.platoonLab.state().panels.map((p) => [p.spec.model, p.seeds]));
@@ -226,7 +219,7 @@ const ngsimIdle = (page) => page.evaluate(() => window.platoonLab.ngsim.idle());
 
 test('Save JSON holds the NGSIM work (platoons, shifts, merged fit, experiment curves) and Table 1; reopening restores it without the files', async () => {
   const { page, context, errors } = await lab.open('', { viewport: { width: 1500, height: 1000 } });
-  await ready(page);
+  await ready(page, { ngsim: true });
   await page.click('#ngsim .try-sample');
   await page.waitForFunction(() => window.platoonLab.ngsim.files()[0]?.view, null, { timeout: 60000 });
   await ngsimIdle(page);
@@ -280,7 +273,7 @@ test('Save JSON holds the NGSIM work (platoons, shifts, merged fit, experiment c
 
   // A fresh page, without any file: Open JSON brings it all back.
   const again = await lab.open('', { viewport: { width: 1500, height: 1000 } });
-  await ready(again.page);
+  await ready(again.page, { ngsim: true });
   await again.page.setInputFiles('#import-state', { name: 'work.json', mimeType: 'application/json', buffer: Buffer.from(JSON.stringify(saved)) });
   await again.page.waitForFunction((k) => window.platoonLab.ngsim.curves().length === k, taken + 1, { timeout: 30000 });
   await ngsimIdle(again.page);
@@ -303,7 +296,7 @@ test('Save JSON holds the NGSIM work (platoons, shifts, merged fit, experiment c
   assert.ok(hash.length <= 8192, `the link is ${hash.length} characters`);
   assert.ok(!hash.includes('leaderTrace'), 'no leader series in the link');
   const third = await lab.open(hash, { viewport: { width: 1500, height: 1000 } });
-  await ready(third.page);
+  await ready(third.page, { ngsim: true });
   await third.page.waitForFunction((k) => window.platoonLab.ngsim.curves().length === k, taken + 1, { timeout: 30000 });
   assert.deepEqual(await third.page.evaluate(() => window.platoonLab.ngsim.curves().map((c) => c.std)), back.map((c) => c.std));
   // Re-running the saved selection: with the file loaded again, the saved thresholds and each
@@ -329,7 +322,7 @@ test('Save JSON holds the NGSIM work (platoons, shifts, merged fit, experiment c
 
 test('exports: every button has its own accessible name; PNGs are 3× the plot on screen', async () => {
   const { page, context } = await lab.open();
-  await ready(page);
+  await ready(page, { ngsim: true });
   const names = await page.evaluate(() => [...document.querySelectorAll('button')].filter((b) => b.checkVisibility()).map((b) => b.getAttribute('aria-label') || b.textContent.trim()));
   const png = names.filter((x) => /^PNG/.test(x));
   assert.ok(png.length >= 5, png.join(' | '));
@@ -394,7 +387,7 @@ async function screenshotSvg(context, svg, name) {
 
 test('SVG export by keyboard: a panel\'s std plot and the NGSIM Figure 3 save as SVG of the plot\'s size, with their axis titles; the plots stay', async () => {
   const { page, context, errors } = await lab.open('', { viewport: { width: 1500, height: 1000 } });
-  await ready(page);
+  await ready(page, { ngsim: true });
   await recordBlobTypes(page);
   const names = await page.evaluate(() => [...document.querySelectorAll('button')].filter((b) => b.checkVisibility()).map((b) => b.getAttribute('aria-label') || b.textContent.trim()));
   const svgs = names.filter((x) => /^SVG of /.test(x));
@@ -447,7 +440,7 @@ test('SVG export by keyboard: a panel\'s std plot and the NGSIM Figure 3 save as
 
 test('an SVG that cannot be drawn says why in the panel, and the plots stay', async () => {
   const { page, context, errors } = await lab.open();
-  await ready(page);
+  await ready(page, { ngsim: true });
   await recordBlobTypes(page);
   // Only the leader traced: the gap plot has no follower to draw (its canvas is blank).
   await page.locator(`${panel(1)} details.settings`).nth(1).locator('summary').click();
@@ -458,7 +451,7 @@ test('an SVG that cannot be drawn says why in the panel, and the plots stay', as
   // the export's message appears.
   await traced.blur();
   await page.waitForFunction(() => window.platoonLab.state().panels[0].scenario.trace_cars.join() === '1');
-  await ready(page);
+  await ready(page, { ngsim: true });
   const std = `${panel(1)} canvas[data-plot="std"]`;
   const before = await page.$eval(std, (c) => c.toDataURL());
   await page.locator(`${panel(1)} figure[data-plot="gap"] button.svg`).focus();
@@ -486,7 +479,7 @@ async function axeViolations(page) {
 
 test('axe-core finds no serious or critical violation: the lab, the NGSIM section with a file, settings open', async () => {
   const { page, context } = await lab.open('', { viewport: { width: 1366, height: 900 } });
-  await ready(page);
+  await ready(page, { ngsim: true });
   for (const d of await page.locator('details').all()) await d.evaluate((el) => { el.open = true; });
   await page.click('#ngsim .try-sample');
   await page.waitForFunction(() => window.platoonLab.ngsim.files()[0]?.view, null, { timeout: 60000 });
@@ -500,7 +493,7 @@ test('axe-core finds no serious or critical violation: the lab, the NGSIM sectio
 
 test('at 390 px nothing runs off the screen: no horizontal overflow, with NGSIM work and Table 1 shown', async () => {
   const { page, context } = await lab.open('', { viewport: { width: 390, height: 844 } });
-  await ready(page);
+  await ready(page, { ngsim: true });
   await page.click('#ngsim .try-sample');
   await page.waitForFunction(() => window.platoonLab.ngsim.files()[0]?.view, null, { timeout: 60000 });
   await page.evaluate(() => window.platoonLab.ngsim.addCandidate(0));

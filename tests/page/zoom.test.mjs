@@ -5,7 +5,7 @@
 // their samples coincide. Screenshots of a zoomed diagram and the follow plot go to artifacts/.
 import { test, before, after } from 'node:test';
 import assert from 'node:assert/strict';
-import { startLab, screenshotPath } from './harness.mjs';
+import { ready as pageReady, screenshotPath, startLab } from './harness.mjs';
 
 let lab;
 before(async () => {
@@ -25,10 +25,9 @@ function link(panels, extra = {}) {
 }
 const idm = (more = {}) => ({ spec: { model: 'idm', params: {} }, scenario: small, seed: 1, seeds: 1, ...more });
 
+/** The harness's ready(), then `panels` panels each drawn at least once. */
 async function ready(page, panels = 1) {
-  await page.waitForFunction(() => window.platoonLab && document.getElementById('status')?.dataset.state !== 'loading',
-    null, { timeout: 15000 });
-  await page.evaluate(() => window.platoonLab.idle());
+  await pageReady(page);
   await page.waitForFunction((n) => [...document.querySelectorAll('.panel')].length === n
     && [...document.querySelectorAll('.panel')].every((p) => Number(p.dataset.draws) >= 1), panels, { timeout: 30000 });
 }
