@@ -89,11 +89,6 @@ impl Idm {
         Idm { params, eq11 }
     }
 
-    /// The parameters.
-    pub fn params(&self) -> &IdmParams {
-        &self.params
-    }
-
     /// Closed-form equilibrium gap: s_e(v) = (d0 + v·T) / √(1 − (v/v_max)⁴).
     pub fn equilibrium_gap(&self, v: f64) -> f64 {
         let p = &self.params;

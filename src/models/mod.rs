@@ -24,9 +24,9 @@
 //!    (variant, params type, preset, model type, id, label, name, source, stochastic): that
 //!    gives the [`ModelSpec`] variant and its serde name, the [`MODELS`] registry entry, the
 //!    preset, the id and the dispatch. The page, the CLI and Python list it from the registry.
-//! 3. Add its golden hash to `GOLDEN` in `tests/web.rs` (run the test; the message prints the
-//!    line to paste), natively and in the browser the same; a model without one fails
-//!    `every_model_has_a_golden_row`. Its step's test against its equations goes in
+//! 3. Add its golden hash to `GOLDEN` in `tests/golden_common/mod.rs` (run `--test golden`:
+//!    the message prints the line to paste), natively and in the browser (`--test web`) the
+//!    same; a model without one fails `every_model_has_a_golden_row`. Its step's test against its equations goes in
 //!    `tests/models_equations.rs`.
 //! 4. Add its section to docs/MODELS.md (equations, parameters, decisions, a stable anchor) and
 //!    its row to the README's model table (equation, Δt, parameters, source).

@@ -103,11 +103,6 @@ impl TwoDIdm {
         }
     }
 
-    /// The parameters.
-    pub fn params(&self) -> &TwoDIdmParams {
-        &self.params
-    }
-
     #[inline(always)]
     fn draw_t(&self, rng: &mut EngineRng) -> f64 {
         self.params.t1 + rng.random::<f64>() * self.params.t2
