@@ -50,7 +50,7 @@ export const CSP = [
   "frame-ancestors 'none'",
 ].join('; ');
 
-/** What a static host of the page should send with every file (README "Serving the page"). */
+/** What a static host of the page should send with every file (docs/ARCHITECTURE.md, "Serving the page"). */
 export const SECURITY_HEADERS = {
   'content-security-policy': CSP,
   'x-content-type-options': 'nosniff',
