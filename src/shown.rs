@@ -1,23 +1,17 @@
-//! How a model parameter is shown: in the unit the paper writes it in (v_max in km/h for the
-//! models of [`VMAX_IN_KMH`]), rounded for reading, and the one conversion back to the model's
-//! unit, for the page's forms and the calibration's bounds.
+//! How a model parameter is shown: in the unit the paper writes it in (the registry's
+//! [`ParamInfo::paper_unit`](crate::models::ParamInfo::paper_unit): v_max in km/h for the IDM,
+//! 2D-IDM, SDAM and Newell models), rounded for reading, and the one conversion back to the
+//! model's unit, for the page's forms and the calibration's bounds.
 
-/// Models whose `v_max` the paper writes in km/h (IDM, 2D-IDM: 120 km/h; SDAM and Newell,
-/// Section 5.2). The Insensitive model's `v_max = 30` is written without a unit and stays m/s.
-const VMAX_IN_KMH: [&str; 4] = ["idm", "2d-idm", "sdam", "newell"];
-
-/// How a model parameter is shown: in the unit the paper writes it in (km/h for the `v_max`
-/// of [`VMAX_IN_KMH`]; no unit for a dimensionless one), with its range in that unit;
+/// How a model parameter is shown: in the unit the paper writes it in (its `paper_unit`:
+/// km/h for a `v_max` in m/s; no unit for a dimensionless one), with its range in that unit;
 /// `factor` = shown value per stored value (3.6 for m/s shown as km/h, else 1).
-pub fn shown_param(
-    model: &str,
-    info: &crate::models::ParamInfo,
-) -> (crate::models::ParamInfo, f64) {
+pub fn shown_param(info: &crate::models::ParamInfo) -> (crate::models::ParamInfo, f64) {
     let mut shown = *info;
     if info.unit == "1" {
         shown.unit = "";
     }
-    if info.unit == "m/s" && info.name == "v_max" && VMAX_IN_KMH.contains(&model) {
+    if info.unit == "m/s" && info.paper_unit == Some("km/h") {
         let k = 3.6;
         shown.unit = "km/h";
         shown.min = round_shown(info.min * k);
@@ -41,7 +35,7 @@ pub fn round_shown(v: f64) -> f64 {
 pub fn shown_param_of(model: &str, name: &str) -> Option<(crate::models::ParamInfo, f64)> {
     let spec = crate::models::ModelSpec::preset(model).ok()?;
     let info = spec.param_info().iter().find(|p| p.name == name)?;
-    Some(shown_param(model, info))
+    Some(shown_param(info))
 }
 
 /// Shown value per stored value of parameter `name` of model `model`
@@ -120,7 +114,7 @@ mod shown_tests {
     fn v_max_is_shown_as_the_paper_writes_it() {
         let idm = ModelSpec::preset("idm").unwrap();
         let info = idm.param_info().iter().find(|p| p.name == "v_max").unwrap();
-        let (shown, k) = shown_param("idm", info);
+        let (shown, k) = shown_param(info);
         assert_eq!((shown.unit, k), ("km/h", 3.6));
         assert_eq!(round_shown(idm.get("v_max").unwrap() * k), 120.0);
         assert_eq!((shown.min, shown.max), (1.8, 360.0));
@@ -133,13 +127,10 @@ mod shown_tests {
         // The Insensitive model's v_max = 30 stays in m/s; the 2D-IDM's p has no unit.
         let ins = ModelSpec::preset("insensitive").unwrap();
         let info = ins.param_info().iter().find(|p| p.name == "v_max").unwrap();
-        assert_eq!(shown_param("insensitive", info).0.unit, "m/s");
+        assert_eq!(shown_param(info).0.unit, "m/s");
         let two = ModelSpec::preset("2d-idm").unwrap();
         let p = two.param_info().iter().find(|p| p.name == "p").unwrap();
-        assert_eq!(
-            shown_param("2d-idm", p),
-            (ParamInfo { unit: "", ..*p }, 1.0)
-        );
+        assert_eq!(shown_param(p), (ParamInfo { unit: "", ..*p }, 1.0));
         for m in ["2d-idm", "sdam", "newell"] {
             let spec = ModelSpec::preset(m).unwrap();
             let info = spec
@@ -147,7 +138,7 @@ mod shown_tests {
                 .iter()
                 .find(|p| p.name == "v_max")
                 .unwrap();
-            let (shown, k) = shown_param(m, info);
+            let (shown, k) = shown_param(info);
             assert_eq!(shown.unit, "km/h", "{m}");
             assert_eq!(round_shown(spec.get("v_max").unwrap() * k), 120.0, "{m}");
         }

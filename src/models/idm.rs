@@ -15,7 +15,7 @@ model_params! {
     /// IDM parameters: the paper's 2D-IDM values with a constant T = 1.5 s (docs/MODELS.md#idm).
     pub struct IdmParams {
         /// v_max, desired (maximum) speed: 120 km/h
-        v_max: "m/s" = 120.0 / 3.6, [0.5, 100.0];
+        v_max: "m/s" = 120.0 / 3.6, [0.5, 100.0], km_h;
         /// a_max, maximum acceleration
         a_max: "m/s²" = 0.6, [0.01, 10.0];
         /// b, comfortable deceleration

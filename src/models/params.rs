@@ -17,6 +17,10 @@ pub struct ParamInfo {
     pub max: f64,
     /// The value must be a whole number (KKW's cell quantities).
     pub integer: bool,
+    /// The unit the paper writes the parameter in where it is not [`ParamInfo::unit`]
+    /// (`km/h` for the `v_max` of the IDM, 2D-IDM, SDAM and Newell models): the page shows it
+    /// in that unit ([`crate::shown`]).
+    pub paper_unit: Option<&'static str>,
     /// One line saying what it is, in the paper's words.
     pub doc: &'static str,
 }
@@ -226,6 +230,7 @@ macro_rules! model_params {
                         min: $min,
                         max: $max,
                         integer: model_params!(@int $($int)?),
+                        paper_unit: model_params!(@paper_unit $($int)?),
                         doc: $doc.trim_ascii(),
                     },
                 )*
@@ -247,7 +252,11 @@ macro_rules! model_params {
         }
     };
     (@int integer) => { true };
+    (@int km_h) => { false };
     (@int) => { false };
+    (@paper_unit km_h) => { Some("km/h") };
+    (@paper_unit integer) => { None };
+    (@paper_unit) => { None };
 }
 
 pub(crate) use model_params;

@@ -17,7 +17,7 @@ model_params! {
     /// SDAM parameters; defaults from the paper's Section 5.2.
     pub struct SdamParams {
         /// v_max, maximum speed: 120 km/h
-        v_max: "m/s" = 120.0 / 3.6, [0.5, 100.0];
+        v_max: "m/s" = 120.0 / 3.6, [0.5, 100.0], km_h;
         /// β, inverse relaxation time of the desired acceleration
         beta: "1/s" = 0.03, [1e-6, 10.0];
         /// σ, noise intensity (σ² is the diffusion coefficient in m²/s³)

@@ -16,7 +16,7 @@ model_params! {
     /// 2D-IDM parameters; defaults from the paper's Section 5.1.
     pub struct TwoDIdmParams {
         /// v_max, desired (maximum) speed: 120 km/h
-        v_max: "m/s" = 120.0 / 3.6, [0.5, 100.0];
+        v_max: "m/s" = 120.0 / 3.6, [0.5, 100.0], km_h;
         /// a_max, maximum acceleration
         a_max: "m/s²" = 0.6, [0.01, 10.0];
         /// b, comfortable deceleration

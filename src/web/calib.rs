@@ -425,7 +425,7 @@ pub fn calib_defaults(id: &str) -> Result<JsValue, JsValue> {
             else {
                 continue;
             };
-            let (shown, k) = crate::shown::shown_param(id, info);
+            let (shown, k) = crate::shown::shown_param(info);
             let range = |key: &str| f.get(key).and_then(|v| v.as_f64()).unwrap_or(f64::NAN);
             let lo = round_digits(crate::shown::to_shown(range("default_lo"), k), 4);
             let hi = round_digits(crate::shown::to_shown(range("default_hi"), k), 4);

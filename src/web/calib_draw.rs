@@ -26,7 +26,7 @@ fn param_unit(model: &str, name: &str) -> Result<(&'static str, f64), JsValue> {
         .iter()
         .find(|p| p.name == name)
         .map(|p| {
-            let (shown, k) = shown_param(model, p);
+            let (shown, k) = shown_param(p);
             (choices::shown_unit(shown.unit), k)
         })
         .ok_or_else(|| input_error(name, format!("{model} has no parameter '{name}'")))

@@ -32,7 +32,7 @@ pub fn shown_params(spec: JsValue) -> Result<JsValue, JsValue> {
         .param_info()
         .iter()
         .map(|info| {
-            let (shown, factor) = shown_param(spec.id(), info);
+            let (shown, factor) = shown_param(info);
             ShownParam {
                 name: info.name,
                 unit: shown.unit,
@@ -65,7 +65,7 @@ pub fn set_shown_param(spec: JsValue, name: &str, value: f64) -> Result<JsValue,
                 format!("model `{}` has no parameter `{name}`", spec.id()),
             ))
         })?;
-    let (shown, factor) = shown_param(spec.id(), &info);
+    let (shown, factor) = shown_param(&info);
     shown.check(value).map_err(|e| param_error(&e))?;
     // The shown range is the stored one rounded: keep the stored value inside its own range.
     let stored = shown::to_model(value, factor).clamp(info.min, info.max);
