@@ -107,8 +107,9 @@ pub fn std_curve<'py>(
         speed_amplitude: true,
         ..self::scenario(scenario)?
     };
-    // The core's one check of an ensemble (seed count, seeds past 2^64 − 1, the work), each
-    // refusal as `field: message`.
+    // The core's one check of an ensemble (seed count, seeds past 2^64 − 1, the work): the
+    // seed settings and the budget's refusal of the whole call as `field: message`, anything
+    // else as the CLI prints it (`parameter \`scenario.window\`: …`).
     let seed_list = EnsembleRequest {
         spec: &spec,
         scenario: &scenario,
@@ -116,7 +117,10 @@ pub fn std_curve<'py>(
         seeds: seeds as u64,
     }
     .check(&Limits::current(), "std_curve")
-    .map_err(|e| value_error(format!("{}: {}", e.parameter, e.message)))?;
+    .map_err(|e| match e.parameter.as_str() {
+        "seeds" | "seed" | "std_curve" => value_error(format!("{}: {}", e.parameter, e.message)),
+        _ => value_error(e),
+    })?;
     let run = py
         .detach(|| EnsembleRun::new(&spec, &scenario, &seed_list))
         .map_err(core_error)?;
