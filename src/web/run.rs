@@ -119,7 +119,14 @@ impl PanelRun {
         let PanelRun { config, run } = self;
         let e = run.finish().map_err(|e| param_error(&e))?;
         let first = &e.first;
-        let analysed = analyse(&config, first, &e.runs.curves, &e.mean);
+        // Section 3's analysis once: its frequency grid goes out as the typed arrays of `gain`,
+        // the rest in the summary.
+        let mut stability = stability(&config);
+        let grid = match &mut stability {
+            Some(Ok(s)) => Some(std::mem::take(&mut s.grid)),
+            _ => None,
+        };
+        let analysed = analyse(&config, first, &e.runs.curves, &e.mean, stability);
         let out = Object::new();
         set(&out, "summary", to_js(&summary(&e, analysed))?)?;
         set(&out, "spec", to_js(&config.spec)?)?;
@@ -153,8 +160,8 @@ impl PanelRun {
             traces.push(&o);
         }
         set(&out, "traces", traces.into())?;
-        if let Some(Ok(s)) = stability(&config) {
-            let (omega, gain): (Vec<f64>, Vec<f64>) = s.grid.iter().copied().unzip();
+        if let Some(grid) = grid {
+            let (omega, gain): (Vec<f64>, Vec<f64>) = grid.into_iter().unzip();
             let o = Object::new();
             set(&o, "omega", f64s(&omega))?;
             set(&o, "gain", f64s(&gain))?;
@@ -237,7 +244,13 @@ fn stability(config: &PanelConfig) -> Option<Result<analysis::Stability, analysi
     ))
 }
 
-fn analyse(config: &PanelConfig, first: &RunResult, curves: &[Vec<f64>], mean: &[f64]) -> Analysed {
+fn analyse(
+    config: &PanelConfig,
+    first: &RunResult,
+    curves: &[Vec<f64>],
+    mean: &[f64],
+    stability: Option<Result<analysis::Stability, analysis::AnalysisError>>,
+) -> Analysed {
     let cars: Vec<f64> = (1..=first.cars).map(|k| k as f64).collect();
     Analysed {
         fit: analysis::fit_exponential(&cars, mean).into(),
@@ -245,15 +258,7 @@ fn analyse(config: &PanelConfig, first: &RunResult, curves: &[Vec<f64>], mean: &
         score: analysis::score_seeds(curves, &reference(config))
             .map(SeedScoreSummary::from)
             .into(),
-        stability: stability(config).map(|r| {
-            // The core's result as it is, without its frequency grid (which the result's `gain`
-            // carries as typed arrays).
-            r.map(|s| analysis::Stability {
-                grid: Vec::new(),
-                ..s
-            })
-            .into()
-        }),
+        stability: stability.map(Outcome::from),
     }
 }
 
